@@ -82,6 +82,12 @@ pub mod test_support {
         &e.exact_graphs
     }
 
+    /// What `torque_derivatives` and `gravity_derivative` compute: `[top level, mod exact]`,
+    /// each `[torque_derivatives, gravity_derivative]`.
+    pub fn derivative_graphs(e: &Emitted) -> &[[Option<Arc<GraphFn>>; 2]; 2] {
+        &e.derivative_graphs
+    }
+
     /// Identification from measured data (`dynsimp identify`, `dynsimp simulate`).
     #[cfg(feature = "identify")]
     pub mod identify {

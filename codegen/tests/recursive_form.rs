@@ -124,3 +124,57 @@ fn recursive_form_of_chains_with_prismatic_joints_and_rotors_matches_reference()
         6,
     );
 }
+
+/// The forward-mode derivative of the Newton–Euler graph (what `torque_derivatives` and
+/// `gravity_derivative` are lowered from) against central differences of the numeric
+/// reference's RNEA, for every bundled robot (the track's prismatic joint among them).
+#[test]
+fn derivatives_of_the_newton_euler_graph_match_differences_of_the_reference() {
+    for file in common::robots::robot_files() {
+        let robot = load(&file).unwrap();
+        let base = base_model(&robot, Model::derive(&robot).unwrap()).unwrap();
+        let rec = Recursive::new(&robot, base.values.clone());
+        let n = robot.dof();
+        let names = |p: &str| -> Vec<String> { (1..=n).map(|j| format!("{p}{j}")).collect() };
+        let mut g = Graph::default();
+        let tau = rec.newton_euler(&mut g, true);
+        let by_q = g.jacobian(&tau, &names("q"));
+        let by_qd = g.jacobian(&tau, &names("qd"));
+        let mut rng = StdRng::seed_from_u64(29);
+        for _ in 0..20 {
+            let (q, qd, qdd) = random_state(&robot, &mut rng);
+            let inp = inputs(&q, &qd, &qdd);
+            let get = |name: &str| inp.get(name).copied().unwrap_or(0.0);
+            let (dq, dqd) = (g.eval(&get, &by_q), g.eval(&get, &by_qd));
+            for (which, d) in [(0, &dq), (1, &dqd)] {
+                let scale = d.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+                for j in 0..n {
+                    let h = 1e-6;
+                    let at = |s: f64| {
+                        let (mut q, mut qd) = (q.clone(), qd.clone());
+                        if which == 0 {
+                            q[j] += s
+                        } else {
+                            qd[j] += s
+                        }
+                        reference::rnea(&robot, &q, &qd, &qdd)
+                    };
+                    let diff = (at(h) - at(-h)) / (2.0 * h);
+                    for i in 0..n {
+                        let e = (d[i * n + j] - diff[i]).abs() / scale;
+                        assert!(
+                            e < 1e-7,
+                            "{}: d tau{}/d {}{} is {} against {} by differences",
+                            robot.name,
+                            i + 1,
+                            ["q", "qd"][which],
+                            j + 1,
+                            d[i * n + j],
+                            diff[i]
+                        );
+                    }
+                }
+            }
+        }
+    }
+}

@@ -52,6 +52,22 @@ const K4: f32 = c64::K4 as f32;
 const K5: f32 = c64::K5 as f32;
 const K6: f32 = c64::K6 as f32;
 const K7: f32 = c64::K7 as f32;
+const K8: f32 = c64::K8 as f32;
+const K9: f32 = c64::K9 as f32;
+const K10: f32 = c64::K10 as f32;
+const K11: f32 = c64::K11 as f32;
+const K12: f32 = c64::K12 as f32;
+const K13: f32 = c64::K13 as f32;
+const K14: f32 = c64::K14 as f32;
+const K15: f32 = c64::K15 as f32;
+const K16: f32 = c64::K16 as f32;
+const K17: f32 = c64::K17 as f32;
+const K18: f32 = c64::K18 as f32;
+const K19: f32 = c64::K19 as f32;
+const K20: f32 = c64::K20 as f32;
+const K21: f32 = c64::K21 as f32;
+const K22: f32 = c64::K22 as f32;
+const K23: f32 = c64::K23 as f32;
 /// The double-precision values of the constants this module reads.
 mod c64 {
 pub use super::super::constants::{
@@ -71,8 +87,40 @@ pub const K4: f64 = 2.0 * A4;
 pub const K5: f64 = 2.0 * D3;
 /// GRAVITY_Z · MY2R
 pub const K6: f64 = GRAVITY_Z * MY2R;
+/// 2.0 · MX3R
+pub const K7: f64 = 2.0 * MX3R;
+/// 2.0 · MX4R
+pub const K8: f64 = 2.0 * MX4R;
+/// 2.0 · MY4R
+pub const K9: f64 = 2.0 * MY4R;
+/// 2.0 · MX6R
+pub const K10: f64 = 2.0 * MX6R;
+/// 2.0 · MY6R
+pub const K11: f64 = 2.0 * MY6R;
+/// 2.0 · MX5
+pub const K12: f64 = 2.0 * MX5;
+/// 2.0 · MY5R
+pub const K13: f64 = 2.0 * MY5R;
+/// 2.0 · D3 · MX3R
+pub const K14: f64 = K5 * MX3R;
+/// ZZ3R + XX3R
+pub const K15: f64 = ZZ3R + XX3R;
+/// XX2R + ZZ2R
+pub const K16: f64 = XX2R + ZZ2R;
+/// D5 · MY5R
+pub const K17: f64 = D5 * MY5R;
+/// D5 · MX5
+pub const K18: f64 = D5 * MX5;
+/// 2.0 · MX7
+pub const K19: f64 = 2.0 * MX7;
+/// 2.0 · MY7
+pub const K20: f64 = 2.0 * MY7;
+/// A7 · MX7
+pub const K21: f64 = A7 * MX7;
+/// A7 · MY7
+pub const K22: f64 = A7 * MY7;
 /// GRAVITY_Z · MX3R
-pub const K7: f64 = GRAVITY_Z * MX3R;
+pub const K23: f64 = GRAVITY_Z * MX3R;
 }
 pub use super::DOF;
 /// Bound on `|M_ij − M_s,ij|` (f32 evaluation) over the box.
@@ -2469,6 +2517,4702 @@ pub fn external_wrench(
     ];
     wrench_from_residual(&jacobian(q), &r, &TORQUE_ERROR_BOUND)
 }
+/// Guaranteed bounds on the error of `torque_derivatives` (f32 evaluation) over the box, entry by entry: `.0` of `∂Γ/∂q`, `.1` of `∂Γ/∂q̇`.
+pub const TORQUE_DERIVATIVES_ERROR_BOUND: ([[f64; 7]; 7], [[f64; 7]; 7]) = (
+    [
+        [
+            0.0,
+            10.878543393507252,
+            8.412163917433723,
+            6.579138187881293,
+            4.4699814748517985,
+            5.172412893837263,
+            0.008233371371503326,
+        ],
+        [
+            0.0,
+            3.103374362904635,
+            6.309850409583652,
+            3.7109966158846226,
+            2.8266208332047524,
+            3.1382424281713286,
+            0.00538056459955824,
+        ],
+        [
+            0.0,
+            1.7606501200150901,
+            2.0993911726267904,
+            2.8649819379679196,
+            1.6406984911318403,
+            2.03182951253903,
+            0.00222955644865596,
+        ],
+        [
+            0.0,
+            0.5673816347035833,
+            0.6699641660902816,
+            0.8364222549538051,
+            1.1797188350776253,
+            1.098653325839534,
+            0.0014169570065900173,
+        ],
+        [
+            0.0,
+            0.29243384776832865,
+            0.355328855908958,
+            0.44672105933495,
+            0.4604364426004151,
+            0.934228467203793,
+            0.0004471703624638213,
+        ],
+        [
+            0.0,
+            0.10754641790983407,
+            0.12827219437313958,
+            0.15404168113199648,
+            0.17562956235459823,
+            0.16146587951577493,
+            0.00027608495324023155,
+        ],
+        [
+            0.0,
+            0.00004928883614455176,
+            0.00005733361327723065,
+            0.00006821961688017679,
+            0.00006943949768847847,
+            0.00006676365199384236,
+            0.00008072307557149426,
+        ],
+    ],
+    [
+        [
+            1.7171151150398678,
+            1.1173350052796374,
+            0.574601558683746,
+            0.23446775526155897,
+            0.14088201304028874,
+            0.035433824929552216,
+            0.00004960945261040413,
+        ],
+        [
+            1.1297933535076157,
+            0.7250492179176805,
+            0.3897223541166678,
+            0.1390673038799897,
+            0.08596454542952364,
+            0.02127870786960005,
+            0.00003126821081158127,
+        ],
+        [
+            0.583408917080901,
+            0.3539040987643708,
+            0.18466689234679434,
+            0.09526315125261293,
+            0.054855175109811874,
+            0.014120083849620529,
+            0.00001292311094159565,
+        ],
+        [
+            0.2256171176372557,
+            0.14801889907734078,
+            0.08666564930724859,
+            0.04355105650152594,
+            0.030943291297531334,
+            0.007075108108106227,
+            0.000008156018641481008,
+        ],
+        [
+            0.130341989629789,
+            0.08048592928836952,
+            0.05155226897243226,
+            0.030224499708166697,
+            0.023941283782251896,
+            0.0070442691904419735,
+            0.0000024256521101751165,
+        ],
+        [
+            0.04262094423315444,
+            0.02791546371127488,
+            0.017265682355291388,
+            0.013225694556305867,
+            0.006937594480227955,
+            0.0000024583211115019063,
+            0.0000021305324659536487,
+        ],
+        [
+            0.000019714098373288327,
+            0.00001134176826460226,
+            0.000006407639707560955,
+            0.000003698752720359911,
+            0.0000017240378784064889,
+            0.0000013676988863812983,
+            0.0,
+        ],
+    ],
+);
+/// Guaranteed bound on the error of `gravity_derivative` (f32 evaluation) over the box, entry by entry.
+pub const GRAVITY_DERIVATIVE_ERROR_BOUND: [[f64; 7]; 7] = [
+    [0.0, 1.0140130974927155, 0.5544947630936149, 0.0, 0.0, 0.0, 0.0],
+    [
+        0.0,
+        0.2971465872228798,
+        0.27738531231855335,
+        0.0003382893854799219,
+        0.0002556794511338309,
+        0.00015876006600605222,
+        0.0000180446932279326,
+    ],
+    [
+        0.0,
+        0.2770327572480775,
+        0.27700092228248535,
+        0.0001850129640494975,
+        0.00013001299495990346,
+        0.00008491774511149097,
+        0.000010373459267073206,
+    ],
+    [
+        0.0,
+        0.0001073534713345386,
+        0.00006322985653645561,
+        0.00009483288879992139,
+        0.00009034422984376532,
+        0.00005195143996633348,
+        0.000005469327064762835,
+    ],
+    [
+        0.0,
+        0.000020901300790928984,
+        0.000013920723485762326,
+        0.000014421437595307922,
+        0.000019813287309140893,
+        0.00002004696423749527,
+        0.0000035156945624099246,
+    ],
+    [
+        0.0,
+        0.000022881548954439418,
+        0.000014282722515946313,
+        0.00001807063983352697,
+        0.000014282722515946311,
+        0.000022881548954439418,
+        0.000001142241361356082,
+    ],
+    [
+        0.0,
+        0.00000178744256769535,
+        0.0000011421471341725547,
+        0.000001342048149588333,
+        0.0000013423314675149826,
+        0.0000011422413613560817,
+        0.00000178744256769535,
+    ],
+];
+/// `(∂Γ_s/∂q, ∂Γ_s/∂q̇)` in single precision: `torque_derivatives` of the top level, each entry within `TORQUE_DERIVATIVES_ERROR_BOUND` over the box, f32 rounding included.
+#[inline]
+pub fn torque_derivatives(
+    q: &[f32; 7],
+    qd: &[f32; 7],
+    qdd: &[f32; 7],
+) -> ([[f32; 7]; 7], [[f32; 7]; 7]) {
+    let [_, q2, q3, q4, q5, q6, q7] = *q;
+    let ([s2, s3, s4, s5, s6, s7], [c2, c3, c4, c5, c6, c7]) = kernel::sincosf_all([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+        q7,
+    ]);
+    let [qd1, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
+    let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6, qdd7] = *qdd;
+    let w2_y = c2 * qd1;
+    let u2_yz = s2 * qdd1;
+    let wd2_x = kernel::mul_addf(qd2, w2_y, u2_yz);
+    let w2_x_1 = qdd2 * s3;
+    let w2_x_2 = kernel::mul_addf(wd2_x, c3, -w2_x_1);
+    let w2_x = s2 * qd1;
+    let w3_y_1 = qd2 * c3;
+    let w3_y = kernel::mul_addf(s3, w2_x, w3_y_1);
+    let wd3_x = kernel::mul_addf(qd3, w3_y, -w2_x_2);
+    let w3_x_1 = qd2 * s3;
+    let w3_x = kernel::mul_addf(c3, w2_x, -w3_x_1);
+    let w3_z = w2_y + qd3;
+    let w4_y_1 = w3_z * c4;
+    let w4_y = kernel::mul_addf(w3_x, s4, w4_y_1);
+    let u2_xz = c2 * qdd1;
+    let wd2_y = kernel::mul_addf(-qd2, w2_x, u2_xz);
+    let wd3_z = qdd3 + wd2_y;
+    let wd4_x_1 = wd3_z * s4;
+    let wd4_x_2 = kernel::mul_addf(qd4, w4_y, wd4_x_1);
+    let wd4_x = kernel::mul_addf(wd3_x, c4, wd4_x_2);
+    let w4_x_1 = w3_z * s4;
+    let w4_x = kernel::mul_addf(w3_x, c4, -w4_x_1);
+    let w4_z = w3_y - qd4;
+    let w5_y_1 = w4_z * c5;
+    let w5_y = kernel::mul_addf(w4_x, s5, w5_y_1);
+    let wd3_y_1 = qdd2 * c3;
+    let wd3_y_2 = kernel::mul_addf(wd2_x, s3, wd3_y_1);
+    let wd3_y = kernel::mul_addf(qd3, w3_x, wd3_y_2);
+    let wd4_z = qdd4 - wd3_y;
+    let wd5_x_1 = wd4_z * s5;
+    let wd5_x_2 = kernel::mul_addf(-qd5, w5_y, wd5_x_1);
+    let wd5_x = kernel::mul_addf(wd4_x, c5, -wd5_x_2);
+    let w5_x_1 = w4_z * s5;
+    let w5_x = kernel::mul_addf(w4_x, c5, -w5_x_1);
+    let w5_z = w4_y + qd5;
+    let w6_x_1 = w5_z * s6;
+    let w6_x = kernel::mul_addf(w5_x, c6, -w6_x_1);
+    let wd4_y_1 = wd3_z * c4;
+    let wd4_y_2 = kernel::mul_addf(qd4, w4_x, wd4_y_1);
+    let wd4_y = kernel::mul_addf(wd3_x, s4, -wd4_y_2);
+    let wd5_z = wd4_y - qdd5;
+    let wd6_y_1 = wd5_z * c6;
+    let wd6_y_2 = kernel::mul_addf(-qd6, w6_x, wd6_y_1);
+    let wd6_y = kernel::mul_addf(wd5_x, s6, wd6_y_2);
+    let wd7_z = wd6_y + qdd7;
+    let w6_y_1 = w5_z * c6;
+    let w6_y = kernel::mul_addf(w5_x, s6, w6_y_1);
+    let w6_z_1 = w6_y * XY6R;
+    let w6_z_2 = kernel::mul_addf(XX6R, w6_x, -w6_z_1);
+    let w6_z = w5_y - qd6;
+    let wd6_x_1 = w6_z * ZZ6R;
+    let wd6_x_2 = w6_x * wd6_x_1;
+    let wd6_x_3 = kernel::mul_addf(w6_z, w6_z_2, -wd6_x_2);
+    let wd6_x_4 = kernel::mul_addf(wd7_z, ZZ7, -wd6_x_3);
+    let ni7_y_dq6_1 = kernel::mul_addf(-w6_z, w6_z_1, wd6_x_2);
+    let ni7_y_dq6_2 = kernel::mul_addf(XX6R, wd6_y, ni7_y_dq6_1);
+    let wd6_x_5 = wd5_z * s6;
+    let wd6_x_6 = kernel::mul_addf(-qd6, w6_y, wd6_x_5);
+    let wd6_x = kernel::mul_addf(wd5_x, c6, -wd6_x_6);
+    let w7_x_1 = kernel::mul_addf(wd6_x, XY6R, -wd6_x_4);
+    let ni7_y_dq6_3 = kernel::mul_addf(wd6_x, XY6R, ni7_y_dq6_2);
+    let w7_x_2 = w6_z * s7;
+    let w7_x = kernel::mul_addf(w6_x, c7, w7_x_2);
+    let w7_z_1 = w7_x * XY7;
+    let w7_z = w6_y - qd7;
+    let u3_zx_1 = w7_z * YZ7;
+    let u3_zx_2 = kernel::mul_addf(w7_x, XY7, u3_zx_1);
+    let u3_zx_3 = kernel::mul_addf(w7_x, u3_zx_2, -w7_x_1);
+    let u3_zx = kernel::mul_addf(w3_x, w3_z, wd3_y);
+    let u2_yy_1 = w2_x * w2_x;
+    let u2_xy_dq2 = kernel::mul_addf(-w2_y, w2_y, u2_yy_1);
+    let u2_yy_2 = qd2 * qd2;
+    let u2_yy = kernel::mul_addf(w2_x, w2_x, u2_yy_2);
+    let vd2_y = c2 * GRAVITY_Z;
+    let vd3_z = kernel::mul_addf(D3, u2_yy, vd2_y);
+    let u2_zx_1 = kernel::mul_addf(D3, u2_xy_dq2, vd2_y);
+    let u2_xy_1 = kernel::mul_addf(A4, u3_zx, vd3_z);
+    let u2_xy_2 = w2_y * w2_x;
+    let u2_xy = qdd2 - u2_xy_2;
+    let vd2_x = s2 * GRAVITY_Z;
+    let u2_zy_1 = kernel::mul_addf(D3, u2_xy, vd2_x);
+    let vd3_z_dq2 = kernel::mul_addf(-u2_xy_2, K5, vd2_x);
+    let u2_zy_2 = c3 * u2_zy_1;
+    let vd3_y_1 = s3 * u2_zy_1;
+    let u2_zy = kernel::mul_addf(qd2, w2_y, wd2_x);
+    let vd3_x_1 = D3 * u2_zy;
+    let vd3_x = kernel::mul_addf(s3, vd3_x_1, u2_zy_2);
+    let vd3_y = kernel::mul_addf(-c3, vd3_x_1, vd3_y_1);
+    let u3_xx_1 = w3_y * w3_y;
+    let u3_xy_dq3 = kernel::mul_addf(-w3_x, w3_x, u3_xx_1);
+    let u3_xx_2 = w3_z * w3_z;
+    let u3_xx = kernel::mul_addf(w3_y, w3_y, u3_xx_2);
+    let vd4_x_1 = kernel::mul_addf(-A4, u3_xx, vd3_x);
+    let fi3_x = u3_xx * MX3R;
+    let vd4_x_2 = c4 * vd4_x_1;
+    let vd4_x = kernel::mul_addf(-s4, u2_xy_1, vd4_x_2);
+    let vd4_y_1 = s4 * vd4_x_1;
+    let vd4_y = kernel::mul_addf(c4, u2_xy_1, vd4_y_1);
+    let u4_xy_1 = w4_y * w4_x;
+    let u4_xy = wd4_z + u4_xy_1;
+    let u4_xx_1 = w4_z * w4_z;
+    let u4_xx = kernel::mul_addf(w4_y, w4_y, u4_xx_1);
+    let u4_yy = kernel::mul_addf(w4_x, w4_x, u4_xx_1);
+    let u4_zx_1 = A4 * u4_xx;
+    let u4_zx_2 = kernel::mul_addf(-D5, u4_xy, u4_zx_1);
+    let u4_zx_3 = vd4_x + u4_zx_2;
+    let f4_x_3 = u4_xx * MX4R;
+    let f4_x_4 = kernel::mul_addf(MY4R, u4_xy, f4_x_3);
+    let u4_zx_4 = s5 * u4_zx_3;
+    let vd5_x_3 = c5 * u4_zx_3;
+    let u4_zx = kernel::mul_addf(w4_x, w4_z, wd4_y);
+    let u3_yx_1 = w3_y * w3_x;
+    let u3_yx = wd3_z - u3_yx_1;
+    let vd4_z = kernel::mul_addf(-A4, u3_yx, vd3_y);
+    let u4_zy_1 = kernel::mul_addf(-A4, u4_zx, vd4_z);
+    let u4_zy = kernel::mul_addf(-w4_y, w4_z, wd4_x);
+    let vd5_y_1 = kernel::mul_addf(D5, u4_zy, u4_zy_1);
+    let vd5_y = kernel::mul_addf(c5, vd5_y_1, u4_zx_4);
+    let vd5_x = kernel::mul_addf(-s5, vd5_y_1, vd5_x_3);
+    let w7_y_1 = kernel::mul_addf(vd5_y, MX6R, u3_zx_3);
+    let w7_y_2 = w6_z * c7;
+    let w7_y = kernel::mul_addf(w6_x, s7, -w7_y_2);
+    let dtau7_dq7_3 = kernel::mul_addf(w7_y, XX7R, w7_z_1);
+    let ni7_x_dqd7_1 = kernel::mul_addf(w7_y, ZZ7, u3_zx_1);
+    let ni7_x_dqd7_2 = dtau7_dq7_3 + ni7_x_dqd7_1;
+    let ni7_x_dqd7 = u3_zx_2 + ni7_x_dqd7_2;
+    let wd5_y_1 = wd4_z * c5;
+    let wd5_y_2 = kernel::mul_addf(-qd5, w5_x, wd5_y_1);
+    let wd5_y = kernel::mul_addf(wd4_x, s5, wd5_y_2);
+    let wd6_z = wd5_y + qdd6;
+    let wd7_x_1 = s7 * wd6_z;
+    let wd7_x_2 = kernel::mul_addf(qd7, w7_y, wd7_x_1);
+    let wd7_x = kernel::mul_addf(wd6_x, c7, wd7_x_2);
+    let wd7_y_1 = kernel::mul_addf(XZ7, wd7_x, w7_y_1);
+    let wd7_y_2 = c7 * wd6_z;
+    let wd7_y_3 = kernel::mul_addf(qd7, w7_x, wd7_y_2);
+    let wd7_y = kernel::mul_addf(wd6_x, s7, -wd7_y_3);
+    let u7_xy_1 = kernel::mul_addf(wd7_y, YZ7, -wd7_y_1);
+    let u7_xy_2 = XZ7 * w7_z;
+    let u7_xy_3 = kernel::mul_addf(XX7R, w7_x, u7_xy_2);
+    let ni7_y_dqd7_3 = kernel::mul_addf(-w7_x, ZZ7, u7_xy_2);
+    let u7_xy_4 = w7_y * XY7;
+    let u7_xy_5 = u7_xy_4 - u7_xy_3;
+    let u7_xy_6 = kernel::mul_addf(w7_y, u7_xy_5, u7_xy_1);
+    let ni7_y_dqd7_4 = u7_xy_4 - ni7_y_dqd7_3;
+    let ni7_y_dqd7 = u7_xy_5 + ni7_y_dqd7_4;
+    let u7_xy_7 = w7_y * w7_x;
+    let u7_xy = wd7_z + u7_xy_7;
+    let u7_xx_1 = w7_y * w7_y;
+    let u7_xy_dq7 = kernel::mul_addf(-w7_x, w7_x, u7_xx_1);
+    let u7_xx_2 = w7_z * w7_z;
+    let u7_xx = kernel::mul_addf(w7_y, w7_y, u7_xx_2);
+    let fi7_x_1 = MX7 * u7_xx;
+    let fi7_x = kernel::mul_addf(MY7, u7_xy, fi7_x_1);
+    let u7_yy = kernel::mul_addf(w7_x, w7_x, u7_xx_2);
+    let fi7_y_1 = MY7 * u7_yy;
+    let u7_yx_1 = s7 * fi7_x;
+    let u7_yx = wd7_z - u7_xy_7;
+    let fi7_y = kernel::mul_addf(MX7, u7_yx, -fi7_y_1);
+    let vd5_x_1 = kernel::mul_addf(-c7, fi7_y, u7_yx_1);
+    let vd5_x_2 = kernel::mul_addf(A7, vd5_x_1, u7_xy_6);
+    let u4_yx = wd4_z - u4_xy_1;
+    let u4_yy_1 = w4_x * w4_x;
+    let u4_xy_dq4 = kernel::mul_addf(-w4_y, w4_y, u4_yy_1);
+    let vd5_z_1 = D5 * u4_yy;
+    let vd5_z_2 = kernel::mul_addf(A4, u4_yx, vd5_z_1);
+    let vd5_z = vd4_y + vd5_z_2;
+    let f4_y_1 = MY4R * u4_yy;
+    let f4_y_2 = kernel::mul_addf(u4_yx, MX4R, -f4_y_1);
+    let vd6_x_1 = vd5_z * s6;
+    let vd6_x = kernel::mul_addf(c6, vd5_x, -vd6_x_1);
+    let u6_xx_1 = w6_y * w6_y;
+    let u6_xy_dq6 = kernel::mul_addf(-w6_x, w6_x, u6_xx_1);
+    let u6_xx_2 = w6_z * w6_z;
+    let u6_xx = kernel::mul_addf(w6_y, w6_y, u6_xx_2);
+    let u6_yy = kernel::mul_addf(w6_x, w6_x, u6_xx_2);
+    let f6_y_1 = MY6R * u6_yy;
+    let u6_zx_1 = kernel::mul_addf(-A7, u6_xx, vd6_x);
+    let f6_x_1 = MX6R * u6_xx;
+    let u6_zx = kernel::mul_addf(w6_x, w6_z, wd6_y);
+    let vd7_y_1 = kernel::mul_addf(A7, u6_zx, vd5_y);
+    let vd7_y_2 = c7 * vd7_y_1;
+    let vd7_y = kernel::mul_addf(s7, u6_zx_1, -vd7_y_2);
+    let vd7_x_1 = kernel::mul_addf(MX7, vd7_y, vd5_x_2);
+    let vd7_x_2 = s7 * vd7_y_1;
+    let vd7_x = kernel::mul_addf(c7, u6_zx_1, vd7_x_2);
+    let n6_y = kernel::mul_addf(MY7, vd7_x, vd7_x_1);
+    let vd6_y_1 = vd5_z * c6;
+    let vd6_y = kernel::mul_addf(s6, vd5_x, vd6_y_1);
+    let u6_yx_1 = w6_y * w6_x;
+    let u6_yx = wd6_z - u6_yx_1;
+    let f6_y_2 = kernel::mul_addf(u6_yx, MX6R, -f6_y_1);
+    let vd7_z = kernel::mul_addf(-A7, u6_yx, vd6_y);
+    let ni7_x_1 = wd7_z * XZ7;
+    let ni7_x_2 = kernel::mul_addf(-w7_z, u3_zx_2, ni7_x_1);
+    let ni7_x_3 = kernel::mul_addf(wd7_x, XX7R, ni7_x_2);
+    let ni7_x_4 = kernel::mul_addf(wd7_y, XY7, -ni7_x_3);
+    let ni7_y_8 = wd7_z * YZ7;
+    let ni7_y_9 = kernel::mul_addf(-w7_z, u7_xy_5, ni7_y_8);
+    let ni7_y_10 = kernel::mul_addf(wd7_x, XY7, ni7_y_9);
+    let ni7_x_5 = w7_z * ZZ7;
+    let ni7_x_6 = kernel::mul_addf(XZ7, w7_x, ni7_x_5);
+    let ni7_x_7 = kernel::mul_addf(w7_y, YZ7, -ni7_x_6);
+    let ni7_x_8 = kernel::mul_addf(w7_y, ni7_x_7, -ni7_x_4);
+    let ni7_x = kernel::mul_addf(vd7_z, MY7, ni7_x_8);
+    let ni7_y_11 = kernel::mul_addf(w7_x, ni7_x_7, ni7_y_10);
+    let ni7_y = kernel::mul_addf(vd7_z, MX7, -ni7_y_11);
+    let ni7_y_1 = w6_x * XY6R;
+    let ni7_y_2 = w6_y * wd6_x_1;
+    let ni7_y_3 = kernel::mul_addf(w6_z, ni7_y_1, ni7_y_2);
+    let ni7_y_4 = kernel::mul_addf(wd6_x, XX6R, -ni7_y_3);
+    let ni7_y_5 = kernel::mul_addf(wd6_y, XY6R, -ni7_y_4);
+    let ni7_y_6 = kernel::mul_addf(vd5_y, MY6R, -ni7_y_5);
+    let ni7_y_7 = kernel::mul_addf(c7, ni7_x, ni7_y_6);
+    let n6_x = kernel::mul_addf(s7, ni7_y, ni7_y_7);
+    let n5_x_1 = w5_x * XY5;
+    let n5_y_dq5_1 = kernel::mul_addf(w5_y, XX5R, n5_x_1);
+    let n5_x_2 = w5_z * YZ5;
+    let n5_x_3 = kernel::mul_addf(w5_x, XY5, -n5_x_2);
+    let n5_x_dqd5_1 = kernel::mul_addf(-w5_y, ZZ5R, n5_x_2);
+    let n5_x_dqd5_2 = n5_y_dq5_1 - n5_x_dqd5_1;
+    let n5_x_dqd5_3 = n5_x_3 + n5_x_dqd5_2;
+    let n5_x_4 = wd5_z * XZ5;
+    let n5_x_5 = kernel::mul_addf(-w5_z, n5_x_3, n5_x_4);
+    let n5_x_6 = kernel::mul_addf(wd5_x, XX5R, -n5_x_5);
+    let n5_x_7 = kernel::mul_addf(wd5_y, XY5, -n5_x_6);
+    let n5_x_8 = w5_z * ZZ5R;
+    let n5_x_9 = kernel::mul_addf(-XZ5, w5_x, n5_x_8);
+    let n5_x_10 = kernel::mul_addf(w5_y, YZ5, n5_x_9);
+    let n5_x_11 = kernel::mul_addf(w5_y, n5_x_10, -n5_x_7);
+    let n5_x_12 = kernel::mul_addf(vd5_z, MY5R, -n5_x_11);
+    let n5_x_13 = kernel::mul_addf(c6, n6_x, -n5_x_12);
+    let n5_x = kernel::mul_addf(s6, n6_y, -n5_x_13);
+    let u6_xy = wd6_z + u6_yx_1;
+    let f6_x_2 = kernel::mul_addf(MY6R, u6_xy, f6_x_1);
+    let f6_x_3 = kernel::mul_addf(c7, fi7_x, f6_x_2);
+    let f6_x = kernel::mul_addf(s7, fi7_y, f6_x_3);
+    let u7_zx = kernel::mul_addf(w7_x, w7_z, wd7_y);
+    let u7_zy_1 = MX7 * u7_zx;
+    let u7_zy = kernel::mul_addf(-w7_y, w7_z, wd7_x);
+    let fi7_z = kernel::mul_addf(MY7, u7_zy, u7_zy_1);
+    let f6_y = fi7_z - f6_y_2;
+    let fi7_z_dq7_1 = MX7 * u7_zy;
+    let fi7_z_dq7 = kernel::mul_addf(-MY7, u7_zx, fi7_z_dq7_1);
+    let u5_xy_1 = s6 * f6_y;
+    let u5_xy_2 = w5_y * w5_x;
+    let u5_xy = wd5_z - u5_xy_2;
+    let u5_xx_1 = w5_y * w5_y;
+    let u5_xy_dq5 = kernel::mul_addf(-w5_x, w5_x, u5_xx_1);
+    let u5_xx_2 = w5_z * w5_z;
+    let u5_xx = kernel::mul_addf(w5_y, w5_y, u5_xx_2);
+    let f5_x_1 = MX5 * u5_xx;
+    let f5_x_2 = kernel::mul_addf(-MY5R, u5_xy, f5_x_1);
+    let f5_x_3 = kernel::mul_addf(s6, f6_y, -f5_x_2);
+    let f5_x = kernel::mul_addf(c6, f6_x, -f5_x_3);
+    let u5_yy = kernel::mul_addf(w5_x, w5_x, u5_xx_2);
+    let u6_zy_1 = MY5R * u5_yy;
+    let u5_yx = wd5_z + u5_xy_2;
+    let u6_zy_2 = kernel::mul_addf(MX5, u5_yx, u6_zy_1);
+    let u6_zy_3 = kernel::mul_addf(MX6R, u6_zx, u6_zy_2);
+    let u6_zy = kernel::mul_addf(-w6_y, w6_z, wd6_x);
+    let f5_y_1 = kernel::mul_addf(MY6R, u6_zy, u6_zy_3);
+    let f5_y = vd5_x_1 - f5_y_1;
+    let n5_y_1 = c5 * f5_y;
+    let f4_x_1 = s5 * f5_y;
+    let n5_y_2 = kernel::mul_addf(s5, f5_x, -n5_y_1);
+    let n5_y_3 = XZ5 * w5_z;
+    let n5_y_4 = kernel::mul_addf(-XX5R, w5_x, n5_y_3);
+    let n5_y_dqd5_1 = kernel::mul_addf(w5_x, ZZ5R, n5_y_3);
+    let n5_y_5 = w5_y * XY5;
+    let n5_y_6 = n5_y_5 + n5_y_4;
+    let n5_y_dqd5_2 = n5_y_5 + n5_y_dqd5_1;
+    let n5_y_dqd5_3 = n5_y_6 + n5_y_dqd5_2;
+    let n5_y_7 = wd5_z * YZ5;
+    let n5_y_8 = kernel::mul_addf(-w5_z, n5_y_6, n5_y_7);
+    let n5_y_9 = kernel::mul_addf(w6_x, ni7_y_1, n5_y_8);
+    let n5_y_10 = kernel::mul_addf(ZZ6R, wd6_z, n5_y_9);
+    let n5_y_11 = kernel::mul_addf(wd5_x, XY5, -n5_y_10);
+    let n5_y_12 = kernel::mul_addf(w5_x, n5_x_10, n5_y_11);
+    let n5_y_13 = kernel::mul_addf(w6_y, w6_z_2, -n5_y_12);
+    let n5_y_14 = kernel::mul_addf(vd5_z, MX5, -n5_y_13);
+    let n5_y_15 = kernel::mul_addf(vd6_y, MX6R, n5_y_14);
+    let n5_y_16 = kernel::mul_addf(MY6R, vd6_x, n5_y_15);
+    let n5_y_17 = kernel::mul_addf(A7, fi7_z, n5_y_16);
+    let n5_y_18 = kernel::mul_addf(s7, ni7_x, -n5_y_17);
+    let n5_y = kernel::mul_addf(c7, ni7_y, -n5_y_18);
+    let n4_x_1 = w4_x * XY4R;
+    let n4_x_2 = w4_z * n4_x_1;
+    let n4_x_3 = kernel::mul_addf(wd4_z, XZ4, -n4_x_2);
+    let n4_x_4 = kernel::mul_addf(vd4_z, MY4R, n4_x_3);
+    let n4_x_5 = kernel::mul_addf(wd4_x, XX4R, n4_x_4);
+    let n4_y_1 = vd4_z * MX4R;
+    let n4_x_6 = w4_z * ZZ4R;
+    let n4_x_7 = kernel::mul_addf(XZ4, w4_x, n4_x_6);
+    let n4_x_8 = kernel::mul_addf(w4_y, n4_x_7, -n4_x_5);
+    let n4_x_9 = kernel::mul_addf(wd4_y, XY4R, n4_x_8);
+    let n4_x_10 = kernel::mul_addf(s5, n5_y, n4_x_9);
+    let n4_x_11 = kernel::mul_addf(D5, n5_y_2, -n4_x_10);
+    let n4_x = kernel::mul_addf(c5, n5_x, -n4_x_11);
+    let n4_y_2 = XZ4 * w4_z;
+    let n4_y_3 = kernel::mul_addf(XX4R, w4_x, n4_y_2);
+    let n4_y_dqd4_1 = kernel::mul_addf(-w4_x, ZZ4R, n4_y_2);
+    let n4_y_4 = w4_y * XY4R;
+    let n4_y_5 = n4_y_4 - n4_y_3;
+    let n4_y_6 = kernel::mul_addf(w4_z, n4_y_5, n4_y_1);
+    let n4_y_7 = kernel::mul_addf(w4_x, n4_x_7, n4_y_6);
+    let n4_y_8 = kernel::mul_addf(wd5_z, ZZ5R, n4_y_7);
+    let n4_y_9 = kernel::mul_addf(wd4_x, XY4R, -n4_y_8);
+    let n4_y_10 = kernel::mul_addf(w5_x, n5_x_3, n4_y_9);
+    let n4_y_11 = kernel::mul_addf(XZ5, wd5_x, n4_y_10);
+    let n4_y_12 = kernel::mul_addf(wd5_y, YZ5, -n4_y_11);
+    let n4_y_13 = kernel::mul_addf(w5_y, n5_y_6, n4_y_12);
+    let n4_y_14 = kernel::mul_addf(vd5_y, MX5, n4_y_13);
+    let n4_y_15 = kernel::mul_addf(MY5R, vd5_x, n4_y_14);
+    let n4_y_16 = kernel::mul_addf(s6, n6_x, -n4_y_15);
+    let n4_y_17 = kernel::mul_addf(A4, n5_y_2, n4_y_16);
+    let n4_y = kernel::mul_addf(c6, n6_y, n4_y_17);
+    let n4_y_dqd4_2 = n4_y_4 - n4_y_dqd4_1;
+    let n4_y_dqd4_3 = n4_y_5 + n4_y_dqd4_2;
+    let n3_x_1 = wd3_z * XZ3;
+    let n3_x_2 = kernel::mul_addf(wd3_x, XX3R, n3_x_1);
+    let n3_x_3 = w3_z * ZZ3R;
+    let n3_x_4 = kernel::mul_addf(XZ3, w3_x, -n3_x_3);
+    let n3_x_5 = kernel::mul_addf(w3_y, n3_x_4, -n3_x_2);
+    let n3_x_6 = kernel::mul_addf(s4, n4_y, n3_x_5);
+    let n3_x = kernel::mul_addf(c4, n4_x, n3_x_6);
+    let f4_x_2 = kernel::mul_addf(c5, f5_x, f4_x_1);
+    let f4_x = f4_x_2 + f4_x_4;
+    let u5_zx_1 = c6 * f6_y;
+    let u5_zx = kernel::mul_addf(-w5_x, w5_z, wd5_y);
+    let u5_zy_1 = MX5 * u5_zx;
+    let u5_zy = kernel::mul_addf(w5_y, w5_z, wd5_x);
+    let f5_z_1 = kernel::mul_addf(MY5R, u5_zy, u5_zy_1);
+    let f5_z_2 = kernel::mul_addf(c6, f6_y, -f5_z_1);
+    let f5_z = kernel::mul_addf(s6, f6_x, f5_z_2);
+    let f4_y = f5_z - f4_y_2;
+    let f3_x_1 = kernel::mul_addf(-s4, f4_y, fi3_x);
+    let f3_x = kernel::mul_addf(c4, f4_x, f3_x_1);
+    let f5_z_dq5_1 = MX5 * u5_zy;
+    let f5_z_dq5_2 = kernel::mul_addf(-MY5R, u5_zx, f5_z_dq5_1);
+    let n3_y_1 = c4 * f4_y;
+    let fi3_x_3 = s4 * f4_y;
+    let n3_y_2 = kernel::mul_addf(s4, f4_x, n3_y_1);
+    let n3_y_3 = c5 * n5_y;
+    let n3_y_4 = XZ3 * w3_z;
+    let n3_y_5 = kernel::mul_addf(XX3R, w3_x, -n3_y_4);
+    let n3_y_dqd3_1 = kernel::mul_addf(w3_x, ZZ3R, n3_y_4);
+    let n3_y_dqd3_2 = n3_y_5 - n3_y_dqd3_1;
+    let n3_y_6 = w3_z * n3_y_5;
+    let n3_y_7 = kernel::mul_addf(-vd3_z, MX3R, n3_y_6);
+    let n3_y_8 = kernel::mul_addf(w3_x, n3_x_4, n3_y_7);
+    let n3_y_9 = kernel::mul_addf(w4_x, n4_x_1, n3_y_8);
+    let n3_y_10 = kernel::mul_addf(wd4_z, ZZ4R, n3_y_9);
+    let n3_y_11 = kernel::mul_addf(XZ4, wd4_x, n3_y_10);
+    let n3_y_12 = kernel::mul_addf(w4_y, n4_y_5, -n3_y_11);
+    let n3_y_13 = kernel::mul_addf(vd4_y, MX4R, n3_y_12);
+    let n3_y_14 = kernel::mul_addf(MY4R, vd4_x, n3_y_13);
+    let n3_y_15 = kernel::mul_addf(A4, f5_z, -n3_y_14);
+    let n3_y_16 = kernel::mul_addf(c5, n5_y, -n3_y_15);
+    let n3_y_17 = kernel::mul_addf(D5, f4_x_2, -n3_y_16);
+    let n3_y_18 = kernel::mul_addf(A4, n3_y_2, -n3_y_17);
+    let n3_y = kernel::mul_addf(s5, n5_x, -n3_y_18);
+    let w4_x_dq3_1 = c3 * n3_y;
+    let w4_x_dq3_2 = kernel::mul_addf(s3, n3_x, w4_x_dq3_1);
+    let w4_x_dq3 = w3_y * c4;
+    let w5_x_dq3_1 = w3_x * s5;
+    let w5_x_dq3 = kernel::mul_addf(c5, w4_x_dq3, w5_x_dq3_1);
+    let w4_y_dq3 = w3_y * s4;
+    let w6_x_dq3_1 = s6 * w4_y_dq3;
+    let w6_x_dq3 = kernel::mul_addf(c6, w5_x_dq3, -w6_x_dq3_1);
+    let w5_y_dq3_1 = w3_x * c5;
+    let w5_y_dq3 = kernel::mul_addf(s5, w4_x_dq3, -w5_y_dq3_1);
+    let w7_y_dq3_1 = c7 * w5_y_dq3;
+    let w7_y_dq3 = kernel::mul_addf(s7, w6_x_dq3, -w7_y_dq3_1);
+    let w6_y_dq3_1 = w7_y * w7_y_dq3;
+    let w6_y_dq3_2 = c6 * w4_y_dq3;
+    let w6_y_dq3 = kernel::mul_addf(s6, w5_x_dq3, w6_y_dq3_2);
+    let u7_xx_dq3_1 = w7_z * w6_y_dq3;
+    let u7_xx_dq3_2 = 2.0 * u7_xx_dq3_1;
+    let u7_xx_dq3 = kernel::mul_addf(2.0, w6_y_dq3_1, u7_xx_dq3_2);
+    let w7_x_dq3_1 = w7_x * w7_y_dq3;
+    let w7_x_dq3_2 = s7 * w5_y_dq3;
+    let w7_x_dq3 = kernel::mul_addf(c7, w6_x_dq3, w7_x_dq3_2);
+    let wd4_x_dq3_1 = kernel::mul_addf(w7_y, w7_x_dq3, w7_x_dq3_1);
+    let wd4_x_dq3_2 = qd4 * w4_y_dq3;
+    let wd4_x_dq3 = kernel::mul_addf(c4, wd3_y, -wd4_x_dq3_2);
+    let wd5_x_dq3_1 = wd3_x * s5;
+    let wd5_x_dq3_2 = kernel::mul_addf(qd5, w5_y_dq3, wd5_x_dq3_1);
+    let wd5_x_dq3 = kernel::mul_addf(c5, wd4_x_dq3, -wd5_x_dq3_2);
+    let wd4_y_dq3_1 = qd4 * w4_x_dq3;
+    let wd4_y_dq3 = kernel::mul_addf(s4, wd3_y, wd4_y_dq3_1);
+    let wd6_y_dq3_1 = c6 * wd4_y_dq3;
+    let wd6_y_dq3_2 = kernel::mul_addf(qd6, w6_x_dq3, wd6_y_dq3_1);
+    let wd6_y_dq3 = kernel::mul_addf(s6, wd5_x_dq3, wd6_y_dq3_2);
+    let u7_xy_dq3 = wd6_y_dq3 - wd4_x_dq3_1;
+    let fi7_x_dq3_1 = MY7 * u7_xy_dq3;
+    let fi7_x_dq3 = kernel::mul_addf(MX7, u7_xx_dq3, -fi7_x_dq3_1);
+    let u7_yx_dq3 = wd6_y_dq3 + wd4_x_dq3_1;
+    let fi7_y_dq3_1 = MX7 * u7_yx_dq3;
+    let u6_xx_dq3_1 = w6_y * w6_y_dq3;
+    let u6_xx_dq3_2 = w6_z * w5_y_dq3;
+    let u6_xx_dq3_3 = 2.0 * u6_xx_dq3_2;
+    let u6_xx_dq3 = kernel::mul_addf(2.0, u6_xx_dq3_1, u6_xx_dq3_3);
+    let wd5_y_dq3_1 = w6_x * w6_y_dq3;
+    let wd5_y_dq3_2 = kernel::mul_addf(w6_y, w6_x_dq3, wd5_y_dq3_1);
+    let wd5_y_dq3_3 = wd3_x * c5;
+    let wd5_y_dq3_4 = kernel::mul_addf(qd5, w5_x_dq3, wd5_y_dq3_3);
+    let wd5_y_dq3 = kernel::mul_addf(s5, wd4_x_dq3, wd5_y_dq3_4);
+    let u6_xy_dq3 = wd5_y_dq3 - wd5_y_dq3_2;
+    let u7_yy_dq3_1 = MY6R * u6_xy_dq3;
+    let u7_yy_dq3_2 = kernel::mul_addf(MX6R, u6_xx_dq3, -u7_yy_dq3_1);
+    let u7_yy_dq3_3 = kernel::mul_addf(c7, fi7_x_dq3, u7_yy_dq3_2);
+    let u6_yx_dq3 = wd5_y_dq3 + wd5_y_dq3_2;
+    let u6_zx_dq3_1 = s7 * fi7_x_dq3;
+    let u7_yy_dq3_4 = w7_x * w7_x_dq3;
+    let u7_yy_dq3 = kernel::mul_addf(2.0, u7_yy_dq3_4, u7_xx_dq3_2);
+    let fi7_y_dq3 = kernel::mul_addf(MY7, u7_yy_dq3, fi7_y_dq3_1);
+    let f6_x_dq3 = kernel::mul_addf(s7, fi7_y_dq3, -u7_yy_dq3_3);
+    let u6_zx_dq3_2 = kernel::mul_addf(c7, fi7_y_dq3, u6_zx_dq3_1);
+    let wd6_x_dq3_1 = s6 * wd4_y_dq3;
+    let wd6_x_dq3_2 = kernel::mul_addf(qd6, w6_y_dq3, wd6_x_dq3_1);
+    let wd6_x_dq3 = kernel::mul_addf(c6, wd5_x_dq3, -wd6_x_dq3_2);
+    let wd7_y_dq3_1 = c7 * wd5_y_dq3;
+    let wd7_y_dq3_2 = kernel::mul_addf(-qd7, w7_x_dq3, wd7_y_dq3_1);
+    let wd7_y_dq3 = kernel::mul_addf(s7, wd6_x_dq3, -wd7_y_dq3_2);
+    let u7_zx_dq3_1 = w7_z * w7_x_dq3;
+    let u7_zx_dq3_2 = kernel::mul_addf(w7_x, w6_y_dq3, u7_zx_dq3_1);
+    let u7_zx_dq3 = wd7_y_dq3 - u7_zx_dq3_2;
+    let wd7_x_dq3_1 = MX7 * u7_zx_dq3;
+    let wd7_x_dq3_2 = s7 * wd5_y_dq3;
+    let wd7_x_dq3_3 = kernel::mul_addf(-qd7, w7_y_dq3, wd7_x_dq3_2);
+    let wd7_x_dq3 = kernel::mul_addf(c7, wd6_x_dq3, wd7_x_dq3_3);
+    let u7_zy_dq3_1 = w7_z * w7_y_dq3;
+    let u7_zy_dq3_2 = kernel::mul_addf(w7_y, w6_y_dq3, u7_zy_dq3_1);
+    let u7_zy_dq3 = wd7_x_dq3 + u7_zy_dq3_2;
+    let fi7_z_dq3 = kernel::mul_addf(MY7, u7_zy_dq3, wd7_x_dq3_1);
+    let u6_yy_dq3_1 = w6_x * w6_x_dq3;
+    let u6_yy_dq3 = kernel::mul_addf(2.0, u6_yy_dq3_1, u6_xx_dq3_3);
+    let f6_y_dq3_1 = MX6R * u6_yx_dq3;
+    let f6_y_dq3_2 = kernel::mul_addf(MY6R, u6_yy_dq3, f6_y_dq3_1);
+    let f6_y_dq3 = fi7_z_dq3 - f6_y_dq3_2;
+    let u5_xx_dq3_1 = w5_y * w5_y_dq3;
+    let u5_xx_dq3_2 = w5_z * w4_y_dq3;
+    let u5_xx_dq3_3 = 2.0 * u5_xx_dq3_2;
+    let u5_xx_dq3 = kernel::mul_addf(2.0, u5_xx_dq3_1, u5_xx_dq3_3);
+    let u5_xy_dq3_1 = w5_x * w5_y_dq3;
+    let u5_xy_dq3_2 = kernel::mul_addf(w5_y, w5_x_dq3, u5_xy_dq3_1);
+    let u5_xy_dq3 = wd4_y_dq3 + u5_xy_dq3_2;
+    let f5_x_dq3_1 = MY5R * u5_xy_dq3;
+    let f5_x_dq3_2 = kernel::mul_addf(MX5, u5_xx_dq3, f5_x_dq3_1);
+    let f5_x_dq3_3 = kernel::mul_addf(s6, f6_y_dq3, f5_x_dq3_2);
+    let f5_x_dq3 = kernel::mul_addf(c6, f6_x_dq3, -f5_x_dq3_3);
+    let u5_yx_dq3 = wd4_y_dq3 - u5_xy_dq3_2;
+    let u6_zy_dq3_1 = MX5 * u5_yx_dq3;
+    let u6_zx_dq3_3 = w6_z * w6_x_dq3;
+    let u6_zx_dq3_4 = kernel::mul_addf(w6_x, w5_y_dq3, u6_zx_dq3_3);
+    let u6_zx_dq3 = wd6_y_dq3 - u6_zx_dq3_4;
+    let u5_yy_dq3_1 = w5_x * w5_x_dq3;
+    let u5_yy_dq3 = kernel::mul_addf(2.0, u5_yy_dq3_1, u5_xx_dq3_3);
+    let u6_zy_dq3_2 = kernel::mul_addf(-MY5R, u5_yy_dq3, u6_zy_dq3_1);
+    let u6_zy_dq3_3 = kernel::mul_addf(MX6R, u6_zx_dq3, u6_zy_dq3_2);
+    let u6_zy_dq3_4 = w6_z * w6_y_dq3;
+    let u6_zy_dq3_5 = kernel::mul_addf(w6_y, w5_y_dq3, u6_zy_dq3_4);
+    let u6_zy_dq3 = wd6_x_dq3 + u6_zy_dq3_5;
+    let f5_y_dq3_1 = kernel::mul_addf(MY6R, u6_zy_dq3, u6_zy_dq3_3);
+    let f5_y_dq3 = u6_zx_dq3_2 + f5_y_dq3_1;
+    let u4_zx_dq3_1 = c5 * f5_y_dq3;
+    let u4_zx_dq3_2 = kernel::mul_addf(s5, f5_x_dq3, u4_zx_dq3_1);
+    let u4_xx_dq3_2 = s5 * f5_y_dq3;
+    let u4_xx_dq3_3 = kernel::mul_addf(c5, f5_x_dq3, -u4_xx_dq3_2);
+    let u4_zx_dq3_3 = w4_z * w4_x_dq3;
+    let u4_zx_dq3_4 = kernel::mul_addf(w3_x, w4_x, -u4_zx_dq3_3);
+    let u4_zx_dq3 = wd4_y_dq3 + u4_zx_dq3_4;
+    let u4_zy_dq3_1 = MX4R * u4_zx_dq3;
+    let u4_zy_dq3_2 = w4_z * w4_y_dq3;
+    let u4_zy_dq3_3 = kernel::mul_addf(w3_x, w4_y, -u4_zy_dq3_2);
+    let u4_zy_dq3 = wd4_x_dq3 - u4_zy_dq3_3;
+    let f4_z_dq3_1 = kernel::mul_addf(MY4R, u4_zy_dq3, u4_zy_dq3_1);
+    let f4_z_dq3 = u4_zx_dq3_2 + f4_z_dq3_1;
+    let f3_y_dq3 = kernel::mul_addf(MX3R, u3_xy_dq3, -f4_z_dq3);
+    let vd4_z_dq3 = kernel::mul_addf(-A4, u3_xy_dq3, vd3_x);
+    let u3_zy_1 = kernel::mul_addf(-A4, u4_zx_dq3, vd4_z_dq3);
+    let u3_zy_2 = kernel::mul_addf(D5, u4_zy_dq3, u3_zy_1);
+    let f4_z_1 = u4_zx * MX4R;
+    let f4_z_2 = kernel::mul_addf(MY4R, u4_zy, f4_z_1);
+    let f4_z = n5_y_2 + f4_z_2;
+    let f3_y = kernel::mul_addf(u3_yx, MX3R, -f4_z);
+    let fi3_x_1 = s3 * f3_y;
+    let fi3_x_2 = kernel::mul_addf(-c3, f3_y_dq3, fi3_x_1);
+    let u4_xx_dq3_1 = kernel::mul_addf(c3, f3_x, fi3_x_2);
+    let n2_x_1 = c3 * f3_y;
+    let f2_x_dq3_2 = kernel::mul_addf(s3, f3_y_dq3, n2_x_1);
+    let n2_x_2 = kernel::mul_addf(s3, f3_x, -n2_x_1);
+    let u4_xx_dq3_4 = w4_y * w4_y_dq3;
+    let u4_xx_dq3_5 = w3_x * w4_z;
+    let u4_xx_dq3_6 = 2.0 * u4_xx_dq3_5;
+    let u4_xx_dq3 = kernel::mul_addf(-2.0, u4_xx_dq3_4, u4_xx_dq3_6);
+    let u4_xy_dq3_1 = w4_x * w4_y_dq3;
+    let u4_xy_dq3_2 = kernel::mul_addf(w4_y, w4_x_dq3, u4_xy_dq3_1);
+    let u4_xy_dq3 = wd3_x - u4_xy_dq3_2;
+    let u4_yx_dq3 = wd3_x + u4_xy_dq3_2;
+    let f4_x_dq3_1 = MY4R * u4_xy_dq3;
+    let f4_x_dq3_2 = kernel::mul_addf(MX4R, u4_xx_dq3, f4_x_dq3_1);
+    let f4_x_dq3 = u4_xx_dq3_3 + f4_x_dq3_2;
+    let u3_zy_3 = D5 * u4_xy_dq3;
+    let u3_zy_4 = kernel::mul_addf(A4, u4_xx_dq3, -u3_zy_3);
+    let u5_zx_dq3_1 = w5_z * w5_x_dq3;
+    let u5_zx_dq3_2 = kernel::mul_addf(w5_x, w4_y_dq3, u5_zx_dq3_1);
+    let u5_zx_dq3 = wd5_y_dq3 + u5_zx_dq3_2;
+    let u5_zy_dq3_1 = MX5 * u5_zx_dq3;
+    let u5_zy_dq3_2 = w5_z * w5_y_dq3;
+    let u5_zy_dq3_3 = kernel::mul_addf(w5_y, w4_y_dq3, u5_zy_dq3_2);
+    let u5_zy_dq3 = wd5_x_dq3 - u5_zy_dq3_3;
+    let f5_z_dq3_1 = kernel::mul_addf(MY5R, u5_zy_dq3, u5_zy_dq3_1);
+    let f5_z_dq3_2 = kernel::mul_addf(c6, f6_y_dq3, -f5_z_dq3_1);
+    let f5_z_dq3 = kernel::mul_addf(s6, f6_x_dq3, f5_z_dq3_2);
+    let u4_yy_dq3_1 = w4_x * w4_x_dq3;
+    let u4_yy_dq3 = kernel::mul_addf(-2.0, u4_yy_dq3_1, u4_xx_dq3_6);
+    let f4_y_dq3_1 = MX4R * u4_yx_dq3;
+    let f4_y_dq3_2 = kernel::mul_addf(-MY4R, u4_yy_dq3, f4_y_dq3_1);
+    let f4_y_dq3 = f5_z_dq3 - f4_y_dq3_2;
+    let vd4_y_dq3_1 = A4 * u4_yx_dq3;
+    let vd4_y_dq3_2 = kernel::mul_addf(D5, u4_yy_dq3, vd4_y_dq3_1);
+    let fi3_x_dq3 = u3_yx_1 * K7;
+    let f3_x_dq3_1 = kernel::mul_addf(-s4, f4_y_dq3, fi3_x_dq3);
+    let f3_x_dq3 = kernel::mul_addf(c4, f4_x_dq3, f3_x_dq3_1);
+    let f2_z_dq3 = kernel::mul_addf(s3, f3_x_dq3, u4_xx_dq3_1);
+    let vd4_z_dq3_1 = kernel::mul_addf(D3, f2_z_dq3, w4_x_dq3_2);
+    let f2_x_dq3_3 = kernel::mul_addf(c3, f3_x_dq3, f2_x_dq3_2);
+    let f2_x_dq3 = kernel::mul_addf(s3, f3_x, -f2_x_dq3_3);
+    let vd4_z_dq3_2 = c4 * f4_y_dq3;
+    let vd4_z_dq3_3 = kernel::mul_addf(s4, f4_x_dq3, vd4_z_dq3_2);
+    let u3_zy_5 = kernel::mul_addf(u3_yx_1, K4, vd3_y);
+    let vd4_z_dq3_4 = w3_y * XX3R;
+    let vd4_z_dq3_5 = w3_z * vd4_z_dq3_4;
+    let dtau3_dq3_1 = w3_y * vd4_z_dq3_4;
+    let dtau3_dq3_2 = kernel::mul_addf(-w3_x, n3_y_5, dtau3_dq3_1);
+    let dtau3_dq3_3 = kernel::mul_addf(XZ3, wd3_y, -dtau3_dq3_2);
+    let dtau3_dq3_4 = kernel::mul_addf(vd3_x, MX3R, -dtau3_dq3_3);
+    let dtau3_dq3_5 = kernel::mul_addf(A4, f4_z_dq3, dtau3_dq3_4);
+    let vd4_z_dq3_6 = w3_y * XZ3;
+    let vd4_z_dq3_7 = kernel::mul_addf(w3_x, vd4_z_dq3_6, vd4_z_dq3_5);
+    let vd4_z_dq3_8 = kernel::mul_addf(w3_y, n3_x_4, vd4_z_dq3_7);
+    let vd4_z_dq3_9 = kernel::mul_addf(A4, vd4_z_dq3_3, vd4_z_dq3_8);
+    let n3_x_dq3_1 = w3_y * vd4_z_dq3_6;
+    let n3_x_dq3_2 = kernel::mul_addf(XX3R, wd3_y, n3_x_dq3_1);
+    let n3_x_dq3_3 = kernel::mul_addf(w3_x, n3_x_4, -n3_x_dq3_2);
+    let vd4_z_dq3_10 = ZZ7 * w6_y_dq3;
+    let vd4_z_dq3_11 = kernel::mul_addf(XZ7, w7_x_dq3, vd4_z_dq3_10);
+    let vd4_z_dq3_12 = kernel::mul_addf(YZ7, w7_y_dq3, -vd4_z_dq3_11);
+    let vd4_z_dq3_13 = YZ7 * w6_y_dq3;
+    let vd4_z_dq3_14 = kernel::mul_addf(XY7, w7_x_dq3, vd4_z_dq3_13);
+    let vd4_z_dq3_15 = XZ7 * wd6_y_dq3;
+    let vd4_z_dq3_16 = kernel::mul_addf(w7_z, vd4_z_dq3_14, vd4_z_dq3_15);
+    let vd4_z_dq3_17 = kernel::mul_addf(w7_y, vd4_z_dq3_12, -vd4_z_dq3_16);
+    let vd4_z_dq3_18 = kernel::mul_addf(u3_zx_2, w6_y_dq3, -vd4_z_dq3_17);
+    let vd4_z_dq3_19 = kernel::mul_addf(XX7R, wd7_x_dq3, vd4_z_dq3_18);
+    let vd4_z_dq3_20 = kernel::mul_addf(XY7, wd7_y_dq3, -vd4_z_dq3_19);
+    let vd4_z_dq3_21 = kernel::mul_addf(ni7_x_7, w7_y_dq3, vd4_z_dq3_20);
+    let u3_zy_6 = c4 * u3_zy_5;
+    let vd4_y_dq3_3 = s4 * u3_zy_5;
+    let u3_zy = kernel::mul_addf(w3_y, w3_z, wd3_x);
+    let vd4_x_dq3_1 = A4 * u3_zy;
+    let vd4_x_dq3 = kernel::mul_addf(-s4, vd4_x_dq3_1, u3_zy_6);
+    let vd4_y_dq3 = kernel::mul_addf(c4, vd4_x_dq3_1, vd4_y_dq3_3);
+    let vd5_x_dq3_1 = vd4_x_dq3 - u3_zy_4;
+    let vd5_z_dq3 = vd4_y_dq3 - vd4_y_dq3_2;
+    let vd5_x_dq3_2 = c5 * vd5_x_dq3_1;
+    let vd5_x_dq3 = kernel::mul_addf(s5, u3_zy_2, vd5_x_dq3_2);
+    let vd5_y_dq3_1 = s5 * vd5_x_dq3_1;
+    let vd5_y_dq3 = kernel::mul_addf(-c5, u3_zy_2, vd5_y_dq3_1);
+    let vd7_y_dq3_2 = kernel::mul_addf(-A7, u6_zx_dq3, vd5_y_dq3);
+    let vd6_y_dq3_1 = c6 * vd5_z_dq3;
+    let vd6_y_dq3 = kernel::mul_addf(s6, vd5_x_dq3, vd6_y_dq3_1);
+    let vd7_z_dq3 = kernel::mul_addf(A7, u6_yx_dq3, vd6_y_dq3);
+    let ni7_x_dq3 = kernel::mul_addf(MY7, vd7_z_dq3, vd4_z_dq3_21);
+    let ni7_y_dq3_1 = ZZ6R * w5_y_dq3;
+    let ni7_y_dq3_2 = w6_y * ni7_y_dq3_1;
+    let ni7_y_dq3_3 = kernel::mul_addf(wd6_x_1, w6_y_dq3, ni7_y_dq3_2);
+    let n6_y_dq3_3 = w6_x * ni7_y_dq3_1;
+    let n6_y_dq3_4 = kernel::mul_addf(wd6_x_1, w6_x_dq3, n6_y_dq3_3);
+    let ni7_y_dq3_4 = XY6R * w6_x_dq3;
+    let ni7_y_dq3_5 = kernel::mul_addf(w6_z, ni7_y_dq3_4, ni7_y_dq3_3);
+    let ni7_y_dq3_6 = kernel::mul_addf(ni7_y_1, w5_y_dq3, ni7_y_dq3_5);
+    let ni7_y_dq3_7 = kernel::mul_addf(XX6R, wd6_x_dq3, ni7_y_dq3_6);
+    let ni7_y_dq3_8 = kernel::mul_addf(XY6R, wd6_y_dq3, -ni7_y_dq3_7);
+    let ni7_y_dq3_9 = kernel::mul_addf(MY6R, vd5_y_dq3, ni7_y_dq3_8);
+    let ni7_y_dq3_10 = kernel::mul_addf(c7, ni7_x_dq3, ni7_y_dq3_9);
+    let dtau6_dq3_1 = w6_x * ni7_y_dq3_4;
+    let dtau6_dq3_2 = kernel::mul_addf(ZZ6R, wd5_y_dq3, -dtau6_dq3_1);
+    let dtau6_dq3_3 = kernel::mul_addf(ni7_y_1, w6_x_dq3, -dtau6_dq3_2);
+    let n6_y_dq3_1 = XX6R * w6_x_dq3;
+    let n6_y_dq3_2 = kernel::mul_addf(-XY6R, w6_y_dq3, n6_y_dq3_1);
+    let n6_y_dq3_5 = kernel::mul_addf(w6_z, n6_y_dq3_2, -n6_y_dq3_4);
+    let dtau6_dq3_4 = kernel::mul_addf(w6_y, n6_y_dq3_2, dtau6_dq3_3);
+    let n6_y_dq3_6 = kernel::mul_addf(w6_z_2, w5_y_dq3, n6_y_dq3_5);
+    let n6_y_dq3_7 = kernel::mul_addf(XY6R, wd6_x_dq3, -n6_y_dq3_6);
+    let n6_y_dq3_8 = kernel::mul_addf(MX6R, vd5_y_dq3, n6_y_dq3_7);
+    let n6_y_dq3_9 = kernel::mul_addf(A7, u6_zx_dq3_2, -n6_y_dq3_8);
+    let dtau6_dq3_5 = kernel::mul_addf(w6_z_2, w6_y_dq3, dtau6_dq3_4);
+    let dtau6_dq3_6 = kernel::mul_addf(MX6R, vd6_y_dq3, -dtau6_dq3_5);
+    let ni7_y_dq3_11 = XZ7 * w6_y_dq3;
+    let ni7_y_dq3_12 = kernel::mul_addf(XX7R, w7_x_dq3, ni7_y_dq3_11);
+    let ni7_y_dq3_13 = kernel::mul_addf(XY7, w7_y_dq3, -ni7_y_dq3_12);
+    let ni7_y_dq3_14 = YZ7 * wd6_y_dq3;
+    let ni7_y_dq3_15 = kernel::mul_addf(w7_z, ni7_y_dq3_13, ni7_y_dq3_14);
+    let ni7_y_dq3_16 = kernel::mul_addf(w7_x, vd4_z_dq3_12, -ni7_y_dq3_15);
+    let ni7_y_dq3_17 = kernel::mul_addf(XY7, wd7_x_dq3, -ni7_y_dq3_16);
+    let ni7_y_dq3_18 = kernel::mul_addf(u7_xy_5, w6_y_dq3, ni7_y_dq3_17);
+    let ni7_y_dq3_19 = kernel::mul_addf(ni7_x_7, w7_x_dq3, -ni7_y_dq3_18);
+    let ni7_y_dq3 = kernel::mul_addf(MX7, vd7_z_dq3, -ni7_y_dq3_19);
+    let n6_x_dq3 = kernel::mul_addf(s7, ni7_y_dq3, ni7_y_dq3_10);
+    let vd7_x_dq3_1 = ZZ7 * wd6_y_dq3;
+    let vd7_x_dq3_2 = kernel::mul_addf(-w7_x, vd4_z_dq3_14, vd7_x_dq3_1);
+    let vd7_x_dq3_3 = kernel::mul_addf(u3_zx_2, w7_x_dq3, -vd7_x_dq3_2);
+    let vd7_x_dq3_4 = kernel::mul_addf(w7_y, ni7_y_dq3_13, -vd7_x_dq3_3);
+    let vd7_x_dq3_5 = kernel::mul_addf(XZ7, wd7_x_dq3, vd7_x_dq3_4);
+    let vd7_x_dq3_6 = kernel::mul_addf(YZ7, wd7_y_dq3, -vd7_x_dq3_5);
+    let vd7_x_dq3_7 = kernel::mul_addf(u7_xy_5, w7_y_dq3, -vd7_x_dq3_6);
+    let vd6_x_dq3_1 = ZZ5R * w4_y_dq3;
+    let vd6_x_dq3_2 = kernel::mul_addf(-XZ5, w5_x_dq3, vd6_x_dq3_1);
+    let vd6_x_dq3_3 = kernel::mul_addf(YZ5, w5_y_dq3, vd6_x_dq3_2);
+    let vd6_x_dq3_4 = YZ5 * w4_y_dq3;
+    let vd6_x_dq3_5 = kernel::mul_addf(XY5, w5_x_dq3, -vd6_x_dq3_4);
+    let vd6_x_dq3_6 = XZ5 * wd4_y_dq3;
+    let vd6_x_dq3_7 = kernel::mul_addf(w5_z, vd6_x_dq3_5, vd6_x_dq3_6);
+    let vd6_x_dq3_8 = kernel::mul_addf(w5_y, vd6_x_dq3_3, vd6_x_dq3_7);
+    let vd6_x_dq3_9 = kernel::mul_addf(n5_x_3, w4_y_dq3, vd6_x_dq3_8);
+    let vd6_x_dq3_10 = kernel::mul_addf(XX5R, wd5_x_dq3, -vd6_x_dq3_9);
+    let vd6_x_dq3_11 = kernel::mul_addf(XY5, wd5_y_dq3, -vd6_x_dq3_10);
+    let vd6_x_dq3_12 = kernel::mul_addf(n5_x_10, w5_y_dq3, vd6_x_dq3_11);
+    let vd6_x_dq3_13 = kernel::mul_addf(MY5R, vd5_z_dq3, -vd6_x_dq3_12);
+    let vd6_x_dq3_14 = kernel::mul_addf(c6, n6_x_dq3, -vd6_x_dq3_13);
+    let vd6_x_dq3_15 = s6 * vd5_z_dq3;
+    let vd6_x_dq3 = kernel::mul_addf(c6, vd5_x_dq3, -vd6_x_dq3_15);
+    let vd7_y_dq3_1 = kernel::mul_addf(-A7, u6_xx_dq3, vd6_x_dq3);
+    let dtau6_dq3_7 = kernel::mul_addf(MY6R, vd6_x_dq3, dtau6_dq3_6);
+    let dtau6_dq3_8 = kernel::mul_addf(A7, fi7_z_dq3, -dtau6_dq3_7);
+    let dtau6_dq3_9 = kernel::mul_addf(s7, ni7_x_dq3, dtau6_dq3_8);
+    let dtau6_dq3 = kernel::mul_addf(c7, ni7_y_dq3, -dtau6_dq3_9);
+    let vd7_y_dq3_3 = c7 * vd7_y_dq3_2;
+    let vd7_y_dq3 = kernel::mul_addf(s7, vd7_y_dq3_1, -vd7_y_dq3_3);
+    let vd7_x_dq3_8 = kernel::mul_addf(MX7, vd7_y_dq3, vd7_x_dq3_7);
+    let vd7_x_dq3_9 = s7 * vd7_y_dq3_2;
+    let vd7_x_dq3 = kernel::mul_addf(c7, vd7_y_dq3_1, vd7_x_dq3_9);
+    let dtau7_dq3 = kernel::mul_addf(MY7, vd7_x_dq3, vd7_x_dq3_8);
+    let n6_y_dq3 = dtau7_dq3 + n6_y_dq3_9;
+    let n5_x_dq3 = kernel::mul_addf(s6, n6_y_dq3, -vd6_x_dq3_14);
+    let n5_y_dq3_1 = XZ5 * w4_y_dq3;
+    let n5_y_dq3_2 = kernel::mul_addf(-XX5R, w5_x_dq3, n5_y_dq3_1);
+    let n5_y_dq3_3 = kernel::mul_addf(XY5, w5_y_dq3, n5_y_dq3_2);
+    let n5_y_dq3_4 = YZ5 * wd4_y_dq3;
+    let n5_y_dq3_5 = kernel::mul_addf(w5_z, n5_y_dq3_3, n5_y_dq3_4);
+    let n5_y_dq3_6 = kernel::mul_addf(w5_x, vd6_x_dq3_3, n5_y_dq3_5);
+    let n5_y_dq3_7 = kernel::mul_addf(XY5, wd5_x_dq3, -n5_y_dq3_6);
+    let n5_y_dq3_8 = kernel::mul_addf(n5_y_6, w4_y_dq3, -n5_y_dq3_7);
+    let n5_y_dq3_9 = kernel::mul_addf(n5_x_10, w5_x_dq3, n5_y_dq3_8);
+    let n5_y_dq3_10 = kernel::mul_addf(MX5, vd5_z_dq3, n5_y_dq3_9);
+    let n5_y_dq3 = dtau6_dq3 + n5_y_dq3_10;
+    let dtau4_dq3_1 = XY4R * w4_x_dq3;
+    let dtau4_dq3_2 = w4_x * dtau4_dq3_1;
+    let dtau4_dq3_3 = kernel::mul_addf(wd3_x, ZZ4R, -dtau4_dq3_2);
+    let dtau4_dq3_4 = kernel::mul_addf(n4_x_1, w4_x_dq3, -dtau4_dq3_3);
+    let n4_x_dq3_2 = w4_z * dtau4_dq3_1;
+    let n4_x_dq3_3 = kernel::mul_addf(wd3_x, XZ4, n4_x_dq3_2);
+    let dtau4_dq3_5 = w3_x * XZ4;
+    let dtau4_dq3_6 = kernel::mul_addf(-XX4R, w4_x_dq3, dtau4_dq3_5);
+    let dtau4_dq3_7 = kernel::mul_addf(XY4R, w4_y_dq3, dtau4_dq3_6);
+    let dtau4_dq3_8 = kernel::mul_addf(w4_y, dtau4_dq3_7, -dtau4_dq3_4);
+    let dtau4_dq3_9 = kernel::mul_addf(XZ4, wd4_x_dq3, dtau4_dq3_8);
+    let dtau4_dq3_10 = kernel::mul_addf(n4_y_5, w4_y_dq3, dtau4_dq3_9);
+    let dtau4_dq3_11 = kernel::mul_addf(MX4R, vd4_y_dq3, dtau4_dq3_10);
+    let dtau4_dq3_12 = kernel::mul_addf(MY4R, vd4_x_dq3, dtau4_dq3_11);
+    let dtau4_dq3_13 = kernel::mul_addf(A4, f5_z_dq3, dtau4_dq3_12);
+    let dtau4_dq3_14 = kernel::mul_addf(c5, n5_y_dq3, dtau4_dq3_13);
+    let dtau4_dq3_15 = kernel::mul_addf(D5, u4_xx_dq3_3, dtau4_dq3_14);
+    let dtau4_dq3 = kernel::mul_addf(s5, n5_x_dq3, -dtau4_dq3_15);
+    let n3_y_dq3 = dtau4_dq3 + vd4_z_dq3_9;
+    let n4_x_dq3_1 = kernel::mul_addf(s3, n3_y_dq3, -vd4_z_dq3_1);
+    let f2_x_dq3_1 = c3 * n3_y_dq3;
+    let dtau2_dq3_1 = kernel::mul_addf(D3, f2_x_dq3, f2_x_dq3_1);
+    let n4_x_dq3_4 = w3_x * ZZ4R;
+    let n4_x_dq3_5 = kernel::mul_addf(XZ4, w4_x_dq3, -n4_x_dq3_4);
+    let n4_x_dq3_6 = kernel::mul_addf(w4_y, n4_x_dq3_5, n4_x_dq3_3);
+    let n4_x_dq3_7 = kernel::mul_addf(w3_x, n4_x_1, -n4_x_dq3_6);
+    let n4_x_dq3_8 = kernel::mul_addf(n4_x_7, w4_y_dq3, -n4_x_dq3_7);
+    let n4_x_dq3_9 = kernel::mul_addf(MY4R, vd4_z_dq3, n4_x_dq3_8);
+    let n4_x_dq3_10 = kernel::mul_addf(XX4R, wd4_x_dq3, n4_x_dq3_9);
+    let n4_x_dq3_11 = kernel::mul_addf(XY4R, wd4_y_dq3, -n4_x_dq3_10);
+    let n4_x_dq3_12 = kernel::mul_addf(s5, n5_y_dq3, -n4_x_dq3_11);
+    let n4_x_dq3_13 = kernel::mul_addf(D5, u4_zx_dq3_2, n4_x_dq3_12);
+    let n4_x_dq3 = kernel::mul_addf(c5, n5_x_dq3, n4_x_dq3_13);
+    let dtau5_dq3_1 = ZZ5R * wd4_y_dq3;
+    let dtau5_dq3_2 = kernel::mul_addf(w5_x, vd6_x_dq3_5, dtau5_dq3_1);
+    let dtau5_dq3_3 = kernel::mul_addf(n5_x_3, w5_x_dq3, dtau5_dq3_2);
+    let dtau5_dq3_4 = kernel::mul_addf(w5_y, n5_y_dq3_3, -dtau5_dq3_3);
+    let dtau5_dq3_5 = kernel::mul_addf(XZ5, wd5_x_dq3, dtau5_dq3_4);
+    let dtau5_dq3_6 = kernel::mul_addf(YZ5, wd5_y_dq3, -dtau5_dq3_5);
+    let dtau5_dq3_7 = kernel::mul_addf(n5_y_6, w5_y_dq3, -dtau5_dq3_6);
+    let dtau5_dq3_8 = kernel::mul_addf(MX5, vd5_y_dq3, dtau5_dq3_7);
+    let dtau5_dq3_9 = kernel::mul_addf(MY5R, vd5_x_dq3, dtau5_dq3_8);
+    let dtau5_dq3_10 = kernel::mul_addf(s6, n6_x_dq3, -dtau5_dq3_9);
+    let dtau5_dq3 = kernel::mul_addf(c6, n6_y_dq3, dtau5_dq3_10);
+    let n4_y_dq3_1 = w4_x * n4_x_dq3_5;
+    let n4_y_dq3_2 = kernel::mul_addf(w4_z, dtau4_dq3_7, n4_y_dq3_1);
+    let n4_y_dq3_3 = kernel::mul_addf(n4_x_7, w4_x_dq3, n4_y_dq3_2);
+    let n4_y_dq3_4 = kernel::mul_addf(MX4R, vd4_z_dq3, -n4_y_dq3_3);
+    let n4_y_dq3_5 = kernel::mul_addf(XY4R, wd4_x_dq3, -n4_y_dq3_4);
+    let n4_y_dq3_6 = kernel::mul_addf(w3_x, n4_y_5, -n4_y_dq3_5);
+    let n4_y_dq3_7 = kernel::mul_addf(A4, u4_zx_dq3_2, -n4_y_dq3_6);
+    let n4_y_dq3 = dtau5_dq3 - n4_y_dq3_7;
+    let n3_x_dq3_4 = kernel::mul_addf(s4, n4_y_dq3, -n3_x_dq3_3);
+    let dtau3_dq3_6 = kernel::mul_addf(c4, n4_y_dq3, dtau3_dq3_5);
+    let n3_x_dq3 = kernel::mul_addf(c4, n4_x_dq3, n3_x_dq3_4);
+    let dtau3_dq3 = kernel::mul_addf(s4, n4_x_dq3, -dtau3_dq3_6);
+    let n2_x_dq3 = kernel::mul_addf(c3, n3_x_dq3, -n4_x_dq3_1);
+    let dtau2_dq3_2 = kernel::mul_addf(s3, n3_x_dq3, dtau2_dq3_1);
+    let dtau1_dq3_1 = c2 * dtau3_dq3;
+    let dtau1_dq3 = kernel::mul_addf(s2, n2_x_dq3, -dtau1_dq3_1);
+    let dtau2_dq3_3 = kernel::mul_addf(s3, n3_y, dtau2_dq3_2);
+    let dtau2_dq3 = kernel::mul_addf(c3, n3_x, -dtau2_dq3_3);
+    let wd4_x_dqd3 = kernel::mul_addf(c4, qd4, w4_x_dq3);
+    let wd4_y_dqd3 = kernel::mul_addf(s4, qd4, w4_y_dq3);
+    let dtau4_dqd3_3 = kernel::mul_addf(-XZ4, wd4_x_dqd3, n4_x_dq3_4);
+    let n2_x_3 = qdd2 * XZ2;
+    let n2_x_4 = kernel::mul_addf(wd2_x, XX2R, -n2_x_3);
+    let n2_x_5 = kernel::mul_addf(D3, n2_x_2, -n2_x_4);
+    let n2_x_6 = kernel::mul_addf(s3, n3_y, n2_x_5);
+    let n2_x = kernel::mul_addf(c3, n3_x, -n2_x_6);
+    let w3_y_dq2 = w2_y * s3;
+    let wd3_x_dq2_1 = qd3 * w3_y_dq2;
+    let wd3_x_dq2 = kernel::mul_addf(c3, wd2_y, -wd3_x_dq2_1);
+    let w3_x_dq2 = w2_y * c3;
+    let w4_y_dq2_1 = w2_x * c4;
+    let w4_y_dq2 = kernel::mul_addf(s4, w3_x_dq2, -w4_y_dq2_1);
+    let wd4_x_dq2_1 = wd2_x * s4;
+    let wd4_x_dq2_2 = kernel::mul_addf(-qd4, w4_y_dq2, wd4_x_dq2_1);
+    let wd4_x_dq2 = kernel::mul_addf(c4, wd3_x_dq2, wd4_x_dq2_2);
+    let w4_x_dq2_1 = w2_x * s4;
+    let w4_x_dq2 = kernel::mul_addf(c4, w3_x_dq2, w4_x_dq2_1);
+    let w5_y_dq2_1 = c5 * w3_y_dq2;
+    let w5_y_dq2 = kernel::mul_addf(s5, w4_x_dq2, w5_y_dq2_1);
+    let wd3_y_dq2_1 = qd3 * w3_x_dq2;
+    let wd3_y_dq2 = kernel::mul_addf(s3, wd2_y, wd3_y_dq2_1);
+    let wd5_x_dq2_1 = s5 * wd3_y_dq2;
+    let wd5_x_dq2_2 = kernel::mul_addf(qd5, w5_y_dq2, wd5_x_dq2_1);
+    let wd5_x_dq2 = kernel::mul_addf(c5, wd4_x_dq2, -wd5_x_dq2_2);
+    let w5_x_dq2_1 = s5 * w3_y_dq2;
+    let w5_x_dq2 = kernel::mul_addf(c5, w4_x_dq2, -w5_x_dq2_1);
+    let w6_y_dq2_1 = c6 * w4_y_dq2;
+    let w6_y_dq2 = kernel::mul_addf(s6, w5_x_dq2, w6_y_dq2_1);
+    let wd4_y_dq2_1 = wd2_x * c4;
+    let wd4_y_dq2_2 = kernel::mul_addf(-qd4, w4_x_dq2, wd4_y_dq2_1);
+    let wd4_y_dq2 = kernel::mul_addf(s4, wd3_x_dq2, -wd4_y_dq2_2);
+    let wd6_x_dq2_1 = s6 * wd4_y_dq2;
+    let wd6_x_dq2_2 = kernel::mul_addf(qd6, w6_y_dq2, wd6_x_dq2_1);
+    let wd6_x_dq2 = kernel::mul_addf(c6, wd5_x_dq2, -wd6_x_dq2_2);
+    let w6_x_dq2_1 = s6 * w4_y_dq2;
+    let w6_x_dq2 = kernel::mul_addf(c6, w5_x_dq2, -w6_x_dq2_1);
+    let w7_y_dq2_1 = c7 * w5_y_dq2;
+    let w7_y_dq2 = kernel::mul_addf(s7, w6_x_dq2, -w7_y_dq2_1);
+    let wd5_y_dq2_1 = c5 * wd3_y_dq2;
+    let wd5_y_dq2_2 = kernel::mul_addf(qd5, w5_x_dq2, wd5_y_dq2_1);
+    let wd5_y_dq2 = kernel::mul_addf(s5, wd4_x_dq2, wd5_y_dq2_2);
+    let wd7_x_dq2_1 = s7 * wd5_y_dq2;
+    let wd7_x_dq2_2 = kernel::mul_addf(-qd7, w7_y_dq2, wd7_x_dq2_1);
+    let wd7_x_dq2 = kernel::mul_addf(c7, wd6_x_dq2, wd7_x_dq2_2);
+    let w7_x_dq2_1 = s7 * w5_y_dq2;
+    let w7_x_dq2 = kernel::mul_addf(c7, w6_x_dq2, w7_x_dq2_1);
+    let wd6_y_dq2_1 = YZ7 * w6_y_dq2;
+    let wd6_y_dq2_2 = kernel::mul_addf(XY7, w7_x_dq2, wd6_y_dq2_1);
+    let wd6_y_dq2_3 = c6 * wd4_y_dq2;
+    let wd6_y_dq2_4 = kernel::mul_addf(qd6, w6_x_dq2, wd6_y_dq2_3);
+    let wd6_y_dq2 = kernel::mul_addf(s6, wd5_x_dq2, wd6_y_dq2_4);
+    let wd7_y_dq2_1 = XZ7 * wd6_y_dq2;
+    let wd7_y_dq2_2 = kernel::mul_addf(w7_z, wd6_y_dq2_2, wd7_y_dq2_1);
+    let wd7_y_dq2_3 = kernel::mul_addf(XX7R, wd7_x_dq2, wd7_y_dq2_2);
+    let wd7_y_dq2_4 = c7 * wd5_y_dq2;
+    let wd7_y_dq2_5 = kernel::mul_addf(-qd7, w7_x_dq2, wd7_y_dq2_4);
+    let wd7_y_dq2 = kernel::mul_addf(s7, wd6_x_dq2, -wd7_y_dq2_5);
+    let u3_xx_dq2_1 = kernel::mul_addf(XY7, wd7_y_dq2, -wd7_y_dq2_3);
+    let u3_xx_dq2_2 = ZZ7 * w6_y_dq2;
+    let u3_xx_dq2_3 = kernel::mul_addf(XZ7, w7_x_dq2, u3_xx_dq2_2);
+    let u3_xx_dq2_4 = kernel::mul_addf(YZ7, w7_y_dq2, -u3_xx_dq2_3);
+    let u3_xx_dq2_5 = kernel::mul_addf(w7_y, u3_xx_dq2_4, u3_xx_dq2_1);
+    let u3_xx_dq2_6 = kernel::mul_addf(u3_zx_2, w6_y_dq2, -u3_xx_dq2_5);
+    let u3_xx_dq2_7 = kernel::mul_addf(ni7_x_7, w7_y_dq2, -u3_xx_dq2_6);
+    let u3_xx_dq2_8 = w3_y * w3_y_dq2;
+    let u3_xx_dq2_9 = w2_x * w3_z;
+    let u3_xx_dq2_10 = 2.0 * u3_xx_dq2_9;
+    let u3_xx_dq2 = kernel::mul_addf(2.0, u3_xx_dq2_8, -u3_xx_dq2_10);
+    let u2_zx_2 = c3 * u2_zx_1;
+    let vd3_y_dq2_1 = s3 * u2_zx_1;
+    let u2_zx = kernel::mul_addf(qd2, w2_x, -wd2_y);
+    let u3_zx_dq2_1 = D3 * u2_zx;
+    let u3_zx_dq2_2 = kernel::mul_addf(-s3, u3_zx_dq2_1, u2_zx_2);
+    let vd3_y_dq2 = kernel::mul_addf(c3, u3_zx_dq2_1, vd3_y_dq2_1);
+    let u3_zx_dq2_3 = kernel::mul_addf(A4, u3_xx_dq2, -u3_zx_dq2_2);
+    let fi3_x_dq2 = MX3R * u3_xx_dq2;
+    let u3_zx_dq2_4 = w3_z * w3_x_dq2;
+    let u3_zx_dq2_5 = kernel::mul_addf(w2_x, w3_x, -u3_zx_dq2_4);
+    let u3_zx_dq2 = wd3_y_dq2 - u3_zx_dq2_5;
+    let vd4_x_dq2_1 = kernel::mul_addf(-A4, u3_zx_dq2, vd3_z_dq2);
+    let vd4_x_dq2_2 = s4 * vd4_x_dq2_1;
+    let vd4_x_dq2 = kernel::mul_addf(c4, u3_zx_dq2_3, -vd4_x_dq2_2);
+    let vd4_y_dq2_1 = c4 * vd4_x_dq2_1;
+    let vd4_y_dq2 = kernel::mul_addf(s4, u3_zx_dq2_3, vd4_y_dq2_1);
+    let u4_xx_dq2_1 = w4_y * w4_y_dq2;
+    let u4_xx_dq2_2 = w4_z * w3_y_dq2;
+    let u4_xx_dq2_3 = 2.0 * u4_xx_dq2_2;
+    let u4_xx_dq2 = kernel::mul_addf(2.0, u4_xx_dq2_1, u4_xx_dq2_3);
+    let u4_xy_dq2_1 = w4_x * w4_y_dq2;
+    let u4_xy_dq2_2 = kernel::mul_addf(w4_y, w4_x_dq2, u4_xy_dq2_1);
+    let u4_xy_dq2 = wd3_y_dq2 - u4_xy_dq2_2;
+    let u4_yx_dq2 = wd3_y_dq2 + u4_xy_dq2_2;
+    let u4_zx_dq2_1 = D5 * u4_xy_dq2;
+    let u4_zx_dq2_2 = kernel::mul_addf(A4, u4_xx_dq2, u4_zx_dq2_1);
+    let u4_zx_dq2_3 = vd4_x_dq2 - u4_zx_dq2_2;
+    let f4_x_dq2_3 = MY4R * u4_xy_dq2;
+    let f4_x_dq2_4 = kernel::mul_addf(MX4R, u4_xx_dq2, -f4_x_dq2_3);
+    let u4_zx_dq2_4 = w4_z * w4_x_dq2;
+    let u4_zx_dq2_5 = kernel::mul_addf(w4_x, w3_y_dq2, u4_zx_dq2_4);
+    let u4_zx_dq2 = wd4_y_dq2 - u4_zx_dq2_5;
+    let u3_yx_dq2_1 = kernel::mul_addf(w3_x, w3_y_dq2, wd2_x);
+    let u3_yx_dq2 = kernel::mul_addf(w3_y, w3_x_dq2, u3_yx_dq2_1);
+    let vd4_z_dq2 = kernel::mul_addf(A4, u3_yx_dq2, vd3_y_dq2);
+    let u4_zy_dq2_1 = kernel::mul_addf(A4, u4_zx_dq2, vd4_z_dq2);
+    let f4_z_dq2_1 = MX4R * u4_zx_dq2;
+    let u4_zy_dq2_2 = w4_z * w4_y_dq2;
+    let u4_zy_dq2_3 = kernel::mul_addf(w4_y, w3_y_dq2, u4_zy_dq2_2);
+    let u4_zy_dq2 = wd4_x_dq2 + u4_zy_dq2_3;
+    let vd5_x_dq2_1 = kernel::mul_addf(D5, u4_zy_dq2, -u4_zy_dq2_1);
+    let f4_z_dq2_2 = kernel::mul_addf(MY4R, u4_zy_dq2, f4_z_dq2_1);
+    let vd5_x_dq2_2 = s5 * vd5_x_dq2_1;
+    let vd5_x_dq2 = kernel::mul_addf(c5, u4_zx_dq2_3, -vd5_x_dq2_2);
+    let vd5_y_dq2_5 = c5 * vd5_x_dq2_1;
+    let vd5_y_dq2 = kernel::mul_addf(s5, u4_zx_dq2_3, vd5_y_dq2_5);
+    let u4_yy_dq2_1 = w4_x * w4_x_dq2;
+    let u4_yy_dq2 = kernel::mul_addf(2.0, u4_yy_dq2_1, u4_xx_dq2_3);
+    let vd5_z_dq2_1 = A4 * u4_yx_dq2;
+    let vd5_z_dq2_2 = kernel::mul_addf(-D5, u4_yy_dq2, vd5_z_dq2_1);
+    let vd5_z_dq2 = vd4_y_dq2 + vd5_z_dq2_2;
+    let f4_y_dq2_1 = MX4R * u4_yx_dq2;
+    let f4_y_dq2_2 = kernel::mul_addf(MY4R, u4_yy_dq2, f4_y_dq2_1);
+    let vd6_y_dq2_1 = c6 * vd5_z_dq2;
+    let vd6_y_dq2 = kernel::mul_addf(s6, vd5_x_dq2, vd6_y_dq2_1);
+    let u6_yx_dq2_1 = w6_x * w6_y_dq2;
+    let u6_yx_dq2_2 = kernel::mul_addf(w6_y, w6_x_dq2, u6_yx_dq2_1);
+    let u6_yx_dq2 = wd5_y_dq2 + u6_yx_dq2_2;
+    let u6_xy_dq2 = wd5_y_dq2 - u6_yx_dq2_2;
+    let u7_yy_dq2_1 = MY6R * u6_xy_dq2;
+    let vd7_z_dq2 = kernel::mul_addf(-A7, u6_yx_dq2, vd6_y_dq2);
+    let ni7_x_dq2 = kernel::mul_addf(MY7, vd7_z_dq2, -u3_xx_dq2_7);
+    let f6_y_dq2_1 = MX6R * u6_yx_dq2;
+    let vd6_x_dq2_1 = XY6R * w6_x_dq2;
+    let vd6_x_dq2_2 = ZZ6R * wd5_y_dq2;
+    let vd6_x_dq2_3 = kernel::mul_addf(-w6_x, vd6_x_dq2_1, vd6_x_dq2_2);
+    let vd6_x_dq2_4 = kernel::mul_addf(ni7_y_1, w6_x_dq2, -vd6_x_dq2_3);
+    let vd6_x_dq2_5 = XX6R * w6_x_dq2;
+    let vd6_x_dq2_6 = kernel::mul_addf(-XY6R, w6_y_dq2, vd6_x_dq2_5);
+    let vd6_x_dq2_7 = kernel::mul_addf(w6_y, vd6_x_dq2_6, vd6_x_dq2_4);
+    let vd6_x_dq2_8 = kernel::mul_addf(w6_z_2, w6_y_dq2, vd6_x_dq2_7);
+    let vd6_x_dq2_9 = kernel::mul_addf(MX6R, vd6_y_dq2, vd6_x_dq2_8);
+    let vd6_x_dq2_10 = s6 * vd5_z_dq2;
+    let vd6_x_dq2 = kernel::mul_addf(c6, vd5_x_dq2, -vd6_x_dq2_10);
+    let u7_zx_dq2_1 = kernel::mul_addf(MY6R, vd6_x_dq2, vd6_x_dq2_9);
+    let u7_zx_dq2_2 = w7_z * w7_x_dq2;
+    let u7_zx_dq2_3 = kernel::mul_addf(w7_x, w6_y_dq2, u7_zx_dq2_2);
+    let u7_zx_dq2 = wd7_y_dq2 - u7_zx_dq2_3;
+    let u7_zy_dq2_1 = MX7 * u7_zx_dq2;
+    let u7_zy_dq2_2 = w7_z * w7_y_dq2;
+    let u7_zy_dq2_3 = kernel::mul_addf(w7_y, w6_y_dq2, u7_zy_dq2_2);
+    let u7_zy_dq2 = wd7_x_dq2 + u7_zy_dq2_3;
+    let fi7_z_dq2 = kernel::mul_addf(MY7, u7_zy_dq2, u7_zy_dq2_1);
+    let ni7_y_dq2_1 = kernel::mul_addf(A7, fi7_z_dq2, u7_zx_dq2_1);
+    let ni7_y_dq2_2 = kernel::mul_addf(s7, ni7_x_dq2, -ni7_y_dq2_1);
+    let ni7_y_dq2_3 = YZ7 * wd6_y_dq2;
+    let ni7_y_dq2_4 = kernel::mul_addf(XY7, wd7_x_dq2, ni7_y_dq2_3);
+    let ni7_y_dq2_5 = XZ7 * w6_y_dq2;
+    let ni7_y_dq2_6 = kernel::mul_addf(XX7R, w7_x_dq2, ni7_y_dq2_5);
+    let ni7_y_dq2_7 = kernel::mul_addf(XY7, w7_y_dq2, -ni7_y_dq2_6);
+    let ni7_y_dq2_8 = kernel::mul_addf(w7_z, ni7_y_dq2_7, ni7_y_dq2_4);
+    let ni7_y_dq2_9 = kernel::mul_addf(w7_x, u3_xx_dq2_4, -ni7_y_dq2_8);
+    let ni7_y_dq2_10 = kernel::mul_addf(u7_xy_5, w6_y_dq2, -ni7_y_dq2_9);
+    let ni7_y_dq2_11 = kernel::mul_addf(ni7_x_7, w7_x_dq2, -ni7_y_dq2_10);
+    let ni7_y_dq2 = kernel::mul_addf(MX7, vd7_z_dq2, ni7_y_dq2_11);
+    let dtau6_dq2 = kernel::mul_addf(c7, ni7_y_dq2, -ni7_y_dq2_2);
+    let n5_y_dq2_1 = YZ5 * wd4_y_dq2;
+    let n5_y_dq2_2 = kernel::mul_addf(XY5, wd5_x_dq2, -n5_y_dq2_1);
+    let n5_y_dq2_3 = XZ5 * w4_y_dq2;
+    let n5_y_dq2_4 = kernel::mul_addf(-XX5R, w5_x_dq2, n5_y_dq2_3);
+    let n5_y_dq2_5 = kernel::mul_addf(XY5, w5_y_dq2, n5_y_dq2_4);
+    let n5_y_dq2_6 = kernel::mul_addf(w5_z, n5_y_dq2_5, -n5_y_dq2_2);
+    let n5_y_dq2_7 = ZZ5R * w4_y_dq2;
+    let n5_y_dq2_8 = kernel::mul_addf(-XZ5, w5_x_dq2, n5_y_dq2_7);
+    let n5_y_dq2_9 = kernel::mul_addf(YZ5, w5_y_dq2, n5_y_dq2_8);
+    let n5_y_dq2_10 = kernel::mul_addf(w5_x, n5_y_dq2_9, n5_y_dq2_6);
+    let n5_y_dq2_11 = kernel::mul_addf(n5_y_6, w4_y_dq2, n5_y_dq2_10);
+    let n5_y_dq2_12 = kernel::mul_addf(n5_x_10, w5_x_dq2, n5_y_dq2_11);
+    let n5_y_dq2_13 = kernel::mul_addf(MX5, vd5_z_dq2, -n5_y_dq2_12);
+    let n5_y_dq2 = dtau6_dq2 + n5_y_dq2_13;
+    let u7_xx_dq2_1 = ZZ4R * w3_y_dq2;
+    let u7_xx_dq2_2 = kernel::mul_addf(XZ4, w4_x_dq2, u7_xx_dq2_1);
+    let u7_xx_dq2_3 = XY4R * w4_x_dq2;
+    let u7_xx_dq2_4 = XZ4 * wd3_y_dq2;
+    let u7_xx_dq2_5 = kernel::mul_addf(w4_z, u7_xx_dq2_3, u7_xx_dq2_4);
+    let u7_xx_dq2_6 = kernel::mul_addf(w4_y, u7_xx_dq2_2, u7_xx_dq2_5);
+    let u7_xx_dq2_7 = kernel::mul_addf(n4_x_1, w3_y_dq2, u7_xx_dq2_6);
+    let u7_xx_dq2_8 = kernel::mul_addf(XX4R, wd4_x_dq2, u7_xx_dq2_7);
+    let u7_xx_dq2_9 = kernel::mul_addf(XY4R, wd4_y_dq2, -u7_xx_dq2_8);
+    let u7_xx_dq2_10 = kernel::mul_addf(n4_x_7, w4_y_dq2, -u7_xx_dq2_9);
+    let u7_xx_dq2_11 = kernel::mul_addf(MY4R, vd4_z_dq2, -u7_xx_dq2_10);
+    let u7_xx_dq2_12 = kernel::mul_addf(s5, n5_y_dq2, u7_xx_dq2_11);
+    let dtau5_dq2_1 = w4_x * u7_xx_dq2_2;
+    let dtau5_dq2_2 = kernel::mul_addf(XY4R, wd4_x_dq2, dtau5_dq2_1);
+    let dtau4_dq2_11 = ZZ4R * wd3_y_dq2;
+    let dtau4_dq2_12 = kernel::mul_addf(-w4_x, u7_xx_dq2_3, dtau4_dq2_11);
+    let dtau4_dq2_13 = kernel::mul_addf(n4_x_1, w4_x_dq2, -dtau4_dq2_12);
+    let dtau4_dq2_14 = kernel::mul_addf(XZ4, wd4_x_dq2, -dtau4_dq2_13);
+    let u7_xx_dq2_13 = w7_y * w7_y_dq2;
+    let u7_xx_dq2_14 = w7_z * w6_y_dq2;
+    let u7_xx_dq2_15 = 2.0 * u7_xx_dq2_14;
+    let u7_xx_dq2 = kernel::mul_addf(2.0, u7_xx_dq2_13, u7_xx_dq2_15);
+    let u7_xy_dq2_1 = w7_x * w7_y_dq2;
+    let u7_xy_dq2_2 = kernel::mul_addf(w7_y, w7_x_dq2, u7_xy_dq2_1);
+    let u7_xy_dq2 = wd6_y_dq2 - u7_xy_dq2_2;
+    let fi7_x_dq2_1 = MY7 * u7_xy_dq2;
+    let fi7_x_dq2 = kernel::mul_addf(MX7, u7_xx_dq2, -fi7_x_dq2_1);
+    let u7_yx_dq2 = wd6_y_dq2 + u7_xy_dq2_2;
+    let fi7_y_dq2_1 = MX7 * u7_yx_dq2;
+    let u6_xx_dq2_1 = w6_y * w6_y_dq2;
+    let u6_xx_dq2_2 = w6_z * w5_y_dq2;
+    let u6_xx_dq2_3 = 2.0 * u6_xx_dq2_2;
+    let u6_xx_dq2 = kernel::mul_addf(2.0, u6_xx_dq2_1, u6_xx_dq2_3);
+    let u7_yy_dq2_2 = kernel::mul_addf(MX6R, u6_xx_dq2, -u7_yy_dq2_1);
+    let vd5_y_dq2_4 = kernel::mul_addf(A7, u6_xx_dq2, vd6_x_dq2);
+    let u7_yy_dq2_3 = kernel::mul_addf(c7, fi7_x_dq2, u7_yy_dq2_2);
+    let u6_zx_dq2_1 = s7 * fi7_x_dq2;
+    let u7_yy_dq2_4 = w7_x * w7_x_dq2;
+    let u7_yy_dq2 = kernel::mul_addf(2.0, u7_yy_dq2_4, u7_xx_dq2_15);
+    let fi7_y_dq2 = kernel::mul_addf(MY7, u7_yy_dq2, fi7_y_dq2_1);
+    let f6_x_dq2 = kernel::mul_addf(s7, fi7_y_dq2, -u7_yy_dq2_3);
+    let u6_zx_dq2_2 = kernel::mul_addf(c7, fi7_y_dq2, u6_zx_dq2_1);
+    let u6_yy_dq2_1 = w6_x * w6_x_dq2;
+    let u6_yy_dq2 = kernel::mul_addf(2.0, u6_yy_dq2_1, u6_xx_dq2_3);
+    let f6_y_dq2_2 = kernel::mul_addf(MY6R, u6_yy_dq2, f6_y_dq2_1);
+    let f6_y_dq2 = fi7_z_dq2 - f6_y_dq2_2;
+    let u5_xx_dq2_1 = w5_y * w5_y_dq2;
+    let u5_xx_dq2_2 = w5_z * w4_y_dq2;
+    let u5_xx_dq2_3 = 2.0 * u5_xx_dq2_2;
+    let u5_xx_dq2 = kernel::mul_addf(2.0, u5_xx_dq2_1, u5_xx_dq2_3);
+    let u5_xy_dq2_1 = w5_x * w5_y_dq2;
+    let u5_xy_dq2_2 = kernel::mul_addf(w5_y, w5_x_dq2, u5_xy_dq2_1);
+    let u5_xy_dq2 = wd4_y_dq2 + u5_xy_dq2_2;
+    let f5_x_dq2_1 = MY5R * u5_xy_dq2;
+    let f5_x_dq2_2 = kernel::mul_addf(MX5, u5_xx_dq2, f5_x_dq2_1);
+    let f5_x_dq2_3 = kernel::mul_addf(s6, f6_y_dq2, f5_x_dq2_2);
+    let f5_x_dq2 = kernel::mul_addf(c6, f6_x_dq2, -f5_x_dq2_3);
+    let u5_yx_dq2 = wd4_y_dq2 - u5_xy_dq2_2;
+    let u6_zy_dq2_1 = MX5 * u5_yx_dq2;
+    let u6_zx_dq2_3 = w6_z * w6_x_dq2;
+    let u6_zx_dq2_4 = kernel::mul_addf(w6_x, w5_y_dq2, u6_zx_dq2_3);
+    let u6_zx_dq2 = wd6_y_dq2 - u6_zx_dq2_4;
+    let u5_yy_dq2_1 = w5_x * w5_x_dq2;
+    let u5_yy_dq2 = kernel::mul_addf(2.0, u5_yy_dq2_1, u5_xx_dq2_3);
+    let u6_zy_dq2_2 = kernel::mul_addf(-MY5R, u5_yy_dq2, u6_zy_dq2_1);
+    let u6_zy_dq2_3 = kernel::mul_addf(MX6R, u6_zx_dq2, u6_zy_dq2_2);
+    let vd7_y_dq2_1 = kernel::mul_addf(A7, u6_zx_dq2, vd5_y_dq2);
+    let u6_zy_dq2_4 = w6_z * w6_y_dq2;
+    let u6_zy_dq2_5 = kernel::mul_addf(w6_y, w5_y_dq2, u6_zy_dq2_4);
+    let u6_zy_dq2 = wd6_x_dq2 + u6_zy_dq2_5;
+    let f5_y_dq2_1 = kernel::mul_addf(MY6R, u6_zy_dq2, u6_zy_dq2_3);
+    let f5_y_dq2 = u6_zx_dq2_2 + f5_y_dq2_1;
+    let vd5_y_dq2_1 = c5 * f5_y_dq2;
+    let vd5_y_dq2_2 = kernel::mul_addf(s5, f5_x_dq2, vd5_y_dq2_1);
+    let vd5_y_dq2_3 = kernel::mul_addf(D5, vd5_y_dq2_2, -u7_xx_dq2_12);
+    let f4_z_dq2 = vd5_y_dq2_2 + f4_z_dq2_2;
+    let f4_x_dq2_1 = s5 * f5_y_dq2;
+    let f4_x_dq2_2 = kernel::mul_addf(c5, f5_x_dq2, -f4_x_dq2_1);
+    let f4_x_dq2 = f4_x_dq2_2 - f4_x_dq2_4;
+    let f3_y_dq2 = kernel::mul_addf(MX3R, u3_yx_dq2, -f4_z_dq2);
+    let vd7_y_dq2_2 = c7 * vd7_y_dq2_1;
+    let vd7_y_dq2 = kernel::mul_addf(s7, vd5_y_dq2_4, -vd7_y_dq2_2);
+    let vd7_x_dq2_9 = s7 * vd7_y_dq2_1;
+    let vd7_x_dq2 = kernel::mul_addf(c7, vd5_y_dq2_4, vd7_x_dq2_9);
+    let vd7_x_dq2_1 = ZZ7 * wd6_y_dq2;
+    let vd7_x_dq2_2 = kernel::mul_addf(-w7_x, wd6_y_dq2_2, vd7_x_dq2_1);
+    let vd7_x_dq2_3 = kernel::mul_addf(XZ7, wd7_x_dq2, vd7_x_dq2_2);
+    let vd7_x_dq2_4 = kernel::mul_addf(YZ7, wd7_y_dq2, -vd7_x_dq2_3);
+    let vd7_x_dq2_5 = kernel::mul_addf(u3_zx_2, w7_x_dq2, vd7_x_dq2_4);
+    let vd7_x_dq2_6 = kernel::mul_addf(w7_y, ni7_y_dq2_7, -vd7_x_dq2_5);
+    let vd7_x_dq2_7 = kernel::mul_addf(u7_xy_5, w7_y_dq2, vd7_x_dq2_6);
+    let vd7_x_dq2_8 = kernel::mul_addf(MX7, vd7_y_dq2, -vd7_x_dq2_7);
+    let dtau7_dq2 = kernel::mul_addf(MY7, vd7_x_dq2, vd7_x_dq2_8);
+    let n6_y_dq2_1 = ZZ6R * w5_y_dq2;
+    let n6_y_dq2_2 = w6_x * n6_y_dq2_1;
+    let n6_y_dq2_3 = kernel::mul_addf(wd6_x_1, w6_x_dq2, n6_y_dq2_2);
+    let n6_y_dq2_4 = kernel::mul_addf(w6_z, vd6_x_dq2_6, -n6_y_dq2_3);
+    let n6_y_dq2_5 = kernel::mul_addf(XY6R, wd6_x_dq2, -n6_y_dq2_4);
+    let n6_y_dq2_6 = kernel::mul_addf(w6_z_2, w5_y_dq2, -n6_y_dq2_5);
+    let n6_y_dq2_7 = kernel::mul_addf(MX6R, vd5_y_dq2, n6_y_dq2_6);
+    let n6_y_dq2_8 = kernel::mul_addf(A7, u6_zx_dq2_2, n6_y_dq2_7);
+    let n6_y_dq2 = dtau7_dq2 - n6_y_dq2_8;
+    let n6_x_dq2_12 = w6_y * n6_y_dq2_1;
+    let n6_x_dq2_13 = kernel::mul_addf(wd6_x_1, w6_y_dq2, n6_x_dq2_12);
+    let n6_x_dq2_14 = kernel::mul_addf(w6_z, vd6_x_dq2_1, n6_x_dq2_13);
+    let n6_x_dq2_15 = kernel::mul_addf(ni7_y_1, w5_y_dq2, n6_x_dq2_14);
+    let n6_x_dq2_16 = kernel::mul_addf(XX6R, wd6_x_dq2, n6_x_dq2_15);
+    let n6_x_dq2_17 = kernel::mul_addf(XY6R, wd6_y_dq2, -n6_x_dq2_16);
+    let n6_x_dq2_18 = kernel::mul_addf(MY6R, vd5_y_dq2, -n6_x_dq2_17);
+    let n6_x_dq2_19 = kernel::mul_addf(c7, ni7_x_dq2, n6_x_dq2_18);
+    let n6_x_dq2 = kernel::mul_addf(s7, ni7_y_dq2, n6_x_dq2_19);
+    let n6_x_dq2_1 = YZ5 * w4_y_dq2;
+    let n6_x_dq2_2 = kernel::mul_addf(XY5, w5_x_dq2, -n6_x_dq2_1);
+    let n6_x_dq2_3 = XZ5 * wd4_y_dq2;
+    let n6_x_dq2_4 = kernel::mul_addf(w5_z, n6_x_dq2_2, n6_x_dq2_3);
+    let n6_x_dq2_5 = kernel::mul_addf(XX5R, wd5_x_dq2, -n6_x_dq2_4);
+    let n6_x_dq2_6 = kernel::mul_addf(XY5, wd5_y_dq2, -n6_x_dq2_5);
+    let n6_x_dq2_7 = kernel::mul_addf(w5_y, n5_y_dq2_9, n6_x_dq2_6);
+    let n6_x_dq2_8 = kernel::mul_addf(n5_x_3, w4_y_dq2, n6_x_dq2_7);
+    let n6_x_dq2_9 = kernel::mul_addf(n5_x_10, w5_y_dq2, n6_x_dq2_8);
+    let n6_x_dq2_10 = kernel::mul_addf(MY5R, vd5_z_dq2, n6_x_dq2_9);
+    let n6_x_dq2_11 = kernel::mul_addf(s6, n6_y_dq2, n6_x_dq2_10);
+    let n5_x_dq2 = kernel::mul_addf(c6, n6_x_dq2, -n6_x_dq2_11);
+    let n4_x_dq2 = kernel::mul_addf(c5, n5_x_dq2, vd5_y_dq2_3);
+    let dtau5_dq2_11 = ZZ5R * wd4_y_dq2;
+    let dtau5_dq2_12 = kernel::mul_addf(w5_x, n6_x_dq2_2, dtau5_dq2_11);
+    let dtau5_dq2_13 = kernel::mul_addf(XZ5, wd5_x_dq2, -dtau5_dq2_12);
+    let dtau5_dq2_14 = kernel::mul_addf(YZ5, wd5_y_dq2, -dtau5_dq2_13);
+    let dtau5_dq2_15 = kernel::mul_addf(n5_x_3, w5_x_dq2, dtau5_dq2_14);
+    let dtau5_dq2_16 = kernel::mul_addf(w5_y, n5_y_dq2_5, -dtau5_dq2_15);
+    let dtau5_dq2_17 = kernel::mul_addf(n5_y_6, w5_y_dq2, dtau5_dq2_16);
+    let dtau5_dq2_18 = kernel::mul_addf(MX5, vd5_y_dq2, -dtau5_dq2_17);
+    let dtau5_dq2_19 = kernel::mul_addf(MY5R, vd5_x_dq2, dtau5_dq2_18);
+    let dtau5_dq2_20 = kernel::mul_addf(c6, n6_y_dq2, -dtau5_dq2_19);
+    let dtau5_dq2 = kernel::mul_addf(s6, n6_x_dq2, dtau5_dq2_20);
+    let u5_zx_dq2_1 = w5_z * w5_x_dq2;
+    let u5_zx_dq2_2 = kernel::mul_addf(w5_x, w4_y_dq2, u5_zx_dq2_1);
+    let u5_zx_dq2 = wd5_y_dq2 + u5_zx_dq2_2;
+    let u5_zy_dq2_1 = MX5 * u5_zx_dq2;
+    let u5_zy_dq2_2 = w5_z * w5_y_dq2;
+    let u5_zy_dq2_3 = kernel::mul_addf(w5_y, w4_y_dq2, u5_zy_dq2_2);
+    let u5_zy_dq2 = wd5_x_dq2 - u5_zy_dq2_3;
+    let f5_z_dq2_1 = kernel::mul_addf(MY5R, u5_zy_dq2, u5_zy_dq2_1);
+    let f5_z_dq2_2 = kernel::mul_addf(c6, f6_y_dq2, -f5_z_dq2_1);
+    let f5_z_dq2 = kernel::mul_addf(s6, f6_x_dq2, f5_z_dq2_2);
+    let f4_y_dq2 = f5_z_dq2 - f4_y_dq2_2;
+    let f3_x_dq2_1 = kernel::mul_addf(s4, f4_y_dq2, fi3_x_dq2);
+    let f3_x_dq2 = kernel::mul_addf(c4, f4_x_dq2, -f3_x_dq2_1);
+    let dtau4_dq2_3 = c4 * f4_y_dq2;
+    let dtau4_dq2_4 = kernel::mul_addf(s4, f4_x_dq2, dtau4_dq2_3);
+    let dtau5_dq2_3 = XZ4 * w3_y_dq2;
+    let dtau5_dq2_4 = kernel::mul_addf(XX4R, w4_x_dq2, dtau5_dq2_3);
+    let dtau5_dq2_5 = kernel::mul_addf(XY4R, w4_y_dq2, -dtau5_dq2_4);
+    let dtau5_dq2_6 = kernel::mul_addf(w4_z, dtau5_dq2_5, dtau5_dq2_2);
+    let dtau5_dq2_7 = kernel::mul_addf(n4_x_7, w4_x_dq2, dtau5_dq2_6);
+    let dtau5_dq2_8 = kernel::mul_addf(MX4R, vd4_z_dq2, dtau5_dq2_7);
+    let dtau4_dq2_15 = kernel::mul_addf(w4_y, dtau5_dq2_5, dtau4_dq2_14);
+    let dtau4_dq2_16 = kernel::mul_addf(n4_y_5, w4_y_dq2, dtau4_dq2_15);
+    let dtau4_dq2_17 = kernel::mul_addf(MX4R, vd4_y_dq2, -dtau4_dq2_16);
+    let dtau4_dq2_18 = kernel::mul_addf(MY4R, vd4_x_dq2, dtau4_dq2_17);
+    let dtau4_dq2_19 = kernel::mul_addf(A4, f5_z_dq2, -dtau4_dq2_18);
+    let dtau4_dq2_20 = kernel::mul_addf(c5, n5_y_dq2, -dtau4_dq2_19);
+    let dtau4_dq2_21 = kernel::mul_addf(D5, f4_x_dq2_2, -dtau4_dq2_20);
+    let dtau4_dq2 = kernel::mul_addf(s5, n5_x_dq2, -dtau4_dq2_21);
+    let dtau5_dq2_9 = kernel::mul_addf(n4_y_5, w3_y_dq2, dtau5_dq2_8);
+    let dtau5_dq2_10 = kernel::mul_addf(A4, vd5_y_dq2_2, dtau5_dq2_9);
+    let n4_y_dq2 = dtau5_dq2 + dtau5_dq2_10;
+    let dtau3_dq2_1 = w2_x * XZ3;
+    let dtau3_dq2_2 = kernel::mul_addf(XX3R, w3_x_dq2, dtau3_dq2_1);
+    let dtau3_dq2_3 = wd2_x * ZZ3R;
+    let dtau3_dq2_4 = kernel::mul_addf(-w3_y, dtau3_dq2_2, dtau3_dq2_3);
+    let dtau3_dq2_5 = kernel::mul_addf(XZ3, wd3_x_dq2, dtau3_dq2_4);
+    let dtau3_dq2_6 = kernel::mul_addf(n3_y_5, w3_y_dq2, -dtau3_dq2_5);
+    let dtau3_dq2_7 = kernel::mul_addf(MX3R, vd3_y_dq2, -dtau3_dq2_6);
+    let dtau3_dq2_8 = kernel::mul_addf(A4, f4_z_dq2, -dtau3_dq2_7);
+    let dtau3_dq2_9 = kernel::mul_addf(c4, n4_y_dq2, -dtau3_dq2_8);
+    let dtau3_dq2 = kernel::mul_addf(s4, n4_x_dq2, dtau3_dq2_9);
+    let n3_x_dq2_6 = wd2_x * XZ3;
+    let dtau4_dq2_5 = w3_z * dtau3_dq2_2;
+    let n2_y_dq2_1 = w2_y * XX2R;
+    let n2_y_dq2 = kernel::mul_addf(qd2, n2_y_dq2_1, -dtau3_dq2);
+    let ni2_y_1 = c4 * n4_y;
+    let ni2_y_2 = qd2 * XZ2;
+    let ni2_y_3 = kernel::mul_addf(XX2R, w2_x, -ni2_y_2);
+    let n2_y_dqd2_1 = kernel::mul_addf(w2_x, ZZ2R, ni2_y_2);
+    let n2_y_dqd2_2 = ni2_y_3 - n2_y_dqd2_1;
+    let ni2_y = qd2 * ni2_y_3;
+    let n2_y_1 = kernel::mul_addf(wd3_z, ZZ3R, ni2_y);
+    let n2_y_2 = kernel::mul_addf(w3_y, n3_y_5, n2_y_1);
+    let n2_y_3 = kernel::mul_addf(wd3_x, XZ3, n2_y_2);
+    let n2_y_4 = kernel::mul_addf(vd3_y, MX3R, -n2_y_3);
+    let n2_y_5 = kernel::mul_addf(A4, f4_z, n2_y_4);
+    let n2_y_6 = kernel::mul_addf(c4, n4_y, -n2_y_5);
+    let n2_y = kernel::mul_addf(s4, n4_x, -n2_y_6);
+    let n3_x_dq2_1 = s2 * n2_y;
+    let n3_x_dq2_2 = kernel::mul_addf(c2, n2_y_dq2, n3_x_dq2_1);
+    let n3_x_dq2_3 = kernel::mul_addf(c2, n2_x, n3_x_dq2_2);
+    let n3_x_dq2_4 = w2_x * ZZ3R;
+    let n3_x_dq2_5 = kernel::mul_addf(XZ3, w3_x_dq2, n3_x_dq2_4);
+    let n3_x_dq2_7 = kernel::mul_addf(w3_y, n3_x_dq2_5, n3_x_dq2_6);
+    let n3_x_dq2_8 = kernel::mul_addf(XX3R, wd3_x_dq2, n3_x_dq2_7);
+    let dtau4_dq2_6 = kernel::mul_addf(w3_x, n3_x_dq2_5, dtau4_dq2_5);
+    let dtau4_dq2_7 = kernel::mul_addf(MX3R, vd3_z_dq2, dtau4_dq2_6);
+    let n3_x_dq2_9 = kernel::mul_addf(n3_x_4, w3_y_dq2, n3_x_dq2_8);
+    let n3_x_dq2_10 = kernel::mul_addf(s4, n4_y_dq2, -n3_x_dq2_9);
+    let n3_x_dq2 = kernel::mul_addf(c4, n4_x_dq2, -n3_x_dq2_10);
+    let dtau4_dq2_8 = kernel::mul_addf(w2_x, n3_y_5, -dtau4_dq2_7);
+    let dtau4_dq2_9 = kernel::mul_addf(n3_x_4, w3_x_dq2, -dtau4_dq2_8);
+    let dtau4_dq2_10 = kernel::mul_addf(A4, dtau4_dq2_4, dtau4_dq2_9);
+    let n3_y_dq2 = dtau4_dq2 + dtau4_dq2_10;
+    let wd3_x_dqd2 = kernel::mul_addf(-c3, qd3, w3_x_dq2);
+    let wd3_y_dqd2 = kernel::mul_addf(-s3, qd3, w3_y_dq2);
+    let dtau5_dqd2_1 = kernel::mul_addf(XX3R, wd3_x_dqd2, dtau3_dq2_1);
+    let dtau3_dqd2_1 = kernel::mul_addf(XZ3, wd3_x_dqd2, n3_x_dq2_4);
+    let ni2_x_dq2_1 = c3 * f3_y_dq2;
+    let ni2_x_dq2_2 = kernel::mul_addf(s3, f3_x_dq2, -ni2_x_dq2_1);
+    let dtau2_dq2_1 = s3 * f3_y_dq2;
+    let dtau2_dq2_2 = kernel::mul_addf(c3, f3_x_dq2, dtau2_dq2_1);
+    let ni2_x_dq2 = XX2R * wd2_y;
+    let dtau4_dq2_1 = kernel::mul_addf(D3, ni2_x_dq2_2, ni2_x_dq2);
+    let dtau4_dq2_2 = kernel::mul_addf(c3, n3_x_dq2, dtau4_dq2_1);
+    let n2_x_dq2 = kernel::mul_addf(s3, n3_y_dq2, -dtau4_dq2_2);
+    let dtau1_dq2 = kernel::mul_addf(s2, n2_x_dq2, -n3_x_dq2_3);
+    let w5_x_dq4 = w4_y * c5;
+    let w6_x_dq4_1 = w4_x * s6;
+    let w6_x_dq4 = kernel::mul_addf(c6, w5_x_dq4, w6_x_dq4_1);
+    let w5_y_dq4 = w4_y * s5;
+    let w7_x_dq4_1 = s7 * w5_y_dq4;
+    let w7_x_dq4 = kernel::mul_addf(c7, w6_x_dq4, w7_x_dq4_1);
+    let w6_y_dq4_1 = w4_x * c6;
+    let w6_y_dq4 = kernel::mul_addf(s6, w5_x_dq4, -w6_y_dq4_1);
+    let w7_y_dq4_1 = ZZ7 * w6_y_dq4;
+    let w7_y_dq4_2 = kernel::mul_addf(XZ7, w7_x_dq4, w7_y_dq4_1);
+    let w7_y_dq4_3 = c7 * w5_y_dq4;
+    let w7_y_dq4 = kernel::mul_addf(s7, w6_x_dq4, -w7_y_dq4_3);
+    let wd5_x_dq4_1 = kernel::mul_addf(YZ7, w7_y_dq4, -w7_y_dq4_2);
+    let wd5_x_dq4_2 = YZ7 * w6_y_dq4;
+    let wd5_x_dq4_3 = kernel::mul_addf(XY7, w7_x_dq4, wd5_x_dq4_2);
+    let wd5_x_dq4_4 = qd5 * w5_y_dq4;
+    let wd5_x_dq4 = kernel::mul_addf(wd4_y, c5, wd5_x_dq4_4);
+    let wd6_y_dq4_1 = wd4_x * c6;
+    let wd6_y_dq4_2 = kernel::mul_addf(qd6, w6_x_dq4, wd6_y_dq4_1);
+    let wd6_y_dq4 = kernel::mul_addf(s6, wd5_x_dq4, -wd6_y_dq4_2);
+    let wd6_x_dq4_1 = XZ7 * wd6_y_dq4;
+    let wd6_x_dq4_2 = kernel::mul_addf(-w7_z, wd5_x_dq4_3, wd6_x_dq4_1);
+    let wd6_x_dq4_3 = kernel::mul_addf(w7_y, wd5_x_dq4_1, wd6_x_dq4_2);
+    let wd6_x_dq4_4 = kernel::mul_addf(u3_zx_2, w6_y_dq4, -wd6_x_dq4_3);
+    let wd6_x_dq4_5 = wd4_x * s6;
+    let wd6_x_dq4_6 = kernel::mul_addf(qd6, w6_y_dq4, wd6_x_dq4_5);
+    let wd6_x_dq4 = kernel::mul_addf(c6, wd5_x_dq4, wd6_x_dq4_6);
+    let wd5_y_dq4_1 = qd5 * w5_x_dq4;
+    let wd5_y_dq4 = kernel::mul_addf(wd4_y, s5, -wd5_y_dq4_1);
+    let wd7_x_dq4_1 = s7 * wd5_y_dq4;
+    let wd7_x_dq4_2 = kernel::mul_addf(qd7, w7_y_dq4, wd7_x_dq4_1);
+    let wd7_x_dq4 = kernel::mul_addf(c7, wd6_x_dq4, wd7_x_dq4_2);
+    let wd7_y_dq4_1 = kernel::mul_addf(XX7R, wd7_x_dq4, -wd6_x_dq4_4);
+    let wd7_y_dq4_2 = c7 * wd5_y_dq4;
+    let wd7_y_dq4_3 = kernel::mul_addf(qd7, w7_x_dq4, wd7_y_dq4_2);
+    let wd7_y_dq4 = kernel::mul_addf(s7, wd6_x_dq4, -wd7_y_dq4_3);
+    let u4_xy_dq4_1 = kernel::mul_addf(XY7, wd7_y_dq4, -wd7_y_dq4_1);
+    let u4_xy_dq4_2 = kernel::mul_addf(ni7_x_7, w7_y_dq4, -u4_xy_dq4_1);
+    let vd5_x_dq4_1 = u4_xy_1 * K4;
+    let vd5_x_dq4_2 = kernel::mul_addf(-D5, u4_xy_dq4, vd5_x_dq4_1);
+    let vd5_x_dq4_3 = vd4_y - vd5_x_dq4_2;
+    let vd5_x_dq4_4 = A4 * u4_zy;
+    let vd5_x_dq4_5 = kernel::mul_addf(D5, u4_zx, vd5_x_dq4_4);
+    let f4_z_dq4_1 = u4_zy * MX4R;
+    let f4_z_dq4_2 = kernel::mul_addf(-MY4R, u4_zx, f4_z_dq4_1);
+    let vd5_x_dq4_6 = s5 * vd5_x_dq4_5;
+    let vd5_x_dq4 = kernel::mul_addf(c5, vd5_x_dq4_3, -vd5_x_dq4_6);
+    let vd5_y_dq4_1 = c5 * vd5_x_dq4_5;
+    let vd5_y_dq4 = kernel::mul_addf(s5, vd5_x_dq4_3, vd5_y_dq4_1);
+    let vd5_z_dq4_1 = u4_xy_1 * K3;
+    let vd5_z_dq4_2 = kernel::mul_addf(A4, u4_xy_dq4, vd5_z_dq4_1);
+    let vd5_z_dq4 = vd4_x - vd5_z_dq4_2;
+    let vd6_y_dq4_1 = c6 * vd5_z_dq4;
+    let vd6_y_dq4 = kernel::mul_addf(s6, vd5_x_dq4, -vd6_y_dq4_1);
+    let u6_yx_dq4_1 = w6_x * w6_y_dq4;
+    let u6_yx_dq4_2 = kernel::mul_addf(w6_y, w6_x_dq4, u6_yx_dq4_1);
+    let u6_yx_dq4 = wd5_y_dq4 - u6_yx_dq4_2;
+    let u6_xy_dq4 = wd5_y_dq4 + u6_yx_dq4_2;
+    let f6_x_dq4_1 = MY6R * u6_xy_dq4;
+    let vd7_z_dq4 = kernel::mul_addf(-A7, u6_yx_dq4, vd6_y_dq4);
+    let ni7_x_dq4 = kernel::mul_addf(MY7, vd7_z_dq4, u4_xy_dq4_2);
+    let f6_y_dq4_1 = MX6R * u6_yx_dq4;
+    let ni7_y_dq4_1 = ZZ6R * w5_y_dq4;
+    let ni7_y_dq4_2 = w6_y * ni7_y_dq4_1;
+    let ni7_y_dq4_3 = kernel::mul_addf(wd6_x_1, w6_y_dq4, ni7_y_dq4_2);
+    let n6_y_dq4_4 = w6_x * ni7_y_dq4_1;
+    let n6_y_dq4_5 = kernel::mul_addf(wd6_x_1, w6_x_dq4, n6_y_dq4_4);
+    let ni7_y_dq4_4 = XY6R * w6_x_dq4;
+    let ni7_y_dq4_5 = kernel::mul_addf(w6_z, ni7_y_dq4_4, ni7_y_dq4_3);
+    let ni7_y_dq4_6 = kernel::mul_addf(ni7_y_1, w5_y_dq4, ni7_y_dq4_5);
+    let ni7_y_dq4_7 = kernel::mul_addf(XX6R, wd6_x_dq4, -ni7_y_dq4_6);
+    let ni7_y_dq4_8 = kernel::mul_addf(XY6R, wd6_y_dq4, -ni7_y_dq4_7);
+    let ni7_y_dq4_9 = kernel::mul_addf(MY6R, vd5_y_dq4, -ni7_y_dq4_8);
+    let ni7_y_dq4_10 = kernel::mul_addf(c7, ni7_x_dq4, ni7_y_dq4_9);
+    let u7_zx_dq4_1 = w6_x * ni7_y_dq4_4;
+    let u7_zx_dq4_2 = kernel::mul_addf(ZZ6R, wd5_y_dq4, u7_zx_dq4_1);
+    let u7_zx_dq4_3 = kernel::mul_addf(ni7_y_1, w6_x_dq4, u7_zx_dq4_2);
+    let ni7_y_dq4_11 = XZ7 * w6_y_dq4;
+    let ni7_y_dq4_12 = kernel::mul_addf(XX7R, w7_x_dq4, ni7_y_dq4_11);
+    let ni7_y_dq4_13 = kernel::mul_addf(XY7, w7_y_dq4, -ni7_y_dq4_12);
+    let ni7_y_dq4_14 = YZ7 * wd6_y_dq4;
+    let ni7_y_dq4_15 = kernel::mul_addf(-w7_z, ni7_y_dq4_13, ni7_y_dq4_14);
+    let ni7_y_dq4_16 = kernel::mul_addf(w7_x, wd5_x_dq4_1, ni7_y_dq4_15);
+    let ni7_y_dq4_17 = kernel::mul_addf(XY7, wd7_x_dq4, ni7_y_dq4_16);
+    let ni7_y_dq4_18 = kernel::mul_addf(u7_xy_5, w6_y_dq4, -ni7_y_dq4_17);
+    let ni7_y_dq4_19 = kernel::mul_addf(ni7_x_7, w7_x_dq4, -ni7_y_dq4_18);
+    let ni7_y_dq4 = kernel::mul_addf(MX7, vd7_z_dq4, -ni7_y_dq4_19);
+    let n6_x_dq4 = kernel::mul_addf(s7, ni7_y_dq4, ni7_y_dq4_10);
+    let vd6_x_dq4_1 = w4_x * ZZ5R;
+    let vd6_x_dq4_2 = kernel::mul_addf(XZ5, w5_x_dq4, vd6_x_dq4_1);
+    let vd6_x_dq4_3 = kernel::mul_addf(YZ5, w5_y_dq4, -vd6_x_dq4_2);
+    let vd6_x_dq4_4 = w4_x * YZ5;
+    let vd6_x_dq4_5 = kernel::mul_addf(XY5, w5_x_dq4, vd6_x_dq4_4);
+    let vd6_x_dq4_6 = wd4_x * XZ5;
+    let vd6_x_dq4_7 = kernel::mul_addf(w5_z, vd6_x_dq4_5, vd6_x_dq4_6);
+    let vd6_x_dq4_8 = kernel::mul_addf(w5_y, vd6_x_dq4_3, vd6_x_dq4_7);
+    let vd6_x_dq4_9 = kernel::mul_addf(w4_x, n5_x_3, -vd6_x_dq4_8);
+    let vd6_x_dq4_10 = kernel::mul_addf(XX5R, wd5_x_dq4, -vd6_x_dq4_9);
+    let vd6_x_dq4_11 = kernel::mul_addf(XY5, wd5_y_dq4, -vd6_x_dq4_10);
+    let vd6_x_dq4_12 = kernel::mul_addf(n5_x_10, w5_y_dq4, -vd6_x_dq4_11);
+    let vd6_x_dq4_13 = kernel::mul_addf(MY5R, vd5_z_dq4, vd6_x_dq4_12);
+    let vd6_x_dq4_14 = kernel::mul_addf(c6, n6_x_dq4, vd6_x_dq4_13);
+    let vd6_x_dq4_15 = s6 * vd5_z_dq4;
+    let vd6_x_dq4 = kernel::mul_addf(c6, vd5_x_dq4, vd6_x_dq4_15);
+    let u6_xx_dq4_1 = w6_y * w6_y_dq4;
+    let u6_xx_dq4_2 = w6_z * w5_y_dq4;
+    let u6_xx_dq4_3 = 2.0 * u6_xx_dq4_2;
+    let u6_xx_dq4 = kernel::mul_addf(2.0, u6_xx_dq4_1, u6_xx_dq4_3);
+    let f6_x_dq4_2 = kernel::mul_addf(MX6R, u6_xx_dq4, f6_x_dq4_1);
+    let u6_zx_dq4_1 = kernel::mul_addf(-A7, u6_xx_dq4, vd6_x_dq4);
+    let u6_zx_dq4_2 = w6_z * w6_x_dq4;
+    let u6_zx_dq4_3 = kernel::mul_addf(w6_x, w5_y_dq4, u6_zx_dq4_2);
+    let u6_zx_dq4 = wd6_y_dq4 + u6_zx_dq4_3;
+    let vd7_y_dq4_1 = kernel::mul_addf(A7, u6_zx_dq4, vd5_y_dq4);
+    let vd7_y_dq4_2 = c7 * vd7_y_dq4_1;
+    let vd7_y_dq4 = kernel::mul_addf(s7, u6_zx_dq4_1, -vd7_y_dq4_2);
+    let vd7_x_dq4_9 = s7 * vd7_y_dq4_1;
+    let vd7_x_dq4 = kernel::mul_addf(c7, u6_zx_dq4_1, vd7_x_dq4_9);
+    let vd7_x_dq4_1 = ZZ7 * wd6_y_dq4;
+    let vd7_x_dq4_2 = kernel::mul_addf(w7_x, wd5_x_dq4_3, vd7_x_dq4_1);
+    let vd7_x_dq4_3 = kernel::mul_addf(u3_zx_2, w7_x_dq4, vd7_x_dq4_2);
+    let vd7_x_dq4_4 = kernel::mul_addf(w7_y, ni7_y_dq4_13, -vd7_x_dq4_3);
+    let vd7_x_dq4_5 = kernel::mul_addf(XZ7, wd7_x_dq4, -vd7_x_dq4_4);
+    let vd7_x_dq4_6 = kernel::mul_addf(YZ7, wd7_y_dq4, -vd7_x_dq4_5);
+    let vd7_x_dq4_7 = kernel::mul_addf(u7_xy_5, w7_y_dq4, vd7_x_dq4_6);
+    let vd7_x_dq4_8 = kernel::mul_addf(MX7, vd7_y_dq4, vd7_x_dq4_7);
+    let dtau7_dq4 = kernel::mul_addf(MY7, vd7_x_dq4, vd7_x_dq4_8);
+    let u7_xx_dq4_1 = w7_y * w7_y_dq4;
+    let u7_xx_dq4_2 = w7_z * w6_y_dq4;
+    let u7_xx_dq4_3 = 2.0 * u7_xx_dq4_2;
+    let u7_xx_dq4 = kernel::mul_addf(2.0, u7_xx_dq4_1, u7_xx_dq4_3);
+    let u7_xy_dq4_1 = w7_x * w7_y_dq4;
+    let u7_xy_dq4_2 = kernel::mul_addf(w7_y, w7_x_dq4, u7_xy_dq4_1);
+    let u7_zy_dq4_2 = w7_z * w7_y_dq4;
+    let u7_zy_dq4_3 = kernel::mul_addf(w7_y, w6_y_dq4, u7_zy_dq4_2);
+    let u7_zy_dq4 = wd7_x_dq4 - u7_zy_dq4_3;
+    let u7_xy_dq4 = wd6_y_dq4 + u7_xy_dq4_2;
+    let u7_yx_dq4 = wd6_y_dq4 - u7_xy_dq4_2;
+    let fi7_x_dq4_1 = MY7 * u7_xy_dq4;
+    let fi7_x_dq4 = kernel::mul_addf(MX7, u7_xx_dq4, fi7_x_dq4_1);
+    let fi7_y_dq4_1 = MX7 * u7_yx_dq4;
+    let f6_x_dq4_3 = kernel::mul_addf(c7, fi7_x_dq4, f6_x_dq4_2);
+    let u7_yy_dq4_1 = s7 * fi7_x_dq4;
+    let u7_yy_dq4_2 = w7_x * w7_x_dq4;
+    let u7_yy_dq4 = kernel::mul_addf(2.0, u7_yy_dq4_2, u7_xx_dq4_3);
+    let fi7_y_dq4 = kernel::mul_addf(-MY7, u7_yy_dq4, fi7_y_dq4_1);
+    let n6_y_dq4_1 = kernel::mul_addf(-c7, fi7_y_dq4, u7_yy_dq4_1);
+    let f6_x_dq4 = kernel::mul_addf(s7, fi7_y_dq4, f6_x_dq4_3);
+    let u7_zx_dq4_8 = w7_z * w7_x_dq4;
+    let u7_zx_dq4_9 = kernel::mul_addf(w7_x, w6_y_dq4, u7_zx_dq4_8);
+    let u7_zx_dq4 = wd7_y_dq4 + u7_zx_dq4_9;
+    let u7_zy_dq4_1 = MX7 * u7_zx_dq4;
+    let fi7_z_dq4 = kernel::mul_addf(MY7, u7_zy_dq4, u7_zy_dq4_1);
+    let n6_y_dq4_2 = XX6R * w6_x_dq4;
+    let n6_y_dq4_3 = kernel::mul_addf(-XY6R, w6_y_dq4, n6_y_dq4_2);
+    let n6_y_dq4_6 = kernel::mul_addf(w6_z, n6_y_dq4_3, -n6_y_dq4_5);
+    let u7_zx_dq4_4 = kernel::mul_addf(w6_y, n6_y_dq4_3, u7_zx_dq4_3);
+    let n6_y_dq4_7 = kernel::mul_addf(w6_z_2, w5_y_dq4, n6_y_dq4_6);
+    let n6_y_dq4_8 = kernel::mul_addf(XY6R, wd6_x_dq4, n6_y_dq4_7);
+    let n6_y_dq4_9 = kernel::mul_addf(MX6R, vd5_y_dq4, -n6_y_dq4_8);
+    let n6_y_dq4_10 = kernel::mul_addf(A7, n6_y_dq4_1, -n6_y_dq4_9);
+    let n6_y_dq4 = dtau7_dq4 + n6_y_dq4_10;
+    let n5_x_dq4 = kernel::mul_addf(s6, n6_y_dq4, -vd6_x_dq4_14);
+    let u7_zx_dq4_5 = kernel::mul_addf(w6_z_2, w6_y_dq4, u7_zx_dq4_4);
+    let u7_zx_dq4_6 = kernel::mul_addf(MX6R, vd6_y_dq4, -u7_zx_dq4_5);
+    let u7_zx_dq4_7 = kernel::mul_addf(MY6R, vd6_x_dq4, u7_zx_dq4_6);
+    let dtau6_dq4_1 = kernel::mul_addf(A7, fi7_z_dq4, u7_zx_dq4_7);
+    let dtau6_dq4_2 = kernel::mul_addf(s7, ni7_x_dq4, -dtau6_dq4_1);
+    let dtau6_dq4 = kernel::mul_addf(c7, ni7_y_dq4, -dtau6_dq4_2);
+    let u6_yy_dq4_1 = w6_x * w6_x_dq4;
+    let u6_yy_dq4 = kernel::mul_addf(2.0, u6_yy_dq4_1, u6_xx_dq4_3);
+    let f6_y_dq4_2 = kernel::mul_addf(-MY6R, u6_yy_dq4, f6_y_dq4_1);
+    let f6_y_dq4 = fi7_z_dq4 - f6_y_dq4_2;
+    let u6_zy_dq4_4 = w6_z * w6_y_dq4;
+    let u6_zy_dq4_5 = kernel::mul_addf(w6_y, w5_y_dq4, u6_zy_dq4_4);
+    let u6_zy_dq4 = wd6_x_dq4 - u6_zy_dq4_5;
+    let n5_y_dq4_1 = w4_x * XZ5;
+    let n5_y_dq4_2 = kernel::mul_addf(XX5R, w5_x_dq4, n5_y_dq4_1);
+    let n5_y_dq4_3 = kernel::mul_addf(XY5, w5_y_dq4, -n5_y_dq4_2);
+    let n5_y_dq4_4 = wd4_x * YZ5;
+    let n5_y_dq4_5 = kernel::mul_addf(w5_z, n5_y_dq4_3, n5_y_dq4_4);
+    let n5_y_dq4_6 = kernel::mul_addf(w5_x, vd6_x_dq4_3, n5_y_dq4_5);
+    let n5_y_dq4_7 = kernel::mul_addf(XY5, wd5_x_dq4, n5_y_dq4_6);
+    let n5_y_dq4_8 = kernel::mul_addf(w4_x, n5_y_6, -n5_y_dq4_7);
+    let n5_y_dq4_9 = kernel::mul_addf(n5_x_10, w5_x_dq4, -n5_y_dq4_8);
+    let n5_y_dq4_10 = kernel::mul_addf(MX5, vd5_z_dq4, -n5_y_dq4_9);
+    let n5_y_dq4 = dtau6_dq4 - n5_y_dq4_10;
+    let u6_xy_dq4_1 = XZ4 * w4_y;
+    let u6_xy_dq4_2 = w4_y * u6_xy_dq4_1;
+    let u6_xy_dq4_3 = kernel::mul_addf(w4_z, n4_y_4, u6_xy_dq4_2);
+    let u6_xy_dq4_4 = kernel::mul_addf(XX4R, wd4_y, -u6_xy_dq4_3);
+    let u6_xy_dq4_5 = kernel::mul_addf(w4_x, n4_x_7, u6_xy_dq4_4);
+    let u6_xy_dq4_6 = kernel::mul_addf(wd4_x, XY4R, u6_xy_dq4_5);
+    let u6_xy_dq4_7 = kernel::mul_addf(s5, n5_y_dq4, -u6_xy_dq4_6);
+    let n4_y_dq4_2 = w4_x * u6_xy_dq4_1;
+    let dtau4_dq4_1 = w4_x * n4_y_4;
+    let dtau4_dq4_2 = kernel::mul_addf(w4_y, n4_x_1, dtau4_dq4_1);
+    let u5_xx_dq4_1 = w5_y * w5_y_dq4;
+    let u5_xx_dq4_2 = w4_x * w5_z;
+    let u5_xx_dq4_3 = 2.0 * u5_xx_dq4_2;
+    let u5_xx_dq4 = kernel::mul_addf(2.0, u5_xx_dq4_1, -u5_xx_dq4_3);
+    let u5_xy_dq4_1 = w5_x * w5_y_dq4;
+    let u5_xy_dq4_2 = kernel::mul_addf(w5_y, w5_x_dq4, u5_xy_dq4_1);
+    let u5_xy_dq4 = wd4_x + u5_xy_dq4_2;
+    let f5_x_dq4_1 = MY5R * u5_xy_dq4;
+    let f5_x_dq4_2 = kernel::mul_addf(MX5, u5_xx_dq4, f5_x_dq4_1);
+    let f5_x_dq4_3 = kernel::mul_addf(s6, f6_y_dq4, -f5_x_dq4_2);
+    let f5_x_dq4 = kernel::mul_addf(c6, f6_x_dq4, -f5_x_dq4_3);
+    let u5_yx_dq4 = wd4_x - u5_xy_dq4_2;
+    let u6_zy_dq4_1 = MX5 * u5_yx_dq4;
+    let dtau5_dq4_1 = wd4_x * ZZ5R;
+    let dtau5_dq4_2 = kernel::mul_addf(w5_x, vd6_x_dq4_5, dtau5_dq4_1);
+    let dtau5_dq4_3 = kernel::mul_addf(n5_x_3, w5_x_dq4, dtau5_dq4_2);
+    let dtau5_dq4_4 = kernel::mul_addf(w5_y, n5_y_dq4_3, -dtau5_dq4_3);
+    let dtau5_dq4_5 = kernel::mul_addf(XZ5, wd5_x_dq4, -dtau5_dq4_4);
+    let dtau5_dq4_6 = kernel::mul_addf(YZ5, wd5_y_dq4, -dtau5_dq4_5);
+    let dtau5_dq4_7 = kernel::mul_addf(n5_y_6, w5_y_dq4, dtau5_dq4_6);
+    let dtau5_dq4_8 = kernel::mul_addf(MX5, vd5_y_dq4, dtau5_dq4_7);
+    let dtau5_dq4_9 = kernel::mul_addf(MY5R, vd5_x_dq4, dtau5_dq4_8);
+    let dtau5_dq4_10 = kernel::mul_addf(s6, n6_x_dq4, -dtau5_dq4_9);
+    let dtau5_dq4 = kernel::mul_addf(c6, n6_y_dq4, dtau5_dq4_10);
+    let u5_yy_dq4_1 = w5_x * w5_x_dq4;
+    let u5_yy_dq4 = kernel::mul_addf(-2.0, u5_yy_dq4_1, u5_xx_dq4_3);
+    let u6_zy_dq4_2 = kernel::mul_addf(MY5R, u5_yy_dq4, u6_zy_dq4_1);
+    let u6_zy_dq4_3 = kernel::mul_addf(MX6R, u6_zx_dq4, -u6_zy_dq4_2);
+    let f5_y_dq4_1 = kernel::mul_addf(MY6R, u6_zy_dq4, u6_zy_dq4_3);
+    let f5_y_dq4 = n6_y_dq4_1 - f5_y_dq4_1;
+    let n4_x_dq4_1 = c5 * f5_y_dq4;
+    let n4_x_dq4_2 = kernel::mul_addf(s5, f5_x_dq4, -n4_x_dq4_1);
+    let n4_x_dq4_3 = kernel::mul_addf(D5, n4_x_dq4_2, -u6_xy_dq4_7);
+    let n4_x_dq4 = kernel::mul_addf(c5, n5_x_dq4, -n4_x_dq4_3);
+    let f4_x_dq4_1 = s5 * f5_y_dq4;
+    let f4_x_dq4_2 = kernel::mul_addf(c5, f5_x_dq4, f4_x_dq4_1);
+    let f4_z_dq4 = n4_x_dq4_2 - f4_z_dq4_2;
+    let n4_y_dq4_1 = kernel::mul_addf(w4_y, XX4R, n4_x_1);
+    let n4_y_dq4_3 = kernel::mul_addf(w4_z, n4_y_dq4_1, -n4_y_dq4_2);
+    let n4_y_dq4_4 = kernel::mul_addf(w4_y, n4_x_7, -n4_y_dq4_3);
+    let n4_y_dq4_5 = kernel::mul_addf(wd4_y, XY4R, -n4_y_dq4_4);
+    let n4_y_dq4_6 = kernel::mul_addf(A4, n4_x_dq4_2, n4_y_dq4_5);
+    let n4_y_dq4 = dtau5_dq4 + n4_y_dq4_6;
+    let n3_x_dq4_1 = kernel::mul_addf(-s4, n4_y_dq4, ni2_y_1);
+    let n3_x_dq4_2 = kernel::mul_addf(c4, n4_x_dq4, -n3_x_dq4_1);
+    let n3_x_dq4 = kernel::mul_addf(s4, n4_x, n3_x_dq4_2);
+    let dtau4_dq4_3 = kernel::mul_addf(w4_y, n4_y_dq4_1, dtau4_dq4_2);
+    let dtau4_dq4_4 = kernel::mul_addf(XZ4, wd4_y, dtau4_dq4_3);
+    let dtau4_dq4_5 = kernel::mul_addf(w4_x, n4_y_5, dtau4_dq4_4);
+    let dtau4_dq4_6 = kernel::mul_addf(vd4_x, MX4R, dtau4_dq4_5);
+    let dtau4_dq4_7 = kernel::mul_addf(MY4R, vd4_y, -dtau4_dq4_6);
+    let f4_x_dq4_3 = u4_xy_1 * K8;
+    let f4_x_dq4_4 = kernel::mul_addf(MY4R, u4_xy_dq4, f4_x_dq4_3);
+    let f4_x_dq4 = f4_x_dq4_2 - f4_x_dq4_4;
+    let f4_y_dq4_1 = u4_xy_1 * K9;
+    let f4_y_dq4_2 = kernel::mul_addf(MX4R, u4_xy_dq4, -f4_y_dq4_1);
+    let u5_zx_dq4_1 = w5_z * w5_x_dq4;
+    let u5_zx_dq4_2 = kernel::mul_addf(w4_x, w5_x, -u5_zx_dq4_1);
+    let u5_zx_dq4 = wd5_y_dq4 + u5_zx_dq4_2;
+    let u5_zy_dq4_1 = MX5 * u5_zx_dq4;
+    let wd5_x_dqd4 = kernel::mul_addf(-c5, qd5, w5_x_dq4);
+    let dtau5_dqd4_1 = kernel::mul_addf(XZ5, wd5_x_dqd4, vd6_x_dq4_1);
+    let u5_zy_dq4_2 = w5_z * w5_y_dq4;
+    let u5_zy_dq4_3 = kernel::mul_addf(w4_x, w5_y, -u5_zy_dq4_2);
+    let u5_zy_dq4 = wd5_x_dq4 - u5_zy_dq4_3;
+    let f5_z_dq4_1 = kernel::mul_addf(MY5R, u5_zy_dq4, u5_zy_dq4_1);
+    let f5_z_dq4_2 = kernel::mul_addf(c6, f6_y_dq4, -f5_z_dq4_1);
+    let f5_z_dq4 = kernel::mul_addf(s6, f6_x_dq4, f5_z_dq4_2);
+    let f4_y_dq4 = f5_z_dq4 - f4_y_dq4_2;
+    let dtau4_dq4_8 = kernel::mul_addf(A4, f5_z_dq4, -dtau4_dq4_7);
+    let dtau4_dq4_9 = kernel::mul_addf(c5, n5_y_dq4, -dtau4_dq4_8);
+    let dtau4_dq4_10 = kernel::mul_addf(D5, f4_x_dq4_2, -dtau4_dq4_9);
+    let dtau4_dq4 = kernel::mul_addf(s5, n5_x_dq4, dtau4_dq4_10);
+    let f3_z_dq4_1 = kernel::mul_addf(c4, f4_y_dq4, fi3_x_3);
+    let f3_x_dq4_2 = kernel::mul_addf(-s4, f4_y_dq4, n3_y_1);
+    let f3_z_dq4_2 = kernel::mul_addf(s4, f4_x_dq4, f3_z_dq4_1);
+    let f3_x_dq4_3 = kernel::mul_addf(c4, f4_x_dq4, f3_x_dq4_2);
+    let f3_z_dq4 = kernel::mul_addf(c4, f4_x, -f3_z_dq4_2);
+    let n3_y_dq4 = kernel::mul_addf(A4, f3_z_dq4, dtau4_dq4);
+    let f3_x_dq4 = kernel::mul_addf(s4, f4_x, f3_x_dq4_3);
+    let wd5_y_dqd4 = kernel::mul_addf(-s5, qd5, w5_y_dq4);
+    let dtau5_dqd4_2 = kernel::mul_addf(YZ5, wd5_y_dqd4, -dtau5_dqd4_1);
+    let f3_x_dq4_1 = s3 * n3_y_dq4;
+    let f2_x_dq4_1 = c3 * n3_y_dq4;
+    let f2_z_dq4_1 = c3 * f4_z_dq4;
+    let f2_z_dq4 = kernel::mul_addf(s3, f3_x_dq4, f2_z_dq4_1);
+    let n2_x_dq4_1 = kernel::mul_addf(D3, f2_z_dq4, f3_x_dq4_1);
+    let n2_x_dq4 = kernel::mul_addf(c3, n3_x_dq4, -n2_x_dq4_1);
+    let dtau3_dq4_1 = A4 * f4_z_dq4;
+    let dtau3_dq4_2 = kernel::mul_addf(c4, n4_y_dq4, -dtau3_dq4_1);
+    let dtau3_dq4_3 = kernel::mul_addf(s4, n4_y, dtau3_dq4_2);
+    let dtau3_dq4_4 = kernel::mul_addf(s4, n4_x_dq4, -dtau3_dq4_3);
+    let dtau3_dq4 = kernel::mul_addf(c4, n4_x, -dtau3_dq4_4);
+    let dtau1_dq4_1 = c2 * dtau3_dq4;
+    let dtau1_dq4 = kernel::mul_addf(s2, n2_x_dq4, dtau1_dq4_1);
+    let f2_x_dq4_2 = s3 * f4_z_dq4;
+    let f2_x_dq4 = kernel::mul_addf(c3, f3_x_dq4, -f2_x_dq4_2);
+    let dtau2_dq4_1 = kernel::mul_addf(D3, f2_x_dq4, f2_x_dq4_1);
+    let dtau2_dq4 = kernel::mul_addf(s3, n3_x_dq4, dtau2_dq4_1);
+    let w7_x_dq6 = w6_y * c7;
+    let w7_y_dq6_1 = w6_x * ZZ7;
+    let w7_y_dq6_2 = kernel::mul_addf(-XZ7, w7_x_dq6, w7_y_dq6_1);
+    let w7_y_dq6 = w6_y * s7;
+    let wd7_x_dq6_1 = kernel::mul_addf(YZ7, w7_y_dq6, w7_y_dq6_2);
+    let wd7_x_dq6_2 = w6_x * YZ7;
+    let wd7_x_dq6_3 = kernel::mul_addf(XY7, w7_x_dq6, -wd7_x_dq6_2);
+    let wd7_x_dq6_4 = wd6_x * XZ7;
+    let wd7_x_dq6_5 = kernel::mul_addf(w7_z, wd7_x_dq6_3, wd7_x_dq6_4);
+    let wd7_x_dq6_6 = kernel::mul_addf(w7_y, wd7_x_dq6_1, -wd7_x_dq6_5);
+    let wd7_x_dq6_7 = kernel::mul_addf(w6_x, u3_zx_2, wd7_x_dq6_6);
+    let wd7_x_dq6_8 = qd7 * w7_y_dq6;
+    let wd7_x_dq6 = kernel::mul_addf(wd6_y, c7, wd7_x_dq6_8);
+    let wd7_y_dq6_1 = kernel::mul_addf(XX7R, wd7_x_dq6, wd7_x_dq6_7);
+    let wd7_y_dq6_2 = qd7 * w7_x_dq6;
+    let wd7_y_dq6 = kernel::mul_addf(wd6_y, s7, -wd7_y_dq6_2);
+    let u6_xy_dq6_1 = kernel::mul_addf(XY7, wd7_y_dq6, -wd7_y_dq6_1);
+    let u6_xy_dq6_2 = kernel::mul_addf(ni7_x_7, w7_y_dq6, -u6_xy_dq6_1);
+    let vd7_z_dq6 = kernel::mul_addf(-A7, u6_xy_dq6, vd6_x);
+    let ni7_x_dq6 = kernel::mul_addf(MY7, vd7_z_dq6, -u6_xy_dq6_2);
+    let ni7_y_dq6_4 = kernel::mul_addf(c7, ni7_x_dq6, -ni7_y_dq6_3);
+    let ni7_y_dq6_5 = w6_x * XZ7;
+    let ni7_y_dq6_6 = kernel::mul_addf(-XX7R, w7_x_dq6, ni7_y_dq6_5);
+    let ni7_y_dq6_7 = kernel::mul_addf(XY7, w7_y_dq6, ni7_y_dq6_6);
+    let ni7_y_dq6_8 = wd6_x * YZ7;
+    let ni7_y_dq6_9 = kernel::mul_addf(w7_z, ni7_y_dq6_7, ni7_y_dq6_8);
+    let ni7_y_dq6_10 = kernel::mul_addf(w7_x, wd7_x_dq6_1, -ni7_y_dq6_9);
+    let ni7_y_dq6_11 = kernel::mul_addf(XY7, wd7_x_dq6, ni7_y_dq6_10);
+    let ni7_y_dq6_12 = kernel::mul_addf(w6_x, u7_xy_5, ni7_y_dq6_11);
+    let ni7_y_dq6_13 = kernel::mul_addf(ni7_x_7, w7_x_dq6, ni7_y_dq6_12);
+    let ni7_y_dq6 = kernel::mul_addf(MX7, vd7_z_dq6, ni7_y_dq6_13);
+    let n6_x_dq6 = kernel::mul_addf(s7, ni7_y_dq6, ni7_y_dq6_4);
+    let vd7_y_dq6_1 = c6 * n6_x_dq6;
+    let dtau5_dq6_1 = s6 * n6_x_dq6;
+    let vd7_y_dq6_2 = kernel::mul_addf(u6_yx_1, K1, vd6_y);
+    let vd7_y_dq6_3 = A7 * u6_zy;
+    let f6_z_dq6_1 = MX6R * u6_zy;
+    let f6_z_dq6_2 = kernel::mul_addf(-MY6R, u6_zx, f6_z_dq6_1);
+    let vd7_y_dq6_4 = c7 * vd7_y_dq6_3;
+    let vd7_y_dq6 = kernel::mul_addf(s7, vd7_y_dq6_2, vd7_y_dq6_4);
+    let vd7_x_dq6_9 = s7 * vd7_y_dq6_3;
+    let vd7_x_dq6 = kernel::mul_addf(c7, vd7_y_dq6_2, -vd7_x_dq6_9);
+    let vd7_x_dq6_1 = wd6_x * ZZ7;
+    let vd7_x_dq6_2 = kernel::mul_addf(-w7_x, wd7_x_dq6_3, vd7_x_dq6_1);
+    let vd7_x_dq6_3 = kernel::mul_addf(u3_zx_2, w7_x_dq6, -vd7_x_dq6_2);
+    let vd7_x_dq6_4 = kernel::mul_addf(w7_y, ni7_y_dq6_7, -vd7_x_dq6_3);
+    let vd7_x_dq6_5 = kernel::mul_addf(XZ7, wd7_x_dq6, -vd7_x_dq6_4);
+    let vd7_x_dq6_6 = kernel::mul_addf(YZ7, wd7_y_dq6, -vd7_x_dq6_5);
+    let vd7_x_dq6_7 = kernel::mul_addf(u7_xy_5, w7_y_dq6, vd7_x_dq6_6);
+    let vd7_x_dq6_8 = kernel::mul_addf(MX7, vd7_y_dq6, vd7_x_dq6_7);
+    let dtau7_dq6 = kernel::mul_addf(MY7, vd7_x_dq6, vd7_x_dq6_8);
+    let u7_xx_dq6_1 = w7_y * w7_y_dq6;
+    let u7_xx_dq6_2 = w6_x * w7_z;
+    let u7_xx_dq6_3 = 2.0 * u7_xx_dq6_2;
+    let u7_xx_dq6 = kernel::mul_addf(2.0, u7_xx_dq6_1, -u7_xx_dq6_3);
+    let u7_xy_dq6_1 = w7_x * w7_y_dq6;
+    let u7_xy_dq6_2 = kernel::mul_addf(w7_y, w7_x_dq6, u7_xy_dq6_1);
+    let u7_xy_dq6 = wd6_x - u7_xy_dq6_2;
+    let u7_yx_dq6 = wd6_x + u7_xy_dq6_2;
+    let fi7_x_dq6_1 = MY7 * u7_xy_dq6;
+    let fi7_x_dq6 = kernel::mul_addf(MX7, u7_xx_dq6, -fi7_x_dq6_1);
+    let fi7_y_dq6_1 = MX7 * u7_yx_dq6;
+    let u7_yy_dq6_1 = s7 * fi7_x_dq6;
+    let u7_yy_dq6_2 = w7_x * w7_x_dq6;
+    let u7_yy_dq6 = kernel::mul_addf(-2.0, u7_yy_dq6_2, u7_xx_dq6_3);
+    let fi7_y_dq6 = kernel::mul_addf(-MY7, u7_yy_dq6, fi7_y_dq6_1);
+    let n6_y_dq6_1 = kernel::mul_addf(c7, fi7_y_dq6, u7_yy_dq6_1);
+    let f6_z_dq6 = n6_y_dq6_1 + f6_z_dq6_2;
+    let n6_y_dq6_2 = kernel::mul_addf(w6_y, XX6R, ni7_y_1);
+    let n6_y_dq6_3 = kernel::mul_addf(-w6_z, n6_y_dq6_2, ni7_y_2);
+    let n6_y_dq6_4 = kernel::mul_addf(wd6_y, XY6R, -n6_y_dq6_3);
+    let n6_y_dq6_5 = kernel::mul_addf(A7, n6_y_dq6_1, n6_y_dq6_4);
+    let n6_y_dq6 = dtau7_dq6 + n6_y_dq6_5;
+    let n5_x_dq6_1 = kernel::mul_addf(s6, n6_y_dq6, vd7_y_dq6_1);
+    let dtau5_dq6_2 = kernel::mul_addf(-c6, n6_y_dq6, dtau5_dq6_1);
+    let n5_x_dq6_2 = kernel::mul_addf(s6, n6_x, -n5_x_dq6_1);
+    let dtau5_dq6_3 = kernel::mul_addf(c6, n6_x, dtau5_dq6_2);
+    let n5_x_dq6 = kernel::mul_addf(c6, n6_y, n5_x_dq6_2);
+    let dtau5_dq6 = kernel::mul_addf(s6, n6_y, -dtau5_dq6_3);
+    let f6_x_dq6_1 = u6_yx_1 * K10;
+    let f6_x_dq6_2 = kernel::mul_addf(-MY6R, u6_xy_dq6, f6_x_dq6_1);
+    let f6_x_dq6_3 = kernel::mul_addf(c7, fi7_x_dq6, -f6_x_dq6_2);
+    let f6_x_dq6 = kernel::mul_addf(s7, fi7_y_dq6, -f6_x_dq6_3);
+    let f6_y_dq6_1 = u6_yx_1 * K11;
+    let f6_y_dq6_2 = kernel::mul_addf(MX6R, u6_xy_dq6, f6_y_dq6_1);
+    let u7_zx_dq6_1 = w7_z * w7_x_dq6;
+    let u7_zx_dq6_2 = kernel::mul_addf(w6_x, w7_x, -u7_zx_dq6_1);
+    let u7_zx_dq6 = wd7_y_dq6 - u7_zx_dq6_2;
+    let u7_zy_dq6_1 = MX7 * u7_zx_dq6;
+    let wd7_x_dqd6 = kernel::mul_addf(c7, qd7, w7_x_dq6);
+    let wd7_y_dqd6_1 = kernel::mul_addf(-XZ7, wd7_x_dqd6, w7_y_dq6_1);
+    let u7_zy_dq6_2 = w7_z * w7_y_dq6;
+    let u7_zy_dq6_3 = kernel::mul_addf(w6_x, w7_y, -u7_zy_dq6_2);
+    let u7_zy_dq6 = wd7_x_dq6 + u7_zy_dq6_3;
+    let fi7_z_dq6 = kernel::mul_addf(MY7, u7_zy_dq6, u7_zy_dq6_1);
+    let f6_y_dq6 = fi7_z_dq6 + f6_y_dq6_2;
+    let f5_x_dq6_1 = kernel::mul_addf(-s6, f6_y_dq6, u5_zx_1);
+    let f5_z_dq6_1 = kernel::mul_addf(c6, f6_y_dq6, u5_xy_1);
+    let f5_x_dq6_2 = kernel::mul_addf(c6, f6_x_dq6, -f5_x_dq6_1);
+    let f5_z_dq6_2 = kernel::mul_addf(s6, f6_x_dq6, -f5_z_dq6_1);
+    let f5_x_dq6 = kernel::mul_addf(s6, f6_x, -f5_x_dq6_2);
+    let f5_z_dq6 = kernel::mul_addf(c6, f6_x, f5_z_dq6_2);
+    let wd7_y_dqd6 = kernel::mul_addf(s7, qd7, w7_y_dq6);
+    let u6_zx_dqd6_1 = kernel::mul_addf(YZ7, wd7_y_dqd6, wd7_y_dqd6_1);
+    let f4_z_dq6_1 = c5 * f6_z_dq6;
+    let f4_z_dq6 = kernel::mul_addf(s5, f5_x_dq6, -f4_z_dq6_1);
+    let n4_y_dq6 = kernel::mul_addf(A4, f4_z_dq6, dtau5_dq6);
+    let f4_x_dq6_1 = s5 * f6_z_dq6;
+    let f4_x_dq6 = kernel::mul_addf(c5, f5_x_dq6, f4_x_dq6_1);
+    let dtau6_dq6_1 = w6_x * w6_z_1;
+    let dtau6_dq6_2 = kernel::mul_addf(w6_y, ni7_y_1, dtau6_dq6_1);
+    let dtau6_dq6_3 = kernel::mul_addf(w6_y, n6_y_dq6_2, dtau6_dq6_2);
+    let dtau6_dq6_4 = kernel::mul_addf(w6_x, w6_z_2, -dtau6_dq6_3);
+    let dtau6_dq6_5 = kernel::mul_addf(MX6R, vd6_x, -dtau6_dq6_4);
+    let dtau6_dq6_6 = kernel::mul_addf(MY6R, vd6_y, -dtau6_dq6_5);
+    let dtau6_dq6_7 = kernel::mul_addf(A7, fi7_z_dq6, dtau6_dq6_6);
+    let dtau6_dq6_8 = kernel::mul_addf(s7, ni7_x_dq6, dtau6_dq6_7);
+    let dtau6_dq6 = kernel::mul_addf(c7, ni7_y_dq6, -dtau6_dq6_8);
+    let wd7_x_dqd6_2 = kernel::mul_addf(w6_x, ZZ6R, w6_z_1);
+    let wd7_x_dqd6_3 = w6_z_2 - wd7_x_dqd6_2;
+    let n4_x_dq6_1 = s5 * dtau6_dq6;
+    let n4_x_dq6_2 = kernel::mul_addf(D5, f4_z_dq6, n4_x_dq6_1);
+    let n4_x_dq6 = kernel::mul_addf(c5, n5_x_dq6, n4_x_dq6_2);
+    let n4_y_dq6_1 = A4 * f4_z_dq6;
+    let dtau3_dq6_1 = kernel::mul_addf(-c4, n4_y_dq6, n4_y_dq6_1);
+    let n3_x_dq6_1 = s4 * n4_y_dq6;
+    let n3_x_dq6 = kernel::mul_addf(c4, n4_x_dq6, -n3_x_dq6_1);
+    let dtau3_dq6 = kernel::mul_addf(s4, n4_x_dq6, -dtau3_dq6_1);
+    let dtau1_dq6_1 = c2 * dtau3_dq6;
+    let dtau4_dq6_1 = A4 * f5_z_dq6;
+    let dtau4_dq6_2 = kernel::mul_addf(c5, dtau6_dq6, -dtau4_dq6_1);
+    let dtau4_dq6_3 = kernel::mul_addf(D5, f4_x_dq6, dtau4_dq6_2);
+    let dtau4_dq6 = kernel::mul_addf(s5, n5_x_dq6, -dtau4_dq6_3);
+    let f3_z_dq6_1 = c4 * f5_z_dq6;
+    let f3_z_dq6 = kernel::mul_addf(s4, f4_x_dq6, -f3_z_dq6_1);
+    let n3_y_dq6 = kernel::mul_addf(A4, f3_z_dq6, dtau4_dq6);
+    let f3_x_dq6_1 = s4 * f5_z_dq6;
+    let f3_x_dq6 = kernel::mul_addf(c4, f4_x_dq6, f3_x_dq6_1);
+    let f2_z_dq6_1 = c3 * f4_z_dq6;
+    let f2_z_dq6 = kernel::mul_addf(s3, f3_x_dq6, f2_z_dq6_1);
+    let n2_x_dq6_1 = D3 * f2_z_dq6;
+    let n2_x_dq6_2 = kernel::mul_addf(s3, n3_y_dq6, -n2_x_dq6_1);
+    let n2_x_dq6 = kernel::mul_addf(c3, n3_x_dq6, -n2_x_dq6_2);
+    let dtau1_dq6 = kernel::mul_addf(s2, n2_x_dq6, -dtau1_dq6_1);
+    let f2_x_dq6_1 = s3 * f4_z_dq6;
+    let f2_x_dq6 = kernel::mul_addf(c3, f3_x_dq6, -f2_x_dq6_1);
+    let dtau2_dq6_1 = D3 * f2_x_dq6;
+    let dtau2_dq6_2 = kernel::mul_addf(c3, n3_y_dq6, -dtau2_dq6_1);
+    let dtau2_dq6 = kernel::mul_addf(s3, n3_x_dq6, dtau2_dq6_2);
+    let w6_x_dq5 = w5_y * c6;
+    let w7_y_dq5_1 = w5_x * c7;
+    let w7_y_dq5 = kernel::mul_addf(s7, w6_x_dq5, w7_y_dq5_1);
+    let w6_y_dq5_1 = w7_y * w7_y_dq5;
+    let w6_y_dq5 = w5_y * s6;
+    let u7_xx_dq5_1 = w7_z * w6_y_dq5;
+    let u7_xx_dq5_2 = 2.0 * u7_xx_dq5_1;
+    let u7_xx_dq5 = kernel::mul_addf(2.0, w6_y_dq5_1, u7_xx_dq5_2);
+    let w7_x_dq5_1 = w7_x * w7_y_dq5;
+    let w7_x_dq5_2 = w5_x * s7;
+    let w7_x_dq5 = kernel::mul_addf(c7, w6_x_dq5, -w7_x_dq5_2);
+    let wd6_y_dq5_1 = kernel::mul_addf(w7_y, w7_x_dq5, w7_x_dq5_1);
+    let wd6_y_dq5_2 = qd6 * w6_x_dq5;
+    let wd6_y_dq5 = kernel::mul_addf(wd5_y, s6, -wd6_y_dq5_2);
+    let u7_xy_dq5 = wd6_y_dq5 + wd6_y_dq5_1;
+    let fi7_x_dq5_1 = MY7 * u7_xy_dq5;
+    let fi7_x_dq5 = kernel::mul_addf(MX7, u7_xx_dq5, fi7_x_dq5_1);
+    let u7_yx_dq5 = wd6_y_dq5 - wd6_y_dq5_1;
+    let fi7_y_dq5_1 = MX7 * u7_yx_dq5;
+    let u6_xx_dq5_1 = w6_y * w6_y_dq5;
+    let u6_xx_dq5_2 = w5_x * w6_z;
+    let u6_xx_dq5_3 = 2.0 * u6_xx_dq5_2;
+    let u6_xx_dq5 = kernel::mul_addf(2.0, u6_xx_dq5_1, -u6_xx_dq5_3);
+    let u6_xy_dq5_1 = w6_x * w6_y_dq5;
+    let u6_xy_dq5_2 = kernel::mul_addf(w6_y, w6_x_dq5, u6_xy_dq5_1);
+    let u6_xy_dq5 = wd5_x - u6_xy_dq5_2;
+    let u7_yy_dq5_1 = MY6R * u6_xy_dq5;
+    let u7_yy_dq5_2 = kernel::mul_addf(MX6R, u6_xx_dq5, -u7_yy_dq5_1);
+    let u7_yy_dq5_3 = kernel::mul_addf(c7, fi7_x_dq5, u7_yy_dq5_2);
+    let u6_yx_dq5 = wd5_x + u6_xy_dq5_2;
+    let u6_zx_dq5_1 = s7 * fi7_x_dq5;
+    let u7_yy_dq5_4 = w7_x * w7_x_dq5;
+    let u7_yy_dq5 = kernel::mul_addf(2.0, u7_yy_dq5_4, u7_xx_dq5_2);
+    let fi7_y_dq5 = kernel::mul_addf(-MY7, u7_yy_dq5, fi7_y_dq5_1);
+    let f6_x_dq5 = kernel::mul_addf(s7, fi7_y_dq5, u7_yy_dq5_3);
+    let u6_zx_dq5_2 = kernel::mul_addf(-c7, fi7_y_dq5, u6_zx_dq5_1);
+    let wd6_x_dq5_1 = qd6 * w6_y_dq5;
+    let wd6_x_dq5 = kernel::mul_addf(wd5_y, c6, wd6_x_dq5_1);
+    let wd7_y_dq5_1 = wd5_x * c7;
+    let wd7_y_dq5_2 = kernel::mul_addf(-qd7, w7_x_dq5, wd7_y_dq5_1);
+    let wd7_y_dq5 = kernel::mul_addf(s7, wd6_x_dq5, wd7_y_dq5_2);
+    let u7_zx_dq5_1 = w7_z * w7_x_dq5;
+    let u7_zx_dq5_2 = kernel::mul_addf(w7_x, w6_y_dq5, u7_zx_dq5_1);
+    let u7_zx_dq5 = wd7_y_dq5 + u7_zx_dq5_2;
+    let wd7_x_dq5_1 = MX7 * u7_zx_dq5;
+    let wd7_x_dq5_2 = wd5_x * s7;
+    let wd7_x_dq5_3 = kernel::mul_addf(-qd7, w7_y_dq5, wd7_x_dq5_2);
+    let wd7_x_dq5 = kernel::mul_addf(c7, wd6_x_dq5, -wd7_x_dq5_3);
+    let u7_zy_dq5_1 = w7_z * w7_y_dq5;
+    let u7_zy_dq5_2 = kernel::mul_addf(w7_y, w6_y_dq5, u7_zy_dq5_1);
+    let u7_zy_dq5 = wd7_x_dq5 - u7_zy_dq5_2;
+    let fi7_z_dq5 = kernel::mul_addf(MY7, u7_zy_dq5, wd7_x_dq5_1);
+    let u6_yy_dq5_1 = w6_x * w6_x_dq5;
+    let u6_yy_dq5 = kernel::mul_addf(-2.0, u6_yy_dq5_1, u6_xx_dq5_3);
+    let f6_y_dq5_1 = MX6R * u6_yx_dq5;
+    let f6_y_dq5_2 = kernel::mul_addf(-MY6R, u6_yy_dq5, f6_y_dq5_1);
+    let f6_y_dq5 = fi7_z_dq5 + f6_y_dq5_2;
+    let f5_z_dq5_3 = kernel::mul_addf(c6, f6_y_dq5, f5_z_dq5_2);
+    let f5_z_dq5 = kernel::mul_addf(s6, f6_x_dq5, f5_z_dq5_3);
+    let f5_x_dq5_1 = u5_xy_2 * K12;
+    let f5_x_dq5_2 = kernel::mul_addf(-MY5R, u5_xy_dq5, f5_x_dq5_1);
+    let f5_x_dq5_3 = kernel::mul_addf(s6, f6_y_dq5, f5_x_dq5_2);
+    let f5_x_dq5 = kernel::mul_addf(c6, f6_x_dq5, -f5_x_dq5_3);
+    let u6_zy_dq5_1 = u5_xy_2 * K13;
+    let u6_zy_dq5_2 = kernel::mul_addf(MX5, u5_xy_dq5, u6_zy_dq5_1);
+    let u6_zx_dq5_3 = w6_z * w6_x_dq5;
+    let u6_zx_dq5_4 = kernel::mul_addf(w5_x, w6_x, -u6_zx_dq5_3);
+    let u6_zx_dq5 = wd6_y_dq5 - u6_zx_dq5_4;
+    let u6_zy_dq5_3 = kernel::mul_addf(MX6R, u6_zx_dq5, u6_zy_dq5_2);
+    let vd7_y_dq5_2 = kernel::mul_addf(-A7, u6_zx_dq5, vd5_x);
+    let u6_zy_dq5_4 = w6_z * w6_y_dq5;
+    let u6_zy_dq5_5 = kernel::mul_addf(w5_x, w6_y, -u6_zy_dq5_4);
+    let u6_zy_dq5 = wd6_x_dq5 + u6_zy_dq5_5;
+    let f5_y_dq5_1 = kernel::mul_addf(MY6R, u6_zy_dq5, u6_zy_dq5_3);
+    let f5_y_dq5 = u6_zx_dq5_2 - f5_y_dq5_1;
+    let f4_z_dq5_1 = kernel::mul_addf(c5, f5_y_dq5, f4_x_1);
+    let f4_x_dq5_1 = kernel::mul_addf(-s5, f5_y_dq5, n5_y_1);
+    let f4_z_dq5_2 = kernel::mul_addf(s5, f5_x_dq5, -f4_z_dq5_1);
+    let f4_x_dq5_2 = kernel::mul_addf(c5, f5_x_dq5, -f4_x_dq5_1);
+    let f4_z_dq5 = kernel::mul_addf(c5, f5_x, -f4_z_dq5_2);
+    let f4_x_dq5 = kernel::mul_addf(s5, f5_x, f4_x_dq5_2);
+    let vd6_y_dq5_1 = ZZ7 * w6_y_dq5;
+    let vd6_y_dq5_2 = kernel::mul_addf(XZ7, w7_x_dq5, vd6_y_dq5_1);
+    let vd6_y_dq5_3 = kernel::mul_addf(YZ7, w7_y_dq5, -vd6_y_dq5_2);
+    let vd6_y_dq5_4 = YZ7 * w6_y_dq5;
+    let vd6_y_dq5_5 = kernel::mul_addf(XY7, w7_x_dq5, vd6_y_dq5_4);
+    let vd6_y_dq5_6 = XZ7 * wd6_y_dq5;
+    let vd6_y_dq5_7 = kernel::mul_addf(-w7_z, vd6_y_dq5_5, vd6_y_dq5_6);
+    let vd6_y_dq5_8 = kernel::mul_addf(w7_y, vd6_y_dq5_3, vd6_y_dq5_7);
+    let vd6_y_dq5_9 = kernel::mul_addf(u3_zx_2, w6_y_dq5, -vd6_y_dq5_8);
+    let vd6_y_dq5_10 = kernel::mul_addf(XX7R, wd7_x_dq5, -vd6_y_dq5_9);
+    let vd6_y_dq5_11 = kernel::mul_addf(XY7, wd7_y_dq5, -vd6_y_dq5_10);
+    let vd6_y_dq5_12 = kernel::mul_addf(ni7_x_7, w7_y_dq5, -vd6_y_dq5_11);
+    let vd6_y_dq5 = s6 * vd5_y;
+    let vd7_z_dq5 = kernel::mul_addf(A7, u6_yx_dq5, vd6_y_dq5);
+    let ni7_x_dq5 = kernel::mul_addf(MY7, vd7_z_dq5, vd6_y_dq5_12);
+    let vd6_x_dq5_1 = XY6R * w6_x_dq5;
+    let vd6_x_dq5_2 = w6_x * vd6_x_dq5_1;
+    let vd6_x_dq5_3 = kernel::mul_addf(wd5_x, ZZ6R, -vd6_x_dq5_2);
+    let vd6_x_dq5_4 = kernel::mul_addf(ni7_y_1, w6_x_dq5, -vd6_x_dq5_3);
+    let vd6_x_dq5_5 = XX6R * w6_x_dq5;
+    let vd6_x_dq5_6 = kernel::mul_addf(-XY6R, w6_y_dq5, vd6_x_dq5_5);
+    let vd6_x_dq5_7 = kernel::mul_addf(w6_y, vd6_x_dq5_6, vd6_x_dq5_4);
+    let vd6_x_dq5_8 = kernel::mul_addf(w6_z_2, w6_y_dq5, vd6_x_dq5_7);
+    let vd6_x_dq5_9 = kernel::mul_addf(MX6R, vd6_y_dq5, -vd6_x_dq5_8);
+    let vd6_x_dq5 = c6 * vd5_y;
+    let ni7_y_dq5_1 = kernel::mul_addf(MY6R, vd6_x_dq5, vd6_x_dq5_9);
+    let ni7_y_dq5_2 = kernel::mul_addf(A7, fi7_z_dq5, ni7_y_dq5_1);
+    let vd7_y_dq5_1 = kernel::mul_addf(-A7, u6_xx_dq5, vd6_x_dq5);
+    let ni7_y_dq5_3 = kernel::mul_addf(s7, ni7_x_dq5, -ni7_y_dq5_2);
+    let ni7_y_dq5_4 = XZ7 * w6_y_dq5;
+    let ni7_y_dq5_5 = kernel::mul_addf(XX7R, w7_x_dq5, ni7_y_dq5_4);
+    let ni7_y_dq5_6 = kernel::mul_addf(XY7, w7_y_dq5, -ni7_y_dq5_5);
+    let ni7_y_dq5_7 = YZ7 * wd6_y_dq5;
+    let ni7_y_dq5_8 = kernel::mul_addf(-w7_z, ni7_y_dq5_6, ni7_y_dq5_7);
+    let ni7_y_dq5_9 = kernel::mul_addf(w7_x, vd6_y_dq5_3, ni7_y_dq5_8);
+    let ni7_y_dq5_10 = kernel::mul_addf(XY7, wd7_x_dq5, ni7_y_dq5_9);
+    let ni7_y_dq5_11 = kernel::mul_addf(u7_xy_5, w6_y_dq5, -ni7_y_dq5_10);
+    let ni7_y_dq5_12 = kernel::mul_addf(ni7_x_7, w7_x_dq5, -ni7_y_dq5_11);
+    let ni7_y_dq5 = kernel::mul_addf(MX7, vd7_z_dq5, -ni7_y_dq5_12);
+    let dtau6_dq5 = kernel::mul_addf(c7, ni7_y_dq5, -ni7_y_dq5_3);
+    let n5_y_dq5_2 = w5_z * n5_y_dq5_1;
+    let n5_y_dq5_3 = XZ5 * w5_y;
+    let n5_y_dq5_4 = kernel::mul_addf(w5_x, YZ5, n5_y_dq5_3);
+    let n5_y_dq5_5 = kernel::mul_addf(w5_x, n5_y_dq5_4, n5_y_dq5_2);
+    let n5_y_dq5_6 = kernel::mul_addf(wd5_y, XY5, -n5_y_dq5_5);
+    let n5_y_dq5_7 = kernel::mul_addf(w5_y, n5_x_10, n5_y_dq5_6);
+    let n5_y_dq5 = dtau6_dq5 + n5_y_dq5_7;
+    let n6_x_dq5_1 = kernel::mul_addf(-s5, n5_y_dq5, n3_y_3);
+    let n6_x_dq5_2 = kernel::mul_addf(D5, f4_z_dq5, -n6_x_dq5_1);
+    let n6_x_dq5_3 = w5_x * ZZ6R;
+    let n6_x_dq5_4 = w6_y * n6_x_dq5_3;
+    let n6_x_dq5_5 = kernel::mul_addf(-wd6_x_1, w6_y_dq5, n6_x_dq5_4);
+    let n6_x_dq5_6 = kernel::mul_addf(w6_z, vd6_x_dq5_1, -n6_x_dq5_5);
+    let n6_x_dq5_7 = kernel::mul_addf(w5_x, ni7_y_1, -n6_x_dq5_6);
+    let n6_x_dq5_8 = kernel::mul_addf(XX6R, wd6_x_dq5, n6_x_dq5_7);
+    let n6_x_dq5_9 = kernel::mul_addf(XY6R, wd6_y_dq5, -n6_x_dq5_8);
+    let n6_x_dq5_10 = kernel::mul_addf(MY6R, vd5_x, n6_x_dq5_9);
+    let n6_x_dq5_11 = kernel::mul_addf(c7, ni7_x_dq5, -n6_x_dq5_10);
+    let n6_x_dq5 = kernel::mul_addf(s7, ni7_y_dq5, n6_x_dq5_11);
+    let vd7_x_dq5_1 = ZZ7 * wd6_y_dq5;
+    let vd7_x_dq5_2 = kernel::mul_addf(w7_x, vd6_y_dq5_5, vd7_x_dq5_1);
+    let vd7_x_dq5_3 = kernel::mul_addf(u3_zx_2, w7_x_dq5, vd7_x_dq5_2);
+    let vd7_x_dq5_4 = kernel::mul_addf(w7_y, ni7_y_dq5_6, -vd7_x_dq5_3);
+    let vd7_x_dq5_5 = kernel::mul_addf(XZ7, wd7_x_dq5, -vd7_x_dq5_4);
+    let vd7_x_dq5_6 = kernel::mul_addf(YZ7, wd7_y_dq5, -vd7_x_dq5_5);
+    let vd7_x_dq5_7 = kernel::mul_addf(u7_xy_5, w7_y_dq5, vd7_x_dq5_6);
+    let wd6_y_dqd5 = kernel::mul_addf(s6, qd6, w6_y_dq5);
+    let vd7_y_dq5_3 = c7 * vd7_y_dq5_2;
+    let vd7_y_dq5 = kernel::mul_addf(s7, vd7_y_dq5_1, vd7_y_dq5_3);
+    let vd7_x_dq5_8 = kernel::mul_addf(MX7, vd7_y_dq5, vd7_x_dq5_7);
+    let vd7_x_dq5_9 = s7 * vd7_y_dq5_2;
+    let vd7_x_dq5 = kernel::mul_addf(c7, vd7_y_dq5_1, -vd7_x_dq5_9);
+    let dtau7_dq5 = kernel::mul_addf(MY7, vd7_x_dq5, vd7_x_dq5_8);
+    let n6_y_dq5_1 = w6_x * n6_x_dq5_3;
+    let n6_y_dq5_2 = kernel::mul_addf(-wd6_x_1, w6_x_dq5, n6_y_dq5_1);
+    let n6_y_dq5_3 = kernel::mul_addf(w6_z, vd6_x_dq5_6, n6_y_dq5_2);
+    let n6_y_dq5_4 = kernel::mul_addf(w5_x, w6_z_2, -n6_y_dq5_3);
+    let n6_y_dq5_5 = kernel::mul_addf(XY6R, wd6_x_dq5, -n6_y_dq5_4);
+    let n6_y_dq5_6 = kernel::mul_addf(vd5_x, MX6R, n6_y_dq5_5);
+    let n6_y_dq5_7 = kernel::mul_addf(A7, u6_zx_dq5_2, n6_y_dq5_6);
+    let n6_y_dq5 = dtau7_dq5 + n6_y_dq5_7;
+    let wd6_x_dqd5 = kernel::mul_addf(c6, qd6, w6_x_dq5);
+    let n5_x_dq5_1 = w5_z * n5_y_5;
+    let n5_x_dq5_2 = kernel::mul_addf(w5_y, n5_y_dq5_4, -n5_x_dq5_1);
+    let n5_x_dq5_3 = kernel::mul_addf(XX5R, wd5_y, -n5_x_dq5_2);
+    let n5_x_dq5_4 = kernel::mul_addf(wd5_x, XY5, n5_x_dq5_3);
+    let n5_x_dq5_5 = kernel::mul_addf(w5_x, n5_x_10, -n5_x_dq5_4);
+    let n5_x_dq5_6 = kernel::mul_addf(s6, n6_y_dq5, n5_x_dq5_5);
+    let n5_x_dq5 = kernel::mul_addf(c6, n6_x_dq5, -n5_x_dq5_6);
+    let n4_x_dq5_1 = kernel::mul_addf(c5, n5_x_dq5, -n6_x_dq5_2);
+    let n4_x_dq5 = kernel::mul_addf(s5, n5_x, -n4_x_dq5_1);
+    let dtau5_dq5_2 = w5_x * n5_y_5;
+    let dtau5_dq5_3 = kernel::mul_addf(w5_y, n5_x_3, dtau5_dq5_2);
+    let dtau5_dq5_4 = kernel::mul_addf(w5_y, n5_y_dq5_1, dtau5_dq5_3);
+    let dtau5_dq5_5 = kernel::mul_addf(XZ5, wd5_y, dtau5_dq5_4);
+    let dtau5_dq5_6 = kernel::mul_addf(wd5_x, YZ5, dtau5_dq5_5);
+    let dtau5_dq5_7 = kernel::mul_addf(w5_x, n5_y_6, dtau5_dq5_6);
+    let dtau5_dq5_8 = kernel::mul_addf(vd5_x, MX5, dtau5_dq5_7);
+    let dtau5_dq5_9 = kernel::mul_addf(MY5R, vd5_y, -dtau5_dq5_8);
+    let dtau5_dq5_10 = kernel::mul_addf(c6, n6_y_dq5, -dtau5_dq5_9);
+    let dtau5_dq5 = kernel::mul_addf(s6, n6_x_dq5, dtau5_dq5_10);
+    let n4_y_dq5 = kernel::mul_addf(-A4, f4_z_dq5, dtau5_dq5);
+    let dtau5_dq5_1 = A4 * f4_z_dq5;
+    let dtau3_dq5_1 = kernel::mul_addf(c4, n4_y_dq5, dtau5_dq5_1);
+    let n3_x_dq5_1 = s4 * n4_y_dq5;
+    let n3_x_dq5 = kernel::mul_addf(c4, n4_x_dq5, n3_x_dq5_1);
+    let dtau3_dq5 = kernel::mul_addf(s4, n4_x_dq5, -dtau3_dq5_1);
+    let dtau1_dq5_1 = c2 * dtau3_dq5;
+    let dtau4_dq5_1 = A4 * f5_z_dq5;
+    let dtau4_dq5_2 = kernel::mul_addf(s5, n5_y, -dtau4_dq5_1);
+    let dtau4_dq5_3 = kernel::mul_addf(c5, n5_y_dq5, dtau4_dq5_2);
+    let dtau4_dq5_4 = kernel::mul_addf(D5, f4_x_dq5, -dtau4_dq5_3);
+    let dtau4_dq5_5 = kernel::mul_addf(s5, n5_x_dq5, -dtau4_dq5_4);
+    let dtau4_dq5 = kernel::mul_addf(c5, n5_x, dtau4_dq5_5);
+    let f3_z_dq5_1 = c4 * f5_z_dq5;
+    let f3_z_dq5 = kernel::mul_addf(s4, f4_x_dq5, f3_z_dq5_1);
+    let n3_y_dq5 = kernel::mul_addf(A4, f3_z_dq5, dtau4_dq5);
+    let f3_x_dq5_1 = s4 * f5_z_dq5;
+    let f3_x_dq5 = kernel::mul_addf(c4, f4_x_dq5, -f3_x_dq5_1);
+    let f2_z_dq5_1 = c3 * f4_z_dq5;
+    let f2_z_dq5 = kernel::mul_addf(s3, f3_x_dq5, -f2_z_dq5_1);
+    let n2_x_dq5_1 = D3 * f2_z_dq5;
+    let n2_x_dq5_2 = kernel::mul_addf(s3, n3_y_dq5, -n2_x_dq5_1);
+    let n2_x_dq5 = kernel::mul_addf(c3, n3_x_dq5, n2_x_dq5_2);
+    let dtau1_dq5 = kernel::mul_addf(s2, n2_x_dq5, -dtau1_dq5_1);
+    let f2_x_dq5_1 = s3 * f4_z_dq5;
+    let f2_x_dq5 = kernel::mul_addf(c3, f3_x_dq5, f2_x_dq5_1);
+    let dtau2_dq5_1 = D3 * f2_x_dq5;
+    let dtau2_dq5_2 = kernel::mul_addf(c3, n3_y_dq5, -dtau2_dq5_1);
+    let dtau2_dq5 = kernel::mul_addf(s3, n3_x_dq5, -dtau2_dq5_2);
+    let w3_x_dqd1 = s2 * c3;
+    let w4_x_dqd1_1 = c2 * s4;
+    let w4_x_dqd1 = kernel::mul_addf(c4, w3_x_dqd1, -w4_x_dqd1_1);
+    let w3_y_dqd1 = s2 * s3;
+    let w5_x_dqd1_1 = s5 * w3_y_dqd1;
+    let w5_x_dqd1 = kernel::mul_addf(c5, w4_x_dqd1, -w5_x_dqd1_1);
+    let w4_y_dqd1_1 = c2 * c4;
+    let w4_y_dqd1 = kernel::mul_addf(s4, w3_x_dqd1, w4_y_dqd1_1);
+    let w6_x_dqd1_1 = s6 * w4_y_dqd1;
+    let w6_x_dqd1 = kernel::mul_addf(c6, w5_x_dqd1, -w6_x_dqd1_1);
+    let w5_y_dqd1_1 = c5 * w3_y_dqd1;
+    let w5_y_dqd1 = kernel::mul_addf(s5, w4_x_dqd1, w5_y_dqd1_1);
+    let w7_y_dqd1_1 = c7 * w5_y_dqd1;
+    let w7_y_dqd1 = kernel::mul_addf(s7, w6_x_dqd1, -w7_y_dqd1_1);
+    let w6_y_dqd1_1 = w7_y * w7_y_dqd1;
+    let w6_y_dqd1_2 = c6 * w4_y_dqd1;
+    let w6_y_dqd1 = kernel::mul_addf(s6, w5_x_dqd1, w6_y_dqd1_2);
+    let u7_xx_dqd1_1 = w7_z * w6_y_dqd1;
+    let u7_xx_dqd1_2 = 2.0 * u7_xx_dqd1_1;
+    let u7_xx_dqd1 = kernel::mul_addf(2.0, w6_y_dqd1_1, u7_xx_dqd1_2);
+    let w7_x_dqd1_1 = w7_x * w7_y_dqd1;
+    let w7_x_dqd1_2 = s7 * w5_y_dqd1;
+    let w7_x_dqd1 = kernel::mul_addf(c7, w6_x_dqd1, w7_x_dqd1_2);
+    let wd2_x_dqd1_1 = kernel::mul_addf(w7_y, w7_x_dqd1, w7_x_dqd1_1);
+    let wd2_x_dqd1 = c2 * qd2;
+    let wd3_x_dqd1_1 = c3 * wd2_x_dqd1;
+    let wd3_x_dqd1 = kernel::mul_addf(-qd3, w3_y_dqd1, wd3_x_dqd1_1);
+    let wd2_y_dqd1 = s2 * qd2;
+    let wd4_x_dqd1_1 = s4 * wd2_y_dqd1;
+    let wd4_x_dqd1_2 = kernel::mul_addf(c4, wd3_x_dqd1, wd4_x_dqd1_1);
+    let wd4_x_dqd1 = kernel::mul_addf(qd4, w4_y_dqd1, -wd4_x_dqd1_2);
+    let wd3_y_dqd1_1 = s3 * wd2_x_dqd1;
+    let wd3_y_dqd1 = kernel::mul_addf(qd3, w3_x_dqd1, wd3_y_dqd1_1);
+    let wd5_x_dqd1_1 = s5 * wd3_y_dqd1;
+    let wd5_x_dqd1_2 = kernel::mul_addf(qd5, w5_y_dqd1, wd5_x_dqd1_1);
+    let wd5_x_dqd1 = kernel::mul_addf(c5, wd4_x_dqd1, wd5_x_dqd1_2);
+    let wd4_y_dqd1_1 = c4 * wd2_y_dqd1;
+    let wd4_y_dqd1_2 = kernel::mul_addf(s4, wd3_x_dqd1, -wd4_y_dqd1_1);
+    let wd4_y_dqd1 = kernel::mul_addf(qd4, w4_x_dqd1, wd4_y_dqd1_2);
+    let wd6_y_dqd1_1 = c6 * wd4_y_dqd1;
+    let wd6_y_dqd1_2 = kernel::mul_addf(qd6, w6_x_dqd1, wd6_y_dqd1_1);
+    let wd6_y_dqd1 = kernel::mul_addf(s6, wd5_x_dqd1, -wd6_y_dqd1_2);
+    let u7_xy_dqd1 = wd6_y_dqd1 + wd2_x_dqd1_1;
+    let fi7_x_dqd1_1 = MY7 * u7_xy_dqd1;
+    let fi7_x_dqd1 = kernel::mul_addf(MX7, u7_xx_dqd1, fi7_x_dqd1_1);
+    let u7_yx_dqd1 = wd6_y_dqd1 - wd2_x_dqd1_1;
+    let fi7_y_dqd1_1 = MX7 * u7_yx_dqd1;
+    let u6_xx_dqd1_1 = w6_y * w6_y_dqd1;
+    let u6_xx_dqd1_2 = w6_z * w5_y_dqd1;
+    let u6_xx_dqd1_3 = 2.0 * u6_xx_dqd1_2;
+    let u6_xx_dqd1 = kernel::mul_addf(2.0, u6_xx_dqd1_1, u6_xx_dqd1_3);
+    let wd5_y_dqd1_1 = w6_x * w6_y_dqd1;
+    let wd5_y_dqd1_2 = kernel::mul_addf(w6_y, w6_x_dqd1, wd5_y_dqd1_1);
+    let wd5_y_dqd1_3 = c5 * wd3_y_dqd1;
+    let wd5_y_dqd1_4 = kernel::mul_addf(qd5, w5_x_dqd1, wd5_y_dqd1_3);
+    let wd5_y_dqd1 = kernel::mul_addf(s5, wd4_x_dqd1, -wd5_y_dqd1_4);
+    let u6_xy_dqd1 = wd5_y_dqd1 + wd5_y_dqd1_2;
+    let u7_yy_dqd1_1 = MY6R * u6_xy_dqd1;
+    let u7_yy_dqd1_2 = kernel::mul_addf(MX6R, u6_xx_dqd1, u7_yy_dqd1_1);
+    let u7_yy_dqd1_3 = kernel::mul_addf(c7, fi7_x_dqd1, u7_yy_dqd1_2);
+    let u6_yx_dqd1 = wd5_y_dqd1 - wd5_y_dqd1_2;
+    let u6_zx_dqd1_1 = s7 * fi7_x_dqd1;
+    let u7_yy_dqd1_4 = w7_x * w7_x_dqd1;
+    let u7_yy_dqd1 = kernel::mul_addf(2.0, u7_yy_dqd1_4, u7_xx_dqd1_2);
+    let fi7_y_dqd1 = kernel::mul_addf(-MY7, u7_yy_dqd1, fi7_y_dqd1_1);
+    let f6_x_dqd1 = kernel::mul_addf(s7, fi7_y_dqd1, u7_yy_dqd1_3);
+    let u6_zx_dqd1_2 = kernel::mul_addf(-c7, fi7_y_dqd1, u6_zx_dqd1_1);
+    let wd6_x_dqd1_1 = w7_z * w7_x_dqd1;
+    let wd6_x_dqd1_2 = kernel::mul_addf(w7_x, w6_y_dqd1, wd6_x_dqd1_1);
+    let wd6_x_dqd1_3 = s6 * wd4_y_dqd1;
+    let wd6_x_dqd1_4 = kernel::mul_addf(qd6, w6_y_dqd1, wd6_x_dqd1_3);
+    let wd6_x_dqd1 = kernel::mul_addf(c6, wd5_x_dqd1, wd6_x_dqd1_4);
+    let wd7_y_dqd1_1 = c7 * wd5_y_dqd1;
+    let wd7_y_dqd1_2 = kernel::mul_addf(qd7, w7_x_dqd1, wd7_y_dqd1_1);
+    let wd7_y_dqd1 = kernel::mul_addf(s7, wd6_x_dqd1, -wd7_y_dqd1_2);
+    let u7_zx_dqd1 = wd7_y_dqd1 + wd6_x_dqd1_2;
+    let wd7_x_dqd1_1 = MX7 * u7_zx_dqd1;
+    let wd7_x_dqd1_2 = w7_z * w7_y_dqd1;
+    let wd7_x_dqd1_3 = kernel::mul_addf(w7_y, w6_y_dqd1, wd7_x_dqd1_2);
+    let wd7_x_dqd1_4 = s7 * wd5_y_dqd1;
+    let wd7_x_dqd1_5 = kernel::mul_addf(qd7, w7_y_dqd1, wd7_x_dqd1_4);
+    let wd7_x_dqd1 = kernel::mul_addf(c7, wd6_x_dqd1, wd7_x_dqd1_5);
+    let u7_zy_dqd1 = wd7_x_dqd1 - wd7_x_dqd1_3;
+    let fi7_z_dqd1 = kernel::mul_addf(MY7, u7_zy_dqd1, wd7_x_dqd1_1);
+    let u6_yy_dqd1_1 = w6_x * w6_x_dqd1;
+    let u6_yy_dqd1 = kernel::mul_addf(2.0, u6_yy_dqd1_1, u6_xx_dqd1_3);
+    let f6_y_dqd1_1 = MX6R * u6_yx_dqd1;
+    let f6_y_dqd1_2 = kernel::mul_addf(-MY6R, u6_yy_dqd1, f6_y_dqd1_1);
+    let f6_y_dqd1 = fi7_z_dqd1 - f6_y_dqd1_2;
+    let u5_xx_dqd1_1 = w5_y * w5_y_dqd1;
+    let u5_xx_dqd1_2 = w5_z * w4_y_dqd1;
+    let u5_xx_dqd1_3 = 2.0 * u5_xx_dqd1_2;
+    let u5_xx_dqd1 = kernel::mul_addf(2.0, u5_xx_dqd1_1, u5_xx_dqd1_3);
+    let u5_xy_dqd1_1 = w5_x * w5_y_dqd1;
+    let u5_xy_dqd1_2 = kernel::mul_addf(w5_y, w5_x_dqd1, u5_xy_dqd1_1);
+    let u5_xy_dqd1 = wd4_y_dqd1 + u5_xy_dqd1_2;
+    let f5_x_dqd1_1 = MY5R * u5_xy_dqd1;
+    let f5_x_dqd1_2 = kernel::mul_addf(MX5, u5_xx_dqd1, f5_x_dqd1_1);
+    let f5_x_dqd1_3 = kernel::mul_addf(s6, f6_y_dqd1, -f5_x_dqd1_2);
+    let f5_x_dqd1 = kernel::mul_addf(c6, f6_x_dqd1, -f5_x_dqd1_3);
+    let u5_yx_dqd1 = wd4_y_dqd1 - u5_xy_dqd1_2;
+    let u6_zy_dqd1_1 = MX5 * u5_yx_dqd1;
+    let u6_zx_dqd1_3 = w6_z * w6_x_dqd1;
+    let u6_zx_dqd1_4 = kernel::mul_addf(w6_x, w5_y_dqd1, u6_zx_dqd1_3);
+    let u6_zx_dqd1 = wd6_y_dqd1 + u6_zx_dqd1_4;
+    let u5_yy_dqd1_1 = w5_x * w5_x_dqd1;
+    let u5_yy_dqd1 = kernel::mul_addf(2.0, u5_yy_dqd1_1, u5_xx_dqd1_3);
+    let u6_zy_dqd1_2 = kernel::mul_addf(-MY5R, u5_yy_dqd1, u6_zy_dqd1_1);
+    let u6_zy_dqd1_3 = kernel::mul_addf(MX6R, u6_zx_dqd1, -u6_zy_dqd1_2);
+    let u6_zy_dqd1_4 = w6_z * w6_y_dqd1;
+    let u6_zy_dqd1_5 = kernel::mul_addf(w6_y, w5_y_dqd1, u6_zy_dqd1_4);
+    let u6_zy_dqd1 = wd6_x_dqd1 - u6_zy_dqd1_5;
+    let f5_y_dqd1_1 = kernel::mul_addf(MY6R, u6_zy_dqd1, u6_zy_dqd1_3);
+    let f5_y_dqd1 = u6_zx_dqd1_2 - f5_y_dqd1_1;
+    let u4_xx_dqd1_1 = s5 * f5_y_dqd1;
+    let u4_xx_dqd1_2 = kernel::mul_addf(c5, f5_x_dqd1, u4_xx_dqd1_1);
+    let f4_z_dqd1_1 = c5 * f5_y_dqd1;
+    let f4_z_dqd1_2 = kernel::mul_addf(s5, f5_x_dqd1, -f4_z_dqd1_1);
+    let u4_xx_dqd1_3 = w4_y * w4_y_dqd1;
+    let u4_xx_dqd1_4 = w4_z * w3_y_dqd1;
+    let u4_xx_dqd1_5 = 2.0 * u4_xx_dqd1_4;
+    let u4_xx_dqd1 = kernel::mul_addf(2.0, u4_xx_dqd1_3, u4_xx_dqd1_5);
+    let u4_xy_dqd1_1 = w4_x * w4_y_dqd1;
+    let u4_xy_dqd1_2 = kernel::mul_addf(w4_y, w4_x_dqd1, u4_xy_dqd1_1);
+    let u4_xy_dqd1 = wd3_y_dqd1 - u4_xy_dqd1_2;
+    let u4_yx_dqd1 = wd3_y_dqd1 + u4_xy_dqd1_2;
+    let f4_x_dqd1_1 = MY4R * u4_xy_dqd1;
+    let f4_x_dqd1_2 = kernel::mul_addf(MX4R, u4_xx_dqd1, -f4_x_dqd1_1);
+    let f4_x_dqd1 = u4_xx_dqd1_2 + f4_x_dqd1_2;
+    let u4_zx_dqd1_1 = D5 * u4_xy_dqd1;
+    let u4_zx_dqd1_2 = kernel::mul_addf(A4, u4_xx_dqd1, u4_zx_dqd1_1);
+    let u5_zx_dqd1_1 = w5_z * w5_x_dqd1;
+    let u5_zx_dqd1_2 = kernel::mul_addf(w5_x, w4_y_dqd1, u5_zx_dqd1_1);
+    let u5_zx_dqd1 = wd5_y_dqd1 - u5_zx_dqd1_2;
+    let u5_zy_dqd1_1 = MX5 * u5_zx_dqd1;
+    let u5_zy_dqd1_2 = w5_z * w5_y_dqd1;
+    let u5_zy_dqd1_3 = kernel::mul_addf(w5_y, w4_y_dqd1, u5_zy_dqd1_2);
+    let u5_zy_dqd1 = wd5_x_dqd1 + u5_zy_dqd1_3;
+    let f5_z_dqd1_1 = kernel::mul_addf(MY5R, u5_zy_dqd1, u5_zy_dqd1_1);
+    let f5_z_dqd1_2 = kernel::mul_addf(c6, f6_y_dqd1, -f5_z_dqd1_1);
+    let f5_z_dqd1 = kernel::mul_addf(s6, f6_x_dqd1, f5_z_dqd1_2);
+    let u4_yy_dqd1_1 = w4_x * w4_x_dqd1;
+    let u4_yy_dqd1 = kernel::mul_addf(2.0, u4_yy_dqd1_1, u4_xx_dqd1_5);
+    let f4_y_dqd1_1 = MX4R * u4_yx_dqd1;
+    let f4_y_dqd1_2 = kernel::mul_addf(MY4R, u4_yy_dqd1, f4_y_dqd1_1);
+    let f4_y_dqd1 = f5_z_dqd1 + f4_y_dqd1_2;
+    let vd5_z_dqd1_1 = A4 * u4_yx_dqd1;
+    let vd5_z_dqd1_2 = kernel::mul_addf(-D5, u4_yy_dqd1, vd5_z_dqd1_1);
+    let u3_xx_dqd1_1 = c4 * f4_y_dqd1;
+    let u3_xx_dqd1_2 = kernel::mul_addf(s4, f4_x_dqd1, u3_xx_dqd1_1);
+    let u3_xx_dqd1_3 = YZ7 * w6_y_dqd1;
+    let u3_xx_dqd1_4 = kernel::mul_addf(XY7, w7_x_dqd1, u3_xx_dqd1_3);
+    let u3_xx_dqd1_5 = XZ7 * wd6_y_dqd1;
+    let u3_xx_dqd1_6 = kernel::mul_addf(-w7_z, u3_xx_dqd1_4, u3_xx_dqd1_5);
+    let u3_xx_dqd1_7 = kernel::mul_addf(XX7R, wd7_x_dqd1, u3_xx_dqd1_6);
+    let u3_xx_dqd1_8 = kernel::mul_addf(XY7, wd7_y_dqd1, -u3_xx_dqd1_7);
+    let u3_xx_dqd1_9 = ZZ7 * w6_y_dqd1;
+    let u3_xx_dqd1_10 = kernel::mul_addf(XZ7, w7_x_dqd1, u3_xx_dqd1_9);
+    let u3_xx_dqd1_11 = kernel::mul_addf(YZ7, w7_y_dqd1, -u3_xx_dqd1_10);
+    let u3_xx_dqd1_12 = kernel::mul_addf(w7_y, u3_xx_dqd1_11, -u3_xx_dqd1_8);
+    let u3_xx_dqd1_13 = kernel::mul_addf(u3_zx_2, w6_y_dqd1, -u3_xx_dqd1_12);
+    let u3_xx_dqd1_14 = kernel::mul_addf(ni7_x_7, w7_y_dqd1, -u3_xx_dqd1_13);
+    let u3_xx_dqd1_15 = w3_y * w3_y_dqd1;
+    let u3_xx_dqd1_16 = c2 * w3_z;
+    let u3_xx_dqd1_17 = 2.0 * u3_xx_dqd1_16;
+    let u3_xx_dqd1 = kernel::mul_addf(2.0, u3_xx_dqd1_15, u3_xx_dqd1_17);
+    let u2_xy_dqd1_1 = c2 * w2_x;
+    let u2_xy_dqd1 = kernel::mul_addf(s2, w2_y, u2_xy_dqd1_1);
+    let u3_zx_dqd1_1 = D3 * u2_xy_dqd1;
+    let u3_zx_dqd1_2 = K5 * wd2_x_dqd1;
+    let u3_zx_dqd1_3 = s3 * u3_zx_dqd1_2;
+    let u3_zx_dqd1_4 = kernel::mul_addf(c3, u3_zx_dqd1_1, -u3_zx_dqd1_3);
+    let u3_zx_dqd1_5 = kernel::mul_addf(A4, u3_xx_dqd1, u3_zx_dqd1_4);
+    let vd3_y_dqd1_1 = c3 * u3_zx_dqd1_2;
+    let vd3_y_dqd1 = kernel::mul_addf(s3, u3_zx_dqd1_1, vd3_y_dqd1_1);
+    let fi3_x_dqd1 = MX3R * u3_xx_dqd1;
+    let f3_x_dqd1_1 = kernel::mul_addf(-s4, f4_y_dqd1, fi3_x_dqd1);
+    let f3_x_dqd1 = kernel::mul_addf(c4, f4_x_dqd1, f3_x_dqd1_1);
+    let u3_zx_dqd1_6 = kernel::mul_addf(w3_z, w3_x_dqd1, wd3_y_dqd1);
+    let u3_zx_dqd1 = kernel::mul_addf(c2, w3_x, u3_zx_dqd1_6);
+    let vd3_z_dqd1_1 = s2 * w2_x;
+    let vd3_z_dqd1 = K5 * vd3_z_dqd1_1;
+    let vd4_x_dqd1_1 = kernel::mul_addf(A4, u3_zx_dqd1, vd3_z_dqd1);
+    let n3_y_dqd1_3 = vd3_z_dqd1_1 * K14;
+    let vd4_x_dqd1_2 = s4 * vd4_x_dqd1_1;
+    let vd4_x_dqd1 = kernel::mul_addf(c4, u3_zx_dqd1_5, vd4_x_dqd1_2);
+    let u4_zx_dqd1_3 = vd4_x_dqd1 - u4_zx_dqd1_2;
+    let vd4_y_dqd1_1 = c4 * vd4_x_dqd1_1;
+    let vd4_y_dqd1 = kernel::mul_addf(s4, u3_zx_dqd1_5, -vd4_y_dqd1_1);
+    let vd5_z_dqd1 = vd4_y_dqd1 + vd5_z_dqd1_2;
+    let u4_zx_dqd1_4 = w4_z * w4_x_dqd1;
+    let u4_zx_dqd1_5 = kernel::mul_addf(w4_x, w3_y_dqd1, u4_zx_dqd1_4);
+    let u4_zx_dqd1 = wd4_y_dqd1 - u4_zx_dqd1_5;
+    let u3_yx_dqd1_1 = kernel::mul_addf(w3_x, w3_y_dqd1, wd2_y_dqd1);
+    let u3_yx_dqd1 = kernel::mul_addf(w3_y, w3_x_dqd1, u3_yx_dqd1_1);
+    let vd4_z_dqd1 = kernel::mul_addf(-A4, u3_yx_dqd1, vd3_y_dqd1);
+    let u4_zy_dqd1_1 = kernel::mul_addf(-A4, u4_zx_dqd1, vd4_z_dqd1);
+    let f4_z_dqd1_3 = MX4R * u4_zx_dqd1;
+    let u4_zy_dqd1_2 = w4_z * w4_y_dqd1;
+    let u4_zy_dqd1_3 = kernel::mul_addf(w4_y, w3_y_dqd1, u4_zy_dqd1_2);
+    let u4_zy_dqd1 = wd4_x_dqd1 - u4_zy_dqd1_3;
+    let vd5_x_dqd1_1 = kernel::mul_addf(D5, u4_zy_dqd1, -u4_zy_dqd1_1);
+    let f4_z_dqd1_4 = kernel::mul_addf(-MY4R, u4_zy_dqd1, f4_z_dqd1_3);
+    let f4_z_dqd1 = f4_z_dqd1_2 - f4_z_dqd1_4;
+    let f3_y_dqd1 = kernel::mul_addf(MX3R, u3_yx_dqd1, f4_z_dqd1);
+    let vd5_x_dqd1_2 = s5 * vd5_x_dqd1_1;
+    let vd5_x_dqd1 = kernel::mul_addf(c5, u4_zx_dqd1_3, vd5_x_dqd1_2);
+    let vd5_y_dqd1_9 = c5 * vd5_x_dqd1_1;
+    let vd5_y_dqd1 = kernel::mul_addf(s5, u4_zx_dqd1_3, -vd5_y_dqd1_9);
+    let vd7_y_dqd1_2 = kernel::mul_addf(-A7, u6_zx_dqd1, vd5_y_dqd1);
+    let vd6_y_dqd1_1 = c6 * vd5_z_dqd1;
+    let vd6_y_dqd1 = kernel::mul_addf(s6, vd5_x_dqd1, vd6_y_dqd1_1);
+    let vd7_z_dqd1 = kernel::mul_addf(A7, u6_yx_dqd1, vd6_y_dqd1);
+    let ni7_x_dqd1 = kernel::mul_addf(MY7, vd7_z_dqd1, -u3_xx_dqd1_14);
+    let vd5_y_dqd1_1 = ZZ6R * w5_y_dqd1;
+    let vd5_y_dqd1_2 = XY6R * w6_x_dqd1;
+    let vd5_y_dqd1_3 = w6_z * vd5_y_dqd1_2;
+    let vd5_y_dqd1_4 = kernel::mul_addf(w6_y, vd5_y_dqd1_1, vd5_y_dqd1_3);
+    let vd5_y_dqd1_5 = kernel::mul_addf(wd6_x_1, w6_y_dqd1, vd5_y_dqd1_4);
+    let vd5_y_dqd1_6 = kernel::mul_addf(XX6R, wd6_x_dqd1, -vd5_y_dqd1_5);
+    let vd5_y_dqd1_7 = kernel::mul_addf(XY6R, wd6_y_dqd1, -vd5_y_dqd1_6);
+    let vd5_y_dqd1_8 = kernel::mul_addf(ni7_y_1, w5_y_dqd1, vd5_y_dqd1_7);
+    let ni7_y_dqd1_1 = kernel::mul_addf(MY6R, vd5_y_dqd1, vd5_y_dqd1_8);
+    let ni7_y_dqd1_2 = kernel::mul_addf(c7, ni7_x_dqd1, ni7_y_dqd1_1);
+    let ni7_y_dqd1_3 = YZ7 * wd6_y_dqd1;
+    let ni7_y_dqd1_4 = kernel::mul_addf(XY7, wd7_x_dqd1, ni7_y_dqd1_3);
+    let vd7_x_dqd1_1 = ZZ7 * wd6_y_dqd1;
+    let vd7_x_dqd1_2 = kernel::mul_addf(w7_x, u3_xx_dqd1_4, vd7_x_dqd1_1);
+    let vd7_x_dqd1_3 = kernel::mul_addf(XZ7, wd7_x_dqd1, vd7_x_dqd1_2);
+    let vd7_x_dqd1_4 = kernel::mul_addf(YZ7, wd7_y_dqd1, -vd7_x_dqd1_3);
+    let ni7_y_dqd1_5 = XZ7 * w6_y_dqd1;
+    let ni7_y_dqd1_6 = kernel::mul_addf(XX7R, w7_x_dqd1, ni7_y_dqd1_5);
+    let ni7_y_dqd1_7 = kernel::mul_addf(XY7, w7_y_dqd1, -ni7_y_dqd1_6);
+    let ni7_y_dqd1_8 = kernel::mul_addf(w7_z, ni7_y_dqd1_7, -ni7_y_dqd1_4);
+    let ni7_y_dqd1_9 = kernel::mul_addf(w7_x, u3_xx_dqd1_11, -ni7_y_dqd1_8);
+    let vd7_x_dqd1_5 = kernel::mul_addf(w7_y, ni7_y_dqd1_7, vd7_x_dqd1_4);
+    let ni7_y_dqd1_10 = kernel::mul_addf(u7_xy_5, w6_y_dqd1, -ni7_y_dqd1_9);
+    let ni7_y_dqd1_11 = kernel::mul_addf(ni7_x_7, w7_x_dqd1, -ni7_y_dqd1_10);
+    let ni7_y_dqd1 = kernel::mul_addf(MX7, vd7_z_dqd1, ni7_y_dqd1_11);
+    let vd7_x_dqd1_6 = kernel::mul_addf(u3_zx_2, w7_x_dqd1, -vd7_x_dqd1_5);
+    let vd7_x_dqd1_7 = kernel::mul_addf(u7_xy_5, w7_y_dqd1, -vd7_x_dqd1_6);
+    let n6_x_dqd1 = kernel::mul_addf(s7, ni7_y_dqd1, ni7_y_dqd1_2);
+    let vd6_x_dqd1_1 = YZ5 * w4_y_dqd1;
+    let vd6_x_dqd1_2 = kernel::mul_addf(XY5, w5_x_dqd1, -vd6_x_dqd1_1);
+    let vd6_x_dqd1_3 = XZ5 * wd4_y_dqd1;
+    let vd6_x_dqd1_4 = kernel::mul_addf(w5_z, vd6_x_dqd1_2, vd6_x_dqd1_3);
+    let vd6_x_dqd1_5 = kernel::mul_addf(XX5R, wd5_x_dqd1, vd6_x_dqd1_4);
+    let vd6_x_dqd1_6 = kernel::mul_addf(XY5, wd5_y_dqd1, -vd6_x_dqd1_5);
+    let vd6_x_dqd1_7 = ZZ5R * w4_y_dqd1;
+    let vd6_x_dqd1_8 = kernel::mul_addf(-XZ5, w5_x_dqd1, vd6_x_dqd1_7);
+    let vd6_x_dqd1_9 = kernel::mul_addf(YZ5, w5_y_dqd1, vd6_x_dqd1_8);
+    let vd6_x_dqd1_10 = kernel::mul_addf(w5_y, vd6_x_dqd1_9, -vd6_x_dqd1_6);
+    let vd6_x_dqd1_11 = kernel::mul_addf(n5_x_3, w4_y_dqd1, vd6_x_dqd1_10);
+    let vd6_x_dqd1_12 = kernel::mul_addf(n5_x_10, w5_y_dqd1, vd6_x_dqd1_11);
+    let vd6_x_dqd1_13 = kernel::mul_addf(MY5R, vd5_z_dqd1, vd6_x_dqd1_12);
+    let vd6_x_dqd1_14 = kernel::mul_addf(c6, n6_x_dqd1, -vd6_x_dqd1_13);
+    let vd6_x_dqd1_15 = s6 * vd5_z_dqd1;
+    let vd6_x_dqd1 = kernel::mul_addf(c6, vd5_x_dqd1, -vd6_x_dqd1_15);
+    let vd7_y_dqd1_1 = kernel::mul_addf(A7, u6_xx_dqd1, vd6_x_dqd1);
+    let vd7_y_dqd1_3 = c7 * vd7_y_dqd1_2;
+    let vd7_y_dqd1 = kernel::mul_addf(s7, vd7_y_dqd1_1, -vd7_y_dqd1_3);
+    let vd7_x_dqd1_8 = kernel::mul_addf(MX7, vd7_y_dqd1, -vd7_x_dqd1_7);
+    let vd7_x_dqd1_9 = s7 * vd7_y_dqd1_2;
+    let vd7_x_dqd1 = kernel::mul_addf(c7, vd7_y_dqd1_1, vd7_x_dqd1_9);
+    let dtau7_dqd1 = kernel::mul_addf(MY7, vd7_x_dqd1, vd7_x_dqd1_8);
+    let n6_y_dqd1_1 = XX6R * w6_x_dqd1;
+    let n6_y_dqd1_2 = kernel::mul_addf(-XY6R, w6_y_dqd1, n6_y_dqd1_1);
+    let n6_y_dqd1_3 = w6_z * n6_y_dqd1_2;
+    let n6_y_dqd1_4 = kernel::mul_addf(-w6_x, vd5_y_dqd1_1, n6_y_dqd1_3);
+    let n6_y_dqd1_5 = kernel::mul_addf(wd6_x_1, w6_x_dqd1, -n6_y_dqd1_4);
+    let n6_y_dqd1_6 = kernel::mul_addf(XY6R, wd6_x_dqd1, -n6_y_dqd1_5);
+    let n6_y_dqd1_7 = kernel::mul_addf(w6_z_2, w5_y_dqd1, n6_y_dqd1_6);
+    let n6_y_dqd1_8 = kernel::mul_addf(MX6R, vd5_y_dqd1, n6_y_dqd1_7);
+    let n6_y_dqd1_9 = kernel::mul_addf(A7, u6_zx_dqd1_2, n6_y_dqd1_8);
+    let n6_y_dqd1 = dtau7_dqd1 - n6_y_dqd1_9;
+    let n5_x_dqd1 = kernel::mul_addf(s6, n6_y_dqd1, -vd6_x_dqd1_14);
+    let dtau6_dqd1_1 = ZZ6R * wd5_y_dqd1;
+    let dtau6_dqd1_2 = kernel::mul_addf(w6_x, vd5_y_dqd1_2, dtau6_dqd1_1);
+    let dtau6_dqd1_3 = kernel::mul_addf(w6_y, n6_y_dqd1_2, dtau6_dqd1_2);
+    let dtau6_dqd1_4 = kernel::mul_addf(ni7_y_1, w6_x_dqd1, dtau6_dqd1_3);
+    let dtau6_dqd1_5 = kernel::mul_addf(w6_z_2, w6_y_dqd1, dtau6_dqd1_4);
+    let dtau6_dqd1_6 = kernel::mul_addf(MX6R, vd6_y_dqd1, dtau6_dqd1_5);
+    let dtau6_dqd1_7 = kernel::mul_addf(MY6R, vd6_x_dqd1, dtau6_dqd1_6);
+    let dtau6_dqd1_8 = kernel::mul_addf(A7, fi7_z_dqd1, -dtau6_dqd1_7);
+    let dtau6_dqd1_9 = kernel::mul_addf(s7, ni7_x_dqd1, dtau6_dqd1_8);
+    let dtau6_dqd1 = kernel::mul_addf(c7, ni7_y_dqd1, -dtau6_dqd1_9);
+    let n5_y_dqd1_1 = YZ5 * wd4_y_dqd1;
+    let n5_y_dqd1_2 = kernel::mul_addf(XY5, wd5_x_dqd1, n5_y_dqd1_1);
+    let n5_y_dqd1_3 = XZ5 * w4_y_dqd1;
+    let n5_y_dqd1_4 = kernel::mul_addf(-XX5R, w5_x_dqd1, n5_y_dqd1_3);
+    let n5_y_dqd1_5 = kernel::mul_addf(XY5, w5_y_dqd1, n5_y_dqd1_4);
+    let n5_y_dqd1_6 = kernel::mul_addf(w5_z, n5_y_dqd1_5, n5_y_dqd1_2);
+    let n5_y_dqd1_7 = kernel::mul_addf(w5_x, vd6_x_dqd1_9, n5_y_dqd1_6);
+    let n5_y_dqd1_8 = kernel::mul_addf(n5_y_6, w4_y_dqd1, n5_y_dqd1_7);
+    let n5_y_dqd1_9 = kernel::mul_addf(n5_x_10, w5_x_dqd1, n5_y_dqd1_8);
+    let n5_y_dqd1_10 = kernel::mul_addf(MX5, vd5_z_dqd1, -n5_y_dqd1_9);
+    let n5_y_dqd1 = dtau6_dqd1 + n5_y_dqd1_10;
+    let dtau4_dqd1_1 = XY4R * w4_x_dqd1;
+    let dtau4_dqd1_2 = ZZ4R * wd3_y_dqd1;
+    let dtau4_dqd1_3 = kernel::mul_addf(-w4_x, dtau4_dqd1_1, dtau4_dqd1_2);
+    let dtau4_dqd1_4 = kernel::mul_addf(XZ4, wd4_x_dqd1, -dtau4_dqd1_3);
+    let n4_x_dqd1_6 = XZ4 * wd3_y_dqd1;
+    let n4_x_dqd1_7 = kernel::mul_addf(w4_z, dtau4_dqd1_1, n4_x_dqd1_6);
+    let dtau4_dqd1_5 = XZ4 * w3_y_dqd1;
+    let dtau4_dqd1_6 = kernel::mul_addf(XX4R, w4_x_dqd1, dtau4_dqd1_5);
+    let dtau4_dqd1_7 = kernel::mul_addf(XY4R, w4_y_dqd1, -dtau4_dqd1_6);
+    let dtau4_dqd1_8 = kernel::mul_addf(w4_y, dtau4_dqd1_7, -dtau4_dqd1_4);
+    let dtau4_dqd1_9 = kernel::mul_addf(n4_x_1, w4_x_dqd1, -dtau4_dqd1_8);
+    let dtau4_dqd1_10 = kernel::mul_addf(n4_y_5, w4_y_dqd1, -dtau4_dqd1_9);
+    let dtau4_dqd1_11 = kernel::mul_addf(MX4R, vd4_y_dqd1, -dtau4_dqd1_10);
+    let dtau4_dqd1_12 = kernel::mul_addf(MY4R, vd4_x_dqd1, dtau4_dqd1_11);
+    let dtau4_dqd1_13 = kernel::mul_addf(A4, f5_z_dqd1, dtau4_dqd1_12);
+    let dtau4_dqd1_14 = kernel::mul_addf(c5, n5_y_dqd1, dtau4_dqd1_13);
+    let dtau4_dqd1_15 = kernel::mul_addf(D5, u4_xx_dqd1_2, dtau4_dqd1_14);
+    let dtau4_dqd1 = kernel::mul_addf(s5, n5_x_dqd1, -dtau4_dqd1_15);
+    let n3_y_dqd1_1 = c2 * XZ3;
+    let n3_y_dqd1_2 = kernel::mul_addf(XX3R, w3_x_dqd1, -n3_y_dqd1_1);
+    let n3_y_dqd1_4 = kernel::mul_addf(w3_z, n3_y_dqd1_2, -n3_y_dqd1_3);
+    let n3_y_dqd1_5 = c2 * ZZ3R;
+    let n3_y_dqd1_6 = kernel::mul_addf(XZ3, w3_x_dqd1, -n3_y_dqd1_5);
+    let n3_y_dqd1_7 = kernel::mul_addf(w3_x, n3_y_dqd1_6, n3_y_dqd1_4);
+    let n3_y_dqd1_8 = kernel::mul_addf(c2, n3_y_5, n3_y_dqd1_7);
+    let n3_y_dqd1_9 = kernel::mul_addf(n3_x_4, w3_x_dqd1, n3_y_dqd1_8);
+    let n3_y_dqd1_10 = dtau4_dqd1 - n3_y_dqd1_9;
+    let n3_y_dqd1 = kernel::mul_addf(A4, u3_xx_dqd1_2, n3_y_dqd1_10);
+    let ni2_x_dqd1 = XX2R * wd2_x_dqd1;
+    let fi3_x_dqd1_1 = kernel::mul_addf(s3, n3_y_dqd1, ni2_x_dqd1);
+    let dtau2_dqd1_1 = XZ2 * wd2_x_dqd1;
+    let n4_x_dqd1_1 = c3 * f3_y_dqd1;
+    let n4_x_dqd1_2 = kernel::mul_addf(s3, f3_x_dqd1, n4_x_dqd1_1);
+    let n4_x_dqd1_3 = kernel::mul_addf(D3, n4_x_dqd1_2, -fi3_x_dqd1_1);
+    let dtau2_dqd1_5 = s3 * f3_y_dqd1;
+    let dtau2_dqd1_6 = kernel::mul_addf(c3, f3_x_dqd1, -dtau2_dqd1_5);
+    let n4_x_dqd1_4 = ZZ4R * w3_y_dqd1;
+    let n4_x_dqd1_5 = kernel::mul_addf(XZ4, w4_x_dqd1, n4_x_dqd1_4);
+    let n4_x_dqd1_8 = kernel::mul_addf(w4_y, n4_x_dqd1_5, n4_x_dqd1_7);
+    let n4_x_dqd1_9 = kernel::mul_addf(XX4R, wd4_x_dqd1, -n4_x_dqd1_8);
+    let n4_x_dqd1_10 = kernel::mul_addf(XY4R, wd4_y_dqd1, n4_x_dqd1_9);
+    let n4_x_dqd1_11 = kernel::mul_addf(n4_x_1, w3_y_dqd1, -n4_x_dqd1_10);
+    let n4_x_dqd1_12 = kernel::mul_addf(n4_x_7, w4_y_dqd1, n4_x_dqd1_11);
+    let n4_x_dqd1_13 = kernel::mul_addf(MY4R, vd4_z_dqd1, n4_x_dqd1_12);
+    let n4_x_dqd1_14 = kernel::mul_addf(s5, n5_y_dqd1, -n4_x_dqd1_13);
+    let n4_x_dqd1_15 = kernel::mul_addf(D5, f4_z_dqd1_2, n4_x_dqd1_14);
+    let n4_x_dqd1 = kernel::mul_addf(c5, n5_x_dqd1, n4_x_dqd1_15);
+    let dtau5_dqd1_6 = w4_x * n4_x_dqd1_5;
+    let dtau5_dqd1_7 = kernel::mul_addf(XY4R, wd4_x_dqd1, -dtau5_dqd1_6);
+    let dtau5_dqd1_8 = kernel::mul_addf(w4_z, dtau4_dqd1_7, -dtau5_dqd1_7);
+    let dtau5_dqd1_9 = kernel::mul_addf(n4_x_7, w4_x_dqd1, dtau5_dqd1_8);
+    let dtau5_dqd1_10 = kernel::mul_addf(MX4R, vd4_z_dqd1, -dtau5_dqd1_9);
+    let dtau5_dqd1_11 = kernel::mul_addf(n4_y_5, w3_y_dqd1, -dtau5_dqd1_10);
+    let dtau5_dqd1_12 = kernel::mul_addf(A4, f4_z_dqd1_2, -dtau5_dqd1_11);
+    let dtau5_dqd1_13 = ZZ5R * wd4_y_dqd1;
+    let dtau5_dqd1_14 = kernel::mul_addf(w5_x, vd6_x_dqd1_2, dtau5_dqd1_13);
+    let dtau5_dqd1_15 = kernel::mul_addf(XZ5, wd5_x_dqd1, dtau5_dqd1_14);
+    let dtau5_dqd1_16 = kernel::mul_addf(YZ5, wd5_y_dqd1, -dtau5_dqd1_15);
+    let dtau5_dqd1_17 = kernel::mul_addf(w5_y, n5_y_dqd1_5, dtau5_dqd1_16);
+    let dtau5_dqd1_18 = kernel::mul_addf(n5_x_3, w5_x_dqd1, -dtau5_dqd1_17);
+    let dtau5_dqd1_19 = kernel::mul_addf(n5_y_6, w5_y_dqd1, -dtau5_dqd1_18);
+    let dtau5_dqd1_20 = kernel::mul_addf(MX5, vd5_y_dqd1, -dtau5_dqd1_19);
+    let dtau5_dqd1_21 = kernel::mul_addf(MY5R, vd5_x_dqd1, dtau5_dqd1_20);
+    let dtau5_dqd1_22 = kernel::mul_addf(s6, n6_x_dqd1, -dtau5_dqd1_21);
+    let dtau5_dqd1 = kernel::mul_addf(c6, n6_y_dqd1, dtau5_dqd1_22);
+    let n4_y_dqd1 = dtau5_dqd1 - dtau5_dqd1_12;
+    let dtau5_dqd1_1 = XZ3 * wd2_y_dqd1;
+    let dtau5_dqd1_2 = kernel::mul_addf(XX3R, wd3_x_dqd1, dtau5_dqd1_1);
+    let dtau5_dqd1_3 = kernel::mul_addf(w3_y, n3_y_dqd1_6, dtau5_dqd1_2);
+    let dtau5_dqd1_4 = kernel::mul_addf(n3_x_4, w3_y_dqd1, dtau5_dqd1_3);
+    let dtau5_dqd1_5 = kernel::mul_addf(c4, n4_x_dqd1, -dtau5_dqd1_4);
+    let n3_x_dqd1 = kernel::mul_addf(s4, n4_y_dqd1, dtau5_dqd1_5);
+    let n2_x_dqd1 = kernel::mul_addf(c3, n3_x_dqd1, n4_x_dqd1_3);
+    let dtau3_dqd1_1 = ZZ3R * wd2_y_dqd1;
+    let dtau3_dqd1_2 = kernel::mul_addf(XZ3, wd3_x_dqd1, dtau3_dqd1_1);
+    let dtau3_dqd1_3 = kernel::mul_addf(w3_y, n3_y_dqd1_2, -dtau3_dqd1_2);
+    let dtau3_dqd1_4 = kernel::mul_addf(n3_y_5, w3_y_dqd1, dtau3_dqd1_3);
+    let dtau3_dqd1_5 = kernel::mul_addf(MX3R, vd3_y_dqd1, dtau3_dqd1_4);
+    let dtau3_dqd1_6 = kernel::mul_addf(A4, f4_z_dqd1, -dtau3_dqd1_5);
+    let dtau3_dqd1_7 = kernel::mul_addf(s4, n4_x_dqd1, -dtau3_dqd1_6);
+    let dtau3_dqd1 = kernel::mul_addf(c4, n4_y_dqd1, -dtau3_dqd1_7);
+    let n2_y_dqd1_1 = s2 * XX2R;
+    let n2_y_dqd1 = kernel::mul_addf(qd2, n2_y_dqd1_1, -dtau3_dqd1);
+    let dtau2_dqd1_2 = kernel::mul_addf(w2_y, n2_y_dqd1_1, dtau2_dqd1_1);
+    let dtau1_dqd1_1 = c2 * n2_y_dqd1;
+    let dtau1_dqd1 = kernel::mul_addf(s2, n2_x_dqd1, -dtau1_dqd1_1);
+    let dtau2_dqd1_3 = kernel::mul_addf(c2, ni2_y_3, dtau2_dqd1_2);
+    let dtau2_dqd1_4 = kernel::mul_addf(c3, n3_y_dqd1, -dtau2_dqd1_3);
+    let dtau2_dqd1_7 = kernel::mul_addf(D3, dtau2_dqd1_6, -dtau2_dqd1_4);
+    let dtau2_dqd1 = kernel::mul_addf(s3, n3_x_dqd1, -dtau2_dqd1_7);
+    let w4_x_dqd2 = s3 * c4;
+    let wd4_y_dqd2_1 = kernel::mul_addf(qd4, w4_x_dqd2, w4_y_dq2_1);
+    let wd4_y_dqd2 = kernel::mul_addf(s4, wd3_x_dqd2, -wd4_y_dqd2_1);
+    let w5_x_dqd2_1 = c3 * s5;
+    let w5_x_dqd2 = kernel::mul_addf(c5, w4_x_dqd2, w5_x_dqd2_1);
+    let w4_y_dqd2 = s3 * s4;
+    let wd4_x_dqd2_1 = kernel::mul_addf(qd4, w4_y_dqd2, w4_x_dq2_1);
+    let wd4_x_dqd2 = kernel::mul_addf(c4, wd3_x_dqd2, wd4_x_dqd2_1);
+    let w6_x_dqd2_1 = s6 * w4_y_dqd2;
+    let w6_x_dqd2 = kernel::mul_addf(c6, w5_x_dqd2, -w6_x_dqd2_1);
+    let w5_y_dqd2_1 = c3 * c5;
+    let w5_y_dqd2 = kernel::mul_addf(s5, w4_x_dqd2, -w5_y_dqd2_1);
+    let w7_y_dqd2_1 = c7 * w5_y_dqd2;
+    let w7_y_dqd2 = kernel::mul_addf(s7, w6_x_dqd2, -w7_y_dqd2_1);
+    let w6_y_dqd2_1 = w7_y * w7_y_dqd2;
+    let w6_y_dqd2_2 = c6 * w4_y_dqd2;
+    let w6_y_dqd2 = kernel::mul_addf(s6, w5_x_dqd2, w6_y_dqd2_2);
+    let u7_xx_dqd2_1 = w7_z * w6_y_dqd2;
+    let u7_xx_dqd2_2 = 2.0 * u7_xx_dqd2_1;
+    let u7_xx_dqd2 = kernel::mul_addf(2.0, w6_y_dqd2_1, u7_xx_dqd2_2);
+    let w7_x_dqd2_1 = w7_x * w7_y_dqd2;
+    let w7_x_dqd2_2 = s7 * w5_y_dqd2;
+    let w7_x_dqd2 = kernel::mul_addf(c7, w6_x_dqd2, w7_x_dqd2_2);
+    let wd3_x_dqd2_1 = kernel::mul_addf(w7_y, w7_x_dqd2, w7_x_dqd2_1);
+    let wd5_x_dqd2_1 = s5 * wd3_y_dqd2;
+    let wd5_x_dqd2_2 = kernel::mul_addf(-qd5, w5_y_dqd2, wd5_x_dqd2_1);
+    let wd5_x_dqd2 = kernel::mul_addf(c5, wd4_x_dqd2, -wd5_x_dqd2_2);
+    let wd6_y_dqd2_1 = c6 * wd4_y_dqd2;
+    let wd6_y_dqd2_2 = kernel::mul_addf(-qd6, w6_x_dqd2, wd6_y_dqd2_1);
+    let wd6_y_dqd2 = kernel::mul_addf(s6, wd5_x_dqd2, wd6_y_dqd2_2);
+    let u7_xy_dqd2 = wd6_y_dqd2 + wd3_x_dqd2_1;
+    let fi7_x_dqd2_1 = MY7 * u7_xy_dqd2;
+    let fi7_x_dqd2 = kernel::mul_addf(MX7, u7_xx_dqd2, fi7_x_dqd2_1);
+    let u7_yx_dqd2 = wd6_y_dqd2 - wd3_x_dqd2_1;
+    let fi7_y_dqd2_1 = MX7 * u7_yx_dqd2;
+    let u6_xx_dqd2_1 = w6_y * w6_y_dqd2;
+    let u6_xx_dqd2_2 = w6_z * w5_y_dqd2;
+    let u6_xx_dqd2_3 = 2.0 * u6_xx_dqd2_2;
+    let u6_xx_dqd2 = kernel::mul_addf(2.0, u6_xx_dqd2_1, u6_xx_dqd2_3);
+    let wd5_y_dqd2_1 = w6_x * w6_y_dqd2;
+    let wd5_y_dqd2_2 = kernel::mul_addf(w6_y, w6_x_dqd2, wd5_y_dqd2_1);
+    let wd5_y_dqd2_3 = c5 * wd3_y_dqd2;
+    let wd5_y_dqd2_4 = kernel::mul_addf(-qd5, w5_x_dqd2, wd5_y_dqd2_3);
+    let wd5_y_dqd2 = kernel::mul_addf(s5, wd4_x_dqd2, wd5_y_dqd2_4);
+    let u6_xy_dqd2 = wd5_y_dqd2 + wd5_y_dqd2_2;
+    let u7_yy_dqd2_1 = MY6R * u6_xy_dqd2;
+    let u7_yy_dqd2_2 = kernel::mul_addf(MX6R, u6_xx_dqd2, u7_yy_dqd2_1);
+    let u7_yy_dqd2_3 = kernel::mul_addf(c7, fi7_x_dqd2, u7_yy_dqd2_2);
+    let u6_yx_dqd2 = wd5_y_dqd2 - wd5_y_dqd2_2;
+    let u6_zx_dqd2_1 = s7 * fi7_x_dqd2;
+    let u7_yy_dqd2_4 = w7_x * w7_x_dqd2;
+    let u7_yy_dqd2 = kernel::mul_addf(2.0, u7_yy_dqd2_4, u7_xx_dqd2_2);
+    let fi7_y_dqd2 = kernel::mul_addf(-MY7, u7_yy_dqd2, fi7_y_dqd2_1);
+    let f6_x_dqd2 = kernel::mul_addf(s7, fi7_y_dqd2, u7_yy_dqd2_3);
+    let u6_zx_dqd2_2 = kernel::mul_addf(-c7, fi7_y_dqd2, u6_zx_dqd2_1);
+    let wd6_x_dqd2_1 = s6 * wd4_y_dqd2;
+    let wd6_x_dqd2_2 = kernel::mul_addf(-qd6, w6_y_dqd2, wd6_x_dqd2_1);
+    let wd6_x_dqd2 = kernel::mul_addf(c6, wd5_x_dqd2, -wd6_x_dqd2_2);
+    let wd7_y_dqd2_1 = c7 * wd5_y_dqd2;
+    let wd7_y_dqd2_2 = kernel::mul_addf(qd7, w7_x_dqd2, wd7_y_dqd2_1);
+    let wd7_y_dqd2 = kernel::mul_addf(s7, wd6_x_dqd2, -wd7_y_dqd2_2);
+    let u7_zx_dqd2_1 = kernel::mul_addf(w7_z, w7_x_dqd2, wd7_y_dqd2);
+    let u7_zx_dqd2 = kernel::mul_addf(w7_x, w6_y_dqd2, u7_zx_dqd2_1);
+    let wd7_x_dqd2_1 = MX7 * u7_zx_dqd2;
+    let wd7_x_dqd2_2 = s7 * wd5_y_dqd2;
+    let wd7_x_dqd2_3 = kernel::mul_addf(qd7, w7_y_dqd2, wd7_x_dqd2_2);
+    let wd7_x_dqd2 = kernel::mul_addf(c7, wd6_x_dqd2, wd7_x_dqd2_3);
+    let u7_zy_dqd2_1 = kernel::mul_addf(-w7_z, w7_y_dqd2, wd7_x_dqd2);
+    let u7_zy_dqd2 = kernel::mul_addf(w7_y, w6_y_dqd2, -u7_zy_dqd2_1);
+    let fi7_z_dqd2 = kernel::mul_addf(-MY7, u7_zy_dqd2, wd7_x_dqd2_1);
+    let u6_yy_dqd2_1 = w6_x * w6_x_dqd2;
+    let u6_yy_dqd2 = kernel::mul_addf(2.0, u6_yy_dqd2_1, u6_xx_dqd2_3);
+    let f6_y_dqd2_1 = MX6R * u6_yx_dqd2;
+    let f6_y_dqd2_2 = kernel::mul_addf(-MY6R, u6_yy_dqd2, f6_y_dqd2_1);
+    let f6_y_dqd2 = fi7_z_dqd2 - f6_y_dqd2_2;
+    let u5_xx_dqd2_1 = w5_y * w5_y_dqd2;
+    let u5_xx_dqd2_2 = w5_z * w4_y_dqd2;
+    let u5_xx_dqd2_3 = 2.0 * u5_xx_dqd2_2;
+    let u5_xx_dqd2 = kernel::mul_addf(2.0, u5_xx_dqd2_1, u5_xx_dqd2_3);
+    let u5_xy_dqd2_1 = w5_x * w5_y_dqd2;
+    let u5_xy_dqd2_2 = kernel::mul_addf(w5_y, w5_x_dqd2, u5_xy_dqd2_1);
+    let u5_xy_dqd2 = wd4_y_dqd2 - u5_xy_dqd2_2;
+    let f5_x_dqd2_1 = MY5R * u5_xy_dqd2;
+    let f5_x_dqd2_2 = kernel::mul_addf(MX5, u5_xx_dqd2, -f5_x_dqd2_1);
+    let f5_x_dqd2_3 = kernel::mul_addf(s6, f6_y_dqd2, -f5_x_dqd2_2);
+    let f5_x_dqd2 = kernel::mul_addf(c6, f6_x_dqd2, -f5_x_dqd2_3);
+    let u5_yx_dqd2 = wd4_y_dqd2 + u5_xy_dqd2_2;
+    let u6_zy_dqd2_1 = MX5 * u5_yx_dqd2;
+    let u6_zx_dqd2_3 = kernel::mul_addf(w6_z, w6_x_dqd2, wd6_y_dqd2);
+    let u6_zx_dqd2 = kernel::mul_addf(w6_x, w5_y_dqd2, u6_zx_dqd2_3);
+    let u5_yy_dqd2_1 = w5_x * w5_x_dqd2;
+    let u5_yy_dqd2 = kernel::mul_addf(2.0, u5_yy_dqd2_1, u5_xx_dqd2_3);
+    let u6_zy_dqd2_2 = kernel::mul_addf(MY5R, u5_yy_dqd2, u6_zy_dqd2_1);
+    let u6_zy_dqd2_3 = kernel::mul_addf(MX6R, u6_zx_dqd2, u6_zy_dqd2_2);
+    let u6_zy_dqd2_4 = kernel::mul_addf(-w6_z, w6_y_dqd2, wd6_x_dqd2);
+    let u6_zy_dqd2 = kernel::mul_addf(w6_y, w5_y_dqd2, -u6_zy_dqd2_4);
+    let f5_y_dqd2_1 = kernel::mul_addf(MY6R, u6_zy_dqd2, -u6_zy_dqd2_3);
+    let f5_y_dqd2 = u6_zx_dqd2_2 + f5_y_dqd2_1;
+    let u4_xx_dqd2_1 = s5 * f5_y_dqd2;
+    let u4_xx_dqd2_2 = kernel::mul_addf(c5, f5_x_dqd2, u4_xx_dqd2_1);
+    let f4_z_dqd2_1 = c5 * f5_y_dqd2;
+    let f4_z_dqd2_2 = kernel::mul_addf(s5, f5_x_dqd2, -f4_z_dqd2_1);
+    let u4_xx_dqd2_3 = w4_y * w4_y_dqd2;
+    let u4_xx_dqd2_4 = c3 * w4_z;
+    let u4_xx_dqd2_5 = 2.0 * u4_xx_dqd2_4;
+    let u4_xx_dqd2 = kernel::mul_addf(-2.0, u4_xx_dqd2_3, u4_xx_dqd2_5);
+    let u4_xy_dqd2_1 = w4_x * w4_y_dqd2;
+    let u4_xy_dqd2_2 = kernel::mul_addf(w4_y, w4_x_dqd2, u4_xy_dqd2_1);
+    let u4_xy_dqd2 = wd3_y_dqd2 + u4_xy_dqd2_2;
+    let u4_yx_dqd2 = wd3_y_dqd2 - u4_xy_dqd2_2;
+    let f4_x_dqd2_1 = MY4R * u4_xy_dqd2;
+    let f4_x_dqd2_2 = kernel::mul_addf(MX4R, u4_xx_dqd2, -f4_x_dqd2_1);
+    let f4_x_dqd2 = u4_xx_dqd2_2 - f4_x_dqd2_2;
+    let u5_zx_dqd2_1 = kernel::mul_addf(-w5_z, w5_x_dqd2, wd5_y_dqd2);
+    let u5_zx_dqd2 = kernel::mul_addf(w5_x, w4_y_dqd2, -u5_zx_dqd2_1);
+    let u5_zy_dqd2_1 = MX5 * u5_zx_dqd2;
+    let u5_zy_dqd2_2 = kernel::mul_addf(w5_z, w5_y_dqd2, wd5_x_dqd2);
+    let u5_zy_dqd2 = kernel::mul_addf(w5_y, w4_y_dqd2, u5_zy_dqd2_2);
+    let f5_z_dqd2_1 = kernel::mul_addf(-MY5R, u5_zy_dqd2, u5_zy_dqd2_1);
+    let f5_z_dqd2_2 = kernel::mul_addf(c6, f6_y_dqd2, f5_z_dqd2_1);
+    let f5_z_dqd2 = kernel::mul_addf(s6, f6_x_dqd2, f5_z_dqd2_2);
+    let u4_yy_dqd2_1 = w4_x * w4_x_dqd2;
+    let u4_yy_dqd2 = kernel::mul_addf(-2.0, u4_yy_dqd2_1, u4_xx_dqd2_5);
+    let f4_y_dqd2_1 = MX4R * u4_yx_dqd2;
+    let f4_y_dqd2_2 = kernel::mul_addf(MY4R, u4_yy_dqd2, f4_y_dqd2_1);
+    let f4_y_dqd2 = f5_z_dqd2 - f4_y_dqd2_2;
+    let vd3_x_dqd2_1 = c4 * f4_y_dqd2;
+    let vd3_x_dqd2_2 = kernel::mul_addf(s4, f4_x_dqd2, vd3_x_dqd2_1);
+    let vd3_x_dqd2_3 = ZZ4R * wd3_y_dqd2;
+    let vd3_x_dqd2_4 = kernel::mul_addf(XZ4, wd4_x_dqd2, vd3_x_dqd2_3);
+    let vd3_x_dqd2_5 = XY4R * w4_x_dqd2;
+    let vd3_x_dqd2_6 = kernel::mul_addf(w4_x, vd3_x_dqd2_5, vd3_x_dqd2_4);
+    let vd3_x_dqd2_7 = c3 * XZ4;
+    let vd3_x_dqd2_8 = kernel::mul_addf(-XX4R, w4_x_dqd2, vd3_x_dqd2_7);
+    let vd3_x_dqd2_9 = kernel::mul_addf(XY4R, w4_y_dqd2, vd3_x_dqd2_8);
+    let vd3_x_dqd2_10 = kernel::mul_addf(w4_y, vd3_x_dqd2_9, -vd3_x_dqd2_6);
+    let vd3_x_dqd2_11 = kernel::mul_addf(n4_x_1, w4_x_dqd2, -vd3_x_dqd2_10);
+    let vd3_x_dqd2_12 = kernel::mul_addf(n4_y_5, w4_y_dqd2, -vd3_x_dqd2_11);
+    let dtau5_dqd2_5 = w4_z * vd3_x_dqd2_9;
+    let dtau5_dqd2_6 = kernel::mul_addf(XY4R, wd4_x_dqd2, -dtau5_dqd2_5);
+    let vd3_x_dqd2_13 = c3 * w3_y;
+    let vd3_x_dqd2_14 = w2_y * K5;
+    let vd3_x_dqd2 = s3 * vd3_x_dqd2_14;
+    let u3_zx_dqd2_1 = kernel::mul_addf(-K4, vd3_x_dqd2_13, vd3_x_dqd2);
+    let vd3_y_dqd2 = c3 * vd3_x_dqd2_14;
+    let fi3_x_dqd2 = K7 * vd3_x_dqd2_13;
+    let f3_x_dqd2_1 = kernel::mul_addf(s4, f4_y_dqd2, fi3_x_dqd2);
+    let f3_x_dqd2 = kernel::mul_addf(c4, f4_x_dqd2, -f3_x_dqd2_1);
+    let u3_zx_dqd2 = kernel::mul_addf(-s3, w3_z, wd3_y_dqd2);
+    let n4_x_dqd2_4 = XZ4 * wd3_y_dqd2;
+    let n4_x_dqd2_5 = kernel::mul_addf(-w4_z, vd3_x_dqd2_5, n4_x_dqd2_4);
+    let n4_x_dqd2_6 = kernel::mul_addf(XX4R, wd4_x_dqd2, n4_x_dqd2_5);
+    let u4_zy_dqd2_2 = kernel::mul_addf(-w4_z, w4_y_dqd2, wd4_x_dqd2);
+    let u4_zy_dqd2 = kernel::mul_addf(c3, w4_y, u4_zy_dqd2_2);
+    let n4_x_dqd2_7 = kernel::mul_addf(XY4R, wd4_y_dqd2, -n4_x_dqd2_6);
+    let vd3_z_dqd2 = qd2 * K5;
+    let vd4_y_dqd2_1 = kernel::mul_addf(A4, u3_zx_dqd2, vd3_z_dqd2);
+    let vd4_y_dqd2_2 = c4 * vd4_y_dqd2_1;
+    let vd4_y_dqd2 = kernel::mul_addf(s4, u3_zx_dqd2_1, vd4_y_dqd2_2);
+    let vd4_x_dqd2_1 = kernel::mul_addf(MX4R, vd4_y_dqd2, -vd3_x_dqd2_12);
+    let vd5_z_dqd2_1 = kernel::mul_addf(-A4, u4_yx_dqd2, vd4_y_dqd2);
+    let vd5_z_dqd2 = kernel::mul_addf(D5, u4_yy_dqd2, vd5_z_dqd2_1);
+    let vd4_x_dqd2_2 = s4 * vd4_y_dqd2_1;
+    let vd4_x_dqd2 = kernel::mul_addf(c4, u3_zx_dqd2_1, -vd4_x_dqd2_2);
+    let u4_zx_dqd2_1 = kernel::mul_addf(MY4R, vd4_x_dqd2, vd4_x_dqd2_1);
+    let u4_zx_dqd2_2 = kernel::mul_addf(A4, f5_z_dqd2, u4_zx_dqd2_1);
+    let u4_zx_dqd2_3 = kernel::mul_addf(D5, u4_xy_dqd2, vd4_x_dqd2);
+    let u4_zx_dqd2_4 = kernel::mul_addf(A4, u4_xx_dqd2, u4_zx_dqd2_3);
+    let u4_zx_dqd2_5 = kernel::mul_addf(w4_z, w4_x_dqd2, wd4_y_dqd2);
+    let u4_zx_dqd2 = kernel::mul_addf(c3, w4_x, -u4_zx_dqd2_5);
+    let u4_zy_dqd2_1 = A4 * u4_zx_dqd2;
+    let u3_yx_dqd2_1 = kernel::mul_addf(D5, u4_zy_dqd2, u4_zy_dqd2_1);
+    let f4_z_dqd2_3 = MX4R * u4_zx_dqd2;
+    let f4_z_dqd2_4 = kernel::mul_addf(-MY4R, u4_zy_dqd2, f4_z_dqd2_3);
+    let f4_z_dqd2 = f4_z_dqd2_2 - f4_z_dqd2_4;
+    let u3_yx_dqd2_2 = kernel::mul_addf(c3, w3_x, w2_x);
+    let u3_yx_dqd2 = kernel::mul_addf(s3, w3_y, -u3_yx_dqd2_2);
+    let vd4_z_dqd2 = kernel::mul_addf(A4, u3_yx_dqd2, vd3_y_dqd2);
+    let vd5_x_dqd2_1 = vd4_z_dqd2 + u3_yx_dqd2_1;
+    let f3_y_dqd2 = kernel::mul_addf(MX3R, u3_yx_dqd2, f4_z_dqd2);
+    let vd5_x_dqd2_2 = s5 * vd5_x_dqd2_1;
+    let vd5_x_dqd2 = kernel::mul_addf(c5, u4_zx_dqd2_4, vd5_x_dqd2_2);
+    let vd5_y_dqd2_4 = c5 * vd5_x_dqd2_1;
+    let vd5_y_dqd2 = kernel::mul_addf(s5, u4_zx_dqd2_4, -vd5_y_dqd2_4);
+    let vd7_y_dqd2_1 = kernel::mul_addf(-A7, u6_zx_dqd2, vd5_y_dqd2);
+    let vd6_y_dqd2_1 = c6 * vd5_z_dqd2;
+    let vd6_y_dqd2 = kernel::mul_addf(s6, vd5_x_dqd2, vd6_y_dqd2_1);
+    let vd7_z_dqd2 = kernel::mul_addf(A7, u6_yx_dqd2, vd6_y_dqd2);
+    let ni7_x_dqd2_1 = YZ7 * w6_y_dqd2;
+    let ni7_x_dqd2_2 = kernel::mul_addf(XY7, w7_x_dqd2, ni7_x_dqd2_1);
+    let ni7_x_dqd2_3 = XZ7 * wd6_y_dqd2;
+    let ni7_x_dqd2_4 = kernel::mul_addf(-w7_z, ni7_x_dqd2_2, ni7_x_dqd2_3);
+    let ni7_x_dqd2_5 = kernel::mul_addf(XX7R, wd7_x_dqd2, ni7_x_dqd2_4);
+    let ni7_x_dqd2_6 = kernel::mul_addf(XY7, wd7_y_dqd2, -ni7_x_dqd2_5);
+    let ni7_x_dqd2_7 = ZZ7 * w6_y_dqd2;
+    let ni7_x_dqd2_8 = kernel::mul_addf(XZ7, w7_x_dqd2, ni7_x_dqd2_7);
+    let ni7_x_dqd2_9 = kernel::mul_addf(YZ7, w7_y_dqd2, -ni7_x_dqd2_8);
+    let ni7_x_dqd2_10 = kernel::mul_addf(w7_y, ni7_x_dqd2_9, -ni7_x_dqd2_6);
+    let ni7_x_dqd2_11 = kernel::mul_addf(u3_zx_2, w6_y_dqd2, -ni7_x_dqd2_10);
+    let ni7_x_dqd2_12 = kernel::mul_addf(ni7_x_7, w7_y_dqd2, -ni7_x_dqd2_11);
+    let ni7_x_dqd2 = kernel::mul_addf(MY7, vd7_z_dqd2, -ni7_x_dqd2_12);
+    let vd6_x_dqd2_1 = XY6R * w6_x_dqd2;
+    let vd6_x_dqd2_2 = ZZ6R * wd5_y_dqd2;
+    let vd6_x_dqd2_3 = kernel::mul_addf(w6_x, vd6_x_dqd2_1, vd6_x_dqd2_2);
+    let n6_x_dqd2_1 = w6_z * vd6_x_dqd2_1;
+    let n6_x_dqd2_2 = kernel::mul_addf(XX6R, wd6_x_dqd2, -n6_x_dqd2_1);
+    let n6_x_dqd2_3 = kernel::mul_addf(XY6R, wd6_y_dqd2, -n6_x_dqd2_2);
+    let vd6_x_dqd2_4 = XX6R * w6_x_dqd2;
+    let vd6_x_dqd2_5 = kernel::mul_addf(-XY6R, w6_y_dqd2, vd6_x_dqd2_4);
+    let vd6_x_dqd2_6 = kernel::mul_addf(w6_y, vd6_x_dqd2_5, vd6_x_dqd2_3);
+    let vd6_x_dqd2_7 = kernel::mul_addf(ni7_y_1, w6_x_dqd2, vd6_x_dqd2_6);
+    let vd6_x_dqd2_8 = kernel::mul_addf(w6_z_2, w6_y_dqd2, vd6_x_dqd2_7);
+    let vd6_x_dqd2_9 = kernel::mul_addf(MX6R, vd6_y_dqd2, vd6_x_dqd2_8);
+    let n6_y_dqd2_1 = w6_z * vd6_x_dqd2_5;
+    let n6_y_dqd2_2 = kernel::mul_addf(XY6R, wd6_x_dqd2, n6_y_dqd2_1);
+    let vd6_x_dqd2_10 = s6 * vd5_z_dqd2;
+    let vd6_x_dqd2 = kernel::mul_addf(c6, vd5_x_dqd2, -vd6_x_dqd2_10);
+    let ni7_y_dqd2_1 = kernel::mul_addf(MY6R, vd6_x_dqd2, vd6_x_dqd2_9);
+    let ni7_y_dqd2_2 = kernel::mul_addf(A7, fi7_z_dqd2, -ni7_y_dqd2_1);
+    let vd5_y_dqd2_3 = kernel::mul_addf(A7, u6_xx_dqd2, vd6_x_dqd2);
+    let ni7_y_dqd2_3 = kernel::mul_addf(s7, ni7_x_dqd2, ni7_y_dqd2_2);
+    let ni7_y_dqd2_4 = XZ7 * w6_y_dqd2;
+    let ni7_y_dqd2_5 = kernel::mul_addf(XX7R, w7_x_dqd2, ni7_y_dqd2_4);
+    let ni7_y_dqd2_6 = kernel::mul_addf(XY7, w7_y_dqd2, -ni7_y_dqd2_5);
+    let ni7_y_dqd2_7 = YZ7 * wd6_y_dqd2;
+    let ni7_y_dqd2_8 = kernel::mul_addf(-w7_z, ni7_y_dqd2_6, ni7_y_dqd2_7);
+    let ni7_y_dqd2_9 = kernel::mul_addf(XY7, wd7_x_dqd2, ni7_y_dqd2_8);
+    let ni7_y_dqd2_10 = kernel::mul_addf(w7_x, ni7_x_dqd2_9, ni7_y_dqd2_9);
+    let ni7_y_dqd2_11 = kernel::mul_addf(u7_xy_5, w6_y_dqd2, -ni7_y_dqd2_10);
+    let ni7_y_dqd2_12 = kernel::mul_addf(ni7_x_7, w7_x_dqd2, -ni7_y_dqd2_11);
+    let ni7_y_dqd2 = kernel::mul_addf(MX7, vd7_z_dqd2, ni7_y_dqd2_12);
+    let dtau6_dqd2 = kernel::mul_addf(c7, ni7_y_dqd2, -ni7_y_dqd2_3);
+    let vd7_x_dqd2_1 = ZZ7 * wd6_y_dqd2;
+    let vd7_x_dqd2_2 = kernel::mul_addf(XZ7, wd7_x_dqd2, vd7_x_dqd2_1);
+    let vd7_x_dqd2_3 = kernel::mul_addf(YZ7, wd7_y_dqd2, -vd7_x_dqd2_2);
+    let vd7_x_dqd2_4 = kernel::mul_addf(w7_x, ni7_x_dqd2_2, -vd7_x_dqd2_3);
+    let vd7_x_dqd2_5 = kernel::mul_addf(w7_y, ni7_y_dqd2_6, -vd7_x_dqd2_4);
+    let vd7_x_dqd2_6 = kernel::mul_addf(u3_zx_2, w7_x_dqd2, -vd7_x_dqd2_5);
+    let vd7_x_dqd2_7 = kernel::mul_addf(u7_xy_5, w7_y_dqd2, -vd7_x_dqd2_6);
+    let n5_y_dqd2_1 = XZ5 * w4_y_dqd2;
+    let n5_y_dqd2_2 = kernel::mul_addf(-XX5R, w5_x_dqd2, n5_y_dqd2_1);
+    let n5_y_dqd2_3 = kernel::mul_addf(XY5, w5_y_dqd2, n5_y_dqd2_2);
+    let n5_y_dqd2_4 = YZ5 * wd4_y_dqd2;
+    let n5_y_dqd2_5 = kernel::mul_addf(-w5_z, n5_y_dqd2_3, n5_y_dqd2_4);
+    let n5_y_dqd2_6 = kernel::mul_addf(XY5, wd5_x_dqd2, -n5_y_dqd2_5);
+    let n5_y_dqd2_7 = ZZ5R * w4_y_dqd2;
+    let n5_y_dqd2_8 = kernel::mul_addf(-XZ5, w5_x_dqd2, n5_y_dqd2_7);
+    let n5_y_dqd2_9 = kernel::mul_addf(YZ5, w5_y_dqd2, n5_y_dqd2_8);
+    let n5_y_dqd2_10 = kernel::mul_addf(w5_x, n5_y_dqd2_9, n5_y_dqd2_6);
+    let n5_y_dqd2_11 = kernel::mul_addf(n5_y_6, w4_y_dqd2, n5_y_dqd2_10);
+    let n5_y_dqd2_12 = kernel::mul_addf(n5_x_10, w5_x_dqd2, n5_y_dqd2_11);
+    let n5_y_dqd2_13 = kernel::mul_addf(MX5, vd5_z_dqd2, -n5_y_dqd2_12);
+    let n5_y_dqd2 = dtau6_dqd2 + n5_y_dqd2_13;
+    let vd5_y_dqd2_1 = kernel::mul_addf(c5, n5_y_dqd2, u4_zx_dqd2_2);
+    let vd5_y_dqd2_2 = kernel::mul_addf(D5, u4_xx_dqd2_2, vd5_y_dqd2_1);
+    let vd7_y_dqd2_2 = c7 * vd7_y_dqd2_1;
+    let vd7_y_dqd2 = kernel::mul_addf(s7, vd5_y_dqd2_3, -vd7_y_dqd2_2);
+    let vd7_x_dqd2_8 = kernel::mul_addf(MX7, vd7_y_dqd2, -vd7_x_dqd2_7);
+    let vd7_x_dqd2_9 = s7 * vd7_y_dqd2_1;
+    let vd7_x_dqd2 = kernel::mul_addf(c7, vd5_y_dqd2_3, vd7_x_dqd2_9);
+    let dtau7_dqd2 = kernel::mul_addf(MY7, vd7_x_dqd2, vd7_x_dqd2_8);
+    let n6_y_dqd2_3 = ZZ6R * w5_y_dqd2;
+    let n6_y_dqd2_4 = kernel::mul_addf(w6_x, n6_y_dqd2_3, -n6_y_dqd2_2);
+    let n6_y_dqd2_5 = kernel::mul_addf(wd6_x_1, w6_x_dqd2, n6_y_dqd2_4);
+    let n6_x_dqd2_4 = kernel::mul_addf(w6_y, n6_y_dqd2_3, n6_x_dqd2_3);
+    let n6_x_dqd2_5 = kernel::mul_addf(wd6_x_1, w6_y_dqd2, n6_x_dqd2_4);
+    let n6_y_dqd2_6 = kernel::mul_addf(w6_z_2, w5_y_dqd2, -n6_y_dqd2_5);
+    let n6_y_dqd2_7 = kernel::mul_addf(MX6R, vd5_y_dqd2, n6_y_dqd2_6);
+    let n6_y_dqd2_8 = kernel::mul_addf(A7, u6_zx_dqd2_2, n6_y_dqd2_7);
+    let n6_y_dqd2 = dtau7_dqd2 - n6_y_dqd2_8;
+    let n6_x_dqd2_6 = kernel::mul_addf(ni7_y_1, w5_y_dqd2, n6_x_dqd2_5);
+    let n6_x_dqd2_7 = kernel::mul_addf(MY6R, vd5_y_dqd2, n6_x_dqd2_6);
+    let n6_x_dqd2_8 = kernel::mul_addf(c7, ni7_x_dqd2, n6_x_dqd2_7);
+    let n6_x_dqd2 = kernel::mul_addf(s7, ni7_y_dqd2, n6_x_dqd2_8);
+    let n5_x_dqd2_1 = YZ5 * w4_y_dqd2;
+    let n5_x_dqd2_2 = kernel::mul_addf(XY5, w5_x_dqd2, -n5_x_dqd2_1);
+    let n5_x_dqd2_3 = XZ5 * wd4_y_dqd2;
+    let n5_x_dqd2_4 = kernel::mul_addf(-w5_z, n5_x_dqd2_2, n5_x_dqd2_3);
+    let n5_x_dqd2_5 = kernel::mul_addf(XX5R, wd5_x_dqd2, -n5_x_dqd2_4);
+    let n5_x_dqd2_6 = kernel::mul_addf(XY5, wd5_y_dqd2, -n5_x_dqd2_5);
+    let n5_x_dqd2_7 = kernel::mul_addf(w5_y, n5_y_dqd2_9, -n5_x_dqd2_6);
+    let n5_x_dqd2_8 = kernel::mul_addf(n5_x_3, w4_y_dqd2, n5_x_dqd2_7);
+    let n5_x_dqd2_9 = kernel::mul_addf(n5_x_10, w5_y_dqd2, n5_x_dqd2_8);
+    let n5_x_dqd2_10 = kernel::mul_addf(MY5R, vd5_z_dqd2, n5_x_dqd2_9);
+    let n5_x_dqd2_11 = kernel::mul_addf(c6, n6_x_dqd2, -n5_x_dqd2_10);
+    let n5_x_dqd2 = kernel::mul_addf(s6, n6_y_dqd2, -n5_x_dqd2_11);
+    let dtau4_dqd2 = kernel::mul_addf(s5, n5_x_dqd2, -vd5_y_dqd2_2);
+    let dtau5_dqd2_12 = ZZ5R * wd4_y_dqd2;
+    let dtau5_dqd2_13 = kernel::mul_addf(-XZ5, wd5_x_dqd2, dtau5_dqd2_12);
+    let dtau5_dqd2_14 = kernel::mul_addf(YZ5, wd5_y_dqd2, dtau5_dqd2_13);
+    let dtau5_dqd2_15 = kernel::mul_addf(w5_x, n5_x_dqd2_2, -dtau5_dqd2_14);
+    let dtau5_dqd2_16 = kernel::mul_addf(w5_y, n5_y_dqd2_3, -dtau5_dqd2_15);
+    let dtau5_dqd2_17 = kernel::mul_addf(n5_x_3, w5_x_dqd2, -dtau5_dqd2_16);
+    let dtau5_dqd2_18 = kernel::mul_addf(n5_y_6, w5_y_dqd2, -dtau5_dqd2_17);
+    let dtau5_dqd2_19 = kernel::mul_addf(MX5, vd5_y_dqd2, -dtau5_dqd2_18);
+    let dtau5_dqd2_20 = kernel::mul_addf(MY5R, vd5_x_dqd2, dtau5_dqd2_19);
+    let dtau5_dqd2_21 = kernel::mul_addf(s6, n6_x_dqd2, -dtau5_dqd2_20);
+    let dtau5_dqd2 = kernel::mul_addf(c6, n6_y_dqd2, dtau5_dqd2_21);
+    let n3_y_dqd2_1 = s3 * XZ3;
+    let dtau5_dqd2_2 = kernel::mul_addf(w3_y, n3_y_dqd2_1, -dtau5_dqd2_1);
+    let dtau5_dqd2_3 = kernel::mul_addf(c3, n3_x_4, -dtau5_dqd2_2);
+    let n3_y_dqd2_2 = s3 * XX3R;
+    let dtau3_dqd2_2 = kernel::mul_addf(w3_y, n3_y_dqd2_2, dtau3_dqd2_1);
+    let dtau3_dqd2_3 = kernel::mul_addf(MX3R, vd3_y_dqd2, -dtau3_dqd2_2);
+    let dtau3_dqd2_4 = kernel::mul_addf(c3, n3_y_5, dtau3_dqd2_3);
+    let dtau3_dqd2_5 = kernel::mul_addf(A4, f4_z_dqd2, dtau3_dqd2_4);
+    let ni3_x_dqd3 = w3_y * K15;
+    let n3_y_dqd2_3 = qd2 * K14;
+    let n3_y_dqd2_4 = kernel::mul_addf(w3_z, n3_y_dqd2_2, n3_y_dqd2_3);
+    let n3_y_dqd2_5 = kernel::mul_addf(w3_x, n3_y_dqd2_1, n3_y_dqd2_4);
+    let n3_y_dqd2_6 = kernel::mul_addf(s3, n3_x_4, n3_y_dqd2_5);
+    let n3_y_dqd2_7 = dtau4_dqd2 - n3_y_dqd2_6;
+    let n3_y_dqd2 = kernel::mul_addf(A4, vd3_x_dqd2_2, n3_y_dqd2_7);
+    let u3_xx_dqd3 = w3_z + w3_z;
+    let ni2_x_dqd2 = w2_y * K16;
+    let fi3_x_dqd2_1 = kernel::mul_addf(-s3, n3_y_dqd2, ni2_x_dqd2);
+    let f2_x_dqd2_1 = c3 * n3_y_dqd2;
+    let n4_x_dqd2_1 = c3 * f3_y_dqd2;
+    let n4_x_dqd2_2 = kernel::mul_addf(s3, f3_x_dqd2, n4_x_dqd2_1);
+    let n4_x_dqd2_3 = kernel::mul_addf(D3, n4_x_dqd2_2, fi3_x_dqd2_1);
+    let f2_x_dqd2_2 = s3 * f3_y_dqd2;
+    let f2_x_dqd2 = kernel::mul_addf(c3, f3_x_dqd2, -f2_x_dqd2_2);
+    let dtau2_dqd2_1 = kernel::mul_addf(-D3, f2_x_dqd2, f2_x_dqd2_1);
+    let n4_x_dqd2_8 = c3 * ZZ4R;
+    let n4_x_dqd2_9 = kernel::mul_addf(XZ4, w4_x_dqd2, -n4_x_dqd2_8);
+    let n4_x_dqd2_10 = kernel::mul_addf(w4_y, n4_x_dqd2_9, n4_x_dqd2_7);
+    let dtau5_dqd2_7 = kernel::mul_addf(w4_x, n4_x_dqd2_9, -dtau5_dqd2_6);
+    let dtau5_dqd2_8 = kernel::mul_addf(n4_x_7, w4_x_dqd2, dtau5_dqd2_7);
+    let n4_x_dqd2_11 = kernel::mul_addf(c3, n4_x_1, -n4_x_dqd2_10);
+    let n4_x_dqd2_12 = kernel::mul_addf(n4_x_7, w4_y_dqd2, -n4_x_dqd2_11);
+    let n4_x_dqd2_13 = kernel::mul_addf(MY4R, vd4_z_dqd2, -n4_x_dqd2_12);
+    let n4_x_dqd2_14 = kernel::mul_addf(s5, n5_y_dqd2, n4_x_dqd2_13);
+    let dtau5_dqd2_9 = kernel::mul_addf(MX4R, vd4_z_dqd2, dtau5_dqd2_8);
+    let n4_x_dqd2_15 = kernel::mul_addf(D5, f4_z_dqd2_2, n4_x_dqd2_14);
+    let n4_x_dqd2 = kernel::mul_addf(c5, n5_x_dqd2, n4_x_dqd2_15);
+    let dtau5_dqd2_4 = kernel::mul_addf(c4, n4_x_dqd2, dtau5_dqd2_3);
+    let dtau3_dqd2_6 = kernel::mul_addf(s4, n4_x_dqd2, -dtau3_dqd2_5);
+    let dtau5_dqd2_10 = kernel::mul_addf(c3, n4_y_5, -dtau5_dqd2_9);
+    let dtau5_dqd2_11 = kernel::mul_addf(A4, f4_z_dqd2_2, dtau5_dqd2_10);
+    let n4_y_dqd2 = dtau5_dqd2 - dtau5_dqd2_11;
+    let n3_x_dqd2 = kernel::mul_addf(s4, n4_y_dqd2, dtau5_dqd2_4);
+    let dtau3_dqd2 = kernel::mul_addf(c4, n4_y_dqd2, -dtau3_dqd2_6);
+    let n2_y_dqd2 = dtau3_dqd2 + n2_y_dqd2_2;
+    let n2_x_dqd2 = kernel::mul_addf(c3, n3_x_dqd2, n4_x_dqd2_3);
+    let dtau2_dqd2 = kernel::mul_addf(s3, n3_x_dqd2, dtau2_dqd2_1);
+    let dtau1_dqd2_1 = c2 * n2_y_dqd2;
+    let dtau1_dqd2 = kernel::mul_addf(s2, n2_x_dqd2, dtau1_dqd2_1);
+    let w5_x_dqd3 = s4 * c5;
+    let w6_x_dqd3_1 = c4 * s6;
+    let w6_x_dqd3 = kernel::mul_addf(c6, w5_x_dqd3, w6_x_dqd3_1);
+    let w5_y_dqd3 = s4 * s5;
+    let w7_y_dqd3_1 = c7 * w5_y_dqd3;
+    let w7_y_dqd3 = kernel::mul_addf(s7, w6_x_dqd3, -w7_y_dqd3_1);
+    let w6_y_dqd3_1 = w7_y * w7_y_dqd3;
+    let w6_y_dqd3_2 = c4 * c6;
+    let w6_y_dqd3 = kernel::mul_addf(s6, w5_x_dqd3, -w6_y_dqd3_2);
+    let u7_xx_dqd3_1 = w7_z * w6_y_dqd3;
+    let u7_xx_dqd3_2 = 2.0 * u7_xx_dqd3_1;
+    let u7_xx_dqd3 = kernel::mul_addf(2.0, w6_y_dqd3_1, u7_xx_dqd3_2);
+    let w7_x_dqd3_1 = w7_x * w7_y_dqd3;
+    let w7_x_dqd3_2 = s7 * w5_y_dqd3;
+    let w7_x_dqd3 = kernel::mul_addf(c7, w6_x_dqd3, w7_x_dqd3_2);
+    let wd4_x_dqd3_1 = kernel::mul_addf(w7_y, w7_x_dqd3, w7_x_dqd3_1);
+    let wd5_x_dqd3_1 = qd5 * w5_y_dqd3;
+    let wd5_x_dqd3_2 = kernel::mul_addf(w3_x, s5, -wd5_x_dqd3_1);
+    let wd5_x_dqd3 = kernel::mul_addf(c5, wd4_x_dqd3, wd5_x_dqd3_2);
+    let wd6_y_dqd3_1 = qd6 * w6_x_dqd3;
+    let wd6_y_dqd3_2 = kernel::mul_addf(c6, wd4_y_dqd3, wd6_y_dqd3_1);
+    let wd6_y_dqd3 = kernel::mul_addf(s6, wd5_x_dqd3, wd6_y_dqd3_2);
+    let u7_xy_dqd3 = wd6_y_dqd3 - wd4_x_dqd3_1;
+    let fi7_x_dqd3_1 = MY7 * u7_xy_dqd3;
+    let fi7_x_dqd3 = kernel::mul_addf(MX7, u7_xx_dqd3, -fi7_x_dqd3_1);
+    let u7_yx_dqd3 = wd6_y_dqd3 + wd4_x_dqd3_1;
+    let fi7_y_dqd3_1 = MX7 * u7_yx_dqd3;
+    let u7_yy_dqd3_1 = s7 * fi7_x_dqd3;
+    let u7_yy_dqd3_2 = w7_x * w7_x_dqd3;
+    let u7_yy_dqd3 = kernel::mul_addf(2.0, u7_yy_dqd3_2, u7_xx_dqd3_2);
+    let fi7_y_dqd3 = kernel::mul_addf(MY7, u7_yy_dqd3, fi7_y_dqd3_1);
+    let wd6_x_dqd3_1 = kernel::mul_addf(c7, fi7_y_dqd3, u7_yy_dqd3_1);
+    let wd6_x_dqd3_2 = qd6 * w6_y_dqd3;
+    let wd6_x_dqd3_3 = kernel::mul_addf(s6, wd4_y_dqd3, wd6_x_dqd3_2);
+    let wd6_x_dqd3 = kernel::mul_addf(c6, wd5_x_dqd3, -wd6_x_dqd3_3);
+    let u4_xy_dqd3_1 = XX6R * w6_x_dqd3;
+    let u4_xy_dqd3_2 = kernel::mul_addf(-XY6R, w6_y_dqd3, u4_xy_dqd3_1);
+    let u4_xy_dqd3_3 = w6_z * u4_xy_dqd3_2;
+    let u4_xy_dqd3_4 = kernel::mul_addf(XY6R, wd6_x_dqd3, -u4_xy_dqd3_3);
+    let u4_xy_dqd3_5 = ZZ6R * w5_y_dqd3;
+    let u4_xy_dqd3_6 = kernel::mul_addf(w6_x, u4_xy_dqd3_5, u4_xy_dqd3_4);
+    let u4_xy_dqd3_7 = kernel::mul_addf(wd6_x_1, w6_x_dqd3, u4_xy_dqd3_6);
+    let u4_xy_dqd3_8 = kernel::mul_addf(w6_z_2, w5_y_dqd3, -u4_xy_dqd3_7);
+    let u4_xy_dqd3_9 = c4 * w4_x;
+    let u4_xy_dqd3_10 = kernel::mul_addf(-s4, w4_y, u4_xy_dqd3_9);
+    let u4_xy_dqd3 = w3_x - u4_xy_dqd3_10;
+    let u4_yx_dqd3 = w3_x + u4_xy_dqd3_10;
+    let u3_zx_dqd3_1 = c4 * w4_y;
+    let u3_zx_dqd3 = w3_x + w3_x;
+    let u3_xx_dqd3_1 = A4 * u3_zx_dqd3;
+    let vd4_x_dqd3_1 = A4 * u3_xx_dqd3;
+    let fi3_x_dqd3 = MX3R * u3_xx_dqd3;
+    let vd4_x_dqd3_2 = c4 * vd4_x_dqd3_1;
+    let vd4_x_dqd3 = kernel::mul_addf(s4, u3_xx_dqd3_1, vd4_x_dqd3_2);
+    let vd4_y_dqd3_2 = s4 * vd4_x_dqd3_1;
+    let vd4_y_dqd3 = kernel::mul_addf(-c4, u3_xx_dqd3_1, vd4_y_dqd3_2);
+    let u4_zx_dqd3_1 = kernel::mul_addf(-K4, u3_zx_dqd3_1, vd4_x_dqd3);
+    let u4_zx_dqd3_2 = kernel::mul_addf(D5, u4_xy_dqd3, -u4_zx_dqd3_1);
+    let f4_x_dqd3_4 = K8 * u3_zx_dqd3_1;
+    let f4_x_dqd3_5 = kernel::mul_addf(-MY4R, u4_xy_dqd3, f4_x_dqd3_4);
+    let u4_zx_dqd3 = kernel::mul_addf(-s4, w4_z, wd4_y_dqd3);
+    let u4_zy_dqd3_1 = A4 * u4_zx_dqd3;
+    let f4_z_dqd3_1 = MX4R * u4_zx_dqd3;
+    let u4_zy_dqd3 = kernel::mul_addf(-c4, w4_z, wd4_x_dqd3);
+    let vd5_y_dqd3_1 = kernel::mul_addf(-D5, u4_zy_dqd3, u4_zy_dqd3_1);
+    let f4_z_dqd3_2 = kernel::mul_addf(MY4R, u4_zy_dqd3, f4_z_dqd3_1);
+    let vd5_y_dqd3_2 = c5 * vd5_y_dqd3_1;
+    let vd5_y_dqd3 = kernel::mul_addf(s5, u4_zx_dqd3_2, -vd5_y_dqd3_2);
+    let vd5_x_dqd3_1 = kernel::mul_addf(MX6R, vd5_y_dqd3, u4_xy_dqd3_8);
+    let vd5_x_dqd3_2 = kernel::mul_addf(A7, wd6_x_dqd3_1, vd5_x_dqd3_1);
+    let vd5_x_dqd3_3 = s5 * vd5_y_dqd3_1;
+    let vd5_x_dqd3 = kernel::mul_addf(c5, u4_zx_dqd3_2, vd5_x_dqd3_3);
+    let vd4_y_dqd3_1 = s4 * w4_x;
+    let vd5_z_dqd3_1 = kernel::mul_addf(K3, vd4_y_dqd3_1, vd4_y_dqd3);
+    let vd5_z_dqd3 = kernel::mul_addf(A4, u4_yx_dqd3, vd5_z_dqd3_1);
+    let f4_y_dqd3_1 = K9 * vd4_y_dqd3_1;
+    let f4_y_dqd3_2 = kernel::mul_addf(MX4R, u4_yx_dqd3, -f4_y_dqd3_1);
+    let vd6_x_dqd3_1 = s6 * vd5_z_dqd3;
+    let vd6_x_dqd3 = kernel::mul_addf(c6, vd5_x_dqd3, vd6_x_dqd3_1);
+    let u6_xx_dqd3_1 = w6_y * w6_y_dqd3;
+    let u6_xx_dqd3_2 = w6_z * w5_y_dqd3;
+    let u6_xx_dqd3_3 = 2.0 * u6_xx_dqd3_2;
+    let u6_xx_dqd3 = kernel::mul_addf(2.0, u6_xx_dqd3_1, u6_xx_dqd3_3);
+    let u6_zx_dqd3_1 = kernel::mul_addf(A7, u6_xx_dqd3, vd6_x_dqd3);
+    let u6_zx_dqd3_2 = kernel::mul_addf(-w6_z, w6_x_dqd3, wd6_y_dqd3);
+    let u6_zx_dqd3 = kernel::mul_addf(w6_x, w5_y_dqd3, -u6_zx_dqd3_2);
+    let vd7_y_dqd3_1 = kernel::mul_addf(-A7, u6_zx_dqd3, vd5_y_dqd3);
+    let vd7_y_dqd3_2 = c7 * vd7_y_dqd3_1;
+    let vd7_y_dqd3 = kernel::mul_addf(s7, u6_zx_dqd3_1, -vd7_y_dqd3_2);
+    let vd7_x_dqd3_12 = s7 * vd7_y_dqd3_1;
+    let vd7_x_dqd3 = kernel::mul_addf(c7, u6_zx_dqd3_1, vd7_x_dqd3_12);
+    let wd5_y_dqd3_1 = qd5 * w5_x_dqd3;
+    let wd5_y_dqd3_2 = kernel::mul_addf(w3_x, c5, -wd5_y_dqd3_1);
+    let wd5_y_dqd3 = kernel::mul_addf(s5, wd4_x_dqd3, -wd5_y_dqd3_2);
+    let wd7_x_dqd3_1 = qd7 * w7_y_dqd3;
+    let wd7_x_dqd3_2 = kernel::mul_addf(s7, wd5_y_dqd3, -wd7_x_dqd3_1);
+    let wd7_x_dqd3 = kernel::mul_addf(c7, wd6_x_dqd3, wd7_x_dqd3_2);
+    let wd7_y_dqd3_1 = ZZ7 * wd6_y_dqd3;
+    let wd7_y_dqd3_2 = kernel::mul_addf(XZ7, wd7_x_dqd3, wd7_y_dqd3_1);
+    let wd7_y_dqd3_3 = qd7 * w7_x_dqd3;
+    let wd7_y_dqd3_4 = kernel::mul_addf(c7, wd5_y_dqd3, -wd7_y_dqd3_3);
+    let wd7_y_dqd3 = kernel::mul_addf(s7, wd6_x_dqd3, -wd7_y_dqd3_4);
+    let vd7_x_dqd3_1 = kernel::mul_addf(YZ7, wd7_y_dqd3, -wd7_y_dqd3_2);
+    let vd7_x_dqd3_2 = YZ7 * w6_y_dqd3;
+    let vd7_x_dqd3_3 = kernel::mul_addf(XY7, w7_x_dqd3, vd7_x_dqd3_2);
+    let vd7_x_dqd3_4 = kernel::mul_addf(w7_x, vd7_x_dqd3_3, vd7_x_dqd3_1);
+    let vd7_x_dqd3_5 = XZ7 * w6_y_dqd3;
+    let vd7_x_dqd3_6 = kernel::mul_addf(XX7R, w7_x_dqd3, vd7_x_dqd3_5);
+    let vd7_x_dqd3_7 = kernel::mul_addf(XY7, w7_y_dqd3, -vd7_x_dqd3_6);
+    let vd7_x_dqd3_8 = kernel::mul_addf(w7_y, vd7_x_dqd3_7, -vd7_x_dqd3_4);
+    let vd7_x_dqd3_9 = kernel::mul_addf(u3_zx_2, w7_x_dqd3, -vd7_x_dqd3_8);
+    let vd7_x_dqd3_10 = kernel::mul_addf(u7_xy_5, w7_y_dqd3, -vd7_x_dqd3_9);
+    let vd7_x_dqd3_11 = kernel::mul_addf(MX7, vd7_y_dqd3, -vd7_x_dqd3_10);
+    let dtau7_dqd3 = kernel::mul_addf(MY7, vd7_x_dqd3, vd7_x_dqd3_11);
+    let n6_y_dqd3 = dtau7_dqd3 - vd5_x_dqd3_2;
+    let vd6_y_dqd3_1 = XZ7 * wd6_y_dqd3;
+    let vd6_y_dqd3_2 = kernel::mul_addf(w7_z, vd7_x_dqd3_3, vd6_y_dqd3_1);
+    let vd6_y_dqd3_3 = kernel::mul_addf(XX7R, wd7_x_dqd3, vd6_y_dqd3_2);
+    let vd6_y_dqd3_4 = kernel::mul_addf(XY7, wd7_y_dqd3, -vd6_y_dqd3_3);
+    let u7_zx_dqd3_8 = kernel::mul_addf(-w7_z, w7_x_dqd3, wd7_y_dqd3);
+    let u7_zx_dqd3 = kernel::mul_addf(w7_x, w6_y_dqd3, -u7_zx_dqd3_8);
+    let u7_zy_dqd3_1 = MX7 * u7_zx_dqd3;
+    let vd6_y_dqd3_5 = ZZ7 * w6_y_dqd3;
+    let vd6_y_dqd3_6 = kernel::mul_addf(XZ7, w7_x_dqd3, vd6_y_dqd3_5);
+    let vd6_y_dqd3_7 = kernel::mul_addf(YZ7, w7_y_dqd3, -vd6_y_dqd3_6);
+    let vd6_y_dqd3_8 = kernel::mul_addf(w7_y, vd6_y_dqd3_7, vd6_y_dqd3_4);
+    let vd6_y_dqd3_9 = kernel::mul_addf(u3_zx_2, w6_y_dqd3, -vd6_y_dqd3_8);
+    let vd6_y_dqd3_10 = kernel::mul_addf(ni7_x_7, w7_y_dqd3, -vd6_y_dqd3_9);
+    let u7_zy_dqd3_2 = kernel::mul_addf(w7_z, w7_y_dqd3, wd7_x_dqd3);
+    let u7_zy_dqd3 = kernel::mul_addf(w7_y, w6_y_dqd3, u7_zy_dqd3_2);
+    let fi7_z_dqd3 = kernel::mul_addf(-MY7, u7_zy_dqd3, u7_zy_dqd3_1);
+    let vd6_y_dqd3_11 = c6 * vd5_z_dqd3;
+    let vd6_y_dqd3 = kernel::mul_addf(s6, vd5_x_dqd3, -vd6_y_dqd3_11);
+    let u6_yx_dqd3_1 = w6_x * w6_y_dqd3;
+    let u6_yx_dqd3_2 = kernel::mul_addf(w6_y, w6_x_dqd3, u6_yx_dqd3_1);
+    let u6_yx_dqd3 = wd5_y_dqd3 + u6_yx_dqd3_2;
+    let u6_xy_dqd3 = wd5_y_dqd3 - u6_yx_dqd3_2;
+    let f6_x_dqd3_1 = MY6R * u6_xy_dqd3;
+    let f6_x_dqd3_2 = kernel::mul_addf(MX6R, u6_xx_dqd3, -f6_x_dqd3_1);
+    let f6_x_dqd3_3 = kernel::mul_addf(c7, fi7_x_dqd3, f6_x_dqd3_2);
+    let f6_x_dqd3 = kernel::mul_addf(s7, fi7_y_dqd3, -f6_x_dqd3_3);
+    let vd7_z_dqd3 = kernel::mul_addf(-A7, u6_yx_dqd3, vd6_y_dqd3);
+    let ni7_x_dqd3 = kernel::mul_addf(MY7, vd7_z_dqd3, -vd6_y_dqd3_10);
+    let f6_y_dqd3_1 = MX6R * u6_yx_dqd3;
+    let ni7_y_dqd3_1 = XY6R * w6_x_dqd3;
+    let ni7_y_dqd3_2 = w6_z * ni7_y_dqd3_1;
+    let ni7_y_dqd3_3 = kernel::mul_addf(XX6R, wd6_x_dqd3, ni7_y_dqd3_2);
+    let ni7_y_dqd3_4 = kernel::mul_addf(XY6R, wd6_y_dqd3, -ni7_y_dqd3_3);
+    let ni7_y_dqd3_5 = kernel::mul_addf(w6_y, u4_xy_dqd3_5, -ni7_y_dqd3_4);
+    let ni7_y_dqd3_6 = kernel::mul_addf(wd6_x_1, w6_y_dqd3, ni7_y_dqd3_5);
+    let ni7_y_dqd3_7 = kernel::mul_addf(ni7_y_1, w5_y_dqd3, ni7_y_dqd3_6);
+    let ni7_y_dqd3_8 = kernel::mul_addf(MY6R, vd5_y_dqd3, ni7_y_dqd3_7);
+    let ni7_y_dqd3_9 = kernel::mul_addf(c7, ni7_x_dqd3, ni7_y_dqd3_8);
+    let ni7_y_dqd3_10 = YZ7 * wd6_y_dqd3;
+    let ni7_y_dqd3_11 = kernel::mul_addf(w7_z, vd7_x_dqd3_7, ni7_y_dqd3_10);
+    let ni7_y_dqd3_12 = kernel::mul_addf(XY7, wd7_x_dqd3, ni7_y_dqd3_11);
+    let ni7_y_dqd3_13 = kernel::mul_addf(w7_x, vd6_y_dqd3_7, -ni7_y_dqd3_12);
+    let ni7_y_dqd3_14 = kernel::mul_addf(u7_xy_5, w6_y_dqd3, -ni7_y_dqd3_13);
+    let ni7_y_dqd3_15 = kernel::mul_addf(ni7_x_7, w7_x_dqd3, -ni7_y_dqd3_14);
+    let ni7_y_dqd3 = kernel::mul_addf(MX7, vd7_z_dqd3, ni7_y_dqd3_15);
+    let n6_x_dqd3 = kernel::mul_addf(s7, ni7_y_dqd3, ni7_y_dqd3_9);
+    let u6_zy_dqd3_4 = kernel::mul_addf(w6_z, w6_y_dqd3, wd6_x_dqd3);
+    let u6_zy_dqd3 = kernel::mul_addf(w6_y, w5_y_dqd3, u6_zy_dqd3_4);
+    let n5_x_dqd3_1 = c4 * YZ5;
+    let n5_x_dqd3_2 = kernel::mul_addf(XY5, w5_x_dqd3, n5_x_dqd3_1);
+    let n5_x_dqd3_3 = XZ5 * wd4_y_dqd3;
+    let n5_x_dqd3_4 = kernel::mul_addf(w5_z, n5_x_dqd3_2, n5_x_dqd3_3);
+    let n5_x_dqd3_5 = kernel::mul_addf(XX5R, wd5_x_dqd3, -n5_x_dqd3_4);
+    let n5_x_dqd3_6 = kernel::mul_addf(XY5, wd5_y_dqd3, -n5_x_dqd3_5);
+    let n5_x_dqd3_7 = c4 * ZZ5R;
+    let n5_x_dqd3_8 = kernel::mul_addf(XZ5, w5_x_dqd3, n5_x_dqd3_7);
+    let n5_x_dqd3_9 = kernel::mul_addf(YZ5, w5_y_dqd3, -n5_x_dqd3_8);
+    let n5_x_dqd3_10 = kernel::mul_addf(w5_y, n5_x_dqd3_9, n5_x_dqd3_6);
+    let n5_x_dqd3_11 = kernel::mul_addf(c4, n5_x_3, -n5_x_dqd3_10);
+    let n5_x_dqd3_12 = kernel::mul_addf(MY5R, vd5_z_dqd3, n5_x_dqd3_11);
+    let n5_x_dqd3_13 = kernel::mul_addf(n5_x_10, w5_y_dqd3, -n5_x_dqd3_12);
+    let n5_x_dqd3_14 = kernel::mul_addf(c6, n6_x_dqd3, -n5_x_dqd3_13);
+    let n5_x_dqd3 = kernel::mul_addf(s6, n6_y_dqd3, -n5_x_dqd3_14);
+    let u7_zx_dqd3_1 = ZZ6R * wd5_y_dqd3;
+    let u7_zx_dqd3_2 = kernel::mul_addf(-w6_x, ni7_y_dqd3_1, u7_zx_dqd3_1);
+    let u7_zx_dqd3_3 = kernel::mul_addf(w6_y, u4_xy_dqd3_2, -u7_zx_dqd3_2);
+    let u7_zx_dqd3_4 = kernel::mul_addf(ni7_y_1, w6_x_dqd3, u7_zx_dqd3_3);
+    let u7_zx_dqd3_5 = kernel::mul_addf(w6_z_2, w6_y_dqd3, u7_zx_dqd3_4);
+    let u7_zx_dqd3_6 = kernel::mul_addf(MX6R, vd6_y_dqd3, u7_zx_dqd3_5);
+    let u7_zx_dqd3_7 = kernel::mul_addf(MY6R, vd6_x_dqd3, u7_zx_dqd3_6);
+    let dtau6_dqd3_1 = kernel::mul_addf(A7, fi7_z_dqd3, -u7_zx_dqd3_7);
+    let dtau6_dqd3_2 = kernel::mul_addf(s7, ni7_x_dqd3, dtau6_dqd3_1);
+    let dtau6_dqd3 = kernel::mul_addf(c7, ni7_y_dqd3, -dtau6_dqd3_2);
+    let u6_yy_dqd3_1 = w6_x * w6_x_dqd3;
+    let u6_yy_dqd3 = kernel::mul_addf(2.0, u6_yy_dqd3_1, u6_xx_dqd3_3);
+    let f6_y_dqd3_2 = kernel::mul_addf(MY6R, u6_yy_dqd3, f6_y_dqd3_1);
+    let f6_y_dqd3 = fi7_z_dqd3 + f6_y_dqd3_2;
+    let n5_y_dqd3_1 = c4 * XZ5;
+    let n5_y_dqd3_2 = kernel::mul_addf(XX5R, w5_x_dqd3, n5_y_dqd3_1);
+    let n5_y_dqd3_3 = kernel::mul_addf(XY5, w5_y_dqd3, -n5_y_dqd3_2);
+    let n5_y_dqd3_4 = YZ5 * wd4_y_dqd3;
+    let n5_y_dqd3_5 = kernel::mul_addf(w5_z, n5_y_dqd3_3, n5_y_dqd3_4);
+    let n5_y_dqd3_6 = kernel::mul_addf(XY5, wd5_x_dqd3, -n5_y_dqd3_5);
+    let n5_y_dqd3_7 = kernel::mul_addf(w5_x, n5_x_dqd3_9, -n5_y_dqd3_6);
+    let n5_y_dqd3_8 = kernel::mul_addf(MX5, vd5_z_dqd3, n5_y_dqd3_7);
+    let n5_y_dqd3_9 = kernel::mul_addf(c4, n5_y_6, -n5_y_dqd3_8);
+    let n5_y_dqd3_10 = kernel::mul_addf(n5_x_10, w5_x_dqd3, -n5_y_dqd3_9);
+    let n5_y_dqd3 = dtau6_dqd3 - n5_y_dqd3_10;
+    let u6_xy_dqd3_1 = s4 * XY4R;
+    let u6_xy_dqd3_2 = kernel::mul_addf(-w4_z, u6_xy_dqd3_1, dtau4_dq3_5);
+    let dtau4_dqd3_4 = kernel::mul_addf(w4_x, u6_xy_dqd3_1, dtau4_dqd3_3);
+    let u6_xy_dqd3_3 = kernel::mul_addf(XX4R, wd4_x_dqd3, -u6_xy_dqd3_2);
+    let u6_xy_dqd3_4 = kernel::mul_addf(XY4R, wd4_y_dqd3, -u6_xy_dqd3_3);
+    let u6_xy_dqd3_5 = s4 * XZ4;
+    let u6_xy_dqd3_6 = kernel::mul_addf(w4_y, u6_xy_dqd3_5, -u6_xy_dqd3_4);
+    let u6_xy_dqd3_7 = kernel::mul_addf(c4, n4_x_7, -u6_xy_dqd3_6);
+    let u6_xy_dqd3_8 = kernel::mul_addf(s5, n5_y_dqd3, u6_xy_dqd3_7);
+    let u6_xy_dqd3_9 = kernel::mul_addf(c5, n5_x_dqd3, u6_xy_dqd3_8);
+    let u5_xx_dqd3_1 = w5_y * w5_y_dqd3;
+    let u5_xx_dqd3_2 = c4 * w5_z;
+    let u5_xx_dqd3_3 = 2.0 * u5_xx_dqd3_2;
+    let u5_xx_dqd3 = kernel::mul_addf(2.0, u5_xx_dqd3_1, -u5_xx_dqd3_3);
+    let u5_xy_dqd3_1 = w5_x * w5_y_dqd3;
+    let u5_xy_dqd3_2 = kernel::mul_addf(w5_y, w5_x_dqd3, u5_xy_dqd3_1);
+    let u5_xy_dqd3 = wd4_y_dqd3 + u5_xy_dqd3_2;
+    let f5_x_dqd3_1 = MY5R * u5_xy_dqd3;
+    let f5_x_dqd3_2 = kernel::mul_addf(MX5, u5_xx_dqd3, f5_x_dqd3_1);
+    let f5_x_dqd3_3 = kernel::mul_addf(s6, f6_y_dqd3, -f5_x_dqd3_2);
+    let f5_x_dqd3 = kernel::mul_addf(c6, f6_x_dqd3, f5_x_dqd3_3);
+    let u5_yx_dqd3 = wd4_y_dqd3 - u5_xy_dqd3_2;
+    let u6_zy_dqd3_1 = MX5 * u5_yx_dqd3;
+    let dtau5_dqd3_1 = ZZ5R * wd4_y_dqd3;
+    let dtau5_dqd3_2 = kernel::mul_addf(-XZ5, wd5_x_dqd3, dtau5_dqd3_1);
+    let dtau5_dqd3_3 = kernel::mul_addf(YZ5, wd5_y_dqd3, dtau5_dqd3_2);
+    let dtau5_dqd3_4 = kernel::mul_addf(w5_x, n5_x_dqd3_2, dtau5_dqd3_3);
+    let dtau5_dqd3_5 = kernel::mul_addf(w5_y, n5_y_dqd3_3, -dtau5_dqd3_4);
+    let dtau5_dqd3_6 = kernel::mul_addf(n5_x_3, w5_x_dqd3, -dtau5_dqd3_5);
+    let dtau5_dqd3_7 = kernel::mul_addf(n5_y_6, w5_y_dqd3, -dtau5_dqd3_6);
+    let dtau5_dqd3_8 = kernel::mul_addf(MX5, vd5_y_dqd3, -dtau5_dqd3_7);
+    let dtau5_dqd3_9 = kernel::mul_addf(MY5R, vd5_x_dqd3, dtau5_dqd3_8);
+    let dtau5_dqd3_10 = kernel::mul_addf(s6, n6_x_dqd3, -dtau5_dqd3_9);
+    let dtau5_dqd3 = kernel::mul_addf(c6, n6_y_dqd3, dtau5_dqd3_10);
+    let u5_zy_dqd3_2 = kernel::mul_addf(-w5_z, w5_y_dqd3, wd5_x_dqd3);
+    let u5_zx_dqd3_1 = kernel::mul_addf(w5_z, w5_x_dqd3, wd5_y_dqd3);
+    let u5_yy_dqd3_1 = w5_x * w5_x_dqd3;
+    let u5_yy_dqd3 = kernel::mul_addf(-2.0, u5_yy_dqd3_1, u5_xx_dqd3_3);
+    let u6_zy_dqd3_2 = kernel::mul_addf(MY5R, u5_yy_dqd3, u6_zy_dqd3_1);
+    let u6_zy_dqd3_3 = kernel::mul_addf(MX6R, u6_zx_dqd3, -u6_zy_dqd3_2);
+    let f5_y_dqd3_1 = kernel::mul_addf(MY6R, u6_zy_dqd3, -u6_zy_dqd3_3);
+    let f5_y_dqd3 = wd6_x_dqd3_1 + f5_y_dqd3_1;
+    let u5_zx_dqd3 = kernel::mul_addf(c4, w5_x, -u5_zx_dqd3_1);
+    let u5_zy_dqd3_1 = MX5 * u5_zx_dqd3;
+    let u5_zy_dqd3 = kernel::mul_addf(c4, w5_y, u5_zy_dqd3_2);
+    let f5_z_dqd3_1 = kernel::mul_addf(-MY5R, u5_zy_dqd3, u5_zy_dqd3_1);
+    let f5_z_dqd3_2 = kernel::mul_addf(c6, f6_y_dqd3, -f5_z_dqd3_1);
+    let f5_z_dqd3 = kernel::mul_addf(s6, f6_x_dqd3, -f5_z_dqd3_2);
+    let f4_y_dqd3 = f5_z_dqd3 + f4_y_dqd3_2;
+    let f3_x_dqd3_1 = kernel::mul_addf(-s4, f4_y_dqd3, fi3_x_dqd3);
+    let dtau4_dqd3_1 = c4 * f4_y_dqd3;
+    let n4_x_dqd3_1 = c5 * f5_y_dqd3;
+    let n4_x_dqd3_2 = kernel::mul_addf(s5, f5_x_dqd3, n4_x_dqd3_1);
+    let n4_x_dqd3 = kernel::mul_addf(D5, n4_x_dqd3_2, -u6_xy_dqd3_9);
+    let f4_x_dqd3_2 = s5 * f5_y_dqd3;
+    let f4_x_dqd3_3 = kernel::mul_addf(c5, f5_x_dqd3, -f4_x_dqd3_2);
+    let f4_x_dqd3 = f4_x_dqd3_3 + f4_x_dqd3_5;
+    let dtau4_dqd3_2 = kernel::mul_addf(s4, f4_x_dqd3, dtau4_dqd3_1);
+    let f3_x_dqd3 = kernel::mul_addf(c4, f4_x_dqd3, f3_x_dqd3_1);
+    let f4_z_dqd3 = n4_x_dqd3_2 + f4_z_dqd3_2;
+    let n4_y_dqd3_1 = s4 * XX4R;
+    let n4_y_dqd3_2 = kernel::mul_addf(c4, XY4R, n4_y_dqd3_1);
+    let dtau4_dqd3_5 = kernel::mul_addf(w4_y, n4_y_dqd3_2, dtau4_dqd3_4);
+    let n4_y_dqd3_3 = w4_z * n4_y_dqd3_2;
+    let n4_y_dqd3_4 = kernel::mul_addf(XY4R, wd4_x_dqd3, -n4_y_dqd3_3);
+    let n4_y_dqd3_5 = kernel::mul_addf(w4_x, u6_xy_dqd3_5, n4_y_dqd3_4);
+    let n4_y_dqd3_6 = kernel::mul_addf(s4, n4_x_7, n4_y_dqd3_5);
+    let n4_y_dqd3_7 = dtau5_dqd3 + n4_y_dqd3_6;
+    let n4_y_dqd3 = kernel::mul_addf(A4, n4_x_dqd3_2, n4_y_dqd3_7);
+    let n3_x_dqd3_1 = kernel::mul_addf(-s4, n4_y_dqd3, ni3_x_dqd3);
+    let n3_x_dqd3 = kernel::mul_addf(c4, n4_x_dqd3, n3_x_dqd3_1);
+    let dtau4_dqd3_6 = kernel::mul_addf(s4, n4_x_1, dtau4_dqd3_5);
+    let dtau4_dqd3_7 = kernel::mul_addf(MX4R, vd4_y_dqd3, -dtau4_dqd3_6);
+    let dtau4_dqd3_8 = kernel::mul_addf(MY4R, vd4_x_dqd3, dtau4_dqd3_7);
+    let dtau4_dqd3_9 = kernel::mul_addf(c4, n4_y_5, -dtau4_dqd3_8);
+    let dtau4_dqd3_10 = kernel::mul_addf(c5, n5_y_dqd3, dtau4_dqd3_9);
+    let dtau4_dqd3_11 = kernel::mul_addf(A4, f5_z_dqd3, -dtau4_dqd3_10);
+    let dtau4_dqd3_12 = kernel::mul_addf(s5, n5_x_dqd3, dtau4_dqd3_11);
+    let dtau4_dqd3 = kernel::mul_addf(D5, f4_x_dqd3_3, dtau4_dqd3_12);
+    let n3_y_dqd3_3 = dtau4_dqd3 + n3_y_dqd3_2;
+    let n3_y_dqd3 = kernel::mul_addf(A4, dtau4_dqd3_2, -n3_y_dqd3_3);
+    let u4_xx_dqd4 = w4_z + w4_z;
+    let u6_xy_dqd4_1 = kernel::mul_addf(w4_y, ZZ4R, n4_x_1);
+    let u6_xy_dqd4_2 = n4_y_dq4_1 + u6_xy_dqd4_1;
+    let u4_zy_dqd4 = w4_y + w4_y;
+    let f4_x_dqd3_1 = c3 * n3_x_dqd3;
+    let fi3_x_dqd3_1 = kernel::mul_addf(-s3, n3_y_dqd3, f4_x_dqd3_1);
+    let f2_x_dqd3_1 = s3 * n3_x_dqd3;
+    let f2_x_dqd3_2 = kernel::mul_addf(c3, n3_y_dqd3, f2_x_dqd3_1);
+    let f2_z_dqd3_1 = c3 * f4_z_dqd3;
+    let f2_z_dqd3 = kernel::mul_addf(s3, f3_x_dqd3, f2_z_dqd3_1);
+    let n2_x_dqd3 = kernel::mul_addf(D3, f2_z_dqd3, fi3_x_dqd3_1);
+    let dtau3_dqd3_1 = A4 * f4_z_dqd3;
+    let dtau3_dqd3_2 = kernel::mul_addf(c4, n4_y_dqd3, -dtau3_dqd3_1);
+    let dtau3_dqd3 = kernel::mul_addf(s4, n4_x_dqd3, dtau3_dqd3_2);
+    let dtau1_dqd3_1 = c2 * dtau3_dqd3;
+    let dtau1_dqd3 = kernel::mul_addf(s2, n2_x_dqd3, -dtau1_dqd3_1);
+    let f2_x_dqd3_3 = s3 * f4_z_dqd3;
+    let f2_x_dqd3 = kernel::mul_addf(c3, f3_x_dqd3, -f2_x_dqd3_3);
+    let dtau2_dqd3 = kernel::mul_addf(D3, f2_x_dqd3, -f2_x_dqd3_2);
+    let w6_x_dqd4 = s5 * c6;
+    let w7_y_dqd4_1 = c5 * c7;
+    let w7_y_dqd4 = kernel::mul_addf(s7, w6_x_dqd4, w7_y_dqd4_1);
+    let w6_y_dqd4_1 = w7_y * w7_y_dqd4;
+    let w6_y_dqd4 = s5 * s6;
+    let u7_xx_dqd4_1 = w7_z * w6_y_dqd4;
+    let u7_xx_dqd4_2 = 2.0 * u7_xx_dqd4_1;
+    let u7_xx_dqd4 = kernel::mul_addf(2.0, w6_y_dqd4_1, u7_xx_dqd4_2);
+    let w7_x_dqd4_1 = w7_x * w7_y_dqd4;
+    let w7_x_dqd4_2 = c5 * s7;
+    let w7_x_dqd4 = kernel::mul_addf(c7, w6_x_dqd4, -w7_x_dqd4_2);
+    let wd5_x_dqd4_1 = kernel::mul_addf(w7_y, w7_x_dqd4, w7_x_dqd4_1);
+    let wd6_y_dqd4_1 = qd6 * w6_x_dqd4;
+    let wd6_y_dqd4_2 = kernel::mul_addf(w4_x, c6, wd6_y_dqd4_1);
+    let wd6_y_dqd4 = kernel::mul_addf(s6, wd5_x_dqd4, -wd6_y_dqd4_2);
+    let u7_xy_dqd4 = wd6_y_dqd4 + wd5_x_dqd4_1;
+    let fi7_x_dqd4_1 = MY7 * u7_xy_dqd4;
+    let fi7_x_dqd4 = kernel::mul_addf(MX7, u7_xx_dqd4, fi7_x_dqd4_1);
+    let u7_yx_dqd4 = wd6_y_dqd4 - wd5_x_dqd4_1;
+    let fi7_y_dqd4_1 = MX7 * u7_yx_dqd4;
+    let u7_yy_dqd4_1 = s7 * fi7_x_dqd4;
+    let u7_yy_dqd4_2 = w7_x * w7_x_dqd4;
+    let u7_yy_dqd4 = kernel::mul_addf(2.0, u7_yy_dqd4_2, u7_xx_dqd4_2);
+    let fi7_y_dqd4 = kernel::mul_addf(-MY7, u7_yy_dqd4, fi7_y_dqd4_1);
+    let wd6_x_dqd4_1 = kernel::mul_addf(-c7, fi7_y_dqd4, u7_yy_dqd4_1);
+    let wd6_x_dqd4_2 = qd6 * w6_y_dqd4;
+    let wd6_x_dqd4_3 = kernel::mul_addf(w4_x, s6, wd6_x_dqd4_2);
+    let wd6_x_dqd4 = kernel::mul_addf(c6, wd5_x_dqd4, wd6_x_dqd4_3);
+    let u4_zx_dqd4_1 = XX6R * w6_x_dqd4;
+    let u4_zx_dqd4_2 = kernel::mul_addf(-XY6R, w6_y_dqd4, u4_zx_dqd4_1);
+    let u4_zx_dqd4_3 = w6_z * u4_zx_dqd4_2;
+    let u4_zx_dqd4_4 = kernel::mul_addf(XY6R, wd6_x_dqd4, u4_zx_dqd4_3);
+    let u4_zx_dqd4_5 = c5 * ZZ6R;
+    let u4_zx_dqd4_6 = kernel::mul_addf(w6_x, u4_zx_dqd4_5, u4_zx_dqd4_4);
+    let u4_zx_dqd4_7 = kernel::mul_addf(wd6_x_1, w6_x_dqd4, -u4_zx_dqd4_6);
+    let u4_zx_dqd4 = w4_x + w4_x;
+    let u4_zy_dqd4_1 = A4 * u4_zx_dqd4;
+    let u4_xx_dqd4_1 = kernel::mul_addf(D5, u4_zy_dqd4, u4_zy_dqd4_1);
+    let f4_z_dqd4_1 = MX4R * u4_zx_dqd4;
+    let f4_z_dqd4_2 = kernel::mul_addf(-MY4R, u4_zy_dqd4, f4_z_dqd4_1);
+    let vd5_y_dqd4_1 = A4 * u4_xx_dqd4;
+    let vd5_y_dqd4_2 = s5 * vd5_y_dqd4_1;
+    let vd5_y_dqd4 = kernel::mul_addf(-c5, u4_xx_dqd4_1, vd5_y_dqd4_2);
+    let u6_xx_dqd4_1 = kernel::mul_addf(MX6R, vd5_y_dqd4, -u4_zx_dqd4_7);
+    let u6_xx_dqd4_2 = kernel::mul_addf(c5, w6_z_2, -u6_xx_dqd4_1);
+    let u6_xx_dqd4_3 = kernel::mul_addf(A7, wd6_x_dqd4_1, -u6_xx_dqd4_2);
+    let vd5_x_dqd4_1 = c5 * vd5_y_dqd4_1;
+    let vd5_x_dqd4 = kernel::mul_addf(s5, u4_xx_dqd4_1, vd5_x_dqd4_1);
+    let u6_xx_dqd4_4 = w6_y * w6_y_dqd4;
+    let u6_xx_dqd4_5 = c5 * w6_z;
+    let u6_xx_dqd4_6 = 2.0 * u6_xx_dqd4_5;
+    let u6_xx_dqd4 = kernel::mul_addf(2.0, u6_xx_dqd4_4, -u6_xx_dqd4_6);
+    let vd5_z_dqd4 = D5 * u4_xx_dqd4;
+    let vd6_x_dqd4_1 = s6 * vd5_z_dqd4;
+    let vd6_x_dqd4 = kernel::mul_addf(c6, vd5_x_dqd4, -vd6_x_dqd4_1);
+    let vd6_y_dqd4_1 = c6 * vd5_z_dqd4;
+    let vd6_y_dqd4 = kernel::mul_addf(s6, vd5_x_dqd4, vd6_y_dqd4_1);
+    let u6_zx_dqd4_1 = kernel::mul_addf(A7, u6_xx_dqd4, vd6_x_dqd4);
+    let u6_zx_dqd4_2 = kernel::mul_addf(w6_z, w6_x_dqd4, wd6_y_dqd4);
+    let u6_zx_dqd4 = kernel::mul_addf(c5, w6_x, -u6_zx_dqd4_2);
+    let vd7_y_dqd4_1 = kernel::mul_addf(A7, u6_zx_dqd4, vd5_y_dqd4);
+    let vd7_y_dqd4_2 = c7 * vd7_y_dqd4_1;
+    let vd7_y_dqd4 = kernel::mul_addf(s7, u6_zx_dqd4_1, -vd7_y_dqd4_2);
+    let vd7_x_dqd4_12 = s7 * vd7_y_dqd4_1;
+    let vd7_x_dqd4 = kernel::mul_addf(c7, u6_zx_dqd4_1, vd7_x_dqd4_12);
+    let wd7_x_dqd4_1 = qd7 * w7_y_dqd4;
+    let wd7_x_dqd4_2 = kernel::mul_addf(s7, wd5_y_dqd4, wd7_x_dqd4_1);
+    let wd7_x_dqd4 = kernel::mul_addf(c7, wd6_x_dqd4, wd7_x_dqd4_2);
+    let wd7_y_dqd4_1 = ZZ7 * wd6_y_dqd4;
+    let wd7_y_dqd4_2 = kernel::mul_addf(XZ7, wd7_x_dqd4, wd7_y_dqd4_1);
+    let wd7_y_dqd4_3 = qd7 * w7_x_dqd4;
+    let wd7_y_dqd4_4 = kernel::mul_addf(c7, wd5_y_dqd4, wd7_y_dqd4_3);
+    let wd7_y_dqd4 = kernel::mul_addf(s7, wd6_x_dqd4, -wd7_y_dqd4_4);
+    let vd7_x_dqd4_1 = kernel::mul_addf(YZ7, wd7_y_dqd4, -wd7_y_dqd4_2);
+    let vd7_x_dqd4_2 = YZ7 * w6_y_dqd4;
+    let vd7_x_dqd4_3 = kernel::mul_addf(XY7, w7_x_dqd4, vd7_x_dqd4_2);
+    let vd7_x_dqd4_4 = kernel::mul_addf(w7_x, vd7_x_dqd4_3, -vd7_x_dqd4_1);
+    let vd7_x_dqd4_5 = XZ7 * w6_y_dqd4;
+    let vd7_x_dqd4_6 = kernel::mul_addf(XX7R, w7_x_dqd4, vd7_x_dqd4_5);
+    let vd7_x_dqd4_7 = kernel::mul_addf(XY7, w7_y_dqd4, -vd7_x_dqd4_6);
+    let vd7_x_dqd4_8 = kernel::mul_addf(w7_y, vd7_x_dqd4_7, -vd7_x_dqd4_4);
+    let vd7_x_dqd4_9 = kernel::mul_addf(u3_zx_2, w7_x_dqd4, -vd7_x_dqd4_8);
+    let vd7_x_dqd4_10 = kernel::mul_addf(u7_xy_5, w7_y_dqd4, -vd7_x_dqd4_9);
+    let vd7_x_dqd4_11 = kernel::mul_addf(MX7, vd7_y_dqd4, -vd7_x_dqd4_10);
+    let dtau7_dqd4 = kernel::mul_addf(MY7, vd7_x_dqd4, vd7_x_dqd4_11);
+    let n6_y_dqd4 = dtau7_dqd4 - u6_xx_dqd4_3;
+    let u6_yx_dqd4_1 = XZ7 * wd6_y_dqd4;
+    let u6_yx_dqd4_2 = kernel::mul_addf(-w7_z, vd7_x_dqd4_3, u6_yx_dqd4_1);
+    let u6_yx_dqd4_3 = kernel::mul_addf(XX7R, wd7_x_dqd4, u6_yx_dqd4_2);
+    let u6_yx_dqd4_4 = kernel::mul_addf(XY7, wd7_y_dqd4, -u6_yx_dqd4_3);
+    let u7_zx_dqd4_1 = kernel::mul_addf(w7_z, w7_x_dqd4, wd7_y_dqd4);
+    let u7_zx_dqd4 = kernel::mul_addf(w7_x, w6_y_dqd4, u7_zx_dqd4_1);
+    let u7_zy_dqd4_1 = MX7 * u7_zx_dqd4;
+    let u6_yx_dqd4_5 = ZZ7 * w6_y_dqd4;
+    let u6_yx_dqd4_6 = kernel::mul_addf(XZ7, w7_x_dqd4, u6_yx_dqd4_5);
+    let u6_yx_dqd4_7 = kernel::mul_addf(YZ7, w7_y_dqd4, -u6_yx_dqd4_6);
+    let u6_yx_dqd4_8 = kernel::mul_addf(w7_y, u6_yx_dqd4_7, -u6_yx_dqd4_4);
+    let u6_yx_dqd4_9 = kernel::mul_addf(u3_zx_2, w6_y_dqd4, -u6_yx_dqd4_8);
+    let u6_yx_dqd4_10 = w6_x * w6_y_dqd4;
+    let u6_yx_dqd4_11 = kernel::mul_addf(w6_y, w6_x_dqd4, u6_yx_dqd4_10);
+    let u6_yx_dqd4 = wd5_y_dqd4 - u6_yx_dqd4_11;
+    let u6_xy_dqd4 = wd5_y_dqd4 + u6_yx_dqd4_11;
+    let f6_x_dqd4_1 = MY6R * u6_xy_dqd4;
+    let f6_x_dqd4_2 = kernel::mul_addf(MX6R, u6_xx_dqd4, f6_x_dqd4_1);
+    let f6_x_dqd4_3 = kernel::mul_addf(c7, fi7_x_dqd4, f6_x_dqd4_2);
+    let f6_x_dqd4 = kernel::mul_addf(s7, fi7_y_dqd4, f6_x_dqd4_3);
+    let vd7_z_dqd4 = kernel::mul_addf(A7, u6_yx_dqd4, vd6_y_dqd4);
+    let ni7_x_dqd4_1 = kernel::mul_addf(MY7, vd7_z_dqd4, u6_yx_dqd4_9);
+    let ni7_x_dqd4 = kernel::mul_addf(ni7_x_7, w7_y_dqd4, -ni7_x_dqd4_1);
+    let u7_zy_dqd4_2 = kernel::mul_addf(-w7_z, w7_y_dqd4, wd7_x_dqd4);
+    let u7_zy_dqd4 = kernel::mul_addf(w7_y, w6_y_dqd4, -u7_zy_dqd4_2);
+    let fi7_z_dqd4 = kernel::mul_addf(-MY7, u7_zy_dqd4, u7_zy_dqd4_1);
+    let f6_y_dqd4_1 = MX6R * u6_yx_dqd4;
+    let ni7_y_dqd4_1 = XY6R * w6_x_dqd4;
+    let ni7_y_dqd4_2 = w6_z * ni7_y_dqd4_1;
+    let ni7_y_dqd4_3 = kernel::mul_addf(XX6R, wd6_x_dqd4, -ni7_y_dqd4_2);
+    let ni7_y_dqd4_4 = kernel::mul_addf(XY6R, wd6_y_dqd4, -ni7_y_dqd4_3);
+    let ni7_y_dqd4_5 = kernel::mul_addf(w6_y, u4_zx_dqd4_5, -ni7_y_dqd4_4);
+    let ni7_y_dqd4_6 = kernel::mul_addf(wd6_x_1, w6_y_dqd4, -ni7_y_dqd4_5);
+    let ni7_y_dqd4_7 = kernel::mul_addf(MY6R, vd5_y_dqd4, ni7_y_dqd4_6);
+    let ni7_y_dqd4_8 = kernel::mul_addf(c5, ni7_y_1, -ni7_y_dqd4_7);
+    let ni7_y_dqd4_9 = kernel::mul_addf(c7, ni7_x_dqd4, ni7_y_dqd4_8);
+    let ni7_y_dqd4_10 = YZ7 * wd6_y_dqd4;
+    let ni7_y_dqd4_11 = kernel::mul_addf(-w7_z, vd7_x_dqd4_7, ni7_y_dqd4_10);
+    let ni7_y_dqd4_12 = kernel::mul_addf(XY7, wd7_x_dqd4, ni7_y_dqd4_11);
+    let ni7_y_dqd4_13 = kernel::mul_addf(w7_x, u6_yx_dqd4_7, ni7_y_dqd4_12);
+    let ni7_y_dqd4_14 = kernel::mul_addf(MX7, vd7_z_dqd4, ni7_y_dqd4_13);
+    let ni7_y_dqd4_15 = kernel::mul_addf(u7_xy_5, w6_y_dqd4, -ni7_y_dqd4_14);
+    let ni7_y_dqd4 = kernel::mul_addf(ni7_x_7, w7_x_dqd4, -ni7_y_dqd4_15);
+    let n6_x_dqd4 = kernel::mul_addf(s7, ni7_y_dqd4, -ni7_y_dqd4_9);
+    let u6_zy_dqd4_5 = kernel::mul_addf(-w6_z, w6_y_dqd4, wd6_x_dqd4);
+    let u6_zy_dqd4 = kernel::mul_addf(c5, w6_y, u6_zy_dqd4_5);
+    let n5_x_dqd4_1 = s5 * XY5;
+    let dtau5_dqd4_3 = kernel::mul_addf(w5_x, n5_x_dqd4_1, -dtau5_dqd4_2);
+    let n5_x_dqd4_2 = u4_xx_dqd4 * K17;
+    let n5_x_dqd4_3 = kernel::mul_addf(w5_z, n5_x_dqd4_1, n5_x_dqd4_2);
+    let n5_x_dqd4_4 = kernel::mul_addf(w4_x, XZ5, n5_x_dqd4_3);
+    let n5_x_dqd4_5 = kernel::mul_addf(XX5R, wd5_x_dqd4, n5_x_dqd4_4);
+    let n5_x_dqd4_6 = kernel::mul_addf(XY5, wd5_y_dqd4, -n5_x_dqd4_5);
+    let n5_x_dqd4_7 = s5 * XZ5;
+    let n5_x_dqd4_8 = kernel::mul_addf(c5, YZ5, n5_x_dqd4_7);
+    let n5_x_dqd4_9 = kernel::mul_addf(w5_y, n5_x_dqd4_8, n5_x_dqd4_6);
+    let n5_x_dqd4_10 = kernel::mul_addf(c5, n5_x_10, n5_x_dqd4_9);
+    let n5_x_dqd4_11 = kernel::mul_addf(c6, n6_x_dqd4, n5_x_dqd4_10);
+    let n5_x_dqd4 = kernel::mul_addf(s6, n6_y_dqd4, -n5_x_dqd4_11);
+    let dtau6_dqd4_1 = ZZ6R * wd5_y_dqd4;
+    let dtau6_dqd4_2 = kernel::mul_addf(w6_x, ni7_y_dqd4_1, dtau6_dqd4_1);
+    let dtau6_dqd4_3 = kernel::mul_addf(w6_y, u4_zx_dqd4_2, dtau6_dqd4_2);
+    let dtau6_dqd4_4 = kernel::mul_addf(ni7_y_1, w6_x_dqd4, dtau6_dqd4_3);
+    let dtau6_dqd4_5 = kernel::mul_addf(w6_z_2, w6_y_dqd4, dtau6_dqd4_4);
+    let dtau6_dqd4_6 = kernel::mul_addf(MX6R, vd6_y_dqd4, dtau6_dqd4_5);
+    let dtau6_dqd4_7 = kernel::mul_addf(MY6R, vd6_x_dqd4, dtau6_dqd4_6);
+    let dtau6_dqd4_8 = kernel::mul_addf(A7, fi7_z_dqd4, -dtau6_dqd4_7);
+    let dtau6_dqd4_9 = kernel::mul_addf(s7, ni7_x_dqd4, -dtau6_dqd4_8);
+    let dtau6_dqd4 = kernel::mul_addf(c7, ni7_y_dqd4, dtau6_dqd4_9);
+    let u6_yy_dqd4_1 = w6_x * w6_x_dqd4;
+    let u6_yy_dqd4 = kernel::mul_addf(-2.0, u6_yy_dqd4_1, u6_xx_dqd4_6);
+    let f6_y_dqd4_2 = kernel::mul_addf(MY6R, u6_yy_dqd4, f6_y_dqd4_1);
+    let f6_y_dqd4 = fi7_z_dqd4 - f6_y_dqd4_2;
+    let u5_zx_dqd4 = kernel::mul_addf(-s5, w5_z, wd5_y_dqd4);
+    let u5_zy_dqd4_1 = MX5 * u5_zx_dqd4;
+    let n5_y_dqd4_1 = s5 * XX5R;
+    let n5_y_dqd4_2 = kernel::mul_addf(c5, XY5, n5_y_dqd4_1);
+    let dtau5_dqd4_4 = kernel::mul_addf(w5_y, n5_y_dqd4_2, dtau5_dqd4_3);
+    let dtau5_dqd4_5 = kernel::mul_addf(s5, n5_x_3, dtau5_dqd4_4);
+    let dtau5_dqd4_6 = kernel::mul_addf(MX5, vd5_y_dqd4, dtau5_dqd4_5);
+    let dtau5_dqd4_7 = kernel::mul_addf(MY5R, vd5_x_dqd4, dtau5_dqd4_6);
+    let dtau5_dqd4_8 = kernel::mul_addf(c5, n5_y_6, dtau5_dqd4_7);
+    let dtau5_dqd4_9 = kernel::mul_addf(s6, n6_x_dqd4, -dtau5_dqd4_8);
+    let dtau5_dqd4 = kernel::mul_addf(c6, n6_y_dqd4, dtau5_dqd4_9);
+    let n4_y_dqd4_4 = dtau5_dqd4 - n4_y_dqd4_3;
+    let n5_y_dqd4_3 = u4_xx_dqd4 * K18;
+    let n5_y_dqd4_4 = kernel::mul_addf(w5_z, n5_y_dqd4_2, n5_y_dqd4_3);
+    let n5_y_dqd4_5 = kernel::mul_addf(w4_x, YZ5, -n5_y_dqd4_4);
+    let n5_y_dqd4_6 = kernel::mul_addf(XY5, wd5_x_dqd4, n5_y_dqd4_5);
+    let n5_y_dqd4_7 = kernel::mul_addf(w5_x, n5_x_dqd4_8, -n5_y_dqd4_6);
+    let n5_y_dqd4_8 = kernel::mul_addf(s5, n5_x_10, -n5_y_dqd4_7);
+    let n5_y_dqd4 = dtau6_dqd4 - n5_y_dqd4_8;
+    let u6_xy_dqd4_3 = kernel::mul_addf(s5, n5_y_dqd4, u6_xy_dqd4_2);
+    let u6_xy_dqd4_4 = kernel::mul_addf(c5, n5_x_dqd4, u6_xy_dqd4_3);
+    let u5_zy_dqd4 = kernel::mul_addf(-c5, w5_z, wd5_x_dqd4);
+    let f5_z_dqd4_1 = kernel::mul_addf(MY5R, u5_zy_dqd4, u5_zy_dqd4_1);
+    let f5_z_dqd4_2 = kernel::mul_addf(c6, f6_y_dqd4, -f5_z_dqd4_1);
+    let f5_z_dqd4 = kernel::mul_addf(s6, f6_x_dqd4, f5_z_dqd4_2);
+    let dtau4_dqd4_1 = c5 * n5_y_dqd4;
+    let dtau4_dqd4_2 = kernel::mul_addf(A4, f5_z_dqd4, dtau4_dqd4_1);
+    let dtau4_dqd4_3 = kernel::mul_addf(s5, n5_x_dqd4, -dtau4_dqd4_2);
+    let f4_y_dqd4 = kernel::mul_addf(-MY4R, u4_xx_dqd4, f5_z_dqd4);
+    let u5_xx_dqd5 = w5_z + w5_z;
+    let u5_xy_dqd4_1 = c5 * w5_x;
+    let u5_xy_dqd4_2 = kernel::mul_addf(-s5, w5_y, u5_xy_dqd4_1);
+    let u5_xy_dqd4 = w4_x - u5_xy_dqd4_2;
+    let u5_yx_dqd4 = w4_x + u5_xy_dqd4_2;
+    let f5_x_dqd4_1 = c5 * w5_y;
+    let f5_x_dqd4_2 = K12 * f5_x_dqd4_1;
+    let f5_x_dqd4_3 = kernel::mul_addf(-MY5R, u5_xy_dqd4, f5_x_dqd4_2);
+    let f5_x_dqd4_4 = kernel::mul_addf(s6, f6_y_dqd4, f5_x_dqd4_3);
+    let f5_x_dqd4 = kernel::mul_addf(c6, f6_x_dqd4, -f5_x_dqd4_4);
+    let u5_zy_dqd5 = w5_y + w5_y;
+    let u6_zy_dqd4_1 = s5 * w5_x;
+    let u6_zy_dqd4_2 = K13 * u6_zy_dqd4_1;
+    let u6_zy_dqd4_3 = kernel::mul_addf(MX5, u5_yx_dqd4, -u6_zy_dqd4_2);
+    let u6_zy_dqd4_4 = kernel::mul_addf(MX6R, u6_zx_dqd4, u6_zy_dqd4_3);
+    let f5_y_dqd4_1 = kernel::mul_addf(MY6R, u6_zy_dqd4, -u6_zy_dqd4_4);
+    let f5_y_dqd4 = wd6_x_dqd4_1 - f5_y_dqd4_1;
+    let n4_x_dqd4_1 = c5 * f5_y_dqd4;
+    let n4_x_dqd4_2 = kernel::mul_addf(s5, f5_x_dqd4, -n4_x_dqd4_1);
+    let n4_x_dqd4 = kernel::mul_addf(D5, n4_x_dqd4_2, u6_xy_dqd4_4);
+    let n4_y_dqd4 = kernel::mul_addf(A4, n4_x_dqd4_2, -n4_y_dqd4_4);
+    let f4_z_dqd4 = n4_x_dqd4_2 - f4_z_dqd4_2;
+    let f4_x_dqd4_2 = s5 * f5_y_dqd4;
+    let f4_x_dqd4_3 = kernel::mul_addf(c5, f5_x_dqd4, f4_x_dqd4_2);
+    let f4_x_dqd4 = kernel::mul_addf(-MX4R, u4_xx_dqd4, f4_x_dqd4_3);
+    let dtau4_dqd4 = kernel::mul_addf(D5, f4_x_dqd4_3, -dtau4_dqd4_3);
+    let n3_x_dqd4_1 = s4 * n4_y_dqd4;
+    let n3_x_dqd4 = kernel::mul_addf(c4, n4_x_dqd4, -n3_x_dqd4_1);
+    let f4_x_dqd4_1 = c3 * n3_x_dqd4;
+    let f2_x_dqd4_1 = s3 * n3_x_dqd4;
+    let f3_z_dqd4_1 = c4 * f4_y_dqd4;
+    let f3_z_dqd4 = kernel::mul_addf(s4, f4_x_dqd4, f3_z_dqd4_1);
+    let n3_y_dqd4 = kernel::mul_addf(-A4, f3_z_dqd4, dtau4_dqd4);
+    let f3_x_dqd4_1 = kernel::mul_addf(s3, n3_y_dqd4, f4_x_dqd4_1);
+    let f2_x_dqd4_2 = kernel::mul_addf(-c3, n3_y_dqd4, f2_x_dqd4_1);
+    let f3_x_dqd4_2 = s4 * f4_y_dqd4;
+    let f3_x_dqd4 = kernel::mul_addf(c4, f4_x_dqd4, -f3_x_dqd4_2);
+    let f2_z_dqd4_1 = c3 * f4_z_dqd4;
+    let f2_z_dqd4 = kernel::mul_addf(s3, f3_x_dqd4, f2_z_dqd4_1);
+    let n2_x_dqd4 = kernel::mul_addf(D3, f2_z_dqd4, f3_x_dqd4_1);
+    let dtau3_dqd4_1 = A4 * f4_z_dqd4;
+    let dtau3_dqd4_2 = kernel::mul_addf(c4, n4_y_dqd4, -dtau3_dqd4_1);
+    let dtau3_dqd4 = kernel::mul_addf(s4, n4_x_dqd4, dtau3_dqd4_2);
+    let dtau1_dqd4_1 = c2 * dtau3_dqd4;
+    let dtau1_dqd4 = kernel::mul_addf(s2, n2_x_dqd4, -dtau1_dqd4_1);
+    let f2_x_dqd4_3 = s3 * f4_z_dqd4;
+    let f2_x_dqd4 = kernel::mul_addf(c3, f3_x_dqd4, -f2_x_dqd4_3);
+    let dtau2_dqd4 = kernel::mul_addf(D3, f2_x_dqd4, -f2_x_dqd4_2);
+    let dtau7_dq7_1 = w7_x * u7_xy_4;
+    let dtau7_dq7_2 = kernel::mul_addf(w7_y, u3_zx_2, dtau7_dq7_1);
+    let dtau7_dq7_4 = kernel::mul_addf(w7_y, dtau7_dq7_3, dtau7_dq7_2);
+    let dtau7_dq7_5 = kernel::mul_addf(XZ7, wd7_y, dtau7_dq7_4);
+    let dtau7_dq7_6 = kernel::mul_addf(wd7_x, YZ7, dtau7_dq7_5);
+    let dtau7_dq7_7 = kernel::mul_addf(w7_x, u7_xy_5, dtau7_dq7_6);
+    let dtau7_dq7_8 = kernel::mul_addf(MX7, vd7_x, dtau7_dq7_7);
+    let dtau7_dq7 = kernel::mul_addf(MY7, vd7_y, -dtau7_dq7_8);
+    let ni7_x_dq7_3 = w7_z * u7_xy_4;
+    let ni7_y_dq7_1 = w7_z * dtau7_dq7_3;
+    let fi7_x_dq7_1 = u7_xy_7 * K19;
+    let fi7_x_dq7 = kernel::mul_addf(-MY7, u7_xy_dq7, fi7_x_dq7_1);
+    let fi7_y_dq7_2 = u7_xy_7 * K20;
+    let fi7_y_dq7 = kernel::mul_addf(MX7, u7_xy_dq7, fi7_y_dq7_2);
+    let fi7_y_dq7_1 = s7 * fi7_x_dq7;
+    let f6_z_dq7_1 = kernel::mul_addf(-c7, fi7_y_dq7, fi7_y_dq7_1);
+    let f6_z_dq7_2 = kernel::mul_addf(c7, fi7_x, f6_z_dq7_1);
+    let f6_z_dq7 = kernel::mul_addf(s7, fi7_y, f6_z_dq7_2);
+    let n6_y_dq7 = kernel::mul_addf(-A7, f6_z_dq7, dtau7_dq7);
+    let f6_x_dq7_1 = c7 * fi7_x_dq7;
+    let f6_x_dq7_2 = kernel::mul_addf(s7, fi7_y_dq7, f6_x_dq7_1);
+    let f6_x_dq7_3 = kernel::mul_addf(s7, fi7_x, -f6_x_dq7_2);
+    let f6_x_dq7 = kernel::mul_addf(c7, fi7_y, -f6_x_dq7_3);
+    let ni7_x_dq7_1 = XZ7 * w7_y;
+    let ni7_x_dq7_2 = kernel::mul_addf(w7_x, YZ7, ni7_x_dq7_1);
+    let ni7_x_dq7_4 = kernel::mul_addf(w7_y, ni7_x_dq7_2, ni7_x_dq7_3);
+    let ni7_y_dq7_2 = kernel::mul_addf(-w7_x, ni7_x_dq7_2, ni7_y_dq7_1);
+    let ni7_x_dq7_5 = kernel::mul_addf(XX7R, wd7_y, -ni7_x_dq7_4);
+    let ni7_x_dq7_6 = kernel::mul_addf(wd7_x, XY7, ni7_x_dq7_5);
+    let ni7_y_dq7_3 = kernel::mul_addf(wd7_y, XY7, ni7_y_dq7_2);
+    let ni7_x_dq7 = kernel::mul_addf(w7_x, ni7_x_7, -ni7_x_dq7_6);
+    let ni7_y_dq7 = kernel::mul_addf(w7_y, ni7_x_7, ni7_y_dq7_3);
+    let n6_x_dq7_1 = s7 * ni7_y_dq7;
+    let n6_x_dq7_2 = kernel::mul_addf(c7, ni7_x_dq7, n6_x_dq7_1);
+    let n6_x_dq7_3 = kernel::mul_addf(s7, ni7_x, -n6_x_dq7_2);
+    let n6_x_dq7 = kernel::mul_addf(c7, ni7_y, -n6_x_dq7_3);
+    let dtau6_dq7_1 = c7 * ni7_y_dq7;
+    let dtau6_dq7_2 = kernel::mul_addf(A7, fi7_z_dq7, dtau6_dq7_1);
+    let dtau6_dq7_3 = kernel::mul_addf(s7, ni7_x_dq7, -dtau6_dq7_2);
+    let dtau6_dq7_4 = kernel::mul_addf(c7, ni7_x, dtau6_dq7_3);
+    let dtau6_dq7 = kernel::mul_addf(s7, ni7_y, dtau6_dq7_4);
+    let n5_x_dq7_1 = c6 * n6_x_dq7;
+    let n5_x_dq7 = kernel::mul_addf(s6, n6_y_dq7, n5_x_dq7_1);
+    let dtau5_dq7_1 = s6 * n6_x_dq7;
+    let dtau5_dq7 = kernel::mul_addf(-c6, n6_y_dq7, dtau5_dq7_1);
+    let f5_x_dq7_1 = s6 * fi7_z_dq7;
+    let f5_x_dq7 = kernel::mul_addf(c6, f6_x_dq7, -f5_x_dq7_1);
+    let f5_z_dq7_1 = c6 * fi7_z_dq7;
+    let f5_z_dq7 = kernel::mul_addf(s6, f6_x_dq7, f5_z_dq7_1);
+    let f4_z_dq7_1 = c5 * f6_z_dq7;
+    let f4_z_dq7 = kernel::mul_addf(s5, f5_x_dq7, -f4_z_dq7_1);
+    let n4_y_dq7 = kernel::mul_addf(A4, f4_z_dq7, dtau5_dq7);
+    let f4_x_dq7_1 = s5 * f6_z_dq7;
+    let f4_x_dq7 = kernel::mul_addf(c5, f5_x_dq7, f4_x_dq7_1);
+    let n4_x_dq7_1 = s5 * dtau6_dq7;
+    let n4_x_dq7_2 = kernel::mul_addf(D5, f4_z_dq7, n4_x_dq7_1);
+    let n4_x_dq7 = kernel::mul_addf(c5, n5_x_dq7, n4_x_dq7_2);
+    let n4_y_dq7_1 = A4 * f4_z_dq7;
+    let dtau3_dq7_1 = kernel::mul_addf(-c4, n4_y_dq7, n4_y_dq7_1);
+    let n3_x_dq7_1 = s4 * n4_y_dq7;
+    let n3_x_dq7 = kernel::mul_addf(c4, n4_x_dq7, -n3_x_dq7_1);
+    let dtau3_dq7 = kernel::mul_addf(s4, n4_x_dq7, -dtau3_dq7_1);
+    let dtau1_dq7_1 = c2 * dtau3_dq7;
+    let dtau4_dq7_1 = A4 * f5_z_dq7;
+    let dtau4_dq7_2 = kernel::mul_addf(c5, dtau6_dq7, dtau4_dq7_1);
+    let dtau4_dq7_3 = kernel::mul_addf(D5, f4_x_dq7, dtau4_dq7_2);
+    let dtau4_dq7 = kernel::mul_addf(s5, n5_x_dq7, -dtau4_dq7_3);
+    let f3_z_dq7_1 = c4 * f5_z_dq7;
+    let f3_z_dq7 = kernel::mul_addf(s4, f4_x_dq7, f3_z_dq7_1);
+    let n3_y_dq7 = kernel::mul_addf(A4, f3_z_dq7, dtau4_dq7);
+    let f3_x_dq7_1 = s4 * f5_z_dq7;
+    let f3_x_dq7 = kernel::mul_addf(c4, f4_x_dq7, -f3_x_dq7_1);
+    let f2_z_dq7_1 = c3 * f4_z_dq7;
+    let f2_z_dq7 = kernel::mul_addf(s3, f3_x_dq7, f2_z_dq7_1);
+    let n2_x_dq7_1 = D3 * f2_z_dq7;
+    let n2_x_dq7_2 = kernel::mul_addf(s3, n3_y_dq7, -n2_x_dq7_1);
+    let n2_x_dq7 = kernel::mul_addf(c3, n3_x_dq7, -n2_x_dq7_2);
+    let dtau1_dq7 = kernel::mul_addf(s2, n2_x_dq7, -dtau1_dq7_1);
+    let f2_x_dq7_1 = s3 * f4_z_dq7;
+    let f2_x_dq7 = kernel::mul_addf(c3, f3_x_dq7, -f2_x_dq7_1);
+    let dtau2_dq7_1 = D3 * f2_x_dq7;
+    let dtau2_dq7_2 = kernel::mul_addf(c3, n3_y_dq7, -dtau2_dq7_1);
+    let dtau2_dq7 = kernel::mul_addf(s3, n3_x_dq7, dtau2_dq7_2);
+    let w7_y_dqd5 = s6 * s7;
+    let u7_xx_dqd5_1 = w7_y * w7_y_dqd5;
+    let u7_xx_dqd5_2 = c6 * w7_z;
+    let u7_xx_dqd5_3 = 2.0 * u7_xx_dqd5_2;
+    let u7_xx_dqd5 = kernel::mul_addf(2.0, u7_xx_dqd5_1, -u7_xx_dqd5_3);
+    let w7_x_dqd5_1 = w7_x * w7_y_dqd5;
+    let w7_x_dqd5 = s6 * c7;
+    let wd6_y_dqd5_1 = kernel::mul_addf(w7_y, w7_x_dqd5, w7_x_dqd5_1);
+    let u7_xy_dqd5 = wd6_y_dqd5 - wd6_y_dqd5_1;
+    let fi7_x_dqd5_1 = MY7 * u7_xy_dqd5;
+    let fi7_x_dqd5 = kernel::mul_addf(MX7, u7_xx_dqd5, -fi7_x_dqd5_1);
+    let u7_yx_dqd5 = wd6_y_dqd5 + wd6_y_dqd5_1;
+    let fi7_y_dqd5_1 = MX7 * u7_yx_dqd5;
+    let u7_yy_dqd5_1 = s7 * fi7_x_dqd5;
+    let u7_yy_dqd5_2 = w7_x * w7_x_dqd5;
+    let u7_yy_dqd5 = kernel::mul_addf(-2.0, u7_yy_dqd5_2, u7_xx_dqd5_3);
+    let fi7_y_dqd5 = kernel::mul_addf(-MY7, u7_yy_dqd5, fi7_y_dqd5_1);
+    let wd6_x_dqd5_1 = kernel::mul_addf(c7, fi7_y_dqd5, u7_yy_dqd5_1);
+    let wd7_x_dqd5_1 = s6 * XX6R;
+    let wd7_x_dqd5_2 = kernel::mul_addf(c6, XY6R, wd7_x_dqd5_1);
+    let wd7_x_dqd5_3 = w6_z * wd7_x_dqd5_2;
+    let wd7_x_dqd5_4 = kernel::mul_addf(XY6R, wd6_x_dqd5, -wd7_x_dqd5_3);
+    let wd7_x_dqd5_5 = kernel::mul_addf(s6, wd6_x_1, wd7_x_dqd5_4);
+    let wd7_x_dqd5_6 = kernel::mul_addf(A7, wd6_x_dqd5_1, -wd7_x_dqd5_5);
+    let wd7_x_dqd5_7 = qd7 * w7_y_dqd5;
+    let wd7_x_dqd5_8 = kernel::mul_addf(w5_x, s7, wd7_x_dqd5_7);
+    let wd7_x_dqd5 = kernel::mul_addf(c7, wd6_x_dqd5, -wd7_x_dqd5_8);
+    let wd7_y_dqd5_1 = ZZ7 * wd6_y_dqd5;
+    let wd7_y_dqd5_2 = kernel::mul_addf(XZ7, wd7_x_dqd5, wd7_y_dqd5_1);
+    let wd7_y_dqd5_3 = qd7 * w7_x_dqd5;
+    let wd7_y_dqd5_4 = kernel::mul_addf(w5_x, c7, wd7_y_dqd5_3);
+    let wd7_y_dqd5 = kernel::mul_addf(s7, wd6_x_dqd5, wd7_y_dqd5_4);
+    let u6_zx_dqd5_1 = kernel::mul_addf(YZ7, wd7_y_dqd5, -wd7_y_dqd5_2);
+    let u6_zx_dqd5_2 = c6 * YZ7;
+    let u6_zx_dqd5_3 = kernel::mul_addf(XY7, w7_x_dqd5, -u6_zx_dqd5_2);
+    let u6_zx_dqd5_4 = kernel::mul_addf(w7_x, u6_zx_dqd5_3, u6_zx_dqd5_1);
+    let u6_zx_dqd5_5 = c6 * XZ7;
+    let u6_zx_dqd5_6 = kernel::mul_addf(-XX7R, w7_x_dqd5, u6_zx_dqd5_5);
+    let u6_zx_dqd5_7 = kernel::mul_addf(XY7, w7_y_dqd5, u6_zx_dqd5_6);
+    let u6_zx_dqd5_8 = kernel::mul_addf(w7_y, u6_zx_dqd5_7, -u6_zx_dqd5_4);
+    let u6_zx_dqd5_9 = kernel::mul_addf(u3_zx_2, w7_x_dqd5, -u6_zx_dqd5_8);
+    let u6_zx_dqd5_10 = c6 * w6_y;
+    let u6_zx_dqd5_11 = K1 * u6_zx_dqd5_10;
+    let f6_x_dqd5_1 = K10 * u6_zx_dqd5_10;
+    let u6_zx_dqd5 = kernel::mul_addf(-s6, w6_z, wd6_y_dqd5);
+    let vd7_y_dqd5_1 = A7 * u6_zx_dqd5;
+    let vd7_y_dqd5_2 = c7 * vd7_y_dqd5_1;
+    let vd7_y_dqd5 = kernel::mul_addf(s7, u6_zx_dqd5_11, vd7_y_dqd5_2);
+    let vd7_x_dqd5_1 = kernel::mul_addf(MX7, vd7_y_dqd5, -u6_zx_dqd5_9);
+    let vd7_x_dqd5_2 = s7 * vd7_y_dqd5_1;
+    let vd7_x_dqd5 = kernel::mul_addf(c7, u6_zx_dqd5_11, -vd7_x_dqd5_2);
+    let dtau7_dqd5_1 = kernel::mul_addf(MY7, vd7_x_dqd5, vd7_x_dqd5_1);
+    let dtau7_dqd5 = kernel::mul_addf(u7_xy_5, w7_y_dqd5, dtau7_dqd5_1);
+    let n6_y_dqd5 = dtau7_dqd5 + wd7_x_dqd5_6;
+    let u6_yx_dqd5_1 = YZ7 * wd6_y_dqd5;
+    let u6_yx_dqd5_2 = kernel::mul_addf(w7_z, u6_zx_dqd5_7, u6_yx_dqd5_1);
+    let u6_yx_dqd5_3 = kernel::mul_addf(XY7, wd7_x_dqd5, u6_yx_dqd5_2);
+    let u6_yx_dqd5_4 = c6 * ZZ7;
+    let u6_yx_dqd5_5 = kernel::mul_addf(-XZ7, w7_x_dqd5, u6_yx_dqd5_4);
+    let u6_yx_dqd5_6 = kernel::mul_addf(YZ7, w7_y_dqd5, u6_yx_dqd5_5);
+    let u6_yx_dqd5_7 = kernel::mul_addf(w7_x, u6_yx_dqd5_6, -u6_yx_dqd5_3);
+    let u6_yx_dqd5_8 = c6 * w6_x;
+    let u6_yx_dqd5_9 = kernel::mul_addf(-s6, w6_y, u6_yx_dqd5_8);
+    let u6_yx_dqd5 = w5_x + u6_yx_dqd5_9;
+    let ni7_y_dqd5_1 = kernel::mul_addf(u6_yx_dqd5, K21, u6_yx_dqd5_7);
+    let ni7_y_dqd5_2 = kernel::mul_addf(c6, u7_xy_5, ni7_y_dqd5_1);
+    let ni7_y_dqd5 = kernel::mul_addf(ni7_x_7, w7_x_dqd5, ni7_y_dqd5_2);
+    let u7_zx_dqd5_1 = kernel::mul_addf(-w7_z, w7_x_dqd5, wd7_y_dqd5);
+    let u7_zx_dqd5 = kernel::mul_addf(c6, w7_x, u7_zx_dqd5_1);
+    let u7_zy_dqd5_1 = MX7 * u7_zx_dqd5;
+    let u6_xy_dqd5 = w5_x - u6_yx_dqd5_9;
+    let f6_x_dqd5_2 = kernel::mul_addf(-MY6R, u6_xy_dqd5, f6_x_dqd5_1);
+    let f6_x_dqd5_3 = kernel::mul_addf(c7, fi7_x_dqd5, -f6_x_dqd5_2);
+    let f6_x_dqd5 = kernel::mul_addf(s7, fi7_y_dqd5, -f6_x_dqd5_3);
+    let u5_zx_dqd5 = w5_x + w5_x;
+    let u5_zy_dqd5_1 = MX5 * u5_zx_dqd5;
+    let f5_z_dqd5_1 = kernel::mul_addf(-MY5R, u5_zy_dqd5, u5_zy_dqd5_1);
+    let ni7_x_dqd5_1 = s6 * XY6R;
+    let dtau6_dqd5_1 = kernel::mul_addf(w6_x, ni7_x_dqd5_1, n6_x_dq5_3);
+    let dtau6_dqd5_2 = kernel::mul_addf(w6_y, wd7_x_dqd5_2, dtau6_dqd5_1);
+    let ni7_x_dqd5_2 = w6_z * ni7_x_dqd5_1;
+    let ni7_x_dqd5_3 = kernel::mul_addf(XX6R, wd6_x_dqd5, ni7_x_dqd5_2);
+    let ni7_x_dqd5_4 = kernel::mul_addf(XY6R, wd6_y_dqd5, -ni7_x_dqd5_3);
+    let ni7_x_dqd5_5 = kernel::mul_addf(c6, wd6_x_1, ni7_x_dqd5_4);
+    let ni7_x_dqd5_6 = kernel::mul_addf(s7, ni7_y_dqd5, -ni7_x_dqd5_5);
+    let ni7_x_dqd5_7 = XZ7 * wd6_y_dqd5;
+    let ni7_x_dqd5_8 = kernel::mul_addf(w7_z, u6_zx_dqd5_3, ni7_x_dqd5_7);
+    let ni7_x_dqd5_9 = kernel::mul_addf(XX7R, wd7_x_dqd5, ni7_x_dqd5_8);
+    let ni7_x_dqd5_10 = kernel::mul_addf(XY7, wd7_y_dqd5, -ni7_x_dqd5_9);
+    let ni7_x_dqd5_11 = kernel::mul_addf(w7_y, u6_yx_dqd5_6, ni7_x_dqd5_10);
+    let ni7_x_dqd5_12 = kernel::mul_addf(u6_yx_dqd5, K22, -ni7_x_dqd5_11);
+    let ni7_x_dqd5_13 = kernel::mul_addf(c6, u3_zx_2, -ni7_x_dqd5_12);
+    let ni7_x_dqd5 = kernel::mul_addf(ni7_x_7, w7_y_dqd5, ni7_x_dqd5_13);
+    let u7_zy_dqd5_2 = kernel::mul_addf(w7_z, w7_y_dqd5, wd7_x_dqd5);
+    let n6_x_dqd5 = kernel::mul_addf(c7, ni7_x_dqd5, -ni7_x_dqd5_6);
+    let n5_x_dqd5_4 = kernel::mul_addf(c6, n6_x_dqd5, -n5_x_dqd5_3);
+    let n5_x_dqd5 = kernel::mul_addf(s6, n6_y_dqd5, -n5_x_dqd5_4);
+    let u7_zy_dqd5 = kernel::mul_addf(c6, w7_y, -u7_zy_dqd5_2);
+    let fi7_z_dqd5 = kernel::mul_addf(-MY7, u7_zy_dqd5, u7_zy_dqd5_1);
+    let dtau6_dqd5_3 = kernel::mul_addf(s6, ni7_y_1, dtau6_dqd5_2);
+    let dtau6_dqd5_4 = kernel::mul_addf(c6, w6_z_2, -dtau6_dqd5_3);
+    let dtau6_dqd5_5 = kernel::mul_addf(A7, fi7_z_dqd5, -dtau6_dqd5_4);
+    let dtau6_dqd5_6 = kernel::mul_addf(c7, ni7_y_dqd5, dtau6_dqd5_5);
+    let dtau6_dqd5 = kernel::mul_addf(s7, ni7_x_dqd5, dtau6_dqd5_6);
+    let n5_y_dqd5 = dtau6_dqd5 + n5_y_dqd5_3;
+    let u6_zy_dqd5 = kernel::mul_addf(-c6, w6_z, wd6_x_dqd5);
+    let dtau5_dqd5_2 = s6 * n6_x_dqd5;
+    let dtau5_dqd5 = kernel::mul_addf(c6, n6_y_dqd5, dtau5_dqd5_2);
+    let u6_xx_dqd6 = w6_z + w6_z;
+    let ni7_y_dqd6_1 = kernel::mul_addf(w6_y, ZZ6R, ni7_y_1);
+    let ni7_y_dqd6_2 = n6_y_dq6_2 + ni7_y_dqd6_1;
+    let u6_zy_dqd6 = w6_y + w6_y;
+    let u6_xy_dqd5_1 = s5 * n5_y_dqd5;
+    let u6_xy_dqd5_2 = kernel::mul_addf(c5, n5_x_dqd5, -u6_xy_dqd5_1);
+    let dtau4_dqd5_1 = c5 * n5_y_dqd5;
+    let f6_y_dqd5_1 = s6 * w6_x;
+    let f6_y_dqd5_2 = K11 * f6_y_dqd5_1;
+    let f6_y_dqd5_3 = kernel::mul_addf(MX6R, u6_yx_dqd5, -f6_y_dqd5_2);
+    let f6_y_dqd5 = fi7_z_dqd5 + f6_y_dqd5_3;
+    let f5_z_dqd5_2 = kernel::mul_addf(c6, f6_y_dqd5, f5_z_dqd5_1);
+    let f5_z_dqd5 = kernel::mul_addf(s6, f6_x_dqd5, f5_z_dqd5_2);
+    let dtau4_dqd5_2 = kernel::mul_addf(-A4, f5_z_dqd5, dtau4_dqd5_1);
+    let dtau4_dqd5_3 = kernel::mul_addf(s5, n5_x_dqd5, dtau4_dqd5_2);
+    let fi5_x_dqd5 = MX5 * u5_xx_dqd5;
+    let f5_x_dqd5_1 = kernel::mul_addf(-s6, f6_y_dqd5, fi5_x_dqd5);
+    let f5_x_dqd5 = kernel::mul_addf(c6, f6_x_dqd5, f5_x_dqd5_1);
+    let fi5_y_dqd5 = MY5R * u5_xx_dqd5;
+    let u6_zy_dqd5_1 = kernel::mul_addf(MX6R, u6_zx_dqd5, fi5_y_dqd5);
+    let f5_y_dqd5_1 = kernel::mul_addf(MY6R, u6_zy_dqd5, u6_zy_dqd5_1);
+    let f5_y_dqd5 = wd6_x_dqd5_1 + f5_y_dqd5_1;
+    let f4_z_dqd5_1 = c5 * f5_y_dqd5;
+    let f4_z_dqd5 = kernel::mul_addf(s5, f5_x_dqd5, f4_z_dqd5_1);
+    let n4_x_dqd5 = kernel::mul_addf(D5, f4_z_dqd5, u6_xy_dqd5_2);
+    let n4_y_dqd5 = kernel::mul_addf(-A4, f4_z_dqd5, dtau5_dqd5);
+    let f4_x_dqd5_1 = s5 * f5_y_dqd5;
+    let f4_x_dqd5 = kernel::mul_addf(c5, f5_x_dqd5, -f4_x_dqd5_1);
+    let dtau4_dqd5 = kernel::mul_addf(D5, f4_x_dqd5, -dtau4_dqd5_3);
+    let dtau5_dqd5_1 = A4 * f4_z_dqd5;
+    let dtau3_dqd5_1 = kernel::mul_addf(c4, n4_y_dqd5, dtau5_dqd5_1);
+    let n3_x_dqd5_1 = s4 * n4_y_dqd5;
+    let n3_x_dqd5 = kernel::mul_addf(c4, n4_x_dqd5, n3_x_dqd5_1);
+    let dtau3_dqd5 = kernel::mul_addf(s4, n4_x_dqd5, -dtau3_dqd5_1);
+    let dtau1_dqd5_1 = c2 * dtau3_dqd5;
+    let f3_z_dqd5_1 = c4 * f5_z_dqd5;
+    let f3_z_dqd5 = kernel::mul_addf(s4, f4_x_dqd5, f3_z_dqd5_1);
+    let n3_y_dqd5 = kernel::mul_addf(-A4, f3_z_dqd5, dtau4_dqd5);
+    let f3_x_dqd5_2 = s4 * f5_z_dqd5;
+    let f3_x_dqd5 = kernel::mul_addf(c4, f4_x_dqd5, -f3_x_dqd5_2);
+    let f3_x_dqd5_1 = s3 * n3_y_dqd5;
+    let f2_x_dqd5_1 = c3 * n3_y_dqd5;
+    let f2_z_dqd5_1 = c3 * f4_z_dqd5;
+    let f2_z_dqd5 = kernel::mul_addf(s3, f3_x_dqd5, f2_z_dqd5_1);
+    let n2_x_dqd5_1 = kernel::mul_addf(D3, f2_z_dqd5, f3_x_dqd5_1);
+    let n2_x_dqd5 = kernel::mul_addf(c3, n3_x_dqd5, n2_x_dqd5_1);
+    let dtau1_dqd5 = kernel::mul_addf(s2, n2_x_dqd5, -dtau1_dqd5_1);
+    let f2_x_dqd5_2 = s3 * f4_z_dqd5;
+    let f2_x_dqd5 = kernel::mul_addf(c3, f3_x_dqd5, -f2_x_dqd5_2);
+    let dtau2_dqd5_1 = kernel::mul_addf(D3, f2_x_dqd5, f2_x_dqd5_1);
+    let dtau2_dqd5 = kernel::mul_addf(s3, n3_x_dqd5, -dtau2_dqd5_1);
+    let dtau2_dq2_3 = c2 * K6;
+    let dtau2_dq2_4 = kernel::mul_addf(w2_y, n2_y_dq2_1, dtau2_dq2_3);
+    let dtau2_dq2_5 = kernel::mul_addf(XZ2, wd2_y, dtau2_dq2_4);
+    let dtau2_dq2_6 = kernel::mul_addf(w2_x, ni2_y_3, -dtau2_dq2_5);
+    let dtau2_dq2_7 = kernel::mul_addf(D3, dtau2_dq2_2, dtau2_dq2_6);
+    let dtau2_dq2_8 = kernel::mul_addf(s3, n3_x_dq2, -dtau2_dq2_7);
+    let dtau2_dq2 = kernel::mul_addf(c3, n3_y_dq2, dtau2_dq2_8);
+    let u7_xy_dqd6_1 = c7 * w7_x;
+    let u7_xy_dqd6_2 = kernel::mul_addf(-s7, w7_y, u7_xy_dqd6_1);
+    let u7_xy_dqd6 = w6_x - u7_xy_dqd6_2;
+    let u7_yx_dqd6 = w6_x + u7_xy_dqd6_2;
+    let u6_zx_dqd6 = w6_x + w6_x;
+    let fi7_x_dqd6_1 = c7 * w7_y;
+    let fi7_x_dqd6_2 = K19 * fi7_x_dqd6_1;
+    let fi7_x_dqd6 = kernel::mul_addf(-MY7, u7_xy_dqd6, fi7_x_dqd6_2);
+    let u7_yx_dqd6_1 = s7 * fi7_x_dqd6;
+    let fi7_y_dqd6_1 = s7 * w7_x;
+    let fi7_y_dqd6_2 = K20 * fi7_y_dqd6_1;
+    let fi7_y_dqd6 = kernel::mul_addf(MX7, u7_yx_dqd6, -fi7_y_dqd6_2);
+    let wd7_x_dqd6_1 = kernel::mul_addf(c7, fi7_y_dqd6, u7_yx_dqd6_1);
+    let wd7_x_dqd6_4 = kernel::mul_addf(A7, wd7_x_dqd6_1, -wd7_x_dqd6_3);
+    let u6_zx_dqd6_2 = s7 * XY7;
+    let u6_zx_dqd6_3 = kernel::mul_addf(w7_x, u6_zx_dqd6_2, u6_zx_dqd6_1);
+    let ni7_x_dqd6_1 = kernel::mul_addf(-w7_z, u6_zx_dqd6_2, ni7_y_dq6_5);
+    let ni7_x_dqd6_2 = kernel::mul_addf(XX7R, wd7_x_dqd6, -ni7_x_dqd6_1);
+    let ni7_x_dqd6_3 = kernel::mul_addf(XY7, wd7_y_dqd6, -ni7_x_dqd6_2);
+    let u7_zx_dqd6 = kernel::mul_addf(-s7, w7_z, wd7_y_dqd6);
+    let u7_zy_dqd6_1 = MX7 * u7_zx_dqd6;
+    let u6_zx_dqd6_4 = s7 * XX7R;
+    let u6_zx_dqd6_5 = kernel::mul_addf(c7, XY7, u6_zx_dqd6_4);
+    let u6_zx_dqd6_6 = kernel::mul_addf(w7_y, u6_zx_dqd6_5, u6_zx_dqd6_3);
+    let ni7_y_dqd6_4 = kernel::mul_addf(w7_z, u6_zx_dqd6_5, wd7_x_dq6_2);
+    let ni7_y_dqd6_5 = kernel::mul_addf(XY7, wd7_x_dqd6, -ni7_y_dqd6_4);
+    let u7_zy_dqd6 = kernel::mul_addf(-c7, w7_z, wd7_x_dqd6);
+    let fi7_z_dqd6 = kernel::mul_addf(MY7, u7_zy_dqd6, u7_zy_dqd6_1);
+    let u7_xx_dqd7 = w7_z + w7_z;
+    let u6_xx_dqd6_1 = A7 * u6_zx_dqd6;
+    let u6_zy_dqd6_1 = MX6R * u6_zx_dqd6;
+    let f6_z_dqd6_1 = kernel::mul_addf(-MY6R, u6_zy_dqd6, u6_zy_dqd6_1);
+    let f6_z_dqd6 = wd7_x_dqd6_1 + f6_z_dqd6_1;
+    let vd7_y_dqd6_1 = A7 * u6_xx_dqd6;
+    let vd7_y_dqd6_2 = s7 * vd7_y_dqd6_1;
+    let vd7_y_dqd6 = kernel::mul_addf(c7, u6_xx_dqd6_1, vd7_y_dqd6_2);
+    let vd7_x_dqd6_1 = kernel::mul_addf(MX7, vd7_y_dqd6, u6_zx_dqd6_6);
+    let vd7_x_dqd6_2 = c7 * vd7_y_dqd6_1;
+    let vd7_x_dqd6 = kernel::mul_addf(-s7, u6_xx_dqd6_1, vd7_x_dqd6_2);
+    let dtau7_dqd6_1 = kernel::mul_addf(MY7, vd7_x_dqd6, vd7_x_dqd6_1);
+    let dtau7_dqd6_2 = kernel::mul_addf(s7, u3_zx_2, dtau7_dqd6_1);
+    let dtau7_dqd6 = kernel::mul_addf(c7, u7_xy_5, dtau7_dqd6_2);
+    let n6_y_dqd6 = dtau7_dqd6 + wd7_x_dqd6_4;
+    let ni7_x_dqd6_4 = s7 * XZ7;
+    let ni7_x_dqd6_5 = kernel::mul_addf(c7, YZ7, ni7_x_dqd6_4);
+    let ni7_x_dqd6_6 = kernel::mul_addf(w7_y, ni7_x_dqd6_5, -ni7_x_dqd6_3);
+    let ni7_y_dqd6_6 = kernel::mul_addf(w7_x, ni7_x_dqd6_5, ni7_y_dqd6_5);
+    let ni7_x_dqd6 = kernel::mul_addf(c7, ni7_x_7, ni7_x_dqd6_6);
+    let ni7_y_dqd6 = kernel::mul_addf(s7, ni7_x_7, -ni7_y_dqd6_6);
+    let ni7_y_dqd6_3 = kernel::mul_addf(c7, ni7_x_dqd6, ni7_y_dqd6_2);
+    let n6_x_dqd6 = kernel::mul_addf(s7, ni7_y_dqd6, ni7_y_dqd6_3);
+    let u7_zx_dqd7 = w7_x + w7_x;
+    let u7_zy_dqd7_1 = MX7 * u7_zx_dqd7;
+    let u7_zy_dqd7 = w7_y + w7_y;
+    let fi7_z_dqd7 = kernel::mul_addf(-MY7, u7_zy_dqd7, u7_zy_dqd7_1);
+    let n5_x_dqd6_1 = c6 * n6_x_dqd6;
+    let n5_x_dqd6 = kernel::mul_addf(-s6, n6_y_dqd6, n5_x_dqd6_1);
+    let dtau5_dqd6_2 = s6 * n6_x_dqd6;
+    let dtau5_dqd6 = kernel::mul_addf(c6, n6_y_dqd6, dtau5_dqd6_2);
+    let dtau6_dqd6_1 = A7 * fi7_z_dqd6;
+    let dtau6_dqd6_2 = kernel::mul_addf(s7, ni7_x_dqd6, -dtau6_dqd6_1);
+    let dtau6_dqd6 = kernel::mul_addf(c7, ni7_y_dqd6, -dtau6_dqd6_2);
+    let f6_y_dqd6 = kernel::mul_addf(-MY6R, u6_xx_dqd6, fi7_z_dqd6);
+    let fi6_x_dqd6 = MX6R * u6_xx_dqd6;
+    let f6_x_dqd6_1 = kernel::mul_addf(-c7, fi7_x_dqd6, fi6_x_dqd6);
+    let f6_x_dqd6 = kernel::mul_addf(s7, fi7_y_dqd6, f6_x_dqd6_1);
+    let fi6_x_dqd6_1 = s5 * dtau6_dqd6;
+    let fi6_x_dqd6_2 = kernel::mul_addf(c5, n5_x_dqd6, -fi6_x_dqd6_1);
+    let dtau4_dqd6_1 = c5 * dtau6_dqd6;
+    let f5_x_dqd6_1 = s6 * f6_y_dqd6;
+    let f5_x_dqd6 = kernel::mul_addf(c6, f6_x_dqd6, f5_x_dqd6_1);
+    let f5_z_dqd6_1 = c6 * f6_y_dqd6;
+    let f5_z_dqd6 = kernel::mul_addf(s6, f6_x_dqd6, -f5_z_dqd6_1);
+    let dtau4_dqd6_2 = kernel::mul_addf(A4, f5_z_dqd6, dtau4_dqd6_1);
+    let dtau4_dqd6_3 = kernel::mul_addf(s5, n5_x_dqd6, dtau4_dqd6_2);
+    let f4_z_dqd6_1 = c5 * f6_z_dqd6;
+    let f4_z_dqd6 = kernel::mul_addf(s5, f5_x_dqd6, f4_z_dqd6_1);
+    let n4_x_dqd6 = kernel::mul_addf(D5, f4_z_dqd6, -fi6_x_dqd6_2);
+    let n4_y_dqd6 = kernel::mul_addf(-A4, f4_z_dqd6, dtau5_dqd6);
+    let f4_x_dqd6_1 = s5 * f6_z_dqd6;
+    let f4_x_dqd6 = kernel::mul_addf(c5, f5_x_dqd6, -f4_x_dqd6_1);
+    let dtau4_dqd6 = kernel::mul_addf(D5, f4_x_dqd6, dtau4_dqd6_3);
+    let dtau5_dqd6_1 = A4 * f4_z_dqd6;
+    let dtau3_dqd6_1 = kernel::mul_addf(c4, n4_y_dqd6, dtau5_dqd6_1);
+    let n3_x_dqd6_1 = s4 * n4_y_dqd6;
+    let n3_x_dqd6 = kernel::mul_addf(c4, n4_x_dqd6, n3_x_dqd6_1);
+    let dtau3_dqd6 = kernel::mul_addf(s4, n4_x_dqd6, -dtau3_dqd6_1);
+    let dtau1_dqd6_1 = c2 * dtau3_dqd6;
+    let f3_z_dqd6_1 = c4 * f5_z_dqd6;
+    let f3_z_dqd6 = kernel::mul_addf(s4, f4_x_dqd6, f3_z_dqd6_1);
+    let n3_y_dqd6 = kernel::mul_addf(-A4, f3_z_dqd6, dtau4_dqd6);
+    let f3_x_dqd6_2 = s4 * f5_z_dqd6;
+    let f3_x_dqd6 = kernel::mul_addf(c4, f4_x_dqd6, -f3_x_dqd6_2);
+    let f3_x_dqd6_1 = s3 * n3_y_dqd6;
+    let f2_x_dqd6_1 = c3 * n3_y_dqd6;
+    let f2_z_dqd6_1 = c3 * f4_z_dqd6;
+    let f2_z_dqd6 = kernel::mul_addf(s3, f3_x_dqd6, f2_z_dqd6_1);
+    let n2_x_dqd6_1 = kernel::mul_addf(D3, f2_z_dqd6, f3_x_dqd6_1);
+    let n2_x_dqd6 = kernel::mul_addf(c3, n3_x_dqd6, n2_x_dqd6_1);
+    let dtau1_dqd6 = kernel::mul_addf(s2, n2_x_dqd6, -dtau1_dqd6_1);
+    let f2_x_dqd6_2 = s3 * f4_z_dqd6;
+    let f2_x_dqd6 = kernel::mul_addf(c3, f3_x_dqd6, -f2_x_dqd6_2);
+    let dtau2_dqd6_1 = kernel::mul_addf(D3, f2_x_dqd6, f2_x_dqd6_1);
+    let dtau2_dqd6 = kernel::mul_addf(s3, n3_x_dqd6, -dtau2_dqd6_1);
+    let ni7_y_dqd7_1 = A7 * fi7_z_dqd7;
+    let ni7_y_dqd7_2 = kernel::mul_addf(s7, ni7_x_dqd7, ni7_y_dqd7_1);
+    let dtau6_dqd7 = kernel::mul_addf(c7, ni7_y_dqd7, ni7_y_dqd7_2);
+    let n6_x_dqd7_2 = c7 * ni7_x_dqd7;
+    let n6_x_dqd7 = kernel::mul_addf(-s7, ni7_y_dqd7, n6_x_dqd7_2);
+    let fi7_x_dqd7 = MX7 * u7_xx_dqd7;
+    let fi7_y_dqd7 = MY7 * u7_xx_dqd7;
+    let fi7_y_dqd7_1 = c7 * fi7_x_dqd7;
+    let f6_x_dqd7 = kernel::mul_addf(-s7, fi7_y_dqd7, fi7_y_dqd7_1);
+    let f6_z_dqd7_1 = s7 * fi7_x_dqd7;
+    let f6_z_dqd7 = kernel::mul_addf(c7, fi7_y_dqd7, f6_z_dqd7_1);
+    let f5_z_dqd7_1 = s6 * f6_x_dqd7;
+    let f5_z_dqd7 = kernel::mul_addf(c6, fi7_z_dqd7, f5_z_dqd7_1);
+    let f5_x_dqd7_3 = c6 * f6_x_dqd7;
+    let f5_x_dqd7 = kernel::mul_addf(-s6, fi7_z_dqd7, f5_x_dqd7_3);
+    let f5_x_dqd7_1 = A4 * f5_z_dqd7;
+    let f5_x_dqd7_2 = kernel::mul_addf(c5, dtau6_dqd7, -f5_x_dqd7_1);
+    let n4_x_dqd7_3 = s5 * dtau6_dqd7;
+    let f4_x_dqd7_1 = s5 * f6_z_dqd7;
+    let f4_x_dqd7 = kernel::mul_addf(c5, f5_x_dqd7, f4_x_dqd7_1);
+    let n6_x_dqd7_1 = kernel::mul_addf(D5, f4_x_dqd7, -f5_x_dqd7_2);
+    let n6_y_dqd7 = A7 * f6_z_dqd7;
+    let f4_z_dqd7_1 = c5 * f6_z_dqd7;
+    let f4_z_dqd7 = kernel::mul_addf(s5, f5_x_dqd7, -f4_z_dqd7_1);
+    let n4_x_dqd7_4 = kernel::mul_addf(-D5, f4_z_dqd7, n4_x_dqd7_3);
+    let n5_x_dqd7_1 = s6 * n6_y_dqd7;
+    let n5_x_dqd7 = kernel::mul_addf(c6, n6_x_dqd7, n5_x_dqd7_1);
+    let dtau4_dqd7 = kernel::mul_addf(s5, n5_x_dqd7, n6_x_dqd7_1);
+    let n4_x_dqd7 = kernel::mul_addf(c5, n5_x_dqd7, n4_x_dqd7_4);
+    let dtau5_dqd7_2 = c6 * n6_y_dqd7;
+    let dtau5_dqd7 = kernel::mul_addf(s6, n6_x_dqd7, -dtau5_dqd7_2);
+    let n4_y_dqd7 = kernel::mul_addf(-A4, f4_z_dqd7, dtau5_dqd7);
+    let f3_z_dqd7_1 = c4 * f5_z_dqd7;
+    let f3_z_dqd7 = kernel::mul_addf(s4, f4_x_dqd7, f3_z_dqd7_1);
+    let n3_y_dqd7 = kernel::mul_addf(-A4, f3_z_dqd7, dtau4_dqd7);
+    let f3_x_dqd7_1 = s4 * f5_z_dqd7;
+    let f3_x_dqd7 = kernel::mul_addf(c4, f4_x_dqd7, -f3_x_dqd7_1);
+    let f2_z_dqd7_1 = c3 * f4_z_dqd7;
+    let f2_z_dqd7 = kernel::mul_addf(s3, f3_x_dqd7, f2_z_dqd7_1);
+    let n4_x_dqd7_1 = D3 * f2_z_dqd7;
+    let n4_x_dqd7_2 = kernel::mul_addf(s3, n3_y_dqd7, n4_x_dqd7_1);
+    let dtau5_dqd7_1 = A4 * f4_z_dqd7;
+    let dtau3_dqd7_1 = kernel::mul_addf(c4, n4_y_dqd7, dtau5_dqd7_1);
+    let n3_x_dqd7_1 = s4 * n4_y_dqd7;
+    let n3_x_dqd7 = kernel::mul_addf(c4, n4_x_dqd7, -n3_x_dqd7_1);
+    let dtau3_dqd7 = kernel::mul_addf(s4, n4_x_dqd7, dtau3_dqd7_1);
+    let n2_x_dqd7 = kernel::mul_addf(c3, n3_x_dqd7, -n4_x_dqd7_2);
+    let dtau1_dqd7_1 = c2 * dtau3_dqd7;
+    let dtau1_dqd7 = kernel::mul_addf(s2, n2_x_dqd7, -dtau1_dqd7_1);
+    let f2_x_dqd7_1 = s3 * f4_z_dqd7;
+    let f2_x_dqd7 = kernel::mul_addf(c3, f3_x_dqd7, -f2_x_dqd7_1);
+    let dtau2_dqd7_1 = D3 * f2_x_dqd7;
+    let dtau2_dqd7_2 = kernel::mul_addf(c3, n3_y_dqd7, dtau2_dqd7_1);
+    let dtau2_dqd7 = kernel::mul_addf(s3, n3_x_dqd7, dtau2_dqd7_2);
+    (
+        [
+            [0.0, -dtau1_dq2, -dtau1_dq3, -dtau1_dq4, -dtau1_dq5, dtau1_dq6, -dtau1_dq7],
+            [0.0, -dtau2_dq2, -dtau2_dq3, dtau2_dq4, dtau2_dq5, -dtau2_dq6, dtau2_dq7],
+            [0.0, -dtau3_dq2, dtau3_dq3, -dtau3_dq4, dtau3_dq5, -dtau3_dq6, dtau3_dq7],
+            [0.0, dtau4_dq2, -dtau4_dq3, -dtau4_dq4, dtau4_dq5, dtau4_dq6, -dtau4_dq7],
+            [0.0, -dtau5_dq2, -dtau5_dq3, -dtau5_dq4, -dtau5_dq5, -dtau5_dq6, dtau5_dq7],
+            [0.0, dtau6_dq2, dtau6_dq3, dtau6_dq4, dtau6_dq5, -dtau6_dq6, dtau6_dq7],
+            [0.0, dtau7_dq2, dtau7_dq3, dtau7_dq4, dtau7_dq5, dtau7_dq6, dtau7_dq7],
+        ],
+        [
+            [
+                -dtau1_dqd1,
+                dtau1_dqd2,
+                -dtau1_dqd3,
+                -dtau1_dqd4,
+                -dtau1_dqd5,
+                dtau1_dqd6,
+                -dtau1_dqd7,
+            ],
+            [
+                dtau2_dqd1,
+                -dtau2_dqd2,
+                -dtau2_dqd3,
+                -dtau2_dqd4,
+                dtau2_dqd5,
+                -dtau2_dqd6,
+                dtau2_dqd7,
+            ],
+            [
+                -dtau3_dqd1,
+                dtau3_dqd2,
+                dtau3_dqd3,
+                dtau3_dqd4,
+                dtau3_dqd5,
+                -dtau3_dqd6,
+                dtau3_dqd7,
+            ],
+            [
+                -dtau4_dqd1,
+                dtau4_dqd2,
+                dtau4_dqd3,
+                dtau4_dqd4,
+                dtau4_dqd5,
+                -dtau4_dqd6,
+                -dtau4_dqd7,
+            ],
+            [
+                -dtau5_dqd1,
+                dtau5_dqd2,
+                dtau5_dqd3,
+                -dtau5_dqd4,
+                -dtau5_dqd5,
+                dtau5_dqd6,
+                dtau5_dqd7,
+            ],
+            [
+                dtau6_dqd1,
+                -dtau6_dqd2,
+                -dtau6_dqd3,
+                dtau6_dqd4,
+                -dtau6_dqd5,
+                -dtau6_dqd6,
+                dtau6_dqd7,
+            ],
+            [
+                dtau7_dqd1,
+                -dtau7_dqd2,
+                -dtau7_dqd3,
+                dtau7_dqd4,
+                dtau7_dqd5,
+                -dtau7_dqd6,
+                0.0,
+            ],
+        ],
+    )
+}
+/// `∂G_s/∂q` in single precision: `gravity_derivative` of the top level, each entry within `GRAVITY_DERIVATIVE_ERROR_BOUND` over the box, f32 rounding included.
+#[inline]
+pub fn gravity_derivative(q: &[f32; 7]) -> [[f32; 7]; 7] {
+    let [_, q2, q3, q4, q5, q6, q7] = *q;
+    let ([s2, s3, s4, s5, s6, s7], [c2, c3, c4, c5, c6, c7]) = kernel::sincosf_all([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+        q7,
+    ]);
+    let vd2_x = s2 * GRAVITY_Z;
+    let vd3_x = c3 * vd2_x;
+    let vd2_y = c2 * GRAVITY_Z;
+    let vd4_x_1 = s4 * vd2_y;
+    let vd4_x = kernel::mul_addf(c4, vd3_x, -vd4_x_1);
+    let vd3_y = s3 * vd2_x;
+    let vd5_x_1 = vd3_y * s5;
+    let vd5_x = kernel::mul_addf(c5, vd4_x, -vd5_x_1);
+    let vd4_y_1 = c4 * vd2_y;
+    let vd4_y = kernel::mul_addf(s4, vd3_x, vd4_y_1);
+    let vd6_x_1 = vd4_y * s6;
+    let vd6_x = kernel::mul_addf(c6, vd5_x, -vd6_x_1);
+    let vd5_y_1 = vd3_y * c5;
+    let vd5_y = kernel::mul_addf(s5, vd4_x, vd5_y_1);
+    let vd7_y_1 = vd5_y * c7;
+    let vd7_y = kernel::mul_addf(s7, vd6_x, -vd7_y_1);
+    let ni6_y = vd5_y * MX6R;
+    let vd7_x_1 = kernel::mul_addf(-MX7, vd7_y, ni6_y);
+    let vd7_x_2 = vd5_y * s7;
+    let vd7_x = kernel::mul_addf(c7, vd6_x, vd7_x_2);
+    let n6_y = kernel::mul_addf(MY7, vd7_x, -vd7_x_1);
+    let dg7_dq7_1 = MX7 * vd7_x;
+    let dg7_dq7 = kernel::mul_addf(-MY7, vd7_y, dg7_dq7_1);
+    let vd6_y_1 = vd4_y * c6;
+    let vd6_y = kernel::mul_addf(s6, vd5_x, vd6_y_1);
+    let ni7_x = vd6_y * MY7;
+    let ni7_y_1 = c7 * ni7_x;
+    let ni5_y_1 = s7 * ni7_x;
+    let ni7_y = vd6_y * MX7;
+    let dg6_dq7 = kernel::mul_addf(s7, ni7_y, ni7_y_1);
+    let ni5_y_2 = kernel::mul_addf(-c7, ni7_y, ni5_y_1);
+    let n6_x = kernel::mul_addf(vd5_y, MY6R, dg6_dq7);
+    let ni5_x = vd4_y * MY5R;
+    let n5_x_1 = kernel::mul_addf(-c6, n6_x, ni5_x);
+    let n5_x = kernel::mul_addf(s6, n6_y, n5_x_1);
+    let ni5_y = vd4_y * MX5;
+    let n5_y_1 = kernel::mul_addf(vd6_y, MX6R, ni5_y);
+    let n5_y_2 = kernel::mul_addf(MY6R, vd6_x, n5_y_1);
+    let n5_y = ni5_y_2 - n5_y_2;
+    let ni4_x = vd3_y * MY4R;
+    let n4_x_1 = kernel::mul_addf(s5, n5_y, ni4_x);
+    let n4_x = kernel::mul_addf(c5, n5_x, -n4_x_1);
+    let ni4_y = vd3_y * MX4R;
+    let n4_y_1 = kernel::mul_addf(vd5_y, MX5, ni4_y);
+    let n4_y_2 = kernel::mul_addf(MY5R, vd5_x, n4_y_1);
+    let n4_y_3 = kernel::mul_addf(s6, n6_x, -n4_y_2);
+    let n4_y = kernel::mul_addf(c6, n6_y, n4_y_3);
+    let n3_x_1 = s4 * n4_y;
+    let n3_x = kernel::mul_addf(c4, n4_x, n3_x_1);
+    let ni3_y = c2 * K23;
+    let n3_y_1 = kernel::mul_addf(vd4_y, MX4R, ni3_y);
+    let n3_y_2 = kernel::mul_addf(MY4R, vd4_x, n3_y_1);
+    let n3_y_3 = kernel::mul_addf(c5, n5_y, -n3_y_2);
+    let n3_y = kernel::mul_addf(s5, n5_x, n3_y_3);
+    let n2_x_1 = s3 * n3_y;
+    let n2_x = kernel::mul_addf(c3, n3_x, -n2_x_1);
+    let ni3_z = vd3_y * MX3R;
+    let g3_1 = kernel::mul_addf(-c4, n4_y, ni3_z);
+    let g3 = kernel::mul_addf(s4, n4_x, g3_1);
+    let vd3_x_dq2_1 = s2 * g3;
+    let vd3_x_dq2 = c3 * vd2_y;
+    let vd3_y_dq2 = s3 * vd2_y;
+    let vd4_x_dq2_1 = s4 * vd2_x;
+    let vd4_x_dq2 = kernel::mul_addf(c4, vd3_x_dq2, vd4_x_dq2_1);
+    let vd4_y_dq2_1 = c4 * vd2_x;
+    let vd4_y_dq2 = kernel::mul_addf(s4, vd3_x_dq2, -vd4_y_dq2_1);
+    let vd5_x_dq2_1 = s5 * vd3_y_dq2;
+    let vd5_x_dq2 = kernel::mul_addf(c5, vd4_x_dq2, -vd5_x_dq2_1);
+    let vd6_x_dq2_1 = s6 * vd4_y_dq2;
+    let vd6_x_dq2 = kernel::mul_addf(c6, vd5_x_dq2, -vd6_x_dq2_1);
+    let vd5_y_dq2_1 = c5 * vd3_y_dq2;
+    let vd5_y_dq2 = kernel::mul_addf(s5, vd4_x_dq2, vd5_y_dq2_1);
+    let vd7_y_dq2_1 = c7 * vd5_y_dq2;
+    let vd7_y_dq2 = kernel::mul_addf(s7, vd6_x_dq2, -vd7_y_dq2_1);
+    let vd7_x_dq2_1 = MX7 * vd7_y_dq2;
+    let vd7_x_dq2_2 = s7 * vd5_y_dq2;
+    let vd7_x_dq2 = kernel::mul_addf(c7, vd6_x_dq2, vd7_x_dq2_2);
+    let dg7_dq2 = kernel::mul_addf(MY7, vd7_x_dq2, vd7_x_dq2_1);
+    let n6_y_dq2 = kernel::mul_addf(MX6R, vd5_y_dq2, -dg7_dq2);
+    let vd6_y_dq2_1 = c6 * vd4_y_dq2;
+    let vd6_y_dq2 = kernel::mul_addf(s6, vd5_x_dq2, vd6_y_dq2_1);
+    let ni7_x_dq2 = MY7 * vd6_y_dq2;
+    let ni6_x_dq2 = MY6R * vd5_y_dq2;
+    let ni7_y_dq2_1 = kernel::mul_addf(c7, ni7_x_dq2, ni6_x_dq2);
+    let dg5_dq2_1 = MX5 * vd5_y_dq2;
+    let dg5_dq2_2 = kernel::mul_addf(MY5R, vd5_x_dq2, dg5_dq2_1);
+    let ni7_y_dq2 = MX7 * vd6_y_dq2;
+    let n6_x_dq2 = kernel::mul_addf(s7, ni7_y_dq2, ni7_y_dq2_1);
+    let dg6_dq2_1 = MX6R * vd6_y_dq2;
+    let dg6_dq2_2 = kernel::mul_addf(MY6R, vd6_x_dq2, dg6_dq2_1);
+    let dg6_dq2_3 = kernel::mul_addf(s7, ni7_x_dq2, -dg6_dq2_2);
+    let dg6_dq2 = kernel::mul_addf(c7, ni7_y_dq2, -dg6_dq2_3);
+    let n5_y_dq2 = kernel::mul_addf(MX5, vd4_y_dq2, dg6_dq2);
+    let dg5_dq2_3 = kernel::mul_addf(s6, n6_x_dq2, -dg5_dq2_2);
+    let dg5_dq2 = kernel::mul_addf(c6, n6_y_dq2, -dg5_dq2_3);
+    let n4_y_dq2 = kernel::mul_addf(MX4R, vd3_y_dq2, dg5_dq2);
+    let ni5_x_dq2 = MY5R * vd4_y_dq2;
+    let n5_x_dq2_1 = kernel::mul_addf(-c6, n6_x_dq2, ni5_x_dq2);
+    let n5_x_dq2 = kernel::mul_addf(s6, n6_y_dq2, -n5_x_dq2_1);
+    let dg4_dq2_1 = MX4R * vd4_y_dq2;
+    let dg4_dq2_2 = kernel::mul_addf(MY4R, vd4_x_dq2, dg4_dq2_1);
+    let dg4_dq2_3 = kernel::mul_addf(c5, n5_y_dq2, dg4_dq2_2);
+    let dg4_dq2 = kernel::mul_addf(s5, n5_x_dq2, dg4_dq2_3);
+    let n3_y_dq2 = kernel::mul_addf(s2, K23, -dg4_dq2);
+    let ni4_x_dq2 = MY4R * vd3_y_dq2;
+    let n4_x_dq2_1 = kernel::mul_addf(-s5, n5_y_dq2, ni4_x_dq2);
+    let n4_x_dq2 = kernel::mul_addf(c5, n5_x_dq2, n4_x_dq2_1);
+    let ni3_z_dq2 = MX3R * vd3_y_dq2;
+    let dg3_dq2_1 = kernel::mul_addf(c4, n4_y_dq2, ni3_z_dq2);
+    let dg3_dq2 = kernel::mul_addf(s4, n4_x_dq2, -dg3_dq2_1);
+    let n3_x_dq2_1 = kernel::mul_addf(c2, dg3_dq2, vd3_x_dq2_1);
+    let n3_x_dq2_2 = kernel::mul_addf(c2, n2_x, n3_x_dq2_1);
+    let n3_x_dq2_3 = s4 * n4_y_dq2;
+    let n3_x_dq2 = kernel::mul_addf(c4, n4_x_dq2, n3_x_dq2_3);
+    let n2_x_dq2_1 = s3 * n3_y_dq2;
+    let n2_x_dq2 = kernel::mul_addf(c3, n3_x_dq2, n2_x_dq2_1);
+    let dg1_dq2 = kernel::mul_addf(s2, n2_x_dq2, -n3_x_dq2_2);
+    let vd4_x_dq3 = c4 * vd3_y;
+    let vd4_y_dq3 = s4 * vd3_y;
+    let vd5_x_dq3_1 = s5 * vd3_x;
+    let vd5_x_dq3 = kernel::mul_addf(c5, vd4_x_dq3, vd5_x_dq3_1);
+    let vd6_x_dq3_1 = s6 * vd4_y_dq3;
+    let vd6_x_dq3 = kernel::mul_addf(c6, vd5_x_dq3, -vd6_x_dq3_1);
+    let vd5_y_dq3_1 = c5 * vd3_x;
+    let vd5_y_dq3 = kernel::mul_addf(s5, vd4_x_dq3, -vd5_y_dq3_1);
+    let vd7_y_dq3_1 = c7 * vd5_y_dq3;
+    let vd7_y_dq3 = kernel::mul_addf(s7, vd6_x_dq3, -vd7_y_dq3_1);
+    let vd7_x_dq3_1 = MX7 * vd7_y_dq3;
+    let vd7_x_dq3_2 = s7 * vd5_y_dq3;
+    let vd7_x_dq3 = kernel::mul_addf(c7, vd6_x_dq3, vd7_x_dq3_2);
+    let dg7_dq3 = kernel::mul_addf(MY7, vd7_x_dq3, vd7_x_dq3_1);
+    let n6_y_dq3 = kernel::mul_addf(MX6R, vd5_y_dq3, -dg7_dq3);
+    let vd6_y_dq3_1 = c6 * vd4_y_dq3;
+    let vd6_y_dq3 = kernel::mul_addf(s6, vd5_x_dq3, vd6_y_dq3_1);
+    let ni7_x_dq3 = MY7 * vd6_y_dq3;
+    let ni6_x_dq3 = MY6R * vd5_y_dq3;
+    let ni7_y_dq3_1 = kernel::mul_addf(c7, ni7_x_dq3, ni6_x_dq3);
+    let dg5_dq3_1 = MX5 * vd5_y_dq3;
+    let dg5_dq3_2 = kernel::mul_addf(MY5R, vd5_x_dq3, dg5_dq3_1);
+    let ni7_y_dq3 = MX7 * vd6_y_dq3;
+    let n6_x_dq3 = kernel::mul_addf(s7, ni7_y_dq3, ni7_y_dq3_1);
+    let dg6_dq3_1 = MX6R * vd6_y_dq3;
+    let dg6_dq3_2 = kernel::mul_addf(MY6R, vd6_x_dq3, dg6_dq3_1);
+    let dg6_dq3_3 = kernel::mul_addf(s7, ni7_x_dq3, -dg6_dq3_2);
+    let dg6_dq3 = kernel::mul_addf(c7, ni7_y_dq3, -dg6_dq3_3);
+    let n5_y_dq3 = kernel::mul_addf(MX5, vd4_y_dq3, dg6_dq3);
+    let dg5_dq3_3 = kernel::mul_addf(s6, n6_x_dq3, -dg5_dq3_2);
+    let dg5_dq3 = kernel::mul_addf(c6, n6_y_dq3, -dg5_dq3_3);
+    let n4_y_dq3 = kernel::mul_addf(vd3_x, MX4R, -dg5_dq3);
+    let ni5_x_dq3 = MY5R * vd4_y_dq3;
+    let n5_x_dq3_1 = kernel::mul_addf(-c6, n6_x_dq3, ni5_x_dq3);
+    let n5_x_dq3 = kernel::mul_addf(s6, n6_y_dq3, -n5_x_dq3_1);
+    let dg4_dq3_1 = MX4R * vd4_y_dq3;
+    let dg4_dq3_2 = kernel::mul_addf(MY4R, vd4_x_dq3, dg4_dq3_1);
+    let dg4_dq3_3 = kernel::mul_addf(c5, n5_y_dq3, dg4_dq3_2);
+    let dg4_dq3 = kernel::mul_addf(s5, n5_x_dq3, dg4_dq3_3);
+    let ni4_x_dq3 = MY4R * vd3_x;
+    let n4_x_dq3_1 = kernel::mul_addf(s5, n5_y_dq3, ni4_x_dq3);
+    let n4_x_dq3 = kernel::mul_addf(c5, n5_x_dq3, -n4_x_dq3_1);
+    let ni3_z_dq3 = vd3_x * MX3R;
+    let dg3_dq3_1 = kernel::mul_addf(c4, n4_y_dq3, ni3_z_dq3);
+    let n3_x_dq3_1 = s4 * n4_y_dq3;
+    let n3_x_dq3 = kernel::mul_addf(c4, n4_x_dq3, -n3_x_dq3_1);
+    let dg3_dq3 = kernel::mul_addf(s4, n4_x_dq3, dg3_dq3_1);
+    let dg1_dq3_1 = c2 * dg3_dq3;
+    let n2_x_dq3_1 = s3 * dg4_dq3;
+    let n2_x_dq3_2 = kernel::mul_addf(c3, n3_y, n2_x_dq3_1);
+    let n2_x_dq3_3 = kernel::mul_addf(c3, n3_x_dq3, -n2_x_dq3_2);
+    let n2_x_dq3 = kernel::mul_addf(s3, n3_x, -n2_x_dq3_3);
+    let dg1_dq3 = kernel::mul_addf(s2, n2_x_dq3, dg1_dq3_1);
+    let dg2_dq3_1 = c3 * dg4_dq3;
+    let dg2_dq3_2 = kernel::mul_addf(s3, n3_x_dq3, dg2_dq3_1);
+    let dg2_dq3_3 = kernel::mul_addf(s3, n3_y, -dg2_dq3_2);
+    let dg2_dq3 = kernel::mul_addf(c3, n3_x, -dg2_dq3_3);
+    let ni2_z_dq2 = c2 * K6;
+    let dg2_dq2_1 = kernel::mul_addf(c3, n3_y_dq2, ni2_z_dq2);
+    let dg2_dq2 = kernel::mul_addf(s3, n3_x_dq2, -dg2_dq2_1);
+    let vd5_x_dq4 = c5 * vd4_y;
+    let vd6_x_dq4_1 = s6 * vd4_x;
+    let vd6_x_dq4 = kernel::mul_addf(c6, vd5_x_dq4, vd6_x_dq4_1);
+    let vd5_y_dq4 = s5 * vd4_y;
+    let vd7_y_dq4_1 = c7 * vd5_y_dq4;
+    let vd7_y_dq4 = kernel::mul_addf(s7, vd6_x_dq4, -vd7_y_dq4_1);
+    let vd7_x_dq4_1 = MX7 * vd7_y_dq4;
+    let vd7_x_dq4_2 = s7 * vd5_y_dq4;
+    let vd7_x_dq4 = kernel::mul_addf(c7, vd6_x_dq4, vd7_x_dq4_2);
+    let dg7_dq4 = kernel::mul_addf(MY7, vd7_x_dq4, vd7_x_dq4_1);
+    let n6_y_dq4 = kernel::mul_addf(MX6R, vd5_y_dq4, -dg7_dq4);
+    let vd6_y_dq4_1 = c6 * vd4_x;
+    let vd6_y_dq4 = kernel::mul_addf(s6, vd5_x_dq4, -vd6_y_dq4_1);
+    let ni7_x_dq4 = MY7 * vd6_y_dq4;
+    let ni6_x_dq4 = MY6R * vd5_y_dq4;
+    let ni7_y_dq4_1 = kernel::mul_addf(c7, ni7_x_dq4, ni6_x_dq4);
+    let dg5_dq4_1 = MX5 * vd5_y_dq4;
+    let dg5_dq4_2 = kernel::mul_addf(MY5R, vd5_x_dq4, dg5_dq4_1);
+    let ni7_y_dq4 = MX7 * vd6_y_dq4;
+    let n6_x_dq4 = kernel::mul_addf(s7, ni7_y_dq4, ni7_y_dq4_1);
+    let dg6_dq4_1 = MX6R * vd6_y_dq4;
+    let dg6_dq4_2 = kernel::mul_addf(MY6R, vd6_x_dq4, dg6_dq4_1);
+    let dg6_dq4_3 = kernel::mul_addf(s7, ni7_x_dq4, -dg6_dq4_2);
+    let dg6_dq4 = kernel::mul_addf(c7, ni7_y_dq4, -dg6_dq4_3);
+    let n5_y_dq4 = kernel::mul_addf(vd4_x, MX5, -dg6_dq4);
+    let dg5_dq4_3 = kernel::mul_addf(s6, n6_x_dq4, -dg5_dq4_2);
+    let dg5_dq4 = kernel::mul_addf(c6, n6_y_dq4, -dg5_dq4_3);
+    let ni5_x_dq4 = MY5R * vd4_x;
+    let n5_x_dq4_1 = kernel::mul_addf(c6, n6_x_dq4, ni5_x_dq4);
+    let n5_x_dq4 = kernel::mul_addf(s6, n6_y_dq4, n5_x_dq4_1);
+    let dg4_dq4_1 = vd4_x * MX4R;
+    let dg4_dq4_2 = kernel::mul_addf(-MY4R, vd4_y, dg4_dq4_1);
+    let dg4_dq4_3 = kernel::mul_addf(c5, n5_y_dq4, dg4_dq4_2);
+    let n4_x_dq4_1 = s5 * n5_y_dq4;
+    let n4_x_dq4 = kernel::mul_addf(c5, n5_x_dq4, n4_x_dq4_1);
+    let dg4_dq4 = kernel::mul_addf(s5, n5_x_dq4, -dg4_dq4_3);
+    let dg2_dq4_1 = c3 * dg4_dq4;
+    let n3_x_dq4_1 = s4 * dg5_dq4;
+    let n3_x_dq4_2 = kernel::mul_addf(c4, n4_x_dq4, n3_x_dq4_1);
+    let n3_x_dq4_3 = kernel::mul_addf(c4, n4_y, n3_x_dq4_2);
+    let n3_x_dq4 = kernel::mul_addf(s4, n4_x, -n3_x_dq4_3);
+    let dg2_dq4 = kernel::mul_addf(s3, n3_x_dq4, -dg2_dq4_1);
+    let dg3_dq4_1 = c4 * dg5_dq4;
+    let dg3_dq4_2 = kernel::mul_addf(s4, n4_x_dq4, -dg3_dq4_1);
+    let dg3_dq4_3 = kernel::mul_addf(s4, n4_y, dg3_dq4_2);
+    let dg3_dq4 = kernel::mul_addf(c4, n4_x, dg3_dq4_3);
+    let vd6_x_dq5 = c6 * vd5_y;
+    let vd7_y_dq5_1 = c7 * vd5_x;
+    let vd7_y_dq5 = kernel::mul_addf(s7, vd6_x_dq5, vd7_y_dq5_1);
+    let vd7_x_dq5_1 = MX7 * vd7_y_dq5;
+    let vd7_x_dq5_2 = s7 * vd5_x;
+    let vd7_x_dq5 = kernel::mul_addf(c7, vd6_x_dq5, -vd7_x_dq5_2);
+    let dg7_dq5 = kernel::mul_addf(MY7, vd7_x_dq5, vd7_x_dq5_1);
+    let n6_y_dq5 = kernel::mul_addf(vd5_x, MX6R, dg7_dq5);
+    let vd6_y_dq5 = s6 * vd5_y;
+    let ni7_x_dq5 = MY7 * vd6_y_dq5;
+    let ni6_x_dq5 = MY6R * vd5_x;
+    let ni7_y_dq5_1 = kernel::mul_addf(-c7, ni7_x_dq5, ni6_x_dq5);
+    let dg5_dq5_1 = vd5_x * MX5;
+    let dg5_dq5_2 = kernel::mul_addf(-MY5R, vd5_y, dg5_dq5_1);
+    let ni7_y_dq5 = MX7 * vd6_y_dq5;
+    let n6_x_dq5 = kernel::mul_addf(s7, ni7_y_dq5, -ni7_y_dq5_1);
+    let dg6_dq5_1 = MX6R * vd6_y_dq5;
+    let dg6_dq5_2 = kernel::mul_addf(MY6R, vd6_x_dq5, dg6_dq5_1);
+    let dg6_dq5_3 = kernel::mul_addf(s7, ni7_x_dq5, -dg6_dq5_2);
+    let dg6_dq5 = kernel::mul_addf(c7, ni7_y_dq5, -dg6_dq5_3);
+    let dg5_dq5_3 = kernel::mul_addf(s6, n6_x_dq5, dg5_dq5_2);
+    let n5_x_dq5_1 = c6 * n6_x_dq5;
+    let n5_x_dq5 = kernel::mul_addf(-s6, n6_y_dq5, n5_x_dq5_1);
+    let dg5_dq5 = kernel::mul_addf(c6, n6_y_dq5, dg5_dq5_3);
+    let n4_x_dq5_1 = s5 * dg6_dq5;
+    let n4_x_dq5_2 = kernel::mul_addf(c5, n5_y, n4_x_dq5_1);
+    let n4_x_dq5_3 = kernel::mul_addf(c5, n5_x_dq5, -n4_x_dq5_2);
+    let n4_x_dq5 = kernel::mul_addf(s5, n5_x, -n4_x_dq5_3);
+    let dg4_dq5_1 = c5 * dg6_dq5;
+    let dg4_dq5_2 = kernel::mul_addf(s5, n5_y, -dg4_dq5_1);
+    let dg4_dq5_3 = kernel::mul_addf(s5, n5_x_dq5, -dg4_dq5_2);
+    let dg4_dq5 = kernel::mul_addf(c5, n5_x, dg4_dq5_3);
+    let dg2_dq5_1 = c3 * dg4_dq5;
+    let n3_x_dq5_1 = s4 * dg5_dq5;
+    let n3_x_dq5 = kernel::mul_addf(c4, n4_x_dq5, n3_x_dq5_1);
+    let dg2_dq5 = kernel::mul_addf(s3, n3_x_dq5, -dg2_dq5_1);
+    let dg3_dq5_1 = c4 * dg5_dq5;
+    let dg3_dq5 = kernel::mul_addf(s4, n4_x_dq5, -dg3_dq5_1);
+    let ni7_x_dq6 = MY7 * vd6_x;
+    let ni7_y_dq6_1 = c7 * ni7_x_dq6;
+    let ni7_y_dq6 = MX7 * vd6_x;
+    let n6_x_dq6 = kernel::mul_addf(s7, ni7_y_dq6, ni7_y_dq6_1);
+    let dg6_dq6_1 = MX6R * vd6_x;
+    let dg6_dq6_2 = kernel::mul_addf(-MY6R, vd6_y, dg6_dq6_1);
+    let dg6_dq6_3 = kernel::mul_addf(s7, ni7_x_dq6, -dg6_dq6_2);
+    let dg6_dq6 = kernel::mul_addf(c7, ni7_y_dq6, -dg6_dq6_3);
+    let vd7_y_dq6_1 = c6 * n6_x_dq6;
+    let dg5_dq6_1 = s6 * n6_x_dq6;
+    let vd7_y_dq6 = s7 * vd6_y;
+    let vd7_x_dq6 = c7 * vd6_y;
+    let vd7_x_dq6_1 = MX7 * vd7_y_dq6;
+    let dg7_dq6 = kernel::mul_addf(MY7, vd7_x_dq6, vd7_x_dq6_1);
+    let n5_x_dq6_1 = kernel::mul_addf(s6, dg7_dq6, vd7_y_dq6_1);
+    let dg5_dq6_2 = kernel::mul_addf(-c6, dg7_dq6, dg5_dq6_1);
+    let n5_x_dq6_2 = kernel::mul_addf(s6, n6_x, -n5_x_dq6_1);
+    let dg5_dq6_3 = kernel::mul_addf(c6, n6_x, dg5_dq6_2);
+    let n5_x_dq6 = kernel::mul_addf(c6, n6_y, n5_x_dq6_2);
+    let dg5_dq6 = kernel::mul_addf(s6, n6_y, -dg5_dq6_3);
+    let n4_x_dq6_1 = s5 * dg6_dq6;
+    let n4_x_dq6 = kernel::mul_addf(c5, n5_x_dq6, n4_x_dq6_1);
+    let dg4_dq6_1 = c5 * dg6_dq6;
+    let dg4_dq6 = kernel::mul_addf(s5, n5_x_dq6, -dg4_dq6_1);
+    let dg2_dq6_1 = c3 * dg4_dq6;
+    let n3_x_dq6_1 = s4 * dg5_dq6;
+    let n3_x_dq6 = kernel::mul_addf(c4, n4_x_dq6, -n3_x_dq6_1);
+    let dg2_dq6 = kernel::mul_addf(s3, n3_x_dq6, dg2_dq6_1);
+    let dg3_dq6_1 = c4 * dg5_dq6;
+    let dg3_dq6 = kernel::mul_addf(s4, n4_x_dq6, dg3_dq6_1);
+    let n5_x_dq7_1 = c6 * ni5_y_2;
+    let n5_x_dq7 = kernel::mul_addf(s6, dg7_dq7, n5_x_dq7_1);
+    let dg5_dq7_1 = s6 * ni5_y_2;
+    let dg5_dq7 = kernel::mul_addf(-c6, dg7_dq7, dg5_dq7_1);
+    let n4_x_dq7_1 = s5 * dg6_dq7;
+    let n4_x_dq7 = kernel::mul_addf(c5, n5_x_dq7, -n4_x_dq7_1);
+    let dg4_dq7_1 = c5 * dg6_dq7;
+    let dg4_dq7 = kernel::mul_addf(s5, n5_x_dq7, dg4_dq7_1);
+    let dg2_dq7_1 = c3 * dg4_dq7;
+    let n3_x_dq7_1 = s4 * dg5_dq7;
+    let n3_x_dq7 = kernel::mul_addf(c4, n4_x_dq7, -n3_x_dq7_1);
+    let dg2_dq7 = kernel::mul_addf(s3, n3_x_dq7, dg2_dq7_1);
+    let dg3_dq7_1 = c4 * dg5_dq7;
+    let dg3_dq7 = kernel::mul_addf(s4, n4_x_dq7, dg3_dq7_1);
+    [
+        [0.0, -dg1_dq2, -dg1_dq3, 0.0, 0.0, 0.0, 0.0],
+        [0.0, dg2_dq2, -dg2_dq3, dg2_dq4, dg2_dq5, -dg2_dq6, -dg2_dq7],
+        [0.0, dg3_dq2, -dg3_dq3, -dg3_dq4, dg3_dq5, -dg3_dq6, -dg3_dq7],
+        [0.0, -dg4_dq2, dg4_dq3, dg4_dq4, dg4_dq5, dg4_dq6, dg4_dq7],
+        [0.0, -dg5_dq2, dg5_dq3, dg5_dq4, -dg5_dq5, -dg5_dq6, -dg5_dq7],
+        [0.0, -dg6_dq2, dg6_dq3, dg6_dq4, dg6_dq5, -dg6_dq6, dg6_dq7],
+        [0.0, -dg7_dq2, dg7_dq3, dg7_dq4, dg7_dq5, dg7_dq6, -dg7_dq7],
+    ]
+}
+/// `(∂q̈_s/∂q, ∂q̈_s/∂q̇, M_s⁻¹)` of this module's forward dynamics, in single precision: `q̈` and `M_s⁻¹` from the LDLᵀ factorisation of `M_s`, then `∂q̈/∂x = −M_s⁻¹ ∂Γ_s/∂x` at that `q̈` (`Γ` held fixed), from `torque_derivatives`. Like `forward_dynamics`, it states no bound. Entry `[i][j]` is the derivative of `q̈_i` with respect to input `j`. `None` where `forward_dynamics` is `None`.
+#[inline]
+#[allow(clippy::type_complexity)]
+pub fn forward_dynamics_derivatives(
+    q: &[f32; 7],
+    qd: &[f32; 7],
+    tau: &[f32; 7],
+) -> Option<([[f32; 7]; 7], [[f32; 7]; 7], [[f32; 7]; 7])> {
+    let (m, h) = mass_matrix_and_h_vector(q, qd);
+    let r1 = tau[0] - h[0];
+    let r2 = tau[1] - h[1];
+    let r3 = tau[2] - h[2];
+    let r4 = tau[3] - h[3];
+    let r5 = tau[4] - h[4];
+    let r6 = tau[5] - h[5];
+    let r7 = tau[6] - h[6];
+    let d1 = m[0][0];
+    if d1.is_nan() || d1 <= 0.0 {
+        return None;
+    }
+    let inv_d1 = 1.0 / d1;
+    let l2_1 = m[1][0] * inv_d1;
+    let l3_1 = m[2][0] * inv_d1;
+    let l4_1 = m[3][0] * inv_d1;
+    let l5_1 = m[4][0] * inv_d1;
+    let l6_1 = m[5][0] * inv_d1;
+    let l7_1 = m[6][0] * inv_d1;
+    let d2 = m[1][1] - m[1][0] * l2_1;
+    if d2.is_nan() || d2 <= 0.0 {
+        return None;
+    }
+    let inv_d2 = 1.0 / d2;
+    let u3_2 = m[2][1] - m[2][0] * l2_1;
+    let l3_2 = u3_2 * inv_d2;
+    let u4_2 = m[3][1] - m[3][0] * l2_1;
+    let l4_2 = u4_2 * inv_d2;
+    let u5_2 = m[4][1] - m[4][0] * l2_1;
+    let l5_2 = u5_2 * inv_d2;
+    let u6_2 = m[5][1] - m[5][0] * l2_1;
+    let l6_2 = u6_2 * inv_d2;
+    let u7_2 = m[6][1] - m[6][0] * l2_1;
+    let l7_2 = u7_2 * inv_d2;
+    let d3 = m[2][2] - m[2][0] * l3_1 - u3_2 * l3_2;
+    if d3.is_nan() || d3 <= 0.0 {
+        return None;
+    }
+    let inv_d3 = 1.0 / d3;
+    let u4_3 = m[3][2] - m[3][0] * l3_1 - u4_2 * l3_2;
+    let l4_3 = u4_3 * inv_d3;
+    let u5_3 = m[4][2] - m[4][0] * l3_1 - u5_2 * l3_2;
+    let l5_3 = u5_3 * inv_d3;
+    let u6_3 = m[5][2] - m[5][0] * l3_1 - u6_2 * l3_2;
+    let l6_3 = u6_3 * inv_d3;
+    let u7_3 = m[6][2] - m[6][0] * l3_1 - u7_2 * l3_2;
+    let l7_3 = u7_3 * inv_d3;
+    let d4 = m[3][3] - m[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
+    if d4.is_nan() || d4 <= 0.0 {
+        return None;
+    }
+    let inv_d4 = 1.0 / d4;
+    let u5_4 = m[4][3] - m[4][0] * l4_1 - u5_2 * l4_2 - u5_3 * l4_3;
+    let l5_4 = u5_4 * inv_d4;
+    let u6_4 = m[5][3] - m[5][0] * l4_1 - u6_2 * l4_2 - u6_3 * l4_3;
+    let l6_4 = u6_4 * inv_d4;
+    let u7_4 = m[6][3] - m[6][0] * l4_1 - u7_2 * l4_2 - u7_3 * l4_3;
+    let l7_4 = u7_4 * inv_d4;
+    let d5 = m[4][4] - m[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
+    if d5.is_nan() || d5 <= 0.0 {
+        return None;
+    }
+    let inv_d5 = 1.0 / d5;
+    let u6_5 = m[5][4] - m[5][0] * l5_1 - u6_2 * l5_2 - u6_3 * l5_3 - u6_4 * l5_4;
+    let l6_5 = u6_5 * inv_d5;
+    let u7_5 = m[6][4] - m[6][0] * l5_1 - u7_2 * l5_2 - u7_3 * l5_3 - u7_4 * l5_4;
+    let l7_5 = u7_5 * inv_d5;
+    let d6 = m[5][5] - m[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
+        - u6_5 * l6_5;
+    if d6.is_nan() || d6 <= 0.0 {
+        return None;
+    }
+    let inv_d6 = 1.0 / d6;
+    let u7_6 = m[6][5] - m[6][0] * l6_1 - u7_2 * l6_2 - u7_3 * l6_3 - u7_4 * l6_4
+        - u7_5 * l6_5;
+    let l7_6 = u7_6 * inv_d6;
+    let d7 = m[6][6] - m[6][0] * l7_1 - u7_2 * l7_2 - u7_3 * l7_3 - u7_4 * l7_4
+        - u7_5 * l7_5 - u7_6 * l7_6;
+    if d7.is_nan() || d7 <= 0.0 {
+        return None;
+    }
+    let inv_d7 = 1.0 / d7;
+    let y1 = r1;
+    let y2 = r2 - l2_1 * y1;
+    let y3 = r3 - l3_1 * y1 - l3_2 * y2;
+    let y4 = r4 - l4_1 * y1 - l4_2 * y2 - l4_3 * y3;
+    let y5 = r5 - l5_1 * y1 - l5_2 * y2 - l5_3 * y3 - l5_4 * y4;
+    let y6 = r6 - l6_1 * y1 - l6_2 * y2 - l6_3 * y3 - l6_4 * y4 - l6_5 * y5;
+    let y7 = r7 - l7_1 * y1 - l7_2 * y2 - l7_3 * y3 - l7_4 * y4 - l7_5 * y5 - l7_6 * y6;
+    let x7 = y7 * inv_d7;
+    let x6 = y6 * inv_d6 - l7_6 * x7;
+    let x5 = y5 * inv_d5 - l6_5 * x6 - l7_5 * x7;
+    let x4 = y4 * inv_d4 - l5_4 * x5 - l6_4 * x6 - l7_4 * x7;
+    let x3 = y3 * inv_d3 - l4_3 * x4 - l5_3 * x5 - l6_3 * x6 - l7_3 * x7;
+    let x2 = y2 * inv_d2 - l3_2 * x3 - l4_2 * x4 - l5_2 * x5 - l6_2 * x6 - l7_2 * x7;
+    let x1 = y1 * inv_d1 - l2_1 * x2 - l3_1 * x3 - l4_1 * x4 - l5_1 * x5 - l6_1 * x6
+        - l7_1 * x7;
+    let (dtau_dq, dtau_dqd) = torque_derivatives(q, qd, &[x1, x2, x3, x4, x5, x6, x7]);
+    let w2_1 = -(l2_1);
+    let w3_1 = -(l3_1 + l3_2 * w2_1);
+    let w4_1 = -(l4_1 + l4_2 * w2_1 + l4_3 * w3_1);
+    let w5_1 = -(l5_1 + l5_2 * w2_1 + l5_3 * w3_1 + l5_4 * w4_1);
+    let w6_1 = -(l6_1 + l6_2 * w2_1 + l6_3 * w3_1 + l6_4 * w4_1 + l6_5 * w5_1);
+    let w7_1 = -(l7_1 + l7_2 * w2_1 + l7_3 * w3_1 + l7_4 * w4_1 + l7_5 * w5_1
+        + l7_6 * w6_1);
+    let w3_2 = -(l3_2);
+    let w4_2 = -(l4_2 + l4_3 * w3_2);
+    let w5_2 = -(l5_2 + l5_3 * w3_2 + l5_4 * w4_2);
+    let w6_2 = -(l6_2 + l6_3 * w3_2 + l6_4 * w4_2 + l6_5 * w5_2);
+    let w7_2 = -(l7_2 + l7_3 * w3_2 + l7_4 * w4_2 + l7_5 * w5_2 + l7_6 * w6_2);
+    let w4_3 = -(l4_3);
+    let w5_3 = -(l5_3 + l5_4 * w4_3);
+    let w6_3 = -(l6_3 + l6_4 * w4_3 + l6_5 * w5_3);
+    let w7_3 = -(l7_3 + l7_4 * w4_3 + l7_5 * w5_3 + l7_6 * w6_3);
+    let w5_4 = -(l5_4);
+    let w6_4 = -(l6_4 + l6_5 * w5_4);
+    let w7_4 = -(l7_4 + l7_5 * w5_4 + l7_6 * w6_4);
+    let w6_5 = -(l6_5);
+    let w7_5 = -(l7_5 + l7_6 * w6_5);
+    let w7_6 = -(l7_6);
+    let v1_1 = inv_d1;
+    let v2_1 = w2_1 * inv_d2;
+    let v3_1 = w3_1 * inv_d3;
+    let v4_1 = w4_1 * inv_d4;
+    let v5_1 = w5_1 * inv_d5;
+    let v6_1 = w6_1 * inv_d6;
+    let v7_1 = w7_1 * inv_d7;
+    let v2_2 = inv_d2;
+    let v3_2 = w3_2 * inv_d3;
+    let v4_2 = w4_2 * inv_d4;
+    let v5_2 = w5_2 * inv_d5;
+    let v6_2 = w6_2 * inv_d6;
+    let v7_2 = w7_2 * inv_d7;
+    let v3_3 = inv_d3;
+    let v4_3 = w4_3 * inv_d4;
+    let v5_3 = w5_3 * inv_d5;
+    let v6_3 = w6_3 * inv_d6;
+    let v7_3 = w7_3 * inv_d7;
+    let v4_4 = inv_d4;
+    let v5_4 = w5_4 * inv_d5;
+    let v6_4 = w6_4 * inv_d6;
+    let v7_4 = w7_4 * inv_d7;
+    let v5_5 = inv_d5;
+    let v6_5 = w6_5 * inv_d6;
+    let v7_5 = w7_5 * inv_d7;
+    let v6_6 = inv_d6;
+    let v7_6 = w7_6 * inv_d7;
+    let v7_7 = inv_d7;
+    let minv1_1 = v1_1 + w2_1 * v2_1 + w3_1 * v3_1 + w4_1 * v4_1 + w5_1 * v5_1
+        + w6_1 * v6_1 + w7_1 * v7_1;
+    let minv1_2 = w2_1 * v2_2 + w3_1 * v3_2 + w4_1 * v4_2 + w5_1 * v5_2 + w6_1 * v6_2
+        + w7_1 * v7_2;
+    let minv1_3 = w3_1 * v3_3 + w4_1 * v4_3 + w5_1 * v5_3 + w6_1 * v6_3 + w7_1 * v7_3;
+    let minv1_4 = w4_1 * v4_4 + w5_1 * v5_4 + w6_1 * v6_4 + w7_1 * v7_4;
+    let minv1_5 = w5_1 * v5_5 + w6_1 * v6_5 + w7_1 * v7_5;
+    let minv1_6 = w6_1 * v6_6 + w7_1 * v7_6;
+    let minv1_7 = w7_1 * v7_7;
+    let minv2_2 = v2_2 + w3_2 * v3_2 + w4_2 * v4_2 + w5_2 * v5_2 + w6_2 * v6_2
+        + w7_2 * v7_2;
+    let minv2_3 = w3_2 * v3_3 + w4_2 * v4_3 + w5_2 * v5_3 + w6_2 * v6_3 + w7_2 * v7_3;
+    let minv2_4 = w4_2 * v4_4 + w5_2 * v5_4 + w6_2 * v6_4 + w7_2 * v7_4;
+    let minv2_5 = w5_2 * v5_5 + w6_2 * v6_5 + w7_2 * v7_5;
+    let minv2_6 = w6_2 * v6_6 + w7_2 * v7_6;
+    let minv2_7 = w7_2 * v7_7;
+    let minv3_3 = v3_3 + w4_3 * v4_3 + w5_3 * v5_3 + w6_3 * v6_3 + w7_3 * v7_3;
+    let minv3_4 = w4_3 * v4_4 + w5_3 * v5_4 + w6_3 * v6_4 + w7_3 * v7_4;
+    let minv3_5 = w5_3 * v5_5 + w6_3 * v6_5 + w7_3 * v7_5;
+    let minv3_6 = w6_3 * v6_6 + w7_3 * v7_6;
+    let minv3_7 = w7_3 * v7_7;
+    let minv4_4 = v4_4 + w5_4 * v5_4 + w6_4 * v6_4 + w7_4 * v7_4;
+    let minv4_5 = w5_4 * v5_5 + w6_4 * v6_5 + w7_4 * v7_5;
+    let minv4_6 = w6_4 * v6_6 + w7_4 * v7_6;
+    let minv4_7 = w7_4 * v7_7;
+    let minv5_5 = v5_5 + w6_5 * v6_5 + w7_5 * v7_5;
+    let minv5_6 = w6_5 * v6_6 + w7_5 * v7_6;
+    let minv5_7 = w7_5 * v7_7;
+    let minv6_6 = v6_6 + w7_6 * v7_6;
+    let minv6_7 = w7_6 * v7_7;
+    let minv7_7 = v7_7;
+    Some((
+        [
+            [
+                -(minv1_1 * dtau_dq[0][0] + minv1_2 * dtau_dq[1][0]
+                    + minv1_3 * dtau_dq[2][0] + minv1_4 * dtau_dq[3][0]
+                    + minv1_5 * dtau_dq[4][0] + minv1_6 * dtau_dq[5][0]
+                    + minv1_7 * dtau_dq[6][0]),
+                -(minv1_1 * dtau_dq[0][1] + minv1_2 * dtau_dq[1][1]
+                    + minv1_3 * dtau_dq[2][1] + minv1_4 * dtau_dq[3][1]
+                    + minv1_5 * dtau_dq[4][1] + minv1_6 * dtau_dq[5][1]
+                    + minv1_7 * dtau_dq[6][1]),
+                -(minv1_1 * dtau_dq[0][2] + minv1_2 * dtau_dq[1][2]
+                    + minv1_3 * dtau_dq[2][2] + minv1_4 * dtau_dq[3][2]
+                    + minv1_5 * dtau_dq[4][2] + minv1_6 * dtau_dq[5][2]
+                    + minv1_7 * dtau_dq[6][2]),
+                -(minv1_1 * dtau_dq[0][3] + minv1_2 * dtau_dq[1][3]
+                    + minv1_3 * dtau_dq[2][3] + minv1_4 * dtau_dq[3][3]
+                    + minv1_5 * dtau_dq[4][3] + minv1_6 * dtau_dq[5][3]
+                    + minv1_7 * dtau_dq[6][3]),
+                -(minv1_1 * dtau_dq[0][4] + minv1_2 * dtau_dq[1][4]
+                    + minv1_3 * dtau_dq[2][4] + minv1_4 * dtau_dq[3][4]
+                    + minv1_5 * dtau_dq[4][4] + minv1_6 * dtau_dq[5][4]
+                    + minv1_7 * dtau_dq[6][4]),
+                -(minv1_1 * dtau_dq[0][5] + minv1_2 * dtau_dq[1][5]
+                    + minv1_3 * dtau_dq[2][5] + minv1_4 * dtau_dq[3][5]
+                    + minv1_5 * dtau_dq[4][5] + minv1_6 * dtau_dq[5][5]
+                    + minv1_7 * dtau_dq[6][5]),
+                -(minv1_1 * dtau_dq[0][6] + minv1_2 * dtau_dq[1][6]
+                    + minv1_3 * dtau_dq[2][6] + minv1_4 * dtau_dq[3][6]
+                    + minv1_5 * dtau_dq[4][6] + minv1_6 * dtau_dq[5][6]
+                    + minv1_7 * dtau_dq[6][6]),
+            ],
+            [
+                -(minv1_2 * dtau_dq[0][0] + minv2_2 * dtau_dq[1][0]
+                    + minv2_3 * dtau_dq[2][0] + minv2_4 * dtau_dq[3][0]
+                    + minv2_5 * dtau_dq[4][0] + minv2_6 * dtau_dq[5][0]
+                    + minv2_7 * dtau_dq[6][0]),
+                -(minv1_2 * dtau_dq[0][1] + minv2_2 * dtau_dq[1][1]
+                    + minv2_3 * dtau_dq[2][1] + minv2_4 * dtau_dq[3][1]
+                    + minv2_5 * dtau_dq[4][1] + minv2_6 * dtau_dq[5][1]
+                    + minv2_7 * dtau_dq[6][1]),
+                -(minv1_2 * dtau_dq[0][2] + minv2_2 * dtau_dq[1][2]
+                    + minv2_3 * dtau_dq[2][2] + minv2_4 * dtau_dq[3][2]
+                    + minv2_5 * dtau_dq[4][2] + minv2_6 * dtau_dq[5][2]
+                    + minv2_7 * dtau_dq[6][2]),
+                -(minv1_2 * dtau_dq[0][3] + minv2_2 * dtau_dq[1][3]
+                    + minv2_3 * dtau_dq[2][3] + minv2_4 * dtau_dq[3][3]
+                    + minv2_5 * dtau_dq[4][3] + minv2_6 * dtau_dq[5][3]
+                    + minv2_7 * dtau_dq[6][3]),
+                -(minv1_2 * dtau_dq[0][4] + minv2_2 * dtau_dq[1][4]
+                    + minv2_3 * dtau_dq[2][4] + minv2_4 * dtau_dq[3][4]
+                    + minv2_5 * dtau_dq[4][4] + minv2_6 * dtau_dq[5][4]
+                    + minv2_7 * dtau_dq[6][4]),
+                -(minv1_2 * dtau_dq[0][5] + minv2_2 * dtau_dq[1][5]
+                    + minv2_3 * dtau_dq[2][5] + minv2_4 * dtau_dq[3][5]
+                    + minv2_5 * dtau_dq[4][5] + minv2_6 * dtau_dq[5][5]
+                    + minv2_7 * dtau_dq[6][5]),
+                -(minv1_2 * dtau_dq[0][6] + minv2_2 * dtau_dq[1][6]
+                    + minv2_3 * dtau_dq[2][6] + minv2_4 * dtau_dq[3][6]
+                    + minv2_5 * dtau_dq[4][6] + minv2_6 * dtau_dq[5][6]
+                    + minv2_7 * dtau_dq[6][6]),
+            ],
+            [
+                -(minv1_3 * dtau_dq[0][0] + minv2_3 * dtau_dq[1][0]
+                    + minv3_3 * dtau_dq[2][0] + minv3_4 * dtau_dq[3][0]
+                    + minv3_5 * dtau_dq[4][0] + minv3_6 * dtau_dq[5][0]
+                    + minv3_7 * dtau_dq[6][0]),
+                -(minv1_3 * dtau_dq[0][1] + minv2_3 * dtau_dq[1][1]
+                    + minv3_3 * dtau_dq[2][1] + minv3_4 * dtau_dq[3][1]
+                    + minv3_5 * dtau_dq[4][1] + minv3_6 * dtau_dq[5][1]
+                    + minv3_7 * dtau_dq[6][1]),
+                -(minv1_3 * dtau_dq[0][2] + minv2_3 * dtau_dq[1][2]
+                    + minv3_3 * dtau_dq[2][2] + minv3_4 * dtau_dq[3][2]
+                    + minv3_5 * dtau_dq[4][2] + minv3_6 * dtau_dq[5][2]
+                    + minv3_7 * dtau_dq[6][2]),
+                -(minv1_3 * dtau_dq[0][3] + minv2_3 * dtau_dq[1][3]
+                    + minv3_3 * dtau_dq[2][3] + minv3_4 * dtau_dq[3][3]
+                    + minv3_5 * dtau_dq[4][3] + minv3_6 * dtau_dq[5][3]
+                    + minv3_7 * dtau_dq[6][3]),
+                -(minv1_3 * dtau_dq[0][4] + minv2_3 * dtau_dq[1][4]
+                    + minv3_3 * dtau_dq[2][4] + minv3_4 * dtau_dq[3][4]
+                    + minv3_5 * dtau_dq[4][4] + minv3_6 * dtau_dq[5][4]
+                    + minv3_7 * dtau_dq[6][4]),
+                -(minv1_3 * dtau_dq[0][5] + minv2_3 * dtau_dq[1][5]
+                    + minv3_3 * dtau_dq[2][5] + minv3_4 * dtau_dq[3][5]
+                    + minv3_5 * dtau_dq[4][5] + minv3_6 * dtau_dq[5][5]
+                    + minv3_7 * dtau_dq[6][5]),
+                -(minv1_3 * dtau_dq[0][6] + minv2_3 * dtau_dq[1][6]
+                    + minv3_3 * dtau_dq[2][6] + minv3_4 * dtau_dq[3][6]
+                    + minv3_5 * dtau_dq[4][6] + minv3_6 * dtau_dq[5][6]
+                    + minv3_7 * dtau_dq[6][6]),
+            ],
+            [
+                -(minv1_4 * dtau_dq[0][0] + minv2_4 * dtau_dq[1][0]
+                    + minv3_4 * dtau_dq[2][0] + minv4_4 * dtau_dq[3][0]
+                    + minv4_5 * dtau_dq[4][0] + minv4_6 * dtau_dq[5][0]
+                    + minv4_7 * dtau_dq[6][0]),
+                -(minv1_4 * dtau_dq[0][1] + minv2_4 * dtau_dq[1][1]
+                    + minv3_4 * dtau_dq[2][1] + minv4_4 * dtau_dq[3][1]
+                    + minv4_5 * dtau_dq[4][1] + minv4_6 * dtau_dq[5][1]
+                    + minv4_7 * dtau_dq[6][1]),
+                -(minv1_4 * dtau_dq[0][2] + minv2_4 * dtau_dq[1][2]
+                    + minv3_4 * dtau_dq[2][2] + minv4_4 * dtau_dq[3][2]
+                    + minv4_5 * dtau_dq[4][2] + minv4_6 * dtau_dq[5][2]
+                    + minv4_7 * dtau_dq[6][2]),
+                -(minv1_4 * dtau_dq[0][3] + minv2_4 * dtau_dq[1][3]
+                    + minv3_4 * dtau_dq[2][3] + minv4_4 * dtau_dq[3][3]
+                    + minv4_5 * dtau_dq[4][3] + minv4_6 * dtau_dq[5][3]
+                    + minv4_7 * dtau_dq[6][3]),
+                -(minv1_4 * dtau_dq[0][4] + minv2_4 * dtau_dq[1][4]
+                    + minv3_4 * dtau_dq[2][4] + minv4_4 * dtau_dq[3][4]
+                    + minv4_5 * dtau_dq[4][4] + minv4_6 * dtau_dq[5][4]
+                    + minv4_7 * dtau_dq[6][4]),
+                -(minv1_4 * dtau_dq[0][5] + minv2_4 * dtau_dq[1][5]
+                    + minv3_4 * dtau_dq[2][5] + minv4_4 * dtau_dq[3][5]
+                    + minv4_5 * dtau_dq[4][5] + minv4_6 * dtau_dq[5][5]
+                    + minv4_7 * dtau_dq[6][5]),
+                -(minv1_4 * dtau_dq[0][6] + minv2_4 * dtau_dq[1][6]
+                    + minv3_4 * dtau_dq[2][6] + minv4_4 * dtau_dq[3][6]
+                    + minv4_5 * dtau_dq[4][6] + minv4_6 * dtau_dq[5][6]
+                    + minv4_7 * dtau_dq[6][6]),
+            ],
+            [
+                -(minv1_5 * dtau_dq[0][0] + minv2_5 * dtau_dq[1][0]
+                    + minv3_5 * dtau_dq[2][0] + minv4_5 * dtau_dq[3][0]
+                    + minv5_5 * dtau_dq[4][0] + minv5_6 * dtau_dq[5][0]
+                    + minv5_7 * dtau_dq[6][0]),
+                -(minv1_5 * dtau_dq[0][1] + minv2_5 * dtau_dq[1][1]
+                    + minv3_5 * dtau_dq[2][1] + minv4_5 * dtau_dq[3][1]
+                    + minv5_5 * dtau_dq[4][1] + minv5_6 * dtau_dq[5][1]
+                    + minv5_7 * dtau_dq[6][1]),
+                -(minv1_5 * dtau_dq[0][2] + minv2_5 * dtau_dq[1][2]
+                    + minv3_5 * dtau_dq[2][2] + minv4_5 * dtau_dq[3][2]
+                    + minv5_5 * dtau_dq[4][2] + minv5_6 * dtau_dq[5][2]
+                    + minv5_7 * dtau_dq[6][2]),
+                -(minv1_5 * dtau_dq[0][3] + minv2_5 * dtau_dq[1][3]
+                    + minv3_5 * dtau_dq[2][3] + minv4_5 * dtau_dq[3][3]
+                    + minv5_5 * dtau_dq[4][3] + minv5_6 * dtau_dq[5][3]
+                    + minv5_7 * dtau_dq[6][3]),
+                -(minv1_5 * dtau_dq[0][4] + minv2_5 * dtau_dq[1][4]
+                    + minv3_5 * dtau_dq[2][4] + minv4_5 * dtau_dq[3][4]
+                    + minv5_5 * dtau_dq[4][4] + minv5_6 * dtau_dq[5][4]
+                    + minv5_7 * dtau_dq[6][4]),
+                -(minv1_5 * dtau_dq[0][5] + minv2_5 * dtau_dq[1][5]
+                    + minv3_5 * dtau_dq[2][5] + minv4_5 * dtau_dq[3][5]
+                    + minv5_5 * dtau_dq[4][5] + minv5_6 * dtau_dq[5][5]
+                    + minv5_7 * dtau_dq[6][5]),
+                -(minv1_5 * dtau_dq[0][6] + minv2_5 * dtau_dq[1][6]
+                    + minv3_5 * dtau_dq[2][6] + minv4_5 * dtau_dq[3][6]
+                    + minv5_5 * dtau_dq[4][6] + minv5_6 * dtau_dq[5][6]
+                    + minv5_7 * dtau_dq[6][6]),
+            ],
+            [
+                -(minv1_6 * dtau_dq[0][0] + minv2_6 * dtau_dq[1][0]
+                    + minv3_6 * dtau_dq[2][0] + minv4_6 * dtau_dq[3][0]
+                    + minv5_6 * dtau_dq[4][0] + minv6_6 * dtau_dq[5][0]
+                    + minv6_7 * dtau_dq[6][0]),
+                -(minv1_6 * dtau_dq[0][1] + minv2_6 * dtau_dq[1][1]
+                    + minv3_6 * dtau_dq[2][1] + minv4_6 * dtau_dq[3][1]
+                    + minv5_6 * dtau_dq[4][1] + minv6_6 * dtau_dq[5][1]
+                    + minv6_7 * dtau_dq[6][1]),
+                -(minv1_6 * dtau_dq[0][2] + minv2_6 * dtau_dq[1][2]
+                    + minv3_6 * dtau_dq[2][2] + minv4_6 * dtau_dq[3][2]
+                    + minv5_6 * dtau_dq[4][2] + minv6_6 * dtau_dq[5][2]
+                    + minv6_7 * dtau_dq[6][2]),
+                -(minv1_6 * dtau_dq[0][3] + minv2_6 * dtau_dq[1][3]
+                    + minv3_6 * dtau_dq[2][3] + minv4_6 * dtau_dq[3][3]
+                    + minv5_6 * dtau_dq[4][3] + minv6_6 * dtau_dq[5][3]
+                    + minv6_7 * dtau_dq[6][3]),
+                -(minv1_6 * dtau_dq[0][4] + minv2_6 * dtau_dq[1][4]
+                    + minv3_6 * dtau_dq[2][4] + minv4_6 * dtau_dq[3][4]
+                    + minv5_6 * dtau_dq[4][4] + minv6_6 * dtau_dq[5][4]
+                    + minv6_7 * dtau_dq[6][4]),
+                -(minv1_6 * dtau_dq[0][5] + minv2_6 * dtau_dq[1][5]
+                    + minv3_6 * dtau_dq[2][5] + minv4_6 * dtau_dq[3][5]
+                    + minv5_6 * dtau_dq[4][5] + minv6_6 * dtau_dq[5][5]
+                    + minv6_7 * dtau_dq[6][5]),
+                -(minv1_6 * dtau_dq[0][6] + minv2_6 * dtau_dq[1][6]
+                    + minv3_6 * dtau_dq[2][6] + minv4_6 * dtau_dq[3][6]
+                    + minv5_6 * dtau_dq[4][6] + minv6_6 * dtau_dq[5][6]
+                    + minv6_7 * dtau_dq[6][6]),
+            ],
+            [
+                -(minv1_7 * dtau_dq[0][0] + minv2_7 * dtau_dq[1][0]
+                    + minv3_7 * dtau_dq[2][0] + minv4_7 * dtau_dq[3][0]
+                    + minv5_7 * dtau_dq[4][0] + minv6_7 * dtau_dq[5][0]
+                    + minv7_7 * dtau_dq[6][0]),
+                -(minv1_7 * dtau_dq[0][1] + minv2_7 * dtau_dq[1][1]
+                    + minv3_7 * dtau_dq[2][1] + minv4_7 * dtau_dq[3][1]
+                    + minv5_7 * dtau_dq[4][1] + minv6_7 * dtau_dq[5][1]
+                    + minv7_7 * dtau_dq[6][1]),
+                -(minv1_7 * dtau_dq[0][2] + minv2_7 * dtau_dq[1][2]
+                    + minv3_7 * dtau_dq[2][2] + minv4_7 * dtau_dq[3][2]
+                    + minv5_7 * dtau_dq[4][2] + minv6_7 * dtau_dq[5][2]
+                    + minv7_7 * dtau_dq[6][2]),
+                -(minv1_7 * dtau_dq[0][3] + minv2_7 * dtau_dq[1][3]
+                    + minv3_7 * dtau_dq[2][3] + minv4_7 * dtau_dq[3][3]
+                    + minv5_7 * dtau_dq[4][3] + minv6_7 * dtau_dq[5][3]
+                    + minv7_7 * dtau_dq[6][3]),
+                -(minv1_7 * dtau_dq[0][4] + minv2_7 * dtau_dq[1][4]
+                    + minv3_7 * dtau_dq[2][4] + minv4_7 * dtau_dq[3][4]
+                    + minv5_7 * dtau_dq[4][4] + minv6_7 * dtau_dq[5][4]
+                    + minv7_7 * dtau_dq[6][4]),
+                -(minv1_7 * dtau_dq[0][5] + minv2_7 * dtau_dq[1][5]
+                    + minv3_7 * dtau_dq[2][5] + minv4_7 * dtau_dq[3][5]
+                    + minv5_7 * dtau_dq[4][5] + minv6_7 * dtau_dq[5][5]
+                    + minv7_7 * dtau_dq[6][5]),
+                -(minv1_7 * dtau_dq[0][6] + minv2_7 * dtau_dq[1][6]
+                    + minv3_7 * dtau_dq[2][6] + minv4_7 * dtau_dq[3][6]
+                    + minv5_7 * dtau_dq[4][6] + minv6_7 * dtau_dq[5][6]
+                    + minv7_7 * dtau_dq[6][6]),
+            ],
+        ],
+        [
+            [
+                -(minv1_1 * dtau_dqd[0][0] + minv1_2 * dtau_dqd[1][0]
+                    + minv1_3 * dtau_dqd[2][0] + minv1_4 * dtau_dqd[3][0]
+                    + minv1_5 * dtau_dqd[4][0] + minv1_6 * dtau_dqd[5][0]
+                    + minv1_7 * dtau_dqd[6][0]),
+                -(minv1_1 * dtau_dqd[0][1] + minv1_2 * dtau_dqd[1][1]
+                    + minv1_3 * dtau_dqd[2][1] + minv1_4 * dtau_dqd[3][1]
+                    + minv1_5 * dtau_dqd[4][1] + minv1_6 * dtau_dqd[5][1]
+                    + minv1_7 * dtau_dqd[6][1]),
+                -(minv1_1 * dtau_dqd[0][2] + minv1_2 * dtau_dqd[1][2]
+                    + minv1_3 * dtau_dqd[2][2] + minv1_4 * dtau_dqd[3][2]
+                    + minv1_5 * dtau_dqd[4][2] + minv1_6 * dtau_dqd[5][2]
+                    + minv1_7 * dtau_dqd[6][2]),
+                -(minv1_1 * dtau_dqd[0][3] + minv1_2 * dtau_dqd[1][3]
+                    + minv1_3 * dtau_dqd[2][3] + minv1_4 * dtau_dqd[3][3]
+                    + minv1_5 * dtau_dqd[4][3] + minv1_6 * dtau_dqd[5][3]
+                    + minv1_7 * dtau_dqd[6][3]),
+                -(minv1_1 * dtau_dqd[0][4] + minv1_2 * dtau_dqd[1][4]
+                    + minv1_3 * dtau_dqd[2][4] + minv1_4 * dtau_dqd[3][4]
+                    + minv1_5 * dtau_dqd[4][4] + minv1_6 * dtau_dqd[5][4]
+                    + minv1_7 * dtau_dqd[6][4]),
+                -(minv1_1 * dtau_dqd[0][5] + minv1_2 * dtau_dqd[1][5]
+                    + minv1_3 * dtau_dqd[2][5] + minv1_4 * dtau_dqd[3][5]
+                    + minv1_5 * dtau_dqd[4][5] + minv1_6 * dtau_dqd[5][5]
+                    + minv1_7 * dtau_dqd[6][5]),
+                -(minv1_1 * dtau_dqd[0][6] + minv1_2 * dtau_dqd[1][6]
+                    + minv1_3 * dtau_dqd[2][6] + minv1_4 * dtau_dqd[3][6]
+                    + minv1_5 * dtau_dqd[4][6] + minv1_6 * dtau_dqd[5][6]
+                    + minv1_7 * dtau_dqd[6][6]),
+            ],
+            [
+                -(minv1_2 * dtau_dqd[0][0] + minv2_2 * dtau_dqd[1][0]
+                    + minv2_3 * dtau_dqd[2][0] + minv2_4 * dtau_dqd[3][0]
+                    + minv2_5 * dtau_dqd[4][0] + minv2_6 * dtau_dqd[5][0]
+                    + minv2_7 * dtau_dqd[6][0]),
+                -(minv1_2 * dtau_dqd[0][1] + minv2_2 * dtau_dqd[1][1]
+                    + minv2_3 * dtau_dqd[2][1] + minv2_4 * dtau_dqd[3][1]
+                    + minv2_5 * dtau_dqd[4][1] + minv2_6 * dtau_dqd[5][1]
+                    + minv2_7 * dtau_dqd[6][1]),
+                -(minv1_2 * dtau_dqd[0][2] + minv2_2 * dtau_dqd[1][2]
+                    + minv2_3 * dtau_dqd[2][2] + minv2_4 * dtau_dqd[3][2]
+                    + minv2_5 * dtau_dqd[4][2] + minv2_6 * dtau_dqd[5][2]
+                    + minv2_7 * dtau_dqd[6][2]),
+                -(minv1_2 * dtau_dqd[0][3] + minv2_2 * dtau_dqd[1][3]
+                    + minv2_3 * dtau_dqd[2][3] + minv2_4 * dtau_dqd[3][3]
+                    + minv2_5 * dtau_dqd[4][3] + minv2_6 * dtau_dqd[5][3]
+                    + minv2_7 * dtau_dqd[6][3]),
+                -(minv1_2 * dtau_dqd[0][4] + minv2_2 * dtau_dqd[1][4]
+                    + minv2_3 * dtau_dqd[2][4] + minv2_4 * dtau_dqd[3][4]
+                    + minv2_5 * dtau_dqd[4][4] + minv2_6 * dtau_dqd[5][4]
+                    + minv2_7 * dtau_dqd[6][4]),
+                -(minv1_2 * dtau_dqd[0][5] + minv2_2 * dtau_dqd[1][5]
+                    + minv2_3 * dtau_dqd[2][5] + minv2_4 * dtau_dqd[3][5]
+                    + minv2_5 * dtau_dqd[4][5] + minv2_6 * dtau_dqd[5][5]
+                    + minv2_7 * dtau_dqd[6][5]),
+                -(minv1_2 * dtau_dqd[0][6] + minv2_2 * dtau_dqd[1][6]
+                    + minv2_3 * dtau_dqd[2][6] + minv2_4 * dtau_dqd[3][6]
+                    + minv2_5 * dtau_dqd[4][6] + minv2_6 * dtau_dqd[5][6]
+                    + minv2_7 * dtau_dqd[6][6]),
+            ],
+            [
+                -(minv1_3 * dtau_dqd[0][0] + minv2_3 * dtau_dqd[1][0]
+                    + minv3_3 * dtau_dqd[2][0] + minv3_4 * dtau_dqd[3][0]
+                    + minv3_5 * dtau_dqd[4][0] + minv3_6 * dtau_dqd[5][0]
+                    + minv3_7 * dtau_dqd[6][0]),
+                -(minv1_3 * dtau_dqd[0][1] + minv2_3 * dtau_dqd[1][1]
+                    + minv3_3 * dtau_dqd[2][1] + minv3_4 * dtau_dqd[3][1]
+                    + minv3_5 * dtau_dqd[4][1] + minv3_6 * dtau_dqd[5][1]
+                    + minv3_7 * dtau_dqd[6][1]),
+                -(minv1_3 * dtau_dqd[0][2] + minv2_3 * dtau_dqd[1][2]
+                    + minv3_3 * dtau_dqd[2][2] + minv3_4 * dtau_dqd[3][2]
+                    + minv3_5 * dtau_dqd[4][2] + minv3_6 * dtau_dqd[5][2]
+                    + minv3_7 * dtau_dqd[6][2]),
+                -(minv1_3 * dtau_dqd[0][3] + minv2_3 * dtau_dqd[1][3]
+                    + minv3_3 * dtau_dqd[2][3] + minv3_4 * dtau_dqd[3][3]
+                    + minv3_5 * dtau_dqd[4][3] + minv3_6 * dtau_dqd[5][3]
+                    + minv3_7 * dtau_dqd[6][3]),
+                -(minv1_3 * dtau_dqd[0][4] + minv2_3 * dtau_dqd[1][4]
+                    + minv3_3 * dtau_dqd[2][4] + minv3_4 * dtau_dqd[3][4]
+                    + minv3_5 * dtau_dqd[4][4] + minv3_6 * dtau_dqd[5][4]
+                    + minv3_7 * dtau_dqd[6][4]),
+                -(minv1_3 * dtau_dqd[0][5] + minv2_3 * dtau_dqd[1][5]
+                    + minv3_3 * dtau_dqd[2][5] + minv3_4 * dtau_dqd[3][5]
+                    + minv3_5 * dtau_dqd[4][5] + minv3_6 * dtau_dqd[5][5]
+                    + minv3_7 * dtau_dqd[6][5]),
+                -(minv1_3 * dtau_dqd[0][6] + minv2_3 * dtau_dqd[1][6]
+                    + minv3_3 * dtau_dqd[2][6] + minv3_4 * dtau_dqd[3][6]
+                    + minv3_5 * dtau_dqd[4][6] + minv3_6 * dtau_dqd[5][6]
+                    + minv3_7 * dtau_dqd[6][6]),
+            ],
+            [
+                -(minv1_4 * dtau_dqd[0][0] + minv2_4 * dtau_dqd[1][0]
+                    + minv3_4 * dtau_dqd[2][0] + minv4_4 * dtau_dqd[3][0]
+                    + minv4_5 * dtau_dqd[4][0] + minv4_6 * dtau_dqd[5][0]
+                    + minv4_7 * dtau_dqd[6][0]),
+                -(minv1_4 * dtau_dqd[0][1] + minv2_4 * dtau_dqd[1][1]
+                    + minv3_4 * dtau_dqd[2][1] + minv4_4 * dtau_dqd[3][1]
+                    + minv4_5 * dtau_dqd[4][1] + minv4_6 * dtau_dqd[5][1]
+                    + minv4_7 * dtau_dqd[6][1]),
+                -(minv1_4 * dtau_dqd[0][2] + minv2_4 * dtau_dqd[1][2]
+                    + minv3_4 * dtau_dqd[2][2] + minv4_4 * dtau_dqd[3][2]
+                    + minv4_5 * dtau_dqd[4][2] + minv4_6 * dtau_dqd[5][2]
+                    + minv4_7 * dtau_dqd[6][2]),
+                -(minv1_4 * dtau_dqd[0][3] + minv2_4 * dtau_dqd[1][3]
+                    + minv3_4 * dtau_dqd[2][3] + minv4_4 * dtau_dqd[3][3]
+                    + minv4_5 * dtau_dqd[4][3] + minv4_6 * dtau_dqd[5][3]
+                    + minv4_7 * dtau_dqd[6][3]),
+                -(minv1_4 * dtau_dqd[0][4] + minv2_4 * dtau_dqd[1][4]
+                    + minv3_4 * dtau_dqd[2][4] + minv4_4 * dtau_dqd[3][4]
+                    + minv4_5 * dtau_dqd[4][4] + minv4_6 * dtau_dqd[5][4]
+                    + minv4_7 * dtau_dqd[6][4]),
+                -(minv1_4 * dtau_dqd[0][5] + minv2_4 * dtau_dqd[1][5]
+                    + minv3_4 * dtau_dqd[2][5] + minv4_4 * dtau_dqd[3][5]
+                    + minv4_5 * dtau_dqd[4][5] + minv4_6 * dtau_dqd[5][5]
+                    + minv4_7 * dtau_dqd[6][5]),
+                -(minv1_4 * dtau_dqd[0][6] + minv2_4 * dtau_dqd[1][6]
+                    + minv3_4 * dtau_dqd[2][6] + minv4_4 * dtau_dqd[3][6]
+                    + minv4_5 * dtau_dqd[4][6] + minv4_6 * dtau_dqd[5][6]
+                    + minv4_7 * dtau_dqd[6][6]),
+            ],
+            [
+                -(minv1_5 * dtau_dqd[0][0] + minv2_5 * dtau_dqd[1][0]
+                    + minv3_5 * dtau_dqd[2][0] + minv4_5 * dtau_dqd[3][0]
+                    + minv5_5 * dtau_dqd[4][0] + minv5_6 * dtau_dqd[5][0]
+                    + minv5_7 * dtau_dqd[6][0]),
+                -(minv1_5 * dtau_dqd[0][1] + minv2_5 * dtau_dqd[1][1]
+                    + minv3_5 * dtau_dqd[2][1] + minv4_5 * dtau_dqd[3][1]
+                    + minv5_5 * dtau_dqd[4][1] + minv5_6 * dtau_dqd[5][1]
+                    + minv5_7 * dtau_dqd[6][1]),
+                -(minv1_5 * dtau_dqd[0][2] + minv2_5 * dtau_dqd[1][2]
+                    + minv3_5 * dtau_dqd[2][2] + minv4_5 * dtau_dqd[3][2]
+                    + minv5_5 * dtau_dqd[4][2] + minv5_6 * dtau_dqd[5][2]
+                    + minv5_7 * dtau_dqd[6][2]),
+                -(minv1_5 * dtau_dqd[0][3] + minv2_5 * dtau_dqd[1][3]
+                    + minv3_5 * dtau_dqd[2][3] + minv4_5 * dtau_dqd[3][3]
+                    + minv5_5 * dtau_dqd[4][3] + minv5_6 * dtau_dqd[5][3]
+                    + minv5_7 * dtau_dqd[6][3]),
+                -(minv1_5 * dtau_dqd[0][4] + minv2_5 * dtau_dqd[1][4]
+                    + minv3_5 * dtau_dqd[2][4] + minv4_5 * dtau_dqd[3][4]
+                    + minv5_5 * dtau_dqd[4][4] + minv5_6 * dtau_dqd[5][4]
+                    + minv5_7 * dtau_dqd[6][4]),
+                -(minv1_5 * dtau_dqd[0][5] + minv2_5 * dtau_dqd[1][5]
+                    + minv3_5 * dtau_dqd[2][5] + minv4_5 * dtau_dqd[3][5]
+                    + minv5_5 * dtau_dqd[4][5] + minv5_6 * dtau_dqd[5][5]
+                    + minv5_7 * dtau_dqd[6][5]),
+                -(minv1_5 * dtau_dqd[0][6] + minv2_5 * dtau_dqd[1][6]
+                    + minv3_5 * dtau_dqd[2][6] + minv4_5 * dtau_dqd[3][6]
+                    + minv5_5 * dtau_dqd[4][6] + minv5_6 * dtau_dqd[5][6]
+                    + minv5_7 * dtau_dqd[6][6]),
+            ],
+            [
+                -(minv1_6 * dtau_dqd[0][0] + minv2_6 * dtau_dqd[1][0]
+                    + minv3_6 * dtau_dqd[2][0] + minv4_6 * dtau_dqd[3][0]
+                    + minv5_6 * dtau_dqd[4][0] + minv6_6 * dtau_dqd[5][0]
+                    + minv6_7 * dtau_dqd[6][0]),
+                -(minv1_6 * dtau_dqd[0][1] + minv2_6 * dtau_dqd[1][1]
+                    + minv3_6 * dtau_dqd[2][1] + minv4_6 * dtau_dqd[3][1]
+                    + minv5_6 * dtau_dqd[4][1] + minv6_6 * dtau_dqd[5][1]
+                    + minv6_7 * dtau_dqd[6][1]),
+                -(minv1_6 * dtau_dqd[0][2] + minv2_6 * dtau_dqd[1][2]
+                    + minv3_6 * dtau_dqd[2][2] + minv4_6 * dtau_dqd[3][2]
+                    + minv5_6 * dtau_dqd[4][2] + minv6_6 * dtau_dqd[5][2]
+                    + minv6_7 * dtau_dqd[6][2]),
+                -(minv1_6 * dtau_dqd[0][3] + minv2_6 * dtau_dqd[1][3]
+                    + minv3_6 * dtau_dqd[2][3] + minv4_6 * dtau_dqd[3][3]
+                    + minv5_6 * dtau_dqd[4][3] + minv6_6 * dtau_dqd[5][3]
+                    + minv6_7 * dtau_dqd[6][3]),
+                -(minv1_6 * dtau_dqd[0][4] + minv2_6 * dtau_dqd[1][4]
+                    + minv3_6 * dtau_dqd[2][4] + minv4_6 * dtau_dqd[3][4]
+                    + minv5_6 * dtau_dqd[4][4] + minv6_6 * dtau_dqd[5][4]
+                    + minv6_7 * dtau_dqd[6][4]),
+                -(minv1_6 * dtau_dqd[0][5] + minv2_6 * dtau_dqd[1][5]
+                    + minv3_6 * dtau_dqd[2][5] + minv4_6 * dtau_dqd[3][5]
+                    + minv5_6 * dtau_dqd[4][5] + minv6_6 * dtau_dqd[5][5]
+                    + minv6_7 * dtau_dqd[6][5]),
+                -(minv1_6 * dtau_dqd[0][6] + minv2_6 * dtau_dqd[1][6]
+                    + minv3_6 * dtau_dqd[2][6] + minv4_6 * dtau_dqd[3][6]
+                    + minv5_6 * dtau_dqd[4][6] + minv6_6 * dtau_dqd[5][6]
+                    + minv6_7 * dtau_dqd[6][6]),
+            ],
+            [
+                -(minv1_7 * dtau_dqd[0][0] + minv2_7 * dtau_dqd[1][0]
+                    + minv3_7 * dtau_dqd[2][0] + minv4_7 * dtau_dqd[3][0]
+                    + minv5_7 * dtau_dqd[4][0] + minv6_7 * dtau_dqd[5][0]
+                    + minv7_7 * dtau_dqd[6][0]),
+                -(minv1_7 * dtau_dqd[0][1] + minv2_7 * dtau_dqd[1][1]
+                    + minv3_7 * dtau_dqd[2][1] + minv4_7 * dtau_dqd[3][1]
+                    + minv5_7 * dtau_dqd[4][1] + minv6_7 * dtau_dqd[5][1]
+                    + minv7_7 * dtau_dqd[6][1]),
+                -(minv1_7 * dtau_dqd[0][2] + minv2_7 * dtau_dqd[1][2]
+                    + minv3_7 * dtau_dqd[2][2] + minv4_7 * dtau_dqd[3][2]
+                    + minv5_7 * dtau_dqd[4][2] + minv6_7 * dtau_dqd[5][2]
+                    + minv7_7 * dtau_dqd[6][2]),
+                -(minv1_7 * dtau_dqd[0][3] + minv2_7 * dtau_dqd[1][3]
+                    + minv3_7 * dtau_dqd[2][3] + minv4_7 * dtau_dqd[3][3]
+                    + minv5_7 * dtau_dqd[4][3] + minv6_7 * dtau_dqd[5][3]
+                    + minv7_7 * dtau_dqd[6][3]),
+                -(minv1_7 * dtau_dqd[0][4] + minv2_7 * dtau_dqd[1][4]
+                    + minv3_7 * dtau_dqd[2][4] + minv4_7 * dtau_dqd[3][4]
+                    + minv5_7 * dtau_dqd[4][4] + minv6_7 * dtau_dqd[5][4]
+                    + minv7_7 * dtau_dqd[6][4]),
+                -(minv1_7 * dtau_dqd[0][5] + minv2_7 * dtau_dqd[1][5]
+                    + minv3_7 * dtau_dqd[2][5] + minv4_7 * dtau_dqd[3][5]
+                    + minv5_7 * dtau_dqd[4][5] + minv6_7 * dtau_dqd[5][5]
+                    + minv7_7 * dtau_dqd[6][5]),
+                -(minv1_7 * dtau_dqd[0][6] + minv2_7 * dtau_dqd[1][6]
+                    + minv3_7 * dtau_dqd[2][6] + minv4_7 * dtau_dqd[3][6]
+                    + minv5_7 * dtau_dqd[4][6] + minv6_7 * dtau_dqd[5][6]
+                    + minv7_7 * dtau_dqd[6][6]),
+            ],
+        ],
+        [
+            [minv1_1, minv1_2, minv1_3, minv1_4, minv1_5, minv1_6, minv1_7],
+            [minv1_2, minv2_2, minv2_3, minv2_4, minv2_5, minv2_6, minv2_7],
+            [minv1_3, minv2_3, minv3_3, minv3_4, minv3_5, minv3_6, minv3_7],
+            [minv1_4, minv2_4, minv3_4, minv4_4, minv4_5, minv4_6, minv4_7],
+            [minv1_5, minv2_5, minv3_5, minv4_5, minv5_5, minv5_6, minv5_7],
+            [minv1_6, minv2_6, minv3_6, minv4_6, minv5_6, minv6_6, minv6_7],
+            [minv1_7, minv2_7, minv3_7, minv4_7, minv5_7, minv6_7, minv7_7],
+        ],
+    ))
+}
 /// Bound on `|G_i − G_s,i|` (f32 evaluation) over the box.
 pub const GRAVITY_ERROR_BOUND: [f64; super::DOF] = [
     0.0004893040814023769,
@@ -2536,7 +7280,7 @@ pub fn gravity(q: &[f32; 7]) -> [f32; 7] {
     let g4_2 = kernel::mul_addf(MY4R, vd4_x, g4_1);
     let g4_3 = kernel::mul_addf(c5, n5_y, g4_2);
     let g4 = kernel::mul_addf(s5, n5_x, g4_3);
-    let n3_y = kernel::mul_addf(c2, K7, g4);
+    let n3_y = kernel::mul_addf(c2, K23, g4);
     let ni4_x = vd3_y * MY4R;
     let n4_x_1 = kernel::mul_addf(-s5, n5_y, ni4_x);
     let n4_x = kernel::mul_addf(c5, n5_x, n4_x_1);

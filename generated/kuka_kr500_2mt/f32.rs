@@ -140,6 +140,22 @@ const K101: f32 = c64::K101 as f32;
 const K102: f32 = c64::K102 as f32;
 const K103: f32 = c64::K103 as f32;
 const K104: f32 = c64::K104 as f32;
+const K105: f32 = c64::K105 as f32;
+const K106: f32 = c64::K106 as f32;
+const K107: f32 = c64::K107 as f32;
+const K108: f32 = c64::K108 as f32;
+const K109: f32 = c64::K109 as f32;
+const K110: f32 = c64::K110 as f32;
+const K111: f32 = c64::K111 as f32;
+const K112: f32 = c64::K112 as f32;
+const K113: f32 = c64::K113 as f32;
+const K114: f32 = c64::K114 as f32;
+const K115: f32 = c64::K115 as f32;
+const K116: f32 = c64::K116 as f32;
+const K117: f32 = c64::K117 as f32;
+const K118: f32 = c64::K118 as f32;
+const K119: f32 = c64::K119 as f32;
+const K120: f32 = c64::K120 as f32;
 /// The double-precision values of the constants this module reads.
 mod c64 {
 pub use super::super::constants::{
@@ -150,7 +166,7 @@ pub use super::super::constants::{
 /// ZZ5R + XX6R
 pub const K1: f64 = ZZ5R + XX6R;
 /// L5 · MX6 + XZ6
-pub const K2: f64 = K105 + XZ6;
+pub const K2: f64 = K27 + XZ6;
 /// ZZ4R + ZZ6
 pub const K3: f64 = ZZ4R + ZZ6;
 /// 2.0 · L34
@@ -169,197 +185,227 @@ pub const K9: f64 = MY3R * K6;
 pub const K10: f64 = 2.0 * MX2R;
 /// L1X · MX2R
 pub const K11: f64 = L1X * MX2R;
+/// 2.0 · MX6
+pub const K12: f64 = 2.0 * MX6;
+/// 2.0 · MY4R
+pub const K13: f64 = 2.0 * MY4R;
+/// 2.0 · L5
+pub const K14: f64 = 2.0 * L5;
+/// 2.0 · MY5R
+pub const K15: f64 = 2.0 * MY5R;
+/// MY3R · L2
+pub const K16: f64 = MY3R * L2;
+/// MX3R · L2
+pub const K17: f64 = MX3R * L2;
+/// 2.0 · MX3R
+pub const K18: f64 = 2.0 * MX3R;
+/// 2.0 · MY3R
+pub const K19: f64 = 2.0 * MY3R;
+/// XX2R + ZZ2R
+pub const K20: f64 = XX2R + ZZ2R;
+/// L34 · MY4R
+pub const K21: f64 = L34 * MY4R;
+/// ZZ3R + XX3R
+pub const K22: f64 = ZZ3R + XX3R;
+/// XX3R - ZZ3R
+pub const K23: f64 = XX3R - ZZ3R;
+/// 2.0 · L5 · MX6
+pub const K24: f64 = K14 * MX6;
+/// XX4R - ZZ4R
+pub const K25: f64 = XX4R - ZZ4R;
+/// XX4R + ZZ4R
+pub const K26: f64 = XX4R + ZZ4R;
+/// L5 · MX6
+pub const K27: f64 = L5 * MX6;
 /// GRAVITY_Z · MX2R
-pub const K12: f64 = GRAVITY_Z * MX2R;
+pub const K28: f64 = GRAVITY_Z * MX2R;
 /// 0.125 · XY6
-pub const K13: f64 = 0.125 * XY6;
+pub const K29: f64 = 0.125 * XY6;
 /// 0.0625 · XX6R
-pub const K14: f64 = 0.0625 * XX6R;
+pub const K30: f64 = 0.0625 * XX6R;
 /// 0.25 · XY6
-pub const K15: f64 = 0.25 * XY6;
+pub const K31: f64 = 0.25 * XY6;
 /// 0.125 · XX6R
-pub const K16: f64 = 0.125 * XX6R;
+pub const K32: f64 = 0.125 * XX6R;
 /// 0.25 · ZZ6
-pub const K17: f64 = 0.25 * ZZ6;
+pub const K33: f64 = 0.25 * ZZ6;
 /// 0.25 · XZ6 + 0.315 · MX6
-pub const K18: f64 = 0.25 * XZ6 + 0.315 * MX6;
+pub const K34: f64 = 0.25 * XZ6 + 0.315 * MX6;
 /// 0.25 · XZ6 - 0.45375 · MX6
-pub const K19: f64 = 0.25 * XZ6 - 0.45375 * MX6;
+pub const K35: f64 = 0.25 * XZ6 - 0.45375 * MX6;
 /// 0.25 · XZ6 + 0.57125 · MX6
-pub const K20: f64 = 0.25 * XZ6 + 0.57125 * MX6;
+pub const K36: f64 = 0.25 * XZ6 + 0.57125 * MX6;
 /// 0.325 · MX6
-pub const K21: f64 = 0.325 * MX6;
+pub const K37: f64 = 0.325 * MX6;
 /// 0.5 · XY5
-pub const K22: f64 = 0.5 * XY5;
+pub const K38: f64 = 0.5 * XY5;
 /// 0.25 · XX5R + 0.125 · XX6R - 0.25 · ZZ6
-pub const K23: f64 = 0.25 * XX5R + 0.125 * XX6R - 0.25 * ZZ6;
+pub const K39: f64 = 0.25 * XX5R + 0.125 * XX6R - 0.25 * ZZ6;
 /// 0.5125 · MY5R
-pub const K24: f64 = 0.5125 * MY5R;
+pub const K40: f64 = 0.5125 * MY5R;
 /// 0.25625 · MX6
-pub const K25: f64 = 0.25625 * MX6;
+pub const K41: f64 = 0.25625 * MX6;
 /// 0.5 · ZZ5R + 0.25 · XX6R
-pub const K26: f64 = 0.5 * ZZ5R + 0.25 * XX6R;
+pub const K42: f64 = 0.5 * ZZ5R + 0.25 * XX6R;
 /// 0.325 · MY5R
-pub const K27: f64 = 0.325 * MY5R;
+pub const K43: f64 = 0.325 * MY5R;
 /// 0.5125 · MX6
-pub const K28: f64 = 0.5125 * MX6;
+pub const K44: f64 = 0.5125 * MX6;
 /// 0.65 · MX4
-pub const K29: f64 = 0.65 * MX4;
+pub const K45: f64 = 0.65 * MX4;
 /// 0.65 · MY4R
-pub const K30: f64 = 0.65 * MY4R;
+pub const K46: f64 = 0.65 * MY4R;
 /// 0.0275 · MY5R
-pub const K31: f64 = 0.0275 * MY5R;
+pub const K47: f64 = 0.0275 * MY5R;
 /// 0.01375 · MX6
-pub const K32: f64 = 0.01375 * MX6;
+pub const K48: f64 = 0.01375 * MX6;
 /// 0.0275 · MX6
-pub const K33: f64 = 0.0275 * MX6;
+pub const K49: f64 = 0.0275 * MX6;
 /// 0.25 · XY5
-pub const K34: f64 = 0.25 * XY5;
+pub const K50: f64 = 0.25 * XY5;
 /// 0.125 · XX5R + 0.0625 · XX6R - 0.125 · ZZ6
-pub const K35: f64 = 0.125 * XX5R + 0.0625 * XX6R - 0.125 * ZZ6;
+pub const K51: f64 = 0.125 * XX5R + 0.0625 * XX6R - 0.125 * ZZ6;
 /// 0.375 · XY6
-pub const K36: f64 = 0.375 * XY6;
+pub const K52: f64 = 0.375 * XY6;
 /// 0.1875 · XX6R
-pub const K37: f64 = 0.1875 * XX6R;
+pub const K53: f64 = 0.1875 * XX6R;
 /// 0.5 · XX4R + 0.25 · XX5R - 0.5 · ZZ5R - 0.125 · XX6R + 0.25 · ZZ6
-pub const K38: f64 = 0.5 * XX4R + 0.25 * XX5R - 0.5 * ZZ5R - 0.125 * XX6R + 0.25 * ZZ6;
+pub const K54: f64 = 0.5 * XX4R + 0.25 * XX5R - 0.5 * ZZ5R - 0.125 * XX6R + 0.25 * ZZ6;
 /// 0.25 · XX4R + 0.125 · XX5R - 0.25 · ZZ5R - 0.0625 · XX6R + 0.125 · ZZ6
-pub const K39: f64 = 0.25 * XX4R + 0.125 * XX5R - 0.25 * ZZ5R - 0.0625 * XX6R
+pub const K55: f64 = 0.25 * XX4R + 0.125 * XX5R - 0.25 * ZZ5R - 0.0625 * XX6R
     + 0.125 * ZZ6;
 /// 0.25625 · MY5R
-pub const K40: f64 = 0.25625 * MY5R;
+pub const K56: f64 = 0.25625 * MY5R;
 /// 0.01375 · MY5R
-pub const K41: f64 = 0.01375 * MY5R;
+pub const K57: f64 = 0.01375 * MY5R;
 /// 0.5 · ZZ4R + 0.125 · XX6R + 0.25 · ZZ6
-pub const K42: f64 = 0.5 * ZZ4R + 0.125 * XX6R + 0.25 * ZZ6;
+pub const K58: f64 = 0.5 * ZZ4R + 0.125 * XX6R + 0.25 * ZZ6;
 /// 0.25 · XZ6 - 0.1975 · MX6
-pub const K43: f64 = 0.25 * XZ6 - 0.1975 * MX6;
+pub const K59: f64 = 0.25 * XZ6 - 0.1975 * MX6;
 /// 0.5 · XZ6 - 0.395 · MX6
-pub const K44: f64 = 0.5 * XZ6 - 0.395 * MX6;
+pub const K60: f64 = 0.5 * XZ6 - 0.395 * MX6;
 /// 0.5 · XZ6 + 0.63 · MX6
-pub const K45: f64 = 0.5 * XZ6 + 0.63 * MX6;
+pub const K61: f64 = 0.5 * XZ6 + 0.63 * MX6;
 /// 0.1625 · MX6
-pub const K46: f64 = 0.1625 * MX6;
+pub const K62: f64 = 0.1625 * MX6;
 /// 0.5 · XY6
-pub const K47: f64 = 0.5 * XY6;
+pub const K63: f64 = 0.5 * XY6;
 /// 0.25 · XX6R
-pub const K48: f64 = 0.25 * XX6R;
+pub const K64: f64 = 0.25 * XX6R;
 /// 0.0625 · XY6
-pub const K49: f64 = 0.0625 * XY6;
+pub const K65: f64 = 0.0625 * XY6;
 /// 0.03125 · XX6R
-pub const K50: f64 = 0.03125 * XX6R;
+pub const K66: f64 = 0.03125 * XX6R;
 /// 0.015625 · XX6R
-pub const K51: f64 = 0.015625 * XX6R;
+pub const K67: f64 = 0.015625 * XX6R;
 /// 0.03125 · XY6
-pub const K52: f64 = 0.03125 * XY6;
+pub const K68: f64 = 0.03125 * XY6;
 /// 0.09375 · XX6R
-pub const K53: f64 = 0.09375 * XX6R;
+pub const K69: f64 = 0.09375 * XX6R;
 /// 0.1875 · XY6
-pub const K54: f64 = 0.1875 * XY6;
+pub const K70: f64 = 0.1875 * XY6;
 /// 0.125 · ZZ6
-pub const K55: f64 = 0.125 * ZZ6;
+pub const K71: f64 = 0.125 * ZZ6;
 /// 0.125 · XZ6 + 0.285625 · MX6
-pub const K56: f64 = 0.125 * XZ6 + 0.285625 * MX6;
+pub const K72: f64 = 0.125 * XZ6 + 0.285625 * MX6;
 /// 0.25 · XZ6 + 0.05875 · MX6
-pub const K57: f64 = 0.25 * XZ6 + 0.05875 * MX6;
+pub const K73: f64 = 0.25 * XZ6 + 0.05875 * MX6;
 /// 0.055 · MY5R
-pub const K58: f64 = 0.055 * MY5R;
+pub const K74: f64 = 0.055 * MY5R;
 /// 0.65 · MY5R
-pub const K59: f64 = 0.65 * MY5R;
+pub const K75: f64 = 0.65 * MY5R;
 /// 1.025 · MY5R
-pub const K60: f64 = 1.025 * MY5R;
+pub const K76: f64 = 1.025 * MY5R;
 /// 0.25 · ZZ5R
-pub const K61: f64 = 0.25 * ZZ5R;
+pub const K77: f64 = 0.25 * ZZ5R;
 /// XZ6 + 0.235 · MX6
-pub const K62: f64 = XZ6 + 0.235 * MX6;
+pub const K78: f64 = XZ6 + 0.235 * MX6;
 /// 0.5 · XX6R
-pub const K63: f64 = 0.5 * XX6R;
+pub const K79: f64 = 0.5 * XX6R;
 /// 0.5 · XZ6 + 0.1175 · MX6
-pub const K64: f64 = 0.5 * XZ6 + 0.1175 * MX6;
+pub const K80: f64 = 0.5 * XZ6 + 0.1175 * MX6;
 /// 0.5 · ZZ6
-pub const K65: f64 = 0.5 * ZZ6;
+pub const K81: f64 = 0.5 * ZZ6;
 /// 0.125 · XZ6 + 0.029375 · MX6
-pub const K66: f64 = 0.125 * XZ6 + 0.029375 * MX6;
+pub const K82: f64 = 0.125 * XZ6 + 0.029375 * MX6;
 /// 0.25 · ZZ5R + 0.125 · XX6R
-pub const K67: f64 = 0.25 * ZZ5R + 0.125 * XX6R;
+pub const K83: f64 = 0.25 * ZZ5R + 0.125 * XX6R;
 /// 0.0625 · XX5R + 0.03125 · XX6R - 0.0625 · ZZ6
-pub const K68: f64 = 0.0625 * XX5R + 0.03125 * XX6R - 0.0625 * ZZ6;
+pub const K84: f64 = 0.0625 * XX5R + 0.03125 * XX6R - 0.0625 * ZZ6;
 /// 0.125 · XY5
-pub const K69: f64 = 0.125 * XY5;
+pub const K85: f64 = 0.125 * XY5;
 /// 0.5 · YZ4 + 0.5125 · MY4R
-pub const K70: f64 = 0.5 * YZ4 + 0.5125 * MY4R;
+pub const K86: f64 = 0.5 * YZ4 + 0.5125 * MY4R;
 /// 0.0275 · MY4R
-pub const K71: f64 = 0.0275 * MY4R;
+pub const K87: f64 = 0.0275 * MY4R;
 /// 0.5 · ZZ4R + 0.25 · XX5R + 0.125 · XX6R + 0.25 · ZZ6
-pub const K72: f64 = 0.5 * ZZ4R + 0.25 * XX5R + 0.125 * XX6R + 0.25 * ZZ6;
+pub const K88: f64 = 0.5 * ZZ4R + 0.25 * XX5R + 0.125 * XX6R + 0.25 * ZZ6;
 /// 0.1625 · MY5R
-pub const K73: f64 = 0.1625 * MY5R;
+pub const K89: f64 = 0.1625 * MY5R;
 /// 0.125 · MY5R
-pub const K74: f64 = 0.125 * MY5R;
+pub const K90: f64 = 0.125 * MY5R;
 /// 0.125 · MX6
-pub const K75: f64 = 0.125 * MX6;
+pub const K91: f64 = 0.125 * MX6;
 /// 0.25 · MY4R
-pub const K76: f64 = 0.25 * MY4R;
+pub const K92: f64 = 0.25 * MY4R;
 /// 0.0625 · XY5
-pub const K77: f64 = 0.0625 * XY5;
+pub const K93: f64 = 0.0625 * XY5;
 /// 0.03125 · XX5R + 0.015625 · XX6R - 0.03125 · ZZ6
-pub const K78: f64 = 0.03125 * XX5R + 0.015625 * XX6R - 0.03125 * ZZ6;
+pub const K94: f64 = 0.03125 * XX5R + 0.015625 * XX6R - 0.03125 * ZZ6;
 /// 0.09375 · XY6
-pub const K79: f64 = 0.09375 * XY6;
+pub const K95: f64 = 0.09375 * XY6;
 /// 0.046875 · XX6R
-pub const K80: f64 = 0.046875 * XX6R;
+pub const K96: f64 = 0.046875 * XX6R;
 /// 0.125 · XX4R + 0.0625 · XX5R - 0.125 · ZZ5R - 0.03125 · XX6R + 0.0625 · ZZ6
-pub const K81: f64 = 0.125 * XX4R + 0.0625 * XX5R - 0.125 * ZZ5R - 0.03125 * XX6R
+pub const K97: f64 = 0.125 * XX4R + 0.0625 * XX5R - 0.125 * ZZ5R - 0.03125 * XX6R
     + 0.0625 * ZZ6;
 /// 0.006875 · MY5R
-pub const K82: f64 = 0.006875 * MY5R;
+pub const K98: f64 = 0.006875 * MY5R;
 /// 0.128125 · MY5R
-pub const K83: f64 = 0.128125 * MY5R;
+pub const K99: f64 = 0.128125 * MY5R;
 /// 0.25 · MY5R
-pub const K84: f64 = 0.25 * MY5R;
+pub const K100: f64 = 0.25 * MY5R;
 /// 0.375 · XY5
-pub const K85: f64 = 0.375 * XY5;
+pub const K101: f64 = 0.375 * XY5;
 /// 0.1875 · XX5R + 0.09375 · XX6R - 0.1875 · ZZ6
-pub const K86: f64 = 0.1875 * XX5R + 0.09375 * XX6R - 0.1875 * ZZ6;
+pub const K102: f64 = 0.1875 * XX5R + 0.09375 * XX6R - 0.1875 * ZZ6;
 /// 0.65 · MX3R
-pub const K87: f64 = 0.65 * MX3R;
+pub const K103: f64 = 0.65 * MX3R;
 /// 0.65 · MY3R
-pub const K88: f64 = 0.65 * MY3R;
+pub const K104: f64 = 0.65 * MY3R;
 /// 0.5 · MX3R
-pub const K89: f64 = 0.5 * MX3R;
+pub const K105: f64 = 0.5 * MX3R;
 /// 0.5 · MY3R
-pub const K90: f64 = 0.5 * MY3R;
+pub const K106: f64 = 0.5 * MY3R;
 /// 0.5 · XX3R + 0.25 · XX4R - 0.5 · ZZ4R - 0.125 · XX5R + 0.25 · ZZ5R + 0.0625 · XX6R - 0.125 · ZZ6
-pub const K91: f64 = 0.5 * XX3R + 0.25 * XX4R - 0.5 * ZZ4R - 0.125 * XX5R + 0.25 * ZZ5R
+pub const K107: f64 = 0.5 * XX3R + 0.25 * XX4R - 0.5 * ZZ4R - 0.125 * XX5R + 0.25 * ZZ5R
     + 0.0625 * XX6R - 0.125 * ZZ6;
 /// 0.5 · MX2R
-pub const K92: f64 = 0.5 * MX2R;
+pub const K108: f64 = 0.5 * MX2R;
 /// 0.5 · XX2R
-pub const K93: f64 = 0.5 * XX2R;
+pub const K109: f64 = 0.5 * XX2R;
 /// 1.3 · MX3R
-pub const K94: f64 = 1.3 * MX3R;
+pub const K110: f64 = 1.3 * MX3R;
 /// 1.3 · MY3R
-pub const K95: f64 = 1.3 * MY3R;
+pub const K111: f64 = 1.3 * MY3R;
 /// 0.25 · MX6
-pub const K96: f64 = 0.25 * MX6;
+pub const K112: f64 = 0.25 * MX6;
 /// 0.125 · XZ6 + 0.1575 · MX6
-pub const K97: f64 = 0.125 * XZ6 + 0.1575 * MX6;
+pub const K113: f64 = 0.125 * XZ6 + 0.1575 * MX6;
 /// 0.006875 · MX6
-pub const K98: f64 = 0.006875 * MX6;
+pub const K114: f64 = 0.006875 * MX6;
 /// 0.125 · XZ6 - 0.226875 · MX6
-pub const K99: f64 = 0.125 * XZ6 - 0.226875 * MX6;
+pub const K115: f64 = 0.125 * XZ6 - 0.226875 * MX6;
 /// 0.128125 · MX6
-pub const K100: f64 = 0.128125 * MX6;
+pub const K116: f64 = 0.128125 * MX6;
 /// 0.5125 · MY4R
-pub const K101: f64 = 0.5125 * MY4R;
+pub const K117: f64 = 0.5125 * MY4R;
 /// 0.0625 · MX6
-pub const K102: f64 = 0.0625 * MX6;
+pub const K118: f64 = 0.0625 * MX6;
 /// 0.125 · XZ6 - 0.09875 · MX6
-pub const K103: f64 = 0.125 * XZ6 - 0.09875 * MX6;
+pub const K119: f64 = 0.125 * XZ6 - 0.09875 * MX6;
 /// 0.5 · XX5R + 0.25 · XX6R - 0.5 · ZZ6
-pub const K104: f64 = 0.5 * XX5R + 0.25 * XX6R - 0.5 * ZZ6;
-/// L5 · MX6
-pub const K105: f64 = L5 * MX6;
+pub const K120: f64 = 0.5 * XX5R + 0.25 * XX6R - 0.5 * ZZ6;
 }
 pub use super::DOF;
 /// Bound on `|M_ij − M_s,ij|` (f32 evaluation) over the box.
@@ -2157,6 +2203,2314 @@ pub fn external_wrench(
     ];
     wrench_from_residual(&jacobian(q), &r, &TORQUE_ERROR_BOUND)
 }
+/// Guaranteed bounds on the error of `torque_derivatives` (f32 evaluation) over the box, entry by entry: `.0` of `∂Γ/∂q`, `.1` of `∂Γ/∂q̇`.
+pub const TORQUE_DERIVATIVES_ERROR_BOUND: ([[f64; 6]; 6], [[f64; 6]; 6]) = (
+    [
+        [
+            0.0,
+            1058.3059021893112,
+            931.9327692462676,
+            268.9196689166381,
+            1.6904049783010833,
+            0.9961192640326864,
+        ],
+        [
+            0.0,
+            363.61954482631216,
+            196.8924627729882,
+            121.10506762753008,
+            0.5934262931313438,
+            0.29418989827542685,
+        ],
+        [
+            0.0,
+            153.5709328304819,
+            153.41720741501436,
+            86.25443564383653,
+            0.3955020013584518,
+            0.2521105848700305,
+        ],
+        [
+            0.0,
+            25.038909974142754,
+            23.901512498269952,
+            29.17326260975874,
+            0.21208727266329164,
+            0.1301931740030013,
+        ],
+        [
+            0.0,
+            0.049114355924849765,
+            0.048333668853146786,
+            0.048275539438881895,
+            0.06262014034648006,
+            0.07414286778384732,
+        ],
+        [
+            0.0,
+            0.021220931883131348,
+            0.02118324488323406,
+            0.02536063277659138,
+            0.025188503453785552,
+            0.03960985041956729,
+        ],
+    ],
+    [
+        [
+            525.2891727670059,
+            233.0331542676724,
+            190.6685797178121,
+            17.850298623137416,
+            0.09981953888480229,
+            0.03805725489295099,
+        ],
+        [
+            248.544648209529,
+            27.076390783336866,
+            26.387684556134595,
+            12.458566510103408,
+            0.029697518772504337,
+            0.010794285003143817,
+        ],
+        [
+            185.41875307783832,
+            18.256545716764993,
+            17.567922656441898,
+            7.081615611928943,
+            0.021637932663106475,
+            0.00970289226790899,
+        ],
+        [
+            22.069306951906615,
+            7.4701671406863515,
+            6.097348247058666,
+            0.014717031720642088,
+            0.011718631409760528,
+            0.004132786195759535,
+        ],
+        [
+            0.05539034550029839,
+            0.01361393962844332,
+            0.012948187130574596,
+            0.008185726864053838,
+            0.0029109375189308824,
+            0.0034942069706194122,
+        ],
+        [
+            0.02749495932141416,
+            0.007136195751944495,
+            0.007085352554742407,
+            0.0032652153824777805,
+            0.0027632079487938683,
+            0.0,
+        ],
+    ],
+);
+/// Guaranteed bound on the error of `gravity_derivative` (f32 evaluation) over the box, entry by entry.
+pub const GRAVITY_DERIVATIVE_ERROR_BOUND: [[f64; 6]; 6] = [
+    [0.0, 56.50115847985137, 56.48951190126912, 28.250937631799456, 0.0, 0.0],
+    [
+        0.0,
+        168.95223211892912,
+        7.080180150586419,
+        7.079753445552674,
+        0.010141007761861675,
+        0.0010610745128849252,
+    ],
+    [
+        0.0,
+        7.080180150586419,
+        7.080180150586419,
+        7.079753445552674,
+        0.010141007761861675,
+        0.0010610745128849252,
+    ],
+    [
+        0.0,
+        7.0663730750601355,
+        7.0663730750601355,
+        7.066108144745931,
+        0.003689149682207316,
+        0.0006678759451981012,
+    ],
+    [
+        0.0,
+        0.004451911698275262,
+        0.004451911698275262,
+        0.0023980455460296713,
+        0.004451911698275262,
+        0.00021874834204937068,
+    ],
+    [
+        0.0,
+        0.0003245203368652316,
+        0.0003245203368652316,
+        0.00021874834204937068,
+        0.00021874834204937068,
+        0.0003245203368652316,
+    ],
+];
+/// `(∂Γ_s/∂q, ∂Γ_s/∂q̇)` in single precision: `torque_derivatives` of the top level, each entry within `TORQUE_DERIVATIVES_ERROR_BOUND` over the box, f32 rounding included.
+#[inline]
+pub fn torque_derivatives(
+    q: &[f32; 6],
+    qd: &[f32; 6],
+    qdd: &[f32; 6],
+) -> ([[f32; 6]; 6], [[f32; 6]; 6]) {
+    let [_, q2, q3, q4, q5, q6] = *q;
+    let ([s2, s3, s4, s5, s6], [c2, c3, c4, c5, c6]) = kernel::sincosf_all([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
+    let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
+    let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
+    let w2_y = c2 * qd1;
+    let u2_yz = s2 * qdd1;
+    let wd2_x = kernel::mul_addf(qd2, w2_y, u2_yz);
+    let w2_x_1 = wd2_x * c3;
+    let w2_x = s2 * qd1;
+    let u2_xz = c2 * qdd1;
+    let wd2_y = kernel::mul_addf(-qd2, w2_x, u2_xz);
+    let w3_x_1 = kernel::mul_addf(s3, wd2_y, w2_x_1);
+    let w3_x_2 = s3 * w2_x;
+    let w3_x = kernel::mul_addf(-w2_y, c3, w3_x_2);
+    let wd3_y = kernel::mul_addf(qd3, w3_x, -w3_x_1);
+    let w3_z = qd2 + qd3;
+    let u3_zx = kernel::mul_addf(w3_x, w3_z, wd3_y);
+    let u2_zx = kernel::mul_addf(qd2, w2_x, -wd2_y);
+    let vd2_z = qdd1 * L1X;
+    let vd3_z = kernel::mul_addf(-L2, u2_zx, vd2_z);
+    let w3_y_1 = kernel::mul_addf(-D4, u3_zx, vd3_z);
+    let w3_y_2 = wd2_x * s3;
+    let w3_y_3 = kernel::mul_addf(-c3, wd2_y, w3_y_2);
+    let w3_y_4 = c3 * w2_x;
+    let w3_y = kernel::mul_addf(w2_y, s3, w3_y_4);
+    let wd3_x = kernel::mul_addf(qd3, w3_y, w3_y_3);
+    let u3_zy = kernel::mul_addf(w3_y, w3_z, wd3_x);
+    let u2_xx_1 = kernel::mul_addf(L34, u3_zy, -w3_y_1);
+    let u2_xx_2 = w2_y * w2_y;
+    let u2_xy_dq2 = kernel::mul_addf(-w2_x, w2_x, u2_xx_2);
+    let u2_xx_3 = qd2 * qd2;
+    let u2_xx = kernel::mul_addf(w2_y, w2_y, u2_xx_3);
+    let u1_xx = qd1 * qd1;
+    let vd2_x_1 = L1X * u1_xx;
+    let vd2_x_2 = c2 * vd2_x_1;
+    let vd2_x = kernel::mul_addf(-s2, GRAVITY_Z, vd2_x_2);
+    let u2_yx_1 = kernel::mul_addf(L2, u2_xx, vd2_x);
+    let vd2_y_1 = s2 * vd2_x_1;
+    let vd2_y = kernel::mul_addf(c2, GRAVITY_Z, vd2_y_1);
+    let vd3_x_dq2_1 = kernel::mul_addf(L2, u2_xy_dq2, vd2_x);
+    let dtau2_dq2_3 = vd2_x * MX2R;
+    let u2_yx_2 = s3 * u2_yx_1;
+    let vd3_y_1 = c3 * u2_yx_1;
+    let u2_yx_3 = w2_y * w2_x;
+    let u2_yx = qdd2 + u2_yx_3;
+    let vd3_x_1 = kernel::mul_addf(L2, u2_yx, vd2_y);
+    let vd3_x_dq2_2 = kernel::mul_addf(u2_yx_3, K6, vd2_y);
+    let vd3_x = kernel::mul_addf(c3, vd3_x_1, u2_yx_2);
+    let vd3_y = kernel::mul_addf(-s3, vd3_x_1, vd3_y_1);
+    let u3_xx_1 = w3_z * w3_z;
+    let u3_xx = kernel::mul_addf(w3_y, w3_y, u3_xx_1);
+    let u3_yy = kernel::mul_addf(w3_x, w3_x, u3_xx_1);
+    let wd3_z_1 = D4 * u3_xx;
+    let f3_x_1 = u3_xx * MX3R;
+    let wd3_z_2 = w3_y * w3_x;
+    let wd3_z = qdd2 + qdd3;
+    let u3_xy = wd3_z - wd3_z_2;
+    let vd4_x_1 = kernel::mul_addf(L34, u3_xy, wd3_z_1);
+    let f3_x_2 = kernel::mul_addf(MY3R, u3_xy, f3_x_1);
+    let vd4_x_2 = vd3_x + vd4_x_1;
+    let vd4_x_3 = c4 * vd4_x_2;
+    let vd4_x = kernel::mul_addf(-s4, u2_xx_1, vd4_x_3);
+    let vd4_y_3 = s4 * vd4_x_2;
+    let vd4_y = kernel::mul_addf(c4, u2_xx_1, vd4_y_3);
+    let u3_yx = wd3_z + wd3_z_2;
+    let u3_yy_1 = D4 * u3_yx;
+    let vd4_z_1 = kernel::mul_addf(-L34, u3_yy, u3_yy_1);
+    let vd4_z = vd3_y - vd4_z_1;
+    let f3_y_1 = u3_yx * MX3R;
+    let f3_y_2 = kernel::mul_addf(-MY3R, u3_yy, f3_y_1);
+    let u3_yy_2 = w3_x * w3_x;
+    let u3_xy_dq2 = kernel::mul_addf(-w3_y, w3_y, u3_yy_2);
+    let vd5_y_1 = vd4_z * c5;
+    let vd5_y = kernel::mul_addf(s5, vd4_x, -vd5_y_1);
+    let w4_x_1 = s4 * w3_z;
+    let w4_x = kernel::mul_addf(c4, w3_x, w4_x_1);
+    let w4_z = w3_y - qd4;
+    let w5_x_1 = w4_z * s5;
+    let w5_x = kernel::mul_addf(c5, w4_x, w5_x_1);
+    let w4_y_1 = w5_x * w5_x;
+    let w4_y_2 = c4 * w3_z;
+    let w4_y = kernel::mul_addf(s4, w3_x, -w4_y_2);
+    let w5_z = w4_y - qd5;
+    let u5_yy_1 = w5_z * w5_z;
+    let u5_yy = kernel::mul_addf(w5_x, w5_x, u5_yy_1);
+    let vd6_z = kernel::mul_addf(-L5, u5_yy, vd5_y);
+    let fi5_y = MY5R * u5_yy;
+    let w6_x_1 = w5_z * c6;
+    let w6_x = kernel::mul_addf(w5_x, s6, w6_x_1);
+    let w5_y_1 = w4_z * c5;
+    let w5_y = kernel::mul_addf(s5, w4_x, -w5_y_1);
+    let u5_xy_dq5 = kernel::mul_addf(-w5_y, w5_y, w4_y_1);
+    let w6_z = w5_y + qd6;
+    let w6_y_1 = XZ6 * w6_z;
+    let w6_y_2 = kernel::mul_addf(-XX6R, w6_x, w6_y_1);
+    let ni6_y_dqd6_1 = kernel::mul_addf(w6_x, ZZ6, w6_y_1);
+    let w6_y_3 = w5_z * s6;
+    let w6_y = kernel::mul_addf(w5_x, c6, -w6_y_3);
+    let wd4_x_1 = w6_y * XY6;
+    let wd4_x_2 = wd4_x_1 - w6_y_2;
+    let ni6_y_dqd6_2 = wd4_x_1 - ni6_y_dqd6_1;
+    let ni6_y_dqd6 = wd4_x_2 + ni6_y_dqd6_2;
+    let wd4_x_3 = w6_z * ZZ6;
+    let wd4_x_4 = kernel::mul_addf(XZ6, w6_x, -wd4_x_3);
+    let wd4_x_5 = w6_x * wd4_x_4;
+    let wd4_x_6 = kernel::mul_addf(w6_z, wd4_x_2, wd4_x_5);
+    let wd4_x_7 = s4 * wd3_z;
+    let wd4_x_8 = kernel::mul_addf(-qd4, w4_y, wd4_x_7);
+    let wd4_x = kernel::mul_addf(wd3_x, c4, wd4_x_8);
+    let wd4_y_1 = c4 * wd3_z;
+    let wd4_y_2 = kernel::mul_addf(-qd4, w4_x, wd4_y_1);
+    let wd4_y = kernel::mul_addf(wd3_x, s4, -wd4_y_2);
+    let wd4_z = wd3_y + qdd4;
+    let wd5_x_1 = s5 * wd4_z;
+    let wd5_x_2 = kernel::mul_addf(qd5, w5_y, wd5_x_1);
+    let wd5_x = kernel::mul_addf(wd4_x, c5, -wd5_x_2);
+    let wd5_z = qdd5 - wd4_y;
+    let wd6_x_1 = c6 * wd5_z;
+    let wd6_x_2 = kernel::mul_addf(-qd6, w6_y, wd6_x_1);
+    let wd6_x = kernel::mul_addf(wd5_x, s6, -wd6_x_2);
+    let ni6_y_1 = kernel::mul_addf(wd6_x, XY6, wd4_x_6);
+    let ni6_y = kernel::mul_addf(vd6_z, MX6, -ni6_y_1);
+    let wd5_y_1 = c5 * wd4_z;
+    let wd5_y_2 = kernel::mul_addf(qd5, w5_x, wd5_y_1);
+    let wd5_y = kernel::mul_addf(wd4_x, s5, wd5_y_2);
+    let wd6_z = wd5_y + qdd6;
+    let wd6_y_1 = w6_x * XY6;
+    let wd6_y_2 = w6_z * wd6_y_1;
+    let wd6_y_3 = kernel::mul_addf(wd6_z, XZ6, wd6_y_2);
+    let wd6_y_4 = kernel::mul_addf(wd6_x, XX6R, -wd6_y_3);
+    let wd6_y_5 = kernel::mul_addf(w6_y, wd4_x_4, -wd6_y_4);
+    let wd6_y_6 = s6 * wd5_z;
+    let wd6_y_7 = kernel::mul_addf(-qd6, w6_x, wd6_y_6);
+    let wd6_y = kernel::mul_addf(wd5_x, c6, wd6_y_7);
+    let ni6_x = kernel::mul_addf(wd6_y, XY6, -wd6_y_5);
+    let u6_yx_1 = w6_y * w6_x;
+    let u6_yx = wd6_z + u6_yx_1;
+    let fi6_y = MX6 * u6_yx;
+    let fi6_x_dq6 = u6_yx_1 * K12;
+    let u6_xx_1 = w6_y * w6_y;
+    let u6_xy_dq6 = kernel::mul_addf(-w6_x, w6_x, u6_xx_1);
+    let fi6_y_dq6 = MX6 * u6_xy_dq6;
+    let u6_xx_2 = w6_z * w6_z;
+    let u6_xx = kernel::mul_addf(w6_y, w6_y, u6_xx_2);
+    let fi6_x = MX6 * u6_xx;
+    let vd4_y_1 = c6 * fi6_x;
+    let vd4_y_2 = kernel::mul_addf(s6, fi6_y, vd4_y_1);
+    let n5_x_1 = w5_x * XY5;
+    let n5_x_2 = w5_z * ZZ5R;
+    let n5_x_3 = w5_y * n5_x_2;
+    let n5_x_4 = kernel::mul_addf(w5_z, n5_x_1, n5_x_3);
+    let n5_x_5 = kernel::mul_addf(wd5_x, XX5R, n5_x_4);
+    let n5_x_6 = kernel::mul_addf(wd5_y, XY5, -n5_x_5);
+    let n5_x_7 = kernel::mul_addf(vd4_y, MY5R, n5_x_6);
+    let n5_x_8 = kernel::mul_addf(L5, vd4_y_2, n5_x_7);
+    let n5_x_9 = kernel::mul_addf(s6, ni6_x, -n5_x_8);
+    let n5_x = kernel::mul_addf(c6, ni6_y, -n5_x_9);
+    let vd5_x_1 = w4_z * ZZ4R;
+    let vd5_x_2 = w4_y * vd5_x_1;
+    let vd5_x_3 = kernel::mul_addf(vd4_z, MY4R, -vd5_x_2);
+    let vd5_x_4 = kernel::mul_addf(wd4_x, XX4R, -vd5_x_3);
+    let vd5_x_5 = kernel::mul_addf(c5, n5_x, -vd5_x_4);
+    let vd5_x_6 = vd4_z * s5;
+    let vd5_x = kernel::mul_addf(c5, vd4_x, vd5_x_6);
+    let u5_xy_1 = w5_y * w5_x;
+    let u5_xy = wd5_z + u5_xy_1;
+    let u5_zy_1 = kernel::mul_addf(L5, u5_xy, vd5_x);
+    let u5_zy = kernel::mul_addf(w5_y, w5_z, wd5_x);
+    let vd6_y_1 = kernel::mul_addf(L5, u5_zy, vd4_y);
+    let vd6_y_2 = s6 * vd6_y_1;
+    let vd6_y = kernel::mul_addf(c6, u5_zy_1, -vd6_y_2);
+    let vd6_x_1 = c6 * vd6_y_1;
+    let vd6_x = kernel::mul_addf(s6, u5_zy_1, vd6_x_1);
+    let n5_y_1 = w5_y * XY5;
+    let n5_y_2 = kernel::mul_addf(XX5R, w5_x, -n5_y_1);
+    let n5_y_3 = w5_x * n5_x_2;
+    let n5_y_4 = kernel::mul_addf(w5_z, n5_y_2, -n5_y_3);
+    let n5_y_5 = kernel::mul_addf(w6_x, wd6_y_1, n5_y_4);
+    let n5_y_6 = kernel::mul_addf(wd6_z, ZZ6, n5_y_5);
+    let n5_y_7 = kernel::mul_addf(wd5_x, XY5, -n5_y_6);
+    let n5_y_8 = kernel::mul_addf(XZ6, wd6_x, n5_y_7);
+    let n5_y_9 = kernel::mul_addf(w6_y, wd4_x_2, n5_y_8);
+    let n5_y = kernel::mul_addf(MX6, vd6_y, -n5_y_9);
+    let n4_x = kernel::mul_addf(s5, n5_y, -vd5_x_5);
+    let vd6_z_dq5_3 = kernel::mul_addf(-w5_z, n5_y_1, n5_y_3);
+    let vd6_z_dq5_4 = kernel::mul_addf(XX5R, wd5_y, -vd6_z_dq5_3);
+    let vd6_z_dq5_5 = kernel::mul_addf(wd5_x, XY5, vd6_z_dq5_4);
+    let f5_x_1 = s6 * fi6_x;
+    let f5_x_2 = kernel::mul_addf(-c6, fi6_y, f5_x_1);
+    let f5_x = kernel::mul_addf(MY5R, u5_xy, f5_x_2);
+    let u6_zx = kernel::mul_addf(-w6_x, w6_z, wd6_y);
+    let f5_y = kernel::mul_addf(-MX6, u6_zx, fi5_y);
+    let u4_xy_1 = s5 * f5_y;
+    let u4_xy_2 = w4_y * w4_x;
+    let u4_xy = wd4_z + u4_xy_2;
+    let fi4_x = MY4R * u4_xy;
+    let f4_x_1 = kernel::mul_addf(-s5, f5_y, fi4_x);
+    let f4_x = kernel::mul_addf(c5, f5_x, f4_x_1);
+    let fi4_y_dq4 = u4_xy_2 * K13;
+    let u4_yy_1 = w4_x * w4_x;
+    let u4_xy_dq4 = kernel::mul_addf(-w4_y, w4_y, u4_yy_1);
+    let fi4_x_dq4 = MY4R * u4_xy_dq4;
+    let u4_yy_2 = w4_z * w4_z;
+    let u4_yy = kernel::mul_addf(w4_x, w4_x, u4_yy_2);
+    let fi4_y = MY4R * u4_yy;
+    let f4_y_1 = kernel::mul_addf(-MY5R, u5_zy, fi4_y);
+    let f4_y = vd4_y_2 - f4_y_1;
+    let f3_x_3 = kernel::mul_addf(s4, f4_y, f3_x_2);
+    let f3_x = kernel::mul_addf(c4, f4_x, f3_x_3);
+    let n4_y_1 = c4 * f4_y;
+    let f3_z_dq4_1 = s4 * f4_y;
+    let n4_y_2 = kernel::mul_addf(s4, f4_x, -n4_y_1);
+    let n4_y_3 = XX4R * w4_x;
+    let n4_y_4 = vd5_x_1 * w4_x;
+    let n4_y_5 = kernel::mul_addf(w4_z, n4_y_3, -n4_y_4);
+    let n4_y_6 = kernel::mul_addf(w5_x, n5_x_1, -n4_y_5);
+    let n4_y_7 = kernel::mul_addf(ZZ5R, wd5_z, n4_y_6);
+    let n4_y_8 = kernel::mul_addf(w5_y, n5_y_2, n4_y_7);
+    let n4_y_9 = kernel::mul_addf(MY5R, vd5_x, -n4_y_8);
+    let n4_y_10 = kernel::mul_addf(L5, f5_x_2, n4_y_9);
+    let n4_y_11 = kernel::mul_addf(c6, ni6_x, n4_y_10);
+    let n4_y = kernel::mul_addf(s6, ni6_y, n4_y_11);
+    let vd6_z_dq5 = kernel::mul_addf(u5_xy_1, K14, vd5_x);
+    let fi5_y_dq5 = u5_xy_1 * K15;
+    let n5_x_dq4_1 = kernel::mul_addf(-XX4R, wd4_y, n4_y_4);
+    let n3_x_1 = wd3_x * XX3R;
+    let n3_x_2 = kernel::mul_addf(vd3_z, MY3R, n3_x_1);
+    let n3_x_3 = kernel::mul_addf(s4, n4_y, n3_x_2);
+    let n3_x_4 = kernel::mul_addf(L34, n4_y_2, n3_x_3);
+    let n3_x = kernel::mul_addf(c4, n4_x, n3_x_4);
+    let n3_y_1 = XX3R * w3_x;
+    let n3_y_2 = w3_z * n3_y_1;
+    let n3_y_3 = kernel::mul_addf(-vd3_z, MX3R, n3_y_2);
+    let n3_y_4 = kernel::mul_addf(w4_y, n4_y_3, -n3_y_3);
+    let n3_y_5 = kernel::mul_addf(ZZ4R, wd4_z, n3_y_4);
+    let n3_y_6 = kernel::mul_addf(MY4R, vd4_x, -n3_y_5);
+    let n3_y_7 = kernel::mul_addf(s5, n5_x, -n3_y_6);
+    let n3_y_8 = kernel::mul_addf(c5, n5_y, n3_y_7);
+    let n3_y = kernel::mul_addf(D4, n4_y_2, n3_y_8);
+    let n2_x_1 = qdd2 * XZ2R;
+    let n2_x_2 = kernel::mul_addf(wd2_x, XX2R, n2_x_1);
+    let n2_x_3 = kernel::mul_addf(c3, n3_y, -n2_x_2);
+    let n2_x = kernel::mul_addf(s3, n3_x, -n2_x_3);
+    let u2_zy = kernel::mul_addf(qd2, w2_y, wd2_x);
+    let w4_x_dq2 = w3_y * c4;
+    let w5_x_dq2_1 = w3_x * s5;
+    let w5_x_dq2 = kernel::mul_addf(c5, w4_x_dq2, -w5_x_dq2_1);
+    let w4_y_dq2 = w3_y * s4;
+    let w6_y_dq2_1 = s6 * w4_y_dq2;
+    let w6_y_dq2 = kernel::mul_addf(c6, w5_x_dq2, -w6_y_dq2_1);
+    let w5_y_dq2_1 = w6_y * w6_y_dq2;
+    let w5_y_dq2_2 = w3_x * c5;
+    let w5_y_dq2 = kernel::mul_addf(s5, w4_x_dq2, w5_y_dq2_2);
+    let u6_xx_dq2_1 = w6_z * w5_y_dq2;
+    let u6_xx_dq2_2 = 2.0 * u6_xx_dq2_1;
+    let u6_xx_dq2 = kernel::mul_addf(2.0, w5_y_dq2_1, u6_xx_dq2_2);
+    let fi6_x_dq2 = MX6 * u6_xx_dq2;
+    let w6_x_dq2_1 = w6_x * w6_y_dq2;
+    let w6_x_dq2_2 = c6 * w4_y_dq2;
+    let w6_x_dq2 = kernel::mul_addf(s6, w5_x_dq2, w6_x_dq2_2);
+    let wd4_x_dq2_1 = kernel::mul_addf(w6_y, w6_x_dq2, w6_x_dq2_1);
+    let wd4_x_dq2_2 = qd4 * w4_y_dq2;
+    let wd4_x_dq2 = kernel::mul_addf(c4, wd3_y, wd4_x_dq2_2);
+    let wd5_y_dq2_1 = wd3_x * c5;
+    let wd5_y_dq2_2 = kernel::mul_addf(qd5, w5_x_dq2, wd5_y_dq2_1);
+    let wd5_y_dq2 = kernel::mul_addf(s5, wd4_x_dq2, -wd5_y_dq2_2);
+    let u6_yx_dq2 = wd5_y_dq2 - wd4_x_dq2_1;
+    let fi6_y_dq2 = MX6 * u6_yx_dq2;
+    let wd4_y_dq2_1 = c6 * fi6_y_dq2;
+    let wd4_y_dq2_2 = kernel::mul_addf(s6, fi6_x_dq2, wd4_y_dq2_1);
+    let u5_zy_dq2_1 = s6 * fi6_y_dq2;
+    let u5_zy_dq2_2 = kernel::mul_addf(c6, fi6_x_dq2, -u5_zy_dq2_1);
+    let wd4_y_dq2_3 = w5_x * w5_y_dq2;
+    let wd4_y_dq2_4 = kernel::mul_addf(w5_y, w5_x_dq2, wd4_y_dq2_3);
+    let wd4_y_dq2_5 = qd4 * w4_x_dq2;
+    let wd4_y_dq2 = kernel::mul_addf(s4, wd3_y, -wd4_y_dq2_5);
+    let u5_xy_dq2 = wd4_y_dq2 + wd4_y_dq2_4;
+    let f5_x_dq2 = kernel::mul_addf(MY5R, u5_xy_dq2, wd4_y_dq2_2);
+    let wd5_x_dq2_1 = wd3_x * s5;
+    let wd5_x_dq2_2 = kernel::mul_addf(qd5, w5_y_dq2, wd5_x_dq2_1);
+    let wd5_x_dq2 = kernel::mul_addf(c5, wd4_x_dq2, wd5_x_dq2_2);
+    let wd6_y_dq2_1 = s6 * wd4_y_dq2;
+    let wd6_y_dq2_2 = kernel::mul_addf(-qd6, w6_x_dq2, wd6_y_dq2_1);
+    let wd6_y_dq2 = kernel::mul_addf(c6, wd5_x_dq2, -wd6_y_dq2_2);
+    let u6_zx_dq2_1 = w6_z * w6_x_dq2;
+    let u6_zx_dq2_2 = kernel::mul_addf(w6_x, w5_y_dq2, u6_zx_dq2_1);
+    let u6_zx_dq2 = wd6_y_dq2 + u6_zx_dq2_2;
+    let u5_yy_dq2_1 = w5_x * w5_x_dq2;
+    let u5_yy_dq2_2 = w5_z * w4_y_dq2;
+    let u5_yy_dq2_3 = 2.0 * u5_yy_dq2_2;
+    let u5_yy_dq2 = kernel::mul_addf(2.0, u5_yy_dq2_1, u5_yy_dq2_3);
+    let fi5_y_dq2 = MY5R * u5_yy_dq2;
+    let f5_y_dq2 = kernel::mul_addf(MX6, u6_zx_dq2, fi5_y_dq2);
+    let u4_xy_dq2_1 = w4_x * w4_y_dq2;
+    let u4_xy_dq2_2 = kernel::mul_addf(w4_y, w4_x_dq2, u4_xy_dq2_1);
+    let u4_xy_dq2 = wd3_x + u4_xy_dq2_2;
+    let fi4_x_dq2 = MY4R * u4_xy_dq2;
+    let f4_x_dq2_1 = kernel::mul_addf(-s5, f5_y_dq2, fi4_x_dq2);
+    let f4_x_dq2 = kernel::mul_addf(c5, f5_x_dq2, f4_x_dq2_1);
+    let u5_zy_dq2_3 = w5_z * w5_y_dq2;
+    let u5_zy_dq2_4 = kernel::mul_addf(w5_y, w4_y_dq2, u5_zy_dq2_3);
+    let u5_zy_dq2 = wd5_x_dq2 - u5_zy_dq2_4;
+    let u4_yy_dq2_1 = w4_x * w4_x_dq2;
+    let u4_yy_dq2_2 = w3_x * w4_z;
+    let u4_yy_dq2_3 = 2.0 * u4_yy_dq2_2;
+    let u4_yy_dq2 = kernel::mul_addf(-2.0, u4_yy_dq2_1, u4_yy_dq2_3);
+    let fi4_y_dq2 = MY4R * u4_yy_dq2;
+    let f4_y_dq2_1 = kernel::mul_addf(-MY5R, u5_zy_dq2, fi4_y_dq2);
+    let f4_y_dq2 = u5_zy_dq2_2 + f4_y_dq2_1;
+    let f3_z_dq2_1 = c4 * f4_y_dq2;
+    let f3_z_dq2_2 = kernel::mul_addf(s4, f4_x_dq2, -f3_z_dq2_1);
+    let u4_zy_dq2_7 = s4 * f4_y_dq2;
+    let u4_zy_dq2_8 = kernel::mul_addf(c4, f4_x_dq2, u4_zy_dq2_7);
+    let f3_z_dq2_3 = u3_zy * MX3R;
+    let f3_z_dq2_4 = kernel::mul_addf(-MY3R, u3_zx, f3_z_dq2_3);
+    let f3_z_dq2 = f3_z_dq2_2 - f3_z_dq2_4;
+    let f2_z_dq2 = kernel::mul_addf(u2_zy, MX2R, f3_z_dq2);
+    let f3_z_1 = L1X * f2_z_dq2;
+    let f3_z_2 = kernel::mul_addf(c2, n2_x, -f3_z_1);
+    let f3_z_3 = s3 * n3_y;
+    let f3_z_4 = u3_zx * MX3R;
+    let f3_z_5 = kernel::mul_addf(MY3R, u3_zy, f3_z_4);
+    let f3_z = n4_y_2 - f3_z_5;
+    let u2_xy_dq2_3 = D4 * u3_zy;
+    let u2_xy_dq2_4 = kernel::mul_addf(-L34, u3_zx, u2_xy_dq2_3);
+    let n2_y_1 = qd2 * XZ2R;
+    let n2_y_2 = kernel::mul_addf(XX2R, w2_x, n2_y_1);
+    let n2_y_dqd2_3 = kernel::mul_addf(-w2_x, ZZ2R, n2_y_1);
+    let n2_y_dqd2_4 = n2_y_2 + n2_y_dqd2_3;
+    let n2_y_3 = qdd1 * K11;
+    let n2_y_4 = kernel::mul_addf(qd2, n2_y_2, n2_y_3);
+    let n2_y_5 = kernel::mul_addf(L2, f3_z, -n2_y_4);
+    let n2_y_6 = kernel::mul_addf(s3, n3_y, n2_y_5);
+    let n2_y = kernel::mul_addf(c3, n3_x, n2_y_6);
+    let wd6_x_dq2_1 = kernel::mul_addf(s2, n2_y, f3_z_2);
+    let wd6_x_dq2_2 = XZ6 * w5_y_dq2;
+    let wd6_x_dq2_3 = kernel::mul_addf(-XX6R, w6_x_dq2, wd6_x_dq2_2);
+    let wd6_x_dq2_4 = kernel::mul_addf(XY6, w6_y_dq2, -wd6_x_dq2_3);
+    let wd6_x_dq2_5 = ZZ6 * w5_y_dq2;
+    let wd6_x_dq2_6 = kernel::mul_addf(XZ6, w6_x_dq2, -wd6_x_dq2_5);
+    let wd6_x_dq2_7 = w6_x * wd6_x_dq2_6;
+    let wd6_x_dq2_8 = kernel::mul_addf(w6_z, wd6_x_dq2_4, wd6_x_dq2_7);
+    let wd6_x_dq2_9 = kernel::mul_addf(wd4_x_4, w6_x_dq2, wd6_x_dq2_8);
+    let wd6_x_dq2_10 = c6 * wd4_y_dq2;
+    let wd6_x_dq2_11 = kernel::mul_addf(-qd6, w6_y_dq2, wd6_x_dq2_10);
+    let wd6_x_dq2 = kernel::mul_addf(s6, wd5_x_dq2, wd6_x_dq2_11);
+    let u2_xy_dq2_1 = kernel::mul_addf(XY6, wd6_x_dq2, -wd6_x_dq2_9);
+    let u2_xy_dq2_2 = kernel::mul_addf(wd4_x_2, w5_y_dq2, -u2_xy_dq2_1);
+    let u2_xy_dq2_5 = kernel::mul_addf(L2, u2_zy, u2_xy_dq2_4);
+    let vd3_x_dq2_3 = s3 * vd3_x_dq2_2;
+    let vd3_x_dq2 = kernel::mul_addf(-c3, vd3_x_dq2_1, vd3_x_dq2_3);
+    let vd3_y_dq2_1 = c3 * vd3_x_dq2_2;
+    let vd3_y_dq2 = kernel::mul_addf(s3, vd3_x_dq2_1, vd3_y_dq2_1);
+    let vd4_x_dq2_1 = wd3_z_2 * K5;
+    let vd4_x_dq2_2 = kernel::mul_addf(-L34, u3_xy_dq2, vd4_x_dq2_1);
+    let vd4_x_dq2_3 = vd3_x_dq2 + vd4_x_dq2_2;
+    let vd4_x_dq3_2 = vd3_y - vd4_x_dq2_2;
+    let vd4_x_dq2_4 = c4 * vd4_x_dq2_3;
+    let vd4_x_dq2 = kernel::mul_addf(s4, u2_xy_dq2_5, vd4_x_dq2_4);
+    let vd4_y_dq2_6 = s4 * vd4_x_dq2_3;
+    let vd4_y_dq2 = kernel::mul_addf(-c4, u2_xy_dq2_5, vd4_y_dq2_6);
+    let vd4_z_dq2_1 = wd3_z_2 * K4;
+    let vd4_z_dq2_2 = kernel::mul_addf(D4, u3_xy_dq2, vd4_z_dq2_1);
+    let vd4_z_dq2 = vd3_y_dq2 - vd4_z_dq2_2;
+    let vd4_z_dq3 = vd3_x - vd4_z_dq2_2;
+    let vd6_z_dq2_1 = c5 * vd4_z_dq2;
+    let vd6_z_dq2_2 = kernel::mul_addf(-L5, u5_yy_dq2, vd6_z_dq2_1);
+    let vd6_z_dq2 = kernel::mul_addf(s5, vd4_x_dq2, -vd6_z_dq2_2);
+    let ni6_y_dq2 = kernel::mul_addf(MX6, vd6_z_dq2, u2_xy_dq2_2);
+    let vd5_x_dq2_1 = s5 * vd4_z_dq2;
+    let vd5_x_dq2 = kernel::mul_addf(c5, vd4_x_dq2, vd5_x_dq2_1);
+    let ni6_x_dq2_1 = XY5 * w5_x_dq2;
+    let ni6_x_dq2_2 = w5_x * ni6_x_dq2_1;
+    let ni6_x_dq2_3 = kernel::mul_addf(ZZ5R, wd4_y_dq2, ni6_x_dq2_2);
+    let ni6_x_dq2_4 = kernel::mul_addf(n5_x_1, w5_x_dq2, ni6_x_dq2_3);
+    let ni6_x_dq2_5 = XX5R * w5_x_dq2;
+    let ni6_x_dq2_6 = kernel::mul_addf(-XY5, w5_y_dq2, ni6_x_dq2_5);
+    let ni6_x_dq2_7 = kernel::mul_addf(w5_y, ni6_x_dq2_6, ni6_x_dq2_4);
+    let ni6_x_dq2_8 = kernel::mul_addf(n5_y_2, w5_y_dq2, ni6_x_dq2_7);
+    let ni6_x_dq2_9 = kernel::mul_addf(MY5R, vd5_x_dq2, ni6_x_dq2_8);
+    let ni6_x_dq2_10 = kernel::mul_addf(s6, ni6_y_dq2, ni6_x_dq2_9);
+    let ni6_x_dq2_11 = kernel::mul_addf(L5, wd4_y_dq2_2, -ni6_x_dq2_10);
+    let vd6_y_dq2_1 = kernel::mul_addf(-L5, u5_xy_dq2, vd5_x_dq2);
+    let ni6_x_dq2_12 = XY6 * w6_x_dq2;
+    let ni6_x_dq2_13 = w6_z * ni6_x_dq2_12;
+    let ni6_x_dq2_14 = kernel::mul_addf(XZ6, wd5_y_dq2, -ni6_x_dq2_13);
+    let ni6_x_dq2_15 = kernel::mul_addf(w6_y, wd6_x_dq2_6, -ni6_x_dq2_14);
+    let ni6_x_dq2_16 = kernel::mul_addf(wd6_y_1, w5_y_dq2, ni6_x_dq2_15);
+    let ni6_x_dq2_17 = kernel::mul_addf(wd4_x_4, w6_y_dq2, ni6_x_dq2_16);
+    let ni6_x_dq2_18 = kernel::mul_addf(XX6R, wd6_x_dq2, ni6_x_dq2_17);
+    let ni6_x_dq2 = kernel::mul_addf(XY6, wd6_y_dq2, ni6_x_dq2_18);
+    let dtau5_dq2 = kernel::mul_addf(c6, ni6_x_dq2, -ni6_x_dq2_11);
+    let dtau6_dq2_1 = w6_x * ni6_x_dq2_12;
+    let dtau6_dq2_2 = kernel::mul_addf(ZZ6, wd5_y_dq2, -dtau6_dq2_1);
+    let dtau6_dq2_3 = kernel::mul_addf(wd6_y_1, w6_x_dq2, -dtau6_dq2_2);
+    let dtau6_dq2_4 = kernel::mul_addf(w6_y, wd6_x_dq2_4, -dtau6_dq2_3);
+    let dtau6_dq2_5 = kernel::mul_addf(XZ6, wd6_x_dq2, -dtau6_dq2_4);
+    let dtau6_dq2_6 = kernel::mul_addf(wd4_x_2, w6_y_dq2, -dtau6_dq2_5);
+    let ni4_y_dq2_1 = w3_x * ZZ4R;
+    let ni4_y_dq2_2 = w4_x * ni4_y_dq2_1;
+    let ni4_y_dq2_3 = kernel::mul_addf(-vd5_x_1, w4_x_dq2, ni4_y_dq2_2);
+    let ni4_y_dq2_4 = XX4R * w4_x_dq2;
+    let ni4_y_dq2_5 = kernel::mul_addf(w4_z, ni4_y_dq2_4, ni4_y_dq2_3);
+    let ni4_y_dq2 = kernel::mul_addf(w3_x, n4_y_3, -ni4_y_dq2_5);
+    let n4_y_dq2 = ni4_y_dq2 + dtau5_dq2;
+    let dtau4_dq2_1 = w4_y * ni4_y_dq2_4;
+    let dtau4_dq2_2 = kernel::mul_addf(wd3_x, ZZ4R, dtau4_dq2_1);
+    let dtau4_dq2_3 = kernel::mul_addf(n4_y_3, w4_y_dq2, dtau4_dq2_2);
+    let dtau4_dq2_4 = kernel::mul_addf(MY4R, vd4_x_dq2, dtau4_dq2_3);
+    let wd4_x_dqd2 = kernel::mul_addf(c4, qd4, w4_x_dq2);
+    let vd4_y_dq2_1 = XX3R * wd3_y;
+    let vd4_y_dq2_2 = u2_zy * K16;
+    let vd4_y_dq2_3 = kernel::mul_addf(XX3R, wd3_y, vd4_y_dq2_2);
+    let vd4_y_dq2_4 = kernel::mul_addf(s4, n4_y_dq2, vd4_y_dq2_3);
+    let vd4_y_dq2_5 = kernel::mul_addf(L34, f3_z_dq2_2, -vd4_y_dq2_4);
+    let n3_y_dq2_3 = u2_zy * K17;
+    let n5_x_dq2_1 = ZZ5R * w4_y_dq2;
+    let n5_x_dq2_2 = w5_y * n5_x_dq2_1;
+    let n5_x_dq2_3 = kernel::mul_addf(n5_x_2, w5_y_dq2, n5_x_dq2_2);
+    let n5_x_dq2_4 = kernel::mul_addf(w5_z, ni6_x_dq2_1, n5_x_dq2_3);
+    let n5_x_dq2_5 = kernel::mul_addf(n5_x_1, w4_y_dq2, n5_x_dq2_4);
+    let n5_x_dq2_6 = kernel::mul_addf(XX5R, wd5_x_dq2, -n5_x_dq2_5);
+    let n5_x_dq2_7 = kernel::mul_addf(XY5, wd5_y_dq2, -n5_x_dq2_6);
+    let ni5_y_dq2_1 = w5_x * n5_x_dq2_1;
+    let ni5_y_dq2_2 = kernel::mul_addf(n5_x_2, w5_x_dq2, ni5_y_dq2_1);
+    let ni5_y_dq2_3 = kernel::mul_addf(w5_z, ni6_x_dq2_6, -ni5_y_dq2_2);
+    let ni5_y_dq2_4 = kernel::mul_addf(n5_y_2, w4_y_dq2, ni5_y_dq2_3);
+    let ni5_y_dq2 = kernel::mul_addf(XY5, wd5_x_dq2, ni5_y_dq2_4);
+    let n5_x_dq2_8 = kernel::mul_addf(MY5R, vd4_y_dq2, n5_x_dq2_7);
+    let n5_x_dq2_9 = kernel::mul_addf(c6, ni6_y_dq2, n5_x_dq2_8);
+    let n5_x_dq2_10 = kernel::mul_addf(L5, u5_zy_dq2_2, -n5_x_dq2_9);
+    let n5_x_dq2 = kernel::mul_addf(s6, ni6_x_dq2, n5_x_dq2_10);
+    let vd6_y_dq2_2 = kernel::mul_addf(L5, u5_zy_dq2, vd4_y_dq2);
+    let vd6_y_dq2_3 = s6 * vd6_y_dq2_2;
+    let vd6_y_dq2 = kernel::mul_addf(c6, vd6_y_dq2_1, -vd6_y_dq2_3);
+    let dtau6_dq2 = kernel::mul_addf(MX6, vd6_y_dq2, dtau6_dq2_6);
+    let n5_y_dq2 = ni5_y_dq2 - dtau6_dq2;
+    let dtau4_dq2_5 = kernel::mul_addf(c5, n5_y_dq2, dtau4_dq2_4);
+    let dtau4_dq2 = kernel::mul_addf(s5, n5_x_dq2, dtau4_dq2_5);
+    let n4_x_dq2_1 = w4_y * ni4_y_dq2_1;
+    let n4_x_dq2_2 = kernel::mul_addf(-vd5_x_1, w4_y_dq2, n4_x_dq2_1);
+    let n4_x_dq2_3 = kernel::mul_addf(XX4R, wd4_x_dq2, n4_x_dq2_2);
+    let n4_x_dq2_4 = kernel::mul_addf(MY4R, vd4_z_dq2, -n4_x_dq2_3);
+    let n4_x_dq2_5 = kernel::mul_addf(s5, n5_y_dq2, n4_x_dq2_4);
+    let n4_x_dq2 = kernel::mul_addf(c5, n5_x_dq2, -n4_x_dq2_5);
+    let n3_x_dq2 = kernel::mul_addf(c4, n4_x_dq2, -vd4_y_dq2_5);
+    let n4_x_dq3_3 = kernel::mul_addf(-MY4R, vd4_z_dq3, n4_x_dq2_3);
+    let n3_y_dq2_1 = w3_y * XX3R;
+    let n3_y_dq2_4 = kernel::mul_addf(w3_z, n3_y_dq2_1, n3_y_dq2_3);
+    let n3_y_dq2_5 = kernel::mul_addf(D4, f3_z_dq2_2, -n3_y_dq2_4);
+    let n3_y_dq2 = dtau4_dq2 + n3_y_dq2_5;
+    let n3_y_dq2_2 = w3_z * n3_y_dq2_1;
+    let vd4_x_dq3_1 = kernel::mul_addf(-D4, f3_z_dq2_2, n3_y_dq2_2);
+    let u4_zy_dq2_1 = w3_y * n3_y_dq2_1;
+    let u4_zy_dq2_2 = kernel::mul_addf(-w3_x, n3_y_1, u4_zy_dq2_1);
+    let u4_zy_dq2_3 = kernel::mul_addf(MX3R, vd3_y_dq2, u4_zy_dq2_2);
+    let u4_zy_dq2_4 = kernel::mul_addf(MY3R, vd3_x_dq2, -u4_zy_dq2_3);
+    let u4_zy_dq2_5 = kernel::mul_addf(c4, n4_y_dq2, u4_zy_dq2_4);
+    let u4_zy_dq2_6 = kernel::mul_addf(s4, n4_x_dq2, -u4_zy_dq2_5);
+    let dtau3_dq3_1 = kernel::mul_addf(vd3_x, MX3R, u4_zy_dq2_2);
+    let dtau3_dq3_2 = kernel::mul_addf(MY3R, vd3_y, dtau3_dq3_1);
+    let ni2_x_dq2 = XX2R * wd2_y;
+    let n2_x_dq2_1 = kernel::mul_addf(-c3, n3_y_dq2, ni2_x_dq2);
+    let n2_x_dq2 = kernel::mul_addf(s3, n3_x_dq2, -n2_x_dq2_1);
+    let ni2_y_dq2_1 = kernel::mul_addf(s2, n2_x_dq2, -wd6_x_dq2_1);
+    let ni2_y_dq2_2 = L2 * f3_z_dq2;
+    let ni2_y_dq2_3 = w2_y * XX2R;
+    let dtau2_dq2_4 = kernel::mul_addf(-w2_y, ni2_y_dq2_3, dtau2_dq2_3);
+    let dtau2_dq2_5 = kernel::mul_addf(XZ2R, wd2_y, dtau2_dq2_4);
+    let ni2_y_dq2 = qd2 * ni2_y_dq2_3;
+    let n2_y_dq2_1 = kernel::mul_addf(-L2, f3_z_dq2, ni2_y_dq2);
+    let n2_y_dq2_2 = kernel::mul_addf(s3, n3_y_dq2, -n2_y_dq2_1);
+    let n2_y_dq2 = kernel::mul_addf(c3, n3_x_dq2, -n2_y_dq2_2);
+    let dtau1_dq2 = kernel::mul_addf(c2, n2_y_dq2, -ni2_y_dq2_1);
+    let dtau1_dq3_1 = L1X * f3_z_dq2;
+    let dtau2_dq2_6 = kernel::mul_addf(w2_x, n2_y_2, dtau2_dq2_5);
+    let u5_zx_1 = kernel::mul_addf(-L5, u5_xy_dq5, vd5_y);
+    let u5_zx = kernel::mul_addf(-w5_x, w5_z, wd5_y);
+    let vd6_y_dq5_1 = L5 * u5_zx;
+    let vd6_y_dq5_2 = s6 * vd6_y_dq5_1;
+    let vd6_y_dq5 = kernel::mul_addf(c6, u5_zx_1, -vd6_y_dq5_2);
+    let w6_x_dq5 = w5_y * s6;
+    let w6_y_dq5_1 = XY6 * w6_x_dq5;
+    let w6_y_dq5_2 = w6_x * w6_y_dq5_1;
+    let w6_y_dq5_3 = kernel::mul_addf(wd5_x, ZZ6, -w6_y_dq5_2);
+    let w6_y_dq5_4 = kernel::mul_addf(wd6_y_1, w6_x_dq5, -w6_y_dq5_3);
+    let wd6_y_dq5_1 = w6_z * w6_y_dq5_1;
+    let wd6_y_dq5_2 = kernel::mul_addf(wd5_x, XZ6, -wd6_y_dq5_1);
+    let w6_y_dq5_5 = w5_x * XZ6;
+    let w6_y_dq5_6 = kernel::mul_addf(XX6R, w6_x_dq5, w6_y_dq5_5);
+    let w6_y_dq5 = w5_y * c6;
+    let wd6_x_dq5_1 = kernel::mul_addf(XY6, w6_y_dq5, w6_y_dq5_6);
+    let wd6_x_dq5_2 = kernel::mul_addf(w6_y, wd6_x_dq5_1, -w6_y_dq5_4);
+    let wd6_x_dq5_3 = qd6 * w6_y_dq5;
+    let wd6_x_dq5 = kernel::mul_addf(wd5_y, s6, wd6_x_dq5_3);
+    let dtau6_dq5_1 = kernel::mul_addf(XZ6, wd6_x_dq5, wd6_x_dq5_2);
+    let dtau6_dq5_2 = kernel::mul_addf(wd4_x_2, w6_y_dq5, dtau6_dq5_1);
+    let dtau6_dq5 = kernel::mul_addf(MX6, vd6_y_dq5, -dtau6_dq5_2);
+    let n5_y_dq5_1 = kernel::mul_addf(w5_y, XX5R, n5_x_1);
+    let n5_y_dq5_2 = kernel::mul_addf(-w5_z, n5_y_dq5_1, n5_x_3);
+    let n5_y_dq5_3 = kernel::mul_addf(wd5_y, XY5, n5_y_dq5_2);
+    let n5_y_dq5 = dtau6_dq5 - n5_y_dq5_3;
+    let wd6_y_dq5_3 = w5_x * ZZ6;
+    let wd6_y_dq5_4 = kernel::mul_addf(XZ6, w6_x_dq5, wd6_y_dq5_3);
+    let wd6_y_dq5_5 = kernel::mul_addf(w6_y, wd6_y_dq5_4, -wd6_y_dq5_2);
+    let wd6_y_dq5_6 = kernel::mul_addf(w5_x, wd6_y_1, -wd6_y_dq5_5);
+    let wd6_y_dq5_7 = kernel::mul_addf(wd4_x_4, w6_y_dq5, -wd6_y_dq5_6);
+    let wd6_y_dq5_8 = kernel::mul_addf(XX6R, wd6_x_dq5, -wd6_y_dq5_7);
+    let ni6_y_dq5_1 = w6_x * wd6_y_dq5_4;
+    let ni6_y_dq5_2 = kernel::mul_addf(w6_z, wd6_x_dq5_1, ni6_y_dq5_1);
+    let ni6_y_dq5_3 = kernel::mul_addf(wd4_x_4, w6_x_dq5, ni6_y_dq5_2);
+    let ni6_y_dq5_4 = kernel::mul_addf(XY6, wd6_x_dq5, ni6_y_dq5_3);
+    let ni6_y_dq5_5 = kernel::mul_addf(w5_x, wd4_x_2, -ni6_y_dq5_4);
+    let ni6_y_dq5 = kernel::mul_addf(MX6, vd6_z_dq5, -ni6_y_dq5_5);
+    let wd6_y_dq5_9 = qd6 * w6_x_dq5;
+    let wd6_y_dq5 = kernel::mul_addf(wd5_y, c6, -wd6_y_dq5_9);
+    let ni6_x_dq5 = kernel::mul_addf(XY6, wd6_y_dq5, wd6_y_dq5_8);
+    let u6_xx_dq5_1 = w6_y * w6_y_dq5;
+    let u6_xx_dq5_2 = w5_x * w6_z;
+    let u6_xx_dq5_3 = 2.0 * u6_xx_dq5_2;
+    let u6_xx_dq5 = kernel::mul_addf(2.0, u6_xx_dq5_1, -u6_xx_dq5_3);
+    let fi6_x_dq5 = MX6 * u6_xx_dq5;
+    let u6_yx_dq5_1 = w6_x * w6_y_dq5;
+    let u6_yx_dq5_2 = kernel::mul_addf(w6_y, w6_x_dq5, u6_yx_dq5_1);
+    let u6_yx_dq5 = wd5_x - u6_yx_dq5_2;
+    let fi6_y_dq5 = MX6 * u6_yx_dq5;
+    let wd6_y_dqd5 = kernel::mul_addf(-c6, qd6, w6_y_dq5);
+    let vd6_z_dq5_1 = s6 * fi6_y_dq5;
+    let vd6_z_dq5_2 = kernel::mul_addf(c6, fi6_x_dq5, -vd6_z_dq5_1);
+    let vd6_z_dq5_6 = kernel::mul_addf(L5, vd6_z_dq5_2, -vd6_z_dq5_5);
+    let f5_z_dq5 = kernel::mul_addf(MY5R, u5_zx, vd6_z_dq5_2);
+    let vd6_z_dq5_7 = kernel::mul_addf(s6, ni6_x_dq5, -vd6_z_dq5_6);
+    let n5_x_dq5 = kernel::mul_addf(c6, ni6_y_dq5, vd6_z_dq5_7);
+    let f5_x_dq5_1 = c6 * fi6_y_dq5;
+    let f5_x_dq5_2 = kernel::mul_addf(s6, fi6_x_dq5, f5_x_dq5_1);
+    let f5_x_dq5 = kernel::mul_addf(-MY5R, u5_xy_dq5, f5_x_dq5_2);
+    let n4_x_dq5_1 = c5 * n5_x_dq5;
+    let n4_x_dq5_2 = kernel::mul_addf(s5, n5_y_dq5, n4_x_dq5_1);
+    let n4_x_dq5_3 = kernel::mul_addf(s5, n5_x, -n4_x_dq5_2);
+    let n4_x_dq5 = kernel::mul_addf(c5, n5_y, n4_x_dq5_3);
+    let dtau4_dq5_1 = s5 * n5_x_dq5;
+    let dtau4_dq5_2 = kernel::mul_addf(-c5, n5_y_dq5, dtau4_dq5_1);
+    let dtau4_dq5_3 = kernel::mul_addf(c5, n5_x, dtau4_dq5_2);
+    let dtau4_dq5 = kernel::mul_addf(s5, n5_y, -dtau4_dq5_3);
+    let u6_zx_dq5_1 = c5 * f5_y;
+    let u6_zx_dq5_2 = w6_z * w6_x_dq5;
+    let u6_zx_dq5_3 = kernel::mul_addf(w5_x, w6_x, -u6_zx_dq5_2);
+    let u6_zx_dq5 = wd6_y_dq5 + u6_zx_dq5_3;
+    let f5_y_dq5 = kernel::mul_addf(-MX6, u6_zx_dq5, fi5_y_dq5);
+    let f4_x_dq5_1 = kernel::mul_addf(-s5, f5_y_dq5, u6_zx_dq5_1);
+    let f4_z_dq5_2 = kernel::mul_addf(c5, f5_y_dq5, u4_xy_1);
+    let f4_x_dq5_2 = kernel::mul_addf(c5, f5_x_dq5, f4_x_dq5_1);
+    let f4_z_dq5_3 = kernel::mul_addf(s5, f5_x_dq5, f4_z_dq5_2);
+    let f4_x_dq5 = kernel::mul_addf(s5, f5_x, f4_x_dq5_2);
+    let wd6_x_dqd5 = kernel::mul_addf(-s6, qd6, w6_x_dq5);
+    let u5_zy_dqd5_1 = kernel::mul_addf(XZ6, wd6_x_dqd5, wd6_y_dq5_3);
+    let f4_z_dq5 = kernel::mul_addf(c5, f5_x, -f4_z_dq5_3);
+    let f3_z_dq5_1 = c4 * f5_z_dq5;
+    let f3_z_dq5 = kernel::mul_addf(s4, f4_x_dq5, -f3_z_dq5_1);
+    let n3_y_dq5 = kernel::mul_addf(D4, f3_z_dq5, dtau4_dq5);
+    let f3_x_dq5_1 = s4 * f5_z_dq5;
+    let f3_x_dq5 = kernel::mul_addf(c4, f4_x_dq5, f3_x_dq5_1);
+    let dtau5_dq5_1 = w5_x * n5_y_1;
+    let dtau5_dq5_2 = kernel::mul_addf(w5_y, n5_x_1, dtau5_dq5_1);
+    let dtau5_dq5_3 = kernel::mul_addf(w5_y, n5_y_dq5_1, dtau5_dq5_2);
+    let dtau5_dq5_4 = kernel::mul_addf(w5_x, n5_y_2, -dtau5_dq5_3);
+    let dtau5_dq5_5 = kernel::mul_addf(MY5R, vd5_y, dtau5_dq5_4);
+    let dtau5_dq5_6 = kernel::mul_addf(L5, f5_x_dq5_2, dtau5_dq5_5);
+    let dtau5_dq5_7 = kernel::mul_addf(c6, ni6_x_dq5, dtau5_dq5_6);
+    let dtau5_dq5 = kernel::mul_addf(s6, ni6_y_dq5, -dtau5_dq5_7);
+    let n5_y_dqd5_1 = kernel::mul_addf(w5_x, ZZ5R, n5_y_1);
+    let n5_y_dqd5_2 = n5_y_2 - n5_y_dqd5_1;
+    let n3_x_dq5_1 = s4 * dtau5_dq5;
+    let n3_x_dq5_2 = kernel::mul_addf(-L34, f3_z_dq5, n3_x_dq5_1);
+    let n3_x_dq5 = kernel::mul_addf(c4, n4_x_dq5, n3_x_dq5_2);
+    let f4_z_dq5_1 = c4 * dtau5_dq5;
+    let dtau3_dq5_1 = kernel::mul_addf(-D4, f4_z_dq5, f4_z_dq5_1);
+    let dtau3_dq5_2 = kernel::mul_addf(L34, f3_x_dq5, -dtau3_dq5_1);
+    let dtau3_dq5 = kernel::mul_addf(s4, n4_x_dq5, dtau3_dq5_2);
+    let f2_y_dq5_1 = s3 * f4_z_dq5;
+    let f2_y_dq5 = kernel::mul_addf(c3, f3_x_dq5, f2_y_dq5_1);
+    let dtau2_dq5 = kernel::mul_addf(L2, f2_y_dq5, dtau3_dq5);
+    let n2_x_dq5_1 = c3 * n3_y_dq5;
+    let n2_x_dq5 = kernel::mul_addf(s3, n3_x_dq5, n2_x_dq5_1);
+    let n2_y_dq5_1 = L1X * f3_z_dq5;
+    let n2_y_dq5_2 = kernel::mul_addf(s2, n2_x_dq5, n2_y_dq5_1);
+    let n2_y_dq5_3 = L2 * f3_z_dq5;
+    let n2_y_dq5_4 = kernel::mul_addf(s3, n3_y_dq5, n2_y_dq5_3);
+    let n2_y_dq5 = kernel::mul_addf(c3, n3_x_dq5, -n2_y_dq5_4);
+    let dtau1_dq5 = kernel::mul_addf(c2, n2_y_dq5, -n2_y_dq5_2);
+    let vd4_x_dq3_3 = c4 * vd4_x_dq3_2;
+    let vd4_x_dq3 = kernel::mul_addf(-s4, u2_xy_dq2_4, vd4_x_dq3_3);
+    let vd4_y_dq3_1 = s4 * vd4_x_dq3_2;
+    let vd4_y_dq3 = kernel::mul_addf(c4, u2_xy_dq2_4, vd4_y_dq3_1);
+    let n5_x_dq3_1 = kernel::mul_addf(-MY5R, vd4_y_dq3, n5_x_dq2_7);
+    let n5_x_dq3_2 = kernel::mul_addf(L5, u5_zy_dq2_2, -n5_x_dq3_1);
+    let vd6_y_dq3_2 = kernel::mul_addf(L5, u5_zy_dq2, -vd4_y_dq3);
+    let vd6_y_dq3_3 = s6 * vd6_y_dq3_2;
+    let dtau4_dq3_1 = kernel::mul_addf(-MY4R, vd4_x_dq3, dtau4_dq2_3);
+    let vd6_z_dq3_1 = c5 * vd4_z_dq3;
+    let vd6_z_dq3_2 = kernel::mul_addf(s5, vd4_x_dq3, vd6_z_dq3_1);
+    let vd6_z_dq3 = kernel::mul_addf(L5, u5_yy_dq2, -vd6_z_dq3_2);
+    let ni6_y_dq3 = kernel::mul_addf(MX6, vd6_z_dq3, u2_xy_dq2_2);
+    let n5_x_dq3_3 = kernel::mul_addf(c6, ni6_y_dq3, -n5_x_dq3_2);
+    let n5_x_dq3 = kernel::mul_addf(s6, ni6_x_dq2, -n5_x_dq3_3);
+    let vd5_x_dq3_1 = s5 * vd4_z_dq3;
+    let vd5_x_dq3 = kernel::mul_addf(c5, vd4_x_dq3, -vd5_x_dq3_1);
+    let vd6_y_dq3_1 = kernel::mul_addf(L5, u5_xy_dq2, vd5_x_dq3);
+    let vd6_y_dq3 = kernel::mul_addf(c6, vd6_y_dq3_1, vd6_y_dq3_3);
+    let dtau6_dq3 = kernel::mul_addf(-MX6, vd6_y_dq3, dtau6_dq2_6);
+    let n5_y_dq3 = ni5_y_dq2 - dtau6_dq3;
+    let dtau5_dq3_3 = kernel::mul_addf(-MY5R, vd5_x_dq3, ni6_x_dq2_8);
+    let dtau5_dq3_4 = kernel::mul_addf(L5, wd4_y_dq2_2, -dtau5_dq3_3);
+    let dtau5_dq3_5 = kernel::mul_addf(s6, ni6_y_dq3, -dtau5_dq3_4);
+    let dtau5_dq3 = kernel::mul_addf(c6, ni6_x_dq2, dtau5_dq3_5);
+    let n4_y_dq3 = ni4_y_dq2 + dtau5_dq3;
+    let dtau4_dq3_2 = kernel::mul_addf(c5, n5_y_dq3, dtau4_dq3_1);
+    let n4_x_dq3_4 = kernel::mul_addf(s5, n5_y_dq3, -n4_x_dq3_3);
+    let dtau4_dq3 = kernel::mul_addf(s5, n5_x_dq3, dtau4_dq3_2);
+    let n3_y_dq3 = dtau4_dq3 - vd4_x_dq3_1;
+    let n4_x_dq3 = kernel::mul_addf(c5, n5_x_dq3, -n4_x_dq3_4);
+    let dtau5_dq3_1 = kernel::mul_addf(s3, n3_y_dq3, ni2_y_dq2_2);
+    let dtau5_dq3_2 = kernel::mul_addf(c3, n3_y, dtau5_dq3_1);
+    let n2_x_dq3_1 = kernel::mul_addf(-c3, n3_y_dq3, f3_z_3);
+    let n4_x_dq3_1 = kernel::mul_addf(s4, n4_y_dq3, vd4_y_dq2_1);
+    let n4_x_dq3_2 = kernel::mul_addf(L34, f3_z_dq2_2, -n4_x_dq3_1);
+    let dtau3_dq3_3 = kernel::mul_addf(c4, n4_y_dq3, -dtau3_dq3_2);
+    let n3_x_dq3 = kernel::mul_addf(c4, n4_x_dq3, -n4_x_dq3_2);
+    let dtau3_dq3_4 = kernel::mul_addf(s4, n4_x_dq3, -dtau3_dq3_3);
+    let n2_y_dq3_1 = kernel::mul_addf(c3, n3_x_dq3, -dtau5_dq3_2);
+    let n2_x_dq3_2 = kernel::mul_addf(s3, n3_x_dq3, -n2_x_dq3_1);
+    let n2_y_dq3 = kernel::mul_addf(s3, n3_x, n2_y_dq3_1);
+    let n2_x_dq3 = kernel::mul_addf(c3, n3_x, -n2_x_dq3_2);
+    let dtau1_dq3_2 = kernel::mul_addf(s2, n2_x_dq3, -dtau1_dq3_1);
+    let dtau1_dq3 = kernel::mul_addf(c2, n2_y_dq3, dtau1_dq3_2);
+    let w5_x_dq4 = w4_y * c5;
+    let w6_y_dq4_1 = w4_x * s6;
+    let w6_y_dq4 = kernel::mul_addf(c6, w5_x_dq4, w6_y_dq4_1);
+    let w5_y_dq4_1 = w6_y * w6_y_dq4;
+    let w5_y_dq4 = w4_y * s5;
+    let u6_xx_dq4_1 = w6_z * w5_y_dq4;
+    let u6_xx_dq4_2 = 2.0 * u6_xx_dq4_1;
+    let u6_xx_dq4 = kernel::mul_addf(2.0, w5_y_dq4_1, u6_xx_dq4_2);
+    let fi6_x_dq4 = MX6 * u6_xx_dq4;
+    let w6_x_dq4_1 = w6_x * w6_y_dq4;
+    let w6_x_dq4_2 = w4_x * c6;
+    let w6_x_dq4 = kernel::mul_addf(s6, w5_x_dq4, -w6_x_dq4_2);
+    let wd5_y_dq4_1 = kernel::mul_addf(w6_y, w6_x_dq4, w6_x_dq4_1);
+    let wd5_y_dq4_2 = qd5 * w5_x_dq4;
+    let wd5_y_dq4 = kernel::mul_addf(s5, wd4_y, wd5_y_dq4_2);
+    let u6_yx_dq4 = wd5_y_dq4 + wd5_y_dq4_1;
+    let fi6_y_dq4 = MX6 * u6_yx_dq4;
+    let u5_xy_dq4_1 = c6 * fi6_y_dq4;
+    let u5_xy_dq4_2 = kernel::mul_addf(s6, fi6_x_dq4, -u5_xy_dq4_1);
+    let u5_zy_dq4_1 = s6 * fi6_y_dq4;
+    let u5_zy_dq4_2 = kernel::mul_addf(c6, fi6_x_dq4, u5_zy_dq4_1);
+    let u5_xy_dq4_3 = w5_x * w5_y_dq4;
+    let u5_xy_dq4_4 = kernel::mul_addf(w5_y, w5_x_dq4, u5_xy_dq4_3);
+    let u5_xy_dq4 = wd4_x + u5_xy_dq4_4;
+    let f5_x_dq4 = kernel::mul_addf(MY5R, u5_xy_dq4, u5_xy_dq4_2);
+    let wd5_x_dq4_1 = qd5 * w5_y_dq4;
+    let wd5_x_dq4 = kernel::mul_addf(c5, wd4_y, -wd5_x_dq4_1);
+    let u4_zx = kernel::mul_addf(-w4_z, w4_x, wd4_y);
+    let fi4_z_dq4 = MY4R * u4_zx;
+    let wd6_y_dq4_1 = wd4_x * s6;
+    let wd6_y_dq4_2 = kernel::mul_addf(-qd6, w6_x_dq4, wd6_y_dq4_1);
+    let wd6_y_dq4 = kernel::mul_addf(c6, wd5_x_dq4, wd6_y_dq4_2);
+    let u6_zx_dq4_1 = w6_z * w6_x_dq4;
+    let u6_zx_dq4_2 = kernel::mul_addf(w6_x, w5_y_dq4, u6_zx_dq4_1);
+    let u6_zx_dq4 = wd6_y_dq4 - u6_zx_dq4_2;
+    let u5_yy_dq4_1 = w5_x * w5_x_dq4;
+    let u5_yy_dq4_2 = w4_x * w5_z;
+    let u5_yy_dq4_3 = 2.0 * u5_yy_dq4_2;
+    let u5_yy_dq4 = kernel::mul_addf(-2.0, u5_yy_dq4_1, u5_yy_dq4_3);
+    let fi5_y_dq4 = MY5R * u5_yy_dq4;
+    let f5_y_dq4 = kernel::mul_addf(MX6, u6_zx_dq4, fi5_y_dq4);
+    let f4_x_dq4_1 = kernel::mul_addf(-s5, f5_y_dq4, fi4_x_dq4);
+    let f4_z_dq4_1 = kernel::mul_addf(-c5, f5_y_dq4, fi4_z_dq4);
+    let f4_x_dq4 = kernel::mul_addf(c5, f5_x_dq4, -f4_x_dq4_1);
+    let f4_z_dq4 = kernel::mul_addf(s5, f5_x_dq4, f4_z_dq4_1);
+    let vd6_z_dq4_20 = L5 * u5_yy_dq4;
+    let vd6_z_dq4 = kernel::mul_addf(s5, vd4_y, vd6_z_dq4_20);
+    let u5_zy_dq4_3 = w5_z * w5_y_dq4;
+    let u5_zy_dq4_4 = kernel::mul_addf(w4_x, w5_y, -u5_zy_dq4_3);
+    let u5_zy_dq4 = wd5_x_dq4 - u5_zy_dq4_4;
+    let f4_y_dq4_1 = kernel::mul_addf(-MY5R, u5_zy_dq4, fi4_y_dq4);
+    let f4_y_dq4 = u5_zy_dq4_2 - f4_y_dq4_1;
+    let f3_z_dq4_2 = kernel::mul_addf(c4, f4_y_dq4, f3_z_dq4_1);
+    let f3_x_dq4_1 = kernel::mul_addf(-s4, f4_y_dq4, n4_y_1);
+    let f3_z_dq4_3 = kernel::mul_addf(s4, f4_x_dq4, -f3_z_dq4_2);
+    let f3_x_dq4_2 = kernel::mul_addf(c4, f4_x_dq4, -f3_x_dq4_1);
+    let f3_z_dq4 = kernel::mul_addf(c4, f4_x, -f3_z_dq4_3);
+    let f3_x_dq4 = kernel::mul_addf(s4, f4_x, f3_x_dq4_2);
+    let vd6_y_dq4_6 = kernel::mul_addf(-L5, u5_zy_dq4, vd4_x);
+    let vd6_y_dq4_7 = s6 * vd6_y_dq4_6;
+    let wd6_x_dq4_1 = XY6 * w6_x_dq4;
+    let wd6_x_dq4_2 = w6_z * wd6_x_dq4_1;
+    let wd6_x_dq4_3 = kernel::mul_addf(XZ6, wd5_y_dq4, wd6_x_dq4_2);
+    let dtau6_dq4_1 = w6_x * wd6_x_dq4_1;
+    let dtau6_dq4_2 = kernel::mul_addf(ZZ6, wd5_y_dq4, dtau6_dq4_1);
+    let dtau6_dq4_3 = kernel::mul_addf(wd6_y_1, w6_x_dq4, dtau6_dq4_2);
+    let wd6_x_dq4_4 = ZZ6 * w5_y_dq4;
+    let wd6_x_dq4_5 = kernel::mul_addf(XZ6, w6_x_dq4, -wd6_x_dq4_4);
+    let wd6_x_dq4_6 = kernel::mul_addf(w6_y, wd6_x_dq4_5, wd6_x_dq4_3);
+    let wd6_x_dq4_7 = kernel::mul_addf(wd6_y_1, w5_y_dq4, wd6_x_dq4_6);
+    let wd6_x_dq4_8 = kernel::mul_addf(wd4_x_4, w6_y_dq4, wd6_x_dq4_7);
+    let vd6_z_dq4_15 = w6_x * wd6_x_dq4_5;
+    let wd6_x_dq4_9 = wd4_x * c6;
+    let wd6_x_dq4_10 = kernel::mul_addf(-qd6, w6_y_dq4, wd6_x_dq4_9);
+    let wd6_x_dq4 = kernel::mul_addf(s6, wd5_x_dq4, -wd6_x_dq4_10);
+    let ni6_x_dq4_1 = kernel::mul_addf(XX6R, wd6_x_dq4, -wd6_x_dq4_8);
+    let ni6_x_dq4 = kernel::mul_addf(XY6, wd6_y_dq4, ni6_x_dq4_1);
+    let vd5_x_dq4 = c5 * vd4_y;
+    let vd6_y_dq4_5 = kernel::mul_addf(L5, u5_xy_dq4, vd5_x_dq4);
+    let vd6_y_dq4 = kernel::mul_addf(c6, vd6_y_dq4_5, vd6_y_dq4_7);
+    let vd6_z_dq4_1 = XY5 * w5_x_dq4;
+    let vd6_z_dq4_2 = w5_x * vd6_z_dq4_1;
+    let vd6_z_dq4_3 = kernel::mul_addf(wd4_x, ZZ5R, vd6_z_dq4_2);
+    let vd6_z_dq4_4 = kernel::mul_addf(n5_x_1, w5_x_dq4, vd6_z_dq4_3);
+    let u4_zy = kernel::mul_addf(w4_y, w4_z, wd4_x);
+    let f3_y_3 = kernel::mul_addf(MY4R, u4_zy, -f3_y_2);
+    let f3_y_4 = kernel::mul_addf(c5, f5_y, f3_y_3);
+    let f3_y = kernel::mul_addf(s5, f5_x, f3_y_4);
+    let f2_y_dq3_1 = c3 * f3_y;
+    let f2_y_dq3_2 = kernel::mul_addf(s3, f3_x, f2_y_dq3_1);
+    let vd6_z_dq4_5 = XX5R * w5_x_dq4;
+    let vd6_z_dq4_6 = kernel::mul_addf(-XY5, w5_y_dq4, vd6_z_dq4_5);
+    let vd6_z_dq4_7 = kernel::mul_addf(w5_y, vd6_z_dq4_6, vd6_z_dq4_4);
+    let vd6_z_dq4_8 = kernel::mul_addf(n5_y_2, w5_y_dq4, vd6_z_dq4_7);
+    let vd6_z_dq4_9 = kernel::mul_addf(MY5R, vd5_x_dq4, -vd6_z_dq4_8);
+    let vd6_z_dq4_10 = kernel::mul_addf(L5, u5_xy_dq4_2, vd6_z_dq4_9);
+    let vd6_z_dq4_11 = kernel::mul_addf(c6, ni6_x_dq4, vd6_z_dq4_10);
+    let vd6_z_dq4_12 = XZ6 * w5_y_dq4;
+    let vd6_z_dq4_13 = kernel::mul_addf(-XX6R, w6_x_dq4, vd6_z_dq4_12);
+    let vd6_z_dq4_14 = kernel::mul_addf(XY6, w6_y_dq4, -vd6_z_dq4_13);
+    let vd6_z_dq4_16 = kernel::mul_addf(w6_z, vd6_z_dq4_14, vd6_z_dq4_15);
+    let vd6_z_dq4_17 = kernel::mul_addf(wd4_x_4, w6_x_dq4, vd6_z_dq4_16);
+    let dtau6_dq4_4 = kernel::mul_addf(w6_y, vd6_z_dq4_14, -dtau6_dq4_3);
+    let vd6_z_dq4_18 = kernel::mul_addf(XY6, wd6_x_dq4, vd6_z_dq4_17);
+    let dtau6_dq4_5 = kernel::mul_addf(XZ6, wd6_x_dq4, dtau6_dq4_4);
+    let dtau6_dq4_6 = kernel::mul_addf(wd4_x_2, w6_y_dq4, dtau6_dq4_5);
+    let dtau6_dq4 = kernel::mul_addf(MX6, vd6_y_dq4, -dtau6_dq4_6);
+    let vd6_z_dq4_19 = kernel::mul_addf(wd4_x_2, w5_y_dq4, vd6_z_dq4_18);
+    let ni6_y_dq4 = kernel::mul_addf(MX6, vd6_z_dq4, -vd6_z_dq4_19);
+    let dtau5_dq4 = kernel::mul_addf(s6, ni6_y_dq4, vd6_z_dq4_11);
+    let n4_y_dq4_1 = w4_y * XX4R;
+    let n4_y_dq4_2 = kernel::mul_addf(-w4_z, n4_y_dq4_1, vd5_x_2);
+    let n4_y_dq4 = dtau5_dq4 - n4_y_dq4_2;
+    let dtau4_dq4_1 = w4_y * n4_y_dq4_1;
+    let dtau4_dq4_2 = kernel::mul_addf(-w4_x, n4_y_3, dtau4_dq4_1);
+    let dtau4_dq4_3 = kernel::mul_addf(MY4R, vd4_y, -dtau4_dq4_2);
+    let vd6_y_dq4_1 = c4 * n4_y;
+    let vd6_y_dq4_2 = kernel::mul_addf(-s4, n4_y_dq4, vd6_y_dq4_1);
+    let vd6_y_dq4_3 = kernel::mul_addf(L34, f3_z_dq4, vd6_y_dq4_2);
+    let vd6_y_dq4_4 = kernel::mul_addf(s4, n4_x, -vd6_y_dq4_3);
+    let n5_y_dq4_1 = w4_x * ZZ5R;
+    let n5_y_dq4_2 = w5_x * n5_y_dq4_1;
+    let n5_y_dq4_3 = kernel::mul_addf(-n5_x_2, w5_x_dq4, n5_y_dq4_2);
+    let n5_y_dq4_4 = kernel::mul_addf(w5_z, vd6_z_dq4_6, n5_y_dq4_3);
+    let n5_y_dq4_5 = kernel::mul_addf(w4_x, n5_y_2, -n5_y_dq4_4);
+    let n5_y_dq4_6 = kernel::mul_addf(XY5, wd5_x_dq4, n5_y_dq4_5);
+    let n5_y_dq4 = dtau6_dq4 - n5_y_dq4_6;
+    let n5_x_dq4_2 = kernel::mul_addf(s5, n5_y_dq4, -n5_x_dq4_1);
+    let dtau4_dq4_4 = kernel::mul_addf(c5, n5_y_dq4, -dtau4_dq4_3);
+    let wd5_x_dqd4 = kernel::mul_addf(c5, qd5, w5_x_dq4);
+    let n5_x_dq4_3 = w5_y * n5_y_dq4_1;
+    let n5_x_dq4_4 = kernel::mul_addf(-n5_x_2, w5_y_dq4, n5_x_dq4_3);
+    let n5_x_dq4_5 = kernel::mul_addf(w5_z, vd6_z_dq4_1, -n5_x_dq4_4);
+    let n5_x_dq4_6 = kernel::mul_addf(w4_x, n5_x_1, -n5_x_dq4_5);
+    let n5_x_dq4_7 = kernel::mul_addf(XX5R, wd5_x_dq4, -n5_x_dq4_6);
+    let n5_x_dq4_8 = kernel::mul_addf(XY5, wd5_y_dq4, -n5_x_dq4_7);
+    let n5_x_dq4_9 = kernel::mul_addf(MY5R, vd4_x, -n5_x_dq4_8);
+    let n5_x_dq4_10 = kernel::mul_addf(L5, u5_zy_dq4_2, -n5_x_dq4_9);
+    let n5_x_dq4_11 = kernel::mul_addf(s6, ni6_x_dq4, -n5_x_dq4_10);
+    let n5_x_dq4 = kernel::mul_addf(c6, ni6_y_dq4, -n5_x_dq4_11);
+    let n4_x_dq4 = kernel::mul_addf(c5, n5_x_dq4, -n5_x_dq4_2);
+    let dtau4_dq4 = kernel::mul_addf(s5, n5_x_dq4, dtau4_dq4_4);
+    let n3_x_dq4 = kernel::mul_addf(c4, n4_x_dq4, -vd6_y_dq4_4);
+    let n3_y_dq4 = kernel::mul_addf(-D4, f3_z_dq4, dtau4_dq4);
+    let wd5_y_dqd4 = kernel::mul_addf(s5, qd5, w5_y_dq4);
+    let n2_x_dq4_1 = c3 * n3_y_dq4;
+    let n2_x_dq4 = kernel::mul_addf(s3, n3_x_dq4, n2_x_dq4_1);
+    let n2_y_dq4_1 = L1X * f3_z_dq4;
+    let n2_y_dq4_2 = kernel::mul_addf(s2, n2_x_dq4, -n2_y_dq4_1);
+    let n2_y_dq4_3 = L2 * f3_z_dq4;
+    let n2_y_dq4_4 = kernel::mul_addf(s3, n3_y_dq4, -n2_y_dq4_3);
+    let n2_y_dq4 = kernel::mul_addf(c3, n3_x_dq4, -n2_y_dq4_4);
+    let dtau1_dq4 = kernel::mul_addf(c2, n2_y_dq4, -n2_y_dq4_2);
+    let ni6_x_dq6_1 = XZ6 * w6_y;
+    let ni6_x_dq6_2 = w6_y * ni6_x_dq6_1;
+    let ni6_x_dq6_3 = kernel::mul_addf(w6_z, wd4_x_1, ni6_x_dq6_2);
+    let ni6_x_dq6_4 = kernel::mul_addf(XX6R, wd6_y, -ni6_x_dq6_3);
+    let ni6_x_dq6_5 = kernel::mul_addf(w6_x, wd4_x_4, ni6_x_dq6_4);
+    let ni6_x_dq6 = kernel::mul_addf(wd6_x, XY6, -ni6_x_dq6_5);
+    let ni6_y_dq6_2 = w6_x * ni6_x_dq6_1;
+    let dtau6_dq6_1 = w6_x * wd4_x_1;
+    let dtau6_dq6_2 = kernel::mul_addf(w6_y, wd6_y_1, dtau6_dq6_1);
+    let u6_zy = kernel::mul_addf(w6_y, w6_z, wd6_x);
+    let fi6_z_dq6 = MX6 * u6_zy;
+    let ni6_y_dq6_1 = kernel::mul_addf(-w6_y, XX6R, wd6_y_1);
+    let ni6_y_dq6_3 = kernel::mul_addf(w6_z, ni6_y_dq6_1, -ni6_y_dq6_2);
+    let ni6_y_dq6_4 = kernel::mul_addf(w6_y, wd4_x_4, -ni6_y_dq6_3);
+    let ni6_y_dq6 = kernel::mul_addf(wd6_y, XY6, ni6_y_dq6_4);
+    let dtau6_dq6_3 = kernel::mul_addf(w6_y, ni6_y_dq6_1, dtau6_dq6_2);
+    let dtau6_dq6_4 = kernel::mul_addf(XZ6, wd6_y, -dtau6_dq6_3);
+    let dtau6_dq6_5 = kernel::mul_addf(w6_x, wd4_x_2, -dtau6_dq6_4);
+    let dtau6_dq6 = kernel::mul_addf(MX6, vd6_x, -dtau6_dq6_5);
+    let u6_xy_dq6_1 = c6 * ni6_y_dq6;
+    let u6_xy_dq6_2 = kernel::mul_addf(s6, ni6_x_dq6, -u6_xy_dq6_1);
+    let f5_x_dq6_1 = s6 * ni6_y_dq6;
+    let f5_x_dq6_2 = kernel::mul_addf(c6, ni6_x_dq6, f5_x_dq6_1);
+    let f5_z_dq6_1 = c6 * fi6_x_dq6;
+    let f5_z_dq6_2 = kernel::mul_addf(-s6, fi6_y_dq6, f5_z_dq6_1);
+    let f5_z_dq6_3 = kernel::mul_addf(s6, fi6_x, f5_z_dq6_2);
+    let f5_z_dq6 = kernel::mul_addf(c6, fi6_y, -f5_z_dq6_3);
+    let n5_x_dq6_1 = kernel::mul_addf(L5, f5_z_dq6, u6_xy_dq6_2);
+    let n5_x_dq6_2 = kernel::mul_addf(c6, ni6_x, -n5_x_dq6_1);
+    let n5_x_dq6 = kernel::mul_addf(s6, ni6_y, n5_x_dq6_2);
+    let f5_x_dq6_3 = s6 * fi6_x_dq6;
+    let f5_x_dq6_4 = kernel::mul_addf(c6, fi6_y_dq6, f5_x_dq6_3);
+    let f5_x_dq6_5 = kernel::mul_addf(c6, fi6_x, -f5_x_dq6_4);
+    let f5_x_dq6 = kernel::mul_addf(s6, fi6_y, f5_x_dq6_5);
+    let dtau5_dq6_1 = kernel::mul_addf(L5, f5_x_dq6, -f5_x_dq6_2);
+    let dtau5_dq6_2 = kernel::mul_addf(s6, ni6_x, -dtau5_dq6_1);
+    let dtau5_dq6 = kernel::mul_addf(c6, ni6_y, -dtau5_dq6_2);
+    let n4_x_dq6_1 = s5 * dtau6_dq6;
+    let n4_x_dq6 = kernel::mul_addf(c5, n5_x_dq6, -n4_x_dq6_1);
+    let dtau4_dq6_1 = c5 * dtau6_dq6;
+    let dtau4_dq6 = kernel::mul_addf(s5, n5_x_dq6, dtau4_dq6_1);
+    let f4_x_dq6_1 = s5 * fi6_z_dq6;
+    let f4_x_dq6 = kernel::mul_addf(c5, f5_x_dq6, -f4_x_dq6_1);
+    let f4_z_dq6_1 = c5 * fi6_z_dq6;
+    let f4_z_dq6 = kernel::mul_addf(s5, f5_x_dq6, f4_z_dq6_1);
+    let f3_z_dq6_1 = c4 * f5_z_dq6;
+    let f3_z_dq6 = kernel::mul_addf(s4, f4_x_dq6, -f3_z_dq6_1);
+    let n3_y_dq6 = kernel::mul_addf(-D4, f3_z_dq6, dtau4_dq6);
+    let f3_x_dq6_1 = s4 * f5_z_dq6;
+    let f3_x_dq6 = kernel::mul_addf(c4, f4_x_dq6, f3_x_dq6_1);
+    let n3_x_dq6_1 = L34 * f3_z_dq6;
+    let n3_x_dq6_2 = kernel::mul_addf(s4, dtau5_dq6, n3_x_dq6_1);
+    let n3_x_dq6 = kernel::mul_addf(c4, n4_x_dq6, n3_x_dq6_2);
+    let n2_x_dq6_1 = c3 * n3_y_dq6;
+    let n2_x_dq6 = kernel::mul_addf(s3, n3_x_dq6, n2_x_dq6_1);
+    let n2_y_dq6_1 = L1X * f3_z_dq6;
+    let n2_y_dq6_2 = kernel::mul_addf(s2, n2_x_dq6, -n2_y_dq6_1);
+    let n2_y_dq6_3 = L2 * f3_z_dq6;
+    let n2_y_dq6_4 = kernel::mul_addf(s3, n3_y_dq6, -n2_y_dq6_3);
+    let n2_y_dq6 = kernel::mul_addf(c3, n3_x_dq6, -n2_y_dq6_4);
+    let dtau1_dq6 = kernel::mul_addf(c2, n2_y_dq6, -n2_y_dq6_2);
+    let w3_x_dqd1_1 = s2 * s3;
+    let w3_x_dqd1 = kernel::mul_addf(-c2, c3, w3_x_dqd1_1);
+    let w4_x_dqd1 = c4 * w3_x_dqd1;
+    let w3_y_dqd1_1 = s2 * c3;
+    let w3_y_dqd1 = kernel::mul_addf(c2, s3, w3_y_dqd1_1);
+    let w5_x_dqd1_1 = s5 * w3_y_dqd1;
+    let w5_x_dqd1 = kernel::mul_addf(c5, w4_x_dqd1, w5_x_dqd1_1);
+    let w4_y_dqd1 = s4 * w3_x_dqd1;
+    let w6_y_dqd1_1 = s6 * w4_y_dqd1;
+    let w6_y_dqd1 = kernel::mul_addf(c6, w5_x_dqd1, -w6_y_dqd1_1);
+    let w5_y_dqd1_1 = w6_y * w6_y_dqd1;
+    let w5_y_dqd1_2 = c5 * w3_y_dqd1;
+    let w5_y_dqd1 = kernel::mul_addf(s5, w4_x_dqd1, -w5_y_dqd1_2);
+    let u6_xx_dqd1_1 = w6_z * w5_y_dqd1;
+    let u6_xx_dqd1_2 = 2.0 * u6_xx_dqd1_1;
+    let u6_xx_dqd1 = kernel::mul_addf(2.0, w5_y_dqd1_1, u6_xx_dqd1_2);
+    let fi6_x_dqd1 = MX6 * u6_xx_dqd1;
+    let wd2_x_dqd1 = c2 * qd2;
+    let wd2_y_dqd1_1 = s3 * wd2_x_dqd1;
+    let wd2_y_dqd1 = s2 * qd2;
+    let wd3_x_dqd1_1 = kernel::mul_addf(c3, wd2_y_dqd1, wd2_y_dqd1_1);
+    let wd3_x_dqd1 = kernel::mul_addf(qd3, w3_y_dqd1, wd3_x_dqd1_1);
+    let wd4_x_dqd1_1 = qd4 * w4_y_dqd1;
+    let wd4_x_dqd1 = kernel::mul_addf(c4, wd3_x_dqd1, -wd4_x_dqd1_1);
+    let wd3_y_dqd1_1 = c3 * wd2_x_dqd1;
+    let wd3_y_dqd1_2 = kernel::mul_addf(-s3, wd2_y_dqd1, wd3_y_dqd1_1);
+    let wd3_y_dqd1 = kernel::mul_addf(qd3, w3_x_dqd1, -wd3_y_dqd1_2);
+    let wd5_y_dqd1_1 = c5 * wd3_y_dqd1;
+    let wd5_y_dqd1_2 = kernel::mul_addf(qd5, w5_x_dqd1, wd5_y_dqd1_1);
+    let wd5_y_dqd1 = kernel::mul_addf(s5, wd4_x_dqd1, wd5_y_dqd1_2);
+    let w6_x_dqd1_1 = kernel::mul_addf(w6_x, w6_y_dqd1, wd5_y_dqd1);
+    let w6_x_dqd1_2 = c6 * w4_y_dqd1;
+    let w6_x_dqd1 = kernel::mul_addf(s6, w5_x_dqd1, w6_x_dqd1_2);
+    let u6_yx_dqd1 = kernel::mul_addf(w6_y, w6_x_dqd1, w6_x_dqd1_1);
+    let fi6_y_dqd1 = MX6 * u6_yx_dqd1;
+    let wd4_y_dqd1_1 = c6 * fi6_y_dqd1;
+    let wd4_y_dqd1_2 = kernel::mul_addf(s6, fi6_x_dqd1, -wd4_y_dqd1_1);
+    let u5_zy_dqd1_1 = s6 * fi6_y_dqd1;
+    let u5_zy_dqd1_2 = kernel::mul_addf(c6, fi6_x_dqd1, u5_zy_dqd1_1);
+    let wd4_y_dqd1_3 = qd4 * w4_x_dqd1;
+    let wd4_y_dqd1 = kernel::mul_addf(s4, wd3_x_dqd1, wd4_y_dqd1_3);
+    let u5_xy_dqd1_1 = kernel::mul_addf(-w5_x, w5_y_dqd1, wd4_y_dqd1);
+    let u5_xy_dqd1 = kernel::mul_addf(w5_y, w5_x_dqd1, -u5_xy_dqd1_1);
+    let f5_x_dqd1 = kernel::mul_addf(MY5R, u5_xy_dqd1, wd4_y_dqd1_2);
+    let wd5_x_dqd1_1 = w6_z * w6_x_dqd1;
+    let wd5_x_dqd1_2 = kernel::mul_addf(w6_x, w5_y_dqd1, wd5_x_dqd1_1);
+    let wd5_x_dqd1_3 = s5 * wd3_y_dqd1;
+    let wd5_x_dqd1_4 = kernel::mul_addf(qd5, w5_y_dqd1, wd5_x_dqd1_3);
+    let wd5_x_dqd1 = kernel::mul_addf(c5, wd4_x_dqd1, -wd5_x_dqd1_4);
+    let wd6_y_dqd1_1 = s6 * wd4_y_dqd1;
+    let wd6_y_dqd1_2 = kernel::mul_addf(qd6, w6_x_dqd1, wd6_y_dqd1_1);
+    let wd6_y_dqd1 = kernel::mul_addf(c6, wd5_x_dqd1, -wd6_y_dqd1_2);
+    let u6_zx_dqd1 = wd6_y_dqd1 - wd5_x_dqd1_2;
+    let u5_yy_dqd1_1 = w5_x * w5_x_dqd1;
+    let u5_yy_dqd1_2 = w5_z * w4_y_dqd1;
+    let u5_yy_dqd1_3 = 2.0 * u5_yy_dqd1_2;
+    let u5_yy_dqd1 = kernel::mul_addf(2.0, u5_yy_dqd1_1, u5_yy_dqd1_3);
+    let fi5_y_dqd1 = MY5R * u5_yy_dqd1;
+    let f5_y_dqd1 = kernel::mul_addf(-MX6, u6_zx_dqd1, fi5_y_dqd1);
+    let u4_xy_dqd1_1 = kernel::mul_addf(w4_x, w4_y_dqd1, wd3_y_dqd1);
+    let u4_xy_dqd1 = kernel::mul_addf(w4_y, w4_x_dqd1, u4_xy_dqd1_1);
+    let fi4_x_dqd1 = MY4R * u4_xy_dqd1;
+    let f4_x_dqd1_1 = kernel::mul_addf(-s5, f5_y_dqd1, fi4_x_dqd1);
+    let f4_x_dqd1 = kernel::mul_addf(c5, f5_x_dqd1, f4_x_dqd1_1);
+    let u5_zy_dqd1_3 = w5_z * w5_y_dqd1;
+    let u5_zy_dqd1_4 = kernel::mul_addf(w5_y, w4_y_dqd1, u5_zy_dqd1_3);
+    let u5_zy_dqd1 = wd5_x_dqd1 + u5_zy_dqd1_4;
+    let u4_yy_dqd1_1 = w4_x * w4_x_dqd1;
+    let u4_yy_dqd1_2 = w4_z * w3_y_dqd1;
+    let u4_yy_dqd1_3 = 2.0 * u4_yy_dqd1_2;
+    let u4_yy_dqd1 = kernel::mul_addf(2.0, u4_yy_dqd1_1, u4_yy_dqd1_3);
+    let fi4_y_dqd1 = MY4R * u4_yy_dqd1;
+    let f4_y_dqd1_1 = kernel::mul_addf(-MY5R, u5_zy_dqd1, fi4_y_dqd1);
+    let f4_y_dqd1 = u5_zy_dqd1_2 - f4_y_dqd1_1;
+    let wd6_x_dqd1_1 = c4 * f4_y_dqd1;
+    let wd6_x_dqd1_2 = kernel::mul_addf(s4, f4_x_dqd1, -wd6_x_dqd1_1);
+    let f3_x_dqd1_1 = s4 * f4_y_dqd1;
+    let f3_x_dqd1_2 = kernel::mul_addf(c4, f4_x_dqd1, f3_x_dqd1_1);
+    let wd6_x_dqd1_3 = c6 * wd4_y_dqd1;
+    let wd6_x_dqd1_4 = kernel::mul_addf(qd6, w6_y_dqd1, wd6_x_dqd1_3);
+    let wd6_x_dqd1 = kernel::mul_addf(s6, wd5_x_dqd1, wd6_x_dqd1_4);
+    let dtau5_dqd1_2 = ZZ5R * wd4_y_dqd1;
+    let u2_xy_dqd1_1 = ZZ6 * w5_y_dqd1;
+    let u2_xy_dqd1_2 = kernel::mul_addf(XZ6, w6_x_dqd1, -u2_xy_dqd1_1);
+    let u2_xy_dqd1_3 = w6_x * u2_xy_dqd1_2;
+    let u2_xy_dqd1_4 = kernel::mul_addf(XY6, wd6_x_dqd1, u2_xy_dqd1_3);
+    let u2_xy_dqd1_5 = XZ6 * w5_y_dqd1;
+    let u2_xy_dqd1_6 = kernel::mul_addf(-XX6R, w6_x_dqd1, u2_xy_dqd1_5);
+    let u2_xy_dqd1_7 = kernel::mul_addf(XY6, w6_y_dqd1, -u2_xy_dqd1_6);
+    let u2_xy_dqd1_8 = kernel::mul_addf(w6_z, u2_xy_dqd1_7, u2_xy_dqd1_4);
+    let u2_xy_dqd1_9 = kernel::mul_addf(wd4_x_4, w6_x_dqd1, u2_xy_dqd1_8);
+    let u2_xy_dqd1_10 = kernel::mul_addf(wd4_x_2, w5_y_dqd1, u2_xy_dqd1_9);
+    let u2_xy_dqd1_11 = c2 * w2_x;
+    let u2_xy_dqd1 = kernel::mul_addf(s2, w2_y, u2_xy_dqd1_11);
+    let vd2_y_dqd1_1 = qd1 * K7;
+    let vd2_y_dqd1 = s2 * vd2_y_dqd1_1;
+    let vd2_x_dqd1_1 = kernel::mul_addf(L2, u2_xy_dqd1, vd2_y_dqd1);
+    let vd2_x_dqd1 = c2 * vd2_y_dqd1_1;
+    let dtau2_dqd1_1 = MX2R * vd2_y_dqd1;
+    let dtau2_dqd1_2 = kernel::mul_addf(XZ2R, wd2_x_dqd1, dtau2_dqd1_1);
+    let ni2_x_dqd1 = XX2R * wd2_x_dqd1;
+    let vd2_x_dqd1_2 = c2 * w2_y;
+    let vd3_x_dqd1_1 = kernel::mul_addf(K6, vd2_x_dqd1_2, vd2_x_dqd1);
+    let vd3_x_dqd1_2 = s3 * vd3_x_dqd1_1;
+    let vd3_x_dqd1 = kernel::mul_addf(c3, vd2_x_dqd1_1, vd3_x_dqd1_2);
+    let vd3_y_dqd1_1 = c3 * vd3_x_dqd1_1;
+    let vd3_y_dqd1 = kernel::mul_addf(-s3, vd2_x_dqd1_1, vd3_y_dqd1_1);
+    let u3_xy_dqd1_1 = w3_x * w3_y_dqd1;
+    let u3_xy_dqd1 = kernel::mul_addf(w3_y, w3_x_dqd1, u3_xy_dqd1_1);
+    let u3_zx_dqd1_1 = w3_y * w3_y_dqd1;
+    let u3_zx_dqd1_2 = K5 * u3_zx_dqd1_1;
+    let u3_zx_dqd1_3 = kernel::mul_addf(-L34, u3_xy_dqd1, u3_zx_dqd1_2);
+    let u3_zx_dqd1_4 = vd3_x_dqd1 + u3_zx_dqd1_3;
+    let f3_x_dqd1_3 = K18 * u3_zx_dqd1_1;
+    let f3_x_dqd1_4 = kernel::mul_addf(-MY3R, u3_xy_dqd1, f3_x_dqd1_3);
+    let f3_x_dqd1 = f3_x_dqd1_2 + f3_x_dqd1_4;
+    let u3_zx_dqd1 = kernel::mul_addf(w3_z, w3_x_dqd1, wd3_y_dqd1);
+    let dtau4_dqd1_6 = ZZ4R * wd3_y_dqd1;
+    let vd3_z_dqd1 = K6 * wd2_y_dqd1;
+    let u3_zy_dqd1_1 = kernel::mul_addf(D4, u3_zx_dqd1, vd3_z_dqd1);
+    let f3_z_dqd1_1 = MX3R * u3_zx_dqd1;
+    let u3_zy_dqd1 = kernel::mul_addf(w3_z, w3_y_dqd1, wd3_x_dqd1);
+    let vd4_x_dqd1_1 = kernel::mul_addf(L34, u3_zy_dqd1, u3_zy_dqd1_1);
+    let f3_z_dqd1_2 = kernel::mul_addf(MY3R, u3_zy_dqd1, f3_z_dqd1_1);
+    let f3_z_dqd1 = wd6_x_dqd1_2 - f3_z_dqd1_2;
+    let vd4_x_dqd1_2 = s4 * vd4_x_dqd1_1;
+    let vd4_x_dqd1 = kernel::mul_addf(c4, u3_zx_dqd1_4, -vd4_x_dqd1_2);
+    let vd4_y_dqd1_6 = c4 * vd4_x_dqd1_1;
+    let vd4_y_dqd1 = kernel::mul_addf(s4, u3_zx_dqd1_4, vd4_y_dqd1_6);
+    let vd6_y_dqd1_1 = kernel::mul_addf(L5, u5_zy_dqd1, vd4_y_dqd1);
+    let vd6_y_dqd1_2 = s6 * vd6_y_dqd1_1;
+    let vd4_z_dqd1_1 = w3_x * w3_x_dqd1;
+    let dtau4_dqd1_2 = XX3R * w3_x_dqd1;
+    let vd4_z_dqd1_2 = K4 * vd4_z_dqd1_1;
+    let vd4_z_dqd1_3 = kernel::mul_addf(D4, u3_xy_dqd1, -vd4_z_dqd1_2);
+    let vd4_z_dqd1 = vd3_y_dqd1 - vd4_z_dqd1_3;
+    let f3_y_dqd1_1 = K19 * vd4_z_dqd1_1;
+    let f3_y_dqd1_2 = kernel::mul_addf(MX3R, u3_xy_dqd1, -f3_y_dqd1_1);
+    let vd6_z_dqd1_1 = c5 * vd4_z_dqd1;
+    let vd6_z_dqd1_2 = kernel::mul_addf(s5, vd4_x_dqd1, -vd6_z_dqd1_1);
+    let vd6_z_dqd1 = kernel::mul_addf(L5, u5_yy_dqd1, -vd6_z_dqd1_2);
+    let ni6_y_dqd1 = kernel::mul_addf(MX6, vd6_z_dqd1, u2_xy_dqd1_10);
+    let ni6_x_dqd1_1 = XY6 * w6_x_dqd1;
+    let ni6_x_dqd1_2 = XZ6 * wd5_y_dqd1;
+    let ni6_x_dqd1_3 = kernel::mul_addf(w6_z, ni6_x_dqd1_1, ni6_x_dqd1_2);
+    let ni6_x_dqd1_4 = kernel::mul_addf(w6_y, u2_xy_dqd1_2, ni6_x_dqd1_3);
+    let ni6_x_dqd1_5 = kernel::mul_addf(XX6R, wd6_x_dqd1, -ni6_x_dqd1_4);
+    let ni6_x_dqd1_6 = kernel::mul_addf(XY6, wd6_y_dqd1, ni6_x_dqd1_5);
+    let ni6_x_dqd1_7 = kernel::mul_addf(wd6_y_1, w5_y_dqd1, -ni6_x_dqd1_6);
+    let ni6_x_dqd1 = kernel::mul_addf(wd4_x_4, w6_y_dqd1, ni6_x_dqd1_7);
+    let vd5_x_dqd1_1 = s5 * vd4_z_dqd1;
+    let vd5_x_dqd1 = kernel::mul_addf(c5, vd4_x_dqd1, vd5_x_dqd1_1);
+    let vd4_y_dqd1_5 = kernel::mul_addf(L5, u5_xy_dqd1, vd5_x_dqd1);
+    let vd6_y_dqd1 = kernel::mul_addf(c6, vd4_y_dqd1_5, -vd6_y_dqd1_2);
+    let dtau5_dqd1_1 = XY5 * w5_x_dqd1;
+    let dtau5_dqd1_3 = kernel::mul_addf(-w5_x, dtau5_dqd1_1, dtau5_dqd1_2);
+    let n5_x_dqd1_6 = w5_z * dtau5_dqd1_1;
+    let dtau5_dqd1_4 = XX5R * w5_x_dqd1;
+    let dtau5_dqd1_5 = kernel::mul_addf(-XY5, w5_y_dqd1, dtau5_dqd1_4);
+    let dtau5_dqd1_6 = kernel::mul_addf(w5_y, dtau5_dqd1_5, -dtau5_dqd1_3);
+    let dtau5_dqd1_7 = kernel::mul_addf(n5_x_1, w5_x_dqd1, dtau5_dqd1_6);
+    let dtau5_dqd1_8 = kernel::mul_addf(n5_y_2, w5_y_dqd1, dtau5_dqd1_7);
+    let dtau5_dqd1_9 = kernel::mul_addf(MY5R, vd5_x_dqd1, -dtau5_dqd1_8);
+    let dtau5_dqd1_10 = kernel::mul_addf(c6, ni6_x_dqd1, -dtau5_dqd1_9);
+    let dtau5_dqd1_11 = kernel::mul_addf(s6, ni6_y_dqd1, dtau5_dqd1_10);
+    let dtau5_dqd1 = kernel::mul_addf(L5, wd4_y_dqd1_2, -dtau5_dqd1_11);
+    let n5_y_dqd1_1 = w5_z * dtau5_dqd1_5;
+    let n4_y_dqd1_1 = ZZ4R * w3_y_dqd1;
+    let n4_y_dqd1_2 = XX4R * w4_x_dqd1;
+    let dtau4_dqd1_7 = kernel::mul_addf(w4_y, n4_y_dqd1_2, dtau4_dqd1_6);
+    let n4_y_dqd1_3 = w4_z * n4_y_dqd1_2;
+    let n4_y_dqd1_4 = kernel::mul_addf(-w4_x, n4_y_dqd1_1, n4_y_dqd1_3);
+    let n4_y_dqd1_5 = kernel::mul_addf(vd5_x_1, w4_x_dqd1, -n4_y_dqd1_4);
+    let n4_y_dqd1_6 = kernel::mul_addf(n4_y_3, w3_y_dqd1, -n4_y_dqd1_5);
+    let n4_y_dqd1 = dtau5_dqd1 + n4_y_dqd1_6;
+    let n5_x_dqd1_1 = w4_y * n4_y_dqd1_1;
+    let n5_x_dqd1_2 = kernel::mul_addf(vd5_x_1, w4_y_dqd1, n5_x_dqd1_1);
+    let n5_x_dqd1_3 = kernel::mul_addf(XX4R, wd4_x_dqd1, n5_x_dqd1_2);
+    let n5_x_dqd1_4 = kernel::mul_addf(MY4R, vd4_z_dqd1, -n5_x_dqd1_3);
+    let dtau4_dqd1_8 = kernel::mul_addf(n4_y_3, w4_y_dqd1, dtau4_dqd1_7);
+    let dtau4_dqd1_9 = kernel::mul_addf(MY4R, vd4_x_dqd1, -dtau4_dqd1_8);
+    let vd4_y_dqd1_1 = wd2_y_dqd1 * K9;
+    let vd4_y_dqd1_2 = kernel::mul_addf(XX3R, wd3_x_dqd1, -vd4_y_dqd1_1);
+    let vd4_y_dqd1_3 = kernel::mul_addf(s4, n4_y_dqd1, vd4_y_dqd1_2);
+    let vd4_y_dqd1_4 = kernel::mul_addf(L34, wd6_x_dqd1_2, vd4_y_dqd1_3);
+    let dtau6_dqd1_1 = ZZ6 * wd5_y_dqd1;
+    let dtau6_dqd1_2 = kernel::mul_addf(w6_x, ni6_x_dqd1_1, dtau6_dqd1_1);
+    let dtau6_dqd1_3 = kernel::mul_addf(XZ6, wd6_x_dqd1, -dtau6_dqd1_2);
+    let dtau6_dqd1_4 = kernel::mul_addf(w6_y, u2_xy_dqd1_7, dtau6_dqd1_3);
+    let dtau6_dqd1_5 = kernel::mul_addf(wd6_y_1, w6_x_dqd1, -dtau6_dqd1_4);
+    let dtau6_dqd1_6 = kernel::mul_addf(wd4_x_2, w6_y_dqd1, -dtau6_dqd1_5);
+    let dtau6_dqd1 = kernel::mul_addf(MX6, vd6_y_dqd1, -dtau6_dqd1_6);
+    let n5_y_dqd1_2 = ZZ5R * w4_y_dqd1;
+    let n5_y_dqd1_3 = kernel::mul_addf(-w5_x, n5_y_dqd1_2, n5_y_dqd1_1);
+    let n5_y_dqd1_4 = kernel::mul_addf(n5_x_2, w5_x_dqd1, -n5_y_dqd1_3);
+    let n5_x_dqd1_7 = kernel::mul_addf(w5_y, n5_y_dqd1_2, n5_x_dqd1_6);
+    let n5_x_dqd1_8 = kernel::mul_addf(n5_x_2, w5_y_dqd1, n5_x_dqd1_7);
+    let n5_y_dqd1_5 = kernel::mul_addf(XY5, wd5_x_dqd1, n5_y_dqd1_4);
+    let n5_x_dqd1_9 = kernel::mul_addf(XX5R, wd5_x_dqd1, n5_x_dqd1_8);
+    let n5_x_dqd1_10 = kernel::mul_addf(XY5, wd5_y_dqd1, -n5_x_dqd1_9);
+    let n5_y_dqd1_6 = kernel::mul_addf(n5_y_2, w4_y_dqd1, -n5_y_dqd1_5);
+    let n5_y_dqd1 = dtau6_dqd1 + n5_y_dqd1_6;
+    let n5_x_dqd1_5 = kernel::mul_addf(s5, n5_y_dqd1, -n5_x_dqd1_4);
+    let dtau4_dqd1_10 = kernel::mul_addf(c5, n5_y_dqd1, -dtau4_dqd1_9);
+    let n5_x_dqd1_11 = kernel::mul_addf(n5_x_1, w4_y_dqd1, -n5_x_dqd1_10);
+    let n5_x_dqd1_12 = kernel::mul_addf(MY5R, vd4_y_dqd1, -n5_x_dqd1_11);
+    let n5_x_dqd1_13 = kernel::mul_addf(s6, ni6_x_dqd1, n5_x_dqd1_12);
+    let n5_x_dqd1_14 = kernel::mul_addf(c6, ni6_y_dqd1, -n5_x_dqd1_13);
+    let n5_x_dqd1 = kernel::mul_addf(L5, u5_zy_dqd1_2, -n5_x_dqd1_14);
+    let n4_x_dqd1 = kernel::mul_addf(c5, n5_x_dqd1, -n5_x_dqd1_5);
+    let dtau4_dqd1 = kernel::mul_addf(s5, n5_x_dqd1, dtau4_dqd1_10);
+    let n3_x_dqd1 = kernel::mul_addf(c4, n4_x_dqd1, -vd4_y_dqd1_4);
+    let dtau4_dqd1_1 = kernel::mul_addf(-s3, n3_x_dqd1, ni2_x_dqd1);
+    let u4_zy_dqd1_1 = w4_z * w4_y_dqd1;
+    let u4_zy_dqd1_2 = kernel::mul_addf(w4_y, w3_y_dqd1, u4_zy_dqd1_1);
+    let u4_zy_dqd1 = wd4_x_dqd1 + u4_zy_dqd1_2;
+    let fi4_z_dqd1 = MY4R * u4_zy_dqd1;
+    let f4_z_dqd1_1 = kernel::mul_addf(c5, f5_y_dqd1, fi4_z_dqd1);
+    let f4_z_dqd1 = kernel::mul_addf(s5, f5_x_dqd1, f4_z_dqd1_1);
+    let f3_y_dqd1 = f4_z_dqd1 - f3_y_dqd1_2;
+    let dtau3_dqd1_1 = s3 * f3_y_dqd1;
+    let dtau3_dqd1_2 = kernel::mul_addf(c3, f3_x_dqd1, -dtau3_dqd1_1);
+    let dtau4_dqd1_3 = wd2_y_dqd1 * K8;
+    let dtau4_dqd1_4 = kernel::mul_addf(w3_z, dtau4_dqd1_2, dtau4_dqd1_3);
+    let dtau4_dqd1_5 = kernel::mul_addf(D4, wd6_x_dqd1_2, -dtau4_dqd1_4);
+    let n3_y_dqd1 = dtau4_dqd1 + dtau4_dqd1_5;
+    let n2_x_dqd1 = kernel::mul_addf(c3, n3_y_dqd1, -dtau4_dqd1_1);
+    let f2_z_dqd1 = kernel::mul_addf(wd2_y_dqd1, K10, f3_z_dqd1);
+    let ni2_y_dqd1_1 = L1X * f2_z_dqd1;
+    let ni2_y_dqd1_2 = kernel::mul_addf(s2, n2_x_dqd1, ni2_y_dqd1_1);
+    let u3_xx_dqd2 = w3_z + w3_z;
+    let dtau3_dqd1_3 = w3_y * dtau4_dqd1_2;
+    let dtau3_dqd1_4 = kernel::mul_addf(n3_y_1, w3_y_dqd1, dtau3_dqd1_3);
+    let dtau3_dqd1_5 = kernel::mul_addf(MX3R, vd3_y_dqd1, -dtau3_dqd1_4);
+    let dtau3_dqd1_6 = kernel::mul_addf(MY3R, vd3_x_dqd1, -dtau3_dqd1_5);
+    let dtau3_dqd1_7 = kernel::mul_addf(D4, f4_z_dqd1, -dtau3_dqd1_6);
+    let dtau3_dqd1_8 = kernel::mul_addf(c4, n4_y_dqd1, -dtau3_dqd1_7);
+    let dtau3_dqd1_9 = kernel::mul_addf(L34, f3_x_dqd1_2, dtau3_dqd1_8);
+    let dtau3_dqd1 = kernel::mul_addf(s4, n4_x_dqd1, dtau3_dqd1_9);
+    let ni2_y_dqd1_3 = s2 * XX2R;
+    let dtau2_dqd1_3 = kernel::mul_addf(w2_y, ni2_y_dqd1_3, -dtau2_dqd1_2);
+    let dtau2_dqd1_4 = kernel::mul_addf(c2, n2_y_2, dtau2_dqd1_3);
+    let dtau2_dqd1_5 = dtau3_dqd1 + dtau2_dqd1_4;
+    let dtau2_dqd1 = kernel::mul_addf(L2, dtau3_dqd1_2, dtau2_dqd1_5);
+    let ni2_y_dqd1 = qd2 * ni2_y_dqd1_3;
+    let n2_y_dqd1_1 = kernel::mul_addf(-L2, f3_z_dqd1, ni2_y_dqd1);
+    let n2_y_dqd1_2 = kernel::mul_addf(c3, n3_x_dqd1, n2_y_dqd1_1);
+    let n2_y_dqd1 = kernel::mul_addf(s3, n3_y_dqd1, -n2_y_dqd1_2);
+    let dtau1_dqd1 = kernel::mul_addf(c2, n2_y_dqd1, ni2_y_dqd1_2);
+    let ni2_x_dqd2 = w2_y * K20;
+    let w5_y_dqd2 = s4 * s5;
+    let w5_x_dqd2 = s4 * c5;
+    let w6_x_dqd2_1 = c4 * c6;
+    let w6_x_dqd2 = kernel::mul_addf(s6, w5_x_dqd2, -w6_x_dqd2_1);
+    let wd5_x_dqd2_1 = qd5 * w5_y_dqd2;
+    let wd5_x_dqd2_2 = kernel::mul_addf(w3_x, s5, wd5_x_dqd2_1);
+    let wd5_x_dqd2 = kernel::mul_addf(c5, wd4_x_dqd2, -wd5_x_dqd2_2);
+    let wd4_y_dqd2 = kernel::mul_addf(s4, qd4, w4_y_dq2);
+    let u4_zy_dq2_9 = w4_z * w4_y_dq2;
+    let u4_zy_dq2_10 = kernel::mul_addf(w3_x, w4_y, -u4_zy_dq2_9);
+    let u4_zy_dq2 = wd4_x_dq2 + u4_zy_dq2_10;
+    let fi4_z_dq2 = MY4R * u4_zy_dq2;
+    let f4_z_dq2_1 = kernel::mul_addf(-c5, f5_y_dq2, fi4_z_dq2);
+    let f4_z_dq2 = kernel::mul_addf(s5, f5_x_dq2, -f4_z_dq2_1);
+    let w6_y_dqd2_1 = c4 * s6;
+    let w6_y_dqd2 = kernel::mul_addf(c6, w5_x_dqd2, w6_y_dqd2_1);
+    let wd6_x_dqd2_1 = qd6 * w6_y_dqd2;
+    let wd6_x_dqd2_2 = kernel::mul_addf(c6, wd4_y_dqd2, wd6_x_dqd2_1);
+    let wd6_x_dqd2 = kernel::mul_addf(s6, wd5_x_dqd2, wd6_x_dqd2_2);
+    let u5_yy_dqd2_1 = XZ6 * w5_y_dqd2;
+    let u5_yy_dqd2_2 = kernel::mul_addf(-XX6R, w6_x_dqd2, u5_yy_dqd2_1);
+    let u5_yy_dqd2_3 = kernel::mul_addf(XY6, w6_y_dqd2, -u5_yy_dqd2_2);
+    let u5_yy_dqd2_4 = w6_z * u5_yy_dqd2_3;
+    let u5_yy_dqd2_5 = kernel::mul_addf(XY6, wd6_x_dqd2, u5_yy_dqd2_4);
+    let u5_yy_dqd2_6 = ZZ6 * w5_y_dqd2;
+    let u5_yy_dqd2_7 = kernel::mul_addf(XZ6, w6_x_dqd2, -u5_yy_dqd2_6);
+    let u5_yy_dqd2_8 = kernel::mul_addf(w6_x, u5_yy_dqd2_7, u5_yy_dqd2_5);
+    let u5_yy_dqd2_9 = kernel::mul_addf(wd4_x_4, w6_x_dqd2, u5_yy_dqd2_8);
+    let u5_yy_dqd2_10 = kernel::mul_addf(wd4_x_2, w5_y_dqd2, u5_yy_dqd2_9);
+    let u5_yy_dqd2_11 = w5_x * w5_x_dqd2;
+    let u5_yy_dqd2_12 = c4 * w5_z;
+    let u5_yy_dqd2_13 = 2.0 * u5_yy_dqd2_12;
+    let u5_yy_dqd2 = kernel::mul_addf(-2.0, u5_yy_dqd2_11, u5_yy_dqd2_13);
+    let u3_zx_dqd2 = w3_x + w3_x;
+    let u3_zy_dqd2_1 = D4 * u3_zx_dqd2;
+    let f3_z_dqd2_1 = MX3R * u3_zx_dqd2;
+    let u3_zy_dqd2 = w3_y + w3_y;
+    let vd3_x_dqd2_1 = kernel::mul_addf(L34, u3_zy_dqd2, u3_zy_dqd2_1);
+    let f3_z_dqd2_2 = kernel::mul_addf(MY3R, u3_zy_dqd2, f3_z_dqd2_1);
+    let vd3_x_dqd2_2 = kernel::mul_addf(w2_x, K6, vd3_x_dqd2_1);
+    let vd3_x_dqd2_3 = qd2 * K6;
+    let vd3_x_dqd2 = s3 * vd3_x_dqd2_3;
+    let vd3_y_dqd2 = c3 * vd3_x_dqd2_3;
+    let vd4_x_dqd2_1 = D4 * u3_xx_dqd2;
+    let vd4_x_dqd2_2 = vd3_x_dqd2 + vd4_x_dqd2_1;
+    let vd4_x_dqd2_3 = c4 * vd4_x_dqd2_2;
+    let vd4_x_dqd2 = kernel::mul_addf(-s4, vd3_x_dqd2_2, vd4_x_dqd2_3);
+    let vd4_y_dqd2_6 = s4 * vd4_x_dqd2_2;
+    let vd4_y_dqd2 = kernel::mul_addf(c4, vd3_x_dqd2_2, vd4_y_dqd2_6);
+    let vd4_z_dqd2_1 = L34 * u3_xx_dqd2;
+    let vd4_z_dqd2 = vd3_y_dqd2 + vd4_z_dqd2_1;
+    let dtau3_dqd2_1 = MX3R * vd3_y_dqd2;
+    let dtau3_dqd2_2 = kernel::mul_addf(-MY3R, vd3_x_dqd2, dtau3_dqd2_1);
+    let vd6_z_dqd2_1 = c5 * vd4_z_dqd2;
+    let vd6_z_dqd2_2 = kernel::mul_addf(s5, vd4_x_dqd2, -vd6_z_dqd2_1);
+    let vd6_z_dqd2 = kernel::mul_addf(L5, u5_yy_dqd2, vd6_z_dqd2_2);
+    let ni6_y_dqd2 = kernel::mul_addf(MX6, vd6_z_dqd2, -u5_yy_dqd2_10);
+    let wd5_y_dqd2_1 = XY5 * w5_x_dqd2;
+    let wd5_y_dqd2_2 = w5_z * wd5_y_dqd2_1;
+    let wd5_y_dqd2_3 = kernel::mul_addf(XX5R, wd5_x_dqd2, wd5_y_dqd2_2);
+    let wd5_y_dqd2_4 = qd5 * w5_x_dqd2;
+    let wd5_y_dqd2_5 = kernel::mul_addf(w3_x, c5, wd5_y_dqd2_4);
+    let wd5_y_dqd2 = kernel::mul_addf(s5, wd4_x_dqd2, wd5_y_dqd2_5);
+    let vd4_y_dqd2_1 = kernel::mul_addf(XY5, wd5_y_dqd2, -wd5_y_dqd2_3);
+    let vd4_y_dqd2_2 = c4 * ZZ5R;
+    let vd4_y_dqd2_3 = kernel::mul_addf(w5_y, vd4_y_dqd2_2, vd4_y_dqd2_1);
+    let vd4_y_dqd2_4 = kernel::mul_addf(n5_x_2, w5_y_dqd2, -vd4_y_dqd2_3);
+    let vd4_y_dqd2_5 = kernel::mul_addf(c4, n5_x_1, -vd4_y_dqd2_4);
+    let wd6_y_dqd2_1 = kernel::mul_addf(MY5R, vd4_y_dqd2, vd4_y_dqd2_5);
+    let wd6_y_dqd2_2 = kernel::mul_addf(c6, ni6_y_dqd2, wd6_y_dqd2_1);
+    let wd6_y_dqd2_3 = XY6 * w6_x_dqd2;
+    let wd6_y_dqd2_4 = XZ6 * wd5_y_dqd2;
+    let wd6_y_dqd2_5 = kernel::mul_addf(w6_z, wd6_y_dqd2_3, wd6_y_dqd2_4);
+    let wd6_y_dqd2_6 = kernel::mul_addf(XX6R, wd6_x_dqd2, -wd6_y_dqd2_5);
+    let wd6_y_dqd2_7 = qd6 * w6_x_dqd2;
+    let wd6_y_dqd2_8 = kernel::mul_addf(s6, wd4_y_dqd2, wd6_y_dqd2_7);
+    let wd6_y_dqd2 = kernel::mul_addf(c6, wd5_x_dqd2, -wd6_y_dqd2_8);
+    let ni6_x_dqd2_1 = kernel::mul_addf(XY6, wd6_y_dqd2, wd6_y_dqd2_6);
+    let ni6_x_dqd2_2 = kernel::mul_addf(w6_y, u5_yy_dqd2_7, -ni6_x_dqd2_1);
+    let ni6_x_dqd2_3 = kernel::mul_addf(wd6_y_1, w5_y_dqd2, ni6_x_dqd2_2);
+    let ni6_x_dqd2 = kernel::mul_addf(wd4_x_4, w6_y_dqd2, ni6_x_dqd2_3);
+    let u6_xx_dqd2_1 = kernel::mul_addf(s6, ni6_x_dqd2, wd6_y_dqd2_2);
+    let u6_zx_dqd2_1 = kernel::mul_addf(-w6_z, w6_x_dqd2, wd6_y_dqd2);
+    let u6_zx_dqd2 = kernel::mul_addf(w6_x, w5_y_dqd2, -u6_zx_dqd2_1);
+    let u6_xx_dqd2_2 = w6_y * w6_y_dqd2;
+    let u6_xx_dqd2_3 = w6_z * w5_y_dqd2;
+    let u6_xx_dqd2_4 = 2.0 * u6_xx_dqd2_3;
+    let u6_xx_dqd2 = kernel::mul_addf(2.0, u6_xx_dqd2_2, u6_xx_dqd2_4);
+    let fi6_x_dqd2 = MX6 * u6_xx_dqd2;
+    let u6_yx_dqd2_1 = kernel::mul_addf(w6_x, w6_y_dqd2, wd5_y_dqd2);
+    let u6_yx_dqd2 = kernel::mul_addf(w6_y, w6_x_dqd2, u6_yx_dqd2_1);
+    let fi6_y_dqd2 = MX6 * u6_yx_dqd2;
+    let dtau6_dqd2_1 = ZZ6 * wd5_y_dqd2;
+    let dtau6_dqd2_2 = kernel::mul_addf(XZ6, wd6_x_dqd2, -dtau6_dqd2_1);
+    let dtau6_dqd2_3 = kernel::mul_addf(w6_x, wd6_y_dqd2_3, -dtau6_dqd2_2);
+    let dtau6_dqd2_4 = kernel::mul_addf(w6_y, u5_yy_dqd2_3, -dtau6_dqd2_3);
+    let dtau6_dqd2_5 = kernel::mul_addf(wd6_y_1, w6_x_dqd2, -dtau6_dqd2_4);
+    let dtau6_dqd2_6 = kernel::mul_addf(wd4_x_2, w6_y_dqd2, -dtau6_dqd2_5);
+    let n5_x_dqd2_1 = s6 * fi6_y_dqd2;
+    let n5_x_dqd2_2 = kernel::mul_addf(c6, fi6_x_dqd2, n5_x_dqd2_1);
+    let n5_x_dqd2 = kernel::mul_addf(L5, n5_x_dqd2_2, u6_xx_dqd2_1);
+    let dtau5_dqd2_9 = c6 * fi6_y_dqd2;
+    let dtau5_dqd2_10 = kernel::mul_addf(s6, fi6_x_dqd2, -dtau5_dqd2_9);
+    let u5_xy_dqd2_1 = kernel::mul_addf(-w5_x, w5_y_dqd2, wd4_y_dqd2);
+    let u5_xy_dqd2 = kernel::mul_addf(w5_y, w5_x_dqd2, -u5_xy_dqd2_1);
+    let dtau5_dqd2_1 = ZZ5R * wd4_y_dqd2;
+    let dtau5_dqd2_2 = kernel::mul_addf(-w5_x, wd5_y_dqd2_1, dtau5_dqd2_1);
+    let vd5_x_dqd2_1 = s5 * vd4_z_dqd2;
+    let vd5_x_dqd2 = kernel::mul_addf(c5, vd4_x_dqd2, vd5_x_dqd2_1);
+    let u5_zy_dqd2_1 = kernel::mul_addf(L5, u5_xy_dqd2, vd5_x_dqd2);
+    let u5_zy_dqd2_2 = kernel::mul_addf(w5_z, w5_y_dqd2, wd5_x_dqd2);
+    let u5_zy_dqd2 = kernel::mul_addf(c4, w5_y, -u5_zy_dqd2_2);
+    let vd6_y_dqd2_1 = kernel::mul_addf(-L5, u5_zy_dqd2, vd4_y_dqd2);
+    let vd6_y_dqd2_2 = s6 * vd6_y_dqd2_1;
+    let vd6_y_dqd2 = kernel::mul_addf(c6, u5_zy_dqd2_1, -vd6_y_dqd2_2);
+    let dtau6_dqd2 = kernel::mul_addf(MX6, vd6_y_dqd2, -dtau6_dqd2_6);
+    let ni5_y_dqd2_1 = XX5R * w5_x_dqd2;
+    let ni5_y_dqd2_2 = kernel::mul_addf(-XY5, w5_y_dqd2, ni5_y_dqd2_1);
+    let dtau5_dqd2_3 = kernel::mul_addf(w5_y, ni5_y_dqd2_2, -dtau5_dqd2_2);
+    let ni5_y_dqd2_3 = w5_z * ni5_y_dqd2_2;
+    let ni5_y_dqd2_4 = kernel::mul_addf(XY5, wd5_x_dqd2, -ni5_y_dqd2_3);
+    let ni5_y_dqd2_5 = kernel::mul_addf(w5_x, vd4_y_dqd2_2, -ni5_y_dqd2_4);
+    let ni5_y_dqd2_6 = kernel::mul_addf(n5_x_2, w5_x_dqd2, -ni5_y_dqd2_5);
+    let dtau5_dqd2_4 = kernel::mul_addf(n5_x_1, w5_x_dqd2, dtau5_dqd2_3);
+    let dtau5_dqd2_5 = kernel::mul_addf(n5_y_2, w5_y_dqd2, dtau5_dqd2_4);
+    let ni5_y_dqd2 = kernel::mul_addf(c4, n5_y_2, ni5_y_dqd2_6);
+    let n5_y_dqd2 = ni5_y_dqd2 - dtau6_dqd2;
+    let dtau5_dqd2_6 = kernel::mul_addf(MY5R, vd5_x_dqd2, -dtau5_dqd2_5);
+    let dtau5_dqd2_7 = kernel::mul_addf(s6, ni6_y_dqd2, dtau5_dqd2_6);
+    let dtau5_dqd2_8 = kernel::mul_addf(c6, ni6_x_dqd2, -dtau5_dqd2_7);
+    let dtau5_dqd2 = kernel::mul_addf(L5, dtau5_dqd2_10, -dtau5_dqd2_8);
+    let n4_x_dqd2_1 = XX4R * wd4_x_dqd2;
+    let n4_x_dqd2_2 = kernel::mul_addf(-c4, vd5_x_1, n4_x_dqd2_1);
+    let n4_x_dqd2_3 = kernel::mul_addf(MY4R, vd4_z_dqd2, -n4_x_dqd2_2);
+    let n4_x_dqd2_4 = kernel::mul_addf(s5, n5_y_dqd2, n4_x_dqd2_3);
+    let n4_x_dqd2 = kernel::mul_addf(c5, n5_x_dqd2, n4_x_dqd2_4);
+    let n4_x_dqd3_1 = kernel::mul_addf(-u3_xx_dqd2, K21, n4_x_dqd2_2);
+    let u4_zy_dqd2 = kernel::mul_addf(-c4, w4_z, wd4_x_dqd2);
+    let fi4_z_dqd2 = MY4R * u4_zy_dqd2;
+    let ni4_y_dqd2_1 = s4 * XX4R;
+    let dtau4_dqd2_1 = kernel::mul_addf(w4_y, ni4_y_dqd2_1, ni4_y_dq2_1);
+    let dtau4_dqd2_2 = kernel::mul_addf(c4, n4_y_3, -dtau4_dqd2_1);
+    let ni4_y_dqd2_2 = w4_z * ni4_y_dqd2_1;
+    let ni4_y_dqd2 = kernel::mul_addf(-s4, vd5_x_1, ni4_y_dqd2_2);
+    let n4_y_dqd2 = ni4_y_dqd2 + dtau5_dqd2;
+    let dtau4_dqd2_3 = kernel::mul_addf(MY4R, vd4_x_dqd2, dtau4_dqd2_2);
+    let dtau4_dqd2_4 = kernel::mul_addf(c5, n5_y_dqd2, dtau4_dqd2_3);
+    let dtau4_dqd2 = kernel::mul_addf(s5, n5_x_dqd2, -dtau4_dqd2_4);
+    let u4_xx_dqd4 = w4_z + w4_z;
+    let fi4_y_dqd4 = MY4R * u4_xx_dqd4;
+    let dtau3_dqd2_3 = kernel::mul_addf(c4, n4_y_dqd2, -dtau3_dqd2_2);
+    let dtau3_dqd2_4 = kernel::mul_addf(s4, n4_x_dqd2, dtau3_dqd2_3);
+    let f5_x_dqd2_1 = w3_y * K22;
+    let f5_x_dqd2_2 = w2_x * K9;
+    let f5_x_dqd2_3 = kernel::mul_addf(-w3_y, K22, f5_x_dqd2_2);
+    let f5_x_dqd2_4 = kernel::mul_addf(s4, n4_y_dqd2, -f5_x_dqd2_3);
+    let f5_x_dqd2_5 = kernel::mul_addf(c4, n4_x_dqd2, -f5_x_dqd2_4);
+    let f5_x_dqd2 = kernel::mul_addf(MY5R, u5_xy_dqd2, dtau5_dqd2_10);
+    let fi5_y_dqd2 = MY5R * u5_yy_dqd2;
+    let f5_y_dqd2 = kernel::mul_addf(-MX6, u6_zx_dqd2, fi5_y_dqd2);
+    let f4_z_dqd2_1 = kernel::mul_addf(-c5, f5_y_dqd2, fi4_z_dqd2);
+    let f4_z_dqd2 = kernel::mul_addf(s5, f5_x_dqd2, f4_z_dqd2_1);
+    let u4_xy_dqd2_1 = kernel::mul_addf(-c4, w4_x, w3_x);
+    let u4_xy_dqd2 = kernel::mul_addf(s4, w4_y, u4_xy_dqd2_1);
+    let fi4_x_dqd2 = MY4R * u4_xy_dqd2;
+    let f4_x_dqd2_1 = kernel::mul_addf(s5, f5_y_dqd2, fi4_x_dqd2);
+    let f4_x_dqd2 = kernel::mul_addf(c5, f5_x_dqd2, f4_x_dqd2_1);
+    let fi4_y_dqd2_1 = s4 * w4_x;
+    let fi4_y_dqd2 = K13 * fi4_y_dqd2_1;
+    let f4_y_dqd2_1 = kernel::mul_addf(MY5R, u5_zy_dqd2, fi4_y_dqd2);
+    let f4_y_dqd2 = n5_x_dqd2_2 - f4_y_dqd2_1;
+    let n3_x_dqd2_1 = c4 * f4_y_dqd2;
+    let n3_x_dqd2_2 = kernel::mul_addf(s4, f4_x_dqd2, -n3_x_dqd2_1);
+    let n3_x_dqd2 = kernel::mul_addf(L34, n3_x_dqd2_2, -f5_x_dqd2_5);
+    let f3_z_dqd2 = n3_x_dqd2_2 - f3_z_dqd2_2;
+    let f3_x_dqd2_1 = s4 * f4_y_dqd2;
+    let f3_x_dqd2_2 = kernel::mul_addf(c4, f4_x_dqd2, f3_x_dqd2_1);
+    let n3_y_dqd2_1 = w2_x * K8;
+    let n3_y_dqd2_2 = kernel::mul_addf(w3_x, K23, n3_y_dqd2_1);
+    let n3_y_dqd2_3 = dtau4_dqd2 - n3_y_dqd2_2;
+    let n3_y_dqd2 = kernel::mul_addf(D4, n3_x_dqd2_2, n3_y_dqd2_3);
+    let n2_x_dqd2_1 = kernel::mul_addf(-c3, n3_y_dqd2, ni2_x_dqd2);
+    let n2_y_dqd2_5 = kernel::mul_addf(s3, n3_y_dqd2, -n2_y_dqd2_4);
+    let n2_x_dqd2 = kernel::mul_addf(s3, n3_x_dqd2, n2_x_dqd2_1);
+    let f2_z_dqd2 = kernel::mul_addf(w2_x, K10, f3_z_dqd2);
+    let n2_y_dqd2_1 = L1X * f2_z_dqd2;
+    let n2_y_dqd2_2 = kernel::mul_addf(s2, n2_x_dqd2, -n2_y_dqd2_1);
+    let n2_y_dqd2_7 = kernel::mul_addf(L2, f3_z_dqd2, n2_y_dqd2_5);
+    let n2_y_dqd2 = kernel::mul_addf(c3, n3_x_dqd2, n2_y_dqd2_7);
+    let dtau1_dqd2 = kernel::mul_addf(c2, n2_y_dqd2, -n2_y_dqd2_2);
+    let n2_y_dqd2_6 = L2 * f3_z_dqd2;
+    let n2_y_dqd3_1 = L1X * f3_z_dqd2;
+    let vd4_x_dqd3_1 = c4 * vd4_x_dqd2_1;
+    let vd4_x_dqd3 = kernel::mul_addf(-s4, vd3_x_dqd2_1, vd4_x_dqd3_1);
+    let vd4_y_dqd3_1 = s4 * vd4_x_dqd2_1;
+    let vd4_y_dqd3 = kernel::mul_addf(c4, vd3_x_dqd2_1, vd4_y_dqd3_1);
+    let n5_x_dqd3_1 = kernel::mul_addf(MY5R, vd4_y_dqd3, vd4_y_dqd2_5);
+    let vd6_y_dqd3_2 = kernel::mul_addf(L5, u5_zy_dqd2, -vd4_y_dqd3);
+    let vd6_y_dqd3_3 = s6 * vd6_y_dqd3_2;
+    let dtau4_dqd3_1 = kernel::mul_addf(MY4R, vd4_x_dqd3, dtau4_dqd2_2);
+    let vd6_z_dqd3_1 = c5 * vd4_z_dqd2_1;
+    let vd6_z_dqd3_2 = kernel::mul_addf(s5, vd4_x_dqd3, -vd6_z_dqd3_1);
+    let vd6_z_dqd3 = kernel::mul_addf(L5, u5_yy_dqd2, vd6_z_dqd3_2);
+    let ni6_y_dqd3 = kernel::mul_addf(-MX6, vd6_z_dqd3, u5_yy_dqd2_10);
+    let n5_x_dqd3_2 = kernel::mul_addf(c6, ni6_y_dqd3, -n5_x_dqd3_1);
+    let n5_x_dqd3_3 = kernel::mul_addf(s6, ni6_x_dqd2, -n5_x_dqd3_2);
+    let n5_x_dqd3 = kernel::mul_addf(L5, n5_x_dqd2_2, n5_x_dqd3_3);
+    let vd5_x_dqd3_1 = s5 * vd4_z_dqd2_1;
+    let vd5_x_dqd3 = kernel::mul_addf(c5, vd4_x_dqd3, vd5_x_dqd3_1);
+    let vd6_y_dqd3_1 = kernel::mul_addf(L5, u5_xy_dqd2, vd5_x_dqd3);
+    let vd6_y_dqd3 = kernel::mul_addf(c6, vd6_y_dqd3_1, vd6_y_dqd3_3);
+    let dtau6_dqd3 = kernel::mul_addf(-MX6, vd6_y_dqd3, dtau6_dqd2_6);
+    let n5_y_dqd3 = ni5_y_dqd2 + dtau6_dqd3;
+    let dtau5_dqd3_1 = kernel::mul_addf(-MY5R, vd5_x_dqd3, dtau5_dqd2_5);
+    let dtau5_dqd3_2 = kernel::mul_addf(s6, ni6_y_dqd3, dtau5_dqd3_1);
+    let dtau5_dqd3_3 = kernel::mul_addf(c6, ni6_x_dqd2, dtau5_dqd3_2);
+    let dtau5_dqd3 = kernel::mul_addf(L5, dtau5_dqd2_10, -dtau5_dqd3_3);
+    let n4_y_dqd3 = ni4_y_dqd2 + dtau5_dqd3;
+    let n4_x_dqd3_2 = kernel::mul_addf(s5, n5_y_dqd3, -n4_x_dqd3_1);
+    let dtau4_dqd3_2 = kernel::mul_addf(c5, n5_y_dqd3, dtau4_dqd3_1);
+    let n4_x_dqd3 = kernel::mul_addf(c5, n5_x_dqd3, n4_x_dqd3_2);
+    let dtau4_dqd3 = kernel::mul_addf(s5, n5_x_dqd3, -dtau4_dqd3_2);
+    let n3_y_dqd3_1 = kernel::mul_addf(w3_x, K23, -dtau4_dqd3);
+    let n3_x_dqd3_1 = kernel::mul_addf(s4, n4_y_dqd3, f5_x_dqd2_1);
+    let n3_x_dqd3_2 = kernel::mul_addf(c4, n4_x_dqd3, -n3_x_dqd3_1);
+    let n3_x_dqd3 = kernel::mul_addf(L34, n3_x_dqd2_2, -n3_x_dqd3_2);
+    let n3_y_dqd3 = kernel::mul_addf(D4, n3_x_dqd2_2, -n3_y_dqd3_1);
+    let n2_y_dqd3_3 = kernel::mul_addf(s3, n3_y_dqd3, n2_y_dqd2_6);
+    let n2_x_dqd3_1 = c3 * n3_y_dqd3;
+    let n2_x_dqd3 = kernel::mul_addf(s3, n3_x_dqd3, -n2_x_dqd3_1);
+    let n2_y_dqd3_2 = kernel::mul_addf(s2, n2_x_dqd3, -n2_y_dqd3_1);
+    let n2_y_dqd3 = kernel::mul_addf(c3, n3_x_dqd3, n2_y_dqd3_3);
+    let dtau1_dqd3 = kernel::mul_addf(c2, n2_y_dqd3, -n2_y_dqd3_2);
+    let dtau3_dqd3_1 = c4 * n4_y_dqd3;
+    let dtau3_dqd3_2 = kernel::mul_addf(s4, n4_x_dqd3, dtau3_dqd3_1);
+    let w6_x_dqd4 = s5 * s6;
+    let w6_y_dqd4 = s5 * c6;
+    let wd6_x_dqd4_1 = qd6 * w6_y_dqd4;
+    let wd6_x_dqd4_2 = kernel::mul_addf(w4_x, c6, -wd6_x_dqd4_1);
+    let wd6_x_dqd4 = kernel::mul_addf(s6, wd5_x_dqd4, -wd6_x_dqd4_2);
+    let ni6_y_dqd4_1 = s5 * w5_x;
+    let ni6_y_dqd4_2 = c5 * XZ6;
+    let ni6_y_dqd4_3 = kernel::mul_addf(XX6R, w6_x_dqd4, ni6_y_dqd4_2);
+    let ni6_y_dqd4_4 = kernel::mul_addf(XY6, w6_y_dqd4, ni6_y_dqd4_3);
+    let ni6_y_dqd4_5 = w6_z * ni6_y_dqd4_4;
+    let ni6_y_dqd4_6 = kernel::mul_addf(ni6_y_dqd4_1, K24, ni6_y_dqd4_5);
+    let ni6_y_dqd4_7 = kernel::mul_addf(XY6, wd6_x_dqd4, ni6_y_dqd4_6);
+    let fi5_y_dqd4 = K15 * ni6_y_dqd4_1;
+    let ni6_y_dqd4_8 = c5 * ZZ6;
+    let ni6_y_dqd4_9 = kernel::mul_addf(XZ6, w6_x_dqd4, ni6_y_dqd4_8);
+    let ni6_y_dqd4_10 = kernel::mul_addf(w6_x, ni6_y_dqd4_9, ni6_y_dqd4_7);
+    let ni6_y_dqd4_11 = kernel::mul_addf(wd4_x_4, w6_x_dqd4, ni6_y_dqd4_10);
+    let ni6_y_dqd4 = kernel::mul_addf(c5, wd4_x_2, -ni6_y_dqd4_11);
+    let wd5_y_dqd4_1 = s5 * XY5;
+    let dtau5_dqd4_1 = kernel::mul_addf(w5_x, wd5_y_dqd4_1, n5_y_dq4_1);
+    let wd5_y_dqd4_2 = w5_z * wd5_y_dqd4_1;
+    let wd5_y_dqd4_3 = kernel::mul_addf(XX5R, wd5_x_dqd4, wd5_y_dqd4_2);
+    let wd6_y_dqd4_1 = kernel::mul_addf(XY5, wd5_y_dqd4, -wd5_y_dqd4_3);
+    let wd6_y_dqd4_2 = kernel::mul_addf(c5, n5_x_2, wd6_y_dqd4_1);
+    let wd6_y_dqd4_3 = kernel::mul_addf(c6, ni6_y_dqd4, wd6_y_dqd4_2);
+    let wd6_y_dqd4_4 = XY6 * w6_x_dqd4;
+    let wd6_y_dqd4_5 = XZ6 * wd5_y_dqd4;
+    let wd6_y_dqd4_6 = kernel::mul_addf(w6_z, wd6_y_dqd4_4, wd6_y_dqd4_5);
+    let wd6_y_dqd4_7 = kernel::mul_addf(XX6R, wd6_x_dqd4, -wd6_y_dqd4_6);
+    let wd6_y_dqd4_8 = qd6 * w6_x_dqd4;
+    let wd6_y_dqd4_9 = kernel::mul_addf(w4_x, s6, -wd6_y_dqd4_8);
+    let wd6_y_dqd4 = kernel::mul_addf(c6, wd5_x_dqd4, wd6_y_dqd4_9);
+    let ni6_x_dqd4_1 = kernel::mul_addf(XY6, wd6_y_dqd4, wd6_y_dqd4_7);
+    let ni6_x_dqd4_2 = kernel::mul_addf(w6_y, ni6_y_dqd4_9, -ni6_x_dqd4_1);
+    let ni6_x_dqd4_3 = kernel::mul_addf(c5, wd6_y_1, -ni6_x_dqd4_2);
+    let ni6_x_dqd4 = kernel::mul_addf(wd4_x_4, w6_y_dqd4, -ni6_x_dqd4_3);
+    let u6_xx_dqd4_1 = kernel::mul_addf(s6, ni6_x_dqd4, wd6_y_dqd4_3);
+    let u6_zx_dqd4_1 = kernel::mul_addf(-w6_z, w6_x_dqd4, wd6_y_dqd4);
+    let u6_zx_dqd4 = kernel::mul_addf(c5, w6_x, u6_zx_dqd4_1);
+    let f5_y_dqd4 = kernel::mul_addf(-MX6, u6_zx_dqd4, fi5_y_dqd4);
+    let u6_xx_dqd4_2 = w6_y * w6_y_dqd4;
+    let u6_xx_dqd4_3 = c5 * w6_z;
+    let u6_xx_dqd4_4 = 2.0 * u6_xx_dqd4_3;
+    let u6_xx_dqd4 = kernel::mul_addf(2.0, u6_xx_dqd4_2, -u6_xx_dqd4_4);
+    let fi6_x_dqd4 = MX6 * u6_xx_dqd4;
+    let u6_yx_dqd4_1 = kernel::mul_addf(w6_x, w6_y_dqd4, wd5_y_dqd4);
+    let u6_yx_dqd4 = kernel::mul_addf(w6_y, w6_x_dqd4, u6_yx_dqd4_1);
+    let fi6_y_dqd4 = MX6 * u6_yx_dqd4;
+    let u5_xy_dqd4_1 = ZZ6 * wd5_y_dqd4;
+    let u5_xy_dqd4_2 = kernel::mul_addf(XZ6, wd6_x_dqd4, -u5_xy_dqd4_1);
+    let u5_xy_dqd4_3 = kernel::mul_addf(w6_x, wd6_y_dqd4_4, -u5_xy_dqd4_2);
+    let u5_xy_dqd4_4 = kernel::mul_addf(w6_y, ni6_y_dqd4_4, -u5_xy_dqd4_3);
+    let u5_xy_dqd4_5 = kernel::mul_addf(wd6_y_1, w6_x_dqd4, -u5_xy_dqd4_4);
+    let u5_xy_dqd4_6 = kernel::mul_addf(wd4_x_2, w6_y_dqd4, -u5_xy_dqd4_5);
+    let n5_x_dqd4_1 = s6 * fi6_y_dqd4;
+    let n5_x_dqd4_2 = kernel::mul_addf(c6, fi6_x_dqd4, n5_x_dqd4_1);
+    let n5_x_dqd4 = kernel::mul_addf(L5, n5_x_dqd4_2, u6_xx_dqd4_1);
+    let dtau5_dqd4_7 = c6 * fi6_y_dqd4;
+    let dtau5_dqd4_8 = kernel::mul_addf(s6, fi6_x_dqd4, -dtau5_dqd4_7);
+    let u5_xy_dqd4_7 = kernel::mul_addf(-c5, w5_x, w4_x);
+    let u5_xy_dqd4 = kernel::mul_addf(s5, w5_y, u5_xy_dqd4_7);
+    let u6_yx_dqd5_1 = kernel::mul_addf(s6, w6_x, w5_x);
+    let u6_yx_dqd5 = kernel::mul_addf(c6, w6_y, -u6_yx_dqd5_1);
+    let fi6_y_dqd5 = MX6 * u6_yx_dqd5;
+    let u5_zy_dqd4_1 = L5 * u5_xy_dqd4;
+    let f5_x_dqd4 = kernel::mul_addf(MY5R, u5_xy_dqd4, dtau5_dqd4_8);
+    let u5_zy_dqd4 = kernel::mul_addf(-c5, w5_z, wd5_x_dqd4);
+    let f4_y_dqd4_1 = kernel::mul_addf(-MY5R, u5_zy_dqd4, fi4_y_dqd4);
+    let f4_y_dqd4 = n5_x_dqd4_2 - f4_y_dqd4_1;
+    let vd6_y_dqd4_1 = L5 * u5_zy_dqd4;
+    let vd6_y_dqd4_2 = s6 * vd6_y_dqd4_1;
+    let vd6_y_dqd4 = kernel::mul_addf(c6, u5_zy_dqd4_1, -vd6_y_dqd4_2);
+    let dtau6_dqd4 = kernel::mul_addf(MX6, vd6_y_dqd4, -u5_xy_dqd4_6);
+    let n5_y_dqd4_1 = s5 * XX5R;
+    let n5_y_dqd4_2 = kernel::mul_addf(c5, XY5, n5_y_dqd4_1);
+    let dtau5_dqd4_2 = kernel::mul_addf(w5_y, n5_y_dqd4_2, dtau5_dqd4_1);
+    let n5_y_dqd4_3 = w5_z * n5_y_dqd4_2;
+    let n5_y_dqd4_4 = kernel::mul_addf(XY5, wd5_x_dqd4, -n5_y_dqd4_3);
+    let n5_y_dqd4_5 = kernel::mul_addf(s5, n5_x_2, n5_y_dqd4_4);
+    let n5_y_dqd4 = dtau6_dqd4 - n5_y_dqd4_5;
+    let dtau5_dqd4_3 = kernel::mul_addf(s5, n5_x_1, dtau5_dqd4_2);
+    let dtau5_dqd4_4 = kernel::mul_addf(c5, n5_y_2, -dtau5_dqd4_3);
+    let dtau5_dqd4_5 = kernel::mul_addf(s6, ni6_y_dqd4, dtau5_dqd4_4);
+    let dtau5_dqd4_6 = kernel::mul_addf(c6, ni6_x_dqd4, -dtau5_dqd4_5);
+    let dtau5_dqd4 = kernel::mul_addf(L5, dtau5_dqd4_8, -dtau5_dqd4_6);
+    let n4_y_dqd4 = kernel::mul_addf(w4_x, K25, dtau5_dqd4);
+    let u5_xx_dqd5 = w5_z + w5_z;
+    let wd6_y_dqd5_1 = kernel::mul_addf(w5_y, ZZ5R, n5_x_1);
+    let wd6_y_dqd5_2 = n5_y_dq5_1 + wd6_y_dqd5_1;
+    let u5_zy_dqd5 = w5_y + w5_y;
+    let ni4_x_dqd4 = w4_y * K26;
+    let n4_x_dqd4_1 = kernel::mul_addf(s5, n5_y_dqd4, ni4_x_dqd4);
+    let n4_x_dqd4 = kernel::mul_addf(c5, n5_x_dqd4, -n4_x_dqd4_1);
+    let dtau4_dqd4_1 = c5 * n5_y_dqd4;
+    let dtau4_dqd4 = kernel::mul_addf(s5, n5_x_dqd4, dtau4_dqd4_1);
+    let u4_zy_dqd4 = w4_y + w4_y;
+    let fi4_z_dqd4 = MY4R * u4_zy_dqd4;
+    let f4_z_dqd4_1 = kernel::mul_addf(c5, f5_y_dqd4, fi4_z_dqd4);
+    let f4_x_dqd4_1 = s5 * f5_y_dqd4;
+    let f4_x_dqd4 = kernel::mul_addf(c5, f5_x_dqd4, -f4_x_dqd4_1);
+    let f4_z_dqd4 = kernel::mul_addf(s5, f5_x_dqd4, f4_z_dqd4_1);
+    let f5_x_dqd4_1 = s4 * n4_y_dqd4;
+    let f5_x_dqd4_2 = kernel::mul_addf(c4, n4_x_dqd4, -f5_x_dqd4_1);
+    let f3_z_dqd4_1 = c4 * f4_y_dqd4;
+    let f3_z_dqd4 = kernel::mul_addf(s4, f4_x_dqd4, -f3_z_dqd4_1);
+    let n3_x_dqd4 = kernel::mul_addf(L34, f3_z_dqd4, -f5_x_dqd4_2);
+    let n3_y_dqd4 = kernel::mul_addf(D4, f3_z_dqd4, dtau4_dqd4);
+    let f3_x_dqd4_1 = s4 * f4_y_dqd4;
+    let f3_x_dqd4 = kernel::mul_addf(c4, f4_x_dqd4, f3_x_dqd4_1);
+    let n2_x_dqd4_1 = c3 * n3_y_dqd4;
+    let n2_x_dqd4 = kernel::mul_addf(s3, n3_x_dqd4, -n2_x_dqd4_1);
+    let n2_y_dqd4_1 = L1X * f3_z_dqd4;
+    let n2_y_dqd4_2 = kernel::mul_addf(s2, n2_x_dqd4, -n2_y_dqd4_1);
+    let n2_y_dqd4_3 = L2 * f3_z_dqd4;
+    let n2_y_dqd4_4 = kernel::mul_addf(s3, n3_y_dqd4, n2_y_dqd4_3);
+    let n2_y_dqd4 = kernel::mul_addf(c3, n3_x_dqd4, n2_y_dqd4_4);
+    let dtau1_dqd4 = kernel::mul_addf(c2, n2_y_dqd4, -n2_y_dqd4_2);
+    let fi6_x_dqd5_1 = s6 * w6_y;
+    let fi6_x_dqd5 = K12 * fi6_x_dqd5_1;
+    let wd6_x_dqd5_1 = c6 * fi6_x_dqd5;
+    let wd6_x_dqd5_2 = kernel::mul_addf(-s6, fi6_y_dqd5, wd6_x_dqd5_1);
+    let f5_x_dqd5_1 = s6 * fi6_x_dqd5;
+    let f5_x_dqd5 = kernel::mul_addf(c6, fi6_y_dqd5, f5_x_dqd5_1);
+    let u5_xx_dqd5_1 = c6 * XX6R;
+    let u5_xx_dqd5_2 = kernel::mul_addf(-s6, XY6, u5_xx_dqd5_1);
+    let ni6_y_dqd5_1 = u5_xx_dqd5 * K27;
+    let ni6_y_dqd5_2 = kernel::mul_addf(w6_z, u5_xx_dqd5_2, ni6_y_dqd5_1);
+    let ni6_y_dqd5_3 = kernel::mul_addf(XY6, wd6_x_dqd5, ni6_y_dqd5_2);
+    let fi5_y_dqd5 = MY5R * u5_xx_dqd5;
+    let ni6_y_dqd5_4 = c6 * XZ6;
+    let ni6_y_dqd5_5 = kernel::mul_addf(w6_x, ni6_y_dqd5_4, ni6_y_dqd5_3);
+    let ni6_y_dqd5 = kernel::mul_addf(c6, wd4_x_4, ni6_y_dqd5_5);
+    let wd6_y_dqd5_3 = kernel::mul_addf(c6, ni6_y_dqd5, wd6_y_dqd5_2);
+    let dtau5_dqd5_1 = s6 * ni6_y_dqd5;
+    let wd6_y_dqd5_4 = c6 * XY6;
+    let wd6_y_dqd5_5 = kernel::mul_addf(-w6_z, wd6_y_dqd5_4, w6_y_dq5_5);
+    let wd6_y_dqd5_6 = kernel::mul_addf(XX6R, wd6_x_dqd5, wd6_y_dqd5_5);
+    let u5_zy_dqd5_2 = kernel::mul_addf(w6_x, wd6_y_dqd5_4, -u5_zy_dqd5_1);
+    let u5_zy_dqd5_3 = kernel::mul_addf(w6_y, u5_xx_dqd5_2, -u5_zy_dqd5_2);
+    let ni6_x_dqd5_1 = kernel::mul_addf(XY6, wd6_y_dqd5, wd6_y_dqd5_6);
+    let ni6_x_dqd5_2 = kernel::mul_addf(w6_y, ni6_y_dqd5_4, -ni6_x_dqd5_1);
+    let ni6_x_dqd5 = kernel::mul_addf(s6, wd4_x_4, -ni6_x_dqd5_2);
+    let n5_x_dqd5_1 = kernel::mul_addf(s6, ni6_x_dqd5, wd6_y_dqd5_3);
+    let dtau5_dqd5_2 = kernel::mul_addf(c6, ni6_x_dqd5, -dtau5_dqd5_1);
+    let n5_x_dqd5 = kernel::mul_addf(L5, wd6_x_dqd5_2, n5_x_dqd5_1);
+    let dtau5_dqd5 = kernel::mul_addf(L5, f5_x_dqd5, -dtau5_dqd5_2);
+    let u6_zx_dqd5 = kernel::mul_addf(-c6, w6_z, wd6_y_dqd5);
+    let f5_y_dqd5 = kernel::mul_addf(-MX6, u6_zx_dqd5, fi5_y_dqd5);
+    let f5_z_dqd5 = kernel::mul_addf(-MY5R, u5_zy_dqd5, wd6_x_dqd5_2);
+    let vd6_y_dqd5_1 = L5 * u5_zy_dqd5;
+    let vd6_y_dqd5 = s6 * vd6_y_dqd5_1;
+    let dtau6_dqd5_1 = kernel::mul_addf(MX6, vd6_y_dqd5, u5_zy_dqd5_3);
+    let dtau6_dqd5_2 = kernel::mul_addf(c6, wd6_y_1, -dtau6_dqd5_1);
+    let dtau6_dqd5 = kernel::mul_addf(s6, wd4_x_2, dtau6_dqd5_2);
+    let n5_y_dqd5 = dtau6_dqd5 + n5_y_dqd5_2;
+    let ni6_x_dqd6_1 = kernel::mul_addf(-w6_y, ZZ6, wd6_y_1);
+    let ni6_x_dqd6 = ni6_y_dq6_1 + ni6_x_dqd6_1;
+    let u6_xx_dqd6 = w6_z + w6_z;
+    let fi6_x_dqd6 = MX6 * u6_xx_dqd6;
+    let u6_zx_dqd6 = w6_x + w6_x;
+    let fi6_z_dqd6 = MX6 * u6_zx_dqd6;
+    let n4_x_dqd5_1 = s5 * n5_y_dqd5;
+    let n4_x_dqd5 = kernel::mul_addf(c5, n5_x_dqd5, n4_x_dqd5_1);
+    let dtau4_dqd5_1 = c5 * n5_y_dqd5;
+    let dtau4_dqd5 = kernel::mul_addf(s5, n5_x_dqd5, -dtau4_dqd5_1);
+    let u6_zx_dqd5_1 = s4 * dtau5_dqd5;
+    let u6_zx_dqd5_2 = kernel::mul_addf(c4, n4_x_dqd5, -u6_zx_dqd5_1);
+    let dtau3_dqd5_1 = c4 * dtau5_dqd5;
+    let f4_x_dqd5_1 = s5 * f5_y_dqd5;
+    let f4_x_dqd5 = kernel::mul_addf(c5, f5_x_dqd5, f4_x_dqd5_1);
+    let f4_z_dqd5_1 = c5 * f5_y_dqd5;
+    let f4_z_dqd5 = kernel::mul_addf(s5, f5_x_dqd5, -f4_z_dqd5_1);
+    let dtau3_dqd5_2 = kernel::mul_addf(-D4, f4_z_dqd5, dtau3_dqd5_1);
+    let dtau3_dqd5_3 = kernel::mul_addf(s4, n4_x_dqd5, dtau3_dqd5_2);
+    let f2_y_dqd5_1 = s3 * f4_z_dqd5;
+    let f3_z_dqd5_1 = c4 * f5_z_dqd5;
+    let f3_z_dqd5 = kernel::mul_addf(s4, f4_x_dqd5, -f3_z_dqd5_1);
+    let n3_x_dqd5 = kernel::mul_addf(L34, f3_z_dqd5, -u6_zx_dqd5_2);
+    let n3_y_dqd5 = kernel::mul_addf(D4, f3_z_dqd5, dtau4_dqd5);
+    let f3_x_dqd5_1 = s4 * f5_z_dqd5;
+    let f3_x_dqd5 = kernel::mul_addf(c4, f4_x_dqd5, f3_x_dqd5_1);
+    let f2_y_dqd5 = kernel::mul_addf(c3, f3_x_dqd5, -f2_y_dqd5_1);
+    let dtau3_dqd5 = kernel::mul_addf(L34, f3_x_dqd5, dtau3_dqd5_3);
+    let dtau2_dqd5 = kernel::mul_addf(L2, f2_y_dqd5, dtau3_dqd5);
+    let n2_x_dqd5_1 = c3 * n3_y_dqd5;
+    let n2_x_dqd5 = kernel::mul_addf(s3, n3_x_dqd5, -n2_x_dqd5_1);
+    let n2_y_dqd5_1 = L1X * f3_z_dqd5;
+    let n2_y_dqd5_2 = kernel::mul_addf(s2, n2_x_dqd5, -n2_y_dqd5_1);
+    let n2_y_dqd5_3 = L2 * f3_z_dqd5;
+    let n2_y_dqd5_4 = kernel::mul_addf(s3, n3_y_dqd5, n2_y_dqd5_3);
+    let n2_y_dqd5 = kernel::mul_addf(c3, n3_x_dqd5, n2_y_dqd5_4);
+    let dtau1_dqd5 = kernel::mul_addf(c2, n2_y_dqd5, -n2_y_dqd5_2);
+    let dtau3_dq2_1 = D4 * f4_z_dq2;
+    let dtau3_dq2_2 = kernel::mul_addf(-L34, u4_zy_dq2_8, dtau3_dq2_1);
+    let dtau3_dq2 = dtau3_dq2_2 - u4_zy_dq2_6;
+    let dtau3_dq3 = dtau3_dq2_2 - dtau3_dq3_4;
+    let f3_x_dq2_1 = wd3_z_2 * K18;
+    let f3_x_dq2_2 = kernel::mul_addf(-MY3R, u3_xy_dq2, f3_x_dq2_1);
+    let f3_x_dq2 = u4_zy_dq2_8 - f3_x_dq2_2;
+    let f3_y_dq2_1 = wd3_z_2 * K19;
+    let f3_y_dq2_2 = kernel::mul_addf(MX3R, u3_xy_dq2, f3_y_dq2_1);
+    let f3_y_dq2 = f4_z_dq2 + f3_y_dq2_2;
+    let f2_y_dq3_3 = kernel::mul_addf(s3, f3_y_dq2, f2_y_dq3_2);
+    let dtau2_dq2_1 = s3 * f3_y_dq2;
+    let dtau2_dq2_2 = kernel::mul_addf(c3, f3_x_dq2, -dtau2_dq2_1);
+    let dtau2_dq2_7 = kernel::mul_addf(L2, dtau2_dq2_2, -dtau2_dq2_6);
+    let dtau2_dq2 = dtau3_dq2 - dtau2_dq2_7;
+    let f2_y_dq3 = kernel::mul_addf(c3, f3_x_dq2, -f2_y_dq3_3);
+    let dtau2_dq3 = kernel::mul_addf(-L2, f2_y_dq3, dtau3_dq3);
+    let dtau3_dq4_1 = D4 * f4_z_dq4;
+    let dtau3_dq4_2 = kernel::mul_addf(s4, n4_y, -dtau3_dq4_1);
+    let dtau3_dq4_3 = kernel::mul_addf(c4, n4_y_dq4, dtau3_dq4_2);
+    let dtau3_dq4_4 = kernel::mul_addf(L34, f3_x_dq4, dtau3_dq4_3);
+    let dtau3_dq4_5 = kernel::mul_addf(s4, n4_x_dq4, dtau3_dq4_4);
+    let dtau3_dq4 = kernel::mul_addf(c4, n4_x, dtau3_dq4_5);
+    let f2_y_dq4_1 = s3 * f4_z_dq4;
+    let f2_y_dq4 = kernel::mul_addf(c3, f3_x_dq4, -f2_y_dq4_1);
+    let dtau2_dq4 = kernel::mul_addf(L2, f2_y_dq4, dtau3_dq4);
+    let dtau3_dq6_1 = D4 * f4_z_dq6;
+    let dtau3_dq6_2 = kernel::mul_addf(-L34, f3_x_dq6, dtau3_dq6_1);
+    let dtau3_dq6_3 = kernel::mul_addf(c4, dtau5_dq6, -dtau3_dq6_2);
+    let dtau3_dq6 = kernel::mul_addf(s4, n4_x_dq6, -dtau3_dq6_3);
+    let f2_y_dq6_1 = s3 * f4_z_dq6;
+    let f2_y_dq6 = kernel::mul_addf(c3, f3_x_dq6, -f2_y_dq6_1);
+    let dtau2_dq6 = kernel::mul_addf(-L2, f2_y_dq6, dtau3_dq6);
+    let f3_x_dqd2 = kernel::mul_addf(MX3R, u3_xx_dqd2, f3_x_dqd2_2);
+    let f3_y_dqd2 = kernel::mul_addf(MY3R, u3_xx_dqd2, f4_z_dqd2);
+    let f2_y_dqd2_1 = s3 * f3_y_dqd2;
+    let f2_y_dqd2 = kernel::mul_addf(c3, f3_x_dqd2, -f2_y_dqd2_1);
+    let dtau3_dqd2_5 = D4 * f4_z_dqd2;
+    let dtau3_dqd2_6 = kernel::mul_addf(-L34, f3_x_dqd2_2, dtau3_dqd2_5);
+    let dtau3_dqd2 = dtau3_dqd2_6 - dtau3_dqd2_4;
+    let dtau3_dqd3 = dtau3_dqd2_6 - dtau3_dqd3_2;
+    let dtau2_dqd2 = kernel::mul_addf(-L2, f2_y_dqd2, dtau3_dqd2);
+    let dtau2_dqd3 = kernel::mul_addf(L2, f2_y_dqd2, -dtau3_dqd3);
+    let f2_y_dqd4_1 = s3 * f4_z_dqd4;
+    let f2_y_dqd4 = kernel::mul_addf(c3, f3_x_dqd4, -f2_y_dqd4_1);
+    let dtau3_dqd4_1 = D4 * f4_z_dqd4;
+    let dtau3_dqd4_2 = kernel::mul_addf(c4, n4_y_dqd4, -dtau3_dqd4_1);
+    let dtau3_dqd4_3 = kernel::mul_addf(s4, n4_x_dqd4, dtau3_dqd4_2);
+    let dtau3_dqd4 = kernel::mul_addf(L34, f3_x_dqd4, dtau3_dqd4_3);
+    let dtau2_dqd4 = kernel::mul_addf(L2, f2_y_dqd4, dtau3_dqd4);
+    let f5_z_dqd6 = c6 * fi6_x_dqd6;
+    let f5_x_dqd6 = s6 * fi6_x_dqd6;
+    let n5_x_dqd6_1 = L5 * f5_z_dqd6;
+    let n5_x_dqd6_2 = kernel::mul_addf(s6, ni6_x_dqd6, n5_x_dqd6_1);
+    let n5_x_dqd6 = kernel::mul_addf(c6, ni6_y_dqd6, -n5_x_dqd6_2);
+    let n4_x_dqd6 = c5 * n5_x_dqd6;
+    let dtau4_dqd6 = s5 * n5_x_dqd6;
+    let u6_zx_dqd6_1 = c5 * f5_x_dqd6;
+    let f4_x_dqd6 = kernel::mul_addf(-s5, fi6_z_dqd6, u6_zx_dqd6_1);
+    let f3_z_dqd6_1 = c4 * f5_z_dqd6;
+    let f3_z_dqd6 = kernel::mul_addf(s4, f4_x_dqd6, -f3_z_dqd6_1);
+    let n3_y_dqd6 = kernel::mul_addf(-D4, f3_z_dqd6, dtau4_dqd6);
+    let f3_x_dqd6_3 = s4 * f5_z_dqd6;
+    let f3_x_dqd6 = kernel::mul_addf(c4, f4_x_dqd6, f3_x_dqd6_3);
+    let dtau5_dqd6_1 = L5 * f5_x_dqd6;
+    let dtau5_dqd6_2 = kernel::mul_addf(c6, ni6_x_dqd6, -dtau5_dqd6_1);
+    let dtau5_dqd6 = kernel::mul_addf(s6, ni6_y_dqd6, dtau5_dqd6_2);
+    let f4_z_dqd6_1 = s5 * f5_x_dqd6;
+    let f4_z_dqd6 = kernel::mul_addf(c5, fi6_z_dqd6, f4_z_dqd6_1);
+    let n3_x_dqd6_1 = s4 * dtau5_dqd6;
+    let n3_x_dqd6_2 = kernel::mul_addf(-L34, f3_z_dqd6, n3_x_dqd6_1);
+    let n3_x_dqd6 = kernel::mul_addf(c4, n4_x_dqd6, -n3_x_dqd6_2);
+    let n2_x_dqd6_1 = c3 * n3_y_dqd6;
+    let n2_x_dqd6 = kernel::mul_addf(s3, n3_x_dqd6, n2_x_dqd6_1);
+    let n2_y_dqd6_1 = L1X * f3_z_dqd6;
+    let n2_y_dqd6_2 = kernel::mul_addf(s2, n2_x_dqd6, -n2_y_dqd6_1);
+    let n2_y_dqd6_3 = L2 * f3_z_dqd6;
+    let n2_y_dqd6_4 = kernel::mul_addf(s3, n3_y_dqd6, -n2_y_dqd6_3);
+    let n2_y_dqd6 = kernel::mul_addf(c3, n3_x_dqd6, -n2_y_dqd6_4);
+    let dtau1_dqd6 = kernel::mul_addf(c2, n2_y_dqd6, -n2_y_dqd6_2);
+    let f3_x_dqd6_1 = D4 * f4_z_dqd6;
+    let f3_x_dqd6_2 = kernel::mul_addf(c4, dtau5_dqd6, f3_x_dqd6_1);
+    let dtau3_dqd6_1 = kernel::mul_addf(L34, f3_x_dqd6, -f3_x_dqd6_2);
+    let dtau3_dqd6 = kernel::mul_addf(s4, n4_x_dqd6, -dtau3_dqd6_1);
+    let f2_y_dqd6_1 = s3 * f4_z_dqd6;
+    let f2_y_dqd6 = kernel::mul_addf(c3, f3_x_dqd6, -f2_y_dqd6_1);
+    let dtau2_dqd6 = kernel::mul_addf(-L2, f2_y_dqd6, dtau3_dqd6);
+    (
+        [
+            [0.0, dtau1_dq2, dtau1_dq3, -dtau1_dq4, -dtau1_dq5, -dtau1_dq6],
+            [0.0, dtau2_dq2, dtau2_dq3, dtau2_dq4, dtau2_dq5, dtau2_dq6],
+            [0.0, dtau3_dq2, dtau3_dq3, dtau3_dq4, dtau3_dq5, dtau3_dq6],
+            [0.0, dtau4_dq2, dtau4_dq3, -dtau4_dq4, -dtau4_dq5, -dtau4_dq6],
+            [0.0, dtau5_dq2, dtau5_dq3, dtau5_dq4, -dtau5_dq5, -dtau5_dq6],
+            [0.0, -dtau6_dq2, -dtau6_dq3, -dtau6_dq4, -dtau6_dq5, -dtau6_dq6],
+        ],
+        [
+            [
+                -dtau1_dqd1,
+                -dtau1_dqd2,
+                -dtau1_dqd3,
+                dtau1_dqd4,
+                -dtau1_dqd5,
+                -dtau1_dqd6,
+            ],
+            [-dtau2_dqd1, dtau2_dqd2, -dtau2_dqd3, dtau2_dqd4, -dtau2_dqd5, dtau2_dqd6],
+            [-dtau3_dqd1, dtau3_dqd2, dtau3_dqd3, dtau3_dqd4, -dtau3_dqd5, dtau3_dqd6],
+            [dtau4_dqd1, dtau4_dqd2, dtau4_dqd3, -dtau4_dqd4, dtau4_dqd5, -dtau4_dqd6],
+            [-dtau5_dqd1, -dtau5_dqd2, -dtau5_dqd3, dtau5_dqd4, -dtau5_dqd5, dtau5_dqd6],
+            [dtau6_dqd1, dtau6_dqd2, -dtau6_dqd3, -dtau6_dqd4, -dtau6_dqd5, 0.0],
+        ],
+    )
+}
+/// `∂G_s/∂q` in single precision: `gravity_derivative` of the top level, each entry within `GRAVITY_DERIVATIVE_ERROR_BOUND` over the box, f32 rounding included.
+#[inline]
+pub fn gravity_derivative(q: &[f32; 6]) -> [[f32; 6]; 6] {
+    let [_, q2, q3, q4, q5, q6] = *q;
+    let ([s2, s3, s4, s5, s6], [c2, c3, c4, c5, c6]) = kernel::sincosf_all([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
+    let vd2_x = s2 * GRAVITY_Z;
+    let vd2_y_1 = c3 * vd2_x;
+    let vd3_x_1 = s3 * vd2_x;
+    let vd2_y = c2 * GRAVITY_Z;
+    let vd3_y = kernel::mul_addf(s3, vd2_y, vd2_y_1);
+    let vd3_x = kernel::mul_addf(-c3, vd2_y, vd3_x_1);
+    let vd4_x_dq2 = vd3_y * c4;
+    let vd5_y_dq2_1 = vd3_x * c5;
+    let vd5_y_dq2 = kernel::mul_addf(s5, vd4_x_dq2, vd5_y_dq2_1);
+    let ni6_y_dq2 = MX6 * vd5_y_dq2;
+    let vd4_y_dq2 = vd3_y * s4;
+    let ni5_x_dq2 = MY5R * vd4_y_dq2;
+    let n5_x_dq2 = kernel::mul_addf(c6, ni6_y_dq2, ni5_x_dq2);
+    let vd6_y_dq2_1 = vd4_y_dq2 * s6;
+    let ni4_x_dq2 = vd3_x * MY4R;
+    let vd5_x_dq2_1 = kernel::mul_addf(-c5, n5_x_dq2, ni4_x_dq2);
+    let vd5_x_dq2_2 = vd3_x * s5;
+    let vd5_x_dq2 = kernel::mul_addf(c5, vd4_x_dq2, -vd5_x_dq2_2);
+    let vd6_y_dq2 = kernel::mul_addf(c6, vd5_x_dq2, -vd6_y_dq2_1);
+    let dg6_dq3 = MX6 * vd6_y_dq2;
+    let n4_x_dq2 = kernel::mul_addf(s5, dg6_dq3, vd5_x_dq2_1);
+    let ni5_z_dq2 = MY5R * vd5_x_dq2;
+    let dg5_dq3 = kernel::mul_addf(s6, ni6_y_dq2, ni5_z_dq2);
+    let ni4_z_dq2 = MY4R * vd4_x_dq2;
+    let dg4_dq3_1 = kernel::mul_addf(-s5, n5_x_dq2, ni4_z_dq2);
+    let dg4_dq3 = kernel::mul_addf(c5, dg6_dq3, -dg4_dq3_1);
+    let dg3_dq3_1 = vd3_x * MX3R;
+    let dg3_dq3_2 = kernel::mul_addf(vd3_y, MY3R, dg3_dq3_1);
+    let dg3_dq3_3 = kernel::mul_addf(c4, dg5_dq3, dg3_dq3_2);
+    let dg3_dq3 = kernel::mul_addf(s4, n4_x_dq2, -dg3_dq3_3);
+    let dg2_dq2 = kernel::mul_addf(s2, K28, dg3_dq3);
+    let vd4_x = vd3_x * c4;
+    let vd4_y = vd3_x * s4;
+    let vd5_y_1 = vd3_y * c5;
+    let vd5_y = kernel::mul_addf(s5, vd4_x, -vd5_y_1);
+    let ni6_y = MX6 * vd5_y;
+    let dg5_dq6 = c6 * ni6_y;
+    let g5_1 = s6 * ni6_y;
+    let n5_x = kernel::mul_addf(MY5R, vd4_y, dg5_dq6);
+    let dg3_dq6_1 = c4 * dg5_dq6;
+    let ni4_x = vd3_y * MY4R;
+    let vd5_x_1 = kernel::mul_addf(c5, n5_x, ni4_x);
+    let vd5_x_2 = vd3_y * s5;
+    let vd5_x = kernel::mul_addf(c5, vd4_x, vd5_x_2);
+    let vd6_y_1 = s6 * vd4_y;
+    let vd6_y = kernel::mul_addf(c6, vd5_x, -vd6_y_1);
+    let g6 = MX6 * vd6_y;
+    let n4_x = kernel::mul_addf(s5, g6, -vd5_x_1);
+    let vd5_y_dq4 = s5 * vd4_y;
+    let ni6_y_dq4 = MX6 * vd5_y_dq4;
+    let ni5_x_dq4 = MY5R * vd4_x;
+    let n5_x_dq4 = kernel::mul_addf(-c6, ni6_y_dq4, ni5_x_dq4);
+    let vd6_y_dq4_1 = s6 * vd4_x;
+    let vd5_x_dq4_1 = c5 * n5_x_dq4;
+    let vd5_x_dq4 = c5 * vd4_y;
+    let vd6_y_dq4 = kernel::mul_addf(c6, vd5_x_dq4, vd6_y_dq4_1);
+    let dg6_dq4 = MX6 * vd6_y_dq4;
+    let n4_x_dq4 = kernel::mul_addf(s5, dg6_dq4, vd5_x_dq4_1);
+    let ni5_z_dq4 = MY5R * vd5_x_dq4;
+    let dg5_dq4 = kernel::mul_addf(s6, ni6_y_dq4, ni5_z_dq4);
+    let dg3_dq4_1 = c4 * dg5_dq4;
+    let g5 = kernel::mul_addf(MY5R, vd5_x, g5_1);
+    let dg3_dq4_2 = kernel::mul_addf(s4, g5, dg3_dq4_1);
+    let dg3_dq4_3 = kernel::mul_addf(s4, n4_x_dq4, -dg3_dq4_2);
+    let dg3_dq4 = kernel::mul_addf(c4, n4_x, -dg3_dq4_3);
+    let ni6_y_dq5 = MX6 * vd5_x;
+    let n5_x_dq5 = c6 * ni6_y_dq5;
+    let vd6_y_dq5_1 = c5 * n5_x_dq5;
+    let dg4_dq5_1 = s5 * n5_x_dq5;
+    let vd6_y_dq5 = c6 * vd5_y;
+    let dg6_dq5 = MX6 * vd6_y_dq5;
+    let n4_x_dq5_1 = kernel::mul_addf(s5, dg6_dq5, vd6_y_dq5_1);
+    let dg4_dq5_2 = kernel::mul_addf(-c5, dg6_dq5, dg4_dq5_1);
+    let n4_x_dq5_2 = kernel::mul_addf(s5, n5_x, -n4_x_dq5_1);
+    let dg4_dq5_3 = kernel::mul_addf(c5, n5_x, dg4_dq5_2);
+    let n4_x_dq5 = kernel::mul_addf(c5, g6, n4_x_dq5_2);
+    let dg4_dq5 = kernel::mul_addf(s5, g6, -dg4_dq5_3);
+    let ni5_z_dq5 = MY5R * vd5_y;
+    let dg5_dq5 = kernel::mul_addf(-s6, ni6_y_dq5, ni5_z_dq5);
+    let dg3_dq5_1 = c4 * dg5_dq5;
+    let dg3_dq5 = kernel::mul_addf(s4, n4_x_dq5, dg3_dq5_1);
+    let vd6_x_1 = c6 * vd4_y;
+    let vd6_x = kernel::mul_addf(s6, vd5_x, vd6_x_1);
+    let dg6_dq6 = MX6 * vd6_x;
+    let ni4_z_dq4 = MY4R * vd4_y;
+    let dg4_dq4_1 = kernel::mul_addf(s5, n5_x_dq4, ni4_z_dq4);
+    let dg4_dq4 = kernel::mul_addf(c5, dg6_dq4, -dg4_dq4_1);
+    let n4_x_dq6_1 = c5 * g5_1;
+    let n4_x_dq6 = kernel::mul_addf(-s5, dg6_dq6, n4_x_dq6_1);
+    let dg3_dq6 = kernel::mul_addf(s4, n4_x_dq6, -dg3_dq6_1);
+    let dg4_dq6_1 = s5 * g5_1;
+    let dg4_dq6 = kernel::mul_addf(c5, dg6_dq6, dg4_dq6_1);
+    [
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [0.0, -dg2_dq2, -dg3_dq3, -dg3_dq4, -dg3_dq5, -dg3_dq6],
+        [0.0, -dg3_dq3, -dg3_dq3, -dg3_dq4, -dg3_dq5, -dg3_dq6],
+        [0.0, -dg4_dq3, -dg4_dq3, dg4_dq4, dg4_dq5, dg4_dq6],
+        [0.0, dg5_dq3, dg5_dq3, -dg5_dq4, -dg5_dq5, dg5_dq6],
+        [0.0, -dg6_dq3, -dg6_dq3, dg6_dq4, dg6_dq5, dg6_dq6],
+    ]
+}
+/// `(∂q̈_s/∂q, ∂q̈_s/∂q̇, M_s⁻¹)` of this module's forward dynamics, in single precision: `q̈` and `M_s⁻¹` from the LDLᵀ factorisation of `M_s`, then `∂q̈/∂x = −M_s⁻¹ ∂Γ_s/∂x` at that `q̈` (`Γ` held fixed), from `torque_derivatives`. Like `forward_dynamics`, it states no bound. Entry `[i][j]` is the derivative of `q̈_i` with respect to input `j`. `None` where `forward_dynamics` is `None`.
+#[inline]
+#[allow(clippy::type_complexity)]
+pub fn forward_dynamics_derivatives(
+    q: &[f32; 6],
+    qd: &[f32; 6],
+    tau: &[f32; 6],
+) -> Option<([[f32; 6]; 6], [[f32; 6]; 6], [[f32; 6]; 6])> {
+    let (m, h) = mass_matrix_and_h_vector(q, qd);
+    let r1 = tau[0] - h[0];
+    let r2 = tau[1] - h[1];
+    let r3 = tau[2] - h[2];
+    let r4 = tau[3] - h[3];
+    let r5 = tau[4] - h[4];
+    let r6 = tau[5] - h[5];
+    let d1 = m[0][0];
+    if d1.is_nan() || d1 <= 0.0 {
+        return None;
+    }
+    let inv_d1 = 1.0 / d1;
+    let l2_1 = m[1][0] * inv_d1;
+    let l3_1 = m[2][0] * inv_d1;
+    let l4_1 = m[3][0] * inv_d1;
+    let l5_1 = m[4][0] * inv_d1;
+    let l6_1 = m[5][0] * inv_d1;
+    let d2 = m[1][1] - m[1][0] * l2_1;
+    if d2.is_nan() || d2 <= 0.0 {
+        return None;
+    }
+    let inv_d2 = 1.0 / d2;
+    let u3_2 = m[2][1] - m[2][0] * l2_1;
+    let l3_2 = u3_2 * inv_d2;
+    let u4_2 = m[3][1] - m[3][0] * l2_1;
+    let l4_2 = u4_2 * inv_d2;
+    let u5_2 = m[4][1] - m[4][0] * l2_1;
+    let l5_2 = u5_2 * inv_d2;
+    let u6_2 = m[5][1] - m[5][0] * l2_1;
+    let l6_2 = u6_2 * inv_d2;
+    let d3 = m[2][2] - m[2][0] * l3_1 - u3_2 * l3_2;
+    if d3.is_nan() || d3 <= 0.0 {
+        return None;
+    }
+    let inv_d3 = 1.0 / d3;
+    let u4_3 = m[3][2] - m[3][0] * l3_1 - u4_2 * l3_2;
+    let l4_3 = u4_3 * inv_d3;
+    let u5_3 = m[4][2] - m[4][0] * l3_1 - u5_2 * l3_2;
+    let l5_3 = u5_3 * inv_d3;
+    let u6_3 = m[5][2] - m[5][0] * l3_1 - u6_2 * l3_2;
+    let l6_3 = u6_3 * inv_d3;
+    let d4 = m[3][3] - m[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
+    if d4.is_nan() || d4 <= 0.0 {
+        return None;
+    }
+    let inv_d4 = 1.0 / d4;
+    let u5_4 = m[4][3] - m[4][0] * l4_1 - u5_2 * l4_2 - u5_3 * l4_3;
+    let l5_4 = u5_4 * inv_d4;
+    let u6_4 = m[5][3] - m[5][0] * l4_1 - u6_2 * l4_2 - u6_3 * l4_3;
+    let l6_4 = u6_4 * inv_d4;
+    let d5 = m[4][4] - m[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
+    if d5.is_nan() || d5 <= 0.0 {
+        return None;
+    }
+    let inv_d5 = 1.0 / d5;
+    let u6_5 = m[5][4] - m[5][0] * l5_1 - u6_2 * l5_2 - u6_3 * l5_3 - u6_4 * l5_4;
+    let l6_5 = u6_5 * inv_d5;
+    let d6 = m[5][5] - m[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
+        - u6_5 * l6_5;
+    if d6.is_nan() || d6 <= 0.0 {
+        return None;
+    }
+    let inv_d6 = 1.0 / d6;
+    let y1 = r1;
+    let y2 = r2 - l2_1 * y1;
+    let y3 = r3 - l3_1 * y1 - l3_2 * y2;
+    let y4 = r4 - l4_1 * y1 - l4_2 * y2 - l4_3 * y3;
+    let y5 = r5 - l5_1 * y1 - l5_2 * y2 - l5_3 * y3 - l5_4 * y4;
+    let y6 = r6 - l6_1 * y1 - l6_2 * y2 - l6_3 * y3 - l6_4 * y4 - l6_5 * y5;
+    let x6 = y6 * inv_d6;
+    let x5 = y5 * inv_d5 - l6_5 * x6;
+    let x4 = y4 * inv_d4 - l5_4 * x5 - l6_4 * x6;
+    let x3 = y3 * inv_d3 - l4_3 * x4 - l5_3 * x5 - l6_3 * x6;
+    let x2 = y2 * inv_d2 - l3_2 * x3 - l4_2 * x4 - l5_2 * x5 - l6_2 * x6;
+    let x1 = y1 * inv_d1 - l2_1 * x2 - l3_1 * x3 - l4_1 * x4 - l5_1 * x5 - l6_1 * x6;
+    let (dtau_dq, dtau_dqd) = torque_derivatives(q, qd, &[x1, x2, x3, x4, x5, x6]);
+    let w2_1 = -(l2_1);
+    let w3_1 = -(l3_1 + l3_2 * w2_1);
+    let w4_1 = -(l4_1 + l4_2 * w2_1 + l4_3 * w3_1);
+    let w5_1 = -(l5_1 + l5_2 * w2_1 + l5_3 * w3_1 + l5_4 * w4_1);
+    let w6_1 = -(l6_1 + l6_2 * w2_1 + l6_3 * w3_1 + l6_4 * w4_1 + l6_5 * w5_1);
+    let w3_2 = -(l3_2);
+    let w4_2 = -(l4_2 + l4_3 * w3_2);
+    let w5_2 = -(l5_2 + l5_3 * w3_2 + l5_4 * w4_2);
+    let w6_2 = -(l6_2 + l6_3 * w3_2 + l6_4 * w4_2 + l6_5 * w5_2);
+    let w4_3 = -(l4_3);
+    let w5_3 = -(l5_3 + l5_4 * w4_3);
+    let w6_3 = -(l6_3 + l6_4 * w4_3 + l6_5 * w5_3);
+    let w5_4 = -(l5_4);
+    let w6_4 = -(l6_4 + l6_5 * w5_4);
+    let w6_5 = -(l6_5);
+    let v1_1 = inv_d1;
+    let v2_1 = w2_1 * inv_d2;
+    let v3_1 = w3_1 * inv_d3;
+    let v4_1 = w4_1 * inv_d4;
+    let v5_1 = w5_1 * inv_d5;
+    let v6_1 = w6_1 * inv_d6;
+    let v2_2 = inv_d2;
+    let v3_2 = w3_2 * inv_d3;
+    let v4_2 = w4_2 * inv_d4;
+    let v5_2 = w5_2 * inv_d5;
+    let v6_2 = w6_2 * inv_d6;
+    let v3_3 = inv_d3;
+    let v4_3 = w4_3 * inv_d4;
+    let v5_3 = w5_3 * inv_d5;
+    let v6_3 = w6_3 * inv_d6;
+    let v4_4 = inv_d4;
+    let v5_4 = w5_4 * inv_d5;
+    let v6_4 = w6_4 * inv_d6;
+    let v5_5 = inv_d5;
+    let v6_5 = w6_5 * inv_d6;
+    let v6_6 = inv_d6;
+    let minv1_1 = v1_1 + w2_1 * v2_1 + w3_1 * v3_1 + w4_1 * v4_1 + w5_1 * v5_1
+        + w6_1 * v6_1;
+    let minv1_2 = w2_1 * v2_2 + w3_1 * v3_2 + w4_1 * v4_2 + w5_1 * v5_2 + w6_1 * v6_2;
+    let minv1_3 = w3_1 * v3_3 + w4_1 * v4_3 + w5_1 * v5_3 + w6_1 * v6_3;
+    let minv1_4 = w4_1 * v4_4 + w5_1 * v5_4 + w6_1 * v6_4;
+    let minv1_5 = w5_1 * v5_5 + w6_1 * v6_5;
+    let minv1_6 = w6_1 * v6_6;
+    let minv2_2 = v2_2 + w3_2 * v3_2 + w4_2 * v4_2 + w5_2 * v5_2 + w6_2 * v6_2;
+    let minv2_3 = w3_2 * v3_3 + w4_2 * v4_3 + w5_2 * v5_3 + w6_2 * v6_3;
+    let minv2_4 = w4_2 * v4_4 + w5_2 * v5_4 + w6_2 * v6_4;
+    let minv2_5 = w5_2 * v5_5 + w6_2 * v6_5;
+    let minv2_6 = w6_2 * v6_6;
+    let minv3_3 = v3_3 + w4_3 * v4_3 + w5_3 * v5_3 + w6_3 * v6_3;
+    let minv3_4 = w4_3 * v4_4 + w5_3 * v5_4 + w6_3 * v6_4;
+    let minv3_5 = w5_3 * v5_5 + w6_3 * v6_5;
+    let minv3_6 = w6_3 * v6_6;
+    let minv4_4 = v4_4 + w5_4 * v5_4 + w6_4 * v6_4;
+    let minv4_5 = w5_4 * v5_5 + w6_4 * v6_5;
+    let minv4_6 = w6_4 * v6_6;
+    let minv5_5 = v5_5 + w6_5 * v6_5;
+    let minv5_6 = w6_5 * v6_6;
+    let minv6_6 = v6_6;
+    Some((
+        [
+            [
+                -(minv1_1 * dtau_dq[0][0] + minv1_2 * dtau_dq[1][0]
+                    + minv1_3 * dtau_dq[2][0] + minv1_4 * dtau_dq[3][0]
+                    + minv1_5 * dtau_dq[4][0] + minv1_6 * dtau_dq[5][0]),
+                -(minv1_1 * dtau_dq[0][1] + minv1_2 * dtau_dq[1][1]
+                    + minv1_3 * dtau_dq[2][1] + minv1_4 * dtau_dq[3][1]
+                    + minv1_5 * dtau_dq[4][1] + minv1_6 * dtau_dq[5][1]),
+                -(minv1_1 * dtau_dq[0][2] + minv1_2 * dtau_dq[1][2]
+                    + minv1_3 * dtau_dq[2][2] + minv1_4 * dtau_dq[3][2]
+                    + minv1_5 * dtau_dq[4][2] + minv1_6 * dtau_dq[5][2]),
+                -(minv1_1 * dtau_dq[0][3] + minv1_2 * dtau_dq[1][3]
+                    + minv1_3 * dtau_dq[2][3] + minv1_4 * dtau_dq[3][3]
+                    + minv1_5 * dtau_dq[4][3] + minv1_6 * dtau_dq[5][3]),
+                -(minv1_1 * dtau_dq[0][4] + minv1_2 * dtau_dq[1][4]
+                    + minv1_3 * dtau_dq[2][4] + minv1_4 * dtau_dq[3][4]
+                    + minv1_5 * dtau_dq[4][4] + minv1_6 * dtau_dq[5][4]),
+                -(minv1_1 * dtau_dq[0][5] + minv1_2 * dtau_dq[1][5]
+                    + minv1_3 * dtau_dq[2][5] + minv1_4 * dtau_dq[3][5]
+                    + minv1_5 * dtau_dq[4][5] + minv1_6 * dtau_dq[5][5]),
+            ],
+            [
+                -(minv1_2 * dtau_dq[0][0] + minv2_2 * dtau_dq[1][0]
+                    + minv2_3 * dtau_dq[2][0] + minv2_4 * dtau_dq[3][0]
+                    + minv2_5 * dtau_dq[4][0] + minv2_6 * dtau_dq[5][0]),
+                -(minv1_2 * dtau_dq[0][1] + minv2_2 * dtau_dq[1][1]
+                    + minv2_3 * dtau_dq[2][1] + minv2_4 * dtau_dq[3][1]
+                    + minv2_5 * dtau_dq[4][1] + minv2_6 * dtau_dq[5][1]),
+                -(minv1_2 * dtau_dq[0][2] + minv2_2 * dtau_dq[1][2]
+                    + minv2_3 * dtau_dq[2][2] + minv2_4 * dtau_dq[3][2]
+                    + minv2_5 * dtau_dq[4][2] + minv2_6 * dtau_dq[5][2]),
+                -(minv1_2 * dtau_dq[0][3] + minv2_2 * dtau_dq[1][3]
+                    + minv2_3 * dtau_dq[2][3] + minv2_4 * dtau_dq[3][3]
+                    + minv2_5 * dtau_dq[4][3] + minv2_6 * dtau_dq[5][3]),
+                -(minv1_2 * dtau_dq[0][4] + minv2_2 * dtau_dq[1][4]
+                    + minv2_3 * dtau_dq[2][4] + minv2_4 * dtau_dq[3][4]
+                    + minv2_5 * dtau_dq[4][4] + minv2_6 * dtau_dq[5][4]),
+                -(minv1_2 * dtau_dq[0][5] + minv2_2 * dtau_dq[1][5]
+                    + minv2_3 * dtau_dq[2][5] + minv2_4 * dtau_dq[3][5]
+                    + minv2_5 * dtau_dq[4][5] + minv2_6 * dtau_dq[5][5]),
+            ],
+            [
+                -(minv1_3 * dtau_dq[0][0] + minv2_3 * dtau_dq[1][0]
+                    + minv3_3 * dtau_dq[2][0] + minv3_4 * dtau_dq[3][0]
+                    + minv3_5 * dtau_dq[4][0] + minv3_6 * dtau_dq[5][0]),
+                -(minv1_3 * dtau_dq[0][1] + minv2_3 * dtau_dq[1][1]
+                    + minv3_3 * dtau_dq[2][1] + minv3_4 * dtau_dq[3][1]
+                    + minv3_5 * dtau_dq[4][1] + minv3_6 * dtau_dq[5][1]),
+                -(minv1_3 * dtau_dq[0][2] + minv2_3 * dtau_dq[1][2]
+                    + minv3_3 * dtau_dq[2][2] + minv3_4 * dtau_dq[3][2]
+                    + minv3_5 * dtau_dq[4][2] + minv3_6 * dtau_dq[5][2]),
+                -(minv1_3 * dtau_dq[0][3] + minv2_3 * dtau_dq[1][3]
+                    + minv3_3 * dtau_dq[2][3] + minv3_4 * dtau_dq[3][3]
+                    + minv3_5 * dtau_dq[4][3] + minv3_6 * dtau_dq[5][3]),
+                -(minv1_3 * dtau_dq[0][4] + minv2_3 * dtau_dq[1][4]
+                    + minv3_3 * dtau_dq[2][4] + minv3_4 * dtau_dq[3][4]
+                    + minv3_5 * dtau_dq[4][4] + minv3_6 * dtau_dq[5][4]),
+                -(minv1_3 * dtau_dq[0][5] + minv2_3 * dtau_dq[1][5]
+                    + minv3_3 * dtau_dq[2][5] + minv3_4 * dtau_dq[3][5]
+                    + minv3_5 * dtau_dq[4][5] + minv3_6 * dtau_dq[5][5]),
+            ],
+            [
+                -(minv1_4 * dtau_dq[0][0] + minv2_4 * dtau_dq[1][0]
+                    + minv3_4 * dtau_dq[2][0] + minv4_4 * dtau_dq[3][0]
+                    + minv4_5 * dtau_dq[4][0] + minv4_6 * dtau_dq[5][0]),
+                -(minv1_4 * dtau_dq[0][1] + minv2_4 * dtau_dq[1][1]
+                    + minv3_4 * dtau_dq[2][1] + minv4_4 * dtau_dq[3][1]
+                    + minv4_5 * dtau_dq[4][1] + minv4_6 * dtau_dq[5][1]),
+                -(minv1_4 * dtau_dq[0][2] + minv2_4 * dtau_dq[1][2]
+                    + minv3_4 * dtau_dq[2][2] + minv4_4 * dtau_dq[3][2]
+                    + minv4_5 * dtau_dq[4][2] + minv4_6 * dtau_dq[5][2]),
+                -(minv1_4 * dtau_dq[0][3] + minv2_4 * dtau_dq[1][3]
+                    + minv3_4 * dtau_dq[2][3] + minv4_4 * dtau_dq[3][3]
+                    + minv4_5 * dtau_dq[4][3] + minv4_6 * dtau_dq[5][3]),
+                -(minv1_4 * dtau_dq[0][4] + minv2_4 * dtau_dq[1][4]
+                    + minv3_4 * dtau_dq[2][4] + minv4_4 * dtau_dq[3][4]
+                    + minv4_5 * dtau_dq[4][4] + minv4_6 * dtau_dq[5][4]),
+                -(minv1_4 * dtau_dq[0][5] + minv2_4 * dtau_dq[1][5]
+                    + minv3_4 * dtau_dq[2][5] + minv4_4 * dtau_dq[3][5]
+                    + minv4_5 * dtau_dq[4][5] + minv4_6 * dtau_dq[5][5]),
+            ],
+            [
+                -(minv1_5 * dtau_dq[0][0] + minv2_5 * dtau_dq[1][0]
+                    + minv3_5 * dtau_dq[2][0] + minv4_5 * dtau_dq[3][0]
+                    + minv5_5 * dtau_dq[4][0] + minv5_6 * dtau_dq[5][0]),
+                -(minv1_5 * dtau_dq[0][1] + minv2_5 * dtau_dq[1][1]
+                    + minv3_5 * dtau_dq[2][1] + minv4_5 * dtau_dq[3][1]
+                    + minv5_5 * dtau_dq[4][1] + minv5_6 * dtau_dq[5][1]),
+                -(minv1_5 * dtau_dq[0][2] + minv2_5 * dtau_dq[1][2]
+                    + minv3_5 * dtau_dq[2][2] + minv4_5 * dtau_dq[3][2]
+                    + minv5_5 * dtau_dq[4][2] + minv5_6 * dtau_dq[5][2]),
+                -(minv1_5 * dtau_dq[0][3] + minv2_5 * dtau_dq[1][3]
+                    + minv3_5 * dtau_dq[2][3] + minv4_5 * dtau_dq[3][3]
+                    + minv5_5 * dtau_dq[4][3] + minv5_6 * dtau_dq[5][3]),
+                -(minv1_5 * dtau_dq[0][4] + minv2_5 * dtau_dq[1][4]
+                    + minv3_5 * dtau_dq[2][4] + minv4_5 * dtau_dq[3][4]
+                    + minv5_5 * dtau_dq[4][4] + minv5_6 * dtau_dq[5][4]),
+                -(minv1_5 * dtau_dq[0][5] + minv2_5 * dtau_dq[1][5]
+                    + minv3_5 * dtau_dq[2][5] + minv4_5 * dtau_dq[3][5]
+                    + minv5_5 * dtau_dq[4][5] + minv5_6 * dtau_dq[5][5]),
+            ],
+            [
+                -(minv1_6 * dtau_dq[0][0] + minv2_6 * dtau_dq[1][0]
+                    + minv3_6 * dtau_dq[2][0] + minv4_6 * dtau_dq[3][0]
+                    + minv5_6 * dtau_dq[4][0] + minv6_6 * dtau_dq[5][0]),
+                -(minv1_6 * dtau_dq[0][1] + minv2_6 * dtau_dq[1][1]
+                    + minv3_6 * dtau_dq[2][1] + minv4_6 * dtau_dq[3][1]
+                    + minv5_6 * dtau_dq[4][1] + minv6_6 * dtau_dq[5][1]),
+                -(minv1_6 * dtau_dq[0][2] + minv2_6 * dtau_dq[1][2]
+                    + minv3_6 * dtau_dq[2][2] + minv4_6 * dtau_dq[3][2]
+                    + minv5_6 * dtau_dq[4][2] + minv6_6 * dtau_dq[5][2]),
+                -(minv1_6 * dtau_dq[0][3] + minv2_6 * dtau_dq[1][3]
+                    + minv3_6 * dtau_dq[2][3] + minv4_6 * dtau_dq[3][3]
+                    + minv5_6 * dtau_dq[4][3] + minv6_6 * dtau_dq[5][3]),
+                -(minv1_6 * dtau_dq[0][4] + minv2_6 * dtau_dq[1][4]
+                    + minv3_6 * dtau_dq[2][4] + minv4_6 * dtau_dq[3][4]
+                    + minv5_6 * dtau_dq[4][4] + minv6_6 * dtau_dq[5][4]),
+                -(minv1_6 * dtau_dq[0][5] + minv2_6 * dtau_dq[1][5]
+                    + minv3_6 * dtau_dq[2][5] + minv4_6 * dtau_dq[3][5]
+                    + minv5_6 * dtau_dq[4][5] + minv6_6 * dtau_dq[5][5]),
+            ],
+        ],
+        [
+            [
+                -(minv1_1 * dtau_dqd[0][0] + minv1_2 * dtau_dqd[1][0]
+                    + minv1_3 * dtau_dqd[2][0] + minv1_4 * dtau_dqd[3][0]
+                    + minv1_5 * dtau_dqd[4][0] + minv1_6 * dtau_dqd[5][0]),
+                -(minv1_1 * dtau_dqd[0][1] + minv1_2 * dtau_dqd[1][1]
+                    + minv1_3 * dtau_dqd[2][1] + minv1_4 * dtau_dqd[3][1]
+                    + minv1_5 * dtau_dqd[4][1] + minv1_6 * dtau_dqd[5][1]),
+                -(minv1_1 * dtau_dqd[0][2] + minv1_2 * dtau_dqd[1][2]
+                    + minv1_3 * dtau_dqd[2][2] + minv1_4 * dtau_dqd[3][2]
+                    + minv1_5 * dtau_dqd[4][2] + minv1_6 * dtau_dqd[5][2]),
+                -(minv1_1 * dtau_dqd[0][3] + minv1_2 * dtau_dqd[1][3]
+                    + minv1_3 * dtau_dqd[2][3] + minv1_4 * dtau_dqd[3][3]
+                    + minv1_5 * dtau_dqd[4][3] + minv1_6 * dtau_dqd[5][3]),
+                -(minv1_1 * dtau_dqd[0][4] + minv1_2 * dtau_dqd[1][4]
+                    + minv1_3 * dtau_dqd[2][4] + minv1_4 * dtau_dqd[3][4]
+                    + minv1_5 * dtau_dqd[4][4] + minv1_6 * dtau_dqd[5][4]),
+                -(minv1_1 * dtau_dqd[0][5] + minv1_2 * dtau_dqd[1][5]
+                    + minv1_3 * dtau_dqd[2][5] + minv1_4 * dtau_dqd[3][5]
+                    + minv1_5 * dtau_dqd[4][5] + minv1_6 * dtau_dqd[5][5]),
+            ],
+            [
+                -(minv1_2 * dtau_dqd[0][0] + minv2_2 * dtau_dqd[1][0]
+                    + minv2_3 * dtau_dqd[2][0] + minv2_4 * dtau_dqd[3][0]
+                    + minv2_5 * dtau_dqd[4][0] + minv2_6 * dtau_dqd[5][0]),
+                -(minv1_2 * dtau_dqd[0][1] + minv2_2 * dtau_dqd[1][1]
+                    + minv2_3 * dtau_dqd[2][1] + minv2_4 * dtau_dqd[3][1]
+                    + minv2_5 * dtau_dqd[4][1] + minv2_6 * dtau_dqd[5][1]),
+                -(minv1_2 * dtau_dqd[0][2] + minv2_2 * dtau_dqd[1][2]
+                    + minv2_3 * dtau_dqd[2][2] + minv2_4 * dtau_dqd[3][2]
+                    + minv2_5 * dtau_dqd[4][2] + minv2_6 * dtau_dqd[5][2]),
+                -(minv1_2 * dtau_dqd[0][3] + minv2_2 * dtau_dqd[1][3]
+                    + minv2_3 * dtau_dqd[2][3] + minv2_4 * dtau_dqd[3][3]
+                    + minv2_5 * dtau_dqd[4][3] + minv2_6 * dtau_dqd[5][3]),
+                -(minv1_2 * dtau_dqd[0][4] + minv2_2 * dtau_dqd[1][4]
+                    + minv2_3 * dtau_dqd[2][4] + minv2_4 * dtau_dqd[3][4]
+                    + minv2_5 * dtau_dqd[4][4] + minv2_6 * dtau_dqd[5][4]),
+                -(minv1_2 * dtau_dqd[0][5] + minv2_2 * dtau_dqd[1][5]
+                    + minv2_3 * dtau_dqd[2][5] + minv2_4 * dtau_dqd[3][5]
+                    + minv2_5 * dtau_dqd[4][5] + minv2_6 * dtau_dqd[5][5]),
+            ],
+            [
+                -(minv1_3 * dtau_dqd[0][0] + minv2_3 * dtau_dqd[1][0]
+                    + minv3_3 * dtau_dqd[2][0] + minv3_4 * dtau_dqd[3][0]
+                    + minv3_5 * dtau_dqd[4][0] + minv3_6 * dtau_dqd[5][0]),
+                -(minv1_3 * dtau_dqd[0][1] + minv2_3 * dtau_dqd[1][1]
+                    + minv3_3 * dtau_dqd[2][1] + minv3_4 * dtau_dqd[3][1]
+                    + minv3_5 * dtau_dqd[4][1] + minv3_6 * dtau_dqd[5][1]),
+                -(minv1_3 * dtau_dqd[0][2] + minv2_3 * dtau_dqd[1][2]
+                    + minv3_3 * dtau_dqd[2][2] + minv3_4 * dtau_dqd[3][2]
+                    + minv3_5 * dtau_dqd[4][2] + minv3_6 * dtau_dqd[5][2]),
+                -(minv1_3 * dtau_dqd[0][3] + minv2_3 * dtau_dqd[1][3]
+                    + minv3_3 * dtau_dqd[2][3] + minv3_4 * dtau_dqd[3][3]
+                    + minv3_5 * dtau_dqd[4][3] + minv3_6 * dtau_dqd[5][3]),
+                -(minv1_3 * dtau_dqd[0][4] + minv2_3 * dtau_dqd[1][4]
+                    + minv3_3 * dtau_dqd[2][4] + minv3_4 * dtau_dqd[3][4]
+                    + minv3_5 * dtau_dqd[4][4] + minv3_6 * dtau_dqd[5][4]),
+                -(minv1_3 * dtau_dqd[0][5] + minv2_3 * dtau_dqd[1][5]
+                    + minv3_3 * dtau_dqd[2][5] + minv3_4 * dtau_dqd[3][5]
+                    + minv3_5 * dtau_dqd[4][5] + minv3_6 * dtau_dqd[5][5]),
+            ],
+            [
+                -(minv1_4 * dtau_dqd[0][0] + minv2_4 * dtau_dqd[1][0]
+                    + minv3_4 * dtau_dqd[2][0] + minv4_4 * dtau_dqd[3][0]
+                    + minv4_5 * dtau_dqd[4][0] + minv4_6 * dtau_dqd[5][0]),
+                -(minv1_4 * dtau_dqd[0][1] + minv2_4 * dtau_dqd[1][1]
+                    + minv3_4 * dtau_dqd[2][1] + minv4_4 * dtau_dqd[3][1]
+                    + minv4_5 * dtau_dqd[4][1] + minv4_6 * dtau_dqd[5][1]),
+                -(minv1_4 * dtau_dqd[0][2] + minv2_4 * dtau_dqd[1][2]
+                    + minv3_4 * dtau_dqd[2][2] + minv4_4 * dtau_dqd[3][2]
+                    + minv4_5 * dtau_dqd[4][2] + minv4_6 * dtau_dqd[5][2]),
+                -(minv1_4 * dtau_dqd[0][3] + minv2_4 * dtau_dqd[1][3]
+                    + minv3_4 * dtau_dqd[2][3] + minv4_4 * dtau_dqd[3][3]
+                    + minv4_5 * dtau_dqd[4][3] + minv4_6 * dtau_dqd[5][3]),
+                -(minv1_4 * dtau_dqd[0][4] + minv2_4 * dtau_dqd[1][4]
+                    + minv3_4 * dtau_dqd[2][4] + minv4_4 * dtau_dqd[3][4]
+                    + minv4_5 * dtau_dqd[4][4] + minv4_6 * dtau_dqd[5][4]),
+                -(minv1_4 * dtau_dqd[0][5] + minv2_4 * dtau_dqd[1][5]
+                    + minv3_4 * dtau_dqd[2][5] + minv4_4 * dtau_dqd[3][5]
+                    + minv4_5 * dtau_dqd[4][5] + minv4_6 * dtau_dqd[5][5]),
+            ],
+            [
+                -(minv1_5 * dtau_dqd[0][0] + minv2_5 * dtau_dqd[1][0]
+                    + minv3_5 * dtau_dqd[2][0] + minv4_5 * dtau_dqd[3][0]
+                    + minv5_5 * dtau_dqd[4][0] + minv5_6 * dtau_dqd[5][0]),
+                -(minv1_5 * dtau_dqd[0][1] + minv2_5 * dtau_dqd[1][1]
+                    + minv3_5 * dtau_dqd[2][1] + minv4_5 * dtau_dqd[3][1]
+                    + minv5_5 * dtau_dqd[4][1] + minv5_6 * dtau_dqd[5][1]),
+                -(minv1_5 * dtau_dqd[0][2] + minv2_5 * dtau_dqd[1][2]
+                    + minv3_5 * dtau_dqd[2][2] + minv4_5 * dtau_dqd[3][2]
+                    + minv5_5 * dtau_dqd[4][2] + minv5_6 * dtau_dqd[5][2]),
+                -(minv1_5 * dtau_dqd[0][3] + minv2_5 * dtau_dqd[1][3]
+                    + minv3_5 * dtau_dqd[2][3] + minv4_5 * dtau_dqd[3][3]
+                    + minv5_5 * dtau_dqd[4][3] + minv5_6 * dtau_dqd[5][3]),
+                -(minv1_5 * dtau_dqd[0][4] + minv2_5 * dtau_dqd[1][4]
+                    + minv3_5 * dtau_dqd[2][4] + minv4_5 * dtau_dqd[3][4]
+                    + minv5_5 * dtau_dqd[4][4] + minv5_6 * dtau_dqd[5][4]),
+                -(minv1_5 * dtau_dqd[0][5] + minv2_5 * dtau_dqd[1][5]
+                    + minv3_5 * dtau_dqd[2][5] + minv4_5 * dtau_dqd[3][5]
+                    + minv5_5 * dtau_dqd[4][5] + minv5_6 * dtau_dqd[5][5]),
+            ],
+            [
+                -(minv1_6 * dtau_dqd[0][0] + minv2_6 * dtau_dqd[1][0]
+                    + minv3_6 * dtau_dqd[2][0] + minv4_6 * dtau_dqd[3][0]
+                    + minv5_6 * dtau_dqd[4][0] + minv6_6 * dtau_dqd[5][0]),
+                -(minv1_6 * dtau_dqd[0][1] + minv2_6 * dtau_dqd[1][1]
+                    + minv3_6 * dtau_dqd[2][1] + minv4_6 * dtau_dqd[3][1]
+                    + minv5_6 * dtau_dqd[4][1] + minv6_6 * dtau_dqd[5][1]),
+                -(minv1_6 * dtau_dqd[0][2] + minv2_6 * dtau_dqd[1][2]
+                    + minv3_6 * dtau_dqd[2][2] + minv4_6 * dtau_dqd[3][2]
+                    + minv5_6 * dtau_dqd[4][2] + minv6_6 * dtau_dqd[5][2]),
+                -(minv1_6 * dtau_dqd[0][3] + minv2_6 * dtau_dqd[1][3]
+                    + minv3_6 * dtau_dqd[2][3] + minv4_6 * dtau_dqd[3][3]
+                    + minv5_6 * dtau_dqd[4][3] + minv6_6 * dtau_dqd[5][3]),
+                -(minv1_6 * dtau_dqd[0][4] + minv2_6 * dtau_dqd[1][4]
+                    + minv3_6 * dtau_dqd[2][4] + minv4_6 * dtau_dqd[3][4]
+                    + minv5_6 * dtau_dqd[4][4] + minv6_6 * dtau_dqd[5][4]),
+                -(minv1_6 * dtau_dqd[0][5] + minv2_6 * dtau_dqd[1][5]
+                    + minv3_6 * dtau_dqd[2][5] + minv4_6 * dtau_dqd[3][5]
+                    + minv5_6 * dtau_dqd[4][5] + minv6_6 * dtau_dqd[5][5]),
+            ],
+        ],
+        [
+            [minv1_1, minv1_2, minv1_3, minv1_4, minv1_5, minv1_6],
+            [minv1_2, minv2_2, minv2_3, minv2_4, minv2_5, minv2_6],
+            [minv1_3, minv2_3, minv3_3, minv3_4, minv3_5, minv3_6],
+            [minv1_4, minv2_4, minv3_4, minv4_4, minv4_5, minv4_6],
+            [minv1_5, minv2_5, minv3_5, minv4_5, minv5_5, minv5_6],
+            [minv1_6, minv2_6, minv3_6, minv4_6, minv5_6, minv6_6],
+        ],
+    ))
+}
 /// Bound on `|G_i − G_s,i|` (f32 evaluation) over the box.
 pub const GRAVITY_ERROR_BOUND: [f64; super::DOF] = [
     0.0,
@@ -2204,7 +4558,7 @@ pub fn gravity(q: &[f32; 6]) -> [f32; 6] {
     let g3_2 = kernel::mul_addf(-vd3_x, MY3R, g3_1);
     let g3_3 = kernel::mul_addf(c4, g5, -g3_2);
     let g3 = kernel::mul_addf(s4, n4_x, -g3_3);
-    let g2 = kernel::mul_addf(c2, K12, -g3);
+    let g2 = kernel::mul_addf(c2, K28, -g3);
     let ni4_z = MY4R * vd4_x;
     let g4_1 = kernel::mul_addf(-s5, n5_x, ni4_z);
     let g4 = kernel::mul_addf(c5, g6, -g4_1);
@@ -2627,85 +4981,85 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
     let s_q2_p_q3_p_2q4_m_2q6 = s_q2_p_q3_p_q4_m_2q6 * c4 + c_q2_p_q3_p_q4_m_2q6 * s4;
     let c_q2_p_q3_p_2q4 = c_q2_p_q3_p_q4 * c4 - s_q2_p_q3_p_q4 * s4;
     let h10 = qd6
-        * (-K13 * c_q4_m_2q5_m_2q6 + K14 * s_q4_m_2q5_m_2q6
-            - K13 * c_q4_m_2q5_p_2q6 - K14 * s_q4_m_2q5_p_2q6
-            + K15 * c_q4_m_q5_m_2q6 - K16 * s_q4_m_q5_m_2q6 - K17 * s_q4_m_q5
-            - K18 * s_q4_m_q5_p_q6 - K15 * c_q4_m_q5_p_2q6 - K16 * s_q4_m_q5_p_2q6
-            - K19 * s_q4_m_q6 - K20 * s_q4_p_q6 - K15 * c_q4_p_q5_m_2q6
-            + K16 * s_q4_p_q5_m_2q6 + K17 * s_q4_p_q5 - K18 * s_q4_p_q5_p_q6
-            + K15 * c_q4_p_q5_p_2q6 + K16 * s_q4_p_q5_p_2q6
-            + K13 * c_q4_p_2q5_m_2q6 - K14 * s_q4_p_2q5_m_2q6
-            + K13 * c_q4_p_2q5_p_2q6 + K14 * s_q4_p_2q5_p_2q6
-            + K21 * s_q3_m_q4_m_q6 - K21 * s_q3_m_q4_p_q6 + K21 * s_q3_p_q4_m_q6
-            - K21 * s_q3_p_q4_p_q6)
+        * (-K29 * c_q4_m_2q5_m_2q6 + K30 * s_q4_m_2q5_m_2q6
+            - K29 * c_q4_m_2q5_p_2q6 - K30 * s_q4_m_2q5_p_2q6
+            + K31 * c_q4_m_q5_m_2q6 - K32 * s_q4_m_q5_m_2q6 - K33 * s_q4_m_q5
+            - K34 * s_q4_m_q5_p_q6 - K31 * c_q4_m_q5_p_2q6 - K32 * s_q4_m_q5_p_2q6
+            - K35 * s_q4_m_q6 - K36 * s_q4_p_q6 - K31 * c_q4_p_q5_m_2q6
+            + K32 * s_q4_p_q5_m_2q6 + K33 * s_q4_p_q5 - K34 * s_q4_p_q5_p_q6
+            + K31 * c_q4_p_q5_p_2q6 + K32 * s_q4_p_q5_p_2q6
+            + K29 * c_q4_p_2q5_m_2q6 - K30 * s_q4_p_2q5_m_2q6
+            + K29 * c_q4_p_2q5_p_2q6 + K30 * s_q4_p_2q5_p_2q6
+            + K37 * s_q3_m_q4_m_q6 - K37 * s_q3_m_q4_p_q6 + K37 * s_q3_p_q4_m_q6
+            - K37 * s_q3_p_q4_p_q6)
         + qd5
-            * (-K13 * c_q4_m_2q5_m_2q6 + K14 * s_q4_m_2q5_m_2q6 + K22 * c_q4_m_2q5
-                - K23 * s_q4_m_2q5 + K13 * c_q4_m_2q5_p_2q6
-                + K14 * s_q4_m_2q5_p_2q6 + K24 * s_q4_m_q5 + K25 * s_q4_m_q5_p_q6
-                + K15 * c_q4_m_2q6 - K16 * s_q4_m_2q6 - K26 * s4
-                - K15 * c_q4_p_2q6 - K16 * s_q4_p_2q6 + K24 * s_q4_p_q5
-                - K25 * s_q4_p_q5_p_q6 - K13 * c_q4_p_2q5_m_2q6
-                + K14 * s_q4_p_2q5_m_2q6 - K22 * c_q4_p_2q5 - K23 * s_q4_p_2q5
-                + K13 * c_q4_p_2q5_p_2q6 + K14 * s_q4_p_2q5_p_2q6
-                - K27 * s_q3_m_q4_m_q5 - K27 * s_q3_m_q4_p_q5
-                + K27 * s_q3_p_q4_m_q5 + K27 * s_q3_p_q4_p_q5)
+            * (-K29 * c_q4_m_2q5_m_2q6 + K30 * s_q4_m_2q5_m_2q6 + K38 * c_q4_m_2q5
+                - K39 * s_q4_m_2q5 + K29 * c_q4_m_2q5_p_2q6
+                + K30 * s_q4_m_2q5_p_2q6 + K40 * s_q4_m_q5 + K41 * s_q4_m_q5_p_q6
+                + K31 * c_q4_m_2q6 - K32 * s_q4_m_2q6 - K42 * s4
+                - K31 * c_q4_p_2q6 - K32 * s_q4_p_2q6 + K40 * s_q4_p_q5
+                - K41 * s_q4_p_q5_p_q6 - K29 * c_q4_p_2q5_m_2q6
+                + K30 * s_q4_p_2q5_m_2q6 - K38 * c_q4_p_2q5 - K39 * s_q4_p_2q5
+                + K29 * c_q4_p_2q5_p_2q6 + K30 * s_q4_p_2q5_p_2q6
+                - K43 * s_q3_m_q4_m_q5 - K43 * s_q3_m_q4_p_q5
+                + K43 * s_q3_p_q4_m_q5 + K43 * s_q3_p_q4_p_q5)
         + qd4
-            * (K13 * c_q4_m_2q5_m_2q6 - K14 * s_q4_m_2q5_m_2q6 - K22 * c_q4_m_2q5
-                + K23 * s_q4_m_2q5 - K13 * c_q4_m_2q5_p_2q6
-                - K14 * s_q4_m_2q5_p_2q6 - K15 * c_q4_m_q5_m_2q6
-                + K16 * s_q4_m_q5_m_2q6 - K24 * s_q4_m_q5 - K18 * s_q4_m_q5_p_q6
-                - K15 * c_q4_m_q5_p_2q6 - K16 * s_q4_m_q5_p_2q6 - K28 * s_q4_m_q6
-                - K28 * s_q4_p_q6 + K15 * c_q4_p_q5_m_2q6 - K16 * s_q4_p_q5_m_2q6
-                + K24 * s_q4_p_q5 - K18 * s_q4_p_q5_p_q6 + K15 * c_q4_p_q5_p_2q6
-                + K16 * s_q4_p_q5_p_2q6 - K13 * c_q4_p_2q5_m_2q6
-                + K14 * s_q4_p_2q5_m_2q6 - K22 * c_q4_p_2q5 - K23 * s_q4_p_2q5
-                + K13 * c_q4_p_2q5_p_2q6 + K14 * s_q4_p_2q5_p_2q6
-                - K27 * s_q3_m_q4_m_q5 + K21 * s_q3_m_q4_m_q6 - K29 * c_q3_m_q4
-                - K30 * s_q3_m_q4 + K21 * s_q3_m_q4_p_q6 + K27 * s_q3_m_q4_p_q5
-                - K27 * s_q3_p_q4_m_q5 - K21 * s_q3_p_q4_m_q6 - K29 * c_q3_p_q4
-                + K30 * s_q3_p_q4 - K21 * s_q3_p_q4_p_q6 + K27 * s_q3_p_q4_p_q5)
+            * (K29 * c_q4_m_2q5_m_2q6 - K30 * s_q4_m_2q5_m_2q6 - K38 * c_q4_m_2q5
+                + K39 * s_q4_m_2q5 - K29 * c_q4_m_2q5_p_2q6
+                - K30 * s_q4_m_2q5_p_2q6 - K31 * c_q4_m_q5_m_2q6
+                + K32 * s_q4_m_q5_m_2q6 - K40 * s_q4_m_q5 - K34 * s_q4_m_q5_p_q6
+                - K31 * c_q4_m_q5_p_2q6 - K32 * s_q4_m_q5_p_2q6 - K44 * s_q4_m_q6
+                - K44 * s_q4_p_q6 + K31 * c_q4_p_q5_m_2q6 - K32 * s_q4_p_q5_m_2q6
+                + K40 * s_q4_p_q5 - K34 * s_q4_p_q5_p_q6 + K31 * c_q4_p_q5_p_2q6
+                + K32 * s_q4_p_q5_p_2q6 - K29 * c_q4_p_2q5_m_2q6
+                + K30 * s_q4_p_2q5_m_2q6 - K38 * c_q4_p_2q5 - K39 * s_q4_p_2q5
+                + K29 * c_q4_p_2q5_p_2q6 + K30 * s_q4_p_2q5_p_2q6
+                - K43 * s_q3_m_q4_m_q5 + K37 * s_q3_m_q4_m_q6 - K45 * c_q3_m_q4
+                - K46 * s_q3_m_q4 + K37 * s_q3_m_q4_p_q6 + K43 * s_q3_m_q4_p_q5
+                - K43 * s_q3_p_q4_m_q5 - K37 * s_q3_p_q4_m_q6 - K45 * c_q3_p_q4
+                + K46 * s_q3_p_q4 - K37 * s_q3_p_q4_p_q6 + K43 * s_q3_p_q4_p_q5)
         + qd3
-            * (-K31 * c_q4_m_q5 - K32 * c_q4_m_q5_p_q6 - K33 * c_q4_m_q6
-                - K33 * c_q4_p_q6 + K31 * c_q4_p_q5 - K32 * c_q4_p_q5_p_q6
-                - K34 * c_2q4_m_2q5 + K35 * s_2q4_m_2q5 - K15 * c_2q4_m_q5_m_2q6
-                + K16 * s_2q4_m_q5_m_2q6 - K15 * c_2q4_m_q5_p_2q6
-                - K16 * s_2q4_m_q5_p_2q6 + K36 * c_2q4_m_2q6 - K37 * s_2q4_m_2q6
-                + K38 * s_2q4 - K36 * c_2q4_p_2q6 - K37 * s_2q4_p_2q6
-                - K15 * c_2q4_p_q5_m_2q6 + K16 * s_2q4_p_q5_m_2q6
-                - K15 * c_2q4_p_q5_p_2q6 - K16 * s_2q4_p_q5_p_2q6
-                + K34 * c_2q4_p_2q5 + K35 * s_2q4_p_2q5 + K27 * s_q3_m_q4_m_q5
-                - K21 * s_q3_m_q4_m_q6 + K29 * c_q3_m_q4 + K30 * s_q3_m_q4
-                - K21 * s_q3_m_q4_p_q6 - K27 * s_q3_m_q4_p_q5
-                - K27 * s_q3_p_q4_m_q5 - K21 * s_q3_p_q4_m_q6 - K29 * c_q3_p_q4
-                + K30 * s_q3_p_q4 - K21 * s_q3_p_q4_p_q6 + K27 * s_q3_p_q4_p_q5)
+            * (-K47 * c_q4_m_q5 - K48 * c_q4_m_q5_p_q6 - K49 * c_q4_m_q6
+                - K49 * c_q4_p_q6 + K47 * c_q4_p_q5 - K48 * c_q4_p_q5_p_q6
+                - K50 * c_2q4_m_2q5 + K51 * s_2q4_m_2q5 - K31 * c_2q4_m_q5_m_2q6
+                + K32 * s_2q4_m_q5_m_2q6 - K31 * c_2q4_m_q5_p_2q6
+                - K32 * s_2q4_m_q5_p_2q6 + K52 * c_2q4_m_2q6 - K53 * s_2q4_m_2q6
+                + K54 * s_2q4 - K52 * c_2q4_p_2q6 - K53 * s_2q4_p_2q6
+                - K31 * c_2q4_p_q5_m_2q6 + K32 * s_2q4_p_q5_m_2q6
+                - K31 * c_2q4_p_q5_p_2q6 - K32 * s_2q4_p_q5_p_2q6
+                + K50 * c_2q4_p_2q5 + K51 * s_2q4_p_2q5 + K43 * s_q3_m_q4_m_q5
+                - K37 * s_q3_m_q4_m_q6 + K45 * c_q3_m_q4 + K46 * s_q3_m_q4
+                - K37 * s_q3_m_q4_p_q6 - K43 * s_q3_m_q4_p_q5
+                - K43 * s_q3_p_q4_m_q5 - K37 * s_q3_p_q4_m_q6 - K45 * c_q3_p_q4
+                + K46 * s_q3_p_q4 - K37 * s_q3_p_q4_p_q6 + K43 * s_q3_p_q4_p_q5)
         + qd2
-            * (-K31 * c_q4_m_q5 - K32 * c_q4_m_q5_p_q6 - K33 * c_q4_m_q6
-                - K33 * c_q4_p_q6 + K31 * c_q4_p_q5 - K32 * c_q4_p_q5_p_q6
-                - K34 * c_2q4_m_2q5 + K35 * s_2q4_m_2q5 - K15 * c_2q4_m_q5_m_2q6
-                + K16 * s_2q4_m_q5_m_2q6 - K15 * c_2q4_m_q5_p_2q6
-                - K16 * s_2q4_m_q5_p_2q6 + K36 * c_2q4_m_2q6 - K37 * s_2q4_m_2q6
-                + K38 * s_2q4 - K36 * c_2q4_p_2q6 - K37 * s_2q4_p_2q6
-                - K15 * c_2q4_p_q5_m_2q6 + K16 * s_2q4_p_q5_m_2q6
-                - K15 * c_2q4_p_q5_p_2q6 - K16 * s_2q4_p_q5_p_2q6
-                + K34 * c_2q4_p_2q5 + K35 * s_2q4_p_2q5 + K27 * s_q3_m_q4_m_q5
-                - K21 * s_q3_m_q4_m_q6 + K29 * c_q3_m_q4 + K30 * s_q3_m_q4
-                - K21 * s_q3_m_q4_p_q6 - K27 * s_q3_m_q4_p_q5
-                - K27 * s_q3_p_q4_m_q5 - K21 * s_q3_p_q4_m_q6 - K29 * c_q3_p_q4
-                + K30 * s_q3_p_q4 - K21 * s_q3_p_q4_p_q6 + K27 * s_q3_p_q4_p_q5)
+            * (-K47 * c_q4_m_q5 - K48 * c_q4_m_q5_p_q6 - K49 * c_q4_m_q6
+                - K49 * c_q4_p_q6 + K47 * c_q4_p_q5 - K48 * c_q4_p_q5_p_q6
+                - K50 * c_2q4_m_2q5 + K51 * s_2q4_m_2q5 - K31 * c_2q4_m_q5_m_2q6
+                + K32 * s_2q4_m_q5_m_2q6 - K31 * c_2q4_m_q5_p_2q6
+                - K32 * s_2q4_m_q5_p_2q6 + K52 * c_2q4_m_2q6 - K53 * s_2q4_m_2q6
+                + K54 * s_2q4 - K52 * c_2q4_p_2q6 - K53 * s_2q4_p_2q6
+                - K31 * c_2q4_p_q5_m_2q6 + K32 * s_2q4_p_q5_m_2q6
+                - K31 * c_2q4_p_q5_p_2q6 - K32 * s_2q4_p_q5_p_2q6
+                + K50 * c_2q4_p_2q5 + K51 * s_2q4_p_2q5 + K43 * s_q3_m_q4_m_q5
+                - K37 * s_q3_m_q4_m_q6 + K45 * c_q3_m_q4 + K46 * s_q3_m_q4
+                - K37 * s_q3_m_q4_p_q6 - K43 * s_q3_m_q4_p_q5
+                - K43 * s_q3_p_q4_m_q5 - K37 * s_q3_p_q4_m_q6 - K45 * c_q3_p_q4
+                + K46 * s_q3_p_q4 - K37 * s_q3_p_q4_p_q6 + K43 * s_q3_p_q4_p_q5)
         + qd1
-            * (-K27 * c_q2_m_q4_m_q5 + K27 * c_q2_m_q4_p_q5 - K27 * c_q2_p_q4_m_q5
-                + K27 * c_q2_p_q4_p_q5 - K39 * c_q2_p_q3_m_2q4
-                + K35 * c_q2_p_q3_m_q4_m_2q5 + K34 * s_q2_p_q3_m_q4_m_2q5
-                - K40 * c_q2_p_q3_m_q4_m_q5 - K41 * s_q2_p_q3_m_q4_m_q5
-                + K40 * c_q2_p_q3_m_q4_p_q5 + K41 * s_q2_p_q3_m_q4_p_q5
-                - K35 * c_q2_p_q3_m_q4_p_2q5 + K34 * s_q2_p_q3_m_q4_p_2q5
-                - K35 * c_q2_p_q3_m_2q5 - K34 * s_q2_p_q3_m_2q5 + K42 * c_q2_p_q3
-                - K35 * c_q2_p_q3_p_2q5 + K34 * s_q2_p_q3_p_2q5
-                + K35 * c_q2_p_q3_p_q4_m_2q5 + K34 * s_q2_p_q3_p_q4_m_2q5
-                - K40 * c_q2_p_q3_p_q4_m_q5 - K41 * s_q2_p_q3_p_q4_m_q5
-                + K40 * c_q2_p_q3_p_q4_p_q5 + K41 * s_q2_p_q3_p_q4_p_q5
-                - K35 * c_q2_p_q3_p_q4_p_2q5 + K34 * s_q2_p_q3_p_q4_p_2q5
-                - K39 * c_q2_p_q3_p_2q4);
+            * (-K43 * c_q2_m_q4_m_q5 + K43 * c_q2_m_q4_p_q5 - K43 * c_q2_p_q4_m_q5
+                + K43 * c_q2_p_q4_p_q5 - K55 * c_q2_p_q3_m_2q4
+                + K51 * c_q2_p_q3_m_q4_m_2q5 + K50 * s_q2_p_q3_m_q4_m_2q5
+                - K56 * c_q2_p_q3_m_q4_m_q5 - K57 * s_q2_p_q3_m_q4_m_q5
+                + K56 * c_q2_p_q3_m_q4_p_q5 + K57 * s_q2_p_q3_m_q4_p_q5
+                - K51 * c_q2_p_q3_m_q4_p_2q5 + K50 * s_q2_p_q3_m_q4_p_2q5
+                - K51 * c_q2_p_q3_m_2q5 - K50 * s_q2_p_q3_m_2q5 + K58 * c_q2_p_q3
+                - K51 * c_q2_p_q3_p_2q5 + K50 * s_q2_p_q3_p_2q5
+                + K51 * c_q2_p_q3_p_q4_m_2q5 + K50 * s_q2_p_q3_p_q4_m_2q5
+                - K56 * c_q2_p_q3_p_q4_m_q5 - K57 * s_q2_p_q3_p_q4_m_q5
+                + K56 * c_q2_p_q3_p_q4_p_q5 + K57 * s_q2_p_q3_p_q4_p_q5
+                - K51 * c_q2_p_q3_p_q4_p_2q5 + K50 * s_q2_p_q3_p_q4_p_2q5
+                - K55 * c_q2_p_q3_p_2q4);
     let c_q2_p_q3_p_2q4_p_2q6 = c_q2_p_q3_p_q4_p_2q6 * c4 - s_q2_p_q3_p_q4_p_2q6 * s4;
     let s_q2_p_q3_p_2q4_p_2q6 = s_q2_p_q3_p_q4_p_2q6 * c4 + c_q2_p_q3_p_q4_p_2q6 * s4;
     let c_q2_p_q3_p_2q4_p_q5_m_2q6 = c_q2_p_q3_p_q4_p_q5_m_2q6 * c4
@@ -2727,422 +5081,422 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
     let s_q2_p_q3_p_2q4_p_2q5_p_2q6 = s_q2_p_q3_p_q4_p_2q5_p_2q6 * c4
         + c_q2_p_q3_p_q4_p_2q5_p_2q6 * s4;
     let h12 = qd6
-        * (K33 * c_q5_m_q6 - K33 * c_q5_p_q6 - K43 * s_q4_m_q5_m_q6
-            - K18 * s_q4_m_q5_p_q6 + K44 * s_q4_m_q6 - K45 * s_q4_p_q6
-            - K43 * s_q4_p_q5_m_q6 - K18 * s_q4_p_q5_p_q6
-            + K46 * s_q3_m_q4_m_q5_m_q6 - K46 * s_q3_m_q4_m_q5_p_q6
-            + K21 * s_q3_m_q4_m_q6 + K21 * s_q3_m_q4_p_q6
-            + K46 * s_q3_m_q4_p_q5_m_q6 - K46 * s_q3_m_q4_p_q5_p_q6
-            - K21 * s_q3_m_q5_m_q6 + K21 * s_q3_m_q5_p_q6 + K21 * s_q3_p_q5_m_q6
-            - K21 * s_q3_p_q5_p_q6 + K46 * s_q3_p_q4_m_q5_m_q6
-            - K46 * s_q3_p_q4_m_q5_p_q6 - K21 * s_q3_p_q4_m_q6
-            - K21 * s_q3_p_q4_p_q6 + K46 * s_q3_p_q4_p_q5_m_q6
-            - K46 * s_q3_p_q4_p_q5_p_q6)
+        * (K49 * c_q5_m_q6 - K49 * c_q5_p_q6 - K59 * s_q4_m_q5_m_q6
+            - K34 * s_q4_m_q5_p_q6 + K60 * s_q4_m_q6 - K61 * s_q4_p_q6
+            - K59 * s_q4_p_q5_m_q6 - K34 * s_q4_p_q5_p_q6
+            + K62 * s_q3_m_q4_m_q5_m_q6 - K62 * s_q3_m_q4_m_q5_p_q6
+            + K37 * s_q3_m_q4_m_q6 + K37 * s_q3_m_q4_p_q6
+            + K62 * s_q3_m_q4_p_q5_m_q6 - K62 * s_q3_m_q4_p_q5_p_q6
+            - K37 * s_q3_m_q5_m_q6 + K37 * s_q3_m_q5_p_q6 + K37 * s_q3_p_q5_m_q6
+            - K37 * s_q3_p_q5_p_q6 + K62 * s_q3_p_q4_m_q5_m_q6
+            - K62 * s_q3_p_q4_m_q5_p_q6 - K37 * s_q3_p_q4_m_q6
+            - K37 * s_q3_p_q4_p_q6 + K62 * s_q3_p_q4_p_q5_m_q6
+            - K62 * s_q3_p_q4_p_q5_p_q6)
         + qd5
-            * (-K33 * c_q5_m_q6 - K33 * c_q5_p_q6 + K15 * c_q4_m_q5_m_2q6
-                - K16 * s_q4_m_q5_m_2q6 + K25 * s_q4_m_q5_m_q6 + K17 * s_q4_m_q5
-                + K25 * s_q4_m_q5_p_q6 - K15 * c_q4_m_q5_p_2q6
-                - K16 * s_q4_m_q5_p_2q6 - K47 * c_q4_m_2q6 + K48 * s_q4_m_2q6
-                - K47 * c_q4_p_2q6 - K48 * s_q4_p_2q6 + K15 * c_q4_p_q5_m_2q6
-                - K16 * s_q4_p_q5_m_2q6 - K25 * s_q4_p_q5_m_q6 + K17 * s_q4_p_q5
-                - K25 * s_q4_p_q5_p_q6 - K15 * c_q4_p_q5_p_2q6
-                - K16 * s_q4_p_q5_p_2q6 + K46 * s_q3_m_q4_m_q5_m_q6
-                + K46 * s_q3_m_q4_m_q5_p_q6 - K46 * s_q3_m_q4_p_q5_m_q6
-                - K46 * s_q3_m_q4_p_q5_p_q6 - K21 * s_q3_m_q5_m_q6
-                - K21 * s_q3_m_q5_p_q6 - K21 * s_q3_p_q5_m_q6
-                - K21 * s_q3_p_q5_p_q6 + K46 * s_q3_p_q4_m_q5_m_q6
-                + K46 * s_q3_p_q4_m_q5_p_q6 - K46 * s_q3_p_q4_p_q5_m_q6
-                - K46 * s_q3_p_q4_p_q5_p_q6)
+            * (-K49 * c_q5_m_q6 - K49 * c_q5_p_q6 + K31 * c_q4_m_q5_m_2q6
+                - K32 * s_q4_m_q5_m_2q6 + K41 * s_q4_m_q5_m_q6 + K33 * s_q4_m_q5
+                + K41 * s_q4_m_q5_p_q6 - K31 * c_q4_m_q5_p_2q6
+                - K32 * s_q4_m_q5_p_2q6 - K63 * c_q4_m_2q6 + K64 * s_q4_m_2q6
+                - K63 * c_q4_p_2q6 - K64 * s_q4_p_2q6 + K31 * c_q4_p_q5_m_2q6
+                - K32 * s_q4_p_q5_m_2q6 - K41 * s_q4_p_q5_m_q6 + K33 * s_q4_p_q5
+                - K41 * s_q4_p_q5_p_q6 - K31 * c_q4_p_q5_p_2q6
+                - K32 * s_q4_p_q5_p_2q6 + K62 * s_q3_m_q4_m_q5_m_q6
+                + K62 * s_q3_m_q4_m_q5_p_q6 - K62 * s_q3_m_q4_p_q5_m_q6
+                - K62 * s_q3_m_q4_p_q5_p_q6 - K37 * s_q3_m_q5_m_q6
+                - K37 * s_q3_m_q5_p_q6 - K37 * s_q3_p_q5_m_q6
+                - K37 * s_q3_p_q5_p_q6 + K62 * s_q3_p_q4_m_q5_m_q6
+                + K62 * s_q3_p_q4_m_q5_p_q6 - K62 * s_q3_p_q4_p_q5_m_q6
+                - K62 * s_q3_p_q4_p_q5_p_q6)
         + qd4
-            * (-K13 * c_q4_m_2q5_m_2q6 + K14 * s_q4_m_2q5_m_2q6
-                - K13 * c_q4_m_2q5_p_2q6 - K14 * s_q4_m_2q5_p_2q6
-                + K15 * c_q4_m_q5_m_2q6 - K16 * s_q4_m_q5_m_2q6
-                + K43 * s_q4_m_q5_m_q6 - K17 * s_q4_m_q5 - K18 * s_q4_m_q5_p_q6
-                - K15 * c_q4_m_q5_p_2q6 - K16 * s_q4_m_q5_p_2q6 - K19 * s_q4_m_q6
-                - K20 * s_q4_p_q6 - K15 * c_q4_p_q5_m_2q6 + K16 * s_q4_p_q5_m_2q6
-                + K43 * s_q4_p_q5_m_q6 + K17 * s_q4_p_q5 - K18 * s_q4_p_q5_p_q6
-                + K15 * c_q4_p_q5_p_2q6 + K16 * s_q4_p_q5_p_2q6
-                + K13 * c_q4_p_2q5_m_2q6 - K14 * s_q4_p_2q5_m_2q6
-                + K13 * c_q4_p_2q5_p_2q6 + K14 * s_q4_p_2q5_p_2q6
-                + K46 * s_q3_m_q4_m_q5_m_q6 + K46 * s_q3_m_q4_m_q5_p_q6
-                + K21 * s_q3_m_q4_m_q6 - K21 * s_q3_m_q4_p_q6
-                + K46 * s_q3_m_q4_p_q5_m_q6 + K46 * s_q3_m_q4_p_q5_p_q6
-                - K46 * s_q3_p_q4_m_q5_m_q6 - K46 * s_q3_p_q4_m_q5_p_q6
-                + K21 * s_q3_p_q4_m_q6 - K21 * s_q3_p_q4_p_q6
-                - K46 * s_q3_p_q4_p_q5_m_q6 - K46 * s_q3_p_q4_p_q5_p_q6)
+            * (-K29 * c_q4_m_2q5_m_2q6 + K30 * s_q4_m_2q5_m_2q6
+                - K29 * c_q4_m_2q5_p_2q6 - K30 * s_q4_m_2q5_p_2q6
+                + K31 * c_q4_m_q5_m_2q6 - K32 * s_q4_m_q5_m_2q6
+                + K59 * s_q4_m_q5_m_q6 - K33 * s_q4_m_q5 - K34 * s_q4_m_q5_p_q6
+                - K31 * c_q4_m_q5_p_2q6 - K32 * s_q4_m_q5_p_2q6 - K35 * s_q4_m_q6
+                - K36 * s_q4_p_q6 - K31 * c_q4_p_q5_m_2q6 + K32 * s_q4_p_q5_m_2q6
+                + K59 * s_q4_p_q5_m_q6 + K33 * s_q4_p_q5 - K34 * s_q4_p_q5_p_q6
+                + K31 * c_q4_p_q5_p_2q6 + K32 * s_q4_p_q5_p_2q6
+                + K29 * c_q4_p_2q5_m_2q6 - K30 * s_q4_p_2q5_m_2q6
+                + K29 * c_q4_p_2q5_p_2q6 + K30 * s_q4_p_2q5_p_2q6
+                + K62 * s_q3_m_q4_m_q5_m_q6 + K62 * s_q3_m_q4_m_q5_p_q6
+                + K37 * s_q3_m_q4_m_q6 - K37 * s_q3_m_q4_p_q6
+                + K62 * s_q3_m_q4_p_q5_m_q6 + K62 * s_q3_m_q4_p_q5_p_q6
+                - K62 * s_q3_p_q4_m_q5_m_q6 - K62 * s_q3_p_q4_m_q5_p_q6
+                + K37 * s_q3_p_q4_m_q6 - K37 * s_q3_p_q4_p_q6
+                - K62 * s_q3_p_q4_p_q5_m_q6 - K62 * s_q3_p_q4_p_q5_p_q6)
         + qd3
-            * (-K15 * c_2q6 - K16 * s_2q6 - K28 * s_q5_m_q6 - K28 * s_q5_p_q6
-                + K13 * c_2q5_m_2q6 - K14 * s_2q5_m_2q6 + K13 * c_2q5_p_2q6
-                + K14 * s_2q5_p_2q6 - K32 * c_q4_m_q5_m_q6 - K32 * c_q4_m_q5_p_q6
-                + K33 * c_q4_m_q6 - K33 * c_q4_p_q6 - K32 * c_q4_p_q5_m_q6
-                - K32 * c_q4_p_q5_p_q6 - K49 * c_2q4_m_2q5_m_2q6
-                + K50 * s_2q4_m_2q5_m_2q6 - K49 * c_2q4_m_2q5_p_2q6
-                - K50 * s_2q4_m_2q5_p_2q6 + K15 * c_2q4_m_q5_m_2q6
-                - K16 * s_2q4_m_q5_m_2q6 - K15 * c_2q4_m_q5_p_2q6
-                - K16 * s_2q4_m_q5_p_2q6 - K36 * c_2q4_m_2q6 + K37 * s_2q4_m_2q6
-                - K36 * c_2q4_p_2q6 - K37 * s_2q4_p_2q6 + K15 * c_2q4_p_q5_m_2q6
-                - K16 * s_2q4_p_q5_m_2q6 - K15 * c_2q4_p_q5_p_2q6
-                - K16 * s_2q4_p_q5_p_2q6 - K49 * c_2q4_p_2q5_m_2q6
-                + K50 * s_2q4_p_2q5_m_2q6 - K49 * c_2q4_p_2q5_p_2q6
-                - K50 * s_2q4_p_2q5_p_2q6 - K46 * s_q3_m_q4_m_q5_m_q6
-                - K46 * s_q3_m_q4_m_q5_p_q6 - K21 * s_q3_m_q4_m_q6
-                + K21 * s_q3_m_q4_p_q6 - K46 * s_q3_m_q4_p_q5_m_q6
-                - K46 * s_q3_m_q4_p_q5_p_q6 + K21 * s_q3_m_q5_m_q6
-                + K21 * s_q3_m_q5_p_q6 - K21 * s_q3_p_q5_m_q6
-                - K21 * s_q3_p_q5_p_q6 - K46 * s_q3_p_q4_m_q5_m_q6
-                - K46 * s_q3_p_q4_m_q5_p_q6 + K21 * s_q3_p_q4_m_q6
-                - K21 * s_q3_p_q4_p_q6 - K46 * s_q3_p_q4_p_q5_m_q6
-                - K46 * s_q3_p_q4_p_q5_p_q6)
+            * (-K31 * c_2q6 - K32 * s_2q6 - K44 * s_q5_m_q6 - K44 * s_q5_p_q6
+                + K29 * c_2q5_m_2q6 - K30 * s_2q5_m_2q6 + K29 * c_2q5_p_2q6
+                + K30 * s_2q5_p_2q6 - K48 * c_q4_m_q5_m_q6 - K48 * c_q4_m_q5_p_q6
+                + K49 * c_q4_m_q6 - K49 * c_q4_p_q6 - K48 * c_q4_p_q5_m_q6
+                - K48 * c_q4_p_q5_p_q6 - K65 * c_2q4_m_2q5_m_2q6
+                + K66 * s_2q4_m_2q5_m_2q6 - K65 * c_2q4_m_2q5_p_2q6
+                - K66 * s_2q4_m_2q5_p_2q6 + K31 * c_2q4_m_q5_m_2q6
+                - K32 * s_2q4_m_q5_m_2q6 - K31 * c_2q4_m_q5_p_2q6
+                - K32 * s_2q4_m_q5_p_2q6 - K52 * c_2q4_m_2q6 + K53 * s_2q4_m_2q6
+                - K52 * c_2q4_p_2q6 - K53 * s_2q4_p_2q6 + K31 * c_2q4_p_q5_m_2q6
+                - K32 * s_2q4_p_q5_m_2q6 - K31 * c_2q4_p_q5_p_2q6
+                - K32 * s_2q4_p_q5_p_2q6 - K65 * c_2q4_p_2q5_m_2q6
+                + K66 * s_2q4_p_2q5_m_2q6 - K65 * c_2q4_p_2q5_p_2q6
+                - K66 * s_2q4_p_2q5_p_2q6 - K62 * s_q3_m_q4_m_q5_m_q6
+                - K62 * s_q3_m_q4_m_q5_p_q6 - K37 * s_q3_m_q4_m_q6
+                + K37 * s_q3_m_q4_p_q6 - K62 * s_q3_m_q4_p_q5_m_q6
+                - K62 * s_q3_m_q4_p_q5_p_q6 + K37 * s_q3_m_q5_m_q6
+                + K37 * s_q3_m_q5_p_q6 - K37 * s_q3_p_q5_m_q6
+                - K37 * s_q3_p_q5_p_q6 - K62 * s_q3_p_q4_m_q5_m_q6
+                - K62 * s_q3_p_q4_m_q5_p_q6 + K37 * s_q3_p_q4_m_q6
+                - K37 * s_q3_p_q4_p_q6 - K62 * s_q3_p_q4_p_q5_m_q6
+                - K62 * s_q3_p_q4_p_q5_p_q6)
         + qd2
-            * (-K15 * c_2q6 - K16 * s_2q6 - K28 * s_q5_m_q6 - K28 * s_q5_p_q6
-                + K13 * c_2q5_m_2q6 - K14 * s_2q5_m_2q6 + K13 * c_2q5_p_2q6
-                + K14 * s_2q5_p_2q6 - K32 * c_q4_m_q5_m_q6 - K32 * c_q4_m_q5_p_q6
-                + K33 * c_q4_m_q6 - K33 * c_q4_p_q6 - K32 * c_q4_p_q5_m_q6
-                - K32 * c_q4_p_q5_p_q6 - K49 * c_2q4_m_2q5_m_2q6
-                + K50 * s_2q4_m_2q5_m_2q6 - K49 * c_2q4_m_2q5_p_2q6
-                - K50 * s_2q4_m_2q5_p_2q6 + K15 * c_2q4_m_q5_m_2q6
-                - K16 * s_2q4_m_q5_m_2q6 - K15 * c_2q4_m_q5_p_2q6
-                - K16 * s_2q4_m_q5_p_2q6 - K36 * c_2q4_m_2q6 + K37 * s_2q4_m_2q6
-                - K36 * c_2q4_p_2q6 - K37 * s_2q4_p_2q6 + K15 * c_2q4_p_q5_m_2q6
-                - K16 * s_2q4_p_q5_m_2q6 - K15 * c_2q4_p_q5_p_2q6
-                - K16 * s_2q4_p_q5_p_2q6 - K49 * c_2q4_p_2q5_m_2q6
-                + K50 * s_2q4_p_2q5_m_2q6 - K49 * c_2q4_p_2q5_p_2q6
-                - K50 * s_2q4_p_2q5_p_2q6 - K46 * s_q3_m_q4_m_q5_m_q6
-                - K46 * s_q3_m_q4_m_q5_p_q6 - K21 * s_q3_m_q4_m_q6
-                + K21 * s_q3_m_q4_p_q6 - K46 * s_q3_m_q4_p_q5_m_q6
-                - K46 * s_q3_m_q4_p_q5_p_q6 + K21 * s_q3_m_q5_m_q6
-                + K21 * s_q3_m_q5_p_q6 - K21 * s_q3_p_q5_m_q6
-                - K21 * s_q3_p_q5_p_q6 - K46 * s_q3_p_q4_m_q5_m_q6
-                - K46 * s_q3_p_q4_m_q5_p_q6 + K21 * s_q3_p_q4_m_q6
-                - K21 * s_q3_p_q4_p_q6 - K46 * s_q3_p_q4_p_q5_m_q6
-                - K46 * s_q3_p_q4_p_q5_p_q6)
+            * (-K31 * c_2q6 - K32 * s_2q6 - K44 * s_q5_m_q6 - K44 * s_q5_p_q6
+                + K29 * c_2q5_m_2q6 - K30 * s_2q5_m_2q6 + K29 * c_2q5_p_2q6
+                + K30 * s_2q5_p_2q6 - K48 * c_q4_m_q5_m_q6 - K48 * c_q4_m_q5_p_q6
+                + K49 * c_q4_m_q6 - K49 * c_q4_p_q6 - K48 * c_q4_p_q5_m_q6
+                - K48 * c_q4_p_q5_p_q6 - K65 * c_2q4_m_2q5_m_2q6
+                + K66 * s_2q4_m_2q5_m_2q6 - K65 * c_2q4_m_2q5_p_2q6
+                - K66 * s_2q4_m_2q5_p_2q6 + K31 * c_2q4_m_q5_m_2q6
+                - K32 * s_2q4_m_q5_m_2q6 - K31 * c_2q4_m_q5_p_2q6
+                - K32 * s_2q4_m_q5_p_2q6 - K52 * c_2q4_m_2q6 + K53 * s_2q4_m_2q6
+                - K52 * c_2q4_p_2q6 - K53 * s_2q4_p_2q6 + K31 * c_2q4_p_q5_m_2q6
+                - K32 * s_2q4_p_q5_m_2q6 - K31 * c_2q4_p_q5_p_2q6
+                - K32 * s_2q4_p_q5_p_2q6 - K65 * c_2q4_p_2q5_m_2q6
+                + K66 * s_2q4_p_2q5_m_2q6 - K65 * c_2q4_p_2q5_p_2q6
+                - K66 * s_2q4_p_2q5_p_2q6 - K62 * s_q3_m_q4_m_q5_m_q6
+                - K62 * s_q3_m_q4_m_q5_p_q6 - K37 * s_q3_m_q4_m_q6
+                + K37 * s_q3_m_q4_p_q6 - K62 * s_q3_m_q4_p_q5_m_q6
+                - K62 * s_q3_m_q4_p_q5_p_q6 + K37 * s_q3_m_q5_m_q6
+                + K37 * s_q3_m_q5_p_q6 - K37 * s_q3_p_q5_m_q6
+                - K37 * s_q3_p_q5_p_q6 - K62 * s_q3_p_q4_m_q5_m_q6
+                - K62 * s_q3_p_q4_m_q5_p_q6 + K37 * s_q3_p_q4_m_q6
+                - K37 * s_q3_p_q4_p_q6 - K62 * s_q3_p_q4_p_q5_m_q6
+                - K62 * s_q3_p_q4_p_q5_p_q6)
         + qd1
-            * (K21 * c_q2_m_q4_m_q6 - K21 * c_q2_m_q4_p_q6
-                + K21 * c_q2_p_q4_m_q6 - K21 * c_q2_p_q4_p_q6
-                + K51 * c_q2_p_q3_m_2q4_m_2q5_m_2q6
-                + K52 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                - K51 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + K52 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + K14 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K13 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + K14 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K13 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K53 * c_q2_p_q3_m_2q4_m_2q6 + K54 * s_q2_p_q3_m_2q4_m_2q6
-                - K53 * c_q2_p_q3_m_2q4_p_2q6 + K54 * s_q2_p_q3_m_2q4_p_2q6
-                + K14 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K13 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K14 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K13 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K51 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + K52 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - K51 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + K52 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K55 * c_q2_p_q3_m_q4_m_q5 - K14 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K13 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K56 * c_q2_p_q3_m_q4_m_q6
-                + K32 * s_q2_p_q3_m_q4_m_q6 + K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K55 * c_q2_p_q3_m_q4_p_q5
-                + K14 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K17 * c_q2_p_q3_m_q5 + K17 * c_q2_p_q3_p_q5
-                + K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K14 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K13 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K55 * c_q2_p_q3_p_q4_m_q5 - K14 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K13 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K56 * c_q2_p_q3_p_q4_p_q6
-                - K32 * s_q2_p_q3_p_q4_p_q6 + K14 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K13 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K55 * c_q2_p_q3_p_q4_p_q5
-                + K14 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K51 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - K52 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + K51 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - K52 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + K14 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K13 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                + K14 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K13 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K53 * c_q2_p_q3_p_2q4_m_2q6 - K54 * s_q2_p_q3_p_2q4_m_2q6
-                + K53 * c_q2_p_q3_p_2q4_p_2q6 - K54 * s_q2_p_q3_p_2q4_p_2q6
-                + K14 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K13 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K14 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K13 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K51 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - K52 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + K51 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                - K52 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
+            * (K37 * c_q2_m_q4_m_q6 - K37 * c_q2_m_q4_p_q6
+                + K37 * c_q2_p_q4_m_q6 - K37 * c_q2_p_q4_p_q6
+                + K67 * c_q2_p_q3_m_2q4_m_2q5_m_2q6
+                + K68 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
+                - K67 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
+                + K68 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
+                + K30 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K29 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                + K30 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K29 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                + K69 * c_q2_p_q3_m_2q4_m_2q6 + K70 * s_q2_p_q3_m_2q4_m_2q6
+                - K69 * c_q2_p_q3_m_2q4_p_2q6 + K70 * s_q2_p_q3_m_2q4_p_2q6
+                + K30 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K29 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K30 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K29 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K67 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
+                + K68 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
+                - K67 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
+                + K68 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
+                - K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                - K71 * c_q2_p_q3_m_q4_m_q5 - K30 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                + K29 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K72 * c_q2_p_q3_m_q4_m_q6
+                + K48 * s_q2_p_q3_m_q4_m_q6 + K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                + K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K71 * c_q2_p_q3_m_q4_p_q5
+                + K30 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                + K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K33 * c_q2_p_q3_m_q5 + K33 * c_q2_p_q3_p_q5
+                + K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K30 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K29 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                - K71 * c_q2_p_q3_p_q4_m_q5 - K30 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K29 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K72 * c_q2_p_q3_p_q4_p_q6
+                - K48 * s_q2_p_q3_p_q4_p_q6 + K30 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                + K29 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K71 * c_q2_p_q3_p_q4_p_q5
+                + K30 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                - K67 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
+                - K68 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
+                + K67 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
+                - K68 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
+                + K30 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K29 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                + K30 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K29 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K69 * c_q2_p_q3_p_2q4_m_2q6 - K70 * s_q2_p_q3_p_2q4_m_2q6
+                + K69 * c_q2_p_q3_p_2q4_p_2q6 - K70 * s_q2_p_q3_p_2q4_p_2q6
+                + K30 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K29 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K30 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K29 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K67 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
+                - K68 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
+                + K67 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
+                - K68 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
     let h32 = qd5
-        * (-K15 * c_q4_m_q5_m_2q6 + K16 * s_q4_m_q5_m_2q6 - K57 * s_q4_m_q5_m_q6
-            + K17 * s_q4_m_q5 + K57 * s_q4_m_q5_p_q6 + K15 * c_q4_m_q5_p_2q6
-            + K16 * s_q4_m_q5_p_2q6 + K47 * c_q4_m_2q6 - K48 * s_q4_m_2q6
-            + K47 * c_q4_p_2q6 + K48 * s_q4_p_2q6 - K15 * c_q4_p_q5_m_2q6
-            + K16 * s_q4_p_q5_m_2q6 + K57 * s_q4_p_q5_m_q6 + K17 * s_q4_p_q5
-            - K57 * s_q4_p_q5_p_q6 + K15 * c_q4_p_q5_p_2q6
-            + K16 * s_q4_p_q5_p_2q6)
+        * (-K31 * c_q4_m_q5_m_2q6 + K32 * s_q4_m_q5_m_2q6 - K73 * s_q4_m_q5_m_q6
+            + K33 * s_q4_m_q5 + K73 * s_q4_m_q5_p_q6 + K31 * c_q4_m_q5_p_2q6
+            + K32 * s_q4_m_q5_p_2q6 + K63 * c_q4_m_2q6 - K64 * s_q4_m_2q6
+            + K63 * c_q4_p_2q6 + K64 * s_q4_p_2q6 - K31 * c_q4_p_q5_m_2q6
+            + K32 * s_q4_p_q5_m_2q6 + K73 * s_q4_p_q5_m_q6 + K33 * s_q4_p_q5
+            - K73 * s_q4_p_q5_p_q6 + K31 * c_q4_p_q5_p_2q6
+            + K32 * s_q4_p_q5_p_2q6)
         + qd4
-            * (K13 * c_q4_m_2q5_m_2q6 - K14 * s_q4_m_2q5_m_2q6
-                + K13 * c_q4_m_2q5_p_2q6 + K14 * s_q4_m_2q5_p_2q6
-                - K15 * c_q4_m_q5_m_2q6 + K16 * s_q4_m_q5_m_2q6 - K17 * s_q4_m_q5
-                + K15 * c_q4_m_q5_p_2q6 + K16 * s_q4_m_q5_p_2q6 - K57 * s_q4_m_q6
-                - K57 * s_q4_p_q6 + K15 * c_q4_p_q5_m_2q6 - K16 * s_q4_p_q5_m_2q6
-                + K17 * s_q4_p_q5 - K15 * c_q4_p_q5_p_2q6 - K16 * s_q4_p_q5_p_2q6
-                - K13 * c_q4_p_2q5_m_2q6 + K14 * s_q4_p_2q5_m_2q6
-                - K13 * c_q4_p_2q5_p_2q6 - K14 * s_q4_p_2q5_p_2q6)
+            * (K29 * c_q4_m_2q5_m_2q6 - K30 * s_q4_m_2q5_m_2q6
+                + K29 * c_q4_m_2q5_p_2q6 + K30 * s_q4_m_2q5_p_2q6
+                - K31 * c_q4_m_q5_m_2q6 + K32 * s_q4_m_q5_m_2q6 - K33 * s_q4_m_q5
+                + K31 * c_q4_m_q5_p_2q6 + K32 * s_q4_m_q5_p_2q6 - K73 * s_q4_m_q6
+                - K73 * s_q4_p_q6 + K31 * c_q4_p_q5_m_2q6 - K32 * s_q4_p_q5_m_2q6
+                + K33 * s_q4_p_q5 - K31 * c_q4_p_q5_p_2q6 - K32 * s_q4_p_q5_p_2q6
+                - K29 * c_q4_p_2q5_m_2q6 + K30 * s_q4_p_2q5_m_2q6
+                - K29 * c_q4_p_2q5_p_2q6 - K30 * s_q4_p_2q5_p_2q6)
         + qd3
-            * (K15 * c_2q6 + K16 * s_2q6 + K28 * s_q5_m_q6 + K28 * s_q5_p_q6
-                - K13 * c_2q5_m_2q6 + K14 * s_2q5_m_2q6 - K13 * c_2q5_p_2q6
-                - K14 * s_2q5_p_2q6 + K32 * c_q4_m_q5_m_q6 + K32 * c_q4_m_q5_p_q6
-                - K33 * c_q4_m_q6 + K33 * c_q4_p_q6 + K32 * c_q4_p_q5_m_q6
-                + K32 * c_q4_p_q5_p_q6 + K49 * c_2q4_m_2q5_m_2q6
-                - K50 * s_2q4_m_2q5_m_2q6 + K49 * c_2q4_m_2q5_p_2q6
-                + K50 * s_2q4_m_2q5_p_2q6 - K15 * c_2q4_m_q5_m_2q6
-                + K16 * s_2q4_m_q5_m_2q6 + K15 * c_2q4_m_q5_p_2q6
-                + K16 * s_2q4_m_q5_p_2q6 + K36 * c_2q4_m_2q6 - K37 * s_2q4_m_2q6
-                + K36 * c_2q4_p_2q6 + K37 * s_2q4_p_2q6 - K15 * c_2q4_p_q5_m_2q6
-                + K16 * s_2q4_p_q5_m_2q6 + K15 * c_2q4_p_q5_p_2q6
-                + K16 * s_2q4_p_q5_p_2q6 + K49 * c_2q4_p_2q5_m_2q6
-                - K50 * s_2q4_p_2q5_m_2q6 + K49 * c_2q4_p_2q5_p_2q6
-                + K50 * s_2q4_p_2q5_p_2q6)
+            * (K31 * c_2q6 + K32 * s_2q6 + K44 * s_q5_m_q6 + K44 * s_q5_p_q6
+                - K29 * c_2q5_m_2q6 + K30 * s_2q5_m_2q6 - K29 * c_2q5_p_2q6
+                - K30 * s_2q5_p_2q6 + K48 * c_q4_m_q5_m_q6 + K48 * c_q4_m_q5_p_q6
+                - K49 * c_q4_m_q6 + K49 * c_q4_p_q6 + K48 * c_q4_p_q5_m_q6
+                + K48 * c_q4_p_q5_p_q6 + K65 * c_2q4_m_2q5_m_2q6
+                - K66 * s_2q4_m_2q5_m_2q6 + K65 * c_2q4_m_2q5_p_2q6
+                + K66 * s_2q4_m_2q5_p_2q6 - K31 * c_2q4_m_q5_m_2q6
+                + K32 * s_2q4_m_q5_m_2q6 + K31 * c_2q4_m_q5_p_2q6
+                + K32 * s_2q4_m_q5_p_2q6 + K52 * c_2q4_m_2q6 - K53 * s_2q4_m_2q6
+                + K52 * c_2q4_p_2q6 + K53 * s_2q4_p_2q6 - K31 * c_2q4_p_q5_m_2q6
+                + K32 * s_2q4_p_q5_m_2q6 + K31 * c_2q4_p_q5_p_2q6
+                + K32 * s_2q4_p_q5_p_2q6 + K65 * c_2q4_p_2q5_m_2q6
+                - K66 * s_2q4_p_2q5_m_2q6 + K65 * c_2q4_p_2q5_p_2q6
+                + K66 * s_2q4_p_2q5_p_2q6)
         + qd2
-            * (K15 * c_2q6 + K16 * s_2q6 + K28 * s_q5_m_q6 + K28 * s_q5_p_q6
-                - K13 * c_2q5_m_2q6 + K14 * s_2q5_m_2q6 - K13 * c_2q5_p_2q6
-                - K14 * s_2q5_p_2q6 + K32 * c_q4_m_q5_m_q6 + K32 * c_q4_m_q5_p_q6
-                - K33 * c_q4_m_q6 + K33 * c_q4_p_q6 + K32 * c_q4_p_q5_m_q6
-                + K32 * c_q4_p_q5_p_q6 + K49 * c_2q4_m_2q5_m_2q6
-                - K50 * s_2q4_m_2q5_m_2q6 + K49 * c_2q4_m_2q5_p_2q6
-                + K50 * s_2q4_m_2q5_p_2q6 - K15 * c_2q4_m_q5_m_2q6
-                + K16 * s_2q4_m_q5_m_2q6 + K15 * c_2q4_m_q5_p_2q6
-                + K16 * s_2q4_m_q5_p_2q6 + K36 * c_2q4_m_2q6 - K37 * s_2q4_m_2q6
-                + K36 * c_2q4_p_2q6 + K37 * s_2q4_p_2q6 - K15 * c_2q4_p_q5_m_2q6
-                + K16 * s_2q4_p_q5_m_2q6 + K15 * c_2q4_p_q5_p_2q6
-                + K16 * s_2q4_p_q5_p_2q6 + K49 * c_2q4_p_2q5_m_2q6
-                - K50 * s_2q4_p_2q5_m_2q6 + K49 * c_2q4_p_2q5_p_2q6
-                + K50 * s_2q4_p_2q5_p_2q6 + K21 * s_q3_m_q4_m_q6
-                - K21 * s_q3_m_q4_p_q6 - K21 * s_q3_m_q5_m_q6
-                - K21 * s_q3_m_q5_p_q6 + K21 * s_q3_p_q5_m_q6
-                + K21 * s_q3_p_q5_p_q6 - K21 * s_q3_p_q4_m_q6
-                + K21 * s_q3_p_q4_p_q6)
+            * (K31 * c_2q6 + K32 * s_2q6 + K44 * s_q5_m_q6 + K44 * s_q5_p_q6
+                - K29 * c_2q5_m_2q6 + K30 * s_2q5_m_2q6 - K29 * c_2q5_p_2q6
+                - K30 * s_2q5_p_2q6 + K48 * c_q4_m_q5_m_q6 + K48 * c_q4_m_q5_p_q6
+                - K49 * c_q4_m_q6 + K49 * c_q4_p_q6 + K48 * c_q4_p_q5_m_q6
+                + K48 * c_q4_p_q5_p_q6 + K65 * c_2q4_m_2q5_m_2q6
+                - K66 * s_2q4_m_2q5_m_2q6 + K65 * c_2q4_m_2q5_p_2q6
+                + K66 * s_2q4_m_2q5_p_2q6 - K31 * c_2q4_m_q5_m_2q6
+                + K32 * s_2q4_m_q5_m_2q6 + K31 * c_2q4_m_q5_p_2q6
+                + K32 * s_2q4_m_q5_p_2q6 + K52 * c_2q4_m_2q6 - K53 * s_2q4_m_2q6
+                + K52 * c_2q4_p_2q6 + K53 * s_2q4_p_2q6 - K31 * c_2q4_p_q5_m_2q6
+                + K32 * s_2q4_p_q5_m_2q6 + K31 * c_2q4_p_q5_p_2q6
+                + K32 * s_2q4_p_q5_p_2q6 + K65 * c_2q4_p_2q5_m_2q6
+                - K66 * s_2q4_p_2q5_m_2q6 + K65 * c_2q4_p_2q5_p_2q6
+                + K66 * s_2q4_p_2q5_p_2q6 + K37 * s_q3_m_q4_m_q6
+                - K37 * s_q3_m_q4_p_q6 - K37 * s_q3_m_q5_m_q6
+                - K37 * s_q3_m_q5_p_q6 + K37 * s_q3_p_q5_m_q6
+                + K37 * s_q3_p_q5_p_q6 - K37 * s_q3_p_q4_m_q6
+                + K37 * s_q3_p_q4_p_q6)
         + qd1
-            * (-K21 * c_q2_m_q4_m_q6 + K21 * c_q2_m_q4_p_q6
-                - K21 * c_q2_p_q4_m_q6 + K21 * c_q2_p_q4_p_q6
-                - K51 * c_q2_p_q3_m_2q4_m_2q5_m_2q6
-                - K52 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                + K51 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - K52 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - K14 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K13 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K14 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K13 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K53 * c_q2_p_q3_m_2q4_m_2q6 - K54 * s_q2_p_q3_m_2q4_m_2q6
-                + K53 * c_q2_p_q3_m_2q4_p_2q6 - K54 * s_q2_p_q3_m_2q4_p_2q6
-                - K14 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K13 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                - K14 * c_q2_p_q3_m_2q4_p_q5_p_2q6 + K13 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                - K51 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - K52 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + K51 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - K52 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K55 * c_q2_p_q3_m_q4_m_q5 + K14 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - K13 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K56 * c_q2_p_q3_m_q4_m_q6
-                - K32 * s_q2_p_q3_m_q4_m_q6 - K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K55 * c_q2_p_q3_m_q4_p_q5
-                - K14 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K13 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                - K17 * c_q2_p_q3_m_q5 - K17 * c_q2_p_q3_p_q5
-                - K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K14 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K13 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + K55 * c_q2_p_q3_p_q4_m_q5 + K14 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K13 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K56 * c_q2_p_q3_p_q4_p_q6
-                + K32 * s_q2_p_q3_p_q4_p_q6 - K14 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K13 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * c_q2_p_q3_p_q4_p_q5
-                - K14 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K13 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K51 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + K52 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - K51 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + K52 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - K14 * c_q2_p_q3_p_2q4_m_q5_m_2q6 - K13 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K14 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K13 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                + K53 * c_q2_p_q3_p_2q4_m_2q6 + K54 * s_q2_p_q3_p_2q4_m_2q6
-                - K53 * c_q2_p_q3_p_2q4_p_2q6 + K54 * s_q2_p_q3_p_2q4_p_2q6
-                - K14 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K13 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                - K14 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K13 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + K51 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + K52 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - K51 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                + K52 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
+            * (-K37 * c_q2_m_q4_m_q6 + K37 * c_q2_m_q4_p_q6
+                - K37 * c_q2_p_q4_m_q6 + K37 * c_q2_p_q4_p_q6
+                - K67 * c_q2_p_q3_m_2q4_m_2q5_m_2q6
+                - K68 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
+                + K67 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
+                - K68 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
+                - K30 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K29 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K30 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K29 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K69 * c_q2_p_q3_m_2q4_m_2q6 - K70 * s_q2_p_q3_m_2q4_m_2q6
+                + K69 * c_q2_p_q3_m_2q4_p_2q6 - K70 * s_q2_p_q3_m_2q4_p_2q6
+                - K30 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K29 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                - K30 * c_q2_p_q3_m_2q4_p_q5_p_2q6 + K29 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                - K67 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
+                - K68 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
+                + K67 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
+                - K68 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
+                + K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                - K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                + K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K71 * c_q2_p_q3_m_q4_m_q5 + K30 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                - K29 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K72 * c_q2_p_q3_m_q4_m_q6
+                - K48 * s_q2_p_q3_m_q4_m_q6 - K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K71 * c_q2_p_q3_m_q4_p_q5
+                - K30 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K29 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                - K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                + K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                - K33 * c_q2_p_q3_m_q5 - K33 * c_q2_p_q3_p_q5
+                - K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K30 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K29 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                + K71 * c_q2_p_q3_p_q4_m_q5 + K30 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K29 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K72 * c_q2_p_q3_p_q4_p_q6
+                + K48 * s_q2_p_q3_p_q4_p_q6 - K30 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                - K29 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K71 * c_q2_p_q3_p_q4_p_q5
+                - K30 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K29 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K67 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
+                + K68 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
+                - K67 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
+                + K68 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
+                - K30 * c_q2_p_q3_p_2q4_m_q5_m_2q6 - K29 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K30 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K29 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                + K69 * c_q2_p_q3_p_2q4_m_2q6 + K70 * s_q2_p_q3_p_2q4_m_2q6
+                - K69 * c_q2_p_q3_p_2q4_p_2q6 + K70 * s_q2_p_q3_p_2q4_p_2q6
+                - K30 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K29 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                - K30 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K29 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                + K67 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
+                + K68 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
+                - K67 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
+                + K68 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
     let h11 = qd6
-        * (K15 * c_q4_m_q5_m_2q6 - K16 * s_q4_m_q5_m_2q6 + K25 * s_q4_m_q5_m_q6
-            + K17 * s_q4_m_q5 - K15 * c_q4_m_q5_p_2q6 - K16 * s_q4_m_q5_p_2q6
-            - K47 * c_q4_m_2q6 + K48 * s_q4_m_2q6 - K47 * c_q4_p_2q6
-            - K48 * s_q4_p_2q6 + K15 * c_q4_p_q5_m_2q6 - K16 * s_q4_p_q5_m_2q6
-            - K25 * s_q4_p_q5_m_q6 + K17 * s_q4_p_q5 - K15 * c_q4_p_q5_p_2q6
-            - K16 * s_q4_p_q5_p_2q6 - K21 * s_q3_m_q5_m_q6 - K21 * s_q3_m_q5_p_q6
-            - K21 * s_q3_p_q5_m_q6 - K21 * s_q3_p_q5_p_q6)
+        * (K31 * c_q4_m_q5_m_2q6 - K32 * s_q4_m_q5_m_2q6 + K41 * s_q4_m_q5_m_q6
+            + K33 * s_q4_m_q5 - K31 * c_q4_m_q5_p_2q6 - K32 * s_q4_m_q5_p_2q6
+            - K63 * c_q4_m_2q6 + K64 * s_q4_m_2q6 - K63 * c_q4_p_2q6
+            - K64 * s_q4_p_2q6 + K31 * c_q4_p_q5_m_2q6 - K32 * s_q4_p_q5_m_2q6
+            - K41 * s_q4_p_q5_m_q6 + K33 * s_q4_p_q5 - K31 * c_q4_p_q5_p_2q6
+            - K32 * s_q4_p_q5_p_2q6 - K37 * s_q3_m_q5_m_q6 - K37 * s_q3_m_q5_p_q6
+            - K37 * s_q3_p_q5_m_q6 - K37 * s_q3_p_q5_p_q6)
         + qd5
-            * (K58 * c5 + K15 * c_q4_m_q5_m_2q6 - K16 * s_q4_m_q5_m_2q6
-                + K18 * s_q4_m_q5_m_q6 - K24 * s_q4_m_q5 + K15 * c_q4_m_q5_p_2q6
-                + K16 * s_q4_m_q5_p_2q6 - K15 * c_q4_p_q5_m_2q6
-                + K16 * s_q4_p_q5_m_2q6 + K18 * s_q4_p_q5_m_q6 + K24 * s_q4_p_q5
-                - K15 * c_q4_p_q5_p_2q6 - K16 * s_q4_p_q5_p_2q6
-                - K27 * s_q3_m_q4_m_q5 + K27 * s_q3_m_q4_p_q5
-                - K21 * s_q3_m_q5_m_q6 + K59 * s_q3_m_q5 + K21 * s_q3_m_q5_p_q6
-                + K21 * s_q3_p_q5_m_q6 + K59 * s_q3_p_q5 - K21 * s_q3_p_q5_p_q6
-                - K27 * s_q3_p_q4_m_q5 + K27 * s_q3_p_q4_p_q5)
+            * (K74 * c5 + K31 * c_q4_m_q5_m_2q6 - K32 * s_q4_m_q5_m_2q6
+                + K34 * s_q4_m_q5_m_q6 - K40 * s_q4_m_q5 + K31 * c_q4_m_q5_p_2q6
+                + K32 * s_q4_m_q5_p_2q6 - K31 * c_q4_p_q5_m_2q6
+                + K32 * s_q4_p_q5_m_2q6 + K34 * s_q4_p_q5_m_q6 + K40 * s_q4_p_q5
+                - K31 * c_q4_p_q5_p_2q6 - K32 * s_q4_p_q5_p_2q6
+                - K43 * s_q3_m_q4_m_q5 + K43 * s_q3_m_q4_p_q5
+                - K37 * s_q3_m_q5_m_q6 + K75 * s_q3_m_q5 + K37 * s_q3_m_q5_p_q6
+                + K37 * s_q3_p_q5_m_q6 + K75 * s_q3_p_q5 - K37 * s_q3_p_q5_p_q6
+                - K43 * s_q3_p_q4_m_q5 + K43 * s_q3_p_q4_p_q5)
         + qd4
-            * (-K13 * c_q4_m_2q5_m_2q6 + K14 * s_q4_m_2q5_m_2q6 + K22 * c_q4_m_2q5
-                - K23 * s_q4_m_2q5 + K13 * c_q4_m_2q5_p_2q6
-                + K14 * s_q4_m_2q5_p_2q6 - K25 * s_q4_m_q5_m_q6 + K24 * s_q4_m_q5
-                + K15 * c_q4_m_2q6 - K16 * s_q4_m_2q6 - K26 * s4
-                - K15 * c_q4_p_2q6 - K16 * s_q4_p_2q6 + K25 * s_q4_p_q5_m_q6
-                + K24 * s_q4_p_q5 - K13 * c_q4_p_2q5_m_2q6 + K14 * s_q4_p_2q5_m_2q6
-                - K22 * c_q4_p_2q5 - K23 * s_q4_p_2q5 + K13 * c_q4_p_2q5_p_2q6
-                + K14 * s_q4_p_2q5_p_2q6 - K27 * s_q3_m_q4_m_q5
-                - K27 * s_q3_m_q4_p_q5 + K27 * s_q3_p_q4_m_q5
-                + K27 * s_q3_p_q4_p_q5)
+            * (-K29 * c_q4_m_2q5_m_2q6 + K30 * s_q4_m_2q5_m_2q6 + K38 * c_q4_m_2q5
+                - K39 * s_q4_m_2q5 + K29 * c_q4_m_2q5_p_2q6
+                + K30 * s_q4_m_2q5_p_2q6 - K41 * s_q4_m_q5_m_q6 + K40 * s_q4_m_q5
+                + K31 * c_q4_m_2q6 - K32 * s_q4_m_2q6 - K42 * s4
+                - K31 * c_q4_p_2q6 - K32 * s_q4_p_2q6 + K41 * s_q4_p_q5_m_q6
+                + K40 * s_q4_p_q5 - K29 * c_q4_p_2q5_m_2q6 + K30 * s_q4_p_2q5_m_2q6
+                - K38 * c_q4_p_2q5 - K39 * s_q4_p_2q5 + K29 * c_q4_p_2q5_p_2q6
+                + K30 * s_q4_p_2q5_p_2q6 - K43 * s_q3_m_q4_m_q5
+                - K43 * s_q3_m_q4_p_q5 + K43 * s_q3_p_q4_m_q5
+                + K43 * s_q3_p_q4_p_q5)
         + qd3
-            * (K60 * s5 - K13 * c_2q5_m_2q6 + K14 * s_2q5_m_2q6 - K22 * c_2q5
-                - K23 * s_2q5 + K13 * c_2q5_p_2q6 + K14 * s_2q5_p_2q6
-                - K32 * c_q4_m_q5_m_q6 + K31 * c_q4_m_q5 + K32 * c_q4_p_q5_m_q6
-                + K31 * c_q4_p_q5 + K34 * c_2q4_m_2q5 - K35 * s_2q4_m_2q5
-                + K13 * c_2q4_m_q5_m_2q6 - K14 * s_2q4_m_q5_m_2q6
-                + K13 * c_2q4_m_q5_p_2q6 + K14 * s_2q4_m_q5_p_2q6
-                - K13 * c_2q4_p_q5_m_2q6 + K14 * s_2q4_p_q5_m_2q6
-                - K13 * c_2q4_p_q5_p_2q6 - K14 * s_2q4_p_q5_p_2q6
-                + K34 * c_2q4_p_2q5 + K35 * s_2q4_p_2q5 + K27 * s_q3_m_q4_m_q5
-                + K27 * s_q3_m_q4_p_q5 + K21 * s_q3_m_q5_m_q6 - K59 * s_q3_m_q5
-                - K21 * s_q3_m_q5_p_q6 + K21 * s_q3_p_q5_m_q6 + K59 * s_q3_p_q5
-                - K21 * s_q3_p_q5_p_q6 + K27 * s_q3_p_q4_m_q5
-                + K27 * s_q3_p_q4_p_q5)
+            * (K76 * s5 - K29 * c_2q5_m_2q6 + K30 * s_2q5_m_2q6 - K38 * c_2q5
+                - K39 * s_2q5 + K29 * c_2q5_p_2q6 + K30 * s_2q5_p_2q6
+                - K48 * c_q4_m_q5_m_q6 + K47 * c_q4_m_q5 + K48 * c_q4_p_q5_m_q6
+                + K47 * c_q4_p_q5 + K50 * c_2q4_m_2q5 - K51 * s_2q4_m_2q5
+                + K29 * c_2q4_m_q5_m_2q6 - K30 * s_2q4_m_q5_m_2q6
+                + K29 * c_2q4_m_q5_p_2q6 + K30 * s_2q4_m_q5_p_2q6
+                - K29 * c_2q4_p_q5_m_2q6 + K30 * s_2q4_p_q5_m_2q6
+                - K29 * c_2q4_p_q5_p_2q6 - K30 * s_2q4_p_q5_p_2q6
+                + K50 * c_2q4_p_2q5 + K51 * s_2q4_p_2q5 + K43 * s_q3_m_q4_m_q5
+                + K43 * s_q3_m_q4_p_q5 + K37 * s_q3_m_q5_m_q6 - K75 * s_q3_m_q5
+                - K37 * s_q3_m_q5_p_q6 + K37 * s_q3_p_q5_m_q6 + K75 * s_q3_p_q5
+                - K37 * s_q3_p_q5_p_q6 + K43 * s_q3_p_q4_m_q5
+                + K43 * s_q3_p_q4_p_q5)
         + qd2
-            * (K60 * s5 - K13 * c_2q5_m_2q6 + K14 * s_2q5_m_2q6 - K22 * c_2q5
-                - K23 * s_2q5 + K13 * c_2q5_p_2q6 + K14 * s_2q5_p_2q6
-                - K32 * c_q4_m_q5_m_q6 + K31 * c_q4_m_q5 + K32 * c_q4_p_q5_m_q6
-                + K31 * c_q4_p_q5 + K34 * c_2q4_m_2q5 - K35 * s_2q4_m_2q5
-                + K13 * c_2q4_m_q5_m_2q6 - K14 * s_2q4_m_q5_m_2q6
-                + K13 * c_2q4_m_q5_p_2q6 + K14 * s_2q4_m_q5_p_2q6
-                - K13 * c_2q4_p_q5_m_2q6 + K14 * s_2q4_p_q5_m_2q6
-                - K13 * c_2q4_p_q5_p_2q6 - K14 * s_2q4_p_q5_p_2q6
-                + K34 * c_2q4_p_2q5 + K35 * s_2q4_p_2q5 + K27 * s_q3_m_q4_m_q5
-                + K27 * s_q3_m_q4_p_q5 + K21 * s_q3_m_q5_m_q6 - K59 * s_q3_m_q5
-                - K21 * s_q3_m_q5_p_q6 + K21 * s_q3_p_q5_m_q6 + K59 * s_q3_p_q5
-                - K21 * s_q3_p_q5_p_q6 + K27 * s_q3_p_q4_m_q5
-                + K27 * s_q3_p_q4_p_q5)
+            * (K76 * s5 - K29 * c_2q5_m_2q6 + K30 * s_2q5_m_2q6 - K38 * c_2q5
+                - K39 * s_2q5 + K29 * c_2q5_p_2q6 + K30 * s_2q5_p_2q6
+                - K48 * c_q4_m_q5_m_q6 + K47 * c_q4_m_q5 + K48 * c_q4_p_q5_m_q6
+                + K47 * c_q4_p_q5 + K50 * c_2q4_m_2q5 - K51 * s_2q4_m_2q5
+                + K29 * c_2q4_m_q5_m_2q6 - K30 * s_2q4_m_q5_m_2q6
+                + K29 * c_2q4_m_q5_p_2q6 + K30 * s_2q4_m_q5_p_2q6
+                - K29 * c_2q4_p_q5_m_2q6 + K30 * s_2q4_p_q5_m_2q6
+                - K29 * c_2q4_p_q5_p_2q6 - K30 * s_2q4_p_q5_p_2q6
+                + K50 * c_2q4_p_2q5 + K51 * s_2q4_p_2q5 + K43 * s_q3_m_q4_m_q5
+                + K43 * s_q3_m_q4_p_q5 + K37 * s_q3_m_q5_m_q6 - K75 * s_q3_m_q5
+                - K37 * s_q3_m_q5_p_q6 + K37 * s_q3_p_q5_m_q6 + K75 * s_q3_p_q5
+                - K37 * s_q3_p_q5_p_q6 + K43 * s_q3_p_q4_m_q5
+                + K43 * s_q3_p_q4_p_q5)
         + qd1
-            * (-K27 * c_q2_m_q4_m_q5 - K27 * c_q2_m_q4_p_q5 + K27 * c_q2_p_q4_m_q5
-                + K27 * c_q2_p_q4_p_q5 + K35 * c_q2_p_q3_m_q4_m_2q5
-                + K34 * s_q2_p_q3_m_q4_m_2q5 - K40 * c_q2_p_q3_m_q4_m_q5
-                - K41 * s_q2_p_q3_m_q4_m_q5 + K61 * c_q2_p_q3_m_q4
-                - K40 * c_q2_p_q3_m_q4_p_q5 - K41 * s_q2_p_q3_m_q4_p_q5
-                + K35 * c_q2_p_q3_m_q4_p_2q5 - K34 * s_q2_p_q3_m_q4_p_2q5
-                - K35 * c_q2_p_q3_p_q4_m_2q5 - K34 * s_q2_p_q3_p_q4_m_2q5
-                + K40 * c_q2_p_q3_p_q4_m_q5 + K41 * s_q2_p_q3_p_q4_m_q5
-                - K61 * c_q2_p_q3_p_q4 + K40 * c_q2_p_q3_p_q4_p_q5
-                + K41 * s_q2_p_q3_p_q4_p_q5 - K35 * c_q2_p_q3_p_q4_p_2q5
-                + K34 * s_q2_p_q3_p_q4_p_2q5);
+            * (-K43 * c_q2_m_q4_m_q5 - K43 * c_q2_m_q4_p_q5 + K43 * c_q2_p_q4_m_q5
+                + K43 * c_q2_p_q4_p_q5 + K51 * c_q2_p_q3_m_q4_m_2q5
+                + K50 * s_q2_p_q3_m_q4_m_2q5 - K56 * c_q2_p_q3_m_q4_m_q5
+                - K57 * s_q2_p_q3_m_q4_m_q5 + K77 * c_q2_p_q3_m_q4
+                - K56 * c_q2_p_q3_m_q4_p_q5 - K57 * s_q2_p_q3_m_q4_p_q5
+                + K51 * c_q2_p_q3_m_q4_p_2q5 - K50 * s_q2_p_q3_m_q4_p_2q5
+                - K51 * c_q2_p_q3_p_q4_m_2q5 - K50 * s_q2_p_q3_p_q4_m_2q5
+                + K56 * c_q2_p_q3_p_q4_m_q5 + K57 * s_q2_p_q3_p_q4_m_q5
+                - K77 * c_q2_p_q3_p_q4 + K56 * c_q2_p_q3_p_q4_p_q5
+                + K57 * s_q2_p_q3_p_q4_p_q5 - K51 * c_q2_p_q3_p_q4_p_2q5
+                + K50 * s_q2_p_q3_p_q4_p_2q5);
     let h18 = qd6
-        * (K33 * c_q5_m_q6 - K33 * c_q5_p_q6 - K43 * s_q4_m_q5_m_q6
-            - K18 * s_q4_m_q5_p_q6 + K44 * s_q4_m_q6 - K45 * s_q4_p_q6
-            - K43 * s_q4_p_q5_m_q6 - K18 * s_q4_p_q5_p_q6)
+        * (K49 * c_q5_m_q6 - K49 * c_q5_p_q6 - K59 * s_q4_m_q5_m_q6
+            - K34 * s_q4_m_q5_p_q6 + K60 * s_q4_m_q6 - K61 * s_q4_p_q6
+            - K59 * s_q4_p_q5_m_q6 - K34 * s_q4_p_q5_p_q6)
         + qd5
-            * (-K33 * c_q5_m_q6 - K33 * c_q5_p_q6 + K15 * c_q4_m_q5_m_2q6
-                - K16 * s_q4_m_q5_m_2q6 + K25 * s_q4_m_q5_m_q6 + K17 * s_q4_m_q5
-                + K25 * s_q4_m_q5_p_q6 - K15 * c_q4_m_q5_p_2q6
-                - K16 * s_q4_m_q5_p_2q6 - K47 * c_q4_m_2q6 + K48 * s_q4_m_2q6
-                - K47 * c_q4_p_2q6 - K48 * s_q4_p_2q6 + K15 * c_q4_p_q5_m_2q6
-                - K16 * s_q4_p_q5_m_2q6 - K25 * s_q4_p_q5_m_q6 + K17 * s_q4_p_q5
-                - K25 * s_q4_p_q5_p_q6 - K15 * c_q4_p_q5_p_2q6
-                - K16 * s_q4_p_q5_p_2q6)
+            * (-K49 * c_q5_m_q6 - K49 * c_q5_p_q6 + K31 * c_q4_m_q5_m_2q6
+                - K32 * s_q4_m_q5_m_2q6 + K41 * s_q4_m_q5_m_q6 + K33 * s_q4_m_q5
+                + K41 * s_q4_m_q5_p_q6 - K31 * c_q4_m_q5_p_2q6
+                - K32 * s_q4_m_q5_p_2q6 - K63 * c_q4_m_2q6 + K64 * s_q4_m_2q6
+                - K63 * c_q4_p_2q6 - K64 * s_q4_p_2q6 + K31 * c_q4_p_q5_m_2q6
+                - K32 * s_q4_p_q5_m_2q6 - K41 * s_q4_p_q5_m_q6 + K33 * s_q4_p_q5
+                - K41 * s_q4_p_q5_p_q6 - K31 * c_q4_p_q5_p_2q6
+                - K32 * s_q4_p_q5_p_2q6)
         + qd4
-            * (-K13 * c_q4_m_2q5_m_2q6 + K14 * s_q4_m_2q5_m_2q6
-                - K13 * c_q4_m_2q5_p_2q6 - K14 * s_q4_m_2q5_p_2q6
-                + K15 * c_q4_m_q5_m_2q6 - K16 * s_q4_m_q5_m_2q6
-                + K43 * s_q4_m_q5_m_q6 - K17 * s_q4_m_q5 - K18 * s_q4_m_q5_p_q6
-                - K15 * c_q4_m_q5_p_2q6 - K16 * s_q4_m_q5_p_2q6 - K19 * s_q4_m_q6
-                - K20 * s_q4_p_q6 - K15 * c_q4_p_q5_m_2q6 + K16 * s_q4_p_q5_m_2q6
-                + K43 * s_q4_p_q5_m_q6 + K17 * s_q4_p_q5 - K18 * s_q4_p_q5_p_q6
-                + K15 * c_q4_p_q5_p_2q6 + K16 * s_q4_p_q5_p_2q6
-                + K13 * c_q4_p_2q5_m_2q6 - K14 * s_q4_p_2q5_m_2q6
-                + K13 * c_q4_p_2q5_p_2q6 + K14 * s_q4_p_2q5_p_2q6)
+            * (-K29 * c_q4_m_2q5_m_2q6 + K30 * s_q4_m_2q5_m_2q6
+                - K29 * c_q4_m_2q5_p_2q6 - K30 * s_q4_m_2q5_p_2q6
+                + K31 * c_q4_m_q5_m_2q6 - K32 * s_q4_m_q5_m_2q6
+                + K59 * s_q4_m_q5_m_q6 - K33 * s_q4_m_q5 - K34 * s_q4_m_q5_p_q6
+                - K31 * c_q4_m_q5_p_2q6 - K32 * s_q4_m_q5_p_2q6 - K35 * s_q4_m_q6
+                - K36 * s_q4_p_q6 - K31 * c_q4_p_q5_m_2q6 + K32 * s_q4_p_q5_m_2q6
+                + K59 * s_q4_p_q5_m_q6 + K33 * s_q4_p_q5 - K34 * s_q4_p_q5_p_q6
+                + K31 * c_q4_p_q5_p_2q6 + K32 * s_q4_p_q5_p_2q6
+                + K29 * c_q4_p_2q5_m_2q6 - K30 * s_q4_p_2q5_m_2q6
+                + K29 * c_q4_p_2q5_p_2q6 + K30 * s_q4_p_2q5_p_2q6)
         + qd3
-            * (-K15 * c_2q6 - K16 * s_2q6 - K28 * s_q5_m_q6 - K28 * s_q5_p_q6
-                + K13 * c_2q5_m_2q6 - K14 * s_2q5_m_2q6 + K13 * c_2q5_p_2q6
-                + K14 * s_2q5_p_2q6 - K32 * c_q4_m_q5_m_q6 - K32 * c_q4_m_q5_p_q6
-                + K33 * c_q4_m_q6 - K33 * c_q4_p_q6 - K32 * c_q4_p_q5_m_q6
-                - K32 * c_q4_p_q5_p_q6 - K49 * c_2q4_m_2q5_m_2q6
-                + K50 * s_2q4_m_2q5_m_2q6 - K49 * c_2q4_m_2q5_p_2q6
-                - K50 * s_2q4_m_2q5_p_2q6 + K15 * c_2q4_m_q5_m_2q6
-                - K16 * s_2q4_m_q5_m_2q6 - K15 * c_2q4_m_q5_p_2q6
-                - K16 * s_2q4_m_q5_p_2q6 - K36 * c_2q4_m_2q6 + K37 * s_2q4_m_2q6
-                - K36 * c_2q4_p_2q6 - K37 * s_2q4_p_2q6 + K15 * c_2q4_p_q5_m_2q6
-                - K16 * s_2q4_p_q5_m_2q6 - K15 * c_2q4_p_q5_p_2q6
-                - K16 * s_2q4_p_q5_p_2q6 - K49 * c_2q4_p_2q5_m_2q6
-                + K50 * s_2q4_p_2q5_m_2q6 - K49 * c_2q4_p_2q5_p_2q6
-                - K50 * s_2q4_p_2q5_p_2q6)
+            * (-K31 * c_2q6 - K32 * s_2q6 - K44 * s_q5_m_q6 - K44 * s_q5_p_q6
+                + K29 * c_2q5_m_2q6 - K30 * s_2q5_m_2q6 + K29 * c_2q5_p_2q6
+                + K30 * s_2q5_p_2q6 - K48 * c_q4_m_q5_m_q6 - K48 * c_q4_m_q5_p_q6
+                + K49 * c_q4_m_q6 - K49 * c_q4_p_q6 - K48 * c_q4_p_q5_m_q6
+                - K48 * c_q4_p_q5_p_q6 - K65 * c_2q4_m_2q5_m_2q6
+                + K66 * s_2q4_m_2q5_m_2q6 - K65 * c_2q4_m_2q5_p_2q6
+                - K66 * s_2q4_m_2q5_p_2q6 + K31 * c_2q4_m_q5_m_2q6
+                - K32 * s_2q4_m_q5_m_2q6 - K31 * c_2q4_m_q5_p_2q6
+                - K32 * s_2q4_m_q5_p_2q6 - K52 * c_2q4_m_2q6 + K53 * s_2q4_m_2q6
+                - K52 * c_2q4_p_2q6 - K53 * s_2q4_p_2q6 + K31 * c_2q4_p_q5_m_2q6
+                - K32 * s_2q4_p_q5_m_2q6 - K31 * c_2q4_p_q5_p_2q6
+                - K32 * s_2q4_p_q5_p_2q6 - K65 * c_2q4_p_2q5_m_2q6
+                + K66 * s_2q4_p_2q5_m_2q6 - K65 * c_2q4_p_2q5_p_2q6
+                - K66 * s_2q4_p_2q5_p_2q6)
         + qd2
-            * (-K15 * c_2q6 - K16 * s_2q6 - K28 * s_q5_m_q6 - K28 * s_q5_p_q6
-                + K13 * c_2q5_m_2q6 - K14 * s_2q5_m_2q6 + K13 * c_2q5_p_2q6
-                + K14 * s_2q5_p_2q6 - K32 * c_q4_m_q5_m_q6 - K32 * c_q4_m_q5_p_q6
-                + K33 * c_q4_m_q6 - K33 * c_q4_p_q6 - K32 * c_q4_p_q5_m_q6
-                - K32 * c_q4_p_q5_p_q6 - K49 * c_2q4_m_2q5_m_2q6
-                + K50 * s_2q4_m_2q5_m_2q6 - K49 * c_2q4_m_2q5_p_2q6
-                - K50 * s_2q4_m_2q5_p_2q6 + K15 * c_2q4_m_q5_m_2q6
-                - K16 * s_2q4_m_q5_m_2q6 - K15 * c_2q4_m_q5_p_2q6
-                - K16 * s_2q4_m_q5_p_2q6 - K36 * c_2q4_m_2q6 + K37 * s_2q4_m_2q6
-                - K36 * c_2q4_p_2q6 - K37 * s_2q4_p_2q6 + K15 * c_2q4_p_q5_m_2q6
-                - K16 * s_2q4_p_q5_m_2q6 - K15 * c_2q4_p_q5_p_2q6
-                - K16 * s_2q4_p_q5_p_2q6 - K49 * c_2q4_p_2q5_m_2q6
-                + K50 * s_2q4_p_2q5_m_2q6 - K49 * c_2q4_p_2q5_p_2q6
-                - K50 * s_2q4_p_2q5_p_2q6)
+            * (-K31 * c_2q6 - K32 * s_2q6 - K44 * s_q5_m_q6 - K44 * s_q5_p_q6
+                + K29 * c_2q5_m_2q6 - K30 * s_2q5_m_2q6 + K29 * c_2q5_p_2q6
+                + K30 * s_2q5_p_2q6 - K48 * c_q4_m_q5_m_q6 - K48 * c_q4_m_q5_p_q6
+                + K49 * c_q4_m_q6 - K49 * c_q4_p_q6 - K48 * c_q4_p_q5_m_q6
+                - K48 * c_q4_p_q5_p_q6 - K65 * c_2q4_m_2q5_m_2q6
+                + K66 * s_2q4_m_2q5_m_2q6 - K65 * c_2q4_m_2q5_p_2q6
+                - K66 * s_2q4_m_2q5_p_2q6 + K31 * c_2q4_m_q5_m_2q6
+                - K32 * s_2q4_m_q5_m_2q6 - K31 * c_2q4_m_q5_p_2q6
+                - K32 * s_2q4_m_q5_p_2q6 - K52 * c_2q4_m_2q6 + K53 * s_2q4_m_2q6
+                - K52 * c_2q4_p_2q6 - K53 * s_2q4_p_2q6 + K31 * c_2q4_p_q5_m_2q6
+                - K32 * s_2q4_p_q5_m_2q6 - K31 * c_2q4_p_q5_p_2q6
+                - K32 * s_2q4_p_q5_p_2q6 - K65 * c_2q4_p_2q5_m_2q6
+                + K66 * s_2q4_p_2q5_m_2q6 - K65 * c_2q4_p_2q5_p_2q6
+                - K66 * s_2q4_p_2q5_p_2q6)
         + qd1
-            * (K51 * c_q2_p_q3_m_2q4_m_2q5_m_2q6 + K52 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                - K51 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + K52 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + K14 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K13 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + K14 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K13 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K53 * c_q2_p_q3_m_2q4_m_2q6 + K54 * s_q2_p_q3_m_2q4_m_2q6
-                - K53 * c_q2_p_q3_m_2q4_p_2q6 + K54 * s_q2_p_q3_m_2q4_p_2q6
-                + K14 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K13 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K14 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K13 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K51 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + K52 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - K51 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + K52 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K55 * c_q2_p_q3_m_q4_m_q5 - K14 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K13 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K56 * c_q2_p_q3_m_q4_m_q6
-                + K32 * s_q2_p_q3_m_q4_m_q6 + K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K55 * c_q2_p_q3_m_q4_p_q5
-                + K14 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K17 * c_q2_p_q3_m_q5 + K17 * c_q2_p_q3_p_q5
-                + K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K14 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K13 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K55 * c_q2_p_q3_p_q4_m_q5 - K14 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K13 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K56 * c_q2_p_q3_p_q4_p_q6
-                - K32 * s_q2_p_q3_p_q4_p_q6 + K14 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K13 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K55 * c_q2_p_q3_p_q4_p_q5
-                + K14 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K51 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - K52 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + K51 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - K52 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + K14 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K13 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                + K14 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K13 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K53 * c_q2_p_q3_p_2q4_m_2q6 - K54 * s_q2_p_q3_p_2q4_m_2q6
-                + K53 * c_q2_p_q3_p_2q4_p_2q6 - K54 * s_q2_p_q3_p_2q4_p_2q6
-                + K14 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K13 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K14 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K13 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K51 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - K52 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + K51 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                - K52 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
+            * (K67 * c_q2_p_q3_m_2q4_m_2q5_m_2q6 + K68 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
+                - K67 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
+                + K68 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
+                + K30 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K29 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                + K30 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K29 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                + K69 * c_q2_p_q3_m_2q4_m_2q6 + K70 * s_q2_p_q3_m_2q4_m_2q6
+                - K69 * c_q2_p_q3_m_2q4_p_2q6 + K70 * s_q2_p_q3_m_2q4_p_2q6
+                + K30 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K29 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K30 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K29 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K67 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
+                + K68 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
+                - K67 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
+                + K68 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
+                - K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                - K71 * c_q2_p_q3_m_q4_m_q5 - K30 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                + K29 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K72 * c_q2_p_q3_m_q4_m_q6
+                + K48 * s_q2_p_q3_m_q4_m_q6 + K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                + K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K71 * c_q2_p_q3_m_q4_p_q5
+                + K30 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                + K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K33 * c_q2_p_q3_m_q5 + K33 * c_q2_p_q3_p_q5
+                + K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K30 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K29 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                - K71 * c_q2_p_q3_p_q4_m_q5 - K30 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K29 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K72 * c_q2_p_q3_p_q4_p_q6
+                - K48 * s_q2_p_q3_p_q4_p_q6 + K30 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                + K29 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K71 * c_q2_p_q3_p_q4_p_q5
+                + K30 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                - K67 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
+                - K68 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
+                + K67 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
+                - K68 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
+                + K30 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K29 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                + K30 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K29 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K69 * c_q2_p_q3_p_2q4_m_2q6 - K70 * s_q2_p_q3_p_2q4_m_2q6
+                + K69 * c_q2_p_q3_p_2q4_p_2q6 - K70 * s_q2_p_q3_p_2q4_p_2q6
+                + K30 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K29 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K30 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K29 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K67 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
+                - K68 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
+                + K67 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
+                - K68 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
     let s_2q2 = s2 * c2 + c2 * s2;
     let c_2q2_p_q3_m_q4_m_q5 = c_q2_p_q3_m_q4_m_q5 * c2 - s_q2_p_q3_m_q4_m_q5 * s2;
     let s_2q2_p_q3_m_q4_m_q5 = s_q2_p_q3_m_q4_m_q5 * c2 + c_q2_p_q3_m_q4_m_q5 * s2;
@@ -3400,42 +5754,42 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
         - s_2q2_p_2q3_p_2q4_p_q6 * s6;
     let s_2q2_p_2q3_p_2q4_p_2q6 = s_2q2_p_2q3_p_2q4_p_q6 * c6
         + c_2q2_p_2q3_p_2q4_p_q6 * s6;
-    let h30 = qd6 * (-K62 * s6) + qd5 * (-XY6 * c_2q6 - K63 * s_2q6)
+    let h30 = qd6 * (-K78 * s6) + qd5 * (-XY6 * c_2q6 - K79 * s_2q6)
         + qd4
-            * (-K47 * c_q5_m_2q6 + K48 * s_q5_m_2q6 + K64 * s_q5_m_q6 + K65 * s5
-                - K64 * s_q5_p_q6 + K47 * c_q5_p_2q6 + K48 * s_q5_p_2q6)
+            * (-K63 * c_q5_m_2q6 + K64 * s_q5_m_2q6 + K80 * s_q5_m_q6 + K81 * s5
+                - K80 * s_q5_p_q6 + K63 * c_q5_p_2q6 + K64 * s_q5_p_2q6)
         + qd3
-            * (K15 * c_q4_m_q5_m_2q6 - K16 * s_q4_m_q5_m_2q6 - K17 * s_q4_m_q5
-                - K15 * c_q4_m_q5_p_2q6 - K16 * s_q4_m_q5_p_2q6 - K47 * c_q4_m_2q6
-                + K48 * s_q4_m_2q6 - K47 * c_q4_p_2q6 - K48 * s_q4_p_2q6
-                + K15 * c_q4_p_q5_m_2q6 - K16 * s_q4_p_q5_m_2q6 - K17 * s_q4_p_q5
-                - K15 * c_q4_p_q5_p_2q6 - K16 * s_q4_p_q5_p_2q6)
+            * (K31 * c_q4_m_q5_m_2q6 - K32 * s_q4_m_q5_m_2q6 - K33 * s_q4_m_q5
+                - K31 * c_q4_m_q5_p_2q6 - K32 * s_q4_m_q5_p_2q6 - K63 * c_q4_m_2q6
+                + K64 * s_q4_m_2q6 - K63 * c_q4_p_2q6 - K64 * s_q4_p_2q6
+                + K31 * c_q4_p_q5_m_2q6 - K32 * s_q4_p_q5_m_2q6 - K33 * s_q4_p_q5
+                - K31 * c_q4_p_q5_p_2q6 - K32 * s_q4_p_q5_p_2q6)
         + qd2
-            * (K15 * c_q4_m_q5_m_2q6 - K16 * s_q4_m_q5_m_2q6 - K17 * s_q4_m_q5
-                - K15 * c_q4_m_q5_p_2q6 - K16 * s_q4_m_q5_p_2q6 - K47 * c_q4_m_2q6
-                + K48 * s_q4_m_2q6 - K47 * c_q4_p_2q6 - K48 * s_q4_p_2q6
-                + K15 * c_q4_p_q5_m_2q6 - K16 * s_q4_p_q5_m_2q6 - K17 * s_q4_p_q5
-                - K15 * c_q4_p_q5_p_2q6 - K16 * s_q4_p_q5_p_2q6)
+            * (K31 * c_q4_m_q5_m_2q6 - K32 * s_q4_m_q5_m_2q6 - K33 * s_q4_m_q5
+                - K31 * c_q4_m_q5_p_2q6 - K32 * s_q4_m_q5_p_2q6 - K63 * c_q4_m_2q6
+                + K64 * s_q4_m_2q6 - K63 * c_q4_p_2q6 - K64 * s_q4_p_2q6
+                + K31 * c_q4_p_q5_m_2q6 - K32 * s_q4_p_q5_m_2q6 - K33 * s_q4_p_q5
+                - K31 * c_q4_p_q5_p_2q6 - K32 * s_q4_p_q5_p_2q6)
         + qd1
-            * (K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K55 * c_q2_p_q3_m_q4_m_q5 + K14 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - K13 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K16 * c_q2_p_q3_m_q4_m_2q6
-                + K15 * s_q2_p_q3_m_q4_m_2q6 - K16 * c_q2_p_q3_m_q4_p_2q6
-                + K15 * s_q2_p_q3_m_q4_p_2q6 + K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K55 * c_q2_p_q3_m_q4_p_q5
-                + K14 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K16 * c_q2_p_q3_m_q5_m_2q6 - K15 * s_q2_p_q3_m_q5_m_2q6
-                - K17 * c_q2_p_q3_m_q5 - K16 * c_q2_p_q3_m_q5_p_2q6
-                + K15 * s_q2_p_q3_m_q5_p_2q6 + K16 * c_q2_p_q3_p_q5_m_2q6
-                + K15 * s_q2_p_q3_p_q5_m_2q6 + K17 * c_q2_p_q3_p_q5
-                + K16 * c_q2_p_q3_p_q5_p_2q6 - K15 * s_q2_p_q3_p_q5_p_2q6
-                + K14 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K13 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + K55 * c_q2_p_q3_p_q4_m_q5 + K14 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K13 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K16 * c_q2_p_q3_p_q4_m_2q6
-                - K15 * s_q2_p_q3_p_q4_m_2q6 + K16 * c_q2_p_q3_p_q4_p_2q6
-                - K15 * s_q2_p_q3_p_q4_p_2q6 + K14 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K13 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K55 * c_q2_p_q3_p_q4_p_q5
-                + K14 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_p_q4_p_q5_p_2q6);
+            * (K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K71 * c_q2_p_q3_m_q4_m_q5 + K30 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                - K29 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K32 * c_q2_p_q3_m_q4_m_2q6
+                + K31 * s_q2_p_q3_m_q4_m_2q6 - K32 * c_q2_p_q3_m_q4_p_2q6
+                + K31 * s_q2_p_q3_m_q4_p_2q6 + K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                + K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K71 * c_q2_p_q3_m_q4_p_q5
+                + K30 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                - K32 * c_q2_p_q3_m_q5_m_2q6 - K31 * s_q2_p_q3_m_q5_m_2q6
+                - K33 * c_q2_p_q3_m_q5 - K32 * c_q2_p_q3_m_q5_p_2q6
+                + K31 * s_q2_p_q3_m_q5_p_2q6 + K32 * c_q2_p_q3_p_q5_m_2q6
+                + K31 * s_q2_p_q3_p_q5_m_2q6 + K33 * c_q2_p_q3_p_q5
+                + K32 * c_q2_p_q3_p_q5_p_2q6 - K31 * s_q2_p_q3_p_q5_p_2q6
+                + K30 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K29 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                + K71 * c_q2_p_q3_p_q4_m_q5 + K30 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K29 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K32 * c_q2_p_q3_p_q4_m_2q6
+                - K31 * s_q2_p_q3_p_q4_m_2q6 + K32 * c_q2_p_q3_p_q4_p_2q6
+                - K31 * s_q2_p_q3_p_q4_p_2q6 + K30 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                + K29 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K71 * c_q2_p_q3_p_q4_p_q5
+                + K30 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_p_q4_p_q5_p_2q6);
     let c_2q2_p_2q3_p_2q4_p_q5_m_2q6 = c_2q2_p_2q3_p_q4_p_q5_m_2q6 * c4
         - s_2q2_p_2q3_p_q4_p_q5_m_2q6 * s4;
     let s_2q2_p_2q3_p_2q4_p_q5_m_2q6 = s_2q2_p_2q3_p_q4_p_q5_m_2q6 * c4
@@ -3449,2688 +5803,2688 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
     let s_2q2_p_2q3_p_2q4_p_2q5 = s_2q2_p_2q3_p_q4_p_2q5 * c4
         + c_2q2_p_2q3_p_q4_p_2q5 * s4;
     let h19 = qd6
-        * (-K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-            + K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-            - K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + K55 * c_q2_p_q3_m_q4_m_q5 - K14 * c_q2_p_q3_m_q4_m_q5_p_2q6
-            + K13 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K66 * c_q2_p_q3_m_q4_m_q6
-            - K66 * c_q2_p_q3_m_q4_p_q6 + K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K55 * c_q2_p_q3_m_q4_p_q5
-            + K14 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            + K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-            - K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-            + K14 * c_q2_p_q3_m_2q5_m_2q6 + K13 * s_q2_p_q3_m_2q5_m_2q6
-            - K14 * c_q2_p_q3_m_2q5_p_2q6 + K13 * s_q2_p_q3_m_2q5_p_2q6
-            - K16 * c_q2_p_q3_m_2q6 - K15 * s_q2_p_q3_m_2q6 + K16 * c_q2_p_q3_p_2q6
-            - K15 * s_q2_p_q3_p_2q6 + K14 * c_q2_p_q3_p_2q5_m_2q6
-            + K13 * s_q2_p_q3_p_2q5_m_2q6 - K14 * c_q2_p_q3_p_2q5_p_2q6
-            + K13 * s_q2_p_q3_p_2q5_p_2q6 - K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-            - K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-            - K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K14 * c_q2_p_q3_p_q4_m_q5_m_2q6
-            + K13 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * c_q2_p_q3_p_q4_m_q5
-            + K14 * c_q2_p_q3_p_q4_m_q5_p_2q6 - K13 * s_q2_p_q3_p_q4_m_q5_p_2q6
-            - K66 * c_q2_p_q3_p_q4_m_q6 - K66 * c_q2_p_q3_p_q4_p_q6
-            - K14 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K13 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            + K55 * c_q2_p_q3_p_q4_p_q5 - K14 * c_q2_p_q3_p_q4_p_q5_p_2q6
-            + K13 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-            + K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-            + K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
+        * (-K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+            + K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+            - K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+            + K71 * c_q2_p_q3_m_q4_m_q5 - K30 * c_q2_p_q3_m_q4_m_q5_p_2q6
+            + K29 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K82 * c_q2_p_q3_m_q4_m_q6
+            - K82 * c_q2_p_q3_m_q4_p_q6 + K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+            + K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K71 * c_q2_p_q3_m_q4_p_q5
+            + K30 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_m_q4_p_q5_p_2q6
+            + K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+            - K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+            + K30 * c_q2_p_q3_m_2q5_m_2q6 + K29 * s_q2_p_q3_m_2q5_m_2q6
+            - K30 * c_q2_p_q3_m_2q5_p_2q6 + K29 * s_q2_p_q3_m_2q5_p_2q6
+            - K32 * c_q2_p_q3_m_2q6 - K31 * s_q2_p_q3_m_2q6 + K32 * c_q2_p_q3_p_2q6
+            - K31 * s_q2_p_q3_p_2q6 + K30 * c_q2_p_q3_p_2q5_m_2q6
+            + K29 * s_q2_p_q3_p_2q5_m_2q6 - K30 * c_q2_p_q3_p_2q5_p_2q6
+            + K29 * s_q2_p_q3_p_2q5_p_2q6 - K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+            - K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+            - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K30 * c_q2_p_q3_p_q4_m_q5_m_2q6
+            + K29 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K71 * c_q2_p_q3_p_q4_m_q5
+            + K30 * c_q2_p_q3_p_q4_m_q5_p_2q6 - K29 * s_q2_p_q3_p_q4_m_q5_p_2q6
+            - K82 * c_q2_p_q3_p_q4_m_q6 - K82 * c_q2_p_q3_p_q4_p_q6
+            - K30 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K29 * s_q2_p_q3_p_q4_p_q5_m_2q6
+            + K71 * c_q2_p_q3_p_q4_p_q5 - K30 * c_q2_p_q3_p_q4_p_q5_p_2q6
+            + K29 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6
+            + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+            + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd5
-            * (-K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K35 * c_q2_p_q3_m_q4_m_2q5 + K34 * s_q2_p_q3_m_q4_m_2q5
-                - K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K14 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K13 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - K14 * c_q2_p_q3_m_q4_m_2q6 - K13 * s_q2_p_q3_m_q4_m_2q6
-                - K67 * c_q2_p_q3_m_q4 - K14 * c_q2_p_q3_m_q4_p_2q6
-                + K13 * s_q2_p_q3_m_q4_p_2q6 - K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K14 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - K13 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K35 * c_q2_p_q3_m_q4_p_2q5
-                - K34 * s_q2_p_q3_m_q4_p_2q5 - K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K14 * c_q2_p_q3_m_2q5_m_2q6
-                + K13 * s_q2_p_q3_m_2q5_m_2q6 - K23 * c_q2_p_q3_m_2q5
-                - K22 * s_q2_p_q3_m_2q5 + K14 * c_q2_p_q3_m_2q5_p_2q6
-                - K13 * s_q2_p_q3_m_2q5_p_2q6 - K14 * c_q2_p_q3_p_2q5_m_2q6
-                - K13 * s_q2_p_q3_p_2q5_m_2q6 + K23 * c_q2_p_q3_p_2q5
-                - K22 * s_q2_p_q3_p_2q5 - K14 * c_q2_p_q3_p_2q5_p_2q6
-                + K13 * s_q2_p_q3_p_2q5_p_2q6 - K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K35 * c_q2_p_q3_p_q4_m_2q5
-                + K34 * s_q2_p_q3_p_q4_m_2q5 - K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K14 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + K13 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K14 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K13 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K14 * c_q2_p_q3_p_q4_m_2q6
-                - K13 * s_q2_p_q3_p_q4_m_2q6 - K67 * c_q2_p_q3_p_q4
-                - K14 * c_q2_p_q3_p_q4_p_2q6 + K13 * s_q2_p_q3_p_q4_p_2q6
-                + K14 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K13 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K14 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K13 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K35 * c_q2_p_q3_p_q4_p_2q5 - K34 * s_q2_p_q3_p_q4_p_2q5
-                - K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
+            * (-K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K51 * c_q2_p_q3_m_q4_m_2q5 + K50 * s_q2_p_q3_m_q4_m_2q5
+                - K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K30 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K29 * s_q2_p_q3_m_q4_m_q5_p_2q6
+                - K30 * c_q2_p_q3_m_q4_m_2q6 - K29 * s_q2_p_q3_m_q4_m_2q6
+                - K83 * c_q2_p_q3_m_q4 - K30 * c_q2_p_q3_m_q4_p_2q6
+                + K29 * s_q2_p_q3_m_q4_p_2q6 - K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K30 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                - K29 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K51 * c_q2_p_q3_m_q4_p_2q5
+                - K50 * s_q2_p_q3_m_q4_p_2q5 - K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K30 * c_q2_p_q3_m_2q5_m_2q6
+                + K29 * s_q2_p_q3_m_2q5_m_2q6 - K39 * c_q2_p_q3_m_2q5
+                - K38 * s_q2_p_q3_m_2q5 + K30 * c_q2_p_q3_m_2q5_p_2q6
+                - K29 * s_q2_p_q3_m_2q5_p_2q6 - K30 * c_q2_p_q3_p_2q5_m_2q6
+                - K29 * s_q2_p_q3_p_2q5_m_2q6 + K39 * c_q2_p_q3_p_2q5
+                - K38 * s_q2_p_q3_p_2q5 - K30 * c_q2_p_q3_p_2q5_p_2q6
+                + K29 * s_q2_p_q3_p_2q5_p_2q6 - K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K51 * c_q2_p_q3_p_q4_m_2q5
+                + K50 * s_q2_p_q3_p_q4_m_2q5 - K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K30 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                + K29 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K30 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K29 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K30 * c_q2_p_q3_p_q4_m_2q6
+                - K29 * s_q2_p_q3_p_q4_m_2q6 - K83 * c_q2_p_q3_p_q4
+                - K30 * c_q2_p_q3_p_q4_p_2q6 + K29 * s_q2_p_q3_p_q4_p_2q6
+                + K30 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K29 * s_q2_p_q3_p_q4_p_q5_m_2q6
+                - K30 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K29 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K51 * c_q2_p_q3_p_q4_p_2q5 - K50 * s_q2_p_q3_p_q4_p_2q5
+                - K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd3
-            * (K68 * c_q2_p_q3_m_2q4_m_2q5 + K69 * s_q2_p_q3_m_2q4_m_2q5
-                - K14 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K13 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + K14 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K13 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K53 * c_q2_p_q3_m_2q4_m_2q6 - K54 * s_q2_p_q3_m_2q4_m_2q6
-                + K39 * c_q2_p_q3_m_2q4 - K53 * c_q2_p_q3_m_2q4_p_2q6
-                + K54 * s_q2_p_q3_m_2q4_p_2q6 - K14 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                - K13 * s_q2_p_q3_m_2q4_p_q5_m_2q6 + K14 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                - K13 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + K68 * c_q2_p_q3_m_2q4_p_2q5
-                - K69 * s_q2_p_q3_m_2q4_p_2q5 + K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - K35 * c_q2_p_q3_m_q4_m_2q5
-                - K34 * s_q2_p_q3_m_q4_m_2q5 + K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + K14 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                + K13 * s_q2_p_q3_m_q4_m_q5_m_2q6 + K40 * c_q2_p_q3_m_q4_m_q5
-                + K41 * s_q2_p_q3_m_q4_m_q5 - K14 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K13 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K25 * c_q2_p_q3_m_q4_m_q6
-                - K32 * s_q2_p_q3_m_q4_m_q6 + K70 * c_q2_p_q3_m_q4
-                + K71 * s_q2_p_q3_m_q4 - K25 * c_q2_p_q3_m_q4_p_q6
-                - K32 * s_q2_p_q3_m_q4_p_q6 - K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K40 * c_q2_p_q3_m_q4_p_q5
-                - K41 * s_q2_p_q3_m_q4_p_q5 + K14 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - K13 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K35 * c_q2_p_q3_m_q4_p_2q5
-                - K34 * s_q2_p_q3_m_q4_p_2q5 - K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K50 * c_q2_p_q3_m_2q5_m_2q6
-                - K49 * s_q2_p_q3_m_2q5_m_2q6 + K35 * c_q2_p_q3_m_2q5
-                + K34 * s_q2_p_q3_m_2q5 - K50 * c_q2_p_q3_m_2q5_p_2q6
-                + K49 * s_q2_p_q3_m_2q5_p_2q6 + K14 * c_q2_p_q3_m_2q6
-                + K13 * s_q2_p_q3_m_2q6 - K72 * c_q2_p_q3 + K14 * c_q2_p_q3_p_2q6
-                - K13 * s_q2_p_q3_p_2q6 - K50 * c_q2_p_q3_p_2q5_m_2q6
-                - K49 * s_q2_p_q3_p_2q5_m_2q6 + K35 * c_q2_p_q3_p_2q5
-                - K34 * s_q2_p_q3_p_2q5 - K50 * c_q2_p_q3_p_2q5_p_2q6
-                + K49 * s_q2_p_q3_p_2q5_p_2q6 + K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K35 * c_q2_p_q3_p_q4_m_2q5
-                - K34 * s_q2_p_q3_p_q4_m_2q5 + K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K14 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - K13 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K40 * c_q2_p_q3_p_q4_m_q5
-                + K41 * s_q2_p_q3_p_q4_m_q5 + K14 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K13 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K25 * c_q2_p_q3_p_q4_m_q6
-                + K32 * s_q2_p_q3_p_q4_m_q6 - K70 * c_q2_p_q3_p_q4
-                - K71 * s_q2_p_q3_p_q4 + K25 * c_q2_p_q3_p_q4_p_q6
-                + K32 * s_q2_p_q3_p_q4_p_q6 + K14 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K13 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K40 * c_q2_p_q3_p_q4_p_q5
-                - K41 * s_q2_p_q3_p_q4_p_q5 - K14 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                + K13 * s_q2_p_q3_p_q4_p_q5_p_2q6 - K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K35 * c_q2_p_q3_p_q4_p_2q5
-                - K34 * s_q2_p_q3_p_q4_p_2q5 - K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6 + K68 * c_q2_p_q3_p_2q4_m_2q5
-                + K69 * s_q2_p_q3_p_2q4_m_2q5 + K14 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                + K13 * s_q2_p_q3_p_2q4_m_q5_m_2q6 - K14 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                + K13 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - K53 * c_q2_p_q3_p_2q4_m_2q6
-                - K54 * s_q2_p_q3_p_2q4_m_2q6 + K39 * c_q2_p_q3_p_2q4
-                - K53 * c_q2_p_q3_p_2q4_p_2q6 + K54 * s_q2_p_q3_p_2q4_p_2q6
-                + K14 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K13 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                - K14 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K13 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + K68 * c_q2_p_q3_p_2q4_p_2q5 - K69 * s_q2_p_q3_p_2q4_p_2q5)
+            * (K84 * c_q2_p_q3_m_2q4_m_2q5 + K85 * s_q2_p_q3_m_2q4_m_2q5
+                - K30 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K29 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                + K30 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K29 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K69 * c_q2_p_q3_m_2q4_m_2q6 - K70 * s_q2_p_q3_m_2q4_m_2q6
+                + K55 * c_q2_p_q3_m_2q4 - K69 * c_q2_p_q3_m_2q4_p_2q6
+                + K70 * s_q2_p_q3_m_2q4_p_2q6 - K30 * c_q2_p_q3_m_2q4_p_q5_m_2q6
+                - K29 * s_q2_p_q3_m_2q4_p_q5_m_2q6 + K30 * c_q2_p_q3_m_2q4_p_q5_p_2q6
+                - K29 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + K84 * c_q2_p_q3_m_2q4_p_2q5
+                - K85 * s_q2_p_q3_m_2q4_p_2q5 + K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - K51 * c_q2_p_q3_m_q4_m_2q5
+                - K50 * s_q2_p_q3_m_q4_m_2q5 + K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + K30 * c_q2_p_q3_m_q4_m_q5_m_2q6
+                + K29 * s_q2_p_q3_m_q4_m_q5_m_2q6 + K56 * c_q2_p_q3_m_q4_m_q5
+                + K57 * s_q2_p_q3_m_q4_m_q5 - K30 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                + K29 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K41 * c_q2_p_q3_m_q4_m_q6
+                - K48 * s_q2_p_q3_m_q4_m_q6 + K86 * c_q2_p_q3_m_q4
+                + K87 * s_q2_p_q3_m_q4 - K41 * c_q2_p_q3_m_q4_p_q6
+                - K48 * s_q2_p_q3_m_q4_p_q6 - K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K56 * c_q2_p_q3_m_q4_p_q5
+                - K57 * s_q2_p_q3_m_q4_p_q5 + K30 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                - K29 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K51 * c_q2_p_q3_m_q4_p_2q5
+                - K50 * s_q2_p_q3_m_q4_p_2q5 - K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K66 * c_q2_p_q3_m_2q5_m_2q6
+                - K65 * s_q2_p_q3_m_2q5_m_2q6 + K51 * c_q2_p_q3_m_2q5
+                + K50 * s_q2_p_q3_m_2q5 - K66 * c_q2_p_q3_m_2q5_p_2q6
+                + K65 * s_q2_p_q3_m_2q5_p_2q6 + K30 * c_q2_p_q3_m_2q6
+                + K29 * s_q2_p_q3_m_2q6 - K88 * c_q2_p_q3 + K30 * c_q2_p_q3_p_2q6
+                - K29 * s_q2_p_q3_p_2q6 - K66 * c_q2_p_q3_p_2q5_m_2q6
+                - K65 * s_q2_p_q3_p_2q5_m_2q6 + K51 * c_q2_p_q3_p_2q5
+                - K50 * s_q2_p_q3_p_2q5 - K66 * c_q2_p_q3_p_2q5_p_2q6
+                + K65 * s_q2_p_q3_p_2q5_p_2q6 + K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K51 * c_q2_p_q3_p_q4_m_2q5
+                - K50 * s_q2_p_q3_p_q4_m_2q5 + K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K30 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                - K29 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K56 * c_q2_p_q3_p_q4_m_q5
+                + K57 * s_q2_p_q3_p_q4_m_q5 + K30 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K29 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K41 * c_q2_p_q3_p_q4_m_q6
+                + K48 * s_q2_p_q3_p_q4_m_q6 - K86 * c_q2_p_q3_p_q4
+                - K87 * s_q2_p_q3_p_q4 + K41 * c_q2_p_q3_p_q4_p_q6
+                + K48 * s_q2_p_q3_p_q4_p_q6 + K30 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                + K29 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K56 * c_q2_p_q3_p_q4_p_q5
+                - K57 * s_q2_p_q3_p_q4_p_q5 - K30 * c_q2_p_q3_p_q4_p_q5_p_2q6
+                + K29 * s_q2_p_q3_p_q4_p_q5_p_2q6 - K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K51 * c_q2_p_q3_p_q4_p_2q5
+                - K50 * s_q2_p_q3_p_q4_p_2q5 - K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6 + K84 * c_q2_p_q3_p_2q4_m_2q5
+                + K85 * s_q2_p_q3_p_2q4_m_2q5 + K30 * c_q2_p_q3_p_2q4_m_q5_m_2q6
+                + K29 * s_q2_p_q3_p_2q4_m_q5_m_2q6 - K30 * c_q2_p_q3_p_2q4_m_q5_p_2q6
+                + K29 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - K69 * c_q2_p_q3_p_2q4_m_2q6
+                - K70 * s_q2_p_q3_p_2q4_m_2q6 + K55 * c_q2_p_q3_p_2q4
+                - K69 * c_q2_p_q3_p_2q4_p_2q6 + K70 * s_q2_p_q3_p_2q4_p_2q6
+                + K30 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K29 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                - K30 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K29 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                + K84 * c_q2_p_q3_p_2q4_p_2q5 - K85 * s_q2_p_q3_p_2q4_p_2q5)
         + qd2
-            * (K27 * c_q2_m_q4_m_q5 - K27 * c_q2_m_q4_p_q5 + K27 * c_q2_p_q4_m_q5
-                - K27 * c_q2_p_q4_p_q5 + K68 * c_q2_p_q3_m_2q4_m_2q5
-                + K69 * s_q2_p_q3_m_2q4_m_2q5 - K14 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K13 * s_q2_p_q3_m_2q4_m_q5_m_2q6 + K14 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K13 * s_q2_p_q3_m_2q4_m_q5_p_2q6 - K53 * c_q2_p_q3_m_2q4_m_2q6
-                - K54 * s_q2_p_q3_m_2q4_m_2q6 + K39 * c_q2_p_q3_m_2q4
-                - K53 * c_q2_p_q3_m_2q4_p_2q6 + K54 * s_q2_p_q3_m_2q4_p_2q6
-                - K14 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K13 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K14 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K13 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K68 * c_q2_p_q3_m_2q4_p_2q5 - K69 * s_q2_p_q3_m_2q4_p_2q5
-                + K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K35 * c_q2_p_q3_m_q4_m_2q5 - K34 * s_q2_p_q3_m_q4_m_2q5
-                + K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K40 * c_q2_p_q3_m_q4_m_q5 + K41 * s_q2_p_q3_m_q4_m_q5
-                - K14 * c_q2_p_q3_m_q4_m_q5_p_2q6 + K13 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - K25 * c_q2_p_q3_m_q4_m_q6 - K32 * s_q2_p_q3_m_q4_m_q6
-                + K70 * c_q2_p_q3_m_q4 + K71 * s_q2_p_q3_m_q4
-                - K25 * c_q2_p_q3_m_q4_p_q6 - K32 * s_q2_p_q3_m_q4_p_q6
-                - K14 * c_q2_p_q3_m_q4_p_q5_m_2q6 - K13 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                - K40 * c_q2_p_q3_m_q4_p_q5 - K41 * s_q2_p_q3_m_q4_p_q5
-                + K14 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K35 * c_q2_p_q3_m_q4_p_2q5 - K34 * s_q2_p_q3_m_q4_p_2q5
-                - K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                - K50 * c_q2_p_q3_m_2q5_m_2q6 - K49 * s_q2_p_q3_m_2q5_m_2q6
-                + K35 * c_q2_p_q3_m_2q5 + K34 * s_q2_p_q3_m_2q5
-                - K50 * c_q2_p_q3_m_2q5_p_2q6 + K49 * s_q2_p_q3_m_2q5_p_2q6
-                + K14 * c_q2_p_q3_m_2q6 + K13 * s_q2_p_q3_m_2q6 - K72 * c_q2_p_q3
-                + K14 * c_q2_p_q3_p_2q6 - K13 * s_q2_p_q3_p_2q6
-                - K50 * c_q2_p_q3_p_2q5_m_2q6 - K49 * s_q2_p_q3_p_2q5_m_2q6
-                + K35 * c_q2_p_q3_p_2q5 - K34 * s_q2_p_q3_p_2q5
-                - K50 * c_q2_p_q3_p_2q5_p_2q6 + K49 * s_q2_p_q3_p_2q5_p_2q6
-                + K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K35 * c_q2_p_q3_p_q4_m_2q5 - K34 * s_q2_p_q3_p_q4_m_2q5
-                + K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K14 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K13 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + K40 * c_q2_p_q3_p_q4_m_q5 + K41 * s_q2_p_q3_p_q4_m_q5
-                + K14 * c_q2_p_q3_p_q4_m_q5_p_2q6 - K13 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + K25 * c_q2_p_q3_p_q4_m_q6 + K32 * s_q2_p_q3_p_q4_m_q6
-                - K70 * c_q2_p_q3_p_q4 - K71 * s_q2_p_q3_p_q4
-                + K25 * c_q2_p_q3_p_q4_p_q6 + K32 * s_q2_p_q3_p_q4_p_q6
-                + K14 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K13 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K40 * c_q2_p_q3_p_q4_p_q5 - K41 * s_q2_p_q3_p_q4_p_q5
-                - K14 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K13 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K35 * c_q2_p_q3_p_q4_p_2q5 - K34 * s_q2_p_q3_p_q4_p_2q5
-                - K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K68 * c_q2_p_q3_p_2q4_m_2q5 + K69 * s_q2_p_q3_p_2q4_m_2q5
-                + K14 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K13 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K14 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K13 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K53 * c_q2_p_q3_p_2q4_m_2q6 - K54 * s_q2_p_q3_p_2q4_m_2q6
-                + K39 * c_q2_p_q3_p_2q4 - K53 * c_q2_p_q3_p_2q4_p_2q6
-                + K54 * s_q2_p_q3_p_2q4_p_2q6 + K14 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K13 * s_q2_p_q3_p_2q4_p_q5_m_2q6 - K14 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                + K13 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + K68 * c_q2_p_q3_p_2q4_p_2q5
-                - K69 * s_q2_p_q3_p_2q4_p_2q5)
+            * (K43 * c_q2_m_q4_m_q5 - K43 * c_q2_m_q4_p_q5 + K43 * c_q2_p_q4_m_q5
+                - K43 * c_q2_p_q4_p_q5 + K84 * c_q2_p_q3_m_2q4_m_2q5
+                + K85 * s_q2_p_q3_m_2q4_m_2q5 - K30 * c_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K29 * s_q2_p_q3_m_2q4_m_q5_m_2q6 + K30 * c_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K29 * s_q2_p_q3_m_2q4_m_q5_p_2q6 - K69 * c_q2_p_q3_m_2q4_m_2q6
+                - K70 * s_q2_p_q3_m_2q4_m_2q6 + K55 * c_q2_p_q3_m_2q4
+                - K69 * c_q2_p_q3_m_2q4_p_2q6 + K70 * s_q2_p_q3_m_2q4_p_2q6
+                - K30 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K29 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K30 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K29 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K84 * c_q2_p_q3_m_2q4_p_2q5 - K85 * s_q2_p_q3_m_2q4_p_2q5
+                + K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                - K51 * c_q2_p_q3_m_q4_m_2q5 - K50 * s_q2_p_q3_m_q4_m_2q5
+                + K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                + K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K56 * c_q2_p_q3_m_q4_m_q5 + K57 * s_q2_p_q3_m_q4_m_q5
+                - K30 * c_q2_p_q3_m_q4_m_q5_p_2q6 + K29 * s_q2_p_q3_m_q4_m_q5_p_2q6
+                - K41 * c_q2_p_q3_m_q4_m_q6 - K48 * s_q2_p_q3_m_q4_m_q6
+                + K86 * c_q2_p_q3_m_q4 + K87 * s_q2_p_q3_m_q4
+                - K41 * c_q2_p_q3_m_q4_p_q6 - K48 * s_q2_p_q3_m_q4_p_q6
+                - K30 * c_q2_p_q3_m_q4_p_q5_m_2q6 - K29 * s_q2_p_q3_m_q4_p_q5_m_2q6
+                - K56 * c_q2_p_q3_m_q4_p_q5 - K57 * s_q2_p_q3_m_q4_p_q5
+                + K30 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                - K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                + K51 * c_q2_p_q3_m_q4_p_2q5 - K50 * s_q2_p_q3_m_q4_p_2q5
+                - K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                - K66 * c_q2_p_q3_m_2q5_m_2q6 - K65 * s_q2_p_q3_m_2q5_m_2q6
+                + K51 * c_q2_p_q3_m_2q5 + K50 * s_q2_p_q3_m_2q5
+                - K66 * c_q2_p_q3_m_2q5_p_2q6 + K65 * s_q2_p_q3_m_2q5_p_2q6
+                + K30 * c_q2_p_q3_m_2q6 + K29 * s_q2_p_q3_m_2q6 - K88 * c_q2_p_q3
+                + K30 * c_q2_p_q3_p_2q6 - K29 * s_q2_p_q3_p_2q6
+                - K66 * c_q2_p_q3_p_2q5_m_2q6 - K65 * s_q2_p_q3_p_2q5_m_2q6
+                + K51 * c_q2_p_q3_p_2q5 - K50 * s_q2_p_q3_p_2q5
+                - K66 * c_q2_p_q3_p_2q5_p_2q6 + K65 * s_q2_p_q3_p_2q5_p_2q6
+                + K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K51 * c_q2_p_q3_p_q4_m_2q5 - K50 * s_q2_p_q3_p_q4_m_2q5
+                + K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K30 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K29 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                + K56 * c_q2_p_q3_p_q4_m_q5 + K57 * s_q2_p_q3_p_q4_m_q5
+                + K30 * c_q2_p_q3_p_q4_m_q5_p_2q6 - K29 * s_q2_p_q3_p_q4_m_q5_p_2q6
+                + K41 * c_q2_p_q3_p_q4_m_q6 + K48 * s_q2_p_q3_p_q4_m_q6
+                - K86 * c_q2_p_q3_p_q4 - K87 * s_q2_p_q3_p_q4
+                + K41 * c_q2_p_q3_p_q4_p_q6 + K48 * s_q2_p_q3_p_q4_p_q6
+                + K30 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K29 * s_q2_p_q3_p_q4_p_q5_m_2q6
+                - K56 * c_q2_p_q3_p_q4_p_q5 - K57 * s_q2_p_q3_p_q4_p_q5
+                - K30 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K29 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K51 * c_q2_p_q3_p_q4_p_2q5 - K50 * s_q2_p_q3_p_q4_p_2q5
+                - K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K84 * c_q2_p_q3_p_2q4_m_2q5 + K85 * s_q2_p_q3_p_2q4_m_2q5
+                + K30 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K29 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K30 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K29 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K69 * c_q2_p_q3_p_2q4_m_2q6 - K70 * s_q2_p_q3_p_2q4_m_2q6
+                + K55 * c_q2_p_q3_p_2q4 - K69 * c_q2_p_q3_p_2q4_p_2q6
+                + K70 * s_q2_p_q3_p_2q4_p_2q6 + K30 * c_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K29 * s_q2_p_q3_p_2q4_p_q5_m_2q6 - K30 * c_q2_p_q3_p_2q4_p_q5_p_2q6
+                + K29 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + K84 * c_q2_p_q3_p_2q4_p_2q5
+                - K85 * s_q2_p_q3_p_2q4_p_2q5)
         + qd1
-            * (-K69 * c_2q4_m_2q5 + K68 * s_2q4_m_2q5 - K13 * c_2q4_m_q5_m_2q6
-                + K14 * s_2q4_m_q5_m_2q6 - K13 * c_2q4_m_q5_p_2q6
-                - K14 * s_2q4_m_q5_p_2q6 + K54 * c_2q4_m_2q6 - K53 * s_2q4_m_2q6
-                + K39 * s_2q4 - K54 * c_2q4_p_2q6 - K53 * s_2q4_p_2q6
-                - K13 * c_2q4_p_q5_m_2q6 + K14 * s_2q4_p_q5_m_2q6
-                - K13 * c_2q4_p_q5_p_2q6 - K14 * s_2q4_p_q5_p_2q6
-                + K69 * c_2q4_p_2q5 + K68 * s_2q4_p_2q5 - K73 * s_q3_m_q4_m_q5
-                + K73 * s_q3_m_q4_p_q5 + K73 * s_q3_p_q4_m_q5
-                - K73 * s_q3_p_q4_p_q5 - K74 * s_q2_p_q3_m_q4_m_q5
-                + K75 * s_q2_p_q3_m_q4_m_q6 - K76 * s_q2_p_q3_m_q4
-                + K75 * s_q2_p_q3_m_q4_p_q6 + K74 * s_q2_p_q3_m_q4_p_q5
-                + K74 * s_q2_p_q3_p_q4_m_q5 + K75 * s_q2_p_q3_p_q4_m_q6
-                - K76 * s_q2_p_q3_p_q4 + K75 * s_q2_p_q3_p_q4_p_q6
-                - K74 * s_q2_p_q3_p_q4_p_q5 - K73 * s_2q2_p_q3_m_q4_m_q5
-                + K73 * s_2q2_p_q3_m_q4_p_q5 + K73 * s_2q2_p_q3_p_q4_m_q5
-                - K73 * s_2q2_p_q3_p_q4_p_q5 + K77 * c_2q2_p_2q3_m_2q4_m_2q5
-                - K78 * s_2q2_p_2q3_m_2q4_m_2q5 - K79 * c_2q2_p_2q3_m_2q4_m_2q6
-                + K80 * s_2q2_p_2q3_m_2q4_m_2q6 - K81 * s_2q2_p_2q3_m_2q4
-                + K79 * c_2q2_p_2q3_m_2q4_p_2q6 + K80 * s_2q2_p_2q3_m_2q4_p_2q6
-                - K77 * c_2q2_p_2q3_m_2q4_p_2q5 - K78 * s_2q2_p_2q3_m_2q4_p_2q5
-                - K69 * c_2q2_p_2q3_m_q4_m_2q5 + K68 * s_2q2_p_2q3_m_q4_m_2q5
-                + K82 * c_2q2_p_2q3_m_q4_m_q5 - K83 * s_2q2_p_2q3_m_q4_m_q5
-                - K82 * c_2q2_p_2q3_m_q4_p_q5 + K83 * s_2q2_p_2q3_m_q4_p_q5
-                - K69 * c_2q2_p_2q3_m_q4_p_2q5 - K68 * s_2q2_p_2q3_m_q4_p_2q5
-                + K69 * c_2q2_p_2q3_p_q4_m_2q5 - K68 * s_2q2_p_2q3_p_q4_m_2q5
-                - K82 * c_2q2_p_2q3_p_q4_m_q5 + K83 * s_2q2_p_2q3_p_q4_m_q5
-                + K82 * c_2q2_p_2q3_p_q4_p_q5 - K83 * s_2q2_p_2q3_p_q4_p_q5
-                + K69 * c_2q2_p_2q3_p_q4_p_2q5 + K68 * s_2q2_p_2q3_p_q4_p_2q5
-                - K77 * c_2q2_p_2q3_p_2q4_m_2q5 + K78 * s_2q2_p_2q3_p_2q4_m_2q5
-                + K79 * c_2q2_p_2q3_p_2q4_m_2q6 - K80 * s_2q2_p_2q3_p_2q4_m_2q6
-                + K81 * s_2q2_p_2q3_p_2q4 - K79 * c_2q2_p_2q3_p_2q4_p_2q6
-                - K80 * s_2q2_p_2q3_p_2q4_p_2q6 + K77 * c_2q2_p_2q3_p_2q4_p_2q5
-                + K78 * s_2q2_p_2q3_p_2q4_p_2q5);
+            * (-K85 * c_2q4_m_2q5 + K84 * s_2q4_m_2q5 - K29 * c_2q4_m_q5_m_2q6
+                + K30 * s_2q4_m_q5_m_2q6 - K29 * c_2q4_m_q5_p_2q6
+                - K30 * s_2q4_m_q5_p_2q6 + K70 * c_2q4_m_2q6 - K69 * s_2q4_m_2q6
+                + K55 * s_2q4 - K70 * c_2q4_p_2q6 - K69 * s_2q4_p_2q6
+                - K29 * c_2q4_p_q5_m_2q6 + K30 * s_2q4_p_q5_m_2q6
+                - K29 * c_2q4_p_q5_p_2q6 - K30 * s_2q4_p_q5_p_2q6
+                + K85 * c_2q4_p_2q5 + K84 * s_2q4_p_2q5 - K89 * s_q3_m_q4_m_q5
+                + K89 * s_q3_m_q4_p_q5 + K89 * s_q3_p_q4_m_q5
+                - K89 * s_q3_p_q4_p_q5 - K90 * s_q2_p_q3_m_q4_m_q5
+                + K91 * s_q2_p_q3_m_q4_m_q6 - K92 * s_q2_p_q3_m_q4
+                + K91 * s_q2_p_q3_m_q4_p_q6 + K90 * s_q2_p_q3_m_q4_p_q5
+                + K90 * s_q2_p_q3_p_q4_m_q5 + K91 * s_q2_p_q3_p_q4_m_q6
+                - K92 * s_q2_p_q3_p_q4 + K91 * s_q2_p_q3_p_q4_p_q6
+                - K90 * s_q2_p_q3_p_q4_p_q5 - K89 * s_2q2_p_q3_m_q4_m_q5
+                + K89 * s_2q2_p_q3_m_q4_p_q5 + K89 * s_2q2_p_q3_p_q4_m_q5
+                - K89 * s_2q2_p_q3_p_q4_p_q5 + K93 * c_2q2_p_2q3_m_2q4_m_2q5
+                - K94 * s_2q2_p_2q3_m_2q4_m_2q5 - K95 * c_2q2_p_2q3_m_2q4_m_2q6
+                + K96 * s_2q2_p_2q3_m_2q4_m_2q6 - K97 * s_2q2_p_2q3_m_2q4
+                + K95 * c_2q2_p_2q3_m_2q4_p_2q6 + K96 * s_2q2_p_2q3_m_2q4_p_2q6
+                - K93 * c_2q2_p_2q3_m_2q4_p_2q5 - K94 * s_2q2_p_2q3_m_2q4_p_2q5
+                - K85 * c_2q2_p_2q3_m_q4_m_2q5 + K84 * s_2q2_p_2q3_m_q4_m_2q5
+                + K98 * c_2q2_p_2q3_m_q4_m_q5 - K99 * s_2q2_p_2q3_m_q4_m_q5
+                - K98 * c_2q2_p_2q3_m_q4_p_q5 + K99 * s_2q2_p_2q3_m_q4_p_q5
+                - K85 * c_2q2_p_2q3_m_q4_p_2q5 - K84 * s_2q2_p_2q3_m_q4_p_2q5
+                + K85 * c_2q2_p_2q3_p_q4_m_2q5 - K84 * s_2q2_p_2q3_p_q4_m_2q5
+                - K98 * c_2q2_p_2q3_p_q4_m_q5 + K99 * s_2q2_p_2q3_p_q4_m_q5
+                + K98 * c_2q2_p_2q3_p_q4_p_q5 - K99 * s_2q2_p_2q3_p_q4_p_q5
+                + K85 * c_2q2_p_2q3_p_q4_p_2q5 + K84 * s_2q2_p_2q3_p_q4_p_2q5
+                - K93 * c_2q2_p_2q3_p_2q4_m_2q5 + K94 * s_2q2_p_2q3_p_2q4_m_2q5
+                + K95 * c_2q2_p_2q3_p_2q4_m_2q6 - K96 * s_2q2_p_2q3_p_2q4_m_2q6
+                + K97 * s_2q2_p_2q3_p_2q4 - K95 * c_2q2_p_2q3_p_2q4_p_2q6
+                - K96 * s_2q2_p_2q3_p_2q4_p_2q6 + K93 * c_2q2_p_2q3_p_2q4_p_2q5
+                + K94 * s_2q2_p_2q3_p_2q4_p_2q5);
     let h1 = qd5
-        * (K24 * s5 + K73 * s_q3_m_q4_m_q5 + K73 * s_q3_m_q4_p_q5
-            - K27 * s_q3_m_q5 + K27 * s_q3_p_q5 + K73 * s_q3_p_q4_m_q5
-            + K73 * s_q3_p_q4_p_q5 + K74 * s_q2_p_q3_m_q4_m_q5
-            + K74 * s_q2_p_q3_m_q4_p_q5 - K84 * s_q2_p_q3_m_q5
-            + K84 * s_q2_p_q3_p_q5 + K74 * s_q2_p_q3_p_q4_m_q5
-            + K74 * s_q2_p_q3_p_q4_p_q5 + K73 * s_2q2_p_q3_m_q4_m_q5
-            + K73 * s_2q2_p_q3_m_q4_p_q5 - K27 * s_2q2_p_q3_m_q5
-            + K27 * s_2q2_p_q3_p_q5 + K73 * s_2q2_p_q3_p_q4_m_q5
-            + K73 * s_2q2_p_q3_p_q4_p_q5 + K34 * c_2q2_p_2q3_m_q4_m_2q5
-            - K35 * s_2q2_p_2q3_m_q4_m_2q5 - K82 * c_2q2_p_2q3_m_q4_m_q5
-            + K83 * s_2q2_p_2q3_m_q4_m_q5 - K82 * c_2q2_p_2q3_m_q4_p_q5
-            + K83 * s_2q2_p_2q3_m_q4_p_q5 - K34 * c_2q2_p_2q3_m_q4_p_2q5
-            - K35 * s_2q2_p_2q3_m_q4_p_2q5 - K85 * c_2q2_p_2q3_m_2q5
-            + K86 * s_2q2_p_2q3_m_2q5 + K41 * c_2q2_p_2q3_m_q5
-            - K40 * s_2q2_p_2q3_m_q5 - K41 * c_2q2_p_2q3_p_q5
-            + K40 * s_2q2_p_2q3_p_q5 - K85 * c_2q2_p_2q3_p_2q5
-            - K86 * s_2q2_p_2q3_p_2q5 + K34 * c_2q2_p_2q3_p_q4_m_2q5
-            - K35 * s_2q2_p_2q3_p_q4_m_2q5 - K82 * c_2q2_p_2q3_p_q4_m_q5
-            + K83 * s_2q2_p_2q3_p_q4_m_q5 - K82 * c_2q2_p_2q3_p_q4_p_q5
-            + K83 * s_2q2_p_2q3_p_q4_p_q5 - K34 * c_2q2_p_2q3_p_q4_p_2q5
-            - K35 * s_2q2_p_2q3_p_q4_p_2q5)
+        * (K40 * s5 + K89 * s_q3_m_q4_m_q5 + K89 * s_q3_m_q4_p_q5
+            - K43 * s_q3_m_q5 + K43 * s_q3_p_q5 + K89 * s_q3_p_q4_m_q5
+            + K89 * s_q3_p_q4_p_q5 + K90 * s_q2_p_q3_m_q4_m_q5
+            + K90 * s_q2_p_q3_m_q4_p_q5 - K100 * s_q2_p_q3_m_q5
+            + K100 * s_q2_p_q3_p_q5 + K90 * s_q2_p_q3_p_q4_m_q5
+            + K90 * s_q2_p_q3_p_q4_p_q5 + K89 * s_2q2_p_q3_m_q4_m_q5
+            + K89 * s_2q2_p_q3_m_q4_p_q5 - K43 * s_2q2_p_q3_m_q5
+            + K43 * s_2q2_p_q3_p_q5 + K89 * s_2q2_p_q3_p_q4_m_q5
+            + K89 * s_2q2_p_q3_p_q4_p_q5 + K50 * c_2q2_p_2q3_m_q4_m_2q5
+            - K51 * s_2q2_p_2q3_m_q4_m_2q5 - K98 * c_2q2_p_2q3_m_q4_m_q5
+            + K99 * s_2q2_p_2q3_m_q4_m_q5 - K98 * c_2q2_p_2q3_m_q4_p_q5
+            + K99 * s_2q2_p_2q3_m_q4_p_q5 - K50 * c_2q2_p_2q3_m_q4_p_2q5
+            - K51 * s_2q2_p_2q3_m_q4_p_2q5 - K101 * c_2q2_p_2q3_m_2q5
+            + K102 * s_2q2_p_2q3_m_2q5 + K57 * c_2q2_p_2q3_m_q5
+            - K56 * s_2q2_p_2q3_m_q5 - K57 * c_2q2_p_2q3_p_q5
+            + K56 * s_2q2_p_2q3_p_q5 - K101 * c_2q2_p_2q3_p_2q5
+            - K102 * s_2q2_p_2q3_p_2q5 + K50 * c_2q2_p_2q3_p_q4_m_2q5
+            - K51 * s_2q2_p_2q3_p_q4_m_2q5 - K98 * c_2q2_p_2q3_p_q4_m_q5
+            + K99 * s_2q2_p_2q3_p_q4_m_q5 - K98 * c_2q2_p_2q3_p_q4_p_q5
+            + K99 * s_2q2_p_2q3_p_q4_p_q5 - K50 * c_2q2_p_2q3_p_q4_p_2q5
+            - K51 * s_2q2_p_2q3_p_q4_p_2q5)
         + qd4
-            * (-K39 * s_2q4 + K73 * s_q3_m_q4_m_q5 - K73 * s_q3_m_q4_p_q5
-                - K73 * s_q3_p_q4_m_q5 + K73 * s_q3_p_q4_p_q5
-                + K74 * s_q2_p_q3_m_q4_m_q5 - K74 * s_q2_p_q3_m_q4_p_q5
-                - K74 * s_q2_p_q3_p_q4_m_q5 + K74 * s_q2_p_q3_p_q4_p_q5
-                + K73 * s_2q2_p_q3_m_q4_m_q5 - K73 * s_2q2_p_q3_m_q4_p_q5
-                - K73 * s_2q2_p_q3_p_q4_m_q5 + K73 * s_2q2_p_q3_p_q4_p_q5
-                + K81 * s_2q2_p_2q3_m_2q4 + K69 * c_2q2_p_2q3_m_q4_m_2q5
-                - K68 * s_2q2_p_2q3_m_q4_m_2q5 - K82 * c_2q2_p_2q3_m_q4_m_q5
-                + K83 * s_2q2_p_2q3_m_q4_m_q5 + K82 * c_2q2_p_2q3_m_q4_p_q5
-                - K83 * s_2q2_p_2q3_m_q4_p_q5 + K69 * c_2q2_p_2q3_m_q4_p_2q5
-                + K68 * s_2q2_p_2q3_m_q4_p_2q5 - K69 * c_2q2_p_2q3_p_q4_m_2q5
-                + K68 * s_2q2_p_2q3_p_q4_m_2q5 + K82 * c_2q2_p_2q3_p_q4_m_q5
-                - K83 * s_2q2_p_2q3_p_q4_m_q5 - K82 * c_2q2_p_2q3_p_q4_p_q5
-                + K83 * s_2q2_p_2q3_p_q4_p_q5 - K69 * c_2q2_p_2q3_p_q4_p_2q5
-                - K68 * s_2q2_p_2q3_p_q4_p_2q5 - K81 * s_2q2_p_2q3_p_2q4)
+            * (-K55 * s_2q4 + K89 * s_q3_m_q4_m_q5 - K89 * s_q3_m_q4_p_q5
+                - K89 * s_q3_p_q4_m_q5 + K89 * s_q3_p_q4_p_q5
+                + K90 * s_q2_p_q3_m_q4_m_q5 - K90 * s_q2_p_q3_m_q4_p_q5
+                - K90 * s_q2_p_q3_p_q4_m_q5 + K90 * s_q2_p_q3_p_q4_p_q5
+                + K89 * s_2q2_p_q3_m_q4_m_q5 - K89 * s_2q2_p_q3_m_q4_p_q5
+                - K89 * s_2q2_p_q3_p_q4_m_q5 + K89 * s_2q2_p_q3_p_q4_p_q5
+                + K97 * s_2q2_p_2q3_m_2q4 + K85 * c_2q2_p_2q3_m_q4_m_2q5
+                - K84 * s_2q2_p_2q3_m_q4_m_2q5 - K98 * c_2q2_p_2q3_m_q4_m_q5
+                + K99 * s_2q2_p_2q3_m_q4_m_q5 + K98 * c_2q2_p_2q3_m_q4_p_q5
+                - K99 * s_2q2_p_2q3_m_q4_p_q5 + K85 * c_2q2_p_2q3_m_q4_p_2q5
+                + K84 * s_2q2_p_2q3_m_q4_p_2q5 - K85 * c_2q2_p_2q3_p_q4_m_2q5
+                + K84 * s_2q2_p_2q3_p_q4_m_2q5 + K98 * c_2q2_p_2q3_p_q4_m_q5
+                - K99 * s_2q2_p_2q3_p_q4_m_q5 - K98 * c_2q2_p_2q3_p_q4_p_q5
+                + K99 * s_2q2_p_2q3_p_q4_p_q5 - K85 * c_2q2_p_2q3_p_q4_p_2q5
+                - K84 * s_2q2_p_2q3_p_q4_p_2q5 - K97 * s_2q2_p_2q3_p_2q4)
         + qd3
-            * (-K73 * s_q3_m_q4_m_q5 + K73 * s_q3_m_q4_p_q5 + K27 * s_q3_m_q5
-                - K87 * c3 + K88 * s3 + K27 * s_q3_p_q5
-                - K73 * s_q3_p_q4_m_q5 + K73 * s_q3_p_q4_p_q5
-                - K74 * s_q2_p_q3_m_q4_m_q5 + K74 * s_q2_p_q3_m_q4_p_q5
-                + K84 * s_q2_p_q3_m_q5 - K89 * c_q2_p_q3 + K90 * s_q2_p_q3
-                + K84 * s_q2_p_q3_p_q5 - K74 * s_q2_p_q3_p_q4_m_q5
-                + K74 * s_q2_p_q3_p_q4_p_q5 - K73 * s_2q2_p_q3_m_q4_m_q5
-                + K73 * s_2q2_p_q3_m_q4_p_q5 + K27 * s_2q2_p_q3_m_q5
-                - K87 * c_2q2_p_q3 + K88 * s_2q2_p_q3 + K27 * s_2q2_p_q3_p_q5
-                - K73 * s_2q2_p_q3_p_q4_m_q5 + K73 * s_2q2_p_q3_p_q4_p_q5
-                - K81 * s_2q2_p_2q3_m_2q4 - K34 * c_2q2_p_2q3_m_q4_m_2q5
-                + K35 * s_2q2_p_2q3_m_q4_m_2q5 + K41 * c_2q2_p_2q3_m_q4_m_q5
-                - K40 * s_2q2_p_2q3_m_q4_m_q5 - K41 * c_2q2_p_2q3_m_q4_p_q5
-                + K40 * s_2q2_p_2q3_m_q4_p_q5 - K34 * c_2q2_p_2q3_m_q4_p_2q5
-                - K35 * s_2q2_p_2q3_m_q4_p_2q5 + K85 * c_2q2_p_2q3_m_2q5
-                - K86 * s_2q2_p_2q3_m_2q5 - K31 * c_2q2_p_2q3_m_q5
-                + K24 * s_2q2_p_2q3_m_q5 - K91 * s_2q2_p_2q3
-                - K31 * c_2q2_p_2q3_p_q5 + K24 * s_2q2_p_2q3_p_q5
-                - K85 * c_2q2_p_2q3_p_2q5 - K86 * s_2q2_p_2q3_p_2q5
-                - K34 * c_2q2_p_2q3_p_q4_m_2q5 + K35 * s_2q2_p_2q3_p_q4_m_2q5
-                + K41 * c_2q2_p_2q3_p_q4_m_q5 - K40 * s_2q2_p_2q3_p_q4_m_q5
-                - K41 * c_2q2_p_2q3_p_q4_p_q5 + K40 * s_2q2_p_2q3_p_q4_p_q5
-                - K34 * c_2q2_p_2q3_p_q4_p_2q5 - K35 * s_2q2_p_2q3_p_q4_p_2q5
-                - K81 * s_2q2_p_2q3_p_2q4)
+            * (-K89 * s_q3_m_q4_m_q5 + K89 * s_q3_m_q4_p_q5 + K43 * s_q3_m_q5
+                - K103 * c3 + K104 * s3 + K43 * s_q3_p_q5
+                - K89 * s_q3_p_q4_m_q5 + K89 * s_q3_p_q4_p_q5
+                - K90 * s_q2_p_q3_m_q4_m_q5 + K90 * s_q2_p_q3_m_q4_p_q5
+                + K100 * s_q2_p_q3_m_q5 - K105 * c_q2_p_q3 + K106 * s_q2_p_q3
+                + K100 * s_q2_p_q3_p_q5 - K90 * s_q2_p_q3_p_q4_m_q5
+                + K90 * s_q2_p_q3_p_q4_p_q5 - K89 * s_2q2_p_q3_m_q4_m_q5
+                + K89 * s_2q2_p_q3_m_q4_p_q5 + K43 * s_2q2_p_q3_m_q5
+                - K103 * c_2q2_p_q3 + K104 * s_2q2_p_q3 + K43 * s_2q2_p_q3_p_q5
+                - K89 * s_2q2_p_q3_p_q4_m_q5 + K89 * s_2q2_p_q3_p_q4_p_q5
+                - K97 * s_2q2_p_2q3_m_2q4 - K50 * c_2q2_p_2q3_m_q4_m_2q5
+                + K51 * s_2q2_p_2q3_m_q4_m_2q5 + K57 * c_2q2_p_2q3_m_q4_m_q5
+                - K56 * s_2q2_p_2q3_m_q4_m_q5 - K57 * c_2q2_p_2q3_m_q4_p_q5
+                + K56 * s_2q2_p_2q3_m_q4_p_q5 - K50 * c_2q2_p_2q3_m_q4_p_2q5
+                - K51 * s_2q2_p_2q3_m_q4_p_2q5 + K101 * c_2q2_p_2q3_m_2q5
+                - K102 * s_2q2_p_2q3_m_2q5 - K47 * c_2q2_p_2q3_m_q5
+                + K40 * s_2q2_p_2q3_m_q5 - K107 * s_2q2_p_2q3
+                - K47 * c_2q2_p_2q3_p_q5 + K40 * s_2q2_p_2q3_p_q5
+                - K101 * c_2q2_p_2q3_p_2q5 - K102 * s_2q2_p_2q3_p_2q5
+                - K50 * c_2q2_p_2q3_p_q4_m_2q5 + K51 * s_2q2_p_2q3_p_q4_m_2q5
+                + K57 * c_2q2_p_2q3_p_q4_m_q5 - K56 * s_2q2_p_2q3_p_q4_m_q5
+                - K57 * c_2q2_p_2q3_p_q4_p_q5 + K56 * s_2q2_p_2q3_p_q4_p_q5
+                - K50 * c_2q2_p_2q3_p_q4_p_2q5 - K51 * s_2q2_p_2q3_p_q4_p_2q5
+                - K97 * s_2q2_p_2q3_p_2q4)
         + qd2
-            * (-K92 * s2 - K74 * s_q2_p_q3_m_q4_m_q5 + K74 * s_q2_p_q3_m_q4_p_q5
-                + K84 * s_q2_p_q3_m_q5 - K89 * c_q2_p_q3 + K90 * s_q2_p_q3
-                + K84 * s_q2_p_q3_p_q5 - K74 * s_q2_p_q3_p_q4_m_q5
-                + K74 * s_q2_p_q3_p_q4_p_q5 + K93 * s_2q2
-                - K27 * s_2q2_p_q3_m_q4_m_q5 + K27 * s_2q2_p_q3_m_q4_p_q5
-                + K59 * s_2q2_p_q3_m_q5 - K94 * c_2q2_p_q3 + K95 * s_2q2_p_q3
-                + K59 * s_2q2_p_q3_p_q5 - K27 * s_2q2_p_q3_p_q4_m_q5
-                + K27 * s_2q2_p_q3_p_q4_p_q5 - K81 * s_2q2_p_2q3_m_2q4
-                - K34 * c_2q2_p_2q3_m_q4_m_2q5 + K35 * s_2q2_p_2q3_m_q4_m_2q5
-                + K41 * c_2q2_p_2q3_m_q4_m_q5 - K40 * s_2q2_p_2q3_m_q4_m_q5
-                - K41 * c_2q2_p_2q3_m_q4_p_q5 + K40 * s_2q2_p_2q3_m_q4_p_q5
-                - K34 * c_2q2_p_2q3_m_q4_p_2q5 - K35 * s_2q2_p_2q3_m_q4_p_2q5
-                + K85 * c_2q2_p_2q3_m_2q5 - K86 * s_2q2_p_2q3_m_2q5
-                - K31 * c_2q2_p_2q3_m_q5 + K24 * s_2q2_p_2q3_m_q5
-                - K91 * s_2q2_p_2q3 - K31 * c_2q2_p_2q3_p_q5
-                + K24 * s_2q2_p_2q3_p_q5 - K85 * c_2q2_p_2q3_p_2q5
-                - K86 * s_2q2_p_2q3_p_2q5 - K34 * c_2q2_p_2q3_p_q4_m_2q5
-                + K35 * s_2q2_p_2q3_p_q4_m_2q5 + K41 * c_2q2_p_2q3_p_q4_m_q5
-                - K40 * s_2q2_p_2q3_p_q4_m_q5 - K41 * c_2q2_p_2q3_p_q4_p_q5
-                + K40 * s_2q2_p_2q3_p_q4_p_q5 - K34 * c_2q2_p_2q3_p_q4_p_2q5
-                - K35 * s_2q2_p_2q3_p_q4_p_2q5 - K81 * s_2q2_p_2q3_p_2q4);
+            * (-K108 * s2 - K90 * s_q2_p_q3_m_q4_m_q5 + K90 * s_q2_p_q3_m_q4_p_q5
+                + K100 * s_q2_p_q3_m_q5 - K105 * c_q2_p_q3 + K106 * s_q2_p_q3
+                + K100 * s_q2_p_q3_p_q5 - K90 * s_q2_p_q3_p_q4_m_q5
+                + K90 * s_q2_p_q3_p_q4_p_q5 + K109 * s_2q2
+                - K43 * s_2q2_p_q3_m_q4_m_q5 + K43 * s_2q2_p_q3_m_q4_p_q5
+                + K75 * s_2q2_p_q3_m_q5 - K110 * c_2q2_p_q3 + K111 * s_2q2_p_q3
+                + K75 * s_2q2_p_q3_p_q5 - K43 * s_2q2_p_q3_p_q4_m_q5
+                + K43 * s_2q2_p_q3_p_q4_p_q5 - K97 * s_2q2_p_2q3_m_2q4
+                - K50 * c_2q2_p_2q3_m_q4_m_2q5 + K51 * s_2q2_p_2q3_m_q4_m_2q5
+                + K57 * c_2q2_p_2q3_m_q4_m_q5 - K56 * s_2q2_p_2q3_m_q4_m_q5
+                - K57 * c_2q2_p_2q3_m_q4_p_q5 + K56 * s_2q2_p_2q3_m_q4_p_q5
+                - K50 * c_2q2_p_2q3_m_q4_p_2q5 - K51 * s_2q2_p_2q3_m_q4_p_2q5
+                + K101 * c_2q2_p_2q3_m_2q5 - K102 * s_2q2_p_2q3_m_2q5
+                - K47 * c_2q2_p_2q3_m_q5 + K40 * s_2q2_p_2q3_m_q5
+                - K107 * s_2q2_p_2q3 - K47 * c_2q2_p_2q3_p_q5
+                + K40 * s_2q2_p_2q3_p_q5 - K101 * c_2q2_p_2q3_p_2q5
+                - K102 * s_2q2_p_2q3_p_2q5 - K50 * c_2q2_p_2q3_p_q4_m_2q5
+                + K51 * s_2q2_p_2q3_p_q4_m_2q5 + K57 * c_2q2_p_2q3_p_q4_m_q5
+                - K56 * s_2q2_p_2q3_p_q4_m_q5 - K57 * c_2q2_p_2q3_p_q4_p_q5
+                + K56 * s_2q2_p_2q3_p_q4_p_q5 - K50 * c_2q2_p_2q3_p_q4_p_2q5
+                - K51 * s_2q2_p_2q3_p_q4_p_2q5 - K97 * s_2q2_p_2q3_p_2q4);
     let h4 = qd6
-        * (K75 * c_q4_m_q5_m_q6 + K75 * c_q4_m_q5_p_q6 - K96 * c_q4_m_q6
-            + K96 * c_q4_p_q6 + K75 * c_q4_p_q5_m_q6 + K75 * c_q4_p_q5_p_q6
-            + K46 * c_q2_m_q4_m_q5_m_q6 + K46 * c_q2_m_q4_m_q5_p_q6
-            + K21 * c_q2_m_q4_m_q6 - K21 * c_q2_m_q4_p_q6
-            + K46 * c_q2_m_q4_p_q5_m_q6 + K46 * c_q2_m_q4_p_q5_p_q6
-            + K46 * c_q2_p_q4_m_q5_m_q6 + K46 * c_q2_p_q4_m_q5_p_q6
-            - K21 * c_q2_p_q4_m_q6 + K21 * c_q2_p_q4_p_q6
-            + K46 * c_q2_p_q4_p_q5_m_q6 + K46 * c_q2_p_q4_p_q5_p_q6
-            - K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-            + K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-            - K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + K97 * c_q2_p_q3_m_q4_m_q5_m_q6 + K98 * s_q2_p_q3_m_q4_m_q5_m_q6
-            - K55 * c_q2_p_q3_m_q4_m_q5 - K14 * c_q2_p_q3_m_q4_m_q5_p_2q6
-            + K13 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K56 * c_q2_p_q3_m_q4_m_q6
-            + K32 * s_q2_p_q3_m_q4_m_q6 + K99 * c_q2_p_q3_m_q4_p_q6
-            - K32 * s_q2_p_q3_m_q4_p_q6 + K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K97 * c_q2_p_q3_m_q4_p_q5_m_q6
-            + K98 * s_q2_p_q3_m_q4_p_q5_m_q6 + K55 * c_q2_p_q3_m_q4_p_q5
-            + K14 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            + K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-            - K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-            + K14 * c_q2_p_q3_m_2q5_m_2q6 + K13 * s_q2_p_q3_m_2q5_m_2q6
-            - K14 * c_q2_p_q3_m_2q5_p_2q6 + K13 * s_q2_p_q3_m_2q5_p_2q6
-            - K16 * c_q2_p_q3_m_2q6 - K15 * s_q2_p_q3_m_2q6 + K16 * c_q2_p_q3_p_2q6
-            - K15 * s_q2_p_q3_p_2q6 + K14 * c_q2_p_q3_p_2q5_m_2q6
-            + K13 * s_q2_p_q3_p_2q5_m_2q6 - K14 * c_q2_p_q3_p_2q5_p_2q6
-            + K13 * s_q2_p_q3_p_2q5_p_2q6 - K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-            - K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-            - K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K14 * c_q2_p_q3_p_q4_m_q5_m_2q6
-            + K13 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K55 * c_q2_p_q3_p_q4_m_q5
-            + K97 * c_q2_p_q3_p_q4_m_q5_p_q6 + K98 * s_q2_p_q3_p_q4_m_q5_p_q6
-            + K14 * c_q2_p_q3_p_q4_m_q5_p_2q6 - K13 * s_q2_p_q3_p_q4_m_q5_p_2q6
-            + K99 * c_q2_p_q3_p_q4_m_q6 - K32 * s_q2_p_q3_p_q4_m_q6
-            + K56 * c_q2_p_q3_p_q4_p_q6 + K32 * s_q2_p_q3_p_q4_p_q6
-            - K14 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K13 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            - K55 * c_q2_p_q3_p_q4_p_q5 + K97 * c_q2_p_q3_p_q4_p_q5_p_q6
-            + K98 * s_q2_p_q3_p_q4_p_q5_p_q6 - K14 * c_q2_p_q3_p_q4_p_q5_p_2q6
-            + K13 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-            + K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-            + K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
+        * (K91 * c_q4_m_q5_m_q6 + K91 * c_q4_m_q5_p_q6 - K112 * c_q4_m_q6
+            + K112 * c_q4_p_q6 + K91 * c_q4_p_q5_m_q6 + K91 * c_q4_p_q5_p_q6
+            + K62 * c_q2_m_q4_m_q5_m_q6 + K62 * c_q2_m_q4_m_q5_p_q6
+            + K37 * c_q2_m_q4_m_q6 - K37 * c_q2_m_q4_p_q6
+            + K62 * c_q2_m_q4_p_q5_m_q6 + K62 * c_q2_m_q4_p_q5_p_q6
+            + K62 * c_q2_p_q4_m_q5_m_q6 + K62 * c_q2_p_q4_m_q5_p_q6
+            - K37 * c_q2_p_q4_m_q6 + K37 * c_q2_p_q4_p_q6
+            + K62 * c_q2_p_q4_p_q5_m_q6 + K62 * c_q2_p_q4_p_q5_p_q6
+            - K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+            + K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+            - K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+            + K113 * c_q2_p_q3_m_q4_m_q5_m_q6 + K114 * s_q2_p_q3_m_q4_m_q5_m_q6
+            - K71 * c_q2_p_q3_m_q4_m_q5 - K30 * c_q2_p_q3_m_q4_m_q5_p_2q6
+            + K29 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K72 * c_q2_p_q3_m_q4_m_q6
+            + K48 * s_q2_p_q3_m_q4_m_q6 + K115 * c_q2_p_q3_m_q4_p_q6
+            - K48 * s_q2_p_q3_m_q4_p_q6 + K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+            + K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K113 * c_q2_p_q3_m_q4_p_q5_m_q6
+            + K114 * s_q2_p_q3_m_q4_p_q5_m_q6 + K71 * c_q2_p_q3_m_q4_p_q5
+            + K30 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_m_q4_p_q5_p_2q6
+            + K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+            - K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+            + K30 * c_q2_p_q3_m_2q5_m_2q6 + K29 * s_q2_p_q3_m_2q5_m_2q6
+            - K30 * c_q2_p_q3_m_2q5_p_2q6 + K29 * s_q2_p_q3_m_2q5_p_2q6
+            - K32 * c_q2_p_q3_m_2q6 - K31 * s_q2_p_q3_m_2q6 + K32 * c_q2_p_q3_p_2q6
+            - K31 * s_q2_p_q3_p_2q6 + K30 * c_q2_p_q3_p_2q5_m_2q6
+            + K29 * s_q2_p_q3_p_2q5_m_2q6 - K30 * c_q2_p_q3_p_2q5_p_2q6
+            + K29 * s_q2_p_q3_p_2q5_p_2q6 - K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+            - K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+            - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K30 * c_q2_p_q3_p_q4_m_q5_m_2q6
+            + K29 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K71 * c_q2_p_q3_p_q4_m_q5
+            + K113 * c_q2_p_q3_p_q4_m_q5_p_q6 + K114 * s_q2_p_q3_p_q4_m_q5_p_q6
+            + K30 * c_q2_p_q3_p_q4_m_q5_p_2q6 - K29 * s_q2_p_q3_p_q4_m_q5_p_2q6
+            + K115 * c_q2_p_q3_p_q4_m_q6 - K48 * s_q2_p_q3_p_q4_m_q6
+            + K72 * c_q2_p_q3_p_q4_p_q6 + K48 * s_q2_p_q3_p_q4_p_q6
+            - K30 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K29 * s_q2_p_q3_p_q4_p_q5_m_2q6
+            - K71 * c_q2_p_q3_p_q4_p_q5 + K113 * c_q2_p_q3_p_q4_p_q5_p_q6
+            + K114 * s_q2_p_q3_p_q4_p_q5_p_q6 - K30 * c_q2_p_q3_p_q4_p_q5_p_2q6
+            + K29 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6
+            + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+            + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd5
-            * (K75 * c_q4_m_q5_m_q6 - K84 * c_q4_m_q5 - K75 * c_q4_m_q5_p_q6
-                - K75 * c_q4_p_q5_m_q6 - K84 * c_q4_p_q5 + K75 * c_q4_p_q5_p_q6
-                + K46 * c_q2_m_q4_m_q5_m_q6 - K27 * c_q2_m_q4_m_q5
-                - K46 * c_q2_m_q4_m_q5_p_q6 - K46 * c_q2_m_q4_p_q5_m_q6
-                - K27 * c_q2_m_q4_p_q5 + K46 * c_q2_m_q4_p_q5_p_q6
-                + K46 * c_q2_p_q4_m_q5_m_q6 - K27 * c_q2_p_q4_m_q5
-                - K46 * c_q2_p_q4_m_q5_p_q6 - K46 * c_q2_p_q4_p_q5_m_q6
-                - K27 * c_q2_p_q4_p_q5 + K46 * c_q2_p_q4_p_q5_p_q6
-                - K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K35 * c_q2_p_q3_m_q4_m_2q5 + K34 * s_q2_p_q3_m_q4_m_2q5
-                - K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K100 * c_q2_p_q3_m_q4_m_q5_m_q6 + K98 * s_q2_p_q3_m_q4_m_q5_m_q6
-                - K40 * c_q2_p_q3_m_q4_m_q5 - K41 * s_q2_p_q3_m_q4_m_q5
-                + K14 * c_q2_p_q3_m_q4_m_2q6 + K13 * s_q2_p_q3_m_q4_m_2q6
-                + K67 * c_q2_p_q3_m_q4 + K14 * c_q2_p_q3_m_q4_p_2q6
-                - K13 * s_q2_p_q3_m_q4_p_2q6 - K100 * c_q2_p_q3_m_q4_p_q5_m_q6
-                - K98 * s_q2_p_q3_m_q4_p_q5_m_q6 - K40 * c_q2_p_q3_m_q4_p_q5
-                - K41 * s_q2_p_q3_m_q4_p_q5 - K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K35 * c_q2_p_q3_m_q4_p_2q5
-                - K34 * s_q2_p_q3_m_q4_p_2q5 - K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K14 * c_q2_p_q3_m_2q5_m_2q6
-                + K13 * s_q2_p_q3_m_2q5_m_2q6 - K23 * c_q2_p_q3_m_2q5
-                - K22 * s_q2_p_q3_m_2q5 + K14 * c_q2_p_q3_m_2q5_p_2q6
-                - K13 * s_q2_p_q3_m_2q5_p_2q6 - K14 * c_q2_p_q3_p_2q5_m_2q6
-                - K13 * s_q2_p_q3_p_2q5_m_2q6 + K23 * c_q2_p_q3_p_2q5
-                - K22 * s_q2_p_q3_p_2q5 - K14 * c_q2_p_q3_p_2q5_p_2q6
-                + K13 * s_q2_p_q3_p_2q5_p_2q6 - K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K35 * c_q2_p_q3_p_q4_m_2q5
-                + K34 * s_q2_p_q3_p_q4_m_2q5 - K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K40 * c_q2_p_q3_p_q4_m_q5
-                - K41 * s_q2_p_q3_p_q4_m_q5 - K100 * c_q2_p_q3_p_q4_m_q5_p_q6
-                - K98 * s_q2_p_q3_p_q4_m_q5_p_q6 + K14 * c_q2_p_q3_p_q4_m_2q6
-                + K13 * s_q2_p_q3_p_q4_m_2q6 + K67 * c_q2_p_q3_p_q4
-                + K14 * c_q2_p_q3_p_q4_p_2q6 - K13 * s_q2_p_q3_p_q4_p_2q6
-                - K40 * c_q2_p_q3_p_q4_p_q5 - K41 * s_q2_p_q3_p_q4_p_q5
-                + K100 * c_q2_p_q3_p_q4_p_q5_p_q6 + K98 * s_q2_p_q3_p_q4_p_q5_p_q6
-                - K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K35 * c_q2_p_q3_p_q4_p_2q5 - K34 * s_q2_p_q3_p_q4_p_2q5
-                - K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
+            * (K91 * c_q4_m_q5_m_q6 - K100 * c_q4_m_q5 - K91 * c_q4_m_q5_p_q6
+                - K91 * c_q4_p_q5_m_q6 - K100 * c_q4_p_q5 + K91 * c_q4_p_q5_p_q6
+                + K62 * c_q2_m_q4_m_q5_m_q6 - K43 * c_q2_m_q4_m_q5
+                - K62 * c_q2_m_q4_m_q5_p_q6 - K62 * c_q2_m_q4_p_q5_m_q6
+                - K43 * c_q2_m_q4_p_q5 + K62 * c_q2_m_q4_p_q5_p_q6
+                + K62 * c_q2_p_q4_m_q5_m_q6 - K43 * c_q2_p_q4_m_q5
+                - K62 * c_q2_p_q4_m_q5_p_q6 - K62 * c_q2_p_q4_p_q5_m_q6
+                - K43 * c_q2_p_q4_p_q5 + K62 * c_q2_p_q4_p_q5_p_q6
+                - K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K51 * c_q2_p_q3_m_q4_m_2q5 + K50 * s_q2_p_q3_m_q4_m_2q5
+                - K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                + K116 * c_q2_p_q3_m_q4_m_q5_m_q6 + K114 * s_q2_p_q3_m_q4_m_q5_m_q6
+                - K56 * c_q2_p_q3_m_q4_m_q5 - K57 * s_q2_p_q3_m_q4_m_q5
+                + K30 * c_q2_p_q3_m_q4_m_2q6 + K29 * s_q2_p_q3_m_q4_m_2q6
+                + K83 * c_q2_p_q3_m_q4 + K30 * c_q2_p_q3_m_q4_p_2q6
+                - K29 * s_q2_p_q3_m_q4_p_2q6 - K116 * c_q2_p_q3_m_q4_p_q5_m_q6
+                - K114 * s_q2_p_q3_m_q4_p_q5_m_q6 - K56 * c_q2_p_q3_m_q4_p_q5
+                - K57 * s_q2_p_q3_m_q4_p_q5 - K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K51 * c_q2_p_q3_m_q4_p_2q5
+                - K50 * s_q2_p_q3_m_q4_p_2q5 - K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K30 * c_q2_p_q3_m_2q5_m_2q6
+                + K29 * s_q2_p_q3_m_2q5_m_2q6 - K39 * c_q2_p_q3_m_2q5
+                - K38 * s_q2_p_q3_m_2q5 + K30 * c_q2_p_q3_m_2q5_p_2q6
+                - K29 * s_q2_p_q3_m_2q5_p_2q6 - K30 * c_q2_p_q3_p_2q5_m_2q6
+                - K29 * s_q2_p_q3_p_2q5_m_2q6 + K39 * c_q2_p_q3_p_2q5
+                - K38 * s_q2_p_q3_p_2q5 - K30 * c_q2_p_q3_p_2q5_p_2q6
+                + K29 * s_q2_p_q3_p_2q5_p_2q6 - K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K51 * c_q2_p_q3_p_q4_m_2q5
+                + K50 * s_q2_p_q3_p_q4_m_2q5 - K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K56 * c_q2_p_q3_p_q4_m_q5
+                - K57 * s_q2_p_q3_p_q4_m_q5 - K116 * c_q2_p_q3_p_q4_m_q5_p_q6
+                - K114 * s_q2_p_q3_p_q4_m_q5_p_q6 + K30 * c_q2_p_q3_p_q4_m_2q6
+                + K29 * s_q2_p_q3_p_q4_m_2q6 + K83 * c_q2_p_q3_p_q4
+                + K30 * c_q2_p_q3_p_q4_p_2q6 - K29 * s_q2_p_q3_p_q4_p_2q6
+                - K56 * c_q2_p_q3_p_q4_p_q5 - K57 * s_q2_p_q3_p_q4_p_q5
+                + K116 * c_q2_p_q3_p_q4_p_q5_p_q6 + K114 * s_q2_p_q3_p_q4_p_q5_p_q6
+                - K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K51 * c_q2_p_q3_p_q4_p_2q5 - K50 * s_q2_p_q3_p_q4_p_2q5
+                - K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd4
-            * (-K75 * c_q4_m_q5_m_q6 + K84 * c_q4_m_q5 + K75 * c_q4_m_q5_p_q6
-                + K96 * c_q4_m_q6 + K96 * c_q4_p_q6 - K75 * c_q4_p_q5_m_q6
-                - K84 * c_q4_p_q5 + K75 * c_q4_p_q5_p_q6
-                + K46 * c_q2_m_q4_m_q5_m_q6 - K27 * c_q2_m_q4_m_q5
-                - K46 * c_q2_m_q4_m_q5_p_q6 + K21 * c_q2_m_q4_m_q6
-                + K21 * c_q2_m_q4_p_q6 + K46 * c_q2_m_q4_p_q5_m_q6
-                + K27 * c_q2_m_q4_p_q5 - K46 * c_q2_m_q4_p_q5_p_q6
-                - K46 * c_q2_p_q4_m_q5_m_q6 + K27 * c_q2_p_q4_m_q5
-                + K46 * c_q2_p_q4_m_q5_p_q6 + K21 * c_q2_p_q4_m_q6
-                + K21 * c_q2_p_q4_p_q6 - K46 * c_q2_p_q4_p_q5_m_q6
-                - K27 * c_q2_p_q4_p_q5 + K46 * c_q2_p_q4_p_q5_p_q6
-                - K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K35 * c_q2_p_q3_m_q4_m_2q5 + K34 * s_q2_p_q3_m_q4_m_2q5
-                - K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K97 * c_q2_p_q3_m_q4_m_q5_m_q6 + K98 * s_q2_p_q3_m_q4_m_q5_m_q6
-                - K40 * c_q2_p_q3_m_q4_m_q5 - K41 * s_q2_p_q3_m_q4_m_q5
-                + K14 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K13 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                + K25 * c_q2_p_q3_m_q4_m_q6 + K32 * s_q2_p_q3_m_q4_m_q6
-                - K101 * c_q2_p_q3_m_q4 - K71 * s_q2_p_q3_m_q4
-                + K25 * c_q2_p_q3_m_q4_p_q6 + K32 * s_q2_p_q3_m_q4_p_q6
-                + K14 * c_q2_p_q3_m_q4_p_q5_m_2q6 + K13 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                + K97 * c_q2_p_q3_m_q4_p_q5_m_q6 + K98 * s_q2_p_q3_m_q4_p_q5_m_q6
-                + K40 * c_q2_p_q3_m_q4_p_q5 + K41 * s_q2_p_q3_m_q4_p_q5
-                - K14 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K13 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K35 * c_q2_p_q3_m_q4_p_2q5 + K34 * s_q2_p_q3_m_q4_p_2q5
-                + K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K35 * c_q2_p_q3_p_q4_m_2q5 - K34 * s_q2_p_q3_p_q4_m_2q5
-                + K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K14 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K13 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + K40 * c_q2_p_q3_p_q4_m_q5 + K41 * s_q2_p_q3_p_q4_m_q5
-                + K97 * c_q2_p_q3_p_q4_m_q5_p_q6 + K98 * s_q2_p_q3_p_q4_m_q5_p_q6
-                + K14 * c_q2_p_q3_p_q4_m_q5_p_2q6 - K13 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + K25 * c_q2_p_q3_p_q4_m_q6 + K32 * s_q2_p_q3_p_q4_m_q6
-                - K101 * c_q2_p_q3_p_q4 - K71 * s_q2_p_q3_p_q4
-                + K25 * c_q2_p_q3_p_q4_p_q6 + K32 * s_q2_p_q3_p_q4_p_q6
-                + K14 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K13 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K40 * c_q2_p_q3_p_q4_p_q5 - K41 * s_q2_p_q3_p_q4_p_q5
-                + K97 * c_q2_p_q3_p_q4_p_q5_p_q6 + K98 * s_q2_p_q3_p_q4_p_q5_p_q6
-                - K14 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K13 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K35 * c_q2_p_q3_p_q4_p_2q5 - K34 * s_q2_p_q3_p_q4_p_2q5
-                - K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
+            * (-K91 * c_q4_m_q5_m_q6 + K100 * c_q4_m_q5 + K91 * c_q4_m_q5_p_q6
+                + K112 * c_q4_m_q6 + K112 * c_q4_p_q6 - K91 * c_q4_p_q5_m_q6
+                - K100 * c_q4_p_q5 + K91 * c_q4_p_q5_p_q6
+                + K62 * c_q2_m_q4_m_q5_m_q6 - K43 * c_q2_m_q4_m_q5
+                - K62 * c_q2_m_q4_m_q5_p_q6 + K37 * c_q2_m_q4_m_q6
+                + K37 * c_q2_m_q4_p_q6 + K62 * c_q2_m_q4_p_q5_m_q6
+                + K43 * c_q2_m_q4_p_q5 - K62 * c_q2_m_q4_p_q5_p_q6
+                - K62 * c_q2_p_q4_m_q5_m_q6 + K43 * c_q2_p_q4_m_q5
+                + K62 * c_q2_p_q4_m_q5_p_q6 + K37 * c_q2_p_q4_m_q6
+                + K37 * c_q2_p_q4_p_q6 - K62 * c_q2_p_q4_p_q5_m_q6
+                - K43 * c_q2_p_q4_p_q5 + K62 * c_q2_p_q4_p_q5_p_q6
+                - K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K51 * c_q2_p_q3_m_q4_m_2q5 + K50 * s_q2_p_q3_m_q4_m_2q5
+                - K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K113 * c_q2_p_q3_m_q4_m_q5_m_q6 + K114 * s_q2_p_q3_m_q4_m_q5_m_q6
+                - K56 * c_q2_p_q3_m_q4_m_q5 - K57 * s_q2_p_q3_m_q4_m_q5
+                + K30 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K29 * s_q2_p_q3_m_q4_m_q5_p_2q6
+                + K41 * c_q2_p_q3_m_q4_m_q6 + K48 * s_q2_p_q3_m_q4_m_q6
+                - K117 * c_q2_p_q3_m_q4 - K87 * s_q2_p_q3_m_q4
+                + K41 * c_q2_p_q3_m_q4_p_q6 + K48 * s_q2_p_q3_m_q4_p_q6
+                + K30 * c_q2_p_q3_m_q4_p_q5_m_2q6 + K29 * s_q2_p_q3_m_q4_p_q5_m_2q6
+                + K113 * c_q2_p_q3_m_q4_p_q5_m_q6 + K114 * s_q2_p_q3_m_q4_p_q5_m_q6
+                + K56 * c_q2_p_q3_m_q4_p_q5 + K57 * s_q2_p_q3_m_q4_p_q5
+                - K30 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K29 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                + K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K51 * c_q2_p_q3_m_q4_p_2q5 + K50 * s_q2_p_q3_m_q4_p_2q5
+                + K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K51 * c_q2_p_q3_p_q4_m_2q5 - K50 * s_q2_p_q3_p_q4_m_2q5
+                + K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K30 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K29 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                + K56 * c_q2_p_q3_p_q4_m_q5 + K57 * s_q2_p_q3_p_q4_m_q5
+                + K113 * c_q2_p_q3_p_q4_m_q5_p_q6 + K114 * s_q2_p_q3_p_q4_m_q5_p_q6
+                + K30 * c_q2_p_q3_p_q4_m_q5_p_2q6 - K29 * s_q2_p_q3_p_q4_m_q5_p_2q6
+                + K41 * c_q2_p_q3_p_q4_m_q6 + K48 * s_q2_p_q3_p_q4_m_q6
+                - K117 * c_q2_p_q3_p_q4 - K87 * s_q2_p_q3_p_q4
+                + K41 * c_q2_p_q3_p_q4_p_q6 + K48 * s_q2_p_q3_p_q4_p_q6
+                + K30 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K29 * s_q2_p_q3_p_q4_p_q5_m_2q6
+                - K56 * c_q2_p_q3_p_q4_p_q5 - K57 * s_q2_p_q3_p_q4_p_q5
+                + K113 * c_q2_p_q3_p_q4_p_q5_p_q6 + K114 * s_q2_p_q3_p_q4_p_q5_p_q6
+                - K30 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K29 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K51 * c_q2_p_q3_p_q4_p_2q5 - K50 * s_q2_p_q3_p_q4_p_2q5
+                - K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd3
-            * (-K68 * c_q2_p_q3_m_2q4_m_2q5 - K69 * s_q2_p_q3_m_2q4_m_2q5
-                + K14 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K13 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K14 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K13 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K53 * c_q2_p_q3_m_2q4_m_2q6 + K54 * s_q2_p_q3_m_2q4_m_2q6
-                - K39 * c_q2_p_q3_m_2q4 + K53 * c_q2_p_q3_m_2q4_p_2q6
-                - K54 * s_q2_p_q3_m_2q4_p_2q6 + K14 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K13 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K14 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K13 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K68 * c_q2_p_q3_m_2q4_p_2q5
-                + K69 * s_q2_p_q3_m_2q4_p_2q5 - K50 * c_q2_p_q3_m_2q5_m_2q6
-                - K49 * s_q2_p_q3_m_2q5_m_2q6 + K35 * c_q2_p_q3_m_2q5
-                + K34 * s_q2_p_q3_m_2q5 - K50 * c_q2_p_q3_m_2q5_p_2q6
-                + K49 * s_q2_p_q3_m_2q5_p_2q6 + K14 * c_q2_p_q3_m_2q6
-                + K13 * s_q2_p_q3_m_2q6 - K72 * c_q2_p_q3 + K14 * c_q2_p_q3_p_2q6
-                - K13 * s_q2_p_q3_p_2q6 - K50 * c_q2_p_q3_p_2q5_m_2q6
-                - K49 * s_q2_p_q3_p_2q5_m_2q6 + K35 * c_q2_p_q3_p_2q5
-                - K34 * s_q2_p_q3_p_2q5 - K50 * c_q2_p_q3_p_2q5_p_2q6
-                + K49 * s_q2_p_q3_p_2q5_p_2q6 - K68 * c_q2_p_q3_p_2q4_m_2q5
-                - K69 * s_q2_p_q3_p_2q4_m_2q5 - K14 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K13 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K14 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K13 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K53 * c_q2_p_q3_p_2q4_m_2q6
-                + K54 * s_q2_p_q3_p_2q4_m_2q6 - K39 * c_q2_p_q3_p_2q4
-                + K53 * c_q2_p_q3_p_2q4_p_2q6 - K54 * s_q2_p_q3_p_2q4_p_2q6
-                - K14 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K13 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K14 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K13 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K68 * c_q2_p_q3_p_2q4_p_2q5 + K69 * s_q2_p_q3_p_2q4_p_2q5)
+            * (-K84 * c_q2_p_q3_m_2q4_m_2q5 - K85 * s_q2_p_q3_m_2q4_m_2q5
+                + K30 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K29 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K30 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K29 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                + K69 * c_q2_p_q3_m_2q4_m_2q6 + K70 * s_q2_p_q3_m_2q4_m_2q6
+                - K55 * c_q2_p_q3_m_2q4 + K69 * c_q2_p_q3_m_2q4_p_2q6
+                - K70 * s_q2_p_q3_m_2q4_p_2q6 + K30 * c_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K29 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K30 * c_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K29 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K84 * c_q2_p_q3_m_2q4_p_2q5
+                + K85 * s_q2_p_q3_m_2q4_p_2q5 - K66 * c_q2_p_q3_m_2q5_m_2q6
+                - K65 * s_q2_p_q3_m_2q5_m_2q6 + K51 * c_q2_p_q3_m_2q5
+                + K50 * s_q2_p_q3_m_2q5 - K66 * c_q2_p_q3_m_2q5_p_2q6
+                + K65 * s_q2_p_q3_m_2q5_p_2q6 + K30 * c_q2_p_q3_m_2q6
+                + K29 * s_q2_p_q3_m_2q6 - K88 * c_q2_p_q3 + K30 * c_q2_p_q3_p_2q6
+                - K29 * s_q2_p_q3_p_2q6 - K66 * c_q2_p_q3_p_2q5_m_2q6
+                - K65 * s_q2_p_q3_p_2q5_m_2q6 + K51 * c_q2_p_q3_p_2q5
+                - K50 * s_q2_p_q3_p_2q5 - K66 * c_q2_p_q3_p_2q5_p_2q6
+                + K65 * s_q2_p_q3_p_2q5_p_2q6 - K84 * c_q2_p_q3_p_2q4_m_2q5
+                - K85 * s_q2_p_q3_p_2q4_m_2q5 - K30 * c_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K29 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K30 * c_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K29 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K69 * c_q2_p_q3_p_2q4_m_2q6
+                + K70 * s_q2_p_q3_p_2q4_m_2q6 - K55 * c_q2_p_q3_p_2q4
+                + K69 * c_q2_p_q3_p_2q4_p_2q6 - K70 * s_q2_p_q3_p_2q4_p_2q6
+                - K30 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K29 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K30 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K29 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K84 * c_q2_p_q3_p_2q4_p_2q5 + K85 * s_q2_p_q3_p_2q4_p_2q5)
         + qd2
-            * (-K68 * c_q2_p_q3_m_2q4_m_2q5 - K69 * s_q2_p_q3_m_2q4_m_2q5
-                + K14 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K13 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K14 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K13 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K53 * c_q2_p_q3_m_2q4_m_2q6 + K54 * s_q2_p_q3_m_2q4_m_2q6
-                - K39 * c_q2_p_q3_m_2q4 + K53 * c_q2_p_q3_m_2q4_p_2q6
-                - K54 * s_q2_p_q3_m_2q4_p_2q6 + K14 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K13 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K14 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K13 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K68 * c_q2_p_q3_m_2q4_p_2q5
-                + K69 * s_q2_p_q3_m_2q4_p_2q5 - K50 * c_q2_p_q3_m_2q5_m_2q6
-                - K49 * s_q2_p_q3_m_2q5_m_2q6 + K35 * c_q2_p_q3_m_2q5
-                + K34 * s_q2_p_q3_m_2q5 - K50 * c_q2_p_q3_m_2q5_p_2q6
-                + K49 * s_q2_p_q3_m_2q5_p_2q6 + K14 * c_q2_p_q3_m_2q6
-                + K13 * s_q2_p_q3_m_2q6 - K72 * c_q2_p_q3 + K14 * c_q2_p_q3_p_2q6
-                - K13 * s_q2_p_q3_p_2q6 - K50 * c_q2_p_q3_p_2q5_m_2q6
-                - K49 * s_q2_p_q3_p_2q5_m_2q6 + K35 * c_q2_p_q3_p_2q5
-                - K34 * s_q2_p_q3_p_2q5 - K50 * c_q2_p_q3_p_2q5_p_2q6
-                + K49 * s_q2_p_q3_p_2q5_p_2q6 - K68 * c_q2_p_q3_p_2q4_m_2q5
-                - K69 * s_q2_p_q3_p_2q4_m_2q5 - K14 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K13 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K14 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K13 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K53 * c_q2_p_q3_p_2q4_m_2q6
-                + K54 * s_q2_p_q3_p_2q4_m_2q6 - K39 * c_q2_p_q3_p_2q4
-                + K53 * c_q2_p_q3_p_2q4_p_2q6 - K54 * s_q2_p_q3_p_2q4_p_2q6
-                - K14 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K13 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K14 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K13 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K68 * c_q2_p_q3_p_2q4_p_2q5 + K69 * s_q2_p_q3_p_2q4_p_2q5)
+            * (-K84 * c_q2_p_q3_m_2q4_m_2q5 - K85 * s_q2_p_q3_m_2q4_m_2q5
+                + K30 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K29 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K30 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K29 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                + K69 * c_q2_p_q3_m_2q4_m_2q6 + K70 * s_q2_p_q3_m_2q4_m_2q6
+                - K55 * c_q2_p_q3_m_2q4 + K69 * c_q2_p_q3_m_2q4_p_2q6
+                - K70 * s_q2_p_q3_m_2q4_p_2q6 + K30 * c_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K29 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K30 * c_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K29 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K84 * c_q2_p_q3_m_2q4_p_2q5
+                + K85 * s_q2_p_q3_m_2q4_p_2q5 - K66 * c_q2_p_q3_m_2q5_m_2q6
+                - K65 * s_q2_p_q3_m_2q5_m_2q6 + K51 * c_q2_p_q3_m_2q5
+                + K50 * s_q2_p_q3_m_2q5 - K66 * c_q2_p_q3_m_2q5_p_2q6
+                + K65 * s_q2_p_q3_m_2q5_p_2q6 + K30 * c_q2_p_q3_m_2q6
+                + K29 * s_q2_p_q3_m_2q6 - K88 * c_q2_p_q3 + K30 * c_q2_p_q3_p_2q6
+                - K29 * s_q2_p_q3_p_2q6 - K66 * c_q2_p_q3_p_2q5_m_2q6
+                - K65 * s_q2_p_q3_p_2q5_m_2q6 + K51 * c_q2_p_q3_p_2q5
+                - K50 * s_q2_p_q3_p_2q5 - K66 * c_q2_p_q3_p_2q5_p_2q6
+                + K65 * s_q2_p_q3_p_2q5_p_2q6 - K84 * c_q2_p_q3_p_2q4_m_2q5
+                - K85 * s_q2_p_q3_p_2q4_m_2q5 - K30 * c_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K29 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K30 * c_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K29 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K69 * c_q2_p_q3_p_2q4_m_2q6
+                + K70 * s_q2_p_q3_p_2q4_m_2q6 - K55 * c_q2_p_q3_p_2q4
+                + K69 * c_q2_p_q3_p_2q4_p_2q6 - K70 * s_q2_p_q3_p_2q4_p_2q6
+                - K30 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K29 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K30 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K29 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K84 * c_q2_p_q3_p_2q4_p_2q5 + K85 * s_q2_p_q3_p_2q4_p_2q5)
         + qd1
-            * (K98 * c_q4_m_q5_m_q6 - K41 * c_q4_m_q5 - K98 * c_q4_m_q5_p_q6
-                - K32 * c_q4_m_q6 - K32 * c_q4_p_q6 + K98 * c_q4_p_q5_m_q6
-                + K41 * c_q4_p_q5 - K98 * c_q4_p_q5_p_q6 + K69 * c_2q4_m_2q5
-                - K68 * s_2q4_m_2q5 + K13 * c_2q4_m_q5_m_2q6
-                - K14 * s_2q4_m_q5_m_2q6 + K13 * c_2q4_m_q5_p_2q6
-                + K14 * s_2q4_m_q5_p_2q6 - K54 * c_2q4_m_2q6 + K53 * s_2q4_m_2q6
-                - K39 * s_2q4 + K54 * c_2q4_p_2q6 + K53 * s_2q4_p_2q6
-                + K13 * c_2q4_p_q5_m_2q6 - K14 * s_2q4_p_q5_m_2q6
-                + K13 * c_2q4_p_q5_p_2q6 + K14 * s_2q4_p_q5_p_2q6
-                - K69 * c_2q4_p_2q5 - K68 * s_2q4_p_2q5 + K73 * s_q3_m_q4_m_q5
-                - K73 * s_q3_m_q4_p_q5 - K73 * s_q3_p_q4_m_q5
-                + K73 * s_q3_p_q4_p_q5 - K102 * s_q2_p_q3_m_q4_m_q5_m_q6
-                + K74 * s_q2_p_q3_m_q4_m_q5 - K75 * s_q2_p_q3_m_q4_m_q6
-                + K76 * s_q2_p_q3_m_q4 - K75 * s_q2_p_q3_m_q4_p_q6
-                - K102 * s_q2_p_q3_m_q4_p_q5_m_q6 - K74 * s_q2_p_q3_m_q4_p_q5
-                - K74 * s_q2_p_q3_p_q4_m_q5 - K102 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K75 * s_q2_p_q3_p_q4_m_q6 + K76 * s_q2_p_q3_p_q4
-                - K75 * s_q2_p_q3_p_q4_p_q6 + K74 * s_q2_p_q3_p_q4_p_q5
-                - K102 * s_q2_p_q3_p_q4_p_q5_p_q6 + K73 * s_2q2_p_q3_m_q4_m_q5
-                - K73 * s_2q2_p_q3_m_q4_p_q5 - K73 * s_2q2_p_q3_p_q4_m_q5
-                + K73 * s_2q2_p_q3_p_q4_p_q5 + K81 * s_2q2_p_2q3_m_2q4
-                + K69 * c_2q2_p_2q3_m_q4_m_2q5 - K68 * s_2q2_p_2q3_m_q4_m_2q5
-                - K82 * c_2q2_p_2q3_m_q4_m_q5 + K83 * s_2q2_p_2q3_m_q4_m_q5
-                + K82 * c_2q2_p_2q3_m_q4_p_q5 - K83 * s_2q2_p_2q3_m_q4_p_q5
-                + K69 * c_2q2_p_2q3_m_q4_p_2q5 + K68 * s_2q2_p_2q3_m_q4_p_2q5
-                - K69 * c_2q2_p_2q3_p_q4_m_2q5 + K68 * s_2q2_p_2q3_p_q4_m_2q5
-                + K82 * c_2q2_p_2q3_p_q4_m_q5 - K83 * s_2q2_p_2q3_p_q4_m_q5
-                - K82 * c_2q2_p_2q3_p_q4_p_q5 + K83 * s_2q2_p_2q3_p_q4_p_q5
-                - K69 * c_2q2_p_2q3_p_q4_p_2q5 - K68 * s_2q2_p_2q3_p_q4_p_2q5
-                - K81 * s_2q2_p_2q3_p_2q4);
+            * (K114 * c_q4_m_q5_m_q6 - K57 * c_q4_m_q5 - K114 * c_q4_m_q5_p_q6
+                - K48 * c_q4_m_q6 - K48 * c_q4_p_q6 + K114 * c_q4_p_q5_m_q6
+                + K57 * c_q4_p_q5 - K114 * c_q4_p_q5_p_q6 + K85 * c_2q4_m_2q5
+                - K84 * s_2q4_m_2q5 + K29 * c_2q4_m_q5_m_2q6
+                - K30 * s_2q4_m_q5_m_2q6 + K29 * c_2q4_m_q5_p_2q6
+                + K30 * s_2q4_m_q5_p_2q6 - K70 * c_2q4_m_2q6 + K69 * s_2q4_m_2q6
+                - K55 * s_2q4 + K70 * c_2q4_p_2q6 + K69 * s_2q4_p_2q6
+                + K29 * c_2q4_p_q5_m_2q6 - K30 * s_2q4_p_q5_m_2q6
+                + K29 * c_2q4_p_q5_p_2q6 + K30 * s_2q4_p_q5_p_2q6
+                - K85 * c_2q4_p_2q5 - K84 * s_2q4_p_2q5 + K89 * s_q3_m_q4_m_q5
+                - K89 * s_q3_m_q4_p_q5 - K89 * s_q3_p_q4_m_q5
+                + K89 * s_q3_p_q4_p_q5 - K118 * s_q2_p_q3_m_q4_m_q5_m_q6
+                + K90 * s_q2_p_q3_m_q4_m_q5 - K91 * s_q2_p_q3_m_q4_m_q6
+                + K92 * s_q2_p_q3_m_q4 - K91 * s_q2_p_q3_m_q4_p_q6
+                - K118 * s_q2_p_q3_m_q4_p_q5_m_q6 - K90 * s_q2_p_q3_m_q4_p_q5
+                - K90 * s_q2_p_q3_p_q4_m_q5 - K118 * s_q2_p_q3_p_q4_m_q5_p_q6
+                - K91 * s_q2_p_q3_p_q4_m_q6 + K92 * s_q2_p_q3_p_q4
+                - K91 * s_q2_p_q3_p_q4_p_q6 + K90 * s_q2_p_q3_p_q4_p_q5
+                - K118 * s_q2_p_q3_p_q4_p_q5_p_q6 + K89 * s_2q2_p_q3_m_q4_m_q5
+                - K89 * s_2q2_p_q3_m_q4_p_q5 - K89 * s_2q2_p_q3_p_q4_m_q5
+                + K89 * s_2q2_p_q3_p_q4_p_q5 + K97 * s_2q2_p_2q3_m_2q4
+                + K85 * c_2q2_p_2q3_m_q4_m_2q5 - K84 * s_2q2_p_2q3_m_q4_m_2q5
+                - K98 * c_2q2_p_2q3_m_q4_m_q5 + K99 * s_2q2_p_2q3_m_q4_m_q5
+                + K98 * c_2q2_p_2q3_m_q4_p_q5 - K99 * s_2q2_p_2q3_m_q4_p_q5
+                + K85 * c_2q2_p_2q3_m_q4_p_2q5 + K84 * s_2q2_p_2q3_m_q4_p_2q5
+                - K85 * c_2q2_p_2q3_p_q4_m_2q5 + K84 * s_2q2_p_2q3_p_q4_m_2q5
+                + K98 * c_2q2_p_2q3_p_q4_m_q5 - K99 * s_2q2_p_2q3_p_q4_m_q5
+                - K98 * c_2q2_p_2q3_p_q4_p_q5 + K99 * s_2q2_p_2q3_p_q4_p_q5
+                - K85 * c_2q2_p_2q3_p_q4_p_2q5 - K84 * s_2q2_p_2q3_p_q4_p_2q5
+                - K97 * s_2q2_p_2q3_p_2q4);
     let h2 = qd6
-        * (K53 * c_q2_p_q3_m_2q4_m_2q6 + K54 * s_q2_p_q3_m_2q4_m_2q6
-            - K53 * c_q2_p_q3_m_2q4_p_2q6 + K54 * s_q2_p_q3_m_2q4_p_2q6
-            + K55 * c_q2_p_q3_m_q4_m_q5 - K55 * c_q2_p_q3_m_q4_p_q5
-            - K17 * c_q2_p_q3_m_q5 - K17 * c_q2_p_q3_p_q5
-            + K55 * c_q2_p_q3_p_q4_m_q5 - K55 * c_q2_p_q3_p_q4_p_q5
-            - K53 * c_q2_p_q3_p_2q4_m_2q6 - K54 * s_q2_p_q3_p_2q4_m_2q6
-            + K53 * c_q2_p_q3_p_2q4_p_2q6 - K54 * s_q2_p_q3_p_2q4_p_2q6)
+        * (K69 * c_q2_p_q3_m_2q4_m_2q6 + K70 * s_q2_p_q3_m_2q4_m_2q6
+            - K69 * c_q2_p_q3_m_2q4_p_2q6 + K70 * s_q2_p_q3_m_2q4_p_2q6
+            + K71 * c_q2_p_q3_m_q4_m_q5 - K71 * c_q2_p_q3_m_q4_p_q5
+            - K33 * c_q2_p_q3_m_q5 - K33 * c_q2_p_q3_p_q5
+            + K71 * c_q2_p_q3_p_q4_m_q5 - K71 * c_q2_p_q3_p_q4_p_q5
+            - K69 * c_q2_p_q3_p_2q4_m_2q6 - K70 * s_q2_p_q3_p_2q4_m_2q6
+            + K69 * c_q2_p_q3_p_2q4_p_2q6 - K70 * s_q2_p_q3_p_2q4_p_2q6)
         + qd5
-            * (K35 * c_q2_p_q3_m_q4_m_2q5 + K34 * s_q2_p_q3_m_q4_m_2q5
-                - K67 * c_q2_p_q3_m_q4 + K35 * c_q2_p_q3_m_q4_p_2q5
-                - K34 * s_q2_p_q3_m_q4_p_2q5 - K35 * c_q2_p_q3_p_q4_m_2q5
-                - K34 * s_q2_p_q3_p_q4_m_2q5 + K67 * c_q2_p_q3_p_q4
-                - K35 * c_q2_p_q3_p_q4_p_2q5 + K34 * s_q2_p_q3_p_q4_p_2q5)
+            * (K51 * c_q2_p_q3_m_q4_m_2q5 + K50 * s_q2_p_q3_m_q4_m_2q5
+                - K83 * c_q2_p_q3_m_q4 + K51 * c_q2_p_q3_m_q4_p_2q5
+                - K50 * s_q2_p_q3_m_q4_p_2q5 - K51 * c_q2_p_q3_p_q4_m_2q5
+                - K50 * s_q2_p_q3_p_q4_m_2q5 + K83 * c_q2_p_q3_p_q4
+                - K51 * c_q2_p_q3_p_q4_p_2q5 + K50 * s_q2_p_q3_p_q4_p_2q5)
         + qd4
-            * (K53 * c_q2_p_q3_m_2q4_m_2q6 + K54 * s_q2_p_q3_m_2q4_m_2q6
-                - K39 * c_q2_p_q3_m_2q4 + K53 * c_q2_p_q3_m_2q4_p_2q6
-                - K54 * s_q2_p_q3_m_2q4_p_2q6 - K72 * c_q2_p_q3
-                + K53 * c_q2_p_q3_p_2q4_m_2q6 + K54 * s_q2_p_q3_p_2q4_m_2q6
-                - K39 * c_q2_p_q3_p_2q4 + K53 * c_q2_p_q3_p_2q4_p_2q6
-                - K54 * s_q2_p_q3_p_2q4_p_2q6)
+            * (K69 * c_q2_p_q3_m_2q4_m_2q6 + K70 * s_q2_p_q3_m_2q4_m_2q6
+                - K55 * c_q2_p_q3_m_2q4 + K69 * c_q2_p_q3_m_2q4_p_2q6
+                - K70 * s_q2_p_q3_m_2q4_p_2q6 - K88 * c_q2_p_q3
+                + K69 * c_q2_p_q3_p_2q4_m_2q6 + K70 * s_q2_p_q3_p_2q4_m_2q6
+                - K55 * c_q2_p_q3_p_2q4 + K69 * c_q2_p_q3_p_2q4_p_2q6
+                - K70 * s_q2_p_q3_p_2q4_p_2q6)
         + qd3
-            * (-K53 * c_q2_p_q3_m_2q4_m_2q6 - K54 * s_q2_p_q3_m_2q4_m_2q6
-                + K39 * c_q2_p_q3_m_2q4 - K53 * c_q2_p_q3_m_2q4_p_2q6
-                + K54 * s_q2_p_q3_m_2q4_p_2q6 - K35 * c_q2_p_q3_m_q4_m_2q5
-                - K34 * s_q2_p_q3_m_q4_m_2q5 + K40 * c_q2_p_q3_m_q4_m_q5
-                + K41 * s_q2_p_q3_m_q4_m_q5 + K70 * c_q2_p_q3_m_q4
-                + K71 * s_q2_p_q3_m_q4 - K40 * c_q2_p_q3_m_q4_p_q5
-                - K41 * s_q2_p_q3_m_q4_p_q5 + K35 * c_q2_p_q3_m_q4_p_2q5
-                - K34 * s_q2_p_q3_m_q4_p_2q5 + K35 * c_q2_p_q3_p_q4_m_2q5
-                + K34 * s_q2_p_q3_p_q4_m_2q5 - K40 * c_q2_p_q3_p_q4_m_q5
-                - K41 * s_q2_p_q3_p_q4_m_q5 + K70 * c_q2_p_q3_p_q4
-                + K71 * s_q2_p_q3_p_q4 + K40 * c_q2_p_q3_p_q4_p_q5
-                + K41 * s_q2_p_q3_p_q4_p_q5 - K35 * c_q2_p_q3_p_q4_p_2q5
-                + K34 * s_q2_p_q3_p_q4_p_2q5 + K53 * c_q2_p_q3_p_2q4_m_2q6
-                + K54 * s_q2_p_q3_p_2q4_m_2q6 - K39 * c_q2_p_q3_p_2q4
-                + K53 * c_q2_p_q3_p_2q4_p_2q6 - K54 * s_q2_p_q3_p_2q4_p_2q6)
+            * (-K69 * c_q2_p_q3_m_2q4_m_2q6 - K70 * s_q2_p_q3_m_2q4_m_2q6
+                + K55 * c_q2_p_q3_m_2q4 - K69 * c_q2_p_q3_m_2q4_p_2q6
+                + K70 * s_q2_p_q3_m_2q4_p_2q6 - K51 * c_q2_p_q3_m_q4_m_2q5
+                - K50 * s_q2_p_q3_m_q4_m_2q5 + K56 * c_q2_p_q3_m_q4_m_q5
+                + K57 * s_q2_p_q3_m_q4_m_q5 + K86 * c_q2_p_q3_m_q4
+                + K87 * s_q2_p_q3_m_q4 - K56 * c_q2_p_q3_m_q4_p_q5
+                - K57 * s_q2_p_q3_m_q4_p_q5 + K51 * c_q2_p_q3_m_q4_p_2q5
+                - K50 * s_q2_p_q3_m_q4_p_2q5 + K51 * c_q2_p_q3_p_q4_m_2q5
+                + K50 * s_q2_p_q3_p_q4_m_2q5 - K56 * c_q2_p_q3_p_q4_m_q5
+                - K57 * s_q2_p_q3_p_q4_m_q5 + K86 * c_q2_p_q3_p_q4
+                + K87 * s_q2_p_q3_p_q4 + K56 * c_q2_p_q3_p_q4_p_q5
+                + K57 * s_q2_p_q3_p_q4_p_q5 - K51 * c_q2_p_q3_p_q4_p_2q5
+                + K50 * s_q2_p_q3_p_q4_p_2q5 + K69 * c_q2_p_q3_p_2q4_m_2q6
+                + K70 * s_q2_p_q3_p_2q4_m_2q6 - K55 * c_q2_p_q3_p_2q4
+                + K69 * c_q2_p_q3_p_2q4_p_2q6 - K70 * s_q2_p_q3_p_2q4_p_2q6)
         + qd2
-            * (XZ2R * c2 - K53 * c_q2_p_q3_m_2q4_m_2q6 - K54 * s_q2_p_q3_m_2q4_m_2q6
-                + K39 * c_q2_p_q3_m_2q4 - K53 * c_q2_p_q3_m_2q4_p_2q6
-                + K54 * s_q2_p_q3_m_2q4_p_2q6 - K35 * c_q2_p_q3_m_q4_m_2q5
-                - K34 * s_q2_p_q3_m_q4_m_2q5 + K40 * c_q2_p_q3_m_q4_m_q5
-                + K41 * s_q2_p_q3_m_q4_m_q5 + K70 * c_q2_p_q3_m_q4
-                + K71 * s_q2_p_q3_m_q4 - K40 * c_q2_p_q3_m_q4_p_q5
-                - K41 * s_q2_p_q3_m_q4_p_q5 + K35 * c_q2_p_q3_m_q4_p_2q5
-                - K34 * s_q2_p_q3_m_q4_p_2q5 + K35 * c_q2_p_q3_p_q4_m_2q5
-                + K34 * s_q2_p_q3_p_q4_m_2q5 - K40 * c_q2_p_q3_p_q4_m_q5
-                - K41 * s_q2_p_q3_p_q4_m_q5 + K70 * c_q2_p_q3_p_q4
-                + K71 * s_q2_p_q3_p_q4 + K40 * c_q2_p_q3_p_q4_p_q5
-                + K41 * s_q2_p_q3_p_q4_p_q5 - K35 * c_q2_p_q3_p_q4_p_2q5
-                + K34 * s_q2_p_q3_p_q4_p_2q5 + K53 * c_q2_p_q3_p_2q4_m_2q6
-                + K54 * s_q2_p_q3_p_2q4_m_2q6 - K39 * c_q2_p_q3_p_2q4
-                + K53 * c_q2_p_q3_p_2q4_p_2q6 - K54 * s_q2_p_q3_p_2q4_p_2q6)
+            * (XZ2R * c2 - K69 * c_q2_p_q3_m_2q4_m_2q6 - K70 * s_q2_p_q3_m_2q4_m_2q6
+                + K55 * c_q2_p_q3_m_2q4 - K69 * c_q2_p_q3_m_2q4_p_2q6
+                + K70 * s_q2_p_q3_m_2q4_p_2q6 - K51 * c_q2_p_q3_m_q4_m_2q5
+                - K50 * s_q2_p_q3_m_q4_m_2q5 + K56 * c_q2_p_q3_m_q4_m_q5
+                + K57 * s_q2_p_q3_m_q4_m_q5 + K86 * c_q2_p_q3_m_q4
+                + K87 * s_q2_p_q3_m_q4 - K56 * c_q2_p_q3_m_q4_p_q5
+                - K57 * s_q2_p_q3_m_q4_p_q5 + K51 * c_q2_p_q3_m_q4_p_2q5
+                - K50 * s_q2_p_q3_m_q4_p_2q5 + K51 * c_q2_p_q3_p_q4_m_2q5
+                + K50 * s_q2_p_q3_p_q4_m_2q5 - K56 * c_q2_p_q3_p_q4_m_q5
+                - K57 * s_q2_p_q3_p_q4_m_q5 + K86 * c_q2_p_q3_p_q4
+                + K87 * s_q2_p_q3_p_q4 + K56 * c_q2_p_q3_p_q4_p_q5
+                + K57 * s_q2_p_q3_p_q4_p_q5 - K51 * c_q2_p_q3_p_q4_p_2q5
+                + K50 * s_q2_p_q3_p_q4_p_2q5 + K69 * c_q2_p_q3_p_2q4_m_2q6
+                + K70 * s_q2_p_q3_p_2q4_m_2q6 - K55 * c_q2_p_q3_p_2q4
+                + K69 * c_q2_p_q3_p_2q4_p_2q6 - K70 * s_q2_p_q3_p_2q4_p_2q6)
         + qd1
-            * (-K92 * s2 - K74 * s_q2_p_q3_m_q4_m_q5 - K76 * s_q2_p_q3_m_q4
-                + K74 * s_q2_p_q3_m_q4_p_q5 + K84 * s_q2_p_q3_m_q5
-                - K89 * c_q2_p_q3 + K90 * s_q2_p_q3 + K84 * s_q2_p_q3_p_q5
-                - K74 * s_q2_p_q3_p_q4_m_q5 + K76 * s_q2_p_q3_p_q4
-                + K74 * s_q2_p_q3_p_q4_p_q5 + K93 * s_2q2 + K59 * s_2q2_p_q3_m_q5
-                - K94 * c_2q2_p_q3 + K95 * s_2q2_p_q3 + K59 * s_2q2_p_q3_p_q5
-                - K31 * c_2q2_p_2q3_m_q5 + K24 * s_2q2_p_2q3_m_q5
-                - K91 * s_2q2_p_2q3 - K31 * c_2q2_p_2q3_p_q5
-                + K24 * s_2q2_p_2q3_p_q5);
+            * (-K108 * s2 - K90 * s_q2_p_q3_m_q4_m_q5 - K92 * s_q2_p_q3_m_q4
+                + K90 * s_q2_p_q3_m_q4_p_q5 + K100 * s_q2_p_q3_m_q5
+                - K105 * c_q2_p_q3 + K106 * s_q2_p_q3 + K100 * s_q2_p_q3_p_q5
+                - K90 * s_q2_p_q3_p_q4_m_q5 + K92 * s_q2_p_q3_p_q4
+                + K90 * s_q2_p_q3_p_q4_p_q5 + K109 * s_2q2 + K75 * s_2q2_p_q3_m_q5
+                - K110 * c_2q2_p_q3 + K111 * s_2q2_p_q3 + K75 * s_2q2_p_q3_p_q5
+                - K47 * c_2q2_p_2q3_m_q5 + K40 * s_2q2_p_2q3_m_q5
+                - K107 * s_2q2_p_2q3 - K47 * c_2q2_p_2q3_p_q5
+                + K40 * s_2q2_p_2q3_p_q5);
     let h7 = qd6
-        * (-K55 * c_q2_p_q3_m_q4_m_q5 + K55 * c_q2_p_q3_m_q4_p_q5
-            + K17 * c_q2_p_q3_m_q5 + K17 * c_q2_p_q3_p_q5
-            - K55 * c_q2_p_q3_p_q4_m_q5 + K55 * c_q2_p_q3_p_q4_p_q5)
+        * (-K71 * c_q2_p_q3_m_q4_m_q5 + K71 * c_q2_p_q3_m_q4_p_q5
+            + K33 * c_q2_p_q3_m_q5 + K33 * c_q2_p_q3_p_q5
+            - K71 * c_q2_p_q3_p_q4_m_q5 + K71 * c_q2_p_q3_p_q4_p_q5)
         + qd5
-            * (-K27 * c_q2_m_q4_m_q5 - K27 * c_q2_m_q4_p_q5 + K27 * c_q2_p_q4_m_q5
-                + K27 * c_q2_p_q4_p_q5 + K35 * c_q2_p_q3_m_q4_m_2q5
-                + K34 * s_q2_p_q3_m_q4_m_2q5 - K40 * c_q2_p_q3_m_q4_m_q5
-                - K41 * s_q2_p_q3_m_q4_m_q5 + K67 * c_q2_p_q3_m_q4
-                - K40 * c_q2_p_q3_m_q4_p_q5 - K41 * s_q2_p_q3_m_q4_p_q5
-                + K35 * c_q2_p_q3_m_q4_p_2q5 - K34 * s_q2_p_q3_m_q4_p_2q5
-                - K35 * c_q2_p_q3_p_q4_m_2q5 - K34 * s_q2_p_q3_p_q4_m_2q5
-                + K40 * c_q2_p_q3_p_q4_m_q5 + K41 * s_q2_p_q3_p_q4_m_q5
-                - K67 * c_q2_p_q3_p_q4 + K40 * c_q2_p_q3_p_q4_p_q5
-                + K41 * s_q2_p_q3_p_q4_p_q5 - K35 * c_q2_p_q3_p_q4_p_2q5
-                + K34 * s_q2_p_q3_p_q4_p_2q5)
+            * (-K43 * c_q2_m_q4_m_q5 - K43 * c_q2_m_q4_p_q5 + K43 * c_q2_p_q4_m_q5
+                + K43 * c_q2_p_q4_p_q5 + K51 * c_q2_p_q3_m_q4_m_2q5
+                + K50 * s_q2_p_q3_m_q4_m_2q5 - K56 * c_q2_p_q3_m_q4_m_q5
+                - K57 * s_q2_p_q3_m_q4_m_q5 + K83 * c_q2_p_q3_m_q4
+                - K56 * c_q2_p_q3_m_q4_p_q5 - K57 * s_q2_p_q3_m_q4_p_q5
+                + K51 * c_q2_p_q3_m_q4_p_2q5 - K50 * s_q2_p_q3_m_q4_p_2q5
+                - K51 * c_q2_p_q3_p_q4_m_2q5 - K50 * s_q2_p_q3_p_q4_m_2q5
+                + K56 * c_q2_p_q3_p_q4_m_q5 + K57 * s_q2_p_q3_p_q4_m_q5
+                - K83 * c_q2_p_q3_p_q4 + K56 * c_q2_p_q3_p_q4_p_q5
+                + K57 * s_q2_p_q3_p_q4_p_q5 - K51 * c_q2_p_q3_p_q4_p_2q5
+                + K50 * s_q2_p_q3_p_q4_p_2q5)
         + qd4
-            * (-K27 * c_q2_m_q4_m_q5 + K27 * c_q2_m_q4_p_q5 - K27 * c_q2_p_q4_m_q5
-                + K27 * c_q2_p_q4_p_q5 - K39 * c_q2_p_q3_m_2q4
-                + K35 * c_q2_p_q3_m_q4_m_2q5 + K34 * s_q2_p_q3_m_q4_m_2q5
-                - K40 * c_q2_p_q3_m_q4_m_q5 - K41 * s_q2_p_q3_m_q4_m_q5
-                - K101 * c_q2_p_q3_m_q4 - K71 * s_q2_p_q3_m_q4
-                + K40 * c_q2_p_q3_m_q4_p_q5 + K41 * s_q2_p_q3_m_q4_p_q5
-                - K35 * c_q2_p_q3_m_q4_p_2q5 + K34 * s_q2_p_q3_m_q4_p_2q5
-                + K72 * c_q2_p_q3 + K35 * c_q2_p_q3_p_q4_m_2q5
-                + K34 * s_q2_p_q3_p_q4_m_2q5 - K40 * c_q2_p_q3_p_q4_m_q5
-                - K41 * s_q2_p_q3_p_q4_m_q5 + K101 * c_q2_p_q3_p_q4
-                + K71 * s_q2_p_q3_p_q4 + K40 * c_q2_p_q3_p_q4_p_q5
-                + K41 * s_q2_p_q3_p_q4_p_q5 - K35 * c_q2_p_q3_p_q4_p_2q5
-                + K34 * s_q2_p_q3_p_q4_p_2q5 - K39 * c_q2_p_q3_p_2q4)
+            * (-K43 * c_q2_m_q4_m_q5 + K43 * c_q2_m_q4_p_q5 - K43 * c_q2_p_q4_m_q5
+                + K43 * c_q2_p_q4_p_q5 - K55 * c_q2_p_q3_m_2q4
+                + K51 * c_q2_p_q3_m_q4_m_2q5 + K50 * s_q2_p_q3_m_q4_m_2q5
+                - K56 * c_q2_p_q3_m_q4_m_q5 - K57 * s_q2_p_q3_m_q4_m_q5
+                - K117 * c_q2_p_q3_m_q4 - K87 * s_q2_p_q3_m_q4
+                + K56 * c_q2_p_q3_m_q4_p_q5 + K57 * s_q2_p_q3_m_q4_p_q5
+                - K51 * c_q2_p_q3_m_q4_p_2q5 + K50 * s_q2_p_q3_m_q4_p_2q5
+                + K88 * c_q2_p_q3 + K51 * c_q2_p_q3_p_q4_m_2q5
+                + K50 * s_q2_p_q3_p_q4_m_2q5 - K56 * c_q2_p_q3_p_q4_m_q5
+                - K57 * s_q2_p_q3_p_q4_m_q5 + K117 * c_q2_p_q3_p_q4
+                + K87 * s_q2_p_q3_p_q4 + K56 * c_q2_p_q3_p_q4_p_q5
+                + K57 * s_q2_p_q3_p_q4_p_q5 - K51 * c_q2_p_q3_p_q4_p_2q5
+                + K50 * s_q2_p_q3_p_q4_p_2q5 - K55 * c_q2_p_q3_p_2q4)
         + qd1
-            * (K92 * s2 + K74 * s_q2_p_q3_m_q4_m_q5 + K76 * s_q2_p_q3_m_q4
-                - K74 * s_q2_p_q3_m_q4_p_q5 - K84 * s_q2_p_q3_m_q5
-                + K89 * c_q2_p_q3 - K90 * s_q2_p_q3 - K84 * s_q2_p_q3_p_q5
-                + K74 * s_q2_p_q3_p_q4_m_q5 - K76 * s_q2_p_q3_p_q4
-                - K74 * s_q2_p_q3_p_q4_p_q5 - K93 * s_2q2 - K59 * s_2q2_p_q3_m_q5
-                + K94 * c_2q2_p_q3 - K95 * s_2q2_p_q3 - K59 * s_2q2_p_q3_p_q5
-                + K31 * c_2q2_p_2q3_m_q5 - K24 * s_2q2_p_2q3_m_q5
-                + K91 * s_2q2_p_2q3 + K31 * c_2q2_p_2q3_p_q5
-                - K24 * s_2q2_p_2q3_p_q5);
+            * (K108 * s2 + K90 * s_q2_p_q3_m_q4_m_q5 + K92 * s_q2_p_q3_m_q4
+                - K90 * s_q2_p_q3_m_q4_p_q5 - K100 * s_q2_p_q3_m_q5
+                + K105 * c_q2_p_q3 - K106 * s_q2_p_q3 - K100 * s_q2_p_q3_p_q5
+                + K90 * s_q2_p_q3_p_q4_m_q5 - K92 * s_q2_p_q3_p_q4
+                - K90 * s_q2_p_q3_p_q4_p_q5 - K109 * s_2q2 - K75 * s_2q2_p_q3_m_q5
+                + K110 * c_2q2_p_q3 - K111 * s_2q2_p_q3 - K75 * s_2q2_p_q3_p_q5
+                + K47 * c_2q2_p_2q3_m_q5 - K40 * s_2q2_p_2q3_m_q5
+                + K107 * s_2q2_p_2q3 + K47 * c_2q2_p_2q3_p_q5
+                - K40 * s_2q2_p_2q3_p_q5);
     let h3 = qd6
-        * (K14 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K13 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-            + K14 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K13 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-            + K53 * c_q2_p_q3_m_2q4_m_2q6 + K54 * s_q2_p_q3_m_2q4_m_2q6
-            - K53 * c_q2_p_q3_m_2q4_p_2q6 + K54 * s_q2_p_q3_m_2q4_p_2q6
-            + K14 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K13 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-            + K14 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K13 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-            - K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-            + K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-            - K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + K55 * c_q2_p_q3_m_q4_m_q5 - K14 * c_q2_p_q3_m_q4_m_q5_p_2q6
-            + K13 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K55 * c_q2_p_q3_m_q4_p_q5
-            + K14 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            + K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-            - K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-            - K17 * c_q2_p_q3_m_q5 - K17 * c_q2_p_q3_p_q5
-            + K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-            - K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-            - K14 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K13 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            + K55 * c_q2_p_q3_p_q4_m_q5 - K14 * c_q2_p_q3_p_q4_m_q5_p_2q6
-            + K13 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K14 * c_q2_p_q3_p_q4_p_q5_m_2q6
-            + K13 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * c_q2_p_q3_p_q4_p_q5
-            + K14 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_p_q4_p_q5_p_2q6
-            - K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-            + K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-            + K14 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K13 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-            + K14 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K13 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-            - K53 * c_q2_p_q3_p_2q4_m_2q6 - K54 * s_q2_p_q3_p_2q4_m_2q6
-            + K53 * c_q2_p_q3_p_2q4_p_2q6 - K54 * s_q2_p_q3_p_2q4_p_2q6
-            + K14 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K13 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-            + K14 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K13 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
+        * (K30 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K29 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+            + K30 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K29 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+            + K69 * c_q2_p_q3_m_2q4_m_2q6 + K70 * s_q2_p_q3_m_2q4_m_2q6
+            - K69 * c_q2_p_q3_m_2q4_p_2q6 + K70 * s_q2_p_q3_m_2q4_p_2q6
+            + K30 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K29 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+            + K30 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K29 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+            - K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+            + K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+            - K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+            + K71 * c_q2_p_q3_m_q4_m_q5 - K30 * c_q2_p_q3_m_q4_m_q5_p_2q6
+            + K29 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+            + K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K71 * c_q2_p_q3_m_q4_p_q5
+            + K30 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_m_q4_p_q5_p_2q6
+            + K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+            - K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+            - K33 * c_q2_p_q3_m_q5 - K33 * c_q2_p_q3_p_q5
+            + K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+            - K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+            - K30 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K29 * s_q2_p_q3_p_q4_m_q5_m_2q6
+            + K71 * c_q2_p_q3_p_q4_m_q5 - K30 * c_q2_p_q3_p_q4_m_q5_p_2q6
+            + K29 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K30 * c_q2_p_q3_p_q4_p_q5_m_2q6
+            + K29 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K71 * c_q2_p_q3_p_q4_p_q5
+            + K30 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_p_q4_p_q5_p_2q6
+            - K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+            + K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+            + K30 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K29 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+            + K30 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K29 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+            - K69 * c_q2_p_q3_p_2q4_m_2q6 - K70 * s_q2_p_q3_p_2q4_m_2q6
+            + K69 * c_q2_p_q3_p_2q4_p_2q6 - K70 * s_q2_p_q3_p_2q4_p_2q6
+            + K30 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K29 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+            + K30 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K29 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
         + qd5
-            * (-K68 * c_q2_p_q3_m_2q4_m_2q5 - K69 * s_q2_p_q3_m_2q4_m_2q5
-                + K50 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K49 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K50 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K49 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K50 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K49 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K50 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K49 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K68 * c_q2_p_q3_m_2q4_p_2q5 - K69 * s_q2_p_q3_m_2q4_p_2q5
-                - K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K35 * c_q2_p_q3_m_q4_m_2q5 + K34 * s_q2_p_q3_m_q4_m_2q5
-                - K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K14 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K13 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - K67 * c_q2_p_q3_m_q4 - K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K14 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - K13 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K35 * c_q2_p_q3_m_q4_p_2q5
-                - K34 * s_q2_p_q3_m_q4_p_2q5 - K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K35 * c_q2_p_q3_p_q4_m_2q5
-                - K34 * s_q2_p_q3_p_q4_m_2q5 + K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K14 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - K13 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K14 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K13 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K67 * c_q2_p_q3_p_q4
-                - K14 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K13 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + K14 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K35 * c_q2_p_q3_p_q4_p_2q5 + K34 * s_q2_p_q3_p_q4_p_2q5
-                + K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K68 * c_q2_p_q3_p_2q4_m_2q5 + K69 * s_q2_p_q3_p_2q4_m_2q5
-                + K50 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K49 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K50 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K49 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K50 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K49 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K50 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K49 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K68 * c_q2_p_q3_p_2q4_p_2q5 + K69 * s_q2_p_q3_p_2q4_p_2q5)
+            * (-K84 * c_q2_p_q3_m_2q4_m_2q5 - K85 * s_q2_p_q3_m_2q4_m_2q5
+                + K66 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K65 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K66 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K65 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K66 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K65 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K66 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K65 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K84 * c_q2_p_q3_m_2q4_p_2q5 - K85 * s_q2_p_q3_m_2q4_p_2q5
+                - K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K51 * c_q2_p_q3_m_q4_m_2q5 + K50 * s_q2_p_q3_m_q4_m_2q5
+                - K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K30 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K29 * s_q2_p_q3_m_q4_m_q5_p_2q6
+                - K83 * c_q2_p_q3_m_q4 - K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K30 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                - K29 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K51 * c_q2_p_q3_m_q4_p_2q5
+                - K50 * s_q2_p_q3_m_q4_p_2q5 - K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K51 * c_q2_p_q3_p_q4_m_2q5
+                - K50 * s_q2_p_q3_p_q4_m_2q5 + K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K30 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                - K29 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K30 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K29 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K83 * c_q2_p_q3_p_q4
+                - K30 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K29 * s_q2_p_q3_p_q4_p_q5_m_2q6
+                + K30 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K51 * c_q2_p_q3_p_q4_p_2q5 + K50 * s_q2_p_q3_p_q4_p_2q5
+                + K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K84 * c_q2_p_q3_p_2q4_m_2q5 + K85 * s_q2_p_q3_p_2q4_m_2q5
+                + K66 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K65 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K66 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K65 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K66 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K65 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K66 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K65 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K84 * c_q2_p_q3_p_2q4_p_2q5 + K85 * s_q2_p_q3_p_2q4_p_2q5)
         + qd4
-            * (-K68 * c_q2_p_q3_m_2q4_m_2q5 - K69 * s_q2_p_q3_m_2q4_m_2q5
-                + K14 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K13 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K14 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K13 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K53 * c_q2_p_q3_m_2q4_m_2q6 + K54 * s_q2_p_q3_m_2q4_m_2q6
-                - K39 * c_q2_p_q3_m_2q4 + K53 * c_q2_p_q3_m_2q4_p_2q6
-                - K54 * s_q2_p_q3_m_2q4_p_2q6 + K14 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K13 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K14 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K13 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K68 * c_q2_p_q3_m_2q4_p_2q5
-                + K69 * s_q2_p_q3_m_2q4_p_2q5 + K35 * c_q2_p_q3_m_2q5
-                + K34 * s_q2_p_q3_m_2q5 - K72 * c_q2_p_q3 + K35 * c_q2_p_q3_p_2q5
-                - K34 * s_q2_p_q3_p_2q5 - K68 * c_q2_p_q3_p_2q4_m_2q5
-                - K69 * s_q2_p_q3_p_2q4_m_2q5 - K14 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K13 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K14 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K13 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K53 * c_q2_p_q3_p_2q4_m_2q6
-                + K54 * s_q2_p_q3_p_2q4_m_2q6 - K39 * c_q2_p_q3_p_2q4
-                + K53 * c_q2_p_q3_p_2q4_p_2q6 - K54 * s_q2_p_q3_p_2q4_p_2q6
-                - K14 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K13 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K14 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K13 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K68 * c_q2_p_q3_p_2q4_p_2q5 + K69 * s_q2_p_q3_p_2q4_p_2q5)
+            * (-K84 * c_q2_p_q3_m_2q4_m_2q5 - K85 * s_q2_p_q3_m_2q4_m_2q5
+                + K30 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K29 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K30 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K29 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                + K69 * c_q2_p_q3_m_2q4_m_2q6 + K70 * s_q2_p_q3_m_2q4_m_2q6
+                - K55 * c_q2_p_q3_m_2q4 + K69 * c_q2_p_q3_m_2q4_p_2q6
+                - K70 * s_q2_p_q3_m_2q4_p_2q6 + K30 * c_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K29 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K30 * c_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K29 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K84 * c_q2_p_q3_m_2q4_p_2q5
+                + K85 * s_q2_p_q3_m_2q4_p_2q5 + K51 * c_q2_p_q3_m_2q5
+                + K50 * s_q2_p_q3_m_2q5 - K88 * c_q2_p_q3 + K51 * c_q2_p_q3_p_2q5
+                - K50 * s_q2_p_q3_p_2q5 - K84 * c_q2_p_q3_p_2q4_m_2q5
+                - K85 * s_q2_p_q3_p_2q4_m_2q5 - K30 * c_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K29 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K30 * c_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K29 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K69 * c_q2_p_q3_p_2q4_m_2q6
+                + K70 * s_q2_p_q3_p_2q4_m_2q6 - K55 * c_q2_p_q3_p_2q4
+                + K69 * c_q2_p_q3_p_2q4_p_2q6 - K70 * s_q2_p_q3_p_2q4_p_2q6
+                - K30 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K29 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K30 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K29 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K84 * c_q2_p_q3_p_2q4_p_2q5 + K85 * s_q2_p_q3_p_2q4_p_2q5)
         + qd3
-            * (K68 * c_q2_p_q3_m_2q4_m_2q5 + K69 * s_q2_p_q3_m_2q4_m_2q5
-                - K14 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K13 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + K14 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K13 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K53 * c_q2_p_q3_m_2q4_m_2q6 - K54 * s_q2_p_q3_m_2q4_m_2q6
-                + K39 * c_q2_p_q3_m_2q4 - K53 * c_q2_p_q3_m_2q4_p_2q6
-                + K54 * s_q2_p_q3_m_2q4_p_2q6 - K14 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                - K13 * s_q2_p_q3_m_2q4_p_q5_m_2q6 + K14 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                - K13 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + K68 * c_q2_p_q3_m_2q4_p_2q5
-                - K69 * s_q2_p_q3_m_2q4_p_2q5 + K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - K35 * c_q2_p_q3_m_q4_m_2q5
-                - K34 * s_q2_p_q3_m_q4_m_2q5 + K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + K14 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                + K13 * s_q2_p_q3_m_q4_m_q5_m_2q6 + K40 * c_q2_p_q3_m_q4_m_q5
-                + K41 * s_q2_p_q3_m_q4_m_q5 - K14 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K13 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K70 * c_q2_p_q3_m_q4
-                + K71 * s_q2_p_q3_m_q4 - K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K40 * c_q2_p_q3_m_q4_p_q5
-                - K41 * s_q2_p_q3_m_q4_p_q5 + K14 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - K13 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K35 * c_q2_p_q3_m_q4_p_2q5
-                - K34 * s_q2_p_q3_m_q4_p_2q5 - K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K35 * c_q2_p_q3_p_q4_m_2q5
-                + K34 * s_q2_p_q3_p_q4_m_2q5 - K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K14 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + K13 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K40 * c_q2_p_q3_p_q4_m_q5
-                - K41 * s_q2_p_q3_p_q4_m_q5 - K14 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K13 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K70 * c_q2_p_q3_p_q4
-                + K71 * s_q2_p_q3_p_q4 - K14 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K13 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K40 * c_q2_p_q3_p_q4_p_q5
-                + K41 * s_q2_p_q3_p_q4_p_q5 + K14 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                - K13 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K35 * c_q2_p_q3_p_q4_p_2q5
-                + K34 * s_q2_p_q3_p_q4_p_2q5 + K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - K68 * c_q2_p_q3_p_2q4_m_2q5
-                - K69 * s_q2_p_q3_p_2q4_m_2q5 - K14 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K13 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K14 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K13 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K53 * c_q2_p_q3_p_2q4_m_2q6
-                + K54 * s_q2_p_q3_p_2q4_m_2q6 - K39 * c_q2_p_q3_p_2q4
-                + K53 * c_q2_p_q3_p_2q4_p_2q6 - K54 * s_q2_p_q3_p_2q4_p_2q6
-                - K14 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K13 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K14 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K13 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K68 * c_q2_p_q3_p_2q4_p_2q5 + K69 * s_q2_p_q3_p_2q4_p_2q5)
+            * (K84 * c_q2_p_q3_m_2q4_m_2q5 + K85 * s_q2_p_q3_m_2q4_m_2q5
+                - K30 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K29 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                + K30 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K29 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K69 * c_q2_p_q3_m_2q4_m_2q6 - K70 * s_q2_p_q3_m_2q4_m_2q6
+                + K55 * c_q2_p_q3_m_2q4 - K69 * c_q2_p_q3_m_2q4_p_2q6
+                + K70 * s_q2_p_q3_m_2q4_p_2q6 - K30 * c_q2_p_q3_m_2q4_p_q5_m_2q6
+                - K29 * s_q2_p_q3_m_2q4_p_q5_m_2q6 + K30 * c_q2_p_q3_m_2q4_p_q5_p_2q6
+                - K29 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + K84 * c_q2_p_q3_m_2q4_p_2q5
+                - K85 * s_q2_p_q3_m_2q4_p_2q5 + K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - K51 * c_q2_p_q3_m_q4_m_2q5
+                - K50 * s_q2_p_q3_m_q4_m_2q5 + K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + K30 * c_q2_p_q3_m_q4_m_q5_m_2q6
+                + K29 * s_q2_p_q3_m_q4_m_q5_m_2q6 + K56 * c_q2_p_q3_m_q4_m_q5
+                + K57 * s_q2_p_q3_m_q4_m_q5 - K30 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                + K29 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K86 * c_q2_p_q3_m_q4
+                + K87 * s_q2_p_q3_m_q4 - K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K56 * c_q2_p_q3_m_q4_p_q5
+                - K57 * s_q2_p_q3_m_q4_p_q5 + K30 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                - K29 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K51 * c_q2_p_q3_m_q4_p_2q5
+                - K50 * s_q2_p_q3_m_q4_p_2q5 - K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K51 * c_q2_p_q3_p_q4_m_2q5
+                + K50 * s_q2_p_q3_p_q4_m_2q5 - K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K30 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                + K29 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K56 * c_q2_p_q3_p_q4_m_q5
+                - K57 * s_q2_p_q3_p_q4_m_q5 - K30 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K29 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K86 * c_q2_p_q3_p_q4
+                + K87 * s_q2_p_q3_p_q4 - K30 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                - K29 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K56 * c_q2_p_q3_p_q4_p_q5
+                + K57 * s_q2_p_q3_p_q4_p_q5 + K30 * c_q2_p_q3_p_q4_p_q5_p_2q6
+                - K29 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K51 * c_q2_p_q3_p_q4_p_2q5
+                + K50 * s_q2_p_q3_p_q4_p_2q5 + K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                - K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - K84 * c_q2_p_q3_p_2q4_m_2q5
+                - K85 * s_q2_p_q3_p_2q4_m_2q5 - K30 * c_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K29 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K30 * c_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K29 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K69 * c_q2_p_q3_p_2q4_m_2q6
+                + K70 * s_q2_p_q3_p_2q4_m_2q6 - K55 * c_q2_p_q3_p_2q4
+                + K69 * c_q2_p_q3_p_2q4_p_2q6 - K70 * s_q2_p_q3_p_2q4_p_2q6
+                - K30 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K29 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K30 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K29 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K84 * c_q2_p_q3_p_2q4_p_2q5 + K85 * s_q2_p_q3_p_2q4_p_2q5)
         + qd2
-            * (K68 * c_q2_p_q3_m_2q4_m_2q5 + K69 * s_q2_p_q3_m_2q4_m_2q5
-                - K14 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K13 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + K14 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K13 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K53 * c_q2_p_q3_m_2q4_m_2q6 - K54 * s_q2_p_q3_m_2q4_m_2q6
-                + K39 * c_q2_p_q3_m_2q4 - K53 * c_q2_p_q3_m_2q4_p_2q6
-                + K54 * s_q2_p_q3_m_2q4_p_2q6 - K14 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                - K13 * s_q2_p_q3_m_2q4_p_q5_m_2q6 + K14 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                - K13 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + K68 * c_q2_p_q3_m_2q4_p_2q5
-                - K69 * s_q2_p_q3_m_2q4_p_2q5 + K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - K35 * c_q2_p_q3_m_q4_m_2q5
-                - K34 * s_q2_p_q3_m_q4_m_2q5 + K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + K14 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                + K13 * s_q2_p_q3_m_q4_m_q5_m_2q6 + K40 * c_q2_p_q3_m_q4_m_q5
-                + K41 * s_q2_p_q3_m_q4_m_q5 - K14 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K13 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K70 * c_q2_p_q3_m_q4
-                + K71 * s_q2_p_q3_m_q4 - K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K40 * c_q2_p_q3_m_q4_p_q5
-                - K41 * s_q2_p_q3_m_q4_p_q5 + K14 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - K13 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K35 * c_q2_p_q3_m_q4_p_2q5
-                - K34 * s_q2_p_q3_m_q4_p_2q5 - K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K35 * c_q2_p_q3_p_q4_m_2q5
-                + K34 * s_q2_p_q3_p_q4_m_2q5 - K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K14 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + K13 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K40 * c_q2_p_q3_p_q4_m_q5
-                - K41 * s_q2_p_q3_p_q4_m_q5 - K14 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K13 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K70 * c_q2_p_q3_p_q4
-                + K71 * s_q2_p_q3_p_q4 - K14 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K13 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K40 * c_q2_p_q3_p_q4_p_q5
-                + K41 * s_q2_p_q3_p_q4_p_q5 + K14 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                - K13 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K35 * c_q2_p_q3_p_q4_p_2q5
-                + K34 * s_q2_p_q3_p_q4_p_2q5 + K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - K68 * c_q2_p_q3_p_2q4_m_2q5
-                - K69 * s_q2_p_q3_p_2q4_m_2q5 - K14 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K13 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K14 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K13 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K53 * c_q2_p_q3_p_2q4_m_2q6
-                + K54 * s_q2_p_q3_p_2q4_m_2q6 - K39 * c_q2_p_q3_p_2q4
-                + K53 * c_q2_p_q3_p_2q4_p_2q6 - K54 * s_q2_p_q3_p_2q4_p_2q6
-                - K14 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K13 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K14 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K13 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K68 * c_q2_p_q3_p_2q4_p_2q5 + K69 * s_q2_p_q3_p_2q4_p_2q5)
+            * (K84 * c_q2_p_q3_m_2q4_m_2q5 + K85 * s_q2_p_q3_m_2q4_m_2q5
+                - K30 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K29 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                + K30 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K29 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K69 * c_q2_p_q3_m_2q4_m_2q6 - K70 * s_q2_p_q3_m_2q4_m_2q6
+                + K55 * c_q2_p_q3_m_2q4 - K69 * c_q2_p_q3_m_2q4_p_2q6
+                + K70 * s_q2_p_q3_m_2q4_p_2q6 - K30 * c_q2_p_q3_m_2q4_p_q5_m_2q6
+                - K29 * s_q2_p_q3_m_2q4_p_q5_m_2q6 + K30 * c_q2_p_q3_m_2q4_p_q5_p_2q6
+                - K29 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + K84 * c_q2_p_q3_m_2q4_p_2q5
+                - K85 * s_q2_p_q3_m_2q4_p_2q5 + K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - K51 * c_q2_p_q3_m_q4_m_2q5
+                - K50 * s_q2_p_q3_m_q4_m_2q5 + K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + K30 * c_q2_p_q3_m_q4_m_q5_m_2q6
+                + K29 * s_q2_p_q3_m_q4_m_q5_m_2q6 + K56 * c_q2_p_q3_m_q4_m_q5
+                + K57 * s_q2_p_q3_m_q4_m_q5 - K30 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                + K29 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K86 * c_q2_p_q3_m_q4
+                + K87 * s_q2_p_q3_m_q4 - K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K56 * c_q2_p_q3_m_q4_p_q5
+                - K57 * s_q2_p_q3_m_q4_p_q5 + K30 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                - K29 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K51 * c_q2_p_q3_m_q4_p_2q5
+                - K50 * s_q2_p_q3_m_q4_p_2q5 - K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K51 * c_q2_p_q3_p_q4_m_2q5
+                + K50 * s_q2_p_q3_p_q4_m_2q5 - K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K30 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                + K29 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K56 * c_q2_p_q3_p_q4_m_q5
+                - K57 * s_q2_p_q3_p_q4_m_q5 - K30 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K29 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K86 * c_q2_p_q3_p_q4
+                + K87 * s_q2_p_q3_p_q4 - K30 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                - K29 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K56 * c_q2_p_q3_p_q4_p_q5
+                + K57 * s_q2_p_q3_p_q4_p_q5 + K30 * c_q2_p_q3_p_q4_p_q5_p_2q6
+                - K29 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K51 * c_q2_p_q3_p_q4_p_2q5
+                + K50 * s_q2_p_q3_p_q4_p_2q5 + K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                - K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - K84 * c_q2_p_q3_p_2q4_m_2q5
+                - K85 * s_q2_p_q3_p_2q4_m_2q5 - K30 * c_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K29 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K30 * c_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K29 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K69 * c_q2_p_q3_p_2q4_m_2q6
+                + K70 * s_q2_p_q3_p_2q4_m_2q6 - K55 * c_q2_p_q3_p_2q4
+                + K69 * c_q2_p_q3_p_2q4_p_2q6 - K70 * s_q2_p_q3_p_2q4_p_2q6
+                - K30 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K29 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K30 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K29 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K84 * c_q2_p_q3_p_2q4_p_2q5 + K85 * s_q2_p_q3_p_2q4_p_2q5)
         + qd1
-            * (-K73 * s_q3_m_q4_m_q5 + K73 * s_q3_m_q4_p_q5 + K27 * s_q3_m_q5
-                - K87 * c3 + K88 * s3 + K27 * s_q3_p_q5
-                - K73 * s_q3_p_q4_m_q5 + K73 * s_q3_p_q4_p_q5
-                - K74 * s_q2_p_q3_m_q4_m_q5 - K76 * s_q2_p_q3_m_q4
-                + K74 * s_q2_p_q3_m_q4_p_q5 + K84 * s_q2_p_q3_m_q5
-                - K89 * c_q2_p_q3 + K90 * s_q2_p_q3 + K84 * s_q2_p_q3_p_q5
-                - K74 * s_q2_p_q3_p_q4_m_q5 + K76 * s_q2_p_q3_p_q4
-                + K74 * s_q2_p_q3_p_q4_p_q5 - K73 * s_2q2_p_q3_m_q4_m_q5
-                + K73 * s_2q2_p_q3_m_q4_p_q5 + K27 * s_2q2_p_q3_m_q5
-                - K87 * c_2q2_p_q3 + K88 * s_2q2_p_q3 + K27 * s_2q2_p_q3_p_q5
-                - K73 * s_2q2_p_q3_p_q4_m_q5 + K73 * s_2q2_p_q3_p_q4_p_q5
-                - K34 * c_2q2_p_2q3_m_q4_m_2q5 + K35 * s_2q2_p_2q3_m_q4_m_2q5
-                + K41 * c_2q2_p_2q3_m_q4_m_q5 - K40 * s_2q2_p_2q3_m_q4_m_q5
-                - K41 * c_2q2_p_2q3_m_q4_p_q5 + K40 * s_2q2_p_2q3_m_q4_p_q5
-                - K34 * c_2q2_p_2q3_m_q4_p_2q5 - K35 * s_2q2_p_2q3_m_q4_p_2q5
-                + K85 * c_2q2_p_2q3_m_2q5 - K86 * s_2q2_p_2q3_m_2q5
-                - K31 * c_2q2_p_2q3_m_q5 + K24 * s_2q2_p_2q3_m_q5
-                - K91 * s_2q2_p_2q3 - K31 * c_2q2_p_2q3_p_q5
-                + K24 * s_2q2_p_2q3_p_q5 - K85 * c_2q2_p_2q3_p_2q5
-                - K86 * s_2q2_p_2q3_p_2q5 - K34 * c_2q2_p_2q3_p_q4_m_2q5
-                + K35 * s_2q2_p_2q3_p_q4_m_2q5 + K41 * c_2q2_p_2q3_p_q4_m_q5
-                - K40 * s_2q2_p_2q3_p_q4_m_q5 - K41 * c_2q2_p_2q3_p_q4_p_q5
-                + K40 * s_2q2_p_2q3_p_q4_p_q5 - K34 * c_2q2_p_2q3_p_q4_p_2q5
-                - K35 * s_2q2_p_2q3_p_q4_p_2q5);
+            * (-K89 * s_q3_m_q4_m_q5 + K89 * s_q3_m_q4_p_q5 + K43 * s_q3_m_q5
+                - K103 * c3 + K104 * s3 + K43 * s_q3_p_q5
+                - K89 * s_q3_p_q4_m_q5 + K89 * s_q3_p_q4_p_q5
+                - K90 * s_q2_p_q3_m_q4_m_q5 - K92 * s_q2_p_q3_m_q4
+                + K90 * s_q2_p_q3_m_q4_p_q5 + K100 * s_q2_p_q3_m_q5
+                - K105 * c_q2_p_q3 + K106 * s_q2_p_q3 + K100 * s_q2_p_q3_p_q5
+                - K90 * s_q2_p_q3_p_q4_m_q5 + K92 * s_q2_p_q3_p_q4
+                + K90 * s_q2_p_q3_p_q4_p_q5 - K89 * s_2q2_p_q3_m_q4_m_q5
+                + K89 * s_2q2_p_q3_m_q4_p_q5 + K43 * s_2q2_p_q3_m_q5
+                - K103 * c_2q2_p_q3 + K104 * s_2q2_p_q3 + K43 * s_2q2_p_q3_p_q5
+                - K89 * s_2q2_p_q3_p_q4_m_q5 + K89 * s_2q2_p_q3_p_q4_p_q5
+                - K50 * c_2q2_p_2q3_m_q4_m_2q5 + K51 * s_2q2_p_2q3_m_q4_m_2q5
+                + K57 * c_2q2_p_2q3_m_q4_m_q5 - K56 * s_2q2_p_2q3_m_q4_m_q5
+                - K57 * c_2q2_p_2q3_m_q4_p_q5 + K56 * s_2q2_p_2q3_m_q4_p_q5
+                - K50 * c_2q2_p_2q3_m_q4_p_2q5 - K51 * s_2q2_p_2q3_m_q4_p_2q5
+                + K101 * c_2q2_p_2q3_m_2q5 - K102 * s_2q2_p_2q3_m_2q5
+                - K47 * c_2q2_p_2q3_m_q5 + K40 * s_2q2_p_2q3_m_q5
+                - K107 * s_2q2_p_2q3 - K47 * c_2q2_p_2q3_p_q5
+                + K40 * s_2q2_p_2q3_p_q5 - K101 * c_2q2_p_2q3_p_2q5
+                - K102 * s_2q2_p_2q3_p_2q5 - K50 * c_2q2_p_2q3_p_q4_m_2q5
+                + K51 * s_2q2_p_2q3_p_q4_m_2q5 + K57 * c_2q2_p_2q3_p_q4_m_q5
+                - K56 * s_2q2_p_2q3_p_q4_m_q5 - K57 * c_2q2_p_2q3_p_q4_p_q5
+                + K56 * s_2q2_p_2q3_p_q4_p_q5 - K50 * c_2q2_p_2q3_p_q4_p_2q5
+                - K51 * s_2q2_p_2q3_p_q4_p_2q5);
     let h13 = qd6
-        * (K14 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K13 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-            + K14 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K13 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-            + K53 * c_q2_p_q3_m_2q4_m_2q6 + K54 * s_q2_p_q3_m_2q4_m_2q6
-            - K53 * c_q2_p_q3_m_2q4_p_2q6 + K54 * s_q2_p_q3_m_2q4_p_2q6
-            + K14 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K13 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-            + K14 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K13 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-            - K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-            + K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-            - K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            - K55 * c_q2_p_q3_m_q4_m_q5 - K14 * c_q2_p_q3_m_q4_m_q5_p_2q6
-            + K13 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K55 * c_q2_p_q3_m_q4_p_q5
-            + K14 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            + K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-            - K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-            + K17 * c_q2_p_q3_m_q5 + K17 * c_q2_p_q3_p_q5
-            + K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-            - K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-            - K14 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K13 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            - K55 * c_q2_p_q3_p_q4_m_q5 - K14 * c_q2_p_q3_p_q4_m_q5_p_2q6
-            + K13 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K14 * c_q2_p_q3_p_q4_p_q5_m_2q6
-            + K13 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K55 * c_q2_p_q3_p_q4_p_q5
-            + K14 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_p_q4_p_q5_p_2q6
-            - K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-            + K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-            + K14 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K13 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-            + K14 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K13 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-            - K53 * c_q2_p_q3_p_2q4_m_2q6 - K54 * s_q2_p_q3_p_2q4_m_2q6
-            + K53 * c_q2_p_q3_p_2q4_p_2q6 - K54 * s_q2_p_q3_p_2q4_p_2q6
-            + K14 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K13 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-            + K14 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K13 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
+        * (K30 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K29 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+            + K30 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K29 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+            + K69 * c_q2_p_q3_m_2q4_m_2q6 + K70 * s_q2_p_q3_m_2q4_m_2q6
+            - K69 * c_q2_p_q3_m_2q4_p_2q6 + K70 * s_q2_p_q3_m_2q4_p_2q6
+            + K30 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K29 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+            + K30 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K29 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+            - K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+            + K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+            - K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+            - K71 * c_q2_p_q3_m_q4_m_q5 - K30 * c_q2_p_q3_m_q4_m_q5_p_2q6
+            + K29 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+            + K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K71 * c_q2_p_q3_m_q4_p_q5
+            + K30 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_m_q4_p_q5_p_2q6
+            + K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+            - K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+            + K33 * c_q2_p_q3_m_q5 + K33 * c_q2_p_q3_p_q5
+            + K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+            - K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+            - K30 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K29 * s_q2_p_q3_p_q4_m_q5_m_2q6
+            - K71 * c_q2_p_q3_p_q4_m_q5 - K30 * c_q2_p_q3_p_q4_m_q5_p_2q6
+            + K29 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K30 * c_q2_p_q3_p_q4_p_q5_m_2q6
+            + K29 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K71 * c_q2_p_q3_p_q4_p_q5
+            + K30 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_p_q4_p_q5_p_2q6
+            - K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+            + K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+            + K30 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K29 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+            + K30 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K29 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+            - K69 * c_q2_p_q3_p_2q4_m_2q6 - K70 * s_q2_p_q3_p_2q4_m_2q6
+            + K69 * c_q2_p_q3_p_2q4_p_2q6 - K70 * s_q2_p_q3_p_2q4_p_2q6
+            + K30 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K29 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+            + K30 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K29 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
         + qd5
-            * (-K68 * c_q2_p_q3_m_2q4_m_2q5 - K69 * s_q2_p_q3_m_2q4_m_2q5
-                + K50 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K49 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K50 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K49 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K50 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K49 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K50 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K49 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K68 * c_q2_p_q3_m_2q4_p_2q5 - K69 * s_q2_p_q3_m_2q4_p_2q5
-                - K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K35 * c_q2_p_q3_m_q4_m_2q5 + K34 * s_q2_p_q3_m_q4_m_2q5
-                - K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K40 * c_q2_p_q3_m_q4_m_q5 - K41 * s_q2_p_q3_m_q4_m_q5
-                + K67 * c_q2_p_q3_m_q4 - K40 * c_q2_p_q3_m_q4_p_q5
-                - K41 * s_q2_p_q3_m_q4_p_q5 - K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K35 * c_q2_p_q3_m_q4_p_2q5
-                - K34 * s_q2_p_q3_m_q4_p_2q5 - K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K35 * c_q2_p_q3_p_q4_m_2q5
-                - K34 * s_q2_p_q3_p_q4_m_2q5 + K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K40 * c_q2_p_q3_p_q4_m_q5
-                + K41 * s_q2_p_q3_p_q4_m_q5 - K67 * c_q2_p_q3_p_q4
-                + K40 * c_q2_p_q3_p_q4_p_q5 + K41 * s_q2_p_q3_p_q4_p_q5
-                + K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K35 * c_q2_p_q3_p_q4_p_2q5 + K34 * s_q2_p_q3_p_q4_p_2q5
-                + K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K68 * c_q2_p_q3_p_2q4_m_2q5 + K69 * s_q2_p_q3_p_2q4_m_2q5
-                + K50 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K49 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K50 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K49 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K50 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K49 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K50 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K49 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K68 * c_q2_p_q3_p_2q4_p_2q5 + K69 * s_q2_p_q3_p_2q4_p_2q5)
+            * (-K84 * c_q2_p_q3_m_2q4_m_2q5 - K85 * s_q2_p_q3_m_2q4_m_2q5
+                + K66 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K65 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K66 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K65 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K66 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K65 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K66 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K65 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K84 * c_q2_p_q3_m_2q4_p_2q5 - K85 * s_q2_p_q3_m_2q4_p_2q5
+                - K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K51 * c_q2_p_q3_m_q4_m_2q5 + K50 * s_q2_p_q3_m_q4_m_2q5
+                - K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K56 * c_q2_p_q3_m_q4_m_q5 - K57 * s_q2_p_q3_m_q4_m_q5
+                + K83 * c_q2_p_q3_m_q4 - K56 * c_q2_p_q3_m_q4_p_q5
+                - K57 * s_q2_p_q3_m_q4_p_q5 - K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K51 * c_q2_p_q3_m_q4_p_2q5
+                - K50 * s_q2_p_q3_m_q4_p_2q5 - K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K51 * c_q2_p_q3_p_q4_m_2q5
+                - K50 * s_q2_p_q3_p_q4_m_2q5 + K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K56 * c_q2_p_q3_p_q4_m_q5
+                + K57 * s_q2_p_q3_p_q4_m_q5 - K83 * c_q2_p_q3_p_q4
+                + K56 * c_q2_p_q3_p_q4_p_q5 + K57 * s_q2_p_q3_p_q4_p_q5
+                + K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K51 * c_q2_p_q3_p_q4_p_2q5 + K50 * s_q2_p_q3_p_q4_p_2q5
+                + K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K84 * c_q2_p_q3_p_2q4_m_2q5 + K85 * s_q2_p_q3_p_2q4_m_2q5
+                + K66 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K65 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K66 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K65 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K66 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K65 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K66 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K65 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K84 * c_q2_p_q3_p_2q4_p_2q5 + K85 * s_q2_p_q3_p_2q4_p_2q5)
         + qd4
-            * (-K68 * c_q2_p_q3_m_2q4_m_2q5 - K69 * s_q2_p_q3_m_2q4_m_2q5
-                + K14 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K13 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K14 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K13 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K53 * c_q2_p_q3_m_2q4_m_2q6 + K54 * s_q2_p_q3_m_2q4_m_2q6
-                - K39 * c_q2_p_q3_m_2q4 + K53 * c_q2_p_q3_m_2q4_p_2q6
-                - K54 * s_q2_p_q3_m_2q4_p_2q6 + K14 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K13 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K14 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K13 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K68 * c_q2_p_q3_m_2q4_p_2q5
-                + K69 * s_q2_p_q3_m_2q4_p_2q5 - K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + K35 * c_q2_p_q3_m_q4_m_2q5
-                + K34 * s_q2_p_q3_m_q4_m_2q5 - K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6 - K14 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                - K13 * s_q2_p_q3_m_q4_m_q5_m_2q6 - K40 * c_q2_p_q3_m_q4_m_q5
-                - K41 * s_q2_p_q3_m_q4_m_q5 + K14 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - K13 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K101 * c_q2_p_q3_m_q4
-                - K71 * s_q2_p_q3_m_q4 + K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K40 * c_q2_p_q3_m_q4_p_q5
-                + K41 * s_q2_p_q3_m_q4_p_q5 - K14 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                + K13 * s_q2_p_q3_m_q4_p_q5_p_2q6 + K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - K35 * c_q2_p_q3_m_q4_p_2q5
-                + K34 * s_q2_p_q3_m_q4_p_2q5 + K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                - K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K35 * c_q2_p_q3_m_2q5
-                - K34 * s_q2_p_q3_m_2q5 + K72 * c_q2_p_q3 - K35 * c_q2_p_q3_p_2q5
-                + K34 * s_q2_p_q3_p_2q5 - K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K35 * c_q2_p_q3_p_q4_m_2q5
-                + K34 * s_q2_p_q3_p_q4_m_2q5 - K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K14 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + K13 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K40 * c_q2_p_q3_p_q4_m_q5
-                - K41 * s_q2_p_q3_p_q4_m_q5 - K14 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K13 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K101 * c_q2_p_q3_p_q4
-                + K71 * s_q2_p_q3_p_q4 - K14 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K13 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K40 * c_q2_p_q3_p_q4_p_q5
-                + K41 * s_q2_p_q3_p_q4_p_q5 + K14 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                - K13 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K35 * c_q2_p_q3_p_q4_p_2q5
-                + K34 * s_q2_p_q3_p_q4_p_2q5 + K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - K68 * c_q2_p_q3_p_2q4_m_2q5
-                - K69 * s_q2_p_q3_p_2q4_m_2q5 - K14 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K13 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K14 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K13 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K53 * c_q2_p_q3_p_2q4_m_2q6
-                + K54 * s_q2_p_q3_p_2q4_m_2q6 - K39 * c_q2_p_q3_p_2q4
-                + K53 * c_q2_p_q3_p_2q4_p_2q6 - K54 * s_q2_p_q3_p_2q4_p_2q6
-                - K14 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K13 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K14 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K13 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K68 * c_q2_p_q3_p_2q4_p_2q5 + K69 * s_q2_p_q3_p_2q4_p_2q5)
+            * (-K84 * c_q2_p_q3_m_2q4_m_2q5 - K85 * s_q2_p_q3_m_2q4_m_2q5
+                + K30 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K29 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K30 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K29 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                + K69 * c_q2_p_q3_m_2q4_m_2q6 + K70 * s_q2_p_q3_m_2q4_m_2q6
+                - K55 * c_q2_p_q3_m_2q4 + K69 * c_q2_p_q3_m_2q4_p_2q6
+                - K70 * s_q2_p_q3_m_2q4_p_2q6 + K30 * c_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K29 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K30 * c_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K29 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K84 * c_q2_p_q3_m_2q4_p_2q5
+                + K85 * s_q2_p_q3_m_2q4_p_2q5 - K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6
+                - K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + K51 * c_q2_p_q3_m_q4_m_2q5
+                + K50 * s_q2_p_q3_m_q4_m_2q5 - K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6
+                + K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6 - K30 * c_q2_p_q3_m_q4_m_q5_m_2q6
+                - K29 * s_q2_p_q3_m_q4_m_q5_m_2q6 - K56 * c_q2_p_q3_m_q4_m_q5
+                - K57 * s_q2_p_q3_m_q4_m_q5 + K30 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                - K29 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K117 * c_q2_p_q3_m_q4
+                - K87 * s_q2_p_q3_m_q4 + K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                + K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K56 * c_q2_p_q3_m_q4_p_q5
+                + K57 * s_q2_p_q3_m_q4_p_q5 - K30 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                + K29 * s_q2_p_q3_m_q4_p_q5_p_2q6 + K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                + K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - K51 * c_q2_p_q3_m_q4_p_2q5
+                + K50 * s_q2_p_q3_m_q4_p_2q5 + K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                - K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K51 * c_q2_p_q3_m_2q5
+                - K50 * s_q2_p_q3_m_2q5 + K88 * c_q2_p_q3 - K51 * c_q2_p_q3_p_2q5
+                + K50 * s_q2_p_q3_p_2q5 - K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K51 * c_q2_p_q3_p_q4_m_2q5
+                + K50 * s_q2_p_q3_p_q4_m_2q5 - K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K30 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                + K29 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K56 * c_q2_p_q3_p_q4_m_q5
+                - K57 * s_q2_p_q3_p_q4_m_q5 - K30 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K29 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K117 * c_q2_p_q3_p_q4
+                + K87 * s_q2_p_q3_p_q4 - K30 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                - K29 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K56 * c_q2_p_q3_p_q4_p_q5
+                + K57 * s_q2_p_q3_p_q4_p_q5 + K30 * c_q2_p_q3_p_q4_p_q5_p_2q6
+                - K29 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K51 * c_q2_p_q3_p_q4_p_2q5
+                + K50 * s_q2_p_q3_p_q4_p_2q5 + K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                - K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - K84 * c_q2_p_q3_p_2q4_m_2q5
+                - K85 * s_q2_p_q3_p_2q4_m_2q5 - K30 * c_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K29 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K30 * c_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K29 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K69 * c_q2_p_q3_p_2q4_m_2q6
+                + K70 * s_q2_p_q3_p_2q4_m_2q6 - K55 * c_q2_p_q3_p_2q4
+                + K69 * c_q2_p_q3_p_2q4_p_2q6 - K70 * s_q2_p_q3_p_2q4_p_2q6
+                - K30 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K29 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K30 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K29 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K84 * c_q2_p_q3_p_2q4_p_2q5 + K85 * s_q2_p_q3_p_2q4_p_2q5)
         + qd1
-            * (K73 * s_q3_m_q4_m_q5 - K73 * s_q3_m_q4_p_q5 - K27 * s_q3_m_q5
-                + K87 * c3 - K88 * s3 - K27 * s_q3_p_q5
-                + K73 * s_q3_p_q4_m_q5 - K73 * s_q3_p_q4_p_q5
-                + K74 * s_q2_p_q3_m_q4_m_q5 + K76 * s_q2_p_q3_m_q4
-                - K74 * s_q2_p_q3_m_q4_p_q5 - K84 * s_q2_p_q3_m_q5
-                + K89 * c_q2_p_q3 - K90 * s_q2_p_q3 - K84 * s_q2_p_q3_p_q5
-                + K74 * s_q2_p_q3_p_q4_m_q5 - K76 * s_q2_p_q3_p_q4
-                - K74 * s_q2_p_q3_p_q4_p_q5 + K73 * s_2q2_p_q3_m_q4_m_q5
-                - K73 * s_2q2_p_q3_m_q4_p_q5 - K27 * s_2q2_p_q3_m_q5
-                + K87 * c_2q2_p_q3 - K88 * s_2q2_p_q3 - K27 * s_2q2_p_q3_p_q5
-                + K73 * s_2q2_p_q3_p_q4_m_q5 - K73 * s_2q2_p_q3_p_q4_p_q5
-                + K34 * c_2q2_p_2q3_m_q4_m_2q5 - K35 * s_2q2_p_2q3_m_q4_m_2q5
-                - K41 * c_2q2_p_2q3_m_q4_m_q5 + K40 * s_2q2_p_2q3_m_q4_m_q5
-                + K41 * c_2q2_p_2q3_m_q4_p_q5 - K40 * s_2q2_p_2q3_m_q4_p_q5
-                + K34 * c_2q2_p_2q3_m_q4_p_2q5 + K35 * s_2q2_p_2q3_m_q4_p_2q5
-                - K85 * c_2q2_p_2q3_m_2q5 + K86 * s_2q2_p_2q3_m_2q5
-                + K31 * c_2q2_p_2q3_m_q5 - K24 * s_2q2_p_2q3_m_q5
-                + K91 * s_2q2_p_2q3 + K31 * c_2q2_p_2q3_p_q5
-                - K24 * s_2q2_p_2q3_p_q5 + K85 * c_2q2_p_2q3_p_2q5
-                + K86 * s_2q2_p_2q3_p_2q5 + K34 * c_2q2_p_2q3_p_q4_m_2q5
-                - K35 * s_2q2_p_2q3_p_q4_m_2q5 - K41 * c_2q2_p_2q3_p_q4_m_q5
-                + K40 * s_2q2_p_2q3_p_q4_m_q5 + K41 * c_2q2_p_2q3_p_q4_p_q5
-                - K40 * s_2q2_p_2q3_p_q4_p_q5 + K34 * c_2q2_p_2q3_p_q4_p_2q5
-                + K35 * s_2q2_p_2q3_p_q4_p_2q5);
+            * (K89 * s_q3_m_q4_m_q5 - K89 * s_q3_m_q4_p_q5 - K43 * s_q3_m_q5
+                + K103 * c3 - K104 * s3 - K43 * s_q3_p_q5
+                + K89 * s_q3_p_q4_m_q5 - K89 * s_q3_p_q4_p_q5
+                + K90 * s_q2_p_q3_m_q4_m_q5 + K92 * s_q2_p_q3_m_q4
+                - K90 * s_q2_p_q3_m_q4_p_q5 - K100 * s_q2_p_q3_m_q5
+                + K105 * c_q2_p_q3 - K106 * s_q2_p_q3 - K100 * s_q2_p_q3_p_q5
+                + K90 * s_q2_p_q3_p_q4_m_q5 - K92 * s_q2_p_q3_p_q4
+                - K90 * s_q2_p_q3_p_q4_p_q5 + K89 * s_2q2_p_q3_m_q4_m_q5
+                - K89 * s_2q2_p_q3_m_q4_p_q5 - K43 * s_2q2_p_q3_m_q5
+                + K103 * c_2q2_p_q3 - K104 * s_2q2_p_q3 - K43 * s_2q2_p_q3_p_q5
+                + K89 * s_2q2_p_q3_p_q4_m_q5 - K89 * s_2q2_p_q3_p_q4_p_q5
+                + K50 * c_2q2_p_2q3_m_q4_m_2q5 - K51 * s_2q2_p_2q3_m_q4_m_2q5
+                - K57 * c_2q2_p_2q3_m_q4_m_q5 + K56 * s_2q2_p_2q3_m_q4_m_q5
+                + K57 * c_2q2_p_2q3_m_q4_p_q5 - K56 * s_2q2_p_2q3_m_q4_p_q5
+                + K50 * c_2q2_p_2q3_m_q4_p_2q5 + K51 * s_2q2_p_2q3_m_q4_p_2q5
+                - K101 * c_2q2_p_2q3_m_2q5 + K102 * s_2q2_p_2q3_m_2q5
+                + K47 * c_2q2_p_2q3_m_q5 - K40 * s_2q2_p_2q3_m_q5
+                + K107 * s_2q2_p_2q3 + K47 * c_2q2_p_2q3_p_q5
+                - K40 * s_2q2_p_2q3_p_q5 + K101 * c_2q2_p_2q3_p_2q5
+                + K102 * s_2q2_p_2q3_p_2q5 + K50 * c_2q2_p_2q3_p_q4_m_2q5
+                - K51 * s_2q2_p_2q3_p_q4_m_2q5 - K57 * c_2q2_p_2q3_p_q4_m_q5
+                + K56 * s_2q2_p_2q3_p_q4_m_q5 + K57 * c_2q2_p_2q3_p_q4_p_q5
+                - K56 * s_2q2_p_2q3_p_q4_p_q5 + K50 * c_2q2_p_2q3_p_q4_p_2q5
+                + K51 * s_2q2_p_2q3_p_q4_p_2q5);
     let h5 = qd6
-        * (-K75 * c_q4_m_q5_m_q6 - K75 * c_q4_m_q5_p_q6 + K75 * c_q4_p_q5_m_q6
-            + K75 * c_q4_p_q5_p_q6 + K46 * c_q2_m_q4_m_q5_m_q6
-            + K46 * c_q2_m_q4_m_q5_p_q6 - K46 * c_q2_m_q4_p_q5_m_q6
-            - K46 * c_q2_m_q4_p_q5_p_q6 - K46 * c_q2_p_q4_m_q5_m_q6
-            - K46 * c_q2_p_q4_m_q5_p_q6 + K46 * c_q2_p_q4_p_q5_m_q6
-            + K46 * c_q2_p_q4_p_q5_p_q6 + K14 * c_q2_p_q3_m_q4_m_q5_m_2q6
-            + K13 * s_q2_p_q3_m_q4_m_q5_m_2q6 + K100 * c_q2_p_q3_m_q4_m_q5_m_q6
-            + K98 * s_q2_p_q3_m_q4_m_q5_m_q6 - K55 * c_q2_p_q3_m_q4_m_q5
-            + K100 * c_q2_p_q3_m_q4_m_q5_p_q6 + K98 * s_q2_p_q3_m_q4_m_q5_p_q6
-            + K14 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K13 * s_q2_p_q3_m_q4_m_q5_p_2q6
-            + K16 * c_q2_p_q3_m_q4_m_2q6 + K15 * s_q2_p_q3_m_q4_m_2q6
-            - K16 * c_q2_p_q3_m_q4_p_2q6 + K15 * s_q2_p_q3_m_q4_p_2q6
-            + K14 * c_q2_p_q3_m_q4_p_q5_m_2q6 + K13 * s_q2_p_q3_m_q4_p_q5_m_2q6
-            - K100 * c_q2_p_q3_m_q4_p_q5_m_q6 - K98 * s_q2_p_q3_m_q4_p_q5_m_q6
-            - K55 * c_q2_p_q3_m_q4_p_q5 - K100 * c_q2_p_q3_m_q4_p_q5_p_q6
-            - K98 * s_q2_p_q3_m_q4_p_q5_p_q6 + K14 * c_q2_p_q3_m_q4_p_q5_p_2q6
-            - K13 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K16 * c_q2_p_q3_m_q5_m_2q6
-            - K15 * s_q2_p_q3_m_q5_m_2q6 + K17 * c_q2_p_q3_m_q5
-            - K16 * c_q2_p_q3_m_q5_p_2q6 + K15 * s_q2_p_q3_m_q5_p_2q6
-            + K16 * c_q2_p_q3_p_q5_m_2q6 + K15 * s_q2_p_q3_p_q5_m_2q6
-            - K17 * c_q2_p_q3_p_q5 + K16 * c_q2_p_q3_p_q5_p_2q6
-            - K15 * s_q2_p_q3_p_q5_p_2q6 + K14 * c_q2_p_q3_p_q4_m_q5_m_2q6
-            + K13 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K100 * c_q2_p_q3_p_q4_m_q5_m_q6
-            - K98 * s_q2_p_q3_p_q4_m_q5_m_q6 - K55 * c_q2_p_q3_p_q4_m_q5
-            - K100 * c_q2_p_q3_p_q4_m_q5_p_q6 - K98 * s_q2_p_q3_p_q4_m_q5_p_q6
-            + K14 * c_q2_p_q3_p_q4_m_q5_p_2q6 - K13 * s_q2_p_q3_p_q4_m_q5_p_2q6
-            - K16 * c_q2_p_q3_p_q4_m_2q6 - K15 * s_q2_p_q3_p_q4_m_2q6
-            + K16 * c_q2_p_q3_p_q4_p_2q6 - K15 * s_q2_p_q3_p_q4_p_2q6
-            + K14 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K13 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            + K100 * c_q2_p_q3_p_q4_p_q5_m_q6 + K98 * s_q2_p_q3_p_q4_p_q5_m_q6
-            - K55 * c_q2_p_q3_p_q4_p_q5 + K100 * c_q2_p_q3_p_q4_p_q5_p_q6
-            + K98 * s_q2_p_q3_p_q4_p_q5_p_q6 + K14 * c_q2_p_q3_p_q4_p_q5_p_2q6
-            - K13 * s_q2_p_q3_p_q4_p_q5_p_2q6)
+        * (-K91 * c_q4_m_q5_m_q6 - K91 * c_q4_m_q5_p_q6 + K91 * c_q4_p_q5_m_q6
+            + K91 * c_q4_p_q5_p_q6 + K62 * c_q2_m_q4_m_q5_m_q6
+            + K62 * c_q2_m_q4_m_q5_p_q6 - K62 * c_q2_m_q4_p_q5_m_q6
+            - K62 * c_q2_m_q4_p_q5_p_q6 - K62 * c_q2_p_q4_m_q5_m_q6
+            - K62 * c_q2_p_q4_m_q5_p_q6 + K62 * c_q2_p_q4_p_q5_m_q6
+            + K62 * c_q2_p_q4_p_q5_p_q6 + K30 * c_q2_p_q3_m_q4_m_q5_m_2q6
+            + K29 * s_q2_p_q3_m_q4_m_q5_m_2q6 + K116 * c_q2_p_q3_m_q4_m_q5_m_q6
+            + K114 * s_q2_p_q3_m_q4_m_q5_m_q6 - K71 * c_q2_p_q3_m_q4_m_q5
+            + K116 * c_q2_p_q3_m_q4_m_q5_p_q6 + K114 * s_q2_p_q3_m_q4_m_q5_p_q6
+            + K30 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K29 * s_q2_p_q3_m_q4_m_q5_p_2q6
+            + K32 * c_q2_p_q3_m_q4_m_2q6 + K31 * s_q2_p_q3_m_q4_m_2q6
+            - K32 * c_q2_p_q3_m_q4_p_2q6 + K31 * s_q2_p_q3_m_q4_p_2q6
+            + K30 * c_q2_p_q3_m_q4_p_q5_m_2q6 + K29 * s_q2_p_q3_m_q4_p_q5_m_2q6
+            - K116 * c_q2_p_q3_m_q4_p_q5_m_q6 - K114 * s_q2_p_q3_m_q4_p_q5_m_q6
+            - K71 * c_q2_p_q3_m_q4_p_q5 - K116 * c_q2_p_q3_m_q4_p_q5_p_q6
+            - K114 * s_q2_p_q3_m_q4_p_q5_p_q6 + K30 * c_q2_p_q3_m_q4_p_q5_p_2q6
+            - K29 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K32 * c_q2_p_q3_m_q5_m_2q6
+            - K31 * s_q2_p_q3_m_q5_m_2q6 + K33 * c_q2_p_q3_m_q5
+            - K32 * c_q2_p_q3_m_q5_p_2q6 + K31 * s_q2_p_q3_m_q5_p_2q6
+            + K32 * c_q2_p_q3_p_q5_m_2q6 + K31 * s_q2_p_q3_p_q5_m_2q6
+            - K33 * c_q2_p_q3_p_q5 + K32 * c_q2_p_q3_p_q5_p_2q6
+            - K31 * s_q2_p_q3_p_q5_p_2q6 + K30 * c_q2_p_q3_p_q4_m_q5_m_2q6
+            + K29 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K116 * c_q2_p_q3_p_q4_m_q5_m_q6
+            - K114 * s_q2_p_q3_p_q4_m_q5_m_q6 - K71 * c_q2_p_q3_p_q4_m_q5
+            - K116 * c_q2_p_q3_p_q4_m_q5_p_q6 - K114 * s_q2_p_q3_p_q4_m_q5_p_q6
+            + K30 * c_q2_p_q3_p_q4_m_q5_p_2q6 - K29 * s_q2_p_q3_p_q4_m_q5_p_2q6
+            - K32 * c_q2_p_q3_p_q4_m_2q6 - K31 * s_q2_p_q3_p_q4_m_2q6
+            + K32 * c_q2_p_q3_p_q4_p_2q6 - K31 * s_q2_p_q3_p_q4_p_2q6
+            + K30 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K29 * s_q2_p_q3_p_q4_p_q5_m_2q6
+            + K116 * c_q2_p_q3_p_q4_p_q5_m_q6 + K114 * s_q2_p_q3_p_q4_p_q5_m_q6
+            - K71 * c_q2_p_q3_p_q4_p_q5 + K116 * c_q2_p_q3_p_q4_p_q5_p_q6
+            + K114 * s_q2_p_q3_p_q4_p_q5_p_q6 + K30 * c_q2_p_q3_p_q4_p_q5_p_2q6
+            - K29 * s_q2_p_q3_p_q4_p_q5_p_2q6)
         + qd5
-            * (-K75 * c_q4_m_q5_m_q6 + K84 * c_q4_m_q5 + K75 * c_q4_m_q5_p_q6
-                - K75 * c_q4_p_q5_m_q6 - K84 * c_q4_p_q5 + K75 * c_q4_p_q5_p_q6
-                + K46 * c_q2_m_q4_m_q5_m_q6 - K27 * c_q2_m_q4_m_q5
-                - K46 * c_q2_m_q4_m_q5_p_q6 + K46 * c_q2_m_q4_p_q5_m_q6
-                + K27 * c_q2_m_q4_p_q5 - K46 * c_q2_m_q4_p_q5_p_q6
-                - K46 * c_q2_p_q4_m_q5_m_q6 + K27 * c_q2_p_q4_m_q5
-                + K46 * c_q2_p_q4_m_q5_p_q6 - K46 * c_q2_p_q4_p_q5_m_q6
-                - K27 * c_q2_p_q4_p_q5 + K46 * c_q2_p_q4_p_q5_p_q6
-                + K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K103 * c_q2_p_q3_m_q4_m_q5_m_q6 + K98 * s_q2_p_q3_m_q4_m_q5_m_q6
-                - K40 * c_q2_p_q3_m_q4_m_q5 - K41 * s_q2_p_q3_m_q4_m_q5
-                - K97 * c_q2_p_q3_m_q4_m_q5_p_q6 - K98 * s_q2_p_q3_m_q4_m_q5_p_q6
-                - K14 * c_q2_p_q3_m_q4_m_q5_p_2q6 + K13 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - K14 * c_q2_p_q3_m_q4_p_q5_m_2q6 - K13 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                - K103 * c_q2_p_q3_m_q4_p_q5_m_q6 + K98 * s_q2_p_q3_m_q4_p_q5_m_q6
-                + K40 * c_q2_p_q3_m_q4_p_q5 + K41 * s_q2_p_q3_m_q4_p_q5
-                - K97 * c_q2_p_q3_m_q4_p_q5_p_q6 - K98 * s_q2_p_q3_m_q4_p_q5_p_q6
-                + K14 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K16 * c_q2_p_q3_m_q5_m_2q6 - K15 * s_q2_p_q3_m_q5_m_2q6
-                + K16 * c_q2_p_q3_m_q5_p_2q6 - K15 * s_q2_p_q3_m_q5_p_2q6
-                - K16 * c_q2_p_q3_p_q5_m_2q6 - K15 * s_q2_p_q3_p_q5_m_2q6
-                + K16 * c_q2_p_q3_p_q5_p_2q6 - K15 * s_q2_p_q3_p_q5_p_2q6
-                + K14 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K13 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K97 * c_q2_p_q3_p_q4_m_q5_m_q6 - K98 * s_q2_p_q3_p_q4_m_q5_m_q6
-                + K40 * c_q2_p_q3_p_q4_m_q5 + K41 * s_q2_p_q3_p_q4_m_q5
-                - K103 * c_q2_p_q3_p_q4_m_q5_p_q6 + K98 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K14 * c_q2_p_q3_p_q4_m_q5_p_2q6 + K13 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                - K14 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K13 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K97 * c_q2_p_q3_p_q4_p_q5_m_q6 - K98 * s_q2_p_q3_p_q4_p_q5_m_q6
-                - K40 * c_q2_p_q3_p_q4_p_q5 - K41 * s_q2_p_q3_p_q4_p_q5
-                - K103 * c_q2_p_q3_p_q4_p_q5_p_q6 + K98 * s_q2_p_q3_p_q4_p_q5_p_q6
-                + K14 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_p_q4_p_q5_p_2q6)
+            * (-K91 * c_q4_m_q5_m_q6 + K100 * c_q4_m_q5 + K91 * c_q4_m_q5_p_q6
+                - K91 * c_q4_p_q5_m_q6 - K100 * c_q4_p_q5 + K91 * c_q4_p_q5_p_q6
+                + K62 * c_q2_m_q4_m_q5_m_q6 - K43 * c_q2_m_q4_m_q5
+                - K62 * c_q2_m_q4_m_q5_p_q6 + K62 * c_q2_m_q4_p_q5_m_q6
+                + K43 * c_q2_m_q4_p_q5 - K62 * c_q2_m_q4_p_q5_p_q6
+                - K62 * c_q2_p_q4_m_q5_m_q6 + K43 * c_q2_p_q4_m_q5
+                + K62 * c_q2_p_q4_m_q5_p_q6 - K62 * c_q2_p_q4_p_q5_m_q6
+                - K43 * c_q2_p_q4_p_q5 + K62 * c_q2_p_q4_p_q5_p_q6
+                + K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                - K119 * c_q2_p_q3_m_q4_m_q5_m_q6 + K114 * s_q2_p_q3_m_q4_m_q5_m_q6
+                - K56 * c_q2_p_q3_m_q4_m_q5 - K57 * s_q2_p_q3_m_q4_m_q5
+                - K113 * c_q2_p_q3_m_q4_m_q5_p_q6 - K114 * s_q2_p_q3_m_q4_m_q5_p_q6
+                - K30 * c_q2_p_q3_m_q4_m_q5_p_2q6 + K29 * s_q2_p_q3_m_q4_m_q5_p_2q6
+                - K30 * c_q2_p_q3_m_q4_p_q5_m_2q6 - K29 * s_q2_p_q3_m_q4_p_q5_m_2q6
+                - K119 * c_q2_p_q3_m_q4_p_q5_m_q6 + K114 * s_q2_p_q3_m_q4_p_q5_m_q6
+                + K56 * c_q2_p_q3_m_q4_p_q5 + K57 * s_q2_p_q3_m_q4_p_q5
+                - K113 * c_q2_p_q3_m_q4_p_q5_p_q6 - K114 * s_q2_p_q3_m_q4_p_q5_p_q6
+                + K30 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                - K32 * c_q2_p_q3_m_q5_m_2q6 - K31 * s_q2_p_q3_m_q5_m_2q6
+                + K32 * c_q2_p_q3_m_q5_p_2q6 - K31 * s_q2_p_q3_m_q5_p_2q6
+                - K32 * c_q2_p_q3_p_q5_m_2q6 - K31 * s_q2_p_q3_p_q5_m_2q6
+                + K32 * c_q2_p_q3_p_q5_p_2q6 - K31 * s_q2_p_q3_p_q5_p_2q6
+                + K30 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K29 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                - K113 * c_q2_p_q3_p_q4_m_q5_m_q6 - K114 * s_q2_p_q3_p_q4_m_q5_m_q6
+                + K56 * c_q2_p_q3_p_q4_m_q5 + K57 * s_q2_p_q3_p_q4_m_q5
+                - K119 * c_q2_p_q3_p_q4_m_q5_p_q6 + K114 * s_q2_p_q3_p_q4_m_q5_p_q6
+                - K30 * c_q2_p_q3_p_q4_m_q5_p_2q6 + K29 * s_q2_p_q3_p_q4_m_q5_p_2q6
+                - K30 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K29 * s_q2_p_q3_p_q4_p_q5_m_2q6
+                - K113 * c_q2_p_q3_p_q4_p_q5_m_q6 - K114 * s_q2_p_q3_p_q4_p_q5_m_q6
+                - K56 * c_q2_p_q3_p_q4_p_q5 - K57 * s_q2_p_q3_p_q4_p_q5
+                - K119 * c_q2_p_q3_p_q4_p_q5_p_q6 + K114 * s_q2_p_q3_p_q4_p_q5_p_q6
+                + K30 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_p_q4_p_q5_p_2q6)
         + qd4
-            * (K75 * c_q4_m_q5_m_q6 - K84 * c_q4_m_q5 - K75 * c_q4_m_q5_p_q6
-                - K75 * c_q4_p_q5_m_q6 - K84 * c_q4_p_q5 + K75 * c_q4_p_q5_p_q6
-                + K46 * c_q2_m_q4_m_q5_m_q6 - K27 * c_q2_m_q4_m_q5
-                - K46 * c_q2_m_q4_m_q5_p_q6 - K46 * c_q2_m_q4_p_q5_m_q6
-                - K27 * c_q2_m_q4_p_q5 + K46 * c_q2_m_q4_p_q5_p_q6
-                + K46 * c_q2_p_q4_m_q5_m_q6 - K27 * c_q2_p_q4_m_q5
-                - K46 * c_q2_p_q4_m_q5_p_q6 - K46 * c_q2_p_q4_p_q5_m_q6
-                - K27 * c_q2_p_q4_p_q5 + K46 * c_q2_p_q4_p_q5_p_q6
-                - K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K35 * c_q2_p_q3_m_q4_m_2q5 + K34 * s_q2_p_q3_m_q4_m_2q5
-                - K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K100 * c_q2_p_q3_m_q4_m_q5_m_q6 + K98 * s_q2_p_q3_m_q4_m_q5_m_q6
-                - K40 * c_q2_p_q3_m_q4_m_q5 - K41 * s_q2_p_q3_m_q4_m_q5
-                - K100 * c_q2_p_q3_m_q4_m_q5_p_q6 - K98 * s_q2_p_q3_m_q4_m_q5_p_q6
-                + K14 * c_q2_p_q3_m_q4_m_2q6 + K13 * s_q2_p_q3_m_q4_m_2q6
-                + K67 * c_q2_p_q3_m_q4 + K14 * c_q2_p_q3_m_q4_p_2q6
-                - K13 * s_q2_p_q3_m_q4_p_2q6 - K100 * c_q2_p_q3_m_q4_p_q5_m_q6
-                - K98 * s_q2_p_q3_m_q4_p_q5_m_q6 - K40 * c_q2_p_q3_m_q4_p_q5
-                - K41 * s_q2_p_q3_m_q4_p_q5 + K100 * c_q2_p_q3_m_q4_p_q5_p_q6
-                + K98 * s_q2_p_q3_m_q4_p_q5_p_q6 - K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K35 * c_q2_p_q3_m_q4_p_2q5
-                - K34 * s_q2_p_q3_m_q4_p_2q5 - K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K14 * c_q2_p_q3_m_2q5_m_2q6
-                + K13 * s_q2_p_q3_m_2q5_m_2q6 - K23 * c_q2_p_q3_m_2q5
-                - K22 * s_q2_p_q3_m_2q5 + K14 * c_q2_p_q3_m_2q5_p_2q6
-                - K13 * s_q2_p_q3_m_2q5_p_2q6 - K14 * c_q2_p_q3_p_2q5_m_2q6
-                - K13 * s_q2_p_q3_p_2q5_m_2q6 + K23 * c_q2_p_q3_p_2q5
-                - K22 * s_q2_p_q3_p_2q5 - K14 * c_q2_p_q3_p_2q5_p_2q6
-                + K13 * s_q2_p_q3_p_2q5_p_2q6 - K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K35 * c_q2_p_q3_p_q4_m_2q5
-                + K34 * s_q2_p_q3_p_q4_m_2q5 - K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K100 * c_q2_p_q3_p_q4_m_q5_m_q6
-                + K98 * s_q2_p_q3_p_q4_m_q5_m_q6 - K40 * c_q2_p_q3_p_q4_m_q5
-                - K41 * s_q2_p_q3_p_q4_m_q5 - K100 * c_q2_p_q3_p_q4_m_q5_p_q6
-                - K98 * s_q2_p_q3_p_q4_m_q5_p_q6 + K14 * c_q2_p_q3_p_q4_m_2q6
-                + K13 * s_q2_p_q3_p_q4_m_2q6 + K67 * c_q2_p_q3_p_q4
-                + K14 * c_q2_p_q3_p_q4_p_2q6 - K13 * s_q2_p_q3_p_q4_p_2q6
-                - K100 * c_q2_p_q3_p_q4_p_q5_m_q6 - K98 * s_q2_p_q3_p_q4_p_q5_m_q6
-                - K40 * c_q2_p_q3_p_q4_p_q5 - K41 * s_q2_p_q3_p_q4_p_q5
-                + K100 * c_q2_p_q3_p_q4_p_q5_p_q6 + K98 * s_q2_p_q3_p_q4_p_q5_p_q6
-                - K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K35 * c_q2_p_q3_p_q4_p_2q5 - K34 * s_q2_p_q3_p_q4_p_2q5
-                - K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
+            * (K91 * c_q4_m_q5_m_q6 - K100 * c_q4_m_q5 - K91 * c_q4_m_q5_p_q6
+                - K91 * c_q4_p_q5_m_q6 - K100 * c_q4_p_q5 + K91 * c_q4_p_q5_p_q6
+                + K62 * c_q2_m_q4_m_q5_m_q6 - K43 * c_q2_m_q4_m_q5
+                - K62 * c_q2_m_q4_m_q5_p_q6 - K62 * c_q2_m_q4_p_q5_m_q6
+                - K43 * c_q2_m_q4_p_q5 + K62 * c_q2_m_q4_p_q5_p_q6
+                + K62 * c_q2_p_q4_m_q5_m_q6 - K43 * c_q2_p_q4_m_q5
+                - K62 * c_q2_p_q4_m_q5_p_q6 - K62 * c_q2_p_q4_p_q5_m_q6
+                - K43 * c_q2_p_q4_p_q5 + K62 * c_q2_p_q4_p_q5_p_q6
+                - K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K51 * c_q2_p_q3_m_q4_m_2q5 + K50 * s_q2_p_q3_m_q4_m_2q5
+                - K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                + K116 * c_q2_p_q3_m_q4_m_q5_m_q6 + K114 * s_q2_p_q3_m_q4_m_q5_m_q6
+                - K56 * c_q2_p_q3_m_q4_m_q5 - K57 * s_q2_p_q3_m_q4_m_q5
+                - K116 * c_q2_p_q3_m_q4_m_q5_p_q6 - K114 * s_q2_p_q3_m_q4_m_q5_p_q6
+                + K30 * c_q2_p_q3_m_q4_m_2q6 + K29 * s_q2_p_q3_m_q4_m_2q6
+                + K83 * c_q2_p_q3_m_q4 + K30 * c_q2_p_q3_m_q4_p_2q6
+                - K29 * s_q2_p_q3_m_q4_p_2q6 - K116 * c_q2_p_q3_m_q4_p_q5_m_q6
+                - K114 * s_q2_p_q3_m_q4_p_q5_m_q6 - K56 * c_q2_p_q3_m_q4_p_q5
+                - K57 * s_q2_p_q3_m_q4_p_q5 + K116 * c_q2_p_q3_m_q4_p_q5_p_q6
+                + K114 * s_q2_p_q3_m_q4_p_q5_p_q6 - K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K51 * c_q2_p_q3_m_q4_p_2q5
+                - K50 * s_q2_p_q3_m_q4_p_2q5 - K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K30 * c_q2_p_q3_m_2q5_m_2q6
+                + K29 * s_q2_p_q3_m_2q5_m_2q6 - K39 * c_q2_p_q3_m_2q5
+                - K38 * s_q2_p_q3_m_2q5 + K30 * c_q2_p_q3_m_2q5_p_2q6
+                - K29 * s_q2_p_q3_m_2q5_p_2q6 - K30 * c_q2_p_q3_p_2q5_m_2q6
+                - K29 * s_q2_p_q3_p_2q5_m_2q6 + K39 * c_q2_p_q3_p_2q5
+                - K38 * s_q2_p_q3_p_2q5 - K30 * c_q2_p_q3_p_2q5_p_2q6
+                + K29 * s_q2_p_q3_p_2q5_p_2q6 - K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K51 * c_q2_p_q3_p_q4_m_2q5
+                + K50 * s_q2_p_q3_p_q4_m_2q5 - K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K116 * c_q2_p_q3_p_q4_m_q5_m_q6
+                + K114 * s_q2_p_q3_p_q4_m_q5_m_q6 - K56 * c_q2_p_q3_p_q4_m_q5
+                - K57 * s_q2_p_q3_p_q4_m_q5 - K116 * c_q2_p_q3_p_q4_m_q5_p_q6
+                - K114 * s_q2_p_q3_p_q4_m_q5_p_q6 + K30 * c_q2_p_q3_p_q4_m_2q6
+                + K29 * s_q2_p_q3_p_q4_m_2q6 + K83 * c_q2_p_q3_p_q4
+                + K30 * c_q2_p_q3_p_q4_p_2q6 - K29 * s_q2_p_q3_p_q4_p_2q6
+                - K116 * c_q2_p_q3_p_q4_p_q5_m_q6 - K114 * s_q2_p_q3_p_q4_p_q5_m_q6
+                - K56 * c_q2_p_q3_p_q4_p_q5 - K57 * s_q2_p_q3_p_q4_p_q5
+                + K116 * c_q2_p_q3_p_q4_p_q5_p_q6 + K114 * s_q2_p_q3_p_q4_p_q5_p_q6
+                - K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K51 * c_q2_p_q3_p_q4_p_2q5 - K50 * s_q2_p_q3_p_q4_p_2q5
+                - K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd3
-            * (-K68 * c_q2_p_q3_m_2q4_m_2q5 - K69 * s_q2_p_q3_m_2q4_m_2q5
-                + K50 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K49 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K50 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K49 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K50 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K49 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K50 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K49 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K68 * c_q2_p_q3_m_2q4_p_2q5 - K69 * s_q2_p_q3_m_2q4_p_2q5
-                - K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K35 * c_q2_p_q3_m_q4_m_2q5 + K34 * s_q2_p_q3_m_q4_m_2q5
-                - K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K66 * c_q2_p_q3_m_q4_m_q5_m_q6 + K66 * c_q2_p_q3_m_q4_m_q5_p_q6
-                + K14 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K13 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - K14 * c_q2_p_q3_m_q4_m_2q6 - K13 * s_q2_p_q3_m_q4_m_2q6
-                - K67 * c_q2_p_q3_m_q4 - K14 * c_q2_p_q3_m_q4_p_2q6
-                + K13 * s_q2_p_q3_m_q4_p_2q6 - K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K66 * c_q2_p_q3_m_q4_p_q5_m_q6
-                - K66 * c_q2_p_q3_m_q4_p_q5_p_q6 + K14 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - K13 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K35 * c_q2_p_q3_m_q4_p_2q5
-                - K34 * s_q2_p_q3_m_q4_p_2q5 - K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K14 * c_q2_p_q3_m_q5_m_2q6
-                + K13 * s_q2_p_q3_m_q5_m_2q6 - K14 * c_q2_p_q3_m_q5_p_2q6
-                + K13 * s_q2_p_q3_m_q5_p_2q6 - K14 * c_q2_p_q3_p_q5_m_2q6
-                - K13 * s_q2_p_q3_p_q5_m_2q6 + K14 * c_q2_p_q3_p_q5_p_2q6
-                - K13 * s_q2_p_q3_p_q5_p_2q6 + K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K35 * c_q2_p_q3_p_q4_m_2q5
-                - K34 * s_q2_p_q3_p_q4_m_2q5 + K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K14 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - K13 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K66 * c_q2_p_q3_p_q4_m_q5_m_q6
-                + K66 * c_q2_p_q3_p_q4_m_q5_p_q6 + K14 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K13 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K14 * c_q2_p_q3_p_q4_m_2q6
-                + K13 * s_q2_p_q3_p_q4_m_2q6 + K67 * c_q2_p_q3_p_q4
-                + K14 * c_q2_p_q3_p_q4_p_2q6 - K13 * s_q2_p_q3_p_q4_p_2q6
-                - K14 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K13 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K66 * c_q2_p_q3_p_q4_p_q5_m_q6 - K66 * c_q2_p_q3_p_q4_p_q5_p_q6
-                + K14 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K35 * c_q2_p_q3_p_q4_p_2q5 + K34 * s_q2_p_q3_p_q4_p_2q5
-                + K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K68 * c_q2_p_q3_p_2q4_m_2q5 + K69 * s_q2_p_q3_p_2q4_m_2q5
-                + K50 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K49 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K50 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K49 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K50 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K49 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K50 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K49 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K68 * c_q2_p_q3_p_2q4_p_2q5 + K69 * s_q2_p_q3_p_2q4_p_2q5)
+            * (-K84 * c_q2_p_q3_m_2q4_m_2q5 - K85 * s_q2_p_q3_m_2q4_m_2q5
+                + K66 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K65 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K66 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K65 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K66 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K65 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K66 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K65 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K84 * c_q2_p_q3_m_2q4_p_2q5 - K85 * s_q2_p_q3_m_2q4_p_2q5
+                - K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K51 * c_q2_p_q3_m_q4_m_2q5 + K50 * s_q2_p_q3_m_q4_m_2q5
+                - K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K82 * c_q2_p_q3_m_q4_m_q5_m_q6 + K82 * c_q2_p_q3_m_q4_m_q5_p_q6
+                + K30 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K29 * s_q2_p_q3_m_q4_m_q5_p_2q6
+                - K30 * c_q2_p_q3_m_q4_m_2q6 - K29 * s_q2_p_q3_m_q4_m_2q6
+                - K83 * c_q2_p_q3_m_q4 - K30 * c_q2_p_q3_m_q4_p_2q6
+                + K29 * s_q2_p_q3_m_q4_p_2q6 - K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K82 * c_q2_p_q3_m_q4_p_q5_m_q6
+                - K82 * c_q2_p_q3_m_q4_p_q5_p_q6 + K30 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                - K29 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K51 * c_q2_p_q3_m_q4_p_2q5
+                - K50 * s_q2_p_q3_m_q4_p_2q5 - K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K30 * c_q2_p_q3_m_q5_m_2q6
+                + K29 * s_q2_p_q3_m_q5_m_2q6 - K30 * c_q2_p_q3_m_q5_p_2q6
+                + K29 * s_q2_p_q3_m_q5_p_2q6 - K30 * c_q2_p_q3_p_q5_m_2q6
+                - K29 * s_q2_p_q3_p_q5_m_2q6 + K30 * c_q2_p_q3_p_q5_p_2q6
+                - K29 * s_q2_p_q3_p_q5_p_2q6 + K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K51 * c_q2_p_q3_p_q4_m_2q5
+                - K50 * s_q2_p_q3_p_q4_m_2q5 + K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K30 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                - K29 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K82 * c_q2_p_q3_p_q4_m_q5_m_q6
+                + K82 * c_q2_p_q3_p_q4_m_q5_p_q6 + K30 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K29 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K30 * c_q2_p_q3_p_q4_m_2q6
+                + K29 * s_q2_p_q3_p_q4_m_2q6 + K83 * c_q2_p_q3_p_q4
+                + K30 * c_q2_p_q3_p_q4_p_2q6 - K29 * s_q2_p_q3_p_q4_p_2q6
+                - K30 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K29 * s_q2_p_q3_p_q4_p_q5_m_2q6
+                - K82 * c_q2_p_q3_p_q4_p_q5_m_q6 - K82 * c_q2_p_q3_p_q4_p_q5_p_q6
+                + K30 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K51 * c_q2_p_q3_p_q4_p_2q5 + K50 * s_q2_p_q3_p_q4_p_2q5
+                + K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K84 * c_q2_p_q3_p_2q4_m_2q5 + K85 * s_q2_p_q3_p_2q4_m_2q5
+                + K66 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K65 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K66 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K65 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K66 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K65 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K66 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K65 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K84 * c_q2_p_q3_p_2q4_p_2q5 + K85 * s_q2_p_q3_p_2q4_p_2q5)
         + qd2
-            * (-K68 * c_q2_p_q3_m_2q4_m_2q5 - K69 * s_q2_p_q3_m_2q4_m_2q5
-                + K50 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K49 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K50 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K49 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K50 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K49 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K50 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K49 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K68 * c_q2_p_q3_m_2q4_p_2q5 - K69 * s_q2_p_q3_m_2q4_p_2q5
-                - K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K35 * c_q2_p_q3_m_q4_m_2q5 + K34 * s_q2_p_q3_m_q4_m_2q5
-                - K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K66 * c_q2_p_q3_m_q4_m_q5_m_q6 + K66 * c_q2_p_q3_m_q4_m_q5_p_q6
-                + K14 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K13 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - K14 * c_q2_p_q3_m_q4_m_2q6 - K13 * s_q2_p_q3_m_q4_m_2q6
-                - K67 * c_q2_p_q3_m_q4 - K14 * c_q2_p_q3_m_q4_p_2q6
-                + K13 * s_q2_p_q3_m_q4_p_2q6 - K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K66 * c_q2_p_q3_m_q4_p_q5_m_q6
-                - K66 * c_q2_p_q3_m_q4_p_q5_p_q6 + K14 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - K13 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K35 * c_q2_p_q3_m_q4_p_2q5
-                - K34 * s_q2_p_q3_m_q4_p_2q5 - K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K14 * c_q2_p_q3_m_q5_m_2q6
-                + K13 * s_q2_p_q3_m_q5_m_2q6 - K14 * c_q2_p_q3_m_q5_p_2q6
-                + K13 * s_q2_p_q3_m_q5_p_2q6 - K14 * c_q2_p_q3_p_q5_m_2q6
-                - K13 * s_q2_p_q3_p_q5_m_2q6 + K14 * c_q2_p_q3_p_q5_p_2q6
-                - K13 * s_q2_p_q3_p_q5_p_2q6 + K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K35 * c_q2_p_q3_p_q4_m_2q5
-                - K34 * s_q2_p_q3_p_q4_m_2q5 + K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K14 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - K13 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K66 * c_q2_p_q3_p_q4_m_q5_m_q6
-                + K66 * c_q2_p_q3_p_q4_m_q5_p_q6 + K14 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K13 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K14 * c_q2_p_q3_p_q4_m_2q6
-                + K13 * s_q2_p_q3_p_q4_m_2q6 + K67 * c_q2_p_q3_p_q4
-                + K14 * c_q2_p_q3_p_q4_p_2q6 - K13 * s_q2_p_q3_p_q4_p_2q6
-                - K14 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K13 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K66 * c_q2_p_q3_p_q4_p_q5_m_q6 - K66 * c_q2_p_q3_p_q4_p_q5_p_q6
-                + K14 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K35 * c_q2_p_q3_p_q4_p_2q5 + K34 * s_q2_p_q3_p_q4_p_2q5
-                + K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K68 * c_q2_p_q3_p_2q4_m_2q5 + K69 * s_q2_p_q3_p_2q4_m_2q5
-                + K50 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K49 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K50 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K49 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K50 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K49 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K50 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K49 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K68 * c_q2_p_q3_p_2q4_p_2q5 + K69 * s_q2_p_q3_p_2q4_p_2q5)
+            * (-K84 * c_q2_p_q3_m_2q4_m_2q5 - K85 * s_q2_p_q3_m_2q4_m_2q5
+                + K66 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K65 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K66 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K65 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K66 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K65 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K66 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K65 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K84 * c_q2_p_q3_m_2q4_p_2q5 - K85 * s_q2_p_q3_m_2q4_p_2q5
+                - K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K51 * c_q2_p_q3_m_q4_m_2q5 + K50 * s_q2_p_q3_m_q4_m_2q5
+                - K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K82 * c_q2_p_q3_m_q4_m_q5_m_q6 + K82 * c_q2_p_q3_m_q4_m_q5_p_q6
+                + K30 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K29 * s_q2_p_q3_m_q4_m_q5_p_2q6
+                - K30 * c_q2_p_q3_m_q4_m_2q6 - K29 * s_q2_p_q3_m_q4_m_2q6
+                - K83 * c_q2_p_q3_m_q4 - K30 * c_q2_p_q3_m_q4_p_2q6
+                + K29 * s_q2_p_q3_m_q4_p_2q6 - K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K82 * c_q2_p_q3_m_q4_p_q5_m_q6
+                - K82 * c_q2_p_q3_m_q4_p_q5_p_q6 + K30 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                - K29 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K51 * c_q2_p_q3_m_q4_p_2q5
+                - K50 * s_q2_p_q3_m_q4_p_2q5 - K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K30 * c_q2_p_q3_m_q5_m_2q6
+                + K29 * s_q2_p_q3_m_q5_m_2q6 - K30 * c_q2_p_q3_m_q5_p_2q6
+                + K29 * s_q2_p_q3_m_q5_p_2q6 - K30 * c_q2_p_q3_p_q5_m_2q6
+                - K29 * s_q2_p_q3_p_q5_m_2q6 + K30 * c_q2_p_q3_p_q5_p_2q6
+                - K29 * s_q2_p_q3_p_q5_p_2q6 + K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K51 * c_q2_p_q3_p_q4_m_2q5
+                - K50 * s_q2_p_q3_p_q4_m_2q5 + K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K30 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                - K29 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K82 * c_q2_p_q3_p_q4_m_q5_m_q6
+                + K82 * c_q2_p_q3_p_q4_m_q5_p_q6 + K30 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K29 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K30 * c_q2_p_q3_p_q4_m_2q6
+                + K29 * s_q2_p_q3_p_q4_m_2q6 + K83 * c_q2_p_q3_p_q4
+                + K30 * c_q2_p_q3_p_q4_p_2q6 - K29 * s_q2_p_q3_p_q4_p_2q6
+                - K30 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K29 * s_q2_p_q3_p_q4_p_q5_m_2q6
+                - K82 * c_q2_p_q3_p_q4_p_q5_m_q6 - K82 * c_q2_p_q3_p_q4_p_q5_p_q6
+                + K30 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K51 * c_q2_p_q3_p_q4_p_2q5 + K50 * s_q2_p_q3_p_q4_p_2q5
+                + K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K84 * c_q2_p_q3_p_2q4_m_2q5 + K85 * s_q2_p_q3_p_2q4_m_2q5
+                + K66 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K65 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K66 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K65 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K66 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K65 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K66 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K65 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K84 * c_q2_p_q3_p_2q4_p_2q5 + K85 * s_q2_p_q3_p_2q4_p_2q5)
         + qd1
-            * (K24 * s5 + K34 * c_2q5 + K35 * s_2q5 - K98 * c_q4_m_q5_m_q6
-                + K41 * c_q4_m_q5 + K98 * c_q4_m_q5_p_q6 + K98 * c_q4_p_q5_m_q6
-                + K41 * c_q4_p_q5 - K98 * c_q4_p_q5_p_q6 - K69 * c_2q4_m_2q5
-                + K68 * s_2q4_m_2q5 - K69 * c_2q4_p_2q5 - K68 * s_2q4_p_2q5
-                + K73 * s_q3_m_q4_m_q5 + K73 * s_q3_m_q4_p_q5 - K27 * s_q3_m_q5
-                + K27 * s_q3_p_q5 + K73 * s_q3_p_q4_m_q5 + K73 * s_q3_p_q4_p_q5
-                - K102 * s_q2_p_q3_m_q4_m_q5_m_q6 + K74 * s_q2_p_q3_m_q4_m_q5
-                + K102 * s_q2_p_q3_m_q4_m_q5_p_q6 + K102 * s_q2_p_q3_m_q4_p_q5_m_q6
-                + K74 * s_q2_p_q3_m_q4_p_q5 - K102 * s_q2_p_q3_m_q4_p_q5_p_q6
-                - K84 * s_q2_p_q3_m_q5 + K84 * s_q2_p_q3_p_q5
-                - K102 * s_q2_p_q3_p_q4_m_q5_m_q6 + K74 * s_q2_p_q3_p_q4_m_q5
-                + K102 * s_q2_p_q3_p_q4_m_q5_p_q6 + K102 * s_q2_p_q3_p_q4_p_q5_m_q6
-                + K74 * s_q2_p_q3_p_q4_p_q5 - K102 * s_q2_p_q3_p_q4_p_q5_p_q6
-                + K73 * s_2q2_p_q3_m_q4_m_q5 + K73 * s_2q2_p_q3_m_q4_p_q5
-                - K27 * s_2q2_p_q3_m_q5 + K27 * s_2q2_p_q3_p_q5
-                + K73 * s_2q2_p_q3_p_q4_m_q5 + K73 * s_2q2_p_q3_p_q4_p_q5
-                + K34 * c_2q2_p_2q3_m_q4_m_2q5 - K35 * s_2q2_p_2q3_m_q4_m_2q5
-                - K82 * c_2q2_p_2q3_m_q4_m_q5 + K83 * s_2q2_p_2q3_m_q4_m_q5
-                - K82 * c_2q2_p_2q3_m_q4_p_q5 + K83 * s_2q2_p_2q3_m_q4_p_q5
-                - K34 * c_2q2_p_2q3_m_q4_p_2q5 - K35 * s_2q2_p_2q3_m_q4_p_2q5
-                - K85 * c_2q2_p_2q3_m_2q5 + K86 * s_2q2_p_2q3_m_2q5
-                + K41 * c_2q2_p_2q3_m_q5 - K40 * s_2q2_p_2q3_m_q5
-                - K41 * c_2q2_p_2q3_p_q5 + K40 * s_2q2_p_2q3_p_q5
-                - K85 * c_2q2_p_2q3_p_2q5 - K86 * s_2q2_p_2q3_p_2q5
-                + K34 * c_2q2_p_2q3_p_q4_m_2q5 - K35 * s_2q2_p_2q3_p_q4_m_2q5
-                - K82 * c_2q2_p_2q3_p_q4_m_q5 + K83 * s_2q2_p_2q3_p_q4_m_q5
-                - K82 * c_2q2_p_2q3_p_q4_p_q5 + K83 * s_2q2_p_2q3_p_q4_p_q5
-                - K34 * c_2q2_p_2q3_p_q4_p_2q5 - K35 * s_2q2_p_2q3_p_q4_p_2q5);
+            * (K40 * s5 + K50 * c_2q5 + K51 * s_2q5 - K114 * c_q4_m_q5_m_q6
+                + K57 * c_q4_m_q5 + K114 * c_q4_m_q5_p_q6 + K114 * c_q4_p_q5_m_q6
+                + K57 * c_q4_p_q5 - K114 * c_q4_p_q5_p_q6 - K85 * c_2q4_m_2q5
+                + K84 * s_2q4_m_2q5 - K85 * c_2q4_p_2q5 - K84 * s_2q4_p_2q5
+                + K89 * s_q3_m_q4_m_q5 + K89 * s_q3_m_q4_p_q5 - K43 * s_q3_m_q5
+                + K43 * s_q3_p_q5 + K89 * s_q3_p_q4_m_q5 + K89 * s_q3_p_q4_p_q5
+                - K118 * s_q2_p_q3_m_q4_m_q5_m_q6 + K90 * s_q2_p_q3_m_q4_m_q5
+                + K118 * s_q2_p_q3_m_q4_m_q5_p_q6 + K118 * s_q2_p_q3_m_q4_p_q5_m_q6
+                + K90 * s_q2_p_q3_m_q4_p_q5 - K118 * s_q2_p_q3_m_q4_p_q5_p_q6
+                - K100 * s_q2_p_q3_m_q5 + K100 * s_q2_p_q3_p_q5
+                - K118 * s_q2_p_q3_p_q4_m_q5_m_q6 + K90 * s_q2_p_q3_p_q4_m_q5
+                + K118 * s_q2_p_q3_p_q4_m_q5_p_q6 + K118 * s_q2_p_q3_p_q4_p_q5_m_q6
+                + K90 * s_q2_p_q3_p_q4_p_q5 - K118 * s_q2_p_q3_p_q4_p_q5_p_q6
+                + K89 * s_2q2_p_q3_m_q4_m_q5 + K89 * s_2q2_p_q3_m_q4_p_q5
+                - K43 * s_2q2_p_q3_m_q5 + K43 * s_2q2_p_q3_p_q5
+                + K89 * s_2q2_p_q3_p_q4_m_q5 + K89 * s_2q2_p_q3_p_q4_p_q5
+                + K50 * c_2q2_p_2q3_m_q4_m_2q5 - K51 * s_2q2_p_2q3_m_q4_m_2q5
+                - K98 * c_2q2_p_2q3_m_q4_m_q5 + K99 * s_2q2_p_2q3_m_q4_m_q5
+                - K98 * c_2q2_p_2q3_m_q4_p_q5 + K99 * s_2q2_p_2q3_m_q4_p_q5
+                - K50 * c_2q2_p_2q3_m_q4_p_2q5 - K51 * s_2q2_p_2q3_m_q4_p_2q5
+                - K101 * c_2q2_p_2q3_m_2q5 + K102 * s_2q2_p_2q3_m_2q5
+                + K57 * c_2q2_p_2q3_m_q5 - K56 * s_2q2_p_2q3_m_q5
+                - K57 * c_2q2_p_2q3_p_q5 + K56 * s_2q2_p_2q3_p_q5
+                - K101 * c_2q2_p_2q3_p_2q5 - K102 * s_2q2_p_2q3_p_2q5
+                + K50 * c_2q2_p_2q3_p_q4_m_2q5 - K51 * s_2q2_p_2q3_p_q4_m_2q5
+                - K98 * c_2q2_p_2q3_p_q4_m_q5 + K99 * s_2q2_p_2q3_p_q4_m_q5
+                - K98 * c_2q2_p_2q3_p_q4_p_q5 + K99 * s_2q2_p_2q3_p_q4_p_q5
+                - K50 * c_2q2_p_2q3_p_q4_p_2q5 - K51 * s_2q2_p_2q3_p_q4_p_2q5);
     let h25 = qd6
-        * (K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + K55 * c_q2_p_q3_m_q4_m_q5 + K14 * c_q2_p_q3_m_q4_m_q5_p_2q6
-            - K13 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K16 * c_q2_p_q3_m_q4_m_2q6
-            + K15 * s_q2_p_q3_m_q4_m_2q6 - K16 * c_q2_p_q3_m_q4_p_2q6
-            + K15 * s_q2_p_q3_m_q4_p_2q6 + K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K55 * c_q2_p_q3_m_q4_p_q5
-            + K14 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            - K16 * c_q2_p_q3_m_q5_m_2q6 - K15 * s_q2_p_q3_m_q5_m_2q6
-            - K17 * c_q2_p_q3_m_q5 - K16 * c_q2_p_q3_m_q5_p_2q6
-            + K15 * s_q2_p_q3_m_q5_p_2q6 + K16 * c_q2_p_q3_p_q5_m_2q6
-            + K15 * s_q2_p_q3_p_q5_m_2q6 + K17 * c_q2_p_q3_p_q5
-            + K16 * c_q2_p_q3_p_q5_p_2q6 - K15 * s_q2_p_q3_p_q5_p_2q6
-            + K14 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K13 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            + K55 * c_q2_p_q3_p_q4_m_q5 + K14 * c_q2_p_q3_p_q4_m_q5_p_2q6
-            - K13 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K16 * c_q2_p_q3_p_q4_m_2q6
-            - K15 * s_q2_p_q3_p_q4_m_2q6 + K16 * c_q2_p_q3_p_q4_p_2q6
-            - K15 * s_q2_p_q3_p_q4_p_2q6 + K14 * c_q2_p_q3_p_q4_p_q5_m_2q6
-            + K13 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K55 * c_q2_p_q3_p_q4_p_q5
-            + K14 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_p_q4_p_q5_p_2q6)
+        * (K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+            + K71 * c_q2_p_q3_m_q4_m_q5 + K30 * c_q2_p_q3_m_q4_m_q5_p_2q6
+            - K29 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K32 * c_q2_p_q3_m_q4_m_2q6
+            + K31 * s_q2_p_q3_m_q4_m_2q6 - K32 * c_q2_p_q3_m_q4_p_2q6
+            + K31 * s_q2_p_q3_m_q4_p_2q6 + K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+            + K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K71 * c_q2_p_q3_m_q4_p_q5
+            + K30 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_m_q4_p_q5_p_2q6
+            - K32 * c_q2_p_q3_m_q5_m_2q6 - K31 * s_q2_p_q3_m_q5_m_2q6
+            - K33 * c_q2_p_q3_m_q5 - K32 * c_q2_p_q3_m_q5_p_2q6
+            + K31 * s_q2_p_q3_m_q5_p_2q6 + K32 * c_q2_p_q3_p_q5_m_2q6
+            + K31 * s_q2_p_q3_p_q5_m_2q6 + K33 * c_q2_p_q3_p_q5
+            + K32 * c_q2_p_q3_p_q5_p_2q6 - K31 * s_q2_p_q3_p_q5_p_2q6
+            + K30 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K29 * s_q2_p_q3_p_q4_m_q5_m_2q6
+            + K71 * c_q2_p_q3_p_q4_m_q5 + K30 * c_q2_p_q3_p_q4_m_q5_p_2q6
+            - K29 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K32 * c_q2_p_q3_p_q4_m_2q6
+            - K31 * s_q2_p_q3_p_q4_m_2q6 + K32 * c_q2_p_q3_p_q4_p_2q6
+            - K31 * s_q2_p_q3_p_q4_p_2q6 + K30 * c_q2_p_q3_p_q4_p_q5_m_2q6
+            + K29 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K71 * c_q2_p_q3_p_q4_p_q5
+            + K30 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_p_q4_p_q5_p_2q6)
         + qd4
-            * (K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K35 * c_q2_p_q3_m_q4_m_2q5 - K34 * s_q2_p_q3_m_q4_m_2q5
-                + K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K14 * c_q2_p_q3_m_q4_m_q5_p_2q6 + K13 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                + K14 * c_q2_p_q3_m_q4_m_2q6 + K13 * s_q2_p_q3_m_q4_m_2q6
-                + K67 * c_q2_p_q3_m_q4 + K14 * c_q2_p_q3_m_q4_p_2q6
-                - K13 * s_q2_p_q3_m_q4_p_2q6 + K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K14 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                + K13 * s_q2_p_q3_m_q4_p_q5_p_2q6 + K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - K35 * c_q2_p_q3_m_q4_p_2q5
-                + K34 * s_q2_p_q3_m_q4_p_2q5 + K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                - K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K14 * c_q2_p_q3_m_2q5_m_2q6
-                - K13 * s_q2_p_q3_m_2q5_m_2q6 + K23 * c_q2_p_q3_m_2q5
-                + K22 * s_q2_p_q3_m_2q5 - K14 * c_q2_p_q3_m_2q5_p_2q6
-                + K13 * s_q2_p_q3_m_2q5_p_2q6 + K14 * c_q2_p_q3_p_2q5_m_2q6
-                + K13 * s_q2_p_q3_p_2q5_m_2q6 - K23 * c_q2_p_q3_p_2q5
-                + K22 * s_q2_p_q3_p_2q5 + K14 * c_q2_p_q3_p_2q5_p_2q6
-                - K13 * s_q2_p_q3_p_2q5_p_2q6 + K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K35 * c_q2_p_q3_p_q4_m_2q5
-                - K34 * s_q2_p_q3_p_q4_m_2q5 + K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K14 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - K13 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K14 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K13 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K14 * c_q2_p_q3_p_q4_m_2q6
-                + K13 * s_q2_p_q3_p_q4_m_2q6 + K67 * c_q2_p_q3_p_q4
-                + K14 * c_q2_p_q3_p_q4_p_2q6 - K13 * s_q2_p_q3_p_q4_p_2q6
-                - K14 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K13 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + K14 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K35 * c_q2_p_q3_p_q4_p_2q5 + K34 * s_q2_p_q3_p_q4_p_2q5
-                + K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
+            * (K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                - K51 * c_q2_p_q3_m_q4_m_2q5 - K50 * s_q2_p_q3_m_q4_m_2q5
+                + K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                + K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                - K30 * c_q2_p_q3_m_q4_m_q5_p_2q6 + K29 * s_q2_p_q3_m_q4_m_q5_p_2q6
+                + K30 * c_q2_p_q3_m_q4_m_2q6 + K29 * s_q2_p_q3_m_q4_m_2q6
+                + K83 * c_q2_p_q3_m_q4 + K30 * c_q2_p_q3_m_q4_p_2q6
+                - K29 * s_q2_p_q3_m_q4_p_2q6 + K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                + K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K30 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                + K29 * s_q2_p_q3_m_q4_p_q5_p_2q6 + K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                + K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - K51 * c_q2_p_q3_m_q4_p_2q5
+                + K50 * s_q2_p_q3_m_q4_p_2q5 + K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                - K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K30 * c_q2_p_q3_m_2q5_m_2q6
+                - K29 * s_q2_p_q3_m_2q5_m_2q6 + K39 * c_q2_p_q3_m_2q5
+                + K38 * s_q2_p_q3_m_2q5 - K30 * c_q2_p_q3_m_2q5_p_2q6
+                + K29 * s_q2_p_q3_m_2q5_p_2q6 + K30 * c_q2_p_q3_p_2q5_m_2q6
+                + K29 * s_q2_p_q3_p_2q5_m_2q6 - K39 * c_q2_p_q3_p_2q5
+                + K38 * s_q2_p_q3_p_2q5 + K30 * c_q2_p_q3_p_2q5_p_2q6
+                - K29 * s_q2_p_q3_p_2q5_p_2q6 + K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K51 * c_q2_p_q3_p_q4_m_2q5
+                - K50 * s_q2_p_q3_p_q4_m_2q5 + K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K30 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                - K29 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K30 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K29 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K30 * c_q2_p_q3_p_q4_m_2q6
+                + K29 * s_q2_p_q3_p_q4_m_2q6 + K83 * c_q2_p_q3_p_q4
+                + K30 * c_q2_p_q3_p_q4_p_2q6 - K29 * s_q2_p_q3_p_q4_p_2q6
+                - K30 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K29 * s_q2_p_q3_p_q4_p_q5_m_2q6
+                + K30 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K51 * c_q2_p_q3_p_q4_p_2q5 + K50 * s_q2_p_q3_p_q4_p_2q5
+                + K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                - K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd3
-            * (K68 * c_q2_p_q3_m_2q4_m_2q5 + K69 * s_q2_p_q3_m_2q4_m_2q5
-                - K50 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K49 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + K50 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K49 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K50 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K49 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                - K50 * c_q2_p_q3_m_2q4_p_q5_p_2q6 + K49 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                - K68 * c_q2_p_q3_m_2q4_p_2q5 + K69 * s_q2_p_q3_m_2q4_p_2q5
-                + K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K35 * c_q2_p_q3_m_q4_m_2q5 - K34 * s_q2_p_q3_m_q4_m_2q5
-                + K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K40 * c_q2_p_q3_m_q4_m_q5 + K41 * s_q2_p_q3_m_q4_m_q5
-                - K14 * c_q2_p_q3_m_q4_m_2q6 - K13 * s_q2_p_q3_m_q4_m_2q6
-                - K67 * c_q2_p_q3_m_q4 - K14 * c_q2_p_q3_m_q4_p_2q6
-                + K13 * s_q2_p_q3_m_q4_p_2q6 + K40 * c_q2_p_q3_m_q4_p_q5
-                + K41 * s_q2_p_q3_m_q4_p_q5 + K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - K35 * c_q2_p_q3_m_q4_p_2q5
-                + K34 * s_q2_p_q3_m_q4_p_2q5 + K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                - K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K14 * c_q2_p_q3_m_q5_m_2q6
-                + K13 * s_q2_p_q3_m_q5_m_2q6 - K14 * c_q2_p_q3_m_q5_p_2q6
-                + K13 * s_q2_p_q3_m_q5_p_2q6 - K14 * c_q2_p_q3_p_q5_m_2q6
-                - K13 * s_q2_p_q3_p_q5_m_2q6 + K14 * c_q2_p_q3_p_q5_p_2q6
-                - K13 * s_q2_p_q3_p_q5_p_2q6 - K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K35 * c_q2_p_q3_p_q4_m_2q5
-                + K34 * s_q2_p_q3_p_q4_m_2q5 - K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K40 * c_q2_p_q3_p_q4_m_q5
-                - K41 * s_q2_p_q3_p_q4_m_q5 + K14 * c_q2_p_q3_p_q4_m_2q6
-                + K13 * s_q2_p_q3_p_q4_m_2q6 + K67 * c_q2_p_q3_p_q4
-                + K14 * c_q2_p_q3_p_q4_p_2q6 - K13 * s_q2_p_q3_p_q4_p_2q6
-                - K40 * c_q2_p_q3_p_q4_p_q5 - K41 * s_q2_p_q3_p_q4_p_q5
-                - K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K35 * c_q2_p_q3_p_q4_p_2q5 - K34 * s_q2_p_q3_p_q4_p_2q5
-                - K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K68 * c_q2_p_q3_p_2q4_m_2q5 - K69 * s_q2_p_q3_p_2q4_m_2q5
-                - K50 * c_q2_p_q3_p_2q4_m_q5_m_2q6 - K49 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                + K50 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K49 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                + K50 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K49 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                - K50 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K49 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + K68 * c_q2_p_q3_p_2q4_p_2q5 - K69 * s_q2_p_q3_p_2q4_p_2q5)
+            * (K84 * c_q2_p_q3_m_2q4_m_2q5 + K85 * s_q2_p_q3_m_2q4_m_2q5
+                - K66 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K65 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                + K66 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K65 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                + K66 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K65 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                - K66 * c_q2_p_q3_m_2q4_p_q5_p_2q6 + K65 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                - K84 * c_q2_p_q3_m_2q4_p_2q5 + K85 * s_q2_p_q3_m_2q4_p_2q5
+                + K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                - K51 * c_q2_p_q3_m_q4_m_2q5 - K50 * s_q2_p_q3_m_q4_m_2q5
+                + K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                + K56 * c_q2_p_q3_m_q4_m_q5 + K57 * s_q2_p_q3_m_q4_m_q5
+                - K30 * c_q2_p_q3_m_q4_m_2q6 - K29 * s_q2_p_q3_m_q4_m_2q6
+                - K83 * c_q2_p_q3_m_q4 - K30 * c_q2_p_q3_m_q4_p_2q6
+                + K29 * s_q2_p_q3_m_q4_p_2q6 + K56 * c_q2_p_q3_m_q4_p_q5
+                + K57 * s_q2_p_q3_m_q4_p_q5 + K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                + K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - K51 * c_q2_p_q3_m_q4_p_2q5
+                + K50 * s_q2_p_q3_m_q4_p_2q5 + K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                - K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K30 * c_q2_p_q3_m_q5_m_2q6
+                + K29 * s_q2_p_q3_m_q5_m_2q6 - K30 * c_q2_p_q3_m_q5_p_2q6
+                + K29 * s_q2_p_q3_m_q5_p_2q6 - K30 * c_q2_p_q3_p_q5_m_2q6
+                - K29 * s_q2_p_q3_p_q5_m_2q6 + K30 * c_q2_p_q3_p_q5_p_2q6
+                - K29 * s_q2_p_q3_p_q5_p_2q6 - K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K51 * c_q2_p_q3_p_q4_m_2q5
+                + K50 * s_q2_p_q3_p_q4_m_2q5 - K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K56 * c_q2_p_q3_p_q4_m_q5
+                - K57 * s_q2_p_q3_p_q4_m_q5 + K30 * c_q2_p_q3_p_q4_m_2q6
+                + K29 * s_q2_p_q3_p_q4_m_2q6 + K83 * c_q2_p_q3_p_q4
+                + K30 * c_q2_p_q3_p_q4_p_2q6 - K29 * s_q2_p_q3_p_q4_p_2q6
+                - K56 * c_q2_p_q3_p_q4_p_q5 - K57 * s_q2_p_q3_p_q4_p_q5
+                - K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K51 * c_q2_p_q3_p_q4_p_2q5 - K50 * s_q2_p_q3_p_q4_p_2q5
+                - K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                - K84 * c_q2_p_q3_p_2q4_m_2q5 - K85 * s_q2_p_q3_p_2q4_m_2q5
+                - K66 * c_q2_p_q3_p_2q4_m_q5_m_2q6 - K65 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                + K66 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K65 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                + K66 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K65 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                - K66 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K65 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                + K84 * c_q2_p_q3_p_2q4_p_2q5 - K85 * s_q2_p_q3_p_2q4_p_2q5)
         + qd2
-            * (K27 * c_q2_m_q4_m_q5 + K27 * c_q2_m_q4_p_q5 - K27 * c_q2_p_q4_m_q5
-                - K27 * c_q2_p_q4_p_q5 + K68 * c_q2_p_q3_m_2q4_m_2q5
-                + K69 * s_q2_p_q3_m_2q4_m_2q5 - K50 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K49 * s_q2_p_q3_m_2q4_m_q5_m_2q6 + K50 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K49 * s_q2_p_q3_m_2q4_m_q5_p_2q6 + K50 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K49 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K50 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K49 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K68 * c_q2_p_q3_m_2q4_p_2q5
-                + K69 * s_q2_p_q3_m_2q4_p_2q5 + K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - K35 * c_q2_p_q3_m_q4_m_2q5
-                - K34 * s_q2_p_q3_m_q4_m_2q5 + K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + K40 * c_q2_p_q3_m_q4_m_q5
-                + K41 * s_q2_p_q3_m_q4_m_q5 - K14 * c_q2_p_q3_m_q4_m_2q6
-                - K13 * s_q2_p_q3_m_q4_m_2q6 - K67 * c_q2_p_q3_m_q4
-                - K14 * c_q2_p_q3_m_q4_p_2q6 + K13 * s_q2_p_q3_m_q4_p_2q6
-                + K40 * c_q2_p_q3_m_q4_p_q5 + K41 * s_q2_p_q3_m_q4_p_q5
-                + K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K35 * c_q2_p_q3_m_q4_p_2q5 + K34 * s_q2_p_q3_m_q4_p_2q5
-                + K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K14 * c_q2_p_q3_m_q5_m_2q6 + K13 * s_q2_p_q3_m_q5_m_2q6
-                - K14 * c_q2_p_q3_m_q5_p_2q6 + K13 * s_q2_p_q3_m_q5_p_2q6
-                - K14 * c_q2_p_q3_p_q5_m_2q6 - K13 * s_q2_p_q3_p_q5_m_2q6
-                + K14 * c_q2_p_q3_p_q5_p_2q6 - K13 * s_q2_p_q3_p_q5_p_2q6
-                - K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K35 * c_q2_p_q3_p_q4_m_2q5 + K34 * s_q2_p_q3_p_q4_m_2q5
-                - K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K40 * c_q2_p_q3_p_q4_m_q5 - K41 * s_q2_p_q3_p_q4_m_q5
-                + K14 * c_q2_p_q3_p_q4_m_2q6 + K13 * s_q2_p_q3_p_q4_m_2q6
-                + K67 * c_q2_p_q3_p_q4 + K14 * c_q2_p_q3_p_q4_p_2q6
-                - K13 * s_q2_p_q3_p_q4_p_2q6 - K40 * c_q2_p_q3_p_q4_p_q5
-                - K41 * s_q2_p_q3_p_q4_p_q5 - K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K35 * c_q2_p_q3_p_q4_p_2q5
-                - K34 * s_q2_p_q3_p_q4_p_2q5 - K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - K68 * c_q2_p_q3_p_2q4_m_2q5
-                - K69 * s_q2_p_q3_p_2q4_m_2q5 - K50 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K49 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K50 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K49 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K50 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K49 * s_q2_p_q3_p_2q4_p_q5_m_2q6 - K50 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                + K49 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + K68 * c_q2_p_q3_p_2q4_p_2q5
-                - K69 * s_q2_p_q3_p_2q4_p_2q5)
+            * (K43 * c_q2_m_q4_m_q5 + K43 * c_q2_m_q4_p_q5 - K43 * c_q2_p_q4_m_q5
+                - K43 * c_q2_p_q4_p_q5 + K84 * c_q2_p_q3_m_2q4_m_2q5
+                + K85 * s_q2_p_q3_m_2q4_m_2q5 - K66 * c_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K65 * s_q2_p_q3_m_2q4_m_q5_m_2q6 + K66 * c_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K65 * s_q2_p_q3_m_2q4_m_q5_p_2q6 + K66 * c_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K65 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K66 * c_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K65 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K84 * c_q2_p_q3_m_2q4_p_2q5
+                + K85 * s_q2_p_q3_m_2q4_p_2q5 + K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - K51 * c_q2_p_q3_m_q4_m_2q5
+                - K50 * s_q2_p_q3_m_q4_m_2q5 + K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + K56 * c_q2_p_q3_m_q4_m_q5
+                + K57 * s_q2_p_q3_m_q4_m_q5 - K30 * c_q2_p_q3_m_q4_m_2q6
+                - K29 * s_q2_p_q3_m_q4_m_2q6 - K83 * c_q2_p_q3_m_q4
+                - K30 * c_q2_p_q3_m_q4_p_2q6 + K29 * s_q2_p_q3_m_q4_p_2q6
+                + K56 * c_q2_p_q3_m_q4_p_q5 + K57 * s_q2_p_q3_m_q4_p_q5
+                + K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K51 * c_q2_p_q3_m_q4_p_2q5 + K50 * s_q2_p_q3_m_q4_p_2q5
+                + K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K30 * c_q2_p_q3_m_q5_m_2q6 + K29 * s_q2_p_q3_m_q5_m_2q6
+                - K30 * c_q2_p_q3_m_q5_p_2q6 + K29 * s_q2_p_q3_m_q5_p_2q6
+                - K30 * c_q2_p_q3_p_q5_m_2q6 - K29 * s_q2_p_q3_p_q5_m_2q6
+                + K30 * c_q2_p_q3_p_q5_p_2q6 - K29 * s_q2_p_q3_p_q5_p_2q6
+                - K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K51 * c_q2_p_q3_p_q4_m_2q5 + K50 * s_q2_p_q3_p_q4_m_2q5
+                - K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K56 * c_q2_p_q3_p_q4_m_q5 - K57 * s_q2_p_q3_p_q4_m_q5
+                + K30 * c_q2_p_q3_p_q4_m_2q6 + K29 * s_q2_p_q3_p_q4_m_2q6
+                + K83 * c_q2_p_q3_p_q4 + K30 * c_q2_p_q3_p_q4_p_2q6
+                - K29 * s_q2_p_q3_p_q4_p_2q6 - K56 * c_q2_p_q3_p_q4_p_q5
+                - K57 * s_q2_p_q3_p_q4_p_q5 - K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K51 * c_q2_p_q3_p_q4_p_2q5
+                - K50 * s_q2_p_q3_p_q4_p_2q5 - K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - K84 * c_q2_p_q3_p_2q4_m_2q5
+                - K85 * s_q2_p_q3_p_2q4_m_2q5 - K66 * c_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K65 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K66 * c_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K65 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K66 * c_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K65 * s_q2_p_q3_p_2q4_p_q5_m_2q6 - K66 * c_q2_p_q3_p_2q4_p_q5_p_2q6
+                + K65 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + K84 * c_q2_p_q3_p_2q4_p_2q5
+                - K85 * s_q2_p_q3_p_2q4_p_2q5)
         + qd1
-            * (-K24 * s5 - K34 * c_2q5 - K35 * s_2q5 + K69 * c_2q4_m_2q5
-                - K68 * s_2q4_m_2q5 + K69 * c_2q4_p_2q5 + K68 * s_2q4_p_2q5
-                - K73 * s_q3_m_q4_m_q5 - K73 * s_q3_m_q4_p_q5 + K27 * s_q3_m_q5
-                - K27 * s_q3_p_q5 - K73 * s_q3_p_q4_m_q5 - K73 * s_q3_p_q4_p_q5
-                - K74 * s_q2_p_q3_m_q4_m_q5 - K74 * s_q2_p_q3_m_q4_p_q5
-                + K84 * s_q2_p_q3_m_q5 - K84 * s_q2_p_q3_p_q5
-                - K74 * s_q2_p_q3_p_q4_m_q5 - K74 * s_q2_p_q3_p_q4_p_q5
-                - K73 * s_2q2_p_q3_m_q4_m_q5 - K73 * s_2q2_p_q3_m_q4_p_q5
-                + K27 * s_2q2_p_q3_m_q5 - K27 * s_2q2_p_q3_p_q5
-                - K73 * s_2q2_p_q3_p_q4_m_q5 - K73 * s_2q2_p_q3_p_q4_p_q5
-                - K34 * c_2q2_p_2q3_m_q4_m_2q5 + K35 * s_2q2_p_2q3_m_q4_m_2q5
-                + K82 * c_2q2_p_2q3_m_q4_m_q5 - K83 * s_2q2_p_2q3_m_q4_m_q5
-                + K82 * c_2q2_p_2q3_m_q4_p_q5 - K83 * s_2q2_p_2q3_m_q4_p_q5
-                + K34 * c_2q2_p_2q3_m_q4_p_2q5 + K35 * s_2q2_p_2q3_m_q4_p_2q5
-                + K85 * c_2q2_p_2q3_m_2q5 - K86 * s_2q2_p_2q3_m_2q5
-                - K41 * c_2q2_p_2q3_m_q5 + K40 * s_2q2_p_2q3_m_q5
-                + K41 * c_2q2_p_2q3_p_q5 - K40 * s_2q2_p_2q3_p_q5
-                + K85 * c_2q2_p_2q3_p_2q5 + K86 * s_2q2_p_2q3_p_2q5
-                - K34 * c_2q2_p_2q3_p_q4_m_2q5 + K35 * s_2q2_p_2q3_p_q4_m_2q5
-                + K82 * c_2q2_p_2q3_p_q4_m_q5 - K83 * s_2q2_p_2q3_p_q4_m_q5
-                + K82 * c_2q2_p_2q3_p_q4_p_q5 - K83 * s_2q2_p_2q3_p_q4_p_q5
-                + K34 * c_2q2_p_2q3_p_q4_p_2q5 + K35 * s_2q2_p_2q3_p_q4_p_2q5);
+            * (-K40 * s5 - K50 * c_2q5 - K51 * s_2q5 + K85 * c_2q4_m_2q5
+                - K84 * s_2q4_m_2q5 + K85 * c_2q4_p_2q5 + K84 * s_2q4_p_2q5
+                - K89 * s_q3_m_q4_m_q5 - K89 * s_q3_m_q4_p_q5 + K43 * s_q3_m_q5
+                - K43 * s_q3_p_q5 - K89 * s_q3_p_q4_m_q5 - K89 * s_q3_p_q4_p_q5
+                - K90 * s_q2_p_q3_m_q4_m_q5 - K90 * s_q2_p_q3_m_q4_p_q5
+                + K100 * s_q2_p_q3_m_q5 - K100 * s_q2_p_q3_p_q5
+                - K90 * s_q2_p_q3_p_q4_m_q5 - K90 * s_q2_p_q3_p_q4_p_q5
+                - K89 * s_2q2_p_q3_m_q4_m_q5 - K89 * s_2q2_p_q3_m_q4_p_q5
+                + K43 * s_2q2_p_q3_m_q5 - K43 * s_2q2_p_q3_p_q5
+                - K89 * s_2q2_p_q3_p_q4_m_q5 - K89 * s_2q2_p_q3_p_q4_p_q5
+                - K50 * c_2q2_p_2q3_m_q4_m_2q5 + K51 * s_2q2_p_2q3_m_q4_m_2q5
+                + K98 * c_2q2_p_2q3_m_q4_m_q5 - K99 * s_2q2_p_2q3_m_q4_m_q5
+                + K98 * c_2q2_p_2q3_m_q4_p_q5 - K99 * s_2q2_p_2q3_m_q4_p_q5
+                + K50 * c_2q2_p_2q3_m_q4_p_2q5 + K51 * s_2q2_p_2q3_m_q4_p_2q5
+                + K101 * c_2q2_p_2q3_m_2q5 - K102 * s_2q2_p_2q3_m_2q5
+                - K57 * c_2q2_p_2q3_m_q5 + K56 * s_2q2_p_2q3_m_q5
+                + K57 * c_2q2_p_2q3_p_q5 - K56 * s_2q2_p_2q3_p_q5
+                + K101 * c_2q2_p_2q3_p_2q5 + K102 * s_2q2_p_2q3_p_2q5
+                - K50 * c_2q2_p_2q3_p_q4_m_2q5 + K51 * s_2q2_p_2q3_p_q4_m_2q5
+                + K98 * c_2q2_p_2q3_p_q4_m_q5 - K99 * s_2q2_p_2q3_p_q4_m_q5
+                + K98 * c_2q2_p_2q3_p_q4_p_q5 - K99 * s_2q2_p_2q3_p_q4_p_q5
+                + K50 * c_2q2_p_2q3_p_q4_p_2q5 + K51 * s_2q2_p_2q3_p_q4_p_2q5);
     let h6 = qd6
-        * (-K75 * c_q4_m_q5_m_q6 + K75 * c_q4_m_q5_p_q6 + K96 * c_q4_m_q6
-            + K96 * c_q4_p_q6 - K75 * c_q4_p_q5_m_q6 + K75 * c_q4_p_q5_p_q6
-            + K46 * c_q2_m_q4_m_q5_m_q6 - K46 * c_q2_m_q4_m_q5_p_q6
-            + K21 * c_q2_m_q4_m_q6 + K21 * c_q2_m_q4_p_q6
-            + K46 * c_q2_m_q4_p_q5_m_q6 - K46 * c_q2_m_q4_p_q5_p_q6
-            - K46 * c_q2_p_q4_m_q5_m_q6 + K46 * c_q2_p_q4_m_q5_p_q6
-            + K21 * c_q2_p_q4_m_q6 + K21 * c_q2_p_q4_p_q6
-            - K46 * c_q2_p_q4_p_q5_m_q6 + K46 * c_q2_p_q4_p_q5_p_q6
-            + K97 * c_q2_p_q3_m_q4_m_q5_m_q6 + K98 * s_q2_p_q3_m_q4_m_q5_m_q6
-            + K103 * c_q2_p_q3_m_q4_m_q5_p_q6 - K98 * s_q2_p_q3_m_q4_m_q5_p_q6
-            + K18 * c_q2_p_q3_m_q4_m_q6 + K32 * s_q2_p_q3_m_q4_m_q6
-            - K43 * c_q2_p_q3_m_q4_p_q6 + K32 * s_q2_p_q3_m_q4_p_q6
-            + K97 * c_q2_p_q3_m_q4_p_q5_m_q6 + K98 * s_q2_p_q3_m_q4_p_q5_m_q6
-            + K103 * c_q2_p_q3_m_q4_p_q5_p_q6 - K98 * s_q2_p_q3_m_q4_p_q5_p_q6
-            - K57 * c_q2_p_q3_m_q5_m_q6 - K57 * c_q2_p_q3_m_q5_p_q6
-            + K57 * c_q2_p_q3_p_q5_m_q6 + K57 * c_q2_p_q3_p_q5_p_q6
-            + K103 * c_q2_p_q3_p_q4_m_q5_m_q6 - K98 * s_q2_p_q3_p_q4_m_q5_m_q6
-            + K97 * c_q2_p_q3_p_q4_m_q5_p_q6 + K98 * s_q2_p_q3_p_q4_m_q5_p_q6
-            - K43 * c_q2_p_q3_p_q4_m_q6 + K32 * s_q2_p_q3_p_q4_m_q6
-            + K18 * c_q2_p_q3_p_q4_p_q6 + K32 * s_q2_p_q3_p_q4_p_q6
-            + K103 * c_q2_p_q3_p_q4_p_q5_m_q6 - K98 * s_q2_p_q3_p_q4_p_q5_m_q6
-            + K97 * c_q2_p_q3_p_q4_p_q5_p_q6 + K98 * s_q2_p_q3_p_q4_p_q5_p_q6)
+        * (-K91 * c_q4_m_q5_m_q6 + K91 * c_q4_m_q5_p_q6 + K112 * c_q4_m_q6
+            + K112 * c_q4_p_q6 - K91 * c_q4_p_q5_m_q6 + K91 * c_q4_p_q5_p_q6
+            + K62 * c_q2_m_q4_m_q5_m_q6 - K62 * c_q2_m_q4_m_q5_p_q6
+            + K37 * c_q2_m_q4_m_q6 + K37 * c_q2_m_q4_p_q6
+            + K62 * c_q2_m_q4_p_q5_m_q6 - K62 * c_q2_m_q4_p_q5_p_q6
+            - K62 * c_q2_p_q4_m_q5_m_q6 + K62 * c_q2_p_q4_m_q5_p_q6
+            + K37 * c_q2_p_q4_m_q6 + K37 * c_q2_p_q4_p_q6
+            - K62 * c_q2_p_q4_p_q5_m_q6 + K62 * c_q2_p_q4_p_q5_p_q6
+            + K113 * c_q2_p_q3_m_q4_m_q5_m_q6 + K114 * s_q2_p_q3_m_q4_m_q5_m_q6
+            + K119 * c_q2_p_q3_m_q4_m_q5_p_q6 - K114 * s_q2_p_q3_m_q4_m_q5_p_q6
+            + K34 * c_q2_p_q3_m_q4_m_q6 + K48 * s_q2_p_q3_m_q4_m_q6
+            - K59 * c_q2_p_q3_m_q4_p_q6 + K48 * s_q2_p_q3_m_q4_p_q6
+            + K113 * c_q2_p_q3_m_q4_p_q5_m_q6 + K114 * s_q2_p_q3_m_q4_p_q5_m_q6
+            + K119 * c_q2_p_q3_m_q4_p_q5_p_q6 - K114 * s_q2_p_q3_m_q4_p_q5_p_q6
+            - K73 * c_q2_p_q3_m_q5_m_q6 - K73 * c_q2_p_q3_m_q5_p_q6
+            + K73 * c_q2_p_q3_p_q5_m_q6 + K73 * c_q2_p_q3_p_q5_p_q6
+            + K119 * c_q2_p_q3_p_q4_m_q5_m_q6 - K114 * s_q2_p_q3_p_q4_m_q5_m_q6
+            + K113 * c_q2_p_q3_p_q4_m_q5_p_q6 + K114 * s_q2_p_q3_p_q4_m_q5_p_q6
+            - K59 * c_q2_p_q3_p_q4_m_q6 + K48 * s_q2_p_q3_p_q4_m_q6
+            + K34 * c_q2_p_q3_p_q4_p_q6 + K48 * s_q2_p_q3_p_q4_p_q6
+            + K119 * c_q2_p_q3_p_q4_p_q5_m_q6 - K114 * s_q2_p_q3_p_q4_p_q5_m_q6
+            + K113 * c_q2_p_q3_p_q4_p_q5_p_q6 + K114 * s_q2_p_q3_p_q4_p_q5_p_q6)
         + qd5
-            * (-K75 * c_q4_m_q5_m_q6 - K75 * c_q4_m_q5_p_q6
-                + K75 * c_q4_p_q5_m_q6 + K75 * c_q4_p_q5_p_q6
-                + K46 * c_q2_m_q4_m_q5_m_q6 + K46 * c_q2_m_q4_m_q5_p_q6
-                - K46 * c_q2_m_q4_p_q5_m_q6 - K46 * c_q2_m_q4_p_q5_p_q6
-                - K46 * c_q2_p_q4_m_q5_m_q6 - K46 * c_q2_p_q4_m_q5_p_q6
-                + K46 * c_q2_p_q4_p_q5_m_q6 + K46 * c_q2_p_q4_p_q5_p_q6
-                + K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K100 * c_q2_p_q3_m_q4_m_q5_m_q6 + K98 * s_q2_p_q3_m_q4_m_q5_m_q6
-                - K55 * c_q2_p_q3_m_q4_m_q5 + K100 * c_q2_p_q3_m_q4_m_q5_p_q6
-                + K98 * s_q2_p_q3_m_q4_m_q5_p_q6 + K14 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - K13 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K16 * c_q2_p_q3_m_q4_m_2q6
-                + K15 * s_q2_p_q3_m_q4_m_2q6 - K16 * c_q2_p_q3_m_q4_p_2q6
-                + K15 * s_q2_p_q3_m_q4_p_2q6 + K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K100 * c_q2_p_q3_m_q4_p_q5_m_q6
-                - K98 * s_q2_p_q3_m_q4_p_q5_m_q6 - K55 * c_q2_p_q3_m_q4_p_q5
-                - K100 * c_q2_p_q3_m_q4_p_q5_p_q6 - K98 * s_q2_p_q3_m_q4_p_q5_p_q6
-                + K14 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K16 * c_q2_p_q3_m_q5_m_2q6 - K15 * s_q2_p_q3_m_q5_m_2q6
-                + K17 * c_q2_p_q3_m_q5 - K16 * c_q2_p_q3_m_q5_p_2q6
-                + K15 * s_q2_p_q3_m_q5_p_2q6 + K16 * c_q2_p_q3_p_q5_m_2q6
-                + K15 * s_q2_p_q3_p_q5_m_2q6 - K17 * c_q2_p_q3_p_q5
-                + K16 * c_q2_p_q3_p_q5_p_2q6 - K15 * s_q2_p_q3_p_q5_p_2q6
-                + K14 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K13 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K100 * c_q2_p_q3_p_q4_m_q5_m_q6 - K98 * s_q2_p_q3_p_q4_m_q5_m_q6
-                - K55 * c_q2_p_q3_p_q4_m_q5 - K100 * c_q2_p_q3_p_q4_m_q5_p_q6
-                - K98 * s_q2_p_q3_p_q4_m_q5_p_q6 + K14 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K13 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K16 * c_q2_p_q3_p_q4_m_2q6
-                - K15 * s_q2_p_q3_p_q4_m_2q6 + K16 * c_q2_p_q3_p_q4_p_2q6
-                - K15 * s_q2_p_q3_p_q4_p_2q6 + K14 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K13 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K100 * c_q2_p_q3_p_q4_p_q5_m_q6
-                + K98 * s_q2_p_q3_p_q4_p_q5_m_q6 - K55 * c_q2_p_q3_p_q4_p_q5
-                + K100 * c_q2_p_q3_p_q4_p_q5_p_q6 + K98 * s_q2_p_q3_p_q4_p_q5_p_q6
-                + K14 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_p_q4_p_q5_p_2q6)
+            * (-K91 * c_q4_m_q5_m_q6 - K91 * c_q4_m_q5_p_q6
+                + K91 * c_q4_p_q5_m_q6 + K91 * c_q4_p_q5_p_q6
+                + K62 * c_q2_m_q4_m_q5_m_q6 + K62 * c_q2_m_q4_m_q5_p_q6
+                - K62 * c_q2_m_q4_p_q5_m_q6 - K62 * c_q2_m_q4_p_q5_p_q6
+                - K62 * c_q2_p_q4_m_q5_m_q6 - K62 * c_q2_p_q4_m_q5_p_q6
+                + K62 * c_q2_p_q4_p_q5_m_q6 + K62 * c_q2_p_q4_p_q5_p_q6
+                + K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K116 * c_q2_p_q3_m_q4_m_q5_m_q6 + K114 * s_q2_p_q3_m_q4_m_q5_m_q6
+                - K71 * c_q2_p_q3_m_q4_m_q5 + K116 * c_q2_p_q3_m_q4_m_q5_p_q6
+                + K114 * s_q2_p_q3_m_q4_m_q5_p_q6 + K30 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                - K29 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K32 * c_q2_p_q3_m_q4_m_2q6
+                + K31 * s_q2_p_q3_m_q4_m_2q6 - K32 * c_q2_p_q3_m_q4_p_2q6
+                + K31 * s_q2_p_q3_m_q4_p_2q6 + K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                + K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K116 * c_q2_p_q3_m_q4_p_q5_m_q6
+                - K114 * s_q2_p_q3_m_q4_p_q5_m_q6 - K71 * c_q2_p_q3_m_q4_p_q5
+                - K116 * c_q2_p_q3_m_q4_p_q5_p_q6 - K114 * s_q2_p_q3_m_q4_p_q5_p_q6
+                + K30 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                - K32 * c_q2_p_q3_m_q5_m_2q6 - K31 * s_q2_p_q3_m_q5_m_2q6
+                + K33 * c_q2_p_q3_m_q5 - K32 * c_q2_p_q3_m_q5_p_2q6
+                + K31 * s_q2_p_q3_m_q5_p_2q6 + K32 * c_q2_p_q3_p_q5_m_2q6
+                + K31 * s_q2_p_q3_p_q5_m_2q6 - K33 * c_q2_p_q3_p_q5
+                + K32 * c_q2_p_q3_p_q5_p_2q6 - K31 * s_q2_p_q3_p_q5_p_2q6
+                + K30 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K29 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                - K116 * c_q2_p_q3_p_q4_m_q5_m_q6 - K114 * s_q2_p_q3_p_q4_m_q5_m_q6
+                - K71 * c_q2_p_q3_p_q4_m_q5 - K116 * c_q2_p_q3_p_q4_m_q5_p_q6
+                - K114 * s_q2_p_q3_p_q4_m_q5_p_q6 + K30 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K29 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K32 * c_q2_p_q3_p_q4_m_2q6
+                - K31 * s_q2_p_q3_p_q4_m_2q6 + K32 * c_q2_p_q3_p_q4_p_2q6
+                - K31 * s_q2_p_q3_p_q4_p_2q6 + K30 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                + K29 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K116 * c_q2_p_q3_p_q4_p_q5_m_q6
+                + K114 * s_q2_p_q3_p_q4_p_q5_m_q6 - K71 * c_q2_p_q3_p_q4_p_q5
+                + K116 * c_q2_p_q3_p_q4_p_q5_p_q6 + K114 * s_q2_p_q3_p_q4_p_q5_p_q6
+                + K30 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_p_q4_p_q5_p_2q6)
         + qd4
-            * (K75 * c_q4_m_q5_m_q6 + K75 * c_q4_m_q5_p_q6 - K96 * c_q4_m_q6
-                + K96 * c_q4_p_q6 + K75 * c_q4_p_q5_m_q6 + K75 * c_q4_p_q5_p_q6
-                + K46 * c_q2_m_q4_m_q5_m_q6 + K46 * c_q2_m_q4_m_q5_p_q6
-                + K21 * c_q2_m_q4_m_q6 - K21 * c_q2_m_q4_p_q6
-                + K46 * c_q2_m_q4_p_q5_m_q6 + K46 * c_q2_m_q4_p_q5_p_q6
-                + K46 * c_q2_p_q4_m_q5_m_q6 + K46 * c_q2_p_q4_m_q5_p_q6
-                - K21 * c_q2_p_q4_m_q6 + K21 * c_q2_p_q4_p_q6
-                + K46 * c_q2_p_q4_p_q5_m_q6 + K46 * c_q2_p_q4_p_q5_p_q6
-                - K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K97 * c_q2_p_q3_m_q4_m_q5_m_q6 + K98 * s_q2_p_q3_m_q4_m_q5_m_q6
-                - K55 * c_q2_p_q3_m_q4_m_q5 - K103 * c_q2_p_q3_m_q4_m_q5_p_q6
-                + K98 * s_q2_p_q3_m_q4_m_q5_p_q6 - K14 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K13 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K56 * c_q2_p_q3_m_q4_m_q6
-                + K32 * s_q2_p_q3_m_q4_m_q6 + K99 * c_q2_p_q3_m_q4_p_q6
-                - K32 * s_q2_p_q3_m_q4_p_q6 + K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K97 * c_q2_p_q3_m_q4_p_q5_m_q6
-                + K98 * s_q2_p_q3_m_q4_p_q5_m_q6 + K55 * c_q2_p_q3_m_q4_p_q5
-                - K103 * c_q2_p_q3_m_q4_p_q5_p_q6 + K98 * s_q2_p_q3_m_q4_p_q5_p_q6
-                + K14 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K14 * c_q2_p_q3_m_2q5_m_2q6 + K13 * s_q2_p_q3_m_2q5_m_2q6
-                - K14 * c_q2_p_q3_m_2q5_p_2q6 + K13 * s_q2_p_q3_m_2q5_p_2q6
-                - K16 * c_q2_p_q3_m_2q6 - K15 * s_q2_p_q3_m_2q6
-                + K16 * c_q2_p_q3_p_2q6 - K15 * s_q2_p_q3_p_2q6
-                + K14 * c_q2_p_q3_p_2q5_m_2q6 + K13 * s_q2_p_q3_p_2q5_m_2q6
-                - K14 * c_q2_p_q3_p_2q5_p_2q6 + K13 * s_q2_p_q3_p_2q5_p_2q6
-                - K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K14 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K13 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K103 * c_q2_p_q3_p_q4_m_q5_m_q6 + K98 * s_q2_p_q3_p_q4_m_q5_m_q6
-                + K55 * c_q2_p_q3_p_q4_m_q5 + K97 * c_q2_p_q3_p_q4_m_q5_p_q6
-                + K98 * s_q2_p_q3_p_q4_m_q5_p_q6 + K14 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K13 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K99 * c_q2_p_q3_p_q4_m_q6
-                - K32 * s_q2_p_q3_p_q4_m_q6 + K56 * c_q2_p_q3_p_q4_p_q6
-                + K32 * s_q2_p_q3_p_q4_p_q6 - K14 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K13 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K103 * c_q2_p_q3_p_q4_p_q5_m_q6
-                + K98 * s_q2_p_q3_p_q4_p_q5_m_q6 - K55 * c_q2_p_q3_p_q4_p_q5
-                + K97 * c_q2_p_q3_p_q4_p_q5_p_q6 + K98 * s_q2_p_q3_p_q4_p_q5_p_q6
-                - K14 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K13 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
+            * (K91 * c_q4_m_q5_m_q6 + K91 * c_q4_m_q5_p_q6 - K112 * c_q4_m_q6
+                + K112 * c_q4_p_q6 + K91 * c_q4_p_q5_m_q6 + K91 * c_q4_p_q5_p_q6
+                + K62 * c_q2_m_q4_m_q5_m_q6 + K62 * c_q2_m_q4_m_q5_p_q6
+                + K37 * c_q2_m_q4_m_q6 - K37 * c_q2_m_q4_p_q6
+                + K62 * c_q2_m_q4_p_q5_m_q6 + K62 * c_q2_m_q4_p_q5_p_q6
+                + K62 * c_q2_p_q4_m_q5_m_q6 + K62 * c_q2_p_q4_m_q5_p_q6
+                - K37 * c_q2_p_q4_m_q6 + K37 * c_q2_p_q4_p_q6
+                + K62 * c_q2_p_q4_p_q5_m_q6 + K62 * c_q2_p_q4_p_q5_p_q6
+                - K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K113 * c_q2_p_q3_m_q4_m_q5_m_q6 + K114 * s_q2_p_q3_m_q4_m_q5_m_q6
+                - K71 * c_q2_p_q3_m_q4_m_q5 - K119 * c_q2_p_q3_m_q4_m_q5_p_q6
+                + K114 * s_q2_p_q3_m_q4_m_q5_p_q6 - K30 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                + K29 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K72 * c_q2_p_q3_m_q4_m_q6
+                + K48 * s_q2_p_q3_m_q4_m_q6 + K115 * c_q2_p_q3_m_q4_p_q6
+                - K48 * s_q2_p_q3_m_q4_p_q6 + K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                + K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K113 * c_q2_p_q3_m_q4_p_q5_m_q6
+                + K114 * s_q2_p_q3_m_q4_p_q5_m_q6 + K71 * c_q2_p_q3_m_q4_p_q5
+                - K119 * c_q2_p_q3_m_q4_p_q5_p_q6 + K114 * s_q2_p_q3_m_q4_p_q5_p_q6
+                + K30 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                + K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K30 * c_q2_p_q3_m_2q5_m_2q6 + K29 * s_q2_p_q3_m_2q5_m_2q6
+                - K30 * c_q2_p_q3_m_2q5_p_2q6 + K29 * s_q2_p_q3_m_2q5_p_2q6
+                - K32 * c_q2_p_q3_m_2q6 - K31 * s_q2_p_q3_m_2q6
+                + K32 * c_q2_p_q3_p_2q6 - K31 * s_q2_p_q3_p_2q6
+                + K30 * c_q2_p_q3_p_2q5_m_2q6 + K29 * s_q2_p_q3_p_2q5_m_2q6
+                - K30 * c_q2_p_q3_p_2q5_p_2q6 + K29 * s_q2_p_q3_p_2q5_p_2q6
+                - K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K30 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K29 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                - K119 * c_q2_p_q3_p_q4_m_q5_m_q6 + K114 * s_q2_p_q3_p_q4_m_q5_m_q6
+                + K71 * c_q2_p_q3_p_q4_m_q5 + K113 * c_q2_p_q3_p_q4_m_q5_p_q6
+                + K114 * s_q2_p_q3_p_q4_m_q5_p_q6 + K30 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K29 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K115 * c_q2_p_q3_p_q4_m_q6
+                - K48 * s_q2_p_q3_p_q4_m_q6 + K72 * c_q2_p_q3_p_q4_p_q6
+                + K48 * s_q2_p_q3_p_q4_p_q6 - K30 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                - K29 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K119 * c_q2_p_q3_p_q4_p_q5_m_q6
+                + K114 * s_q2_p_q3_p_q4_p_q5_m_q6 - K71 * c_q2_p_q3_p_q4_p_q5
+                + K113 * c_q2_p_q3_p_q4_p_q5_p_q6 + K114 * s_q2_p_q3_p_q4_p_q5_p_q6
+                - K30 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K29 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd3
-            * (K51 * c_q2_p_q3_m_2q4_m_2q5_m_2q6 + K52 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                - K51 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + K52 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + K14 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K13 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + K14 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K13 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K53 * c_q2_p_q3_m_2q4_m_2q6 + K54 * s_q2_p_q3_m_2q4_m_2q6
-                - K53 * c_q2_p_q3_m_2q4_p_2q6 + K54 * s_q2_p_q3_m_2q4_p_2q6
-                + K14 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K13 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K14 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K13 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K51 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + K52 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - K51 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + K52 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K55 * c_q2_p_q3_m_q4_m_q5 - K14 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K13 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K66 * c_q2_p_q3_m_q4_m_q6
-                - K66 * c_q2_p_q3_m_q4_p_q6 + K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K55 * c_q2_p_q3_m_q4_p_q5
-                + K14 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K66 * c_q2_p_q3_m_q5_m_q6 - K17 * c_q2_p_q3_m_q5
-                - K66 * c_q2_p_q3_m_q5_p_q6 - K66 * c_q2_p_q3_p_q5_m_q6
-                - K17 * c_q2_p_q3_p_q5 + K66 * c_q2_p_q3_p_q5_p_q6
-                + K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K14 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K13 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + K55 * c_q2_p_q3_p_q4_m_q5 - K14 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K13 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K66 * c_q2_p_q3_p_q4_m_q6
-                + K66 * c_q2_p_q3_p_q4_p_q6 + K14 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K13 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * c_q2_p_q3_p_q4_p_q5
-                + K14 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K51 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - K52 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + K51 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - K52 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + K14 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K13 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                + K14 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K13 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K53 * c_q2_p_q3_p_2q4_m_2q6 - K54 * s_q2_p_q3_p_2q4_m_2q6
-                + K53 * c_q2_p_q3_p_2q4_p_2q6 - K54 * s_q2_p_q3_p_2q4_p_2q6
-                + K14 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K13 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K14 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K13 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K51 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - K52 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + K51 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                - K52 * s_q2_p_q3_p_2q4_p_2q5_p_2q6)
+            * (K67 * c_q2_p_q3_m_2q4_m_2q5_m_2q6 + K68 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
+                - K67 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
+                + K68 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
+                + K30 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K29 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                + K30 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K29 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                + K69 * c_q2_p_q3_m_2q4_m_2q6 + K70 * s_q2_p_q3_m_2q4_m_2q6
+                - K69 * c_q2_p_q3_m_2q4_p_2q6 + K70 * s_q2_p_q3_m_2q4_p_2q6
+                + K30 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K29 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K30 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K29 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K67 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
+                + K68 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
+                - K67 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
+                + K68 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
+                - K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K71 * c_q2_p_q3_m_q4_m_q5 - K30 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                + K29 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K82 * c_q2_p_q3_m_q4_m_q6
+                - K82 * c_q2_p_q3_m_q4_p_q6 + K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                + K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K71 * c_q2_p_q3_m_q4_p_q5
+                + K30 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                + K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K82 * c_q2_p_q3_m_q5_m_q6 - K33 * c_q2_p_q3_m_q5
+                - K82 * c_q2_p_q3_m_q5_p_q6 - K82 * c_q2_p_q3_p_q5_m_q6
+                - K33 * c_q2_p_q3_p_q5 + K82 * c_q2_p_q3_p_q5_p_q6
+                + K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K30 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K29 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                + K71 * c_q2_p_q3_p_q4_m_q5 - K30 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K29 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K82 * c_q2_p_q3_p_q4_m_q6
+                + K82 * c_q2_p_q3_p_q4_p_q6 + K30 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                + K29 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K71 * c_q2_p_q3_p_q4_p_q5
+                + K30 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                - K67 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
+                - K68 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
+                + K67 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
+                - K68 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
+                + K30 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K29 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                + K30 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K29 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K69 * c_q2_p_q3_p_2q4_m_2q6 - K70 * s_q2_p_q3_p_2q4_m_2q6
+                + K69 * c_q2_p_q3_p_2q4_p_2q6 - K70 * s_q2_p_q3_p_2q4_p_2q6
+                + K30 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K29 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K30 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K29 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K67 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
+                - K68 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
+                + K67 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
+                - K68 * s_q2_p_q3_p_2q4_p_2q5_p_2q6)
         + qd2
-            * (K51 * c_q2_p_q3_m_2q4_m_2q5_m_2q6 + K52 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                - K51 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + K52 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + K14 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K13 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + K14 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K13 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K53 * c_q2_p_q3_m_2q4_m_2q6 + K54 * s_q2_p_q3_m_2q4_m_2q6
-                - K53 * c_q2_p_q3_m_2q4_p_2q6 + K54 * s_q2_p_q3_m_2q4_p_2q6
-                + K14 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K13 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K14 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K13 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K51 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + K52 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - K51 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + K52 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K55 * c_q2_p_q3_m_q4_m_q5 - K14 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K13 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K66 * c_q2_p_q3_m_q4_m_q6
-                - K66 * c_q2_p_q3_m_q4_p_q6 + K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K55 * c_q2_p_q3_m_q4_p_q5
-                + K14 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K66 * c_q2_p_q3_m_q5_m_q6 - K17 * c_q2_p_q3_m_q5
-                - K66 * c_q2_p_q3_m_q5_p_q6 - K66 * c_q2_p_q3_p_q5_m_q6
-                - K17 * c_q2_p_q3_p_q5 + K66 * c_q2_p_q3_p_q5_p_q6
-                + K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K14 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K13 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + K55 * c_q2_p_q3_p_q4_m_q5 - K14 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K13 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K66 * c_q2_p_q3_p_q4_m_q6
-                + K66 * c_q2_p_q3_p_q4_p_q6 + K14 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K13 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * c_q2_p_q3_p_q4_p_q5
-                + K14 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K51 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - K52 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + K51 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - K52 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + K14 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K13 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                + K14 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K13 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K53 * c_q2_p_q3_p_2q4_m_2q6 - K54 * s_q2_p_q3_p_2q4_m_2q6
-                + K53 * c_q2_p_q3_p_2q4_p_2q6 - K54 * s_q2_p_q3_p_2q4_p_2q6
-                + K14 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K13 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K14 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K13 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K51 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - K52 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + K51 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                - K52 * s_q2_p_q3_p_2q4_p_2q5_p_2q6)
+            * (K67 * c_q2_p_q3_m_2q4_m_2q5_m_2q6 + K68 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
+                - K67 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
+                + K68 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
+                + K30 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K29 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                + K30 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K29 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                + K69 * c_q2_p_q3_m_2q4_m_2q6 + K70 * s_q2_p_q3_m_2q4_m_2q6
+                - K69 * c_q2_p_q3_m_2q4_p_2q6 + K70 * s_q2_p_q3_m_2q4_p_2q6
+                + K30 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K29 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K30 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K29 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K67 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
+                + K68 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
+                - K67 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
+                + K68 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
+                - K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K71 * c_q2_p_q3_m_q4_m_q5 - K30 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                + K29 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K82 * c_q2_p_q3_m_q4_m_q6
+                - K82 * c_q2_p_q3_m_q4_p_q6 + K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                + K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K71 * c_q2_p_q3_m_q4_p_q5
+                + K30 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                + K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K82 * c_q2_p_q3_m_q5_m_q6 - K33 * c_q2_p_q3_m_q5
+                - K82 * c_q2_p_q3_m_q5_p_q6 - K82 * c_q2_p_q3_p_q5_m_q6
+                - K33 * c_q2_p_q3_p_q5 + K82 * c_q2_p_q3_p_q5_p_q6
+                + K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K30 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K29 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                + K71 * c_q2_p_q3_p_q4_m_q5 - K30 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K29 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K82 * c_q2_p_q3_p_q4_m_q6
+                + K82 * c_q2_p_q3_p_q4_p_q6 + K30 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                + K29 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K71 * c_q2_p_q3_p_q4_p_q5
+                + K30 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                - K67 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
+                - K68 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
+                + K67 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
+                - K68 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
+                + K30 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K29 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                + K30 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K29 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K69 * c_q2_p_q3_p_2q4_m_2q6 - K70 * s_q2_p_q3_p_2q4_m_2q6
+                + K69 * c_q2_p_q3_p_2q4_p_2q6 - K70 * s_q2_p_q3_p_2q4_p_2q6
+                + K30 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K29 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K30 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K29 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K67 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
+                - K68 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
+                + K67 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
+                - K68 * s_q2_p_q3_p_2q4_p_2q5_p_2q6)
         + qd1
-            * (K13 * c_2q6 + K14 * s_2q6 - K25 * s_q5_m_q6 - K25 * s_q5_p_q6
-                - K49 * c_2q5_m_2q6 + K50 * s_2q5_m_2q6 - K49 * c_2q5_p_2q6
-                - K50 * s_2q5_p_2q6 - K98 * c_q4_m_q5_m_q6 - K98 * c_q4_m_q5_p_q6
-                + K32 * c_q4_m_q6 - K32 * c_q4_p_q6 - K98 * c_q4_p_q5_m_q6
-                - K98 * c_q4_p_q5_p_q6 + K52 * c_2q4_m_2q5_m_2q6
-                - K51 * s_2q4_m_2q5_m_2q6 + K52 * c_2q4_m_2q5_p_2q6
-                + K51 * s_2q4_m_2q5_p_2q6 - K13 * c_2q4_m_q5_m_2q6
-                + K14 * s_2q4_m_q5_m_2q6 + K13 * c_2q4_m_q5_p_2q6
-                + K14 * s_2q4_m_q5_p_2q6 + K54 * c_2q4_m_2q6 - K53 * s_2q4_m_2q6
-                + K54 * c_2q4_p_2q6 + K53 * s_2q4_p_2q6 - K13 * c_2q4_p_q5_m_2q6
-                + K14 * s_2q4_p_q5_m_2q6 + K13 * c_2q4_p_q5_p_2q6
-                + K14 * s_2q4_p_q5_p_2q6 + K52 * c_2q4_p_2q5_m_2q6
-                - K51 * s_2q4_p_2q5_m_2q6 + K52 * c_2q4_p_2q5_p_2q6
-                + K51 * s_2q4_p_2q5_p_2q6 - K102 * s_q2_p_q3_m_q4_m_q5_m_q6
-                - K102 * s_q2_p_q3_m_q4_m_q5_p_q6 - K75 * s_q2_p_q3_m_q4_m_q6
-                + K75 * s_q2_p_q3_m_q4_p_q6 - K102 * s_q2_p_q3_m_q4_p_q5_m_q6
-                - K102 * s_q2_p_q3_m_q4_p_q5_p_q6 + K75 * s_q2_p_q3_m_q5_m_q6
-                + K75 * s_q2_p_q3_m_q5_p_q6 - K75 * s_q2_p_q3_p_q5_m_q6
-                - K75 * s_q2_p_q3_p_q5_p_q6 - K102 * s_q2_p_q3_p_q4_m_q5_m_q6
-                - K102 * s_q2_p_q3_p_q4_m_q5_p_q6 + K75 * s_q2_p_q3_p_q4_m_q6
-                - K75 * s_q2_p_q3_p_q4_p_q6 - K102 * s_q2_p_q3_p_q4_p_q5_m_q6
-                - K102 * s_q2_p_q3_p_q4_p_q5_p_q6
-                + K49 * c_2q2_p_2q3_m_2q4_m_q5_m_2q6
-                - K50 * s_2q2_p_2q3_m_2q4_m_q5_m_2q6
-                - K49 * c_2q2_p_2q3_m_2q4_m_q5_p_2q6
-                - K50 * s_2q2_p_2q3_m_2q4_m_q5_p_2q6 + K79 * c_2q2_p_2q3_m_2q4_m_2q6
-                - K80 * s_2q2_p_2q3_m_2q4_m_2q6 + K79 * c_2q2_p_2q3_m_2q4_p_2q6
-                + K80 * s_2q2_p_2q3_m_2q4_p_2q6 + K49 * c_2q2_p_2q3_m_2q4_p_q5_m_2q6
-                - K50 * s_2q2_p_2q3_m_2q4_p_q5_m_2q6
-                - K49 * c_2q2_p_2q3_m_2q4_p_q5_p_2q6
-                - K50 * s_2q2_p_2q3_m_2q4_p_q5_p_2q6
-                - K49 * c_2q2_p_2q3_m_q4_m_2q5_m_2q6
-                + K50 * s_2q2_p_2q3_m_q4_m_2q5_m_2q6
-                - K49 * c_2q2_p_2q3_m_q4_m_2q5_p_2q6
-                - K50 * s_2q2_p_2q3_m_q4_m_2q5_p_2q6
-                - K13 * c_2q2_p_2q3_m_q4_m_q5_m_2q6
-                + K14 * s_2q2_p_2q3_m_q4_m_q5_m_2q6
-                + K13 * c_2q2_p_2q3_m_q4_m_q5_p_2q6
-                + K14 * s_2q2_p_2q3_m_q4_m_q5_p_2q6
-                + K13 * c_2q2_p_2q3_m_q4_p_q5_m_2q6
-                - K14 * s_2q2_p_2q3_m_q4_p_q5_m_2q6
-                - K13 * c_2q2_p_2q3_m_q4_p_q5_p_2q6
-                - K14 * s_2q2_p_2q3_m_q4_p_q5_p_2q6
-                + K49 * c_2q2_p_2q3_m_q4_p_2q5_m_2q6
-                - K50 * s_2q2_p_2q3_m_q4_p_2q5_m_2q6
-                + K49 * c_2q2_p_2q3_m_q4_p_2q5_p_2q6
-                + K50 * s_2q2_p_2q3_m_q4_p_2q5_p_2q6 + K79 * c_2q2_p_2q3_m_2q5_m_2q6
-                - K80 * s_2q2_p_2q3_m_2q5_m_2q6 + K79 * c_2q2_p_2q3_m_2q5_p_2q6
-                + K80 * s_2q2_p_2q3_m_2q5_p_2q6 - K54 * c_2q2_p_2q3_m_2q6
-                + K53 * s_2q2_p_2q3_m_2q6 - K54 * c_2q2_p_2q3_p_2q6
-                - K53 * s_2q2_p_2q3_p_2q6 + K79 * c_2q2_p_2q3_p_2q5_m_2q6
-                - K80 * s_2q2_p_2q3_p_2q5_m_2q6 + K79 * c_2q2_p_2q3_p_2q5_p_2q6
-                + K80 * s_2q2_p_2q3_p_2q5_p_2q6 - K49 * c_2q2_p_2q3_p_q4_m_2q5_m_2q6
-                + K50 * s_2q2_p_2q3_p_q4_m_2q5_m_2q6
-                - K49 * c_2q2_p_2q3_p_q4_m_2q5_p_2q6
-                - K50 * s_2q2_p_2q3_p_q4_m_2q5_p_2q6
-                + K13 * c_2q2_p_2q3_p_q4_m_q5_m_2q6
-                - K14 * s_2q2_p_2q3_p_q4_m_q5_m_2q6
-                - K13 * c_2q2_p_2q3_p_q4_m_q5_p_2q6
-                - K14 * s_2q2_p_2q3_p_q4_m_q5_p_2q6
-                - K13 * c_2q2_p_2q3_p_q4_p_q5_m_2q6
-                + K14 * s_2q2_p_2q3_p_q4_p_q5_m_2q6
-                + K13 * c_2q2_p_2q3_p_q4_p_q5_p_2q6
-                + K14 * s_2q2_p_2q3_p_q4_p_q5_p_2q6
-                + K49 * c_2q2_p_2q3_p_q4_p_2q5_m_2q6
-                - K50 * s_2q2_p_2q3_p_q4_p_2q5_m_2q6
-                + K49 * c_2q2_p_2q3_p_q4_p_2q5_p_2q6
-                + K50 * s_2q2_p_2q3_p_q4_p_2q5_p_2q6
-                - K49 * c_2q2_p_2q3_p_2q4_m_q5_m_2q6
-                + K50 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6
-                + K49 * c_2q2_p_2q3_p_2q4_m_q5_p_2q6
-                + K50 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6 + K79 * c_2q2_p_2q3_p_2q4_m_2q6
-                - K80 * s_2q2_p_2q3_p_2q4_m_2q6 + K79 * c_2q2_p_2q3_p_2q4_p_2q6
-                + K80 * s_2q2_p_2q3_p_2q4_p_2q6 - K49 * c_2q2_p_2q3_p_2q4_p_q5_m_2q6
-                + K50 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6
-                + K49 * c_2q2_p_2q3_p_2q4_p_q5_p_2q6
-                + K50 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6);
+            * (K29 * c_2q6 + K30 * s_2q6 - K41 * s_q5_m_q6 - K41 * s_q5_p_q6
+                - K65 * c_2q5_m_2q6 + K66 * s_2q5_m_2q6 - K65 * c_2q5_p_2q6
+                - K66 * s_2q5_p_2q6 - K114 * c_q4_m_q5_m_q6 - K114 * c_q4_m_q5_p_q6
+                + K48 * c_q4_m_q6 - K48 * c_q4_p_q6 - K114 * c_q4_p_q5_m_q6
+                - K114 * c_q4_p_q5_p_q6 + K68 * c_2q4_m_2q5_m_2q6
+                - K67 * s_2q4_m_2q5_m_2q6 + K68 * c_2q4_m_2q5_p_2q6
+                + K67 * s_2q4_m_2q5_p_2q6 - K29 * c_2q4_m_q5_m_2q6
+                + K30 * s_2q4_m_q5_m_2q6 + K29 * c_2q4_m_q5_p_2q6
+                + K30 * s_2q4_m_q5_p_2q6 + K70 * c_2q4_m_2q6 - K69 * s_2q4_m_2q6
+                + K70 * c_2q4_p_2q6 + K69 * s_2q4_p_2q6 - K29 * c_2q4_p_q5_m_2q6
+                + K30 * s_2q4_p_q5_m_2q6 + K29 * c_2q4_p_q5_p_2q6
+                + K30 * s_2q4_p_q5_p_2q6 + K68 * c_2q4_p_2q5_m_2q6
+                - K67 * s_2q4_p_2q5_m_2q6 + K68 * c_2q4_p_2q5_p_2q6
+                + K67 * s_2q4_p_2q5_p_2q6 - K118 * s_q2_p_q3_m_q4_m_q5_m_q6
+                - K118 * s_q2_p_q3_m_q4_m_q5_p_q6 - K91 * s_q2_p_q3_m_q4_m_q6
+                + K91 * s_q2_p_q3_m_q4_p_q6 - K118 * s_q2_p_q3_m_q4_p_q5_m_q6
+                - K118 * s_q2_p_q3_m_q4_p_q5_p_q6 + K91 * s_q2_p_q3_m_q5_m_q6
+                + K91 * s_q2_p_q3_m_q5_p_q6 - K91 * s_q2_p_q3_p_q5_m_q6
+                - K91 * s_q2_p_q3_p_q5_p_q6 - K118 * s_q2_p_q3_p_q4_m_q5_m_q6
+                - K118 * s_q2_p_q3_p_q4_m_q5_p_q6 + K91 * s_q2_p_q3_p_q4_m_q6
+                - K91 * s_q2_p_q3_p_q4_p_q6 - K118 * s_q2_p_q3_p_q4_p_q5_m_q6
+                - K118 * s_q2_p_q3_p_q4_p_q5_p_q6
+                + K65 * c_2q2_p_2q3_m_2q4_m_q5_m_2q6
+                - K66 * s_2q2_p_2q3_m_2q4_m_q5_m_2q6
+                - K65 * c_2q2_p_2q3_m_2q4_m_q5_p_2q6
+                - K66 * s_2q2_p_2q3_m_2q4_m_q5_p_2q6 + K95 * c_2q2_p_2q3_m_2q4_m_2q6
+                - K96 * s_2q2_p_2q3_m_2q4_m_2q6 + K95 * c_2q2_p_2q3_m_2q4_p_2q6
+                + K96 * s_2q2_p_2q3_m_2q4_p_2q6 + K65 * c_2q2_p_2q3_m_2q4_p_q5_m_2q6
+                - K66 * s_2q2_p_2q3_m_2q4_p_q5_m_2q6
+                - K65 * c_2q2_p_2q3_m_2q4_p_q5_p_2q6
+                - K66 * s_2q2_p_2q3_m_2q4_p_q5_p_2q6
+                - K65 * c_2q2_p_2q3_m_q4_m_2q5_m_2q6
+                + K66 * s_2q2_p_2q3_m_q4_m_2q5_m_2q6
+                - K65 * c_2q2_p_2q3_m_q4_m_2q5_p_2q6
+                - K66 * s_2q2_p_2q3_m_q4_m_2q5_p_2q6
+                - K29 * c_2q2_p_2q3_m_q4_m_q5_m_2q6
+                + K30 * s_2q2_p_2q3_m_q4_m_q5_m_2q6
+                + K29 * c_2q2_p_2q3_m_q4_m_q5_p_2q6
+                + K30 * s_2q2_p_2q3_m_q4_m_q5_p_2q6
+                + K29 * c_2q2_p_2q3_m_q4_p_q5_m_2q6
+                - K30 * s_2q2_p_2q3_m_q4_p_q5_m_2q6
+                - K29 * c_2q2_p_2q3_m_q4_p_q5_p_2q6
+                - K30 * s_2q2_p_2q3_m_q4_p_q5_p_2q6
+                + K65 * c_2q2_p_2q3_m_q4_p_2q5_m_2q6
+                - K66 * s_2q2_p_2q3_m_q4_p_2q5_m_2q6
+                + K65 * c_2q2_p_2q3_m_q4_p_2q5_p_2q6
+                + K66 * s_2q2_p_2q3_m_q4_p_2q5_p_2q6 + K95 * c_2q2_p_2q3_m_2q5_m_2q6
+                - K96 * s_2q2_p_2q3_m_2q5_m_2q6 + K95 * c_2q2_p_2q3_m_2q5_p_2q6
+                + K96 * s_2q2_p_2q3_m_2q5_p_2q6 - K70 * c_2q2_p_2q3_m_2q6
+                + K69 * s_2q2_p_2q3_m_2q6 - K70 * c_2q2_p_2q3_p_2q6
+                - K69 * s_2q2_p_2q3_p_2q6 + K95 * c_2q2_p_2q3_p_2q5_m_2q6
+                - K96 * s_2q2_p_2q3_p_2q5_m_2q6 + K95 * c_2q2_p_2q3_p_2q5_p_2q6
+                + K96 * s_2q2_p_2q3_p_2q5_p_2q6 - K65 * c_2q2_p_2q3_p_q4_m_2q5_m_2q6
+                + K66 * s_2q2_p_2q3_p_q4_m_2q5_m_2q6
+                - K65 * c_2q2_p_2q3_p_q4_m_2q5_p_2q6
+                - K66 * s_2q2_p_2q3_p_q4_m_2q5_p_2q6
+                + K29 * c_2q2_p_2q3_p_q4_m_q5_m_2q6
+                - K30 * s_2q2_p_2q3_p_q4_m_q5_m_2q6
+                - K29 * c_2q2_p_2q3_p_q4_m_q5_p_2q6
+                - K30 * s_2q2_p_2q3_p_q4_m_q5_p_2q6
+                - K29 * c_2q2_p_2q3_p_q4_p_q5_m_2q6
+                + K30 * s_2q2_p_2q3_p_q4_p_q5_m_2q6
+                + K29 * c_2q2_p_2q3_p_q4_p_q5_p_2q6
+                + K30 * s_2q2_p_2q3_p_q4_p_q5_p_2q6
+                + K65 * c_2q2_p_2q3_p_q4_p_2q5_m_2q6
+                - K66 * s_2q2_p_2q3_p_q4_p_2q5_m_2q6
+                + K65 * c_2q2_p_2q3_p_q4_p_2q5_p_2q6
+                + K66 * s_2q2_p_2q3_p_q4_p_2q5_p_2q6
+                - K65 * c_2q2_p_2q3_p_2q4_m_q5_m_2q6
+                + K66 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6
+                + K65 * c_2q2_p_2q3_p_2q4_m_q5_p_2q6
+                + K66 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6 + K95 * c_2q2_p_2q3_p_2q4_m_2q6
+                - K96 * s_2q2_p_2q3_p_2q4_m_2q6 + K95 * c_2q2_p_2q3_p_2q4_p_2q6
+                + K96 * s_2q2_p_2q3_p_2q4_p_2q6 - K65 * c_2q2_p_2q3_p_2q4_p_q5_m_2q6
+                + K66 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6
+                + K65 * c_2q2_p_2q3_p_2q4_p_q5_p_2q6
+                + K66 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6);
     let h31 = qd5
-        * (-K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + K66 * c_q2_p_q3_m_q4_m_q5_m_q6 - K55 * c_q2_p_q3_m_q4_m_q5
-            - K66 * c_q2_p_q3_m_q4_m_q5_p_q6 - K14 * c_q2_p_q3_m_q4_m_q5_p_2q6
-            + K13 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K16 * c_q2_p_q3_m_q4_m_2q6
-            - K15 * s_q2_p_q3_m_q4_m_2q6 + K16 * c_q2_p_q3_m_q4_p_2q6
-            - K15 * s_q2_p_q3_m_q4_p_2q6 - K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-            - K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K66 * c_q2_p_q3_m_q4_p_q5_m_q6
-            - K55 * c_q2_p_q3_m_q4_p_q5 + K66 * c_q2_p_q3_m_q4_p_q5_p_q6
-            - K14 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K13 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            + K16 * c_q2_p_q3_m_q5_m_2q6 + K15 * s_q2_p_q3_m_q5_m_2q6
-            - K57 * c_q2_p_q3_m_q5_m_q6 + K17 * c_q2_p_q3_m_q5
-            + K57 * c_q2_p_q3_m_q5_p_q6 + K16 * c_q2_p_q3_m_q5_p_2q6
-            - K15 * s_q2_p_q3_m_q5_p_2q6 - K16 * c_q2_p_q3_p_q5_m_2q6
-            - K15 * s_q2_p_q3_p_q5_m_2q6 - K57 * c_q2_p_q3_p_q5_m_q6
-            - K17 * c_q2_p_q3_p_q5 + K57 * c_q2_p_q3_p_q5_p_q6
-            - K16 * c_q2_p_q3_p_q5_p_2q6 + K15 * s_q2_p_q3_p_q5_p_2q6
-            - K14 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K13 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            + K66 * c_q2_p_q3_p_q4_m_q5_m_q6 - K55 * c_q2_p_q3_p_q4_m_q5
-            - K66 * c_q2_p_q3_p_q4_m_q5_p_q6 - K14 * c_q2_p_q3_p_q4_m_q5_p_2q6
-            + K13 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K16 * c_q2_p_q3_p_q4_m_2q6
-            + K15 * s_q2_p_q3_p_q4_m_2q6 - K16 * c_q2_p_q3_p_q4_p_2q6
-            + K15 * s_q2_p_q3_p_q4_p_2q6 - K14 * c_q2_p_q3_p_q4_p_q5_m_2q6
-            - K13 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K66 * c_q2_p_q3_p_q4_p_q5_m_q6
-            - K55 * c_q2_p_q3_p_q4_p_q5 + K66 * c_q2_p_q3_p_q4_p_q5_p_q6
-            - K14 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K13 * s_q2_p_q3_p_q4_p_q5_p_2q6)
+        * (-K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+            + K82 * c_q2_p_q3_m_q4_m_q5_m_q6 - K71 * c_q2_p_q3_m_q4_m_q5
+            - K82 * c_q2_p_q3_m_q4_m_q5_p_q6 - K30 * c_q2_p_q3_m_q4_m_q5_p_2q6
+            + K29 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K32 * c_q2_p_q3_m_q4_m_2q6
+            - K31 * s_q2_p_q3_m_q4_m_2q6 + K32 * c_q2_p_q3_m_q4_p_2q6
+            - K31 * s_q2_p_q3_m_q4_p_2q6 - K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+            - K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K82 * c_q2_p_q3_m_q4_p_q5_m_q6
+            - K71 * c_q2_p_q3_m_q4_p_q5 + K82 * c_q2_p_q3_m_q4_p_q5_p_q6
+            - K30 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K29 * s_q2_p_q3_m_q4_p_q5_p_2q6
+            + K32 * c_q2_p_q3_m_q5_m_2q6 + K31 * s_q2_p_q3_m_q5_m_2q6
+            - K73 * c_q2_p_q3_m_q5_m_q6 + K33 * c_q2_p_q3_m_q5
+            + K73 * c_q2_p_q3_m_q5_p_q6 + K32 * c_q2_p_q3_m_q5_p_2q6
+            - K31 * s_q2_p_q3_m_q5_p_2q6 - K32 * c_q2_p_q3_p_q5_m_2q6
+            - K31 * s_q2_p_q3_p_q5_m_2q6 - K73 * c_q2_p_q3_p_q5_m_q6
+            - K33 * c_q2_p_q3_p_q5 + K73 * c_q2_p_q3_p_q5_p_q6
+            - K32 * c_q2_p_q3_p_q5_p_2q6 + K31 * s_q2_p_q3_p_q5_p_2q6
+            - K30 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K29 * s_q2_p_q3_p_q4_m_q5_m_2q6
+            + K82 * c_q2_p_q3_p_q4_m_q5_m_q6 - K71 * c_q2_p_q3_p_q4_m_q5
+            - K82 * c_q2_p_q3_p_q4_m_q5_p_q6 - K30 * c_q2_p_q3_p_q4_m_q5_p_2q6
+            + K29 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K32 * c_q2_p_q3_p_q4_m_2q6
+            + K31 * s_q2_p_q3_p_q4_m_2q6 - K32 * c_q2_p_q3_p_q4_p_2q6
+            + K31 * s_q2_p_q3_p_q4_p_2q6 - K30 * c_q2_p_q3_p_q4_p_q5_m_2q6
+            - K29 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K82 * c_q2_p_q3_p_q4_p_q5_m_q6
+            - K71 * c_q2_p_q3_p_q4_p_q5 + K82 * c_q2_p_q3_p_q4_p_q5_p_q6
+            - K30 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K29 * s_q2_p_q3_p_q4_p_q5_p_2q6)
         + qd4
-            * (K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K55 * c_q2_p_q3_m_q4_m_q5 + K14 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - K13 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K66 * c_q2_p_q3_m_q4_m_q6
-                + K66 * c_q2_p_q3_m_q4_p_q6 - K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K55 * c_q2_p_q3_m_q4_p_q5
-                - K14 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K13 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                - K14 * c_q2_p_q3_m_2q5_m_2q6 - K13 * s_q2_p_q3_m_2q5_m_2q6
-                + K14 * c_q2_p_q3_m_2q5_p_2q6 - K13 * s_q2_p_q3_m_2q5_p_2q6
-                + K16 * c_q2_p_q3_m_2q6 + K15 * s_q2_p_q3_m_2q6
-                - K16 * c_q2_p_q3_p_2q6 + K15 * s_q2_p_q3_p_2q6
-                - K14 * c_q2_p_q3_p_2q5_m_2q6 - K13 * s_q2_p_q3_p_2q5_m_2q6
-                + K14 * c_q2_p_q3_p_2q5_p_2q6 - K13 * s_q2_p_q3_p_2q5_p_2q6
-                + K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K14 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K13 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + K55 * c_q2_p_q3_p_q4_m_q5 - K14 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K13 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K66 * c_q2_p_q3_p_q4_m_q6
-                + K66 * c_q2_p_q3_p_q4_p_q6 + K14 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K13 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * c_q2_p_q3_p_q4_p_q5
-                + K14 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
+            * (K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                - K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                + K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                - K71 * c_q2_p_q3_m_q4_m_q5 + K30 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                - K29 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K82 * c_q2_p_q3_m_q4_m_q6
+                + K82 * c_q2_p_q3_m_q4_p_q6 - K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K71 * c_q2_p_q3_m_q4_p_q5
+                - K30 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K29 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                - K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                + K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                - K30 * c_q2_p_q3_m_2q5_m_2q6 - K29 * s_q2_p_q3_m_2q5_m_2q6
+                + K30 * c_q2_p_q3_m_2q5_p_2q6 - K29 * s_q2_p_q3_m_2q5_p_2q6
+                + K32 * c_q2_p_q3_m_2q6 + K31 * s_q2_p_q3_m_2q6
+                - K32 * c_q2_p_q3_p_2q6 + K31 * s_q2_p_q3_p_2q6
+                - K30 * c_q2_p_q3_p_2q5_m_2q6 - K29 * s_q2_p_q3_p_2q5_m_2q6
+                + K30 * c_q2_p_q3_p_2q5_p_2q6 - K29 * s_q2_p_q3_p_2q5_p_2q6
+                + K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K30 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K29 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                + K71 * c_q2_p_q3_p_q4_m_q5 - K30 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K29 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K82 * c_q2_p_q3_p_q4_m_q6
+                + K82 * c_q2_p_q3_p_q4_p_q6 + K30 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                + K29 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K71 * c_q2_p_q3_p_q4_p_q5
+                + K30 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                - K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd3
-            * (-K51 * c_q2_p_q3_m_2q4_m_2q5_m_2q6 - K52 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                + K51 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - K52 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - K14 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K13 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K14 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K13 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K53 * c_q2_p_q3_m_2q4_m_2q6 - K54 * s_q2_p_q3_m_2q4_m_2q6
-                + K53 * c_q2_p_q3_m_2q4_p_2q6 - K54 * s_q2_p_q3_m_2q4_p_2q6
-                - K14 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K13 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                - K14 * c_q2_p_q3_m_2q4_p_q5_p_2q6 + K13 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                - K51 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - K52 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + K51 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - K52 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K97 * c_q2_p_q3_m_q4_m_q5_m_q6 - K98 * s_q2_p_q3_m_q4_m_q5_m_q6
-                + K55 * c_q2_p_q3_m_q4_m_q5 + K103 * c_q2_p_q3_m_q4_m_q5_p_q6
-                - K98 * s_q2_p_q3_m_q4_m_q5_p_q6 + K14 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - K13 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K56 * c_q2_p_q3_m_q4_m_q6
-                - K32 * s_q2_p_q3_m_q4_m_q6 - K99 * c_q2_p_q3_m_q4_p_q6
-                + K32 * s_q2_p_q3_m_q4_p_q6 - K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K97 * c_q2_p_q3_m_q4_p_q5_m_q6
-                - K98 * s_q2_p_q3_m_q4_p_q5_m_q6 - K55 * c_q2_p_q3_m_q4_p_q5
-                + K103 * c_q2_p_q3_m_q4_p_q5_p_q6 - K98 * s_q2_p_q3_m_q4_p_q5_p_q6
-                - K14 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K13 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K66 * c_q2_p_q3_m_q5_m_q6 - K17 * c_q2_p_q3_m_q5
-                - K66 * c_q2_p_q3_m_q5_p_q6 - K66 * c_q2_p_q3_p_q5_m_q6
-                - K17 * c_q2_p_q3_p_q5 + K66 * c_q2_p_q3_p_q5_p_q6
-                - K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K14 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K13 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K103 * c_q2_p_q3_p_q4_m_q5_m_q6 + K98 * s_q2_p_q3_p_q4_m_q5_m_q6
-                + K55 * c_q2_p_q3_p_q4_m_q5 + K97 * c_q2_p_q3_p_q4_m_q5_p_q6
-                + K98 * s_q2_p_q3_p_q4_m_q5_p_q6 + K14 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K13 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K99 * c_q2_p_q3_p_q4_m_q6
-                - K32 * s_q2_p_q3_p_q4_m_q6 + K56 * c_q2_p_q3_p_q4_p_q6
-                + K32 * s_q2_p_q3_p_q4_p_q6 - K14 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K13 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K103 * c_q2_p_q3_p_q4_p_q5_m_q6
-                + K98 * s_q2_p_q3_p_q4_p_q5_m_q6 - K55 * c_q2_p_q3_p_q4_p_q5
-                + K97 * c_q2_p_q3_p_q4_p_q5_p_q6 + K98 * s_q2_p_q3_p_q4_p_q5_p_q6
-                - K14 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K13 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K51 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + K52 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - K51 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + K52 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - K14 * c_q2_p_q3_p_2q4_m_q5_m_2q6 - K13 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K14 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K13 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                + K53 * c_q2_p_q3_p_2q4_m_2q6 + K54 * s_q2_p_q3_p_2q4_m_2q6
-                - K53 * c_q2_p_q3_p_2q4_p_2q6 + K54 * s_q2_p_q3_p_2q4_p_2q6
-                - K14 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K13 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                - K14 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K13 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + K51 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + K52 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - K51 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                + K52 * s_q2_p_q3_p_2q4_p_2q5_p_2q6)
+            * (-K67 * c_q2_p_q3_m_2q4_m_2q5_m_2q6 - K68 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
+                + K67 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
+                - K68 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
+                - K30 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K29 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K30 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K29 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K69 * c_q2_p_q3_m_2q4_m_2q6 - K70 * s_q2_p_q3_m_2q4_m_2q6
+                + K69 * c_q2_p_q3_m_2q4_p_2q6 - K70 * s_q2_p_q3_m_2q4_p_2q6
+                - K30 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K29 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                - K30 * c_q2_p_q3_m_2q4_p_q5_p_2q6 + K29 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                - K67 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
+                - K68 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
+                + K67 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
+                - K68 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
+                + K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                - K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                + K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                - K113 * c_q2_p_q3_m_q4_m_q5_m_q6 - K114 * s_q2_p_q3_m_q4_m_q5_m_q6
+                + K71 * c_q2_p_q3_m_q4_m_q5 + K119 * c_q2_p_q3_m_q4_m_q5_p_q6
+                - K114 * s_q2_p_q3_m_q4_m_q5_p_q6 + K30 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                - K29 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K72 * c_q2_p_q3_m_q4_m_q6
+                - K48 * s_q2_p_q3_m_q4_m_q6 - K115 * c_q2_p_q3_m_q4_p_q6
+                + K48 * s_q2_p_q3_m_q4_p_q6 - K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K113 * c_q2_p_q3_m_q4_p_q5_m_q6
+                - K114 * s_q2_p_q3_m_q4_p_q5_m_q6 - K71 * c_q2_p_q3_m_q4_p_q5
+                + K119 * c_q2_p_q3_m_q4_p_q5_p_q6 - K114 * s_q2_p_q3_m_q4_p_q5_p_q6
+                - K30 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K29 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                - K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                + K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K82 * c_q2_p_q3_m_q5_m_q6 - K33 * c_q2_p_q3_m_q5
+                - K82 * c_q2_p_q3_m_q5_p_q6 - K82 * c_q2_p_q3_p_q5_m_q6
+                - K33 * c_q2_p_q3_p_q5 + K82 * c_q2_p_q3_p_q5_p_q6
+                - K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K30 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K29 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                - K119 * c_q2_p_q3_p_q4_m_q5_m_q6 + K114 * s_q2_p_q3_p_q4_m_q5_m_q6
+                + K71 * c_q2_p_q3_p_q4_m_q5 + K113 * c_q2_p_q3_p_q4_m_q5_p_q6
+                + K114 * s_q2_p_q3_p_q4_m_q5_p_q6 + K30 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K29 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K115 * c_q2_p_q3_p_q4_m_q6
+                - K48 * s_q2_p_q3_p_q4_m_q6 + K72 * c_q2_p_q3_p_q4_p_q6
+                + K48 * s_q2_p_q3_p_q4_p_q6 - K30 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                - K29 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K119 * c_q2_p_q3_p_q4_p_q5_m_q6
+                + K114 * s_q2_p_q3_p_q4_p_q5_m_q6 - K71 * c_q2_p_q3_p_q4_p_q5
+                + K113 * c_q2_p_q3_p_q4_p_q5_p_q6 + K114 * s_q2_p_q3_p_q4_p_q5_p_q6
+                - K30 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K29 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K67 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
+                + K68 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
+                - K67 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
+                + K68 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
+                - K30 * c_q2_p_q3_p_2q4_m_q5_m_2q6 - K29 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K30 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K29 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                + K69 * c_q2_p_q3_p_2q4_m_2q6 + K70 * s_q2_p_q3_p_2q4_m_2q6
+                - K69 * c_q2_p_q3_p_2q4_p_2q6 + K70 * s_q2_p_q3_p_2q4_p_2q6
+                - K30 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K29 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                - K30 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K29 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                + K67 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
+                + K68 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
+                - K67 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
+                + K68 * s_q2_p_q3_p_2q4_p_2q5_p_2q6)
         + qd2
-            * (-K21 * c_q2_m_q4_m_q6 + K21 * c_q2_m_q4_p_q6
-                - K21 * c_q2_p_q4_m_q6 + K21 * c_q2_p_q4_p_q6
-                - K51 * c_q2_p_q3_m_2q4_m_2q5_m_2q6
-                - K52 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                + K51 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - K52 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - K14 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K13 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K14 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K13 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K53 * c_q2_p_q3_m_2q4_m_2q6 - K54 * s_q2_p_q3_m_2q4_m_2q6
-                + K53 * c_q2_p_q3_m_2q4_p_2q6 - K54 * s_q2_p_q3_m_2q4_p_2q6
-                - K14 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K13 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                - K14 * c_q2_p_q3_m_2q4_p_q5_p_2q6 + K13 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                - K51 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - K52 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + K51 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - K52 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K97 * c_q2_p_q3_m_q4_m_q5_m_q6 - K98 * s_q2_p_q3_m_q4_m_q5_m_q6
-                + K55 * c_q2_p_q3_m_q4_m_q5 + K103 * c_q2_p_q3_m_q4_m_q5_p_q6
-                - K98 * s_q2_p_q3_m_q4_m_q5_p_q6 + K14 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - K13 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K56 * c_q2_p_q3_m_q4_m_q6
-                - K32 * s_q2_p_q3_m_q4_m_q6 - K99 * c_q2_p_q3_m_q4_p_q6
-                + K32 * s_q2_p_q3_m_q4_p_q6 - K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K97 * c_q2_p_q3_m_q4_p_q5_m_q6
-                - K98 * s_q2_p_q3_m_q4_p_q5_m_q6 - K55 * c_q2_p_q3_m_q4_p_q5
-                + K103 * c_q2_p_q3_m_q4_p_q5_p_q6 - K98 * s_q2_p_q3_m_q4_p_q5_p_q6
-                - K14 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K13 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K66 * c_q2_p_q3_m_q5_m_q6 - K17 * c_q2_p_q3_m_q5
-                - K66 * c_q2_p_q3_m_q5_p_q6 - K66 * c_q2_p_q3_p_q5_m_q6
-                - K17 * c_q2_p_q3_p_q5 + K66 * c_q2_p_q3_p_q5_p_q6
-                - K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K14 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K13 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K103 * c_q2_p_q3_p_q4_m_q5_m_q6 + K98 * s_q2_p_q3_p_q4_m_q5_m_q6
-                + K55 * c_q2_p_q3_p_q4_m_q5 + K97 * c_q2_p_q3_p_q4_m_q5_p_q6
-                + K98 * s_q2_p_q3_p_q4_m_q5_p_q6 + K14 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K13 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K99 * c_q2_p_q3_p_q4_m_q6
-                - K32 * s_q2_p_q3_p_q4_m_q6 + K56 * c_q2_p_q3_p_q4_p_q6
-                + K32 * s_q2_p_q3_p_q4_p_q6 - K14 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K13 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K103 * c_q2_p_q3_p_q4_p_q5_m_q6
-                + K98 * s_q2_p_q3_p_q4_p_q5_m_q6 - K55 * c_q2_p_q3_p_q4_p_q5
-                + K97 * c_q2_p_q3_p_q4_p_q5_p_q6 + K98 * s_q2_p_q3_p_q4_p_q5_p_q6
-                - K14 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K13 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K51 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + K52 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - K51 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + K52 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - K14 * c_q2_p_q3_p_2q4_m_q5_m_2q6 - K13 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K14 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K13 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                + K53 * c_q2_p_q3_p_2q4_m_2q6 + K54 * s_q2_p_q3_p_2q4_m_2q6
-                - K53 * c_q2_p_q3_p_2q4_p_2q6 + K54 * s_q2_p_q3_p_2q4_p_2q6
-                - K14 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K13 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                - K14 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K13 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + K51 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + K52 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - K51 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                + K52 * s_q2_p_q3_p_2q4_p_2q5_p_2q6)
+            * (-K37 * c_q2_m_q4_m_q6 + K37 * c_q2_m_q4_p_q6
+                - K37 * c_q2_p_q4_m_q6 + K37 * c_q2_p_q4_p_q6
+                - K67 * c_q2_p_q3_m_2q4_m_2q5_m_2q6
+                - K68 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
+                + K67 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
+                - K68 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
+                - K30 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K29 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K30 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K29 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K69 * c_q2_p_q3_m_2q4_m_2q6 - K70 * s_q2_p_q3_m_2q4_m_2q6
+                + K69 * c_q2_p_q3_m_2q4_p_2q6 - K70 * s_q2_p_q3_m_2q4_p_2q6
+                - K30 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K29 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                - K30 * c_q2_p_q3_m_2q4_p_q5_p_2q6 + K29 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                - K67 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
+                - K68 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
+                + K67 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
+                - K68 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
+                + K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                - K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                + K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                - K113 * c_q2_p_q3_m_q4_m_q5_m_q6 - K114 * s_q2_p_q3_m_q4_m_q5_m_q6
+                + K71 * c_q2_p_q3_m_q4_m_q5 + K119 * c_q2_p_q3_m_q4_m_q5_p_q6
+                - K114 * s_q2_p_q3_m_q4_m_q5_p_q6 + K30 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                - K29 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K72 * c_q2_p_q3_m_q4_m_q6
+                - K48 * s_q2_p_q3_m_q4_m_q6 - K115 * c_q2_p_q3_m_q4_p_q6
+                + K48 * s_q2_p_q3_m_q4_p_q6 - K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K113 * c_q2_p_q3_m_q4_p_q5_m_q6
+                - K114 * s_q2_p_q3_m_q4_p_q5_m_q6 - K71 * c_q2_p_q3_m_q4_p_q5
+                + K119 * c_q2_p_q3_m_q4_p_q5_p_q6 - K114 * s_q2_p_q3_m_q4_p_q5_p_q6
+                - K30 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K29 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                - K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                + K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K82 * c_q2_p_q3_m_q5_m_q6 - K33 * c_q2_p_q3_m_q5
+                - K82 * c_q2_p_q3_m_q5_p_q6 - K82 * c_q2_p_q3_p_q5_m_q6
+                - K33 * c_q2_p_q3_p_q5 + K82 * c_q2_p_q3_p_q5_p_q6
+                - K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K30 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K29 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                - K119 * c_q2_p_q3_p_q4_m_q5_m_q6 + K114 * s_q2_p_q3_p_q4_m_q5_m_q6
+                + K71 * c_q2_p_q3_p_q4_m_q5 + K113 * c_q2_p_q3_p_q4_m_q5_p_q6
+                + K114 * s_q2_p_q3_p_q4_m_q5_p_q6 + K30 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K29 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K115 * c_q2_p_q3_p_q4_m_q6
+                - K48 * s_q2_p_q3_p_q4_m_q6 + K72 * c_q2_p_q3_p_q4_p_q6
+                + K48 * s_q2_p_q3_p_q4_p_q6 - K30 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                - K29 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K119 * c_q2_p_q3_p_q4_p_q5_m_q6
+                + K114 * s_q2_p_q3_p_q4_p_q5_m_q6 - K71 * c_q2_p_q3_p_q4_p_q5
+                + K113 * c_q2_p_q3_p_q4_p_q5_p_q6 + K114 * s_q2_p_q3_p_q4_p_q5_p_q6
+                - K30 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K29 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K67 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
+                + K68 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
+                - K67 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
+                + K68 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
+                - K30 * c_q2_p_q3_p_2q4_m_q5_m_2q6 - K29 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K30 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K29 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                + K69 * c_q2_p_q3_p_2q4_m_2q6 + K70 * s_q2_p_q3_p_2q4_m_2q6
+                - K69 * c_q2_p_q3_p_2q4_p_2q6 + K70 * s_q2_p_q3_p_2q4_p_2q6
+                - K30 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K29 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                - K30 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K29 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                + K67 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
+                + K68 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
+                - K67 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
+                + K68 * s_q2_p_q3_p_2q4_p_2q5_p_2q6)
         + qd1
-            * (-K13 * c_2q6 - K14 * s_2q6 + K25 * s_q5_m_q6 + K25 * s_q5_p_q6
-                + K49 * c_2q5_m_2q6 - K50 * s_2q5_m_2q6 + K49 * c_2q5_p_2q6
-                + K50 * s_2q5_p_2q6 - K52 * c_2q4_m_2q5_m_2q6
-                + K51 * s_2q4_m_2q5_m_2q6 - K52 * c_2q4_m_2q5_p_2q6
-                - K51 * s_2q4_m_2q5_p_2q6 + K13 * c_2q4_m_q5_m_2q6
-                - K14 * s_2q4_m_q5_m_2q6 - K13 * c_2q4_m_q5_p_2q6
-                - K14 * s_2q4_m_q5_p_2q6 - K54 * c_2q4_m_2q6 + K53 * s_2q4_m_2q6
-                - K54 * c_2q4_p_2q6 - K53 * s_2q4_p_2q6 + K13 * c_2q4_p_q5_m_2q6
-                - K14 * s_2q4_p_q5_m_2q6 - K13 * c_2q4_p_q5_p_2q6
-                - K14 * s_2q4_p_q5_p_2q6 - K52 * c_2q4_p_2q5_m_2q6
-                + K51 * s_2q4_p_2q5_m_2q6 - K52 * c_2q4_p_2q5_p_2q6
-                - K51 * s_2q4_p_2q5_p_2q6 + K102 * s_q2_p_q3_m_q4_m_q5_m_q6
-                + K102 * s_q2_p_q3_m_q4_m_q5_p_q6 + K75 * s_q2_p_q3_m_q4_m_q6
-                - K75 * s_q2_p_q3_m_q4_p_q6 + K102 * s_q2_p_q3_m_q4_p_q5_m_q6
-                + K102 * s_q2_p_q3_m_q4_p_q5_p_q6 - K75 * s_q2_p_q3_m_q5_m_q6
-                - K75 * s_q2_p_q3_m_q5_p_q6 + K75 * s_q2_p_q3_p_q5_m_q6
-                + K75 * s_q2_p_q3_p_q5_p_q6 + K102 * s_q2_p_q3_p_q4_m_q5_m_q6
-                + K102 * s_q2_p_q3_p_q4_m_q5_p_q6 - K75 * s_q2_p_q3_p_q4_m_q6
-                + K75 * s_q2_p_q3_p_q4_p_q6 + K102 * s_q2_p_q3_p_q4_p_q5_m_q6
-                + K102 * s_q2_p_q3_p_q4_p_q5_p_q6
-                - K49 * c_2q2_p_2q3_m_2q4_m_q5_m_2q6
-                + K50 * s_2q2_p_2q3_m_2q4_m_q5_m_2q6
-                + K49 * c_2q2_p_2q3_m_2q4_m_q5_p_2q6
-                + K50 * s_2q2_p_2q3_m_2q4_m_q5_p_2q6 - K79 * c_2q2_p_2q3_m_2q4_m_2q6
-                + K80 * s_2q2_p_2q3_m_2q4_m_2q6 - K79 * c_2q2_p_2q3_m_2q4_p_2q6
-                - K80 * s_2q2_p_2q3_m_2q4_p_2q6 - K49 * c_2q2_p_2q3_m_2q4_p_q5_m_2q6
-                + K50 * s_2q2_p_2q3_m_2q4_p_q5_m_2q6
-                + K49 * c_2q2_p_2q3_m_2q4_p_q5_p_2q6
-                + K50 * s_2q2_p_2q3_m_2q4_p_q5_p_2q6
-                + K49 * c_2q2_p_2q3_m_q4_m_2q5_m_2q6
-                - K50 * s_2q2_p_2q3_m_q4_m_2q5_m_2q6
-                + K49 * c_2q2_p_2q3_m_q4_m_2q5_p_2q6
-                + K50 * s_2q2_p_2q3_m_q4_m_2q5_p_2q6
-                + K13 * c_2q2_p_2q3_m_q4_m_q5_m_2q6
-                - K14 * s_2q2_p_2q3_m_q4_m_q5_m_2q6
-                - K13 * c_2q2_p_2q3_m_q4_m_q5_p_2q6
-                - K14 * s_2q2_p_2q3_m_q4_m_q5_p_2q6
-                - K13 * c_2q2_p_2q3_m_q4_p_q5_m_2q6
-                + K14 * s_2q2_p_2q3_m_q4_p_q5_m_2q6
-                + K13 * c_2q2_p_2q3_m_q4_p_q5_p_2q6
-                + K14 * s_2q2_p_2q3_m_q4_p_q5_p_2q6
-                - K49 * c_2q2_p_2q3_m_q4_p_2q5_m_2q6
-                + K50 * s_2q2_p_2q3_m_q4_p_2q5_m_2q6
-                - K49 * c_2q2_p_2q3_m_q4_p_2q5_p_2q6
-                - K50 * s_2q2_p_2q3_m_q4_p_2q5_p_2q6 - K79 * c_2q2_p_2q3_m_2q5_m_2q6
-                + K80 * s_2q2_p_2q3_m_2q5_m_2q6 - K79 * c_2q2_p_2q3_m_2q5_p_2q6
-                - K80 * s_2q2_p_2q3_m_2q5_p_2q6 + K54 * c_2q2_p_2q3_m_2q6
-                - K53 * s_2q2_p_2q3_m_2q6 + K54 * c_2q2_p_2q3_p_2q6
-                + K53 * s_2q2_p_2q3_p_2q6 - K79 * c_2q2_p_2q3_p_2q5_m_2q6
-                + K80 * s_2q2_p_2q3_p_2q5_m_2q6 - K79 * c_2q2_p_2q3_p_2q5_p_2q6
-                - K80 * s_2q2_p_2q3_p_2q5_p_2q6 + K49 * c_2q2_p_2q3_p_q4_m_2q5_m_2q6
-                - K50 * s_2q2_p_2q3_p_q4_m_2q5_m_2q6
-                + K49 * c_2q2_p_2q3_p_q4_m_2q5_p_2q6
-                + K50 * s_2q2_p_2q3_p_q4_m_2q5_p_2q6
-                - K13 * c_2q2_p_2q3_p_q4_m_q5_m_2q6
-                + K14 * s_2q2_p_2q3_p_q4_m_q5_m_2q6
-                + K13 * c_2q2_p_2q3_p_q4_m_q5_p_2q6
-                + K14 * s_2q2_p_2q3_p_q4_m_q5_p_2q6
-                + K13 * c_2q2_p_2q3_p_q4_p_q5_m_2q6
-                - K14 * s_2q2_p_2q3_p_q4_p_q5_m_2q6
-                - K13 * c_2q2_p_2q3_p_q4_p_q5_p_2q6
-                - K14 * s_2q2_p_2q3_p_q4_p_q5_p_2q6
-                - K49 * c_2q2_p_2q3_p_q4_p_2q5_m_2q6
-                + K50 * s_2q2_p_2q3_p_q4_p_2q5_m_2q6
-                - K49 * c_2q2_p_2q3_p_q4_p_2q5_p_2q6
-                - K50 * s_2q2_p_2q3_p_q4_p_2q5_p_2q6
-                + K49 * c_2q2_p_2q3_p_2q4_m_q5_m_2q6
-                - K50 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6
-                - K49 * c_2q2_p_2q3_p_2q4_m_q5_p_2q6
-                - K50 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6 - K79 * c_2q2_p_2q3_p_2q4_m_2q6
-                + K80 * s_2q2_p_2q3_p_2q4_m_2q6 - K79 * c_2q2_p_2q3_p_2q4_p_2q6
-                - K80 * s_2q2_p_2q3_p_2q4_p_2q6 + K49 * c_2q2_p_2q3_p_2q4_p_q5_m_2q6
-                - K50 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6
-                - K49 * c_2q2_p_2q3_p_2q4_p_q5_p_2q6
-                - K50 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6);
+            * (-K29 * c_2q6 - K30 * s_2q6 + K41 * s_q5_m_q6 + K41 * s_q5_p_q6
+                + K65 * c_2q5_m_2q6 - K66 * s_2q5_m_2q6 + K65 * c_2q5_p_2q6
+                + K66 * s_2q5_p_2q6 - K68 * c_2q4_m_2q5_m_2q6
+                + K67 * s_2q4_m_2q5_m_2q6 - K68 * c_2q4_m_2q5_p_2q6
+                - K67 * s_2q4_m_2q5_p_2q6 + K29 * c_2q4_m_q5_m_2q6
+                - K30 * s_2q4_m_q5_m_2q6 - K29 * c_2q4_m_q5_p_2q6
+                - K30 * s_2q4_m_q5_p_2q6 - K70 * c_2q4_m_2q6 + K69 * s_2q4_m_2q6
+                - K70 * c_2q4_p_2q6 - K69 * s_2q4_p_2q6 + K29 * c_2q4_p_q5_m_2q6
+                - K30 * s_2q4_p_q5_m_2q6 - K29 * c_2q4_p_q5_p_2q6
+                - K30 * s_2q4_p_q5_p_2q6 - K68 * c_2q4_p_2q5_m_2q6
+                + K67 * s_2q4_p_2q5_m_2q6 - K68 * c_2q4_p_2q5_p_2q6
+                - K67 * s_2q4_p_2q5_p_2q6 + K118 * s_q2_p_q3_m_q4_m_q5_m_q6
+                + K118 * s_q2_p_q3_m_q4_m_q5_p_q6 + K91 * s_q2_p_q3_m_q4_m_q6
+                - K91 * s_q2_p_q3_m_q4_p_q6 + K118 * s_q2_p_q3_m_q4_p_q5_m_q6
+                + K118 * s_q2_p_q3_m_q4_p_q5_p_q6 - K91 * s_q2_p_q3_m_q5_m_q6
+                - K91 * s_q2_p_q3_m_q5_p_q6 + K91 * s_q2_p_q3_p_q5_m_q6
+                + K91 * s_q2_p_q3_p_q5_p_q6 + K118 * s_q2_p_q3_p_q4_m_q5_m_q6
+                + K118 * s_q2_p_q3_p_q4_m_q5_p_q6 - K91 * s_q2_p_q3_p_q4_m_q6
+                + K91 * s_q2_p_q3_p_q4_p_q6 + K118 * s_q2_p_q3_p_q4_p_q5_m_q6
+                + K118 * s_q2_p_q3_p_q4_p_q5_p_q6
+                - K65 * c_2q2_p_2q3_m_2q4_m_q5_m_2q6
+                + K66 * s_2q2_p_2q3_m_2q4_m_q5_m_2q6
+                + K65 * c_2q2_p_2q3_m_2q4_m_q5_p_2q6
+                + K66 * s_2q2_p_2q3_m_2q4_m_q5_p_2q6 - K95 * c_2q2_p_2q3_m_2q4_m_2q6
+                + K96 * s_2q2_p_2q3_m_2q4_m_2q6 - K95 * c_2q2_p_2q3_m_2q4_p_2q6
+                - K96 * s_2q2_p_2q3_m_2q4_p_2q6 - K65 * c_2q2_p_2q3_m_2q4_p_q5_m_2q6
+                + K66 * s_2q2_p_2q3_m_2q4_p_q5_m_2q6
+                + K65 * c_2q2_p_2q3_m_2q4_p_q5_p_2q6
+                + K66 * s_2q2_p_2q3_m_2q4_p_q5_p_2q6
+                + K65 * c_2q2_p_2q3_m_q4_m_2q5_m_2q6
+                - K66 * s_2q2_p_2q3_m_q4_m_2q5_m_2q6
+                + K65 * c_2q2_p_2q3_m_q4_m_2q5_p_2q6
+                + K66 * s_2q2_p_2q3_m_q4_m_2q5_p_2q6
+                + K29 * c_2q2_p_2q3_m_q4_m_q5_m_2q6
+                - K30 * s_2q2_p_2q3_m_q4_m_q5_m_2q6
+                - K29 * c_2q2_p_2q3_m_q4_m_q5_p_2q6
+                - K30 * s_2q2_p_2q3_m_q4_m_q5_p_2q6
+                - K29 * c_2q2_p_2q3_m_q4_p_q5_m_2q6
+                + K30 * s_2q2_p_2q3_m_q4_p_q5_m_2q6
+                + K29 * c_2q2_p_2q3_m_q4_p_q5_p_2q6
+                + K30 * s_2q2_p_2q3_m_q4_p_q5_p_2q6
+                - K65 * c_2q2_p_2q3_m_q4_p_2q5_m_2q6
+                + K66 * s_2q2_p_2q3_m_q4_p_2q5_m_2q6
+                - K65 * c_2q2_p_2q3_m_q4_p_2q5_p_2q6
+                - K66 * s_2q2_p_2q3_m_q4_p_2q5_p_2q6 - K95 * c_2q2_p_2q3_m_2q5_m_2q6
+                + K96 * s_2q2_p_2q3_m_2q5_m_2q6 - K95 * c_2q2_p_2q3_m_2q5_p_2q6
+                - K96 * s_2q2_p_2q3_m_2q5_p_2q6 + K70 * c_2q2_p_2q3_m_2q6
+                - K69 * s_2q2_p_2q3_m_2q6 + K70 * c_2q2_p_2q3_p_2q6
+                + K69 * s_2q2_p_2q3_p_2q6 - K95 * c_2q2_p_2q3_p_2q5_m_2q6
+                + K96 * s_2q2_p_2q3_p_2q5_m_2q6 - K95 * c_2q2_p_2q3_p_2q5_p_2q6
+                - K96 * s_2q2_p_2q3_p_2q5_p_2q6 + K65 * c_2q2_p_2q3_p_q4_m_2q5_m_2q6
+                - K66 * s_2q2_p_2q3_p_q4_m_2q5_m_2q6
+                + K65 * c_2q2_p_2q3_p_q4_m_2q5_p_2q6
+                + K66 * s_2q2_p_2q3_p_q4_m_2q5_p_2q6
+                - K29 * c_2q2_p_2q3_p_q4_m_q5_m_2q6
+                + K30 * s_2q2_p_2q3_p_q4_m_q5_m_2q6
+                + K29 * c_2q2_p_2q3_p_q4_m_q5_p_2q6
+                + K30 * s_2q2_p_2q3_p_q4_m_q5_p_2q6
+                + K29 * c_2q2_p_2q3_p_q4_p_q5_m_2q6
+                - K30 * s_2q2_p_2q3_p_q4_p_q5_m_2q6
+                - K29 * c_2q2_p_2q3_p_q4_p_q5_p_2q6
+                - K30 * s_2q2_p_2q3_p_q4_p_q5_p_2q6
+                - K65 * c_2q2_p_2q3_p_q4_p_2q5_m_2q6
+                + K66 * s_2q2_p_2q3_p_q4_p_2q5_m_2q6
+                - K65 * c_2q2_p_2q3_p_q4_p_2q5_p_2q6
+                - K66 * s_2q2_p_2q3_p_q4_p_2q5_p_2q6
+                + K65 * c_2q2_p_2q3_p_2q4_m_q5_m_2q6
+                - K66 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6
+                - K65 * c_2q2_p_2q3_p_2q4_m_q5_p_2q6
+                - K66 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6 - K95 * c_2q2_p_2q3_p_2q4_m_2q6
+                + K96 * s_2q2_p_2q3_p_2q4_m_2q6 - K95 * c_2q2_p_2q3_p_2q4_p_2q6
+                - K96 * s_2q2_p_2q3_p_2q4_p_2q6 + K65 * c_2q2_p_2q3_p_2q4_p_q5_m_2q6
+                - K66 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6
+                - K65 * c_2q2_p_2q3_p_2q4_p_q5_p_2q6
+                - K66 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6);
     let h33 = qd5
-        * (-K15 * c_q4_m_q5_m_2q6 + K16 * s_q4_m_q5_m_2q6 - K57 * s_q4_m_q5_m_q6
-            + K17 * s_q4_m_q5 + K57 * s_q4_m_q5_p_q6 + K15 * c_q4_m_q5_p_2q6
-            + K16 * s_q4_m_q5_p_2q6 + K47 * c_q4_m_2q6 - K48 * s_q4_m_2q6
-            + K47 * c_q4_p_2q6 + K48 * s_q4_p_2q6 - K15 * c_q4_p_q5_m_2q6
-            + K16 * s_q4_p_q5_m_2q6 + K57 * s_q4_p_q5_m_q6 + K17 * s_q4_p_q5
-            - K57 * s_q4_p_q5_p_q6 + K15 * c_q4_p_q5_p_2q6
-            + K16 * s_q4_p_q5_p_2q6)
+        * (-K31 * c_q4_m_q5_m_2q6 + K32 * s_q4_m_q5_m_2q6 - K73 * s_q4_m_q5_m_q6
+            + K33 * s_q4_m_q5 + K73 * s_q4_m_q5_p_q6 + K31 * c_q4_m_q5_p_2q6
+            + K32 * s_q4_m_q5_p_2q6 + K63 * c_q4_m_2q6 - K64 * s_q4_m_2q6
+            + K63 * c_q4_p_2q6 + K64 * s_q4_p_2q6 - K31 * c_q4_p_q5_m_2q6
+            + K32 * s_q4_p_q5_m_2q6 + K73 * s_q4_p_q5_m_q6 + K33 * s_q4_p_q5
+            - K73 * s_q4_p_q5_p_q6 + K31 * c_q4_p_q5_p_2q6
+            + K32 * s_q4_p_q5_p_2q6)
         + qd4
-            * (K13 * c_q4_m_2q5_m_2q6 - K14 * s_q4_m_2q5_m_2q6
-                + K13 * c_q4_m_2q5_p_2q6 + K14 * s_q4_m_2q5_p_2q6
-                - K15 * c_q4_m_q5_m_2q6 + K16 * s_q4_m_q5_m_2q6 - K17 * s_q4_m_q5
-                + K15 * c_q4_m_q5_p_2q6 + K16 * s_q4_m_q5_p_2q6 - K57 * s_q4_m_q6
-                - K57 * s_q4_p_q6 + K15 * c_q4_p_q5_m_2q6 - K16 * s_q4_p_q5_m_2q6
-                + K17 * s_q4_p_q5 - K15 * c_q4_p_q5_p_2q6 - K16 * s_q4_p_q5_p_2q6
-                - K13 * c_q4_p_2q5_m_2q6 + K14 * s_q4_p_2q5_m_2q6
-                - K13 * c_q4_p_2q5_p_2q6 - K14 * s_q4_p_2q5_p_2q6)
+            * (K29 * c_q4_m_2q5_m_2q6 - K30 * s_q4_m_2q5_m_2q6
+                + K29 * c_q4_m_2q5_p_2q6 + K30 * s_q4_m_2q5_p_2q6
+                - K31 * c_q4_m_q5_m_2q6 + K32 * s_q4_m_q5_m_2q6 - K33 * s_q4_m_q5
+                + K31 * c_q4_m_q5_p_2q6 + K32 * s_q4_m_q5_p_2q6 - K73 * s_q4_m_q6
+                - K73 * s_q4_p_q6 + K31 * c_q4_p_q5_m_2q6 - K32 * s_q4_p_q5_m_2q6
+                + K33 * s_q4_p_q5 - K31 * c_q4_p_q5_p_2q6 - K32 * s_q4_p_q5_p_2q6
+                - K29 * c_q4_p_2q5_m_2q6 + K30 * s_q4_p_2q5_m_2q6
+                - K29 * c_q4_p_2q5_p_2q6 - K30 * s_q4_p_2q5_p_2q6)
         + qd3
-            * (K15 * c_2q6 + K16 * s_2q6 + K28 * s_q5_m_q6 + K28 * s_q5_p_q6
-                - K13 * c_2q5_m_2q6 + K14 * s_2q5_m_2q6 - K13 * c_2q5_p_2q6
-                - K14 * s_2q5_p_2q6 + K32 * c_q4_m_q5_m_q6 + K32 * c_q4_m_q5_p_q6
-                - K33 * c_q4_m_q6 + K33 * c_q4_p_q6 + K32 * c_q4_p_q5_m_q6
-                + K32 * c_q4_p_q5_p_q6 + K49 * c_2q4_m_2q5_m_2q6
-                - K50 * s_2q4_m_2q5_m_2q6 + K49 * c_2q4_m_2q5_p_2q6
-                + K50 * s_2q4_m_2q5_p_2q6 - K15 * c_2q4_m_q5_m_2q6
-                + K16 * s_2q4_m_q5_m_2q6 + K15 * c_2q4_m_q5_p_2q6
-                + K16 * s_2q4_m_q5_p_2q6 + K36 * c_2q4_m_2q6 - K37 * s_2q4_m_2q6
-                + K36 * c_2q4_p_2q6 + K37 * s_2q4_p_2q6 - K15 * c_2q4_p_q5_m_2q6
-                + K16 * s_2q4_p_q5_m_2q6 + K15 * c_2q4_p_q5_p_2q6
-                + K16 * s_2q4_p_q5_p_2q6 + K49 * c_2q4_p_2q5_m_2q6
-                - K50 * s_2q4_p_2q5_m_2q6 + K49 * c_2q4_p_2q5_p_2q6
-                + K50 * s_2q4_p_2q5_p_2q6)
+            * (K31 * c_2q6 + K32 * s_2q6 + K44 * s_q5_m_q6 + K44 * s_q5_p_q6
+                - K29 * c_2q5_m_2q6 + K30 * s_2q5_m_2q6 - K29 * c_2q5_p_2q6
+                - K30 * s_2q5_p_2q6 + K48 * c_q4_m_q5_m_q6 + K48 * c_q4_m_q5_p_q6
+                - K49 * c_q4_m_q6 + K49 * c_q4_p_q6 + K48 * c_q4_p_q5_m_q6
+                + K48 * c_q4_p_q5_p_q6 + K65 * c_2q4_m_2q5_m_2q6
+                - K66 * s_2q4_m_2q5_m_2q6 + K65 * c_2q4_m_2q5_p_2q6
+                + K66 * s_2q4_m_2q5_p_2q6 - K31 * c_2q4_m_q5_m_2q6
+                + K32 * s_2q4_m_q5_m_2q6 + K31 * c_2q4_m_q5_p_2q6
+                + K32 * s_2q4_m_q5_p_2q6 + K52 * c_2q4_m_2q6 - K53 * s_2q4_m_2q6
+                + K52 * c_2q4_p_2q6 + K53 * s_2q4_p_2q6 - K31 * c_2q4_p_q5_m_2q6
+                + K32 * s_2q4_p_q5_m_2q6 + K31 * c_2q4_p_q5_p_2q6
+                + K32 * s_2q4_p_q5_p_2q6 + K65 * c_2q4_p_2q5_m_2q6
+                - K66 * s_2q4_p_2q5_m_2q6 + K65 * c_2q4_p_2q5_p_2q6
+                + K66 * s_2q4_p_2q5_p_2q6)
         + qd2
-            * (K15 * c_2q6 + K16 * s_2q6 + K28 * s_q5_m_q6 + K28 * s_q5_p_q6
-                - K13 * c_2q5_m_2q6 + K14 * s_2q5_m_2q6 - K13 * c_2q5_p_2q6
-                - K14 * s_2q5_p_2q6 + K32 * c_q4_m_q5_m_q6 + K32 * c_q4_m_q5_p_q6
-                - K33 * c_q4_m_q6 + K33 * c_q4_p_q6 + K32 * c_q4_p_q5_m_q6
-                + K32 * c_q4_p_q5_p_q6 + K49 * c_2q4_m_2q5_m_2q6
-                - K50 * s_2q4_m_2q5_m_2q6 + K49 * c_2q4_m_2q5_p_2q6
-                + K50 * s_2q4_m_2q5_p_2q6 - K15 * c_2q4_m_q5_m_2q6
-                + K16 * s_2q4_m_q5_m_2q6 + K15 * c_2q4_m_q5_p_2q6
-                + K16 * s_2q4_m_q5_p_2q6 + K36 * c_2q4_m_2q6 - K37 * s_2q4_m_2q6
-                + K36 * c_2q4_p_2q6 + K37 * s_2q4_p_2q6 - K15 * c_2q4_p_q5_m_2q6
-                + K16 * s_2q4_p_q5_m_2q6 + K15 * c_2q4_p_q5_p_2q6
-                + K16 * s_2q4_p_q5_p_2q6 + K49 * c_2q4_p_2q5_m_2q6
-                - K50 * s_2q4_p_2q5_m_2q6 + K49 * c_2q4_p_2q5_p_2q6
-                + K50 * s_2q4_p_2q5_p_2q6)
+            * (K31 * c_2q6 + K32 * s_2q6 + K44 * s_q5_m_q6 + K44 * s_q5_p_q6
+                - K29 * c_2q5_m_2q6 + K30 * s_2q5_m_2q6 - K29 * c_2q5_p_2q6
+                - K30 * s_2q5_p_2q6 + K48 * c_q4_m_q5_m_q6 + K48 * c_q4_m_q5_p_q6
+                - K49 * c_q4_m_q6 + K49 * c_q4_p_q6 + K48 * c_q4_p_q5_m_q6
+                + K48 * c_q4_p_q5_p_q6 + K65 * c_2q4_m_2q5_m_2q6
+                - K66 * s_2q4_m_2q5_m_2q6 + K65 * c_2q4_m_2q5_p_2q6
+                + K66 * s_2q4_m_2q5_p_2q6 - K31 * c_2q4_m_q5_m_2q6
+                + K32 * s_2q4_m_q5_m_2q6 + K31 * c_2q4_m_q5_p_2q6
+                + K32 * s_2q4_m_q5_p_2q6 + K52 * c_2q4_m_2q6 - K53 * s_2q4_m_2q6
+                + K52 * c_2q4_p_2q6 + K53 * s_2q4_p_2q6 - K31 * c_2q4_p_q5_m_2q6
+                + K32 * s_2q4_p_q5_m_2q6 + K31 * c_2q4_p_q5_p_2q6
+                + K32 * s_2q4_p_q5_p_2q6 + K65 * c_2q4_p_2q5_m_2q6
+                - K66 * s_2q4_p_2q5_m_2q6 + K65 * c_2q4_p_2q5_p_2q6
+                + K66 * s_2q4_p_2q5_p_2q6)
         + qd1
-            * (-K51 * c_q2_p_q3_m_2q4_m_2q5_m_2q6 - K52 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                + K51 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - K52 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - K14 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K13 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K14 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K13 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K53 * c_q2_p_q3_m_2q4_m_2q6 - K54 * s_q2_p_q3_m_2q4_m_2q6
-                + K53 * c_q2_p_q3_m_2q4_p_2q6 - K54 * s_q2_p_q3_m_2q4_p_2q6
-                - K14 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K13 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                - K14 * c_q2_p_q3_m_2q4_p_q5_p_2q6 + K13 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                - K51 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - K52 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + K51 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - K52 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K55 * c_q2_p_q3_m_q4_m_q5 + K14 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - K13 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K56 * c_q2_p_q3_m_q4_m_q6
-                - K32 * s_q2_p_q3_m_q4_m_q6 - K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K55 * c_q2_p_q3_m_q4_p_q5
-                - K14 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K13 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                - K17 * c_q2_p_q3_m_q5 - K17 * c_q2_p_q3_p_q5
-                - K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K14 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K13 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + K55 * c_q2_p_q3_p_q4_m_q5 + K14 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K13 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K56 * c_q2_p_q3_p_q4_p_q6
-                + K32 * s_q2_p_q3_p_q4_p_q6 - K14 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K13 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * c_q2_p_q3_p_q4_p_q5
-                - K14 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K13 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K51 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + K52 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - K51 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + K52 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - K14 * c_q2_p_q3_p_2q4_m_q5_m_2q6 - K13 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K14 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K13 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                + K53 * c_q2_p_q3_p_2q4_m_2q6 + K54 * s_q2_p_q3_p_2q4_m_2q6
-                - K53 * c_q2_p_q3_p_2q4_p_2q6 + K54 * s_q2_p_q3_p_2q4_p_2q6
-                - K14 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K13 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                - K14 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K13 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + K51 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + K52 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - K51 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                + K52 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
-    let h35 = qd5 * (XY6 * c_2q6 + K63 * s_2q6)
+            * (-K67 * c_q2_p_q3_m_2q4_m_2q5_m_2q6 - K68 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
+                + K67 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
+                - K68 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
+                - K30 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K29 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K30 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K29 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K69 * c_q2_p_q3_m_2q4_m_2q6 - K70 * s_q2_p_q3_m_2q4_m_2q6
+                + K69 * c_q2_p_q3_m_2q4_p_2q6 - K70 * s_q2_p_q3_m_2q4_p_2q6
+                - K30 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K29 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                - K30 * c_q2_p_q3_m_2q4_p_q5_p_2q6 + K29 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                - K67 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
+                - K68 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
+                + K67 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
+                - K68 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
+                + K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                - K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                + K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K71 * c_q2_p_q3_m_q4_m_q5 + K30 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                - K29 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K72 * c_q2_p_q3_m_q4_m_q6
+                - K48 * s_q2_p_q3_m_q4_m_q6 - K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K71 * c_q2_p_q3_m_q4_p_q5
+                - K30 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K29 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                - K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                + K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                - K33 * c_q2_p_q3_m_q5 - K33 * c_q2_p_q3_p_q5
+                - K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K30 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K29 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                + K71 * c_q2_p_q3_p_q4_m_q5 + K30 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K29 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K72 * c_q2_p_q3_p_q4_p_q6
+                + K48 * s_q2_p_q3_p_q4_p_q6 - K30 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                - K29 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K71 * c_q2_p_q3_p_q4_p_q5
+                - K30 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K29 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K67 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
+                + K68 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
+                - K67 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
+                + K68 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
+                - K30 * c_q2_p_q3_p_2q4_m_q5_m_2q6 - K29 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K30 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K29 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                + K69 * c_q2_p_q3_p_2q4_m_2q6 + K70 * s_q2_p_q3_p_2q4_m_2q6
+                - K69 * c_q2_p_q3_p_2q4_p_2q6 + K70 * s_q2_p_q3_p_2q4_p_2q6
+                - K30 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K29 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                - K30 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K29 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                + K67 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
+                + K68 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
+                - K67 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
+                + K68 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
+    let h35 = qd5 * (XY6 * c_2q6 + K79 * s_2q6)
         + qd4
-            * (K47 * c_q5_m_2q6 - K48 * s_q5_m_2q6 - K64 * s_q5_m_q6 - K65 * s5
-                + K64 * s_q5_p_q6 - K47 * c_q5_p_2q6 - K48 * s_q5_p_2q6)
+            * (K63 * c_q5_m_2q6 - K64 * s_q5_m_2q6 - K80 * s_q5_m_q6 - K81 * s5
+                + K80 * s_q5_p_q6 - K63 * c_q5_p_2q6 - K64 * s_q5_p_2q6)
         + qd3
-            * (-K15 * c_q4_m_q5_m_2q6 + K16 * s_q4_m_q5_m_2q6 + K17 * s_q4_m_q5
-                + K15 * c_q4_m_q5_p_2q6 + K16 * s_q4_m_q5_p_2q6 + K47 * c_q4_m_2q6
-                - K48 * s_q4_m_2q6 + K47 * c_q4_p_2q6 + K48 * s_q4_p_2q6
-                - K15 * c_q4_p_q5_m_2q6 + K16 * s_q4_p_q5_m_2q6 + K17 * s_q4_p_q5
-                + K15 * c_q4_p_q5_p_2q6 + K16 * s_q4_p_q5_p_2q6)
+            * (-K31 * c_q4_m_q5_m_2q6 + K32 * s_q4_m_q5_m_2q6 + K33 * s_q4_m_q5
+                + K31 * c_q4_m_q5_p_2q6 + K32 * s_q4_m_q5_p_2q6 + K63 * c_q4_m_2q6
+                - K64 * s_q4_m_2q6 + K63 * c_q4_p_2q6 + K64 * s_q4_p_2q6
+                - K31 * c_q4_p_q5_m_2q6 + K32 * s_q4_p_q5_m_2q6 + K33 * s_q4_p_q5
+                + K31 * c_q4_p_q5_p_2q6 + K32 * s_q4_p_q5_p_2q6)
         + qd2
-            * (-K15 * c_q4_m_q5_m_2q6 + K16 * s_q4_m_q5_m_2q6 + K17 * s_q4_m_q5
-                + K15 * c_q4_m_q5_p_2q6 + K16 * s_q4_m_q5_p_2q6 + K47 * c_q4_m_2q6
-                - K48 * s_q4_m_2q6 + K47 * c_q4_p_2q6 + K48 * s_q4_p_2q6
-                - K15 * c_q4_p_q5_m_2q6 + K16 * s_q4_p_q5_m_2q6 + K17 * s_q4_p_q5
-                + K15 * c_q4_p_q5_p_2q6 + K16 * s_q4_p_q5_p_2q6)
+            * (-K31 * c_q4_m_q5_m_2q6 + K32 * s_q4_m_q5_m_2q6 + K33 * s_q4_m_q5
+                + K31 * c_q4_m_q5_p_2q6 + K32 * s_q4_m_q5_p_2q6 + K63 * c_q4_m_2q6
+                - K64 * s_q4_m_2q6 + K63 * c_q4_p_2q6 + K64 * s_q4_p_2q6
+                - K31 * c_q4_p_q5_m_2q6 + K32 * s_q4_p_q5_m_2q6 + K33 * s_q4_p_q5
+                + K31 * c_q4_p_q5_p_2q6 + K32 * s_q4_p_q5_p_2q6)
         + qd1
-            * (-K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K55 * c_q2_p_q3_m_q4_m_q5 - K14 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K13 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K16 * c_q2_p_q3_m_q4_m_2q6
-                - K15 * s_q2_p_q3_m_q4_m_2q6 + K16 * c_q2_p_q3_m_q4_p_2q6
-                - K15 * s_q2_p_q3_m_q4_p_2q6 - K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K55 * c_q2_p_q3_m_q4_p_q5
-                - K14 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K13 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + K16 * c_q2_p_q3_m_q5_m_2q6 + K15 * s_q2_p_q3_m_q5_m_2q6
-                + K17 * c_q2_p_q3_m_q5 + K16 * c_q2_p_q3_m_q5_p_2q6
-                - K15 * s_q2_p_q3_m_q5_p_2q6 - K16 * c_q2_p_q3_p_q5_m_2q6
-                - K15 * s_q2_p_q3_p_q5_m_2q6 - K17 * c_q2_p_q3_p_q5
-                - K16 * c_q2_p_q3_p_q5_p_2q6 + K15 * s_q2_p_q3_p_q5_p_2q6
-                - K14 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K13 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K55 * c_q2_p_q3_p_q4_m_q5 - K14 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K13 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K16 * c_q2_p_q3_p_q4_m_2q6
-                + K15 * s_q2_p_q3_p_q4_m_2q6 - K16 * c_q2_p_q3_p_q4_p_2q6
-                + K15 * s_q2_p_q3_p_q4_p_2q6 - K14 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K13 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * c_q2_p_q3_p_q4_p_q5
-                - K14 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K13 * s_q2_p_q3_p_q4_p_q5_p_2q6);
+            * (-K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                - K71 * c_q2_p_q3_m_q4_m_q5 - K30 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                + K29 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K32 * c_q2_p_q3_m_q4_m_2q6
+                - K31 * s_q2_p_q3_m_q4_m_2q6 + K32 * c_q2_p_q3_m_q4_p_2q6
+                - K31 * s_q2_p_q3_m_q4_p_2q6 - K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K71 * c_q2_p_q3_m_q4_p_q5
+                - K30 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K29 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                + K32 * c_q2_p_q3_m_q5_m_2q6 + K31 * s_q2_p_q3_m_q5_m_2q6
+                + K33 * c_q2_p_q3_m_q5 + K32 * c_q2_p_q3_m_q5_p_2q6
+                - K31 * s_q2_p_q3_m_q5_p_2q6 - K32 * c_q2_p_q3_p_q5_m_2q6
+                - K31 * s_q2_p_q3_p_q5_m_2q6 - K33 * c_q2_p_q3_p_q5
+                - K32 * c_q2_p_q3_p_q5_p_2q6 + K31 * s_q2_p_q3_p_q5_p_2q6
+                - K30 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K29 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                - K71 * c_q2_p_q3_p_q4_m_q5 - K30 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K29 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K32 * c_q2_p_q3_p_q4_m_2q6
+                + K31 * s_q2_p_q3_p_q4_m_2q6 - K32 * c_q2_p_q3_p_q4_p_2q6
+                + K31 * s_q2_p_q3_p_q4_p_2q6 - K30 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                - K29 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K71 * c_q2_p_q3_p_q4_p_q5
+                - K30 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K29 * s_q2_p_q3_p_q4_p_q5_p_2q6);
     let h15 = qd6
-        * (-K15 * c_2q6 - K16 * s_2q6 - K28 * s_q5_m_q6 - K28 * s_q5_p_q6
-            + K13 * c_2q5_m_2q6 - K14 * s_2q5_m_2q6 + K13 * c_2q5_p_2q6
-            + K14 * s_2q5_p_2q6 - K49 * c_2q4_m_2q5_m_2q6 + K50 * s_2q4_m_2q5_m_2q6
-            - K49 * c_2q4_m_2q5_p_2q6 - K50 * s_2q4_m_2q5_p_2q6
-            + K15 * c_2q4_m_q5_m_2q6 - K16 * s_2q4_m_q5_m_2q6
-            - K15 * c_2q4_m_q5_p_2q6 - K16 * s_2q4_m_q5_p_2q6 - K36 * c_2q4_m_2q6
-            + K37 * s_2q4_m_2q6 - K36 * c_2q4_p_2q6 - K37 * s_2q4_p_2q6
-            + K15 * c_2q4_p_q5_m_2q6 - K16 * s_2q4_p_q5_m_2q6
-            - K15 * c_2q4_p_q5_p_2q6 - K16 * s_2q4_p_q5_p_2q6
-            - K49 * c_2q4_p_2q5_m_2q6 + K50 * s_2q4_p_2q5_m_2q6
-            - K49 * c_2q4_p_2q5_p_2q6 - K50 * s_2q4_p_2q5_p_2q6)
+        * (-K31 * c_2q6 - K32 * s_2q6 - K44 * s_q5_m_q6 - K44 * s_q5_p_q6
+            + K29 * c_2q5_m_2q6 - K30 * s_2q5_m_2q6 + K29 * c_2q5_p_2q6
+            + K30 * s_2q5_p_2q6 - K65 * c_2q4_m_2q5_m_2q6 + K66 * s_2q4_m_2q5_m_2q6
+            - K65 * c_2q4_m_2q5_p_2q6 - K66 * s_2q4_m_2q5_p_2q6
+            + K31 * c_2q4_m_q5_m_2q6 - K32 * s_2q4_m_q5_m_2q6
+            - K31 * c_2q4_m_q5_p_2q6 - K32 * s_2q4_m_q5_p_2q6 - K52 * c_2q4_m_2q6
+            + K53 * s_2q4_m_2q6 - K52 * c_2q4_p_2q6 - K53 * s_2q4_p_2q6
+            + K31 * c_2q4_p_q5_m_2q6 - K32 * s_2q4_p_q5_m_2q6
+            - K31 * c_2q4_p_q5_p_2q6 - K32 * s_2q4_p_q5_p_2q6
+            - K65 * c_2q4_p_2q5_m_2q6 + K66 * s_2q4_p_2q5_m_2q6
+            - K65 * c_2q4_p_2q5_p_2q6 - K66 * s_2q4_p_2q5_p_2q6)
         + qd5
-            * (K28 * s_q5_m_q6 + K60 * s5 - K28 * s_q5_p_q6 - K13 * c_2q5_m_2q6
-                + K14 * s_2q5_m_2q6 - K22 * c_2q5 - K23 * s_2q5
-                + K13 * c_2q5_p_2q6 + K14 * s_2q5_p_2q6 + K31 * c_q4_m_q5
-                + K31 * c_q4_p_q5 - K49 * c_2q4_m_2q5_m_2q6
-                + K50 * s_2q4_m_2q5_m_2q6 + K34 * c_2q4_m_2q5 - K35 * s_2q4_m_2q5
-                + K49 * c_2q4_m_2q5_p_2q6 + K50 * s_2q4_m_2q5_p_2q6
-                + K13 * c_2q4_m_q5_m_2q6 - K14 * s_2q4_m_q5_m_2q6
-                + K13 * c_2q4_m_q5_p_2q6 + K14 * s_2q4_m_q5_p_2q6
-                - K13 * c_2q4_p_q5_m_2q6 + K14 * s_2q4_p_q5_m_2q6
-                - K13 * c_2q4_p_q5_p_2q6 - K14 * s_2q4_p_q5_p_2q6
-                + K49 * c_2q4_p_2q5_m_2q6 - K50 * s_2q4_p_2q5_m_2q6
-                + K34 * c_2q4_p_2q5 + K35 * s_2q4_p_2q5 - K49 * c_2q4_p_2q5_p_2q6
-                - K50 * s_2q4_p_2q5_p_2q6)
+            * (K44 * s_q5_m_q6 + K76 * s5 - K44 * s_q5_p_q6 - K29 * c_2q5_m_2q6
+                + K30 * s_2q5_m_2q6 - K38 * c_2q5 - K39 * s_2q5
+                + K29 * c_2q5_p_2q6 + K30 * s_2q5_p_2q6 + K47 * c_q4_m_q5
+                + K47 * c_q4_p_q5 - K65 * c_2q4_m_2q5_m_2q6
+                + K66 * s_2q4_m_2q5_m_2q6 + K50 * c_2q4_m_2q5 - K51 * s_2q4_m_2q5
+                + K65 * c_2q4_m_2q5_p_2q6 + K66 * s_2q4_m_2q5_p_2q6
+                + K29 * c_2q4_m_q5_m_2q6 - K30 * s_2q4_m_q5_m_2q6
+                + K29 * c_2q4_m_q5_p_2q6 + K30 * s_2q4_m_q5_p_2q6
+                - K29 * c_2q4_p_q5_m_2q6 + K30 * s_2q4_p_q5_m_2q6
+                - K29 * c_2q4_p_q5_p_2q6 - K30 * s_2q4_p_q5_p_2q6
+                + K65 * c_2q4_p_2q5_m_2q6 - K66 * s_2q4_p_2q5_m_2q6
+                + K50 * c_2q4_p_2q5 + K51 * s_2q4_p_2q5 - K65 * c_2q4_p_2q5_p_2q6
+                - K66 * s_2q4_p_2q5_p_2q6)
         + qd4
-            * (-K31 * c_q4_m_q5 + K31 * c_q4_p_q5 + K49 * c_2q4_m_2q5_m_2q6
-                - K50 * s_2q4_m_2q5_m_2q6 - K34 * c_2q4_m_2q5 + K35 * s_2q4_m_2q5
-                - K49 * c_2q4_m_2q5_p_2q6 - K50 * s_2q4_m_2q5_p_2q6
-                - K15 * c_2q4_m_q5_m_2q6 + K16 * s_2q4_m_q5_m_2q6
-                - K15 * c_2q4_m_q5_p_2q6 - K16 * s_2q4_m_q5_p_2q6
-                + K36 * c_2q4_m_2q6 - K37 * s_2q4_m_2q6 + K38 * s_2q4
-                - K36 * c_2q4_p_2q6 - K37 * s_2q4_p_2q6 - K15 * c_2q4_p_q5_m_2q6
-                + K16 * s_2q4_p_q5_m_2q6 - K15 * c_2q4_p_q5_p_2q6
-                - K16 * s_2q4_p_q5_p_2q6 + K49 * c_2q4_p_2q5_m_2q6
-                - K50 * s_2q4_p_2q5_m_2q6 + K34 * c_2q4_p_2q5 + K35 * s_2q4_p_2q5
-                - K49 * c_2q4_p_2q5_p_2q6 - K50 * s_2q4_p_2q5_p_2q6);
+            * (-K47 * c_q4_m_q5 + K47 * c_q4_p_q5 + K65 * c_2q4_m_2q5_m_2q6
+                - K66 * s_2q4_m_2q5_m_2q6 - K50 * c_2q4_m_2q5 + K51 * s_2q4_m_2q5
+                - K65 * c_2q4_m_2q5_p_2q6 - K66 * s_2q4_m_2q5_p_2q6
+                - K31 * c_2q4_m_q5_m_2q6 + K32 * s_2q4_m_q5_m_2q6
+                - K31 * c_2q4_m_q5_p_2q6 - K32 * s_2q4_m_q5_p_2q6
+                + K52 * c_2q4_m_2q6 - K53 * s_2q4_m_2q6 + K54 * s_2q4
+                - K52 * c_2q4_p_2q6 - K53 * s_2q4_p_2q6 - K31 * c_2q4_p_q5_m_2q6
+                + K32 * s_2q4_p_q5_m_2q6 - K31 * c_2q4_p_q5_p_2q6
+                - K32 * s_2q4_p_q5_p_2q6 + K65 * c_2q4_p_2q5_m_2q6
+                - K66 * s_2q4_p_2q5_m_2q6 + K50 * c_2q4_p_2q5 + K51 * s_2q4_p_2q5
+                - K65 * c_2q4_p_2q5_p_2q6 - K66 * s_2q4_p_2q5_p_2q6);
     let h16 = qd6
-        * (-K13 * c_q4_m_2q5_m_2q6 + K14 * s_q4_m_2q5_m_2q6
-            - K13 * c_q4_m_2q5_p_2q6 - K14 * s_q4_m_2q5_p_2q6
-            + K15 * c_q4_m_q5_m_2q6 - K16 * s_q4_m_q5_m_2q6 - K17 * s_q4_m_q5
-            - K18 * s_q4_m_q5_p_q6 - K15 * c_q4_m_q5_p_2q6 - K16 * s_q4_m_q5_p_2q6
-            - K19 * s_q4_m_q6 - K20 * s_q4_p_q6 - K15 * c_q4_p_q5_m_2q6
-            + K16 * s_q4_p_q5_m_2q6 + K17 * s_q4_p_q5 - K18 * s_q4_p_q5_p_q6
-            + K15 * c_q4_p_q5_p_2q6 + K16 * s_q4_p_q5_p_2q6
-            + K13 * c_q4_p_2q5_m_2q6 - K14 * s_q4_p_2q5_m_2q6
-            + K13 * c_q4_p_2q5_p_2q6 + K14 * s_q4_p_2q5_p_2q6)
+        * (-K29 * c_q4_m_2q5_m_2q6 + K30 * s_q4_m_2q5_m_2q6
+            - K29 * c_q4_m_2q5_p_2q6 - K30 * s_q4_m_2q5_p_2q6
+            + K31 * c_q4_m_q5_m_2q6 - K32 * s_q4_m_q5_m_2q6 - K33 * s_q4_m_q5
+            - K34 * s_q4_m_q5_p_q6 - K31 * c_q4_m_q5_p_2q6 - K32 * s_q4_m_q5_p_2q6
+            - K35 * s_q4_m_q6 - K36 * s_q4_p_q6 - K31 * c_q4_p_q5_m_2q6
+            + K32 * s_q4_p_q5_m_2q6 + K33 * s_q4_p_q5 - K34 * s_q4_p_q5_p_q6
+            + K31 * c_q4_p_q5_p_2q6 + K32 * s_q4_p_q5_p_2q6
+            + K29 * c_q4_p_2q5_m_2q6 - K30 * s_q4_p_2q5_m_2q6
+            + K29 * c_q4_p_2q5_p_2q6 + K30 * s_q4_p_2q5_p_2q6)
         + qd5
-            * (-K13 * c_q4_m_2q5_m_2q6 + K14 * s_q4_m_2q5_m_2q6 + K22 * c_q4_m_2q5
-                - K23 * s_q4_m_2q5 + K13 * c_q4_m_2q5_p_2q6
-                + K14 * s_q4_m_2q5_p_2q6 + K24 * s_q4_m_q5 + K25 * s_q4_m_q5_p_q6
-                + K15 * c_q4_m_2q6 - K16 * s_q4_m_2q6 - K26 * s4
-                - K15 * c_q4_p_2q6 - K16 * s_q4_p_2q6 + K24 * s_q4_p_q5
-                - K25 * s_q4_p_q5_p_q6 - K13 * c_q4_p_2q5_m_2q6
-                + K14 * s_q4_p_2q5_m_2q6 - K22 * c_q4_p_2q5 - K23 * s_q4_p_2q5
-                + K13 * c_q4_p_2q5_p_2q6 + K14 * s_q4_p_2q5_p_2q6)
+            * (-K29 * c_q4_m_2q5_m_2q6 + K30 * s_q4_m_2q5_m_2q6 + K38 * c_q4_m_2q5
+                - K39 * s_q4_m_2q5 + K29 * c_q4_m_2q5_p_2q6
+                + K30 * s_q4_m_2q5_p_2q6 + K40 * s_q4_m_q5 + K41 * s_q4_m_q5_p_q6
+                + K31 * c_q4_m_2q6 - K32 * s_q4_m_2q6 - K42 * s4
+                - K31 * c_q4_p_2q6 - K32 * s_q4_p_2q6 + K40 * s_q4_p_q5
+                - K41 * s_q4_p_q5_p_q6 - K29 * c_q4_p_2q5_m_2q6
+                + K30 * s_q4_p_2q5_m_2q6 - K38 * c_q4_p_2q5 - K39 * s_q4_p_2q5
+                + K29 * c_q4_p_2q5_p_2q6 + K30 * s_q4_p_2q5_p_2q6)
         + qd4
-            * (K13 * c_q4_m_2q5_m_2q6 - K14 * s_q4_m_2q5_m_2q6 - K22 * c_q4_m_2q5
-                + K23 * s_q4_m_2q5 - K13 * c_q4_m_2q5_p_2q6
-                - K14 * s_q4_m_2q5_p_2q6 - K15 * c_q4_m_q5_m_2q6
-                + K16 * s_q4_m_q5_m_2q6 - K24 * s_q4_m_q5 - K18 * s_q4_m_q5_p_q6
-                - K15 * c_q4_m_q5_p_2q6 - K16 * s_q4_m_q5_p_2q6 - K28 * s_q4_m_q6
-                - K28 * s_q4_p_q6 + K15 * c_q4_p_q5_m_2q6 - K16 * s_q4_p_q5_m_2q6
-                + K24 * s_q4_p_q5 - K18 * s_q4_p_q5_p_q6 + K15 * c_q4_p_q5_p_2q6
-                + K16 * s_q4_p_q5_p_2q6 - K13 * c_q4_p_2q5_m_2q6
-                + K14 * s_q4_p_2q5_m_2q6 - K22 * c_q4_p_2q5 - K23 * s_q4_p_2q5
-                + K13 * c_q4_p_2q5_p_2q6 + K14 * s_q4_p_2q5_p_2q6)
+            * (K29 * c_q4_m_2q5_m_2q6 - K30 * s_q4_m_2q5_m_2q6 - K38 * c_q4_m_2q5
+                + K39 * s_q4_m_2q5 - K29 * c_q4_m_2q5_p_2q6
+                - K30 * s_q4_m_2q5_p_2q6 - K31 * c_q4_m_q5_m_2q6
+                + K32 * s_q4_m_q5_m_2q6 - K40 * s_q4_m_q5 - K34 * s_q4_m_q5_p_q6
+                - K31 * c_q4_m_q5_p_2q6 - K32 * s_q4_m_q5_p_2q6 - K44 * s_q4_m_q6
+                - K44 * s_q4_p_q6 + K31 * c_q4_p_q5_m_2q6 - K32 * s_q4_p_q5_m_2q6
+                + K40 * s_q4_p_q5 - K34 * s_q4_p_q5_p_q6 + K31 * c_q4_p_q5_p_2q6
+                + K32 * s_q4_p_q5_p_2q6 - K29 * c_q4_p_2q5_m_2q6
+                + K30 * s_q4_p_2q5_m_2q6 - K38 * c_q4_p_2q5 - K39 * s_q4_p_2q5
+                + K29 * c_q4_p_2q5_p_2q6 + K30 * s_q4_p_2q5_p_2q6)
         + qd3
-            * (-K31 * c_q4_m_q5 - K32 * c_q4_m_q5_p_q6 - K33 * c_q4_m_q6
-                - K33 * c_q4_p_q6 + K31 * c_q4_p_q5 - K32 * c_q4_p_q5_p_q6
-                - K34 * c_2q4_m_2q5 + K35 * s_2q4_m_2q5 - K15 * c_2q4_m_q5_m_2q6
-                + K16 * s_2q4_m_q5_m_2q6 - K15 * c_2q4_m_q5_p_2q6
-                - K16 * s_2q4_m_q5_p_2q6 + K36 * c_2q4_m_2q6 - K37 * s_2q4_m_2q6
-                + K38 * s_2q4 - K36 * c_2q4_p_2q6 - K37 * s_2q4_p_2q6
-                - K15 * c_2q4_p_q5_m_2q6 + K16 * s_2q4_p_q5_m_2q6
-                - K15 * c_2q4_p_q5_p_2q6 - K16 * s_2q4_p_q5_p_2q6
-                + K34 * c_2q4_p_2q5 + K35 * s_2q4_p_2q5)
+            * (-K47 * c_q4_m_q5 - K48 * c_q4_m_q5_p_q6 - K49 * c_q4_m_q6
+                - K49 * c_q4_p_q6 + K47 * c_q4_p_q5 - K48 * c_q4_p_q5_p_q6
+                - K50 * c_2q4_m_2q5 + K51 * s_2q4_m_2q5 - K31 * c_2q4_m_q5_m_2q6
+                + K32 * s_2q4_m_q5_m_2q6 - K31 * c_2q4_m_q5_p_2q6
+                - K32 * s_2q4_m_q5_p_2q6 + K52 * c_2q4_m_2q6 - K53 * s_2q4_m_2q6
+                + K54 * s_2q4 - K52 * c_2q4_p_2q6 - K53 * s_2q4_p_2q6
+                - K31 * c_2q4_p_q5_m_2q6 + K32 * s_2q4_p_q5_m_2q6
+                - K31 * c_2q4_p_q5_p_2q6 - K32 * s_2q4_p_q5_p_2q6
+                + K50 * c_2q4_p_2q5 + K51 * s_2q4_p_2q5)
         + qd2
-            * (-K31 * c_q4_m_q5 - K32 * c_q4_m_q5_p_q6 - K33 * c_q4_m_q6
-                - K33 * c_q4_p_q6 + K31 * c_q4_p_q5 - K32 * c_q4_p_q5_p_q6
-                - K34 * c_2q4_m_2q5 + K35 * s_2q4_m_2q5 - K15 * c_2q4_m_q5_m_2q6
-                + K16 * s_2q4_m_q5_m_2q6 - K15 * c_2q4_m_q5_p_2q6
-                - K16 * s_2q4_m_q5_p_2q6 + K36 * c_2q4_m_2q6 - K37 * s_2q4_m_2q6
-                + K38 * s_2q4 - K36 * c_2q4_p_2q6 - K37 * s_2q4_p_2q6
-                - K15 * c_2q4_p_q5_m_2q6 + K16 * s_2q4_p_q5_m_2q6
-                - K15 * c_2q4_p_q5_p_2q6 - K16 * s_2q4_p_q5_p_2q6
-                + K34 * c_2q4_p_2q5 + K35 * s_2q4_p_2q5)
+            * (-K47 * c_q4_m_q5 - K48 * c_q4_m_q5_p_q6 - K49 * c_q4_m_q6
+                - K49 * c_q4_p_q6 + K47 * c_q4_p_q5 - K48 * c_q4_p_q5_p_q6
+                - K50 * c_2q4_m_2q5 + K51 * s_2q4_m_2q5 - K31 * c_2q4_m_q5_m_2q6
+                + K32 * s_2q4_m_q5_m_2q6 - K31 * c_2q4_m_q5_p_2q6
+                - K32 * s_2q4_m_q5_p_2q6 + K52 * c_2q4_m_2q6 - K53 * s_2q4_m_2q6
+                + K54 * s_2q4 - K52 * c_2q4_p_2q6 - K53 * s_2q4_p_2q6
+                - K31 * c_2q4_p_q5_m_2q6 + K32 * s_2q4_p_q5_m_2q6
+                - K31 * c_2q4_p_q5_p_2q6 - K32 * s_2q4_p_q5_p_2q6
+                + K50 * c_2q4_p_2q5 + K51 * s_2q4_p_2q5)
         + qd1
-            * (-K39 * c_q2_p_q3_m_2q4 + K35 * c_q2_p_q3_m_q4_m_2q5
-                + K34 * s_q2_p_q3_m_q4_m_2q5 - K40 * c_q2_p_q3_m_q4_m_q5
-                - K41 * s_q2_p_q3_m_q4_m_q5 + K40 * c_q2_p_q3_m_q4_p_q5
-                + K41 * s_q2_p_q3_m_q4_p_q5 - K35 * c_q2_p_q3_m_q4_p_2q5
-                + K34 * s_q2_p_q3_m_q4_p_2q5 - K35 * c_q2_p_q3_m_2q5
-                - K34 * s_q2_p_q3_m_2q5 + K42 * c_q2_p_q3 - K35 * c_q2_p_q3_p_2q5
-                + K34 * s_q2_p_q3_p_2q5 + K35 * c_q2_p_q3_p_q4_m_2q5
-                + K34 * s_q2_p_q3_p_q4_m_2q5 - K40 * c_q2_p_q3_p_q4_m_q5
-                - K41 * s_q2_p_q3_p_q4_m_q5 + K40 * c_q2_p_q3_p_q4_p_q5
-                + K41 * s_q2_p_q3_p_q4_p_q5 - K35 * c_q2_p_q3_p_q4_p_2q5
-                + K34 * s_q2_p_q3_p_q4_p_2q5 - K39 * c_q2_p_q3_p_2q4);
+            * (-K55 * c_q2_p_q3_m_2q4 + K51 * c_q2_p_q3_m_q4_m_2q5
+                + K50 * s_q2_p_q3_m_q4_m_2q5 - K56 * c_q2_p_q3_m_q4_m_q5
+                - K57 * s_q2_p_q3_m_q4_m_q5 + K56 * c_q2_p_q3_m_q4_p_q5
+                + K57 * s_q2_p_q3_m_q4_p_q5 - K51 * c_q2_p_q3_m_q4_p_2q5
+                + K50 * s_q2_p_q3_m_q4_p_2q5 - K51 * c_q2_p_q3_m_2q5
+                - K50 * s_q2_p_q3_m_2q5 + K58 * c_q2_p_q3 - K51 * c_q2_p_q3_p_2q5
+                + K50 * s_q2_p_q3_p_2q5 + K51 * c_q2_p_q3_p_q4_m_2q5
+                + K50 * s_q2_p_q3_p_q4_m_2q5 - K56 * c_q2_p_q3_p_q4_m_q5
+                - K57 * s_q2_p_q3_p_q4_m_q5 + K56 * c_q2_p_q3_p_q4_p_q5
+                + K57 * s_q2_p_q3_p_q4_p_q5 - K51 * c_q2_p_q3_p_q4_p_2q5
+                + K50 * s_q2_p_q3_p_q4_p_2q5 - K55 * c_q2_p_q3_p_2q4);
     let h17 = qd6
-        * (K15 * c_q4_m_q5_m_2q6 - K16 * s_q4_m_q5_m_2q6 + K25 * s_q4_m_q5_m_q6
-            + K17 * s_q4_m_q5 - K15 * c_q4_m_q5_p_2q6 - K16 * s_q4_m_q5_p_2q6
-            - K47 * c_q4_m_2q6 + K48 * s_q4_m_2q6 - K47 * c_q4_p_2q6
-            - K48 * s_q4_p_2q6 + K15 * c_q4_p_q5_m_2q6 - K16 * s_q4_p_q5_m_2q6
-            - K25 * s_q4_p_q5_m_q6 + K17 * s_q4_p_q5 - K15 * c_q4_p_q5_p_2q6
-            - K16 * s_q4_p_q5_p_2q6)
+        * (K31 * c_q4_m_q5_m_2q6 - K32 * s_q4_m_q5_m_2q6 + K41 * s_q4_m_q5_m_q6
+            + K33 * s_q4_m_q5 - K31 * c_q4_m_q5_p_2q6 - K32 * s_q4_m_q5_p_2q6
+            - K63 * c_q4_m_2q6 + K64 * s_q4_m_2q6 - K63 * c_q4_p_2q6
+            - K64 * s_q4_p_2q6 + K31 * c_q4_p_q5_m_2q6 - K32 * s_q4_p_q5_m_2q6
+            - K41 * s_q4_p_q5_m_q6 + K33 * s_q4_p_q5 - K31 * c_q4_p_q5_p_2q6
+            - K32 * s_q4_p_q5_p_2q6)
         + qd5
-            * (K58 * c5 + K15 * c_q4_m_q5_m_2q6 - K16 * s_q4_m_q5_m_2q6
-                + K18 * s_q4_m_q5_m_q6 - K24 * s_q4_m_q5 + K15 * c_q4_m_q5_p_2q6
-                + K16 * s_q4_m_q5_p_2q6 - K15 * c_q4_p_q5_m_2q6
-                + K16 * s_q4_p_q5_m_2q6 + K18 * s_q4_p_q5_m_q6 + K24 * s_q4_p_q5
-                - K15 * c_q4_p_q5_p_2q6 - K16 * s_q4_p_q5_p_2q6)
+            * (K74 * c5 + K31 * c_q4_m_q5_m_2q6 - K32 * s_q4_m_q5_m_2q6
+                + K34 * s_q4_m_q5_m_q6 - K40 * s_q4_m_q5 + K31 * c_q4_m_q5_p_2q6
+                + K32 * s_q4_m_q5_p_2q6 - K31 * c_q4_p_q5_m_2q6
+                + K32 * s_q4_p_q5_m_2q6 + K34 * s_q4_p_q5_m_q6 + K40 * s_q4_p_q5
+                - K31 * c_q4_p_q5_p_2q6 - K32 * s_q4_p_q5_p_2q6)
         + qd4
-            * (-K13 * c_q4_m_2q5_m_2q6 + K14 * s_q4_m_2q5_m_2q6 + K22 * c_q4_m_2q5
-                - K23 * s_q4_m_2q5 + K13 * c_q4_m_2q5_p_2q6
-                + K14 * s_q4_m_2q5_p_2q6 - K25 * s_q4_m_q5_m_q6 + K24 * s_q4_m_q5
-                + K15 * c_q4_m_2q6 - K16 * s_q4_m_2q6 - K26 * s4
-                - K15 * c_q4_p_2q6 - K16 * s_q4_p_2q6 + K25 * s_q4_p_q5_m_q6
-                + K24 * s_q4_p_q5 - K13 * c_q4_p_2q5_m_2q6 + K14 * s_q4_p_2q5_m_2q6
-                - K22 * c_q4_p_2q5 - K23 * s_q4_p_2q5 + K13 * c_q4_p_2q5_p_2q6
-                + K14 * s_q4_p_2q5_p_2q6)
+            * (-K29 * c_q4_m_2q5_m_2q6 + K30 * s_q4_m_2q5_m_2q6 + K38 * c_q4_m_2q5
+                - K39 * s_q4_m_2q5 + K29 * c_q4_m_2q5_p_2q6
+                + K30 * s_q4_m_2q5_p_2q6 - K41 * s_q4_m_q5_m_q6 + K40 * s_q4_m_q5
+                + K31 * c_q4_m_2q6 - K32 * s_q4_m_2q6 - K42 * s4
+                - K31 * c_q4_p_2q6 - K32 * s_q4_p_2q6 + K41 * s_q4_p_q5_m_q6
+                + K40 * s_q4_p_q5 - K29 * c_q4_p_2q5_m_2q6 + K30 * s_q4_p_2q5_m_2q6
+                - K38 * c_q4_p_2q5 - K39 * s_q4_p_2q5 + K29 * c_q4_p_2q5_p_2q6
+                + K30 * s_q4_p_2q5_p_2q6)
         + qd3
-            * (K60 * s5 - K13 * c_2q5_m_2q6 + K14 * s_2q5_m_2q6 - K22 * c_2q5
-                - K23 * s_2q5 + K13 * c_2q5_p_2q6 + K14 * s_2q5_p_2q6
-                - K32 * c_q4_m_q5_m_q6 + K31 * c_q4_m_q5 + K32 * c_q4_p_q5_m_q6
-                + K31 * c_q4_p_q5 + K34 * c_2q4_m_2q5 - K35 * s_2q4_m_2q5
-                + K13 * c_2q4_m_q5_m_2q6 - K14 * s_2q4_m_q5_m_2q6
-                + K13 * c_2q4_m_q5_p_2q6 + K14 * s_2q4_m_q5_p_2q6
-                - K13 * c_2q4_p_q5_m_2q6 + K14 * s_2q4_p_q5_m_2q6
-                - K13 * c_2q4_p_q5_p_2q6 - K14 * s_2q4_p_q5_p_2q6
-                + K34 * c_2q4_p_2q5 + K35 * s_2q4_p_2q5)
+            * (K76 * s5 - K29 * c_2q5_m_2q6 + K30 * s_2q5_m_2q6 - K38 * c_2q5
+                - K39 * s_2q5 + K29 * c_2q5_p_2q6 + K30 * s_2q5_p_2q6
+                - K48 * c_q4_m_q5_m_q6 + K47 * c_q4_m_q5 + K48 * c_q4_p_q5_m_q6
+                + K47 * c_q4_p_q5 + K50 * c_2q4_m_2q5 - K51 * s_2q4_m_2q5
+                + K29 * c_2q4_m_q5_m_2q6 - K30 * s_2q4_m_q5_m_2q6
+                + K29 * c_2q4_m_q5_p_2q6 + K30 * s_2q4_m_q5_p_2q6
+                - K29 * c_2q4_p_q5_m_2q6 + K30 * s_2q4_p_q5_m_2q6
+                - K29 * c_2q4_p_q5_p_2q6 - K30 * s_2q4_p_q5_p_2q6
+                + K50 * c_2q4_p_2q5 + K51 * s_2q4_p_2q5)
         + qd2
-            * (K60 * s5 - K13 * c_2q5_m_2q6 + K14 * s_2q5_m_2q6 - K22 * c_2q5
-                - K23 * s_2q5 + K13 * c_2q5_p_2q6 + K14 * s_2q5_p_2q6
-                - K32 * c_q4_m_q5_m_q6 + K31 * c_q4_m_q5 + K32 * c_q4_p_q5_m_q6
-                + K31 * c_q4_p_q5 + K34 * c_2q4_m_2q5 - K35 * s_2q4_m_2q5
-                + K13 * c_2q4_m_q5_m_2q6 - K14 * s_2q4_m_q5_m_2q6
-                + K13 * c_2q4_m_q5_p_2q6 + K14 * s_2q4_m_q5_p_2q6
-                - K13 * c_2q4_p_q5_m_2q6 + K14 * s_2q4_p_q5_m_2q6
-                - K13 * c_2q4_p_q5_p_2q6 - K14 * s_2q4_p_q5_p_2q6
-                + K34 * c_2q4_p_2q5 + K35 * s_2q4_p_2q5)
+            * (K76 * s5 - K29 * c_2q5_m_2q6 + K30 * s_2q5_m_2q6 - K38 * c_2q5
+                - K39 * s_2q5 + K29 * c_2q5_p_2q6 + K30 * s_2q5_p_2q6
+                - K48 * c_q4_m_q5_m_q6 + K47 * c_q4_m_q5 + K48 * c_q4_p_q5_m_q6
+                + K47 * c_q4_p_q5 + K50 * c_2q4_m_2q5 - K51 * s_2q4_m_2q5
+                + K29 * c_2q4_m_q5_m_2q6 - K30 * s_2q4_m_q5_m_2q6
+                + K29 * c_2q4_m_q5_p_2q6 + K30 * s_2q4_m_q5_p_2q6
+                - K29 * c_2q4_p_q5_m_2q6 + K30 * s_2q4_p_q5_m_2q6
+                - K29 * c_2q4_p_q5_p_2q6 - K30 * s_2q4_p_q5_p_2q6
+                + K50 * c_2q4_p_2q5 + K51 * s_2q4_p_2q5)
         + qd1
-            * (K35 * c_q2_p_q3_m_q4_m_2q5 + K34 * s_q2_p_q3_m_q4_m_2q5
-                - K40 * c_q2_p_q3_m_q4_m_q5 - K41 * s_q2_p_q3_m_q4_m_q5
-                + K67 * c_q2_p_q3_m_q4 - K40 * c_q2_p_q3_m_q4_p_q5
-                - K41 * s_q2_p_q3_m_q4_p_q5 + K35 * c_q2_p_q3_m_q4_p_2q5
-                - K34 * s_q2_p_q3_m_q4_p_2q5 - K35 * c_q2_p_q3_p_q4_m_2q5
-                - K34 * s_q2_p_q3_p_q4_m_2q5 + K40 * c_q2_p_q3_p_q4_m_q5
-                + K41 * s_q2_p_q3_p_q4_m_q5 - K67 * c_q2_p_q3_p_q4
-                + K40 * c_q2_p_q3_p_q4_p_q5 + K41 * s_q2_p_q3_p_q4_p_q5
-                - K35 * c_q2_p_q3_p_q4_p_2q5 + K34 * s_q2_p_q3_p_q4_p_2q5);
+            * (K51 * c_q2_p_q3_m_q4_m_2q5 + K50 * s_q2_p_q3_m_q4_m_2q5
+                - K56 * c_q2_p_q3_m_q4_m_q5 - K57 * s_q2_p_q3_m_q4_m_q5
+                + K83 * c_q2_p_q3_m_q4 - K56 * c_q2_p_q3_m_q4_p_q5
+                - K57 * s_q2_p_q3_m_q4_p_q5 + K51 * c_q2_p_q3_m_q4_p_2q5
+                - K50 * s_q2_p_q3_m_q4_p_2q5 - K51 * c_q2_p_q3_p_q4_m_2q5
+                - K50 * s_q2_p_q3_p_q4_m_2q5 + K56 * c_q2_p_q3_p_q4_m_q5
+                + K57 * s_q2_p_q3_p_q4_m_q5 - K83 * c_q2_p_q3_p_q4
+                + K56 * c_q2_p_q3_p_q4_p_q5 + K57 * s_q2_p_q3_p_q4_p_q5
+                - K51 * c_q2_p_q3_p_q4_p_2q5 + K50 * s_q2_p_q3_p_q4_p_2q5);
     let h8 = qd6
-        * (-K15 * c_2q6 - K16 * s_2q6 + K13 * c_2q5_m_2q6 - K14 * s_2q5_m_2q6
-            + K13 * c_2q5_p_2q6 + K14 * s_2q5_p_2q6 + K15 * c_2q4_m_q5_m_2q6
-            - K16 * s_2q4_m_q5_m_2q6 - K15 * c_2q4_m_q5_p_2q6
-            - K16 * s_2q4_m_q5_p_2q6 - K36 * c_2q4_m_2q6 + K37 * s_2q4_m_2q6
-            - K36 * c_2q4_p_2q6 - K37 * s_2q4_p_2q6 + K15 * c_2q4_p_q5_m_2q6
-            - K16 * s_2q4_p_q5_m_2q6 - K15 * c_2q4_p_q5_p_2q6
-            - K16 * s_2q4_p_q5_p_2q6)
+        * (-K31 * c_2q6 - K32 * s_2q6 + K29 * c_2q5_m_2q6 - K30 * s_2q5_m_2q6
+            + K29 * c_2q5_p_2q6 + K30 * s_2q5_p_2q6 + K31 * c_2q4_m_q5_m_2q6
+            - K32 * s_2q4_m_q5_m_2q6 - K31 * c_2q4_m_q5_p_2q6
+            - K32 * s_2q4_m_q5_p_2q6 - K52 * c_2q4_m_2q6 + K53 * s_2q4_m_2q6
+            - K52 * c_2q4_p_2q6 - K53 * s_2q4_p_2q6 + K31 * c_2q4_p_q5_m_2q6
+            - K32 * s_2q4_p_q5_m_2q6 - K31 * c_2q4_p_q5_p_2q6
+            - K32 * s_2q4_p_q5_p_2q6)
         + qd5
-            * (K60 * s5 - K13 * c_2q5_m_2q6 + K14 * s_2q5_m_2q6 - K22 * c_2q5
-                - K23 * s_2q5 + K13 * c_2q5_p_2q6 + K14 * s_2q5_p_2q6
-                + K34 * c_2q4_m_2q5 - K35 * s_2q4_m_2q5 + K13 * c_2q4_m_q5_m_2q6
-                - K14 * s_2q4_m_q5_m_2q6 + K13 * c_2q4_m_q5_p_2q6
-                + K14 * s_2q4_m_q5_p_2q6 - K13 * c_2q4_p_q5_m_2q6
-                + K14 * s_2q4_p_q5_m_2q6 - K13 * c_2q4_p_q5_p_2q6
-                - K14 * s_2q4_p_q5_p_2q6 + K34 * c_2q4_p_2q5 + K35 * s_2q4_p_2q5
-                + K27 * s_q3_m_q4_m_q5 + K27 * s_q3_m_q4_p_q5 - K59 * s_q3_m_q5
-                + K59 * s_q3_p_q5 + K27 * s_q3_p_q4_m_q5 + K27 * s_q3_p_q4_p_q5)
+            * (K76 * s5 - K29 * c_2q5_m_2q6 + K30 * s_2q5_m_2q6 - K38 * c_2q5
+                - K39 * s_2q5 + K29 * c_2q5_p_2q6 + K30 * s_2q5_p_2q6
+                + K50 * c_2q4_m_2q5 - K51 * s_2q4_m_2q5 + K29 * c_2q4_m_q5_m_2q6
+                - K30 * s_2q4_m_q5_m_2q6 + K29 * c_2q4_m_q5_p_2q6
+                + K30 * s_2q4_m_q5_p_2q6 - K29 * c_2q4_p_q5_m_2q6
+                + K30 * s_2q4_p_q5_m_2q6 - K29 * c_2q4_p_q5_p_2q6
+                - K30 * s_2q4_p_q5_p_2q6 + K50 * c_2q4_p_2q5 + K51 * s_2q4_p_2q5
+                + K43 * s_q3_m_q4_m_q5 + K43 * s_q3_m_q4_p_q5 - K75 * s_q3_m_q5
+                + K75 * s_q3_p_q5 + K43 * s_q3_p_q4_m_q5 + K43 * s_q3_p_q4_p_q5)
         + qd4
-            * (-K34 * c_2q4_m_2q5 + K35 * s_2q4_m_2q5 - K15 * c_2q4_m_q5_m_2q6
-                + K16 * s_2q4_m_q5_m_2q6 - K15 * c_2q4_m_q5_p_2q6
-                - K16 * s_2q4_m_q5_p_2q6 + K36 * c_2q4_m_2q6 - K37 * s_2q4_m_2q6
-                + K38 * s_2q4 - K36 * c_2q4_p_2q6 - K37 * s_2q4_p_2q6
-                - K15 * c_2q4_p_q5_m_2q6 + K16 * s_2q4_p_q5_m_2q6
-                - K15 * c_2q4_p_q5_p_2q6 - K16 * s_2q4_p_q5_p_2q6
-                + K34 * c_2q4_p_2q5 + K35 * s_2q4_p_2q5 + K27 * s_q3_m_q4_m_q5
-                - K27 * s_q3_m_q4_p_q5 - K27 * s_q3_p_q4_m_q5
-                + K27 * s_q3_p_q4_p_q5)
+            * (-K50 * c_2q4_m_2q5 + K51 * s_2q4_m_2q5 - K31 * c_2q4_m_q5_m_2q6
+                + K32 * s_2q4_m_q5_m_2q6 - K31 * c_2q4_m_q5_p_2q6
+                - K32 * s_2q4_m_q5_p_2q6 + K52 * c_2q4_m_2q6 - K53 * s_2q4_m_2q6
+                + K54 * s_2q4 - K52 * c_2q4_p_2q6 - K53 * s_2q4_p_2q6
+                - K31 * c_2q4_p_q5_m_2q6 + K32 * s_2q4_p_q5_m_2q6
+                - K31 * c_2q4_p_q5_p_2q6 - K32 * s_2q4_p_q5_p_2q6
+                + K50 * c_2q4_p_2q5 + K51 * s_2q4_p_2q5 + K43 * s_q3_m_q4_m_q5
+                - K43 * s_q3_m_q4_p_q5 - K43 * s_q3_p_q4_m_q5
+                + K43 * s_q3_p_q4_p_q5)
         + qd3
-            * (-K27 * s_q3_m_q4_m_q5 + K27 * s_q3_m_q4_p_q5 + K59 * s_q3_m_q5
-                - K94 * c3 + K95 * s3 + K59 * s_q3_p_q5 - K27 * s_q3_p_q4_m_q5
-                + K27 * s_q3_p_q4_p_q5);
+            * (-K43 * s_q3_m_q4_m_q5 + K43 * s_q3_m_q4_p_q5 + K75 * s_q3_m_q5
+                - K110 * c3 + K111 * s3 + K75 * s_q3_p_q5 - K43 * s_q3_p_q4_m_q5
+                + K43 * s_q3_p_q4_p_q5);
     let h9 = qd6
-        * (K15 * c_2q4_m_q5_m_2q6 - K16 * s_2q4_m_q5_m_2q6 - K15 * c_2q4_m_q5_p_2q6
-            - K16 * s_2q4_m_q5_p_2q6 - K36 * c_2q4_m_2q6 + K37 * s_2q4_m_2q6
-            - K36 * c_2q4_p_2q6 - K37 * s_2q4_p_2q6 + K15 * c_2q4_p_q5_m_2q6
-            - K16 * s_2q4_p_q5_m_2q6 - K15 * c_2q4_p_q5_p_2q6
-            - K16 * s_2q4_p_q5_p_2q6)
+        * (K31 * c_2q4_m_q5_m_2q6 - K32 * s_2q4_m_q5_m_2q6 - K31 * c_2q4_m_q5_p_2q6
+            - K32 * s_2q4_m_q5_p_2q6 - K52 * c_2q4_m_2q6 + K53 * s_2q4_m_2q6
+            - K52 * c_2q4_p_2q6 - K53 * s_2q4_p_2q6 + K31 * c_2q4_p_q5_m_2q6
+            - K32 * s_2q4_p_q5_m_2q6 - K31 * c_2q4_p_q5_p_2q6
+            - K32 * s_2q4_p_q5_p_2q6)
         + qd5
-            * (K60 * s5 - K22 * c_2q5 - K23 * s_2q5 + K34 * c_2q4_m_2q5
-                - K35 * s_2q4_m_2q5 + K13 * c_2q4_m_q5_m_2q6
-                - K14 * s_2q4_m_q5_m_2q6 + K13 * c_2q4_m_q5_p_2q6
-                + K14 * s_2q4_m_q5_p_2q6 - K13 * c_2q4_p_q5_m_2q6
-                + K14 * s_2q4_p_q5_m_2q6 - K13 * c_2q4_p_q5_p_2q6
-                - K14 * s_2q4_p_q5_p_2q6 + K34 * c_2q4_p_2q5 + K35 * s_2q4_p_2q5
-                + K27 * s_q3_m_q4_m_q5 + K27 * s_q3_m_q4_p_q5 - K59 * s_q3_m_q5
-                + K59 * s_q3_p_q5 + K27 * s_q3_p_q4_m_q5 + K27 * s_q3_p_q4_p_q5)
+            * (K76 * s5 - K38 * c_2q5 - K39 * s_2q5 + K50 * c_2q4_m_2q5
+                - K51 * s_2q4_m_2q5 + K29 * c_2q4_m_q5_m_2q6
+                - K30 * s_2q4_m_q5_m_2q6 + K29 * c_2q4_m_q5_p_2q6
+                + K30 * s_2q4_m_q5_p_2q6 - K29 * c_2q4_p_q5_m_2q6
+                + K30 * s_2q4_p_q5_m_2q6 - K29 * c_2q4_p_q5_p_2q6
+                - K30 * s_2q4_p_q5_p_2q6 + K50 * c_2q4_p_2q5 + K51 * s_2q4_p_2q5
+                + K43 * s_q3_m_q4_m_q5 + K43 * s_q3_m_q4_p_q5 - K75 * s_q3_m_q5
+                + K75 * s_q3_p_q5 + K43 * s_q3_p_q4_m_q5 + K43 * s_q3_p_q4_p_q5)
         + qd4
-            * (-K34 * c_2q4_m_2q5 + K35 * s_2q4_m_2q5 - K15 * c_2q4_m_q5_m_2q6
-                + K16 * s_2q4_m_q5_m_2q6 - K15 * c_2q4_m_q5_p_2q6
-                - K16 * s_2q4_m_q5_p_2q6 + K36 * c_2q4_m_2q6 - K37 * s_2q4_m_2q6
-                + K38 * s_2q4 - K36 * c_2q4_p_2q6 - K37 * s_2q4_p_2q6
-                - K15 * c_2q4_p_q5_m_2q6 + K16 * s_2q4_p_q5_m_2q6
-                - K15 * c_2q4_p_q5_p_2q6 - K16 * s_2q4_p_q5_p_2q6
-                + K34 * c_2q4_p_2q5 + K35 * s_2q4_p_2q5 + K27 * s_q3_m_q4_m_q5
-                - K27 * s_q3_m_q4_p_q5 - K27 * s_q3_p_q4_m_q5
-                + K27 * s_q3_p_q4_p_q5)
+            * (-K50 * c_2q4_m_2q5 + K51 * s_2q4_m_2q5 - K31 * c_2q4_m_q5_m_2q6
+                + K32 * s_2q4_m_q5_m_2q6 - K31 * c_2q4_m_q5_p_2q6
+                - K32 * s_2q4_m_q5_p_2q6 + K52 * c_2q4_m_2q6 - K53 * s_2q4_m_2q6
+                + K54 * s_2q4 - K52 * c_2q4_p_2q6 - K53 * s_2q4_p_2q6
+                - K31 * c_2q4_p_q5_m_2q6 + K32 * s_2q4_p_q5_m_2q6
+                - K31 * c_2q4_p_q5_p_2q6 - K32 * s_2q4_p_q5_p_2q6
+                + K50 * c_2q4_p_2q5 + K51 * s_2q4_p_2q5 + K43 * s_q3_m_q4_m_q5
+                - K43 * s_q3_m_q4_p_q5 - K43 * s_q3_p_q4_m_q5
+                + K43 * s_q3_p_q4_p_q5)
         + qd3
-            * (-K27 * s_q3_m_q4_m_q5 + K27 * s_q3_m_q4_p_q5 + K59 * s_q3_m_q5
-                - K94 * c3 + K95 * s3 + K59 * s_q3_p_q5 - K27 * s_q3_p_q4_m_q5
-                + K27 * s_q3_p_q4_p_q5)
+            * (-K43 * s_q3_m_q4_m_q5 + K43 * s_q3_m_q4_p_q5 + K75 * s_q3_m_q5
+                - K110 * c3 + K111 * s3 + K75 * s_q3_p_q5 - K43 * s_q3_p_q4_m_q5
+                + K43 * s_q3_p_q4_p_q5)
         + qd2
-            * (-K27 * s_q3_m_q4_m_q5 + K27 * s_q3_m_q4_p_q5 + K59 * s_q3_m_q5
-                - K94 * c3 + K95 * s3 + K59 * s_q3_p_q5 - K27 * s_q3_p_q4_m_q5
-                + K27 * s_q3_p_q4_p_q5);
+            * (-K43 * s_q3_m_q4_m_q5 + K43 * s_q3_m_q4_p_q5 + K75 * s_q3_m_q5
+                - K110 * c3 + K111 * s3 + K75 * s_q3_p_q5 - K43 * s_q3_p_q4_m_q5
+                + K43 * s_q3_p_q4_p_q5);
     let h14 = qd6
-        * (-K15 * c_2q6 - K16 * s_2q6 + K13 * c_2q5_m_2q6 - K14 * s_2q5_m_2q6
-            + K13 * c_2q5_p_2q6 + K14 * s_2q5_p_2q6 + K15 * c_2q4_m_q5_m_2q6
-            - K16 * s_2q4_m_q5_m_2q6 - K15 * c_2q4_m_q5_p_2q6
-            - K16 * s_2q4_m_q5_p_2q6 - K36 * c_2q4_m_2q6 + K37 * s_2q4_m_2q6
-            - K36 * c_2q4_p_2q6 - K37 * s_2q4_p_2q6 + K15 * c_2q4_p_q5_m_2q6
-            - K16 * s_2q4_p_q5_m_2q6 - K15 * c_2q4_p_q5_p_2q6
-            - K16 * s_2q4_p_q5_p_2q6)
+        * (-K31 * c_2q6 - K32 * s_2q6 + K29 * c_2q5_m_2q6 - K30 * s_2q5_m_2q6
+            + K29 * c_2q5_p_2q6 + K30 * s_2q5_p_2q6 + K31 * c_2q4_m_q5_m_2q6
+            - K32 * s_2q4_m_q5_m_2q6 - K31 * c_2q4_m_q5_p_2q6
+            - K32 * s_2q4_m_q5_p_2q6 - K52 * c_2q4_m_2q6 + K53 * s_2q4_m_2q6
+            - K52 * c_2q4_p_2q6 - K53 * s_2q4_p_2q6 + K31 * c_2q4_p_q5_m_2q6
+            - K32 * s_2q4_p_q5_m_2q6 - K31 * c_2q4_p_q5_p_2q6
+            - K32 * s_2q4_p_q5_p_2q6)
         + qd5
-            * (K60 * s5 - K13 * c_2q5_m_2q6 + K14 * s_2q5_m_2q6 - K22 * c_2q5
-                - K23 * s_2q5 + K13 * c_2q5_p_2q6 + K14 * s_2q5_p_2q6
-                + K34 * c_2q4_m_2q5 - K35 * s_2q4_m_2q5 + K13 * c_2q4_m_q5_m_2q6
-                - K14 * s_2q4_m_q5_m_2q6 + K13 * c_2q4_m_q5_p_2q6
-                + K14 * s_2q4_m_q5_p_2q6 - K13 * c_2q4_p_q5_m_2q6
-                + K14 * s_2q4_p_q5_m_2q6 - K13 * c_2q4_p_q5_p_2q6
-                - K14 * s_2q4_p_q5_p_2q6 + K34 * c_2q4_p_2q5 + K35 * s_2q4_p_2q5)
+            * (K76 * s5 - K29 * c_2q5_m_2q6 + K30 * s_2q5_m_2q6 - K38 * c_2q5
+                - K39 * s_2q5 + K29 * c_2q5_p_2q6 + K30 * s_2q5_p_2q6
+                + K50 * c_2q4_m_2q5 - K51 * s_2q4_m_2q5 + K29 * c_2q4_m_q5_m_2q6
+                - K30 * s_2q4_m_q5_m_2q6 + K29 * c_2q4_m_q5_p_2q6
+                + K30 * s_2q4_m_q5_p_2q6 - K29 * c_2q4_p_q5_m_2q6
+                + K30 * s_2q4_p_q5_m_2q6 - K29 * c_2q4_p_q5_p_2q6
+                - K30 * s_2q4_p_q5_p_2q6 + K50 * c_2q4_p_2q5 + K51 * s_2q4_p_2q5)
         + qd4
-            * (-K34 * c_2q4_m_2q5 + K35 * s_2q4_m_2q5 - K15 * c_2q4_m_q5_m_2q6
-                + K16 * s_2q4_m_q5_m_2q6 - K15 * c_2q4_m_q5_p_2q6
-                - K16 * s_2q4_m_q5_p_2q6 + K36 * c_2q4_m_2q6 - K37 * s_2q4_m_2q6
-                + K38 * s_2q4 - K36 * c_2q4_p_2q6 - K37 * s_2q4_p_2q6
-                - K15 * c_2q4_p_q5_m_2q6 + K16 * s_2q4_p_q5_m_2q6
-                - K15 * c_2q4_p_q5_p_2q6 - K16 * s_2q4_p_q5_p_2q6
-                + K34 * c_2q4_p_2q5 + K35 * s_2q4_p_2q5)
+            * (-K50 * c_2q4_m_2q5 + K51 * s_2q4_m_2q5 - K31 * c_2q4_m_q5_m_2q6
+                + K32 * s_2q4_m_q5_m_2q6 - K31 * c_2q4_m_q5_p_2q6
+                - K32 * s_2q4_m_q5_p_2q6 + K52 * c_2q4_m_2q6 - K53 * s_2q4_m_2q6
+                + K54 * s_2q4 - K52 * c_2q4_p_2q6 - K53 * s_2q4_p_2q6
+                - K31 * c_2q4_p_q5_m_2q6 + K32 * s_2q4_p_q5_m_2q6
+                - K31 * c_2q4_p_q5_p_2q6 - K32 * s_2q4_p_q5_p_2q6
+                + K50 * c_2q4_p_2q5 + K51 * s_2q4_p_2q5)
         + qd2
-            * (K27 * s_q3_m_q4_m_q5 - K27 * s_q3_m_q4_p_q5 - K59 * s_q3_m_q5
-                + K94 * c3 - K95 * s3 - K59 * s_q3_p_q5 + K27 * s_q3_p_q4_m_q5
-                - K27 * s_q3_p_q4_p_q5);
+            * (K43 * s_q3_m_q4_m_q5 - K43 * s_q3_m_q4_p_q5 - K75 * s_q3_m_q5
+                + K110 * c3 - K111 * s3 - K75 * s_q3_p_q5 + K43 * s_q3_p_q4_m_q5
+                - K43 * s_q3_p_q4_p_q5);
     let h26 = qd6
-        * (K15 * c_q4_m_q5_m_2q6 - K16 * s_q4_m_q5_m_2q6 - K17 * s_q4_m_q5
-            - K15 * c_q4_m_q5_p_2q6 - K16 * s_q4_m_q5_p_2q6 - K47 * c_q4_m_2q6
-            + K48 * s_q4_m_2q6 - K47 * c_q4_p_2q6 - K48 * s_q4_p_2q6
-            + K15 * c_q4_p_q5_m_2q6 - K16 * s_q4_p_q5_m_2q6 - K17 * s_q4_p_q5
-            - K15 * c_q4_p_q5_p_2q6 - K16 * s_q4_p_q5_p_2q6)
+        * (K31 * c_q4_m_q5_m_2q6 - K32 * s_q4_m_q5_m_2q6 - K33 * s_q4_m_q5
+            - K31 * c_q4_m_q5_p_2q6 - K32 * s_q4_m_q5_p_2q6 - K63 * c_q4_m_2q6
+            + K64 * s_q4_m_2q6 - K63 * c_q4_p_2q6 - K64 * s_q4_p_2q6
+            + K31 * c_q4_p_q5_m_2q6 - K32 * s_q4_p_q5_m_2q6 - K33 * s_q4_p_q5
+            - K31 * c_q4_p_q5_p_2q6 - K32 * s_q4_p_q5_p_2q6)
         + qd4
-            * (K13 * c_q4_m_2q5_m_2q6 - K14 * s_q4_m_2q5_m_2q6 - K22 * c_q4_m_2q5
-                + K23 * s_q4_m_2q5 - K13 * c_q4_m_2q5_p_2q6
-                - K14 * s_q4_m_2q5_p_2q6 - K15 * c_q4_m_q5_m_2q6
-                + K16 * s_q4_m_q5_m_2q6 - K15 * c_q4_m_q5_p_2q6
-                - K16 * s_q4_m_q5_p_2q6 + K15 * c_q4_m_2q6 - K16 * s_q4_m_2q6
-                - K26 * s4 - K15 * c_q4_p_2q6 - K16 * s_q4_p_2q6
-                - K15 * c_q4_p_q5_m_2q6 + K16 * s_q4_p_q5_m_2q6
-                - K15 * c_q4_p_q5_p_2q6 - K16 * s_q4_p_q5_p_2q6
-                + K13 * c_q4_p_2q5_m_2q6 - K14 * s_q4_p_2q5_m_2q6
-                + K22 * c_q4_p_2q5 + K23 * s_q4_p_2q5 - K13 * c_q4_p_2q5_p_2q6
-                - K14 * s_q4_p_2q5_p_2q6)
+            * (K29 * c_q4_m_2q5_m_2q6 - K30 * s_q4_m_2q5_m_2q6 - K38 * c_q4_m_2q5
+                + K39 * s_q4_m_2q5 - K29 * c_q4_m_2q5_p_2q6
+                - K30 * s_q4_m_2q5_p_2q6 - K31 * c_q4_m_q5_m_2q6
+                + K32 * s_q4_m_q5_m_2q6 - K31 * c_q4_m_q5_p_2q6
+                - K32 * s_q4_m_q5_p_2q6 + K31 * c_q4_m_2q6 - K32 * s_q4_m_2q6
+                - K42 * s4 - K31 * c_q4_p_2q6 - K32 * s_q4_p_2q6
+                - K31 * c_q4_p_q5_m_2q6 + K32 * s_q4_p_q5_m_2q6
+                - K31 * c_q4_p_q5_p_2q6 - K32 * s_q4_p_q5_p_2q6
+                + K29 * c_q4_p_2q5_m_2q6 - K30 * s_q4_p_2q5_m_2q6
+                + K38 * c_q4_p_2q5 + K39 * s_q4_p_2q5 - K29 * c_q4_p_2q5_p_2q6
+                - K30 * s_q4_p_2q5_p_2q6)
         + qd3
-            * (-K60 * s5 + K13 * c_2q5_m_2q6 - K14 * s_2q5_m_2q6 + K22 * c_2q5
-                + K23 * s_2q5 - K13 * c_2q5_p_2q6 - K14 * s_2q5_p_2q6
-                - K31 * c_q4_m_q5 - K31 * c_q4_p_q5 - K34 * c_2q4_m_2q5
-                + K35 * s_2q4_m_2q5 - K13 * c_2q4_m_q5_m_2q6
-                + K14 * s_2q4_m_q5_m_2q6 - K13 * c_2q4_m_q5_p_2q6
-                - K14 * s_2q4_m_q5_p_2q6 + K13 * c_2q4_p_q5_m_2q6
-                - K14 * s_2q4_p_q5_m_2q6 + K13 * c_2q4_p_q5_p_2q6
-                + K14 * s_2q4_p_q5_p_2q6 - K34 * c_2q4_p_2q5 - K35 * s_2q4_p_2q5)
+            * (-K76 * s5 + K29 * c_2q5_m_2q6 - K30 * s_2q5_m_2q6 + K38 * c_2q5
+                + K39 * s_2q5 - K29 * c_2q5_p_2q6 - K30 * s_2q5_p_2q6
+                - K47 * c_q4_m_q5 - K47 * c_q4_p_q5 - K50 * c_2q4_m_2q5
+                + K51 * s_2q4_m_2q5 - K29 * c_2q4_m_q5_m_2q6
+                + K30 * s_2q4_m_q5_m_2q6 - K29 * c_2q4_m_q5_p_2q6
+                - K30 * s_2q4_m_q5_p_2q6 + K29 * c_2q4_p_q5_m_2q6
+                - K30 * s_2q4_p_q5_m_2q6 + K29 * c_2q4_p_q5_p_2q6
+                + K30 * s_2q4_p_q5_p_2q6 - K50 * c_2q4_p_2q5 - K51 * s_2q4_p_2q5)
         + qd2
-            * (-K60 * s5 + K13 * c_2q5_m_2q6 - K14 * s_2q5_m_2q6 + K22 * c_2q5
-                + K23 * s_2q5 - K13 * c_2q5_p_2q6 - K14 * s_2q5_p_2q6
-                - K31 * c_q4_m_q5 - K31 * c_q4_p_q5 - K34 * c_2q4_m_2q5
-                + K35 * s_2q4_m_2q5 - K13 * c_2q4_m_q5_m_2q6
-                + K14 * s_2q4_m_q5_m_2q6 - K13 * c_2q4_m_q5_p_2q6
-                - K14 * s_2q4_m_q5_p_2q6 + K13 * c_2q4_p_q5_m_2q6
-                - K14 * s_2q4_p_q5_m_2q6 + K13 * c_2q4_p_q5_p_2q6
-                + K14 * s_2q4_p_q5_p_2q6 - K34 * c_2q4_p_2q5 - K35 * s_2q4_p_2q5
-                - K27 * s_q3_m_q4_m_q5 - K27 * s_q3_m_q4_p_q5 + K59 * s_q3_m_q5
-                - K59 * s_q3_p_q5 - K27 * s_q3_p_q4_m_q5 - K27 * s_q3_p_q4_p_q5)
+            * (-K76 * s5 + K29 * c_2q5_m_2q6 - K30 * s_2q5_m_2q6 + K38 * c_2q5
+                + K39 * s_2q5 - K29 * c_2q5_p_2q6 - K30 * s_2q5_p_2q6
+                - K47 * c_q4_m_q5 - K47 * c_q4_p_q5 - K50 * c_2q4_m_2q5
+                + K51 * s_2q4_m_2q5 - K29 * c_2q4_m_q5_m_2q6
+                + K30 * s_2q4_m_q5_m_2q6 - K29 * c_2q4_m_q5_p_2q6
+                - K30 * s_2q4_m_q5_p_2q6 + K29 * c_2q4_p_q5_m_2q6
+                - K30 * s_2q4_p_q5_m_2q6 + K29 * c_2q4_p_q5_p_2q6
+                + K30 * s_2q4_p_q5_p_2q6 - K50 * c_2q4_p_2q5 - K51 * s_2q4_p_2q5
+                - K43 * s_q3_m_q4_m_q5 - K43 * s_q3_m_q4_p_q5 + K75 * s_q3_m_q5
+                - K75 * s_q3_p_q5 - K43 * s_q3_p_q4_m_q5 - K43 * s_q3_p_q4_p_q5)
         + qd1
-            * (K27 * c_q2_m_q4_m_q5 + K27 * c_q2_m_q4_p_q5 - K27 * c_q2_p_q4_m_q5
-                - K27 * c_q2_p_q4_p_q5 - K35 * c_q2_p_q3_m_q4_m_2q5
-                - K34 * s_q2_p_q3_m_q4_m_2q5 + K40 * c_q2_p_q3_m_q4_m_q5
-                + K41 * s_q2_p_q3_m_q4_m_q5 - K67 * c_q2_p_q3_m_q4
-                + K40 * c_q2_p_q3_m_q4_p_q5 + K41 * s_q2_p_q3_m_q4_p_q5
-                - K35 * c_q2_p_q3_m_q4_p_2q5 + K34 * s_q2_p_q3_m_q4_p_2q5
-                + K35 * c_q2_p_q3_p_q4_m_2q5 + K34 * s_q2_p_q3_p_q4_m_2q5
-                - K40 * c_q2_p_q3_p_q4_m_q5 - K41 * s_q2_p_q3_p_q4_m_q5
-                + K67 * c_q2_p_q3_p_q4 - K40 * c_q2_p_q3_p_q4_p_q5
-                - K41 * s_q2_p_q3_p_q4_p_q5 + K35 * c_q2_p_q3_p_q4_p_2q5
-                - K34 * s_q2_p_q3_p_q4_p_2q5);
+            * (K43 * c_q2_m_q4_m_q5 + K43 * c_q2_m_q4_p_q5 - K43 * c_q2_p_q4_m_q5
+                - K43 * c_q2_p_q4_p_q5 - K51 * c_q2_p_q3_m_q4_m_2q5
+                - K50 * s_q2_p_q3_m_q4_m_2q5 + K56 * c_q2_p_q3_m_q4_m_q5
+                + K57 * s_q2_p_q3_m_q4_m_q5 - K83 * c_q2_p_q3_m_q4
+                + K56 * c_q2_p_q3_m_q4_p_q5 + K57 * s_q2_p_q3_m_q4_p_q5
+                - K51 * c_q2_p_q3_m_q4_p_2q5 + K50 * s_q2_p_q3_m_q4_p_2q5
+                + K51 * c_q2_p_q3_p_q4_m_2q5 + K50 * s_q2_p_q3_p_q4_m_2q5
+                - K56 * c_q2_p_q3_p_q4_m_q5 - K57 * s_q2_p_q3_p_q4_m_q5
+                + K83 * c_q2_p_q3_p_q4 - K56 * c_q2_p_q3_p_q4_p_q5
+                - K57 * s_q2_p_q3_p_q4_p_q5 + K51 * c_q2_p_q3_p_q4_p_2q5
+                - K50 * s_q2_p_q3_p_q4_p_2q5);
     let h20 = qd6
-        * (-K13 * c_q4_m_2q5_m_2q6 + K14 * s_q4_m_2q5_m_2q6
-            - K13 * c_q4_m_2q5_p_2q6 - K14 * s_q4_m_2q5_p_2q6
-            + K15 * c_q4_m_q5_m_2q6 - K16 * s_q4_m_q5_m_2q6 + K17 * s_q4_m_q5
-            - K15 * c_q4_m_q5_p_2q6 - K16 * s_q4_m_q5_p_2q6 - K15 * c_q4_p_q5_m_2q6
-            + K16 * s_q4_p_q5_m_2q6 - K17 * s_q4_p_q5 + K15 * c_q4_p_q5_p_2q6
-            + K16 * s_q4_p_q5_p_2q6 + K13 * c_q4_p_2q5_m_2q6
-            - K14 * s_q4_p_2q5_m_2q6 + K13 * c_q4_p_2q5_p_2q6
-            + K14 * s_q4_p_2q5_p_2q6)
+        * (-K29 * c_q4_m_2q5_m_2q6 + K30 * s_q4_m_2q5_m_2q6
+            - K29 * c_q4_m_2q5_p_2q6 - K30 * s_q4_m_2q5_p_2q6
+            + K31 * c_q4_m_q5_m_2q6 - K32 * s_q4_m_q5_m_2q6 + K33 * s_q4_m_q5
+            - K31 * c_q4_m_q5_p_2q6 - K32 * s_q4_m_q5_p_2q6 - K31 * c_q4_p_q5_m_2q6
+            + K32 * s_q4_p_q5_m_2q6 - K33 * s_q4_p_q5 + K31 * c_q4_p_q5_p_2q6
+            + K32 * s_q4_p_q5_p_2q6 + K29 * c_q4_p_2q5_m_2q6
+            - K30 * s_q4_p_2q5_m_2q6 + K29 * c_q4_p_2q5_p_2q6
+            + K30 * s_q4_p_2q5_p_2q6)
         + qd5
-            * (-K13 * c_q4_m_2q5_m_2q6 + K14 * s_q4_m_2q5_m_2q6 + K22 * c_q4_m_2q5
-                - K23 * s_q4_m_2q5 + K13 * c_q4_m_2q5_p_2q6
-                + K14 * s_q4_m_2q5_p_2q6 + K15 * c_q4_m_q5_m_2q6
-                - K16 * s_q4_m_q5_m_2q6 + K15 * c_q4_m_q5_p_2q6
-                + K16 * s_q4_m_q5_p_2q6 - K15 * c_q4_m_2q6 + K16 * s_q4_m_2q6
-                + K26 * s4 + K15 * c_q4_p_2q6 + K16 * s_q4_p_2q6
-                + K15 * c_q4_p_q5_m_2q6 - K16 * s_q4_p_q5_m_2q6
-                + K15 * c_q4_p_q5_p_2q6 + K16 * s_q4_p_q5_p_2q6
-                - K13 * c_q4_p_2q5_m_2q6 + K14 * s_q4_p_2q5_m_2q6
-                - K22 * c_q4_p_2q5 - K23 * s_q4_p_2q5 + K13 * c_q4_p_2q5_p_2q6
-                + K14 * s_q4_p_2q5_p_2q6)
+            * (-K29 * c_q4_m_2q5_m_2q6 + K30 * s_q4_m_2q5_m_2q6 + K38 * c_q4_m_2q5
+                - K39 * s_q4_m_2q5 + K29 * c_q4_m_2q5_p_2q6
+                + K30 * s_q4_m_2q5_p_2q6 + K31 * c_q4_m_q5_m_2q6
+                - K32 * s_q4_m_q5_m_2q6 + K31 * c_q4_m_q5_p_2q6
+                + K32 * s_q4_m_q5_p_2q6 - K31 * c_q4_m_2q6 + K32 * s_q4_m_2q6
+                + K42 * s4 + K31 * c_q4_p_2q6 + K32 * s_q4_p_2q6
+                + K31 * c_q4_p_q5_m_2q6 - K32 * s_q4_p_q5_m_2q6
+                + K31 * c_q4_p_q5_p_2q6 + K32 * s_q4_p_q5_p_2q6
+                - K29 * c_q4_p_2q5_m_2q6 + K30 * s_q4_p_2q5_m_2q6
+                - K38 * c_q4_p_2q5 - K39 * s_q4_p_2q5 + K29 * c_q4_p_2q5_p_2q6
+                + K30 * s_q4_p_2q5_p_2q6)
         + qd3
-            * (K31 * c_q4_m_q5 - K31 * c_q4_p_q5 + K34 * c_2q4_m_2q5
-                - K35 * s_2q4_m_2q5 + K15 * c_2q4_m_q5_m_2q6
-                - K16 * s_2q4_m_q5_m_2q6 + K15 * c_2q4_m_q5_p_2q6
-                + K16 * s_2q4_m_q5_p_2q6 - K36 * c_2q4_m_2q6 + K37 * s_2q4_m_2q6
-                - K38 * s_2q4 + K36 * c_2q4_p_2q6 + K37 * s_2q4_p_2q6
-                + K15 * c_2q4_p_q5_m_2q6 - K16 * s_2q4_p_q5_m_2q6
-                + K15 * c_2q4_p_q5_p_2q6 + K16 * s_2q4_p_q5_p_2q6
-                - K34 * c_2q4_p_2q5 - K35 * s_2q4_p_2q5)
+            * (K47 * c_q4_m_q5 - K47 * c_q4_p_q5 + K50 * c_2q4_m_2q5
+                - K51 * s_2q4_m_2q5 + K31 * c_2q4_m_q5_m_2q6
+                - K32 * s_2q4_m_q5_m_2q6 + K31 * c_2q4_m_q5_p_2q6
+                + K32 * s_2q4_m_q5_p_2q6 - K52 * c_2q4_m_2q6 + K53 * s_2q4_m_2q6
+                - K54 * s_2q4 + K52 * c_2q4_p_2q6 + K53 * s_2q4_p_2q6
+                + K31 * c_2q4_p_q5_m_2q6 - K32 * s_2q4_p_q5_m_2q6
+                + K31 * c_2q4_p_q5_p_2q6 + K32 * s_2q4_p_q5_p_2q6
+                - K50 * c_2q4_p_2q5 - K51 * s_2q4_p_2q5)
         + qd2
-            * (K31 * c_q4_m_q5 - K31 * c_q4_p_q5 + K34 * c_2q4_m_2q5
-                - K35 * s_2q4_m_2q5 + K15 * c_2q4_m_q5_m_2q6
-                - K16 * s_2q4_m_q5_m_2q6 + K15 * c_2q4_m_q5_p_2q6
-                + K16 * s_2q4_m_q5_p_2q6 - K36 * c_2q4_m_2q6 + K37 * s_2q4_m_2q6
-                - K38 * s_2q4 + K36 * c_2q4_p_2q6 + K37 * s_2q4_p_2q6
-                + K15 * c_2q4_p_q5_m_2q6 - K16 * s_2q4_p_q5_m_2q6
-                + K15 * c_2q4_p_q5_p_2q6 + K16 * s_2q4_p_q5_p_2q6
-                - K34 * c_2q4_p_2q5 - K35 * s_2q4_p_2q5 - K27 * s_q3_m_q4_m_q5
-                + K27 * s_q3_m_q4_p_q5 + K27 * s_q3_p_q4_m_q5
-                - K27 * s_q3_p_q4_p_q5)
+            * (K47 * c_q4_m_q5 - K47 * c_q4_p_q5 + K50 * c_2q4_m_2q5
+                - K51 * s_2q4_m_2q5 + K31 * c_2q4_m_q5_m_2q6
+                - K32 * s_2q4_m_q5_m_2q6 + K31 * c_2q4_m_q5_p_2q6
+                + K32 * s_2q4_m_q5_p_2q6 - K52 * c_2q4_m_2q6 + K53 * s_2q4_m_2q6
+                - K54 * s_2q4 + K52 * c_2q4_p_2q6 + K53 * s_2q4_p_2q6
+                + K31 * c_2q4_p_q5_m_2q6 - K32 * s_2q4_p_q5_m_2q6
+                + K31 * c_2q4_p_q5_p_2q6 + K32 * s_2q4_p_q5_p_2q6
+                - K50 * c_2q4_p_2q5 - K51 * s_2q4_p_2q5 - K43 * s_q3_m_q4_m_q5
+                + K43 * s_q3_m_q4_p_q5 + K43 * s_q3_p_q4_m_q5
+                - K43 * s_q3_p_q4_p_q5)
         + qd1
-            * (K27 * c_q2_m_q4_m_q5 - K27 * c_q2_m_q4_p_q5 + K27 * c_q2_p_q4_m_q5
-                - K27 * c_q2_p_q4_p_q5 + K68 * c_q2_p_q3_m_2q4_m_2q5
-                + K69 * s_q2_p_q3_m_2q4_m_2q5 - K53 * c_q2_p_q3_m_2q4_m_2q6
-                - K54 * s_q2_p_q3_m_2q4_m_2q6 + K39 * c_q2_p_q3_m_2q4
-                - K53 * c_q2_p_q3_m_2q4_p_2q6 + K54 * s_q2_p_q3_m_2q4_p_2q6
-                + K68 * c_q2_p_q3_m_2q4_p_2q5 - K69 * s_q2_p_q3_m_2q4_p_2q5
-                - K35 * c_q2_p_q3_m_q4_m_2q5 - K34 * s_q2_p_q3_m_q4_m_2q5
-                + K40 * c_q2_p_q3_m_q4_m_q5 + K41 * s_q2_p_q3_m_q4_m_q5
-                - K40 * c_q2_p_q3_m_q4_p_q5 - K41 * s_q2_p_q3_m_q4_p_q5
-                + K35 * c_q2_p_q3_m_q4_p_2q5 - K34 * s_q2_p_q3_m_q4_p_2q5
-                + K35 * c_q2_p_q3_m_2q5 + K34 * s_q2_p_q3_m_2q5 - K72 * c_q2_p_q3
-                + K35 * c_q2_p_q3_p_2q5 - K34 * s_q2_p_q3_p_2q5
-                - K35 * c_q2_p_q3_p_q4_m_2q5 - K34 * s_q2_p_q3_p_q4_m_2q5
-                + K40 * c_q2_p_q3_p_q4_m_q5 + K41 * s_q2_p_q3_p_q4_m_q5
-                - K40 * c_q2_p_q3_p_q4_p_q5 - K41 * s_q2_p_q3_p_q4_p_q5
-                + K35 * c_q2_p_q3_p_q4_p_2q5 - K34 * s_q2_p_q3_p_q4_p_2q5
-                + K68 * c_q2_p_q3_p_2q4_m_2q5 + K69 * s_q2_p_q3_p_2q4_m_2q5
-                - K53 * c_q2_p_q3_p_2q4_m_2q6 - K54 * s_q2_p_q3_p_2q4_m_2q6
-                + K39 * c_q2_p_q3_p_2q4 - K53 * c_q2_p_q3_p_2q4_p_2q6
-                + K54 * s_q2_p_q3_p_2q4_p_2q6 + K68 * c_q2_p_q3_p_2q4_p_2q5
-                - K69 * s_q2_p_q3_p_2q4_p_2q5);
+            * (K43 * c_q2_m_q4_m_q5 - K43 * c_q2_m_q4_p_q5 + K43 * c_q2_p_q4_m_q5
+                - K43 * c_q2_p_q4_p_q5 + K84 * c_q2_p_q3_m_2q4_m_2q5
+                + K85 * s_q2_p_q3_m_2q4_m_2q5 - K69 * c_q2_p_q3_m_2q4_m_2q6
+                - K70 * s_q2_p_q3_m_2q4_m_2q6 + K55 * c_q2_p_q3_m_2q4
+                - K69 * c_q2_p_q3_m_2q4_p_2q6 + K70 * s_q2_p_q3_m_2q4_p_2q6
+                + K84 * c_q2_p_q3_m_2q4_p_2q5 - K85 * s_q2_p_q3_m_2q4_p_2q5
+                - K51 * c_q2_p_q3_m_q4_m_2q5 - K50 * s_q2_p_q3_m_q4_m_2q5
+                + K56 * c_q2_p_q3_m_q4_m_q5 + K57 * s_q2_p_q3_m_q4_m_q5
+                - K56 * c_q2_p_q3_m_q4_p_q5 - K57 * s_q2_p_q3_m_q4_p_q5
+                + K51 * c_q2_p_q3_m_q4_p_2q5 - K50 * s_q2_p_q3_m_q4_p_2q5
+                + K51 * c_q2_p_q3_m_2q5 + K50 * s_q2_p_q3_m_2q5 - K88 * c_q2_p_q3
+                + K51 * c_q2_p_q3_p_2q5 - K50 * s_q2_p_q3_p_2q5
+                - K51 * c_q2_p_q3_p_q4_m_2q5 - K50 * s_q2_p_q3_p_q4_m_2q5
+                + K56 * c_q2_p_q3_p_q4_m_q5 + K57 * s_q2_p_q3_p_q4_m_q5
+                - K56 * c_q2_p_q3_p_q4_p_q5 - K57 * s_q2_p_q3_p_q4_p_q5
+                + K51 * c_q2_p_q3_p_q4_p_2q5 - K50 * s_q2_p_q3_p_q4_p_2q5
+                + K84 * c_q2_p_q3_p_2q4_m_2q5 + K85 * s_q2_p_q3_p_2q4_m_2q5
+                - K69 * c_q2_p_q3_p_2q4_m_2q6 - K70 * s_q2_p_q3_p_2q4_m_2q6
+                + K55 * c_q2_p_q3_p_2q4 - K69 * c_q2_p_q3_p_2q4_p_2q6
+                + K70 * s_q2_p_q3_p_2q4_p_2q6 + K84 * c_q2_p_q3_p_2q4_p_2q5
+                - K85 * s_q2_p_q3_p_2q4_p_2q5);
     let h21 = qd6
-        * (-K13 * c_q4_m_2q5_m_2q6 + K14 * s_q4_m_2q5_m_2q6
-            - K13 * c_q4_m_2q5_p_2q6 - K14 * s_q4_m_2q5_p_2q6
-            + K15 * c_q4_m_q5_m_2q6 - K16 * s_q4_m_q5_m_2q6 + K17 * s_q4_m_q5
-            - K15 * c_q4_m_q5_p_2q6 - K16 * s_q4_m_q5_p_2q6 - K15 * c_q4_p_q5_m_2q6
-            + K16 * s_q4_p_q5_m_2q6 - K17 * s_q4_p_q5 + K15 * c_q4_p_q5_p_2q6
-            + K16 * s_q4_p_q5_p_2q6 + K13 * c_q4_p_2q5_m_2q6
-            - K14 * s_q4_p_2q5_m_2q6 + K13 * c_q4_p_2q5_p_2q6
-            + K14 * s_q4_p_2q5_p_2q6)
+        * (-K29 * c_q4_m_2q5_m_2q6 + K30 * s_q4_m_2q5_m_2q6
+            - K29 * c_q4_m_2q5_p_2q6 - K30 * s_q4_m_2q5_p_2q6
+            + K31 * c_q4_m_q5_m_2q6 - K32 * s_q4_m_q5_m_2q6 + K33 * s_q4_m_q5
+            - K31 * c_q4_m_q5_p_2q6 - K32 * s_q4_m_q5_p_2q6 - K31 * c_q4_p_q5_m_2q6
+            + K32 * s_q4_p_q5_m_2q6 - K33 * s_q4_p_q5 + K31 * c_q4_p_q5_p_2q6
+            + K32 * s_q4_p_q5_p_2q6 + K29 * c_q4_p_2q5_m_2q6
+            - K30 * s_q4_p_2q5_m_2q6 + K29 * c_q4_p_2q5_p_2q6
+            + K30 * s_q4_p_2q5_p_2q6)
         + qd5
-            * (-K13 * c_q4_m_2q5_m_2q6 + K14 * s_q4_m_2q5_m_2q6 + K22 * c_q4_m_2q5
-                - K23 * s_q4_m_2q5 + K13 * c_q4_m_2q5_p_2q6
-                + K14 * s_q4_m_2q5_p_2q6 + K15 * c_q4_m_q5_m_2q6
-                - K16 * s_q4_m_q5_m_2q6 + K15 * c_q4_m_q5_p_2q6
-                + K16 * s_q4_m_q5_p_2q6 - K15 * c_q4_m_2q6 + K16 * s_q4_m_2q6
-                + K26 * s4 + K15 * c_q4_p_2q6 + K16 * s_q4_p_2q6
-                + K15 * c_q4_p_q5_m_2q6 - K16 * s_q4_p_q5_m_2q6
-                + K15 * c_q4_p_q5_p_2q6 + K16 * s_q4_p_q5_p_2q6
-                - K13 * c_q4_p_2q5_m_2q6 + K14 * s_q4_p_2q5_m_2q6
-                - K22 * c_q4_p_2q5 - K23 * s_q4_p_2q5 + K13 * c_q4_p_2q5_p_2q6
-                + K14 * s_q4_p_2q5_p_2q6)
+            * (-K29 * c_q4_m_2q5_m_2q6 + K30 * s_q4_m_2q5_m_2q6 + K38 * c_q4_m_2q5
+                - K39 * s_q4_m_2q5 + K29 * c_q4_m_2q5_p_2q6
+                + K30 * s_q4_m_2q5_p_2q6 + K31 * c_q4_m_q5_m_2q6
+                - K32 * s_q4_m_q5_m_2q6 + K31 * c_q4_m_q5_p_2q6
+                + K32 * s_q4_m_q5_p_2q6 - K31 * c_q4_m_2q6 + K32 * s_q4_m_2q6
+                + K42 * s4 + K31 * c_q4_p_2q6 + K32 * s_q4_p_2q6
+                + K31 * c_q4_p_q5_m_2q6 - K32 * s_q4_p_q5_m_2q6
+                + K31 * c_q4_p_q5_p_2q6 + K32 * s_q4_p_q5_p_2q6
+                - K29 * c_q4_p_2q5_m_2q6 + K30 * s_q4_p_2q5_m_2q6
+                - K38 * c_q4_p_2q5 - K39 * s_q4_p_2q5 + K29 * c_q4_p_2q5_p_2q6
+                + K30 * s_q4_p_2q5_p_2q6)
         + qd3
-            * (K31 * c_q4_m_q5 - K31 * c_q4_p_q5 + K34 * c_2q4_m_2q5
-                - K35 * s_2q4_m_2q5 + K15 * c_2q4_m_q5_m_2q6
-                - K16 * s_2q4_m_q5_m_2q6 + K15 * c_2q4_m_q5_p_2q6
-                + K16 * s_2q4_m_q5_p_2q6 - K36 * c_2q4_m_2q6 + K37 * s_2q4_m_2q6
-                - K38 * s_2q4 + K36 * c_2q4_p_2q6 + K37 * s_2q4_p_2q6
-                + K15 * c_2q4_p_q5_m_2q6 - K16 * s_2q4_p_q5_m_2q6
-                + K15 * c_2q4_p_q5_p_2q6 + K16 * s_2q4_p_q5_p_2q6
-                - K34 * c_2q4_p_2q5 - K35 * s_2q4_p_2q5)
+            * (K47 * c_q4_m_q5 - K47 * c_q4_p_q5 + K50 * c_2q4_m_2q5
+                - K51 * s_2q4_m_2q5 + K31 * c_2q4_m_q5_m_2q6
+                - K32 * s_2q4_m_q5_m_2q6 + K31 * c_2q4_m_q5_p_2q6
+                + K32 * s_2q4_m_q5_p_2q6 - K52 * c_2q4_m_2q6 + K53 * s_2q4_m_2q6
+                - K54 * s_2q4 + K52 * c_2q4_p_2q6 + K53 * s_2q4_p_2q6
+                + K31 * c_2q4_p_q5_m_2q6 - K32 * s_2q4_p_q5_m_2q6
+                + K31 * c_2q4_p_q5_p_2q6 + K32 * s_2q4_p_q5_p_2q6
+                - K50 * c_2q4_p_2q5 - K51 * s_2q4_p_2q5)
         + qd2
-            * (K31 * c_q4_m_q5 - K31 * c_q4_p_q5 + K34 * c_2q4_m_2q5
-                - K35 * s_2q4_m_2q5 + K15 * c_2q4_m_q5_m_2q6
-                - K16 * s_2q4_m_q5_m_2q6 + K15 * c_2q4_m_q5_p_2q6
-                + K16 * s_2q4_m_q5_p_2q6 - K36 * c_2q4_m_2q6 + K37 * s_2q4_m_2q6
-                - K38 * s_2q4 + K36 * c_2q4_p_2q6 + K37 * s_2q4_p_2q6
-                + K15 * c_2q4_p_q5_m_2q6 - K16 * s_2q4_p_q5_m_2q6
-                + K15 * c_2q4_p_q5_p_2q6 + K16 * s_2q4_p_q5_p_2q6
-                - K34 * c_2q4_p_2q5 - K35 * s_2q4_p_2q5)
+            * (K47 * c_q4_m_q5 - K47 * c_q4_p_q5 + K50 * c_2q4_m_2q5
+                - K51 * s_2q4_m_2q5 + K31 * c_2q4_m_q5_m_2q6
+                - K32 * s_2q4_m_q5_m_2q6 + K31 * c_2q4_m_q5_p_2q6
+                + K32 * s_2q4_m_q5_p_2q6 - K52 * c_2q4_m_2q6 + K53 * s_2q4_m_2q6
+                - K54 * s_2q4 + K52 * c_2q4_p_2q6 + K53 * s_2q4_p_2q6
+                + K31 * c_2q4_p_q5_m_2q6 - K32 * s_2q4_p_q5_m_2q6
+                + K31 * c_2q4_p_q5_p_2q6 + K32 * s_2q4_p_q5_p_2q6
+                - K50 * c_2q4_p_2q5 - K51 * s_2q4_p_2q5)
         + qd1
-            * (K68 * c_q2_p_q3_m_2q4_m_2q5 + K69 * s_q2_p_q3_m_2q4_m_2q5
-                - K53 * c_q2_p_q3_m_2q4_m_2q6 - K54 * s_q2_p_q3_m_2q4_m_2q6
-                + K39 * c_q2_p_q3_m_2q4 - K53 * c_q2_p_q3_m_2q4_p_2q6
-                + K54 * s_q2_p_q3_m_2q4_p_2q6 + K68 * c_q2_p_q3_m_2q4_p_2q5
-                - K69 * s_q2_p_q3_m_2q4_p_2q5 - K35 * c_q2_p_q3_m_q4_m_2q5
-                - K34 * s_q2_p_q3_m_q4_m_2q5 + K40 * c_q2_p_q3_m_q4_m_q5
-                + K41 * s_q2_p_q3_m_q4_m_q5 - K40 * c_q2_p_q3_m_q4_p_q5
-                - K41 * s_q2_p_q3_m_q4_p_q5 + K35 * c_q2_p_q3_m_q4_p_2q5
-                - K34 * s_q2_p_q3_m_q4_p_2q5 + K35 * c_q2_p_q3_m_2q5
-                + K34 * s_q2_p_q3_m_2q5 - K72 * c_q2_p_q3 + K35 * c_q2_p_q3_p_2q5
-                - K34 * s_q2_p_q3_p_2q5 - K35 * c_q2_p_q3_p_q4_m_2q5
-                - K34 * s_q2_p_q3_p_q4_m_2q5 + K40 * c_q2_p_q3_p_q4_m_q5
-                + K41 * s_q2_p_q3_p_q4_m_q5 - K40 * c_q2_p_q3_p_q4_p_q5
-                - K41 * s_q2_p_q3_p_q4_p_q5 + K35 * c_q2_p_q3_p_q4_p_2q5
-                - K34 * s_q2_p_q3_p_q4_p_2q5 + K68 * c_q2_p_q3_p_2q4_m_2q5
-                + K69 * s_q2_p_q3_p_2q4_m_2q5 - K53 * c_q2_p_q3_p_2q4_m_2q6
-                - K54 * s_q2_p_q3_p_2q4_m_2q6 + K39 * c_q2_p_q3_p_2q4
-                - K53 * c_q2_p_q3_p_2q4_p_2q6 + K54 * s_q2_p_q3_p_2q4_p_2q6
-                + K68 * c_q2_p_q3_p_2q4_p_2q5 - K69 * s_q2_p_q3_p_2q4_p_2q5);
+            * (K84 * c_q2_p_q3_m_2q4_m_2q5 + K85 * s_q2_p_q3_m_2q4_m_2q5
+                - K69 * c_q2_p_q3_m_2q4_m_2q6 - K70 * s_q2_p_q3_m_2q4_m_2q6
+                + K55 * c_q2_p_q3_m_2q4 - K69 * c_q2_p_q3_m_2q4_p_2q6
+                + K70 * s_q2_p_q3_m_2q4_p_2q6 + K84 * c_q2_p_q3_m_2q4_p_2q5
+                - K85 * s_q2_p_q3_m_2q4_p_2q5 - K51 * c_q2_p_q3_m_q4_m_2q5
+                - K50 * s_q2_p_q3_m_q4_m_2q5 + K56 * c_q2_p_q3_m_q4_m_q5
+                + K57 * s_q2_p_q3_m_q4_m_q5 - K56 * c_q2_p_q3_m_q4_p_q5
+                - K57 * s_q2_p_q3_m_q4_p_q5 + K51 * c_q2_p_q3_m_q4_p_2q5
+                - K50 * s_q2_p_q3_m_q4_p_2q5 + K51 * c_q2_p_q3_m_2q5
+                + K50 * s_q2_p_q3_m_2q5 - K88 * c_q2_p_q3 + K51 * c_q2_p_q3_p_2q5
+                - K50 * s_q2_p_q3_p_2q5 - K51 * c_q2_p_q3_p_q4_m_2q5
+                - K50 * s_q2_p_q3_p_q4_m_2q5 + K56 * c_q2_p_q3_p_q4_m_q5
+                + K57 * s_q2_p_q3_p_q4_m_q5 - K56 * c_q2_p_q3_p_q4_p_q5
+                - K57 * s_q2_p_q3_p_q4_p_q5 + K51 * c_q2_p_q3_p_q4_p_2q5
+                - K50 * s_q2_p_q3_p_q4_p_2q5 + K84 * c_q2_p_q3_p_2q4_m_2q5
+                + K85 * s_q2_p_q3_p_2q4_m_2q5 - K69 * c_q2_p_q3_p_2q4_m_2q6
+                - K70 * s_q2_p_q3_p_2q4_m_2q6 + K55 * c_q2_p_q3_p_2q4
+                - K69 * c_q2_p_q3_p_2q4_p_2q6 + K70 * s_q2_p_q3_p_2q4_p_2q6
+                + K84 * c_q2_p_q3_p_2q4_p_2q5 - K85 * s_q2_p_q3_p_2q4_p_2q5);
     let h27 = qd6
-        * (K15 * c_q4_m_q5_m_2q6 - K16 * s_q4_m_q5_m_2q6 - K17 * s_q4_m_q5
-            - K15 * c_q4_m_q5_p_2q6 - K16 * s_q4_m_q5_p_2q6 - K47 * c_q4_m_2q6
-            + K48 * s_q4_m_2q6 - K47 * c_q4_p_2q6 - K48 * s_q4_p_2q6
-            + K15 * c_q4_p_q5_m_2q6 - K16 * s_q4_p_q5_m_2q6 - K17 * s_q4_p_q5
-            - K15 * c_q4_p_q5_p_2q6 - K16 * s_q4_p_q5_p_2q6)
+        * (K31 * c_q4_m_q5_m_2q6 - K32 * s_q4_m_q5_m_2q6 - K33 * s_q4_m_q5
+            - K31 * c_q4_m_q5_p_2q6 - K32 * s_q4_m_q5_p_2q6 - K63 * c_q4_m_2q6
+            + K64 * s_q4_m_2q6 - K63 * c_q4_p_2q6 - K64 * s_q4_p_2q6
+            + K31 * c_q4_p_q5_m_2q6 - K32 * s_q4_p_q5_m_2q6 - K33 * s_q4_p_q5
+            - K31 * c_q4_p_q5_p_2q6 - K32 * s_q4_p_q5_p_2q6)
         + qd4
-            * (K13 * c_q4_m_2q5_m_2q6 - K14 * s_q4_m_2q5_m_2q6 - K22 * c_q4_m_2q5
-                + K23 * s_q4_m_2q5 - K13 * c_q4_m_2q5_p_2q6
-                - K14 * s_q4_m_2q5_p_2q6 - K15 * c_q4_m_q5_m_2q6
-                + K16 * s_q4_m_q5_m_2q6 - K15 * c_q4_m_q5_p_2q6
-                - K16 * s_q4_m_q5_p_2q6 + K15 * c_q4_m_2q6 - K16 * s_q4_m_2q6
-                - K26 * s4 - K15 * c_q4_p_2q6 - K16 * s_q4_p_2q6
-                - K15 * c_q4_p_q5_m_2q6 + K16 * s_q4_p_q5_m_2q6
-                - K15 * c_q4_p_q5_p_2q6 - K16 * s_q4_p_q5_p_2q6
-                + K13 * c_q4_p_2q5_m_2q6 - K14 * s_q4_p_2q5_m_2q6
-                + K22 * c_q4_p_2q5 + K23 * s_q4_p_2q5 - K13 * c_q4_p_2q5_p_2q6
-                - K14 * s_q4_p_2q5_p_2q6)
+            * (K29 * c_q4_m_2q5_m_2q6 - K30 * s_q4_m_2q5_m_2q6 - K38 * c_q4_m_2q5
+                + K39 * s_q4_m_2q5 - K29 * c_q4_m_2q5_p_2q6
+                - K30 * s_q4_m_2q5_p_2q6 - K31 * c_q4_m_q5_m_2q6
+                + K32 * s_q4_m_q5_m_2q6 - K31 * c_q4_m_q5_p_2q6
+                - K32 * s_q4_m_q5_p_2q6 + K31 * c_q4_m_2q6 - K32 * s_q4_m_2q6
+                - K42 * s4 - K31 * c_q4_p_2q6 - K32 * s_q4_p_2q6
+                - K31 * c_q4_p_q5_m_2q6 + K32 * s_q4_p_q5_m_2q6
+                - K31 * c_q4_p_q5_p_2q6 - K32 * s_q4_p_q5_p_2q6
+                + K29 * c_q4_p_2q5_m_2q6 - K30 * s_q4_p_2q5_m_2q6
+                + K38 * c_q4_p_2q5 + K39 * s_q4_p_2q5 - K29 * c_q4_p_2q5_p_2q6
+                - K30 * s_q4_p_2q5_p_2q6)
         + qd3
-            * (-K60 * s5 + K13 * c_2q5_m_2q6 - K14 * s_2q5_m_2q6 + K22 * c_2q5
-                + K23 * s_2q5 - K13 * c_2q5_p_2q6 - K14 * s_2q5_p_2q6
-                - K31 * c_q4_m_q5 - K31 * c_q4_p_q5 - K34 * c_2q4_m_2q5
-                + K35 * s_2q4_m_2q5 - K13 * c_2q4_m_q5_m_2q6
-                + K14 * s_2q4_m_q5_m_2q6 - K13 * c_2q4_m_q5_p_2q6
-                - K14 * s_2q4_m_q5_p_2q6 + K13 * c_2q4_p_q5_m_2q6
-                - K14 * s_2q4_p_q5_m_2q6 + K13 * c_2q4_p_q5_p_2q6
-                + K14 * s_2q4_p_q5_p_2q6 - K34 * c_2q4_p_2q5 - K35 * s_2q4_p_2q5)
+            * (-K76 * s5 + K29 * c_2q5_m_2q6 - K30 * s_2q5_m_2q6 + K38 * c_2q5
+                + K39 * s_2q5 - K29 * c_2q5_p_2q6 - K30 * s_2q5_p_2q6
+                - K47 * c_q4_m_q5 - K47 * c_q4_p_q5 - K50 * c_2q4_m_2q5
+                + K51 * s_2q4_m_2q5 - K29 * c_2q4_m_q5_m_2q6
+                + K30 * s_2q4_m_q5_m_2q6 - K29 * c_2q4_m_q5_p_2q6
+                - K30 * s_2q4_m_q5_p_2q6 + K29 * c_2q4_p_q5_m_2q6
+                - K30 * s_2q4_p_q5_m_2q6 + K29 * c_2q4_p_q5_p_2q6
+                + K30 * s_2q4_p_q5_p_2q6 - K50 * c_2q4_p_2q5 - K51 * s_2q4_p_2q5)
         + qd2
-            * (-K60 * s5 + K13 * c_2q5_m_2q6 - K14 * s_2q5_m_2q6 + K22 * c_2q5
-                + K23 * s_2q5 - K13 * c_2q5_p_2q6 - K14 * s_2q5_p_2q6
-                - K31 * c_q4_m_q5 - K31 * c_q4_p_q5 - K34 * c_2q4_m_2q5
-                + K35 * s_2q4_m_2q5 - K13 * c_2q4_m_q5_m_2q6
-                + K14 * s_2q4_m_q5_m_2q6 - K13 * c_2q4_m_q5_p_2q6
-                - K14 * s_2q4_m_q5_p_2q6 + K13 * c_2q4_p_q5_m_2q6
-                - K14 * s_2q4_p_q5_m_2q6 + K13 * c_2q4_p_q5_p_2q6
-                + K14 * s_2q4_p_q5_p_2q6 - K34 * c_2q4_p_2q5 - K35 * s_2q4_p_2q5)
+            * (-K76 * s5 + K29 * c_2q5_m_2q6 - K30 * s_2q5_m_2q6 + K38 * c_2q5
+                + K39 * s_2q5 - K29 * c_2q5_p_2q6 - K30 * s_2q5_p_2q6
+                - K47 * c_q4_m_q5 - K47 * c_q4_p_q5 - K50 * c_2q4_m_2q5
+                + K51 * s_2q4_m_2q5 - K29 * c_2q4_m_q5_m_2q6
+                + K30 * s_2q4_m_q5_m_2q6 - K29 * c_2q4_m_q5_p_2q6
+                - K30 * s_2q4_m_q5_p_2q6 + K29 * c_2q4_p_q5_m_2q6
+                - K30 * s_2q4_p_q5_m_2q6 + K29 * c_2q4_p_q5_p_2q6
+                + K30 * s_2q4_p_q5_p_2q6 - K50 * c_2q4_p_2q5 - K51 * s_2q4_p_2q5)
         + qd1
-            * (-K35 * c_q2_p_q3_m_q4_m_2q5 - K34 * s_q2_p_q3_m_q4_m_2q5
-                + K40 * c_q2_p_q3_m_q4_m_q5 + K41 * s_q2_p_q3_m_q4_m_q5
-                - K67 * c_q2_p_q3_m_q4 + K40 * c_q2_p_q3_m_q4_p_q5
-                + K41 * s_q2_p_q3_m_q4_p_q5 - K35 * c_q2_p_q3_m_q4_p_2q5
-                + K34 * s_q2_p_q3_m_q4_p_2q5 + K35 * c_q2_p_q3_p_q4_m_2q5
-                + K34 * s_q2_p_q3_p_q4_m_2q5 - K40 * c_q2_p_q3_p_q4_m_q5
-                - K41 * s_q2_p_q3_p_q4_m_q5 + K67 * c_q2_p_q3_p_q4
-                - K40 * c_q2_p_q3_p_q4_p_q5 - K41 * s_q2_p_q3_p_q4_p_q5
-                + K35 * c_q2_p_q3_p_q4_p_2q5 - K34 * s_q2_p_q3_p_q4_p_2q5);
+            * (-K51 * c_q2_p_q3_m_q4_m_2q5 - K50 * s_q2_p_q3_m_q4_m_2q5
+                + K56 * c_q2_p_q3_m_q4_m_q5 + K57 * s_q2_p_q3_m_q4_m_q5
+                - K83 * c_q2_p_q3_m_q4 + K56 * c_q2_p_q3_m_q4_p_q5
+                + K57 * s_q2_p_q3_m_q4_p_q5 - K51 * c_q2_p_q3_m_q4_p_2q5
+                + K50 * s_q2_p_q3_m_q4_p_2q5 + K51 * c_q2_p_q3_p_q4_m_2q5
+                + K50 * s_q2_p_q3_p_q4_m_2q5 - K56 * c_q2_p_q3_p_q4_m_q5
+                - K57 * s_q2_p_q3_p_q4_m_q5 + K83 * c_q2_p_q3_p_q4
+                - K56 * c_q2_p_q3_p_q4_p_q5 - K57 * s_q2_p_q3_p_q4_p_q5
+                + K51 * c_q2_p_q3_p_q4_p_2q5 - K50 * s_q2_p_q3_p_q4_p_2q5);
     let h22 = qd6
-        * (K47 * c_2q6 + K48 * s_2q6 - K15 * c_2q5_m_2q6 + K16 * s_2q5_m_2q6
-            + K57 * s_2q5_m_q6 + K57 * s_2q5_p_q6 - K15 * c_2q5_p_2q6
-            - K16 * s_2q5_p_2q6)
+        * (K63 * c_2q6 + K64 * s_2q6 - K31 * c_2q5_m_2q6 + K32 * s_2q5_m_2q6
+            + K73 * s_2q5_m_q6 + K73 * s_2q5_p_q6 - K31 * c_2q5_p_2q6
+            - K32 * s_2q5_p_2q6)
         + qd5
-            * (K15 * c_2q5_m_2q6 - K16 * s_2q5_m_2q6 - K64 * s_2q5_m_q6
-                + XY5 * c_2q5 + K104 * s_2q5 + K64 * s_2q5_p_q6
-                - K15 * c_2q5_p_2q6 - K16 * s_2q5_p_2q6);
+            * (K31 * c_2q5_m_2q6 - K32 * s_2q5_m_2q6 - K80 * s_2q5_m_q6
+                + XY5 * c_2q5 + K120 * s_2q5 + K80 * s_2q5_p_q6
+                - K31 * c_2q5_p_2q6 - K32 * s_2q5_p_2q6);
     let h23 = qd6
-        * (-K47 * c_q5_m_2q6 + K48 * s_q5_m_2q6 - K65 * s5 + K47 * c_q5_p_2q6
-            + K48 * s_q5_p_2q6)
+        * (-K63 * c_q5_m_2q6 + K64 * s_q5_m_2q6 - K81 * s5 + K63 * c_q5_p_2q6
+            + K64 * s_q5_p_2q6)
         + qd5
-            * (K47 * c_q5_m_2q6 - K48 * s_q5_m_2q6 + K47 * c_q5_p_2q6
-                + K48 * s_q5_p_2q6)
+            * (K63 * c_q5_m_2q6 - K64 * s_q5_m_2q6 + K63 * c_q5_p_2q6
+                + K64 * s_q5_p_2q6)
         + qd4
-            * (K15 * c_2q5_m_2q6 - K16 * s_2q5_m_2q6 + XY5 * c_2q5 + K104 * s_2q5
-                - K15 * c_2q5_p_2q6 - K16 * s_2q5_p_2q6)
+            * (K31 * c_2q5_m_2q6 - K32 * s_2q5_m_2q6 + XY5 * c_2q5 + K120 * s_2q5
+                - K31 * c_2q5_p_2q6 - K32 * s_2q5_p_2q6)
         + qd3
-            * (-K13 * c_q4_m_2q5_m_2q6 + K14 * s_q4_m_2q5_m_2q6 + K22 * c_q4_m_2q5
-                - K23 * s_q4_m_2q5 + K13 * c_q4_m_2q5_p_2q6
-                + K14 * s_q4_m_2q5_p_2q6 + K15 * c_q4_m_q5_m_2q6
-                - K16 * s_q4_m_q5_m_2q6 + K15 * c_q4_m_q5_p_2q6
-                + K16 * s_q4_m_q5_p_2q6 - K15 * c_q4_m_2q6 + K16 * s_q4_m_2q6
-                + K26 * s4 + K15 * c_q4_p_2q6 + K16 * s_q4_p_2q6
-                + K15 * c_q4_p_q5_m_2q6 - K16 * s_q4_p_q5_m_2q6
-                + K15 * c_q4_p_q5_p_2q6 + K16 * s_q4_p_q5_p_2q6
-                - K13 * c_q4_p_2q5_m_2q6 + K14 * s_q4_p_2q5_m_2q6
-                - K22 * c_q4_p_2q5 - K23 * s_q4_p_2q5 + K13 * c_q4_p_2q5_p_2q6
-                + K14 * s_q4_p_2q5_p_2q6)
+            * (-K29 * c_q4_m_2q5_m_2q6 + K30 * s_q4_m_2q5_m_2q6 + K38 * c_q4_m_2q5
+                - K39 * s_q4_m_2q5 + K29 * c_q4_m_2q5_p_2q6
+                + K30 * s_q4_m_2q5_p_2q6 + K31 * c_q4_m_q5_m_2q6
+                - K32 * s_q4_m_q5_m_2q6 + K31 * c_q4_m_q5_p_2q6
+                + K32 * s_q4_m_q5_p_2q6 - K31 * c_q4_m_2q6 + K32 * s_q4_m_2q6
+                + K42 * s4 + K31 * c_q4_p_2q6 + K32 * s_q4_p_2q6
+                + K31 * c_q4_p_q5_m_2q6 - K32 * s_q4_p_q5_m_2q6
+                + K31 * c_q4_p_q5_p_2q6 + K32 * s_q4_p_q5_p_2q6
+                - K29 * c_q4_p_2q5_m_2q6 + K30 * s_q4_p_2q5_m_2q6
+                - K38 * c_q4_p_2q5 - K39 * s_q4_p_2q5 + K29 * c_q4_p_2q5_p_2q6
+                + K30 * s_q4_p_2q5_p_2q6)
         + qd2
-            * (-K13 * c_q4_m_2q5_m_2q6 + K14 * s_q4_m_2q5_m_2q6 + K22 * c_q4_m_2q5
-                - K23 * s_q4_m_2q5 + K13 * c_q4_m_2q5_p_2q6
-                + K14 * s_q4_m_2q5_p_2q6 + K15 * c_q4_m_q5_m_2q6
-                - K16 * s_q4_m_q5_m_2q6 + K15 * c_q4_m_q5_p_2q6
-                + K16 * s_q4_m_q5_p_2q6 - K15 * c_q4_m_2q6 + K16 * s_q4_m_2q6
-                + K26 * s4 + K15 * c_q4_p_2q6 + K16 * s_q4_p_2q6
-                + K15 * c_q4_p_q5_m_2q6 - K16 * s_q4_p_q5_m_2q6
-                + K15 * c_q4_p_q5_p_2q6 + K16 * s_q4_p_q5_p_2q6
-                - K13 * c_q4_p_2q5_m_2q6 + K14 * s_q4_p_2q5_m_2q6
-                - K22 * c_q4_p_2q5 - K23 * s_q4_p_2q5 + K13 * c_q4_p_2q5_p_2q6
-                + K14 * s_q4_p_2q5_p_2q6)
+            * (-K29 * c_q4_m_2q5_m_2q6 + K30 * s_q4_m_2q5_m_2q6 + K38 * c_q4_m_2q5
+                - K39 * s_q4_m_2q5 + K29 * c_q4_m_2q5_p_2q6
+                + K30 * s_q4_m_2q5_p_2q6 + K31 * c_q4_m_q5_m_2q6
+                - K32 * s_q4_m_q5_m_2q6 + K31 * c_q4_m_q5_p_2q6
+                + K32 * s_q4_m_q5_p_2q6 - K31 * c_q4_m_2q6 + K32 * s_q4_m_2q6
+                + K42 * s4 + K31 * c_q4_p_2q6 + K32 * s_q4_p_2q6
+                + K31 * c_q4_p_q5_m_2q6 - K32 * s_q4_p_q5_m_2q6
+                + K31 * c_q4_p_q5_p_2q6 + K32 * s_q4_p_q5_p_2q6
+                - K29 * c_q4_p_2q5_m_2q6 + K30 * s_q4_p_2q5_m_2q6
+                - K38 * c_q4_p_2q5 - K39 * s_q4_p_2q5 + K29 * c_q4_p_2q5_p_2q6
+                + K30 * s_q4_p_2q5_p_2q6)
         + qd1
-            * (K35 * c_q2_p_q3_m_q4_m_2q5 + K34 * s_q2_p_q3_m_q4_m_2q5
-                - K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K14 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K13 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - K14 * c_q2_p_q3_m_q4_m_2q6 - K13 * s_q2_p_q3_m_q4_m_2q6
-                - K67 * c_q2_p_q3_m_q4 - K14 * c_q2_p_q3_m_q4_p_2q6
-                + K13 * s_q2_p_q3_m_q4_p_2q6 - K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K14 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - K13 * s_q2_p_q3_m_q4_p_q5_p_2q6 + K35 * c_q2_p_q3_m_q4_p_2q5
-                - K34 * s_q2_p_q3_m_q4_p_2q5 + K14 * c_q2_p_q3_m_2q5_m_2q6
-                + K13 * s_q2_p_q3_m_2q5_m_2q6 - K23 * c_q2_p_q3_m_2q5
-                - K22 * s_q2_p_q3_m_2q5 + K14 * c_q2_p_q3_m_2q5_p_2q6
-                - K13 * s_q2_p_q3_m_2q5_p_2q6 - K14 * c_q2_p_q3_p_2q5_m_2q6
-                - K13 * s_q2_p_q3_p_2q5_m_2q6 + K23 * c_q2_p_q3_p_2q5
-                - K22 * s_q2_p_q3_p_2q5 - K14 * c_q2_p_q3_p_2q5_p_2q6
-                + K13 * s_q2_p_q3_p_2q5_p_2q6 + K35 * c_q2_p_q3_p_q4_m_2q5
-                + K34 * s_q2_p_q3_p_q4_m_2q5 + K14 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + K13 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K14 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K13 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K14 * c_q2_p_q3_p_q4_m_2q6
-                - K13 * s_q2_p_q3_p_q4_m_2q6 - K67 * c_q2_p_q3_p_q4
-                - K14 * c_q2_p_q3_p_q4_p_2q6 + K13 * s_q2_p_q3_p_q4_p_2q6
-                + K14 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K13 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K14 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K13 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K35 * c_q2_p_q3_p_q4_p_2q5 - K34 * s_q2_p_q3_p_q4_p_2q5);
+            * (K51 * c_q2_p_q3_m_q4_m_2q5 + K50 * s_q2_p_q3_m_q4_m_2q5
+                - K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K30 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K29 * s_q2_p_q3_m_q4_m_q5_p_2q6
+                - K30 * c_q2_p_q3_m_q4_m_2q6 - K29 * s_q2_p_q3_m_q4_m_2q6
+                - K83 * c_q2_p_q3_m_q4 - K30 * c_q2_p_q3_m_q4_p_2q6
+                + K29 * s_q2_p_q3_m_q4_p_2q6 - K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K30 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                - K29 * s_q2_p_q3_m_q4_p_q5_p_2q6 + K51 * c_q2_p_q3_m_q4_p_2q5
+                - K50 * s_q2_p_q3_m_q4_p_2q5 + K30 * c_q2_p_q3_m_2q5_m_2q6
+                + K29 * s_q2_p_q3_m_2q5_m_2q6 - K39 * c_q2_p_q3_m_2q5
+                - K38 * s_q2_p_q3_m_2q5 + K30 * c_q2_p_q3_m_2q5_p_2q6
+                - K29 * s_q2_p_q3_m_2q5_p_2q6 - K30 * c_q2_p_q3_p_2q5_m_2q6
+                - K29 * s_q2_p_q3_p_2q5_m_2q6 + K39 * c_q2_p_q3_p_2q5
+                - K38 * s_q2_p_q3_p_2q5 - K30 * c_q2_p_q3_p_2q5_p_2q6
+                + K29 * s_q2_p_q3_p_2q5_p_2q6 + K51 * c_q2_p_q3_p_q4_m_2q5
+                + K50 * s_q2_p_q3_p_q4_m_2q5 + K30 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                + K29 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K30 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K29 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K30 * c_q2_p_q3_p_q4_m_2q6
+                - K29 * s_q2_p_q3_p_q4_m_2q6 - K83 * c_q2_p_q3_p_q4
+                - K30 * c_q2_p_q3_p_q4_p_2q6 + K29 * s_q2_p_q3_p_q4_p_2q6
+                + K30 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K29 * s_q2_p_q3_p_q4_p_q5_m_2q6
+                - K30 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K29 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K51 * c_q2_p_q3_p_q4_p_2q5 - K50 * s_q2_p_q3_p_q4_p_2q5);
     let h28 = qd6
-        * (-K47 * c_q5_m_2q6 + K48 * s_q5_m_2q6 + K65 * s5 + K47 * c_q5_p_2q6
-            + K48 * s_q5_p_2q6)
+        * (-K63 * c_q5_m_2q6 + K64 * s_q5_m_2q6 + K81 * s5 + K63 * c_q5_p_2q6
+            + K64 * s_q5_p_2q6)
         + qd4
-            * (-K15 * c_2q5_m_2q6 + K16 * s_2q5_m_2q6 - XY5 * c_2q5 - K104 * s_2q5
-                + K15 * c_2q5_p_2q6 + K16 * s_2q5_p_2q6)
+            * (-K31 * c_2q5_m_2q6 + K32 * s_2q5_m_2q6 - XY5 * c_2q5 - K120 * s_2q5
+                + K31 * c_2q5_p_2q6 + K32 * s_2q5_p_2q6)
         + qd3
-            * (K13 * c_q4_m_2q5_m_2q6 - K14 * s_q4_m_2q5_m_2q6 - K22 * c_q4_m_2q5
-                + K23 * s_q4_m_2q5 - K13 * c_q4_m_2q5_p_2q6
-                - K14 * s_q4_m_2q5_p_2q6 - K15 * c_q4_m_q5_m_2q6
-                + K16 * s_q4_m_q5_m_2q6 - K15 * c_q4_m_q5_p_2q6
-                - K16 * s_q4_m_q5_p_2q6 + K15 * c_q4_m_2q6 - K16 * s_q4_m_2q6
-                - K26 * s4 - K15 * c_q4_p_2q6 - K16 * s_q4_p_2q6
-                - K15 * c_q4_p_q5_m_2q6 + K16 * s_q4_p_q5_m_2q6
-                - K15 * c_q4_p_q5_p_2q6 - K16 * s_q4_p_q5_p_2q6
-                + K13 * c_q4_p_2q5_m_2q6 - K14 * s_q4_p_2q5_m_2q6
-                + K22 * c_q4_p_2q5 + K23 * s_q4_p_2q5 - K13 * c_q4_p_2q5_p_2q6
-                - K14 * s_q4_p_2q5_p_2q6)
+            * (K29 * c_q4_m_2q5_m_2q6 - K30 * s_q4_m_2q5_m_2q6 - K38 * c_q4_m_2q5
+                + K39 * s_q4_m_2q5 - K29 * c_q4_m_2q5_p_2q6
+                - K30 * s_q4_m_2q5_p_2q6 - K31 * c_q4_m_q5_m_2q6
+                + K32 * s_q4_m_q5_m_2q6 - K31 * c_q4_m_q5_p_2q6
+                - K32 * s_q4_m_q5_p_2q6 + K31 * c_q4_m_2q6 - K32 * s_q4_m_2q6
+                - K42 * s4 - K31 * c_q4_p_2q6 - K32 * s_q4_p_2q6
+                - K31 * c_q4_p_q5_m_2q6 + K32 * s_q4_p_q5_m_2q6
+                - K31 * c_q4_p_q5_p_2q6 - K32 * s_q4_p_q5_p_2q6
+                + K29 * c_q4_p_2q5_m_2q6 - K30 * s_q4_p_2q5_m_2q6
+                + K38 * c_q4_p_2q5 + K39 * s_q4_p_2q5 - K29 * c_q4_p_2q5_p_2q6
+                - K30 * s_q4_p_2q5_p_2q6)
         + qd2
-            * (K13 * c_q4_m_2q5_m_2q6 - K14 * s_q4_m_2q5_m_2q6 - K22 * c_q4_m_2q5
-                + K23 * s_q4_m_2q5 - K13 * c_q4_m_2q5_p_2q6
-                - K14 * s_q4_m_2q5_p_2q6 - K15 * c_q4_m_q5_m_2q6
-                + K16 * s_q4_m_q5_m_2q6 - K15 * c_q4_m_q5_p_2q6
-                - K16 * s_q4_m_q5_p_2q6 + K15 * c_q4_m_2q6 - K16 * s_q4_m_2q6
-                - K26 * s4 - K15 * c_q4_p_2q6 - K16 * s_q4_p_2q6
-                - K15 * c_q4_p_q5_m_2q6 + K16 * s_q4_p_q5_m_2q6
-                - K15 * c_q4_p_q5_p_2q6 - K16 * s_q4_p_q5_p_2q6
-                + K13 * c_q4_p_2q5_m_2q6 - K14 * s_q4_p_2q5_m_2q6
-                + K22 * c_q4_p_2q5 + K23 * s_q4_p_2q5 - K13 * c_q4_p_2q5_p_2q6
-                - K14 * s_q4_p_2q5_p_2q6)
+            * (K29 * c_q4_m_2q5_m_2q6 - K30 * s_q4_m_2q5_m_2q6 - K38 * c_q4_m_2q5
+                + K39 * s_q4_m_2q5 - K29 * c_q4_m_2q5_p_2q6
+                - K30 * s_q4_m_2q5_p_2q6 - K31 * c_q4_m_q5_m_2q6
+                + K32 * s_q4_m_q5_m_2q6 - K31 * c_q4_m_q5_p_2q6
+                - K32 * s_q4_m_q5_p_2q6 + K31 * c_q4_m_2q6 - K32 * s_q4_m_2q6
+                - K42 * s4 - K31 * c_q4_p_2q6 - K32 * s_q4_p_2q6
+                - K31 * c_q4_p_q5_m_2q6 + K32 * s_q4_p_q5_m_2q6
+                - K31 * c_q4_p_q5_p_2q6 - K32 * s_q4_p_q5_p_2q6
+                + K29 * c_q4_p_2q5_m_2q6 - K30 * s_q4_p_2q5_m_2q6
+                + K38 * c_q4_p_2q5 + K39 * s_q4_p_2q5 - K29 * c_q4_p_2q5_p_2q6
+                - K30 * s_q4_p_2q5_p_2q6)
         + qd1
-            * (-K35 * c_q2_p_q3_m_q4_m_2q5 - K34 * s_q2_p_q3_m_q4_m_2q5
-                + K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K14 * c_q2_p_q3_m_q4_m_q5_p_2q6 + K13 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                + K14 * c_q2_p_q3_m_q4_m_2q6 + K13 * s_q2_p_q3_m_q4_m_2q6
-                + K67 * c_q2_p_q3_m_q4 + K14 * c_q2_p_q3_m_q4_p_2q6
-                - K13 * s_q2_p_q3_m_q4_p_2q6 + K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K14 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                + K13 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K35 * c_q2_p_q3_m_q4_p_2q5
-                + K34 * s_q2_p_q3_m_q4_p_2q5 - K14 * c_q2_p_q3_m_2q5_m_2q6
-                - K13 * s_q2_p_q3_m_2q5_m_2q6 + K23 * c_q2_p_q3_m_2q5
-                + K22 * s_q2_p_q3_m_2q5 - K14 * c_q2_p_q3_m_2q5_p_2q6
-                + K13 * s_q2_p_q3_m_2q5_p_2q6 + K14 * c_q2_p_q3_p_2q5_m_2q6
-                + K13 * s_q2_p_q3_p_2q5_m_2q6 - K23 * c_q2_p_q3_p_2q5
-                + K22 * s_q2_p_q3_p_2q5 + K14 * c_q2_p_q3_p_2q5_p_2q6
-                - K13 * s_q2_p_q3_p_2q5_p_2q6 - K35 * c_q2_p_q3_p_q4_m_2q5
-                - K34 * s_q2_p_q3_p_q4_m_2q5 - K14 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - K13 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K14 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K13 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K14 * c_q2_p_q3_p_q4_m_2q6
-                + K13 * s_q2_p_q3_p_q4_m_2q6 + K67 * c_q2_p_q3_p_q4
-                + K14 * c_q2_p_q3_p_q4_p_2q6 - K13 * s_q2_p_q3_p_q4_p_2q6
-                - K14 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K13 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + K14 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K35 * c_q2_p_q3_p_q4_p_2q5 + K34 * s_q2_p_q3_p_q4_p_2q5);
-    let h24 = qd6 * (K64 * s_q5_m_q6 + K64 * s_q5_p_q6)
+            * (-K51 * c_q2_p_q3_m_q4_m_2q5 - K50 * s_q2_p_q3_m_q4_m_2q5
+                + K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                - K30 * c_q2_p_q3_m_q4_m_q5_p_2q6 + K29 * s_q2_p_q3_m_q4_m_q5_p_2q6
+                + K30 * c_q2_p_q3_m_q4_m_2q6 + K29 * s_q2_p_q3_m_q4_m_2q6
+                + K83 * c_q2_p_q3_m_q4 + K30 * c_q2_p_q3_m_q4_p_2q6
+                - K29 * s_q2_p_q3_m_q4_p_2q6 + K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                + K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K30 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                + K29 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K51 * c_q2_p_q3_m_q4_p_2q5
+                + K50 * s_q2_p_q3_m_q4_p_2q5 - K30 * c_q2_p_q3_m_2q5_m_2q6
+                - K29 * s_q2_p_q3_m_2q5_m_2q6 + K39 * c_q2_p_q3_m_2q5
+                + K38 * s_q2_p_q3_m_2q5 - K30 * c_q2_p_q3_m_2q5_p_2q6
+                + K29 * s_q2_p_q3_m_2q5_p_2q6 + K30 * c_q2_p_q3_p_2q5_m_2q6
+                + K29 * s_q2_p_q3_p_2q5_m_2q6 - K39 * c_q2_p_q3_p_2q5
+                + K38 * s_q2_p_q3_p_2q5 + K30 * c_q2_p_q3_p_2q5_p_2q6
+                - K29 * s_q2_p_q3_p_2q5_p_2q6 - K51 * c_q2_p_q3_p_q4_m_2q5
+                - K50 * s_q2_p_q3_p_q4_m_2q5 - K30 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                - K29 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K30 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K29 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K30 * c_q2_p_q3_p_q4_m_2q6
+                + K29 * s_q2_p_q3_p_q4_m_2q6 + K83 * c_q2_p_q3_p_q4
+                + K30 * c_q2_p_q3_p_q4_p_2q6 - K29 * s_q2_p_q3_p_q4_p_2q6
+                - K30 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K29 * s_q2_p_q3_p_q4_p_q5_m_2q6
+                + K30 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K51 * c_q2_p_q3_p_q4_p_2q5 + K50 * s_q2_p_q3_p_q4_p_2q5);
+    let h24 = qd6 * (K80 * s_q5_m_q6 + K80 * s_q5_p_q6)
         + qd5
-            * (-K47 * c_q5_m_2q6 + K48 * s_q5_m_2q6 - K65 * s5
-                + K47 * c_q5_p_2q6 + K48 * s_q5_p_2q6)
+            * (-K63 * c_q5_m_2q6 + K64 * s_q5_m_2q6 - K81 * s5
+                + K63 * c_q5_p_2q6 + K64 * s_q5_p_2q6)
         + qd4
-            * (K47 * c_2q6 + K48 * s_2q6 - K15 * c_2q5_m_2q6 + K16 * s_2q5_m_2q6
-                + K57 * s_2q5_m_q6 + K57 * s_2q5_p_q6 - K15 * c_2q5_p_2q6
-                - K16 * s_2q5_p_2q6)
+            * (K63 * c_2q6 + K64 * s_2q6 - K31 * c_2q5_m_2q6 + K32 * s_2q5_m_2q6
+                + K73 * s_2q5_m_q6 + K73 * s_2q5_p_q6 - K31 * c_2q5_p_2q6
+                - K32 * s_2q5_p_2q6)
         + qd3
-            * (-K13 * c_q4_m_2q5_m_2q6 + K14 * s_q4_m_2q5_m_2q6
-                - K13 * c_q4_m_2q5_p_2q6 - K14 * s_q4_m_2q5_p_2q6
-                + K15 * c_q4_m_q5_m_2q6 - K16 * s_q4_m_q5_m_2q6 + K17 * s_q4_m_q5
-                - K15 * c_q4_m_q5_p_2q6 - K16 * s_q4_m_q5_p_2q6 + K57 * s_q4_m_q6
-                + K57 * s_q4_p_q6 - K15 * c_q4_p_q5_m_2q6 + K16 * s_q4_p_q5_m_2q6
-                - K17 * s_q4_p_q5 + K15 * c_q4_p_q5_p_2q6 + K16 * s_q4_p_q5_p_2q6
-                + K13 * c_q4_p_2q5_m_2q6 - K14 * s_q4_p_2q5_m_2q6
-                + K13 * c_q4_p_2q5_p_2q6 + K14 * s_q4_p_2q5_p_2q6)
+            * (-K29 * c_q4_m_2q5_m_2q6 + K30 * s_q4_m_2q5_m_2q6
+                - K29 * c_q4_m_2q5_p_2q6 - K30 * s_q4_m_2q5_p_2q6
+                + K31 * c_q4_m_q5_m_2q6 - K32 * s_q4_m_q5_m_2q6 + K33 * s_q4_m_q5
+                - K31 * c_q4_m_q5_p_2q6 - K32 * s_q4_m_q5_p_2q6 + K73 * s_q4_m_q6
+                + K73 * s_q4_p_q6 - K31 * c_q4_p_q5_m_2q6 + K32 * s_q4_p_q5_m_2q6
+                - K33 * s_q4_p_q5 + K31 * c_q4_p_q5_p_2q6 + K32 * s_q4_p_q5_p_2q6
+                + K29 * c_q4_p_2q5_m_2q6 - K30 * s_q4_p_2q5_m_2q6
+                + K29 * c_q4_p_2q5_p_2q6 + K30 * s_q4_p_2q5_p_2q6)
         + qd2
-            * (-K13 * c_q4_m_2q5_m_2q6 + K14 * s_q4_m_2q5_m_2q6
-                - K13 * c_q4_m_2q5_p_2q6 - K14 * s_q4_m_2q5_p_2q6
-                + K15 * c_q4_m_q5_m_2q6 - K16 * s_q4_m_q5_m_2q6 + K17 * s_q4_m_q5
-                - K15 * c_q4_m_q5_p_2q6 - K16 * s_q4_m_q5_p_2q6 + K57 * s_q4_m_q6
-                + K57 * s_q4_p_q6 - K15 * c_q4_p_q5_m_2q6 + K16 * s_q4_p_q5_m_2q6
-                - K17 * s_q4_p_q5 + K15 * c_q4_p_q5_p_2q6 + K16 * s_q4_p_q5_p_2q6
-                + K13 * c_q4_p_2q5_m_2q6 - K14 * s_q4_p_2q5_m_2q6
-                + K13 * c_q4_p_2q5_p_2q6 + K14 * s_q4_p_2q5_p_2q6)
+            * (-K29 * c_q4_m_2q5_m_2q6 + K30 * s_q4_m_2q5_m_2q6
+                - K29 * c_q4_m_2q5_p_2q6 - K30 * s_q4_m_2q5_p_2q6
+                + K31 * c_q4_m_q5_m_2q6 - K32 * s_q4_m_q5_m_2q6 + K33 * s_q4_m_q5
+                - K31 * c_q4_m_q5_p_2q6 - K32 * s_q4_m_q5_p_2q6 + K73 * s_q4_m_q6
+                + K73 * s_q4_p_q6 - K31 * c_q4_p_q5_m_2q6 + K32 * s_q4_p_q5_m_2q6
+                - K33 * s_q4_p_q5 + K31 * c_q4_p_q5_p_2q6 + K32 * s_q4_p_q5_p_2q6
+                + K29 * c_q4_p_2q5_m_2q6 - K30 * s_q4_p_2q5_m_2q6
+                + K29 * c_q4_p_2q5_p_2q6 + K30 * s_q4_p_2q5_p_2q6)
         + qd1
-            * (-K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K55 * c_q2_p_q3_m_q4_m_q5 - K14 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K13 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K55 * c_q2_p_q3_m_q4_p_q5
-                + K14 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K14 * c_q2_p_q3_m_2q5_m_2q6 + K13 * s_q2_p_q3_m_2q5_m_2q6
-                - K14 * c_q2_p_q3_m_2q5_p_2q6 + K13 * s_q2_p_q3_m_2q5_p_2q6
-                - K16 * c_q2_p_q3_m_2q6 - K15 * s_q2_p_q3_m_2q6
-                + K16 * c_q2_p_q3_p_2q6 - K15 * s_q2_p_q3_p_2q6
-                + K14 * c_q2_p_q3_p_2q5_m_2q6 + K13 * s_q2_p_q3_p_2q5_m_2q6
-                - K14 * c_q2_p_q3_p_2q5_p_2q6 + K13 * s_q2_p_q3_p_2q5_p_2q6
-                - K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K14 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K13 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K55 * c_q2_p_q3_p_q4_m_q5 + K14 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K13 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K14 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K13 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K55 * c_q2_p_q3_p_q4_p_q5
-                - K14 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K13 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6);
+            * (-K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K71 * c_q2_p_q3_m_q4_m_q5 - K30 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                + K29 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                + K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K71 * c_q2_p_q3_m_q4_p_q5
+                + K30 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                + K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K30 * c_q2_p_q3_m_2q5_m_2q6 + K29 * s_q2_p_q3_m_2q5_m_2q6
+                - K30 * c_q2_p_q3_m_2q5_p_2q6 + K29 * s_q2_p_q3_m_2q5_p_2q6
+                - K32 * c_q2_p_q3_m_2q6 - K31 * s_q2_p_q3_m_2q6
+                + K32 * c_q2_p_q3_p_2q6 - K31 * s_q2_p_q3_p_2q6
+                + K30 * c_q2_p_q3_p_2q5_m_2q6 + K29 * s_q2_p_q3_p_2q5_m_2q6
+                - K30 * c_q2_p_q3_p_2q5_p_2q6 + K29 * s_q2_p_q3_p_2q5_p_2q6
+                - K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K30 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K29 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                - K71 * c_q2_p_q3_p_q4_m_q5 + K30 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K29 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K30 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                - K29 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K71 * c_q2_p_q3_p_q4_p_q5
+                - K30 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K29 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6);
     let h34 = qd5
-        * (K47 * c_q5_m_2q6 - K48 * s_q5_m_2q6 - K64 * s_q5_m_q6 - K65 * s5
-            + K64 * s_q5_p_q6 - K47 * c_q5_p_2q6 - K48 * s_q5_p_2q6)
+        * (K63 * c_q5_m_2q6 - K64 * s_q5_m_2q6 - K80 * s_q5_m_q6 - K81 * s5
+            + K80 * s_q5_p_q6 - K63 * c_q5_p_2q6 - K64 * s_q5_p_2q6)
         + qd4
-            * (-K47 * c_2q6 - K48 * s_2q6 + K15 * c_2q5_m_2q6 - K16 * s_2q5_m_2q6
-                - K57 * s_2q5_m_q6 - K57 * s_2q5_p_q6 + K15 * c_2q5_p_2q6
-                + K16 * s_2q5_p_2q6)
+            * (-K63 * c_2q6 - K64 * s_2q6 + K31 * c_2q5_m_2q6 - K32 * s_2q5_m_2q6
+                - K73 * s_2q5_m_q6 - K73 * s_2q5_p_q6 + K31 * c_2q5_p_2q6
+                + K32 * s_2q5_p_2q6)
         + qd3
-            * (K13 * c_q4_m_2q5_m_2q6 - K14 * s_q4_m_2q5_m_2q6
-                + K13 * c_q4_m_2q5_p_2q6 + K14 * s_q4_m_2q5_p_2q6
-                - K15 * c_q4_m_q5_m_2q6 + K16 * s_q4_m_q5_m_2q6 - K17 * s_q4_m_q5
-                + K15 * c_q4_m_q5_p_2q6 + K16 * s_q4_m_q5_p_2q6 - K57 * s_q4_m_q6
-                - K57 * s_q4_p_q6 + K15 * c_q4_p_q5_m_2q6 - K16 * s_q4_p_q5_m_2q6
-                + K17 * s_q4_p_q5 - K15 * c_q4_p_q5_p_2q6 - K16 * s_q4_p_q5_p_2q6
-                - K13 * c_q4_p_2q5_m_2q6 + K14 * s_q4_p_2q5_m_2q6
-                - K13 * c_q4_p_2q5_p_2q6 - K14 * s_q4_p_2q5_p_2q6)
+            * (K29 * c_q4_m_2q5_m_2q6 - K30 * s_q4_m_2q5_m_2q6
+                + K29 * c_q4_m_2q5_p_2q6 + K30 * s_q4_m_2q5_p_2q6
+                - K31 * c_q4_m_q5_m_2q6 + K32 * s_q4_m_q5_m_2q6 - K33 * s_q4_m_q5
+                + K31 * c_q4_m_q5_p_2q6 + K32 * s_q4_m_q5_p_2q6 - K73 * s_q4_m_q6
+                - K73 * s_q4_p_q6 + K31 * c_q4_p_q5_m_2q6 - K32 * s_q4_p_q5_m_2q6
+                + K33 * s_q4_p_q5 - K31 * c_q4_p_q5_p_2q6 - K32 * s_q4_p_q5_p_2q6
+                - K29 * c_q4_p_2q5_m_2q6 + K30 * s_q4_p_2q5_m_2q6
+                - K29 * c_q4_p_2q5_p_2q6 - K30 * s_q4_p_2q5_p_2q6)
         + qd2
-            * (K13 * c_q4_m_2q5_m_2q6 - K14 * s_q4_m_2q5_m_2q6
-                + K13 * c_q4_m_2q5_p_2q6 + K14 * s_q4_m_2q5_p_2q6
-                - K15 * c_q4_m_q5_m_2q6 + K16 * s_q4_m_q5_m_2q6 - K17 * s_q4_m_q5
-                + K15 * c_q4_m_q5_p_2q6 + K16 * s_q4_m_q5_p_2q6 - K57 * s_q4_m_q6
-                - K57 * s_q4_p_q6 + K15 * c_q4_p_q5_m_2q6 - K16 * s_q4_p_q5_m_2q6
-                + K17 * s_q4_p_q5 - K15 * c_q4_p_q5_p_2q6 - K16 * s_q4_p_q5_p_2q6
-                - K13 * c_q4_p_2q5_m_2q6 + K14 * s_q4_p_2q5_m_2q6
-                - K13 * c_q4_p_2q5_p_2q6 - K14 * s_q4_p_2q5_p_2q6)
+            * (K29 * c_q4_m_2q5_m_2q6 - K30 * s_q4_m_2q5_m_2q6
+                + K29 * c_q4_m_2q5_p_2q6 + K30 * s_q4_m_2q5_p_2q6
+                - K31 * c_q4_m_q5_m_2q6 + K32 * s_q4_m_q5_m_2q6 - K33 * s_q4_m_q5
+                + K31 * c_q4_m_q5_p_2q6 + K32 * s_q4_m_q5_p_2q6 - K73 * s_q4_m_q6
+                - K73 * s_q4_p_q6 + K31 * c_q4_p_q5_m_2q6 - K32 * s_q4_p_q5_m_2q6
+                + K33 * s_q4_p_q5 - K31 * c_q4_p_q5_p_2q6 - K32 * s_q4_p_q5_p_2q6
+                - K29 * c_q4_p_2q5_m_2q6 + K30 * s_q4_p_2q5_m_2q6
+                - K29 * c_q4_p_2q5_p_2q6 - K30 * s_q4_p_2q5_p_2q6)
         + qd1
-            * (K50 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K49 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K50 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K49 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K14 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K13 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K55 * c_q2_p_q3_m_q4_m_q5 + K14 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - K13 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K14 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K13 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K55 * c_q2_p_q3_m_q4_p_q5
-                - K14 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K13 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K50 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K49 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K50 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K49 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                - K14 * c_q2_p_q3_m_2q5_m_2q6 - K13 * s_q2_p_q3_m_2q5_m_2q6
-                + K14 * c_q2_p_q3_m_2q5_p_2q6 - K13 * s_q2_p_q3_m_2q5_p_2q6
-                + K16 * c_q2_p_q3_m_2q6 + K15 * s_q2_p_q3_m_2q6
-                - K16 * c_q2_p_q3_p_2q6 + K15 * s_q2_p_q3_p_2q6
-                - K14 * c_q2_p_q3_p_2q5_m_2q6 - K13 * s_q2_p_q3_p_2q5_m_2q6
-                + K14 * c_q2_p_q3_p_2q5_p_2q6 - K13 * s_q2_p_q3_p_2q5_p_2q6
-                + K50 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K49 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K50 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K49 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K14 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K13 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + K55 * c_q2_p_q3_p_q4_m_q5 - K14 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K13 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K14 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K13 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * c_q2_p_q3_p_q4_p_q5
-                + K14 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K13 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K50 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K49 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K50 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K49 * s_q2_p_q3_p_q4_p_2q5_p_2q6);
-    let h29 = qd6 * (-XY6 * c_2q6 - K63 * s_2q6);
+            * (K66 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K65 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                - K66 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K65 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                + K30 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K29 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                - K71 * c_q2_p_q3_m_q4_m_q5 + K30 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                - K29 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K30 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K29 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K71 * c_q2_p_q3_m_q4_p_q5
+                - K30 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K29 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                - K66 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K65 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                + K66 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K65 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                - K30 * c_q2_p_q3_m_2q5_m_2q6 - K29 * s_q2_p_q3_m_2q5_m_2q6
+                + K30 * c_q2_p_q3_m_2q5_p_2q6 - K29 * s_q2_p_q3_m_2q5_p_2q6
+                + K32 * c_q2_p_q3_m_2q6 + K31 * s_q2_p_q3_m_2q6
+                - K32 * c_q2_p_q3_p_2q6 + K31 * s_q2_p_q3_p_2q6
+                - K30 * c_q2_p_q3_p_2q5_m_2q6 - K29 * s_q2_p_q3_p_2q5_m_2q6
+                + K30 * c_q2_p_q3_p_2q5_p_2q6 - K29 * s_q2_p_q3_p_2q5_p_2q6
+                + K66 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K66 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K30 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K29 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                + K71 * c_q2_p_q3_p_q4_m_q5 - K30 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K29 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K30 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                + K29 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K71 * c_q2_p_q3_p_q4_p_q5
+                + K30 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K29 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K66 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K66 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                - K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6);
+    let h29 = qd6 * (-XY6 * c_2q6 - K79 * s_2q6);
     [
         [h1, h2, h3, h4, h5, h6],
         [h7, h8, h9, h10, h11, h12],

@@ -8,7 +8,7 @@ use super::constants::{
 };
 // the constants this module combined from the table's values (numbered in this file)
 /// L5 · MX7 + XZ7
-const K1: f64 = K14 + XZ7;
+const K1: f64 = K28 + XZ7;
 /// ZZ6R + XX7R
 const K2: f64 = ZZ6R + XX7R;
 /// 2.0 · L34
@@ -33,8 +33,36 @@ const K11: f64 = 2.0 * MY3;
 const K12: f64 = GRAVITY_Z * MX3R;
 /// MY3 · GRAVITY_Z
 const K13: f64 = MY3 * GRAVITY_Z;
+/// MY4R · L2
+const K14: f64 = MY4R * L2;
+/// MX4R · L2
+const K15: f64 = MX4R * L2;
+/// 2.0 · L5
+const K16: f64 = 2.0 * L5;
+/// 2.0 · MY6R
+const K17: f64 = 2.0 * MY6R;
+/// 2.0 · MX5
+const K18: f64 = 2.0 * MX5;
+/// 2.0 · MY5R
+const K19: f64 = 2.0 * MY5R;
+/// 2.0 · MX7
+const K20: f64 = 2.0 * MX7;
+/// L34 · MY5R
+const K21: f64 = L34 * MY5R;
+/// L34 · MX5
+const K22: f64 = L34 * MX5;
+/// 2.0 · MX4R
+const K23: f64 = 2.0 * MX4R;
+/// 2.0 · MY4R
+const K24: f64 = 2.0 * MY4R;
+/// 2.0 · MX2R
+const K25: f64 = 2.0 * MX2R;
+/// 2.0 · MY2R
+const K26: f64 = 2.0 * MY2R;
+/// 2.0 · L5 · MX7
+const K27: f64 = K16 * MX7;
 /// L5 · MX7
-const K14: f64 = L5 * MX7;
+const K28: f64 = L5 * MX7;
 /// The exact inertia matrix `M(q)`, customised recursive form (composite rigid bodies).
 #[inline]
 pub fn mass_matrix(q: &[f64; 7]) -> [[f64; 7]; 7] {
@@ -1507,7 +1535,7 @@ pub fn forward_dynamics(
         - l7_1 * x7;
     Some([x1, x2, x3, x4, x5, x6, x7])
 }
-/// The exact gravity torques `G(q) = Γ(q, 0, 0)`, customised recursive form (Newton–Euler at rest).
+/// The exact gravity torques `G(q)`, customised recursive form (Newton–Euler at rest).
 #[inline]
 pub fn gravity(q: &[f64; 7]) -> [f64; 7] {
     let [_, _, q3, q4, q5, q6, q7] = *q;
@@ -1554,6 +1582,2796 @@ pub fn gravity(q: &[f64; 7]) -> [f64; 7] {
     let g5_3 = kernel::mul_add(s6, n6_x, -g5_2);
     let g5 = kernel::mul_add(c6, g7, g5_3);
     [0.0, 0.0, -g3, -g4, -g5, g6, -g7]
+}
+/// `(∂Γ/∂q, ∂Γ/∂q̇)` of the exact model: the Newton–Euler pass of `torque` differentiated in forward mode, as straight-line code. Entry `[i][j]` is the derivative of output `i` with respect to input `j` (row = output, column = input); `∂Γ/∂q̈` is `mass_matrix`. Friction enters `∂Γ/∂q̇` as `FV` on the diagonal: the derivative of `FS sign(q̇)` is taken as zero (also at `q̇ = 0`, where it does not exist).
+#[inline]
+pub fn torque_derivatives(
+    q: &[f64; 7],
+    qd: &[f64; 7],
+    qdd: &[f64; 7],
+) -> ([[f64; 7]; 7], [[f64; 7]; 7]) {
+    let [_, q2, q3, q4, q5, q6, q7] = *q;
+    let ([s3, s4, s2, s5, s6, s7], [c3, c4, c2, c5, c6, c7]) = kernel::sincos_all([
+        q3,
+        q4,
+        q2,
+        q5,
+        q6,
+        q7,
+    ]);
+    let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
+    let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6, qdd7] = *qdd;
+    let w3_y = qd2 * c3;
+    let u3_yz = qdd2 * s3;
+    let wd3_x = kernel::mul_add(w3_y, qd3, u3_yz);
+    let w3_x_1 = c4 * wd3_x;
+    let w3_x = qd2 * s3;
+    let u3_xz = qdd2 * c3;
+    let wd3_y = kernel::mul_add(-qd3, w3_x, u3_xz);
+    let w4_x_1 = kernel::mul_add(s4, wd3_y, w3_x_1);
+    let w4_x_2 = w3_x * s4;
+    let w4_x = kernel::mul_add(-w3_y, c4, w4_x_2);
+    let wd4_y = kernel::mul_add(qd4, w4_x, -w4_x_1);
+    let w4_z = qd3 + qd4;
+    let u4_zx = kernel::mul_add(w4_z, w4_x, wd4_y);
+    let u3_zx = kernel::mul_add(qd3, w3_x, -wd3_y);
+    let vd2_y = c2 * qdd1;
+    let vd3_z = kernel::mul_add(-qdd2, L1X, vd2_y);
+    let vd4_z = kernel::mul_add(u3_zx, L2, vd3_z);
+    let w4_y_1 = kernel::mul_add(u4_zx, D4, vd4_z);
+    let w4_y_2 = s4 * wd3_x;
+    let w4_y_3 = kernel::mul_add(-c4, wd3_y, w4_y_2);
+    let w4_y_4 = w3_x * c4;
+    let w4_y = kernel::mul_add(w3_y, s4, w4_y_4);
+    let wd4_x = kernel::mul_add(w4_y, qd4, w4_y_3);
+    let u4_zy = kernel::mul_add(w4_y, w4_z, wd4_x);
+    let u3_xx_1 = kernel::mul_add(u4_zy, L34, w4_y_1);
+    let u3_xx_2 = w3_y * w3_y;
+    let u3_xx_3 = qd3 * qd3;
+    let u3_xx = kernel::mul_add(w3_y, w3_y, u3_xx_3);
+    let vd2_x = s2 * qdd1;
+    let u2_xx = qd2 * qd2;
+    let vd3_x_1 = kernel::mul_add(u2_xx, L1X, vd2_x);
+    let vd3_x_2 = s3 * GRAVITY_Z;
+    let vd3_x = kernel::mul_add(c3, vd3_x_1, -vd3_x_2);
+    let u3_yx_1 = kernel::mul_add(u3_xx, L2, vd3_x);
+    let u3_yx_2 = s4 * u3_yx_1;
+    let u3_yx_3 = w3_y * w3_x;
+    let u3_yx = qdd3 + u3_yx_3;
+    let vd3_y_1 = c3 * GRAVITY_Z;
+    let vd3_y = kernel::mul_add(s3, vd3_x_1, vd3_y_1);
+    let vd4_x_1 = kernel::mul_add(u3_yx, L2, vd3_y);
+    let vd4_x = kernel::mul_add(c4, vd4_x_1, u3_yx_2);
+    let u4_xx_1 = w4_y * w4_y;
+    let u4_xx_2 = w4_z * w4_z;
+    let u4_xx = kernel::mul_add(w4_y, w4_y, u4_xx_2);
+    let wd4_z_1 = u4_xx * D4;
+    let wd4_z_2 = w4_y * w4_x;
+    let wd4_z = qdd3 + qdd4;
+    let u4_xy = wd4_z - wd4_z_2;
+    let vd5_x_1 = kernel::mul_add(u4_xy, L34, wd4_z_1);
+    let vd5_x_2 = vd4_x + vd5_x_1;
+    let vd5_x_3 = c5 * vd5_x_2;
+    let vd5_x = kernel::mul_add(-s5, u3_xx_1, vd5_x_3);
+    let vd4_y_1 = c4 * u3_yx_1;
+    let vd4_y = kernel::mul_add(-s4, vd4_x_1, vd4_y_1);
+    let u4_yx = wd4_z + wd4_z_2;
+    let u4_yy_1 = u4_yx * D4;
+    let u4_yy = kernel::mul_add(w4_x, w4_x, u4_xx_2);
+    let vd5_z_1 = kernel::mul_add(-u4_yy, L34, u4_yy_1);
+    let vd5_z = vd4_y - vd5_z_1;
+    let vd6_y_1 = c6 * vd5_z;
+    let vd6_y = kernel::mul_add(s6, vd5_x, -vd6_y_1);
+    let w5_x_1 = w4_z * s5;
+    let w5_x = kernel::mul_add(w4_x, c5, w5_x_1);
+    let w5_z = w4_y - qd5;
+    let w6_x_1 = w5_z * s6;
+    let w6_x = kernel::mul_add(w5_x, c6, w6_x_1);
+    let w5_y_1 = w6_x * w6_x;
+    let w5_y_2 = w4_z * c5;
+    let w5_y = kernel::mul_add(w4_x, s5, -w5_y_2);
+    let w6_z = w5_y - qd6;
+    let u6_yy_1 = w6_z * w6_z;
+    let u6_yy = kernel::mul_add(w6_x, w6_x, u6_yy_1);
+    let vd7_z = kernel::mul_add(-u6_yy, L5, vd6_y);
+    let w7_x_1 = c7 * w6_z;
+    let w7_x = kernel::mul_add(w6_x, s7, w7_x_1);
+    let w6_y_1 = w5_z * c6;
+    let w6_y = kernel::mul_add(w5_x, s6, -w6_y_1);
+    let w7_z = w6_y + qd7;
+    let w7_y_1 = w7_z * XZ7;
+    let w7_y_2 = kernel::mul_add(-w7_x, XX7R, w7_y_1);
+    let w7_y_3 = s7 * w6_z;
+    let w7_y = kernel::mul_add(w6_x, c7, -w7_y_3);
+    let wd5_x_1 = w7_y * XY7;
+    let wd5_x_2 = wd5_x_1 - w7_y_2;
+    let wd5_x_3 = w7_z * ZZ7;
+    let wd5_x_4 = kernel::mul_add(w7_x, XZ7, -wd5_x_3);
+    let wd5_x_5 = w7_x * wd5_x_4;
+    let wd5_x_6 = kernel::mul_add(w7_z, wd5_x_2, wd5_x_5);
+    let wd5_x_7 = wd4_z * s5;
+    let wd5_x_8 = kernel::mul_add(-w5_y, qd5, wd5_x_7);
+    let wd5_x = kernel::mul_add(c5, wd4_x, wd5_x_8);
+    let wd5_z = qdd5 + wd4_y;
+    let wd6_x_1 = wd5_z * s6;
+    let wd6_x_2 = kernel::mul_add(w6_y, qd6, wd6_x_1);
+    let wd6_x = kernel::mul_add(c6, wd5_x, -wd6_x_2);
+    let wd5_y_1 = wd4_z * c5;
+    let wd5_y_2 = kernel::mul_add(-qd5, w5_x, wd5_y_1);
+    let wd5_y = kernel::mul_add(s5, wd4_x, -wd5_y_2);
+    let wd6_z = qdd6 - wd5_y;
+    let wd7_x_1 = wd6_z * c7;
+    let wd7_x_2 = kernel::mul_add(-w7_y, qd7, wd7_x_1);
+    let wd7_x = kernel::mul_add(s7, wd6_x, -wd7_x_2);
+    let ni7_y_1 = kernel::mul_add(wd7_x, XY7, wd5_x_6);
+    let ni7_y = kernel::mul_add(MX7, vd7_z, -ni7_y_1);
+    let wd6_y_1 = wd5_z * c6;
+    let wd6_y_2 = kernel::mul_add(w6_x, qd6, wd6_y_1);
+    let wd6_y = kernel::mul_add(s6, wd5_x, wd6_y_2);
+    let wd7_z = qdd7 + wd6_y;
+    let wd7_y_1 = w7_x * XY7;
+    let wd7_y_2 = w7_z * wd7_y_1;
+    let wd7_y_3 = kernel::mul_add(wd7_z, XZ7, wd7_y_2);
+    let wd7_y_4 = kernel::mul_add(wd7_x, XX7R, -wd7_y_3);
+    let wd7_y_5 = kernel::mul_add(w7_y, wd5_x_4, -wd7_y_4);
+    let wd7_y_6 = wd6_z * s7;
+    let wd7_y_7 = kernel::mul_add(-qd7, w7_x, wd7_y_6);
+    let wd7_y = kernel::mul_add(c7, wd6_x, wd7_y_7);
+    let ni7_x = kernel::mul_add(wd7_y, XY7, -wd7_y_5);
+    let u7_yx_1 = w7_y * w7_x;
+    let u7_yx = wd7_z + u7_yx_1;
+    let fi7_y = MX7 * u7_yx;
+    let u7_xx_1 = w7_y * w7_y;
+    let u7_xx_2 = w7_z * w7_z;
+    let u7_xx = kernel::mul_add(w7_y, w7_y, u7_xx_2);
+    let fi7_x = MX7 * u7_xx;
+    let vd5_y_1 = c7 * fi7_x;
+    let vd5_y_2 = kernel::mul_add(s7, fi7_y, vd5_y_1);
+    let vd5_y_3 = s5 * vd5_x_2;
+    let vd5_y = kernel::mul_add(c5, u3_xx_1, vd5_y_3);
+    let n6_x_1 = w6_x * XY6;
+    let n6_x_2 = w6_z * ZZ6R;
+    let n6_x_3 = w6_y * n6_x_2;
+    let n6_x_4 = kernel::mul_add(w6_z, n6_x_1, n6_x_3);
+    let n6_x_5 = kernel::mul_add(wd6_x, XX6R, n6_x_4);
+    let n6_x_6 = kernel::mul_add(wd6_y, XY6, -n6_x_5);
+    let n6_x_7 = kernel::mul_add(MY6R, vd5_y, n6_x_6);
+    let n6_x_8 = kernel::mul_add(vd5_y_2, L5, n6_x_7);
+    let n6_x_9 = kernel::mul_add(s7, ni7_x, -n6_x_8);
+    let n6_x = kernel::mul_add(c7, ni7_y, -n6_x_9);
+    let vd6_x_1 = w5_x * XY5;
+    let vd6_x_2 = w5_z * YZ5;
+    let vd6_x_3 = kernel::mul_add(w5_x, XY5, vd6_x_2);
+    let vd6_x_4 = wd5_z * XZ5;
+    let vd6_x_5 = kernel::mul_add(-w5_z, vd6_x_3, vd6_x_4);
+    let vd6_x_6 = kernel::mul_add(MY5R, vd5_z, vd6_x_5);
+    let vd6_x_7 = kernel::mul_add(wd5_x, XX5R, -vd6_x_6);
+    let vd6_x_8 = kernel::mul_add(wd5_y, XY5, -vd6_x_7);
+    let vd6_x_9 = w5_z * ZZ5R;
+    let vd6_x_10 = kernel::mul_add(w5_x, XZ5, vd6_x_9);
+    let vd6_x_11 = kernel::mul_add(w5_y, YZ5, -vd6_x_10);
+    let vd6_x_12 = kernel::mul_add(w5_y, vd6_x_11, vd6_x_8);
+    let vd6_x_13 = kernel::mul_add(c6, n6_x, vd6_x_12);
+    let vd6_x_14 = s6 * vd5_z;
+    let vd6_x = kernel::mul_add(c6, vd5_x, vd6_x_14);
+    let u6_xy_1 = w6_x * w6_y;
+    let u6_xy = wd6_z + u6_xy_1;
+    let u6_zy_1 = kernel::mul_add(u6_xy, L5, vd6_x);
+    let u6_zy = kernel::mul_add(w6_y, w6_z, wd6_x);
+    let vd7_y_1 = kernel::mul_add(u6_zy, L5, vd5_y);
+    let vd7_y_2 = s7 * vd7_y_1;
+    let vd7_y = kernel::mul_add(c7, u6_zy_1, -vd7_y_2);
+    let n6_y_1 = w6_y * XY6;
+    let n6_y_2 = kernel::mul_add(w6_x, XX6R, -n6_y_1);
+    let n6_y_3 = w6_x * n6_x_2;
+    let n6_y_4 = kernel::mul_add(w6_z, n6_y_2, -n6_y_3);
+    let n6_y_5 = kernel::mul_add(w7_x, wd7_y_1, n6_y_4);
+    let n6_y_6 = kernel::mul_add(wd7_z, ZZ7, n6_y_5);
+    let n6_y_7 = kernel::mul_add(wd6_x, XY6, -n6_y_6);
+    let n6_y_8 = kernel::mul_add(wd7_x, XZ7, n6_y_7);
+    let n6_y_9 = kernel::mul_add(w7_y, wd5_x_2, n6_y_8);
+    let n6_y = kernel::mul_add(MX7, vd7_y, -n6_y_9);
+    let n5_x = kernel::mul_add(s6, n6_y, -vd6_x_13);
+    let f6_x_1 = s7 * fi7_x;
+    let f6_x_2 = kernel::mul_add(-c7, fi7_y, f6_x_1);
+    let f6_x = kernel::mul_add(MY6R, u6_xy, f6_x_2);
+    let u7_zx = kernel::mul_add(-w7_z, w7_x, wd7_y);
+    let fi6_y = MY6R * u6_yy;
+    let f6_y = kernel::mul_add(-MX7, u7_zx, fi6_y);
+    let u5_xy_1 = s6 * f6_y;
+    let u5_xy_2 = w5_y * w5_x;
+    let u5_xy = wd5_z + u5_xy_2;
+    let u5_xx_1 = w5_y * w5_y;
+    let u5_xx_2 = w5_z * w5_z;
+    let u5_xx = kernel::mul_add(w5_y, w5_y, u5_xx_2);
+    let f5_x_1 = MX5 * u5_xx;
+    let f5_x_2 = kernel::mul_add(MY5R, u5_xy, f5_x_1);
+    let f5_x_3 = kernel::mul_add(s6, f6_y, -f5_x_2);
+    let f5_x = kernel::mul_add(c6, f6_x, -f5_x_3);
+    let u5_yx = wd5_z - u5_xy_2;
+    let u5_yy = kernel::mul_add(w5_x, w5_x, u5_xx_2);
+    let f5_y_1 = MY5R * u5_yy;
+    let f5_y_2 = kernel::mul_add(MX5, u5_yx, -f5_y_1);
+    let f5_y_3 = kernel::mul_add(MY6R, u6_zy, f5_y_2);
+    let f5_y = vd5_y_2 + f5_y_3;
+    let n5_y_1 = c5 * f5_y;
+    let n5_y_2 = kernel::mul_add(s5, f5_x, -n5_y_1);
+    let n5_y_3 = wd5_z * YZ5;
+    let n5_y_4 = kernel::mul_add(MX5, vd5_z, -n5_y_3);
+    let n5_y_5 = w5_z * XZ5;
+    let n5_y_6 = kernel::mul_add(w5_x, XX5R, n5_y_5);
+    let n5_y_7 = w5_y * XY5;
+    let n5_y_8 = n5_y_7 - n5_y_6;
+    let n5_y_9 = kernel::mul_add(w5_z, n5_y_8, n5_y_4);
+    let n5_y_10 = kernel::mul_add(w6_x, n6_x_1, n5_y_9);
+    let n5_y_11 = kernel::mul_add(wd6_z, ZZ6R, n5_y_10);
+    let n5_y_12 = kernel::mul_add(wd5_x, XY5, n5_y_11);
+    let n5_y_13 = kernel::mul_add(w5_x, vd6_x_11, -n5_y_12);
+    let n5_y_14 = kernel::mul_add(w6_y, n6_y_2, -n5_y_13);
+    let n5_y_15 = kernel::mul_add(MY6R, vd6_x, -n5_y_14);
+    let n5_y_16 = kernel::mul_add(f6_x_2, L5, n5_y_15);
+    let n5_y_17 = kernel::mul_add(c7, ni7_x, n5_y_16);
+    let n5_y = kernel::mul_add(s7, ni7_y, n5_y_17);
+    let n4_x_1 = w4_x * XY4R;
+    let n4_x_2 = w4_z * YZ4;
+    let n4_x_3 = kernel::mul_add(w4_x, XY4R, -n4_x_2);
+    let n4_x_4 = wd4_z * XZ4;
+    let n4_x_5 = kernel::mul_add(w4_z, n4_x_3, n4_x_4);
+    let n4_x_6 = kernel::mul_add(MY4R, vd4_z, n4_x_5);
+    let n4_x_7 = kernel::mul_add(wd4_x, XX4R, -n4_x_6);
+    let n4_x_8 = kernel::mul_add(wd4_y, XY4R, -n4_x_7);
+    let n4_x_9 = kernel::mul_add(s5, n5_y, -n4_x_8);
+    let n4_x_10 = kernel::mul_add(n5_y_2, L34, n4_x_9);
+    let n4_x = kernel::mul_add(c5, n5_x, n4_x_10);
+    let n4_y_1 = wd4_z * YZ4;
+    let n4_y_2 = kernel::mul_add(MX4R, vd4_z, -n4_y_1);
+    let n4_y_3 = w4_z * XZ4;
+    let n4_y_4 = kernel::mul_add(-w4_x, XX4R, n4_y_3);
+    let n4_y_5 = w4_y * XY4R;
+    let n4_y_6 = n4_y_5 - n4_y_4;
+    let n4_y_7 = kernel::mul_add(w4_z, n4_y_6, n4_y_2);
+    let n4_y_8 = kernel::mul_add(wd5_z, ZZ5R, -n4_y_7);
+    let n4_y_9 = kernel::mul_add(wd4_x, XY4R, -n4_y_8);
+    let n4_y_10 = kernel::mul_add(w5_x, vd6_x_3, -n4_y_9);
+    let n4_y_11 = kernel::mul_add(wd5_x, XZ5, -n4_y_10);
+    let n4_y_12 = kernel::mul_add(wd5_y, YZ5, -n4_y_11);
+    let n4_y_13 = kernel::mul_add(w5_y, n5_y_8, -n4_y_12);
+    let n4_y_14 = kernel::mul_add(MX5, vd5_y, n4_y_13);
+    let n4_y_15 = kernel::mul_add(MY5R, vd5_x, n4_y_14);
+    let n4_y_16 = kernel::mul_add(s6, n6_x, -n4_y_15);
+    let n4_y_17 = kernel::mul_add(c6, n6_y, n4_y_16);
+    let n4_y = kernel::mul_add(n5_y_2, D4, n4_y_17);
+    let n3_x_1 = qdd3 * XZ3R;
+    let n3_x_2 = kernel::mul_add(MY3, vd3_z, n3_x_1);
+    let n3_x_3 = kernel::mul_add(wd3_x, XX3R, n3_x_2);
+    let n3_x_4 = w3_x * XY3;
+    let n3_x_5 = qd3 * YZ3;
+    let n3_x_6 = kernel::mul_add(w3_x, XY3, n3_x_5);
+    let n3_x_7 = kernel::mul_add(qd3, n3_x_6, -n3_x_3);
+    let n3_x_8 = wd3_y * XY3;
+    let n3_x_9 = kernel::mul_add(wd3_y, XY3, -n3_x_7);
+    let n3_x_10 = kernel::mul_add(c4, n4_y, -n3_x_9);
+    let n3_x = kernel::mul_add(s4, n4_x, -n3_x_10);
+    let w5_x_dq3 = w4_y * c5;
+    let w6_x_dq3_1 = w4_x * s6;
+    let w6_x_dq3 = kernel::mul_add(c6, w5_x_dq3, -w6_x_dq3_1);
+    let w5_y_dq3 = w4_y * s5;
+    let w7_y_dq3_1 = s7 * w5_y_dq3;
+    let w7_y_dq3 = kernel::mul_add(c7, w6_x_dq3, -w7_y_dq3_1);
+    let w6_y_dq3_1 = w7_y * w7_y_dq3;
+    let w6_y_dq3_2 = w4_x * c6;
+    let w6_y_dq3 = kernel::mul_add(s6, w5_x_dq3, w6_y_dq3_2);
+    let u7_xx_dq3_1 = w7_z * w6_y_dq3;
+    let u7_xx_dq3_2 = 2.0 * u7_xx_dq3_1;
+    let u7_xx_dq3 = kernel::mul_add(2.0, w6_y_dq3_1, u7_xx_dq3_2);
+    let fi7_x_dq3 = MX7 * u7_xx_dq3;
+    let w7_x_dq3_1 = w7_x * w7_y_dq3;
+    let w7_x_dq3_2 = c7 * w5_y_dq3;
+    let w7_x_dq3 = kernel::mul_add(s7, w6_x_dq3, w7_x_dq3_2);
+    let wd5_x_dq3_1 = kernel::mul_add(w7_y, w7_x_dq3, w7_x_dq3_1);
+    let wd5_x_dq3_2 = qd5 * w5_y_dq3;
+    let wd5_x_dq3 = kernel::mul_add(c5, wd4_y, wd5_x_dq3_2);
+    let wd6_y_dq3_1 = c6 * wd4_x;
+    let wd6_y_dq3_2 = kernel::mul_add(qd6, w6_x_dq3, wd6_y_dq3_1);
+    let wd6_y_dq3 = kernel::mul_add(s6, wd5_x_dq3, -wd6_y_dq3_2);
+    let u7_yx_dq3 = wd6_y_dq3 - wd5_x_dq3_1;
+    let fi7_y_dq3 = MX7 * u7_yx_dq3;
+    let wd5_y_dq3_1 = c7 * fi7_y_dq3;
+    let wd5_y_dq3_2 = kernel::mul_add(s7, fi7_x_dq3, wd5_y_dq3_1);
+    let wd5_y_dq3_3 = w6_x * w6_y_dq3;
+    let wd5_y_dq3_4 = kernel::mul_add(w6_y, w6_x_dq3, wd5_y_dq3_3);
+    let wd5_y_dq3_5 = qd5 * w5_x_dq3;
+    let wd5_y_dq3 = kernel::mul_add(s5, wd4_y, -wd5_y_dq3_5);
+    let u6_xy_dq3 = wd5_y_dq3 + wd5_y_dq3_4;
+    let f6_x_dq3 = kernel::mul_add(MY6R, u6_xy_dq3, wd5_y_dq3_2);
+    let wd6_x_dq3_1 = s6 * wd4_x;
+    let wd6_x_dq3_2 = kernel::mul_add(qd6, w6_y_dq3, wd6_x_dq3_1);
+    let wd6_x_dq3 = kernel::mul_add(c6, wd5_x_dq3, wd6_x_dq3_2);
+    let wd7_y_dq3_1 = s7 * wd5_y_dq3;
+    let wd7_y_dq3_2 = kernel::mul_add(-qd7, w7_x_dq3, wd7_y_dq3_1);
+    let wd7_y_dq3 = kernel::mul_add(c7, wd6_x_dq3, -wd7_y_dq3_2);
+    let u7_zx_dq3_1 = w7_z * w7_x_dq3;
+    let u7_zx_dq3_2 = kernel::mul_add(w7_x, w6_y_dq3, u7_zx_dq3_1);
+    let u7_zx_dq3 = wd7_y_dq3 + u7_zx_dq3_2;
+    let u6_yy_dq3_1 = w6_x * w6_x_dq3;
+    let u6_yy_dq3_2 = w6_z * w5_y_dq3;
+    let u6_yy_dq3_3 = 2.0 * u6_yy_dq3_2;
+    let u6_yy_dq3 = kernel::mul_add(2.0, u6_yy_dq3_1, u6_yy_dq3_3);
+    let fi6_y_dq3 = MY6R * u6_yy_dq3;
+    let f6_y_dq3 = kernel::mul_add(MX7, u7_zx_dq3, fi6_y_dq3);
+    let u5_xx_dq3_1 = w5_y * w5_y_dq3;
+    let u5_xx_dq3_2 = w4_x * w5_z;
+    let u5_xx_dq3_3 = 2.0 * u5_xx_dq3_2;
+    let u5_xx_dq3 = kernel::mul_add(2.0, u5_xx_dq3_1, -u5_xx_dq3_3);
+    let u5_xy_dq3_1 = w5_x * w5_y_dq3;
+    let u5_xy_dq3_2 = kernel::mul_add(w5_y, w5_x_dq3, u5_xy_dq3_1);
+    let u5_xy_dq3 = wd4_x + u5_xy_dq3_2;
+    let f5_x_dq3_1 = MY5R * u5_xy_dq3;
+    let f5_x_dq3_2 = kernel::mul_add(MX5, u5_xx_dq3, f5_x_dq3_1);
+    let f5_x_dq3_3 = kernel::mul_add(s6, f6_y_dq3, -f5_x_dq3_2);
+    let f5_x_dq3 = kernel::mul_add(c6, f6_x_dq3, -f5_x_dq3_3);
+    let u6_zy_dq3_1 = s7 * fi7_y_dq3;
+    let u6_zy_dq3_2 = kernel::mul_add(c7, fi7_x_dq3, -u6_zy_dq3_1);
+    let u6_zy_dq3_3 = w6_z * w6_y_dq3;
+    let u6_zy_dq3_4 = kernel::mul_add(w6_y, w5_y_dq3, u6_zy_dq3_3);
+    let u6_zy_dq3 = wd6_x_dq3 - u6_zy_dq3_4;
+    let u5_yy_dq3_1 = w5_x * w5_x_dq3;
+    let u5_yy_dq3 = kernel::mul_add(-2.0, u5_yy_dq3_1, u5_xx_dq3_3);
+    let u5_yx_dq3 = wd4_x - u5_xy_dq3_2;
+    let f5_y_dq3_1 = MX5 * u5_yx_dq3;
+    let f5_y_dq3_2 = kernel::mul_add(MY5R, u5_yy_dq3, f5_y_dq3_1);
+    let f5_y_dq3_3 = kernel::mul_add(MY6R, u6_zy_dq3, -f5_y_dq3_2);
+    let f5_y_dq3 = u6_zy_dq3_2 - f5_y_dq3_3;
+    let f4_z_dq3_1 = c5 * f5_y_dq3;
+    let f4_z_dq3_2 = kernel::mul_add(s5, f5_x_dq3, -f4_z_dq3_1);
+    let f4_z_dq3_3 = MX4R * u4_zy;
+    let f4_z_dq3_4 = kernel::mul_add(-MY4R, u4_zx, f4_z_dq3_3);
+    let f4_z_dq3 = f4_z_dq3_2 - f4_z_dq3_4;
+    let u3_zy = kernel::mul_add(w3_y, qd3, wd3_x);
+    let f3_z_dq3_1 = MX3R * u3_zy;
+    let f3_z_dq3_2 = kernel::mul_add(-MY3, u3_zx, f3_z_dq3_1);
+    let f3_z_dq3 = f4_z_dq3 + f3_z_dq3_2;
+    let f4_z_1 = f3_z_dq3 * L1X;
+    let f4_z_2 = kernel::mul_add(c3, n3_x, -f4_z_1);
+    let f4_z_3 = s4 * n4_y;
+    let f4_z_4 = MX4R * u4_zx;
+    let f4_z_5 = kernel::mul_add(MY4R, u4_zy, f4_z_4);
+    let f4_z = n5_y_2 - f4_z_5;
+    let n3_y_1 = qd3 * XZ3R;
+    let n3_y_2 = kernel::mul_add(w3_x, XX3R, n3_y_1);
+    let n3_y_3 = w3_y * XY3;
+    let n3_y_4 = n3_y_3 + n3_y_2;
+    let n3_y_5 = qdd3 * YZ3;
+    let n3_y_6 = kernel::mul_add(MX3R, vd3_z, -n3_y_5);
+    let n3_y_7 = kernel::mul_add(qd3, n3_y_4, -n3_y_6);
+    let n3_y_8 = kernel::mul_add(wd3_x, XY3, n3_y_7);
+    let n3_y_9 = kernel::mul_add(f4_z, L2, -n3_y_8);
+    let n3_y_10 = kernel::mul_add(s4, n4_y, n3_y_9);
+    let n3_y = kernel::mul_add(c4, n4_x, n3_y_10);
+    let wd7_x_dq3_1 = kernel::mul_add(s3, n3_y, f4_z_2);
+    let wd7_x_dq3_2 = w6_y_dq3 * XZ7;
+    let wd7_x_dq3_3 = kernel::mul_add(-w7_x_dq3, XX7R, wd7_x_dq3_2);
+    let wd7_x_dq3_4 = kernel::mul_add(w7_y_dq3, XY7, -wd7_x_dq3_3);
+    let wd7_x_dq3_5 = w6_y_dq3 * ZZ7;
+    let wd7_x_dq3_6 = kernel::mul_add(w7_x_dq3, XZ7, -wd7_x_dq3_5);
+    let wd7_x_dq3_7 = w7_x * wd7_x_dq3_6;
+    let wd7_x_dq3_8 = kernel::mul_add(w7_z, wd7_x_dq3_4, wd7_x_dq3_7);
+    let wd7_x_dq3_9 = kernel::mul_add(w7_x_dq3, wd5_x_4, wd7_x_dq3_8);
+    let wd7_x_dq3_10 = c7 * wd5_y_dq3;
+    let wd7_x_dq3_11 = kernel::mul_add(-qd7, w7_y_dq3, wd7_x_dq3_10);
+    let wd7_x_dq3 = kernel::mul_add(s7, wd6_x_dq3, wd7_x_dq3_11);
+    let u3_xy_dq3_1 = kernel::mul_add(XY7, wd7_x_dq3, -wd7_x_dq3_9);
+    let u3_xy_dq3_2 = kernel::mul_add(w6_y_dq3, wd5_x_2, -u3_xy_dq3_1);
+    let u3_xy_dq3_3 = u4_zy * D4;
+    let u3_xy_dq3_4 = kernel::mul_add(-u4_zx, L34, u3_xy_dq3_3);
+    let u3_xy_dq3_5 = kernel::mul_add(u3_zy, L2, u3_xy_dq3_4);
+    let u3_xy_dq3 = kernel::mul_add(-w3_x, w3_x, u3_xx_2);
+    let vd4_x_dq3_1 = kernel::mul_add(u3_xy_dq3, L2, vd3_x);
+    let vd4_x_dq3_2 = kernel::mul_add(u3_yx_3, K6, vd3_y);
+    let vd4_x_dq3_3 = s4 * vd4_x_dq3_2;
+    let vd4_x_dq3 = kernel::mul_add(-c4, vd4_x_dq3_1, vd4_x_dq3_3);
+    let u4_xy_dq3 = kernel::mul_add(-w4_x, w4_x, u4_xx_1);
+    let vd5_x_dq3_1 = wd4_z_2 * K5;
+    let vd5_x_dq3_2 = kernel::mul_add(u4_xy_dq3, L34, vd5_x_dq3_1);
+    let vd5_x_dq3_3 = vd4_x_dq3 + vd5_x_dq3_2;
+    let vd5_x_dq3_4 = c5 * vd5_x_dq3_3;
+    let vd5_x_dq3 = kernel::mul_add(s5, u3_xy_dq3_5, vd5_x_dq3_4);
+    let vd4_y_dq3_1 = c4 * vd4_x_dq3_2;
+    let vd4_y_dq3 = kernel::mul_add(s4, vd4_x_dq3_1, vd4_y_dq3_1);
+    let vd5_z_dq3_1 = wd4_z_2 * K3;
+    let vd5_z_dq3_2 = kernel::mul_add(u4_xy_dq3, D4, -vd5_z_dq3_1);
+    let vd5_z_dq3 = vd4_y_dq3 + vd5_z_dq3_2;
+    let vd7_z_dq3_1 = c6 * vd5_z_dq3;
+    let vd7_z_dq3_2 = kernel::mul_add(-u6_yy_dq3, L5, vd7_z_dq3_1);
+    let vd7_z_dq3 = kernel::mul_add(s6, vd5_x_dq3, -vd7_z_dq3_2);
+    let ni7_y_dq3 = kernel::mul_add(MX7, vd7_z_dq3, u3_xy_dq3_2);
+    let vd6_x_dq3_1 = s6 * vd5_z_dq3;
+    let vd6_x_dq3 = kernel::mul_add(c6, vd5_x_dq3, vd6_x_dq3_1);
+    let ni7_x_dq3_1 = w6_x_dq3 * XY6;
+    let ni7_x_dq3_2 = w6_x * ni7_x_dq3_1;
+    let ni7_x_dq3_3 = kernel::mul_add(wd5_y_dq3, ZZ6R, ni7_x_dq3_2);
+    let ni7_x_dq3_4 = kernel::mul_add(w6_x_dq3, n6_x_1, ni7_x_dq3_3);
+    let ni7_x_dq3_5 = w6_x_dq3 * XX6R;
+    let ni7_x_dq3_6 = kernel::mul_add(-w6_y_dq3, XY6, ni7_x_dq3_5);
+    let ni7_x_dq3_7 = kernel::mul_add(w6_y, ni7_x_dq3_6, ni7_x_dq3_4);
+    let ni7_x_dq3_8 = kernel::mul_add(w6_y_dq3, n6_y_2, ni7_x_dq3_7);
+    let ni7_x_dq3_9 = kernel::mul_add(MY6R, vd6_x_dq3, ni7_x_dq3_8);
+    let ni7_x_dq3_10 = kernel::mul_add(s7, ni7_y_dq3, ni7_x_dq3_9);
+    let ni7_x_dq3_11 = kernel::mul_add(wd5_y_dq3_2, L5, -ni7_x_dq3_10);
+    let ni7_x_dq3_12 = w7_x_dq3 * XY7;
+    let ni7_x_dq3_13 = w7_z * ni7_x_dq3_12;
+    let ni7_x_dq3_14 = kernel::mul_add(wd6_y_dq3, XZ7, -ni7_x_dq3_13);
+    let ni7_x_dq3_15 = kernel::mul_add(w7_y, wd7_x_dq3_6, -ni7_x_dq3_14);
+    let ni7_x_dq3_16 = kernel::mul_add(w6_y_dq3, wd7_y_1, ni7_x_dq3_15);
+    let ni7_x_dq3_17 = kernel::mul_add(w7_y_dq3, wd5_x_4, ni7_x_dq3_16);
+    let ni7_x_dq3_18 = kernel::mul_add(XX7R, wd7_x_dq3, ni7_x_dq3_17);
+    let ni7_x_dq3 = kernel::mul_add(wd7_y_dq3, XY7, ni7_x_dq3_18);
+    let dtau6_dq3 = kernel::mul_add(c7, ni7_x_dq3, -ni7_x_dq3_11);
+    let n5_y_dq3_1 = w4_x * XZ5;
+    let n5_y_dq3_2 = kernel::mul_add(-w5_x_dq3, XX5R, n5_y_dq3_1);
+    let n5_y_dq3_3 = kernel::mul_add(w5_y_dq3, XY5, n5_y_dq3_2);
+    let n5_y_dq3_4 = wd4_x * YZ5;
+    let n5_y_dq3_5 = kernel::mul_add(-w5_z, n5_y_dq3_3, n5_y_dq3_4);
+    let n5_y_dq3_6 = w4_x * ZZ5R;
+    let n5_y_dq3_7 = kernel::mul_add(-w5_x_dq3, XZ5, n5_y_dq3_6);
+    let n5_y_dq3_8 = kernel::mul_add(w5_y_dq3, YZ5, n5_y_dq3_7);
+    let n5_y_dq3_9 = kernel::mul_add(w5_x, n5_y_dq3_8, n5_y_dq3_5);
+    let n5_y_dq3_10 = kernel::mul_add(wd5_x_dq3, XY5, n5_y_dq3_9);
+    let n5_y_dq3_11 = kernel::mul_add(w4_x, n5_y_8, n5_y_dq3_10);
+    let n5_y_dq3_12 = kernel::mul_add(w5_x_dq3, vd6_x_11, n5_y_dq3_11);
+    let n5_y_dq3_13 = kernel::mul_add(MX5, vd5_z_dq3, n5_y_dq3_12);
+    let n5_y_dq3 = dtau6_dq3 - n5_y_dq3_13;
+    let vd5_y_dq3_1 = w4_z * n4_y_5;
+    let vd5_y_dq3_2 = kernel::mul_add(wd4_y, XX4R, vd5_y_dq3_1);
+    let vd5_y_dq3_3 = kernel::mul_add(wd4_x, XY4R, vd5_y_dq3_2);
+    let vd5_y_dq3_4 = kernel::mul_add(u3_zy, K14, vd5_y_dq3_3);
+    let vd5_y_dq3_5 = kernel::mul_add(s5, n5_y_dq3, vd5_y_dq3_4);
+    let vd5_y_dq3_6 = kernel::mul_add(f4_z_dq3_2, L34, -vd5_y_dq3_5);
+    let vd5_y_dq3_7 = s5 * vd5_x_dq3_3;
+    let vd5_y_dq3 = kernel::mul_add(-c5, u3_xy_dq3_5, vd5_y_dq3_7);
+    let n6_x_dq3_1 = w5_y_dq3 * ZZ6R;
+    let n6_x_dq3_2 = w6_y * n6_x_dq3_1;
+    let n6_x_dq3_3 = kernel::mul_add(w6_y_dq3, n6_x_2, n6_x_dq3_2);
+    let n6_x_dq3_4 = kernel::mul_add(w6_z, ni7_x_dq3_1, n6_x_dq3_3);
+    let n6_x_dq3_5 = kernel::mul_add(w5_y_dq3, n6_x_1, n6_x_dq3_4);
+    let n6_x_dq3_6 = kernel::mul_add(wd6_x_dq3, XX6R, -n6_x_dq3_5);
+    let n6_x_dq3_7 = kernel::mul_add(wd6_y_dq3, XY6, -n6_x_dq3_6);
+    let n6_x_dq3_8 = kernel::mul_add(MY6R, vd5_y_dq3, n6_x_dq3_7);
+    let n6_x_dq3_9 = kernel::mul_add(c7, ni7_y_dq3, n6_x_dq3_8);
+    let n6_x_dq3_10 = kernel::mul_add(u6_zy_dq3_2, L5, -n6_x_dq3_9);
+    let n6_x_dq3 = kernel::mul_add(s7, ni7_x_dq3, n6_x_dq3_10);
+    let vd7_y_dq3_1 = kernel::mul_add(-u6_xy_dq3, L5, vd6_x_dq3);
+    let vd7_y_dq3_2 = kernel::mul_add(u6_zy_dq3, L5, vd5_y_dq3);
+    let vd7_y_dq3_3 = s7 * vd7_y_dq3_2;
+    let vd7_y_dq3 = kernel::mul_add(c7, vd7_y_dq3_1, -vd7_y_dq3_3);
+    let dtau7_dq3_1 = w7_x * ni7_x_dq3_12;
+    let dtau7_dq3_2 = kernel::mul_add(wd6_y_dq3, ZZ7, -dtau7_dq3_1);
+    let dtau7_dq3_3 = kernel::mul_add(w7_x_dq3, wd7_y_1, -dtau7_dq3_2);
+    let dtau7_dq3_4 = kernel::mul_add(w7_y, wd7_x_dq3_4, -dtau7_dq3_3);
+    let dtau7_dq3_5 = kernel::mul_add(XZ7, wd7_x_dq3, -dtau7_dq3_4);
+    let dtau7_dq3_6 = kernel::mul_add(w7_y_dq3, wd5_x_2, -dtau7_dq3_5);
+    let dtau7_dq3 = kernel::mul_add(MX7, vd7_y_dq3, dtau7_dq3_6);
+    let ni6_y_dq3_1 = w6_x * n6_x_dq3_1;
+    let ni6_y_dq3_2 = kernel::mul_add(w6_x_dq3, n6_x_2, ni6_y_dq3_1);
+    let ni6_y_dq3_3 = kernel::mul_add(w6_z, ni7_x_dq3_6, -ni6_y_dq3_2);
+    let ni6_y_dq3_4 = kernel::mul_add(w5_y_dq3, n6_y_2, ni6_y_dq3_3);
+    let ni6_y_dq3 = kernel::mul_add(wd6_x_dq3, XY6, ni6_y_dq3_4);
+    let n6_y_dq3 = ni6_y_dq3 - dtau7_dq3;
+    let n5_x_dq3_1 = w4_x * YZ5;
+    let n5_x_dq3_2 = kernel::mul_add(w5_x_dq3, XY5, -n5_x_dq3_1);
+    let n5_x_dq3_3 = wd4_x * XZ5;
+    let n5_x_dq3_4 = kernel::mul_add(-w5_z, n5_x_dq3_2, n5_x_dq3_3);
+    let n5_x_dq3_5 = kernel::mul_add(w5_y, n5_y_dq3_8, n5_x_dq3_4);
+    let n5_x_dq3_6 = kernel::mul_add(w4_x, vd6_x_3, n5_x_dq3_5);
+    let n5_x_dq3_7 = kernel::mul_add(wd5_x_dq3, XX5R, n5_x_dq3_6);
+    let n5_x_dq3_8 = kernel::mul_add(wd5_y_dq3, XY5, -n5_x_dq3_7);
+    let n5_x_dq3_9 = kernel::mul_add(w5_y_dq3, vd6_x_11, -n5_x_dq3_8);
+    let n5_x_dq3_10 = kernel::mul_add(MY5R, vd5_z_dq3, -n5_x_dq3_9);
+    let n5_x_dq3_11 = kernel::mul_add(s6, n6_y_dq3, n5_x_dq3_10);
+    let n5_x_dq3 = kernel::mul_add(c6, n6_x_dq3, -n5_x_dq3_11);
+    let n4_x_dq3 = kernel::mul_add(c5, n5_x_dq3, -vd5_y_dq3_6);
+    let dtau5_dq3_1 = MX5 * vd5_y_dq3;
+    let dtau5_dq3_2 = kernel::mul_add(MY5R, vd5_x_dq3, dtau5_dq3_1);
+    let dtau5_dq3_3 = wd4_x * ZZ5R;
+    let dtau5_dq3_4 = kernel::mul_add(w5_x, n5_x_dq3_2, dtau5_dq3_3);
+    let dtau5_dq3_5 = kernel::mul_add(w5_x_dq3, vd6_x_3, dtau5_dq3_4);
+    let dtau5_dq3_6 = kernel::mul_add(w5_y, n5_y_dq3_3, -dtau5_dq3_5);
+    let dtau5_dq3_7 = kernel::mul_add(wd5_x_dq3, XZ5, -dtau5_dq3_6);
+    let dtau5_dq3_8 = kernel::mul_add(wd5_y_dq3, YZ5, -dtau5_dq3_7);
+    let dtau5_dq3_9 = kernel::mul_add(w5_y_dq3, n5_y_8, dtau5_dq3_8);
+    let dtau5_dq3_10 = dtau5_dq3_9 - dtau5_dq3_2;
+    let dtau5_dq3_11 = kernel::mul_add(c6, n6_y_dq3, -dtau5_dq3_10);
+    let dtau5_dq3 = kernel::mul_add(s6, n6_x_dq3, dtau5_dq3_11);
+    let n4_y_dq3_1 = kernel::mul_add(-w4_y, XX4R, n4_x_1);
+    let n4_y_dq3_2 = w4_z * n4_y_dq3_1;
+    let n4_y_dq3_3 = kernel::mul_add(wd4_y, XY4R, n4_y_dq3_2);
+    let n4_y_dq3_4 = kernel::mul_add(u3_zy, K15, -n4_y_dq3_3);
+    let n4_y_dq3_5 = kernel::mul_add(f4_z_dq3_2, D4, -n4_y_dq3_4);
+    let n4_y_dq3 = dtau5_dq3 + n4_y_dq3_5;
+    let n3_x_dq3_1 = qd3 * n3_y_3;
+    let n3_x_dq3_2 = kernel::mul_add(wd3_y, XX3R, -n3_x_dq3_1);
+    let n3_x_dq3_3 = kernel::mul_add(wd3_x, XY3, -n3_x_dq3_2);
+    let n3_x_dq3_4 = kernel::mul_add(c4, n4_y_dq3, n3_x_dq3_3);
+    let n3_x_dq3 = kernel::mul_add(s4, n4_x_dq3, n3_x_dq3_4);
+    let n3_y_dq3_1 = kernel::mul_add(s3, n3_x_dq3, -wd7_x_dq3_1);
+    let n3_y_dq3_2 = f4_z_dq3 * L2;
+    let n3_y_dq3_3 = kernel::mul_add(-w3_y, XX3R, n3_x_4);
+    let n3_y_dq3_4 = kernel::mul_add(-qd3, n3_y_dq3_3, n3_x_8);
+    let n3_y_dq3_5 = kernel::mul_add(f4_z_dq3, L2, -n3_y_dq3_4);
+    let n3_y_dq3_6 = kernel::mul_add(s4, n4_y_dq3, n3_y_dq3_5);
+    let n3_y_dq3 = kernel::mul_add(c4, n4_x_dq3, -n3_y_dq3_6);
+    let dtau2_dq3 = kernel::mul_add(c3, n3_y_dq3, -n3_y_dq3_1);
+    let u6_xy_dq6 = kernel::mul_add(-w6_y, w6_y, w5_y_1);
+    let u6_zx_1 = kernel::mul_add(-u6_xy_dq6, L5, vd6_y);
+    let u6_zx = kernel::mul_add(-w6_x, w6_z, wd6_y);
+    let vd7_y_dq6_1 = u6_zx * L5;
+    let vd7_y_dq6_2 = s7 * vd7_y_dq6_1;
+    let vd7_y_dq6 = kernel::mul_add(c7, u6_zx_1, -vd7_y_dq6_2);
+    let w7_x_dq6 = w6_y * s7;
+    let w7_y_dq6_1 = w7_x_dq6 * XY7;
+    let w7_y_dq6_2 = w7_x * w7_y_dq6_1;
+    let w7_y_dq6_3 = kernel::mul_add(wd6_x, ZZ7, -w7_y_dq6_2);
+    let w7_y_dq6_4 = kernel::mul_add(w7_x_dq6, wd7_y_1, -w7_y_dq6_3);
+    let w7_y_dq6_5 = w6_x * XZ7;
+    let w7_y_dq6_6 = kernel::mul_add(w7_x_dq6, XX7R, w7_y_dq6_5);
+    let w7_y_dq6 = w6_y * c7;
+    let wd7_x_dq6_1 = kernel::mul_add(w7_y_dq6, XY7, w7_y_dq6_6);
+    let wd7_x_dq6_2 = kernel::mul_add(w7_y, wd7_x_dq6_1, -w7_y_dq6_4);
+    let wd7_x_dq6_3 = qd7 * w7_y_dq6;
+    let wd7_x_dq6 = kernel::mul_add(s7, wd6_y, wd7_x_dq6_3);
+    let dtau7_dq6_1 = kernel::mul_add(XZ7, wd7_x_dq6, wd7_x_dq6_2);
+    let dtau7_dq6_2 = kernel::mul_add(w7_y_dq6, wd5_x_2, dtau7_dq6_1);
+    let dtau7_dq6 = kernel::mul_add(MX7, vd7_y_dq6, -dtau7_dq6_2);
+    let n6_y_dq6_1 = kernel::mul_add(w6_y, XX6R, n6_x_1);
+    let n6_y_dq6_2 = kernel::mul_add(-w6_z, n6_y_dq6_1, n6_x_3);
+    let n6_y_dq6_3 = kernel::mul_add(wd6_y, XY6, n6_y_dq6_2);
+    let n6_y_dq6 = dtau7_dq6 - n6_y_dq6_3;
+    let wd7_y_dq6_1 = w7_z * w7_y_dq6_1;
+    let wd7_y_dq6_2 = kernel::mul_add(wd6_x, XZ7, -wd7_y_dq6_1);
+    let wd7_y_dq6_3 = w6_x * ZZ7;
+    let wd7_y_dq6_4 = kernel::mul_add(w7_x_dq6, XZ7, wd7_y_dq6_3);
+    let wd7_y_dq6_5 = kernel::mul_add(w7_y, wd7_y_dq6_4, -wd7_y_dq6_2);
+    let wd7_y_dq6_6 = kernel::mul_add(w6_x, wd7_y_1, -wd7_y_dq6_5);
+    let wd7_y_dq6_7 = kernel::mul_add(w7_y_dq6, wd5_x_4, -wd7_y_dq6_6);
+    let wd7_y_dq6_8 = kernel::mul_add(XX7R, wd7_x_dq6, -wd7_y_dq6_7);
+    let wd7_y_dq6_9 = qd7 * w7_x_dq6;
+    let wd7_y_dq6 = kernel::mul_add(c7, wd6_y, -wd7_y_dq6_9);
+    let ni7_x_dq6 = kernel::mul_add(wd7_y_dq6, XY7, wd7_y_dq6_8);
+    let u7_xx_dq6_1 = w7_y * w7_y_dq6;
+    let u7_xx_dq6_2 = w6_x * w7_z;
+    let u7_xx_dq6_3 = 2.0 * u7_xx_dq6_2;
+    let u7_xx_dq6 = kernel::mul_add(2.0, u7_xx_dq6_1, -u7_xx_dq6_3);
+    let fi7_x_dq6 = MX7 * u7_xx_dq6;
+    let u7_yx_dq6_1 = w7_x * w7_y_dq6;
+    let u7_yx_dq6_2 = kernel::mul_add(w7_y, w7_x_dq6, u7_yx_dq6_1);
+    let u7_yx_dq6 = wd6_x - u7_yx_dq6_2;
+    let fi7_y_dq6 = MX7 * u7_yx_dq6;
+    let vd7_z_dq6_1 = s7 * fi7_y_dq6;
+    let vd7_z_dq6_2 = kernel::mul_add(c7, fi7_x_dq6, -vd7_z_dq6_1);
+    let vd7_z_dq6_3 = kernel::mul_add(-w6_z, n6_y_1, n6_y_3);
+    let vd7_z_dq6_4 = kernel::mul_add(wd6_y, XX6R, -vd7_z_dq6_3);
+    let vd7_z_dq6_5 = kernel::mul_add(wd6_x, XY6, vd7_z_dq6_4);
+    let vd7_z_dq6_6 = kernel::mul_add(vd7_z_dq6_2, L5, -vd7_z_dq6_5);
+    let vd7_z_dq6_7 = kernel::mul_add(s7, ni7_x_dq6, -vd7_z_dq6_6);
+    let vd7_z_dq6 = kernel::mul_add(u6_xy_1, K16, vd6_x);
+    let ni7_y_dq6_1 = w7_x * wd7_y_dq6_4;
+    let ni7_y_dq6_2 = kernel::mul_add(w7_z, wd7_x_dq6_1, ni7_y_dq6_1);
+    let ni7_y_dq6_3 = kernel::mul_add(w7_x_dq6, wd5_x_4, ni7_y_dq6_2);
+    let ni7_y_dq6_4 = kernel::mul_add(XY7, wd7_x_dq6, ni7_y_dq6_3);
+    let ni7_y_dq6_5 = kernel::mul_add(w6_x, wd5_x_2, -ni7_y_dq6_4);
+    let ni7_y_dq6 = kernel::mul_add(MX7, vd7_z_dq6, -ni7_y_dq6_5);
+    let n6_x_dq6 = kernel::mul_add(c7, ni7_y_dq6, vd7_z_dq6_7);
+    let n5_x_dq6_1 = c6 * n6_x_dq6;
+    let n5_x_dq6_2 = kernel::mul_add(s6, n6_y_dq6, n5_x_dq6_1);
+    let n5_x_dq6_3 = kernel::mul_add(s6, n6_x, -n5_x_dq6_2);
+    let n5_x_dq6 = kernel::mul_add(c6, n6_y, n5_x_dq6_3);
+    let f6_x_dq6_1 = c7 * fi7_y_dq6;
+    let f6_x_dq6_2 = kernel::mul_add(s7, fi7_x_dq6, f6_x_dq6_1);
+    let f6_x_dq6 = kernel::mul_add(MY6R, u6_xy_dq6, -f6_x_dq6_2);
+    let u7_zx_dq6_1 = c6 * f6_y;
+    let u7_zx_dq6_2 = w7_z * w7_x_dq6;
+    let u7_zx_dq6_3 = kernel::mul_add(w6_x, w7_x, -u7_zx_dq6_2);
+    let u7_zx_dq6 = wd7_y_dq6 + u7_zx_dq6_3;
+    let fi6_y_dq6 = u6_xy_1 * K17;
+    let f6_y_dq6 = kernel::mul_add(-MX7, u7_zx_dq6, fi6_y_dq6);
+    let f5_x_dq6_1 = kernel::mul_add(-s6, f6_y_dq6, u7_zx_dq6_1);
+    let f5_x_dq6_2 = kernel::mul_add(c6, f6_x_dq6, -f5_x_dq6_1);
+    let f5_x_dq6 = kernel::mul_add(s6, f6_x, -f5_x_dq6_2);
+    let f6_z_dq6 = kernel::mul_add(MY6R, u6_zx, vd7_z_dq6_2);
+    let f4_z_dq6_1 = c5 * f6_z_dq6;
+    let f4_z_dq6 = kernel::mul_add(s5, f5_x_dq6, -f4_z_dq6_1);
+    let dtau6_dq6_1 = w6_x * n6_y_1;
+    let dtau6_dq6_2 = kernel::mul_add(w6_y, n6_x_1, dtau6_dq6_1);
+    let dtau6_dq6_3 = kernel::mul_add(w6_y, n6_y_dq6_1, dtau6_dq6_2);
+    let dtau6_dq6_4 = kernel::mul_add(w6_x, n6_y_2, -dtau6_dq6_3);
+    let dtau6_dq6_5 = kernel::mul_add(MY6R, vd6_y, dtau6_dq6_4);
+    let dtau6_dq6_6 = kernel::mul_add(f6_x_dq6_2, L5, dtau6_dq6_5);
+    let dtau6_dq6_7 = kernel::mul_add(c7, ni7_x_dq6, dtau6_dq6_6);
+    let dtau6_dq6 = kernel::mul_add(s7, ni7_y_dq6, -dtau6_dq6_7);
+    let n4_x_dq6_1 = s5 * dtau6_dq6;
+    let n4_x_dq6_2 = kernel::mul_add(-f4_z_dq6, L34, n4_x_dq6_1);
+    let n4_x_dq6 = kernel::mul_add(c5, n5_x_dq6, n4_x_dq6_2);
+    let dtau5_dq6_1 = s6 * n6_x_dq6;
+    let dtau5_dq6_2 = kernel::mul_add(-c6, n6_y_dq6, dtau5_dq6_1);
+    let dtau5_dq6_3 = kernel::mul_add(c6, n6_x, dtau5_dq6_2);
+    let dtau5_dq6 = kernel::mul_add(s6, n6_y, -dtau5_dq6_3);
+    let n4_y_dq6 = kernel::mul_add(f4_z_dq6, D4, dtau5_dq6);
+    let n3_x_dq6_1 = c4 * n4_y_dq6;
+    let n3_x_dq6 = kernel::mul_add(s4, n4_x_dq6, n3_x_dq6_1);
+    let n3_y_dq6_1 = f4_z_dq6 * L1X;
+    let n3_y_dq6_2 = kernel::mul_add(s3, n3_x_dq6, n3_y_dq6_1);
+    let n3_y_dq6_3 = f4_z_dq6 * L2;
+    let n3_y_dq6_4 = kernel::mul_add(s4, n4_y_dq6, n3_y_dq6_3);
+    let n3_y_dq6 = kernel::mul_add(c4, n4_x_dq6, -n3_y_dq6_4);
+    let dtau2_dq6 = kernel::mul_add(c3, n3_y_dq6, -n3_y_dq6_2);
+    let vd5_x_dq4_1 = kernel::mul_add(f4_z_dq3_2, D4, n4_y_dq3_3);
+    let vd5_x_dq4_2 = vd4_y - vd5_x_dq3_2;
+    let vd5_x_dq4_3 = c5 * vd5_x_dq4_2;
+    let vd5_x_dq4 = kernel::mul_add(-s5, u3_xy_dq3_4, vd5_x_dq4_3);
+    let vd5_z_dq4 = vd4_x + vd5_z_dq3_2;
+    let vd7_z_dq4_1 = c6 * vd5_z_dq4;
+    let vd7_z_dq4_2 = kernel::mul_add(s6, vd5_x_dq4, vd7_z_dq4_1);
+    let vd7_z_dq4 = kernel::mul_add(u6_yy_dq3, L5, -vd7_z_dq4_2);
+    let ni7_y_dq4 = kernel::mul_add(MX7, vd7_z_dq4, u3_xy_dq3_2);
+    let vd5_y_dq4_1 = s5 * vd5_x_dq4_2;
+    let vd5_y_dq4 = kernel::mul_add(c5, u3_xy_dq3_4, vd5_y_dq4_1);
+    let n6_x_dq4_1 = kernel::mul_add(-MY6R, vd5_y_dq4, n6_x_dq3_7);
+    let n6_x_dq4_2 = kernel::mul_add(u6_zy_dq3_2, L5, -n6_x_dq4_1);
+    let n6_x_dq4_3 = kernel::mul_add(c7, ni7_y_dq4, -n6_x_dq4_2);
+    let n6_x_dq4 = kernel::mul_add(s7, ni7_x_dq3, -n6_x_dq4_3);
+    let vd6_x_dq4_1 = s6 * vd5_z_dq4;
+    let vd6_x_dq4 = kernel::mul_add(c6, vd5_x_dq4, -vd6_x_dq4_1);
+    let vd7_y_dq4_1 = kernel::mul_add(u6_xy_dq3, L5, vd6_x_dq4);
+    let vd7_y_dq4_2 = kernel::mul_add(u6_zy_dq3, L5, -vd5_y_dq4);
+    let vd7_y_dq4_3 = s7 * vd7_y_dq4_2;
+    let vd7_y_dq4 = kernel::mul_add(c7, vd7_y_dq4_1, vd7_y_dq4_3);
+    let dtau7_dq4 = kernel::mul_add(-MX7, vd7_y_dq4, dtau7_dq3_6);
+    let n6_y_dq4 = ni6_y_dq3 - dtau7_dq4;
+    let dtau5_dq4_1 = MX5 * vd5_y_dq4;
+    let dtau5_dq4_2 = kernel::mul_add(MY5R, vd5_x_dq4, dtau5_dq4_1);
+    let dtau5_dq4_3 = dtau5_dq3_9 + dtau5_dq4_2;
+    let dtau5_dq4_4 = kernel::mul_add(c6, n6_y_dq4, -dtau5_dq4_3);
+    let dtau5_dq4 = kernel::mul_add(s6, n6_x_dq4, dtau5_dq4_4);
+    let n4_y_dq4 = dtau5_dq4 + vd5_x_dq4_1;
+    let dtau6_dq4_1 = kernel::mul_add(s4, n4_y_dq4, n3_y_dq3_2);
+    let dtau6_dq4_2 = kernel::mul_add(c4, n4_y, dtau6_dq4_1);
+    let dtau6_dq4_3 = kernel::mul_add(-MY6R, vd6_x_dq4, ni7_x_dq3_8);
+    let dtau6_dq4_4 = kernel::mul_add(wd5_y_dq3_2, L5, -dtau6_dq4_3);
+    let dtau6_dq4_5 = kernel::mul_add(s7, ni7_y_dq4, -dtau6_dq4_4);
+    let dtau6_dq4 = kernel::mul_add(c7, ni7_x_dq3, dtau6_dq4_5);
+    let n5_y_dq4_1 = kernel::mul_add(MX5, vd5_z_dq4, n5_y_dq3_12);
+    let n5_y_dq4 = dtau6_dq4 - n5_y_dq4_1;
+    let n5_x_dq4_1 = kernel::mul_add(s5, n5_y_dq4, vd5_y_dq3_3);
+    let n5_x_dq4_2 = kernel::mul_add(f4_z_dq3_2, L34, -n5_x_dq4_1);
+    let n5_x_dq4_3 = kernel::mul_add(-MY5R, vd5_z_dq4, n5_x_dq3_9);
+    let n5_x_dq4_4 = kernel::mul_add(s6, n6_y_dq4, -n5_x_dq4_3);
+    let n5_x_dq4 = kernel::mul_add(c6, n6_x_dq4, -n5_x_dq4_4);
+    let n4_x_dq4 = kernel::mul_add(c5, n5_x_dq4, -n5_x_dq4_2);
+    let n3_y_dq4_1 = kernel::mul_add(c4, n4_x_dq4, -dtau6_dq4_2);
+    let n3_y_dq4 = kernel::mul_add(s4, n4_x, n3_y_dq4_1);
+    let n3_x_dq4_1 = kernel::mul_add(-c4, n4_y_dq4, f4_z_3);
+    let n3_x_dq4_2 = kernel::mul_add(s4, n4_x_dq4, -n3_x_dq4_1);
+    let n3_x_dq4 = kernel::mul_add(c4, n4_x, -n3_x_dq4_2);
+    let dtau2_dq4_1 = f4_z_dq3 * L1X;
+    let dtau2_dq4_2 = kernel::mul_add(s3, n3_x_dq4, -dtau2_dq4_1);
+    let dtau2_dq4 = kernel::mul_add(c3, n3_y_dq4, dtau2_dq4_2);
+    let w6_x_dq5 = w5_y * c6;
+    let w7_y_dq5_1 = w5_x * s7;
+    let w7_y_dq5 = kernel::mul_add(c7, w6_x_dq5, w7_y_dq5_1);
+    let w6_y_dq5_1 = w7_y * w7_y_dq5;
+    let w6_y_dq5 = w5_y * s6;
+    let u7_xx_dq5_1 = w7_z * w6_y_dq5;
+    let u7_xx_dq5_2 = 2.0 * u7_xx_dq5_1;
+    let u7_xx_dq5 = kernel::mul_add(2.0, w6_y_dq5_1, u7_xx_dq5_2);
+    let fi7_x_dq5 = MX7 * u7_xx_dq5;
+    let w7_x_dq5_1 = w7_x * w7_y_dq5;
+    let w7_x_dq5_2 = w5_x * c7;
+    let w7_x_dq5 = kernel::mul_add(s7, w6_x_dq5, -w7_x_dq5_2);
+    let wd6_y_dq5_1 = kernel::mul_add(w7_y, w7_x_dq5, w7_x_dq5_1);
+    let wd6_y_dq5_2 = qd6 * w6_x_dq5;
+    let wd6_y_dq5 = kernel::mul_add(s6, wd5_y, wd6_y_dq5_2);
+    let u7_yx_dq5 = wd6_y_dq5 + wd6_y_dq5_1;
+    let fi7_y_dq5 = MX7 * u7_yx_dq5;
+    let u6_xy_dq5_1 = c7 * fi7_y_dq5;
+    let u6_xy_dq5_2 = kernel::mul_add(s7, fi7_x_dq5, -u6_xy_dq5_1);
+    let u6_xy_dq5_3 = w6_x * w6_y_dq5;
+    let u6_xy_dq5_4 = kernel::mul_add(w6_y, w6_x_dq5, u6_xy_dq5_3);
+    let u6_xy_dq5 = wd5_x + u6_xy_dq5_4;
+    let f6_x_dq5 = kernel::mul_add(MY6R, u6_xy_dq5, u6_xy_dq5_2);
+    let wd6_x_dq5_1 = qd6 * w6_y_dq5;
+    let wd6_x_dq5 = kernel::mul_add(c6, wd5_y, -wd6_x_dq5_1);
+    let wd7_y_dq5_1 = s7 * wd5_x;
+    let wd7_y_dq5_2 = kernel::mul_add(-qd7, w7_x_dq5, wd7_y_dq5_1);
+    let wd7_y_dq5 = kernel::mul_add(c7, wd6_x_dq5, wd7_y_dq5_2);
+    let u7_zx_dq5_1 = w7_z * w7_x_dq5;
+    let u7_zx_dq5_2 = kernel::mul_add(w7_x, w6_y_dq5, u7_zx_dq5_1);
+    let u7_zx_dq5 = wd7_y_dq5 - u7_zx_dq5_2;
+    let u6_yy_dq5_1 = w6_x * w6_x_dq5;
+    let u6_yy_dq5_2 = w5_x * w6_z;
+    let u6_yy_dq5_3 = 2.0 * u6_yy_dq5_2;
+    let u6_yy_dq5 = kernel::mul_add(-2.0, u6_yy_dq5_1, u6_yy_dq5_3);
+    let fi6_y_dq5 = MY6R * u6_yy_dq5;
+    let f6_y_dq5 = kernel::mul_add(MX7, u7_zx_dq5, fi6_y_dq5);
+    let u5_xy_dq5 = kernel::mul_add(-w5_x, w5_x, u5_xx_1);
+    let f5_x_dq5_1 = u5_xy_2 * K18;
+    let f5_x_dq5_2 = kernel::mul_add(-MY5R, u5_xy_dq5, f5_x_dq5_1);
+    let f5_x_dq5_3 = kernel::mul_add(s6, f6_y_dq5, -f5_x_dq5_2);
+    let f5_x_dq5 = kernel::mul_add(c6, f6_x_dq5, f5_x_dq5_3);
+    let u6_zy_dq5_1 = s7 * fi7_y_dq5;
+    let u6_zy_dq5_2 = kernel::mul_add(c7, fi7_x_dq5, u6_zy_dq5_1);
+    let u6_zy_dq5_3 = w6_z * w6_y_dq5;
+    let u6_zy_dq5_4 = kernel::mul_add(w5_x, w6_y, -u6_zy_dq5_3);
+    let u6_zy_dq5 = wd6_x_dq5 - u6_zy_dq5_4;
+    let f5_y_dq5_1 = u5_xy_2 * K19;
+    let f5_y_dq5_2 = kernel::mul_add(MX5, u5_xy_dq5, f5_y_dq5_1);
+    let f5_y_dq5_3 = kernel::mul_add(MY6R, u6_zy_dq5, -f5_y_dq5_2);
+    let f5_y_dq5 = u6_zy_dq5_2 + f5_y_dq5_3;
+    let f4_z_dq5_1 = s5 * f5_y;
+    let f4_z_dq5_2 = kernel::mul_add(c5, f5_y_dq5, f4_z_dq5_1);
+    let f4_z_dq5_3 = kernel::mul_add(s5, f5_x_dq5, -f4_z_dq5_2);
+    let f4_z_dq5 = kernel::mul_add(c5, f5_x, -f4_z_dq5_3);
+    let wd7_x_dq5_1 = w7_x_dq5 * XY7;
+    let wd7_x_dq5_2 = w7_z * wd7_x_dq5_1;
+    let wd7_x_dq5_3 = kernel::mul_add(wd6_y_dq5, XZ7, wd7_x_dq5_2);
+    let wd7_x_dq5_4 = w6_y_dq5 * ZZ7;
+    let wd7_x_dq5_5 = kernel::mul_add(w7_x_dq5, XZ7, -wd7_x_dq5_4);
+    let wd7_x_dq5_6 = kernel::mul_add(w7_y, wd7_x_dq5_5, wd7_x_dq5_3);
+    let wd7_x_dq5_7 = kernel::mul_add(w6_y_dq5, wd7_y_1, wd7_x_dq5_6);
+    let wd7_x_dq5_8 = kernel::mul_add(w7_y_dq5, wd5_x_4, wd7_x_dq5_7);
+    let wd7_x_dq5_9 = c7 * wd5_x;
+    let wd7_x_dq5_10 = kernel::mul_add(-qd7, w7_y_dq5, wd7_x_dq5_9);
+    let wd7_x_dq5 = kernel::mul_add(s7, wd6_x_dq5, -wd7_x_dq5_10);
+    let ni7_x_dq5_1 = kernel::mul_add(XX7R, wd7_x_dq5, -wd7_x_dq5_8);
+    let ni7_x_dq5 = kernel::mul_add(wd7_y_dq5, XY7, ni7_x_dq5_1);
+    let vd6_x_dq5 = c6 * vd5_y;
+    let vd7_z_dq5_1 = w6_x_dq5 * XY6;
+    let vd7_z_dq5_2 = w6_x * vd7_z_dq5_1;
+    let vd7_z_dq5_3 = kernel::mul_add(wd5_x, ZZ6R, vd7_z_dq5_2);
+    let vd7_z_dq5_4 = kernel::mul_add(w6_x_dq5, n6_x_1, vd7_z_dq5_3);
+    let vd7_z_dq5_5 = w6_x_dq5 * XX6R;
+    let vd7_z_dq5_6 = kernel::mul_add(-w6_y_dq5, XY6, vd7_z_dq5_5);
+    let vd7_z_dq5_7 = kernel::mul_add(w6_y, vd7_z_dq5_6, vd7_z_dq5_4);
+    let vd7_z_dq5_8 = kernel::mul_add(w6_y_dq5, n6_y_2, vd7_z_dq5_7);
+    let vd7_z_dq5_9 = kernel::mul_add(MY6R, vd6_x_dq5, -vd7_z_dq5_8);
+    let vd7_z_dq5_10 = kernel::mul_add(u6_xy_dq5_2, L5, vd7_z_dq5_9);
+    let vd7_z_dq5_11 = kernel::mul_add(c7, ni7_x_dq5, vd7_z_dq5_10);
+    let vd7_z_dq5_12 = w6_y_dq5 * XZ7;
+    let vd7_z_dq5_13 = kernel::mul_add(-w7_x_dq5, XX7R, vd7_z_dq5_12);
+    let vd7_z_dq5_14 = kernel::mul_add(w7_y_dq5, XY7, -vd7_z_dq5_13);
+    let vd7_z_dq5_15 = w7_x * wd7_x_dq5_5;
+    let vd7_z_dq5_16 = kernel::mul_add(w7_z, vd7_z_dq5_14, vd7_z_dq5_15);
+    let vd7_z_dq5_17 = kernel::mul_add(w7_x_dq5, wd5_x_4, vd7_z_dq5_16);
+    let vd7_z_dq5_18 = kernel::mul_add(XY7, wd7_x_dq5, vd7_z_dq5_17);
+    let vd7_z_dq5_19 = kernel::mul_add(w6_y_dq5, wd5_x_2, vd7_z_dq5_18);
+    let vd7_z_dq5_20 = u6_yy_dq5 * L5;
+    let vd7_z_dq5 = kernel::mul_add(s6, vd5_y, vd7_z_dq5_20);
+    let ni7_y_dq5 = kernel::mul_add(MX7, vd7_z_dq5, -vd7_z_dq5_19);
+    let dtau6_dq5 = kernel::mul_add(s7, ni7_y_dq5, vd7_z_dq5_11);
+    let n5_y_dq5_1 = kernel::mul_add(w5_y, XX5R, vd6_x_1);
+    let n5_y_dq5_2 = w5_z * n5_y_dq5_1;
+    let n5_y_dq5_3 = w5_y * XZ5;
+    let n5_y_dq5_4 = kernel::mul_add(w5_x, YZ5, n5_y_dq5_3);
+    let n5_y_dq5_5 = kernel::mul_add(-w5_x, n5_y_dq5_4, n5_y_dq5_2);
+    let n5_y_dq5_6 = kernel::mul_add(wd5_y, XY5, -n5_y_dq5_5);
+    let n5_y_dq5_7 = kernel::mul_add(w5_y, vd6_x_11, -n5_y_dq5_6);
+    let n5_y_dq5 = dtau6_dq5 + n5_y_dq5_7;
+    let vd7_y_dq5_1 = c5 * n5_y;
+    let vd7_y_dq5_2 = kernel::mul_add(-s5, n5_y_dq5, vd7_y_dq5_1);
+    let vd7_y_dq5_3 = kernel::mul_add(f4_z_dq5, L34, vd7_y_dq5_2);
+    let vd7_y_dq5_4 = kernel::mul_add(s5, n5_x, -vd7_y_dq5_3);
+    let vd7_y_dq5_5 = kernel::mul_add(u6_xy_dq5, L5, vd6_x_dq5);
+    let vd7_y_dq5_6 = kernel::mul_add(-u6_zy_dq5, L5, vd5_x);
+    let vd7_y_dq5_7 = s7 * vd7_y_dq5_6;
+    let vd7_y_dq5 = kernel::mul_add(c7, vd7_y_dq5_5, vd7_y_dq5_7);
+    let dtau7_dq5_1 = w7_x * wd7_x_dq5_1;
+    let dtau7_dq5_2 = kernel::mul_add(wd6_y_dq5, ZZ7, dtau7_dq5_1);
+    let dtau7_dq5_3 = kernel::mul_add(w7_x_dq5, wd7_y_1, dtau7_dq5_2);
+    let dtau7_dq5_4 = kernel::mul_add(w7_y, vd7_z_dq5_14, -dtau7_dq5_3);
+    let dtau7_dq5_5 = kernel::mul_add(XZ7, wd7_x_dq5, dtau7_dq5_4);
+    let dtau7_dq5_6 = kernel::mul_add(w7_y_dq5, wd5_x_2, dtau7_dq5_5);
+    let dtau7_dq5 = kernel::mul_add(MX7, vd7_y_dq5, -dtau7_dq5_6);
+    let n6_y_dq5_1 = w5_x * ZZ6R;
+    let n6_y_dq5_2 = w6_x * n6_y_dq5_1;
+    let n6_y_dq5_3 = kernel::mul_add(-w6_x_dq5, n6_x_2, n6_y_dq5_2);
+    let n6_y_dq5_4 = kernel::mul_add(w6_z, vd7_z_dq5_6, n6_y_dq5_3);
+    let n6_y_dq5_5 = kernel::mul_add(w5_x, n6_y_2, -n6_y_dq5_4);
+    let n6_y_dq5_6 = kernel::mul_add(wd6_x_dq5, XY6, n6_y_dq5_5);
+    let n6_y_dq5 = dtau7_dq5 - n6_y_dq5_6;
+    let n6_x_dq5_1 = w5_z * n5_y_7;
+    let n6_x_dq5_2 = kernel::mul_add(w5_y, n5_y_dq5_4, n6_x_dq5_1);
+    let n6_x_dq5_3 = kernel::mul_add(wd5_y, XX5R, n6_x_dq5_2);
+    let n6_x_dq5_4 = kernel::mul_add(wd5_x, XY5, n6_x_dq5_3);
+    let n6_x_dq5_5 = kernel::mul_add(w5_x, vd6_x_11, n6_x_dq5_4);
+    let n6_x_dq5_6 = kernel::mul_add(s6, n6_y_dq5, n6_x_dq5_5);
+    let n6_x_dq5_7 = w6_y * n6_y_dq5_1;
+    let n6_x_dq5_8 = kernel::mul_add(-w6_y_dq5, n6_x_2, n6_x_dq5_7);
+    let n6_x_dq5_9 = kernel::mul_add(w6_z, vd7_z_dq5_1, -n6_x_dq5_8);
+    let n6_x_dq5_10 = kernel::mul_add(w5_x, n6_x_1, -n6_x_dq5_9);
+    let n6_x_dq5_11 = kernel::mul_add(wd6_x_dq5, XX6R, -n6_x_dq5_10);
+    let n6_x_dq5_12 = kernel::mul_add(wd6_y_dq5, XY6, -n6_x_dq5_11);
+    let n6_x_dq5_13 = kernel::mul_add(MY6R, vd5_x, -n6_x_dq5_12);
+    let n6_x_dq5_14 = kernel::mul_add(u6_zy_dq5_2, L5, -n6_x_dq5_13);
+    let n6_x_dq5_15 = kernel::mul_add(s7, ni7_x_dq5, -n6_x_dq5_14);
+    let n6_x_dq5 = kernel::mul_add(c7, ni7_y_dq5, -n6_x_dq5_15);
+    let n5_x_dq5 = kernel::mul_add(c6, n6_x_dq5, -n6_x_dq5_6);
+    let n4_x_dq5 = kernel::mul_add(c5, n5_x_dq5, -vd7_y_dq5_4);
+    let dtau5_dq5_1 = w5_x * n5_y_7;
+    let dtau5_dq5_2 = kernel::mul_add(w5_y, vd6_x_3, dtau5_dq5_1);
+    let dtau5_dq5_3 = kernel::mul_add(w5_y, n5_y_dq5_1, dtau5_dq5_2);
+    let dtau5_dq5_4 = kernel::mul_add(wd5_y, XZ5, -dtau5_dq5_3);
+    let dtau5_dq5_5 = kernel::mul_add(wd5_x, YZ5, dtau5_dq5_4);
+    let dtau5_dq5_6 = kernel::mul_add(w5_x, n5_y_8, -dtau5_dq5_5);
+    let dtau5_dq5_7 = kernel::mul_add(MX5, vd5_x, dtau5_dq5_6);
+    let dtau5_dq5_8 = kernel::mul_add(MY5R, vd5_y, -dtau5_dq5_7);
+    let dtau5_dq5_9 = kernel::mul_add(c6, n6_y_dq5, -dtau5_dq5_8);
+    let dtau5_dq5 = kernel::mul_add(s6, n6_x_dq5, dtau5_dq5_9);
+    let n4_y_dq5 = kernel::mul_add(-f4_z_dq5, D4, dtau5_dq5);
+    let n3_x_dq5_1 = c4 * n4_y_dq5;
+    let n3_x_dq5 = kernel::mul_add(s4, n4_x_dq5, n3_x_dq5_1);
+    let n3_y_dq5_1 = f4_z_dq5 * L1X;
+    let n3_y_dq5_2 = kernel::mul_add(s3, n3_x_dq5, -n3_y_dq5_1);
+    let n3_y_dq5_3 = f4_z_dq5 * L2;
+    let n3_y_dq5_4 = kernel::mul_add(s4, n4_y_dq5, -n3_y_dq5_3);
+    let n3_y_dq5 = kernel::mul_add(c4, n4_x_dq5, -n3_y_dq5_4);
+    let dtau2_dq5 = kernel::mul_add(c3, n3_y_dq5, -n3_y_dq5_2);
+    let ni7_x_dq7_1 = w7_y * XZ7;
+    let ni7_x_dq7_2 = w7_y * ni7_x_dq7_1;
+    let ni7_x_dq7_3 = kernel::mul_add(w7_z, wd5_x_1, ni7_x_dq7_2);
+    let ni7_x_dq7_4 = kernel::mul_add(wd7_y, XX7R, -ni7_x_dq7_3);
+    let ni7_x_dq7_5 = kernel::mul_add(w7_x, wd5_x_4, ni7_x_dq7_4);
+    let ni7_x_dq7 = kernel::mul_add(wd7_x, XY7, -ni7_x_dq7_5);
+    let ni7_y_dq7_1 = kernel::mul_add(-w7_y, XX7R, wd7_y_1);
+    let ni7_y_dq7_2 = w7_x * ni7_x_dq7_1;
+    let ni7_y_dq7_3 = kernel::mul_add(w7_z, ni7_y_dq7_1, -ni7_y_dq7_2);
+    let ni7_y_dq7_4 = kernel::mul_add(w7_y, wd5_x_4, -ni7_y_dq7_3);
+    let ni7_y_dq7 = kernel::mul_add(wd7_y, XY7, ni7_y_dq7_4);
+    let u7_xy_dq7_1 = c7 * ni7_y_dq7;
+    let u7_xy_dq7_2 = kernel::mul_add(s7, ni7_x_dq7, -u7_xy_dq7_1);
+    let u7_xy_dq7 = kernel::mul_add(-w7_x, w7_x, u7_xx_1);
+    let fi7_y_dq7 = MX7 * u7_xy_dq7;
+    let fi7_x_dq7 = u7_yx_1 * K20;
+    let f6_z_dq7_1 = c7 * fi7_x_dq7;
+    let f6_z_dq7_2 = kernel::mul_add(-s7, fi7_y_dq7, f6_z_dq7_1);
+    let f6_z_dq7_3 = kernel::mul_add(s7, fi7_x, f6_z_dq7_2);
+    let f6_z_dq7 = kernel::mul_add(c7, fi7_y, -f6_z_dq7_3);
+    let n6_x_dq7_1 = kernel::mul_add(f6_z_dq7, L5, u7_xy_dq7_2);
+    let n6_x_dq7_2 = kernel::mul_add(c7, ni7_x, -n6_x_dq7_1);
+    let n6_x_dq7 = kernel::mul_add(s7, ni7_y, n6_x_dq7_2);
+    let vd7_x_1 = c7 * vd7_y_1;
+    let vd7_x = kernel::mul_add(s7, u6_zy_1, vd7_x_1);
+    let dtau7_dq7_1 = w7_x * wd5_x_1;
+    let dtau7_dq7_2 = kernel::mul_add(w7_y, wd7_y_1, dtau7_dq7_1);
+    let dtau7_dq7_3 = kernel::mul_add(w7_y, ni7_y_dq7_1, dtau7_dq7_2);
+    let dtau7_dq7_4 = kernel::mul_add(wd7_y, XZ7, -dtau7_dq7_3);
+    let dtau7_dq7_5 = kernel::mul_add(w7_x, wd5_x_2, -dtau7_dq7_4);
+    let dtau7_dq7 = kernel::mul_add(MX7, vd7_x, -dtau7_dq7_5);
+    let n5_x_dq7_1 = s6 * dtau7_dq7;
+    let n5_x_dq7 = kernel::mul_add(c6, n6_x_dq7, -n5_x_dq7_1);
+    let f6_x_dq7_1 = s7 * ni7_y_dq7;
+    let f6_x_dq7_2 = kernel::mul_add(c7, ni7_x_dq7, f6_x_dq7_1);
+    let f6_x_dq7_3 = s7 * fi7_x_dq7;
+    let f6_x_dq7_4 = kernel::mul_add(c7, fi7_y_dq7, f6_x_dq7_3);
+    let f6_x_dq7_5 = kernel::mul_add(c7, fi7_x, -f6_x_dq7_4);
+    let f6_x_dq7 = kernel::mul_add(s7, fi7_y, f6_x_dq7_5);
+    let dtau6_dq7_1 = kernel::mul_add(f6_x_dq7, L5, -f6_x_dq7_2);
+    let dtau6_dq7_2 = kernel::mul_add(s7, ni7_x, -dtau6_dq7_1);
+    let dtau6_dq7 = kernel::mul_add(c7, ni7_y, -dtau6_dq7_2);
+    let u7_zy = kernel::mul_add(w7_y, w7_z, wd7_x);
+    let fi7_z_dq7 = MX7 * u7_zy;
+    let f5_x_dq7_1 = s6 * fi7_z_dq7;
+    let f5_x_dq7 = kernel::mul_add(c6, f6_x_dq7, -f5_x_dq7_1);
+    let f4_z_dq7_1 = c5 * f6_z_dq7;
+    let f4_z_dq7 = kernel::mul_add(s5, f5_x_dq7, -f4_z_dq7_1);
+    let n4_x_dq7_1 = f4_z_dq7 * L34;
+    let n4_x_dq7_2 = kernel::mul_add(s5, dtau6_dq7, n4_x_dq7_1);
+    let n4_x_dq7 = kernel::mul_add(c5, n5_x_dq7, n4_x_dq7_2);
+    let dtau5_dq7_1 = c6 * dtau7_dq7;
+    let dtau5_dq7 = kernel::mul_add(s6, n6_x_dq7, dtau5_dq7_1);
+    let n4_y_dq7 = kernel::mul_add(-f4_z_dq7, D4, dtau5_dq7);
+    let n3_x_dq7_1 = c4 * n4_y_dq7;
+    let n3_x_dq7 = kernel::mul_add(s4, n4_x_dq7, n3_x_dq7_1);
+    let n3_y_dq7_1 = f4_z_dq7 * L1X;
+    let n3_y_dq7_2 = kernel::mul_add(s3, n3_x_dq7, -n3_y_dq7_1);
+    let n3_y_dq7_3 = f4_z_dq7 * L2;
+    let n3_y_dq7_4 = kernel::mul_add(s4, n4_y_dq7, -n3_y_dq7_3);
+    let n3_y_dq7 = kernel::mul_add(c4, n4_x_dq7, -n3_y_dq7_4);
+    let dtau2_dq7 = kernel::mul_add(c3, n3_y_dq7, -n3_y_dq7_2);
+    let w4_x_dqd2_1 = s3 * s4;
+    let w4_x_dqd2 = kernel::mul_add(-c3, c4, w4_x_dqd2_1);
+    let w5_x_dqd2 = c5 * w4_x_dqd2;
+    let w4_y_dqd2_1 = s3 * c4;
+    let w4_y_dqd2 = kernel::mul_add(c3, s4, w4_y_dqd2_1);
+    let w6_x_dqd2_1 = s6 * w4_y_dqd2;
+    let w6_x_dqd2 = kernel::mul_add(c6, w5_x_dqd2, w6_x_dqd2_1);
+    let w5_y_dqd2 = s5 * w4_x_dqd2;
+    let w7_y_dqd2_1 = s7 * w5_y_dqd2;
+    let w7_y_dqd2 = kernel::mul_add(c7, w6_x_dqd2, -w7_y_dqd2_1);
+    let w6_y_dqd2_1 = w7_y * w7_y_dqd2;
+    let w6_y_dqd2_2 = c6 * w4_y_dqd2;
+    let w6_y_dqd2 = kernel::mul_add(s6, w5_x_dqd2, -w6_y_dqd2_2);
+    let u7_xx_dqd2_1 = w7_z * w6_y_dqd2;
+    let u7_xx_dqd2_2 = 2.0 * u7_xx_dqd2_1;
+    let u7_xx_dqd2 = kernel::mul_add(2.0, w6_y_dqd2_1, u7_xx_dqd2_2);
+    let fi7_x_dqd2 = MX7 * u7_xx_dqd2;
+    let wd3_x_dqd2 = c3 * qd3;
+    let wd3_y_dqd2_1 = s4 * wd3_x_dqd2;
+    let wd3_y_dqd2 = s3 * qd3;
+    let wd4_x_dqd2_1 = kernel::mul_add(c4, wd3_y_dqd2, wd3_y_dqd2_1);
+    let wd4_x_dqd2 = kernel::mul_add(qd4, w4_y_dqd2, wd4_x_dqd2_1);
+    let wd5_x_dqd2_1 = qd5 * w5_y_dqd2;
+    let wd5_x_dqd2 = kernel::mul_add(c5, wd4_x_dqd2, -wd5_x_dqd2_1);
+    let wd4_y_dqd2_1 = c4 * wd3_x_dqd2;
+    let wd4_y_dqd2_2 = kernel::mul_add(-s4, wd3_y_dqd2, wd4_y_dqd2_1);
+    let wd4_y_dqd2 = kernel::mul_add(qd4, w4_x_dqd2, -wd4_y_dqd2_2);
+    let wd6_y_dqd2_1 = c6 * wd4_y_dqd2;
+    let wd6_y_dqd2_2 = kernel::mul_add(qd6, w6_x_dqd2, wd6_y_dqd2_1);
+    let wd6_y_dqd2 = kernel::mul_add(s6, wd5_x_dqd2, wd6_y_dqd2_2);
+    let w7_x_dqd2_1 = kernel::mul_add(w7_x, w7_y_dqd2, wd6_y_dqd2);
+    let w7_x_dqd2_2 = c7 * w5_y_dqd2;
+    let w7_x_dqd2 = kernel::mul_add(s7, w6_x_dqd2, w7_x_dqd2_2);
+    let u7_yx_dqd2 = kernel::mul_add(w7_y, w7_x_dqd2, w7_x_dqd2_1);
+    let fi7_y_dqd2 = MX7 * u7_yx_dqd2;
+    let wd5_y_dqd2_1 = c7 * fi7_y_dqd2;
+    let wd5_y_dqd2_2 = kernel::mul_add(s7, fi7_x_dqd2, -wd5_y_dqd2_1);
+    let wd5_y_dqd2_3 = qd5 * w5_x_dqd2;
+    let wd5_y_dqd2 = kernel::mul_add(s5, wd4_x_dqd2, wd5_y_dqd2_3);
+    let u6_xy_dqd2_1 = kernel::mul_add(-w6_x, w6_y_dqd2, wd5_y_dqd2);
+    let u6_xy_dqd2 = kernel::mul_add(w6_y, w6_x_dqd2, -u6_xy_dqd2_1);
+    let f6_x_dqd2 = kernel::mul_add(MY6R, u6_xy_dqd2, wd5_y_dqd2_2);
+    let wd6_x_dqd2_1 = w7_z * w7_x_dqd2;
+    let wd6_x_dqd2_2 = kernel::mul_add(w7_x, w6_y_dqd2, wd6_x_dqd2_1);
+    let wd6_x_dqd2_3 = s6 * wd4_y_dqd2;
+    let wd6_x_dqd2_4 = kernel::mul_add(qd6, w6_y_dqd2, wd6_x_dqd2_3);
+    let wd6_x_dqd2 = kernel::mul_add(c6, wd5_x_dqd2, -wd6_x_dqd2_4);
+    let wd7_y_dqd2_1 = s7 * wd5_y_dqd2;
+    let wd7_y_dqd2_2 = kernel::mul_add(qd7, w7_x_dqd2, wd7_y_dqd2_1);
+    let wd7_y_dqd2 = kernel::mul_add(c7, wd6_x_dqd2, -wd7_y_dqd2_2);
+    let u7_zx_dqd2 = wd7_y_dqd2 - wd6_x_dqd2_2;
+    let u6_yy_dqd2_1 = w6_x * w6_x_dqd2;
+    let u6_yy_dqd2_2 = w6_z * w5_y_dqd2;
+    let u6_yy_dqd2_3 = 2.0 * u6_yy_dqd2_2;
+    let u6_yy_dqd2 = kernel::mul_add(2.0, u6_yy_dqd2_1, u6_yy_dqd2_3);
+    let fi6_y_dqd2 = MY6R * u6_yy_dqd2;
+    let f6_y_dqd2 = kernel::mul_add(-MX7, u7_zx_dqd2, fi6_y_dqd2);
+    let u5_xx_dqd2_1 = w5_y * w5_y_dqd2;
+    let u5_xx_dqd2_2 = w5_z * w4_y_dqd2;
+    let u5_xx_dqd2_3 = 2.0 * u5_xx_dqd2_2;
+    let u5_xx_dqd2 = kernel::mul_add(2.0, u5_xx_dqd2_1, u5_xx_dqd2_3);
+    let u5_xy_dqd2_1 = w5_x * w5_y_dqd2;
+    let u5_xy_dqd2_2 = kernel::mul_add(w5_y, w5_x_dqd2, u5_xy_dqd2_1);
+    let u5_xy_dqd2 = wd4_y_dqd2 + u5_xy_dqd2_2;
+    let f5_x_dqd2_1 = MY5R * u5_xy_dqd2;
+    let f5_x_dqd2_2 = kernel::mul_add(MX5, u5_xx_dqd2, f5_x_dqd2_1);
+    let f5_x_dqd2_3 = kernel::mul_add(s6, f6_y_dqd2, -f5_x_dqd2_2);
+    let f5_x_dqd2 = kernel::mul_add(c6, f6_x_dqd2, -f5_x_dqd2_3);
+    let u6_zy_dqd2_1 = s7 * fi7_y_dqd2;
+    let u6_zy_dqd2_2 = kernel::mul_add(c7, fi7_x_dqd2, u6_zy_dqd2_1);
+    let u6_zy_dqd2_3 = w6_z * w6_y_dqd2;
+    let u6_zy_dqd2_4 = kernel::mul_add(w6_y, w5_y_dqd2, u6_zy_dqd2_3);
+    let u6_zy_dqd2 = wd6_x_dqd2 + u6_zy_dqd2_4;
+    let u5_yy_dqd2_1 = w5_x * w5_x_dqd2;
+    let u5_yy_dqd2 = kernel::mul_add(2.0, u5_yy_dqd2_1, u5_xx_dqd2_3);
+    let u5_yx_dqd2 = wd4_y_dqd2 - u5_xy_dqd2_2;
+    let f5_y_dqd2_1 = MX5 * u5_yx_dqd2;
+    let f5_y_dqd2_2 = kernel::mul_add(-MY5R, u5_yy_dqd2, f5_y_dqd2_1);
+    let f5_y_dqd2_3 = kernel::mul_add(MY6R, u6_zy_dqd2, f5_y_dqd2_2);
+    let f5_y_dqd2 = u6_zy_dqd2_2 + f5_y_dqd2_3;
+    let wd7_x_dqd2_1 = c5 * f5_y_dqd2;
+    let wd7_x_dqd2_2 = kernel::mul_add(s5, f5_x_dqd2, -wd7_x_dqd2_1);
+    let wd7_x_dqd2_3 = c7 * wd5_y_dqd2;
+    let wd7_x_dqd2_4 = kernel::mul_add(qd7, w7_y_dqd2, wd7_x_dqd2_3);
+    let wd7_x_dqd2 = kernel::mul_add(s7, wd6_x_dqd2, wd7_x_dqd2_4);
+    let u3_xy_dqd2_1 = ZZ7 * w6_y_dqd2;
+    let u3_xy_dqd2_2 = kernel::mul_add(XZ7, w7_x_dqd2, -u3_xy_dqd2_1);
+    let u3_xy_dqd2_3 = w7_x * u3_xy_dqd2_2;
+    let u3_xy_dqd2_4 = kernel::mul_add(XY7, wd7_x_dqd2, u3_xy_dqd2_3);
+    let u3_xy_dqd2_5 = XZ7 * w6_y_dqd2;
+    let u3_xy_dqd2_6 = kernel::mul_add(-XX7R, w7_x_dqd2, u3_xy_dqd2_5);
+    let u3_xy_dqd2_7 = kernel::mul_add(XY7, w7_y_dqd2, -u3_xy_dqd2_6);
+    let u3_xy_dqd2_8 = kernel::mul_add(w7_z, u3_xy_dqd2_7, u3_xy_dqd2_4);
+    let u3_xy_dqd2_9 = kernel::mul_add(wd5_x_4, w7_x_dqd2, u3_xy_dqd2_8);
+    let u3_xy_dqd2_10 = kernel::mul_add(wd5_x_2, w6_y_dqd2, u3_xy_dqd2_9);
+    let u3_xy_dqd2_11 = c3 * w3_x;
+    let u3_xy_dqd2 = kernel::mul_add(s3, w3_y, u3_xy_dqd2_11);
+    let vd3_y_dqd2_1 = qd2 * K7;
+    let vd3_y_dqd2 = s3 * vd3_y_dqd2_1;
+    let vd3_x_dqd2_1 = kernel::mul_add(L2, u3_xy_dqd2, vd3_y_dqd2);
+    let vd3_x_dqd2_2 = c3 * w3_y;
+    let vd3_x_dqd2 = c3 * vd3_y_dqd2_1;
+    let vd4_x_dqd2_1 = kernel::mul_add(K6, vd3_x_dqd2_2, vd3_x_dqd2);
+    let vd4_x_dqd2_2 = s4 * vd4_x_dqd2_1;
+    let vd4_x_dqd2 = kernel::mul_add(c4, vd3_x_dqd2_1, vd4_x_dqd2_2);
+    let u4_xy_dqd2_1 = w4_x * w4_y_dqd2;
+    let u4_xy_dqd2 = kernel::mul_add(w4_y, w4_x_dqd2, u4_xy_dqd2_1);
+    let u4_zx_dqd2_1 = w4_y * w4_y_dqd2;
+    let u4_zx_dqd2_2 = K5 * u4_zx_dqd2_1;
+    let u4_zx_dqd2_3 = kernel::mul_add(-L34, u4_xy_dqd2, u4_zx_dqd2_2);
+    let u4_zx_dqd2_4 = vd4_x_dqd2 + u4_zx_dqd2_3;
+    let u4_zx_dqd2 = kernel::mul_add(w4_z, w4_x_dqd2, wd4_y_dqd2);
+    let vd4_z_dqd2 = K6 * wd3_y_dqd2;
+    let u4_zy_dqd2_1 = kernel::mul_add(D4, u4_zx_dqd2, vd4_z_dqd2);
+    let u4_zy_dqd2 = kernel::mul_add(w4_z, w4_y_dqd2, wd4_x_dqd2);
+    let vd5_x_dqd2_1 = kernel::mul_add(L34, u4_zy_dqd2, u4_zy_dqd2_1);
+    let vd5_x_dqd2_2 = s5 * vd5_x_dqd2_1;
+    let vd5_x_dqd2 = kernel::mul_add(c5, u4_zx_dqd2_4, -vd5_x_dqd2_2);
+    let vd4_y_dqd2_1 = c4 * vd4_x_dqd2_1;
+    let vd4_y_dqd2 = kernel::mul_add(-s4, vd3_x_dqd2_1, vd4_y_dqd2_1);
+    let vd5_z_dqd2_1 = w4_x * w4_x_dqd2;
+    let vd5_z_dqd2_2 = K3 * vd5_z_dqd2_1;
+    let vd5_z_dqd2_3 = kernel::mul_add(D4, u4_xy_dqd2, -vd5_z_dqd2_2);
+    let vd5_z_dqd2 = vd4_y_dqd2 - vd5_z_dqd2_3;
+    let vd7_z_dqd2_1 = c6 * vd5_z_dqd2;
+    let vd7_z_dqd2_2 = kernel::mul_add(s6, vd5_x_dqd2, -vd7_z_dqd2_1);
+    let vd7_z_dqd2 = kernel::mul_add(L5, u6_yy_dqd2, -vd7_z_dqd2_2);
+    let ni7_y_dqd2 = kernel::mul_add(MX7, vd7_z_dqd2, u3_xy_dqd2_10);
+    let ni7_x_dqd2_1 = XY7 * w7_x_dqd2;
+    let ni7_x_dqd2_2 = XZ7 * wd6_y_dqd2;
+    let ni7_x_dqd2_3 = kernel::mul_add(w7_z, ni7_x_dqd2_1, ni7_x_dqd2_2);
+    let ni7_x_dqd2_4 = kernel::mul_add(w7_y, u3_xy_dqd2_2, ni7_x_dqd2_3);
+    let ni7_x_dqd2_5 = kernel::mul_add(XX7R, wd7_x_dqd2, -ni7_x_dqd2_4);
+    let ni7_x_dqd2_6 = kernel::mul_add(XY7, wd7_y_dqd2, ni7_x_dqd2_5);
+    let ni7_x_dqd2_7 = kernel::mul_add(wd7_y_1, w6_y_dqd2, -ni7_x_dqd2_6);
+    let ni7_x_dqd2 = kernel::mul_add(wd5_x_4, w7_y_dqd2, ni7_x_dqd2_7);
+    let vd6_x_dqd2_1 = s6 * vd5_z_dqd2;
+    let vd6_x_dqd2 = kernel::mul_add(c6, vd5_x_dqd2, vd6_x_dqd2_1);
+    let dtau6_dqd2_1 = XY6 * w6_x_dqd2;
+    let dtau6_dqd2_2 = ZZ6R * wd5_y_dqd2;
+    let dtau6_dqd2_3 = kernel::mul_add(-w6_x, dtau6_dqd2_1, dtau6_dqd2_2);
+    let dtau6_dqd2_4 = XX6R * w6_x_dqd2;
+    let dtau6_dqd2_5 = kernel::mul_add(-XY6, w6_y_dqd2, dtau6_dqd2_4);
+    let dtau6_dqd2_6 = kernel::mul_add(w6_y, dtau6_dqd2_5, -dtau6_dqd2_3);
+    let dtau6_dqd2_7 = kernel::mul_add(n6_x_1, w6_x_dqd2, dtau6_dqd2_6);
+    let dtau6_dqd2_8 = kernel::mul_add(n6_y_2, w6_y_dqd2, dtau6_dqd2_7);
+    let dtau6_dqd2_9 = kernel::mul_add(MY6R, vd6_x_dqd2, -dtau6_dqd2_8);
+    let dtau6_dqd2_10 = kernel::mul_add(c7, ni7_x_dqd2, -dtau6_dqd2_9);
+    let dtau6_dqd2_11 = kernel::mul_add(s7, ni7_y_dqd2, dtau6_dqd2_10);
+    let dtau6_dqd2 = kernel::mul_add(L5, wd5_y_dqd2_2, -dtau6_dqd2_11);
+    let n5_y_dqd2_1 = YZ5 * wd4_y_dqd2;
+    let n5_y_dqd2_2 = kernel::mul_add(XY5, wd5_x_dqd2, -n5_y_dqd2_1);
+    let n5_y_dqd2_3 = XZ5 * w4_y_dqd2;
+    let n5_y_dqd2_4 = kernel::mul_add(XX5R, w5_x_dqd2, n5_y_dqd2_3);
+    let n5_y_dqd2_5 = kernel::mul_add(XY5, w5_y_dqd2, -n5_y_dqd2_4);
+    let n5_y_dqd2_6 = kernel::mul_add(w5_z, n5_y_dqd2_5, n5_y_dqd2_2);
+    let n5_y_dqd2_7 = ZZ5R * w4_y_dqd2;
+    let n5_y_dqd2_8 = kernel::mul_add(XZ5, w5_x_dqd2, n5_y_dqd2_7);
+    let n5_y_dqd2_9 = kernel::mul_add(YZ5, w5_y_dqd2, -n5_y_dqd2_8);
+    let n5_y_dqd2_10 = kernel::mul_add(w5_x, n5_y_dqd2_9, -n5_y_dqd2_6);
+    let n5_y_dqd2_11 = kernel::mul_add(MX5, vd5_z_dqd2, -n5_y_dqd2_10);
+    let n5_y_dqd2_12 = kernel::mul_add(n5_y_8, w4_y_dqd2, n5_y_dqd2_11);
+    let n5_y_dqd2_13 = kernel::mul_add(vd6_x_11, w5_x_dqd2, -n5_y_dqd2_12);
+    let n5_y_dqd2 = dtau6_dqd2 + n5_y_dqd2_13;
+    let vd5_y_dqd2_1 = XY4R * w4_x_dqd2;
+    let vd5_y_dqd2_2 = wd3_y_dqd2 * K9;
+    let vd5_y_dqd2_3 = kernel::mul_add(w4_z, vd5_y_dqd2_1, vd5_y_dqd2_2);
+    let vd5_y_dqd2_4 = kernel::mul_add(XX4R, wd4_x_dqd2, -vd5_y_dqd2_3);
+    let vd5_y_dqd2_5 = kernel::mul_add(XY4R, wd4_y_dqd2, -vd5_y_dqd2_4);
+    let vd5_y_dqd2_6 = kernel::mul_add(s5, n5_y_dqd2, -vd5_y_dqd2_5);
+    let vd5_y_dqd2_7 = kernel::mul_add(L34, wd7_x_dqd2_2, vd5_y_dqd2_6);
+    let vd5_y_dqd2_8 = kernel::mul_add(L5, u6_xy_dqd2, vd6_x_dqd2);
+    let vd5_y_dqd2_9 = c5 * vd5_x_dqd2_1;
+    let vd5_y_dqd2 = kernel::mul_add(s5, u4_zx_dqd2_4, vd5_y_dqd2_9);
+    let vd7_y_dqd2_1 = kernel::mul_add(L5, u6_zy_dqd2, vd5_y_dqd2);
+    let vd7_y_dqd2_2 = s7 * vd7_y_dqd2_1;
+    let vd7_y_dqd2 = kernel::mul_add(c7, vd5_y_dqd2_8, -vd7_y_dqd2_2);
+    let dtau7_dqd2_1 = ZZ7 * wd6_y_dqd2;
+    let dtau7_dqd2_2 = kernel::mul_add(w7_x, ni7_x_dqd2_1, dtau7_dqd2_1);
+    let dtau7_dqd2_3 = kernel::mul_add(XZ7, wd7_x_dqd2, -dtau7_dqd2_2);
+    let dtau7_dqd2_4 = kernel::mul_add(w7_y, u3_xy_dqd2_7, dtau7_dqd2_3);
+    let dtau7_dqd2_5 = kernel::mul_add(wd7_y_1, w7_x_dqd2, -dtau7_dqd2_4);
+    let dtau7_dqd2_6 = kernel::mul_add(wd5_x_2, w7_y_dqd2, -dtau7_dqd2_5);
+    let dtau7_dqd2 = kernel::mul_add(MX7, vd7_y_dqd2, -dtau7_dqd2_6);
+    let n6_y_dqd2_1 = w6_z * dtau6_dqd2_5;
+    let n6_y_dqd2_2 = ZZ6R * w5_y_dqd2;
+    let n6_y_dqd2_3 = kernel::mul_add(-w6_x, n6_y_dqd2_2, n6_y_dqd2_1);
+    let n6_y_dqd2_4 = kernel::mul_add(n6_x_2, w6_x_dqd2, -n6_y_dqd2_3);
+    let n6_y_dqd2_5 = kernel::mul_add(XY6, wd6_x_dqd2, n6_y_dqd2_4);
+    let n6_y_dqd2_6 = kernel::mul_add(n6_y_2, w5_y_dqd2, -n6_y_dqd2_5);
+    let n6_y_dqd2 = dtau7_dqd2 + n6_y_dqd2_6;
+    let n6_x_dqd2_1 = YZ5 * w4_y_dqd2;
+    let n6_x_dqd2_2 = kernel::mul_add(XY5, w5_x_dqd2, n6_x_dqd2_1);
+    let n6_x_dqd2_3 = XZ5 * wd4_y_dqd2;
+    let n6_x_dqd2_4 = kernel::mul_add(-w5_z, n6_x_dqd2_2, n6_x_dqd2_3);
+    let n6_x_dqd2_5 = kernel::mul_add(XX5R, wd5_x_dqd2, -n6_x_dqd2_4);
+    let n6_x_dqd2_6 = kernel::mul_add(XY5, wd5_y_dqd2, -n6_x_dqd2_5);
+    let n6_x_dqd2_7 = kernel::mul_add(w5_y, n5_y_dqd2_9, n6_x_dqd2_6);
+    let n6_x_dqd2_8 = kernel::mul_add(vd6_x_3, w4_y_dqd2, -n6_x_dqd2_7);
+    let n6_x_dqd2_9 = kernel::mul_add(MY5R, vd5_z_dqd2, -n6_x_dqd2_8);
+    let n6_x_dqd2_10 = kernel::mul_add(vd6_x_11, w5_y_dqd2, n6_x_dqd2_9);
+    let n6_x_dqd2_11 = kernel::mul_add(s6, n6_y_dqd2, -n6_x_dqd2_10);
+    let n6_x_dqd2_12 = w6_z * dtau6_dqd2_1;
+    let n6_x_dqd2_13 = kernel::mul_add(w6_y, n6_y_dqd2_2, n6_x_dqd2_12);
+    let n6_x_dqd2_14 = kernel::mul_add(n6_x_2, w6_y_dqd2, n6_x_dqd2_13);
+    let n6_x_dqd2_15 = kernel::mul_add(XX6R, wd6_x_dqd2, n6_x_dqd2_14);
+    let n6_x_dqd2_16 = kernel::mul_add(XY6, wd6_y_dqd2, -n6_x_dqd2_15);
+    let n6_x_dqd2_17 = kernel::mul_add(n6_x_1, w5_y_dqd2, -n6_x_dqd2_16);
+    let n6_x_dqd2_18 = kernel::mul_add(MY6R, vd5_y_dqd2, -n6_x_dqd2_17);
+    let n6_x_dqd2_19 = kernel::mul_add(s7, ni7_x_dqd2, n6_x_dqd2_18);
+    let n6_x_dqd2_20 = kernel::mul_add(c7, ni7_y_dqd2, -n6_x_dqd2_19);
+    let n6_x_dqd2 = kernel::mul_add(L5, u6_zy_dqd2_2, -n6_x_dqd2_20);
+    let n5_x_dqd2 = kernel::mul_add(c6, n6_x_dqd2, -n6_x_dqd2_11);
+    let n4_x_dqd2 = kernel::mul_add(c5, n5_x_dqd2, -vd5_y_dqd2_7);
+    let dtau5_dqd2_1 = XX3R * wd3_x_dqd2;
+    let dtau5_dqd2_2 = kernel::mul_add(-XY3, wd3_y_dqd2, dtau5_dqd2_1);
+    let dtau5_dqd2_3 = s3 * XY3;
+    let dtau5_dqd2_4 = kernel::mul_add(qd3, dtau5_dqd2_3, -dtau5_dqd2_2);
+    let dtau5_dqd2_5 = kernel::mul_add(s4, n4_x_dqd2, dtau5_dqd2_4);
+    let dtau5_dqd2_6 = wd3_y_dqd2 * K8;
+    let dtau5_dqd2_7 = kernel::mul_add(XY4R, wd4_x_dqd2, dtau5_dqd2_6);
+    let dtau5_dqd2_8 = XX4R * w4_x_dqd2;
+    let dtau5_dqd2_9 = kernel::mul_add(XY4R, w4_y_dqd2, dtau5_dqd2_8);
+    let dtau5_dqd2_10 = kernel::mul_add(w4_z, dtau5_dqd2_9, dtau5_dqd2_7);
+    let dtau5_dqd2_11 = kernel::mul_add(D4, wd7_x_dqd2_2, -dtau5_dqd2_10);
+    let dtau5_dqd2_12 = ZZ5R * wd4_y_dqd2;
+    let dtau5_dqd2_13 = kernel::mul_add(w5_x, n6_x_dqd2_2, dtau5_dqd2_12);
+    let dtau5_dqd2_14 = kernel::mul_add(XZ5, wd5_x_dqd2, -dtau5_dqd2_13);
+    let dtau5_dqd2_15 = kernel::mul_add(YZ5, wd5_y_dqd2, -dtau5_dqd2_14);
+    let dtau5_dqd2_16 = kernel::mul_add(w5_y, n5_y_dqd2_5, -dtau5_dqd2_15);
+    let dtau5_dqd2_17 = kernel::mul_add(vd6_x_3, w5_x_dqd2, -dtau5_dqd2_16);
+    let dtau5_dqd2_18 = kernel::mul_add(n5_y_8, w5_y_dqd2, -dtau5_dqd2_17);
+    let dtau5_dqd2_19 = kernel::mul_add(MX5, vd5_y_dqd2, dtau5_dqd2_18);
+    let dtau5_dqd2_20 = kernel::mul_add(MY5R, vd5_x_dqd2, dtau5_dqd2_19);
+    let dtau5_dqd2_21 = kernel::mul_add(c6, n6_y_dqd2, -dtau5_dqd2_20);
+    let dtau5_dqd2 = kernel::mul_add(s6, n6_x_dqd2, dtau5_dqd2_21);
+    let n4_y_dqd2 = dtau5_dqd2 + dtau5_dqd2_11;
+    let n3_x_dqd2 = kernel::mul_add(c4, n4_y_dqd2, dtau5_dqd2_5);
+    let f4_z_dqd2_1 = MX4R * u4_zx_dqd2;
+    let f4_z_dqd2_2 = kernel::mul_add(MY4R, u4_zy_dqd2, f4_z_dqd2_1);
+    let f4_z_dqd2 = wd7_x_dqd2_2 - f4_z_dqd2_2;
+    let f3_z_dqd2_1 = K10 * wd3_y_dqd2;
+    let f3_z_dqd2_2 = kernel::mul_add(K11, wd3_x_dqd2, f3_z_dqd2_1);
+    let f3_z_dqd2 = f4_z_dqd2 + f3_z_dqd2_2;
+    let n3_y_dqd2_1 = L1X * f3_z_dqd2;
+    let n3_y_dqd2_2 = kernel::mul_add(s3, n3_x_dqd2, n3_y_dqd2_1);
+    let n3_y_dqd2_3 = s3 * XX3R;
+    let n3_y_dqd2_4 = kernel::mul_add(c3, XY3, n3_y_dqd2_3);
+    let n3_y_dqd2_5 = XY3 * wd3_x_dqd2;
+    let n3_y_dqd2_6 = kernel::mul_add(qd3, n3_y_dqd2_4, n3_y_dqd2_5);
+    let n3_y_dqd2_7 = kernel::mul_add(L2, f4_z_dqd2, -n3_y_dqd2_6);
+    let n3_y_dqd2_8 = kernel::mul_add(c4, n4_x_dqd2, -n3_y_dqd2_7);
+    let n3_y_dqd2 = kernel::mul_add(s4, n4_y_dqd2, -n3_y_dqd2_8);
+    let dtau2_dqd2 = kernel::mul_add(c3, n3_y_dqd2, n3_y_dqd2_2);
+    let w6_y_dqd3 = s5 * s6;
+    let w6_x_dqd3 = s5 * c6;
+    let w7_x_dqd3_1 = c5 * c7;
+    let w7_x_dqd3 = kernel::mul_add(s7, w6_x_dqd3, -w7_x_dqd3_1);
+    let wd5_x_dqd3 = kernel::mul_add(c5, qd5, w5_x_dq3);
+    let wd6_x_dqd3_1 = qd6 * w6_y_dqd3;
+    let wd6_x_dqd3_2 = kernel::mul_add(w4_x, s6, wd6_x_dqd3_1);
+    let wd6_x_dqd3 = kernel::mul_add(c6, wd5_x_dqd3, -wd6_x_dqd3_2);
+    let wd5_y_dqd3 = kernel::mul_add(s5, qd5, w5_y_dq3);
+    let w7_y_dqd3_1 = c5 * s7;
+    let w7_y_dqd3 = kernel::mul_add(c7, w6_x_dqd3, w7_y_dqd3_1);
+    let wd7_x_dqd3_1 = qd7 * w7_y_dqd3;
+    let wd7_x_dqd3_2 = kernel::mul_add(c7, wd5_y_dqd3, wd7_x_dqd3_1);
+    let wd7_x_dqd3 = kernel::mul_add(s7, wd6_x_dqd3, wd7_x_dqd3_2);
+    let u6_yy_dqd3_1 = XZ7 * w6_y_dqd3;
+    let u6_yy_dqd3_2 = kernel::mul_add(-XX7R, w7_x_dqd3, u6_yy_dqd3_1);
+    let u6_yy_dqd3_3 = kernel::mul_add(XY7, w7_y_dqd3, -u6_yy_dqd3_2);
+    let u6_yy_dqd3_4 = w7_z * u6_yy_dqd3_3;
+    let u6_yy_dqd3_5 = kernel::mul_add(XY7, wd7_x_dqd3, u6_yy_dqd3_4);
+    let u6_yy_dqd3_6 = ZZ7 * w6_y_dqd3;
+    let u6_yy_dqd3_7 = kernel::mul_add(XZ7, w7_x_dqd3, -u6_yy_dqd3_6);
+    let u6_yy_dqd3_8 = kernel::mul_add(w7_x, u6_yy_dqd3_7, u6_yy_dqd3_5);
+    let u6_yy_dqd3_9 = kernel::mul_add(wd5_x_4, w7_x_dqd3, u6_yy_dqd3_8);
+    let u6_yy_dqd3_10 = kernel::mul_add(wd5_x_2, w6_y_dqd3, u6_yy_dqd3_9);
+    let u6_yy_dqd3_11 = w6_x * w6_x_dqd3;
+    let u6_yy_dqd3_12 = c5 * w6_z;
+    let u6_yy_dqd3_13 = 2.0 * u6_yy_dqd3_12;
+    let u6_yy_dqd3 = kernel::mul_add(-2.0, u6_yy_dqd3_11, u6_yy_dqd3_13);
+    let u4_zx_dqd3 = w4_x + w4_x;
+    let u4_zy_dqd3_1 = D4 * u4_zx_dqd3;
+    let u4_zy_dqd3 = w4_y + w4_y;
+    let vd4_x_dqd3_1 = kernel::mul_add(L34, u4_zy_dqd3, u4_zy_dqd3_1);
+    let vd4_x_dqd3_2 = kernel::mul_add(w3_x, K6, vd4_x_dqd3_1);
+    let vd4_x_dqd3_3 = qd3 * K6;
+    let vd4_x_dqd3 = s4 * vd4_x_dqd3_3;
+    let u4_xx_dqd3 = w4_z + w4_z;
+    let vd5_x_dqd3_1 = D4 * u4_xx_dqd3;
+    let vd5_x_dqd3_2 = vd4_x_dqd3 + vd5_x_dqd3_1;
+    let vd5_x_dqd3_3 = c5 * vd5_x_dqd3_2;
+    let vd5_x_dqd3 = kernel::mul_add(-s5, vd4_x_dqd3_2, vd5_x_dqd3_3);
+    let vd4_y_dqd3 = c4 * vd4_x_dqd3_3;
+    let vd5_z_dqd3_1 = L34 * u4_xx_dqd3;
+    let vd5_z_dqd3 = vd4_y_dqd3 + vd5_z_dqd3_1;
+    let vd7_z_dqd3_1 = c6 * vd5_z_dqd3;
+    let vd7_z_dqd3_2 = kernel::mul_add(s6, vd5_x_dqd3, -vd7_z_dqd3_1);
+    let vd7_z_dqd3 = kernel::mul_add(L5, u6_yy_dqd3, vd7_z_dqd3_2);
+    let ni7_y_dqd3 = kernel::mul_add(MX7, vd7_z_dqd3, -u6_yy_dqd3_10);
+    let wd6_y_dqd3_1 = XY6 * w6_x_dqd3;
+    let wd6_y_dqd3_2 = w6_z * wd6_y_dqd3_1;
+    let wd6_y_dqd3_3 = kernel::mul_add(XX6R, wd6_x_dqd3, wd6_y_dqd3_2);
+    let wd6_y_dqd3_4 = qd6 * w6_x_dqd3;
+    let wd6_y_dqd3_5 = kernel::mul_add(w4_x, c6, wd6_y_dqd3_4);
+    let wd6_y_dqd3 = kernel::mul_add(s6, wd5_x_dqd3, wd6_y_dqd3_5);
+    let vd5_y_dqd3_1 = kernel::mul_add(XY6, wd6_y_dqd3, -wd6_y_dqd3_3);
+    let vd5_y_dqd3_2 = c5 * ZZ6R;
+    let vd5_y_dqd3_3 = kernel::mul_add(w6_y, vd5_y_dqd3_2, vd5_y_dqd3_1);
+    let vd5_y_dqd3_4 = kernel::mul_add(n6_x_2, w6_y_dqd3, -vd5_y_dqd3_3);
+    let vd5_y_dqd3_5 = kernel::mul_add(c5, n6_x_1, -vd5_y_dqd3_4);
+    let vd5_y_dqd3_6 = s5 * vd5_x_dqd3_2;
+    let vd5_y_dqd3 = kernel::mul_add(c5, vd4_x_dqd3_2, vd5_y_dqd3_6);
+    let wd7_y_dqd3_1 = kernel::mul_add(MY6R, vd5_y_dqd3, vd5_y_dqd3_5);
+    let wd7_y_dqd3_2 = kernel::mul_add(c7, ni7_y_dqd3, wd7_y_dqd3_1);
+    let wd7_y_dqd3_3 = XY7 * w7_x_dqd3;
+    let wd7_y_dqd3_4 = XZ7 * wd6_y_dqd3;
+    let wd7_y_dqd3_5 = kernel::mul_add(w7_z, wd7_y_dqd3_3, wd7_y_dqd3_4);
+    let wd7_y_dqd3_6 = kernel::mul_add(XX7R, wd7_x_dqd3, -wd7_y_dqd3_5);
+    let wd7_y_dqd3_7 = qd7 * w7_x_dqd3;
+    let wd7_y_dqd3_8 = kernel::mul_add(s7, wd5_y_dqd3, wd7_y_dqd3_7);
+    let wd7_y_dqd3 = kernel::mul_add(c7, wd6_x_dqd3, -wd7_y_dqd3_8);
+    let ni7_x_dqd3_1 = kernel::mul_add(XY7, wd7_y_dqd3, wd7_y_dqd3_6);
+    let ni7_x_dqd3_2 = kernel::mul_add(w7_y, u6_yy_dqd3_7, -ni7_x_dqd3_1);
+    let ni7_x_dqd3_3 = kernel::mul_add(wd7_y_1, w6_y_dqd3, ni7_x_dqd3_2);
+    let ni7_x_dqd3 = kernel::mul_add(wd5_x_4, w7_y_dqd3, ni7_x_dqd3_3);
+    let u7_xx_dqd3_1 = kernel::mul_add(s7, ni7_x_dqd3, wd7_y_dqd3_2);
+    let u7_xx_dqd3_2 = w7_y * w7_y_dqd3;
+    let u7_xx_dqd3_3 = w7_z * w6_y_dqd3;
+    let u7_xx_dqd3_4 = 2.0 * u7_xx_dqd3_3;
+    let u7_xx_dqd3 = kernel::mul_add(2.0, u7_xx_dqd3_2, u7_xx_dqd3_4);
+    let fi7_x_dqd3 = MX7 * u7_xx_dqd3;
+    let u7_yx_dqd3_1 = kernel::mul_add(w7_x, w7_y_dqd3, wd6_y_dqd3);
+    let u7_yx_dqd3 = kernel::mul_add(w7_y, w7_x_dqd3, u7_yx_dqd3_1);
+    let fi7_y_dqd3 = MX7 * u7_yx_dqd3;
+    let n6_x_dqd3_1 = s7 * fi7_y_dqd3;
+    let n6_x_dqd3_2 = kernel::mul_add(c7, fi7_x_dqd3, n6_x_dqd3_1);
+    let n6_x_dqd3 = kernel::mul_add(L5, n6_x_dqd3_2, u7_xx_dqd3_1);
+    let u6_xy_dqd3_1 = kernel::mul_add(-w6_x, w6_y_dqd3, wd5_y_dqd3);
+    let u6_xy_dqd3 = kernel::mul_add(w6_y, w6_x_dqd3, -u6_xy_dqd3_1);
+    let vd6_x_dqd3_1 = s6 * vd5_z_dqd3;
+    let vd6_x_dqd3 = kernel::mul_add(c6, vd5_x_dqd3, vd6_x_dqd3_1);
+    let u6_zy_dqd3_1 = kernel::mul_add(L5, u6_xy_dqd3, vd6_x_dqd3);
+    let u6_zy_dqd3_2 = kernel::mul_add(w6_z, w6_y_dqd3, wd6_x_dqd3);
+    let u6_zy_dqd3 = kernel::mul_add(c5, w6_y, -u6_zy_dqd3_2);
+    let vd7_y_dqd3_1 = kernel::mul_add(-L5, u6_zy_dqd3, vd5_y_dqd3);
+    let vd7_y_dqd3_2 = s7 * vd7_y_dqd3_1;
+    let vd7_y_dqd3 = kernel::mul_add(c7, u6_zy_dqd3_1, -vd7_y_dqd3_2);
+    let dtau7_dqd3_1 = ZZ7 * wd6_y_dqd3;
+    let dtau7_dqd3_2 = kernel::mul_add(XZ7, wd7_x_dqd3, -dtau7_dqd3_1);
+    let dtau7_dqd3_3 = kernel::mul_add(w7_x, wd7_y_dqd3_3, -dtau7_dqd3_2);
+    let dtau7_dqd3_4 = kernel::mul_add(w7_y, u6_yy_dqd3_3, -dtau7_dqd3_3);
+    let dtau7_dqd3_5 = kernel::mul_add(wd7_y_1, w7_x_dqd3, -dtau7_dqd3_4);
+    let dtau7_dqd3_6 = kernel::mul_add(wd5_x_2, w7_y_dqd3, -dtau7_dqd3_5);
+    let dtau7_dqd3 = kernel::mul_add(MX7, vd7_y_dqd3, -dtau7_dqd3_6);
+    let ni6_y_dqd3_1 = XX6R * w6_x_dqd3;
+    let ni6_y_dqd3_2 = kernel::mul_add(-XY6, w6_y_dqd3, ni6_y_dqd3_1);
+    let ni6_y_dqd3_3 = w6_z * ni6_y_dqd3_2;
+    let ni6_y_dqd3_4 = kernel::mul_add(XY6, wd6_x_dqd3, -ni6_y_dqd3_3);
+    let ni6_y_dqd3_5 = kernel::mul_add(w6_x, vd5_y_dqd3_2, -ni6_y_dqd3_4);
+    let ni6_y_dqd3_6 = kernel::mul_add(n6_x_2, w6_x_dqd3, -ni6_y_dqd3_5);
+    let ni6_y_dqd3 = kernel::mul_add(c5, n6_y_2, ni6_y_dqd3_6);
+    let n6_y_dqd3 = ni6_y_dqd3 - dtau7_dqd3;
+    let n5_x_dqd3_1 = s5 * XY5;
+    let n5_x_dqd3_2 = kernel::mul_add(-w5_z, n5_x_dqd3_1, n5_y_dq3_1);
+    let n5_x_dqd3_3 = kernel::mul_add(XX5R, wd5_x_dqd3, -n5_x_dqd3_2);
+    let n5_x_dqd3_4 = kernel::mul_add(XY5, wd5_y_dqd3, -n5_x_dqd3_3);
+    let n5_x_dqd3_5 = s5 * XZ5;
+    let n5_x_dqd3_6 = kernel::mul_add(c5, YZ5, n5_x_dqd3_5);
+    let n5_x_dqd3_7 = kernel::mul_add(w5_y, n5_x_dqd3_6, -n5_x_dqd3_4);
+    let n5_x_dqd3_8 = kernel::mul_add(c5, vd6_x_11, n5_x_dqd3_7);
+    let n5_x_dqd3_9 = kernel::mul_add(MY5R, vd5_z_dqd3, -n5_x_dqd3_8);
+    let n5_x_dqd3_10 = kernel::mul_add(s6, n6_y_dqd3, n5_x_dqd3_9);
+    let n5_x_dqd3 = kernel::mul_add(c6, n6_x_dqd3, n5_x_dqd3_10);
+    let dtau6_dqd3_1 = ZZ6R * wd5_y_dqd3;
+    let dtau6_dqd3_2 = kernel::mul_add(-w6_x, wd6_y_dqd3_1, dtau6_dqd3_1);
+    let dtau6_dqd3_3 = kernel::mul_add(w6_y, ni6_y_dqd3_2, -dtau6_dqd3_2);
+    let dtau6_dqd3_4 = kernel::mul_add(n6_x_1, w6_x_dqd3, dtau6_dqd3_3);
+    let dtau6_dqd3_5 = kernel::mul_add(n6_y_2, w6_y_dqd3, dtau6_dqd3_4);
+    let dtau6_dqd3_6 = kernel::mul_add(MY6R, vd6_x_dqd3, -dtau6_dqd3_5);
+    let dtau6_dqd3_7 = kernel::mul_add(s7, ni7_y_dqd3, dtau6_dqd3_6);
+    let dtau6_dqd3_8 = kernel::mul_add(c7, ni7_x_dqd3, -dtau6_dqd3_7);
+    let dtau6_dqd3_9 = c7 * fi7_y_dqd3;
+    let dtau6_dqd3_10 = kernel::mul_add(s7, fi7_x_dqd3, -dtau6_dqd3_9);
+    let dtau6_dqd3 = kernel::mul_add(L5, dtau6_dqd3_10, -dtau6_dqd3_8);
+    let n5_y_dqd3_1 = s5 * XX5R;
+    let n5_y_dqd3_2 = kernel::mul_add(c5, XY5, n5_y_dqd3_1);
+    let n5_y_dqd3_3 = kernel::mul_add(w5_z, n5_y_dqd3_2, n5_x_dq3_1);
+    let n5_y_dqd3_4 = kernel::mul_add(XY5, wd5_x_dqd3, -n5_y_dqd3_3);
+    let n5_y_dqd3_5 = kernel::mul_add(w5_x, n5_x_dqd3_6, n5_y_dqd3_4);
+    let n5_y_dqd3_6 = kernel::mul_add(s5, vd6_x_11, -n5_y_dqd3_5);
+    let n5_y_dqd3_7 = kernel::mul_add(MX5, vd5_z_dqd3, -n5_y_dqd3_6);
+    let n5_y_dqd3 = dtau6_dqd3 - n5_y_dqd3_7;
+    let f6_x_dqd3_1 = kernel::mul_add(w4_z, YZ4, -n4_y_dq3_1);
+    let f6_x_dqd3_2 = n4_x_3 - f6_x_dqd3_1;
+    let f6_x_dqd3_3 = kernel::mul_add(w3_x, K9, f6_x_dqd3_2);
+    let f6_x_dqd3_4 = kernel::mul_add(s5, n5_y_dqd3, -f6_x_dqd3_3);
+    let f6_x_dqd3_5 = kernel::mul_add(c5, n5_x_dqd3, -f6_x_dqd3_4);
+    let f6_x_dqd3 = kernel::mul_add(MY6R, u6_xy_dqd3, dtau6_dqd3_10);
+    let u7_zx_dqd3_1 = kernel::mul_add(-w7_z, w7_x_dqd3, wd7_y_dqd3);
+    let u7_zx_dqd3 = kernel::mul_add(w7_x, w6_y_dqd3, -u7_zx_dqd3_1);
+    let fi6_y_dqd3 = MY6R * u6_yy_dqd3;
+    let f6_y_dqd3 = kernel::mul_add(-MX7, u7_zx_dqd3, fi6_y_dqd3);
+    let u5_xy_dqd3_1 = c5 * w5_x;
+    let u5_xy_dqd3_2 = kernel::mul_add(-s5, w5_y, u5_xy_dqd3_1);
+    let u5_xy_dqd3 = w4_x - u5_xy_dqd3_2;
+    let f5_x_dqd3_1 = c5 * w5_y;
+    let f5_x_dqd3_2 = K18 * f5_x_dqd3_1;
+    let f5_x_dqd3_3 = kernel::mul_add(-MY5R, u5_xy_dqd3, f5_x_dqd3_2);
+    let f5_x_dqd3_4 = kernel::mul_add(s6, f6_y_dqd3, -f5_x_dqd3_3);
+    let f5_x_dqd3 = kernel::mul_add(c6, f6_x_dqd3, f5_x_dqd3_4);
+    let u5_yx_dqd3 = w4_x + u5_xy_dqd3_2;
+    let f5_y_dqd3_1 = s5 * w5_x;
+    let f5_y_dqd3_2 = K19 * f5_y_dqd3_1;
+    let f5_y_dqd3_3 = kernel::mul_add(MX5, u5_yx_dqd3, -f5_y_dqd3_2);
+    let f5_y_dqd3_4 = kernel::mul_add(MY6R, u6_zy_dqd3, -f5_y_dqd3_3);
+    let f5_y_dqd3 = n6_x_dqd3_2 - f5_y_dqd3_4;
+    let n4_x_dqd3_1 = c5 * f5_y_dqd3;
+    let n4_x_dqd3_2 = kernel::mul_add(s5, f5_x_dqd3, -n4_x_dqd3_1);
+    let n4_x_dqd3 = kernel::mul_add(L34, n4_x_dqd3_2, -f6_x_dqd3_5);
+    let dtau5_dqd3_1 = kernel::mul_add(-XZ5, wd5_x_dqd3, n5_y_dq3_6);
+    let dtau5_dqd3_2 = kernel::mul_add(YZ5, wd5_y_dqd3, dtau5_dqd3_1);
+    let dtau5_dqd3_3 = kernel::mul_add(w5_x, n5_x_dqd3_1, dtau5_dqd3_2);
+    let dtau5_dqd3_4 = kernel::mul_add(w5_y, n5_y_dqd3_2, dtau5_dqd3_3);
+    let dtau5_dqd3_5 = kernel::mul_add(s5, vd6_x_3, dtau5_dqd3_4);
+    let dtau5_dqd3_6 = kernel::mul_add(c5, n5_y_8, dtau5_dqd3_5);
+    let dtau5_dqd3_7 = MX5 * vd5_y_dqd3;
+    let dtau5_dqd3_8 = kernel::mul_add(MY5R, vd5_x_dqd3, dtau5_dqd3_7);
+    let dtau5_dqd3_9 = dtau5_dqd3_6 - dtau5_dqd3_8;
+    let dtau5_dqd3_10 = kernel::mul_add(c6, n6_y_dqd3, -dtau5_dqd3_9);
+    let dtau5_dqd3 = kernel::mul_add(s6, n6_x_dqd3, -dtau5_dqd3_10);
+    let n4_y_dqd3_1 = kernel::mul_add(w4_z, XZ4, -n4_y_5);
+    let n4_y_dqd3_2 = n4_y_6 - n4_y_dqd3_1;
+    let n4_y_dqd3_3 = kernel::mul_add(w3_x, K8, n4_y_dqd3_2);
+    let n4_y_dqd3_4 = dtau5_dqd3 - n4_y_dqd3_3;
+    let n4_y_dqd3 = kernel::mul_add(D4, n4_x_dqd3_2, n4_y_dqd3_4);
+    let n3_x_dqd3_1 = kernel::mul_add(qd3, YZ3, n3_y_dq3_3);
+    let n3_x_dqd3_2 = n3_x_6 + n3_x_dqd3_1;
+    let n3_x_dqd3_3 = kernel::mul_add(c4, n4_y_dqd3, n3_x_dqd3_2);
+    let n3_x_dqd3 = kernel::mul_add(s4, n4_x_dqd3, -n3_x_dqd3_3);
+    let f4_z_dqd3_1 = MX4R * u4_zx_dqd3;
+    let f4_z_dqd3_2 = kernel::mul_add(MY4R, u4_zy_dqd3, f4_z_dqd3_1);
+    let f4_z_dqd3 = n4_x_dqd3_2 - f4_z_dqd3_2;
+    let f3_z_dqd3_1 = w3_x * K10;
+    let f3_z_dqd3_2 = kernel::mul_add(w3_y, K11, f3_z_dqd3_1);
+    let f3_z_dqd3 = f4_z_dqd3 + f3_z_dqd3_2;
+    let n3_y_dqd3_1 = L1X * f3_z_dqd3;
+    let n3_y_dqd3_2 = kernel::mul_add(s3, n3_x_dqd3, -n3_y_dqd3_1);
+    let n3_y_dqd3_3 = kernel::mul_add(qd3, XZ3R, n3_y_3);
+    let n3_y_dqd3_4 = n3_y_4 + n3_y_dqd3_3;
+    let n3_y_dqd3_5 = kernel::mul_add(s4, n4_y_dqd3, -n3_y_dqd3_4);
+    let n3_y_dqd3_6 = L2 * f4_z_dqd3;
+    let n3_y_dqd3_7 = kernel::mul_add(L2, f4_z_dqd3, n3_y_dqd3_5);
+    let n3_y_dqd3 = kernel::mul_add(c4, n4_x_dqd3, n3_y_dqd3_7);
+    let dtau2_dqd3 = kernel::mul_add(c3, n3_y_dqd3, -n3_y_dqd3_2);
+    let vd5_x_dqd4_1 = c5 * vd5_x_dqd3_1;
+    let vd5_x_dqd4 = kernel::mul_add(-s5, vd4_x_dqd3_1, vd5_x_dqd4_1);
+    let vd7_z_dqd4_1 = c6 * vd5_z_dqd3_1;
+    let vd7_z_dqd4_2 = kernel::mul_add(s6, vd5_x_dqd4, -vd7_z_dqd4_1);
+    let vd7_z_dqd4 = kernel::mul_add(L5, u6_yy_dqd3, vd7_z_dqd4_2);
+    let ni7_y_dqd4 = kernel::mul_add(-MX7, vd7_z_dqd4, u6_yy_dqd3_10);
+    let vd5_y_dqd4_1 = s5 * vd5_x_dqd3_1;
+    let vd5_y_dqd4 = kernel::mul_add(c5, vd4_x_dqd3_1, vd5_y_dqd4_1);
+    let n6_x_dqd4_1 = kernel::mul_add(MY6R, vd5_y_dqd4, vd5_y_dqd3_5);
+    let n6_x_dqd4_2 = kernel::mul_add(c7, ni7_y_dqd4, -n6_x_dqd4_1);
+    let n6_x_dqd4_3 = kernel::mul_add(s7, ni7_x_dqd3, -n6_x_dqd4_2);
+    let n6_x_dqd4 = kernel::mul_add(L5, n6_x_dqd3_2, n6_x_dqd4_3);
+    let vd6_x_dqd4_1 = s6 * vd5_z_dqd3_1;
+    let vd6_x_dqd4 = kernel::mul_add(c6, vd5_x_dqd4, vd6_x_dqd4_1);
+    let vd7_y_dqd4_1 = kernel::mul_add(L5, u6_xy_dqd3, vd6_x_dqd4);
+    let vd7_y_dqd4_2 = kernel::mul_add(L5, u6_zy_dqd3, -vd5_y_dqd4);
+    let vd7_y_dqd4_3 = s7 * vd7_y_dqd4_2;
+    let vd7_y_dqd4 = kernel::mul_add(c7, vd7_y_dqd4_1, vd7_y_dqd4_3);
+    let dtau7_dqd4 = kernel::mul_add(-MX7, vd7_y_dqd4, dtau7_dqd3_6);
+    let n6_y_dqd4 = ni6_y_dqd3 + dtau7_dqd4;
+    let n5_x_dqd4_1 = kernel::mul_add(-u4_xx_dqd3, K21, n5_x_dqd3_8);
+    let n5_x_dqd4_2 = kernel::mul_add(s6, n6_y_dqd4, -n5_x_dqd4_1);
+    let n5_x_dqd4 = kernel::mul_add(c6, n6_x_dqd4, n5_x_dqd4_2);
+    let dtau6_dqd4_1 = kernel::mul_add(-MY6R, vd6_x_dqd4, dtau6_dqd3_5);
+    let dtau6_dqd4_2 = kernel::mul_add(s7, ni7_y_dqd4, dtau6_dqd4_1);
+    let dtau6_dqd4_3 = kernel::mul_add(c7, ni7_x_dqd3, dtau6_dqd4_2);
+    let dtau6_dqd4 = kernel::mul_add(L5, dtau6_dqd3_10, -dtau6_dqd4_3);
+    let n5_y_dqd4_1 = kernel::mul_add(-u4_xx_dqd3, K22, n5_y_dqd3_6);
+    let n5_y_dqd4 = dtau6_dqd4 + n5_y_dqd4_1;
+    let n4_x_dqd4_1 = kernel::mul_add(-s5, n5_y_dqd4, f6_x_dqd3_2);
+    let n4_x_dqd4_2 = kernel::mul_add(c5, n5_x_dqd4, n4_x_dqd4_1);
+    let n4_x_dqd4 = kernel::mul_add(L34, n4_x_dqd3_2, -n4_x_dqd4_2);
+    let dtau5_dqd4_1 = MX5 * vd5_y_dqd4;
+    let dtau5_dqd4_2 = kernel::mul_add(MY5R, vd5_x_dqd4, dtau5_dqd4_1);
+    let dtau5_dqd4_3 = dtau5_dqd3_6 - dtau5_dqd4_2;
+    let dtau5_dqd4_4 = kernel::mul_add(c6, n6_y_dqd4, -dtau5_dqd4_3);
+    let dtau5_dqd4 = kernel::mul_add(s6, n6_x_dqd4, -dtau5_dqd4_4);
+    let n4_y_dqd4_1 = n4_y_dqd3_2 - dtau5_dqd4;
+    let n4_y_dqd4 = kernel::mul_add(D4, n4_x_dqd3_2, -n4_y_dqd4_1);
+    let n3_x_dqd4_1 = c4 * n4_y_dqd4;
+    let n3_x_dqd4 = kernel::mul_add(s4, n4_x_dqd4, -n3_x_dqd4_1);
+    let n3_y_dqd4_1 = L1X * f4_z_dqd3;
+    let n3_y_dqd4_2 = kernel::mul_add(s3, n3_x_dqd4, -n3_y_dqd4_1);
+    let n3_y_dqd4_3 = kernel::mul_add(s4, n4_y_dqd4, n3_y_dqd3_6);
+    let n3_y_dqd4 = kernel::mul_add(c4, n4_x_dqd4, n3_y_dqd4_3);
+    let dtau2_dqd4 = kernel::mul_add(c3, n3_y_dqd4, -n3_y_dqd4_2);
+    let f4_x_dq3_1 = s5 * f5_y_dq3;
+    let f4_x_dq3_2 = kernel::mul_add(c5, f5_x_dq3, f4_x_dq3_1);
+    let f4_x_dq3_3 = wd4_z_2 * K23;
+    let f4_x_dq3_4 = kernel::mul_add(MY4R, u4_xy_dq3, f4_x_dq3_3);
+    let f4_x_dq3 = f4_x_dq3_2 - f4_x_dq3_4;
+    let u5_zx_dq3_1 = w5_z * w5_x_dq3;
+    let u5_zx_dq3_2 = kernel::mul_add(w4_x, w5_x, -u5_zx_dq3_1);
+    let u5_zx_dq3 = wd5_y_dq3 - u5_zx_dq3_2;
+    let u5_zy_dq3_1 = MX5 * u5_zx_dq3;
+    let u5_zy_dq3_2 = w5_z * w5_y_dq3;
+    let u5_zy_dq3_3 = kernel::mul_add(w4_x, w5_y, -u5_zy_dq3_2);
+    let u5_zy_dq3 = wd5_x_dq3 + u5_zy_dq3_3;
+    let f5_z_dq3_1 = kernel::mul_add(MY5R, u5_zy_dq3, u5_zy_dq3_1);
+    let f5_z_dq3_2 = kernel::mul_add(c6, f6_y_dq3, -f5_z_dq3_1);
+    let f5_z_dq3 = kernel::mul_add(s6, f6_x_dq3, f5_z_dq3_2);
+    let f4_y_dq3_1 = wd4_z_2 * K24;
+    let f4_y_dq3_2 = kernel::mul_add(MX4R, u4_xy_dq3, -f4_y_dq3_1);
+    let f4_y_dq3 = f5_z_dq3 - f4_y_dq3_2;
+    let f3_y_dq3_1 = s4 * f4_y_dq3;
+    let f3_y_dq3_2 = kernel::mul_add(c4, f4_x_dq3, -f3_y_dq3_1);
+    let f3_y_dq3_3 = u3_yx_3 * K11;
+    let f3_y_dq3_4 = kernel::mul_add(MX3R, u3_xy_dq3, -f3_y_dq3_3);
+    let f3_y_dq3 = f3_y_dq3_2 - f3_y_dq3_4;
+    let f3_x_dq3_1 = u3_yx_3 * K10;
+    let f3_x_dq3_2 = kernel::mul_add(MY3, u3_xy_dq3, f3_x_dq3_1);
+    let f3_x_dq3_3 = kernel::mul_add(c4, f4_y_dq3, f3_x_dq3_2);
+    let f3_x_dq3 = kernel::mul_add(s4, f4_x_dq3, f3_x_dq3_3);
+    let f4_x_1 = MX4R * u4_xx;
+    let f4_x_2 = kernel::mul_add(MY4R, u4_xy, f4_x_1);
+    let f4_x_3 = kernel::mul_add(s5, f5_y, f4_x_2);
+    let f4_x = kernel::mul_add(c5, f5_x, f4_x_3);
+    let u5_zx = kernel::mul_add(-w5_z, w5_x, wd5_y);
+    let u5_zy_1 = MX4R * u4_yx;
+    let u5_zy_2 = kernel::mul_add(-MY4R, u4_yy, u5_zy_1);
+    let u5_zy_3 = kernel::mul_add(MX5, u5_zx, -u5_zy_2);
+    let u5_zy = kernel::mul_add(w5_y, w5_z, wd5_x);
+    let f4_y_1 = kernel::mul_add(MY5R, u5_zy, u5_zy_3);
+    let f4_y_2 = kernel::mul_add(c6, f6_y, f4_y_1);
+    let f4_y = kernel::mul_add(s6, f6_x, f4_y_2);
+    let u3_xy_1 = c4 * f4_y;
+    let u3_xy_2 = MX3R * u3_xx;
+    let u3_xy = qdd3 - u3_yx_3;
+    let f3_x_1 = kernel::mul_add(MY3, u3_xy, u3_xy_2);
+    let f3_x_2 = kernel::mul_add(c4, f4_y, -f3_x_1);
+    let f3_x = kernel::mul_add(s4, f4_x, f3_x_2);
+    let u3_yy_1 = s3 * f3_x;
+    let u3_yy_2 = s4 * f4_y;
+    let u3_yy_3 = MX3R * u3_yx;
+    let u3_yy = kernel::mul_add(w3_x, w3_x, u3_xx_3);
+    let f3_y_1 = kernel::mul_add(-MY3, u3_yy, u3_yy_3);
+    let f3_y_2 = kernel::mul_add(s4, f4_y, f3_y_1);
+    let f3_y = kernel::mul_add(c4, f4_x, -f3_y_2);
+    let f2_x_dq3_1 = kernel::mul_add(-c3, f3_y, u3_yy_1);
+    let f2_x_dq3_2 = kernel::mul_add(c3, f3_x_dq3, -f2_x_dq3_1);
+    let f2_x_dq3 = kernel::mul_add(s3, f3_y_dq3, f2_x_dq3_2);
+    let dtau1_dq3_1 = c2 * f3_z_dq3;
+    let dtau1_dq3 = kernel::mul_add(s2, f2_x_dq3, -dtau1_dq3_1);
+    let f4_x_dqd2_1 = s5 * f5_y_dqd2;
+    let f4_x_dqd2_2 = kernel::mul_add(c5, f5_x_dqd2, f4_x_dqd2_1);
+    let f4_x_dqd2_3 = K23 * u4_zx_dqd2_1;
+    let f4_x_dqd2_4 = kernel::mul_add(-MY4R, u4_xy_dqd2, f4_x_dqd2_3);
+    let f4_x_dqd2 = f4_x_dqd2_2 + f4_x_dqd2_4;
+    let u5_zx_dqd2_1 = w5_z * w5_x_dqd2;
+    let u5_zx_dqd2_2 = kernel::mul_add(w5_x, w4_y_dqd2, u5_zx_dqd2_1);
+    let u5_zx_dqd2 = wd5_y_dqd2 - u5_zx_dqd2_2;
+    let u5_zy_dqd2_1 = MX5 * u5_zx_dqd2;
+    let u5_zy_dqd2_2 = w5_z * w5_y_dqd2;
+    let u5_zy_dqd2_3 = kernel::mul_add(w5_y, w4_y_dqd2, u5_zy_dqd2_2);
+    let u5_zy_dqd2 = wd5_x_dqd2 + u5_zy_dqd2_3;
+    let f5_z_dqd2_1 = kernel::mul_add(MY5R, u5_zy_dqd2, u5_zy_dqd2_1);
+    let f5_z_dqd2_2 = kernel::mul_add(c6, f6_y_dqd2, f5_z_dqd2_1);
+    let f5_z_dqd2 = kernel::mul_add(s6, f6_x_dqd2, f5_z_dqd2_2);
+    let f4_y_dqd2_1 = K24 * vd5_z_dqd2_1;
+    let f4_y_dqd2_2 = kernel::mul_add(MX4R, u4_xy_dqd2, -f4_y_dqd2_1);
+    let f4_y_dqd2 = f5_z_dqd2 - f4_y_dqd2_2;
+    let f3_y_dqd2_1 = s4 * f4_y_dqd2;
+    let f3_y_dqd2_2 = kernel::mul_add(c4, f4_x_dqd2, -f3_y_dqd2_1);
+    let f3_y_dqd2_3 = s3 * w3_x;
+    let f3_y_dqd2_4 = K11 * f3_y_dqd2_3;
+    let f3_y_dqd2_5 = kernel::mul_add(MX3R, u3_xy_dqd2, -f3_y_dqd2_4);
+    let f3_y_dqd2 = f3_y_dqd2_2 - f3_y_dqd2_5;
+    let f3_x_dqd2_1 = K10 * vd3_x_dqd2_2;
+    let f3_x_dqd2_2 = kernel::mul_add(-MY3, u3_xy_dqd2, f3_x_dqd2_1);
+    let f3_x_dqd2_3 = kernel::mul_add(c4, f4_y_dqd2, -f3_x_dqd2_2);
+    let f3_x_dqd2 = kernel::mul_add(s4, f4_x_dqd2, f3_x_dqd2_3);
+    let fi2_x_dqd2 = qd2 * K25;
+    let f2_x_dqd2_1 = kernel::mul_add(-c3, f3_x_dqd2, fi2_x_dqd2);
+    let f2_x_dqd2 = kernel::mul_add(s3, f3_y_dqd2, -f2_x_dqd2_1);
+    let f2_y_dqd2 = kernel::mul_add(qd2, K26, f3_z_dqd2);
+    let dtau1_dqd2_1 = c2 * f2_y_dqd2;
+    let dtau1_dqd2 = kernel::mul_add(s2, f2_x_dqd2, -dtau1_dqd2_1);
+    let f4_x_dqd3_1 = s5 * f5_y_dqd3;
+    let f4_x_dqd3_2 = kernel::mul_add(c5, f5_x_dqd3, f4_x_dqd3_1);
+    let f4_x_dqd3 = kernel::mul_add(MX4R, u4_xx_dqd3, f4_x_dqd3_2);
+    let u5_zx_dqd3 = kernel::mul_add(-s5, w5_z, wd5_y_dqd3);
+    let u5_zy_dqd3_1 = MX5 * u5_zx_dqd3;
+    let u5_zy_dqd3 = kernel::mul_add(-c5, w5_z, wd5_x_dqd3);
+    let f5_z_dqd3_1 = kernel::mul_add(MY5R, u5_zy_dqd3, u5_zy_dqd3_1);
+    let f5_z_dqd3_2 = kernel::mul_add(c6, f6_y_dqd3, -f5_z_dqd3_1);
+    let f5_z_dqd3 = kernel::mul_add(s6, f6_x_dqd3, -f5_z_dqd3_2);
+    let f4_y_dqd3 = kernel::mul_add(MY4R, u4_xx_dqd3, f5_z_dqd3);
+    let f3_x_dqd3_1 = c4 * f4_y_dqd3;
+    let f3_x_dqd3_2 = kernel::mul_add(s4, f4_x_dqd3, f3_x_dqd3_1);
+    let f3_x_dqd3 = kernel::mul_add(qd3, K10, -f3_x_dqd3_2);
+    let f3_y_dqd3_1 = c3 * f3_x_dqd3;
+    let f3_y_dqd3_2 = s4 * f4_y_dqd3;
+    let f3_y_dqd3_3 = kernel::mul_add(c4, f4_x_dqd3, -f3_y_dqd3_2);
+    let f3_y_dqd3 = kernel::mul_add(qd3, K11, f3_y_dqd3_3);
+    let f2_x_dqd3 = kernel::mul_add(-s3, f3_y_dqd3, f3_y_dqd3_1);
+    let dtau1_dqd3_1 = c2 * f3_z_dqd3;
+    let dtau1_dqd3 = kernel::mul_add(s2, f2_x_dqd3, dtau1_dqd3_1);
+    let w7_x_dqd5 = s6 * s7;
+    let wd6_x_dqd5 = kernel::mul_add(c6, qd6, w6_x_dq5);
+    let w7_y_dqd5 = s6 * c7;
+    let wd7_x_dqd5_1 = qd7 * w7_y_dqd5;
+    let wd7_x_dqd5_2 = kernel::mul_add(w5_x, c7, -wd7_x_dqd5_1);
+    let wd7_x_dqd5 = kernel::mul_add(s7, wd6_x_dqd5, -wd7_x_dqd5_2);
+    let ni7_y_dqd5_1 = s6 * w6_x;
+    let ni7_y_dqd5_2 = c6 * XZ7;
+    let ni7_y_dqd5_3 = kernel::mul_add(XX7R, w7_x_dqd5, ni7_y_dqd5_2);
+    let ni7_y_dqd5_4 = kernel::mul_add(XY7, w7_y_dqd5, ni7_y_dqd5_3);
+    let ni7_y_dqd5_5 = w7_z * ni7_y_dqd5_4;
+    let ni7_y_dqd5_6 = kernel::mul_add(ni7_y_dqd5_1, K27, ni7_y_dqd5_5);
+    let ni7_y_dqd5_7 = kernel::mul_add(XY7, wd7_x_dqd5, ni7_y_dqd5_6);
+    let ni7_y_dqd5_8 = c6 * ZZ7;
+    let ni7_y_dqd5_9 = kernel::mul_add(XZ7, w7_x_dqd5, ni7_y_dqd5_8);
+    let ni7_y_dqd5_10 = kernel::mul_add(w7_x, ni7_y_dqd5_9, ni7_y_dqd5_7);
+    let ni7_y_dqd5_11 = kernel::mul_add(wd5_x_4, w7_x_dqd5, ni7_y_dqd5_10);
+    let ni7_y_dqd5 = kernel::mul_add(c6, wd5_x_2, -ni7_y_dqd5_11);
+    let wd6_y_dqd5_1 = s6 * XY6;
+    let wd6_y_dqd5_2 = w6_z * wd6_y_dqd5_1;
+    let wd6_y_dqd5_3 = kernel::mul_add(XX6R, wd6_x_dqd5, wd6_y_dqd5_2);
+    let wd6_y_dqd5 = kernel::mul_add(s6, qd6, w6_y_dq5);
+    let wd7_y_dqd5_1 = kernel::mul_add(XY6, wd6_y_dqd5, -wd6_y_dqd5_3);
+    let wd7_y_dqd5_2 = kernel::mul_add(c6, n6_x_2, wd7_y_dqd5_1);
+    let wd7_y_dqd5_3 = kernel::mul_add(c7, ni7_y_dqd5, wd7_y_dqd5_2);
+    let wd7_y_dqd5_4 = XY7 * w7_x_dqd5;
+    let wd7_y_dqd5_5 = XZ7 * wd6_y_dqd5;
+    let wd7_y_dqd5_6 = kernel::mul_add(w7_z, wd7_y_dqd5_4, wd7_y_dqd5_5);
+    let wd7_y_dqd5_7 = kernel::mul_add(XX7R, wd7_x_dqd5, -wd7_y_dqd5_6);
+    let wd7_y_dqd5_8 = qd7 * w7_x_dqd5;
+    let wd7_y_dqd5_9 = kernel::mul_add(w5_x, s7, -wd7_y_dqd5_8);
+    let wd7_y_dqd5 = kernel::mul_add(c7, wd6_x_dqd5, wd7_y_dqd5_9);
+    let ni7_x_dqd5_1 = kernel::mul_add(XY7, wd7_y_dqd5, wd7_y_dqd5_7);
+    let ni7_x_dqd5_2 = kernel::mul_add(w7_y, ni7_y_dqd5_9, -ni7_x_dqd5_1);
+    let ni7_x_dqd5_3 = kernel::mul_add(c6, wd7_y_1, -ni7_x_dqd5_2);
+    let ni7_x_dqd5 = kernel::mul_add(wd5_x_4, w7_y_dqd5, -ni7_x_dqd5_3);
+    let u7_xx_dqd5_1 = kernel::mul_add(s7, ni7_x_dqd5, wd7_y_dqd5_3);
+    let u7_xx_dqd5_2 = w7_y * w7_y_dqd5;
+    let u7_xx_dqd5_3 = c6 * w7_z;
+    let u7_xx_dqd5_4 = 2.0 * u7_xx_dqd5_3;
+    let u7_xx_dqd5 = kernel::mul_add(2.0, u7_xx_dqd5_2, -u7_xx_dqd5_4);
+    let fi7_x_dqd5 = MX7 * u7_xx_dqd5;
+    let u7_yx_dqd5_1 = kernel::mul_add(w7_x, w7_y_dqd5, wd6_y_dqd5);
+    let u7_yx_dqd5 = kernel::mul_add(w7_y, w7_x_dqd5, u7_yx_dqd5_1);
+    let fi7_y_dqd5 = MX7 * u7_yx_dqd5;
+    let n6_x_dqd5_1 = s7 * fi7_y_dqd5;
+    let n6_x_dqd5_2 = kernel::mul_add(c7, fi7_x_dqd5, n6_x_dqd5_1);
+    let n6_x_dqd5 = kernel::mul_add(L5, n6_x_dqd5_2, u7_xx_dqd5_1);
+    let u6_xy_dqd5_1 = ZZ7 * wd6_y_dqd5;
+    let u6_xy_dqd5_2 = kernel::mul_add(XZ7, wd7_x_dqd5, -u6_xy_dqd5_1);
+    let u6_xy_dqd5_3 = kernel::mul_add(w7_x, wd7_y_dqd5_4, -u6_xy_dqd5_2);
+    let u6_xy_dqd5_4 = kernel::mul_add(w7_y, ni7_y_dqd5_4, -u6_xy_dqd5_3);
+    let u6_xy_dqd5_5 = kernel::mul_add(wd7_y_1, w7_x_dqd5, -u6_xy_dqd5_4);
+    let u6_xy_dqd5_6 = kernel::mul_add(wd5_x_2, w7_y_dqd5, -u6_xy_dqd5_5);
+    let u6_xy_dqd5_7 = kernel::mul_add(-c6, w6_x, w5_x);
+    let u6_xy_dqd5 = kernel::mul_add(s6, w6_y, u6_xy_dqd5_7);
+    let u6_zy_dqd5_1 = L5 * u6_xy_dqd5;
+    let u6_zy_dqd5 = kernel::mul_add(-c6, w6_z, wd6_x_dqd5);
+    let vd7_y_dqd5_1 = L5 * u6_zy_dqd5;
+    let vd7_y_dqd5_2 = s7 * vd7_y_dqd5_1;
+    let vd7_y_dqd5 = kernel::mul_add(c7, u6_zy_dqd5_1, -vd7_y_dqd5_2);
+    let dtau7_dqd5 = kernel::mul_add(MX7, vd7_y_dqd5, -u6_xy_dqd5_6);
+    let n6_y_dqd5_1 = s6 * XX6R;
+    let n6_y_dqd5_2 = kernel::mul_add(c6, XY6, n6_y_dqd5_1);
+    let n6_y_dqd5_3 = w6_z * n6_y_dqd5_2;
+    let n6_y_dqd5_4 = kernel::mul_add(XY6, wd6_x_dqd5, -n6_y_dqd5_3);
+    let n6_y_dqd5_5 = kernel::mul_add(s6, n6_x_2, n6_y_dqd5_4);
+    let n6_y_dqd5 = dtau7_dqd5 - n6_y_dqd5_5;
+    let n5_x_dqd5_1 = kernel::mul_add(w5_y, ZZ5R, vd6_x_2);
+    let n5_x_dqd5_2 = n5_y_dq5_1 + n5_x_dqd5_1;
+    let n5_x_dqd5_3 = vd6_x_3 + n5_x_dqd5_2;
+    let n5_x_dqd5_4 = kernel::mul_add(s6, n6_y_dqd5, n5_x_dqd5_3);
+    let n5_x_dqd5 = kernel::mul_add(c6, n6_x_dqd5, -n5_x_dqd5_4);
+    let dtau6_dqd5_1 = kernel::mul_add(w6_x, wd6_y_dqd5_1, n6_y_dq5_1);
+    let dtau6_dqd5_2 = kernel::mul_add(w6_y, n6_y_dqd5_2, dtau6_dqd5_1);
+    let dtau6_dqd5_3 = kernel::mul_add(s6, n6_x_1, dtau6_dqd5_2);
+    let dtau6_dqd5_4 = kernel::mul_add(c6, n6_y_2, -dtau6_dqd5_3);
+    let dtau6_dqd5_5 = kernel::mul_add(s7, ni7_y_dqd5, dtau6_dqd5_4);
+    let dtau6_dqd5_6 = kernel::mul_add(c7, ni7_x_dqd5, -dtau6_dqd5_5);
+    let dtau6_dqd5_7 = c7 * fi7_y_dqd5;
+    let dtau6_dqd5_8 = kernel::mul_add(s7, fi7_x_dqd5, -dtau6_dqd5_7);
+    let dtau6_dqd5 = kernel::mul_add(L5, dtau6_dqd5_8, -dtau6_dqd5_6);
+    let n5_y_dqd5_1 = kernel::mul_add(-w5_x, ZZ5R, n5_y_5);
+    let n5_y_dqd5_2 = n5_y_7 - n5_y_dqd5_1;
+    let n5_y_dqd5_3 = n5_y_8 + n5_y_dqd5_2;
+    let n5_y_dqd5 = dtau6_dqd5 - n5_y_dqd5_3;
+    let f6_x_dqd5_1 = s5 * n5_y_dqd5;
+    let f6_x_dqd5_2 = kernel::mul_add(c5, n5_x_dqd5, -f6_x_dqd5_1);
+    let f6_x_dqd5 = kernel::mul_add(MY6R, u6_xy_dqd5, dtau6_dqd5_8);
+    let u7_zx_dqd5_1 = kernel::mul_add(-w7_z, w7_x_dqd5, wd7_y_dqd5);
+    let u7_zx_dqd5 = kernel::mul_add(c6, w7_x, u7_zx_dqd5_1);
+    let fi6_y_dqd5 = K17 * ni7_y_dqd5_1;
+    let f6_y_dqd5 = kernel::mul_add(-MX7, u7_zx_dqd5, fi6_y_dqd5);
+    let u5_xx_dqd5 = w5_z + w5_z;
+    let fi5_x_dqd5 = MX5 * u5_xx_dqd5;
+    let f5_x_dqd5_1 = kernel::mul_add(-s6, f6_y_dqd5, fi5_x_dqd5);
+    let f5_x_dqd5 = kernel::mul_add(c6, f6_x_dqd5, f5_x_dqd5_1);
+    let fi5_y_dqd5 = MY5R * u5_xx_dqd5;
+    let f5_y_dqd5_1 = kernel::mul_add(-MY6R, u6_zy_dqd5, fi5_y_dqd5);
+    let f5_y_dqd5 = n6_x_dqd5_2 - f5_y_dqd5_1;
+    let f4_z_dqd5_1 = c5 * f5_y_dqd5;
+    let f4_z_dqd5 = kernel::mul_add(s5, f5_x_dqd5, -f4_z_dqd5_1);
+    let n4_x_dqd5 = kernel::mul_add(L34, f4_z_dqd5, -f6_x_dqd5_2);
+    let dtau5_dqd5_1 = c6 * n6_y_dqd5;
+    let dtau5_dqd5 = kernel::mul_add(s6, n6_x_dqd5, dtau5_dqd5_1);
+    let n4_y_dqd5 = kernel::mul_add(D4, f4_z_dqd5, dtau5_dqd5);
+    let n3_x_dqd5_1 = c4 * n4_y_dqd5;
+    let n3_x_dqd5 = kernel::mul_add(s4, n4_x_dqd5, -n3_x_dqd5_1);
+    let n3_y_dqd5_1 = L1X * f4_z_dqd5;
+    let n3_y_dqd5_2 = kernel::mul_add(s3, n3_x_dqd5, -n3_y_dqd5_1);
+    let n3_y_dqd5_3 = L2 * f4_z_dqd5;
+    let n3_y_dqd5_4 = kernel::mul_add(s4, n4_y_dqd5, n3_y_dqd5_3);
+    let n3_y_dqd5 = kernel::mul_add(c4, n4_x_dqd5, n3_y_dqd5_4);
+    let dtau2_dqd5 = kernel::mul_add(c3, n3_y_dqd5, -n3_y_dqd5_2);
+    let f3_x_dq4_1 = kernel::mul_add(-c4, f4_y_dq3, u3_yy_2);
+    let f3_x_dq4_2 = kernel::mul_add(c4, f4_x, -f3_x_dq4_1);
+    let f3_x_dq4 = kernel::mul_add(s4, f4_x_dq3, f3_x_dq4_2);
+    let f3_y_dq4_1 = c3 * f3_x_dq4;
+    let f3_y_dq4_2 = kernel::mul_add(s4, f4_y_dq3, u3_xy_1);
+    let f3_y_dq4_3 = kernel::mul_add(s4, f4_x, f3_y_dq4_2);
+    let f3_y_dq4 = kernel::mul_add(c4, f4_x_dq3, -f3_y_dq4_3);
+    let f2_x_dq4 = kernel::mul_add(s3, f3_y_dq4, f3_y_dq4_1);
+    let dtau1_dq4_1 = c2 * f4_z_dq3;
+    let dtau1_dq4 = kernel::mul_add(s2, f2_x_dq4, -dtau1_dq4_1);
+    let f4_x_dq5_1 = kernel::mul_add(-s5, f5_y_dq5, n5_y_1);
+    let f4_x_dq5_2 = kernel::mul_add(c5, f5_x_dq5, -f4_x_dq5_1);
+    let f4_x_dq5 = kernel::mul_add(s5, f5_x, f4_x_dq5_2);
+    let f5_z_dq5_1 = MX5 * u5_zy;
+    let f5_z_dq5_2 = kernel::mul_add(-MY5R, u5_zx, f5_z_dq5_1);
+    let f5_z_dq5_3 = kernel::mul_add(c6, f6_y_dq5, f5_z_dq5_2);
+    let f5_z_dq5 = kernel::mul_add(s6, f6_x_dq5, -f5_z_dq5_3);
+    let f3_x_dq5_1 = c4 * f5_z_dq5;
+    let f3_x_dq5 = kernel::mul_add(s4, f4_x_dq5, f3_x_dq5_1);
+    let f3_y_dq5_1 = c3 * f3_x_dq5;
+    let f3_y_dq5_2 = s4 * f5_z_dq5;
+    let f3_y_dq5 = kernel::mul_add(c4, f4_x_dq5, -f3_y_dq5_2);
+    let f2_x_dq5 = kernel::mul_add(s3, f3_y_dq5, f3_y_dq5_1);
+    let dtau1_dq5_1 = c2 * f4_z_dq5;
+    let dtau1_dq5 = kernel::mul_add(s2, f2_x_dq5, dtau1_dq5_1);
+    let f4_x_dq6_1 = s5 * f6_z_dq6;
+    let f4_x_dq6 = kernel::mul_add(c5, f5_x_dq6, f4_x_dq6_1);
+    let f5_z_dq6_1 = kernel::mul_add(c6, f6_y_dq6, u5_xy_1);
+    let f5_z_dq6_2 = kernel::mul_add(s6, f6_x_dq6, -f5_z_dq6_1);
+    let f5_z_dq6 = kernel::mul_add(c6, f6_x, f5_z_dq6_2);
+    let f3_x_dq6_1 = c4 * f5_z_dq6;
+    let f3_x_dq6 = kernel::mul_add(s4, f4_x_dq6, -f3_x_dq6_1);
+    let f3_y_dq6_1 = c3 * f3_x_dq6;
+    let f3_y_dq6_2 = s4 * f5_z_dq6;
+    let f3_y_dq6 = kernel::mul_add(c4, f4_x_dq6, f3_y_dq6_2);
+    let f2_x_dq6 = kernel::mul_add(s3, f3_y_dq6, f3_y_dq6_1);
+    let dtau1_dq6_1 = c2 * f4_z_dq6;
+    let dtau1_dq6 = kernel::mul_add(s2, f2_x_dq6, -dtau1_dq6_1);
+    let f2_x_dqd4_1 = c3 * f3_x_dqd3_2;
+    let f2_x_dqd4 = kernel::mul_add(s3, f3_y_dqd3_3, f2_x_dqd4_1);
+    let dtau1_dqd4_1 = c2 * f4_z_dqd3;
+    let dtau1_dqd4 = kernel::mul_add(s2, f2_x_dqd4, -dtau1_dqd4_1);
+    let u7_yx_dqd6_1 = kernel::mul_add(s7, w7_x, w6_x);
+    let u7_yx_dqd6 = kernel::mul_add(c7, w7_y, -u7_yx_dqd6_1);
+    let fi7_y_dqd6 = MX7 * u7_yx_dqd6;
+    let fi7_x_dqd6_1 = s7 * w7_y;
+    let fi7_x_dqd6 = K20 * fi7_x_dqd6_1;
+    let wd7_x_dqd6_1 = c7 * fi7_x_dqd6;
+    let wd7_x_dqd6_2 = kernel::mul_add(-s7, fi7_y_dqd6, wd7_x_dqd6_1);
+    let wd7_x_dqd6 = kernel::mul_add(-s7, qd7, w7_x_dq6);
+    let u6_xx_dqd6_1 = c7 * XX7R;
+    let u6_xx_dqd6_2 = kernel::mul_add(-s7, XY7, u6_xx_dqd6_1);
+    let u6_xx_dqd6 = w6_z + w6_z;
+    let ni7_y_dqd6_1 = u6_xx_dqd6 * K28;
+    let ni7_y_dqd6_2 = kernel::mul_add(w7_z, u6_xx_dqd6_2, ni7_y_dqd6_1);
+    let ni7_y_dqd6_3 = kernel::mul_add(XY7, wd7_x_dqd6, ni7_y_dqd6_2);
+    let ni7_y_dqd6_4 = c7 * XZ7;
+    let ni7_y_dqd6_5 = kernel::mul_add(w7_x, ni7_y_dqd6_4, ni7_y_dqd6_3);
+    let ni7_y_dqd6 = kernel::mul_add(c7, wd5_x_4, ni7_y_dqd6_5);
+    let wd7_y_dqd6_1 = kernel::mul_add(w6_y, ZZ6R, n6_x_1);
+    let wd7_y_dqd6_2 = n6_y_dq6_1 + wd7_y_dqd6_1;
+    let wd7_y_dqd6_3 = kernel::mul_add(c7, ni7_y_dqd6, wd7_y_dqd6_2);
+    let wd7_y_dqd6_4 = c7 * XY7;
+    let wd7_y_dqd6_5 = kernel::mul_add(-w7_z, wd7_y_dqd6_4, w7_y_dq6_5);
+    let wd7_y_dqd6_6 = kernel::mul_add(XX7R, wd7_x_dqd6, wd7_y_dqd6_5);
+    let wd7_y_dqd6 = kernel::mul_add(-c7, qd7, w7_y_dq6);
+    let ni7_x_dqd6_1 = kernel::mul_add(XY7, wd7_y_dqd6, wd7_y_dqd6_6);
+    let ni7_x_dqd6_2 = kernel::mul_add(w7_y, ni7_y_dqd6_4, -ni7_x_dqd6_1);
+    let ni7_x_dqd6 = kernel::mul_add(s7, wd5_x_4, -ni7_x_dqd6_2);
+    let n6_x_dqd6_1 = kernel::mul_add(s7, ni7_x_dqd6, wd7_y_dqd6_3);
+    let n6_x_dqd6 = kernel::mul_add(L5, wd7_x_dqd6_2, n6_x_dqd6_1);
+    let u6_zy_dqd6_1 = kernel::mul_add(XZ7, wd7_x_dqd6, wd7_y_dq6_3);
+    let u6_zy_dqd6_2 = kernel::mul_add(w7_x, wd7_y_dqd6_4, -u6_zy_dqd6_1);
+    let u6_zy_dqd6_3 = kernel::mul_add(w7_y, u6_xx_dqd6_2, -u6_zy_dqd6_2);
+    let u6_zy_dqd6 = w6_y + w6_y;
+    let vd7_y_dqd6_1 = L5 * u6_zy_dqd6;
+    let vd7_y_dqd6 = s7 * vd7_y_dqd6_1;
+    let dtau7_dqd6_1 = kernel::mul_add(MX7, vd7_y_dqd6, u6_zy_dqd6_3);
+    let dtau7_dqd6_2 = kernel::mul_add(c7, wd7_y_1, -dtau7_dqd6_1);
+    let dtau7_dqd6 = kernel::mul_add(s7, wd5_x_2, dtau7_dqd6_2);
+    let n6_y_dqd6_1 = kernel::mul_add(w6_x, ZZ6R, n6_y_1);
+    let n6_y_dqd6_2 = n6_y_2 - n6_y_dqd6_1;
+    let n6_y_dqd6 = dtau7_dqd6 + n6_y_dqd6_2;
+    let n5_x_dqd6_1 = s6 * n6_y_dqd6;
+    let n5_x_dqd6 = kernel::mul_add(c6, n6_x_dqd6, n5_x_dqd6_1);
+    let f6_x_dqd6_1 = s7 * fi7_x_dqd6;
+    let f6_x_dqd6 = kernel::mul_add(c7, fi7_y_dqd6, f6_x_dqd6_1);
+    let dtau6_dqd6_1 = s7 * ni7_y_dqd6;
+    let dtau6_dqd6_2 = kernel::mul_add(c7, ni7_x_dqd6, -dtau6_dqd6_1);
+    let dtau6_dqd6 = kernel::mul_add(L5, f6_x_dqd6, -dtau6_dqd6_2);
+    let u7_zx_dqd6_1 = s5 * dtau6_dqd6;
+    let u7_zx_dqd6_2 = kernel::mul_add(c5, n5_x_dqd6, -u7_zx_dqd6_1);
+    let u7_zx_dqd6 = kernel::mul_add(-c7, w7_z, wd7_y_dqd6);
+    let fi6_y_dqd6 = MY6R * u6_xx_dqd6;
+    let f6_y_dqd6 = kernel::mul_add(-MX7, u7_zx_dqd6, fi6_y_dqd6);
+    let f5_x_dqd6_1 = s6 * f6_y_dqd6;
+    let f5_x_dqd6 = kernel::mul_add(c6, f6_x_dqd6, f5_x_dqd6_1);
+    let f6_z_dqd6 = kernel::mul_add(MY6R, u6_zy_dqd6, -wd7_x_dqd6_2);
+    let f4_z_dqd6_1 = c5 * f6_z_dqd6;
+    let f4_z_dqd6 = kernel::mul_add(s5, f5_x_dqd6, f4_z_dqd6_1);
+    let n4_x_dqd6 = kernel::mul_add(L34, f4_z_dqd6, -u7_zx_dqd6_2);
+    let dtau5_dqd6_1 = c6 * n6_y_dqd6;
+    let dtau5_dqd6 = kernel::mul_add(s6, n6_x_dqd6, -dtau5_dqd6_1);
+    let n4_y_dqd6 = kernel::mul_add(D4, f4_z_dqd6, dtau5_dqd6);
+    let n3_x_dqd6_1 = c4 * n4_y_dqd6;
+    let n3_x_dqd6 = kernel::mul_add(s4, n4_x_dqd6, -n3_x_dqd6_1);
+    let n3_y_dqd6_1 = L1X * f4_z_dqd6;
+    let n3_y_dqd6_2 = kernel::mul_add(s3, n3_x_dqd6, -n3_y_dqd6_1);
+    let n3_y_dqd6_3 = L2 * f4_z_dqd6;
+    let n3_y_dqd6_4 = kernel::mul_add(s4, n4_y_dqd6, n3_y_dqd6_3);
+    let n3_y_dqd6 = kernel::mul_add(c4, n4_x_dqd6, n3_y_dqd6_4);
+    let dtau2_dqd6 = kernel::mul_add(c3, n3_y_dqd6, -n3_y_dqd6_2);
+    let f2_x_1 = qdd2 * MY2R;
+    let f2_x_2 = kernel::mul_add(MX2R, u2_xx, f2_x_1);
+    let f2_x_3 = kernel::mul_add(c3, f3_x, -f2_x_2);
+    let f2_x = kernel::mul_add(s3, f3_y, f2_x_3);
+    let f2_y_1 = MX2R * qdd2;
+    let f2_y_2 = kernel::mul_add(-u2_xx, MY2R, f2_y_1);
+    let f2_y_3 = kernel::mul_add(MX3R, u3_zx, -f2_y_2);
+    let f2_y_4 = kernel::mul_add(MY3, u3_zy, f2_y_3);
+    let f2_y = f4_z + f2_y_4;
+    let dtau1_dq2_1 = s2 * f2_y;
+    let dtau1_dq2 = kernel::mul_add(c2, f2_x, dtau1_dq2_1);
+    let f4_x_dqd5_1 = s5 * f5_y_dqd5;
+    let f4_x_dqd5 = kernel::mul_add(c5, f5_x_dqd5, f4_x_dqd5_1);
+    let u5_zx_dqd5 = w5_x + w5_x;
+    let u5_zy_dqd5_1 = MX5 * u5_zx_dqd5;
+    let u5_zy_dqd5 = w5_y + w5_y;
+    let f5_z_dqd5_1 = kernel::mul_add(-MY5R, u5_zy_dqd5, u5_zy_dqd5_1);
+    let f5_z_dqd5_2 = kernel::mul_add(c6, f6_y_dqd5, -f5_z_dqd5_1);
+    let f5_z_dqd5 = kernel::mul_add(s6, f6_x_dqd5, f5_z_dqd5_2);
+    let f3_x_dqd5_1 = c4 * f5_z_dqd5;
+    let f3_x_dqd5 = kernel::mul_add(s4, f4_x_dqd5, f3_x_dqd5_1);
+    let f3_y_dqd5_1 = c3 * f3_x_dqd5;
+    let f3_y_dqd5_2 = s4 * f5_z_dqd5;
+    let f3_y_dqd5 = kernel::mul_add(c4, f4_x_dqd5, -f3_y_dqd5_2);
+    let f2_x_dqd5 = kernel::mul_add(s3, f3_y_dqd5, f3_y_dqd5_1);
+    let dtau1_dqd5_1 = c2 * f4_z_dqd5;
+    let dtau1_dqd5 = kernel::mul_add(s2, f2_x_dqd5, -dtau1_dqd5_1);
+    let f4_x_dq7_1 = s5 * f6_z_dq7;
+    let f4_x_dq7 = kernel::mul_add(c5, f5_x_dq7, f4_x_dq7_1);
+    let f5_z_dq7_1 = c6 * fi7_z_dq7;
+    let f5_z_dq7 = kernel::mul_add(s6, f6_x_dq7, f5_z_dq7_1);
+    let f3_x_dq7_1 = c4 * f5_z_dq7;
+    let f3_x_dq7 = kernel::mul_add(s4, f4_x_dq7, f3_x_dq7_1);
+    let f3_y_dq7_1 = c3 * f3_x_dq7;
+    let f3_y_dq7_2 = s4 * f5_z_dq7;
+    let f3_y_dq7 = kernel::mul_add(c4, f4_x_dq7, -f3_y_dq7_2);
+    let f2_x_dq7 = kernel::mul_add(s3, f3_y_dq7, f3_y_dq7_1);
+    let dtau1_dq7_1 = c2 * f4_z_dq7;
+    let dtau1_dq7 = kernel::mul_add(s2, f2_x_dq7, -dtau1_dq7_1);
+    let dtau4_dq3_1 = w4_x * n4_y_5;
+    let dtau4_dq3_2 = kernel::mul_add(w4_y, n4_x_3, dtau4_dq3_1);
+    let dtau4_dq3_3 = kernel::mul_add(w4_y, n4_y_dq3_1, dtau4_dq3_2);
+    let dtau4_dq3_4 = kernel::mul_add(wd4_y, XZ4, dtau4_dq3_3);
+    let dtau4_dq3_5 = kernel::mul_add(wd4_x, YZ4, dtau4_dq3_4);
+    let dtau4_dq3_6 = kernel::mul_add(w4_x, n4_y_6, dtau4_dq3_5);
+    let dtau4_dq3_7 = MX4R * vd4_y_dq3;
+    let dtau4_dq3_8 = kernel::mul_add(-MY4R, vd4_x_dq3, dtau4_dq3_7);
+    let dtau4_dq3_9 = dtau4_dq3_6 - dtau4_dq3_8;
+    let dtau4_dq3_10 = kernel::mul_add(c5, n5_y_dq3, dtau4_dq3_9);
+    let dtau4_dq3_11 = kernel::mul_add(s5, n5_x_dq3, -dtau4_dq3_10);
+    let dtau4_dq3_12 = f5_z_dq3 * D4;
+    let dtau4_dq3_13 = kernel::mul_add(-f4_x_dq3_2, L34, dtau4_dq3_12);
+    let dtau4_dq3 = dtau4_dq3_13 - dtau4_dq3_11;
+    let dtau3_dq3_1 = w3_x * n3_y_3;
+    let dtau3_dq3_2 = kernel::mul_add(wd3_y, XZ3R, dtau3_dq3_1);
+    let dtau3_dq3_3 = kernel::mul_add(wd3_x, YZ3, -dtau3_dq3_2);
+    let dtau3_dq3_4 = kernel::mul_add(w3_y, n3_x_6, -dtau3_dq3_3);
+    let dtau3_dq3_5 = kernel::mul_add(w3_y, n3_y_dq3_3, dtau3_dq3_4);
+    let dtau3_dq3_6 = kernel::mul_add(MX3R, vd3_x, dtau3_dq3_5);
+    let dtau3_dq3_7 = kernel::mul_add(MY3, vd3_y, -dtau3_dq3_6);
+    let dtau3_dq3_8 = kernel::mul_add(w3_x, n3_y_4, -dtau3_dq3_7);
+    let dtau3_dq3_9 = kernel::mul_add(f3_y_dq3_2, L2, -dtau3_dq3_8);
+    let dtau3_dq3 = dtau4_dq3 - dtau3_dq3_9;
+    let dtau4_dq6_1 = c5 * dtau6_dq6;
+    let dtau4_dq6_2 = kernel::mul_add(-f5_z_dq6, D4, dtau4_dq6_1);
+    let dtau4_dq6_3 = kernel::mul_add(f4_x_dq6, L34, -dtau4_dq6_2);
+    let dtau4_dq6 = kernel::mul_add(s5, n5_x_dq6, dtau4_dq6_3);
+    let dtau3_dq6 = kernel::mul_add(f3_y_dq6, L2, dtau4_dq6);
+    let dtau4_dq5_1 = f5_z_dq5 * D4;
+    let dtau4_dq5_2 = kernel::mul_add(s5, n5_y, -dtau4_dq5_1);
+    let dtau4_dq5_3 = kernel::mul_add(c5, n5_y_dq5, dtau4_dq5_2);
+    let dtau4_dq5_4 = kernel::mul_add(f4_x_dq5, L34, dtau4_dq5_3);
+    let dtau4_dq5_5 = kernel::mul_add(s5, n5_x_dq5, dtau4_dq5_4);
+    let dtau4_dq5 = kernel::mul_add(c5, n5_x, dtau4_dq5_5);
+    let dtau3_dq5 = kernel::mul_add(f3_y_dq5, L2, dtau4_dq5);
+    let dtau4_dq4_1 = MX4R * vd4_x;
+    let dtau4_dq4_2 = kernel::mul_add(MY4R, vd4_y, dtau4_dq4_1);
+    let dtau4_dq4_3 = dtau4_dq3_6 - dtau4_dq4_2;
+    let dtau4_dq4_4 = kernel::mul_add(c5, n5_y_dq4, dtau4_dq4_3);
+    let dtau4_dq4_5 = kernel::mul_add(s5, n5_x_dq4, -dtau4_dq4_4);
+    let dtau4_dq4 = dtau4_dq3_13 - dtau4_dq4_5;
+    let dtau3_dq4 = kernel::mul_add(-f3_y_dq4, L2, dtau4_dq4);
+    let dtau4_dq7_1 = f5_z_dq7 * D4;
+    let dtau4_dq7_2 = kernel::mul_add(-f4_x_dq7, L34, dtau4_dq7_1);
+    let dtau4_dq7_3 = kernel::mul_add(c5, dtau6_dq7, -dtau4_dq7_2);
+    let dtau4_dq7 = kernel::mul_add(s5, n5_x_dq7, -dtau4_dq7_3);
+    let dtau3_dq7 = kernel::mul_add(-f3_y_dq7, L2, dtau4_dq7);
+    let f4_x_dqd6_1 = s5 * f6_z_dqd6;
+    let f4_x_dqd6 = kernel::mul_add(c5, f5_x_dqd6, -f4_x_dqd6_1);
+    let f5_z_dqd6_1 = c6 * f6_y_dqd6;
+    let f5_z_dqd6 = kernel::mul_add(s6, f6_x_dqd6, -f5_z_dqd6_1);
+    let f3_x_dqd6_1 = c4 * f5_z_dqd6;
+    let f3_x_dqd6 = kernel::mul_add(s4, f4_x_dqd6, f3_x_dqd6_1);
+    let f3_y_dqd6_1 = c3 * f3_x_dqd6;
+    let f3_y_dqd6_2 = s4 * f5_z_dqd6;
+    let f3_y_dqd6 = kernel::mul_add(c4, f4_x_dqd6, -f3_y_dqd6_2);
+    let f2_x_dqd6 = kernel::mul_add(s3, f3_y_dqd6, f3_y_dqd6_1);
+    let dtau1_dqd6_1 = c2 * f4_z_dqd6;
+    let dtau1_dqd6 = kernel::mul_add(s2, f2_x_dqd6, -dtau1_dqd6_1);
+    let dtau4_dqd2_1 = w4_x * vd5_y_dqd2_1;
+    let dtau4_dqd2_2 = kernel::mul_add(XZ4, wd4_x_dqd2, -dtau4_dqd2_1);
+    let dtau4_dqd2_3 = kernel::mul_add(YZ4, wd4_y_dqd2, -dtau4_dqd2_2);
+    let dtau4_dqd2_4 = kernel::mul_add(w4_y, dtau5_dqd2_9, -dtau4_dqd2_3);
+    let dtau4_dqd2_5 = kernel::mul_add(n4_x_3, w4_x_dqd2, -dtau4_dqd2_4);
+    let dtau4_dqd2_6 = kernel::mul_add(n4_y_6, w4_y_dqd2, -dtau4_dqd2_5);
+    let dtau4_dqd2_7 = kernel::mul_add(MX4R, vd4_y_dqd2, -dtau4_dqd2_6);
+    let dtau4_dqd2_8 = kernel::mul_add(MY4R, vd4_x_dqd2, -dtau4_dqd2_7);
+    let dtau4_dqd2_9 = kernel::mul_add(D4, f5_z_dqd2, -dtau4_dqd2_8);
+    let dtau4_dqd2_10 = kernel::mul_add(c5, n5_y_dqd2, -dtau4_dqd2_9);
+    let dtau4_dqd2_11 = kernel::mul_add(L34, f4_x_dqd2_2, dtau4_dqd2_10);
+    let dtau4_dqd2 = kernel::mul_add(s5, n5_x_dqd2, dtau4_dqd2_11);
+    let dtau3_dqd2_1 = MX3R * vd3_y_dqd2;
+    let dtau3_dqd2_2 = kernel::mul_add(MY3, vd3_x_dqd2, dtau3_dqd2_1);
+    let dtau3_dqd2_3 = kernel::mul_add(XZ3R, wd3_x_dqd2, dtau3_dqd2_2);
+    let dtau3_dqd2_4 = kernel::mul_add(YZ3, wd3_y_dqd2, -dtau3_dqd2_3);
+    let dtau3_dqd2_5 = kernel::mul_add(w3_x, dtau5_dqd2_3, -dtau3_dqd2_4);
+    let dtau3_dqd2_6 = kernel::mul_add(w3_y, n3_y_dqd2_4, -dtau3_dqd2_5);
+    let dtau3_dqd2_7 = kernel::mul_add(s3, n3_x_6, -dtau3_dqd2_6);
+    let dtau3_dqd2_8 = kernel::mul_add(c3, n3_y_4, -dtau3_dqd2_7);
+    let dtau3_dqd2_9 = dtau4_dqd2 + dtau3_dqd2_8;
+    let dtau3_dqd2 = kernel::mul_add(L2, f3_y_dqd2_2, dtau3_dqd2_9);
+    let dtau4_dqd3_1 = MX4R * vd4_y_dqd3;
+    let dtau4_dqd3_2 = kernel::mul_add(-MY4R, vd4_x_dqd3, dtau4_dqd3_1);
+    let dtau4_dqd3_3 = kernel::mul_add(c5, n5_y_dqd3, -dtau4_dqd3_2);
+    let dtau4_dqd3_4 = kernel::mul_add(s5, n5_x_dqd3, dtau4_dqd3_3);
+    let dtau4_dqd3_5 = D4 * f5_z_dqd3;
+    let dtau4_dqd3_6 = kernel::mul_add(-L34, f4_x_dqd3_2, dtau4_dqd3_5);
+    let dtau4_dqd3 = dtau4_dqd3_6 - dtau4_dqd3_4;
+    let dtau3_dqd3 = kernel::mul_add(-L2, f3_y_dqd3_3, dtau4_dqd3);
+    let dtau4_dqd4_1 = c5 * n5_y_dqd4;
+    let dtau4_dqd4_2 = kernel::mul_add(s5, n5_x_dqd4, dtau4_dqd4_1);
+    let dtau4_dqd4 = dtau4_dqd3_6 - dtau4_dqd4_2;
+    let dtau3_dqd4 = kernel::mul_add(L2, f3_y_dqd3_3, -dtau4_dqd4);
+    let dtau4_dqd5_1 = D4 * f5_z_dqd5;
+    let dtau4_dqd5_2 = kernel::mul_add(c5, n5_y_dqd5, -dtau4_dqd5_1);
+    let dtau4_dqd5_3 = kernel::mul_add(s5, n5_x_dqd5, dtau4_dqd5_2);
+    let dtau4_dqd5 = kernel::mul_add(L34, f4_x_dqd5, dtau4_dqd5_3);
+    let dtau3_dqd5 = kernel::mul_add(L2, f3_y_dqd5, dtau4_dqd5);
+    let dtau4_dqd6_1 = c5 * dtau6_dqd6;
+    let dtau4_dqd6_2 = kernel::mul_add(-D4, f5_z_dqd6, dtau4_dqd6_1);
+    let dtau4_dqd6_3 = kernel::mul_add(s5, n5_x_dqd6, dtau4_dqd6_2);
+    let dtau4_dqd6 = kernel::mul_add(L34, f4_x_dqd6, dtau4_dqd6_3);
+    let dtau3_dqd6 = kernel::mul_add(L2, f3_y_dqd6, dtau4_dqd6);
+    let ni7_y_dqd7_1 = kernel::mul_add(w7_x, ZZ7, w7_y_1);
+    let ni7_y_dqd7_2 = wd5_x_1 - ni7_y_dqd7_1;
+    let ni7_y_dqd7 = wd5_x_2 + ni7_y_dqd7_2;
+    let ni7_x_dqd7_1 = kernel::mul_add(-w7_y, ZZ7, wd7_y_1);
+    let ni7_x_dqd7 = ni7_y_dq7_1 + ni7_x_dqd7_1;
+    let u7_xx_dqd7 = w7_z + w7_z;
+    let fi7_x_dqd7 = MX7 * u7_xx_dqd7;
+    let f6_z_dqd7 = c7 * fi7_x_dqd7;
+    let n6_x_dqd7_1 = L5 * f6_z_dqd7;
+    let n6_x_dqd7_2 = kernel::mul_add(s7, ni7_x_dqd7, n6_x_dqd7_1);
+    let n6_x_dqd7 = kernel::mul_add(c7, ni7_y_dqd7, -n6_x_dqd7_2);
+    let n5_x_dqd7 = c6 * n6_x_dqd7;
+    let f6_x_dqd7 = s7 * fi7_x_dqd7;
+    let u7_zx_dqd7_1 = c6 * f6_x_dqd7;
+    let u7_zx_dqd7 = w7_x + w7_x;
+    let fi7_z_dqd7 = MX7 * u7_zx_dqd7;
+    let f5_x_dqd7 = kernel::mul_add(-s6, fi7_z_dqd7, u7_zx_dqd7_1);
+    let f4_z_dqd7_1 = c5 * f6_z_dqd7;
+    let f4_z_dqd7 = kernel::mul_add(s5, f5_x_dqd7, -f4_z_dqd7_1);
+    let dtau6_dqd7_1 = L5 * f6_x_dqd7;
+    let dtau6_dqd7_2 = kernel::mul_add(c7, ni7_x_dqd7, -dtau6_dqd7_1);
+    let dtau6_dqd7 = kernel::mul_add(s7, ni7_y_dqd7, dtau6_dqd7_2);
+    let n4_x_dqd7_1 = s5 * dtau6_dqd7;
+    let n4_x_dqd7_2 = kernel::mul_add(-L34, f4_z_dqd7, n4_x_dqd7_1);
+    let n4_x_dqd7 = kernel::mul_add(c5, n5_x_dqd7, -n4_x_dqd7_2);
+    let dtau5_dqd7 = s6 * n6_x_dqd7;
+    let n4_y_dqd7 = kernel::mul_add(-D4, f4_z_dqd7, dtau5_dqd7);
+    let n3_x_dqd7_1 = c4 * n4_y_dqd7;
+    let n3_x_dqd7 = kernel::mul_add(s4, n4_x_dqd7, n3_x_dqd7_1);
+    let n3_y_dqd7_1 = L1X * f4_z_dqd7;
+    let n3_y_dqd7_2 = kernel::mul_add(s3, n3_x_dqd7, -n3_y_dqd7_1);
+    let n3_y_dqd7_3 = L2 * f4_z_dqd7;
+    let n3_y_dqd7_4 = kernel::mul_add(s4, n4_y_dqd7, -n3_y_dqd7_3);
+    let n3_y_dqd7 = kernel::mul_add(c4, n4_x_dqd7, -n3_y_dqd7_4);
+    let dtau2_dqd7 = kernel::mul_add(c3, n3_y_dqd7, -n3_y_dqd7_2);
+    let vd3_x_dq2 = c3 * vd2_y;
+    let vd3_y_dq2_1 = s4 * vd3_x_dq2;
+    let vd3_y_dq2 = s3 * vd2_y;
+    let vd4_x_dq2 = kernel::mul_add(c4, vd3_y_dq2, vd3_y_dq2_1);
+    let vd5_x_dq2_1 = s5 * vd2_x;
+    let vd5_x_dq2 = kernel::mul_add(c5, vd4_x_dq2, vd5_x_dq2_1);
+    let vd4_y_dq2_1 = c4 * vd3_x_dq2;
+    let vd4_y_dq2 = kernel::mul_add(-s4, vd3_y_dq2, vd4_y_dq2_1);
+    let vd6_y_dq2_1 = c6 * vd4_y_dq2;
+    let vd6_y_dq2 = kernel::mul_add(s6, vd5_x_dq2, -vd6_y_dq2_1);
+    let ni7_y_dq2 = MX7 * vd6_y_dq2;
+    let vd5_y_dq2_1 = c5 * vd2_x;
+    let vd5_y_dq2 = kernel::mul_add(s5, vd4_x_dq2, -vd5_y_dq2_1);
+    let ni6_x_dq2 = MY6R * vd5_y_dq2;
+    let n6_x_dq2 = kernel::mul_add(c7, ni7_y_dq2, ni6_x_dq2);
+    let ni5_x_dq2 = MY5R * vd4_y_dq2;
+    let vd6_x_dq2_1 = kernel::mul_add(c6, n6_x_dq2, ni5_x_dq2);
+    let vd6_x_dq2_2 = s6 * vd4_y_dq2;
+    let vd6_x_dq2 = kernel::mul_add(c6, vd5_x_dq2, vd6_x_dq2_2);
+    let vd7_y_dq2_1 = s7 * vd5_y_dq2;
+    let vd7_y_dq2 = kernel::mul_add(c7, vd6_x_dq2, -vd7_y_dq2_1);
+    let dtau7_dq2 = MX7 * vd7_y_dq2;
+    let n5_x_dq2 = kernel::mul_add(s6, dtau7_dq2, -vd6_x_dq2_1);
+    let ni6_z_dq2 = MY6R * vd6_x_dq2;
+    let dtau6_dq2 = kernel::mul_add(s7, ni7_y_dq2, ni6_z_dq2);
+    let n5_y_dq2 = kernel::mul_add(MX5, vd4_y_dq2, -dtau6_dq2);
+    let ni4_x_dq2 = MY4R * vd2_x;
+    let n4_x_dq2_1 = kernel::mul_add(-s5, n5_y_dq2, ni4_x_dq2);
+    let n4_x_dq2 = kernel::mul_add(c5, n5_x_dq2, n4_x_dq2_1);
+    let dtau5_dq2_1 = MX5 * vd5_y_dq2;
+    let dtau5_dq2_2 = kernel::mul_add(MY5R, vd5_x_dq2, dtau5_dq2_1);
+    let dtau5_dq2_3 = kernel::mul_add(s6, n6_x_dq2, -dtau5_dq2_2);
+    let dtau5_dq2 = kernel::mul_add(c6, dtau7_dq2, dtau5_dq2_3);
+    let n4_y_dq2 = kernel::mul_add(MX4R, vd2_x, dtau5_dq2);
+    let ni3_x_dq2 = MY3 * vd2_x;
+    let n3_x_dq2_1 = kernel::mul_add(c4, n4_y_dq2, ni3_x_dq2);
+    let n3_x_dq2 = kernel::mul_add(s4, n4_x_dq2, -n3_x_dq2_1);
+    let ni3_y_dq2_1 = MX2R * vd2_x;
+    let ni3_y_dq2_2 = kernel::mul_add(MY2R, vd2_y, ni3_y_dq2_1);
+    let ni3_y_dq2_3 = kernel::mul_add(s3, n3_x_dq2, ni3_y_dq2_2);
+    let ni3_y_dq2 = MX3R * vd2_x;
+    let n3_y_dq2_1 = kernel::mul_add(-s4, n4_y_dq2, ni3_y_dq2);
+    let n3_y_dq2 = kernel::mul_add(c4, n4_x_dq2, -n3_y_dq2_1);
+    let dtau2_dq2 = kernel::mul_add(c3, n3_y_dq2, -ni3_y_dq2_3);
+    let f4_x_dqd7_1 = s5 * f6_z_dqd7;
+    let f4_x_dqd7 = kernel::mul_add(c5, f5_x_dqd7, f4_x_dqd7_1);
+    let f5_z_dqd7_1 = s6 * f6_x_dqd7;
+    let f5_z_dqd7 = kernel::mul_add(c6, fi7_z_dqd7, f5_z_dqd7_1);
+    let f3_x_dqd7_1 = c4 * f5_z_dqd7;
+    let f3_x_dqd7 = kernel::mul_add(s4, f4_x_dqd7, f3_x_dqd7_1);
+    let f3_y_dqd7_1 = c3 * f3_x_dqd7;
+    let f3_y_dqd7_2 = s4 * f5_z_dqd7;
+    let f3_y_dqd7 = kernel::mul_add(c4, f4_x_dqd7, -f3_y_dqd7_2);
+    let f2_x_dqd7 = kernel::mul_add(s3, f3_y_dqd7, f3_y_dqd7_1);
+    let dtau1_dqd7_1 = c2 * f4_z_dqd7;
+    let dtau1_dqd7 = kernel::mul_add(s2, f2_x_dqd7, -dtau1_dqd7_1);
+    let dtau4_dqd7_1 = D4 * f5_z_dqd7;
+    let dtau4_dqd7_2 = kernel::mul_add(c5, dtau6_dqd7, dtau4_dqd7_1);
+    let dtau4_dqd7_3 = kernel::mul_add(L34, f4_x_dqd7, -dtau4_dqd7_2);
+    let dtau4_dqd7 = kernel::mul_add(s5, n5_x_dqd7, -dtau4_dqd7_3);
+    let dtau3_dqd7 = kernel::mul_add(-L2, f3_y_dqd7, dtau4_dqd7);
+    let dtau4_dq2_1 = MX4R * vd4_y_dq2;
+    let dtau4_dq2_2 = kernel::mul_add(-MY4R, vd4_x_dq2, dtau4_dq2_1);
+    let dtau4_dq2_3 = kernel::mul_add(c5, n5_y_dq2, dtau4_dq2_2);
+    let dtau4_dq2 = kernel::mul_add(s5, n5_x_dq2, dtau4_dq2_3);
+    let dtau3_dq2_1 = MX3R * vd3_y_dq2;
+    let dtau3_dq2_2 = kernel::mul_add(MY3, vd3_x_dq2, dtau3_dq2_1);
+    let dtau3_dq2 = dtau4_dq2 + dtau3_dq2_2;
+    (
+        [
+            [0.0, -dtau1_dq2, -dtau1_dq3, -dtau1_dq4, dtau1_dq5, dtau1_dq6, -dtau1_dq7],
+            [0.0, -dtau2_dq2, dtau2_dq3, dtau2_dq4, -dtau2_dq5, -dtau2_dq6, -dtau2_dq7],
+            [0.0, dtau3_dq2, dtau3_dq3, dtau3_dq4, dtau3_dq5, dtau3_dq6, dtau3_dq7],
+            [0.0, dtau4_dq2, dtau4_dq3, dtau4_dq4, dtau4_dq5, dtau4_dq6, dtau4_dq7],
+            [0.0, dtau5_dq2, dtau5_dq3, dtau5_dq4, -dtau5_dq5, -dtau5_dq6, -dtau5_dq7],
+            [0.0, -dtau6_dq2, dtau6_dq3, dtau6_dq4, dtau6_dq5, -dtau6_dq6, -dtau6_dq7],
+            [0.0, dtau7_dq2, -dtau7_dq3, -dtau7_dq4, -dtau7_dq5, -dtau7_dq6, -dtau7_dq7],
+        ],
+        [
+            [
+                0.0,
+                -dtau1_dqd2,
+                dtau1_dqd3,
+                -dtau1_dqd4,
+                dtau1_dqd5,
+                -dtau1_dqd6,
+                -dtau1_dqd7,
+            ],
+            [
+                0.0,
+                -dtau2_dqd2,
+                -dtau2_dqd3,
+                -dtau2_dqd4,
+                dtau2_dqd5,
+                -dtau2_dqd6,
+                -dtau2_dqd7,
+            ],
+            [
+                0.0,
+                -dtau3_dqd2,
+                dtau3_dqd3,
+                -dtau3_dqd4,
+                dtau3_dqd5,
+                -dtau3_dqd6,
+                dtau3_dqd7,
+            ],
+            [
+                0.0,
+                -dtau4_dqd2,
+                dtau4_dqd3,
+                dtau4_dqd4,
+                dtau4_dqd5,
+                -dtau4_dqd6,
+                dtau4_dqd7,
+            ],
+            [
+                0.0,
+                dtau5_dqd2,
+                dtau5_dqd3,
+                dtau5_dqd4,
+                -dtau5_dqd5,
+                dtau5_dqd6,
+                -dtau5_dqd7,
+            ],
+            [
+                0.0,
+                -dtau6_dqd2,
+                -dtau6_dqd3,
+                -dtau6_dqd4,
+                dtau6_dqd5,
+                -dtau6_dqd6,
+                dtau6_dqd7,
+            ],
+            [0.0, dtau7_dqd2, dtau7_dqd3, -dtau7_dqd4, -dtau7_dqd5, -dtau7_dqd6, 0.0],
+        ],
+    )
+}
+/// `∂G/∂q` of the exact model, the Newton–Euler pass at rest differentiated in forward mode; entry `[i][j]` is `∂G_i/∂q_j`.
+#[inline]
+pub fn gravity_derivative(q: &[f64; 7]) -> [[f64; 7]; 7] {
+    let [_, _, q3, q4, q5, q6, q7] = *q;
+    let ([s3, s4, s5, s6, s7], [c3, c4, c5, c6, c7]) = kernel::sincos_all([
+        q3,
+        q4,
+        q5,
+        q6,
+        q7,
+    ]);
+    let vd3_x = s3 * GRAVITY_Z;
+    let vd3_y_1 = c4 * vd3_x;
+    let vd3_y = c3 * GRAVITY_Z;
+    let vd4_y = kernel::mul_add(s4, vd3_y, vd3_y_1);
+    let vd5_x_dq3 = vd4_y * c5;
+    let vd4_x_1 = s4 * vd3_x;
+    let vd4_x = kernel::mul_add(-c4, vd3_y, vd4_x_1);
+    let vd6_y_dq3_1 = vd4_x * c6;
+    let vd6_y_dq3 = kernel::mul_add(s6, vd5_x_dq3, vd6_y_dq3_1);
+    let ni7_y_dq3 = MX7 * vd6_y_dq3;
+    let vd5_y_dq3 = vd4_y * s5;
+    let ni6_x_dq3 = MY6R * vd5_y_dq3;
+    let n6_x_dq3 = kernel::mul_add(c7, ni7_y_dq3, ni6_x_dq3);
+    let ni5_x_dq3 = vd4_x * MY5R;
+    let vd6_x_dq3_1 = kernel::mul_add(-c6, n6_x_dq3, ni5_x_dq3);
+    let vd6_x_dq3_2 = vd4_x * s6;
+    let vd6_x_dq3 = kernel::mul_add(c6, vd5_x_dq3, -vd6_x_dq3_2);
+    let vd7_y_dq3_1 = vd5_y_dq3 * s7;
+    let vd7_y_dq3 = kernel::mul_add(c7, vd6_x_dq3, -vd7_y_dq3_1);
+    let dg7_dq4 = MX7 * vd7_y_dq3;
+    let n5_x_dq3 = kernel::mul_add(s6, dg7_dq4, vd6_x_dq3_1);
+    let ni6_z_dq3 = MY6R * vd6_x_dq3;
+    let dg6_dq4 = kernel::mul_add(s7, ni7_y_dq3, ni6_z_dq3);
+    let n5_y_dq3 = kernel::mul_add(vd4_x, MX5, dg6_dq4);
+    let dg4_dq4_1 = vd4_x * MX4R;
+    let dg4_dq4_2 = kernel::mul_add(vd4_y, MY4R, dg4_dq4_1);
+    let dg4_dq4_3 = kernel::mul_add(c5, n5_y_dq3, dg4_dq4_2);
+    let dg4_dq4 = kernel::mul_add(s5, n5_x_dq3, -dg4_dq4_3);
+    let dg3_dq3_1 = s3 * K12;
+    let dg3_dq3_2 = kernel::mul_add(c3, K13, dg3_dq3_1);
+    let dg3_dq3 = dg4_dq4 + dg3_dq3_2;
+    let vd5_x = vd4_x * c5;
+    let vd6_y_1 = vd4_y * c6;
+    let vd6_y = kernel::mul_add(s6, vd5_x, -vd6_y_1);
+    let ni7_y = MX7 * vd6_y;
+    let dg6_dq7 = c7 * ni7_y;
+    let vd5_y = vd4_x * s5;
+    let n6_x = kernel::mul_add(MY6R, vd5_y, dg6_dq7);
+    let ni5_x = vd4_y * MY5R;
+    let vd6_x_1 = kernel::mul_add(c6, n6_x, ni5_x);
+    let vd6_x_2 = vd4_y * s6;
+    let vd6_x = kernel::mul_add(c6, vd5_x, vd6_x_2);
+    let vd7_y_1 = s7 * vd5_y;
+    let vd7_y = kernel::mul_add(c7, vd6_x, -vd7_y_1);
+    let g7 = MX7 * vd7_y;
+    let n5_x = kernel::mul_add(s6, g7, -vd6_x_1);
+    let vd6_y_dq5 = s6 * vd5_y;
+    let ni7_y_dq5 = MX7 * vd6_y_dq5;
+    let ni6_x_dq5 = MY6R * vd5_x;
+    let n6_x_dq5 = kernel::mul_add(-c7, ni7_y_dq5, ni6_x_dq5);
+    let vd6_x_dq5_1 = c6 * n6_x_dq5;
+    let vd6_x_dq5 = c6 * vd5_y;
+    let vd7_y_dq5_1 = s7 * vd5_x;
+    let vd7_y_dq5 = kernel::mul_add(c7, vd6_x_dq5, vd7_y_dq5_1);
+    let dg7_dq5 = MX7 * vd7_y_dq5;
+    let n5_x_dq5 = kernel::mul_add(s6, dg7_dq5, vd6_x_dq5_1);
+    let ni5_y_1 = s7 * ni7_y;
+    let ni5_y = vd4_y * MX5;
+    let n5_y_1 = kernel::mul_add(-MY6R, vd6_x, ni5_y);
+    let n5_y = ni5_y_1 - n5_y_1;
+    let ni6_z_dq5 = MY6R * vd6_x_dq5;
+    let dg6_dq5 = kernel::mul_add(s7, ni7_y_dq5, ni6_z_dq5);
+    let dg4_dq5_1 = c5 * dg6_dq5;
+    let dg4_dq5_2 = kernel::mul_add(s5, n5_y, dg4_dq5_1);
+    let dg4_dq5_3 = kernel::mul_add(s5, n5_x_dq5, -dg4_dq5_2);
+    let dg4_dq5 = kernel::mul_add(c5, n5_x, -dg4_dq5_3);
+    let ni7_y_dq6 = MX7 * vd6_x;
+    let n6_x_dq6 = c7 * ni7_y_dq6;
+    let vd7_y_dq6_1 = c6 * n6_x_dq6;
+    let vd7_y_dq6 = c7 * vd6_y;
+    let dg7_dq6 = MX7 * vd7_y_dq6;
+    let n5_x_dq6_1 = kernel::mul_add(s6, dg7_dq6, vd7_y_dq6_1);
+    let n5_x_dq6_2 = kernel::mul_add(s6, n6_x, -n5_x_dq6_1);
+    let n5_x_dq6 = kernel::mul_add(c6, g7, n5_x_dq6_2);
+    let ni6_z_dq6 = MY6R * vd6_y;
+    let dg6_dq6 = kernel::mul_add(-s7, ni7_y_dq6, ni6_z_dq6);
+    let dg4_dq6_1 = c5 * dg6_dq6;
+    let dg4_dq6 = kernel::mul_add(s5, n5_x_dq6, dg4_dq6_1);
+    let vd7_x_1 = c7 * vd5_y;
+    let vd7_x = kernel::mul_add(s7, vd6_x, vd7_x_1);
+    let dg7_dq7 = MX7 * vd7_x;
+    let n5_x_dq7_1 = c6 * ni5_y_1;
+    let n5_x_dq7 = kernel::mul_add(-s6, dg7_dq7, n5_x_dq7_1);
+    let dg4_dq7_1 = c5 * dg6_dq7;
+    let dg4_dq7 = kernel::mul_add(s5, n5_x_dq7, -dg4_dq7_1);
+    let dg5_dq4_1 = vd5_y_dq3 * MX5;
+    let dg5_dq4_2 = kernel::mul_add(MY5R, vd5_x_dq3, dg5_dq4_1);
+    let dg5_dq4_3 = kernel::mul_add(s6, n6_x_dq3, -dg5_dq4_2);
+    let dg5_dq4 = kernel::mul_add(c6, dg7_dq4, dg5_dq4_3);
+    let dg5_dq6_1 = s6 * n6_x_dq6;
+    let dg5_dq6_2 = kernel::mul_add(-c6, dg7_dq6, dg5_dq6_1);
+    let dg5_dq6_3 = kernel::mul_add(c6, n6_x, dg5_dq6_2);
+    let dg5_dq6 = kernel::mul_add(s6, g7, -dg5_dq6_3);
+    let dg5_dq5_1 = MX5 * vd5_x;
+    let dg5_dq5_2 = kernel::mul_add(-MY5R, vd5_y, dg5_dq5_1);
+    let dg5_dq5_3 = kernel::mul_add(s6, n6_x_dq5, -dg5_dq5_2);
+    let dg5_dq5 = kernel::mul_add(c6, dg7_dq5, -dg5_dq5_3);
+    let dg5_dq7_1 = s6 * ni5_y_1;
+    let dg5_dq7 = kernel::mul_add(c6, dg7_dq7, dg5_dq7_1);
+    [
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [0.0, 0.0, -dg3_dq3, -dg4_dq4, -dg4_dq5, -dg4_dq6, -dg4_dq7],
+        [0.0, 0.0, -dg4_dq4, -dg4_dq4, -dg4_dq5, -dg4_dq6, -dg4_dq7],
+        [0.0, 0.0, -dg5_dq4, -dg5_dq4, dg5_dq5, dg5_dq6, dg5_dq7],
+        [0.0, 0.0, dg6_dq4, dg6_dq4, -dg6_dq5, -dg6_dq6, dg6_dq7],
+        [0.0, 0.0, -dg7_dq4, -dg7_dq4, dg7_dq5, dg7_dq6, dg7_dq7],
+    ]
+}
+/// `(∂q̈/∂q, ∂q̈/∂q̇, M⁻¹)` of the exact forward dynamics at the torques `tau`: `q̈` and `M⁻¹` from the LDLᵀ factorisation of `M`, then `∂q̈/∂x = −M⁻¹ ∂Γ/∂x` at that `q̈` (`Γ` held fixed), from `torque_derivatives`. `∂q̈/∂Γ` is `M⁻¹`; entry `[i][j]` is the derivative of `q̈_i` with respect to input `j`. `None` where `forward_dynamics` is `None`.
+#[inline]
+#[allow(clippy::type_complexity)]
+pub fn forward_dynamics_derivatives(
+    q: &[f64; 7],
+    qd: &[f64; 7],
+    tau: &[f64; 7],
+) -> Option<([[f64; 7]; 7], [[f64; 7]; 7], [[f64; 7]; 7])> {
+    let (m, h) = mass_matrix_and_h_vector(q, qd);
+    let r1 = tau[0] - h[0];
+    let r2 = tau[1] - h[1];
+    let r3 = tau[2] - h[2];
+    let r4 = tau[3] - h[3];
+    let r5 = tau[4] - h[4];
+    let r6 = tau[5] - h[5];
+    let r7 = tau[6] - h[6];
+    let d1 = m[0][0];
+    if d1.is_nan() || d1 <= 0.0 {
+        return None;
+    }
+    let inv_d1 = 1.0 / d1;
+    let l2_1 = m[1][0] * inv_d1;
+    let l3_1 = m[2][0] * inv_d1;
+    let l4_1 = m[3][0] * inv_d1;
+    let l5_1 = m[4][0] * inv_d1;
+    let l6_1 = m[5][0] * inv_d1;
+    let l7_1 = m[6][0] * inv_d1;
+    let d2 = m[1][1] - m[1][0] * l2_1;
+    if d2.is_nan() || d2 <= 0.0 {
+        return None;
+    }
+    let inv_d2 = 1.0 / d2;
+    let u3_2 = m[2][1] - m[2][0] * l2_1;
+    let l3_2 = u3_2 * inv_d2;
+    let u4_2 = m[3][1] - m[3][0] * l2_1;
+    let l4_2 = u4_2 * inv_d2;
+    let u5_2 = m[4][1] - m[4][0] * l2_1;
+    let l5_2 = u5_2 * inv_d2;
+    let u6_2 = m[5][1] - m[5][0] * l2_1;
+    let l6_2 = u6_2 * inv_d2;
+    let u7_2 = m[6][1] - m[6][0] * l2_1;
+    let l7_2 = u7_2 * inv_d2;
+    let d3 = m[2][2] - m[2][0] * l3_1 - u3_2 * l3_2;
+    if d3.is_nan() || d3 <= 0.0 {
+        return None;
+    }
+    let inv_d3 = 1.0 / d3;
+    let u4_3 = m[3][2] - m[3][0] * l3_1 - u4_2 * l3_2;
+    let l4_3 = u4_3 * inv_d3;
+    let u5_3 = m[4][2] - m[4][0] * l3_1 - u5_2 * l3_2;
+    let l5_3 = u5_3 * inv_d3;
+    let u6_3 = m[5][2] - m[5][0] * l3_1 - u6_2 * l3_2;
+    let l6_3 = u6_3 * inv_d3;
+    let u7_3 = m[6][2] - m[6][0] * l3_1 - u7_2 * l3_2;
+    let l7_3 = u7_3 * inv_d3;
+    let d4 = m[3][3] - m[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
+    if d4.is_nan() || d4 <= 0.0 {
+        return None;
+    }
+    let inv_d4 = 1.0 / d4;
+    let u5_4 = m[4][3] - m[4][0] * l4_1 - u5_2 * l4_2 - u5_3 * l4_3;
+    let l5_4 = u5_4 * inv_d4;
+    let u6_4 = m[5][3] - m[5][0] * l4_1 - u6_2 * l4_2 - u6_3 * l4_3;
+    let l6_4 = u6_4 * inv_d4;
+    let u7_4 = m[6][3] - m[6][0] * l4_1 - u7_2 * l4_2 - u7_3 * l4_3;
+    let l7_4 = u7_4 * inv_d4;
+    let d5 = m[4][4] - m[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
+    if d5.is_nan() || d5 <= 0.0 {
+        return None;
+    }
+    let inv_d5 = 1.0 / d5;
+    let u6_5 = m[5][4] - m[5][0] * l5_1 - u6_2 * l5_2 - u6_3 * l5_3 - u6_4 * l5_4;
+    let l6_5 = u6_5 * inv_d5;
+    let u7_5 = m[6][4] - m[6][0] * l5_1 - u7_2 * l5_2 - u7_3 * l5_3 - u7_4 * l5_4;
+    let l7_5 = u7_5 * inv_d5;
+    let d6 = m[5][5] - m[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
+        - u6_5 * l6_5;
+    if d6.is_nan() || d6 <= 0.0 {
+        return None;
+    }
+    let inv_d6 = 1.0 / d6;
+    let u7_6 = m[6][5] - m[6][0] * l6_1 - u7_2 * l6_2 - u7_3 * l6_3 - u7_4 * l6_4
+        - u7_5 * l6_5;
+    let l7_6 = u7_6 * inv_d6;
+    let d7 = m[6][6] - m[6][0] * l7_1 - u7_2 * l7_2 - u7_3 * l7_3 - u7_4 * l7_4
+        - u7_5 * l7_5 - u7_6 * l7_6;
+    if d7.is_nan() || d7 <= 0.0 {
+        return None;
+    }
+    let inv_d7 = 1.0 / d7;
+    let y1 = r1;
+    let y2 = r2 - l2_1 * y1;
+    let y3 = r3 - l3_1 * y1 - l3_2 * y2;
+    let y4 = r4 - l4_1 * y1 - l4_2 * y2 - l4_3 * y3;
+    let y5 = r5 - l5_1 * y1 - l5_2 * y2 - l5_3 * y3 - l5_4 * y4;
+    let y6 = r6 - l6_1 * y1 - l6_2 * y2 - l6_3 * y3 - l6_4 * y4 - l6_5 * y5;
+    let y7 = r7 - l7_1 * y1 - l7_2 * y2 - l7_3 * y3 - l7_4 * y4 - l7_5 * y5 - l7_6 * y6;
+    let x7 = y7 * inv_d7;
+    let x6 = y6 * inv_d6 - l7_6 * x7;
+    let x5 = y5 * inv_d5 - l6_5 * x6 - l7_5 * x7;
+    let x4 = y4 * inv_d4 - l5_4 * x5 - l6_4 * x6 - l7_4 * x7;
+    let x3 = y3 * inv_d3 - l4_3 * x4 - l5_3 * x5 - l6_3 * x6 - l7_3 * x7;
+    let x2 = y2 * inv_d2 - l3_2 * x3 - l4_2 * x4 - l5_2 * x5 - l6_2 * x6 - l7_2 * x7;
+    let x1 = y1 * inv_d1 - l2_1 * x2 - l3_1 * x3 - l4_1 * x4 - l5_1 * x5 - l6_1 * x6
+        - l7_1 * x7;
+    let (dtau_dq, dtau_dqd) = torque_derivatives(q, qd, &[x1, x2, x3, x4, x5, x6, x7]);
+    let w2_1 = -(l2_1);
+    let w3_1 = -(l3_1 + l3_2 * w2_1);
+    let w4_1 = -(l4_1 + l4_2 * w2_1 + l4_3 * w3_1);
+    let w5_1 = -(l5_1 + l5_2 * w2_1 + l5_3 * w3_1 + l5_4 * w4_1);
+    let w6_1 = -(l6_1 + l6_2 * w2_1 + l6_3 * w3_1 + l6_4 * w4_1 + l6_5 * w5_1);
+    let w7_1 = -(l7_1 + l7_2 * w2_1 + l7_3 * w3_1 + l7_4 * w4_1 + l7_5 * w5_1
+        + l7_6 * w6_1);
+    let w3_2 = -(l3_2);
+    let w4_2 = -(l4_2 + l4_3 * w3_2);
+    let w5_2 = -(l5_2 + l5_3 * w3_2 + l5_4 * w4_2);
+    let w6_2 = -(l6_2 + l6_3 * w3_2 + l6_4 * w4_2 + l6_5 * w5_2);
+    let w7_2 = -(l7_2 + l7_3 * w3_2 + l7_4 * w4_2 + l7_5 * w5_2 + l7_6 * w6_2);
+    let w4_3 = -(l4_3);
+    let w5_3 = -(l5_3 + l5_4 * w4_3);
+    let w6_3 = -(l6_3 + l6_4 * w4_3 + l6_5 * w5_3);
+    let w7_3 = -(l7_3 + l7_4 * w4_3 + l7_5 * w5_3 + l7_6 * w6_3);
+    let w5_4 = -(l5_4);
+    let w6_4 = -(l6_4 + l6_5 * w5_4);
+    let w7_4 = -(l7_4 + l7_5 * w5_4 + l7_6 * w6_4);
+    let w6_5 = -(l6_5);
+    let w7_5 = -(l7_5 + l7_6 * w6_5);
+    let w7_6 = -(l7_6);
+    let v1_1 = inv_d1;
+    let v2_1 = w2_1 * inv_d2;
+    let v3_1 = w3_1 * inv_d3;
+    let v4_1 = w4_1 * inv_d4;
+    let v5_1 = w5_1 * inv_d5;
+    let v6_1 = w6_1 * inv_d6;
+    let v7_1 = w7_1 * inv_d7;
+    let v2_2 = inv_d2;
+    let v3_2 = w3_2 * inv_d3;
+    let v4_2 = w4_2 * inv_d4;
+    let v5_2 = w5_2 * inv_d5;
+    let v6_2 = w6_2 * inv_d6;
+    let v7_2 = w7_2 * inv_d7;
+    let v3_3 = inv_d3;
+    let v4_3 = w4_3 * inv_d4;
+    let v5_3 = w5_3 * inv_d5;
+    let v6_3 = w6_3 * inv_d6;
+    let v7_3 = w7_3 * inv_d7;
+    let v4_4 = inv_d4;
+    let v5_4 = w5_4 * inv_d5;
+    let v6_4 = w6_4 * inv_d6;
+    let v7_4 = w7_4 * inv_d7;
+    let v5_5 = inv_d5;
+    let v6_5 = w6_5 * inv_d6;
+    let v7_5 = w7_5 * inv_d7;
+    let v6_6 = inv_d6;
+    let v7_6 = w7_6 * inv_d7;
+    let v7_7 = inv_d7;
+    let minv1_1 = v1_1 + w2_1 * v2_1 + w3_1 * v3_1 + w4_1 * v4_1 + w5_1 * v5_1
+        + w6_1 * v6_1 + w7_1 * v7_1;
+    let minv1_2 = w2_1 * v2_2 + w3_1 * v3_2 + w4_1 * v4_2 + w5_1 * v5_2 + w6_1 * v6_2
+        + w7_1 * v7_2;
+    let minv1_3 = w3_1 * v3_3 + w4_1 * v4_3 + w5_1 * v5_3 + w6_1 * v6_3 + w7_1 * v7_3;
+    let minv1_4 = w4_1 * v4_4 + w5_1 * v5_4 + w6_1 * v6_4 + w7_1 * v7_4;
+    let minv1_5 = w5_1 * v5_5 + w6_1 * v6_5 + w7_1 * v7_5;
+    let minv1_6 = w6_1 * v6_6 + w7_1 * v7_6;
+    let minv1_7 = w7_1 * v7_7;
+    let minv2_2 = v2_2 + w3_2 * v3_2 + w4_2 * v4_2 + w5_2 * v5_2 + w6_2 * v6_2
+        + w7_2 * v7_2;
+    let minv2_3 = w3_2 * v3_3 + w4_2 * v4_3 + w5_2 * v5_3 + w6_2 * v6_3 + w7_2 * v7_3;
+    let minv2_4 = w4_2 * v4_4 + w5_2 * v5_4 + w6_2 * v6_4 + w7_2 * v7_4;
+    let minv2_5 = w5_2 * v5_5 + w6_2 * v6_5 + w7_2 * v7_5;
+    let minv2_6 = w6_2 * v6_6 + w7_2 * v7_6;
+    let minv2_7 = w7_2 * v7_7;
+    let minv3_3 = v3_3 + w4_3 * v4_3 + w5_3 * v5_3 + w6_3 * v6_3 + w7_3 * v7_3;
+    let minv3_4 = w4_3 * v4_4 + w5_3 * v5_4 + w6_3 * v6_4 + w7_3 * v7_4;
+    let minv3_5 = w5_3 * v5_5 + w6_3 * v6_5 + w7_3 * v7_5;
+    let minv3_6 = w6_3 * v6_6 + w7_3 * v7_6;
+    let minv3_7 = w7_3 * v7_7;
+    let minv4_4 = v4_4 + w5_4 * v5_4 + w6_4 * v6_4 + w7_4 * v7_4;
+    let minv4_5 = w5_4 * v5_5 + w6_4 * v6_5 + w7_4 * v7_5;
+    let minv4_6 = w6_4 * v6_6 + w7_4 * v7_6;
+    let minv4_7 = w7_4 * v7_7;
+    let minv5_5 = v5_5 + w6_5 * v6_5 + w7_5 * v7_5;
+    let minv5_6 = w6_5 * v6_6 + w7_5 * v7_6;
+    let minv5_7 = w7_5 * v7_7;
+    let minv6_6 = v6_6 + w7_6 * v7_6;
+    let minv6_7 = w7_6 * v7_7;
+    let minv7_7 = v7_7;
+    Some((
+        [
+            [
+                -(minv1_1 * dtau_dq[0][0] + minv1_2 * dtau_dq[1][0]
+                    + minv1_3 * dtau_dq[2][0] + minv1_4 * dtau_dq[3][0]
+                    + minv1_5 * dtau_dq[4][0] + minv1_6 * dtau_dq[5][0]
+                    + minv1_7 * dtau_dq[6][0]),
+                -(minv1_1 * dtau_dq[0][1] + minv1_2 * dtau_dq[1][1]
+                    + minv1_3 * dtau_dq[2][1] + minv1_4 * dtau_dq[3][1]
+                    + minv1_5 * dtau_dq[4][1] + minv1_6 * dtau_dq[5][1]
+                    + minv1_7 * dtau_dq[6][1]),
+                -(minv1_1 * dtau_dq[0][2] + minv1_2 * dtau_dq[1][2]
+                    + minv1_3 * dtau_dq[2][2] + minv1_4 * dtau_dq[3][2]
+                    + minv1_5 * dtau_dq[4][2] + minv1_6 * dtau_dq[5][2]
+                    + minv1_7 * dtau_dq[6][2]),
+                -(minv1_1 * dtau_dq[0][3] + minv1_2 * dtau_dq[1][3]
+                    + minv1_3 * dtau_dq[2][3] + minv1_4 * dtau_dq[3][3]
+                    + minv1_5 * dtau_dq[4][3] + minv1_6 * dtau_dq[5][3]
+                    + minv1_7 * dtau_dq[6][3]),
+                -(minv1_1 * dtau_dq[0][4] + minv1_2 * dtau_dq[1][4]
+                    + minv1_3 * dtau_dq[2][4] + minv1_4 * dtau_dq[3][4]
+                    + minv1_5 * dtau_dq[4][4] + minv1_6 * dtau_dq[5][4]
+                    + minv1_7 * dtau_dq[6][4]),
+                -(minv1_1 * dtau_dq[0][5] + minv1_2 * dtau_dq[1][5]
+                    + minv1_3 * dtau_dq[2][5] + minv1_4 * dtau_dq[3][5]
+                    + minv1_5 * dtau_dq[4][5] + minv1_6 * dtau_dq[5][5]
+                    + minv1_7 * dtau_dq[6][5]),
+                -(minv1_1 * dtau_dq[0][6] + minv1_2 * dtau_dq[1][6]
+                    + minv1_3 * dtau_dq[2][6] + minv1_4 * dtau_dq[3][6]
+                    + minv1_5 * dtau_dq[4][6] + minv1_6 * dtau_dq[5][6]
+                    + minv1_7 * dtau_dq[6][6]),
+            ],
+            [
+                -(minv1_2 * dtau_dq[0][0] + minv2_2 * dtau_dq[1][0]
+                    + minv2_3 * dtau_dq[2][0] + minv2_4 * dtau_dq[3][0]
+                    + minv2_5 * dtau_dq[4][0] + minv2_6 * dtau_dq[5][0]
+                    + minv2_7 * dtau_dq[6][0]),
+                -(minv1_2 * dtau_dq[0][1] + minv2_2 * dtau_dq[1][1]
+                    + minv2_3 * dtau_dq[2][1] + minv2_4 * dtau_dq[3][1]
+                    + minv2_5 * dtau_dq[4][1] + minv2_6 * dtau_dq[5][1]
+                    + minv2_7 * dtau_dq[6][1]),
+                -(minv1_2 * dtau_dq[0][2] + minv2_2 * dtau_dq[1][2]
+                    + minv2_3 * dtau_dq[2][2] + minv2_4 * dtau_dq[3][2]
+                    + minv2_5 * dtau_dq[4][2] + minv2_6 * dtau_dq[5][2]
+                    + minv2_7 * dtau_dq[6][2]),
+                -(minv1_2 * dtau_dq[0][3] + minv2_2 * dtau_dq[1][3]
+                    + minv2_3 * dtau_dq[2][3] + minv2_4 * dtau_dq[3][3]
+                    + minv2_5 * dtau_dq[4][3] + minv2_6 * dtau_dq[5][3]
+                    + minv2_7 * dtau_dq[6][3]),
+                -(minv1_2 * dtau_dq[0][4] + minv2_2 * dtau_dq[1][4]
+                    + minv2_3 * dtau_dq[2][4] + minv2_4 * dtau_dq[3][4]
+                    + minv2_5 * dtau_dq[4][4] + minv2_6 * dtau_dq[5][4]
+                    + minv2_7 * dtau_dq[6][4]),
+                -(minv1_2 * dtau_dq[0][5] + minv2_2 * dtau_dq[1][5]
+                    + minv2_3 * dtau_dq[2][5] + minv2_4 * dtau_dq[3][5]
+                    + minv2_5 * dtau_dq[4][5] + minv2_6 * dtau_dq[5][5]
+                    + minv2_7 * dtau_dq[6][5]),
+                -(minv1_2 * dtau_dq[0][6] + minv2_2 * dtau_dq[1][6]
+                    + minv2_3 * dtau_dq[2][6] + minv2_4 * dtau_dq[3][6]
+                    + minv2_5 * dtau_dq[4][6] + minv2_6 * dtau_dq[5][6]
+                    + minv2_7 * dtau_dq[6][6]),
+            ],
+            [
+                -(minv1_3 * dtau_dq[0][0] + minv2_3 * dtau_dq[1][0]
+                    + minv3_3 * dtau_dq[2][0] + minv3_4 * dtau_dq[3][0]
+                    + minv3_5 * dtau_dq[4][0] + minv3_6 * dtau_dq[5][0]
+                    + minv3_7 * dtau_dq[6][0]),
+                -(minv1_3 * dtau_dq[0][1] + minv2_3 * dtau_dq[1][1]
+                    + minv3_3 * dtau_dq[2][1] + minv3_4 * dtau_dq[3][1]
+                    + minv3_5 * dtau_dq[4][1] + minv3_6 * dtau_dq[5][1]
+                    + minv3_7 * dtau_dq[6][1]),
+                -(minv1_3 * dtau_dq[0][2] + minv2_3 * dtau_dq[1][2]
+                    + minv3_3 * dtau_dq[2][2] + minv3_4 * dtau_dq[3][2]
+                    + minv3_5 * dtau_dq[4][2] + minv3_6 * dtau_dq[5][2]
+                    + minv3_7 * dtau_dq[6][2]),
+                -(minv1_3 * dtau_dq[0][3] + minv2_3 * dtau_dq[1][3]
+                    + minv3_3 * dtau_dq[2][3] + minv3_4 * dtau_dq[3][3]
+                    + minv3_5 * dtau_dq[4][3] + minv3_6 * dtau_dq[5][3]
+                    + minv3_7 * dtau_dq[6][3]),
+                -(minv1_3 * dtau_dq[0][4] + minv2_3 * dtau_dq[1][4]
+                    + minv3_3 * dtau_dq[2][4] + minv3_4 * dtau_dq[3][4]
+                    + minv3_5 * dtau_dq[4][4] + minv3_6 * dtau_dq[5][4]
+                    + minv3_7 * dtau_dq[6][4]),
+                -(minv1_3 * dtau_dq[0][5] + minv2_3 * dtau_dq[1][5]
+                    + minv3_3 * dtau_dq[2][5] + minv3_4 * dtau_dq[3][5]
+                    + minv3_5 * dtau_dq[4][5] + minv3_6 * dtau_dq[5][5]
+                    + minv3_7 * dtau_dq[6][5]),
+                -(minv1_3 * dtau_dq[0][6] + minv2_3 * dtau_dq[1][6]
+                    + minv3_3 * dtau_dq[2][6] + minv3_4 * dtau_dq[3][6]
+                    + minv3_5 * dtau_dq[4][6] + minv3_6 * dtau_dq[5][6]
+                    + minv3_7 * dtau_dq[6][6]),
+            ],
+            [
+                -(minv1_4 * dtau_dq[0][0] + minv2_4 * dtau_dq[1][0]
+                    + minv3_4 * dtau_dq[2][0] + minv4_4 * dtau_dq[3][0]
+                    + minv4_5 * dtau_dq[4][0] + minv4_6 * dtau_dq[5][0]
+                    + minv4_7 * dtau_dq[6][0]),
+                -(minv1_4 * dtau_dq[0][1] + minv2_4 * dtau_dq[1][1]
+                    + minv3_4 * dtau_dq[2][1] + minv4_4 * dtau_dq[3][1]
+                    + minv4_5 * dtau_dq[4][1] + minv4_6 * dtau_dq[5][1]
+                    + minv4_7 * dtau_dq[6][1]),
+                -(minv1_4 * dtau_dq[0][2] + minv2_4 * dtau_dq[1][2]
+                    + minv3_4 * dtau_dq[2][2] + minv4_4 * dtau_dq[3][2]
+                    + minv4_5 * dtau_dq[4][2] + minv4_6 * dtau_dq[5][2]
+                    + minv4_7 * dtau_dq[6][2]),
+                -(minv1_4 * dtau_dq[0][3] + minv2_4 * dtau_dq[1][3]
+                    + minv3_4 * dtau_dq[2][3] + minv4_4 * dtau_dq[3][3]
+                    + minv4_5 * dtau_dq[4][3] + minv4_6 * dtau_dq[5][3]
+                    + minv4_7 * dtau_dq[6][3]),
+                -(minv1_4 * dtau_dq[0][4] + minv2_4 * dtau_dq[1][4]
+                    + minv3_4 * dtau_dq[2][4] + minv4_4 * dtau_dq[3][4]
+                    + minv4_5 * dtau_dq[4][4] + minv4_6 * dtau_dq[5][4]
+                    + minv4_7 * dtau_dq[6][4]),
+                -(minv1_4 * dtau_dq[0][5] + minv2_4 * dtau_dq[1][5]
+                    + minv3_4 * dtau_dq[2][5] + minv4_4 * dtau_dq[3][5]
+                    + minv4_5 * dtau_dq[4][5] + minv4_6 * dtau_dq[5][5]
+                    + minv4_7 * dtau_dq[6][5]),
+                -(minv1_4 * dtau_dq[0][6] + minv2_4 * dtau_dq[1][6]
+                    + minv3_4 * dtau_dq[2][6] + minv4_4 * dtau_dq[3][6]
+                    + minv4_5 * dtau_dq[4][6] + minv4_6 * dtau_dq[5][6]
+                    + minv4_7 * dtau_dq[6][6]),
+            ],
+            [
+                -(minv1_5 * dtau_dq[0][0] + minv2_5 * dtau_dq[1][0]
+                    + minv3_5 * dtau_dq[2][0] + minv4_5 * dtau_dq[3][0]
+                    + minv5_5 * dtau_dq[4][0] + minv5_6 * dtau_dq[5][0]
+                    + minv5_7 * dtau_dq[6][0]),
+                -(minv1_5 * dtau_dq[0][1] + minv2_5 * dtau_dq[1][1]
+                    + minv3_5 * dtau_dq[2][1] + minv4_5 * dtau_dq[3][1]
+                    + minv5_5 * dtau_dq[4][1] + minv5_6 * dtau_dq[5][1]
+                    + minv5_7 * dtau_dq[6][1]),
+                -(minv1_5 * dtau_dq[0][2] + minv2_5 * dtau_dq[1][2]
+                    + minv3_5 * dtau_dq[2][2] + minv4_5 * dtau_dq[3][2]
+                    + minv5_5 * dtau_dq[4][2] + minv5_6 * dtau_dq[5][2]
+                    + minv5_7 * dtau_dq[6][2]),
+                -(minv1_5 * dtau_dq[0][3] + minv2_5 * dtau_dq[1][3]
+                    + minv3_5 * dtau_dq[2][3] + minv4_5 * dtau_dq[3][3]
+                    + minv5_5 * dtau_dq[4][3] + minv5_6 * dtau_dq[5][3]
+                    + minv5_7 * dtau_dq[6][3]),
+                -(minv1_5 * dtau_dq[0][4] + minv2_5 * dtau_dq[1][4]
+                    + minv3_5 * dtau_dq[2][4] + minv4_5 * dtau_dq[3][4]
+                    + minv5_5 * dtau_dq[4][4] + minv5_6 * dtau_dq[5][4]
+                    + minv5_7 * dtau_dq[6][4]),
+                -(minv1_5 * dtau_dq[0][5] + minv2_5 * dtau_dq[1][5]
+                    + minv3_5 * dtau_dq[2][5] + minv4_5 * dtau_dq[3][5]
+                    + minv5_5 * dtau_dq[4][5] + minv5_6 * dtau_dq[5][5]
+                    + minv5_7 * dtau_dq[6][5]),
+                -(minv1_5 * dtau_dq[0][6] + minv2_5 * dtau_dq[1][6]
+                    + minv3_5 * dtau_dq[2][6] + minv4_5 * dtau_dq[3][6]
+                    + minv5_5 * dtau_dq[4][6] + minv5_6 * dtau_dq[5][6]
+                    + minv5_7 * dtau_dq[6][6]),
+            ],
+            [
+                -(minv1_6 * dtau_dq[0][0] + minv2_6 * dtau_dq[1][0]
+                    + minv3_6 * dtau_dq[2][0] + minv4_6 * dtau_dq[3][0]
+                    + minv5_6 * dtau_dq[4][0] + minv6_6 * dtau_dq[5][0]
+                    + minv6_7 * dtau_dq[6][0]),
+                -(minv1_6 * dtau_dq[0][1] + minv2_6 * dtau_dq[1][1]
+                    + minv3_6 * dtau_dq[2][1] + minv4_6 * dtau_dq[3][1]
+                    + minv5_6 * dtau_dq[4][1] + minv6_6 * dtau_dq[5][1]
+                    + minv6_7 * dtau_dq[6][1]),
+                -(minv1_6 * dtau_dq[0][2] + minv2_6 * dtau_dq[1][2]
+                    + minv3_6 * dtau_dq[2][2] + minv4_6 * dtau_dq[3][2]
+                    + minv5_6 * dtau_dq[4][2] + minv6_6 * dtau_dq[5][2]
+                    + minv6_7 * dtau_dq[6][2]),
+                -(minv1_6 * dtau_dq[0][3] + minv2_6 * dtau_dq[1][3]
+                    + minv3_6 * dtau_dq[2][3] + minv4_6 * dtau_dq[3][3]
+                    + minv5_6 * dtau_dq[4][3] + minv6_6 * dtau_dq[5][3]
+                    + minv6_7 * dtau_dq[6][3]),
+                -(minv1_6 * dtau_dq[0][4] + minv2_6 * dtau_dq[1][4]
+                    + minv3_6 * dtau_dq[2][4] + minv4_6 * dtau_dq[3][4]
+                    + minv5_6 * dtau_dq[4][4] + minv6_6 * dtau_dq[5][4]
+                    + minv6_7 * dtau_dq[6][4]),
+                -(minv1_6 * dtau_dq[0][5] + minv2_6 * dtau_dq[1][5]
+                    + minv3_6 * dtau_dq[2][5] + minv4_6 * dtau_dq[3][5]
+                    + minv5_6 * dtau_dq[4][5] + minv6_6 * dtau_dq[5][5]
+                    + minv6_7 * dtau_dq[6][5]),
+                -(minv1_6 * dtau_dq[0][6] + minv2_6 * dtau_dq[1][6]
+                    + minv3_6 * dtau_dq[2][6] + minv4_6 * dtau_dq[3][6]
+                    + minv5_6 * dtau_dq[4][6] + minv6_6 * dtau_dq[5][6]
+                    + minv6_7 * dtau_dq[6][6]),
+            ],
+            [
+                -(minv1_7 * dtau_dq[0][0] + minv2_7 * dtau_dq[1][0]
+                    + minv3_7 * dtau_dq[2][0] + minv4_7 * dtau_dq[3][0]
+                    + minv5_7 * dtau_dq[4][0] + minv6_7 * dtau_dq[5][0]
+                    + minv7_7 * dtau_dq[6][0]),
+                -(minv1_7 * dtau_dq[0][1] + minv2_7 * dtau_dq[1][1]
+                    + minv3_7 * dtau_dq[2][1] + minv4_7 * dtau_dq[3][1]
+                    + minv5_7 * dtau_dq[4][1] + minv6_7 * dtau_dq[5][1]
+                    + minv7_7 * dtau_dq[6][1]),
+                -(minv1_7 * dtau_dq[0][2] + minv2_7 * dtau_dq[1][2]
+                    + minv3_7 * dtau_dq[2][2] + minv4_7 * dtau_dq[3][2]
+                    + minv5_7 * dtau_dq[4][2] + minv6_7 * dtau_dq[5][2]
+                    + minv7_7 * dtau_dq[6][2]),
+                -(minv1_7 * dtau_dq[0][3] + minv2_7 * dtau_dq[1][3]
+                    + minv3_7 * dtau_dq[2][3] + minv4_7 * dtau_dq[3][3]
+                    + minv5_7 * dtau_dq[4][3] + minv6_7 * dtau_dq[5][3]
+                    + minv7_7 * dtau_dq[6][3]),
+                -(minv1_7 * dtau_dq[0][4] + minv2_7 * dtau_dq[1][4]
+                    + minv3_7 * dtau_dq[2][4] + minv4_7 * dtau_dq[3][4]
+                    + minv5_7 * dtau_dq[4][4] + minv6_7 * dtau_dq[5][4]
+                    + minv7_7 * dtau_dq[6][4]),
+                -(minv1_7 * dtau_dq[0][5] + minv2_7 * dtau_dq[1][5]
+                    + minv3_7 * dtau_dq[2][5] + minv4_7 * dtau_dq[3][5]
+                    + minv5_7 * dtau_dq[4][5] + minv6_7 * dtau_dq[5][5]
+                    + minv7_7 * dtau_dq[6][5]),
+                -(minv1_7 * dtau_dq[0][6] + minv2_7 * dtau_dq[1][6]
+                    + minv3_7 * dtau_dq[2][6] + minv4_7 * dtau_dq[3][6]
+                    + minv5_7 * dtau_dq[4][6] + minv6_7 * dtau_dq[5][6]
+                    + minv7_7 * dtau_dq[6][6]),
+            ],
+        ],
+        [
+            [
+                -(minv1_1 * dtau_dqd[0][0] + minv1_2 * dtau_dqd[1][0]
+                    + minv1_3 * dtau_dqd[2][0] + minv1_4 * dtau_dqd[3][0]
+                    + minv1_5 * dtau_dqd[4][0] + minv1_6 * dtau_dqd[5][0]
+                    + minv1_7 * dtau_dqd[6][0]),
+                -(minv1_1 * dtau_dqd[0][1] + minv1_2 * dtau_dqd[1][1]
+                    + minv1_3 * dtau_dqd[2][1] + minv1_4 * dtau_dqd[3][1]
+                    + minv1_5 * dtau_dqd[4][1] + minv1_6 * dtau_dqd[5][1]
+                    + minv1_7 * dtau_dqd[6][1]),
+                -(minv1_1 * dtau_dqd[0][2] + minv1_2 * dtau_dqd[1][2]
+                    + minv1_3 * dtau_dqd[2][2] + minv1_4 * dtau_dqd[3][2]
+                    + minv1_5 * dtau_dqd[4][2] + minv1_6 * dtau_dqd[5][2]
+                    + minv1_7 * dtau_dqd[6][2]),
+                -(minv1_1 * dtau_dqd[0][3] + minv1_2 * dtau_dqd[1][3]
+                    + minv1_3 * dtau_dqd[2][3] + minv1_4 * dtau_dqd[3][3]
+                    + minv1_5 * dtau_dqd[4][3] + minv1_6 * dtau_dqd[5][3]
+                    + minv1_7 * dtau_dqd[6][3]),
+                -(minv1_1 * dtau_dqd[0][4] + minv1_2 * dtau_dqd[1][4]
+                    + minv1_3 * dtau_dqd[2][4] + minv1_4 * dtau_dqd[3][4]
+                    + minv1_5 * dtau_dqd[4][4] + minv1_6 * dtau_dqd[5][4]
+                    + minv1_7 * dtau_dqd[6][4]),
+                -(minv1_1 * dtau_dqd[0][5] + minv1_2 * dtau_dqd[1][5]
+                    + minv1_3 * dtau_dqd[2][5] + minv1_4 * dtau_dqd[3][5]
+                    + minv1_5 * dtau_dqd[4][5] + minv1_6 * dtau_dqd[5][5]
+                    + minv1_7 * dtau_dqd[6][5]),
+                -(minv1_1 * dtau_dqd[0][6] + minv1_2 * dtau_dqd[1][6]
+                    + minv1_3 * dtau_dqd[2][6] + minv1_4 * dtau_dqd[3][6]
+                    + minv1_5 * dtau_dqd[4][6] + minv1_6 * dtau_dqd[5][6]
+                    + minv1_7 * dtau_dqd[6][6]),
+            ],
+            [
+                -(minv1_2 * dtau_dqd[0][0] + minv2_2 * dtau_dqd[1][0]
+                    + minv2_3 * dtau_dqd[2][0] + minv2_4 * dtau_dqd[3][0]
+                    + minv2_5 * dtau_dqd[4][0] + minv2_6 * dtau_dqd[5][0]
+                    + minv2_7 * dtau_dqd[6][0]),
+                -(minv1_2 * dtau_dqd[0][1] + minv2_2 * dtau_dqd[1][1]
+                    + minv2_3 * dtau_dqd[2][1] + minv2_4 * dtau_dqd[3][1]
+                    + minv2_5 * dtau_dqd[4][1] + minv2_6 * dtau_dqd[5][1]
+                    + minv2_7 * dtau_dqd[6][1]),
+                -(minv1_2 * dtau_dqd[0][2] + minv2_2 * dtau_dqd[1][2]
+                    + minv2_3 * dtau_dqd[2][2] + minv2_4 * dtau_dqd[3][2]
+                    + minv2_5 * dtau_dqd[4][2] + minv2_6 * dtau_dqd[5][2]
+                    + minv2_7 * dtau_dqd[6][2]),
+                -(minv1_2 * dtau_dqd[0][3] + minv2_2 * dtau_dqd[1][3]
+                    + minv2_3 * dtau_dqd[2][3] + minv2_4 * dtau_dqd[3][3]
+                    + minv2_5 * dtau_dqd[4][3] + minv2_6 * dtau_dqd[5][3]
+                    + minv2_7 * dtau_dqd[6][3]),
+                -(minv1_2 * dtau_dqd[0][4] + minv2_2 * dtau_dqd[1][4]
+                    + minv2_3 * dtau_dqd[2][4] + minv2_4 * dtau_dqd[3][4]
+                    + minv2_5 * dtau_dqd[4][4] + minv2_6 * dtau_dqd[5][4]
+                    + minv2_7 * dtau_dqd[6][4]),
+                -(minv1_2 * dtau_dqd[0][5] + minv2_2 * dtau_dqd[1][5]
+                    + minv2_3 * dtau_dqd[2][5] + minv2_4 * dtau_dqd[3][5]
+                    + minv2_5 * dtau_dqd[4][5] + minv2_6 * dtau_dqd[5][5]
+                    + minv2_7 * dtau_dqd[6][5]),
+                -(minv1_2 * dtau_dqd[0][6] + minv2_2 * dtau_dqd[1][6]
+                    + minv2_3 * dtau_dqd[2][6] + minv2_4 * dtau_dqd[3][6]
+                    + minv2_5 * dtau_dqd[4][6] + minv2_6 * dtau_dqd[5][6]
+                    + minv2_7 * dtau_dqd[6][6]),
+            ],
+            [
+                -(minv1_3 * dtau_dqd[0][0] + minv2_3 * dtau_dqd[1][0]
+                    + minv3_3 * dtau_dqd[2][0] + minv3_4 * dtau_dqd[3][0]
+                    + minv3_5 * dtau_dqd[4][0] + minv3_6 * dtau_dqd[5][0]
+                    + minv3_7 * dtau_dqd[6][0]),
+                -(minv1_3 * dtau_dqd[0][1] + minv2_3 * dtau_dqd[1][1]
+                    + minv3_3 * dtau_dqd[2][1] + minv3_4 * dtau_dqd[3][1]
+                    + minv3_5 * dtau_dqd[4][1] + minv3_6 * dtau_dqd[5][1]
+                    + minv3_7 * dtau_dqd[6][1]),
+                -(minv1_3 * dtau_dqd[0][2] + minv2_3 * dtau_dqd[1][2]
+                    + minv3_3 * dtau_dqd[2][2] + minv3_4 * dtau_dqd[3][2]
+                    + minv3_5 * dtau_dqd[4][2] + minv3_6 * dtau_dqd[5][2]
+                    + minv3_7 * dtau_dqd[6][2]),
+                -(minv1_3 * dtau_dqd[0][3] + minv2_3 * dtau_dqd[1][3]
+                    + minv3_3 * dtau_dqd[2][3] + minv3_4 * dtau_dqd[3][3]
+                    + minv3_5 * dtau_dqd[4][3] + minv3_6 * dtau_dqd[5][3]
+                    + minv3_7 * dtau_dqd[6][3]),
+                -(minv1_3 * dtau_dqd[0][4] + minv2_3 * dtau_dqd[1][4]
+                    + minv3_3 * dtau_dqd[2][4] + minv3_4 * dtau_dqd[3][4]
+                    + minv3_5 * dtau_dqd[4][4] + minv3_6 * dtau_dqd[5][4]
+                    + minv3_7 * dtau_dqd[6][4]),
+                -(minv1_3 * dtau_dqd[0][5] + minv2_3 * dtau_dqd[1][5]
+                    + minv3_3 * dtau_dqd[2][5] + minv3_4 * dtau_dqd[3][5]
+                    + minv3_5 * dtau_dqd[4][5] + minv3_6 * dtau_dqd[5][5]
+                    + minv3_7 * dtau_dqd[6][5]),
+                -(minv1_3 * dtau_dqd[0][6] + minv2_3 * dtau_dqd[1][6]
+                    + minv3_3 * dtau_dqd[2][6] + minv3_4 * dtau_dqd[3][6]
+                    + minv3_5 * dtau_dqd[4][6] + minv3_6 * dtau_dqd[5][6]
+                    + minv3_7 * dtau_dqd[6][6]),
+            ],
+            [
+                -(minv1_4 * dtau_dqd[0][0] + minv2_4 * dtau_dqd[1][0]
+                    + minv3_4 * dtau_dqd[2][0] + minv4_4 * dtau_dqd[3][0]
+                    + minv4_5 * dtau_dqd[4][0] + minv4_6 * dtau_dqd[5][0]
+                    + minv4_7 * dtau_dqd[6][0]),
+                -(minv1_4 * dtau_dqd[0][1] + minv2_4 * dtau_dqd[1][1]
+                    + minv3_4 * dtau_dqd[2][1] + minv4_4 * dtau_dqd[3][1]
+                    + minv4_5 * dtau_dqd[4][1] + minv4_6 * dtau_dqd[5][1]
+                    + minv4_7 * dtau_dqd[6][1]),
+                -(minv1_4 * dtau_dqd[0][2] + minv2_4 * dtau_dqd[1][2]
+                    + minv3_4 * dtau_dqd[2][2] + minv4_4 * dtau_dqd[3][2]
+                    + minv4_5 * dtau_dqd[4][2] + minv4_6 * dtau_dqd[5][2]
+                    + minv4_7 * dtau_dqd[6][2]),
+                -(minv1_4 * dtau_dqd[0][3] + minv2_4 * dtau_dqd[1][3]
+                    + minv3_4 * dtau_dqd[2][3] + minv4_4 * dtau_dqd[3][3]
+                    + minv4_5 * dtau_dqd[4][3] + minv4_6 * dtau_dqd[5][3]
+                    + minv4_7 * dtau_dqd[6][3]),
+                -(minv1_4 * dtau_dqd[0][4] + minv2_4 * dtau_dqd[1][4]
+                    + minv3_4 * dtau_dqd[2][4] + minv4_4 * dtau_dqd[3][4]
+                    + minv4_5 * dtau_dqd[4][4] + minv4_6 * dtau_dqd[5][4]
+                    + minv4_7 * dtau_dqd[6][4]),
+                -(minv1_4 * dtau_dqd[0][5] + minv2_4 * dtau_dqd[1][5]
+                    + minv3_4 * dtau_dqd[2][5] + minv4_4 * dtau_dqd[3][5]
+                    + minv4_5 * dtau_dqd[4][5] + minv4_6 * dtau_dqd[5][5]
+                    + minv4_7 * dtau_dqd[6][5]),
+                -(minv1_4 * dtau_dqd[0][6] + minv2_4 * dtau_dqd[1][6]
+                    + minv3_4 * dtau_dqd[2][6] + minv4_4 * dtau_dqd[3][6]
+                    + minv4_5 * dtau_dqd[4][6] + minv4_6 * dtau_dqd[5][6]
+                    + minv4_7 * dtau_dqd[6][6]),
+            ],
+            [
+                -(minv1_5 * dtau_dqd[0][0] + minv2_5 * dtau_dqd[1][0]
+                    + minv3_5 * dtau_dqd[2][0] + minv4_5 * dtau_dqd[3][0]
+                    + minv5_5 * dtau_dqd[4][0] + minv5_6 * dtau_dqd[5][0]
+                    + minv5_7 * dtau_dqd[6][0]),
+                -(minv1_5 * dtau_dqd[0][1] + minv2_5 * dtau_dqd[1][1]
+                    + minv3_5 * dtau_dqd[2][1] + minv4_5 * dtau_dqd[3][1]
+                    + minv5_5 * dtau_dqd[4][1] + minv5_6 * dtau_dqd[5][1]
+                    + minv5_7 * dtau_dqd[6][1]),
+                -(minv1_5 * dtau_dqd[0][2] + minv2_5 * dtau_dqd[1][2]
+                    + minv3_5 * dtau_dqd[2][2] + minv4_5 * dtau_dqd[3][2]
+                    + minv5_5 * dtau_dqd[4][2] + minv5_6 * dtau_dqd[5][2]
+                    + minv5_7 * dtau_dqd[6][2]),
+                -(minv1_5 * dtau_dqd[0][3] + minv2_5 * dtau_dqd[1][3]
+                    + minv3_5 * dtau_dqd[2][3] + minv4_5 * dtau_dqd[3][3]
+                    + minv5_5 * dtau_dqd[4][3] + minv5_6 * dtau_dqd[5][3]
+                    + minv5_7 * dtau_dqd[6][3]),
+                -(minv1_5 * dtau_dqd[0][4] + minv2_5 * dtau_dqd[1][4]
+                    + minv3_5 * dtau_dqd[2][4] + minv4_5 * dtau_dqd[3][4]
+                    + minv5_5 * dtau_dqd[4][4] + minv5_6 * dtau_dqd[5][4]
+                    + minv5_7 * dtau_dqd[6][4]),
+                -(minv1_5 * dtau_dqd[0][5] + minv2_5 * dtau_dqd[1][5]
+                    + minv3_5 * dtau_dqd[2][5] + minv4_5 * dtau_dqd[3][5]
+                    + minv5_5 * dtau_dqd[4][5] + minv5_6 * dtau_dqd[5][5]
+                    + minv5_7 * dtau_dqd[6][5]),
+                -(minv1_5 * dtau_dqd[0][6] + minv2_5 * dtau_dqd[1][6]
+                    + minv3_5 * dtau_dqd[2][6] + minv4_5 * dtau_dqd[3][6]
+                    + minv5_5 * dtau_dqd[4][6] + minv5_6 * dtau_dqd[5][6]
+                    + minv5_7 * dtau_dqd[6][6]),
+            ],
+            [
+                -(minv1_6 * dtau_dqd[0][0] + minv2_6 * dtau_dqd[1][0]
+                    + minv3_6 * dtau_dqd[2][0] + minv4_6 * dtau_dqd[3][0]
+                    + minv5_6 * dtau_dqd[4][0] + minv6_6 * dtau_dqd[5][0]
+                    + minv6_7 * dtau_dqd[6][0]),
+                -(minv1_6 * dtau_dqd[0][1] + minv2_6 * dtau_dqd[1][1]
+                    + minv3_6 * dtau_dqd[2][1] + minv4_6 * dtau_dqd[3][1]
+                    + minv5_6 * dtau_dqd[4][1] + minv6_6 * dtau_dqd[5][1]
+                    + minv6_7 * dtau_dqd[6][1]),
+                -(minv1_6 * dtau_dqd[0][2] + minv2_6 * dtau_dqd[1][2]
+                    + minv3_6 * dtau_dqd[2][2] + minv4_6 * dtau_dqd[3][2]
+                    + minv5_6 * dtau_dqd[4][2] + minv6_6 * dtau_dqd[5][2]
+                    + minv6_7 * dtau_dqd[6][2]),
+                -(minv1_6 * dtau_dqd[0][3] + minv2_6 * dtau_dqd[1][3]
+                    + minv3_6 * dtau_dqd[2][3] + minv4_6 * dtau_dqd[3][3]
+                    + minv5_6 * dtau_dqd[4][3] + minv6_6 * dtau_dqd[5][3]
+                    + minv6_7 * dtau_dqd[6][3]),
+                -(minv1_6 * dtau_dqd[0][4] + minv2_6 * dtau_dqd[1][4]
+                    + minv3_6 * dtau_dqd[2][4] + minv4_6 * dtau_dqd[3][4]
+                    + minv5_6 * dtau_dqd[4][4] + minv6_6 * dtau_dqd[5][4]
+                    + minv6_7 * dtau_dqd[6][4]),
+                -(minv1_6 * dtau_dqd[0][5] + minv2_6 * dtau_dqd[1][5]
+                    + minv3_6 * dtau_dqd[2][5] + minv4_6 * dtau_dqd[3][5]
+                    + minv5_6 * dtau_dqd[4][5] + minv6_6 * dtau_dqd[5][5]
+                    + minv6_7 * dtau_dqd[6][5]),
+                -(minv1_6 * dtau_dqd[0][6] + minv2_6 * dtau_dqd[1][6]
+                    + minv3_6 * dtau_dqd[2][6] + minv4_6 * dtau_dqd[3][6]
+                    + minv5_6 * dtau_dqd[4][6] + minv6_6 * dtau_dqd[5][6]
+                    + minv6_7 * dtau_dqd[6][6]),
+            ],
+            [
+                -(minv1_7 * dtau_dqd[0][0] + minv2_7 * dtau_dqd[1][0]
+                    + minv3_7 * dtau_dqd[2][0] + minv4_7 * dtau_dqd[3][0]
+                    + minv5_7 * dtau_dqd[4][0] + minv6_7 * dtau_dqd[5][0]
+                    + minv7_7 * dtau_dqd[6][0]),
+                -(minv1_7 * dtau_dqd[0][1] + minv2_7 * dtau_dqd[1][1]
+                    + minv3_7 * dtau_dqd[2][1] + minv4_7 * dtau_dqd[3][1]
+                    + minv5_7 * dtau_dqd[4][1] + minv6_7 * dtau_dqd[5][1]
+                    + minv7_7 * dtau_dqd[6][1]),
+                -(minv1_7 * dtau_dqd[0][2] + minv2_7 * dtau_dqd[1][2]
+                    + minv3_7 * dtau_dqd[2][2] + minv4_7 * dtau_dqd[3][2]
+                    + minv5_7 * dtau_dqd[4][2] + minv6_7 * dtau_dqd[5][2]
+                    + minv7_7 * dtau_dqd[6][2]),
+                -(minv1_7 * dtau_dqd[0][3] + minv2_7 * dtau_dqd[1][3]
+                    + minv3_7 * dtau_dqd[2][3] + minv4_7 * dtau_dqd[3][3]
+                    + minv5_7 * dtau_dqd[4][3] + minv6_7 * dtau_dqd[5][3]
+                    + minv7_7 * dtau_dqd[6][3]),
+                -(minv1_7 * dtau_dqd[0][4] + minv2_7 * dtau_dqd[1][4]
+                    + minv3_7 * dtau_dqd[2][4] + minv4_7 * dtau_dqd[3][4]
+                    + minv5_7 * dtau_dqd[4][4] + minv6_7 * dtau_dqd[5][4]
+                    + minv7_7 * dtau_dqd[6][4]),
+                -(minv1_7 * dtau_dqd[0][5] + minv2_7 * dtau_dqd[1][5]
+                    + minv3_7 * dtau_dqd[2][5] + minv4_7 * dtau_dqd[3][5]
+                    + minv5_7 * dtau_dqd[4][5] + minv6_7 * dtau_dqd[5][5]
+                    + minv7_7 * dtau_dqd[6][5]),
+                -(minv1_7 * dtau_dqd[0][6] + minv2_7 * dtau_dqd[1][6]
+                    + minv3_7 * dtau_dqd[2][6] + minv4_7 * dtau_dqd[3][6]
+                    + minv5_7 * dtau_dqd[4][6] + minv6_7 * dtau_dqd[5][6]
+                    + minv7_7 * dtau_dqd[6][6]),
+            ],
+        ],
+        [
+            [minv1_1, minv1_2, minv1_3, minv1_4, minv1_5, minv1_6, minv1_7],
+            [minv1_2, minv2_2, minv2_3, minv2_4, minv2_5, minv2_6, minv2_7],
+            [minv1_3, minv2_3, minv3_3, minv3_4, minv3_5, minv3_6, minv3_7],
+            [minv1_4, minv2_4, minv3_4, minv4_4, minv4_5, minv4_6, minv4_7],
+            [minv1_5, minv2_5, minv3_5, minv4_5, minv5_5, minv5_6, minv5_7],
+            [minv1_6, minv2_6, minv3_6, minv4_6, minv5_6, minv6_6, minv6_7],
+            [minv1_7, minv2_7, minv3_7, minv4_7, minv5_7, minv6_7, minv7_7],
+        ],
+    ))
 }
 /// The whole of Eq. (1): `Γ = M q̈ + H + F_fr + Jᵀ(q) F`, this module's `torque` plus
 /// `wrench_torque(q, f)` for the wrench `f` the robot applies to its environment.

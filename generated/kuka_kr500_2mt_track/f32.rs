@@ -143,6 +143,23 @@ const K102: f32 = c64::K102 as f32;
 const K103: f32 = c64::K103 as f32;
 const K104: f32 = c64::K104 as f32;
 const K105: f32 = c64::K105 as f32;
+const K106: f32 = c64::K106 as f32;
+const K107: f32 = c64::K107 as f32;
+const K108: f32 = c64::K108 as f32;
+const K109: f32 = c64::K109 as f32;
+const K110: f32 = c64::K110 as f32;
+const K111: f32 = c64::K111 as f32;
+const K112: f32 = c64::K112 as f32;
+const K113: f32 = c64::K113 as f32;
+const K114: f32 = c64::K114 as f32;
+const K115: f32 = c64::K115 as f32;
+const K116: f32 = c64::K116 as f32;
+const K117: f32 = c64::K117 as f32;
+const K118: f32 = c64::K118 as f32;
+const K119: f32 = c64::K119 as f32;
+const K120: f32 = c64::K120 as f32;
+const K121: f32 = c64::K121 as f32;
+const K122: f32 = c64::K122 as f32;
 /// The double-precision values of the constants this module reads.
 mod c64 {
 pub use super::super::constants::{
@@ -153,7 +170,7 @@ pub use super::super::constants::{
 /// ZZ6R + XX7R
 pub const K1: f64 = ZZ6R + XX7R;
 /// L5 · MX7 + XZ7
-pub const K2: f64 = K106 + XZ7;
+pub const K2: f64 = K27 + XZ7;
 /// ZZ5R + ZZ7
 pub const K3: f64 = ZZ5R + ZZ7;
 /// 2.0 · L34
@@ -170,201 +187,233 @@ pub const K8: f64 = MX4R * K6;
 pub const K9: f64 = MY4R * K6;
 /// 2.0 · MX3R
 pub const K10: f64 = 2.0 * MX3R;
+/// 2.0 · MX7
+pub const K11: f64 = 2.0 * MX7;
+/// 2.0 · MY5R
+pub const K12: f64 = 2.0 * MY5R;
+/// 2.0 · L5
+pub const K13: f64 = 2.0 * L5;
+/// 2.0 · MY6R
+pub const K14: f64 = 2.0 * MY6R;
+/// MY4R · L2
+pub const K15: f64 = MY4R * L2;
+/// MX4R · L2
+pub const K16: f64 = MX4R * L2;
+/// 2.0 · MX4R
+pub const K17: f64 = 2.0 * MX4R;
+/// 2.0 · MY4R
+pub const K18: f64 = 2.0 * MY4R;
+/// XX3R + ZZ3R
+pub const K19: f64 = XX3R + ZZ3R;
+/// L34 · MY5R
+pub const K20: f64 = L34 * MY5R;
+/// XX4R + ZZ4R
+pub const K21: f64 = XX4R + ZZ4R;
+/// XX4R - ZZ4R
+pub const K22: f64 = XX4R - ZZ4R;
+/// 2.0 · MX2R
+pub const K23: f64 = 2.0 * MX2R;
+/// 2.0 · L5 · MX7
+pub const K24: f64 = K13 * MX7;
+/// XX5R - ZZ5R
+pub const K25: f64 = XX5R - ZZ5R;
+/// XX5R + ZZ5R
+pub const K26: f64 = XX5R + ZZ5R;
+/// L5 · MX7
+pub const K27: f64 = L5 * MX7;
 /// GRAVITY_Z · MX3R
-pub const K11: f64 = GRAVITY_Z * MX3R;
+pub const K28: f64 = GRAVITY_Z * MX3R;
 /// 0.125 · XY7
-pub const K12: f64 = 0.125 * XY7;
+pub const K29: f64 = 0.125 * XY7;
 /// 0.0625 · XX7R
-pub const K13: f64 = 0.0625 * XX7R;
+pub const K30: f64 = 0.0625 * XX7R;
 /// 0.25 · XY7
-pub const K14: f64 = 0.25 * XY7;
+pub const K31: f64 = 0.25 * XY7;
 /// 0.125 · XX7R
-pub const K15: f64 = 0.125 * XX7R;
+pub const K32: f64 = 0.125 * XX7R;
 /// 0.25 · ZZ7
-pub const K16: f64 = 0.25 * ZZ7;
+pub const K33: f64 = 0.25 * ZZ7;
 /// 0.25 · XZ7 + 0.315 · MX7
-pub const K17: f64 = 0.25 * XZ7 + 0.315 * MX7;
+pub const K34: f64 = 0.25 * XZ7 + 0.315 * MX7;
 /// 0.25 · XZ7 - 0.45375 · MX7
-pub const K18: f64 = 0.25 * XZ7 - 0.45375 * MX7;
+pub const K35: f64 = 0.25 * XZ7 - 0.45375 * MX7;
 /// 0.25 · XZ7 + 0.57125 · MX7
-pub const K19: f64 = 0.25 * XZ7 + 0.57125 * MX7;
+pub const K36: f64 = 0.25 * XZ7 + 0.57125 * MX7;
 /// 0.325 · MX7
-pub const K20: f64 = 0.325 * MX7;
+pub const K37: f64 = 0.325 * MX7;
 /// 0.5 · XY6
-pub const K21: f64 = 0.5 * XY6;
+pub const K38: f64 = 0.5 * XY6;
 /// 0.25 · XX6R + 0.125 · XX7R - 0.25 · ZZ7
-pub const K22: f64 = 0.25 * XX6R + 0.125 * XX7R - 0.25 * ZZ7;
+pub const K39: f64 = 0.25 * XX6R + 0.125 * XX7R - 0.25 * ZZ7;
 /// 0.5125 · MY6R
-pub const K23: f64 = 0.5125 * MY6R;
+pub const K40: f64 = 0.5125 * MY6R;
 /// 0.25625 · MX7
-pub const K24: f64 = 0.25625 * MX7;
+pub const K41: f64 = 0.25625 * MX7;
 /// 0.5 · ZZ6R + 0.25 · XX7R
-pub const K25: f64 = 0.5 * ZZ6R + 0.25 * XX7R;
+pub const K42: f64 = 0.5 * ZZ6R + 0.25 * XX7R;
 /// 0.325 · MY6R
-pub const K26: f64 = 0.325 * MY6R;
+pub const K43: f64 = 0.325 * MY6R;
 /// 0.5125 · MX7
-pub const K27: f64 = 0.5125 * MX7;
+pub const K44: f64 = 0.5125 * MX7;
 /// 0.65 · MX5
-pub const K28: f64 = 0.65 * MX5;
+pub const K45: f64 = 0.65 * MX5;
 /// 0.65 · MY5R
-pub const K29: f64 = 0.65 * MY5R;
+pub const K46: f64 = 0.65 * MY5R;
 /// 0.0275 · MY6R
-pub const K30: f64 = 0.0275 * MY6R;
+pub const K47: f64 = 0.0275 * MY6R;
 /// 0.01375 · MX7
-pub const K31: f64 = 0.01375 * MX7;
+pub const K48: f64 = 0.01375 * MX7;
 /// 0.0275 · MX7
-pub const K32: f64 = 0.0275 * MX7;
+pub const K49: f64 = 0.0275 * MX7;
 /// 0.25 · XY6
-pub const K33: f64 = 0.25 * XY6;
+pub const K50: f64 = 0.25 * XY6;
 /// 0.125 · XX6R + 0.0625 · XX7R - 0.125 · ZZ7
-pub const K34: f64 = 0.125 * XX6R + 0.0625 * XX7R - 0.125 * ZZ7;
+pub const K51: f64 = 0.125 * XX6R + 0.0625 * XX7R - 0.125 * ZZ7;
 /// 0.375 · XY7
-pub const K35: f64 = 0.375 * XY7;
+pub const K52: f64 = 0.375 * XY7;
 /// 0.1875 · XX7R
-pub const K36: f64 = 0.1875 * XX7R;
+pub const K53: f64 = 0.1875 * XX7R;
 /// 0.5 · XX5R + 0.25 · XX6R - 0.5 · ZZ6R - 0.125 · XX7R + 0.25 · ZZ7
-pub const K37: f64 = 0.5 * XX5R + 0.25 * XX6R - 0.5 * ZZ6R - 0.125 * XX7R + 0.25 * ZZ7;
+pub const K54: f64 = 0.5 * XX5R + 0.25 * XX6R - 0.5 * ZZ6R - 0.125 * XX7R + 0.25 * ZZ7;
 /// 0.25 · XX5R + 0.125 · XX6R - 0.25 · ZZ6R - 0.0625 · XX7R + 0.125 · ZZ7
-pub const K38: f64 = 0.25 * XX5R + 0.125 * XX6R - 0.25 * ZZ6R - 0.0625 * XX7R
+pub const K55: f64 = 0.25 * XX5R + 0.125 * XX6R - 0.25 * ZZ6R - 0.0625 * XX7R
     + 0.125 * ZZ7;
 /// 0.25625 · MY6R
-pub const K39: f64 = 0.25625 * MY6R;
+pub const K56: f64 = 0.25625 * MY6R;
 /// 0.01375 · MY6R
-pub const K40: f64 = 0.01375 * MY6R;
+pub const K57: f64 = 0.01375 * MY6R;
 /// 0.5 · ZZ5R + 0.125 · XX7R + 0.25 · ZZ7
-pub const K41: f64 = 0.5 * ZZ5R + 0.125 * XX7R + 0.25 * ZZ7;
+pub const K58: f64 = 0.5 * ZZ5R + 0.125 * XX7R + 0.25 * ZZ7;
 /// 0.25 · XZ7 - 0.1975 · MX7
-pub const K42: f64 = 0.25 * XZ7 - 0.1975 * MX7;
+pub const K59: f64 = 0.25 * XZ7 - 0.1975 * MX7;
 /// 0.5 · XZ7 - 0.395 · MX7
-pub const K43: f64 = 0.5 * XZ7 - 0.395 * MX7;
+pub const K60: f64 = 0.5 * XZ7 - 0.395 * MX7;
 /// 0.5 · XZ7 + 0.63 · MX7
-pub const K44: f64 = 0.5 * XZ7 + 0.63 * MX7;
+pub const K61: f64 = 0.5 * XZ7 + 0.63 * MX7;
 /// 0.1625 · MX7
-pub const K45: f64 = 0.1625 * MX7;
+pub const K62: f64 = 0.1625 * MX7;
 /// 0.5 · XY7
-pub const K46: f64 = 0.5 * XY7;
+pub const K63: f64 = 0.5 * XY7;
 /// 0.25 · XX7R
-pub const K47: f64 = 0.25 * XX7R;
+pub const K64: f64 = 0.25 * XX7R;
 /// 0.0625 · XY7
-pub const K48: f64 = 0.0625 * XY7;
+pub const K65: f64 = 0.0625 * XY7;
 /// 0.03125 · XX7R
-pub const K49: f64 = 0.03125 * XX7R;
+pub const K66: f64 = 0.03125 * XX7R;
 /// 0.015625 · XX7R
-pub const K50: f64 = 0.015625 * XX7R;
+pub const K67: f64 = 0.015625 * XX7R;
 /// 0.03125 · XY7
-pub const K51: f64 = 0.03125 * XY7;
+pub const K68: f64 = 0.03125 * XY7;
 /// 0.09375 · XX7R
-pub const K52: f64 = 0.09375 * XX7R;
+pub const K69: f64 = 0.09375 * XX7R;
 /// 0.1875 · XY7
-pub const K53: f64 = 0.1875 * XY7;
+pub const K70: f64 = 0.1875 * XY7;
 /// 0.125 · ZZ7
-pub const K54: f64 = 0.125 * ZZ7;
+pub const K71: f64 = 0.125 * ZZ7;
 /// 0.125 · XZ7 + 0.285625 · MX7
-pub const K55: f64 = 0.125 * XZ7 + 0.285625 * MX7;
+pub const K72: f64 = 0.125 * XZ7 + 0.285625 * MX7;
 /// 0.25 · XZ7 + 0.05875 · MX7
-pub const K56: f64 = 0.25 * XZ7 + 0.05875 * MX7;
+pub const K73: f64 = 0.25 * XZ7 + 0.05875 * MX7;
 /// 0.055 · MY6R
-pub const K57: f64 = 0.055 * MY6R;
+pub const K74: f64 = 0.055 * MY6R;
 /// 0.65 · MY6R
-pub const K58: f64 = 0.65 * MY6R;
+pub const K75: f64 = 0.65 * MY6R;
 /// 1.025 · MY6R
-pub const K59: f64 = 1.025 * MY6R;
+pub const K76: f64 = 1.025 * MY6R;
 /// 0.25 · ZZ6R
-pub const K60: f64 = 0.25 * ZZ6R;
+pub const K77: f64 = 0.25 * ZZ6R;
 /// XZ7 + 0.235 · MX7
-pub const K61: f64 = XZ7 + 0.235 * MX7;
+pub const K78: f64 = XZ7 + 0.235 * MX7;
 /// 0.5 · XX7R
-pub const K62: f64 = 0.5 * XX7R;
+pub const K79: f64 = 0.5 * XX7R;
 /// 0.5 · XZ7 + 0.1175 · MX7
-pub const K63: f64 = 0.5 * XZ7 + 0.1175 * MX7;
+pub const K80: f64 = 0.5 * XZ7 + 0.1175 * MX7;
 /// 0.5 · ZZ7
-pub const K64: f64 = 0.5 * ZZ7;
+pub const K81: f64 = 0.5 * ZZ7;
 /// 0.125 · XZ7 + 0.029375 · MX7
-pub const K65: f64 = 0.125 * XZ7 + 0.029375 * MX7;
+pub const K82: f64 = 0.125 * XZ7 + 0.029375 * MX7;
 /// 0.25 · ZZ6R + 0.125 · XX7R
-pub const K66: f64 = 0.25 * ZZ6R + 0.125 * XX7R;
+pub const K83: f64 = 0.25 * ZZ6R + 0.125 * XX7R;
 /// 0.0625 · XX6R + 0.03125 · XX7R - 0.0625 · ZZ7
-pub const K67: f64 = 0.0625 * XX6R + 0.03125 * XX7R - 0.0625 * ZZ7;
+pub const K84: f64 = 0.0625 * XX6R + 0.03125 * XX7R - 0.0625 * ZZ7;
 /// 0.125 · XY6
-pub const K68: f64 = 0.125 * XY6;
+pub const K85: f64 = 0.125 * XY6;
 /// 0.5 · YZ5 + 0.5125 · MY5R
-pub const K69: f64 = 0.5 * YZ5 + 0.5125 * MY5R;
+pub const K86: f64 = 0.5 * YZ5 + 0.5125 * MY5R;
 /// 0.0275 · MY5R
-pub const K70: f64 = 0.0275 * MY5R;
+pub const K87: f64 = 0.0275 * MY5R;
 /// 0.5 · ZZ5R + 0.25 · XX6R + 0.125 · XX7R + 0.25 · ZZ7
-pub const K71: f64 = 0.5 * ZZ5R + 0.25 * XX6R + 0.125 * XX7R + 0.25 * ZZ7;
+pub const K88: f64 = 0.5 * ZZ5R + 0.25 * XX6R + 0.125 * XX7R + 0.25 * ZZ7;
 /// 0.1625 · MY6R
-pub const K72: f64 = 0.1625 * MY6R;
+pub const K89: f64 = 0.1625 * MY6R;
 /// 0.125 · MY6R
-pub const K73: f64 = 0.125 * MY6R;
+pub const K90: f64 = 0.125 * MY6R;
 /// 0.125 · MX7
-pub const K74: f64 = 0.125 * MX7;
+pub const K91: f64 = 0.125 * MX7;
 /// 0.25 · MY5R
-pub const K75: f64 = 0.25 * MY5R;
+pub const K92: f64 = 0.25 * MY5R;
 /// 0.0625 · XY6
-pub const K76: f64 = 0.0625 * XY6;
+pub const K93: f64 = 0.0625 * XY6;
 /// 0.03125 · XX6R + 0.015625 · XX7R - 0.03125 · ZZ7
-pub const K77: f64 = 0.03125 * XX6R + 0.015625 * XX7R - 0.03125 * ZZ7;
+pub const K94: f64 = 0.03125 * XX6R + 0.015625 * XX7R - 0.03125 * ZZ7;
 /// 0.09375 · XY7
-pub const K78: f64 = 0.09375 * XY7;
+pub const K95: f64 = 0.09375 * XY7;
 /// 0.046875 · XX7R
-pub const K79: f64 = 0.046875 * XX7R;
+pub const K96: f64 = 0.046875 * XX7R;
 /// 0.125 · XX5R + 0.0625 · XX6R - 0.125 · ZZ6R - 0.03125 · XX7R + 0.0625 · ZZ7
-pub const K80: f64 = 0.125 * XX5R + 0.0625 * XX6R - 0.125 * ZZ6R - 0.03125 * XX7R
+pub const K97: f64 = 0.125 * XX5R + 0.0625 * XX6R - 0.125 * ZZ6R - 0.03125 * XX7R
     + 0.0625 * ZZ7;
 /// 0.006875 · MY6R
-pub const K81: f64 = 0.006875 * MY6R;
+pub const K98: f64 = 0.006875 * MY6R;
 /// 0.128125 · MY6R
-pub const K82: f64 = 0.128125 * MY6R;
+pub const K99: f64 = 0.128125 * MY6R;
 /// 0.25 · MX7
-pub const K83: f64 = 0.25 * MX7;
+pub const K100: f64 = 0.25 * MX7;
 /// 0.25 · MY6R
-pub const K84: f64 = 0.25 * MY6R;
+pub const K101: f64 = 0.25 * MY6R;
 /// 0.5 · MY5R
-pub const K85: f64 = 0.5 * MY5R;
+pub const K102: f64 = 0.5 * MY5R;
 /// 0.5 · MX5
-pub const K86: f64 = 0.5 * MX5;
+pub const K103: f64 = 0.5 * MX5;
 /// 0.0625 · MX7
-pub const K87: f64 = 0.0625 * MX7;
+pub const K104: f64 = 0.0625 * MX7;
 /// 0.5 · MX4R
-pub const K88: f64 = 0.5 * MX4R;
+pub const K105: f64 = 0.5 * MX4R;
 /// 0.5 · MY4R
-pub const K89: f64 = 0.5 * MY4R;
+pub const K106: f64 = 0.5 * MY4R;
 /// 0.5 · MX3R
-pub const K90: f64 = 0.5 * MX3R;
+pub const K107: f64 = 0.5 * MX3R;
 /// 0.375 · XY6
-pub const K91: f64 = 0.375 * XY6;
+pub const K108: f64 = 0.375 * XY6;
 /// 0.1875 · XX6R + 0.09375 · XX7R - 0.1875 · ZZ7
-pub const K92: f64 = 0.1875 * XX6R + 0.09375 * XX7R - 0.1875 * ZZ7;
+pub const K109: f64 = 0.1875 * XX6R + 0.09375 * XX7R - 0.1875 * ZZ7;
 /// 0.65 · MX4R
-pub const K93: f64 = 0.65 * MX4R;
+pub const K110: f64 = 0.65 * MX4R;
 /// 0.65 · MY4R
-pub const K94: f64 = 0.65 * MY4R;
+pub const K111: f64 = 0.65 * MY4R;
 /// 0.5 · XX4R + 0.25 · XX5R - 0.5 · ZZ5R - 0.125 · XX6R + 0.25 · ZZ6R + 0.0625 · XX7R - 0.125 · ZZ7
-pub const K95: f64 = 0.5 * XX4R + 0.25 * XX5R - 0.5 * ZZ5R - 0.125 * XX6R + 0.25 * ZZ6R
+pub const K112: f64 = 0.5 * XX4R + 0.25 * XX5R - 0.5 * ZZ5R - 0.125 * XX6R + 0.25 * ZZ6R
     + 0.0625 * XX7R - 0.125 * ZZ7;
 /// 0.5 · XX3R
-pub const K96: f64 = 0.5 * XX3R;
+pub const K113: f64 = 0.5 * XX3R;
 /// 1.3 · MX4R
-pub const K97: f64 = 1.3 * MX4R;
+pub const K114: f64 = 1.3 * MX4R;
 /// 1.3 · MY4R
-pub const K98: f64 = 1.3 * MY4R;
+pub const K115: f64 = 1.3 * MY4R;
 /// 0.125 · XZ7 + 0.1575 · MX7
-pub const K99: f64 = 0.125 * XZ7 + 0.1575 * MX7;
+pub const K116: f64 = 0.125 * XZ7 + 0.1575 * MX7;
 /// 0.006875 · MX7
-pub const K100: f64 = 0.006875 * MX7;
+pub const K117: f64 = 0.006875 * MX7;
 /// 0.125 · XZ7 - 0.226875 · MX7
-pub const K101: f64 = 0.125 * XZ7 - 0.226875 * MX7;
+pub const K118: f64 = 0.125 * XZ7 - 0.226875 * MX7;
 /// 0.128125 · MX7
-pub const K102: f64 = 0.128125 * MX7;
+pub const K119: f64 = 0.128125 * MX7;
 /// 0.5125 · MY5R
-pub const K103: f64 = 0.5125 * MY5R;
+pub const K120: f64 = 0.5125 * MY5R;
 /// 0.125 · XZ7 - 0.09875 · MX7
-pub const K104: f64 = 0.125 * XZ7 - 0.09875 * MX7;
+pub const K121: f64 = 0.125 * XZ7 - 0.09875 * MX7;
 /// 0.5 · XX6R + 0.25 · XX7R - 0.5 · ZZ7
-pub const K105: f64 = 0.5 * XX6R + 0.25 * XX7R - 0.5 * ZZ7;
-/// L5 · MX7
-pub const K106: f64 = L5 * MX7;
+pub const K122: f64 = 0.5 * XX6R + 0.25 * XX7R - 0.5 * ZZ7;
 }
 pub use super::DOF;
 /// Bound on `|M_ij − M_s,ij|` (f32 evaluation) over the box.
@@ -2300,6 +2349,2755 @@ pub fn external_wrench(
     ];
     wrench_from_residual(&jacobian(q), &r, &TORQUE_ERROR_BOUND)
 }
+/// Guaranteed bounds on the error of `torque_derivatives` (f32 evaluation) over the box, entry by entry: `.0` of `∂Γ/∂q`, `.1` of `∂Γ/∂q̇`.
+pub const TORQUE_DERIVATIVES_ERROR_BOUND: ([[f64; 7]; 7], [[f64; 7]; 7]) = (
+    [
+        [
+            0.0,
+            226.85945445901044,
+            177.95449036336382,
+            77.63262143682857,
+            73.79436291527935,
+            0.43098334979271774,
+            0.08652502878902757,
+        ],
+        [
+            0.0,
+            132.91233166003406,
+            1092.1721036345434,
+            941.0459302362982,
+            273.95725106581165,
+            1.7003512180621565,
+            0.9972307223535299,
+        ],
+        [
+            0.0,
+            25.835515872019695,
+            389.3919581014749,
+            197.91380334318805,
+            122.06356427831999,
+            0.5962077471096437,
+            0.2944550929724334,
+        ],
+        [
+            0.0,
+            1.0835942271596972,
+            154.59256439432065,
+            154.4388378952372,
+            87.21283629532063,
+            0.39822584311289777,
+            0.2523709032955318,
+        ],
+        [
+            0.0,
+            1.6207563228244641,
+            26.057419932738075,
+            24.92002191505749,
+            30.73193747549379,
+            0.21312846147468836,
+            0.13036097371264938,
+        ],
+        [
+            0.0,
+            0.0009783056734643826,
+            0.05013474004949205,
+            0.04935351117023284,
+            0.04900468768554262,
+            0.06383235451096453,
+            0.07419973637081291,
+        ],
+        [
+            0.0,
+            0.00007268159048704749,
+            0.021290319993870422,
+            0.021252632993973133,
+            0.025424122981822835,
+            0.025245372040751144,
+            0.03969601249909391,
+        ],
+    ],
+    [
+        [
+            0.0,
+            226.12357349508866,
+            66.72749817932845,
+            18.34227527189682,
+            10.296119368050654,
+            0.018915268114016892,
+            0.002086304663054658,
+        ],
+        [
+            0.0,
+            525.2891727670059,
+            233.0331542676724,
+            190.6685797178121,
+            17.850298623137416,
+            0.09981953888480229,
+            0.03805725489295099,
+        ],
+        [
+            0.0,
+            248.544648209529,
+            27.076390783336866,
+            26.387684556134595,
+            12.458566510103408,
+            0.029697518772504337,
+            0.010794285003143817,
+        ],
+        [
+            0.0,
+            185.41875307783832,
+            18.256545716764993,
+            17.567922656441898,
+            7.081615611928943,
+            0.021637932663106475,
+            0.00970289226790899,
+        ],
+        [
+            0.0,
+            22.069306951906615,
+            7.4701671406863515,
+            6.097348247058666,
+            0.014717031720642088,
+            0.011718631409760528,
+            0.004132786195759535,
+        ],
+        [
+            0.0,
+            0.05539034550029839,
+            0.01361393962844332,
+            0.012948187130574596,
+            0.008185726864053838,
+            0.0029109375189308824,
+            0.0034942069706194122,
+        ],
+        [
+            0.0,
+            0.02749495932141416,
+            0.007136195751944495,
+            0.007085352554742407,
+            0.0032652153824777805,
+            0.0027632079487938683,
+            0.0,
+        ],
+    ],
+);
+/// Guaranteed bound on the error of `gravity_derivative` (f32 evaluation) over the box, entry by entry.
+pub const GRAVITY_DERIVATIVE_ERROR_BOUND: [[f64; 7]; 7] = [
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [0.0, 0.0, 56.50115847985137, 56.48951190126912, 28.250937631799456, 0.0, 0.0],
+    [
+        0.0,
+        0.0,
+        168.95223211892912,
+        7.080180150586419,
+        7.079753445552674,
+        0.010141007761861675,
+        0.0010610745128849252,
+    ],
+    [
+        0.0,
+        0.0,
+        7.080180150586419,
+        7.080180150586419,
+        7.079753445552674,
+        0.010141007761861675,
+        0.0010610745128849252,
+    ],
+    [
+        0.0,
+        0.0,
+        7.0663730750601355,
+        7.0663730750601355,
+        7.066108144745931,
+        0.003689149682207316,
+        0.0006678759451981012,
+    ],
+    [
+        0.0,
+        0.0,
+        0.004451911698275262,
+        0.004451911698275262,
+        0.0023980455460296713,
+        0.004451911698275262,
+        0.00021874834204937068,
+    ],
+    [
+        0.0,
+        0.0,
+        0.0003245203368652316,
+        0.0003245203368652316,
+        0.00021874834204937068,
+        0.00021874834204937068,
+        0.0003245203368652316,
+    ],
+];
+/// `(∂Γ_s/∂q, ∂Γ_s/∂q̇)` in single precision: `torque_derivatives` of the top level, each entry within `TORQUE_DERIVATIVES_ERROR_BOUND` over the box, f32 rounding included.
+#[inline]
+pub fn torque_derivatives(
+    q: &[f32; 7],
+    qd: &[f32; 7],
+    qdd: &[f32; 7],
+) -> ([[f32; 7]; 7], [[f32; 7]; 7]) {
+    let [_, q2, q3, q4, q5, q6, q7] = *q;
+    let ([s3, s4, s2, s5, s6, s7], [c3, c4, c2, c5, c6, c7]) = kernel::sincosf_all([
+        q3,
+        q4,
+        q2,
+        q5,
+        q6,
+        q7,
+    ]);
+    let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
+    let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6, qdd7] = *qdd;
+    let w3_y = qd2 * c3;
+    let u3_yz = s3 * qdd2;
+    let wd3_x = kernel::mul_addf(w3_y, qd3, u3_yz);
+    let w3_x_1 = c4 * wd3_x;
+    let w3_x = qd2 * s3;
+    let u3_xz = c3 * qdd2;
+    let wd3_y = kernel::mul_addf(-qd3, w3_x, u3_xz);
+    let w4_x_1 = kernel::mul_addf(s4, wd3_y, w3_x_1);
+    let w4_x_2 = s4 * w3_x;
+    let w4_x = kernel::mul_addf(-w3_y, c4, w4_x_2);
+    let wd4_y = kernel::mul_addf(qd4, w4_x, -w4_x_1);
+    let w4_z = qd3 + qd4;
+    let u4_zx = kernel::mul_addf(w4_z, w4_x, wd4_y);
+    let u3_zx = kernel::mul_addf(qd3, w3_x, -wd3_y);
+    let vd2_y = c2 * qdd1;
+    let vd3_z = kernel::mul_addf(-qdd2, L1X, vd2_y);
+    let vd4_z = kernel::mul_addf(u3_zx, L2, vd3_z);
+    let n3_y_3 = MX3R * vd3_z;
+    let w4_y_1 = kernel::mul_addf(u4_zx, D4, vd4_z);
+    let w4_y_2 = s4 * wd3_x;
+    let w4_y_3 = kernel::mul_addf(-c4, wd3_y, w4_y_2);
+    let w4_y_4 = c4 * w3_x;
+    let w4_y = kernel::mul_addf(w3_y, s4, w4_y_4);
+    let wd4_x = kernel::mul_addf(w4_y, qd4, w4_y_3);
+    let u4_zy = kernel::mul_addf(w4_y, w4_z, wd4_x);
+    let u3_xx_1 = kernel::mul_addf(u4_zy, L34, w4_y_1);
+    let u3_xx_2 = w3_y * w3_y;
+    let u3_xy_dq3 = kernel::mul_addf(-w3_x, w3_x, u3_xx_2);
+    let u3_xx_3 = qd3 * qd3;
+    let u3_xx = kernel::mul_addf(w3_y, w3_y, u3_xx_3);
+    let vd2_x = s2 * qdd1;
+    let u2_xx = qd2 * qd2;
+    let vd3_x_1 = kernel::mul_addf(u2_xx, L1X, vd2_x);
+    let fi2_x = MX2R * u2_xx;
+    let vd3_x_2 = s3 * GRAVITY_Z;
+    let vd3_x = kernel::mul_addf(c3, vd3_x_1, -vd3_x_2);
+    let u3_yx_1 = kernel::mul_addf(u3_xx, L2, vd3_x);
+    let fi3_x = MX3R * u3_xx;
+    let u3_yx_2 = s4 * u3_yx_1;
+    let vd4_y_1 = c4 * u3_yx_1;
+    let u3_yx_3 = w3_y * w3_x;
+    let u3_yx = qdd3 + u3_yx_3;
+    let vd3_y_1 = c3 * GRAVITY_Z;
+    let vd3_y = kernel::mul_addf(s3, vd3_x_1, vd3_y_1);
+    let vd4_x_1 = kernel::mul_addf(u3_yx, L2, vd3_y);
+    let vd4_x = kernel::mul_addf(c4, vd4_x_1, u3_yx_2);
+    let vd4_y = kernel::mul_addf(-s4, vd4_x_1, vd4_y_1);
+    let vd4_x_dq3_2 = kernel::mul_addf(u3_yx_3, K6, vd3_y);
+    let fi3_x_dq3 = u3_yx_3 * K10;
+    let fi3_y = MX3R * u3_yx;
+    let u4_xx_1 = w4_y * w4_y;
+    let u4_xy_dq3 = kernel::mul_addf(-w4_x, w4_x, u4_xx_1);
+    let u4_xx_2 = w4_z * w4_z;
+    let u4_xx = kernel::mul_addf(w4_y, w4_y, u4_xx_2);
+    let u4_yy = kernel::mul_addf(w4_x, w4_x, u4_xx_2);
+    let wd4_z_1 = u4_xx * D4;
+    let f4_x_1 = MX4R * u4_xx;
+    let wd4_z_2 = w4_y * w4_x;
+    let wd4_z = qdd3 + qdd4;
+    let u4_xy = wd4_z - wd4_z_2;
+    let vd5_x_1 = kernel::mul_addf(u4_xy, L34, wd4_z_1);
+    let f4_x_2 = kernel::mul_addf(MY4R, u4_xy, f4_x_1);
+    let vd5_x_2 = vd4_x + vd5_x_1;
+    let vd5_x_3 = c5 * vd5_x_2;
+    let vd5_x = kernel::mul_addf(-s5, u3_xx_1, vd5_x_3);
+    let vd5_y_3 = s5 * vd5_x_2;
+    let vd5_y = kernel::mul_addf(c5, u3_xx_1, vd5_y_3);
+    let u4_yx = wd4_z + wd4_z_2;
+    let u4_yy_1 = u4_yx * D4;
+    let vd5_z_1 = kernel::mul_addf(-u4_yy, L34, u4_yy_1);
+    let vd5_z = vd4_y - vd5_z_1;
+    let f4_y_1 = MX4R * u4_yx;
+    let f4_y_2 = kernel::mul_addf(-MY4R, u4_yy, f4_y_1);
+    let vd6_y_1 = c6 * vd5_z;
+    let vd6_y = kernel::mul_addf(s6, vd5_x, -vd6_y_1);
+    let w5_x_1 = w4_z * s5;
+    let w5_x = kernel::mul_addf(w4_x, c5, w5_x_1);
+    let w5_z = w4_y - qd5;
+    let w6_x_1 = s6 * w5_z;
+    let w6_x = kernel::mul_addf(w5_x, c6, w6_x_1);
+    let w5_y_1 = w6_x * w6_x;
+    let w5_y_2 = w4_z * c5;
+    let w5_y = kernel::mul_addf(w4_x, s5, -w5_y_2);
+    let w6_z = w5_y - qd6;
+    let u6_yy_1 = w6_z * w6_z;
+    let u6_yy = kernel::mul_addf(w6_x, w6_x, u6_yy_1);
+    let vd7_z = kernel::mul_addf(-u6_yy, L5, vd6_y);
+    let fi6_y = MY6R * u6_yy;
+    let w7_x_1 = c7 * w6_z;
+    let w7_x = kernel::mul_addf(w6_x, s7, w7_x_1);
+    let w6_y_1 = c6 * w5_z;
+    let w6_y = kernel::mul_addf(w5_x, s6, -w6_y_1);
+    let u6_xy_dq6 = kernel::mul_addf(-w6_y, w6_y, w5_y_1);
+    let w7_z = w6_y + qd7;
+    let w7_y_1 = w7_z * XZ7;
+    let w7_y_2 = kernel::mul_addf(-w7_x, XX7R, w7_y_1);
+    let ni7_y_dqd7_1 = kernel::mul_addf(w7_x, ZZ7, w7_y_1);
+    let w7_y_3 = s7 * w6_z;
+    let w7_y = kernel::mul_addf(w6_x, c7, -w7_y_3);
+    let wd5_x_1 = w7_y * XY7;
+    let wd5_x_2 = wd5_x_1 - w7_y_2;
+    let ni7_y_dqd7_2 = wd5_x_1 - ni7_y_dqd7_1;
+    let ni7_y_dqd7 = wd5_x_2 + ni7_y_dqd7_2;
+    let wd5_x_3 = w7_z * ZZ7;
+    let wd5_x_4 = kernel::mul_addf(w7_x, XZ7, -wd5_x_3);
+    let wd5_x_5 = w7_x * wd5_x_4;
+    let wd5_x_6 = kernel::mul_addf(w7_z, wd5_x_2, wd5_x_5);
+    let wd5_x_7 = wd4_z * s5;
+    let wd5_x_8 = kernel::mul_addf(-w5_y, qd5, wd5_x_7);
+    let wd5_x = kernel::mul_addf(c5, wd4_x, wd5_x_8);
+    let wd5_y_1 = wd4_z * c5;
+    let wd5_y_2 = kernel::mul_addf(-w5_x, qd5, wd5_y_1);
+    let wd5_y = kernel::mul_addf(s5, wd4_x, -wd5_y_2);
+    let wd5_z = qdd5 + wd4_y;
+    let wd6_x_1 = wd5_z * s6;
+    let wd6_x_2 = kernel::mul_addf(w6_y, qd6, wd6_x_1);
+    let wd6_x = kernel::mul_addf(c6, wd5_x, -wd6_x_2);
+    let wd6_z = qdd6 - wd5_y;
+    let wd7_x_1 = wd6_z * c7;
+    let wd7_x_2 = kernel::mul_addf(-w7_y, qd7, wd7_x_1);
+    let wd7_x = kernel::mul_addf(s7, wd6_x, -wd7_x_2);
+    let ni7_y_1 = kernel::mul_addf(wd7_x, XY7, wd5_x_6);
+    let ni7_y = kernel::mul_addf(MX7, vd7_z, -ni7_y_1);
+    let wd6_y_1 = wd5_z * c6;
+    let wd6_y_2 = kernel::mul_addf(w6_x, qd6, wd6_y_1);
+    let wd6_y = kernel::mul_addf(s6, wd5_x, wd6_y_2);
+    let wd7_z = qdd7 + wd6_y;
+    let wd7_y_1 = w7_x * XY7;
+    let wd7_y_2 = w7_z * wd7_y_1;
+    let wd7_y_3 = kernel::mul_addf(wd7_z, XZ7, wd7_y_2);
+    let wd7_y_4 = kernel::mul_addf(wd7_x, XX7R, -wd7_y_3);
+    let wd7_y_5 = kernel::mul_addf(w7_y, wd5_x_4, -wd7_y_4);
+    let wd7_y_6 = wd6_z * s7;
+    let wd7_y_7 = kernel::mul_addf(-qd7, w7_x, wd7_y_6);
+    let wd7_y = kernel::mul_addf(c7, wd6_x, wd7_y_7);
+    let ni7_x = kernel::mul_addf(wd7_y, XY7, -wd7_y_5);
+    let u7_yx_1 = w7_y * w7_x;
+    let u7_yx = wd7_z + u7_yx_1;
+    let fi7_y = MX7 * u7_yx;
+    let fi7_x_dq7 = u7_yx_1 * K11;
+    let u7_xx_1 = w7_y * w7_y;
+    let u7_xy_dq7 = kernel::mul_addf(-w7_x, w7_x, u7_xx_1);
+    let fi7_y_dq7 = MX7 * u7_xy_dq7;
+    let u7_xx_2 = w7_z * w7_z;
+    let u7_xx = kernel::mul_addf(w7_y, w7_y, u7_xx_2);
+    let fi7_x = MX7 * u7_xx;
+    let vd5_y_1 = c7 * fi7_x;
+    let vd5_y_2 = kernel::mul_addf(s7, fi7_y, vd5_y_1);
+    let n6_x_1 = w6_x * XY6;
+    let n6_x_2 = w6_z * ZZ6R;
+    let n6_x_3 = w6_y * n6_x_2;
+    let n6_x_4 = kernel::mul_addf(w6_z, n6_x_1, n6_x_3);
+    let n6_x_5 = kernel::mul_addf(wd6_x, XX6R, n6_x_4);
+    let n6_x_6 = kernel::mul_addf(wd6_y, XY6, -n6_x_5);
+    let n6_x_7 = kernel::mul_addf(MY6R, vd5_y, n6_x_6);
+    let n6_x_8 = kernel::mul_addf(vd5_y_2, L5, n6_x_7);
+    let n6_x_9 = kernel::mul_addf(s7, ni7_x, -n6_x_8);
+    let n6_x = kernel::mul_addf(c7, ni7_y, -n6_x_9);
+    let vd6_x_1 = w5_z * ZZ5R;
+    let vd6_x_2 = w5_y * vd6_x_1;
+    let vd6_x_3 = kernel::mul_addf(MY5R, vd5_z, -vd6_x_2);
+    let vd6_x_4 = kernel::mul_addf(wd5_x, XX5R, -vd6_x_3);
+    let vd6_x_5 = kernel::mul_addf(c6, n6_x, -vd6_x_4);
+    let vd6_x_6 = s6 * vd5_z;
+    let vd6_x = kernel::mul_addf(c6, vd5_x, vd6_x_6);
+    let u6_xy_1 = w6_x * w6_y;
+    let u6_xy = wd6_z + u6_xy_1;
+    let u6_zy_1 = kernel::mul_addf(u6_xy, L5, vd6_x);
+    let u6_zy = kernel::mul_addf(w6_y, w6_z, wd6_x);
+    let vd7_y_1 = kernel::mul_addf(u6_zy, L5, vd5_y);
+    let vd7_y_2 = s7 * vd7_y_1;
+    let vd7_y = kernel::mul_addf(c7, u6_zy_1, -vd7_y_2);
+    let vd7_x_1 = c7 * vd7_y_1;
+    let vd7_x = kernel::mul_addf(s7, u6_zy_1, vd7_x_1);
+    let n6_y_1 = w6_y * XY6;
+    let n6_y_2 = kernel::mul_addf(w6_x, XX6R, -n6_y_1);
+    let n6_y_3 = w6_x * n6_x_2;
+    let n6_y_4 = kernel::mul_addf(w6_z, n6_y_2, -n6_y_3);
+    let n6_y_5 = kernel::mul_addf(w7_x, wd7_y_1, n6_y_4);
+    let n6_y_6 = kernel::mul_addf(wd7_z, ZZ7, n6_y_5);
+    let n6_y_7 = kernel::mul_addf(wd6_x, XY6, -n6_y_6);
+    let n6_y_8 = kernel::mul_addf(wd7_x, XZ7, n6_y_7);
+    let n6_y_9 = kernel::mul_addf(w7_y, wd5_x_2, n6_y_8);
+    let n6_y = kernel::mul_addf(MX7, vd7_y, -n6_y_9);
+    let n5_x = kernel::mul_addf(s6, n6_y, -vd6_x_5);
+    let vd7_z_dq6_3 = kernel::mul_addf(-w6_z, n6_y_1, n6_y_3);
+    let vd7_z_dq6_4 = kernel::mul_addf(wd6_y, XX6R, -vd7_z_dq6_3);
+    let vd7_z_dq6_5 = kernel::mul_addf(wd6_x, XY6, vd7_z_dq6_4);
+    let f6_x_1 = s7 * fi7_x;
+    let f6_x_2 = kernel::mul_addf(-c7, fi7_y, f6_x_1);
+    let f6_x = kernel::mul_addf(MY6R, u6_xy, f6_x_2);
+    let u7_zx = kernel::mul_addf(-w7_z, w7_x, wd7_y);
+    let f6_y = kernel::mul_addf(-MX7, u7_zx, fi6_y);
+    let u5_xy_1 = s6 * f6_y;
+    let u5_xy_2 = w5_x * w5_y;
+    let u5_xy = wd5_z + u5_xy_2;
+    let fi5_x = MY5R * u5_xy;
+    let f5_x_1 = kernel::mul_addf(-s6, f6_y, fi5_x);
+    let f5_x = kernel::mul_addf(c6, f6_x, f5_x_1);
+    let fi5_y_dq5 = u5_xy_2 * K12;
+    let u5_yy_1 = w5_x * w5_x;
+    let u5_xy_dq5 = kernel::mul_addf(-w5_y, w5_y, u5_yy_1);
+    let fi5_x_dq5 = MY5R * u5_xy_dq5;
+    let u5_yy_2 = w5_z * w5_z;
+    let u5_yy = kernel::mul_addf(w5_x, w5_x, u5_yy_2);
+    let fi5_y = MY5R * u5_yy;
+    let f5_y_1 = kernel::mul_addf(-MY6R, u6_zy, fi5_y);
+    let f5_y = vd5_y_2 - f5_y_1;
+    let f4_x_3 = kernel::mul_addf(s5, f5_y, f4_x_2);
+    let f4_x = kernel::mul_addf(c5, f5_x, f4_x_3);
+    let n5_y_1 = c5 * f5_y;
+    let f4_z_dq5_1 = s5 * f5_y;
+    let n5_y_2 = kernel::mul_addf(s5, f5_x, -n5_y_1);
+    let n5_y_3 = w5_x * XX5R;
+    let n5_y_4 = w5_x * vd6_x_1;
+    let n5_y_5 = kernel::mul_addf(w5_z, n5_y_3, -n5_y_4);
+    let n5_y_6 = kernel::mul_addf(w6_x, n6_x_1, -n5_y_5);
+    let n5_y_7 = kernel::mul_addf(wd6_z, ZZ6R, n5_y_6);
+    let n5_y_8 = kernel::mul_addf(w6_y, n6_y_2, n5_y_7);
+    let n5_y_9 = kernel::mul_addf(MY6R, vd6_x, -n5_y_8);
+    let n5_y_10 = kernel::mul_addf(f6_x_2, L5, n5_y_9);
+    let n5_y_11 = kernel::mul_addf(c7, ni7_x, n5_y_10);
+    let n5_y = kernel::mul_addf(s7, ni7_y, n5_y_11);
+    let vd7_z_dq6 = kernel::mul_addf(u6_xy_1, K13, vd6_x);
+    let fi6_y_dq6 = u6_xy_1 * K14;
+    let n6_x_dq5_1 = kernel::mul_addf(-wd5_y, XX5R, n5_y_4);
+    let n4_x_1 = wd4_x * XX4R;
+    let n4_x_2 = kernel::mul_addf(-MY4R, vd4_z, n4_x_1);
+    let n4_x_3 = kernel::mul_addf(s5, n5_y, n4_x_2);
+    let n4_x_4 = kernel::mul_addf(n5_y_2, L34, n4_x_3);
+    let n4_x = kernel::mul_addf(c5, n5_x, n4_x_4);
+    let n4_y_1 = w4_x * XX4R;
+    let n4_y_2 = w4_z * n4_y_1;
+    let n4_y_3 = kernel::mul_addf(MX4R, vd4_z, n4_y_2);
+    let n4_y_4 = kernel::mul_addf(w5_y, n5_y_3, -n4_y_3);
+    let n4_y_5 = kernel::mul_addf(wd5_z, ZZ5R, n4_y_4);
+    let n4_y_6 = kernel::mul_addf(MY5R, vd5_x, -n4_y_5);
+    let n4_y_7 = kernel::mul_addf(s6, n6_x, -n4_y_6);
+    let n4_y_8 = kernel::mul_addf(c6, n6_y, n4_y_7);
+    let n4_y = kernel::mul_addf(n5_y_2, D4, n4_y_8);
+    let n3_x_1 = qdd3 * XZ3R;
+    let n3_x_2 = kernel::mul_addf(wd3_x, XX3R, n3_x_1);
+    let n3_x_3 = kernel::mul_addf(c4, n4_y, -n3_x_2);
+    let n3_x = kernel::mul_addf(s4, n4_x, -n3_x_3);
+    let u3_zy = kernel::mul_addf(w3_y, qd3, wd3_x);
+    let w5_x_dq3 = w4_y * c5;
+    let w6_x_dq3_1 = w4_x * s6;
+    let w6_x_dq3 = kernel::mul_addf(c6, w5_x_dq3, -w6_x_dq3_1);
+    let w5_y_dq3 = w4_y * s5;
+    let w7_y_dq3_1 = s7 * w5_y_dq3;
+    let w7_y_dq3 = kernel::mul_addf(c7, w6_x_dq3, -w7_y_dq3_1);
+    let w6_y_dq3_1 = w7_y * w7_y_dq3;
+    let w6_y_dq3_2 = w4_x * c6;
+    let w6_y_dq3 = kernel::mul_addf(s6, w5_x_dq3, w6_y_dq3_2);
+    let u7_xx_dq3_1 = w7_z * w6_y_dq3;
+    let u7_xx_dq3_2 = 2.0 * u7_xx_dq3_1;
+    let u7_xx_dq3 = kernel::mul_addf(2.0, w6_y_dq3_1, u7_xx_dq3_2);
+    let fi7_x_dq3 = MX7 * u7_xx_dq3;
+    let w7_x_dq3_1 = w7_x * w7_y_dq3;
+    let w7_x_dq3_2 = c7 * w5_y_dq3;
+    let w7_x_dq3 = kernel::mul_addf(s7, w6_x_dq3, w7_x_dq3_2);
+    let wd5_x_dq3_1 = kernel::mul_addf(w7_y, w7_x_dq3, w7_x_dq3_1);
+    let wd5_x_dq3_2 = qd5 * w5_y_dq3;
+    let wd5_x_dq3 = kernel::mul_addf(c5, wd4_y, wd5_x_dq3_2);
+    let wd6_y_dq3_1 = c6 * wd4_x;
+    let wd6_y_dq3_2 = kernel::mul_addf(qd6, w6_x_dq3, wd6_y_dq3_1);
+    let wd6_y_dq3 = kernel::mul_addf(s6, wd5_x_dq3, -wd6_y_dq3_2);
+    let u7_yx_dq3 = wd6_y_dq3 - wd5_x_dq3_1;
+    let fi7_y_dq3 = MX7 * u7_yx_dq3;
+    let wd5_y_dq3_1 = c7 * fi7_y_dq3;
+    let wd5_y_dq3_2 = kernel::mul_addf(s7, fi7_x_dq3, wd5_y_dq3_1);
+    let u6_zy_dq3_1 = s7 * fi7_y_dq3;
+    let u6_zy_dq3_2 = kernel::mul_addf(c7, fi7_x_dq3, -u6_zy_dq3_1);
+    let wd5_y_dq3_3 = w6_x * w6_y_dq3;
+    let wd5_y_dq3_4 = kernel::mul_addf(w6_y, w6_x_dq3, wd5_y_dq3_3);
+    let wd5_y_dq3_5 = qd5 * w5_x_dq3;
+    let wd5_y_dq3 = kernel::mul_addf(s5, wd4_y, -wd5_y_dq3_5);
+    let u6_xy_dq3 = wd5_y_dq3 + wd5_y_dq3_4;
+    let f6_x_dq3 = kernel::mul_addf(MY6R, u6_xy_dq3, wd5_y_dq3_2);
+    let wd6_x_dq3_1 = s6 * wd4_x;
+    let wd6_x_dq3_2 = kernel::mul_addf(qd6, w6_y_dq3, wd6_x_dq3_1);
+    let wd6_x_dq3 = kernel::mul_addf(c6, wd5_x_dq3, wd6_x_dq3_2);
+    let wd7_y_dq3_1 = s7 * wd5_y_dq3;
+    let wd7_y_dq3_2 = kernel::mul_addf(-qd7, w7_x_dq3, wd7_y_dq3_1);
+    let wd7_y_dq3 = kernel::mul_addf(c7, wd6_x_dq3, -wd7_y_dq3_2);
+    let u7_zx_dq3_1 = w7_z * w7_x_dq3;
+    let u7_zx_dq3_2 = kernel::mul_addf(w7_x, w6_y_dq3, u7_zx_dq3_1);
+    let u7_zx_dq3 = wd7_y_dq3 + u7_zx_dq3_2;
+    let u6_yy_dq3_1 = w6_x * w6_x_dq3;
+    let u6_yy_dq3_2 = w6_z * w5_y_dq3;
+    let u6_yy_dq3_3 = 2.0 * u6_yy_dq3_2;
+    let u6_yy_dq3 = kernel::mul_addf(2.0, u6_yy_dq3_1, u6_yy_dq3_3);
+    let fi6_y_dq3 = MY6R * u6_yy_dq3;
+    let f6_y_dq3 = kernel::mul_addf(MX7, u7_zx_dq3, fi6_y_dq3);
+    let u5_xy_dq3_1 = w5_x * w5_y_dq3;
+    let u5_xy_dq3_2 = kernel::mul_addf(w5_y, w5_x_dq3, u5_xy_dq3_1);
+    let u5_xy_dq3 = wd4_x + u5_xy_dq3_2;
+    let fi5_x_dq3 = MY5R * u5_xy_dq3;
+    let f5_x_dq3_1 = kernel::mul_addf(-s6, f6_y_dq3, fi5_x_dq3);
+    let f5_x_dq3 = kernel::mul_addf(c6, f6_x_dq3, f5_x_dq3_1);
+    let u6_zy_dq3_3 = w6_z * w6_y_dq3;
+    let u6_zy_dq3_4 = kernel::mul_addf(w6_y, w5_y_dq3, u6_zy_dq3_3);
+    let u6_zy_dq3 = wd6_x_dq3 - u6_zy_dq3_4;
+    let u5_yy_dq3_1 = w5_x * w5_x_dq3;
+    let u5_yy_dq3_2 = w4_x * w5_z;
+    let u5_yy_dq3_3 = 2.0 * u5_yy_dq3_2;
+    let u5_yy_dq3 = kernel::mul_addf(-2.0, u5_yy_dq3_1, u5_yy_dq3_3);
+    let fi5_y_dq3 = MY5R * u5_yy_dq3;
+    let f5_y_dq3_1 = kernel::mul_addf(-MY6R, u6_zy_dq3, fi5_y_dq3);
+    let f5_y_dq3 = u6_zy_dq3_2 + f5_y_dq3_1;
+    let f4_z_dq3_1 = c5 * f5_y_dq3;
+    let f4_z_dq3_2 = kernel::mul_addf(s5, f5_x_dq3, -f4_z_dq3_1);
+    let f4_x_dq3_1 = s5 * f5_y_dq3;
+    let f4_x_dq3_2 = kernel::mul_addf(c5, f5_x_dq3, f4_x_dq3_1);
+    let f4_z_dq3_3 = MX4R * u4_zy;
+    let f4_z_dq3_4 = kernel::mul_addf(-MY4R, u4_zx, f4_z_dq3_3);
+    let f4_z_dq3 = f4_z_dq3_2 - f4_z_dq3_4;
+    let f3_z_dq3 = kernel::mul_addf(MX3R, u3_zy, f4_z_dq3);
+    let f4_z_1 = f3_z_dq3 * L1X;
+    let f4_z_2 = kernel::mul_addf(c3, n3_x, -f4_z_1);
+    let dtau1_dq3_1 = c2 * f3_z_dq3;
+    let f4_z_3 = s4 * n4_y;
+    let f4_z_4 = MX4R * u4_zx;
+    let f4_z_5 = kernel::mul_addf(MY4R, u4_zy, f4_z_4);
+    let f4_z = n5_y_2 - f4_z_5;
+    let u3_xy_dq3_3 = u4_zy * D4;
+    let u3_xy_dq3_4 = kernel::mul_addf(-u4_zx, L34, u3_xy_dq3_3);
+    let n3_y_1 = qd3 * XZ3R;
+    let n3_y_2 = kernel::mul_addf(w3_x, XX3R, n3_y_1);
+    let n3_y_4 = kernel::mul_addf(qd3, n3_y_2, -n3_y_3);
+    let n3_y_5 = kernel::mul_addf(f4_z, L2, -n3_y_4);
+    let n3_y_6 = kernel::mul_addf(s4, n4_y, n3_y_5);
+    let n3_y = kernel::mul_addf(c4, n4_x, n3_y_6);
+    let wd7_x_dq3_1 = kernel::mul_addf(s3, n3_y, f4_z_2);
+    let n3_y_dqd3_3 = kernel::mul_addf(-w3_x, ZZ3R, n3_y_1);
+    let n3_y_dqd3_4 = n3_y_2 + n3_y_dqd3_3;
+    let wd7_x_dq3_2 = w6_y_dq3 * XZ7;
+    let wd7_x_dq3_3 = kernel::mul_addf(-w7_x_dq3, XX7R, wd7_x_dq3_2);
+    let wd7_x_dq3_4 = kernel::mul_addf(w7_y_dq3, XY7, -wd7_x_dq3_3);
+    let wd7_x_dq3_5 = w6_y_dq3 * ZZ7;
+    let wd7_x_dq3_6 = kernel::mul_addf(w7_x_dq3, XZ7, -wd7_x_dq3_5);
+    let wd7_x_dq3_7 = w7_x * wd7_x_dq3_6;
+    let wd7_x_dq3_8 = kernel::mul_addf(w7_z, wd7_x_dq3_4, wd7_x_dq3_7);
+    let wd7_x_dq3_9 = kernel::mul_addf(w7_x_dq3, wd5_x_4, wd7_x_dq3_8);
+    let wd7_x_dq3_10 = c7 * wd5_y_dq3;
+    let wd7_x_dq3_11 = kernel::mul_addf(-qd7, w7_y_dq3, wd7_x_dq3_10);
+    let wd7_x_dq3 = kernel::mul_addf(s7, wd6_x_dq3, wd7_x_dq3_11);
+    let u3_xy_dq3_1 = kernel::mul_addf(XY7, wd7_x_dq3, -wd7_x_dq3_9);
+    let u3_xy_dq3_2 = kernel::mul_addf(w6_y_dq3, wd5_x_2, -u3_xy_dq3_1);
+    let u3_xy_dq3_5 = kernel::mul_addf(u3_zy, L2, u3_xy_dq3_4);
+    let vd4_x_dq3_1 = kernel::mul_addf(u3_xy_dq3, L2, vd3_x);
+    let vd4_x_dq3_3 = s4 * vd4_x_dq3_2;
+    let vd4_x_dq3 = kernel::mul_addf(-c4, vd4_x_dq3_1, vd4_x_dq3_3);
+    let vd4_y_dq3_1 = c4 * vd4_x_dq3_2;
+    let vd4_y_dq3 = kernel::mul_addf(s4, vd4_x_dq3_1, vd4_y_dq3_1);
+    let vd5_x_dq3_1 = wd4_z_2 * K5;
+    let vd5_x_dq3_2 = kernel::mul_addf(u4_xy_dq3, L34, vd5_x_dq3_1);
+    let vd5_x_dq3_3 = vd4_x_dq3 + vd5_x_dq3_2;
+    let vd5_x_dq4_2 = vd4_y - vd5_x_dq3_2;
+    let vd5_x_dq3_4 = c5 * vd5_x_dq3_3;
+    let vd5_x_dq3 = kernel::mul_addf(s5, u3_xy_dq3_5, vd5_x_dq3_4);
+    let vd5_y_dq3_6 = s5 * vd5_x_dq3_3;
+    let vd5_y_dq3 = kernel::mul_addf(-c5, u3_xy_dq3_5, vd5_y_dq3_6);
+    let vd5_z_dq3_1 = wd4_z_2 * K4;
+    let vd5_z_dq3_2 = kernel::mul_addf(u4_xy_dq3, D4, -vd5_z_dq3_1);
+    let vd5_z_dq3 = vd4_y_dq3 + vd5_z_dq3_2;
+    let vd5_z_dq4 = vd4_x + vd5_z_dq3_2;
+    let vd7_z_dq3_1 = c6 * vd5_z_dq3;
+    let vd7_z_dq3_2 = kernel::mul_addf(-u6_yy_dq3, L5, vd7_z_dq3_1);
+    let vd7_z_dq3 = kernel::mul_addf(s6, vd5_x_dq3, -vd7_z_dq3_2);
+    let ni7_y_dq3 = kernel::mul_addf(MX7, vd7_z_dq3, u3_xy_dq3_2);
+    let vd6_x_dq3_1 = s6 * vd5_z_dq3;
+    let vd6_x_dq3 = kernel::mul_addf(c6, vd5_x_dq3, vd6_x_dq3_1);
+    let ni7_x_dq3_1 = w6_x_dq3 * XY6;
+    let ni7_x_dq3_2 = w6_x * ni7_x_dq3_1;
+    let ni7_x_dq3_3 = kernel::mul_addf(wd5_y_dq3, ZZ6R, ni7_x_dq3_2);
+    let ni7_x_dq3_4 = kernel::mul_addf(w6_x_dq3, n6_x_1, ni7_x_dq3_3);
+    let ni7_x_dq3_5 = w6_x_dq3 * XX6R;
+    let ni7_x_dq3_6 = kernel::mul_addf(-w6_y_dq3, XY6, ni7_x_dq3_5);
+    let ni7_x_dq3_7 = kernel::mul_addf(w6_y, ni7_x_dq3_6, ni7_x_dq3_4);
+    let ni7_x_dq3_8 = kernel::mul_addf(w6_y_dq3, n6_y_2, ni7_x_dq3_7);
+    let ni7_x_dq3_9 = kernel::mul_addf(MY6R, vd6_x_dq3, ni7_x_dq3_8);
+    let ni7_x_dq3_10 = kernel::mul_addf(s7, ni7_y_dq3, ni7_x_dq3_9);
+    let ni7_x_dq3_11 = kernel::mul_addf(wd5_y_dq3_2, L5, -ni7_x_dq3_10);
+    let vd7_y_dq3_1 = kernel::mul_addf(-u6_xy_dq3, L5, vd6_x_dq3);
+    let ni7_x_dq3_12 = w7_x_dq3 * XY7;
+    let ni7_x_dq3_13 = w7_z * ni7_x_dq3_12;
+    let ni7_x_dq3_14 = kernel::mul_addf(wd6_y_dq3, XZ7, -ni7_x_dq3_13);
+    let ni7_x_dq3_15 = kernel::mul_addf(w7_y, wd7_x_dq3_6, -ni7_x_dq3_14);
+    let ni7_x_dq3_16 = kernel::mul_addf(w6_y_dq3, wd7_y_1, ni7_x_dq3_15);
+    let ni7_x_dq3_17 = kernel::mul_addf(w7_y_dq3, wd5_x_4, ni7_x_dq3_16);
+    let ni7_x_dq3_18 = kernel::mul_addf(XX7R, wd7_x_dq3, ni7_x_dq3_17);
+    let ni7_x_dq3 = kernel::mul_addf(wd7_y_dq3, XY7, ni7_x_dq3_18);
+    let dtau6_dq3 = kernel::mul_addf(c7, ni7_x_dq3, -ni7_x_dq3_11);
+    let dtau7_dq3_1 = w7_x * ni7_x_dq3_12;
+    let dtau7_dq3_2 = kernel::mul_addf(wd6_y_dq3, ZZ7, -dtau7_dq3_1);
+    let dtau7_dq3_3 = kernel::mul_addf(w7_x_dq3, wd7_y_1, -dtau7_dq3_2);
+    let dtau7_dq3_4 = kernel::mul_addf(w7_y, wd7_x_dq3_4, -dtau7_dq3_3);
+    let dtau7_dq3_5 = kernel::mul_addf(XZ7, wd7_x_dq3, -dtau7_dq3_4);
+    let dtau7_dq3_6 = kernel::mul_addf(w7_y_dq3, wd5_x_2, -dtau7_dq3_5);
+    let ni5_y_dq3_1 = w4_x * ZZ5R;
+    let ni5_y_dq3_2 = w5_x * ni5_y_dq3_1;
+    let ni5_y_dq3_3 = kernel::mul_addf(-w5_x_dq3, vd6_x_1, ni5_y_dq3_2);
+    let ni5_y_dq3_4 = w5_x_dq3 * XX5R;
+    let ni5_y_dq3_5 = kernel::mul_addf(w5_z, ni5_y_dq3_4, ni5_y_dq3_3);
+    let ni5_y_dq3 = kernel::mul_addf(w4_x, n5_y_3, -ni5_y_dq3_5);
+    let n5_y_dq3 = ni5_y_dq3 + dtau6_dq3;
+    let dtau5_dq3_1 = w5_y * ni5_y_dq3_4;
+    let dtau5_dq3_2 = kernel::mul_addf(wd4_x, ZZ5R, dtau5_dq3_1);
+    let dtau5_dq3_3 = kernel::mul_addf(w5_y_dq3, n5_y_3, dtau5_dq3_2);
+    let dtau5_dq3_4 = kernel::mul_addf(MY5R, vd5_x_dq3, dtau5_dq3_3);
+    let wd5_x_dqd3 = kernel::mul_addf(c5, qd5, w5_x_dq3);
+    let vd5_y_dq3_1 = wd4_y * XX4R;
+    let vd5_y_dq3_2 = u3_zy * K15;
+    let vd5_y_dq3_3 = kernel::mul_addf(wd4_y, XX4R, vd5_y_dq3_2);
+    let vd5_y_dq3_4 = kernel::mul_addf(s5, n5_y_dq3, vd5_y_dq3_3);
+    let vd5_y_dq3_5 = kernel::mul_addf(f4_z_dq3_2, L34, -vd5_y_dq3_4);
+    let n4_y_dq3_3 = u3_zy * K16;
+    let n6_x_dq3_1 = w5_y_dq3 * ZZ6R;
+    let n6_x_dq3_2 = w6_y * n6_x_dq3_1;
+    let n6_x_dq3_3 = kernel::mul_addf(w6_y_dq3, n6_x_2, n6_x_dq3_2);
+    let n6_x_dq3_4 = kernel::mul_addf(w6_z, ni7_x_dq3_1, n6_x_dq3_3);
+    let n6_x_dq3_5 = kernel::mul_addf(w5_y_dq3, n6_x_1, n6_x_dq3_4);
+    let n6_x_dq3_6 = kernel::mul_addf(wd6_x_dq3, XX6R, -n6_x_dq3_5);
+    let n6_x_dq3_7 = kernel::mul_addf(wd6_y_dq3, XY6, -n6_x_dq3_6);
+    let ni6_y_dq3_1 = w6_x * n6_x_dq3_1;
+    let ni6_y_dq3_2 = kernel::mul_addf(w6_x_dq3, n6_x_2, ni6_y_dq3_1);
+    let ni6_y_dq3_3 = kernel::mul_addf(w6_z, ni7_x_dq3_6, -ni6_y_dq3_2);
+    let ni6_y_dq3_4 = kernel::mul_addf(w5_y_dq3, n6_y_2, ni6_y_dq3_3);
+    let ni6_y_dq3 = kernel::mul_addf(wd6_x_dq3, XY6, ni6_y_dq3_4);
+    let n6_x_dq3_8 = kernel::mul_addf(MY6R, vd5_y_dq3, n6_x_dq3_7);
+    let n6_x_dq3_9 = kernel::mul_addf(c7, ni7_y_dq3, n6_x_dq3_8);
+    let n6_x_dq3_10 = kernel::mul_addf(u6_zy_dq3_2, L5, -n6_x_dq3_9);
+    let n6_x_dq3 = kernel::mul_addf(s7, ni7_x_dq3, n6_x_dq3_10);
+    let vd7_y_dq3_2 = kernel::mul_addf(u6_zy_dq3, L5, vd5_y_dq3);
+    let vd7_y_dq3_3 = s7 * vd7_y_dq3_2;
+    let vd7_y_dq3 = kernel::mul_addf(c7, vd7_y_dq3_1, -vd7_y_dq3_3);
+    let dtau7_dq3 = kernel::mul_addf(MX7, vd7_y_dq3, dtau7_dq3_6);
+    let n6_y_dq3 = ni6_y_dq3 - dtau7_dq3;
+    let dtau5_dq3_5 = kernel::mul_addf(c6, n6_y_dq3, dtau5_dq3_4);
+    let dtau5_dq3 = kernel::mul_addf(s6, n6_x_dq3, dtau5_dq3_5);
+    let n5_x_dq3_1 = w5_y * ni5_y_dq3_1;
+    let n5_x_dq3_2 = kernel::mul_addf(-w5_y_dq3, vd6_x_1, n5_x_dq3_1);
+    let n5_x_dq3_3 = kernel::mul_addf(wd5_x_dq3, XX5R, n5_x_dq3_2);
+    let n5_x_dq3_4 = kernel::mul_addf(MY5R, vd5_z_dq3, -n5_x_dq3_3);
+    let n5_x_dq3_5 = kernel::mul_addf(s6, n6_y_dq3, n5_x_dq3_4);
+    let n5_x_dq3 = kernel::mul_addf(c6, n6_x_dq3, -n5_x_dq3_5);
+    let n4_x_dq3 = kernel::mul_addf(c5, n5_x_dq3, -vd5_y_dq3_5);
+    let n5_x_dq4_3 = kernel::mul_addf(-MY5R, vd5_z_dq4, n5_x_dq3_3);
+    let n4_y_dq3_1 = w4_y * XX4R;
+    let n4_y_dq3_4 = kernel::mul_addf(w4_z, n4_y_dq3_1, n4_y_dq3_3);
+    let n4_y_dq3_5 = kernel::mul_addf(f4_z_dq3_2, D4, -n4_y_dq3_4);
+    let n4_y_dq3 = dtau5_dq3 + n4_y_dq3_5;
+    let n4_y_dq3_2 = w4_z * n4_y_dq3_1;
+    let vd5_x_dq4_1 = kernel::mul_addf(-f4_z_dq3_2, D4, n4_y_dq3_2);
+    let dtau4_dq3_1 = w4_y * n4_y_dq3_1;
+    let dtau4_dq3_2 = kernel::mul_addf(-w4_x, n4_y_1, dtau4_dq3_1);
+    let dtau4_dq3_3 = kernel::mul_addf(MX4R, vd4_y_dq3, dtau4_dq3_2);
+    let dtau4_dq3_4 = kernel::mul_addf(MY4R, vd4_x_dq3, -dtau4_dq3_3);
+    let dtau4_dq3_5 = kernel::mul_addf(c5, n5_y_dq3, dtau4_dq3_4);
+    let dtau4_dq3_6 = kernel::mul_addf(s5, n5_x_dq3, -dtau4_dq3_5);
+    let dtau4_dq4_1 = kernel::mul_addf(MX4R, vd4_x, dtau4_dq3_2);
+    let dtau4_dq4_2 = kernel::mul_addf(MY4R, vd4_y, dtau4_dq4_1);
+    let ni3_x_dq3 = wd3_y * XX3R;
+    let n3_x_dq3_1 = kernel::mul_addf(-c4, n4_y_dq3, ni3_x_dq3);
+    let n3_x_dq3 = kernel::mul_addf(s4, n4_x_dq3, -n3_x_dq3_1);
+    let ni3_y_dq3_1 = kernel::mul_addf(s3, n3_x_dq3, -wd7_x_dq3_1);
+    let ni3_y_dq3_2 = f4_z_dq3 * L2;
+    let ni3_y_dq3_3 = w3_y * XX3R;
+    let ni3_y_dq3 = qd3 * ni3_y_dq3_3;
+    let n3_y_dq3_1 = kernel::mul_addf(-f4_z_dq3, L2, ni3_y_dq3);
+    let n3_y_dq3_2 = kernel::mul_addf(s4, n4_y_dq3, -n3_y_dq3_1);
+    let n3_y_dq3 = kernel::mul_addf(c4, n4_x_dq3, -n3_y_dq3_2);
+    let dtau2_dq3 = kernel::mul_addf(c3, n3_y_dq3, -ni3_y_dq3_1);
+    let dtau3_dq3_1 = w3_y * ni3_y_dq3_3;
+    let dtau3_dq3_2 = kernel::mul_addf(wd3_y, XZ3R, -dtau3_dq3_1);
+    let dtau3_dq3_3 = kernel::mul_addf(w3_x, n3_y_2, dtau3_dq3_2);
+    let dtau3_dq3_4 = kernel::mul_addf(MX3R, vd3_x, dtau3_dq3_3);
+    let u6_zx_1 = kernel::mul_addf(-u6_xy_dq6, L5, vd6_y);
+    let u6_zx = kernel::mul_addf(-w6_x, w6_z, wd6_y);
+    let vd7_y_dq6_1 = u6_zx * L5;
+    let vd7_y_dq6_2 = s7 * vd7_y_dq6_1;
+    let vd7_y_dq6 = kernel::mul_addf(c7, u6_zx_1, -vd7_y_dq6_2);
+    let w7_x_dq6 = w6_y * s7;
+    let w7_y_dq6_1 = w7_x_dq6 * XY7;
+    let w7_y_dq6_2 = w7_x * w7_y_dq6_1;
+    let w7_y_dq6_3 = kernel::mul_addf(wd6_x, ZZ7, -w7_y_dq6_2);
+    let w7_y_dq6_4 = kernel::mul_addf(w7_x_dq6, wd7_y_1, -w7_y_dq6_3);
+    let wd7_y_dq6_1 = w7_z * w7_y_dq6_1;
+    let wd7_y_dq6_2 = kernel::mul_addf(wd6_x, XZ7, -wd7_y_dq6_1);
+    let w7_y_dq6_5 = w6_x * XZ7;
+    let w7_y_dq6_6 = kernel::mul_addf(w7_x_dq6, XX7R, w7_y_dq6_5);
+    let w7_y_dq6 = w6_y * c7;
+    let wd7_x_dq6_1 = kernel::mul_addf(w7_y_dq6, XY7, w7_y_dq6_6);
+    let wd7_x_dq6_2 = kernel::mul_addf(w7_y, wd7_x_dq6_1, -w7_y_dq6_4);
+    let wd7_x_dq6_3 = qd7 * w7_y_dq6;
+    let wd7_x_dq6 = kernel::mul_addf(s7, wd6_y, wd7_x_dq6_3);
+    let dtau7_dq6_1 = kernel::mul_addf(XZ7, wd7_x_dq6, wd7_x_dq6_2);
+    let dtau7_dq6_2 = kernel::mul_addf(w7_y_dq6, wd5_x_2, dtau7_dq6_1);
+    let dtau7_dq6 = kernel::mul_addf(MX7, vd7_y_dq6, -dtau7_dq6_2);
+    let n6_y_dq6_1 = kernel::mul_addf(w6_y, XX6R, n6_x_1);
+    let n6_y_dq6_2 = kernel::mul_addf(-w6_z, n6_y_dq6_1, n6_x_3);
+    let n6_y_dq6_3 = kernel::mul_addf(wd6_y, XY6, n6_y_dq6_2);
+    let n6_y_dq6 = dtau7_dq6 - n6_y_dq6_3;
+    let wd7_y_dq6_3 = w6_x * ZZ7;
+    let wd7_y_dq6_4 = kernel::mul_addf(w7_x_dq6, XZ7, wd7_y_dq6_3);
+    let wd7_y_dq6_5 = kernel::mul_addf(w7_y, wd7_y_dq6_4, -wd7_y_dq6_2);
+    let wd7_y_dq6_6 = kernel::mul_addf(w6_x, wd7_y_1, -wd7_y_dq6_5);
+    let wd7_y_dq6_7 = kernel::mul_addf(w7_y_dq6, wd5_x_4, -wd7_y_dq6_6);
+    let wd7_y_dq6_8 = kernel::mul_addf(XX7R, wd7_x_dq6, -wd7_y_dq6_7);
+    let ni7_y_dq6_1 = w7_x * wd7_y_dq6_4;
+    let ni7_y_dq6_2 = kernel::mul_addf(w7_z, wd7_x_dq6_1, ni7_y_dq6_1);
+    let ni7_y_dq6_3 = kernel::mul_addf(w7_x_dq6, wd5_x_4, ni7_y_dq6_2);
+    let ni7_y_dq6_4 = kernel::mul_addf(XY7, wd7_x_dq6, ni7_y_dq6_3);
+    let ni7_y_dq6_5 = kernel::mul_addf(w6_x, wd5_x_2, -ni7_y_dq6_4);
+    let ni7_y_dq6 = kernel::mul_addf(MX7, vd7_z_dq6, -ni7_y_dq6_5);
+    let wd7_y_dq6_9 = qd7 * w7_x_dq6;
+    let wd7_y_dq6 = kernel::mul_addf(c7, wd6_y, -wd7_y_dq6_9);
+    let ni7_x_dq6 = kernel::mul_addf(wd7_y_dq6, XY7, wd7_y_dq6_8);
+    let u7_xx_dq6_1 = w7_y * w7_y_dq6;
+    let u7_xx_dq6_2 = w6_x * w7_z;
+    let u7_xx_dq6_3 = 2.0 * u7_xx_dq6_2;
+    let u7_xx_dq6 = kernel::mul_addf(2.0, u7_xx_dq6_1, -u7_xx_dq6_3);
+    let fi7_x_dq6 = MX7 * u7_xx_dq6;
+    let u7_yx_dq6_1 = w7_x * w7_y_dq6;
+    let u7_yx_dq6_2 = kernel::mul_addf(w7_y, w7_x_dq6, u7_yx_dq6_1);
+    let u7_yx_dq6 = wd6_x - u7_yx_dq6_2;
+    let fi7_y_dq6 = MX7 * u7_yx_dq6;
+    let wd7_y_dqd6 = kernel::mul_addf(-c7, qd7, w7_y_dq6);
+    let vd7_z_dq6_1 = s7 * fi7_y_dq6;
+    let vd7_z_dq6_2 = kernel::mul_addf(c7, fi7_x_dq6, -vd7_z_dq6_1);
+    let vd7_z_dq6_6 = kernel::mul_addf(vd7_z_dq6_2, L5, -vd7_z_dq6_5);
+    let f6_z_dq6 = kernel::mul_addf(MY6R, u6_zx, vd7_z_dq6_2);
+    let vd7_z_dq6_7 = kernel::mul_addf(s7, ni7_x_dq6, -vd7_z_dq6_6);
+    let n6_x_dq6 = kernel::mul_addf(c7, ni7_y_dq6, vd7_z_dq6_7);
+    let f6_x_dq6_1 = c7 * fi7_y_dq6;
+    let f6_x_dq6_2 = kernel::mul_addf(s7, fi7_x_dq6, f6_x_dq6_1);
+    let f6_x_dq6 = kernel::mul_addf(MY6R, u6_xy_dq6, -f6_x_dq6_2);
+    let n5_x_dq6_1 = c6 * n6_x_dq6;
+    let n5_x_dq6_2 = kernel::mul_addf(s6, n6_y_dq6, n5_x_dq6_1);
+    let n5_x_dq6_3 = kernel::mul_addf(s6, n6_x, -n5_x_dq6_2);
+    let n5_x_dq6 = kernel::mul_addf(c6, n6_y, n5_x_dq6_3);
+    let dtau5_dq6_1 = s6 * n6_x_dq6;
+    let dtau5_dq6_2 = kernel::mul_addf(-c6, n6_y_dq6, dtau5_dq6_1);
+    let dtau5_dq6_3 = kernel::mul_addf(c6, n6_x, dtau5_dq6_2);
+    let dtau5_dq6 = kernel::mul_addf(s6, n6_y, -dtau5_dq6_3);
+    let u7_zx_dq6_1 = c6 * f6_y;
+    let u7_zx_dq6_2 = w7_z * w7_x_dq6;
+    let u7_zx_dq6_3 = kernel::mul_addf(w6_x, w7_x, -u7_zx_dq6_2);
+    let u7_zx_dq6 = wd7_y_dq6 + u7_zx_dq6_3;
+    let f6_y_dq6 = kernel::mul_addf(-MX7, u7_zx_dq6, fi6_y_dq6);
+    let f5_x_dq6_1 = kernel::mul_addf(-s6, f6_y_dq6, u7_zx_dq6_1);
+    let f5_z_dq6_1 = kernel::mul_addf(c6, f6_y_dq6, u5_xy_1);
+    let f5_x_dq6_2 = kernel::mul_addf(c6, f6_x_dq6, -f5_x_dq6_1);
+    let f5_z_dq6_2 = kernel::mul_addf(s6, f6_x_dq6, -f5_z_dq6_1);
+    let f5_x_dq6 = kernel::mul_addf(s6, f6_x, -f5_x_dq6_2);
+    let f5_z_dq6 = kernel::mul_addf(c6, f6_x, f5_z_dq6_2);
+    let wd7_x_dqd6 = kernel::mul_addf(-s7, qd7, w7_x_dq6);
+    let u6_zy_dqd6_1 = kernel::mul_addf(XZ7, wd7_x_dqd6, wd7_y_dq6_3);
+    let f4_z_dq6_1 = c5 * f6_z_dq6;
+    let f4_z_dq6 = kernel::mul_addf(s5, f5_x_dq6, -f4_z_dq6_1);
+    let n4_y_dq6 = kernel::mul_addf(f4_z_dq6, D4, dtau5_dq6);
+    let f4_x_dq6_1 = s5 * f6_z_dq6;
+    let f4_x_dq6 = kernel::mul_addf(c5, f5_x_dq6, f4_x_dq6_1);
+    let dtau6_dq6_1 = w6_x * n6_y_1;
+    let dtau6_dq6_2 = kernel::mul_addf(w6_y, n6_x_1, dtau6_dq6_1);
+    let dtau6_dq6_3 = kernel::mul_addf(w6_y, n6_y_dq6_1, dtau6_dq6_2);
+    let dtau6_dq6_4 = kernel::mul_addf(w6_x, n6_y_2, -dtau6_dq6_3);
+    let dtau6_dq6_5 = kernel::mul_addf(MY6R, vd6_y, dtau6_dq6_4);
+    let dtau6_dq6_6 = kernel::mul_addf(f6_x_dq6_2, L5, dtau6_dq6_5);
+    let dtau6_dq6_7 = kernel::mul_addf(c7, ni7_x_dq6, dtau6_dq6_6);
+    let dtau6_dq6 = kernel::mul_addf(s7, ni7_y_dq6, -dtau6_dq6_7);
+    let n6_y_dqd6_1 = kernel::mul_addf(w6_x, ZZ6R, n6_y_1);
+    let n6_y_dqd6_2 = n6_y_2 - n6_y_dqd6_1;
+    let n4_x_dq6_1 = s5 * dtau6_dq6;
+    let n4_x_dq6_2 = kernel::mul_addf(-f4_z_dq6, L34, n4_x_dq6_1);
+    let n4_x_dq6 = kernel::mul_addf(c5, n5_x_dq6, n4_x_dq6_2);
+    let dtau4_dq6_1 = c5 * dtau6_dq6;
+    let dtau4_dq6_2 = kernel::mul_addf(-f5_z_dq6, D4, dtau4_dq6_1);
+    let dtau4_dq6_3 = kernel::mul_addf(f4_x_dq6, L34, -dtau4_dq6_2);
+    let dtau4_dq6 = kernel::mul_addf(s5, n5_x_dq6, dtau4_dq6_3);
+    let n3_x_dq6_1 = c4 * n4_y_dq6;
+    let n3_x_dq6 = kernel::mul_addf(s4, n4_x_dq6, n3_x_dq6_1);
+    let n3_y_dq6_1 = f4_z_dq6 * L1X;
+    let n3_y_dq6_2 = kernel::mul_addf(s3, n3_x_dq6, n3_y_dq6_1);
+    let n3_y_dq6_3 = f4_z_dq6 * L2;
+    let n3_y_dq6_4 = kernel::mul_addf(s4, n4_y_dq6, n3_y_dq6_3);
+    let n3_y_dq6 = kernel::mul_addf(c4, n4_x_dq6, -n3_y_dq6_4);
+    let dtau2_dq6 = kernel::mul_addf(c3, n3_y_dq6, -n3_y_dq6_2);
+    let dtau1_dq6_1 = c2 * f4_z_dq6;
+    let vd5_x_dq4_3 = c5 * vd5_x_dq4_2;
+    let vd5_x_dq4 = kernel::mul_addf(-s5, u3_xy_dq3_4, vd5_x_dq4_3);
+    let vd5_y_dq4_1 = s5 * vd5_x_dq4_2;
+    let vd5_y_dq4 = kernel::mul_addf(c5, u3_xy_dq3_4, vd5_y_dq4_1);
+    let n6_x_dq4_1 = kernel::mul_addf(-MY6R, vd5_y_dq4, n6_x_dq3_7);
+    let n6_x_dq4_2 = kernel::mul_addf(u6_zy_dq3_2, L5, -n6_x_dq4_1);
+    let vd7_y_dq4_2 = kernel::mul_addf(u6_zy_dq3, L5, -vd5_y_dq4);
+    let vd7_y_dq4_3 = s7 * vd7_y_dq4_2;
+    let dtau5_dq4_1 = kernel::mul_addf(-MY5R, vd5_x_dq4, dtau5_dq3_3);
+    let vd7_z_dq4_1 = c6 * vd5_z_dq4;
+    let vd7_z_dq4_2 = kernel::mul_addf(s6, vd5_x_dq4, vd7_z_dq4_1);
+    let vd7_z_dq4 = kernel::mul_addf(u6_yy_dq3, L5, -vd7_z_dq4_2);
+    let ni7_y_dq4 = kernel::mul_addf(MX7, vd7_z_dq4, u3_xy_dq3_2);
+    let n6_x_dq4_3 = kernel::mul_addf(c7, ni7_y_dq4, -n6_x_dq4_2);
+    let n6_x_dq4 = kernel::mul_addf(s7, ni7_x_dq3, -n6_x_dq4_3);
+    let vd6_x_dq4_1 = s6 * vd5_z_dq4;
+    let vd6_x_dq4 = kernel::mul_addf(c6, vd5_x_dq4, -vd6_x_dq4_1);
+    let vd7_y_dq4_1 = kernel::mul_addf(u6_xy_dq3, L5, vd6_x_dq4);
+    let vd7_y_dq4 = kernel::mul_addf(c7, vd7_y_dq4_1, vd7_y_dq4_3);
+    let dtau7_dq4 = kernel::mul_addf(-MX7, vd7_y_dq4, dtau7_dq3_6);
+    let n6_y_dq4 = ni6_y_dq3 - dtau7_dq4;
+    let dtau6_dq4_3 = kernel::mul_addf(-MY6R, vd6_x_dq4, ni7_x_dq3_8);
+    let dtau6_dq4_4 = kernel::mul_addf(wd5_y_dq3_2, L5, -dtau6_dq4_3);
+    let dtau6_dq4_5 = kernel::mul_addf(s7, ni7_y_dq4, -dtau6_dq4_4);
+    let dtau6_dq4 = kernel::mul_addf(c7, ni7_x_dq3, dtau6_dq4_5);
+    let n5_y_dq4 = ni5_y_dq3 + dtau6_dq4;
+    let dtau5_dq4_2 = kernel::mul_addf(c6, n6_y_dq4, dtau5_dq4_1);
+    let n5_x_dq4_4 = kernel::mul_addf(s6, n6_y_dq4, -n5_x_dq4_3);
+    let dtau5_dq4 = kernel::mul_addf(s6, n6_x_dq4, dtau5_dq4_2);
+    let n4_y_dq4 = dtau5_dq4 - vd5_x_dq4_1;
+    let n5_x_dq4 = kernel::mul_addf(c6, n6_x_dq4, -n5_x_dq4_4);
+    let dtau6_dq4_1 = kernel::mul_addf(s4, n4_y_dq4, ni3_y_dq3_2);
+    let dtau6_dq4_2 = kernel::mul_addf(c4, n4_y, dtau6_dq4_1);
+    let n3_x_dq4_1 = kernel::mul_addf(-c4, n4_y_dq4, f4_z_3);
+    let n5_x_dq4_1 = kernel::mul_addf(s5, n5_y_dq4, vd5_y_dq3_1);
+    let n5_x_dq4_2 = kernel::mul_addf(f4_z_dq3_2, L34, -n5_x_dq4_1);
+    let dtau4_dq4_3 = kernel::mul_addf(c5, n5_y_dq4, -dtau4_dq4_2);
+    let n4_x_dq4 = kernel::mul_addf(c5, n5_x_dq4, -n5_x_dq4_2);
+    let dtau4_dq4_4 = kernel::mul_addf(s5, n5_x_dq4, -dtau4_dq4_3);
+    let n3_y_dq4_1 = kernel::mul_addf(c4, n4_x_dq4, -dtau6_dq4_2);
+    let n3_x_dq4_2 = kernel::mul_addf(s4, n4_x_dq4, -n3_x_dq4_1);
+    let n3_y_dq4 = kernel::mul_addf(s4, n4_x, n3_y_dq4_1);
+    let n3_x_dq4 = kernel::mul_addf(c4, n4_x, -n3_x_dq4_2);
+    let dtau2_dq4_1 = f4_z_dq3 * L1X;
+    let dtau2_dq4_2 = kernel::mul_addf(s3, n3_x_dq4, -dtau2_dq4_1);
+    let dtau2_dq4 = kernel::mul_addf(c3, n3_y_dq4, dtau2_dq4_2);
+    let dtau1_dq4_1 = c2 * f4_z_dq3;
+    let w6_x_dq5 = w5_y * c6;
+    let w7_y_dq5_1 = w5_x * s7;
+    let w7_y_dq5 = kernel::mul_addf(c7, w6_x_dq5, w7_y_dq5_1);
+    let w6_y_dq5_1 = w7_y * w7_y_dq5;
+    let w6_y_dq5 = w5_y * s6;
+    let u7_xx_dq5_1 = w7_z * w6_y_dq5;
+    let u7_xx_dq5_2 = 2.0 * u7_xx_dq5_1;
+    let u7_xx_dq5 = kernel::mul_addf(2.0, w6_y_dq5_1, u7_xx_dq5_2);
+    let fi7_x_dq5 = MX7 * u7_xx_dq5;
+    let w7_x_dq5_1 = w7_x * w7_y_dq5;
+    let w7_x_dq5_2 = w5_x * c7;
+    let w7_x_dq5 = kernel::mul_addf(s7, w6_x_dq5, -w7_x_dq5_2);
+    let wd6_y_dq5_1 = kernel::mul_addf(w7_y, w7_x_dq5, w7_x_dq5_1);
+    let wd6_y_dq5_2 = qd6 * w6_x_dq5;
+    let wd6_y_dq5 = kernel::mul_addf(s6, wd5_y, wd6_y_dq5_2);
+    let u7_yx_dq5 = wd6_y_dq5 + wd6_y_dq5_1;
+    let fi7_y_dq5 = MX7 * u7_yx_dq5;
+    let u6_xy_dq5_1 = c7 * fi7_y_dq5;
+    let u6_xy_dq5_2 = kernel::mul_addf(s7, fi7_x_dq5, -u6_xy_dq5_1);
+    let u6_zy_dq5_1 = s7 * fi7_y_dq5;
+    let u6_zy_dq5_2 = kernel::mul_addf(c7, fi7_x_dq5, u6_zy_dq5_1);
+    let u6_xy_dq5_3 = w6_x * w6_y_dq5;
+    let u6_xy_dq5_4 = kernel::mul_addf(w6_y, w6_x_dq5, u6_xy_dq5_3);
+    let u6_xy_dq5 = wd5_x + u6_xy_dq5_4;
+    let f6_x_dq5 = kernel::mul_addf(MY6R, u6_xy_dq5, u6_xy_dq5_2);
+    let wd6_x_dq5_1 = qd6 * w6_y_dq5;
+    let wd6_x_dq5 = kernel::mul_addf(c6, wd5_y, -wd6_x_dq5_1);
+    let u5_zx = kernel::mul_addf(-w5_x, w5_z, wd5_y);
+    let fi5_z_dq5 = MY5R * u5_zx;
+    let wd7_y_dq5_1 = s7 * wd5_x;
+    let wd7_y_dq5_2 = kernel::mul_addf(-qd7, w7_x_dq5, wd7_y_dq5_1);
+    let wd7_y_dq5 = kernel::mul_addf(c7, wd6_x_dq5, wd7_y_dq5_2);
+    let u7_zx_dq5_1 = w7_z * w7_x_dq5;
+    let u7_zx_dq5_2 = kernel::mul_addf(w7_x, w6_y_dq5, u7_zx_dq5_1);
+    let u7_zx_dq5 = wd7_y_dq5 - u7_zx_dq5_2;
+    let u6_yy_dq5_1 = w6_x * w6_x_dq5;
+    let u6_yy_dq5_2 = w5_x * w6_z;
+    let u6_yy_dq5_3 = 2.0 * u6_yy_dq5_2;
+    let u6_yy_dq5 = kernel::mul_addf(-2.0, u6_yy_dq5_1, u6_yy_dq5_3);
+    let fi6_y_dq5 = MY6R * u6_yy_dq5;
+    let f6_y_dq5 = kernel::mul_addf(MX7, u7_zx_dq5, fi6_y_dq5);
+    let f5_x_dq5_1 = kernel::mul_addf(-s6, f6_y_dq5, fi5_x_dq5);
+    let f5_z_dq5_1 = kernel::mul_addf(-c6, f6_y_dq5, fi5_z_dq5);
+    let f5_x_dq5 = kernel::mul_addf(c6, f6_x_dq5, -f5_x_dq5_1);
+    let f5_z_dq5 = kernel::mul_addf(s6, f6_x_dq5, f5_z_dq5_1);
+    let vd7_z_dq5_20 = u6_yy_dq5 * L5;
+    let vd7_z_dq5 = kernel::mul_addf(s6, vd5_y, vd7_z_dq5_20);
+    let u6_zy_dq5_3 = w6_z * w6_y_dq5;
+    let u6_zy_dq5_4 = kernel::mul_addf(w5_x, w6_y, -u6_zy_dq5_3);
+    let u6_zy_dq5 = wd6_x_dq5 - u6_zy_dq5_4;
+    let f5_y_dq5_1 = kernel::mul_addf(-MY6R, u6_zy_dq5, fi5_y_dq5);
+    let f5_y_dq5 = u6_zy_dq5_2 - f5_y_dq5_1;
+    let f4_z_dq5_2 = kernel::mul_addf(c5, f5_y_dq5, f4_z_dq5_1);
+    let f4_x_dq5_1 = kernel::mul_addf(-s5, f5_y_dq5, n5_y_1);
+    let f4_z_dq5_3 = kernel::mul_addf(s5, f5_x_dq5, -f4_z_dq5_2);
+    let f4_x_dq5_2 = kernel::mul_addf(c5, f5_x_dq5, -f4_x_dq5_1);
+    let f4_z_dq5 = kernel::mul_addf(c5, f5_x, -f4_z_dq5_3);
+    let f4_x_dq5 = kernel::mul_addf(s5, f5_x, f4_x_dq5_2);
+    let vd7_y_dq5_6 = kernel::mul_addf(-u6_zy_dq5, L5, vd5_x);
+    let vd7_y_dq5_7 = s7 * vd7_y_dq5_6;
+    let wd7_x_dq5_1 = w7_x_dq5 * XY7;
+    let wd7_x_dq5_2 = w7_z * wd7_x_dq5_1;
+    let wd7_x_dq5_3 = kernel::mul_addf(wd6_y_dq5, XZ7, wd7_x_dq5_2);
+    let dtau7_dq5_1 = w7_x * wd7_x_dq5_1;
+    let dtau7_dq5_2 = kernel::mul_addf(wd6_y_dq5, ZZ7, dtau7_dq5_1);
+    let dtau7_dq5_3 = kernel::mul_addf(w7_x_dq5, wd7_y_1, dtau7_dq5_2);
+    let wd7_x_dq5_4 = w6_y_dq5 * ZZ7;
+    let wd7_x_dq5_5 = kernel::mul_addf(w7_x_dq5, XZ7, -wd7_x_dq5_4);
+    let wd7_x_dq5_6 = kernel::mul_addf(w7_y, wd7_x_dq5_5, wd7_x_dq5_3);
+    let wd7_x_dq5_7 = kernel::mul_addf(w6_y_dq5, wd7_y_1, wd7_x_dq5_6);
+    let wd7_x_dq5_8 = kernel::mul_addf(w7_y_dq5, wd5_x_4, wd7_x_dq5_7);
+    let vd7_z_dq5_15 = w7_x * wd7_x_dq5_5;
+    let wd7_x_dq5_9 = c7 * wd5_x;
+    let wd7_x_dq5_10 = kernel::mul_addf(-qd7, w7_y_dq5, wd7_x_dq5_9);
+    let wd7_x_dq5 = kernel::mul_addf(s7, wd6_x_dq5, -wd7_x_dq5_10);
+    let ni7_x_dq5_1 = kernel::mul_addf(XX7R, wd7_x_dq5, -wd7_x_dq5_8);
+    let ni7_x_dq5 = kernel::mul_addf(wd7_y_dq5, XY7, ni7_x_dq5_1);
+    let vd6_x_dq5 = c6 * vd5_y;
+    let vd7_y_dq5_5 = kernel::mul_addf(u6_xy_dq5, L5, vd6_x_dq5);
+    let vd7_y_dq5 = kernel::mul_addf(c7, vd7_y_dq5_5, vd7_y_dq5_7);
+    let vd7_z_dq5_1 = w6_x_dq5 * XY6;
+    let vd7_z_dq5_2 = w6_x * vd7_z_dq5_1;
+    let vd7_z_dq5_3 = kernel::mul_addf(wd5_x, ZZ6R, vd7_z_dq5_2);
+    let vd7_z_dq5_4 = kernel::mul_addf(w6_x_dq5, n6_x_1, vd7_z_dq5_3);
+    let u5_zy = kernel::mul_addf(w5_y, w5_z, wd5_x);
+    let f4_y_3 = kernel::mul_addf(MY5R, u5_zy, -f4_y_2);
+    let f4_y_4 = kernel::mul_addf(c6, f6_y, f4_y_3);
+    let f4_y = kernel::mul_addf(s6, f6_x, f4_y_4);
+    let f3_x_1 = kernel::mul_addf(-c4, f4_y, fi3_x);
+    let f3_x = kernel::mul_addf(s4, f4_x, -f3_x_1);
+    let f3_y_1 = kernel::mul_addf(s4, f4_y, fi3_y);
+    let f3_y = kernel::mul_addf(c4, f4_x, -f3_y_1);
+    let f2_x_1 = kernel::mul_addf(-c3, f3_x, fi2_x);
+    let fi3_y_1 = s3 * f3_x;
+    let f2_x_dq3_1 = kernel::mul_addf(-c3, f3_y, fi3_y_1);
+    let f2_x = kernel::mul_addf(s3, f3_y, -f2_x_1);
+    let vd7_z_dq5_5 = w6_x_dq5 * XX6R;
+    let vd7_z_dq5_6 = kernel::mul_addf(-w6_y_dq5, XY6, vd7_z_dq5_5);
+    let vd7_z_dq5_7 = kernel::mul_addf(w6_y, vd7_z_dq5_6, vd7_z_dq5_4);
+    let vd7_z_dq5_8 = kernel::mul_addf(w6_y_dq5, n6_y_2, vd7_z_dq5_7);
+    let vd7_z_dq5_9 = kernel::mul_addf(MY6R, vd6_x_dq5, -vd7_z_dq5_8);
+    let vd7_z_dq5_10 = kernel::mul_addf(u6_xy_dq5_2, L5, vd7_z_dq5_9);
+    let vd7_z_dq5_11 = kernel::mul_addf(c7, ni7_x_dq5, vd7_z_dq5_10);
+    let vd7_z_dq5_12 = w6_y_dq5 * XZ7;
+    let vd7_z_dq5_13 = kernel::mul_addf(-w7_x_dq5, XX7R, vd7_z_dq5_12);
+    let vd7_z_dq5_14 = kernel::mul_addf(w7_y_dq5, XY7, -vd7_z_dq5_13);
+    let vd7_z_dq5_16 = kernel::mul_addf(w7_z, vd7_z_dq5_14, vd7_z_dq5_15);
+    let vd7_z_dq5_17 = kernel::mul_addf(w7_x_dq5, wd5_x_4, vd7_z_dq5_16);
+    let dtau7_dq5_4 = kernel::mul_addf(w7_y, vd7_z_dq5_14, -dtau7_dq5_3);
+    let vd7_z_dq5_18 = kernel::mul_addf(XY7, wd7_x_dq5, vd7_z_dq5_17);
+    let dtau7_dq5_5 = kernel::mul_addf(XZ7, wd7_x_dq5, dtau7_dq5_4);
+    let dtau7_dq5_6 = kernel::mul_addf(w7_y_dq5, wd5_x_2, dtau7_dq5_5);
+    let dtau7_dq5 = kernel::mul_addf(MX7, vd7_y_dq5, -dtau7_dq5_6);
+    let vd7_z_dq5_19 = kernel::mul_addf(w6_y_dq5, wd5_x_2, vd7_z_dq5_18);
+    let ni7_y_dq5 = kernel::mul_addf(MX7, vd7_z_dq5, -vd7_z_dq5_19);
+    let dtau6_dq5 = kernel::mul_addf(s7, ni7_y_dq5, vd7_z_dq5_11);
+    let n5_y_dq5_1 = w5_y * XX5R;
+    let n5_y_dq5_2 = kernel::mul_addf(-w5_z, n5_y_dq5_1, vd6_x_2);
+    let n5_y_dq5 = dtau6_dq5 - n5_y_dq5_2;
+    let dtau5_dq5_1 = w5_y * n5_y_dq5_1;
+    let dtau5_dq5_2 = kernel::mul_addf(-w5_x, n5_y_3, dtau5_dq5_1);
+    let dtau5_dq5_3 = kernel::mul_addf(MY5R, vd5_y, -dtau5_dq5_2);
+    let vd7_y_dq5_1 = c5 * n5_y;
+    let vd7_y_dq5_2 = kernel::mul_addf(-s5, n5_y_dq5, vd7_y_dq5_1);
+    let vd7_y_dq5_3 = kernel::mul_addf(f4_z_dq5, L34, vd7_y_dq5_2);
+    let vd7_y_dq5_4 = kernel::mul_addf(s5, n5_x, -vd7_y_dq5_3);
+    let n6_y_dq5_1 = w5_x * ZZ6R;
+    let n6_y_dq5_2 = w6_x * n6_y_dq5_1;
+    let n6_y_dq5_3 = kernel::mul_addf(-w6_x_dq5, n6_x_2, n6_y_dq5_2);
+    let n6_y_dq5_4 = kernel::mul_addf(w6_z, vd7_z_dq5_6, n6_y_dq5_3);
+    let n6_y_dq5_5 = kernel::mul_addf(w5_x, n6_y_2, -n6_y_dq5_4);
+    let n6_y_dq5_6 = kernel::mul_addf(wd6_x_dq5, XY6, n6_y_dq5_5);
+    let n6_y_dq5 = dtau7_dq5 - n6_y_dq5_6;
+    let n6_x_dq5_2 = kernel::mul_addf(s6, n6_y_dq5, -n6_x_dq5_1);
+    let dtau5_dq5_4 = kernel::mul_addf(c6, n6_y_dq5, -dtau5_dq5_3);
+    let wd6_x_dqd5 = kernel::mul_addf(c6, qd6, w6_x_dq5);
+    let n6_x_dq5_3 = w6_y * n6_y_dq5_1;
+    let n6_x_dq5_4 = kernel::mul_addf(-w6_y_dq5, n6_x_2, n6_x_dq5_3);
+    let n6_x_dq5_5 = kernel::mul_addf(w6_z, vd7_z_dq5_1, -n6_x_dq5_4);
+    let n6_x_dq5_6 = kernel::mul_addf(w5_x, n6_x_1, -n6_x_dq5_5);
+    let n6_x_dq5_7 = kernel::mul_addf(wd6_x_dq5, XX6R, -n6_x_dq5_6);
+    let n6_x_dq5_8 = kernel::mul_addf(wd6_y_dq5, XY6, -n6_x_dq5_7);
+    let n6_x_dq5_9 = kernel::mul_addf(MY6R, vd5_x, -n6_x_dq5_8);
+    let n6_x_dq5_10 = kernel::mul_addf(u6_zy_dq5_2, L5, -n6_x_dq5_9);
+    let n6_x_dq5_11 = kernel::mul_addf(s7, ni7_x_dq5, -n6_x_dq5_10);
+    let n6_x_dq5 = kernel::mul_addf(c7, ni7_y_dq5, -n6_x_dq5_11);
+    let n5_x_dq5 = kernel::mul_addf(c6, n6_x_dq5, -n6_x_dq5_2);
+    let dtau5_dq5 = kernel::mul_addf(s6, n6_x_dq5, dtau5_dq5_4);
+    let n4_x_dq5 = kernel::mul_addf(c5, n5_x_dq5, -vd7_y_dq5_4);
+    let n4_y_dq5 = kernel::mul_addf(-f4_z_dq5, D4, dtau5_dq5);
+    let wd6_y_dqd5 = kernel::mul_addf(s6, qd6, w6_y_dq5);
+    let n3_x_dq5_1 = c4 * n4_y_dq5;
+    let n3_x_dq5 = kernel::mul_addf(s4, n4_x_dq5, n3_x_dq5_1);
+    let n3_y_dq5_1 = f4_z_dq5 * L1X;
+    let n3_y_dq5_2 = kernel::mul_addf(s3, n3_x_dq5, -n3_y_dq5_1);
+    let n3_y_dq5_3 = f4_z_dq5 * L2;
+    let n3_y_dq5_4 = kernel::mul_addf(s4, n4_y_dq5, -n3_y_dq5_3);
+    let n3_y_dq5 = kernel::mul_addf(c4, n4_x_dq5, -n3_y_dq5_4);
+    let dtau2_dq5 = kernel::mul_addf(c3, n3_y_dq5, -n3_y_dq5_2);
+    let dtau1_dq5_1 = c2 * f4_z_dq5;
+    let ni7_x_dq7_1 = w7_y * XZ7;
+    let ni7_x_dq7_2 = w7_y * ni7_x_dq7_1;
+    let ni7_x_dq7_3 = kernel::mul_addf(w7_z, wd5_x_1, ni7_x_dq7_2);
+    let ni7_x_dq7_4 = kernel::mul_addf(wd7_y, XX7R, -ni7_x_dq7_3);
+    let ni7_x_dq7_5 = kernel::mul_addf(w7_x, wd5_x_4, ni7_x_dq7_4);
+    let ni7_x_dq7 = kernel::mul_addf(wd7_x, XY7, -ni7_x_dq7_5);
+    let ni7_y_dq7_2 = w7_x * ni7_x_dq7_1;
+    let dtau7_dq7_1 = w7_x * wd5_x_1;
+    let dtau7_dq7_2 = kernel::mul_addf(w7_y, wd7_y_1, dtau7_dq7_1);
+    let u7_zy = kernel::mul_addf(w7_y, w7_z, wd7_x);
+    let fi7_z_dq7 = MX7 * u7_zy;
+    let ni7_y_dq7_1 = kernel::mul_addf(-w7_y, XX7R, wd7_y_1);
+    let ni7_y_dq7_3 = kernel::mul_addf(w7_z, ni7_y_dq7_1, -ni7_y_dq7_2);
+    let ni7_y_dq7_4 = kernel::mul_addf(w7_y, wd5_x_4, -ni7_y_dq7_3);
+    let ni7_y_dq7 = kernel::mul_addf(wd7_y, XY7, ni7_y_dq7_4);
+    let dtau7_dq7_3 = kernel::mul_addf(w7_y, ni7_y_dq7_1, dtau7_dq7_2);
+    let dtau7_dq7_4 = kernel::mul_addf(wd7_y, XZ7, -dtau7_dq7_3);
+    let dtau7_dq7_5 = kernel::mul_addf(w7_x, wd5_x_2, -dtau7_dq7_4);
+    let dtau7_dq7 = kernel::mul_addf(MX7, vd7_x, -dtau7_dq7_5);
+    let u7_xy_dq7_1 = c7 * ni7_y_dq7;
+    let u7_xy_dq7_2 = kernel::mul_addf(s7, ni7_x_dq7, -u7_xy_dq7_1);
+    let f6_x_dq7_1 = s7 * ni7_y_dq7;
+    let f6_x_dq7_2 = kernel::mul_addf(c7, ni7_x_dq7, f6_x_dq7_1);
+    let f6_z_dq7_1 = c7 * fi7_x_dq7;
+    let f6_z_dq7_2 = kernel::mul_addf(-s7, fi7_y_dq7, f6_z_dq7_1);
+    let f6_z_dq7_3 = kernel::mul_addf(s7, fi7_x, f6_z_dq7_2);
+    let f6_z_dq7 = kernel::mul_addf(c7, fi7_y, -f6_z_dq7_3);
+    let n6_x_dq7_1 = kernel::mul_addf(f6_z_dq7, L5, u7_xy_dq7_2);
+    let n6_x_dq7_2 = kernel::mul_addf(c7, ni7_x, -n6_x_dq7_1);
+    let n6_x_dq7 = kernel::mul_addf(s7, ni7_y, n6_x_dq7_2);
+    let f6_x_dq7_3 = s7 * fi7_x_dq7;
+    let f6_x_dq7_4 = kernel::mul_addf(c7, fi7_y_dq7, f6_x_dq7_3);
+    let f6_x_dq7_5 = kernel::mul_addf(c7, fi7_x, -f6_x_dq7_4);
+    let f6_x_dq7 = kernel::mul_addf(s7, fi7_y, f6_x_dq7_5);
+    let dtau6_dq7_1 = kernel::mul_addf(f6_x_dq7, L5, -f6_x_dq7_2);
+    let dtau6_dq7_2 = kernel::mul_addf(s7, ni7_x, -dtau6_dq7_1);
+    let dtau6_dq7 = kernel::mul_addf(c7, ni7_y, -dtau6_dq7_2);
+    let n5_x_dq7_1 = s6 * dtau7_dq7;
+    let n5_x_dq7 = kernel::mul_addf(c6, n6_x_dq7, -n5_x_dq7_1);
+    let dtau5_dq7_1 = c6 * dtau7_dq7;
+    let dtau5_dq7 = kernel::mul_addf(s6, n6_x_dq7, dtau5_dq7_1);
+    let f5_x_dq7_1 = s6 * fi7_z_dq7;
+    let f5_x_dq7 = kernel::mul_addf(c6, f6_x_dq7, -f5_x_dq7_1);
+    let f5_z_dq7_1 = c6 * fi7_z_dq7;
+    let f5_z_dq7 = kernel::mul_addf(s6, f6_x_dq7, f5_z_dq7_1);
+    let f4_z_dq7_1 = c5 * f6_z_dq7;
+    let f4_z_dq7 = kernel::mul_addf(s5, f5_x_dq7, -f4_z_dq7_1);
+    let n4_y_dq7 = kernel::mul_addf(-f4_z_dq7, D4, dtau5_dq7);
+    let f4_x_dq7_1 = s5 * f6_z_dq7;
+    let f4_x_dq7 = kernel::mul_addf(c5, f5_x_dq7, f4_x_dq7_1);
+    let n4_x_dq7_1 = f4_z_dq7 * L34;
+    let n4_x_dq7_2 = kernel::mul_addf(s5, dtau6_dq7, n4_x_dq7_1);
+    let n4_x_dq7 = kernel::mul_addf(c5, n5_x_dq7, n4_x_dq7_2);
+    let n3_x_dq7_1 = c4 * n4_y_dq7;
+    let n3_x_dq7 = kernel::mul_addf(s4, n4_x_dq7, n3_x_dq7_1);
+    let n3_y_dq7_1 = f4_z_dq7 * L1X;
+    let n3_y_dq7_2 = kernel::mul_addf(s3, n3_x_dq7, -n3_y_dq7_1);
+    let n3_y_dq7_3 = f4_z_dq7 * L2;
+    let n3_y_dq7_4 = kernel::mul_addf(s4, n4_y_dq7, -n3_y_dq7_3);
+    let n3_y_dq7 = kernel::mul_addf(c4, n4_x_dq7, -n3_y_dq7_4);
+    let dtau2_dq7 = kernel::mul_addf(c3, n3_y_dq7, -n3_y_dq7_2);
+    let dtau1_dq7_1 = c2 * f4_z_dq7;
+    let w4_x_dqd2_1 = s3 * s4;
+    let w4_x_dqd2 = kernel::mul_addf(-c3, c4, w4_x_dqd2_1);
+    let w5_x_dqd2 = c5 * w4_x_dqd2;
+    let w4_y_dqd2_1 = s3 * c4;
+    let w4_y_dqd2 = kernel::mul_addf(c3, s4, w4_y_dqd2_1);
+    let w6_x_dqd2_1 = s6 * w4_y_dqd2;
+    let w6_x_dqd2 = kernel::mul_addf(c6, w5_x_dqd2, w6_x_dqd2_1);
+    let w5_y_dqd2 = s5 * w4_x_dqd2;
+    let w7_y_dqd2_1 = s7 * w5_y_dqd2;
+    let w7_y_dqd2 = kernel::mul_addf(c7, w6_x_dqd2, -w7_y_dqd2_1);
+    let w6_y_dqd2_1 = w7_y * w7_y_dqd2;
+    let w6_y_dqd2_2 = c6 * w4_y_dqd2;
+    let w6_y_dqd2 = kernel::mul_addf(s6, w5_x_dqd2, -w6_y_dqd2_2);
+    let u7_xx_dqd2_1 = w7_z * w6_y_dqd2;
+    let u7_xx_dqd2_2 = 2.0 * u7_xx_dqd2_1;
+    let u7_xx_dqd2 = kernel::mul_addf(2.0, w6_y_dqd2_1, u7_xx_dqd2_2);
+    let fi7_x_dqd2 = MX7 * u7_xx_dqd2;
+    let wd3_x_dqd2 = c3 * qd3;
+    let wd3_y_dqd2_1 = s4 * wd3_x_dqd2;
+    let wd3_y_dqd2 = s3 * qd3;
+    let wd4_x_dqd2_1 = kernel::mul_addf(c4, wd3_y_dqd2, wd3_y_dqd2_1);
+    let wd4_x_dqd2 = kernel::mul_addf(qd4, w4_y_dqd2, wd4_x_dqd2_1);
+    let wd5_x_dqd2_1 = qd5 * w5_y_dqd2;
+    let wd5_x_dqd2 = kernel::mul_addf(c5, wd4_x_dqd2, -wd5_x_dqd2_1);
+    let wd4_y_dqd2_1 = c4 * wd3_x_dqd2;
+    let wd4_y_dqd2_2 = kernel::mul_addf(-s4, wd3_y_dqd2, wd4_y_dqd2_1);
+    let wd4_y_dqd2 = kernel::mul_addf(qd4, w4_x_dqd2, -wd4_y_dqd2_2);
+    let wd6_y_dqd2_1 = c6 * wd4_y_dqd2;
+    let wd6_y_dqd2_2 = kernel::mul_addf(qd6, w6_x_dqd2, wd6_y_dqd2_1);
+    let wd6_y_dqd2 = kernel::mul_addf(s6, wd5_x_dqd2, wd6_y_dqd2_2);
+    let w7_x_dqd2_1 = kernel::mul_addf(w7_x, w7_y_dqd2, wd6_y_dqd2);
+    let w7_x_dqd2_2 = c7 * w5_y_dqd2;
+    let w7_x_dqd2 = kernel::mul_addf(s7, w6_x_dqd2, w7_x_dqd2_2);
+    let u7_yx_dqd2 = kernel::mul_addf(w7_y, w7_x_dqd2, w7_x_dqd2_1);
+    let fi7_y_dqd2 = MX7 * u7_yx_dqd2;
+    let wd5_y_dqd2_1 = c7 * fi7_y_dqd2;
+    let wd5_y_dqd2_2 = kernel::mul_addf(s7, fi7_x_dqd2, -wd5_y_dqd2_1);
+    let u6_zy_dqd2_1 = s7 * fi7_y_dqd2;
+    let u6_zy_dqd2_2 = kernel::mul_addf(c7, fi7_x_dqd2, u6_zy_dqd2_1);
+    let wd5_y_dqd2_3 = qd5 * w5_x_dqd2;
+    let wd5_y_dqd2 = kernel::mul_addf(s5, wd4_x_dqd2, wd5_y_dqd2_3);
+    let u6_xy_dqd2_1 = kernel::mul_addf(-w6_x, w6_y_dqd2, wd5_y_dqd2);
+    let u6_xy_dqd2 = kernel::mul_addf(w6_y, w6_x_dqd2, -u6_xy_dqd2_1);
+    let f6_x_dqd2 = kernel::mul_addf(MY6R, u6_xy_dqd2, wd5_y_dqd2_2);
+    let wd6_x_dqd2_1 = w7_z * w7_x_dqd2;
+    let wd6_x_dqd2_2 = kernel::mul_addf(w7_x, w6_y_dqd2, wd6_x_dqd2_1);
+    let wd6_x_dqd2_3 = s6 * wd4_y_dqd2;
+    let wd6_x_dqd2_4 = kernel::mul_addf(qd6, w6_y_dqd2, wd6_x_dqd2_3);
+    let wd6_x_dqd2 = kernel::mul_addf(c6, wd5_x_dqd2, -wd6_x_dqd2_4);
+    let wd7_y_dqd2_1 = s7 * wd5_y_dqd2;
+    let wd7_y_dqd2_2 = kernel::mul_addf(qd7, w7_x_dqd2, wd7_y_dqd2_1);
+    let wd7_y_dqd2 = kernel::mul_addf(c7, wd6_x_dqd2, -wd7_y_dqd2_2);
+    let u7_zx_dqd2 = wd7_y_dqd2 - wd6_x_dqd2_2;
+    let u6_yy_dqd2_1 = w6_x * w6_x_dqd2;
+    let u6_yy_dqd2_2 = w6_z * w5_y_dqd2;
+    let u6_yy_dqd2_3 = 2.0 * u6_yy_dqd2_2;
+    let u6_yy_dqd2 = kernel::mul_addf(2.0, u6_yy_dqd2_1, u6_yy_dqd2_3);
+    let fi6_y_dqd2 = MY6R * u6_yy_dqd2;
+    let f6_y_dqd2 = kernel::mul_addf(-MX7, u7_zx_dqd2, fi6_y_dqd2);
+    let u5_xy_dqd2_1 = kernel::mul_addf(w5_x, w5_y_dqd2, wd4_y_dqd2);
+    let u5_xy_dqd2 = kernel::mul_addf(w5_y, w5_x_dqd2, u5_xy_dqd2_1);
+    let fi5_x_dqd2 = MY5R * u5_xy_dqd2;
+    let f5_x_dqd2_1 = kernel::mul_addf(-s6, f6_y_dqd2, fi5_x_dqd2);
+    let f5_x_dqd2 = kernel::mul_addf(c6, f6_x_dqd2, f5_x_dqd2_1);
+    let u6_zy_dqd2_3 = w6_z * w6_y_dqd2;
+    let u6_zy_dqd2_4 = kernel::mul_addf(w6_y, w5_y_dqd2, u6_zy_dqd2_3);
+    let u6_zy_dqd2 = wd6_x_dqd2 + u6_zy_dqd2_4;
+    let u5_yy_dqd2_1 = w5_x * w5_x_dqd2;
+    let u5_yy_dqd2_2 = w5_z * w4_y_dqd2;
+    let u5_yy_dqd2_3 = 2.0 * u5_yy_dqd2_2;
+    let u5_yy_dqd2 = kernel::mul_addf(2.0, u5_yy_dqd2_1, u5_yy_dqd2_3);
+    let fi5_y_dqd2 = MY5R * u5_yy_dqd2;
+    let f5_y_dqd2_1 = kernel::mul_addf(-MY6R, u6_zy_dqd2, fi5_y_dqd2);
+    let f5_y_dqd2 = u6_zy_dqd2_2 - f5_y_dqd2_1;
+    let wd7_x_dqd2_1 = c5 * f5_y_dqd2;
+    let wd7_x_dqd2_2 = kernel::mul_addf(s5, f5_x_dqd2, -wd7_x_dqd2_1);
+    let f4_x_dqd2_1 = s5 * f5_y_dqd2;
+    let f4_x_dqd2_2 = kernel::mul_addf(c5, f5_x_dqd2, f4_x_dqd2_1);
+    let wd7_x_dqd2_3 = c7 * wd5_y_dqd2;
+    let wd7_x_dqd2_4 = kernel::mul_addf(qd7, w7_y_dqd2, wd7_x_dqd2_3);
+    let wd7_x_dqd2 = kernel::mul_addf(s7, wd6_x_dqd2, wd7_x_dqd2_4);
+    let dtau6_dqd2_2 = ZZ6R * wd5_y_dqd2;
+    let u3_xy_dqd2_1 = ZZ7 * w6_y_dqd2;
+    let u3_xy_dqd2_2 = kernel::mul_addf(XZ7, w7_x_dqd2, -u3_xy_dqd2_1);
+    let u3_xy_dqd2_3 = w7_x * u3_xy_dqd2_2;
+    let u3_xy_dqd2_4 = kernel::mul_addf(XY7, wd7_x_dqd2, u3_xy_dqd2_3);
+    let u3_xy_dqd2_5 = XZ7 * w6_y_dqd2;
+    let u3_xy_dqd2_6 = kernel::mul_addf(-XX7R, w7_x_dqd2, u3_xy_dqd2_5);
+    let u3_xy_dqd2_7 = kernel::mul_addf(XY7, w7_y_dqd2, -u3_xy_dqd2_6);
+    let u3_xy_dqd2_8 = kernel::mul_addf(w7_z, u3_xy_dqd2_7, u3_xy_dqd2_4);
+    let u3_xy_dqd2_9 = kernel::mul_addf(wd5_x_4, w7_x_dqd2, u3_xy_dqd2_8);
+    let u3_xy_dqd2_10 = kernel::mul_addf(wd5_x_2, w6_y_dqd2, u3_xy_dqd2_9);
+    let u3_xy_dqd2_11 = c3 * w3_x;
+    let u3_xy_dqd2 = kernel::mul_addf(s3, w3_y, u3_xy_dqd2_11);
+    let vd3_y_dqd2_1 = qd2 * K7;
+    let vd3_y_dqd2 = s3 * vd3_y_dqd2_1;
+    let vd3_x_dqd2 = c3 * vd3_y_dqd2_1;
+    let vd3_x_dqd2_1 = kernel::mul_addf(L2, u3_xy_dqd2, vd3_y_dqd2);
+    let dtau3_dqd2_1 = MX3R * vd3_y_dqd2;
+    let dtau3_dqd2_2 = kernel::mul_addf(XZ3R, wd3_x_dqd2, dtau3_dqd2_1);
+    let ni3_x_dqd2 = XX3R * wd3_x_dqd2;
+    let vd3_x_dqd2_2 = c3 * w3_y;
+    let vd4_x_dqd2_1 = kernel::mul_addf(K6, vd3_x_dqd2_2, vd3_x_dqd2);
+    let fi3_x_dqd2 = K10 * vd3_x_dqd2_2;
+    let vd4_x_dqd2_2 = s4 * vd4_x_dqd2_1;
+    let vd4_x_dqd2 = kernel::mul_addf(c4, vd3_x_dqd2_1, vd4_x_dqd2_2);
+    let vd4_y_dqd2_1 = c4 * vd4_x_dqd2_1;
+    let vd4_y_dqd2 = kernel::mul_addf(-s4, vd3_x_dqd2_1, vd4_y_dqd2_1);
+    let u4_xy_dqd2_1 = w4_x * w4_y_dqd2;
+    let u4_xy_dqd2 = kernel::mul_addf(w4_y, w4_x_dqd2, u4_xy_dqd2_1);
+    let u4_zx_dqd2_1 = w4_y * w4_y_dqd2;
+    let u4_zx_dqd2_2 = K5 * u4_zx_dqd2_1;
+    let u4_zx_dqd2_3 = kernel::mul_addf(-L34, u4_xy_dqd2, u4_zx_dqd2_2);
+    let u4_zx_dqd2_4 = vd4_x_dqd2 + u4_zx_dqd2_3;
+    let f4_x_dqd2_3 = K17 * u4_zx_dqd2_1;
+    let f4_x_dqd2_4 = kernel::mul_addf(-MY4R, u4_xy_dqd2, f4_x_dqd2_3);
+    let f4_x_dqd2 = f4_x_dqd2_2 + f4_x_dqd2_4;
+    let u4_zx_dqd2 = kernel::mul_addf(w4_z, w4_x_dqd2, wd4_y_dqd2);
+    let dtau5_dqd2_6 = ZZ5R * wd4_y_dqd2;
+    let vd4_z_dqd2 = K6 * wd3_y_dqd2;
+    let u4_zy_dqd2_1 = kernel::mul_addf(D4, u4_zx_dqd2, vd4_z_dqd2);
+    let f4_z_dqd2_1 = MX4R * u4_zx_dqd2;
+    let u4_zy_dqd2 = kernel::mul_addf(w4_z, w4_y_dqd2, wd4_x_dqd2);
+    let vd5_x_dqd2_1 = kernel::mul_addf(L34, u4_zy_dqd2, u4_zy_dqd2_1);
+    let f4_z_dqd2_2 = kernel::mul_addf(MY4R, u4_zy_dqd2, f4_z_dqd2_1);
+    let f4_z_dqd2 = wd7_x_dqd2_2 - f4_z_dqd2_2;
+    let vd5_x_dqd2_2 = s5 * vd5_x_dqd2_1;
+    let vd5_x_dqd2 = kernel::mul_addf(c5, u4_zx_dqd2_4, -vd5_x_dqd2_2);
+    let vd5_y_dqd2_6 = c5 * vd5_x_dqd2_1;
+    let vd5_y_dqd2 = kernel::mul_addf(s5, u4_zx_dqd2_4, vd5_y_dqd2_6);
+    let vd7_y_dqd2_1 = kernel::mul_addf(L5, u6_zy_dqd2, vd5_y_dqd2);
+    let vd7_y_dqd2_2 = s7 * vd7_y_dqd2_1;
+    let vd5_z_dqd2_1 = w4_x * w4_x_dqd2;
+    let dtau5_dqd2_2 = XX4R * w4_x_dqd2;
+    let vd5_z_dqd2_2 = K4 * vd5_z_dqd2_1;
+    let vd5_z_dqd2_3 = kernel::mul_addf(D4, u4_xy_dqd2, -vd5_z_dqd2_2);
+    let vd5_z_dqd2 = vd4_y_dqd2 - vd5_z_dqd2_3;
+    let f4_y_dqd2_1 = K18 * vd5_z_dqd2_1;
+    let f4_y_dqd2_2 = kernel::mul_addf(MX4R, u4_xy_dqd2, -f4_y_dqd2_1);
+    let vd7_z_dqd2_1 = c6 * vd5_z_dqd2;
+    let vd7_z_dqd2_2 = kernel::mul_addf(s6, vd5_x_dqd2, -vd7_z_dqd2_1);
+    let vd7_z_dqd2 = kernel::mul_addf(L5, u6_yy_dqd2, -vd7_z_dqd2_2);
+    let ni7_y_dqd2 = kernel::mul_addf(MX7, vd7_z_dqd2, u3_xy_dqd2_10);
+    let ni7_x_dqd2_1 = XY7 * w7_x_dqd2;
+    let ni7_x_dqd2_2 = XZ7 * wd6_y_dqd2;
+    let ni7_x_dqd2_3 = kernel::mul_addf(w7_z, ni7_x_dqd2_1, ni7_x_dqd2_2);
+    let ni7_x_dqd2_4 = kernel::mul_addf(w7_y, u3_xy_dqd2_2, ni7_x_dqd2_3);
+    let ni7_x_dqd2_5 = kernel::mul_addf(XX7R, wd7_x_dqd2, -ni7_x_dqd2_4);
+    let ni7_x_dqd2_6 = kernel::mul_addf(XY7, wd7_y_dqd2, ni7_x_dqd2_5);
+    let ni7_x_dqd2_7 = kernel::mul_addf(wd7_y_1, w6_y_dqd2, -ni7_x_dqd2_6);
+    let ni7_x_dqd2 = kernel::mul_addf(wd5_x_4, w7_y_dqd2, ni7_x_dqd2_7);
+    let vd6_x_dqd2_1 = s6 * vd5_z_dqd2;
+    let vd6_x_dqd2 = kernel::mul_addf(c6, vd5_x_dqd2, vd6_x_dqd2_1);
+    let vd5_y_dqd2_5 = kernel::mul_addf(L5, u6_xy_dqd2, vd6_x_dqd2);
+    let vd7_y_dqd2 = kernel::mul_addf(c7, vd5_y_dqd2_5, -vd7_y_dqd2_2);
+    let dtau6_dqd2_1 = XY6 * w6_x_dqd2;
+    let dtau6_dqd2_3 = kernel::mul_addf(-w6_x, dtau6_dqd2_1, dtau6_dqd2_2);
+    let n6_x_dqd2_6 = w6_z * dtau6_dqd2_1;
+    let dtau6_dqd2_4 = XX6R * w6_x_dqd2;
+    let dtau6_dqd2_5 = kernel::mul_addf(-XY6, w6_y_dqd2, dtau6_dqd2_4);
+    let dtau6_dqd2_6 = kernel::mul_addf(w6_y, dtau6_dqd2_5, -dtau6_dqd2_3);
+    let dtau6_dqd2_7 = kernel::mul_addf(n6_x_1, w6_x_dqd2, dtau6_dqd2_6);
+    let dtau6_dqd2_8 = kernel::mul_addf(n6_y_2, w6_y_dqd2, dtau6_dqd2_7);
+    let dtau6_dqd2_9 = kernel::mul_addf(MY6R, vd6_x_dqd2, -dtau6_dqd2_8);
+    let dtau6_dqd2_10 = kernel::mul_addf(c7, ni7_x_dqd2, -dtau6_dqd2_9);
+    let dtau6_dqd2_11 = kernel::mul_addf(s7, ni7_y_dqd2, dtau6_dqd2_10);
+    let dtau6_dqd2 = kernel::mul_addf(L5, wd5_y_dqd2_2, -dtau6_dqd2_11);
+    let n6_y_dqd2_1 = w6_z * dtau6_dqd2_5;
+    let n5_y_dqd2_1 = ZZ5R * w4_y_dqd2;
+    let n5_y_dqd2_2 = XX5R * w5_x_dqd2;
+    let dtau5_dqd2_7 = kernel::mul_addf(w5_y, n5_y_dqd2_2, dtau5_dqd2_6);
+    let n5_y_dqd2_3 = w5_z * n5_y_dqd2_2;
+    let n5_y_dqd2_4 = kernel::mul_addf(-w5_x, n5_y_dqd2_1, n5_y_dqd2_3);
+    let n5_y_dqd2_5 = kernel::mul_addf(vd6_x_1, w5_x_dqd2, -n5_y_dqd2_4);
+    let n5_y_dqd2_6 = kernel::mul_addf(n5_y_3, w4_y_dqd2, -n5_y_dqd2_5);
+    let n5_y_dqd2 = dtau6_dqd2 + n5_y_dqd2_6;
+    let n6_x_dqd2_1 = w5_y * n5_y_dqd2_1;
+    let n6_x_dqd2_2 = kernel::mul_addf(vd6_x_1, w5_y_dqd2, n6_x_dqd2_1);
+    let n6_x_dqd2_3 = kernel::mul_addf(XX5R, wd5_x_dqd2, n6_x_dqd2_2);
+    let n6_x_dqd2_4 = kernel::mul_addf(MY5R, vd5_z_dqd2, -n6_x_dqd2_3);
+    let dtau5_dqd2_8 = kernel::mul_addf(n5_y_3, w5_y_dqd2, dtau5_dqd2_7);
+    let dtau5_dqd2_9 = kernel::mul_addf(MY5R, vd5_x_dqd2, -dtau5_dqd2_8);
+    let vd5_y_dqd2_1 = wd3_y_dqd2 * K9;
+    let vd5_y_dqd2_2 = kernel::mul_addf(XX4R, wd4_x_dqd2, -vd5_y_dqd2_1);
+    let vd5_y_dqd2_3 = kernel::mul_addf(s5, n5_y_dqd2, vd5_y_dqd2_2);
+    let vd5_y_dqd2_4 = kernel::mul_addf(L34, wd7_x_dqd2_2, vd5_y_dqd2_3);
+    let dtau7_dqd2_1 = ZZ7 * wd6_y_dqd2;
+    let dtau7_dqd2_2 = kernel::mul_addf(w7_x, ni7_x_dqd2_1, dtau7_dqd2_1);
+    let dtau7_dqd2_3 = kernel::mul_addf(XZ7, wd7_x_dqd2, -dtau7_dqd2_2);
+    let dtau7_dqd2_4 = kernel::mul_addf(w7_y, u3_xy_dqd2_7, dtau7_dqd2_3);
+    let dtau7_dqd2_5 = kernel::mul_addf(wd7_y_1, w7_x_dqd2, -dtau7_dqd2_4);
+    let dtau7_dqd2_6 = kernel::mul_addf(wd5_x_2, w7_y_dqd2, -dtau7_dqd2_5);
+    let dtau7_dqd2 = kernel::mul_addf(MX7, vd7_y_dqd2, -dtau7_dqd2_6);
+    let n6_y_dqd2_2 = ZZ6R * w5_y_dqd2;
+    let n6_y_dqd2_3 = kernel::mul_addf(-w6_x, n6_y_dqd2_2, n6_y_dqd2_1);
+    let n6_y_dqd2_4 = kernel::mul_addf(n6_x_2, w6_x_dqd2, -n6_y_dqd2_3);
+    let n6_x_dqd2_7 = kernel::mul_addf(w6_y, n6_y_dqd2_2, n6_x_dqd2_6);
+    let n6_x_dqd2_8 = kernel::mul_addf(n6_x_2, w6_y_dqd2, n6_x_dqd2_7);
+    let n6_y_dqd2_5 = kernel::mul_addf(XY6, wd6_x_dqd2, n6_y_dqd2_4);
+    let n6_x_dqd2_9 = kernel::mul_addf(XX6R, wd6_x_dqd2, n6_x_dqd2_8);
+    let n6_x_dqd2_10 = kernel::mul_addf(XY6, wd6_y_dqd2, -n6_x_dqd2_9);
+    let n6_y_dqd2_6 = kernel::mul_addf(n6_y_2, w5_y_dqd2, -n6_y_dqd2_5);
+    let n6_y_dqd2 = dtau7_dqd2 + n6_y_dqd2_6;
+    let n6_x_dqd2_5 = kernel::mul_addf(s6, n6_y_dqd2, -n6_x_dqd2_4);
+    let dtau5_dqd2_10 = kernel::mul_addf(c6, n6_y_dqd2, -dtau5_dqd2_9);
+    let n6_x_dqd2_11 = kernel::mul_addf(n6_x_1, w5_y_dqd2, -n6_x_dqd2_10);
+    let n6_x_dqd2_12 = kernel::mul_addf(MY6R, vd5_y_dqd2, -n6_x_dqd2_11);
+    let n6_x_dqd2_13 = kernel::mul_addf(s7, ni7_x_dqd2, n6_x_dqd2_12);
+    let n6_x_dqd2_14 = kernel::mul_addf(c7, ni7_y_dqd2, -n6_x_dqd2_13);
+    let n6_x_dqd2 = kernel::mul_addf(L5, u6_zy_dqd2_2, -n6_x_dqd2_14);
+    let n5_x_dqd2 = kernel::mul_addf(c6, n6_x_dqd2, -n6_x_dqd2_5);
+    let dtau5_dqd2 = kernel::mul_addf(s6, n6_x_dqd2, dtau5_dqd2_10);
+    let n4_x_dqd2 = kernel::mul_addf(c5, n5_x_dqd2, -vd5_y_dqd2_4);
+    let dtau5_dqd2_1 = kernel::mul_addf(-s4, n4_x_dqd2, ni3_x_dqd2);
+    let u5_zy_dqd2_1 = w5_z * w5_y_dqd2;
+    let u5_zy_dqd2_2 = kernel::mul_addf(w5_y, w4_y_dqd2, u5_zy_dqd2_1);
+    let u5_zy_dqd2 = wd5_x_dqd2 + u5_zy_dqd2_2;
+    let fi5_z_dqd2 = MY5R * u5_zy_dqd2;
+    let f5_z_dqd2_1 = kernel::mul_addf(c6, f6_y_dqd2, fi5_z_dqd2);
+    let f5_z_dqd2 = kernel::mul_addf(s6, f6_x_dqd2, f5_z_dqd2_1);
+    let f4_y_dqd2 = f5_z_dqd2 - f4_y_dqd2_2;
+    let f3_x_dqd2_1 = kernel::mul_addf(-c4, f4_y_dqd2, fi3_x_dqd2);
+    let f3_y_dqd2_1 = s4 * f4_y_dqd2;
+    let f3_y_dqd2_2 = kernel::mul_addf(c4, f4_x_dqd2, -f3_y_dqd2_1);
+    let f3_x_dqd2 = kernel::mul_addf(s4, f4_x_dqd2, -f3_x_dqd2_1);
+    let f3_y_dqd2 = kernel::mul_addf(MX3R, u3_xy_dqd2, -f3_y_dqd2_2);
+    let dtau5_dqd2_3 = wd3_y_dqd2 * K8;
+    let dtau5_dqd2_4 = kernel::mul_addf(w4_z, dtau5_dqd2_2, dtau5_dqd2_3);
+    let dtau5_dqd2_5 = kernel::mul_addf(D4, wd7_x_dqd2_2, -dtau5_dqd2_4);
+    let n4_y_dqd2 = dtau5_dqd2 + dtau5_dqd2_5;
+    let n3_x_dqd2 = kernel::mul_addf(c4, n4_y_dqd2, -dtau5_dqd2_1);
+    let f3_z_dqd2 = kernel::mul_addf(K10, wd3_y_dqd2, f4_z_dqd2);
+    let u4_xx_dqd3 = w4_z + w4_z;
+    let dtau4_dqd2_1 = w4_y * dtau5_dqd2_2;
+    let dtau4_dqd2_2 = kernel::mul_addf(n4_y_1, w4_y_dqd2, dtau4_dqd2_1);
+    let dtau4_dqd2_3 = kernel::mul_addf(MX4R, vd4_y_dqd2, -dtau4_dqd2_2);
+    let dtau4_dqd2_4 = kernel::mul_addf(MY4R, vd4_x_dqd2, -dtau4_dqd2_3);
+    let dtau4_dqd2_5 = kernel::mul_addf(D4, f5_z_dqd2, -dtau4_dqd2_4);
+    let dtau4_dqd2_6 = kernel::mul_addf(c5, n5_y_dqd2, -dtau4_dqd2_5);
+    let dtau4_dqd2_7 = kernel::mul_addf(L34, f4_x_dqd2_2, dtau4_dqd2_6);
+    let dtau4_dqd2 = kernel::mul_addf(s5, n5_x_dqd2, dtau4_dqd2_7);
+    let ni3_y_dqd2_1 = L1X * f3_z_dqd2;
+    let ni3_y_dqd2_2 = kernel::mul_addf(s3, n3_x_dqd2, ni3_y_dqd2_1);
+    let dtau1_dqd2_1 = c2 * f3_z_dqd2;
+    let ni3_y_dqd2_3 = s3 * XX3R;
+    let dtau3_dqd2_3 = kernel::mul_addf(w3_y, ni3_y_dqd2_3, -dtau3_dqd2_2);
+    let dtau3_dqd2_4 = kernel::mul_addf(c3, n3_y_2, dtau3_dqd2_3);
+    let dtau3_dqd2_5 = dtau4_dqd2 + dtau3_dqd2_4;
+    let dtau3_dqd2 = kernel::mul_addf(L2, f3_y_dqd2_2, dtau3_dqd2_5);
+    let ni3_y_dqd2 = qd3 * ni3_y_dqd2_3;
+    let n3_y_dqd2_1 = kernel::mul_addf(-L2, f4_z_dqd2, ni3_y_dqd2);
+    let n3_y_dqd2_2 = kernel::mul_addf(c4, n4_x_dqd2, n3_y_dqd2_1);
+    let n3_y_dqd2 = kernel::mul_addf(s4, n4_y_dqd2, -n3_y_dqd2_2);
+    let dtau2_dqd2 = kernel::mul_addf(c3, n3_y_dqd2, ni3_y_dqd2_2);
+    let ni3_x_dqd3 = w3_y * K19;
+    let w6_y_dqd3 = s5 * s6;
+    let w6_x_dqd3 = s5 * c6;
+    let w7_x_dqd3_1 = c5 * c7;
+    let w7_x_dqd3 = kernel::mul_addf(s7, w6_x_dqd3, -w7_x_dqd3_1);
+    let wd6_x_dqd3_1 = qd6 * w6_y_dqd3;
+    let wd6_x_dqd3_2 = kernel::mul_addf(w4_x, s6, wd6_x_dqd3_1);
+    let wd6_x_dqd3 = kernel::mul_addf(c6, wd5_x_dqd3, -wd6_x_dqd3_2);
+    let wd5_y_dqd3 = kernel::mul_addf(s5, qd5, w5_y_dq3);
+    let u5_zy_dq3_1 = w5_z * w5_y_dq3;
+    let u5_zy_dq3_2 = kernel::mul_addf(w4_x, w5_y, -u5_zy_dq3_1);
+    let u5_zy_dq3 = wd5_x_dq3 + u5_zy_dq3_2;
+    let fi5_z_dq3 = MY5R * u5_zy_dq3;
+    let f5_z_dq3_1 = kernel::mul_addf(-c6, f6_y_dq3, fi5_z_dq3);
+    let f5_z_dq3 = kernel::mul_addf(s6, f6_x_dq3, -f5_z_dq3_1);
+    let w7_y_dqd3_1 = c5 * s7;
+    let w7_y_dqd3 = kernel::mul_addf(c7, w6_x_dqd3, w7_y_dqd3_1);
+    let wd7_x_dqd3_1 = qd7 * w7_y_dqd3;
+    let wd7_x_dqd3_2 = kernel::mul_addf(c7, wd5_y_dqd3, wd7_x_dqd3_1);
+    let wd7_x_dqd3 = kernel::mul_addf(s7, wd6_x_dqd3, wd7_x_dqd3_2);
+    let u6_yy_dqd3_1 = XZ7 * w6_y_dqd3;
+    let u6_yy_dqd3_2 = kernel::mul_addf(-XX7R, w7_x_dqd3, u6_yy_dqd3_1);
+    let u6_yy_dqd3_3 = kernel::mul_addf(XY7, w7_y_dqd3, -u6_yy_dqd3_2);
+    let u6_yy_dqd3_4 = w7_z * u6_yy_dqd3_3;
+    let u6_yy_dqd3_5 = kernel::mul_addf(XY7, wd7_x_dqd3, u6_yy_dqd3_4);
+    let u6_yy_dqd3_6 = ZZ7 * w6_y_dqd3;
+    let u6_yy_dqd3_7 = kernel::mul_addf(XZ7, w7_x_dqd3, -u6_yy_dqd3_6);
+    let u6_yy_dqd3_8 = kernel::mul_addf(w7_x, u6_yy_dqd3_7, u6_yy_dqd3_5);
+    let u6_yy_dqd3_9 = kernel::mul_addf(wd5_x_4, w7_x_dqd3, u6_yy_dqd3_8);
+    let u6_yy_dqd3_10 = kernel::mul_addf(wd5_x_2, w6_y_dqd3, u6_yy_dqd3_9);
+    let u6_yy_dqd3_11 = w6_x * w6_x_dqd3;
+    let u6_yy_dqd3_12 = c5 * w6_z;
+    let u6_yy_dqd3_13 = 2.0 * u6_yy_dqd3_12;
+    let u6_yy_dqd3 = kernel::mul_addf(-2.0, u6_yy_dqd3_11, u6_yy_dqd3_13);
+    let u4_zx_dqd3 = w4_x + w4_x;
+    let u4_zy_dqd3_1 = D4 * u4_zx_dqd3;
+    let f4_z_dqd3_1 = MX4R * u4_zx_dqd3;
+    let u4_zy_dqd3 = w4_y + w4_y;
+    let vd4_x_dqd3_1 = kernel::mul_addf(L34, u4_zy_dqd3, u4_zy_dqd3_1);
+    let f4_z_dqd3_2 = kernel::mul_addf(MY4R, u4_zy_dqd3, f4_z_dqd3_1);
+    let vd4_x_dqd3_2 = kernel::mul_addf(w3_x, K6, vd4_x_dqd3_1);
+    let vd4_x_dqd3_3 = qd3 * K6;
+    let vd4_x_dqd3 = s4 * vd4_x_dqd3_3;
+    let vd4_y_dqd3 = c4 * vd4_x_dqd3_3;
+    let vd5_x_dqd3_1 = D4 * u4_xx_dqd3;
+    let vd5_x_dqd3_2 = vd4_x_dqd3 + vd5_x_dqd3_1;
+    let vd5_x_dqd3_3 = c5 * vd5_x_dqd3_2;
+    let vd5_x_dqd3 = kernel::mul_addf(-s5, vd4_x_dqd3_2, vd5_x_dqd3_3);
+    let vd5_y_dqd3_6 = s5 * vd5_x_dqd3_2;
+    let vd5_y_dqd3 = kernel::mul_addf(c5, vd4_x_dqd3_2, vd5_y_dqd3_6);
+    let vd5_z_dqd3_1 = L34 * u4_xx_dqd3;
+    let vd5_z_dqd3 = vd4_y_dqd3 + vd5_z_dqd3_1;
+    let dtau4_dqd3_1 = MX4R * vd4_y_dqd3;
+    let dtau4_dqd3_2 = kernel::mul_addf(-MY4R, vd4_x_dqd3, dtau4_dqd3_1);
+    let vd7_z_dqd3_1 = c6 * vd5_z_dqd3;
+    let vd7_z_dqd3_2 = kernel::mul_addf(s6, vd5_x_dqd3, -vd7_z_dqd3_1);
+    let vd7_z_dqd3 = kernel::mul_addf(L5, u6_yy_dqd3, vd7_z_dqd3_2);
+    let ni7_y_dqd3 = kernel::mul_addf(MX7, vd7_z_dqd3, -u6_yy_dqd3_10);
+    let wd6_y_dqd3_1 = XY6 * w6_x_dqd3;
+    let wd6_y_dqd3_2 = w6_z * wd6_y_dqd3_1;
+    let wd6_y_dqd3_3 = kernel::mul_addf(XX6R, wd6_x_dqd3, wd6_y_dqd3_2);
+    let wd6_y_dqd3_4 = qd6 * w6_x_dqd3;
+    let wd6_y_dqd3_5 = kernel::mul_addf(w4_x, c6, wd6_y_dqd3_4);
+    let wd6_y_dqd3 = kernel::mul_addf(s6, wd5_x_dqd3, wd6_y_dqd3_5);
+    let vd5_y_dqd3_1 = kernel::mul_addf(XY6, wd6_y_dqd3, -wd6_y_dqd3_3);
+    let vd5_y_dqd3_2 = c5 * ZZ6R;
+    let vd5_y_dqd3_3 = kernel::mul_addf(w6_y, vd5_y_dqd3_2, vd5_y_dqd3_1);
+    let vd5_y_dqd3_4 = kernel::mul_addf(n6_x_2, w6_y_dqd3, -vd5_y_dqd3_3);
+    let vd5_y_dqd3_5 = kernel::mul_addf(c5, n6_x_1, -vd5_y_dqd3_4);
+    let wd7_y_dqd3_1 = kernel::mul_addf(MY6R, vd5_y_dqd3, vd5_y_dqd3_5);
+    let wd7_y_dqd3_2 = kernel::mul_addf(c7, ni7_y_dqd3, wd7_y_dqd3_1);
+    let wd7_y_dqd3_3 = XY7 * w7_x_dqd3;
+    let wd7_y_dqd3_4 = XZ7 * wd6_y_dqd3;
+    let wd7_y_dqd3_5 = kernel::mul_addf(w7_z, wd7_y_dqd3_3, wd7_y_dqd3_4);
+    let wd7_y_dqd3_6 = kernel::mul_addf(XX7R, wd7_x_dqd3, -wd7_y_dqd3_5);
+    let wd7_y_dqd3_7 = qd7 * w7_x_dqd3;
+    let wd7_y_dqd3_8 = kernel::mul_addf(s7, wd5_y_dqd3, wd7_y_dqd3_7);
+    let wd7_y_dqd3 = kernel::mul_addf(c7, wd6_x_dqd3, -wd7_y_dqd3_8);
+    let ni7_x_dqd3_1 = kernel::mul_addf(XY7, wd7_y_dqd3, wd7_y_dqd3_6);
+    let ni7_x_dqd3_2 = kernel::mul_addf(w7_y, u6_yy_dqd3_7, -ni7_x_dqd3_1);
+    let ni7_x_dqd3_3 = kernel::mul_addf(wd7_y_1, w6_y_dqd3, ni7_x_dqd3_2);
+    let ni7_x_dqd3 = kernel::mul_addf(wd5_x_4, w7_y_dqd3, ni7_x_dqd3_3);
+    let u7_xx_dqd3_1 = kernel::mul_addf(s7, ni7_x_dqd3, wd7_y_dqd3_2);
+    let u7_zx_dqd3_1 = kernel::mul_addf(-w7_z, w7_x_dqd3, wd7_y_dqd3);
+    let u7_zx_dqd3 = kernel::mul_addf(w7_x, w6_y_dqd3, -u7_zx_dqd3_1);
+    let u7_xx_dqd3_2 = w7_y * w7_y_dqd3;
+    let u7_xx_dqd3_3 = w7_z * w6_y_dqd3;
+    let u7_xx_dqd3_4 = 2.0 * u7_xx_dqd3_3;
+    let u7_xx_dqd3 = kernel::mul_addf(2.0, u7_xx_dqd3_2, u7_xx_dqd3_4);
+    let fi7_x_dqd3 = MX7 * u7_xx_dqd3;
+    let u7_yx_dqd3_1 = kernel::mul_addf(w7_x, w7_y_dqd3, wd6_y_dqd3);
+    let u7_yx_dqd3 = kernel::mul_addf(w7_y, w7_x_dqd3, u7_yx_dqd3_1);
+    let fi7_y_dqd3 = MX7 * u7_yx_dqd3;
+    let dtau7_dqd3_1 = ZZ7 * wd6_y_dqd3;
+    let dtau7_dqd3_2 = kernel::mul_addf(XZ7, wd7_x_dqd3, -dtau7_dqd3_1);
+    let dtau7_dqd3_3 = kernel::mul_addf(w7_x, wd7_y_dqd3_3, -dtau7_dqd3_2);
+    let dtau7_dqd3_4 = kernel::mul_addf(w7_y, u6_yy_dqd3_3, -dtau7_dqd3_3);
+    let dtau7_dqd3_5 = kernel::mul_addf(wd7_y_1, w7_x_dqd3, -dtau7_dqd3_4);
+    let dtau7_dqd3_6 = kernel::mul_addf(wd5_x_2, w7_y_dqd3, -dtau7_dqd3_5);
+    let n6_x_dqd3_1 = s7 * fi7_y_dqd3;
+    let n6_x_dqd3_2 = kernel::mul_addf(c7, fi7_x_dqd3, n6_x_dqd3_1);
+    let n6_x_dqd3 = kernel::mul_addf(L5, n6_x_dqd3_2, u7_xx_dqd3_1);
+    let dtau6_dqd3_9 = c7 * fi7_y_dqd3;
+    let dtau6_dqd3_10 = kernel::mul_addf(s7, fi7_x_dqd3, -dtau6_dqd3_9);
+    let u6_xy_dqd3_1 = kernel::mul_addf(-w6_x, w6_y_dqd3, wd5_y_dqd3);
+    let u6_xy_dqd3 = kernel::mul_addf(w6_y, w6_x_dqd3, -u6_xy_dqd3_1);
+    let dtau6_dqd3_1 = ZZ6R * wd5_y_dqd3;
+    let dtau6_dqd3_2 = kernel::mul_addf(-w6_x, wd6_y_dqd3_1, dtau6_dqd3_1);
+    let vd6_x_dqd3_1 = s6 * vd5_z_dqd3;
+    let vd6_x_dqd3 = kernel::mul_addf(c6, vd5_x_dqd3, vd6_x_dqd3_1);
+    let u6_zy_dqd3_1 = kernel::mul_addf(L5, u6_xy_dqd3, vd6_x_dqd3);
+    let u6_zy_dqd3_2 = kernel::mul_addf(w6_z, w6_y_dqd3, wd6_x_dqd3);
+    let u6_zy_dqd3 = kernel::mul_addf(c5, w6_y, -u6_zy_dqd3_2);
+    let vd7_y_dqd3_1 = kernel::mul_addf(-L5, u6_zy_dqd3, vd5_y_dqd3);
+    let vd7_y_dqd3_2 = s7 * vd7_y_dqd3_1;
+    let vd7_y_dqd3 = kernel::mul_addf(c7, u6_zy_dqd3_1, -vd7_y_dqd3_2);
+    let dtau7_dqd3 = kernel::mul_addf(MX7, vd7_y_dqd3, -dtau7_dqd3_6);
+    let ni6_y_dqd3_1 = XX6R * w6_x_dqd3;
+    let ni6_y_dqd3_2 = kernel::mul_addf(-XY6, w6_y_dqd3, ni6_y_dqd3_1);
+    let dtau6_dqd3_3 = kernel::mul_addf(w6_y, ni6_y_dqd3_2, -dtau6_dqd3_2);
+    let ni6_y_dqd3_3 = w6_z * ni6_y_dqd3_2;
+    let ni6_y_dqd3_4 = kernel::mul_addf(XY6, wd6_x_dqd3, -ni6_y_dqd3_3);
+    let ni6_y_dqd3_5 = kernel::mul_addf(w6_x, vd5_y_dqd3_2, -ni6_y_dqd3_4);
+    let ni6_y_dqd3_6 = kernel::mul_addf(n6_x_2, w6_x_dqd3, -ni6_y_dqd3_5);
+    let dtau6_dqd3_4 = kernel::mul_addf(n6_x_1, w6_x_dqd3, dtau6_dqd3_3);
+    let dtau6_dqd3_5 = kernel::mul_addf(n6_y_2, w6_y_dqd3, dtau6_dqd3_4);
+    let ni6_y_dqd3 = kernel::mul_addf(c5, n6_y_2, ni6_y_dqd3_6);
+    let n6_y_dqd3 = ni6_y_dqd3 - dtau7_dqd3;
+    let dtau6_dqd3_6 = kernel::mul_addf(MY6R, vd6_x_dqd3, -dtau6_dqd3_5);
+    let dtau6_dqd3_7 = kernel::mul_addf(s7, ni7_y_dqd3, dtau6_dqd3_6);
+    let dtau6_dqd3_8 = kernel::mul_addf(c7, ni7_x_dqd3, -dtau6_dqd3_7);
+    let dtau6_dqd3 = kernel::mul_addf(L5, dtau6_dqd3_10, -dtau6_dqd3_8);
+    let n5_x_dqd3_1 = XX5R * wd5_x_dqd3;
+    let n5_x_dqd3_2 = kernel::mul_addf(-c5, vd6_x_1, n5_x_dqd3_1);
+    let n5_x_dqd3_3 = kernel::mul_addf(MY5R, vd5_z_dqd3, -n5_x_dqd3_2);
+    let n5_x_dqd3_4 = kernel::mul_addf(s6, n6_y_dqd3, n5_x_dqd3_3);
+    let n5_x_dqd3 = kernel::mul_addf(c6, n6_x_dqd3, n5_x_dqd3_4);
+    let n5_x_dqd4_1 = kernel::mul_addf(-u4_xx_dqd3, K20, n5_x_dqd3_2);
+    let u5_zy_dqd3 = kernel::mul_addf(-c5, w5_z, wd5_x_dqd3);
+    let fi5_z_dqd3 = MY5R * u5_zy_dqd3;
+    let ni5_y_dqd3_1 = s5 * XX5R;
+    let dtau5_dqd3_1 = kernel::mul_addf(w5_y, ni5_y_dqd3_1, ni5_y_dq3_1);
+    let dtau5_dqd3_2 = kernel::mul_addf(c5, n5_y_3, -dtau5_dqd3_1);
+    let ni5_y_dqd3_2 = w5_z * ni5_y_dqd3_1;
+    let ni5_y_dqd3 = kernel::mul_addf(-s5, vd6_x_1, ni5_y_dqd3_2);
+    let n5_y_dqd3 = ni5_y_dqd3 + dtau6_dqd3;
+    let dtau5_dqd3_3 = kernel::mul_addf(MY5R, vd5_x_dqd3, dtau5_dqd3_2);
+    let dtau5_dqd3_4 = kernel::mul_addf(c6, n6_y_dqd3, dtau5_dqd3_3);
+    let dtau5_dqd3 = kernel::mul_addf(s6, n6_x_dqd3, -dtau5_dqd3_4);
+    let u5_xx_dqd5 = w5_z + w5_z;
+    let fi5_y_dqd5 = MY5R * u5_xx_dqd5;
+    let dtau4_dqd3_3 = kernel::mul_addf(c5, n5_y_dqd3, -dtau4_dqd3_2);
+    let dtau4_dqd3_4 = kernel::mul_addf(s5, n5_x_dqd3, dtau4_dqd3_3);
+    let f6_x_dqd3_1 = w4_y * K21;
+    let f6_x_dqd3_2 = w3_x * K9;
+    let f6_x_dqd3_3 = kernel::mul_addf(-w4_y, K21, f6_x_dqd3_2);
+    let f6_x_dqd3_4 = kernel::mul_addf(s5, n5_y_dqd3, -f6_x_dqd3_3);
+    let f6_x_dqd3_5 = kernel::mul_addf(c5, n5_x_dqd3, -f6_x_dqd3_4);
+    let f6_x_dqd3 = kernel::mul_addf(MY6R, u6_xy_dqd3, dtau6_dqd3_10);
+    let fi6_y_dqd3 = MY6R * u6_yy_dqd3;
+    let f6_y_dqd3 = kernel::mul_addf(-MX7, u7_zx_dqd3, fi6_y_dqd3);
+    let f5_z_dqd3_1 = kernel::mul_addf(-c6, f6_y_dqd3, fi5_z_dqd3);
+    let f5_z_dqd3 = kernel::mul_addf(s6, f6_x_dqd3, f5_z_dqd3_1);
+    let u5_xy_dqd3_1 = kernel::mul_addf(-c5, w5_x, w4_x);
+    let u5_xy_dqd3 = kernel::mul_addf(s5, w5_y, u5_xy_dqd3_1);
+    let fi5_x_dqd3 = MY5R * u5_xy_dqd3;
+    let f5_x_dqd3_1 = kernel::mul_addf(s6, f6_y_dqd3, fi5_x_dqd3);
+    let f5_x_dqd3 = kernel::mul_addf(c6, f6_x_dqd3, f5_x_dqd3_1);
+    let fi5_y_dqd3_1 = s5 * w5_x;
+    let fi5_y_dqd3 = K12 * fi5_y_dqd3_1;
+    let f5_y_dqd3_1 = kernel::mul_addf(MY6R, u6_zy_dqd3, fi5_y_dqd3);
+    let f5_y_dqd3 = n6_x_dqd3_2 - f5_y_dqd3_1;
+    let n4_x_dqd3_1 = c5 * f5_y_dqd3;
+    let n4_x_dqd3_2 = kernel::mul_addf(s5, f5_x_dqd3, -n4_x_dqd3_1);
+    let n4_x_dqd3 = kernel::mul_addf(L34, n4_x_dqd3_2, -f6_x_dqd3_5);
+    let f4_z_dqd3 = n4_x_dqd3_2 - f4_z_dqd3_2;
+    let f4_x_dqd3_1 = s5 * f5_y_dqd3;
+    let f4_x_dqd3_2 = kernel::mul_addf(c5, f5_x_dqd3, f4_x_dqd3_1);
+    let n4_y_dqd3_1 = w3_x * K8;
+    let n4_y_dqd3_2 = kernel::mul_addf(w4_x, K22, n4_y_dqd3_1);
+    let n4_y_dqd3_3 = dtau5_dqd3 - n4_y_dqd3_2;
+    let n4_y_dqd3 = kernel::mul_addf(D4, n4_x_dqd3_2, n4_y_dqd3_3);
+    let n3_x_dqd3_1 = kernel::mul_addf(-c4, n4_y_dqd3, ni3_x_dqd3);
+    let n3_y_dqd3_5 = kernel::mul_addf(s4, n4_y_dqd3, -n3_y_dqd3_4);
+    let n3_x_dqd3 = kernel::mul_addf(s4, n4_x_dqd3, n3_x_dqd3_1);
+    let f3_z_dqd3 = kernel::mul_addf(w3_x, K10, f4_z_dqd3);
+    let n3_y_dqd3_7 = kernel::mul_addf(L2, f4_z_dqd3, n3_y_dqd3_5);
+    let n3_y_dqd3 = kernel::mul_addf(c4, n4_x_dqd3, n3_y_dqd3_7);
+    let n3_y_dqd3_1 = L1X * f3_z_dqd3;
+    let n3_y_dqd3_2 = kernel::mul_addf(s3, n3_x_dqd3, -n3_y_dqd3_1);
+    let dtau2_dqd3 = kernel::mul_addf(c3, n3_y_dqd3, -n3_y_dqd3_2);
+    let dtau1_dqd3_1 = c2 * f3_z_dqd3;
+    let n3_y_dqd3_6 = L2 * f4_z_dqd3;
+    let vd5_x_dqd4_1 = c5 * vd5_x_dqd3_1;
+    let vd5_x_dqd4 = kernel::mul_addf(-s5, vd4_x_dqd3_1, vd5_x_dqd4_1);
+    let vd5_y_dqd4_1 = s5 * vd5_x_dqd3_1;
+    let vd5_y_dqd4 = kernel::mul_addf(c5, vd4_x_dqd3_1, vd5_y_dqd4_1);
+    let n6_x_dqd4_1 = kernel::mul_addf(MY6R, vd5_y_dqd4, vd5_y_dqd3_5);
+    let vd7_y_dqd4_2 = kernel::mul_addf(L5, u6_zy_dqd3, -vd5_y_dqd4);
+    let vd7_y_dqd4_3 = s7 * vd7_y_dqd4_2;
+    let dtau5_dqd4_1 = kernel::mul_addf(MY5R, vd5_x_dqd4, dtau5_dqd3_2);
+    let vd7_z_dqd4_1 = c6 * vd5_z_dqd3_1;
+    let vd7_z_dqd4_2 = kernel::mul_addf(s6, vd5_x_dqd4, -vd7_z_dqd4_1);
+    let vd7_z_dqd4 = kernel::mul_addf(L5, u6_yy_dqd3, vd7_z_dqd4_2);
+    let ni7_y_dqd4 = kernel::mul_addf(-MX7, vd7_z_dqd4, u6_yy_dqd3_10);
+    let n6_x_dqd4_2 = kernel::mul_addf(c7, ni7_y_dqd4, -n6_x_dqd4_1);
+    let n6_x_dqd4_3 = kernel::mul_addf(s7, ni7_x_dqd3, -n6_x_dqd4_2);
+    let n6_x_dqd4 = kernel::mul_addf(L5, n6_x_dqd3_2, n6_x_dqd4_3);
+    let vd6_x_dqd4_1 = s6 * vd5_z_dqd3_1;
+    let vd6_x_dqd4 = kernel::mul_addf(c6, vd5_x_dqd4, vd6_x_dqd4_1);
+    let vd7_y_dqd4_1 = kernel::mul_addf(L5, u6_xy_dqd3, vd6_x_dqd4);
+    let vd7_y_dqd4 = kernel::mul_addf(c7, vd7_y_dqd4_1, vd7_y_dqd4_3);
+    let dtau7_dqd4 = kernel::mul_addf(-MX7, vd7_y_dqd4, dtau7_dqd3_6);
+    let n6_y_dqd4 = ni6_y_dqd3 + dtau7_dqd4;
+    let dtau6_dqd4_1 = kernel::mul_addf(-MY6R, vd6_x_dqd4, dtau6_dqd3_5);
+    let dtau6_dqd4_2 = kernel::mul_addf(s7, ni7_y_dqd4, dtau6_dqd4_1);
+    let dtau6_dqd4_3 = kernel::mul_addf(c7, ni7_x_dqd3, dtau6_dqd4_2);
+    let dtau6_dqd4 = kernel::mul_addf(L5, dtau6_dqd3_10, -dtau6_dqd4_3);
+    let n5_y_dqd4 = ni5_y_dqd3 + dtau6_dqd4;
+    let n5_x_dqd4_2 = kernel::mul_addf(s6, n6_y_dqd4, -n5_x_dqd4_1);
+    let dtau5_dqd4_2 = kernel::mul_addf(c6, n6_y_dqd4, dtau5_dqd4_1);
+    let n5_x_dqd4 = kernel::mul_addf(c6, n6_x_dqd4, n5_x_dqd4_2);
+    let dtau5_dqd4 = kernel::mul_addf(s6, n6_x_dqd4, -dtau5_dqd4_2);
+    let n4_y_dqd4_1 = kernel::mul_addf(w4_x, K22, -dtau5_dqd4);
+    let n4_x_dqd4_1 = kernel::mul_addf(s5, n5_y_dqd4, f6_x_dqd3_1);
+    let n4_x_dqd4_2 = kernel::mul_addf(c5, n5_x_dqd4, -n4_x_dqd4_1);
+    let n4_x_dqd4 = kernel::mul_addf(L34, n4_x_dqd3_2, -n4_x_dqd4_2);
+    let n4_y_dqd4 = kernel::mul_addf(D4, n4_x_dqd3_2, -n4_y_dqd4_1);
+    let n3_y_dqd4_3 = kernel::mul_addf(s4, n4_y_dqd4, n3_y_dqd3_6);
+    let n3_x_dqd4_1 = c4 * n4_y_dqd4;
+    let n3_x_dqd4 = kernel::mul_addf(s4, n4_x_dqd4, -n3_x_dqd4_1);
+    let n3_y_dqd4 = kernel::mul_addf(c4, n4_x_dqd4, n3_y_dqd4_3);
+    let dtau4_dqd4_1 = c5 * n5_y_dqd4;
+    let dtau4_dqd4_2 = kernel::mul_addf(s5, n5_x_dqd4, dtau4_dqd4_1);
+    let n3_y_dqd4_1 = L1X * f4_z_dqd3;
+    let n3_y_dqd4_2 = kernel::mul_addf(s3, n3_x_dqd4, -n3_y_dqd4_1);
+    let dtau2_dqd4 = kernel::mul_addf(c3, n3_y_dqd4, -n3_y_dqd4_2);
+    let dtau1_dqd4_1 = c2 * f4_z_dqd3;
+    let f4_x_dq3_3 = wd4_z_2 * K17;
+    let f4_x_dq3_4 = kernel::mul_addf(MY4R, u4_xy_dq3, f4_x_dq3_3);
+    let f4_x_dq3 = f4_x_dq3_2 - f4_x_dq3_4;
+    let f4_y_dq3_1 = wd4_z_2 * K18;
+    let f4_y_dq3_2 = kernel::mul_addf(MX4R, u4_xy_dq3, -f4_y_dq3_1);
+    let f4_y_dq3 = f5_z_dq3 - f4_y_dq3_2;
+    let f3_x_dq3_1 = kernel::mul_addf(c4, f4_y_dq3, fi3_x_dq3);
+    let f3_x_dq3 = kernel::mul_addf(s4, f4_x_dq3, f3_x_dq3_1);
+    let f2_x_dq3_2 = kernel::mul_addf(c3, f3_x_dq3, -f2_x_dq3_1);
+    let dtau4_dq3_7 = f5_z_dq3 * D4;
+    let dtau4_dq3_8 = kernel::mul_addf(-f4_x_dq3_2, L34, dtau4_dq3_7);
+    let dtau4_dq3 = dtau4_dq3_8 - dtau4_dq3_6;
+    let dtau4_dq4 = dtau4_dq3_8 - dtau4_dq4_4;
+    let f3_y_dq3_1 = s4 * f4_y_dq3;
+    let f3_y_dq3_2 = kernel::mul_addf(c4, f4_x_dq3, -f3_y_dq3_1);
+    let f3_y_dq3 = kernel::mul_addf(MX3R, u3_xy_dq3, -f3_y_dq3_2);
+    let f2_x_dq3 = kernel::mul_addf(s3, f3_y_dq3, -f2_x_dq3_2);
+    let dtau1_dq3 = kernel::mul_addf(s2, f2_x_dq3, dtau1_dq3_1);
+    let dtau3_dq3_5 = kernel::mul_addf(f3_y_dq3_2, L2, -dtau3_dq3_4);
+    let dtau3_dq3 = dtau4_dq3 - dtau3_dq3_5;
+    let fi3_x_1 = c4 * f4_y;
+    let fi3_y_2 = s4 * f4_y;
+    let f3_x_dq4_1 = kernel::mul_addf(-c4, f4_y_dq3, fi3_y_2);
+    let f3_y_dq4_2 = kernel::mul_addf(s4, f4_y_dq3, fi3_x_1);
+    let f3_x_dq4_2 = kernel::mul_addf(c4, f4_x, -f3_x_dq4_1);
+    let f3_y_dq4_3 = kernel::mul_addf(s4, f4_x, f3_y_dq4_2);
+    let f3_x_dq4 = kernel::mul_addf(s4, f4_x_dq3, f3_x_dq4_2);
+    let f3_y_dq4 = kernel::mul_addf(c4, f4_x_dq3, -f3_y_dq4_3);
+    let f3_y_dq4_1 = c3 * f3_x_dq4;
+    let f2_x_dq4 = kernel::mul_addf(s3, f3_y_dq4, f3_y_dq4_1);
+    let dtau1_dq4 = kernel::mul_addf(s2, f2_x_dq4, -dtau1_dq4_1);
+    let dtau3_dq4 = kernel::mul_addf(-f3_y_dq4, L2, dtau4_dq4);
+    let fi2_x_dqd2 = qd2 * K23;
+    let f2_x_dqd2_1 = kernel::mul_addf(-c3, f3_x_dqd2, fi2_x_dqd2);
+    let f2_x_dqd2 = kernel::mul_addf(s3, f3_y_dqd2, f2_x_dqd2_1);
+    let dtau1_dqd2 = kernel::mul_addf(s2, f2_x_dqd2, dtau1_dqd2_1);
+    let f4_x_dqd3 = kernel::mul_addf(MX4R, u4_xx_dqd3, f4_x_dqd3_2);
+    let f4_y_dqd3 = kernel::mul_addf(MY4R, u4_xx_dqd3, f5_z_dqd3);
+    let dtau4_dqd3_5 = D4 * f5_z_dqd3;
+    let dtau4_dqd3_6 = kernel::mul_addf(-L34, f4_x_dqd3_2, dtau4_dqd3_5);
+    let dtau4_dqd3 = dtau4_dqd3_6 - dtau4_dqd3_4;
+    let dtau4_dqd4 = dtau4_dqd3_6 - dtau4_dqd4_2;
+    let f3_x_dqd3_1 = c4 * f4_y_dqd3;
+    let f3_x_dqd3_2 = kernel::mul_addf(s4, f4_x_dqd3, f3_x_dqd3_1);
+    let f3_y_dqd3_1 = s4 * f4_y_dqd3;
+    let f3_y_dqd3 = kernel::mul_addf(c4, f4_x_dqd3, -f3_y_dqd3_1);
+    let dtau3_dqd3 = kernel::mul_addf(-L2, f3_y_dqd3, dtau4_dqd3);
+    let dtau3_dqd4 = kernel::mul_addf(L2, f3_y_dqd3, -dtau4_dqd4);
+    let f2_x_dqd3_1 = s3 * f3_y_dqd3;
+    let f3_x_dqd3 = kernel::mul_addf(qd3, K10, -f3_x_dqd3_2);
+    let f2_x_dqd3 = kernel::mul_addf(c3, f3_x_dqd3, -f2_x_dqd3_1);
+    let dtau1_dqd3 = kernel::mul_addf(s2, f2_x_dqd3, dtau1_dqd3_1);
+    let f2_x_dqd4 = kernel::mul_addf(c3, f3_x_dqd3_2, f2_x_dqd3_1);
+    let dtau1_dqd4 = kernel::mul_addf(s2, f2_x_dqd4, -dtau1_dqd4_1);
+    let w7_x_dqd5 = s6 * s7;
+    let w7_y_dqd5 = s6 * c7;
+    let wd7_x_dqd5_1 = qd7 * w7_y_dqd5;
+    let wd7_x_dqd5_2 = kernel::mul_addf(w5_x, c7, -wd7_x_dqd5_1);
+    let wd7_x_dqd5 = kernel::mul_addf(s7, wd6_x_dqd5, -wd7_x_dqd5_2);
+    let ni7_y_dqd5_1 = s6 * w6_x;
+    let ni7_y_dqd5_2 = c6 * XZ7;
+    let ni7_y_dqd5_3 = kernel::mul_addf(XX7R, w7_x_dqd5, ni7_y_dqd5_2);
+    let ni7_y_dqd5_4 = kernel::mul_addf(XY7, w7_y_dqd5, ni7_y_dqd5_3);
+    let ni7_y_dqd5_5 = w7_z * ni7_y_dqd5_4;
+    let ni7_y_dqd5_6 = kernel::mul_addf(ni7_y_dqd5_1, K24, ni7_y_dqd5_5);
+    let ni7_y_dqd5_7 = kernel::mul_addf(XY7, wd7_x_dqd5, ni7_y_dqd5_6);
+    let fi6_y_dqd5 = K14 * ni7_y_dqd5_1;
+    let ni7_y_dqd5_8 = c6 * ZZ7;
+    let ni7_y_dqd5_9 = kernel::mul_addf(XZ7, w7_x_dqd5, ni7_y_dqd5_8);
+    let ni7_y_dqd5_10 = kernel::mul_addf(w7_x, ni7_y_dqd5_9, ni7_y_dqd5_7);
+    let ni7_y_dqd5_11 = kernel::mul_addf(wd5_x_4, w7_x_dqd5, ni7_y_dqd5_10);
+    let ni7_y_dqd5 = kernel::mul_addf(c6, wd5_x_2, -ni7_y_dqd5_11);
+    let wd6_y_dqd5_1 = s6 * XY6;
+    let dtau6_dqd5_1 = kernel::mul_addf(w6_x, wd6_y_dqd5_1, n6_y_dq5_1);
+    let wd6_y_dqd5_2 = w6_z * wd6_y_dqd5_1;
+    let wd6_y_dqd5_3 = kernel::mul_addf(XX6R, wd6_x_dqd5, wd6_y_dqd5_2);
+    let wd7_y_dqd5_1 = kernel::mul_addf(XY6, wd6_y_dqd5, -wd6_y_dqd5_3);
+    let wd7_y_dqd5_2 = kernel::mul_addf(c6, n6_x_2, wd7_y_dqd5_1);
+    let wd7_y_dqd5_3 = kernel::mul_addf(c7, ni7_y_dqd5, wd7_y_dqd5_2);
+    let wd7_y_dqd5_4 = XY7 * w7_x_dqd5;
+    let wd7_y_dqd5_5 = XZ7 * wd6_y_dqd5;
+    let wd7_y_dqd5_6 = kernel::mul_addf(w7_z, wd7_y_dqd5_4, wd7_y_dqd5_5);
+    let wd7_y_dqd5_7 = kernel::mul_addf(XX7R, wd7_x_dqd5, -wd7_y_dqd5_6);
+    let wd7_y_dqd5_8 = qd7 * w7_x_dqd5;
+    let wd7_y_dqd5_9 = kernel::mul_addf(w5_x, s7, -wd7_y_dqd5_8);
+    let wd7_y_dqd5 = kernel::mul_addf(c7, wd6_x_dqd5, wd7_y_dqd5_9);
+    let ni7_x_dqd5_1 = kernel::mul_addf(XY7, wd7_y_dqd5, wd7_y_dqd5_7);
+    let ni7_x_dqd5_2 = kernel::mul_addf(w7_y, ni7_y_dqd5_9, -ni7_x_dqd5_1);
+    let ni7_x_dqd5_3 = kernel::mul_addf(c6, wd7_y_1, -ni7_x_dqd5_2);
+    let ni7_x_dqd5 = kernel::mul_addf(wd5_x_4, w7_y_dqd5, -ni7_x_dqd5_3);
+    let u7_xx_dqd5_1 = kernel::mul_addf(s7, ni7_x_dqd5, wd7_y_dqd5_3);
+    let u7_zx_dqd5_1 = kernel::mul_addf(-w7_z, w7_x_dqd5, wd7_y_dqd5);
+    let u7_zx_dqd5 = kernel::mul_addf(c6, w7_x, u7_zx_dqd5_1);
+    let f6_y_dqd5 = kernel::mul_addf(-MX7, u7_zx_dqd5, fi6_y_dqd5);
+    let u7_xx_dqd5_2 = w7_y * w7_y_dqd5;
+    let u7_xx_dqd5_3 = c6 * w7_z;
+    let u7_xx_dqd5_4 = 2.0 * u7_xx_dqd5_3;
+    let u7_xx_dqd5 = kernel::mul_addf(2.0, u7_xx_dqd5_2, -u7_xx_dqd5_4);
+    let fi7_x_dqd5 = MX7 * u7_xx_dqd5;
+    let u7_yx_dqd5_1 = kernel::mul_addf(w7_x, w7_y_dqd5, wd6_y_dqd5);
+    let u7_yx_dqd5 = kernel::mul_addf(w7_y, w7_x_dqd5, u7_yx_dqd5_1);
+    let fi7_y_dqd5 = MX7 * u7_yx_dqd5;
+    let u6_xy_dqd5_1 = ZZ7 * wd6_y_dqd5;
+    let u6_xy_dqd5_2 = kernel::mul_addf(XZ7, wd7_x_dqd5, -u6_xy_dqd5_1);
+    let u6_xy_dqd5_3 = kernel::mul_addf(w7_x, wd7_y_dqd5_4, -u6_xy_dqd5_2);
+    let u6_xy_dqd5_4 = kernel::mul_addf(w7_y, ni7_y_dqd5_4, -u6_xy_dqd5_3);
+    let u6_xy_dqd5_5 = kernel::mul_addf(wd7_y_1, w7_x_dqd5, -u6_xy_dqd5_4);
+    let u6_xy_dqd5_6 = kernel::mul_addf(wd5_x_2, w7_y_dqd5, -u6_xy_dqd5_5);
+    let n6_x_dqd5_1 = s7 * fi7_y_dqd5;
+    let n6_x_dqd5_2 = kernel::mul_addf(c7, fi7_x_dqd5, n6_x_dqd5_1);
+    let n6_x_dqd5 = kernel::mul_addf(L5, n6_x_dqd5_2, u7_xx_dqd5_1);
+    let dtau6_dqd5_7 = c7 * fi7_y_dqd5;
+    let dtau6_dqd5_8 = kernel::mul_addf(s7, fi7_x_dqd5, -dtau6_dqd5_7);
+    let u6_xy_dqd5_7 = kernel::mul_addf(-c6, w6_x, w5_x);
+    let u6_xy_dqd5 = kernel::mul_addf(s6, w6_y, u6_xy_dqd5_7);
+    let u7_yx_dqd6_1 = kernel::mul_addf(s7, w7_x, w6_x);
+    let u7_yx_dqd6 = kernel::mul_addf(c7, w7_y, -u7_yx_dqd6_1);
+    let fi7_y_dqd6 = MX7 * u7_yx_dqd6;
+    let u6_zy_dqd5_1 = L5 * u6_xy_dqd5;
+    let f6_x_dqd5 = kernel::mul_addf(MY6R, u6_xy_dqd5, dtau6_dqd5_8);
+    let u6_zy_dqd5 = kernel::mul_addf(-c6, w6_z, wd6_x_dqd5);
+    let f5_y_dqd5_1 = kernel::mul_addf(-MY6R, u6_zy_dqd5, fi5_y_dqd5);
+    let f5_y_dqd5 = n6_x_dqd5_2 - f5_y_dqd5_1;
+    let vd7_y_dqd5_1 = L5 * u6_zy_dqd5;
+    let vd7_y_dqd5_2 = s7 * vd7_y_dqd5_1;
+    let vd7_y_dqd5 = kernel::mul_addf(c7, u6_zy_dqd5_1, -vd7_y_dqd5_2);
+    let dtau7_dqd5 = kernel::mul_addf(MX7, vd7_y_dqd5, -u6_xy_dqd5_6);
+    let n6_y_dqd5_1 = s6 * XX6R;
+    let n6_y_dqd5_2 = kernel::mul_addf(c6, XY6, n6_y_dqd5_1);
+    let dtau6_dqd5_2 = kernel::mul_addf(w6_y, n6_y_dqd5_2, dtau6_dqd5_1);
+    let n6_y_dqd5_3 = w6_z * n6_y_dqd5_2;
+    let n6_y_dqd5_4 = kernel::mul_addf(XY6, wd6_x_dqd5, -n6_y_dqd5_3);
+    let n6_y_dqd5_5 = kernel::mul_addf(s6, n6_x_2, n6_y_dqd5_4);
+    let n6_y_dqd5 = dtau7_dqd5 - n6_y_dqd5_5;
+    let dtau6_dqd5_3 = kernel::mul_addf(s6, n6_x_1, dtau6_dqd5_2);
+    let dtau6_dqd5_4 = kernel::mul_addf(c6, n6_y_2, -dtau6_dqd5_3);
+    let dtau6_dqd5_5 = kernel::mul_addf(s7, ni7_y_dqd5, dtau6_dqd5_4);
+    let dtau6_dqd5_6 = kernel::mul_addf(c7, ni7_x_dqd5, -dtau6_dqd5_5);
+    let dtau6_dqd5 = kernel::mul_addf(L5, dtau6_dqd5_8, -dtau6_dqd5_6);
+    let n5_y_dqd5 = kernel::mul_addf(w5_x, K25, dtau6_dqd5);
+    let u6_xx_dqd6 = w6_z + w6_z;
+    let wd7_y_dqd6_1 = kernel::mul_addf(w6_y, ZZ6R, n6_x_1);
+    let wd7_y_dqd6_2 = n6_y_dq6_1 + wd7_y_dqd6_1;
+    let u6_zy_dqd6 = w6_y + w6_y;
+    let ni5_x_dqd5 = w5_y * K26;
+    let n5_x_dqd5_1 = kernel::mul_addf(s6, n6_y_dqd5, ni5_x_dqd5);
+    let n5_x_dqd5 = kernel::mul_addf(c6, n6_x_dqd5, -n5_x_dqd5_1);
+    let dtau5_dqd5_1 = c6 * n6_y_dqd5;
+    let dtau5_dqd5 = kernel::mul_addf(s6, n6_x_dqd5, dtau5_dqd5_1);
+    let u5_zy_dqd5 = w5_y + w5_y;
+    let fi5_z_dqd5 = MY5R * u5_zy_dqd5;
+    let f5_z_dqd5_1 = kernel::mul_addf(c6, f6_y_dqd5, fi5_z_dqd5);
+    let f5_x_dqd5_1 = s6 * f6_y_dqd5;
+    let f5_x_dqd5 = kernel::mul_addf(c6, f6_x_dqd5, -f5_x_dqd5_1);
+    let f5_z_dqd5 = kernel::mul_addf(s6, f6_x_dqd5, f5_z_dqd5_1);
+    let f6_x_dqd5_1 = s5 * n5_y_dqd5;
+    let f6_x_dqd5_2 = kernel::mul_addf(c5, n5_x_dqd5, -f6_x_dqd5_1);
+    let f4_z_dqd5_1 = c5 * f5_y_dqd5;
+    let f4_z_dqd5 = kernel::mul_addf(s5, f5_x_dqd5, -f4_z_dqd5_1);
+    let n4_x_dqd5 = kernel::mul_addf(L34, f4_z_dqd5, -f6_x_dqd5_2);
+    let n4_y_dqd5 = kernel::mul_addf(D4, f4_z_dqd5, dtau5_dqd5);
+    let f4_x_dqd5_1 = s5 * f5_y_dqd5;
+    let f4_x_dqd5 = kernel::mul_addf(c5, f5_x_dqd5, f4_x_dqd5_1);
+    let n3_x_dqd5_1 = c4 * n4_y_dqd5;
+    let n3_x_dqd5 = kernel::mul_addf(s4, n4_x_dqd5, -n3_x_dqd5_1);
+    let n3_y_dqd5_1 = L1X * f4_z_dqd5;
+    let n3_y_dqd5_2 = kernel::mul_addf(s3, n3_x_dqd5, -n3_y_dqd5_1);
+    let n3_y_dqd5_3 = L2 * f4_z_dqd5;
+    let n3_y_dqd5_4 = kernel::mul_addf(s4, n4_y_dqd5, n3_y_dqd5_3);
+    let n3_y_dqd5 = kernel::mul_addf(c4, n4_x_dqd5, n3_y_dqd5_4);
+    let dtau2_dqd5 = kernel::mul_addf(c3, n3_y_dqd5, -n3_y_dqd5_2);
+    let dtau1_dqd5_1 = c2 * f4_z_dqd5;
+    let f3_x_dq5_1 = c4 * f5_z_dq5;
+    let f3_x_dq5 = kernel::mul_addf(s4, f4_x_dq5, f3_x_dq5_1);
+    let f3_y_dq5_1 = c3 * f3_x_dq5;
+    let f3_y_dq5_2 = s4 * f5_z_dq5;
+    let f3_y_dq5 = kernel::mul_addf(c4, f4_x_dq5, -f3_y_dq5_2);
+    let f2_x_dq5 = kernel::mul_addf(s3, f3_y_dq5, f3_y_dq5_1);
+    let dtau1_dq5 = kernel::mul_addf(s2, f2_x_dq5, dtau1_dq5_1);
+    let dtau4_dq5_1 = f5_z_dq5 * D4;
+    let dtau4_dq5_2 = kernel::mul_addf(s5, n5_y, -dtau4_dq5_1);
+    let dtau4_dq5_3 = kernel::mul_addf(c5, n5_y_dq5, dtau4_dq5_2);
+    let dtau4_dq5_4 = kernel::mul_addf(f4_x_dq5, L34, dtau4_dq5_3);
+    let dtau4_dq5_5 = kernel::mul_addf(s5, n5_x_dq5, dtau4_dq5_4);
+    let dtau4_dq5 = kernel::mul_addf(c5, n5_x, dtau4_dq5_5);
+    let dtau3_dq5 = kernel::mul_addf(f3_y_dq5, L2, dtau4_dq5);
+    let f3_x_dq6_1 = c4 * f5_z_dq6;
+    let f3_x_dq6 = kernel::mul_addf(s4, f4_x_dq6, -f3_x_dq6_1);
+    let f3_y_dq6_1 = c3 * f3_x_dq6;
+    let f3_y_dq6_2 = s4 * f5_z_dq6;
+    let f3_y_dq6 = kernel::mul_addf(c4, f4_x_dq6, f3_y_dq6_2);
+    let f2_x_dq6 = kernel::mul_addf(s3, f3_y_dq6, f3_y_dq6_1);
+    let dtau1_dq6 = kernel::mul_addf(s2, f2_x_dq6, -dtau1_dq6_1);
+    let dtau3_dq6 = kernel::mul_addf(f3_y_dq6, L2, dtau4_dq6);
+    let fi7_x_dqd6_1 = s7 * w7_y;
+    let fi7_x_dqd6 = K11 * fi7_x_dqd6_1;
+    let wd7_x_dqd6_1 = c7 * fi7_x_dqd6;
+    let wd7_x_dqd6_2 = kernel::mul_addf(-s7, fi7_y_dqd6, wd7_x_dqd6_1);
+    let f6_x_dqd6_1 = s7 * fi7_x_dqd6;
+    let f6_x_dqd6 = kernel::mul_addf(c7, fi7_y_dqd6, f6_x_dqd6_1);
+    let u6_xx_dqd6_1 = c7 * XX7R;
+    let u6_xx_dqd6_2 = kernel::mul_addf(-s7, XY7, u6_xx_dqd6_1);
+    let ni7_y_dqd6_1 = u6_xx_dqd6 * K27;
+    let ni7_y_dqd6_2 = kernel::mul_addf(w7_z, u6_xx_dqd6_2, ni7_y_dqd6_1);
+    let ni7_y_dqd6_3 = kernel::mul_addf(XY7, wd7_x_dqd6, ni7_y_dqd6_2);
+    let fi6_y_dqd6 = MY6R * u6_xx_dqd6;
+    let ni7_y_dqd6_4 = c7 * XZ7;
+    let ni7_y_dqd6_5 = kernel::mul_addf(w7_x, ni7_y_dqd6_4, ni7_y_dqd6_3);
+    let ni7_y_dqd6 = kernel::mul_addf(c7, wd5_x_4, ni7_y_dqd6_5);
+    let wd7_y_dqd6_3 = kernel::mul_addf(c7, ni7_y_dqd6, wd7_y_dqd6_2);
+    let dtau6_dqd6_1 = s7 * ni7_y_dqd6;
+    let wd7_y_dqd6_4 = c7 * XY7;
+    let wd7_y_dqd6_5 = kernel::mul_addf(-w7_z, wd7_y_dqd6_4, w7_y_dq6_5);
+    let wd7_y_dqd6_6 = kernel::mul_addf(XX7R, wd7_x_dqd6, wd7_y_dqd6_5);
+    let u6_zy_dqd6_2 = kernel::mul_addf(w7_x, wd7_y_dqd6_4, -u6_zy_dqd6_1);
+    let u6_zy_dqd6_3 = kernel::mul_addf(w7_y, u6_xx_dqd6_2, -u6_zy_dqd6_2);
+    let ni7_x_dqd6_1 = kernel::mul_addf(XY7, wd7_y_dqd6, wd7_y_dqd6_6);
+    let ni7_x_dqd6_2 = kernel::mul_addf(w7_y, ni7_y_dqd6_4, -ni7_x_dqd6_1);
+    let ni7_x_dqd6 = kernel::mul_addf(s7, wd5_x_4, -ni7_x_dqd6_2);
+    let n6_x_dqd6_1 = kernel::mul_addf(s7, ni7_x_dqd6, wd7_y_dqd6_3);
+    let dtau6_dqd6_2 = kernel::mul_addf(c7, ni7_x_dqd6, -dtau6_dqd6_1);
+    let n6_x_dqd6 = kernel::mul_addf(L5, wd7_x_dqd6_2, n6_x_dqd6_1);
+    let dtau6_dqd6 = kernel::mul_addf(L5, f6_x_dqd6, -dtau6_dqd6_2);
+    let u7_zx_dqd6 = kernel::mul_addf(-c7, w7_z, wd7_y_dqd6);
+    let f6_y_dqd6 = kernel::mul_addf(-MX7, u7_zx_dqd6, fi6_y_dqd6);
+    let f6_z_dqd6 = kernel::mul_addf(MY6R, u6_zy_dqd6, -wd7_x_dqd6_2);
+    let vd7_y_dqd6_1 = L5 * u6_zy_dqd6;
+    let vd7_y_dqd6 = s7 * vd7_y_dqd6_1;
+    let dtau7_dqd6_1 = kernel::mul_addf(MX7, vd7_y_dqd6, u6_zy_dqd6_3);
+    let dtau7_dqd6_2 = kernel::mul_addf(c7, wd7_y_1, -dtau7_dqd6_1);
+    let dtau7_dqd6 = kernel::mul_addf(s7, wd5_x_2, dtau7_dqd6_2);
+    let n6_y_dqd6 = dtau7_dqd6 + n6_y_dqd6_2;
+    let ni7_x_dqd7_1 = kernel::mul_addf(-w7_y, ZZ7, wd7_y_1);
+    let ni7_x_dqd7 = ni7_y_dq7_1 + ni7_x_dqd7_1;
+    let u7_xx_dqd7 = w7_z + w7_z;
+    let fi7_x_dqd7 = MX7 * u7_xx_dqd7;
+    let u7_zx_dqd7 = w7_x + w7_x;
+    let fi7_z_dqd7 = MX7 * u7_zx_dqd7;
+    let n5_x_dqd6_1 = s6 * n6_y_dqd6;
+    let n5_x_dqd6 = kernel::mul_addf(c6, n6_x_dqd6, n5_x_dqd6_1);
+    let dtau5_dqd6_1 = c6 * n6_y_dqd6;
+    let dtau5_dqd6 = kernel::mul_addf(s6, n6_x_dqd6, -dtau5_dqd6_1);
+    let u7_zx_dqd6_1 = s5 * dtau6_dqd6;
+    let u7_zx_dqd6_2 = kernel::mul_addf(c5, n5_x_dqd6, -u7_zx_dqd6_1);
+    let dtau4_dqd6_1 = c5 * dtau6_dqd6;
+    let f5_x_dqd6_1 = s6 * f6_y_dqd6;
+    let f5_x_dqd6 = kernel::mul_addf(c6, f6_x_dqd6, f5_x_dqd6_1);
+    let f5_z_dqd6_1 = c6 * f6_y_dqd6;
+    let f5_z_dqd6 = kernel::mul_addf(s6, f6_x_dqd6, -f5_z_dqd6_1);
+    let dtau4_dqd6_2 = kernel::mul_addf(-D4, f5_z_dqd6, dtau4_dqd6_1);
+    let dtau4_dqd6_3 = kernel::mul_addf(s5, n5_x_dqd6, dtau4_dqd6_2);
+    let f4_z_dqd6_1 = c5 * f6_z_dqd6;
+    let f4_z_dqd6 = kernel::mul_addf(s5, f5_x_dqd6, f4_z_dqd6_1);
+    let n4_x_dqd6 = kernel::mul_addf(L34, f4_z_dqd6, -u7_zx_dqd6_2);
+    let n4_y_dqd6 = kernel::mul_addf(D4, f4_z_dqd6, dtau5_dqd6);
+    let f4_x_dqd6_1 = s5 * f6_z_dqd6;
+    let f4_x_dqd6 = kernel::mul_addf(c5, f5_x_dqd6, -f4_x_dqd6_1);
+    let dtau4_dqd6 = kernel::mul_addf(L34, f4_x_dqd6, dtau4_dqd6_3);
+    let n3_x_dqd6_1 = c4 * n4_y_dqd6;
+    let n3_x_dqd6 = kernel::mul_addf(s4, n4_x_dqd6, -n3_x_dqd6_1);
+    let n3_y_dqd6_1 = L1X * f4_z_dqd6;
+    let n3_y_dqd6_2 = kernel::mul_addf(s3, n3_x_dqd6, -n3_y_dqd6_1);
+    let n3_y_dqd6_3 = L2 * f4_z_dqd6;
+    let n3_y_dqd6_4 = kernel::mul_addf(s4, n4_y_dqd6, n3_y_dqd6_3);
+    let n3_y_dqd6 = kernel::mul_addf(c4, n4_x_dqd6, n3_y_dqd6_4);
+    let dtau2_dqd6 = kernel::mul_addf(c3, n3_y_dqd6, -n3_y_dqd6_2);
+    let dtau1_dqd6_1 = c2 * f4_z_dqd6;
+    let fi2_y = MX2R * qdd2;
+    let f2_y_1 = kernel::mul_addf(-MX3R, u3_zx, fi2_y);
+    let f2_y = f4_z - f2_y_1;
+    let dtau1_dq2_1 = s2 * f2_y;
+    let dtau1_dq2 = kernel::mul_addf(c2, f2_x, dtau1_dq2_1);
+    let f3_x_dqd5_1 = c4 * f5_z_dqd5;
+    let f3_x_dqd5 = kernel::mul_addf(s4, f4_x_dqd5, f3_x_dqd5_1);
+    let f3_y_dqd5_1 = c3 * f3_x_dqd5;
+    let f3_y_dqd5_2 = s4 * f5_z_dqd5;
+    let f3_y_dqd5 = kernel::mul_addf(c4, f4_x_dqd5, -f3_y_dqd5_2);
+    let f2_x_dqd5 = kernel::mul_addf(s3, f3_y_dqd5, f3_y_dqd5_1);
+    let dtau1_dqd5 = kernel::mul_addf(s2, f2_x_dqd5, -dtau1_dqd5_1);
+    let dtau4_dqd5_1 = D4 * f5_z_dqd5;
+    let dtau4_dqd5_2 = kernel::mul_addf(c5, n5_y_dqd5, -dtau4_dqd5_1);
+    let dtau4_dqd5_3 = kernel::mul_addf(s5, n5_x_dqd5, dtau4_dqd5_2);
+    let dtau4_dqd5 = kernel::mul_addf(L34, f4_x_dqd5, dtau4_dqd5_3);
+    let dtau3_dqd5 = kernel::mul_addf(L2, f3_y_dqd5, dtau4_dqd5);
+    let f3_x_dq7_1 = c4 * f5_z_dq7;
+    let f3_x_dq7 = kernel::mul_addf(s4, f4_x_dq7, f3_x_dq7_1);
+    let f3_y_dq7_1 = c3 * f3_x_dq7;
+    let f3_y_dq7_2 = s4 * f5_z_dq7;
+    let f3_y_dq7 = kernel::mul_addf(c4, f4_x_dq7, -f3_y_dq7_2);
+    let f2_x_dq7 = kernel::mul_addf(s3, f3_y_dq7, f3_y_dq7_1);
+    let dtau1_dq7 = kernel::mul_addf(s2, f2_x_dq7, -dtau1_dq7_1);
+    let dtau4_dq7_1 = f5_z_dq7 * D4;
+    let dtau4_dq7_2 = kernel::mul_addf(-f4_x_dq7, L34, dtau4_dq7_1);
+    let dtau4_dq7_3 = kernel::mul_addf(c5, dtau6_dq7, -dtau4_dq7_2);
+    let dtau4_dq7 = kernel::mul_addf(s5, n5_x_dq7, -dtau4_dq7_3);
+    let dtau3_dq7 = kernel::mul_addf(-f3_y_dq7, L2, dtau4_dq7);
+    let f3_x_dqd6_1 = c4 * f5_z_dqd6;
+    let f3_x_dqd6 = kernel::mul_addf(s4, f4_x_dqd6, f3_x_dqd6_1);
+    let f3_y_dqd6_1 = c3 * f3_x_dqd6;
+    let f3_y_dqd6_2 = s4 * f5_z_dqd6;
+    let f3_y_dqd6 = kernel::mul_addf(c4, f4_x_dqd6, -f3_y_dqd6_2);
+    let f2_x_dqd6 = kernel::mul_addf(s3, f3_y_dqd6, f3_y_dqd6_1);
+    let dtau1_dqd6 = kernel::mul_addf(s2, f2_x_dqd6, -dtau1_dqd6_1);
+    let dtau3_dqd6 = kernel::mul_addf(L2, f3_y_dqd6, dtau4_dqd6);
+    let f6_z_dqd7 = c7 * fi7_x_dqd7;
+    let f6_x_dqd7 = s7 * fi7_x_dqd7;
+    let n6_x_dqd7_1 = L5 * f6_z_dqd7;
+    let n6_x_dqd7_2 = kernel::mul_addf(s7, ni7_x_dqd7, n6_x_dqd7_1);
+    let n6_x_dqd7 = kernel::mul_addf(c7, ni7_y_dqd7, -n6_x_dqd7_2);
+    let n5_x_dqd7 = c6 * n6_x_dqd7;
+    let dtau5_dqd7 = s6 * n6_x_dqd7;
+    let u7_zx_dqd7_1 = c6 * f6_x_dqd7;
+    let f5_x_dqd7 = kernel::mul_addf(-s6, fi7_z_dqd7, u7_zx_dqd7_1);
+    let f4_z_dqd7_1 = c5 * f6_z_dqd7;
+    let f4_z_dqd7 = kernel::mul_addf(s5, f5_x_dqd7, -f4_z_dqd7_1);
+    let n4_y_dqd7 = kernel::mul_addf(-D4, f4_z_dqd7, dtau5_dqd7);
+    let f4_x_dqd7_1 = s5 * f6_z_dqd7;
+    let f4_x_dqd7 = kernel::mul_addf(c5, f5_x_dqd7, f4_x_dqd7_1);
+    let dtau6_dqd7_1 = L5 * f6_x_dqd7;
+    let dtau6_dqd7_2 = kernel::mul_addf(c7, ni7_x_dqd7, -dtau6_dqd7_1);
+    let dtau6_dqd7 = kernel::mul_addf(s7, ni7_y_dqd7, dtau6_dqd7_2);
+    let f5_z_dqd7_1 = s6 * f6_x_dqd7;
+    let f5_z_dqd7 = kernel::mul_addf(c6, fi7_z_dqd7, f5_z_dqd7_1);
+    let n4_x_dqd7_1 = s5 * dtau6_dqd7;
+    let n4_x_dqd7_2 = kernel::mul_addf(-L34, f4_z_dqd7, n4_x_dqd7_1);
+    let n4_x_dqd7 = kernel::mul_addf(c5, n5_x_dqd7, -n4_x_dqd7_2);
+    let n3_x_dqd7_1 = c4 * n4_y_dqd7;
+    let n3_x_dqd7 = kernel::mul_addf(s4, n4_x_dqd7, n3_x_dqd7_1);
+    let n3_y_dqd7_1 = L1X * f4_z_dqd7;
+    let n3_y_dqd7_2 = kernel::mul_addf(s3, n3_x_dqd7, -n3_y_dqd7_1);
+    let n3_y_dqd7_3 = L2 * f4_z_dqd7;
+    let n3_y_dqd7_4 = kernel::mul_addf(s4, n4_y_dqd7, -n3_y_dqd7_3);
+    let n3_y_dqd7 = kernel::mul_addf(c4, n4_x_dqd7, -n3_y_dqd7_4);
+    let dtau2_dqd7 = kernel::mul_addf(c3, n3_y_dqd7, -n3_y_dqd7_2);
+    let dtau1_dqd7_1 = c2 * f4_z_dqd7;
+    let vd3_x_dq2 = c3 * vd2_y;
+    let vd3_y_dq2 = s3 * vd2_y;
+    let vd3_y_dq2_1 = s4 * vd3_x_dq2;
+    let vd4_x_dq2 = kernel::mul_addf(c4, vd3_y_dq2, vd3_y_dq2_1);
+    let vd4_y_dq2_1 = c4 * vd3_x_dq2;
+    let vd4_y_dq2 = kernel::mul_addf(-s4, vd3_y_dq2, vd4_y_dq2_1);
+    let vd5_x_dq2_1 = s5 * vd2_x;
+    let vd5_x_dq2 = kernel::mul_addf(c5, vd4_x_dq2, vd5_x_dq2_1);
+    let vd6_y_dq2_1 = c6 * vd4_y_dq2;
+    let vd6_y_dq2 = kernel::mul_addf(s6, vd5_x_dq2, -vd6_y_dq2_1);
+    let ni7_y_dq2 = MX7 * vd6_y_dq2;
+    let vd5_y_dq2_1 = c5 * vd2_x;
+    let vd5_y_dq2 = kernel::mul_addf(s5, vd4_x_dq2, -vd5_y_dq2_1);
+    let ni6_x_dq2 = MY6R * vd5_y_dq2;
+    let n6_x_dq2 = kernel::mul_addf(c7, ni7_y_dq2, ni6_x_dq2);
+    let vd7_y_dq2_1 = s7 * vd5_y_dq2;
+    let ni5_x_dq2 = MY5R * vd4_y_dq2;
+    let vd6_x_dq2_1 = kernel::mul_addf(c6, n6_x_dq2, ni5_x_dq2);
+    let vd6_x_dq2_2 = s6 * vd4_y_dq2;
+    let vd6_x_dq2 = kernel::mul_addf(c6, vd5_x_dq2, vd6_x_dq2_2);
+    let vd7_y_dq2 = kernel::mul_addf(c7, vd6_x_dq2, -vd7_y_dq2_1);
+    let dtau7_dq2 = MX7 * vd7_y_dq2;
+    let n5_x_dq2 = kernel::mul_addf(s6, dtau7_dq2, -vd6_x_dq2_1);
+    let ni6_z_dq2 = MY6R * vd6_x_dq2;
+    let dtau6_dq2 = kernel::mul_addf(s7, ni7_y_dq2, ni6_z_dq2);
+    let ni5_z_dq2 = MY5R * vd5_x_dq2;
+    let dtau5_dq2_1 = kernel::mul_addf(-s6, n6_x_dq2, ni5_z_dq2);
+    let dtau5_dq2 = kernel::mul_addf(c6, dtau7_dq2, -dtau5_dq2_1);
+    let n4_y_dq2 = kernel::mul_addf(MX4R, vd2_x, dtau5_dq2);
+    let dtau4_dq2_1 = MX4R * vd4_y_dq2;
+    let dtau4_dq2_2 = kernel::mul_addf(-MY4R, vd4_x_dq2, dtau4_dq2_1);
+    let dtau4_dq2_3 = kernel::mul_addf(c5, dtau6_dq2, -dtau4_dq2_2);
+    let dtau4_dq2 = kernel::mul_addf(s5, n5_x_dq2, -dtau4_dq2_3);
+    let dtau3_dq2 = kernel::mul_addf(MX3R, vd3_y_dq2, dtau4_dq2);
+    let ni4_x_dq2 = MY4R * vd2_x;
+    let n4_x_dq2_1 = kernel::mul_addf(s5, dtau6_dq2, ni4_x_dq2);
+    let n4_x_dq2 = kernel::mul_addf(c5, n5_x_dq2, n4_x_dq2_1);
+    let n3_x_dq2_1 = c4 * n4_y_dq2;
+    let n3_x_dq2 = kernel::mul_addf(s4, n4_x_dq2, -n3_x_dq2_1);
+    let ni2_z_dq2 = MX2R * vd2_x;
+    let ni3_y_dq2_1 = kernel::mul_addf(s3, n3_x_dq2, ni2_z_dq2);
+    let ni3_y_dq2 = MX3R * vd2_x;
+    let n3_y_dq2_1 = kernel::mul_addf(-s4, n4_y_dq2, ni3_y_dq2);
+    let n3_y_dq2 = kernel::mul_addf(c4, n4_x_dq2, -n3_y_dq2_1);
+    let dtau2_dq2 = kernel::mul_addf(c3, n3_y_dq2, -ni3_y_dq2_1);
+    let f3_x_dqd7_1 = c4 * f5_z_dqd7;
+    let f3_x_dqd7 = kernel::mul_addf(s4, f4_x_dqd7, f3_x_dqd7_1);
+    let f3_y_dqd7_1 = c3 * f3_x_dqd7;
+    let f3_y_dqd7_2 = s4 * f5_z_dqd7;
+    let f3_y_dqd7 = kernel::mul_addf(c4, f4_x_dqd7, -f3_y_dqd7_2);
+    let f2_x_dqd7 = kernel::mul_addf(s3, f3_y_dqd7, f3_y_dqd7_1);
+    let dtau1_dqd7 = kernel::mul_addf(s2, f2_x_dqd7, -dtau1_dqd7_1);
+    let dtau4_dqd7_1 = D4 * f5_z_dqd7;
+    let dtau4_dqd7_2 = kernel::mul_addf(c5, dtau6_dqd7, dtau4_dqd7_1);
+    let dtau4_dqd7_3 = kernel::mul_addf(L34, f4_x_dqd7, -dtau4_dqd7_2);
+    let dtau4_dqd7 = kernel::mul_addf(s5, n5_x_dqd7, -dtau4_dqd7_3);
+    let dtau3_dqd7 = kernel::mul_addf(-L2, f3_y_dqd7, dtau4_dqd7);
+    (
+        [
+            [0.0, -dtau1_dq2, dtau1_dq3, -dtau1_dq4, dtau1_dq5, dtau1_dq6, -dtau1_dq7],
+            [0.0, -dtau2_dq2, dtau2_dq3, dtau2_dq4, -dtau2_dq5, -dtau2_dq6, -dtau2_dq7],
+            [0.0, dtau3_dq2, dtau3_dq3, dtau3_dq4, dtau3_dq5, dtau3_dq6, dtau3_dq7],
+            [0.0, dtau4_dq2, dtau4_dq3, dtau4_dq4, dtau4_dq5, dtau4_dq6, dtau4_dq7],
+            [0.0, dtau5_dq2, dtau5_dq3, dtau5_dq4, -dtau5_dq5, -dtau5_dq6, -dtau5_dq7],
+            [0.0, -dtau6_dq2, dtau6_dq3, dtau6_dq4, dtau6_dq5, -dtau6_dq6, -dtau6_dq7],
+            [0.0, dtau7_dq2, -dtau7_dq3, -dtau7_dq4, -dtau7_dq5, -dtau7_dq6, -dtau7_dq7],
+        ],
+        [
+            [
+                0.0,
+                dtau1_dqd2,
+                dtau1_dqd3,
+                -dtau1_dqd4,
+                dtau1_dqd5,
+                -dtau1_dqd6,
+                -dtau1_dqd7,
+            ],
+            [
+                0.0,
+                -dtau2_dqd2,
+                -dtau2_dqd3,
+                -dtau2_dqd4,
+                dtau2_dqd5,
+                -dtau2_dqd6,
+                -dtau2_dqd7,
+            ],
+            [
+                0.0,
+                -dtau3_dqd2,
+                dtau3_dqd3,
+                -dtau3_dqd4,
+                dtau3_dqd5,
+                -dtau3_dqd6,
+                dtau3_dqd7,
+            ],
+            [
+                0.0,
+                -dtau4_dqd2,
+                dtau4_dqd3,
+                dtau4_dqd4,
+                dtau4_dqd5,
+                -dtau4_dqd6,
+                dtau4_dqd7,
+            ],
+            [
+                0.0,
+                dtau5_dqd2,
+                dtau5_dqd3,
+                dtau5_dqd4,
+                -dtau5_dqd5,
+                dtau5_dqd6,
+                -dtau5_dqd7,
+            ],
+            [
+                0.0,
+                -dtau6_dqd2,
+                -dtau6_dqd3,
+                -dtau6_dqd4,
+                dtau6_dqd5,
+                -dtau6_dqd6,
+                dtau6_dqd7,
+            ],
+            [0.0, dtau7_dqd2, dtau7_dqd3, -dtau7_dqd4, -dtau7_dqd5, -dtau7_dqd6, 0.0],
+        ],
+    )
+}
+/// `∂G_s/∂q` in single precision: `gravity_derivative` of the top level, each entry within `GRAVITY_DERIVATIVE_ERROR_BOUND` over the box, f32 rounding included.
+#[inline]
+pub fn gravity_derivative(q: &[f32; 7]) -> [[f32; 7]; 7] {
+    let [_, _, q3, q4, q5, q6, q7] = *q;
+    let ([s3, s4, s5, s6, s7], [c3, c4, c5, c6, c7]) = kernel::sincosf_all([
+        q3,
+        q4,
+        q5,
+        q6,
+        q7,
+    ]);
+    let vd3_x = s3 * GRAVITY_Z;
+    let vd3_y_1 = c4 * vd3_x;
+    let vd4_x_1 = s4 * vd3_x;
+    let vd3_y = c3 * GRAVITY_Z;
+    let vd4_y = kernel::mul_addf(s4, vd3_y, vd3_y_1);
+    let vd4_x = kernel::mul_addf(-c4, vd3_y, vd4_x_1);
+    let vd5_x_dq3 = vd4_y * c5;
+    let vd6_y_dq3_1 = vd4_x * c6;
+    let vd6_y_dq3 = kernel::mul_addf(s6, vd5_x_dq3, vd6_y_dq3_1);
+    let ni7_y_dq3 = MX7 * vd6_y_dq3;
+    let vd5_y_dq3 = vd4_y * s5;
+    let ni6_x_dq3 = MY6R * vd5_y_dq3;
+    let n6_x_dq3 = kernel::mul_addf(c7, ni7_y_dq3, ni6_x_dq3);
+    let vd7_y_dq3_1 = vd5_y_dq3 * s7;
+    let ni5_x_dq3 = vd4_x * MY5R;
+    let vd6_x_dq3_1 = kernel::mul_addf(-c6, n6_x_dq3, ni5_x_dq3);
+    let vd6_x_dq3_2 = vd4_x * s6;
+    let vd6_x_dq3 = kernel::mul_addf(c6, vd5_x_dq3, -vd6_x_dq3_2);
+    let vd7_y_dq3 = kernel::mul_addf(c7, vd6_x_dq3, -vd7_y_dq3_1);
+    let dg7_dq4 = MX7 * vd7_y_dq3;
+    let n5_x_dq3 = kernel::mul_addf(s6, dg7_dq4, vd6_x_dq3_1);
+    let ni6_z_dq3 = MY6R * vd6_x_dq3;
+    let dg6_dq4 = kernel::mul_addf(s7, ni7_y_dq3, ni6_z_dq3);
+    let ni5_z_dq3 = MY5R * vd5_x_dq3;
+    let dg5_dq4_1 = kernel::mul_addf(-s6, n6_x_dq3, ni5_z_dq3);
+    let dg5_dq4 = kernel::mul_addf(c6, dg7_dq4, -dg5_dq4_1);
+    let dg4_dq4_1 = vd4_x * MX4R;
+    let dg4_dq4_2 = kernel::mul_addf(vd4_y, MY4R, dg4_dq4_1);
+    let dg4_dq4_3 = kernel::mul_addf(c5, dg6_dq4, dg4_dq4_2);
+    let dg4_dq4 = kernel::mul_addf(s5, n5_x_dq3, -dg4_dq4_3);
+    let dg3_dq3 = kernel::mul_addf(s3, K28, dg4_dq4);
+    let vd5_x = vd4_x * c5;
+    let vd5_y = vd4_x * s5;
+    let vd6_y_1 = vd4_y * c6;
+    let vd6_y = kernel::mul_addf(s6, vd5_x, -vd6_y_1);
+    let ni7_y = MX7 * vd6_y;
+    let dg6_dq7 = c7 * ni7_y;
+    let g6_1 = s7 * ni7_y;
+    let n6_x = kernel::mul_addf(MY6R, vd5_y, dg6_dq7);
+    let dg4_dq7_1 = c5 * dg6_dq7;
+    let ni5_x = vd4_y * MY5R;
+    let vd6_x_1 = kernel::mul_addf(c6, n6_x, ni5_x);
+    let vd6_x_2 = vd4_y * s6;
+    let vd6_x = kernel::mul_addf(c6, vd5_x, vd6_x_2);
+    let vd7_y_1 = s7 * vd5_y;
+    let vd7_y = kernel::mul_addf(c7, vd6_x, -vd7_y_1);
+    let g7 = MX7 * vd7_y;
+    let n5_x = kernel::mul_addf(s6, g7, -vd6_x_1);
+    let vd6_y_dq5 = s6 * vd5_y;
+    let ni7_y_dq5 = MX7 * vd6_y_dq5;
+    let ni6_x_dq5 = MY6R * vd5_x;
+    let n6_x_dq5 = kernel::mul_addf(-c7, ni7_y_dq5, ni6_x_dq5);
+    let vd7_y_dq5_1 = s7 * vd5_x;
+    let vd6_x_dq5_1 = c6 * n6_x_dq5;
+    let vd6_x_dq5 = c6 * vd5_y;
+    let vd7_y_dq5 = kernel::mul_addf(c7, vd6_x_dq5, vd7_y_dq5_1);
+    let dg7_dq5 = MX7 * vd7_y_dq5;
+    let n5_x_dq5 = kernel::mul_addf(s6, dg7_dq5, vd6_x_dq5_1);
+    let ni6_z_dq5 = MY6R * vd6_x_dq5;
+    let dg6_dq5 = kernel::mul_addf(s7, ni7_y_dq5, ni6_z_dq5);
+    let dg4_dq5_1 = c5 * dg6_dq5;
+    let g6 = kernel::mul_addf(MY6R, vd6_x, g6_1);
+    let dg4_dq5_2 = kernel::mul_addf(s5, g6, dg4_dq5_1);
+    let dg4_dq5_3 = kernel::mul_addf(s5, n5_x_dq5, -dg4_dq5_2);
+    let dg4_dq5 = kernel::mul_addf(c5, n5_x, -dg4_dq5_3);
+    let ni7_y_dq6 = MX7 * vd6_x;
+    let n6_x_dq6 = c7 * ni7_y_dq6;
+    let vd7_y_dq6_1 = c6 * n6_x_dq6;
+    let dg5_dq6_1 = s6 * n6_x_dq6;
+    let vd7_y_dq6 = c7 * vd6_y;
+    let dg7_dq6 = MX7 * vd7_y_dq6;
+    let n5_x_dq6_1 = kernel::mul_addf(s6, dg7_dq6, vd7_y_dq6_1);
+    let dg5_dq6_2 = kernel::mul_addf(-c6, dg7_dq6, dg5_dq6_1);
+    let n5_x_dq6_2 = kernel::mul_addf(s6, n6_x, -n5_x_dq6_1);
+    let dg5_dq6_3 = kernel::mul_addf(c6, n6_x, dg5_dq6_2);
+    let n5_x_dq6 = kernel::mul_addf(c6, g7, n5_x_dq6_2);
+    let dg5_dq6 = kernel::mul_addf(s6, g7, -dg5_dq6_3);
+    let ni6_z_dq6 = MY6R * vd6_y;
+    let dg6_dq6 = kernel::mul_addf(-s7, ni7_y_dq6, ni6_z_dq6);
+    let dg4_dq6_1 = c5 * dg6_dq6;
+    let dg4_dq6 = kernel::mul_addf(s5, n5_x_dq6, dg4_dq6_1);
+    let vd7_x_1 = c7 * vd5_y;
+    let vd7_x = kernel::mul_addf(s7, vd6_x, vd7_x_1);
+    let dg7_dq7 = MX7 * vd7_x;
+    let ni5_z_dq5 = MY5R * vd5_y;
+    let dg5_dq5_1 = kernel::mul_addf(s6, n6_x_dq5, ni5_z_dq5);
+    let dg5_dq5 = kernel::mul_addf(c6, dg7_dq5, -dg5_dq5_1);
+    let n5_x_dq7_1 = c6 * g6_1;
+    let n5_x_dq7 = kernel::mul_addf(-s6, dg7_dq7, n5_x_dq7_1);
+    let dg4_dq7 = kernel::mul_addf(s5, n5_x_dq7, -dg4_dq7_1);
+    let dg5_dq7_1 = s6 * g6_1;
+    let dg5_dq7 = kernel::mul_addf(c6, dg7_dq7, dg5_dq7_1);
+    [
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [0.0, 0.0, -dg3_dq3, -dg4_dq4, -dg4_dq5, -dg4_dq6, -dg4_dq7],
+        [0.0, 0.0, -dg4_dq4, -dg4_dq4, -dg4_dq5, -dg4_dq6, -dg4_dq7],
+        [0.0, 0.0, -dg5_dq4, -dg5_dq4, dg5_dq5, dg5_dq6, dg5_dq7],
+        [0.0, 0.0, dg6_dq4, dg6_dq4, -dg6_dq5, -dg6_dq6, dg6_dq7],
+        [0.0, 0.0, -dg7_dq4, -dg7_dq4, dg7_dq5, dg7_dq6, dg7_dq7],
+    ]
+}
+/// `(∂q̈_s/∂q, ∂q̈_s/∂q̇, M_s⁻¹)` of this module's forward dynamics, in single precision: `q̈` and `M_s⁻¹` from the LDLᵀ factorisation of `M_s`, then `∂q̈/∂x = −M_s⁻¹ ∂Γ_s/∂x` at that `q̈` (`Γ` held fixed), from `torque_derivatives`. Like `forward_dynamics`, it states no bound. Entry `[i][j]` is the derivative of `q̈_i` with respect to input `j`. `None` where `forward_dynamics` is `None`.
+#[inline]
+#[allow(clippy::type_complexity)]
+pub fn forward_dynamics_derivatives(
+    q: &[f32; 7],
+    qd: &[f32; 7],
+    tau: &[f32; 7],
+) -> Option<([[f32; 7]; 7], [[f32; 7]; 7], [[f32; 7]; 7])> {
+    let (m, h) = mass_matrix_and_h_vector(q, qd);
+    let r1 = tau[0] - h[0];
+    let r2 = tau[1] - h[1];
+    let r3 = tau[2] - h[2];
+    let r4 = tau[3] - h[3];
+    let r5 = tau[4] - h[4];
+    let r6 = tau[5] - h[5];
+    let r7 = tau[6] - h[6];
+    let d1 = m[0][0];
+    if d1.is_nan() || d1 <= 0.0 {
+        return None;
+    }
+    let inv_d1 = 1.0 / d1;
+    let l2_1 = m[1][0] * inv_d1;
+    let l3_1 = m[2][0] * inv_d1;
+    let l4_1 = m[3][0] * inv_d1;
+    let l5_1 = m[4][0] * inv_d1;
+    let l6_1 = m[5][0] * inv_d1;
+    let l7_1 = m[6][0] * inv_d1;
+    let d2 = m[1][1] - m[1][0] * l2_1;
+    if d2.is_nan() || d2 <= 0.0 {
+        return None;
+    }
+    let inv_d2 = 1.0 / d2;
+    let u3_2 = m[2][1] - m[2][0] * l2_1;
+    let l3_2 = u3_2 * inv_d2;
+    let u4_2 = m[3][1] - m[3][0] * l2_1;
+    let l4_2 = u4_2 * inv_d2;
+    let u5_2 = m[4][1] - m[4][0] * l2_1;
+    let l5_2 = u5_2 * inv_d2;
+    let u6_2 = m[5][1] - m[5][0] * l2_1;
+    let l6_2 = u6_2 * inv_d2;
+    let u7_2 = m[6][1] - m[6][0] * l2_1;
+    let l7_2 = u7_2 * inv_d2;
+    let d3 = m[2][2] - m[2][0] * l3_1 - u3_2 * l3_2;
+    if d3.is_nan() || d3 <= 0.0 {
+        return None;
+    }
+    let inv_d3 = 1.0 / d3;
+    let u4_3 = m[3][2] - m[3][0] * l3_1 - u4_2 * l3_2;
+    let l4_3 = u4_3 * inv_d3;
+    let u5_3 = m[4][2] - m[4][0] * l3_1 - u5_2 * l3_2;
+    let l5_3 = u5_3 * inv_d3;
+    let u6_3 = m[5][2] - m[5][0] * l3_1 - u6_2 * l3_2;
+    let l6_3 = u6_3 * inv_d3;
+    let u7_3 = m[6][2] - m[6][0] * l3_1 - u7_2 * l3_2;
+    let l7_3 = u7_3 * inv_d3;
+    let d4 = m[3][3] - m[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
+    if d4.is_nan() || d4 <= 0.0 {
+        return None;
+    }
+    let inv_d4 = 1.0 / d4;
+    let u5_4 = m[4][3] - m[4][0] * l4_1 - u5_2 * l4_2 - u5_3 * l4_3;
+    let l5_4 = u5_4 * inv_d4;
+    let u6_4 = m[5][3] - m[5][0] * l4_1 - u6_2 * l4_2 - u6_3 * l4_3;
+    let l6_4 = u6_4 * inv_d4;
+    let u7_4 = m[6][3] - m[6][0] * l4_1 - u7_2 * l4_2 - u7_3 * l4_3;
+    let l7_4 = u7_4 * inv_d4;
+    let d5 = m[4][4] - m[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
+    if d5.is_nan() || d5 <= 0.0 {
+        return None;
+    }
+    let inv_d5 = 1.0 / d5;
+    let u6_5 = m[5][4] - m[5][0] * l5_1 - u6_2 * l5_2 - u6_3 * l5_3 - u6_4 * l5_4;
+    let l6_5 = u6_5 * inv_d5;
+    let u7_5 = m[6][4] - m[6][0] * l5_1 - u7_2 * l5_2 - u7_3 * l5_3 - u7_4 * l5_4;
+    let l7_5 = u7_5 * inv_d5;
+    let d6 = m[5][5] - m[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
+        - u6_5 * l6_5;
+    if d6.is_nan() || d6 <= 0.0 {
+        return None;
+    }
+    let inv_d6 = 1.0 / d6;
+    let u7_6 = m[6][5] - m[6][0] * l6_1 - u7_2 * l6_2 - u7_3 * l6_3 - u7_4 * l6_4
+        - u7_5 * l6_5;
+    let l7_6 = u7_6 * inv_d6;
+    let d7 = m[6][6] - m[6][0] * l7_1 - u7_2 * l7_2 - u7_3 * l7_3 - u7_4 * l7_4
+        - u7_5 * l7_5 - u7_6 * l7_6;
+    if d7.is_nan() || d7 <= 0.0 {
+        return None;
+    }
+    let inv_d7 = 1.0 / d7;
+    let y1 = r1;
+    let y2 = r2 - l2_1 * y1;
+    let y3 = r3 - l3_1 * y1 - l3_2 * y2;
+    let y4 = r4 - l4_1 * y1 - l4_2 * y2 - l4_3 * y3;
+    let y5 = r5 - l5_1 * y1 - l5_2 * y2 - l5_3 * y3 - l5_4 * y4;
+    let y6 = r6 - l6_1 * y1 - l6_2 * y2 - l6_3 * y3 - l6_4 * y4 - l6_5 * y5;
+    let y7 = r7 - l7_1 * y1 - l7_2 * y2 - l7_3 * y3 - l7_4 * y4 - l7_5 * y5 - l7_6 * y6;
+    let x7 = y7 * inv_d7;
+    let x6 = y6 * inv_d6 - l7_6 * x7;
+    let x5 = y5 * inv_d5 - l6_5 * x6 - l7_5 * x7;
+    let x4 = y4 * inv_d4 - l5_4 * x5 - l6_4 * x6 - l7_4 * x7;
+    let x3 = y3 * inv_d3 - l4_3 * x4 - l5_3 * x5 - l6_3 * x6 - l7_3 * x7;
+    let x2 = y2 * inv_d2 - l3_2 * x3 - l4_2 * x4 - l5_2 * x5 - l6_2 * x6 - l7_2 * x7;
+    let x1 = y1 * inv_d1 - l2_1 * x2 - l3_1 * x3 - l4_1 * x4 - l5_1 * x5 - l6_1 * x6
+        - l7_1 * x7;
+    let (dtau_dq, dtau_dqd) = torque_derivatives(q, qd, &[x1, x2, x3, x4, x5, x6, x7]);
+    let w2_1 = -(l2_1);
+    let w3_1 = -(l3_1 + l3_2 * w2_1);
+    let w4_1 = -(l4_1 + l4_2 * w2_1 + l4_3 * w3_1);
+    let w5_1 = -(l5_1 + l5_2 * w2_1 + l5_3 * w3_1 + l5_4 * w4_1);
+    let w6_1 = -(l6_1 + l6_2 * w2_1 + l6_3 * w3_1 + l6_4 * w4_1 + l6_5 * w5_1);
+    let w7_1 = -(l7_1 + l7_2 * w2_1 + l7_3 * w3_1 + l7_4 * w4_1 + l7_5 * w5_1
+        + l7_6 * w6_1);
+    let w3_2 = -(l3_2);
+    let w4_2 = -(l4_2 + l4_3 * w3_2);
+    let w5_2 = -(l5_2 + l5_3 * w3_2 + l5_4 * w4_2);
+    let w6_2 = -(l6_2 + l6_3 * w3_2 + l6_4 * w4_2 + l6_5 * w5_2);
+    let w7_2 = -(l7_2 + l7_3 * w3_2 + l7_4 * w4_2 + l7_5 * w5_2 + l7_6 * w6_2);
+    let w4_3 = -(l4_3);
+    let w5_3 = -(l5_3 + l5_4 * w4_3);
+    let w6_3 = -(l6_3 + l6_4 * w4_3 + l6_5 * w5_3);
+    let w7_3 = -(l7_3 + l7_4 * w4_3 + l7_5 * w5_3 + l7_6 * w6_3);
+    let w5_4 = -(l5_4);
+    let w6_4 = -(l6_4 + l6_5 * w5_4);
+    let w7_4 = -(l7_4 + l7_5 * w5_4 + l7_6 * w6_4);
+    let w6_5 = -(l6_5);
+    let w7_5 = -(l7_5 + l7_6 * w6_5);
+    let w7_6 = -(l7_6);
+    let v1_1 = inv_d1;
+    let v2_1 = w2_1 * inv_d2;
+    let v3_1 = w3_1 * inv_d3;
+    let v4_1 = w4_1 * inv_d4;
+    let v5_1 = w5_1 * inv_d5;
+    let v6_1 = w6_1 * inv_d6;
+    let v7_1 = w7_1 * inv_d7;
+    let v2_2 = inv_d2;
+    let v3_2 = w3_2 * inv_d3;
+    let v4_2 = w4_2 * inv_d4;
+    let v5_2 = w5_2 * inv_d5;
+    let v6_2 = w6_2 * inv_d6;
+    let v7_2 = w7_2 * inv_d7;
+    let v3_3 = inv_d3;
+    let v4_3 = w4_3 * inv_d4;
+    let v5_3 = w5_3 * inv_d5;
+    let v6_3 = w6_3 * inv_d6;
+    let v7_3 = w7_3 * inv_d7;
+    let v4_4 = inv_d4;
+    let v5_4 = w5_4 * inv_d5;
+    let v6_4 = w6_4 * inv_d6;
+    let v7_4 = w7_4 * inv_d7;
+    let v5_5 = inv_d5;
+    let v6_5 = w6_5 * inv_d6;
+    let v7_5 = w7_5 * inv_d7;
+    let v6_6 = inv_d6;
+    let v7_6 = w7_6 * inv_d7;
+    let v7_7 = inv_d7;
+    let minv1_1 = v1_1 + w2_1 * v2_1 + w3_1 * v3_1 + w4_1 * v4_1 + w5_1 * v5_1
+        + w6_1 * v6_1 + w7_1 * v7_1;
+    let minv1_2 = w2_1 * v2_2 + w3_1 * v3_2 + w4_1 * v4_2 + w5_1 * v5_2 + w6_1 * v6_2
+        + w7_1 * v7_2;
+    let minv1_3 = w3_1 * v3_3 + w4_1 * v4_3 + w5_1 * v5_3 + w6_1 * v6_3 + w7_1 * v7_3;
+    let minv1_4 = w4_1 * v4_4 + w5_1 * v5_4 + w6_1 * v6_4 + w7_1 * v7_4;
+    let minv1_5 = w5_1 * v5_5 + w6_1 * v6_5 + w7_1 * v7_5;
+    let minv1_6 = w6_1 * v6_6 + w7_1 * v7_6;
+    let minv1_7 = w7_1 * v7_7;
+    let minv2_2 = v2_2 + w3_2 * v3_2 + w4_2 * v4_2 + w5_2 * v5_2 + w6_2 * v6_2
+        + w7_2 * v7_2;
+    let minv2_3 = w3_2 * v3_3 + w4_2 * v4_3 + w5_2 * v5_3 + w6_2 * v6_3 + w7_2 * v7_3;
+    let minv2_4 = w4_2 * v4_4 + w5_2 * v5_4 + w6_2 * v6_4 + w7_2 * v7_4;
+    let minv2_5 = w5_2 * v5_5 + w6_2 * v6_5 + w7_2 * v7_5;
+    let minv2_6 = w6_2 * v6_6 + w7_2 * v7_6;
+    let minv2_7 = w7_2 * v7_7;
+    let minv3_3 = v3_3 + w4_3 * v4_3 + w5_3 * v5_3 + w6_3 * v6_3 + w7_3 * v7_3;
+    let minv3_4 = w4_3 * v4_4 + w5_3 * v5_4 + w6_3 * v6_4 + w7_3 * v7_4;
+    let minv3_5 = w5_3 * v5_5 + w6_3 * v6_5 + w7_3 * v7_5;
+    let minv3_6 = w6_3 * v6_6 + w7_3 * v7_6;
+    let minv3_7 = w7_3 * v7_7;
+    let minv4_4 = v4_4 + w5_4 * v5_4 + w6_4 * v6_4 + w7_4 * v7_4;
+    let minv4_5 = w5_4 * v5_5 + w6_4 * v6_5 + w7_4 * v7_5;
+    let minv4_6 = w6_4 * v6_6 + w7_4 * v7_6;
+    let minv4_7 = w7_4 * v7_7;
+    let minv5_5 = v5_5 + w6_5 * v6_5 + w7_5 * v7_5;
+    let minv5_6 = w6_5 * v6_6 + w7_5 * v7_6;
+    let minv5_7 = w7_5 * v7_7;
+    let minv6_6 = v6_6 + w7_6 * v7_6;
+    let minv6_7 = w7_6 * v7_7;
+    let minv7_7 = v7_7;
+    Some((
+        [
+            [
+                -(minv1_1 * dtau_dq[0][0] + minv1_2 * dtau_dq[1][0]
+                    + minv1_3 * dtau_dq[2][0] + minv1_4 * dtau_dq[3][0]
+                    + minv1_5 * dtau_dq[4][0] + minv1_6 * dtau_dq[5][0]
+                    + minv1_7 * dtau_dq[6][0]),
+                -(minv1_1 * dtau_dq[0][1] + minv1_2 * dtau_dq[1][1]
+                    + minv1_3 * dtau_dq[2][1] + minv1_4 * dtau_dq[3][1]
+                    + minv1_5 * dtau_dq[4][1] + minv1_6 * dtau_dq[5][1]
+                    + minv1_7 * dtau_dq[6][1]),
+                -(minv1_1 * dtau_dq[0][2] + minv1_2 * dtau_dq[1][2]
+                    + minv1_3 * dtau_dq[2][2] + minv1_4 * dtau_dq[3][2]
+                    + minv1_5 * dtau_dq[4][2] + minv1_6 * dtau_dq[5][2]
+                    + minv1_7 * dtau_dq[6][2]),
+                -(minv1_1 * dtau_dq[0][3] + minv1_2 * dtau_dq[1][3]
+                    + minv1_3 * dtau_dq[2][3] + minv1_4 * dtau_dq[3][3]
+                    + minv1_5 * dtau_dq[4][3] + minv1_6 * dtau_dq[5][3]
+                    + minv1_7 * dtau_dq[6][3]),
+                -(minv1_1 * dtau_dq[0][4] + minv1_2 * dtau_dq[1][4]
+                    + minv1_3 * dtau_dq[2][4] + minv1_4 * dtau_dq[3][4]
+                    + minv1_5 * dtau_dq[4][4] + minv1_6 * dtau_dq[5][4]
+                    + minv1_7 * dtau_dq[6][4]),
+                -(minv1_1 * dtau_dq[0][5] + minv1_2 * dtau_dq[1][5]
+                    + minv1_3 * dtau_dq[2][5] + minv1_4 * dtau_dq[3][5]
+                    + minv1_5 * dtau_dq[4][5] + minv1_6 * dtau_dq[5][5]
+                    + minv1_7 * dtau_dq[6][5]),
+                -(minv1_1 * dtau_dq[0][6] + minv1_2 * dtau_dq[1][6]
+                    + minv1_3 * dtau_dq[2][6] + minv1_4 * dtau_dq[3][6]
+                    + minv1_5 * dtau_dq[4][6] + minv1_6 * dtau_dq[5][6]
+                    + minv1_7 * dtau_dq[6][6]),
+            ],
+            [
+                -(minv1_2 * dtau_dq[0][0] + minv2_2 * dtau_dq[1][0]
+                    + minv2_3 * dtau_dq[2][0] + minv2_4 * dtau_dq[3][0]
+                    + minv2_5 * dtau_dq[4][0] + minv2_6 * dtau_dq[5][0]
+                    + minv2_7 * dtau_dq[6][0]),
+                -(minv1_2 * dtau_dq[0][1] + minv2_2 * dtau_dq[1][1]
+                    + minv2_3 * dtau_dq[2][1] + minv2_4 * dtau_dq[3][1]
+                    + minv2_5 * dtau_dq[4][1] + minv2_6 * dtau_dq[5][1]
+                    + minv2_7 * dtau_dq[6][1]),
+                -(minv1_2 * dtau_dq[0][2] + minv2_2 * dtau_dq[1][2]
+                    + minv2_3 * dtau_dq[2][2] + minv2_4 * dtau_dq[3][2]
+                    + minv2_5 * dtau_dq[4][2] + minv2_6 * dtau_dq[5][2]
+                    + minv2_7 * dtau_dq[6][2]),
+                -(minv1_2 * dtau_dq[0][3] + minv2_2 * dtau_dq[1][3]
+                    + minv2_3 * dtau_dq[2][3] + minv2_4 * dtau_dq[3][3]
+                    + minv2_5 * dtau_dq[4][3] + minv2_6 * dtau_dq[5][3]
+                    + minv2_7 * dtau_dq[6][3]),
+                -(minv1_2 * dtau_dq[0][4] + minv2_2 * dtau_dq[1][4]
+                    + minv2_3 * dtau_dq[2][4] + minv2_4 * dtau_dq[3][4]
+                    + minv2_5 * dtau_dq[4][4] + minv2_6 * dtau_dq[5][4]
+                    + minv2_7 * dtau_dq[6][4]),
+                -(minv1_2 * dtau_dq[0][5] + minv2_2 * dtau_dq[1][5]
+                    + minv2_3 * dtau_dq[2][5] + minv2_4 * dtau_dq[3][5]
+                    + minv2_5 * dtau_dq[4][5] + minv2_6 * dtau_dq[5][5]
+                    + minv2_7 * dtau_dq[6][5]),
+                -(minv1_2 * dtau_dq[0][6] + minv2_2 * dtau_dq[1][6]
+                    + minv2_3 * dtau_dq[2][6] + minv2_4 * dtau_dq[3][6]
+                    + minv2_5 * dtau_dq[4][6] + minv2_6 * dtau_dq[5][6]
+                    + minv2_7 * dtau_dq[6][6]),
+            ],
+            [
+                -(minv1_3 * dtau_dq[0][0] + minv2_3 * dtau_dq[1][0]
+                    + minv3_3 * dtau_dq[2][0] + minv3_4 * dtau_dq[3][0]
+                    + minv3_5 * dtau_dq[4][0] + minv3_6 * dtau_dq[5][0]
+                    + minv3_7 * dtau_dq[6][0]),
+                -(minv1_3 * dtau_dq[0][1] + minv2_3 * dtau_dq[1][1]
+                    + minv3_3 * dtau_dq[2][1] + minv3_4 * dtau_dq[3][1]
+                    + minv3_5 * dtau_dq[4][1] + minv3_6 * dtau_dq[5][1]
+                    + minv3_7 * dtau_dq[6][1]),
+                -(minv1_3 * dtau_dq[0][2] + minv2_3 * dtau_dq[1][2]
+                    + minv3_3 * dtau_dq[2][2] + minv3_4 * dtau_dq[3][2]
+                    + minv3_5 * dtau_dq[4][2] + minv3_6 * dtau_dq[5][2]
+                    + minv3_7 * dtau_dq[6][2]),
+                -(minv1_3 * dtau_dq[0][3] + minv2_3 * dtau_dq[1][3]
+                    + minv3_3 * dtau_dq[2][3] + minv3_4 * dtau_dq[3][3]
+                    + minv3_5 * dtau_dq[4][3] + minv3_6 * dtau_dq[5][3]
+                    + minv3_7 * dtau_dq[6][3]),
+                -(minv1_3 * dtau_dq[0][4] + minv2_3 * dtau_dq[1][4]
+                    + minv3_3 * dtau_dq[2][4] + minv3_4 * dtau_dq[3][4]
+                    + minv3_5 * dtau_dq[4][4] + minv3_6 * dtau_dq[5][4]
+                    + minv3_7 * dtau_dq[6][4]),
+                -(minv1_3 * dtau_dq[0][5] + minv2_3 * dtau_dq[1][5]
+                    + minv3_3 * dtau_dq[2][5] + minv3_4 * dtau_dq[3][5]
+                    + minv3_5 * dtau_dq[4][5] + minv3_6 * dtau_dq[5][5]
+                    + minv3_7 * dtau_dq[6][5]),
+                -(minv1_3 * dtau_dq[0][6] + minv2_3 * dtau_dq[1][6]
+                    + minv3_3 * dtau_dq[2][6] + minv3_4 * dtau_dq[3][6]
+                    + minv3_5 * dtau_dq[4][6] + minv3_6 * dtau_dq[5][6]
+                    + minv3_7 * dtau_dq[6][6]),
+            ],
+            [
+                -(minv1_4 * dtau_dq[0][0] + minv2_4 * dtau_dq[1][0]
+                    + minv3_4 * dtau_dq[2][0] + minv4_4 * dtau_dq[3][0]
+                    + minv4_5 * dtau_dq[4][0] + minv4_6 * dtau_dq[5][0]
+                    + minv4_7 * dtau_dq[6][0]),
+                -(minv1_4 * dtau_dq[0][1] + minv2_4 * dtau_dq[1][1]
+                    + minv3_4 * dtau_dq[2][1] + minv4_4 * dtau_dq[3][1]
+                    + minv4_5 * dtau_dq[4][1] + minv4_6 * dtau_dq[5][1]
+                    + minv4_7 * dtau_dq[6][1]),
+                -(minv1_4 * dtau_dq[0][2] + minv2_4 * dtau_dq[1][2]
+                    + minv3_4 * dtau_dq[2][2] + minv4_4 * dtau_dq[3][2]
+                    + minv4_5 * dtau_dq[4][2] + minv4_6 * dtau_dq[5][2]
+                    + minv4_7 * dtau_dq[6][2]),
+                -(minv1_4 * dtau_dq[0][3] + minv2_4 * dtau_dq[1][3]
+                    + minv3_4 * dtau_dq[2][3] + minv4_4 * dtau_dq[3][3]
+                    + minv4_5 * dtau_dq[4][3] + minv4_6 * dtau_dq[5][3]
+                    + minv4_7 * dtau_dq[6][3]),
+                -(minv1_4 * dtau_dq[0][4] + minv2_4 * dtau_dq[1][4]
+                    + minv3_4 * dtau_dq[2][4] + minv4_4 * dtau_dq[3][4]
+                    + minv4_5 * dtau_dq[4][4] + minv4_6 * dtau_dq[5][4]
+                    + minv4_7 * dtau_dq[6][4]),
+                -(minv1_4 * dtau_dq[0][5] + minv2_4 * dtau_dq[1][5]
+                    + minv3_4 * dtau_dq[2][5] + minv4_4 * dtau_dq[3][5]
+                    + minv4_5 * dtau_dq[4][5] + minv4_6 * dtau_dq[5][5]
+                    + minv4_7 * dtau_dq[6][5]),
+                -(minv1_4 * dtau_dq[0][6] + minv2_4 * dtau_dq[1][6]
+                    + minv3_4 * dtau_dq[2][6] + minv4_4 * dtau_dq[3][6]
+                    + minv4_5 * dtau_dq[4][6] + minv4_6 * dtau_dq[5][6]
+                    + minv4_7 * dtau_dq[6][6]),
+            ],
+            [
+                -(minv1_5 * dtau_dq[0][0] + minv2_5 * dtau_dq[1][0]
+                    + minv3_5 * dtau_dq[2][0] + minv4_5 * dtau_dq[3][0]
+                    + minv5_5 * dtau_dq[4][0] + minv5_6 * dtau_dq[5][0]
+                    + minv5_7 * dtau_dq[6][0]),
+                -(minv1_5 * dtau_dq[0][1] + minv2_5 * dtau_dq[1][1]
+                    + minv3_5 * dtau_dq[2][1] + minv4_5 * dtau_dq[3][1]
+                    + minv5_5 * dtau_dq[4][1] + minv5_6 * dtau_dq[5][1]
+                    + minv5_7 * dtau_dq[6][1]),
+                -(minv1_5 * dtau_dq[0][2] + minv2_5 * dtau_dq[1][2]
+                    + minv3_5 * dtau_dq[2][2] + minv4_5 * dtau_dq[3][2]
+                    + minv5_5 * dtau_dq[4][2] + minv5_6 * dtau_dq[5][2]
+                    + minv5_7 * dtau_dq[6][2]),
+                -(minv1_5 * dtau_dq[0][3] + minv2_5 * dtau_dq[1][3]
+                    + minv3_5 * dtau_dq[2][3] + minv4_5 * dtau_dq[3][3]
+                    + minv5_5 * dtau_dq[4][3] + minv5_6 * dtau_dq[5][3]
+                    + minv5_7 * dtau_dq[6][3]),
+                -(minv1_5 * dtau_dq[0][4] + minv2_5 * dtau_dq[1][4]
+                    + minv3_5 * dtau_dq[2][4] + minv4_5 * dtau_dq[3][4]
+                    + minv5_5 * dtau_dq[4][4] + minv5_6 * dtau_dq[5][4]
+                    + minv5_7 * dtau_dq[6][4]),
+                -(minv1_5 * dtau_dq[0][5] + minv2_5 * dtau_dq[1][5]
+                    + minv3_5 * dtau_dq[2][5] + minv4_5 * dtau_dq[3][5]
+                    + minv5_5 * dtau_dq[4][5] + minv5_6 * dtau_dq[5][5]
+                    + minv5_7 * dtau_dq[6][5]),
+                -(minv1_5 * dtau_dq[0][6] + minv2_5 * dtau_dq[1][6]
+                    + minv3_5 * dtau_dq[2][6] + minv4_5 * dtau_dq[3][6]
+                    + minv5_5 * dtau_dq[4][6] + minv5_6 * dtau_dq[5][6]
+                    + minv5_7 * dtau_dq[6][6]),
+            ],
+            [
+                -(minv1_6 * dtau_dq[0][0] + minv2_6 * dtau_dq[1][0]
+                    + minv3_6 * dtau_dq[2][0] + minv4_6 * dtau_dq[3][0]
+                    + minv5_6 * dtau_dq[4][0] + minv6_6 * dtau_dq[5][0]
+                    + minv6_7 * dtau_dq[6][0]),
+                -(minv1_6 * dtau_dq[0][1] + minv2_6 * dtau_dq[1][1]
+                    + minv3_6 * dtau_dq[2][1] + minv4_6 * dtau_dq[3][1]
+                    + minv5_6 * dtau_dq[4][1] + minv6_6 * dtau_dq[5][1]
+                    + minv6_7 * dtau_dq[6][1]),
+                -(minv1_6 * dtau_dq[0][2] + minv2_6 * dtau_dq[1][2]
+                    + minv3_6 * dtau_dq[2][2] + minv4_6 * dtau_dq[3][2]
+                    + minv5_6 * dtau_dq[4][2] + minv6_6 * dtau_dq[5][2]
+                    + minv6_7 * dtau_dq[6][2]),
+                -(minv1_6 * dtau_dq[0][3] + minv2_6 * dtau_dq[1][3]
+                    + minv3_6 * dtau_dq[2][3] + minv4_6 * dtau_dq[3][3]
+                    + minv5_6 * dtau_dq[4][3] + minv6_6 * dtau_dq[5][3]
+                    + minv6_7 * dtau_dq[6][3]),
+                -(minv1_6 * dtau_dq[0][4] + minv2_6 * dtau_dq[1][4]
+                    + minv3_6 * dtau_dq[2][4] + minv4_6 * dtau_dq[3][4]
+                    + minv5_6 * dtau_dq[4][4] + minv6_6 * dtau_dq[5][4]
+                    + minv6_7 * dtau_dq[6][4]),
+                -(minv1_6 * dtau_dq[0][5] + minv2_6 * dtau_dq[1][5]
+                    + minv3_6 * dtau_dq[2][5] + minv4_6 * dtau_dq[3][5]
+                    + minv5_6 * dtau_dq[4][5] + minv6_6 * dtau_dq[5][5]
+                    + minv6_7 * dtau_dq[6][5]),
+                -(minv1_6 * dtau_dq[0][6] + minv2_6 * dtau_dq[1][6]
+                    + minv3_6 * dtau_dq[2][6] + minv4_6 * dtau_dq[3][6]
+                    + minv5_6 * dtau_dq[4][6] + minv6_6 * dtau_dq[5][6]
+                    + minv6_7 * dtau_dq[6][6]),
+            ],
+            [
+                -(minv1_7 * dtau_dq[0][0] + minv2_7 * dtau_dq[1][0]
+                    + minv3_7 * dtau_dq[2][0] + minv4_7 * dtau_dq[3][0]
+                    + minv5_7 * dtau_dq[4][0] + minv6_7 * dtau_dq[5][0]
+                    + minv7_7 * dtau_dq[6][0]),
+                -(minv1_7 * dtau_dq[0][1] + minv2_7 * dtau_dq[1][1]
+                    + minv3_7 * dtau_dq[2][1] + minv4_7 * dtau_dq[3][1]
+                    + minv5_7 * dtau_dq[4][1] + minv6_7 * dtau_dq[5][1]
+                    + minv7_7 * dtau_dq[6][1]),
+                -(minv1_7 * dtau_dq[0][2] + minv2_7 * dtau_dq[1][2]
+                    + minv3_7 * dtau_dq[2][2] + minv4_7 * dtau_dq[3][2]
+                    + minv5_7 * dtau_dq[4][2] + minv6_7 * dtau_dq[5][2]
+                    + minv7_7 * dtau_dq[6][2]),
+                -(minv1_7 * dtau_dq[0][3] + minv2_7 * dtau_dq[1][3]
+                    + minv3_7 * dtau_dq[2][3] + minv4_7 * dtau_dq[3][3]
+                    + minv5_7 * dtau_dq[4][3] + minv6_7 * dtau_dq[5][3]
+                    + minv7_7 * dtau_dq[6][3]),
+                -(minv1_7 * dtau_dq[0][4] + minv2_7 * dtau_dq[1][4]
+                    + minv3_7 * dtau_dq[2][4] + minv4_7 * dtau_dq[3][4]
+                    + minv5_7 * dtau_dq[4][4] + minv6_7 * dtau_dq[5][4]
+                    + minv7_7 * dtau_dq[6][4]),
+                -(minv1_7 * dtau_dq[0][5] + minv2_7 * dtau_dq[1][5]
+                    + minv3_7 * dtau_dq[2][5] + minv4_7 * dtau_dq[3][5]
+                    + minv5_7 * dtau_dq[4][5] + minv6_7 * dtau_dq[5][5]
+                    + minv7_7 * dtau_dq[6][5]),
+                -(minv1_7 * dtau_dq[0][6] + minv2_7 * dtau_dq[1][6]
+                    + minv3_7 * dtau_dq[2][6] + minv4_7 * dtau_dq[3][6]
+                    + minv5_7 * dtau_dq[4][6] + minv6_7 * dtau_dq[5][6]
+                    + minv7_7 * dtau_dq[6][6]),
+            ],
+        ],
+        [
+            [
+                -(minv1_1 * dtau_dqd[0][0] + minv1_2 * dtau_dqd[1][0]
+                    + minv1_3 * dtau_dqd[2][0] + minv1_4 * dtau_dqd[3][0]
+                    + minv1_5 * dtau_dqd[4][0] + minv1_6 * dtau_dqd[5][0]
+                    + minv1_7 * dtau_dqd[6][0]),
+                -(minv1_1 * dtau_dqd[0][1] + minv1_2 * dtau_dqd[1][1]
+                    + minv1_3 * dtau_dqd[2][1] + minv1_4 * dtau_dqd[3][1]
+                    + minv1_5 * dtau_dqd[4][1] + minv1_6 * dtau_dqd[5][1]
+                    + minv1_7 * dtau_dqd[6][1]),
+                -(minv1_1 * dtau_dqd[0][2] + minv1_2 * dtau_dqd[1][2]
+                    + minv1_3 * dtau_dqd[2][2] + minv1_4 * dtau_dqd[3][2]
+                    + minv1_5 * dtau_dqd[4][2] + minv1_6 * dtau_dqd[5][2]
+                    + minv1_7 * dtau_dqd[6][2]),
+                -(minv1_1 * dtau_dqd[0][3] + minv1_2 * dtau_dqd[1][3]
+                    + minv1_3 * dtau_dqd[2][3] + minv1_4 * dtau_dqd[3][3]
+                    + minv1_5 * dtau_dqd[4][3] + minv1_6 * dtau_dqd[5][3]
+                    + minv1_7 * dtau_dqd[6][3]),
+                -(minv1_1 * dtau_dqd[0][4] + minv1_2 * dtau_dqd[1][4]
+                    + minv1_3 * dtau_dqd[2][4] + minv1_4 * dtau_dqd[3][4]
+                    + minv1_5 * dtau_dqd[4][4] + minv1_6 * dtau_dqd[5][4]
+                    + minv1_7 * dtau_dqd[6][4]),
+                -(minv1_1 * dtau_dqd[0][5] + minv1_2 * dtau_dqd[1][5]
+                    + minv1_3 * dtau_dqd[2][5] + minv1_4 * dtau_dqd[3][5]
+                    + minv1_5 * dtau_dqd[4][5] + minv1_6 * dtau_dqd[5][5]
+                    + minv1_7 * dtau_dqd[6][5]),
+                -(minv1_1 * dtau_dqd[0][6] + minv1_2 * dtau_dqd[1][6]
+                    + minv1_3 * dtau_dqd[2][6] + minv1_4 * dtau_dqd[3][6]
+                    + minv1_5 * dtau_dqd[4][6] + minv1_6 * dtau_dqd[5][6]
+                    + minv1_7 * dtau_dqd[6][6]),
+            ],
+            [
+                -(minv1_2 * dtau_dqd[0][0] + minv2_2 * dtau_dqd[1][0]
+                    + minv2_3 * dtau_dqd[2][0] + minv2_4 * dtau_dqd[3][0]
+                    + minv2_5 * dtau_dqd[4][0] + minv2_6 * dtau_dqd[5][0]
+                    + minv2_7 * dtau_dqd[6][0]),
+                -(minv1_2 * dtau_dqd[0][1] + minv2_2 * dtau_dqd[1][1]
+                    + minv2_3 * dtau_dqd[2][1] + minv2_4 * dtau_dqd[3][1]
+                    + minv2_5 * dtau_dqd[4][1] + minv2_6 * dtau_dqd[5][1]
+                    + minv2_7 * dtau_dqd[6][1]),
+                -(minv1_2 * dtau_dqd[0][2] + minv2_2 * dtau_dqd[1][2]
+                    + minv2_3 * dtau_dqd[2][2] + minv2_4 * dtau_dqd[3][2]
+                    + minv2_5 * dtau_dqd[4][2] + minv2_6 * dtau_dqd[5][2]
+                    + minv2_7 * dtau_dqd[6][2]),
+                -(minv1_2 * dtau_dqd[0][3] + minv2_2 * dtau_dqd[1][3]
+                    + minv2_3 * dtau_dqd[2][3] + minv2_4 * dtau_dqd[3][3]
+                    + minv2_5 * dtau_dqd[4][3] + minv2_6 * dtau_dqd[5][3]
+                    + minv2_7 * dtau_dqd[6][3]),
+                -(minv1_2 * dtau_dqd[0][4] + minv2_2 * dtau_dqd[1][4]
+                    + minv2_3 * dtau_dqd[2][4] + minv2_4 * dtau_dqd[3][4]
+                    + minv2_5 * dtau_dqd[4][4] + minv2_6 * dtau_dqd[5][4]
+                    + minv2_7 * dtau_dqd[6][4]),
+                -(minv1_2 * dtau_dqd[0][5] + minv2_2 * dtau_dqd[1][5]
+                    + minv2_3 * dtau_dqd[2][5] + minv2_4 * dtau_dqd[3][5]
+                    + minv2_5 * dtau_dqd[4][5] + minv2_6 * dtau_dqd[5][5]
+                    + minv2_7 * dtau_dqd[6][5]),
+                -(minv1_2 * dtau_dqd[0][6] + minv2_2 * dtau_dqd[1][6]
+                    + minv2_3 * dtau_dqd[2][6] + minv2_4 * dtau_dqd[3][6]
+                    + minv2_5 * dtau_dqd[4][6] + minv2_6 * dtau_dqd[5][6]
+                    + minv2_7 * dtau_dqd[6][6]),
+            ],
+            [
+                -(minv1_3 * dtau_dqd[0][0] + minv2_3 * dtau_dqd[1][0]
+                    + minv3_3 * dtau_dqd[2][0] + minv3_4 * dtau_dqd[3][0]
+                    + minv3_5 * dtau_dqd[4][0] + minv3_6 * dtau_dqd[5][0]
+                    + minv3_7 * dtau_dqd[6][0]),
+                -(minv1_3 * dtau_dqd[0][1] + minv2_3 * dtau_dqd[1][1]
+                    + minv3_3 * dtau_dqd[2][1] + minv3_4 * dtau_dqd[3][1]
+                    + minv3_5 * dtau_dqd[4][1] + minv3_6 * dtau_dqd[5][1]
+                    + minv3_7 * dtau_dqd[6][1]),
+                -(minv1_3 * dtau_dqd[0][2] + minv2_3 * dtau_dqd[1][2]
+                    + minv3_3 * dtau_dqd[2][2] + minv3_4 * dtau_dqd[3][2]
+                    + minv3_5 * dtau_dqd[4][2] + minv3_6 * dtau_dqd[5][2]
+                    + minv3_7 * dtau_dqd[6][2]),
+                -(minv1_3 * dtau_dqd[0][3] + minv2_3 * dtau_dqd[1][3]
+                    + minv3_3 * dtau_dqd[2][3] + minv3_4 * dtau_dqd[3][3]
+                    + minv3_5 * dtau_dqd[4][3] + minv3_6 * dtau_dqd[5][3]
+                    + minv3_7 * dtau_dqd[6][3]),
+                -(minv1_3 * dtau_dqd[0][4] + minv2_3 * dtau_dqd[1][4]
+                    + minv3_3 * dtau_dqd[2][4] + minv3_4 * dtau_dqd[3][4]
+                    + minv3_5 * dtau_dqd[4][4] + minv3_6 * dtau_dqd[5][4]
+                    + minv3_7 * dtau_dqd[6][4]),
+                -(minv1_3 * dtau_dqd[0][5] + minv2_3 * dtau_dqd[1][5]
+                    + minv3_3 * dtau_dqd[2][5] + minv3_4 * dtau_dqd[3][5]
+                    + minv3_5 * dtau_dqd[4][5] + minv3_6 * dtau_dqd[5][5]
+                    + minv3_7 * dtau_dqd[6][5]),
+                -(minv1_3 * dtau_dqd[0][6] + minv2_3 * dtau_dqd[1][6]
+                    + minv3_3 * dtau_dqd[2][6] + minv3_4 * dtau_dqd[3][6]
+                    + minv3_5 * dtau_dqd[4][6] + minv3_6 * dtau_dqd[5][6]
+                    + minv3_7 * dtau_dqd[6][6]),
+            ],
+            [
+                -(minv1_4 * dtau_dqd[0][0] + minv2_4 * dtau_dqd[1][0]
+                    + minv3_4 * dtau_dqd[2][0] + minv4_4 * dtau_dqd[3][0]
+                    + minv4_5 * dtau_dqd[4][0] + minv4_6 * dtau_dqd[5][0]
+                    + minv4_7 * dtau_dqd[6][0]),
+                -(minv1_4 * dtau_dqd[0][1] + minv2_4 * dtau_dqd[1][1]
+                    + minv3_4 * dtau_dqd[2][1] + minv4_4 * dtau_dqd[3][1]
+                    + minv4_5 * dtau_dqd[4][1] + minv4_6 * dtau_dqd[5][1]
+                    + minv4_7 * dtau_dqd[6][1]),
+                -(minv1_4 * dtau_dqd[0][2] + minv2_4 * dtau_dqd[1][2]
+                    + minv3_4 * dtau_dqd[2][2] + minv4_4 * dtau_dqd[3][2]
+                    + minv4_5 * dtau_dqd[4][2] + minv4_6 * dtau_dqd[5][2]
+                    + minv4_7 * dtau_dqd[6][2]),
+                -(minv1_4 * dtau_dqd[0][3] + minv2_4 * dtau_dqd[1][3]
+                    + minv3_4 * dtau_dqd[2][3] + minv4_4 * dtau_dqd[3][3]
+                    + minv4_5 * dtau_dqd[4][3] + minv4_6 * dtau_dqd[5][3]
+                    + minv4_7 * dtau_dqd[6][3]),
+                -(minv1_4 * dtau_dqd[0][4] + minv2_4 * dtau_dqd[1][4]
+                    + minv3_4 * dtau_dqd[2][4] + minv4_4 * dtau_dqd[3][4]
+                    + minv4_5 * dtau_dqd[4][4] + minv4_6 * dtau_dqd[5][4]
+                    + minv4_7 * dtau_dqd[6][4]),
+                -(minv1_4 * dtau_dqd[0][5] + minv2_4 * dtau_dqd[1][5]
+                    + minv3_4 * dtau_dqd[2][5] + minv4_4 * dtau_dqd[3][5]
+                    + minv4_5 * dtau_dqd[4][5] + minv4_6 * dtau_dqd[5][5]
+                    + minv4_7 * dtau_dqd[6][5]),
+                -(minv1_4 * dtau_dqd[0][6] + minv2_4 * dtau_dqd[1][6]
+                    + minv3_4 * dtau_dqd[2][6] + minv4_4 * dtau_dqd[3][6]
+                    + minv4_5 * dtau_dqd[4][6] + minv4_6 * dtau_dqd[5][6]
+                    + minv4_7 * dtau_dqd[6][6]),
+            ],
+            [
+                -(minv1_5 * dtau_dqd[0][0] + minv2_5 * dtau_dqd[1][0]
+                    + minv3_5 * dtau_dqd[2][0] + minv4_5 * dtau_dqd[3][0]
+                    + minv5_5 * dtau_dqd[4][0] + minv5_6 * dtau_dqd[5][0]
+                    + minv5_7 * dtau_dqd[6][0]),
+                -(minv1_5 * dtau_dqd[0][1] + minv2_5 * dtau_dqd[1][1]
+                    + minv3_5 * dtau_dqd[2][1] + minv4_5 * dtau_dqd[3][1]
+                    + minv5_5 * dtau_dqd[4][1] + minv5_6 * dtau_dqd[5][1]
+                    + minv5_7 * dtau_dqd[6][1]),
+                -(minv1_5 * dtau_dqd[0][2] + minv2_5 * dtau_dqd[1][2]
+                    + minv3_5 * dtau_dqd[2][2] + minv4_5 * dtau_dqd[3][2]
+                    + minv5_5 * dtau_dqd[4][2] + minv5_6 * dtau_dqd[5][2]
+                    + minv5_7 * dtau_dqd[6][2]),
+                -(minv1_5 * dtau_dqd[0][3] + minv2_5 * dtau_dqd[1][3]
+                    + minv3_5 * dtau_dqd[2][3] + minv4_5 * dtau_dqd[3][3]
+                    + minv5_5 * dtau_dqd[4][3] + minv5_6 * dtau_dqd[5][3]
+                    + minv5_7 * dtau_dqd[6][3]),
+                -(minv1_5 * dtau_dqd[0][4] + minv2_5 * dtau_dqd[1][4]
+                    + minv3_5 * dtau_dqd[2][4] + minv4_5 * dtau_dqd[3][4]
+                    + minv5_5 * dtau_dqd[4][4] + minv5_6 * dtau_dqd[5][4]
+                    + minv5_7 * dtau_dqd[6][4]),
+                -(minv1_5 * dtau_dqd[0][5] + minv2_5 * dtau_dqd[1][5]
+                    + minv3_5 * dtau_dqd[2][5] + minv4_5 * dtau_dqd[3][5]
+                    + minv5_5 * dtau_dqd[4][5] + minv5_6 * dtau_dqd[5][5]
+                    + minv5_7 * dtau_dqd[6][5]),
+                -(minv1_5 * dtau_dqd[0][6] + minv2_5 * dtau_dqd[1][6]
+                    + minv3_5 * dtau_dqd[2][6] + minv4_5 * dtau_dqd[3][6]
+                    + minv5_5 * dtau_dqd[4][6] + minv5_6 * dtau_dqd[5][6]
+                    + minv5_7 * dtau_dqd[6][6]),
+            ],
+            [
+                -(minv1_6 * dtau_dqd[0][0] + minv2_6 * dtau_dqd[1][0]
+                    + minv3_6 * dtau_dqd[2][0] + minv4_6 * dtau_dqd[3][0]
+                    + minv5_6 * dtau_dqd[4][0] + minv6_6 * dtau_dqd[5][0]
+                    + minv6_7 * dtau_dqd[6][0]),
+                -(minv1_6 * dtau_dqd[0][1] + minv2_6 * dtau_dqd[1][1]
+                    + minv3_6 * dtau_dqd[2][1] + minv4_6 * dtau_dqd[3][1]
+                    + minv5_6 * dtau_dqd[4][1] + minv6_6 * dtau_dqd[5][1]
+                    + minv6_7 * dtau_dqd[6][1]),
+                -(minv1_6 * dtau_dqd[0][2] + minv2_6 * dtau_dqd[1][2]
+                    + minv3_6 * dtau_dqd[2][2] + minv4_6 * dtau_dqd[3][2]
+                    + minv5_6 * dtau_dqd[4][2] + minv6_6 * dtau_dqd[5][2]
+                    + minv6_7 * dtau_dqd[6][2]),
+                -(minv1_6 * dtau_dqd[0][3] + minv2_6 * dtau_dqd[1][3]
+                    + minv3_6 * dtau_dqd[2][3] + minv4_6 * dtau_dqd[3][3]
+                    + minv5_6 * dtau_dqd[4][3] + minv6_6 * dtau_dqd[5][3]
+                    + minv6_7 * dtau_dqd[6][3]),
+                -(minv1_6 * dtau_dqd[0][4] + minv2_6 * dtau_dqd[1][4]
+                    + minv3_6 * dtau_dqd[2][4] + minv4_6 * dtau_dqd[3][4]
+                    + minv5_6 * dtau_dqd[4][4] + minv6_6 * dtau_dqd[5][4]
+                    + minv6_7 * dtau_dqd[6][4]),
+                -(minv1_6 * dtau_dqd[0][5] + minv2_6 * dtau_dqd[1][5]
+                    + minv3_6 * dtau_dqd[2][5] + minv4_6 * dtau_dqd[3][5]
+                    + minv5_6 * dtau_dqd[4][5] + minv6_6 * dtau_dqd[5][5]
+                    + minv6_7 * dtau_dqd[6][5]),
+                -(minv1_6 * dtau_dqd[0][6] + minv2_6 * dtau_dqd[1][6]
+                    + minv3_6 * dtau_dqd[2][6] + minv4_6 * dtau_dqd[3][6]
+                    + minv5_6 * dtau_dqd[4][6] + minv6_6 * dtau_dqd[5][6]
+                    + minv6_7 * dtau_dqd[6][6]),
+            ],
+            [
+                -(minv1_7 * dtau_dqd[0][0] + minv2_7 * dtau_dqd[1][0]
+                    + minv3_7 * dtau_dqd[2][0] + minv4_7 * dtau_dqd[3][0]
+                    + minv5_7 * dtau_dqd[4][0] + minv6_7 * dtau_dqd[5][0]
+                    + minv7_7 * dtau_dqd[6][0]),
+                -(minv1_7 * dtau_dqd[0][1] + minv2_7 * dtau_dqd[1][1]
+                    + minv3_7 * dtau_dqd[2][1] + minv4_7 * dtau_dqd[3][1]
+                    + minv5_7 * dtau_dqd[4][1] + minv6_7 * dtau_dqd[5][1]
+                    + minv7_7 * dtau_dqd[6][1]),
+                -(minv1_7 * dtau_dqd[0][2] + minv2_7 * dtau_dqd[1][2]
+                    + minv3_7 * dtau_dqd[2][2] + minv4_7 * dtau_dqd[3][2]
+                    + minv5_7 * dtau_dqd[4][2] + minv6_7 * dtau_dqd[5][2]
+                    + minv7_7 * dtau_dqd[6][2]),
+                -(minv1_7 * dtau_dqd[0][3] + minv2_7 * dtau_dqd[1][3]
+                    + minv3_7 * dtau_dqd[2][3] + minv4_7 * dtau_dqd[3][3]
+                    + minv5_7 * dtau_dqd[4][3] + minv6_7 * dtau_dqd[5][3]
+                    + minv7_7 * dtau_dqd[6][3]),
+                -(minv1_7 * dtau_dqd[0][4] + minv2_7 * dtau_dqd[1][4]
+                    + minv3_7 * dtau_dqd[2][4] + minv4_7 * dtau_dqd[3][4]
+                    + minv5_7 * dtau_dqd[4][4] + minv6_7 * dtau_dqd[5][4]
+                    + minv7_7 * dtau_dqd[6][4]),
+                -(minv1_7 * dtau_dqd[0][5] + minv2_7 * dtau_dqd[1][5]
+                    + minv3_7 * dtau_dqd[2][5] + minv4_7 * dtau_dqd[3][5]
+                    + minv5_7 * dtau_dqd[4][5] + minv6_7 * dtau_dqd[5][5]
+                    + minv7_7 * dtau_dqd[6][5]),
+                -(minv1_7 * dtau_dqd[0][6] + minv2_7 * dtau_dqd[1][6]
+                    + minv3_7 * dtau_dqd[2][6] + minv4_7 * dtau_dqd[3][6]
+                    + minv5_7 * dtau_dqd[4][6] + minv6_7 * dtau_dqd[5][6]
+                    + minv7_7 * dtau_dqd[6][6]),
+            ],
+        ],
+        [
+            [minv1_1, minv1_2, minv1_3, minv1_4, minv1_5, minv1_6, minv1_7],
+            [minv1_2, minv2_2, minv2_3, minv2_4, minv2_5, minv2_6, minv2_7],
+            [minv1_3, minv2_3, minv3_3, minv3_4, minv3_5, minv3_6, minv3_7],
+            [minv1_4, minv2_4, minv3_4, minv4_4, minv4_5, minv4_6, minv4_7],
+            [minv1_5, minv2_5, minv3_5, minv4_5, minv5_5, minv5_6, minv5_7],
+            [minv1_6, minv2_6, minv3_6, minv4_6, minv5_6, minv6_6, minv6_7],
+            [minv1_7, minv2_7, minv3_7, minv4_7, minv5_7, minv6_7, minv7_7],
+        ],
+    ))
+}
 /// Bound on `|G_i − G_s,i|` (f32 evaluation) over the box.
 pub const GRAVITY_ERROR_BOUND: [f64; super::DOF] = [
     0.0,
@@ -2348,7 +5146,7 @@ pub fn gravity(q: &[f32; 7]) -> [f32; 7] {
     let g4_2 = kernel::mul_addf(-vd4_x, MY4R, g4_1);
     let g4_3 = kernel::mul_addf(c5, g6, -g4_2);
     let g4 = kernel::mul_addf(s5, n5_x, -g4_3);
-    let g3 = kernel::mul_addf(c3, K11, -g4);
+    let g3 = kernel::mul_addf(c3, K28, -g4);
     let ni5_z = MY5R * vd5_x;
     let g5_1 = kernel::mul_addf(-s6, n6_x, ni5_z);
     let g5 = kernel::mul_addf(c6, g7, -g5_1);
@@ -2772,85 +5570,85 @@ pub fn coriolis_matrix(q: &[f32; 7], qd: &[f32; 7]) -> [[f32; 7]; 7] {
     let s_q3_p_q4_p_2q5_m_2q7 = s_q3_p_q4_p_q5_m_2q7 * c5 + c_q3_p_q4_p_q5_m_2q7 * s5;
     let c_q3_p_q4_p_2q5 = c_q3_p_q4_p_q5 * c5 - s_q3_p_q4_p_q5 * s5;
     let h19 = qd7
-        * (-K12 * c_q5_m_2q6_m_2q7 + K13 * s_q5_m_2q6_m_2q7
-            - K12 * c_q5_m_2q6_p_2q7 - K13 * s_q5_m_2q6_p_2q7
-            + K14 * c_q5_m_q6_m_2q7 - K15 * s_q5_m_q6_m_2q7 - K16 * s_q5_m_q6
-            - K17 * s_q5_m_q6_p_q7 - K14 * c_q5_m_q6_p_2q7 - K15 * s_q5_m_q6_p_2q7
-            - K18 * s_q5_m_q7 - K19 * s_q5_p_q7 - K14 * c_q5_p_q6_m_2q7
-            + K15 * s_q5_p_q6_m_2q7 + K16 * s_q5_p_q6 - K17 * s_q5_p_q6_p_q7
-            + K14 * c_q5_p_q6_p_2q7 + K15 * s_q5_p_q6_p_2q7
-            + K12 * c_q5_p_2q6_m_2q7 - K13 * s_q5_p_2q6_m_2q7
-            + K12 * c_q5_p_2q6_p_2q7 + K13 * s_q5_p_2q6_p_2q7
-            + K20 * s_q4_m_q5_m_q7 - K20 * s_q4_m_q5_p_q7 + K20 * s_q4_p_q5_m_q7
-            - K20 * s_q4_p_q5_p_q7)
+        * (-K29 * c_q5_m_2q6_m_2q7 + K30 * s_q5_m_2q6_m_2q7
+            - K29 * c_q5_m_2q6_p_2q7 - K30 * s_q5_m_2q6_p_2q7
+            + K31 * c_q5_m_q6_m_2q7 - K32 * s_q5_m_q6_m_2q7 - K33 * s_q5_m_q6
+            - K34 * s_q5_m_q6_p_q7 - K31 * c_q5_m_q6_p_2q7 - K32 * s_q5_m_q6_p_2q7
+            - K35 * s_q5_m_q7 - K36 * s_q5_p_q7 - K31 * c_q5_p_q6_m_2q7
+            + K32 * s_q5_p_q6_m_2q7 + K33 * s_q5_p_q6 - K34 * s_q5_p_q6_p_q7
+            + K31 * c_q5_p_q6_p_2q7 + K32 * s_q5_p_q6_p_2q7
+            + K29 * c_q5_p_2q6_m_2q7 - K30 * s_q5_p_2q6_m_2q7
+            + K29 * c_q5_p_2q6_p_2q7 + K30 * s_q5_p_2q6_p_2q7
+            + K37 * s_q4_m_q5_m_q7 - K37 * s_q4_m_q5_p_q7 + K37 * s_q4_p_q5_m_q7
+            - K37 * s_q4_p_q5_p_q7)
         + qd6
-            * (-K12 * c_q5_m_2q6_m_2q7 + K13 * s_q5_m_2q6_m_2q7 + K21 * c_q5_m_2q6
-                - K22 * s_q5_m_2q6 + K12 * c_q5_m_2q6_p_2q7
-                + K13 * s_q5_m_2q6_p_2q7 + K23 * s_q5_m_q6 + K24 * s_q5_m_q6_p_q7
-                + K14 * c_q5_m_2q7 - K15 * s_q5_m_2q7 - K25 * s5
-                - K14 * c_q5_p_2q7 - K15 * s_q5_p_2q7 + K23 * s_q5_p_q6
-                - K24 * s_q5_p_q6_p_q7 - K12 * c_q5_p_2q6_m_2q7
-                + K13 * s_q5_p_2q6_m_2q7 - K21 * c_q5_p_2q6 - K22 * s_q5_p_2q6
-                + K12 * c_q5_p_2q6_p_2q7 + K13 * s_q5_p_2q6_p_2q7
-                - K26 * s_q4_m_q5_m_q6 - K26 * s_q4_m_q5_p_q6
-                + K26 * s_q4_p_q5_m_q6 + K26 * s_q4_p_q5_p_q6)
+            * (-K29 * c_q5_m_2q6_m_2q7 + K30 * s_q5_m_2q6_m_2q7 + K38 * c_q5_m_2q6
+                - K39 * s_q5_m_2q6 + K29 * c_q5_m_2q6_p_2q7
+                + K30 * s_q5_m_2q6_p_2q7 + K40 * s_q5_m_q6 + K41 * s_q5_m_q6_p_q7
+                + K31 * c_q5_m_2q7 - K32 * s_q5_m_2q7 - K42 * s5
+                - K31 * c_q5_p_2q7 - K32 * s_q5_p_2q7 + K40 * s_q5_p_q6
+                - K41 * s_q5_p_q6_p_q7 - K29 * c_q5_p_2q6_m_2q7
+                + K30 * s_q5_p_2q6_m_2q7 - K38 * c_q5_p_2q6 - K39 * s_q5_p_2q6
+                + K29 * c_q5_p_2q6_p_2q7 + K30 * s_q5_p_2q6_p_2q7
+                - K43 * s_q4_m_q5_m_q6 - K43 * s_q4_m_q5_p_q6
+                + K43 * s_q4_p_q5_m_q6 + K43 * s_q4_p_q5_p_q6)
         + qd5
-            * (K12 * c_q5_m_2q6_m_2q7 - K13 * s_q5_m_2q6_m_2q7 - K21 * c_q5_m_2q6
-                + K22 * s_q5_m_2q6 - K12 * c_q5_m_2q6_p_2q7
-                - K13 * s_q5_m_2q6_p_2q7 - K14 * c_q5_m_q6_m_2q7
-                + K15 * s_q5_m_q6_m_2q7 - K23 * s_q5_m_q6 - K17 * s_q5_m_q6_p_q7
-                - K14 * c_q5_m_q6_p_2q7 - K15 * s_q5_m_q6_p_2q7 - K27 * s_q5_m_q7
-                - K27 * s_q5_p_q7 + K14 * c_q5_p_q6_m_2q7 - K15 * s_q5_p_q6_m_2q7
-                + K23 * s_q5_p_q6 - K17 * s_q5_p_q6_p_q7 + K14 * c_q5_p_q6_p_2q7
-                + K15 * s_q5_p_q6_p_2q7 - K12 * c_q5_p_2q6_m_2q7
-                + K13 * s_q5_p_2q6_m_2q7 - K21 * c_q5_p_2q6 - K22 * s_q5_p_2q6
-                + K12 * c_q5_p_2q6_p_2q7 + K13 * s_q5_p_2q6_p_2q7
-                - K26 * s_q4_m_q5_m_q6 + K20 * s_q4_m_q5_m_q7 - K28 * c_q4_m_q5
-                - K29 * s_q4_m_q5 + K20 * s_q4_m_q5_p_q7 + K26 * s_q4_m_q5_p_q6
-                - K26 * s_q4_p_q5_m_q6 - K20 * s_q4_p_q5_m_q7 - K28 * c_q4_p_q5
-                + K29 * s_q4_p_q5 - K20 * s_q4_p_q5_p_q7 + K26 * s_q4_p_q5_p_q6)
+            * (K29 * c_q5_m_2q6_m_2q7 - K30 * s_q5_m_2q6_m_2q7 - K38 * c_q5_m_2q6
+                + K39 * s_q5_m_2q6 - K29 * c_q5_m_2q6_p_2q7
+                - K30 * s_q5_m_2q6_p_2q7 - K31 * c_q5_m_q6_m_2q7
+                + K32 * s_q5_m_q6_m_2q7 - K40 * s_q5_m_q6 - K34 * s_q5_m_q6_p_q7
+                - K31 * c_q5_m_q6_p_2q7 - K32 * s_q5_m_q6_p_2q7 - K44 * s_q5_m_q7
+                - K44 * s_q5_p_q7 + K31 * c_q5_p_q6_m_2q7 - K32 * s_q5_p_q6_m_2q7
+                + K40 * s_q5_p_q6 - K34 * s_q5_p_q6_p_q7 + K31 * c_q5_p_q6_p_2q7
+                + K32 * s_q5_p_q6_p_2q7 - K29 * c_q5_p_2q6_m_2q7
+                + K30 * s_q5_p_2q6_m_2q7 - K38 * c_q5_p_2q6 - K39 * s_q5_p_2q6
+                + K29 * c_q5_p_2q6_p_2q7 + K30 * s_q5_p_2q6_p_2q7
+                - K43 * s_q4_m_q5_m_q6 + K37 * s_q4_m_q5_m_q7 - K45 * c_q4_m_q5
+                - K46 * s_q4_m_q5 + K37 * s_q4_m_q5_p_q7 + K43 * s_q4_m_q5_p_q6
+                - K43 * s_q4_p_q5_m_q6 - K37 * s_q4_p_q5_m_q7 - K45 * c_q4_p_q5
+                + K46 * s_q4_p_q5 - K37 * s_q4_p_q5_p_q7 + K43 * s_q4_p_q5_p_q6)
         + qd4
-            * (-K30 * c_q5_m_q6 - K31 * c_q5_m_q6_p_q7 - K32 * c_q5_m_q7
-                - K32 * c_q5_p_q7 + K30 * c_q5_p_q6 - K31 * c_q5_p_q6_p_q7
-                - K33 * c_2q5_m_2q6 + K34 * s_2q5_m_2q6 - K14 * c_2q5_m_q6_m_2q7
-                + K15 * s_2q5_m_q6_m_2q7 - K14 * c_2q5_m_q6_p_2q7
-                - K15 * s_2q5_m_q6_p_2q7 + K35 * c_2q5_m_2q7 - K36 * s_2q5_m_2q7
-                + K37 * s_2q5 - K35 * c_2q5_p_2q7 - K36 * s_2q5_p_2q7
-                - K14 * c_2q5_p_q6_m_2q7 + K15 * s_2q5_p_q6_m_2q7
-                - K14 * c_2q5_p_q6_p_2q7 - K15 * s_2q5_p_q6_p_2q7
-                + K33 * c_2q5_p_2q6 + K34 * s_2q5_p_2q6 + K26 * s_q4_m_q5_m_q6
-                - K20 * s_q4_m_q5_m_q7 + K28 * c_q4_m_q5 + K29 * s_q4_m_q5
-                - K20 * s_q4_m_q5_p_q7 - K26 * s_q4_m_q5_p_q6
-                - K26 * s_q4_p_q5_m_q6 - K20 * s_q4_p_q5_m_q7 - K28 * c_q4_p_q5
-                + K29 * s_q4_p_q5 - K20 * s_q4_p_q5_p_q7 + K26 * s_q4_p_q5_p_q6)
+            * (-K47 * c_q5_m_q6 - K48 * c_q5_m_q6_p_q7 - K49 * c_q5_m_q7
+                - K49 * c_q5_p_q7 + K47 * c_q5_p_q6 - K48 * c_q5_p_q6_p_q7
+                - K50 * c_2q5_m_2q6 + K51 * s_2q5_m_2q6 - K31 * c_2q5_m_q6_m_2q7
+                + K32 * s_2q5_m_q6_m_2q7 - K31 * c_2q5_m_q6_p_2q7
+                - K32 * s_2q5_m_q6_p_2q7 + K52 * c_2q5_m_2q7 - K53 * s_2q5_m_2q7
+                + K54 * s_2q5 - K52 * c_2q5_p_2q7 - K53 * s_2q5_p_2q7
+                - K31 * c_2q5_p_q6_m_2q7 + K32 * s_2q5_p_q6_m_2q7
+                - K31 * c_2q5_p_q6_p_2q7 - K32 * s_2q5_p_q6_p_2q7
+                + K50 * c_2q5_p_2q6 + K51 * s_2q5_p_2q6 + K43 * s_q4_m_q5_m_q6
+                - K37 * s_q4_m_q5_m_q7 + K45 * c_q4_m_q5 + K46 * s_q4_m_q5
+                - K37 * s_q4_m_q5_p_q7 - K43 * s_q4_m_q5_p_q6
+                - K43 * s_q4_p_q5_m_q6 - K37 * s_q4_p_q5_m_q7 - K45 * c_q4_p_q5
+                + K46 * s_q4_p_q5 - K37 * s_q4_p_q5_p_q7 + K43 * s_q4_p_q5_p_q6)
         + qd3
-            * (-K30 * c_q5_m_q6 - K31 * c_q5_m_q6_p_q7 - K32 * c_q5_m_q7
-                - K32 * c_q5_p_q7 + K30 * c_q5_p_q6 - K31 * c_q5_p_q6_p_q7
-                - K33 * c_2q5_m_2q6 + K34 * s_2q5_m_2q6 - K14 * c_2q5_m_q6_m_2q7
-                + K15 * s_2q5_m_q6_m_2q7 - K14 * c_2q5_m_q6_p_2q7
-                - K15 * s_2q5_m_q6_p_2q7 + K35 * c_2q5_m_2q7 - K36 * s_2q5_m_2q7
-                + K37 * s_2q5 - K35 * c_2q5_p_2q7 - K36 * s_2q5_p_2q7
-                - K14 * c_2q5_p_q6_m_2q7 + K15 * s_2q5_p_q6_m_2q7
-                - K14 * c_2q5_p_q6_p_2q7 - K15 * s_2q5_p_q6_p_2q7
-                + K33 * c_2q5_p_2q6 + K34 * s_2q5_p_2q6 + K26 * s_q4_m_q5_m_q6
-                - K20 * s_q4_m_q5_m_q7 + K28 * c_q4_m_q5 + K29 * s_q4_m_q5
-                - K20 * s_q4_m_q5_p_q7 - K26 * s_q4_m_q5_p_q6
-                - K26 * s_q4_p_q5_m_q6 - K20 * s_q4_p_q5_m_q7 - K28 * c_q4_p_q5
-                + K29 * s_q4_p_q5 - K20 * s_q4_p_q5_p_q7 + K26 * s_q4_p_q5_p_q6)
+            * (-K47 * c_q5_m_q6 - K48 * c_q5_m_q6_p_q7 - K49 * c_q5_m_q7
+                - K49 * c_q5_p_q7 + K47 * c_q5_p_q6 - K48 * c_q5_p_q6_p_q7
+                - K50 * c_2q5_m_2q6 + K51 * s_2q5_m_2q6 - K31 * c_2q5_m_q6_m_2q7
+                + K32 * s_2q5_m_q6_m_2q7 - K31 * c_2q5_m_q6_p_2q7
+                - K32 * s_2q5_m_q6_p_2q7 + K52 * c_2q5_m_2q7 - K53 * s_2q5_m_2q7
+                + K54 * s_2q5 - K52 * c_2q5_p_2q7 - K53 * s_2q5_p_2q7
+                - K31 * c_2q5_p_q6_m_2q7 + K32 * s_2q5_p_q6_m_2q7
+                - K31 * c_2q5_p_q6_p_2q7 - K32 * s_2q5_p_q6_p_2q7
+                + K50 * c_2q5_p_2q6 + K51 * s_2q5_p_2q6 + K43 * s_q4_m_q5_m_q6
+                - K37 * s_q4_m_q5_m_q7 + K45 * c_q4_m_q5 + K46 * s_q4_m_q5
+                - K37 * s_q4_m_q5_p_q7 - K43 * s_q4_m_q5_p_q6
+                - K43 * s_q4_p_q5_m_q6 - K37 * s_q4_p_q5_m_q7 - K45 * c_q4_p_q5
+                + K46 * s_q4_p_q5 - K37 * s_q4_p_q5_p_q7 + K43 * s_q4_p_q5_p_q6)
         + qd2
-            * (-K26 * c_q3_m_q5_m_q6 + K26 * c_q3_m_q5_p_q6 - K26 * c_q3_p_q5_m_q6
-                + K26 * c_q3_p_q5_p_q6 - K38 * c_q3_p_q4_m_2q5
-                + K34 * c_q3_p_q4_m_q5_m_2q6 + K33 * s_q3_p_q4_m_q5_m_2q6
-                - K39 * c_q3_p_q4_m_q5_m_q6 - K40 * s_q3_p_q4_m_q5_m_q6
-                + K39 * c_q3_p_q4_m_q5_p_q6 + K40 * s_q3_p_q4_m_q5_p_q6
-                - K34 * c_q3_p_q4_m_q5_p_2q6 + K33 * s_q3_p_q4_m_q5_p_2q6
-                - K34 * c_q3_p_q4_m_2q6 - K33 * s_q3_p_q4_m_2q6 + K41 * c_q3_p_q4
-                - K34 * c_q3_p_q4_p_2q6 + K33 * s_q3_p_q4_p_2q6
-                + K34 * c_q3_p_q4_p_q5_m_2q6 + K33 * s_q3_p_q4_p_q5_m_2q6
-                - K39 * c_q3_p_q4_p_q5_m_q6 - K40 * s_q3_p_q4_p_q5_m_q6
-                + K39 * c_q3_p_q4_p_q5_p_q6 + K40 * s_q3_p_q4_p_q5_p_q6
-                - K34 * c_q3_p_q4_p_q5_p_2q6 + K33 * s_q3_p_q4_p_q5_p_2q6
-                - K38 * c_q3_p_q4_p_2q5);
+            * (-K43 * c_q3_m_q5_m_q6 + K43 * c_q3_m_q5_p_q6 - K43 * c_q3_p_q5_m_q6
+                + K43 * c_q3_p_q5_p_q6 - K55 * c_q3_p_q4_m_2q5
+                + K51 * c_q3_p_q4_m_q5_m_2q6 + K50 * s_q3_p_q4_m_q5_m_2q6
+                - K56 * c_q3_p_q4_m_q5_m_q6 - K57 * s_q3_p_q4_m_q5_m_q6
+                + K56 * c_q3_p_q4_m_q5_p_q6 + K57 * s_q3_p_q4_m_q5_p_q6
+                - K51 * c_q3_p_q4_m_q5_p_2q6 + K50 * s_q3_p_q4_m_q5_p_2q6
+                - K51 * c_q3_p_q4_m_2q6 - K50 * s_q3_p_q4_m_2q6 + K58 * c_q3_p_q4
+                - K51 * c_q3_p_q4_p_2q6 + K50 * s_q3_p_q4_p_2q6
+                + K51 * c_q3_p_q4_p_q5_m_2q6 + K50 * s_q3_p_q4_p_q5_m_2q6
+                - K56 * c_q3_p_q4_p_q5_m_q6 - K57 * s_q3_p_q4_p_q5_m_q6
+                + K56 * c_q3_p_q4_p_q5_p_q6 + K57 * s_q3_p_q4_p_q5_p_q6
+                - K51 * c_q3_p_q4_p_q5_p_2q6 + K50 * s_q3_p_q4_p_q5_p_2q6
+                - K55 * c_q3_p_q4_p_2q5);
     let c_q3_p_q4_p_2q5_p_2q7 = c_q3_p_q4_p_q5_p_2q7 * c5 - s_q3_p_q4_p_q5_p_2q7 * s5;
     let s_q3_p_q4_p_2q5_p_2q7 = s_q3_p_q4_p_q5_p_2q7 * c5 + c_q3_p_q4_p_q5_p_2q7 * s5;
     let c_q3_p_q4_p_2q5_p_q6_m_2q7 = c_q3_p_q4_p_q5_p_q6_m_2q7 * c5
@@ -2872,422 +5670,422 @@ pub fn coriolis_matrix(q: &[f32; 7], qd: &[f32; 7]) -> [[f32; 7]; 7] {
     let s_q3_p_q4_p_2q5_p_2q6_p_2q7 = s_q3_p_q4_p_q5_p_2q6_p_2q7 * c5
         + c_q3_p_q4_p_q5_p_2q6_p_2q7 * s5;
     let h21 = qd7
-        * (K32 * c_q6_m_q7 - K32 * c_q6_p_q7 - K42 * s_q5_m_q6_m_q7
-            - K17 * s_q5_m_q6_p_q7 + K43 * s_q5_m_q7 - K44 * s_q5_p_q7
-            - K42 * s_q5_p_q6_m_q7 - K17 * s_q5_p_q6_p_q7
-            + K45 * s_q4_m_q5_m_q6_m_q7 - K45 * s_q4_m_q5_m_q6_p_q7
-            + K20 * s_q4_m_q5_m_q7 + K20 * s_q4_m_q5_p_q7
-            + K45 * s_q4_m_q5_p_q6_m_q7 - K45 * s_q4_m_q5_p_q6_p_q7
-            - K20 * s_q4_m_q6_m_q7 + K20 * s_q4_m_q6_p_q7 + K20 * s_q4_p_q6_m_q7
-            - K20 * s_q4_p_q6_p_q7 + K45 * s_q4_p_q5_m_q6_m_q7
-            - K45 * s_q4_p_q5_m_q6_p_q7 - K20 * s_q4_p_q5_m_q7
-            - K20 * s_q4_p_q5_p_q7 + K45 * s_q4_p_q5_p_q6_m_q7
-            - K45 * s_q4_p_q5_p_q6_p_q7)
+        * (K49 * c_q6_m_q7 - K49 * c_q6_p_q7 - K59 * s_q5_m_q6_m_q7
+            - K34 * s_q5_m_q6_p_q7 + K60 * s_q5_m_q7 - K61 * s_q5_p_q7
+            - K59 * s_q5_p_q6_m_q7 - K34 * s_q5_p_q6_p_q7
+            + K62 * s_q4_m_q5_m_q6_m_q7 - K62 * s_q4_m_q5_m_q6_p_q7
+            + K37 * s_q4_m_q5_m_q7 + K37 * s_q4_m_q5_p_q7
+            + K62 * s_q4_m_q5_p_q6_m_q7 - K62 * s_q4_m_q5_p_q6_p_q7
+            - K37 * s_q4_m_q6_m_q7 + K37 * s_q4_m_q6_p_q7 + K37 * s_q4_p_q6_m_q7
+            - K37 * s_q4_p_q6_p_q7 + K62 * s_q4_p_q5_m_q6_m_q7
+            - K62 * s_q4_p_q5_m_q6_p_q7 - K37 * s_q4_p_q5_m_q7
+            - K37 * s_q4_p_q5_p_q7 + K62 * s_q4_p_q5_p_q6_m_q7
+            - K62 * s_q4_p_q5_p_q6_p_q7)
         + qd6
-            * (-K32 * c_q6_m_q7 - K32 * c_q6_p_q7 + K14 * c_q5_m_q6_m_2q7
-                - K15 * s_q5_m_q6_m_2q7 + K24 * s_q5_m_q6_m_q7 + K16 * s_q5_m_q6
-                + K24 * s_q5_m_q6_p_q7 - K14 * c_q5_m_q6_p_2q7
-                - K15 * s_q5_m_q6_p_2q7 - K46 * c_q5_m_2q7 + K47 * s_q5_m_2q7
-                - K46 * c_q5_p_2q7 - K47 * s_q5_p_2q7 + K14 * c_q5_p_q6_m_2q7
-                - K15 * s_q5_p_q6_m_2q7 - K24 * s_q5_p_q6_m_q7 + K16 * s_q5_p_q6
-                - K24 * s_q5_p_q6_p_q7 - K14 * c_q5_p_q6_p_2q7
-                - K15 * s_q5_p_q6_p_2q7 + K45 * s_q4_m_q5_m_q6_m_q7
-                + K45 * s_q4_m_q5_m_q6_p_q7 - K45 * s_q4_m_q5_p_q6_m_q7
-                - K45 * s_q4_m_q5_p_q6_p_q7 - K20 * s_q4_m_q6_m_q7
-                - K20 * s_q4_m_q6_p_q7 - K20 * s_q4_p_q6_m_q7
-                - K20 * s_q4_p_q6_p_q7 + K45 * s_q4_p_q5_m_q6_m_q7
-                + K45 * s_q4_p_q5_m_q6_p_q7 - K45 * s_q4_p_q5_p_q6_m_q7
-                - K45 * s_q4_p_q5_p_q6_p_q7)
+            * (-K49 * c_q6_m_q7 - K49 * c_q6_p_q7 + K31 * c_q5_m_q6_m_2q7
+                - K32 * s_q5_m_q6_m_2q7 + K41 * s_q5_m_q6_m_q7 + K33 * s_q5_m_q6
+                + K41 * s_q5_m_q6_p_q7 - K31 * c_q5_m_q6_p_2q7
+                - K32 * s_q5_m_q6_p_2q7 - K63 * c_q5_m_2q7 + K64 * s_q5_m_2q7
+                - K63 * c_q5_p_2q7 - K64 * s_q5_p_2q7 + K31 * c_q5_p_q6_m_2q7
+                - K32 * s_q5_p_q6_m_2q7 - K41 * s_q5_p_q6_m_q7 + K33 * s_q5_p_q6
+                - K41 * s_q5_p_q6_p_q7 - K31 * c_q5_p_q6_p_2q7
+                - K32 * s_q5_p_q6_p_2q7 + K62 * s_q4_m_q5_m_q6_m_q7
+                + K62 * s_q4_m_q5_m_q6_p_q7 - K62 * s_q4_m_q5_p_q6_m_q7
+                - K62 * s_q4_m_q5_p_q6_p_q7 - K37 * s_q4_m_q6_m_q7
+                - K37 * s_q4_m_q6_p_q7 - K37 * s_q4_p_q6_m_q7
+                - K37 * s_q4_p_q6_p_q7 + K62 * s_q4_p_q5_m_q6_m_q7
+                + K62 * s_q4_p_q5_m_q6_p_q7 - K62 * s_q4_p_q5_p_q6_m_q7
+                - K62 * s_q4_p_q5_p_q6_p_q7)
         + qd5
-            * (-K12 * c_q5_m_2q6_m_2q7 + K13 * s_q5_m_2q6_m_2q7
-                - K12 * c_q5_m_2q6_p_2q7 - K13 * s_q5_m_2q6_p_2q7
-                + K14 * c_q5_m_q6_m_2q7 - K15 * s_q5_m_q6_m_2q7
-                + K42 * s_q5_m_q6_m_q7 - K16 * s_q5_m_q6 - K17 * s_q5_m_q6_p_q7
-                - K14 * c_q5_m_q6_p_2q7 - K15 * s_q5_m_q6_p_2q7 - K18 * s_q5_m_q7
-                - K19 * s_q5_p_q7 - K14 * c_q5_p_q6_m_2q7 + K15 * s_q5_p_q6_m_2q7
-                + K42 * s_q5_p_q6_m_q7 + K16 * s_q5_p_q6 - K17 * s_q5_p_q6_p_q7
-                + K14 * c_q5_p_q6_p_2q7 + K15 * s_q5_p_q6_p_2q7
-                + K12 * c_q5_p_2q6_m_2q7 - K13 * s_q5_p_2q6_m_2q7
-                + K12 * c_q5_p_2q6_p_2q7 + K13 * s_q5_p_2q6_p_2q7
-                + K45 * s_q4_m_q5_m_q6_m_q7 + K45 * s_q4_m_q5_m_q6_p_q7
-                + K20 * s_q4_m_q5_m_q7 - K20 * s_q4_m_q5_p_q7
-                + K45 * s_q4_m_q5_p_q6_m_q7 + K45 * s_q4_m_q5_p_q6_p_q7
-                - K45 * s_q4_p_q5_m_q6_m_q7 - K45 * s_q4_p_q5_m_q6_p_q7
-                + K20 * s_q4_p_q5_m_q7 - K20 * s_q4_p_q5_p_q7
-                - K45 * s_q4_p_q5_p_q6_m_q7 - K45 * s_q4_p_q5_p_q6_p_q7)
+            * (-K29 * c_q5_m_2q6_m_2q7 + K30 * s_q5_m_2q6_m_2q7
+                - K29 * c_q5_m_2q6_p_2q7 - K30 * s_q5_m_2q6_p_2q7
+                + K31 * c_q5_m_q6_m_2q7 - K32 * s_q5_m_q6_m_2q7
+                + K59 * s_q5_m_q6_m_q7 - K33 * s_q5_m_q6 - K34 * s_q5_m_q6_p_q7
+                - K31 * c_q5_m_q6_p_2q7 - K32 * s_q5_m_q6_p_2q7 - K35 * s_q5_m_q7
+                - K36 * s_q5_p_q7 - K31 * c_q5_p_q6_m_2q7 + K32 * s_q5_p_q6_m_2q7
+                + K59 * s_q5_p_q6_m_q7 + K33 * s_q5_p_q6 - K34 * s_q5_p_q6_p_q7
+                + K31 * c_q5_p_q6_p_2q7 + K32 * s_q5_p_q6_p_2q7
+                + K29 * c_q5_p_2q6_m_2q7 - K30 * s_q5_p_2q6_m_2q7
+                + K29 * c_q5_p_2q6_p_2q7 + K30 * s_q5_p_2q6_p_2q7
+                + K62 * s_q4_m_q5_m_q6_m_q7 + K62 * s_q4_m_q5_m_q6_p_q7
+                + K37 * s_q4_m_q5_m_q7 - K37 * s_q4_m_q5_p_q7
+                + K62 * s_q4_m_q5_p_q6_m_q7 + K62 * s_q4_m_q5_p_q6_p_q7
+                - K62 * s_q4_p_q5_m_q6_m_q7 - K62 * s_q4_p_q5_m_q6_p_q7
+                + K37 * s_q4_p_q5_m_q7 - K37 * s_q4_p_q5_p_q7
+                - K62 * s_q4_p_q5_p_q6_m_q7 - K62 * s_q4_p_q5_p_q6_p_q7)
         + qd4
-            * (-K14 * c_2q7 - K15 * s_2q7 - K27 * s_q6_m_q7 - K27 * s_q6_p_q7
-                + K12 * c_2q6_m_2q7 - K13 * s_2q6_m_2q7 + K12 * c_2q6_p_2q7
-                + K13 * s_2q6_p_2q7 - K31 * c_q5_m_q6_m_q7 - K31 * c_q5_m_q6_p_q7
-                + K32 * c_q5_m_q7 - K32 * c_q5_p_q7 - K31 * c_q5_p_q6_m_q7
-                - K31 * c_q5_p_q6_p_q7 - K48 * c_2q5_m_2q6_m_2q7
-                + K49 * s_2q5_m_2q6_m_2q7 - K48 * c_2q5_m_2q6_p_2q7
-                - K49 * s_2q5_m_2q6_p_2q7 + K14 * c_2q5_m_q6_m_2q7
-                - K15 * s_2q5_m_q6_m_2q7 - K14 * c_2q5_m_q6_p_2q7
-                - K15 * s_2q5_m_q6_p_2q7 - K35 * c_2q5_m_2q7 + K36 * s_2q5_m_2q7
-                - K35 * c_2q5_p_2q7 - K36 * s_2q5_p_2q7 + K14 * c_2q5_p_q6_m_2q7
-                - K15 * s_2q5_p_q6_m_2q7 - K14 * c_2q5_p_q6_p_2q7
-                - K15 * s_2q5_p_q6_p_2q7 - K48 * c_2q5_p_2q6_m_2q7
-                + K49 * s_2q5_p_2q6_m_2q7 - K48 * c_2q5_p_2q6_p_2q7
-                - K49 * s_2q5_p_2q6_p_2q7 - K45 * s_q4_m_q5_m_q6_m_q7
-                - K45 * s_q4_m_q5_m_q6_p_q7 - K20 * s_q4_m_q5_m_q7
-                + K20 * s_q4_m_q5_p_q7 - K45 * s_q4_m_q5_p_q6_m_q7
-                - K45 * s_q4_m_q5_p_q6_p_q7 + K20 * s_q4_m_q6_m_q7
-                + K20 * s_q4_m_q6_p_q7 - K20 * s_q4_p_q6_m_q7
-                - K20 * s_q4_p_q6_p_q7 - K45 * s_q4_p_q5_m_q6_m_q7
-                - K45 * s_q4_p_q5_m_q6_p_q7 + K20 * s_q4_p_q5_m_q7
-                - K20 * s_q4_p_q5_p_q7 - K45 * s_q4_p_q5_p_q6_m_q7
-                - K45 * s_q4_p_q5_p_q6_p_q7)
+            * (-K31 * c_2q7 - K32 * s_2q7 - K44 * s_q6_m_q7 - K44 * s_q6_p_q7
+                + K29 * c_2q6_m_2q7 - K30 * s_2q6_m_2q7 + K29 * c_2q6_p_2q7
+                + K30 * s_2q6_p_2q7 - K48 * c_q5_m_q6_m_q7 - K48 * c_q5_m_q6_p_q7
+                + K49 * c_q5_m_q7 - K49 * c_q5_p_q7 - K48 * c_q5_p_q6_m_q7
+                - K48 * c_q5_p_q6_p_q7 - K65 * c_2q5_m_2q6_m_2q7
+                + K66 * s_2q5_m_2q6_m_2q7 - K65 * c_2q5_m_2q6_p_2q7
+                - K66 * s_2q5_m_2q6_p_2q7 + K31 * c_2q5_m_q6_m_2q7
+                - K32 * s_2q5_m_q6_m_2q7 - K31 * c_2q5_m_q6_p_2q7
+                - K32 * s_2q5_m_q6_p_2q7 - K52 * c_2q5_m_2q7 + K53 * s_2q5_m_2q7
+                - K52 * c_2q5_p_2q7 - K53 * s_2q5_p_2q7 + K31 * c_2q5_p_q6_m_2q7
+                - K32 * s_2q5_p_q6_m_2q7 - K31 * c_2q5_p_q6_p_2q7
+                - K32 * s_2q5_p_q6_p_2q7 - K65 * c_2q5_p_2q6_m_2q7
+                + K66 * s_2q5_p_2q6_m_2q7 - K65 * c_2q5_p_2q6_p_2q7
+                - K66 * s_2q5_p_2q6_p_2q7 - K62 * s_q4_m_q5_m_q6_m_q7
+                - K62 * s_q4_m_q5_m_q6_p_q7 - K37 * s_q4_m_q5_m_q7
+                + K37 * s_q4_m_q5_p_q7 - K62 * s_q4_m_q5_p_q6_m_q7
+                - K62 * s_q4_m_q5_p_q6_p_q7 + K37 * s_q4_m_q6_m_q7
+                + K37 * s_q4_m_q6_p_q7 - K37 * s_q4_p_q6_m_q7
+                - K37 * s_q4_p_q6_p_q7 - K62 * s_q4_p_q5_m_q6_m_q7
+                - K62 * s_q4_p_q5_m_q6_p_q7 + K37 * s_q4_p_q5_m_q7
+                - K37 * s_q4_p_q5_p_q7 - K62 * s_q4_p_q5_p_q6_m_q7
+                - K62 * s_q4_p_q5_p_q6_p_q7)
         + qd3
-            * (-K14 * c_2q7 - K15 * s_2q7 - K27 * s_q6_m_q7 - K27 * s_q6_p_q7
-                + K12 * c_2q6_m_2q7 - K13 * s_2q6_m_2q7 + K12 * c_2q6_p_2q7
-                + K13 * s_2q6_p_2q7 - K31 * c_q5_m_q6_m_q7 - K31 * c_q5_m_q6_p_q7
-                + K32 * c_q5_m_q7 - K32 * c_q5_p_q7 - K31 * c_q5_p_q6_m_q7
-                - K31 * c_q5_p_q6_p_q7 - K48 * c_2q5_m_2q6_m_2q7
-                + K49 * s_2q5_m_2q6_m_2q7 - K48 * c_2q5_m_2q6_p_2q7
-                - K49 * s_2q5_m_2q6_p_2q7 + K14 * c_2q5_m_q6_m_2q7
-                - K15 * s_2q5_m_q6_m_2q7 - K14 * c_2q5_m_q6_p_2q7
-                - K15 * s_2q5_m_q6_p_2q7 - K35 * c_2q5_m_2q7 + K36 * s_2q5_m_2q7
-                - K35 * c_2q5_p_2q7 - K36 * s_2q5_p_2q7 + K14 * c_2q5_p_q6_m_2q7
-                - K15 * s_2q5_p_q6_m_2q7 - K14 * c_2q5_p_q6_p_2q7
-                - K15 * s_2q5_p_q6_p_2q7 - K48 * c_2q5_p_2q6_m_2q7
-                + K49 * s_2q5_p_2q6_m_2q7 - K48 * c_2q5_p_2q6_p_2q7
-                - K49 * s_2q5_p_2q6_p_2q7 - K45 * s_q4_m_q5_m_q6_m_q7
-                - K45 * s_q4_m_q5_m_q6_p_q7 - K20 * s_q4_m_q5_m_q7
-                + K20 * s_q4_m_q5_p_q7 - K45 * s_q4_m_q5_p_q6_m_q7
-                - K45 * s_q4_m_q5_p_q6_p_q7 + K20 * s_q4_m_q6_m_q7
-                + K20 * s_q4_m_q6_p_q7 - K20 * s_q4_p_q6_m_q7
-                - K20 * s_q4_p_q6_p_q7 - K45 * s_q4_p_q5_m_q6_m_q7
-                - K45 * s_q4_p_q5_m_q6_p_q7 + K20 * s_q4_p_q5_m_q7
-                - K20 * s_q4_p_q5_p_q7 - K45 * s_q4_p_q5_p_q6_m_q7
-                - K45 * s_q4_p_q5_p_q6_p_q7)
+            * (-K31 * c_2q7 - K32 * s_2q7 - K44 * s_q6_m_q7 - K44 * s_q6_p_q7
+                + K29 * c_2q6_m_2q7 - K30 * s_2q6_m_2q7 + K29 * c_2q6_p_2q7
+                + K30 * s_2q6_p_2q7 - K48 * c_q5_m_q6_m_q7 - K48 * c_q5_m_q6_p_q7
+                + K49 * c_q5_m_q7 - K49 * c_q5_p_q7 - K48 * c_q5_p_q6_m_q7
+                - K48 * c_q5_p_q6_p_q7 - K65 * c_2q5_m_2q6_m_2q7
+                + K66 * s_2q5_m_2q6_m_2q7 - K65 * c_2q5_m_2q6_p_2q7
+                - K66 * s_2q5_m_2q6_p_2q7 + K31 * c_2q5_m_q6_m_2q7
+                - K32 * s_2q5_m_q6_m_2q7 - K31 * c_2q5_m_q6_p_2q7
+                - K32 * s_2q5_m_q6_p_2q7 - K52 * c_2q5_m_2q7 + K53 * s_2q5_m_2q7
+                - K52 * c_2q5_p_2q7 - K53 * s_2q5_p_2q7 + K31 * c_2q5_p_q6_m_2q7
+                - K32 * s_2q5_p_q6_m_2q7 - K31 * c_2q5_p_q6_p_2q7
+                - K32 * s_2q5_p_q6_p_2q7 - K65 * c_2q5_p_2q6_m_2q7
+                + K66 * s_2q5_p_2q6_m_2q7 - K65 * c_2q5_p_2q6_p_2q7
+                - K66 * s_2q5_p_2q6_p_2q7 - K62 * s_q4_m_q5_m_q6_m_q7
+                - K62 * s_q4_m_q5_m_q6_p_q7 - K37 * s_q4_m_q5_m_q7
+                + K37 * s_q4_m_q5_p_q7 - K62 * s_q4_m_q5_p_q6_m_q7
+                - K62 * s_q4_m_q5_p_q6_p_q7 + K37 * s_q4_m_q6_m_q7
+                + K37 * s_q4_m_q6_p_q7 - K37 * s_q4_p_q6_m_q7
+                - K37 * s_q4_p_q6_p_q7 - K62 * s_q4_p_q5_m_q6_m_q7
+                - K62 * s_q4_p_q5_m_q6_p_q7 + K37 * s_q4_p_q5_m_q7
+                - K37 * s_q4_p_q5_p_q7 - K62 * s_q4_p_q5_p_q6_m_q7
+                - K62 * s_q4_p_q5_p_q6_p_q7)
         + qd2
-            * (K20 * c_q3_m_q5_m_q7 - K20 * c_q3_m_q5_p_q7
-                + K20 * c_q3_p_q5_m_q7 - K20 * c_q3_p_q5_p_q7
-                + K50 * c_q3_p_q4_m_2q5_m_2q6_m_2q7
-                + K51 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
-                - K50 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
-                + K51 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
-                + K13 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K12 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                + K13 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K12 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                + K52 * c_q3_p_q4_m_2q5_m_2q7 + K53 * s_q3_p_q4_m_2q5_m_2q7
-                - K52 * c_q3_p_q4_m_2q5_p_2q7 + K53 * s_q3_p_q4_m_2q5_p_2q7
-                + K13 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K12 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K13 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K12 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K50 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
-                + K51 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
-                - K50 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
-                + K51 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
-                - K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                - K54 * c_q3_p_q4_m_q5_m_q6 - K13 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                + K12 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K55 * c_q3_p_q4_m_q5_m_q7
-                + K31 * s_q3_p_q4_m_q5_m_q7 + K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K54 * c_q3_p_q4_m_q5_p_q6
-                + K13 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                + K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K16 * c_q3_p_q4_m_q6 + K16 * c_q3_p_q4_p_q6
-                + K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K13 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K12 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                - K54 * c_q3_p_q4_p_q5_m_q6 - K13 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K12 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K55 * c_q3_p_q4_p_q5_p_q7
-                - K31 * s_q3_p_q4_p_q5_p_q7 + K13 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                + K12 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K54 * c_q3_p_q4_p_q5_p_q6
-                + K13 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                - K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                - K50 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
-                - K51 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
-                + K50 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
-                - K51 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
-                + K13 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K12 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                + K13 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K12 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K52 * c_q3_p_q4_p_2q5_m_2q7 - K53 * s_q3_p_q4_p_2q5_m_2q7
-                + K52 * c_q3_p_q4_p_2q5_p_2q7 - K53 * s_q3_p_q4_p_2q5_p_2q7
-                + K13 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K12 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K13 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K12 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K50 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
-                - K51 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
-                + K50 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
-                - K51 * s_q3_p_q4_p_2q5_p_2q6_p_2q7);
+            * (K37 * c_q3_m_q5_m_q7 - K37 * c_q3_m_q5_p_q7
+                + K37 * c_q3_p_q5_m_q7 - K37 * c_q3_p_q5_p_q7
+                + K67 * c_q3_p_q4_m_2q5_m_2q6_m_2q7
+                + K68 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
+                - K67 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
+                + K68 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
+                + K30 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K29 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                + K30 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K29 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                + K69 * c_q3_p_q4_m_2q5_m_2q7 + K70 * s_q3_p_q4_m_2q5_m_2q7
+                - K69 * c_q3_p_q4_m_2q5_p_2q7 + K70 * s_q3_p_q4_m_2q5_p_2q7
+                + K30 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K29 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K30 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K29 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K67 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
+                + K68 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
+                - K67 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
+                + K68 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
+                - K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                - K71 * c_q3_p_q4_m_q5_m_q6 - K30 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                + K29 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K72 * c_q3_p_q4_m_q5_m_q7
+                + K48 * s_q3_p_q4_m_q5_m_q7 + K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                + K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K71 * c_q3_p_q4_m_q5_p_q6
+                + K30 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                + K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K33 * c_q3_p_q4_m_q6 + K33 * c_q3_p_q4_p_q6
+                + K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K30 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K29 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                - K71 * c_q3_p_q4_p_q5_m_q6 - K30 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K29 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K72 * c_q3_p_q4_p_q5_p_q7
+                - K48 * s_q3_p_q4_p_q5_p_q7 + K30 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                + K29 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K71 * c_q3_p_q4_p_q5_p_q6
+                + K30 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                - K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                - K67 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
+                - K68 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
+                + K67 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
+                - K68 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
+                + K30 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K29 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                + K30 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K29 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K69 * c_q3_p_q4_p_2q5_m_2q7 - K70 * s_q3_p_q4_p_2q5_m_2q7
+                + K69 * c_q3_p_q4_p_2q5_p_2q7 - K70 * s_q3_p_q4_p_2q5_p_2q7
+                + K30 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K29 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K30 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K29 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K67 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
+                - K68 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
+                + K67 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
+                - K68 * s_q3_p_q4_p_2q5_p_2q6_p_2q7);
     let h45 = qd6
-        * (-K14 * c_q5_m_q6_m_2q7 + K15 * s_q5_m_q6_m_2q7 - K56 * s_q5_m_q6_m_q7
-            + K16 * s_q5_m_q6 + K56 * s_q5_m_q6_p_q7 + K14 * c_q5_m_q6_p_2q7
-            + K15 * s_q5_m_q6_p_2q7 + K46 * c_q5_m_2q7 - K47 * s_q5_m_2q7
-            + K46 * c_q5_p_2q7 + K47 * s_q5_p_2q7 - K14 * c_q5_p_q6_m_2q7
-            + K15 * s_q5_p_q6_m_2q7 + K56 * s_q5_p_q6_m_q7 + K16 * s_q5_p_q6
-            - K56 * s_q5_p_q6_p_q7 + K14 * c_q5_p_q6_p_2q7
-            + K15 * s_q5_p_q6_p_2q7)
+        * (-K31 * c_q5_m_q6_m_2q7 + K32 * s_q5_m_q6_m_2q7 - K73 * s_q5_m_q6_m_q7
+            + K33 * s_q5_m_q6 + K73 * s_q5_m_q6_p_q7 + K31 * c_q5_m_q6_p_2q7
+            + K32 * s_q5_m_q6_p_2q7 + K63 * c_q5_m_2q7 - K64 * s_q5_m_2q7
+            + K63 * c_q5_p_2q7 + K64 * s_q5_p_2q7 - K31 * c_q5_p_q6_m_2q7
+            + K32 * s_q5_p_q6_m_2q7 + K73 * s_q5_p_q6_m_q7 + K33 * s_q5_p_q6
+            - K73 * s_q5_p_q6_p_q7 + K31 * c_q5_p_q6_p_2q7
+            + K32 * s_q5_p_q6_p_2q7)
         + qd5
-            * (K12 * c_q5_m_2q6_m_2q7 - K13 * s_q5_m_2q6_m_2q7
-                + K12 * c_q5_m_2q6_p_2q7 + K13 * s_q5_m_2q6_p_2q7
-                - K14 * c_q5_m_q6_m_2q7 + K15 * s_q5_m_q6_m_2q7 - K16 * s_q5_m_q6
-                + K14 * c_q5_m_q6_p_2q7 + K15 * s_q5_m_q6_p_2q7 - K56 * s_q5_m_q7
-                - K56 * s_q5_p_q7 + K14 * c_q5_p_q6_m_2q7 - K15 * s_q5_p_q6_m_2q7
-                + K16 * s_q5_p_q6 - K14 * c_q5_p_q6_p_2q7 - K15 * s_q5_p_q6_p_2q7
-                - K12 * c_q5_p_2q6_m_2q7 + K13 * s_q5_p_2q6_m_2q7
-                - K12 * c_q5_p_2q6_p_2q7 - K13 * s_q5_p_2q6_p_2q7)
+            * (K29 * c_q5_m_2q6_m_2q7 - K30 * s_q5_m_2q6_m_2q7
+                + K29 * c_q5_m_2q6_p_2q7 + K30 * s_q5_m_2q6_p_2q7
+                - K31 * c_q5_m_q6_m_2q7 + K32 * s_q5_m_q6_m_2q7 - K33 * s_q5_m_q6
+                + K31 * c_q5_m_q6_p_2q7 + K32 * s_q5_m_q6_p_2q7 - K73 * s_q5_m_q7
+                - K73 * s_q5_p_q7 + K31 * c_q5_p_q6_m_2q7 - K32 * s_q5_p_q6_m_2q7
+                + K33 * s_q5_p_q6 - K31 * c_q5_p_q6_p_2q7 - K32 * s_q5_p_q6_p_2q7
+                - K29 * c_q5_p_2q6_m_2q7 + K30 * s_q5_p_2q6_m_2q7
+                - K29 * c_q5_p_2q6_p_2q7 - K30 * s_q5_p_2q6_p_2q7)
         + qd4
-            * (K14 * c_2q7 + K15 * s_2q7 + K27 * s_q6_m_q7 + K27 * s_q6_p_q7
-                - K12 * c_2q6_m_2q7 + K13 * s_2q6_m_2q7 - K12 * c_2q6_p_2q7
-                - K13 * s_2q6_p_2q7 + K31 * c_q5_m_q6_m_q7 + K31 * c_q5_m_q6_p_q7
-                - K32 * c_q5_m_q7 + K32 * c_q5_p_q7 + K31 * c_q5_p_q6_m_q7
-                + K31 * c_q5_p_q6_p_q7 + K48 * c_2q5_m_2q6_m_2q7
-                - K49 * s_2q5_m_2q6_m_2q7 + K48 * c_2q5_m_2q6_p_2q7
-                + K49 * s_2q5_m_2q6_p_2q7 - K14 * c_2q5_m_q6_m_2q7
-                + K15 * s_2q5_m_q6_m_2q7 + K14 * c_2q5_m_q6_p_2q7
-                + K15 * s_2q5_m_q6_p_2q7 + K35 * c_2q5_m_2q7 - K36 * s_2q5_m_2q7
-                + K35 * c_2q5_p_2q7 + K36 * s_2q5_p_2q7 - K14 * c_2q5_p_q6_m_2q7
-                + K15 * s_2q5_p_q6_m_2q7 + K14 * c_2q5_p_q6_p_2q7
-                + K15 * s_2q5_p_q6_p_2q7 + K48 * c_2q5_p_2q6_m_2q7
-                - K49 * s_2q5_p_2q6_m_2q7 + K48 * c_2q5_p_2q6_p_2q7
-                + K49 * s_2q5_p_2q6_p_2q7)
+            * (K31 * c_2q7 + K32 * s_2q7 + K44 * s_q6_m_q7 + K44 * s_q6_p_q7
+                - K29 * c_2q6_m_2q7 + K30 * s_2q6_m_2q7 - K29 * c_2q6_p_2q7
+                - K30 * s_2q6_p_2q7 + K48 * c_q5_m_q6_m_q7 + K48 * c_q5_m_q6_p_q7
+                - K49 * c_q5_m_q7 + K49 * c_q5_p_q7 + K48 * c_q5_p_q6_m_q7
+                + K48 * c_q5_p_q6_p_q7 + K65 * c_2q5_m_2q6_m_2q7
+                - K66 * s_2q5_m_2q6_m_2q7 + K65 * c_2q5_m_2q6_p_2q7
+                + K66 * s_2q5_m_2q6_p_2q7 - K31 * c_2q5_m_q6_m_2q7
+                + K32 * s_2q5_m_q6_m_2q7 + K31 * c_2q5_m_q6_p_2q7
+                + K32 * s_2q5_m_q6_p_2q7 + K52 * c_2q5_m_2q7 - K53 * s_2q5_m_2q7
+                + K52 * c_2q5_p_2q7 + K53 * s_2q5_p_2q7 - K31 * c_2q5_p_q6_m_2q7
+                + K32 * s_2q5_p_q6_m_2q7 + K31 * c_2q5_p_q6_p_2q7
+                + K32 * s_2q5_p_q6_p_2q7 + K65 * c_2q5_p_2q6_m_2q7
+                - K66 * s_2q5_p_2q6_m_2q7 + K65 * c_2q5_p_2q6_p_2q7
+                + K66 * s_2q5_p_2q6_p_2q7)
         + qd3
-            * (K14 * c_2q7 + K15 * s_2q7 + K27 * s_q6_m_q7 + K27 * s_q6_p_q7
-                - K12 * c_2q6_m_2q7 + K13 * s_2q6_m_2q7 - K12 * c_2q6_p_2q7
-                - K13 * s_2q6_p_2q7 + K31 * c_q5_m_q6_m_q7 + K31 * c_q5_m_q6_p_q7
-                - K32 * c_q5_m_q7 + K32 * c_q5_p_q7 + K31 * c_q5_p_q6_m_q7
-                + K31 * c_q5_p_q6_p_q7 + K48 * c_2q5_m_2q6_m_2q7
-                - K49 * s_2q5_m_2q6_m_2q7 + K48 * c_2q5_m_2q6_p_2q7
-                + K49 * s_2q5_m_2q6_p_2q7 - K14 * c_2q5_m_q6_m_2q7
-                + K15 * s_2q5_m_q6_m_2q7 + K14 * c_2q5_m_q6_p_2q7
-                + K15 * s_2q5_m_q6_p_2q7 + K35 * c_2q5_m_2q7 - K36 * s_2q5_m_2q7
-                + K35 * c_2q5_p_2q7 + K36 * s_2q5_p_2q7 - K14 * c_2q5_p_q6_m_2q7
-                + K15 * s_2q5_p_q6_m_2q7 + K14 * c_2q5_p_q6_p_2q7
-                + K15 * s_2q5_p_q6_p_2q7 + K48 * c_2q5_p_2q6_m_2q7
-                - K49 * s_2q5_p_2q6_m_2q7 + K48 * c_2q5_p_2q6_p_2q7
-                + K49 * s_2q5_p_2q6_p_2q7 + K20 * s_q4_m_q5_m_q7
-                - K20 * s_q4_m_q5_p_q7 - K20 * s_q4_m_q6_m_q7
-                - K20 * s_q4_m_q6_p_q7 + K20 * s_q4_p_q6_m_q7
-                + K20 * s_q4_p_q6_p_q7 - K20 * s_q4_p_q5_m_q7
-                + K20 * s_q4_p_q5_p_q7)
+            * (K31 * c_2q7 + K32 * s_2q7 + K44 * s_q6_m_q7 + K44 * s_q6_p_q7
+                - K29 * c_2q6_m_2q7 + K30 * s_2q6_m_2q7 - K29 * c_2q6_p_2q7
+                - K30 * s_2q6_p_2q7 + K48 * c_q5_m_q6_m_q7 + K48 * c_q5_m_q6_p_q7
+                - K49 * c_q5_m_q7 + K49 * c_q5_p_q7 + K48 * c_q5_p_q6_m_q7
+                + K48 * c_q5_p_q6_p_q7 + K65 * c_2q5_m_2q6_m_2q7
+                - K66 * s_2q5_m_2q6_m_2q7 + K65 * c_2q5_m_2q6_p_2q7
+                + K66 * s_2q5_m_2q6_p_2q7 - K31 * c_2q5_m_q6_m_2q7
+                + K32 * s_2q5_m_q6_m_2q7 + K31 * c_2q5_m_q6_p_2q7
+                + K32 * s_2q5_m_q6_p_2q7 + K52 * c_2q5_m_2q7 - K53 * s_2q5_m_2q7
+                + K52 * c_2q5_p_2q7 + K53 * s_2q5_p_2q7 - K31 * c_2q5_p_q6_m_2q7
+                + K32 * s_2q5_p_q6_m_2q7 + K31 * c_2q5_p_q6_p_2q7
+                + K32 * s_2q5_p_q6_p_2q7 + K65 * c_2q5_p_2q6_m_2q7
+                - K66 * s_2q5_p_2q6_m_2q7 + K65 * c_2q5_p_2q6_p_2q7
+                + K66 * s_2q5_p_2q6_p_2q7 + K37 * s_q4_m_q5_m_q7
+                - K37 * s_q4_m_q5_p_q7 - K37 * s_q4_m_q6_m_q7
+                - K37 * s_q4_m_q6_p_q7 + K37 * s_q4_p_q6_m_q7
+                + K37 * s_q4_p_q6_p_q7 - K37 * s_q4_p_q5_m_q7
+                + K37 * s_q4_p_q5_p_q7)
         + qd2
-            * (-K20 * c_q3_m_q5_m_q7 + K20 * c_q3_m_q5_p_q7
-                - K20 * c_q3_p_q5_m_q7 + K20 * c_q3_p_q5_p_q7
-                - K50 * c_q3_p_q4_m_2q5_m_2q6_m_2q7
-                - K51 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
-                + K50 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
-                - K51 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
-                - K13 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K12 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K13 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K12 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K52 * c_q3_p_q4_m_2q5_m_2q7 - K53 * s_q3_p_q4_m_2q5_m_2q7
-                + K52 * c_q3_p_q4_m_2q5_p_2q7 - K53 * s_q3_p_q4_m_2q5_p_2q7
-                - K13 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K12 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                - K13 * c_q3_p_q4_m_2q5_p_q6_p_2q7 + K12 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                - K50 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
-                - K51 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
-                + K50 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
-                - K51 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
-                + K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                - K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                + K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K54 * c_q3_p_q4_m_q5_m_q6 + K13 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                - K12 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K55 * c_q3_p_q4_m_q5_m_q7
-                - K31 * s_q3_p_q4_m_q5_m_q7 - K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K54 * c_q3_p_q4_m_q5_p_q6
-                - K13 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K12 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                - K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                + K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                - K16 * c_q3_p_q4_m_q6 - K16 * c_q3_p_q4_p_q6
-                - K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K13 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K12 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                + K54 * c_q3_p_q4_p_q5_m_q6 + K13 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K12 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K55 * c_q3_p_q4_p_q5_p_q7
-                + K31 * s_q3_p_q4_p_q5_p_q7 - K13 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                - K12 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K54 * c_q3_p_q4_p_q5_p_q6
-                - K13 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K12 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                + K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7 + K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K50 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
-                + K51 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
-                - K50 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
-                + K51 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
-                - K13 * c_q3_p_q4_p_2q5_m_q6_m_2q7 - K12 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K13 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K12 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                + K52 * c_q3_p_q4_p_2q5_m_2q7 + K53 * s_q3_p_q4_p_2q5_m_2q7
-                - K52 * c_q3_p_q4_p_2q5_p_2q7 + K53 * s_q3_p_q4_p_2q5_p_2q7
-                - K13 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K12 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                - K13 * c_q3_p_q4_p_2q5_p_q6_p_2q7 + K12 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                + K50 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
-                + K51 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
-                - K50 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
-                + K51 * s_q3_p_q4_p_2q5_p_2q6_p_2q7);
+            * (-K37 * c_q3_m_q5_m_q7 + K37 * c_q3_m_q5_p_q7
+                - K37 * c_q3_p_q5_m_q7 + K37 * c_q3_p_q5_p_q7
+                - K67 * c_q3_p_q4_m_2q5_m_2q6_m_2q7
+                - K68 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
+                + K67 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
+                - K68 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
+                - K30 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K29 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K30 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K29 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K69 * c_q3_p_q4_m_2q5_m_2q7 - K70 * s_q3_p_q4_m_2q5_m_2q7
+                + K69 * c_q3_p_q4_m_2q5_p_2q7 - K70 * s_q3_p_q4_m_2q5_p_2q7
+                - K30 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K29 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                - K30 * c_q3_p_q4_m_2q5_p_q6_p_2q7 + K29 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                - K67 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
+                - K68 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
+                + K67 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
+                - K68 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
+                + K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                - K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                + K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K71 * c_q3_p_q4_m_q5_m_q6 + K30 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                - K29 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K72 * c_q3_p_q4_m_q5_m_q7
+                - K48 * s_q3_p_q4_m_q5_m_q7 - K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K71 * c_q3_p_q4_m_q5_p_q6
+                - K30 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K29 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                - K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                + K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                - K33 * c_q3_p_q4_m_q6 - K33 * c_q3_p_q4_p_q6
+                - K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K30 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K29 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                + K71 * c_q3_p_q4_p_q5_m_q6 + K30 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K29 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K72 * c_q3_p_q4_p_q5_p_q7
+                + K48 * s_q3_p_q4_p_q5_p_q7 - K30 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                - K29 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K71 * c_q3_p_q4_p_q5_p_q6
+                - K30 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K29 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                + K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7 + K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K67 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
+                + K68 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
+                - K67 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
+                + K68 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
+                - K30 * c_q3_p_q4_p_2q5_m_q6_m_2q7 - K29 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K30 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K29 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                + K69 * c_q3_p_q4_p_2q5_m_2q7 + K70 * s_q3_p_q4_p_2q5_m_2q7
+                - K69 * c_q3_p_q4_p_2q5_p_2q7 + K70 * s_q3_p_q4_p_2q5_p_2q7
+                - K30 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K29 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                - K30 * c_q3_p_q4_p_2q5_p_q6_p_2q7 + K29 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                + K67 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
+                + K68 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
+                - K67 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
+                + K68 * s_q3_p_q4_p_2q5_p_2q6_p_2q7);
     let h20 = qd7
-        * (K14 * c_q5_m_q6_m_2q7 - K15 * s_q5_m_q6_m_2q7 + K24 * s_q5_m_q6_m_q7
-            + K16 * s_q5_m_q6 - K14 * c_q5_m_q6_p_2q7 - K15 * s_q5_m_q6_p_2q7
-            - K46 * c_q5_m_2q7 + K47 * s_q5_m_2q7 - K46 * c_q5_p_2q7
-            - K47 * s_q5_p_2q7 + K14 * c_q5_p_q6_m_2q7 - K15 * s_q5_p_q6_m_2q7
-            - K24 * s_q5_p_q6_m_q7 + K16 * s_q5_p_q6 - K14 * c_q5_p_q6_p_2q7
-            - K15 * s_q5_p_q6_p_2q7 - K20 * s_q4_m_q6_m_q7 - K20 * s_q4_m_q6_p_q7
-            - K20 * s_q4_p_q6_m_q7 - K20 * s_q4_p_q6_p_q7)
+        * (K31 * c_q5_m_q6_m_2q7 - K32 * s_q5_m_q6_m_2q7 + K41 * s_q5_m_q6_m_q7
+            + K33 * s_q5_m_q6 - K31 * c_q5_m_q6_p_2q7 - K32 * s_q5_m_q6_p_2q7
+            - K63 * c_q5_m_2q7 + K64 * s_q5_m_2q7 - K63 * c_q5_p_2q7
+            - K64 * s_q5_p_2q7 + K31 * c_q5_p_q6_m_2q7 - K32 * s_q5_p_q6_m_2q7
+            - K41 * s_q5_p_q6_m_q7 + K33 * s_q5_p_q6 - K31 * c_q5_p_q6_p_2q7
+            - K32 * s_q5_p_q6_p_2q7 - K37 * s_q4_m_q6_m_q7 - K37 * s_q4_m_q6_p_q7
+            - K37 * s_q4_p_q6_m_q7 - K37 * s_q4_p_q6_p_q7)
         + qd6
-            * (K57 * c6 + K14 * c_q5_m_q6_m_2q7 - K15 * s_q5_m_q6_m_2q7
-                + K17 * s_q5_m_q6_m_q7 - K23 * s_q5_m_q6 + K14 * c_q5_m_q6_p_2q7
-                + K15 * s_q5_m_q6_p_2q7 - K14 * c_q5_p_q6_m_2q7
-                + K15 * s_q5_p_q6_m_2q7 + K17 * s_q5_p_q6_m_q7 + K23 * s_q5_p_q6
-                - K14 * c_q5_p_q6_p_2q7 - K15 * s_q5_p_q6_p_2q7
-                - K26 * s_q4_m_q5_m_q6 + K26 * s_q4_m_q5_p_q6
-                - K20 * s_q4_m_q6_m_q7 + K58 * s_q4_m_q6 + K20 * s_q4_m_q6_p_q7
-                + K20 * s_q4_p_q6_m_q7 + K58 * s_q4_p_q6 - K20 * s_q4_p_q6_p_q7
-                - K26 * s_q4_p_q5_m_q6 + K26 * s_q4_p_q5_p_q6)
+            * (K74 * c6 + K31 * c_q5_m_q6_m_2q7 - K32 * s_q5_m_q6_m_2q7
+                + K34 * s_q5_m_q6_m_q7 - K40 * s_q5_m_q6 + K31 * c_q5_m_q6_p_2q7
+                + K32 * s_q5_m_q6_p_2q7 - K31 * c_q5_p_q6_m_2q7
+                + K32 * s_q5_p_q6_m_2q7 + K34 * s_q5_p_q6_m_q7 + K40 * s_q5_p_q6
+                - K31 * c_q5_p_q6_p_2q7 - K32 * s_q5_p_q6_p_2q7
+                - K43 * s_q4_m_q5_m_q6 + K43 * s_q4_m_q5_p_q6
+                - K37 * s_q4_m_q6_m_q7 + K75 * s_q4_m_q6 + K37 * s_q4_m_q6_p_q7
+                + K37 * s_q4_p_q6_m_q7 + K75 * s_q4_p_q6 - K37 * s_q4_p_q6_p_q7
+                - K43 * s_q4_p_q5_m_q6 + K43 * s_q4_p_q5_p_q6)
         + qd5
-            * (-K12 * c_q5_m_2q6_m_2q7 + K13 * s_q5_m_2q6_m_2q7 + K21 * c_q5_m_2q6
-                - K22 * s_q5_m_2q6 + K12 * c_q5_m_2q6_p_2q7
-                + K13 * s_q5_m_2q6_p_2q7 - K24 * s_q5_m_q6_m_q7 + K23 * s_q5_m_q6
-                + K14 * c_q5_m_2q7 - K15 * s_q5_m_2q7 - K25 * s5
-                - K14 * c_q5_p_2q7 - K15 * s_q5_p_2q7 + K24 * s_q5_p_q6_m_q7
-                + K23 * s_q5_p_q6 - K12 * c_q5_p_2q6_m_2q7 + K13 * s_q5_p_2q6_m_2q7
-                - K21 * c_q5_p_2q6 - K22 * s_q5_p_2q6 + K12 * c_q5_p_2q6_p_2q7
-                + K13 * s_q5_p_2q6_p_2q7 - K26 * s_q4_m_q5_m_q6
-                - K26 * s_q4_m_q5_p_q6 + K26 * s_q4_p_q5_m_q6
-                + K26 * s_q4_p_q5_p_q6)
+            * (-K29 * c_q5_m_2q6_m_2q7 + K30 * s_q5_m_2q6_m_2q7 + K38 * c_q5_m_2q6
+                - K39 * s_q5_m_2q6 + K29 * c_q5_m_2q6_p_2q7
+                + K30 * s_q5_m_2q6_p_2q7 - K41 * s_q5_m_q6_m_q7 + K40 * s_q5_m_q6
+                + K31 * c_q5_m_2q7 - K32 * s_q5_m_2q7 - K42 * s5
+                - K31 * c_q5_p_2q7 - K32 * s_q5_p_2q7 + K41 * s_q5_p_q6_m_q7
+                + K40 * s_q5_p_q6 - K29 * c_q5_p_2q6_m_2q7 + K30 * s_q5_p_2q6_m_2q7
+                - K38 * c_q5_p_2q6 - K39 * s_q5_p_2q6 + K29 * c_q5_p_2q6_p_2q7
+                + K30 * s_q5_p_2q6_p_2q7 - K43 * s_q4_m_q5_m_q6
+                - K43 * s_q4_m_q5_p_q6 + K43 * s_q4_p_q5_m_q6
+                + K43 * s_q4_p_q5_p_q6)
         + qd4
-            * (K59 * s6 - K12 * c_2q6_m_2q7 + K13 * s_2q6_m_2q7 - K21 * c_2q6
-                - K22 * s_2q6 + K12 * c_2q6_p_2q7 + K13 * s_2q6_p_2q7
-                - K31 * c_q5_m_q6_m_q7 + K30 * c_q5_m_q6 + K31 * c_q5_p_q6_m_q7
-                + K30 * c_q5_p_q6 + K33 * c_2q5_m_2q6 - K34 * s_2q5_m_2q6
-                + K12 * c_2q5_m_q6_m_2q7 - K13 * s_2q5_m_q6_m_2q7
-                + K12 * c_2q5_m_q6_p_2q7 + K13 * s_2q5_m_q6_p_2q7
-                - K12 * c_2q5_p_q6_m_2q7 + K13 * s_2q5_p_q6_m_2q7
-                - K12 * c_2q5_p_q6_p_2q7 - K13 * s_2q5_p_q6_p_2q7
-                + K33 * c_2q5_p_2q6 + K34 * s_2q5_p_2q6 + K26 * s_q4_m_q5_m_q6
-                + K26 * s_q4_m_q5_p_q6 + K20 * s_q4_m_q6_m_q7 - K58 * s_q4_m_q6
-                - K20 * s_q4_m_q6_p_q7 + K20 * s_q4_p_q6_m_q7 + K58 * s_q4_p_q6
-                - K20 * s_q4_p_q6_p_q7 + K26 * s_q4_p_q5_m_q6
-                + K26 * s_q4_p_q5_p_q6)
+            * (K76 * s6 - K29 * c_2q6_m_2q7 + K30 * s_2q6_m_2q7 - K38 * c_2q6
+                - K39 * s_2q6 + K29 * c_2q6_p_2q7 + K30 * s_2q6_p_2q7
+                - K48 * c_q5_m_q6_m_q7 + K47 * c_q5_m_q6 + K48 * c_q5_p_q6_m_q7
+                + K47 * c_q5_p_q6 + K50 * c_2q5_m_2q6 - K51 * s_2q5_m_2q6
+                + K29 * c_2q5_m_q6_m_2q7 - K30 * s_2q5_m_q6_m_2q7
+                + K29 * c_2q5_m_q6_p_2q7 + K30 * s_2q5_m_q6_p_2q7
+                - K29 * c_2q5_p_q6_m_2q7 + K30 * s_2q5_p_q6_m_2q7
+                - K29 * c_2q5_p_q6_p_2q7 - K30 * s_2q5_p_q6_p_2q7
+                + K50 * c_2q5_p_2q6 + K51 * s_2q5_p_2q6 + K43 * s_q4_m_q5_m_q6
+                + K43 * s_q4_m_q5_p_q6 + K37 * s_q4_m_q6_m_q7 - K75 * s_q4_m_q6
+                - K37 * s_q4_m_q6_p_q7 + K37 * s_q4_p_q6_m_q7 + K75 * s_q4_p_q6
+                - K37 * s_q4_p_q6_p_q7 + K43 * s_q4_p_q5_m_q6
+                + K43 * s_q4_p_q5_p_q6)
         + qd3
-            * (K59 * s6 - K12 * c_2q6_m_2q7 + K13 * s_2q6_m_2q7 - K21 * c_2q6
-                - K22 * s_2q6 + K12 * c_2q6_p_2q7 + K13 * s_2q6_p_2q7
-                - K31 * c_q5_m_q6_m_q7 + K30 * c_q5_m_q6 + K31 * c_q5_p_q6_m_q7
-                + K30 * c_q5_p_q6 + K33 * c_2q5_m_2q6 - K34 * s_2q5_m_2q6
-                + K12 * c_2q5_m_q6_m_2q7 - K13 * s_2q5_m_q6_m_2q7
-                + K12 * c_2q5_m_q6_p_2q7 + K13 * s_2q5_m_q6_p_2q7
-                - K12 * c_2q5_p_q6_m_2q7 + K13 * s_2q5_p_q6_m_2q7
-                - K12 * c_2q5_p_q6_p_2q7 - K13 * s_2q5_p_q6_p_2q7
-                + K33 * c_2q5_p_2q6 + K34 * s_2q5_p_2q6 + K26 * s_q4_m_q5_m_q6
-                + K26 * s_q4_m_q5_p_q6 + K20 * s_q4_m_q6_m_q7 - K58 * s_q4_m_q6
-                - K20 * s_q4_m_q6_p_q7 + K20 * s_q4_p_q6_m_q7 + K58 * s_q4_p_q6
-                - K20 * s_q4_p_q6_p_q7 + K26 * s_q4_p_q5_m_q6
-                + K26 * s_q4_p_q5_p_q6)
+            * (K76 * s6 - K29 * c_2q6_m_2q7 + K30 * s_2q6_m_2q7 - K38 * c_2q6
+                - K39 * s_2q6 + K29 * c_2q6_p_2q7 + K30 * s_2q6_p_2q7
+                - K48 * c_q5_m_q6_m_q7 + K47 * c_q5_m_q6 + K48 * c_q5_p_q6_m_q7
+                + K47 * c_q5_p_q6 + K50 * c_2q5_m_2q6 - K51 * s_2q5_m_2q6
+                + K29 * c_2q5_m_q6_m_2q7 - K30 * s_2q5_m_q6_m_2q7
+                + K29 * c_2q5_m_q6_p_2q7 + K30 * s_2q5_m_q6_p_2q7
+                - K29 * c_2q5_p_q6_m_2q7 + K30 * s_2q5_p_q6_m_2q7
+                - K29 * c_2q5_p_q6_p_2q7 - K30 * s_2q5_p_q6_p_2q7
+                + K50 * c_2q5_p_2q6 + K51 * s_2q5_p_2q6 + K43 * s_q4_m_q5_m_q6
+                + K43 * s_q4_m_q5_p_q6 + K37 * s_q4_m_q6_m_q7 - K75 * s_q4_m_q6
+                - K37 * s_q4_m_q6_p_q7 + K37 * s_q4_p_q6_m_q7 + K75 * s_q4_p_q6
+                - K37 * s_q4_p_q6_p_q7 + K43 * s_q4_p_q5_m_q6
+                + K43 * s_q4_p_q5_p_q6)
         + qd2
-            * (-K26 * c_q3_m_q5_m_q6 - K26 * c_q3_m_q5_p_q6 + K26 * c_q3_p_q5_m_q6
-                + K26 * c_q3_p_q5_p_q6 + K34 * c_q3_p_q4_m_q5_m_2q6
-                + K33 * s_q3_p_q4_m_q5_m_2q6 - K39 * c_q3_p_q4_m_q5_m_q6
-                - K40 * s_q3_p_q4_m_q5_m_q6 + K60 * c_q3_p_q4_m_q5
-                - K39 * c_q3_p_q4_m_q5_p_q6 - K40 * s_q3_p_q4_m_q5_p_q6
-                + K34 * c_q3_p_q4_m_q5_p_2q6 - K33 * s_q3_p_q4_m_q5_p_2q6
-                - K34 * c_q3_p_q4_p_q5_m_2q6 - K33 * s_q3_p_q4_p_q5_m_2q6
-                + K39 * c_q3_p_q4_p_q5_m_q6 + K40 * s_q3_p_q4_p_q5_m_q6
-                - K60 * c_q3_p_q4_p_q5 + K39 * c_q3_p_q4_p_q5_p_q6
-                + K40 * s_q3_p_q4_p_q5_p_q6 - K34 * c_q3_p_q4_p_q5_p_2q6
-                + K33 * s_q3_p_q4_p_q5_p_2q6);
+            * (-K43 * c_q3_m_q5_m_q6 - K43 * c_q3_m_q5_p_q6 + K43 * c_q3_p_q5_m_q6
+                + K43 * c_q3_p_q5_p_q6 + K51 * c_q3_p_q4_m_q5_m_2q6
+                + K50 * s_q3_p_q4_m_q5_m_2q6 - K56 * c_q3_p_q4_m_q5_m_q6
+                - K57 * s_q3_p_q4_m_q5_m_q6 + K77 * c_q3_p_q4_m_q5
+                - K56 * c_q3_p_q4_m_q5_p_q6 - K57 * s_q3_p_q4_m_q5_p_q6
+                + K51 * c_q3_p_q4_m_q5_p_2q6 - K50 * s_q3_p_q4_m_q5_p_2q6
+                - K51 * c_q3_p_q4_p_q5_m_2q6 - K50 * s_q3_p_q4_p_q5_m_2q6
+                + K56 * c_q3_p_q4_p_q5_m_q6 + K57 * s_q3_p_q4_p_q5_m_q6
+                - K77 * c_q3_p_q4_p_q5 + K56 * c_q3_p_q4_p_q5_p_q6
+                + K57 * s_q3_p_q4_p_q5_p_q6 - K51 * c_q3_p_q4_p_q5_p_2q6
+                + K50 * s_q3_p_q4_p_q5_p_2q6);
     let h28 = qd7
-        * (K32 * c_q6_m_q7 - K32 * c_q6_p_q7 - K42 * s_q5_m_q6_m_q7
-            - K17 * s_q5_m_q6_p_q7 + K43 * s_q5_m_q7 - K44 * s_q5_p_q7
-            - K42 * s_q5_p_q6_m_q7 - K17 * s_q5_p_q6_p_q7)
+        * (K49 * c_q6_m_q7 - K49 * c_q6_p_q7 - K59 * s_q5_m_q6_m_q7
+            - K34 * s_q5_m_q6_p_q7 + K60 * s_q5_m_q7 - K61 * s_q5_p_q7
+            - K59 * s_q5_p_q6_m_q7 - K34 * s_q5_p_q6_p_q7)
         + qd6
-            * (-K32 * c_q6_m_q7 - K32 * c_q6_p_q7 + K14 * c_q5_m_q6_m_2q7
-                - K15 * s_q5_m_q6_m_2q7 + K24 * s_q5_m_q6_m_q7 + K16 * s_q5_m_q6
-                + K24 * s_q5_m_q6_p_q7 - K14 * c_q5_m_q6_p_2q7
-                - K15 * s_q5_m_q6_p_2q7 - K46 * c_q5_m_2q7 + K47 * s_q5_m_2q7
-                - K46 * c_q5_p_2q7 - K47 * s_q5_p_2q7 + K14 * c_q5_p_q6_m_2q7
-                - K15 * s_q5_p_q6_m_2q7 - K24 * s_q5_p_q6_m_q7 + K16 * s_q5_p_q6
-                - K24 * s_q5_p_q6_p_q7 - K14 * c_q5_p_q6_p_2q7
-                - K15 * s_q5_p_q6_p_2q7)
+            * (-K49 * c_q6_m_q7 - K49 * c_q6_p_q7 + K31 * c_q5_m_q6_m_2q7
+                - K32 * s_q5_m_q6_m_2q7 + K41 * s_q5_m_q6_m_q7 + K33 * s_q5_m_q6
+                + K41 * s_q5_m_q6_p_q7 - K31 * c_q5_m_q6_p_2q7
+                - K32 * s_q5_m_q6_p_2q7 - K63 * c_q5_m_2q7 + K64 * s_q5_m_2q7
+                - K63 * c_q5_p_2q7 - K64 * s_q5_p_2q7 + K31 * c_q5_p_q6_m_2q7
+                - K32 * s_q5_p_q6_m_2q7 - K41 * s_q5_p_q6_m_q7 + K33 * s_q5_p_q6
+                - K41 * s_q5_p_q6_p_q7 - K31 * c_q5_p_q6_p_2q7
+                - K32 * s_q5_p_q6_p_2q7)
         + qd5
-            * (-K12 * c_q5_m_2q6_m_2q7 + K13 * s_q5_m_2q6_m_2q7
-                - K12 * c_q5_m_2q6_p_2q7 - K13 * s_q5_m_2q6_p_2q7
-                + K14 * c_q5_m_q6_m_2q7 - K15 * s_q5_m_q6_m_2q7
-                + K42 * s_q5_m_q6_m_q7 - K16 * s_q5_m_q6 - K17 * s_q5_m_q6_p_q7
-                - K14 * c_q5_m_q6_p_2q7 - K15 * s_q5_m_q6_p_2q7 - K18 * s_q5_m_q7
-                - K19 * s_q5_p_q7 - K14 * c_q5_p_q6_m_2q7 + K15 * s_q5_p_q6_m_2q7
-                + K42 * s_q5_p_q6_m_q7 + K16 * s_q5_p_q6 - K17 * s_q5_p_q6_p_q7
-                + K14 * c_q5_p_q6_p_2q7 + K15 * s_q5_p_q6_p_2q7
-                + K12 * c_q5_p_2q6_m_2q7 - K13 * s_q5_p_2q6_m_2q7
-                + K12 * c_q5_p_2q6_p_2q7 + K13 * s_q5_p_2q6_p_2q7)
+            * (-K29 * c_q5_m_2q6_m_2q7 + K30 * s_q5_m_2q6_m_2q7
+                - K29 * c_q5_m_2q6_p_2q7 - K30 * s_q5_m_2q6_p_2q7
+                + K31 * c_q5_m_q6_m_2q7 - K32 * s_q5_m_q6_m_2q7
+                + K59 * s_q5_m_q6_m_q7 - K33 * s_q5_m_q6 - K34 * s_q5_m_q6_p_q7
+                - K31 * c_q5_m_q6_p_2q7 - K32 * s_q5_m_q6_p_2q7 - K35 * s_q5_m_q7
+                - K36 * s_q5_p_q7 - K31 * c_q5_p_q6_m_2q7 + K32 * s_q5_p_q6_m_2q7
+                + K59 * s_q5_p_q6_m_q7 + K33 * s_q5_p_q6 - K34 * s_q5_p_q6_p_q7
+                + K31 * c_q5_p_q6_p_2q7 + K32 * s_q5_p_q6_p_2q7
+                + K29 * c_q5_p_2q6_m_2q7 - K30 * s_q5_p_2q6_m_2q7
+                + K29 * c_q5_p_2q6_p_2q7 + K30 * s_q5_p_2q6_p_2q7)
         + qd4
-            * (-K14 * c_2q7 - K15 * s_2q7 - K27 * s_q6_m_q7 - K27 * s_q6_p_q7
-                + K12 * c_2q6_m_2q7 - K13 * s_2q6_m_2q7 + K12 * c_2q6_p_2q7
-                + K13 * s_2q6_p_2q7 - K31 * c_q5_m_q6_m_q7 - K31 * c_q5_m_q6_p_q7
-                + K32 * c_q5_m_q7 - K32 * c_q5_p_q7 - K31 * c_q5_p_q6_m_q7
-                - K31 * c_q5_p_q6_p_q7 - K48 * c_2q5_m_2q6_m_2q7
-                + K49 * s_2q5_m_2q6_m_2q7 - K48 * c_2q5_m_2q6_p_2q7
-                - K49 * s_2q5_m_2q6_p_2q7 + K14 * c_2q5_m_q6_m_2q7
-                - K15 * s_2q5_m_q6_m_2q7 - K14 * c_2q5_m_q6_p_2q7
-                - K15 * s_2q5_m_q6_p_2q7 - K35 * c_2q5_m_2q7 + K36 * s_2q5_m_2q7
-                - K35 * c_2q5_p_2q7 - K36 * s_2q5_p_2q7 + K14 * c_2q5_p_q6_m_2q7
-                - K15 * s_2q5_p_q6_m_2q7 - K14 * c_2q5_p_q6_p_2q7
-                - K15 * s_2q5_p_q6_p_2q7 - K48 * c_2q5_p_2q6_m_2q7
-                + K49 * s_2q5_p_2q6_m_2q7 - K48 * c_2q5_p_2q6_p_2q7
-                - K49 * s_2q5_p_2q6_p_2q7)
+            * (-K31 * c_2q7 - K32 * s_2q7 - K44 * s_q6_m_q7 - K44 * s_q6_p_q7
+                + K29 * c_2q6_m_2q7 - K30 * s_2q6_m_2q7 + K29 * c_2q6_p_2q7
+                + K30 * s_2q6_p_2q7 - K48 * c_q5_m_q6_m_q7 - K48 * c_q5_m_q6_p_q7
+                + K49 * c_q5_m_q7 - K49 * c_q5_p_q7 - K48 * c_q5_p_q6_m_q7
+                - K48 * c_q5_p_q6_p_q7 - K65 * c_2q5_m_2q6_m_2q7
+                + K66 * s_2q5_m_2q6_m_2q7 - K65 * c_2q5_m_2q6_p_2q7
+                - K66 * s_2q5_m_2q6_p_2q7 + K31 * c_2q5_m_q6_m_2q7
+                - K32 * s_2q5_m_q6_m_2q7 - K31 * c_2q5_m_q6_p_2q7
+                - K32 * s_2q5_m_q6_p_2q7 - K52 * c_2q5_m_2q7 + K53 * s_2q5_m_2q7
+                - K52 * c_2q5_p_2q7 - K53 * s_2q5_p_2q7 + K31 * c_2q5_p_q6_m_2q7
+                - K32 * s_2q5_p_q6_m_2q7 - K31 * c_2q5_p_q6_p_2q7
+                - K32 * s_2q5_p_q6_p_2q7 - K65 * c_2q5_p_2q6_m_2q7
+                + K66 * s_2q5_p_2q6_m_2q7 - K65 * c_2q5_p_2q6_p_2q7
+                - K66 * s_2q5_p_2q6_p_2q7)
         + qd3
-            * (-K14 * c_2q7 - K15 * s_2q7 - K27 * s_q6_m_q7 - K27 * s_q6_p_q7
-                + K12 * c_2q6_m_2q7 - K13 * s_2q6_m_2q7 + K12 * c_2q6_p_2q7
-                + K13 * s_2q6_p_2q7 - K31 * c_q5_m_q6_m_q7 - K31 * c_q5_m_q6_p_q7
-                + K32 * c_q5_m_q7 - K32 * c_q5_p_q7 - K31 * c_q5_p_q6_m_q7
-                - K31 * c_q5_p_q6_p_q7 - K48 * c_2q5_m_2q6_m_2q7
-                + K49 * s_2q5_m_2q6_m_2q7 - K48 * c_2q5_m_2q6_p_2q7
-                - K49 * s_2q5_m_2q6_p_2q7 + K14 * c_2q5_m_q6_m_2q7
-                - K15 * s_2q5_m_q6_m_2q7 - K14 * c_2q5_m_q6_p_2q7
-                - K15 * s_2q5_m_q6_p_2q7 - K35 * c_2q5_m_2q7 + K36 * s_2q5_m_2q7
-                - K35 * c_2q5_p_2q7 - K36 * s_2q5_p_2q7 + K14 * c_2q5_p_q6_m_2q7
-                - K15 * s_2q5_p_q6_m_2q7 - K14 * c_2q5_p_q6_p_2q7
-                - K15 * s_2q5_p_q6_p_2q7 - K48 * c_2q5_p_2q6_m_2q7
-                + K49 * s_2q5_p_2q6_m_2q7 - K48 * c_2q5_p_2q6_p_2q7
-                - K49 * s_2q5_p_2q6_p_2q7)
+            * (-K31 * c_2q7 - K32 * s_2q7 - K44 * s_q6_m_q7 - K44 * s_q6_p_q7
+                + K29 * c_2q6_m_2q7 - K30 * s_2q6_m_2q7 + K29 * c_2q6_p_2q7
+                + K30 * s_2q6_p_2q7 - K48 * c_q5_m_q6_m_q7 - K48 * c_q5_m_q6_p_q7
+                + K49 * c_q5_m_q7 - K49 * c_q5_p_q7 - K48 * c_q5_p_q6_m_q7
+                - K48 * c_q5_p_q6_p_q7 - K65 * c_2q5_m_2q6_m_2q7
+                + K66 * s_2q5_m_2q6_m_2q7 - K65 * c_2q5_m_2q6_p_2q7
+                - K66 * s_2q5_m_2q6_p_2q7 + K31 * c_2q5_m_q6_m_2q7
+                - K32 * s_2q5_m_q6_m_2q7 - K31 * c_2q5_m_q6_p_2q7
+                - K32 * s_2q5_m_q6_p_2q7 - K52 * c_2q5_m_2q7 + K53 * s_2q5_m_2q7
+                - K52 * c_2q5_p_2q7 - K53 * s_2q5_p_2q7 + K31 * c_2q5_p_q6_m_2q7
+                - K32 * s_2q5_p_q6_m_2q7 - K31 * c_2q5_p_q6_p_2q7
+                - K32 * s_2q5_p_q6_p_2q7 - K65 * c_2q5_p_2q6_m_2q7
+                + K66 * s_2q5_p_2q6_m_2q7 - K65 * c_2q5_p_2q6_p_2q7
+                - K66 * s_2q5_p_2q6_p_2q7)
         + qd2
-            * (K50 * c_q3_p_q4_m_2q5_m_2q6_m_2q7 + K51 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
-                - K50 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
-                + K51 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
-                + K13 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K12 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                + K13 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K12 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                + K52 * c_q3_p_q4_m_2q5_m_2q7 + K53 * s_q3_p_q4_m_2q5_m_2q7
-                - K52 * c_q3_p_q4_m_2q5_p_2q7 + K53 * s_q3_p_q4_m_2q5_p_2q7
-                + K13 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K12 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K13 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K12 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K50 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
-                + K51 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
-                - K50 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
-                + K51 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
-                - K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                - K54 * c_q3_p_q4_m_q5_m_q6 - K13 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                + K12 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K55 * c_q3_p_q4_m_q5_m_q7
-                + K31 * s_q3_p_q4_m_q5_m_q7 + K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K54 * c_q3_p_q4_m_q5_p_q6
-                + K13 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                + K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K16 * c_q3_p_q4_m_q6 + K16 * c_q3_p_q4_p_q6
-                + K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K13 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K12 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                - K54 * c_q3_p_q4_p_q5_m_q6 - K13 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K12 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K55 * c_q3_p_q4_p_q5_p_q7
-                - K31 * s_q3_p_q4_p_q5_p_q7 + K13 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                + K12 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K54 * c_q3_p_q4_p_q5_p_q6
-                + K13 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                - K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                - K50 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
-                - K51 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
-                + K50 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
-                - K51 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
-                + K13 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K12 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                + K13 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K12 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K52 * c_q3_p_q4_p_2q5_m_2q7 - K53 * s_q3_p_q4_p_2q5_m_2q7
-                + K52 * c_q3_p_q4_p_2q5_p_2q7 - K53 * s_q3_p_q4_p_2q5_p_2q7
-                + K13 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K12 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K13 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K12 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K50 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
-                - K51 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
-                + K50 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
-                - K51 * s_q3_p_q4_p_2q5_p_2q6_p_2q7);
+            * (K67 * c_q3_p_q4_m_2q5_m_2q6_m_2q7 + K68 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
+                - K67 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
+                + K68 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
+                + K30 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K29 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                + K30 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K29 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                + K69 * c_q3_p_q4_m_2q5_m_2q7 + K70 * s_q3_p_q4_m_2q5_m_2q7
+                - K69 * c_q3_p_q4_m_2q5_p_2q7 + K70 * s_q3_p_q4_m_2q5_p_2q7
+                + K30 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K29 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K30 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K29 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K67 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
+                + K68 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
+                - K67 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
+                + K68 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
+                - K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                - K71 * c_q3_p_q4_m_q5_m_q6 - K30 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                + K29 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K72 * c_q3_p_q4_m_q5_m_q7
+                + K48 * s_q3_p_q4_m_q5_m_q7 + K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                + K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K71 * c_q3_p_q4_m_q5_p_q6
+                + K30 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                + K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K33 * c_q3_p_q4_m_q6 + K33 * c_q3_p_q4_p_q6
+                + K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K30 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K29 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                - K71 * c_q3_p_q4_p_q5_m_q6 - K30 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K29 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K72 * c_q3_p_q4_p_q5_p_q7
+                - K48 * s_q3_p_q4_p_q5_p_q7 + K30 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                + K29 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K71 * c_q3_p_q4_p_q5_p_q6
+                + K30 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                - K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                - K67 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
+                - K68 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
+                + K67 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
+                - K68 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
+                + K30 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K29 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                + K30 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K29 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K69 * c_q3_p_q4_p_2q5_m_2q7 - K70 * s_q3_p_q4_p_2q5_m_2q7
+                + K69 * c_q3_p_q4_p_2q5_p_2q7 - K70 * s_q3_p_q4_p_2q5_p_2q7
+                + K30 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K29 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K30 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K29 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K67 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
+                - K68 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
+                + K67 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
+                - K68 * s_q3_p_q4_p_2q5_p_2q6_p_2q7);
     let s_2q3 = s3 * c3 + c3 * s3;
     let c_2q3_p_q4_m_q5_m_q6 = c_q3_p_q4_m_q5_m_q6 * c3 - s_q3_p_q4_m_q5_m_q6 * s3;
     let s_2q3_p_q4_m_q5_m_q6 = s_q3_p_q4_m_q5_m_q6 * c3 + c_q3_p_q4_m_q5_m_q6 * s3;
@@ -3545,43 +6343,43 @@ pub fn coriolis_matrix(q: &[f32; 7], qd: &[f32; 7]) -> [[f32; 7]; 7] {
         - s_2q3_p_2q4_p_2q5_p_q7 * s7;
     let s_2q3_p_2q4_p_2q5_p_2q7 = s_2q3_p_2q4_p_2q5_p_q7 * c7
         + c_2q3_p_2q4_p_2q5_p_q7 * s7;
-    let h42 = qd7 * (-K61 * s7) + qd6 * (-XY7 * c_2q7 - K62 * s_2q7)
+    let h42 = qd7 * (-K78 * s7) + qd6 * (-XY7 * c_2q7 - K79 * s_2q7)
         + qd5
-            * (-K46 * c_q6_m_2q7 + K47 * s_q6_m_2q7 + K63 * s_q6_m_q7
-                + K64 * s6 - K63 * s_q6_p_q7 + K46 * c_q6_p_2q7
-                + K47 * s_q6_p_2q7)
+            * (-K63 * c_q6_m_2q7 + K64 * s_q6_m_2q7 + K80 * s_q6_m_q7
+                + K81 * s6 - K80 * s_q6_p_q7 + K63 * c_q6_p_2q7
+                + K64 * s_q6_p_2q7)
         + qd4
-            * (K14 * c_q5_m_q6_m_2q7 - K15 * s_q5_m_q6_m_2q7 - K16 * s_q5_m_q6
-                - K14 * c_q5_m_q6_p_2q7 - K15 * s_q5_m_q6_p_2q7 - K46 * c_q5_m_2q7
-                + K47 * s_q5_m_2q7 - K46 * c_q5_p_2q7 - K47 * s_q5_p_2q7
-                + K14 * c_q5_p_q6_m_2q7 - K15 * s_q5_p_q6_m_2q7 - K16 * s_q5_p_q6
-                - K14 * c_q5_p_q6_p_2q7 - K15 * s_q5_p_q6_p_2q7)
+            * (K31 * c_q5_m_q6_m_2q7 - K32 * s_q5_m_q6_m_2q7 - K33 * s_q5_m_q6
+                - K31 * c_q5_m_q6_p_2q7 - K32 * s_q5_m_q6_p_2q7 - K63 * c_q5_m_2q7
+                + K64 * s_q5_m_2q7 - K63 * c_q5_p_2q7 - K64 * s_q5_p_2q7
+                + K31 * c_q5_p_q6_m_2q7 - K32 * s_q5_p_q6_m_2q7 - K33 * s_q5_p_q6
+                - K31 * c_q5_p_q6_p_2q7 - K32 * s_q5_p_q6_p_2q7)
         + qd3
-            * (K14 * c_q5_m_q6_m_2q7 - K15 * s_q5_m_q6_m_2q7 - K16 * s_q5_m_q6
-                - K14 * c_q5_m_q6_p_2q7 - K15 * s_q5_m_q6_p_2q7 - K46 * c_q5_m_2q7
-                + K47 * s_q5_m_2q7 - K46 * c_q5_p_2q7 - K47 * s_q5_p_2q7
-                + K14 * c_q5_p_q6_m_2q7 - K15 * s_q5_p_q6_m_2q7 - K16 * s_q5_p_q6
-                - K14 * c_q5_p_q6_p_2q7 - K15 * s_q5_p_q6_p_2q7)
+            * (K31 * c_q5_m_q6_m_2q7 - K32 * s_q5_m_q6_m_2q7 - K33 * s_q5_m_q6
+                - K31 * c_q5_m_q6_p_2q7 - K32 * s_q5_m_q6_p_2q7 - K63 * c_q5_m_2q7
+                + K64 * s_q5_m_2q7 - K63 * c_q5_p_2q7 - K64 * s_q5_p_2q7
+                + K31 * c_q5_p_q6_m_2q7 - K32 * s_q5_p_q6_m_2q7 - K33 * s_q5_p_q6
+                - K31 * c_q5_p_q6_p_2q7 - K32 * s_q5_p_q6_p_2q7)
         + qd2
-            * (K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K54 * c_q3_p_q4_m_q5_m_q6 + K13 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                - K12 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K15 * c_q3_p_q4_m_q5_m_2q7
-                + K14 * s_q3_p_q4_m_q5_m_2q7 - K15 * c_q3_p_q4_m_q5_p_2q7
-                + K14 * s_q3_p_q4_m_q5_p_2q7 + K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K54 * c_q3_p_q4_m_q5_p_q6
-                + K13 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                - K15 * c_q3_p_q4_m_q6_m_2q7 - K14 * s_q3_p_q4_m_q6_m_2q7
-                - K16 * c_q3_p_q4_m_q6 - K15 * c_q3_p_q4_m_q6_p_2q7
-                + K14 * s_q3_p_q4_m_q6_p_2q7 + K15 * c_q3_p_q4_p_q6_m_2q7
-                + K14 * s_q3_p_q4_p_q6_m_2q7 + K16 * c_q3_p_q4_p_q6
-                + K15 * c_q3_p_q4_p_q6_p_2q7 - K14 * s_q3_p_q4_p_q6_p_2q7
-                + K13 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K12 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                + K54 * c_q3_p_q4_p_q5_m_q6 + K13 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K12 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K15 * c_q3_p_q4_p_q5_m_2q7
-                - K14 * s_q3_p_q4_p_q5_m_2q7 + K15 * c_q3_p_q4_p_q5_p_2q7
-                - K14 * s_q3_p_q4_p_q5_p_2q7 + K13 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                + K12 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K54 * c_q3_p_q4_p_q5_p_q6
-                + K13 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_p_q5_p_q6_p_2q7);
+            * (K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K71 * c_q3_p_q4_m_q5_m_q6 + K30 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                - K29 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K32 * c_q3_p_q4_m_q5_m_2q7
+                + K31 * s_q3_p_q4_m_q5_m_2q7 - K32 * c_q3_p_q4_m_q5_p_2q7
+                + K31 * s_q3_p_q4_m_q5_p_2q7 + K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                + K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K71 * c_q3_p_q4_m_q5_p_q6
+                + K30 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                - K32 * c_q3_p_q4_m_q6_m_2q7 - K31 * s_q3_p_q4_m_q6_m_2q7
+                - K33 * c_q3_p_q4_m_q6 - K32 * c_q3_p_q4_m_q6_p_2q7
+                + K31 * s_q3_p_q4_m_q6_p_2q7 + K32 * c_q3_p_q4_p_q6_m_2q7
+                + K31 * s_q3_p_q4_p_q6_m_2q7 + K33 * c_q3_p_q4_p_q6
+                + K32 * c_q3_p_q4_p_q6_p_2q7 - K31 * s_q3_p_q4_p_q6_p_2q7
+                + K30 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K29 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                + K71 * c_q3_p_q4_p_q5_m_q6 + K30 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K29 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K32 * c_q3_p_q4_p_q5_m_2q7
+                - K31 * s_q3_p_q4_p_q5_m_2q7 + K32 * c_q3_p_q4_p_q5_p_2q7
+                - K31 * s_q3_p_q4_p_q5_p_2q7 + K30 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                + K29 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K71 * c_q3_p_q4_p_q5_p_q6
+                + K30 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_p_q5_p_q6_p_2q7);
     let c_2q3_p_2q4_p_2q5_p_q6_m_2q7 = c_2q3_p_2q4_p_q5_p_q6_m_2q7 * c5
         - s_2q3_p_2q4_p_q5_p_q6_m_2q7 * s5;
     let s_2q3_p_2q4_p_2q5_p_q6_m_2q7 = s_2q3_p_2q4_p_q5_p_q6_m_2q7 * c5
@@ -3595,213 +6393,213 @@ pub fn coriolis_matrix(q: &[f32; 7], qd: &[f32; 7]) -> [[f32; 7]; 7] {
     let s_2q3_p_2q4_p_2q5_p_2q6 = s_2q3_p_2q4_p_q5_p_2q6 * c5
         + c_2q3_p_2q4_p_q5_p_2q6 * s5;
     let h30 = qd7
-        * (-K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-            + K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-            - K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-            + K54 * c_q3_p_q4_m_q5_m_q6 - K13 * c_q3_p_q4_m_q5_m_q6_p_2q7
-            + K12 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K65 * c_q3_p_q4_m_q5_m_q7
-            - K65 * c_q3_p_q4_m_q5_p_q7 + K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-            + K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K54 * c_q3_p_q4_m_q5_p_q6
-            + K13 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_m_q5_p_q6_p_2q7
-            + K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-            - K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-            + K13 * c_q3_p_q4_m_2q6_m_2q7 + K12 * s_q3_p_q4_m_2q6_m_2q7
-            - K13 * c_q3_p_q4_m_2q6_p_2q7 + K12 * s_q3_p_q4_m_2q6_p_2q7
-            - K15 * c_q3_p_q4_m_2q7 - K14 * s_q3_p_q4_m_2q7 + K15 * c_q3_p_q4_p_2q7
-            - K14 * s_q3_p_q4_p_2q7 + K13 * c_q3_p_q4_p_2q6_m_2q7
-            + K12 * s_q3_p_q4_p_2q6_m_2q7 - K13 * c_q3_p_q4_p_2q6_p_2q7
-            + K12 * s_q3_p_q4_p_2q6_p_2q7 - K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-            - K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-            - K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K13 * c_q3_p_q4_p_q5_m_q6_m_2q7
-            + K12 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K54 * c_q3_p_q4_p_q5_m_q6
-            + K13 * c_q3_p_q4_p_q5_m_q6_p_2q7 - K12 * s_q3_p_q4_p_q5_m_q6_p_2q7
-            - K65 * c_q3_p_q4_p_q5_m_q7 - K65 * c_q3_p_q4_p_q5_p_q7
-            - K13 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K12 * s_q3_p_q4_p_q5_p_q6_m_2q7
-            + K54 * c_q3_p_q4_p_q5_p_q6 - K13 * c_q3_p_q4_p_q5_p_q6_p_2q7
-            + K12 * s_q3_p_q4_p_q5_p_q6_p_2q7 + K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-            + K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-            + K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
+        * (-K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+            + K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+            - K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+            + K71 * c_q3_p_q4_m_q5_m_q6 - K30 * c_q3_p_q4_m_q5_m_q6_p_2q7
+            + K29 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K82 * c_q3_p_q4_m_q5_m_q7
+            - K82 * c_q3_p_q4_m_q5_p_q7 + K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+            + K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K71 * c_q3_p_q4_m_q5_p_q6
+            + K30 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_m_q5_p_q6_p_2q7
+            + K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+            - K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+            + K30 * c_q3_p_q4_m_2q6_m_2q7 + K29 * s_q3_p_q4_m_2q6_m_2q7
+            - K30 * c_q3_p_q4_m_2q6_p_2q7 + K29 * s_q3_p_q4_m_2q6_p_2q7
+            - K32 * c_q3_p_q4_m_2q7 - K31 * s_q3_p_q4_m_2q7 + K32 * c_q3_p_q4_p_2q7
+            - K31 * s_q3_p_q4_p_2q7 + K30 * c_q3_p_q4_p_2q6_m_2q7
+            + K29 * s_q3_p_q4_p_2q6_m_2q7 - K30 * c_q3_p_q4_p_2q6_p_2q7
+            + K29 * s_q3_p_q4_p_2q6_p_2q7 - K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+            - K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+            - K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K30 * c_q3_p_q4_p_q5_m_q6_m_2q7
+            + K29 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K71 * c_q3_p_q4_p_q5_m_q6
+            + K30 * c_q3_p_q4_p_q5_m_q6_p_2q7 - K29 * s_q3_p_q4_p_q5_m_q6_p_2q7
+            - K82 * c_q3_p_q4_p_q5_m_q7 - K82 * c_q3_p_q4_p_q5_p_q7
+            - K30 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K29 * s_q3_p_q4_p_q5_p_q6_m_2q7
+            + K71 * c_q3_p_q4_p_q5_p_q6 - K30 * c_q3_p_q4_p_q5_p_q6_p_2q7
+            + K29 * s_q3_p_q4_p_q5_p_q6_p_2q7 + K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7
+            + K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+            + K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
         + qd6
-            * (-K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K34 * c_q3_p_q4_m_q5_m_2q6 + K33 * s_q3_p_q4_m_q5_m_2q6
-                - K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K13 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K12 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                - K13 * c_q3_p_q4_m_q5_m_2q7 - K12 * s_q3_p_q4_m_q5_m_2q7
-                - K66 * c_q3_p_q4_m_q5 - K13 * c_q3_p_q4_m_q5_p_2q7
-                + K12 * s_q3_p_q4_m_q5_p_2q7 - K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K13 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                - K12 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K34 * c_q3_p_q4_m_q5_p_2q6
-                - K33 * s_q3_p_q4_m_q5_p_2q6 - K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K13 * c_q3_p_q4_m_2q6_m_2q7
-                + K12 * s_q3_p_q4_m_2q6_m_2q7 - K22 * c_q3_p_q4_m_2q6
-                - K21 * s_q3_p_q4_m_2q6 + K13 * c_q3_p_q4_m_2q6_p_2q7
-                - K12 * s_q3_p_q4_m_2q6_p_2q7 - K13 * c_q3_p_q4_p_2q6_m_2q7
-                - K12 * s_q3_p_q4_p_2q6_m_2q7 + K22 * c_q3_p_q4_p_2q6
-                - K21 * s_q3_p_q4_p_2q6 - K13 * c_q3_p_q4_p_2q6_p_2q7
-                + K12 * s_q3_p_q4_p_2q6_p_2q7 - K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K34 * c_q3_p_q4_p_q5_m_2q6
-                + K33 * s_q3_p_q4_p_q5_m_2q6 - K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K13 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                + K12 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K13 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K12 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K13 * c_q3_p_q4_p_q5_m_2q7
-                - K12 * s_q3_p_q4_p_q5_m_2q7 - K66 * c_q3_p_q4_p_q5
-                - K13 * c_q3_p_q4_p_q5_p_2q7 + K12 * s_q3_p_q4_p_q5_p_2q7
-                + K13 * c_q3_p_q4_p_q5_p_q6_m_2q7 + K12 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                - K13 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K12 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                - K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K34 * c_q3_p_q4_p_q5_p_2q6 - K33 * s_q3_p_q4_p_q5_p_2q6
-                - K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
+            * (-K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K51 * c_q3_p_q4_m_q5_m_2q6 + K50 * s_q3_p_q4_m_q5_m_2q6
+                - K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K30 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K29 * s_q3_p_q4_m_q5_m_q6_p_2q7
+                - K30 * c_q3_p_q4_m_q5_m_2q7 - K29 * s_q3_p_q4_m_q5_m_2q7
+                - K83 * c_q3_p_q4_m_q5 - K30 * c_q3_p_q4_m_q5_p_2q7
+                + K29 * s_q3_p_q4_m_q5_p_2q7 - K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K30 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                - K29 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K51 * c_q3_p_q4_m_q5_p_2q6
+                - K50 * s_q3_p_q4_m_q5_p_2q6 - K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K30 * c_q3_p_q4_m_2q6_m_2q7
+                + K29 * s_q3_p_q4_m_2q6_m_2q7 - K39 * c_q3_p_q4_m_2q6
+                - K38 * s_q3_p_q4_m_2q6 + K30 * c_q3_p_q4_m_2q6_p_2q7
+                - K29 * s_q3_p_q4_m_2q6_p_2q7 - K30 * c_q3_p_q4_p_2q6_m_2q7
+                - K29 * s_q3_p_q4_p_2q6_m_2q7 + K39 * c_q3_p_q4_p_2q6
+                - K38 * s_q3_p_q4_p_2q6 - K30 * c_q3_p_q4_p_2q6_p_2q7
+                + K29 * s_q3_p_q4_p_2q6_p_2q7 - K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K51 * c_q3_p_q4_p_q5_m_2q6
+                + K50 * s_q3_p_q4_p_q5_m_2q6 - K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K30 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                + K29 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K30 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K29 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K30 * c_q3_p_q4_p_q5_m_2q7
+                - K29 * s_q3_p_q4_p_q5_m_2q7 - K83 * c_q3_p_q4_p_q5
+                - K30 * c_q3_p_q4_p_q5_p_2q7 + K29 * s_q3_p_q4_p_q5_p_2q7
+                + K30 * c_q3_p_q4_p_q5_p_q6_m_2q7 + K29 * s_q3_p_q4_p_q5_p_q6_m_2q7
+                - K30 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K29 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                - K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K51 * c_q3_p_q4_p_q5_p_2q6 - K50 * s_q3_p_q4_p_q5_p_2q6
+                - K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
         + qd4
-            * (K67 * c_q3_p_q4_m_2q5_m_2q6 + K68 * s_q3_p_q4_m_2q5_m_2q6
-                - K13 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K12 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                + K13 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K12 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K52 * c_q3_p_q4_m_2q5_m_2q7 - K53 * s_q3_p_q4_m_2q5_m_2q7
-                + K38 * c_q3_p_q4_m_2q5 - K52 * c_q3_p_q4_m_2q5_p_2q7
-                + K53 * s_q3_p_q4_m_2q5_p_2q7 - K13 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                - K12 * s_q3_p_q4_m_2q5_p_q6_m_2q7 + K13 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                - K12 * s_q3_p_q4_m_2q5_p_q6_p_2q7 + K67 * c_q3_p_q4_m_2q5_p_2q6
-                - K68 * s_q3_p_q4_m_2q5_p_2q6 + K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - K34 * c_q3_p_q4_m_q5_m_2q6
-                - K33 * s_q3_p_q4_m_q5_m_2q6 + K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7 + K13 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                + K12 * s_q3_p_q4_m_q5_m_q6_m_2q7 + K39 * c_q3_p_q4_m_q5_m_q6
-                + K40 * s_q3_p_q4_m_q5_m_q6 - K13 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                + K12 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K24 * c_q3_p_q4_m_q5_m_q7
-                - K31 * s_q3_p_q4_m_q5_m_q7 + K69 * c_q3_p_q4_m_q5
-                + K70 * s_q3_p_q4_m_q5 - K24 * c_q3_p_q4_m_q5_p_q7
-                - K31 * s_q3_p_q4_m_q5_p_q7 - K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K39 * c_q3_p_q4_m_q5_p_q6
-                - K40 * s_q3_p_q4_m_q5_p_q6 + K13 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                - K12 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K34 * c_q3_p_q4_m_q5_p_2q6
-                - K33 * s_q3_p_q4_m_q5_p_2q6 - K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - K49 * c_q3_p_q4_m_2q6_m_2q7
-                - K48 * s_q3_p_q4_m_2q6_m_2q7 + K34 * c_q3_p_q4_m_2q6
-                + K33 * s_q3_p_q4_m_2q6 - K49 * c_q3_p_q4_m_2q6_p_2q7
-                + K48 * s_q3_p_q4_m_2q6_p_2q7 + K13 * c_q3_p_q4_m_2q7
-                + K12 * s_q3_p_q4_m_2q7 - K71 * c_q3_p_q4 + K13 * c_q3_p_q4_p_2q7
-                - K12 * s_q3_p_q4_p_2q7 - K49 * c_q3_p_q4_p_2q6_m_2q7
-                - K48 * s_q3_p_q4_p_2q6_m_2q7 + K34 * c_q3_p_q4_p_2q6
-                - K33 * s_q3_p_q4_p_2q6 - K49 * c_q3_p_q4_p_2q6_p_2q7
-                + K48 * s_q3_p_q4_p_2q6_p_2q7 + K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K34 * c_q3_p_q4_p_q5_m_2q6
-                - K33 * s_q3_p_q4_p_q5_m_2q6 + K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K13 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                - K12 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K39 * c_q3_p_q4_p_q5_m_q6
-                + K40 * s_q3_p_q4_p_q5_m_q6 + K13 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K12 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K24 * c_q3_p_q4_p_q5_m_q7
-                + K31 * s_q3_p_q4_p_q5_m_q7 - K69 * c_q3_p_q4_p_q5
-                - K70 * s_q3_p_q4_p_q5 + K24 * c_q3_p_q4_p_q5_p_q7
-                + K31 * s_q3_p_q4_p_q5_p_q7 + K13 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                + K12 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K39 * c_q3_p_q4_p_q5_p_q6
-                - K40 * s_q3_p_q4_p_q5_p_q6 - K13 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                + K12 * s_q3_p_q4_p_q5_p_q6_p_2q7 - K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7 + K34 * c_q3_p_q4_p_q5_p_2q6
-                - K33 * s_q3_p_q4_p_q5_p_2q6 - K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7 + K67 * c_q3_p_q4_p_2q5_m_2q6
-                + K68 * s_q3_p_q4_p_2q5_m_2q6 + K13 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                + K12 * s_q3_p_q4_p_2q5_m_q6_m_2q7 - K13 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                + K12 * s_q3_p_q4_p_2q5_m_q6_p_2q7 - K52 * c_q3_p_q4_p_2q5_m_2q7
-                - K53 * s_q3_p_q4_p_2q5_m_2q7 + K38 * c_q3_p_q4_p_2q5
-                - K52 * c_q3_p_q4_p_2q5_p_2q7 + K53 * s_q3_p_q4_p_2q5_p_2q7
-                + K13 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K12 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                - K13 * c_q3_p_q4_p_2q5_p_q6_p_2q7 + K12 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                + K67 * c_q3_p_q4_p_2q5_p_2q6 - K68 * s_q3_p_q4_p_2q5_p_2q6)
+            * (K84 * c_q3_p_q4_m_2q5_m_2q6 + K85 * s_q3_p_q4_m_2q5_m_2q6
+                - K30 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K29 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                + K30 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K29 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K69 * c_q3_p_q4_m_2q5_m_2q7 - K70 * s_q3_p_q4_m_2q5_m_2q7
+                + K55 * c_q3_p_q4_m_2q5 - K69 * c_q3_p_q4_m_2q5_p_2q7
+                + K70 * s_q3_p_q4_m_2q5_p_2q7 - K30 * c_q3_p_q4_m_2q5_p_q6_m_2q7
+                - K29 * s_q3_p_q4_m_2q5_p_q6_m_2q7 + K30 * c_q3_p_q4_m_2q5_p_q6_p_2q7
+                - K29 * s_q3_p_q4_m_2q5_p_q6_p_2q7 + K84 * c_q3_p_q4_m_2q5_p_2q6
+                - K85 * s_q3_p_q4_m_2q5_p_2q6 + K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - K51 * c_q3_p_q4_m_q5_m_2q6
+                - K50 * s_q3_p_q4_m_q5_m_2q6 + K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7 + K30 * c_q3_p_q4_m_q5_m_q6_m_2q7
+                + K29 * s_q3_p_q4_m_q5_m_q6_m_2q7 + K56 * c_q3_p_q4_m_q5_m_q6
+                + K57 * s_q3_p_q4_m_q5_m_q6 - K30 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                + K29 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K41 * c_q3_p_q4_m_q5_m_q7
+                - K48 * s_q3_p_q4_m_q5_m_q7 + K86 * c_q3_p_q4_m_q5
+                + K87 * s_q3_p_q4_m_q5 - K41 * c_q3_p_q4_m_q5_p_q7
+                - K48 * s_q3_p_q4_m_q5_p_q7 - K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K56 * c_q3_p_q4_m_q5_p_q6
+                - K57 * s_q3_p_q4_m_q5_p_q6 + K30 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                - K29 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K51 * c_q3_p_q4_m_q5_p_2q6
+                - K50 * s_q3_p_q4_m_q5_p_2q6 - K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - K66 * c_q3_p_q4_m_2q6_m_2q7
+                - K65 * s_q3_p_q4_m_2q6_m_2q7 + K51 * c_q3_p_q4_m_2q6
+                + K50 * s_q3_p_q4_m_2q6 - K66 * c_q3_p_q4_m_2q6_p_2q7
+                + K65 * s_q3_p_q4_m_2q6_p_2q7 + K30 * c_q3_p_q4_m_2q7
+                + K29 * s_q3_p_q4_m_2q7 - K88 * c_q3_p_q4 + K30 * c_q3_p_q4_p_2q7
+                - K29 * s_q3_p_q4_p_2q7 - K66 * c_q3_p_q4_p_2q6_m_2q7
+                - K65 * s_q3_p_q4_p_2q6_m_2q7 + K51 * c_q3_p_q4_p_2q6
+                - K50 * s_q3_p_q4_p_2q6 - K66 * c_q3_p_q4_p_2q6_p_2q7
+                + K65 * s_q3_p_q4_p_2q6_p_2q7 + K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K51 * c_q3_p_q4_p_q5_m_2q6
+                - K50 * s_q3_p_q4_p_q5_m_2q6 + K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K30 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                - K29 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K56 * c_q3_p_q4_p_q5_m_q6
+                + K57 * s_q3_p_q4_p_q5_m_q6 + K30 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K29 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K41 * c_q3_p_q4_p_q5_m_q7
+                + K48 * s_q3_p_q4_p_q5_m_q7 - K86 * c_q3_p_q4_p_q5
+                - K87 * s_q3_p_q4_p_q5 + K41 * c_q3_p_q4_p_q5_p_q7
+                + K48 * s_q3_p_q4_p_q5_p_q7 + K30 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                + K29 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K56 * c_q3_p_q4_p_q5_p_q6
+                - K57 * s_q3_p_q4_p_q5_p_q6 - K30 * c_q3_p_q4_p_q5_p_q6_p_2q7
+                + K29 * s_q3_p_q4_p_q5_p_q6_p_2q7 - K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7 + K51 * c_q3_p_q4_p_q5_p_2q6
+                - K50 * s_q3_p_q4_p_q5_p_2q6 - K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7 + K84 * c_q3_p_q4_p_2q5_m_2q6
+                + K85 * s_q3_p_q4_p_2q5_m_2q6 + K30 * c_q3_p_q4_p_2q5_m_q6_m_2q7
+                + K29 * s_q3_p_q4_p_2q5_m_q6_m_2q7 - K30 * c_q3_p_q4_p_2q5_m_q6_p_2q7
+                + K29 * s_q3_p_q4_p_2q5_m_q6_p_2q7 - K69 * c_q3_p_q4_p_2q5_m_2q7
+                - K70 * s_q3_p_q4_p_2q5_m_2q7 + K55 * c_q3_p_q4_p_2q5
+                - K69 * c_q3_p_q4_p_2q5_p_2q7 + K70 * s_q3_p_q4_p_2q5_p_2q7
+                + K30 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K29 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                - K30 * c_q3_p_q4_p_2q5_p_q6_p_2q7 + K29 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                + K84 * c_q3_p_q4_p_2q5_p_2q6 - K85 * s_q3_p_q4_p_2q5_p_2q6)
         + qd3
-            * (K26 * c_q3_m_q5_m_q6 - K26 * c_q3_m_q5_p_q6 + K26 * c_q3_p_q5_m_q6
-                - K26 * c_q3_p_q5_p_q6 + K67 * c_q3_p_q4_m_2q5_m_2q6
-                + K68 * s_q3_p_q4_m_2q5_m_2q6 - K13 * c_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K12 * s_q3_p_q4_m_2q5_m_q6_m_2q7 + K13 * c_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K12 * s_q3_p_q4_m_2q5_m_q6_p_2q7 - K52 * c_q3_p_q4_m_2q5_m_2q7
-                - K53 * s_q3_p_q4_m_2q5_m_2q7 + K38 * c_q3_p_q4_m_2q5
-                - K52 * c_q3_p_q4_m_2q5_p_2q7 + K53 * s_q3_p_q4_m_2q5_p_2q7
-                - K13 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K12 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K13 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K12 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K67 * c_q3_p_q4_m_2q5_p_2q6 - K68 * s_q3_p_q4_m_2q5_p_2q6
-                + K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                - K34 * c_q3_p_q4_m_q5_m_2q6 - K33 * s_q3_p_q4_m_q5_m_2q6
-                + K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                + K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K39 * c_q3_p_q4_m_q5_m_q6 + K40 * s_q3_p_q4_m_q5_m_q6
-                - K13 * c_q3_p_q4_m_q5_m_q6_p_2q7 + K12 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                - K24 * c_q3_p_q4_m_q5_m_q7 - K31 * s_q3_p_q4_m_q5_m_q7
-                + K69 * c_q3_p_q4_m_q5 + K70 * s_q3_p_q4_m_q5
-                - K24 * c_q3_p_q4_m_q5_p_q7 - K31 * s_q3_p_q4_m_q5_p_q7
-                - K13 * c_q3_p_q4_m_q5_p_q6_m_2q7 - K12 * s_q3_p_q4_m_q5_p_q6_m_2q7
-                - K39 * c_q3_p_q4_m_q5_p_q6 - K40 * s_q3_p_q4_m_q5_p_q6
-                + K13 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                - K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                + K34 * c_q3_p_q4_m_q5_p_2q6 - K33 * s_q3_p_q4_m_q5_p_2q6
-                - K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                - K49 * c_q3_p_q4_m_2q6_m_2q7 - K48 * s_q3_p_q4_m_2q6_m_2q7
-                + K34 * c_q3_p_q4_m_2q6 + K33 * s_q3_p_q4_m_2q6
-                - K49 * c_q3_p_q4_m_2q6_p_2q7 + K48 * s_q3_p_q4_m_2q6_p_2q7
-                + K13 * c_q3_p_q4_m_2q7 + K12 * s_q3_p_q4_m_2q7 - K71 * c_q3_p_q4
-                + K13 * c_q3_p_q4_p_2q7 - K12 * s_q3_p_q4_p_2q7
-                - K49 * c_q3_p_q4_p_2q6_m_2q7 - K48 * s_q3_p_q4_p_2q6_m_2q7
-                + K34 * c_q3_p_q4_p_2q6 - K33 * s_q3_p_q4_p_2q6
-                - K49 * c_q3_p_q4_p_2q6_p_2q7 + K48 * s_q3_p_q4_p_2q6_p_2q7
-                + K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K34 * c_q3_p_q4_p_q5_m_2q6 - K33 * s_q3_p_q4_p_q5_m_2q6
-                + K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K13 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K12 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                + K39 * c_q3_p_q4_p_q5_m_q6 + K40 * s_q3_p_q4_p_q5_m_q6
-                + K13 * c_q3_p_q4_p_q5_m_q6_p_2q7 - K12 * s_q3_p_q4_p_q5_m_q6_p_2q7
-                + K24 * c_q3_p_q4_p_q5_m_q7 + K31 * s_q3_p_q4_p_q5_m_q7
-                - K69 * c_q3_p_q4_p_q5 - K70 * s_q3_p_q4_p_q5
-                + K24 * c_q3_p_q4_p_q5_p_q7 + K31 * s_q3_p_q4_p_q5_p_q7
-                + K13 * c_q3_p_q4_p_q5_p_q6_m_2q7 + K12 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                - K39 * c_q3_p_q4_p_q5_p_q6 - K40 * s_q3_p_q4_p_q5_p_q6
-                - K13 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K12 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                - K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K34 * c_q3_p_q4_p_q5_p_2q6 - K33 * s_q3_p_q4_p_q5_p_2q6
-                - K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7 + K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K67 * c_q3_p_q4_p_2q5_m_2q6 + K68 * s_q3_p_q4_p_2q5_m_2q6
-                + K13 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K12 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K13 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K12 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K52 * c_q3_p_q4_p_2q5_m_2q7 - K53 * s_q3_p_q4_p_2q5_m_2q7
-                + K38 * c_q3_p_q4_p_2q5 - K52 * c_q3_p_q4_p_2q5_p_2q7
-                + K53 * s_q3_p_q4_p_2q5_p_2q7 + K13 * c_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K12 * s_q3_p_q4_p_2q5_p_q6_m_2q7 - K13 * c_q3_p_q4_p_2q5_p_q6_p_2q7
-                + K12 * s_q3_p_q4_p_2q5_p_q6_p_2q7 + K67 * c_q3_p_q4_p_2q5_p_2q6
-                - K68 * s_q3_p_q4_p_2q5_p_2q6)
+            * (K43 * c_q3_m_q5_m_q6 - K43 * c_q3_m_q5_p_q6 + K43 * c_q3_p_q5_m_q6
+                - K43 * c_q3_p_q5_p_q6 + K84 * c_q3_p_q4_m_2q5_m_2q6
+                + K85 * s_q3_p_q4_m_2q5_m_2q6 - K30 * c_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K29 * s_q3_p_q4_m_2q5_m_q6_m_2q7 + K30 * c_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K29 * s_q3_p_q4_m_2q5_m_q6_p_2q7 - K69 * c_q3_p_q4_m_2q5_m_2q7
+                - K70 * s_q3_p_q4_m_2q5_m_2q7 + K55 * c_q3_p_q4_m_2q5
+                - K69 * c_q3_p_q4_m_2q5_p_2q7 + K70 * s_q3_p_q4_m_2q5_p_2q7
+                - K30 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K29 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K30 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K29 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K84 * c_q3_p_q4_m_2q5_p_2q6 - K85 * s_q3_p_q4_m_2q5_p_2q6
+                + K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                - K51 * c_q3_p_q4_m_q5_m_2q6 - K50 * s_q3_p_q4_m_q5_m_2q6
+                + K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                + K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K56 * c_q3_p_q4_m_q5_m_q6 + K57 * s_q3_p_q4_m_q5_m_q6
+                - K30 * c_q3_p_q4_m_q5_m_q6_p_2q7 + K29 * s_q3_p_q4_m_q5_m_q6_p_2q7
+                - K41 * c_q3_p_q4_m_q5_m_q7 - K48 * s_q3_p_q4_m_q5_m_q7
+                + K86 * c_q3_p_q4_m_q5 + K87 * s_q3_p_q4_m_q5
+                - K41 * c_q3_p_q4_m_q5_p_q7 - K48 * s_q3_p_q4_m_q5_p_q7
+                - K30 * c_q3_p_q4_m_q5_p_q6_m_2q7 - K29 * s_q3_p_q4_m_q5_p_q6_m_2q7
+                - K56 * c_q3_p_q4_m_q5_p_q6 - K57 * s_q3_p_q4_m_q5_p_q6
+                + K30 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                - K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                + K51 * c_q3_p_q4_m_q5_p_2q6 - K50 * s_q3_p_q4_m_q5_p_2q6
+                - K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                - K66 * c_q3_p_q4_m_2q6_m_2q7 - K65 * s_q3_p_q4_m_2q6_m_2q7
+                + K51 * c_q3_p_q4_m_2q6 + K50 * s_q3_p_q4_m_2q6
+                - K66 * c_q3_p_q4_m_2q6_p_2q7 + K65 * s_q3_p_q4_m_2q6_p_2q7
+                + K30 * c_q3_p_q4_m_2q7 + K29 * s_q3_p_q4_m_2q7 - K88 * c_q3_p_q4
+                + K30 * c_q3_p_q4_p_2q7 - K29 * s_q3_p_q4_p_2q7
+                - K66 * c_q3_p_q4_p_2q6_m_2q7 - K65 * s_q3_p_q4_p_2q6_m_2q7
+                + K51 * c_q3_p_q4_p_2q6 - K50 * s_q3_p_q4_p_2q6
+                - K66 * c_q3_p_q4_p_2q6_p_2q7 + K65 * s_q3_p_q4_p_2q6_p_2q7
+                + K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K51 * c_q3_p_q4_p_q5_m_2q6 - K50 * s_q3_p_q4_p_q5_m_2q6
+                + K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K30 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K29 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                + K56 * c_q3_p_q4_p_q5_m_q6 + K57 * s_q3_p_q4_p_q5_m_q6
+                + K30 * c_q3_p_q4_p_q5_m_q6_p_2q7 - K29 * s_q3_p_q4_p_q5_m_q6_p_2q7
+                + K41 * c_q3_p_q4_p_q5_m_q7 + K48 * s_q3_p_q4_p_q5_m_q7
+                - K86 * c_q3_p_q4_p_q5 - K87 * s_q3_p_q4_p_q5
+                + K41 * c_q3_p_q4_p_q5_p_q7 + K48 * s_q3_p_q4_p_q5_p_q7
+                + K30 * c_q3_p_q4_p_q5_p_q6_m_2q7 + K29 * s_q3_p_q4_p_q5_p_q6_m_2q7
+                - K56 * c_q3_p_q4_p_q5_p_q6 - K57 * s_q3_p_q4_p_q5_p_q6
+                - K30 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K29 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                - K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K51 * c_q3_p_q4_p_q5_p_2q6 - K50 * s_q3_p_q4_p_q5_p_2q6
+                - K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7 + K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K84 * c_q3_p_q4_p_2q5_m_2q6 + K85 * s_q3_p_q4_p_2q5_m_2q6
+                + K30 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K29 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K30 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K29 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K69 * c_q3_p_q4_p_2q5_m_2q7 - K70 * s_q3_p_q4_p_2q5_m_2q7
+                + K55 * c_q3_p_q4_p_2q5 - K69 * c_q3_p_q4_p_2q5_p_2q7
+                + K70 * s_q3_p_q4_p_2q5_p_2q7 + K30 * c_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K29 * s_q3_p_q4_p_2q5_p_q6_m_2q7 - K30 * c_q3_p_q4_p_2q5_p_q6_p_2q7
+                + K29 * s_q3_p_q4_p_2q5_p_q6_p_2q7 + K84 * c_q3_p_q4_p_2q5_p_2q6
+                - K85 * s_q3_p_q4_p_2q5_p_2q6)
         + qd2
-            * (-K68 * c_2q5_m_2q6 + K67 * s_2q5_m_2q6 - K12 * c_2q5_m_q6_m_2q7
-                + K13 * s_2q5_m_q6_m_2q7 - K12 * c_2q5_m_q6_p_2q7
-                - K13 * s_2q5_m_q6_p_2q7 + K53 * c_2q5_m_2q7 - K52 * s_2q5_m_2q7
-                + K38 * s_2q5 - K53 * c_2q5_p_2q7 - K52 * s_2q5_p_2q7
-                - K12 * c_2q5_p_q6_m_2q7 + K13 * s_2q5_p_q6_m_2q7
-                - K12 * c_2q5_p_q6_p_2q7 - K13 * s_2q5_p_q6_p_2q7
-                + K68 * c_2q5_p_2q6 + K67 * s_2q5_p_2q6 - K72 * s_q4_m_q5_m_q6
-                + K72 * s_q4_m_q5_p_q6 + K72 * s_q4_p_q5_m_q6
-                - K72 * s_q4_p_q5_p_q6 - K73 * s_q3_p_q4_m_q5_m_q6
-                + K74 * s_q3_p_q4_m_q5_m_q7 - K75 * s_q3_p_q4_m_q5
-                + K74 * s_q3_p_q4_m_q5_p_q7 + K73 * s_q3_p_q4_m_q5_p_q6
-                + K73 * s_q3_p_q4_p_q5_m_q6 + K74 * s_q3_p_q4_p_q5_m_q7
-                - K75 * s_q3_p_q4_p_q5 + K74 * s_q3_p_q4_p_q5_p_q7
-                - K73 * s_q3_p_q4_p_q5_p_q6 - K72 * s_2q3_p_q4_m_q5_m_q6
-                + K72 * s_2q3_p_q4_m_q5_p_q6 + K72 * s_2q3_p_q4_p_q5_m_q6
-                - K72 * s_2q3_p_q4_p_q5_p_q6 + K76 * c_2q3_p_2q4_m_2q5_m_2q6
-                - K77 * s_2q3_p_2q4_m_2q5_m_2q6 - K78 * c_2q3_p_2q4_m_2q5_m_2q7
-                + K79 * s_2q3_p_2q4_m_2q5_m_2q7 - K80 * s_2q3_p_2q4_m_2q5
-                + K78 * c_2q3_p_2q4_m_2q5_p_2q7 + K79 * s_2q3_p_2q4_m_2q5_p_2q7
-                - K76 * c_2q3_p_2q4_m_2q5_p_2q6 - K77 * s_2q3_p_2q4_m_2q5_p_2q6
-                - K68 * c_2q3_p_2q4_m_q5_m_2q6 + K67 * s_2q3_p_2q4_m_q5_m_2q6
-                + K81 * c_2q3_p_2q4_m_q5_m_q6 - K82 * s_2q3_p_2q4_m_q5_m_q6
-                - K81 * c_2q3_p_2q4_m_q5_p_q6 + K82 * s_2q3_p_2q4_m_q5_p_q6
-                - K68 * c_2q3_p_2q4_m_q5_p_2q6 - K67 * s_2q3_p_2q4_m_q5_p_2q6
-                + K68 * c_2q3_p_2q4_p_q5_m_2q6 - K67 * s_2q3_p_2q4_p_q5_m_2q6
-                - K81 * c_2q3_p_2q4_p_q5_m_q6 + K82 * s_2q3_p_2q4_p_q5_m_q6
-                + K81 * c_2q3_p_2q4_p_q5_p_q6 - K82 * s_2q3_p_2q4_p_q5_p_q6
-                + K68 * c_2q3_p_2q4_p_q5_p_2q6 + K67 * s_2q3_p_2q4_p_q5_p_2q6
-                - K76 * c_2q3_p_2q4_p_2q5_m_2q6 + K77 * s_2q3_p_2q4_p_2q5_m_2q6
-                + K78 * c_2q3_p_2q4_p_2q5_m_2q7 - K79 * s_2q3_p_2q4_p_2q5_m_2q7
-                + K80 * s_2q3_p_2q4_p_2q5 - K78 * c_2q3_p_2q4_p_2q5_p_2q7
-                - K79 * s_2q3_p_2q4_p_2q5_p_2q7 + K76 * c_2q3_p_2q4_p_2q5_p_2q6
-                + K77 * s_2q3_p_2q4_p_2q5_p_2q6);
+            * (-K85 * c_2q5_m_2q6 + K84 * s_2q5_m_2q6 - K29 * c_2q5_m_q6_m_2q7
+                + K30 * s_2q5_m_q6_m_2q7 - K29 * c_2q5_m_q6_p_2q7
+                - K30 * s_2q5_m_q6_p_2q7 + K70 * c_2q5_m_2q7 - K69 * s_2q5_m_2q7
+                + K55 * s_2q5 - K70 * c_2q5_p_2q7 - K69 * s_2q5_p_2q7
+                - K29 * c_2q5_p_q6_m_2q7 + K30 * s_2q5_p_q6_m_2q7
+                - K29 * c_2q5_p_q6_p_2q7 - K30 * s_2q5_p_q6_p_2q7
+                + K85 * c_2q5_p_2q6 + K84 * s_2q5_p_2q6 - K89 * s_q4_m_q5_m_q6
+                + K89 * s_q4_m_q5_p_q6 + K89 * s_q4_p_q5_m_q6
+                - K89 * s_q4_p_q5_p_q6 - K90 * s_q3_p_q4_m_q5_m_q6
+                + K91 * s_q3_p_q4_m_q5_m_q7 - K92 * s_q3_p_q4_m_q5
+                + K91 * s_q3_p_q4_m_q5_p_q7 + K90 * s_q3_p_q4_m_q5_p_q6
+                + K90 * s_q3_p_q4_p_q5_m_q6 + K91 * s_q3_p_q4_p_q5_m_q7
+                - K92 * s_q3_p_q4_p_q5 + K91 * s_q3_p_q4_p_q5_p_q7
+                - K90 * s_q3_p_q4_p_q5_p_q6 - K89 * s_2q3_p_q4_m_q5_m_q6
+                + K89 * s_2q3_p_q4_m_q5_p_q6 + K89 * s_2q3_p_q4_p_q5_m_q6
+                - K89 * s_2q3_p_q4_p_q5_p_q6 + K93 * c_2q3_p_2q4_m_2q5_m_2q6
+                - K94 * s_2q3_p_2q4_m_2q5_m_2q6 - K95 * c_2q3_p_2q4_m_2q5_m_2q7
+                + K96 * s_2q3_p_2q4_m_2q5_m_2q7 - K97 * s_2q3_p_2q4_m_2q5
+                + K95 * c_2q3_p_2q4_m_2q5_p_2q7 + K96 * s_2q3_p_2q4_m_2q5_p_2q7
+                - K93 * c_2q3_p_2q4_m_2q5_p_2q6 - K94 * s_2q3_p_2q4_m_2q5_p_2q6
+                - K85 * c_2q3_p_2q4_m_q5_m_2q6 + K84 * s_2q3_p_2q4_m_q5_m_2q6
+                + K98 * c_2q3_p_2q4_m_q5_m_q6 - K99 * s_2q3_p_2q4_m_q5_m_q6
+                - K98 * c_2q3_p_2q4_m_q5_p_q6 + K99 * s_2q3_p_2q4_m_q5_p_q6
+                - K85 * c_2q3_p_2q4_m_q5_p_2q6 - K84 * s_2q3_p_2q4_m_q5_p_2q6
+                + K85 * c_2q3_p_2q4_p_q5_m_2q6 - K84 * s_2q3_p_2q4_p_q5_m_2q6
+                - K98 * c_2q3_p_2q4_p_q5_m_q6 + K99 * s_2q3_p_2q4_p_q5_m_q6
+                + K98 * c_2q3_p_2q4_p_q5_p_q6 - K99 * s_2q3_p_2q4_p_q5_p_q6
+                + K85 * c_2q3_p_2q4_p_q5_p_2q6 + K84 * s_2q3_p_2q4_p_q5_p_2q6
+                - K93 * c_2q3_p_2q4_p_2q5_m_2q6 + K94 * s_2q3_p_2q4_p_2q5_m_2q6
+                + K95 * c_2q3_p_2q4_p_2q5_m_2q7 - K96 * s_2q3_p_2q4_p_2q5_m_2q7
+                + K97 * s_2q3_p_2q4_p_2q5 - K95 * c_2q3_p_2q4_p_2q5_p_2q7
+                - K96 * s_2q3_p_2q4_p_2q5_p_2q7 + K93 * c_2q3_p_2q4_p_2q5_p_2q6
+                + K94 * s_2q3_p_2q4_p_2q5_p_2q6);
     let s_q2_m_q3_m_q4_m_q5_m_q6_m_q7 = -s_q3_p_q4_p_q5_p_q6_p_q7 * c2
         + c_q3_p_q4_p_q5_p_q6_p_q7 * s2;
     let s_q2_m_q3_m_q4_m_q5_m_q6 = -s_q3_p_q4_p_q5_p_q6 * c2 + c_q3_p_q4_p_q5_p_q6 * s2;
@@ -3887,2916 +6685,2916 @@ pub fn coriolis_matrix(q: &[f32; 7], qd: &[f32; 7]) -> [[f32; 7]; 7] {
         + c_q3_p_q4_p_q5_p_q6_m_q7 * s2;
     let s_q2_p_q3_p_q4_p_q5_p_q6 = s_q3_p_q4_p_q5_p_q6 * c2 + c_q3_p_q4_p_q5_p_q6 * s2;
     let h5 = qd7
-        * (K74 * s_q2_m_q3_m_q4_m_q5_m_q7 - K74 * s_q2_m_q3_m_q4_m_q5_p_q7
-            + K74 * s_q2_m_q3_m_q4_p_q5_m_q7 - K74 * s_q2_m_q3_m_q4_p_q5_p_q7
-            - K74 * c_q2_m_q5_m_q6_m_q7 - K74 * c_q2_m_q5_m_q6_p_q7
-            - K83 * c_q2_m_q5_m_q7 + K83 * c_q2_m_q5_p_q7
-            - K74 * c_q2_m_q5_p_q6_m_q7 - K74 * c_q2_m_q5_p_q6_p_q7
-            - K74 * c_q2_p_q5_m_q6_m_q7 - K74 * c_q2_p_q5_m_q6_p_q7
-            + K83 * c_q2_p_q5_m_q7 - K83 * c_q2_p_q5_p_q7
-            - K74 * c_q2_p_q5_p_q6_m_q7 - K74 * c_q2_p_q5_p_q6_p_q7
-            - K74 * s_q2_p_q3_p_q4_m_q5_m_q7 + K74 * s_q2_p_q3_p_q4_m_q5_p_q7
-            - K74 * s_q2_p_q3_p_q4_p_q5_m_q7 + K74 * s_q2_p_q3_p_q4_p_q5_p_q7)
+        * (K91 * s_q2_m_q3_m_q4_m_q5_m_q7 - K91 * s_q2_m_q3_m_q4_m_q5_p_q7
+            + K91 * s_q2_m_q3_m_q4_p_q5_m_q7 - K91 * s_q2_m_q3_m_q4_p_q5_p_q7
+            - K91 * c_q2_m_q5_m_q6_m_q7 - K91 * c_q2_m_q5_m_q6_p_q7
+            - K100 * c_q2_m_q5_m_q7 + K100 * c_q2_m_q5_p_q7
+            - K91 * c_q2_m_q5_p_q6_m_q7 - K91 * c_q2_m_q5_p_q6_p_q7
+            - K91 * c_q2_p_q5_m_q6_m_q7 - K91 * c_q2_p_q5_m_q6_p_q7
+            + K100 * c_q2_p_q5_m_q7 - K100 * c_q2_p_q5_p_q7
+            - K91 * c_q2_p_q5_p_q6_m_q7 - K91 * c_q2_p_q5_p_q6_p_q7
+            - K91 * s_q2_p_q3_p_q4_m_q5_m_q7 + K91 * s_q2_p_q3_p_q4_m_q5_p_q7
+            - K91 * s_q2_p_q3_p_q4_p_q5_m_q7 + K91 * s_q2_p_q3_p_q4_p_q5_p_q7)
         + qd6
-            * (-K73 * s_q2_m_q3_m_q4_m_q5_m_q6 - K73 * s_q2_m_q3_m_q4_m_q5_p_q6
-                + K73 * s_q2_m_q3_m_q4_p_q5_m_q6 + K73 * s_q2_m_q3_m_q4_p_q5_p_q6
-                - K74 * c_q2_m_q5_m_q6_m_q7 + K84 * c_q2_m_q5_m_q6
-                + K74 * c_q2_m_q5_m_q6_p_q7 + K74 * c_q2_m_q5_p_q6_m_q7
-                + K84 * c_q2_m_q5_p_q6 - K74 * c_q2_m_q5_p_q6_p_q7
-                - K74 * c_q2_p_q5_m_q6_m_q7 + K84 * c_q2_p_q5_m_q6
-                + K74 * c_q2_p_q5_m_q6_p_q7 + K74 * c_q2_p_q5_p_q6_m_q7
-                + K84 * c_q2_p_q5_p_q6 - K74 * c_q2_p_q5_p_q6_p_q7
-                + K73 * s_q2_p_q3_p_q4_m_q5_m_q6 + K73 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K73 * s_q2_p_q3_p_q4_p_q5_m_q6 - K73 * s_q2_p_q3_p_q4_p_q5_p_q6)
+            * (-K90 * s_q2_m_q3_m_q4_m_q5_m_q6 - K90 * s_q2_m_q3_m_q4_m_q5_p_q6
+                + K90 * s_q2_m_q3_m_q4_p_q5_m_q6 + K90 * s_q2_m_q3_m_q4_p_q5_p_q6
+                - K91 * c_q2_m_q5_m_q6_m_q7 + K101 * c_q2_m_q5_m_q6
+                + K91 * c_q2_m_q5_m_q6_p_q7 + K91 * c_q2_m_q5_p_q6_m_q7
+                + K101 * c_q2_m_q5_p_q6 - K91 * c_q2_m_q5_p_q6_p_q7
+                - K91 * c_q2_p_q5_m_q6_m_q7 + K101 * c_q2_p_q5_m_q6
+                + K91 * c_q2_p_q5_m_q6_p_q7 + K91 * c_q2_p_q5_p_q6_m_q7
+                + K101 * c_q2_p_q5_p_q6 - K91 * c_q2_p_q5_p_q6_p_q7
+                + K90 * s_q2_p_q3_p_q4_m_q5_m_q6 + K90 * s_q2_p_q3_p_q4_m_q5_p_q6
+                - K90 * s_q2_p_q3_p_q4_p_q5_m_q6 - K90 * s_q2_p_q3_p_q4_p_q5_p_q6)
         + qd5
-            * (-K73 * s_q2_m_q3_m_q4_m_q5_m_q6 + K74 * s_q2_m_q3_m_q4_m_q5_m_q7
-                + K74 * s_q2_m_q3_m_q4_m_q5_p_q7 + K73 * s_q2_m_q3_m_q4_m_q5_p_q6
-                - K73 * s_q2_m_q3_m_q4_p_q5_m_q6 - K74 * s_q2_m_q3_m_q4_p_q5_m_q7
-                - K74 * s_q2_m_q3_m_q4_p_q5_p_q7 + K73 * s_q2_m_q3_m_q4_p_q5_p_q6
-                - K74 * c_q2_m_q5_m_q6_m_q7 + K84 * c_q2_m_q5_m_q6
-                + K74 * c_q2_m_q5_m_q6_p_q7 - K83 * c_q2_m_q5_m_q7
-                + K85 * c_q2_m_q5 - K86 * s_q2_m_q5 - K83 * c_q2_m_q5_p_q7
-                - K74 * c_q2_m_q5_p_q6_m_q7 - K84 * c_q2_m_q5_p_q6
-                + K74 * c_q2_m_q5_p_q6_p_q7 + K74 * c_q2_p_q5_m_q6_m_q7
-                - K84 * c_q2_p_q5_m_q6 - K74 * c_q2_p_q5_m_q6_p_q7
-                - K83 * c_q2_p_q5_m_q7 + K85 * c_q2_p_q5 + K86 * s_q2_p_q5
-                - K83 * c_q2_p_q5_p_q7 + K74 * c_q2_p_q5_p_q6_m_q7
-                + K84 * c_q2_p_q5_p_q6 - K74 * c_q2_p_q5_p_q6_p_q7
-                + K73 * s_q2_p_q3_p_q4_m_q5_m_q6 - K74 * s_q2_p_q3_p_q4_m_q5_m_q7
-                - K74 * s_q2_p_q3_p_q4_m_q5_p_q7 - K73 * s_q2_p_q3_p_q4_m_q5_p_q6
-                + K73 * s_q2_p_q3_p_q4_p_q5_m_q6 + K74 * s_q2_p_q3_p_q4_p_q5_m_q7
-                + K74 * s_q2_p_q3_p_q4_p_q5_p_q7 - K73 * s_q2_p_q3_p_q4_p_q5_p_q6)
+            * (-K90 * s_q2_m_q3_m_q4_m_q5_m_q6 + K91 * s_q2_m_q3_m_q4_m_q5_m_q7
+                + K91 * s_q2_m_q3_m_q4_m_q5_p_q7 + K90 * s_q2_m_q3_m_q4_m_q5_p_q6
+                - K90 * s_q2_m_q3_m_q4_p_q5_m_q6 - K91 * s_q2_m_q3_m_q4_p_q5_m_q7
+                - K91 * s_q2_m_q3_m_q4_p_q5_p_q7 + K90 * s_q2_m_q3_m_q4_p_q5_p_q6
+                - K91 * c_q2_m_q5_m_q6_m_q7 + K101 * c_q2_m_q5_m_q6
+                + K91 * c_q2_m_q5_m_q6_p_q7 - K100 * c_q2_m_q5_m_q7
+                + K102 * c_q2_m_q5 - K103 * s_q2_m_q5 - K100 * c_q2_m_q5_p_q7
+                - K91 * c_q2_m_q5_p_q6_m_q7 - K101 * c_q2_m_q5_p_q6
+                + K91 * c_q2_m_q5_p_q6_p_q7 + K91 * c_q2_p_q5_m_q6_m_q7
+                - K101 * c_q2_p_q5_m_q6 - K91 * c_q2_p_q5_m_q6_p_q7
+                - K100 * c_q2_p_q5_m_q7 + K102 * c_q2_p_q5 + K103 * s_q2_p_q5
+                - K100 * c_q2_p_q5_p_q7 + K91 * c_q2_p_q5_p_q6_m_q7
+                + K101 * c_q2_p_q5_p_q6 - K91 * c_q2_p_q5_p_q6_p_q7
+                + K90 * s_q2_p_q3_p_q4_m_q5_m_q6 - K91 * s_q2_p_q3_p_q4_m_q5_m_q7
+                - K91 * s_q2_p_q3_p_q4_m_q5_p_q7 - K90 * s_q2_p_q3_p_q4_m_q5_p_q6
+                + K90 * s_q2_p_q3_p_q4_p_q5_m_q6 + K91 * s_q2_p_q3_p_q4_p_q5_m_q7
+                + K91 * s_q2_p_q3_p_q4_p_q5_p_q7 - K90 * s_q2_p_q3_p_q4_p_q5_p_q6)
         + qd4
-            * (-K73 * s_q2_m_q3_m_q4_m_q5_m_q6 + K74 * s_q2_m_q3_m_q4_m_q5_m_q7
-                + K74 * s_q2_m_q3_m_q4_m_q5_p_q7 + K73 * s_q2_m_q3_m_q4_m_q5_p_q6
-                + K73 * s_q2_m_q3_m_q4_p_q5_m_q6 + K74 * s_q2_m_q3_m_q4_p_q5_m_q7
-                + K74 * s_q2_m_q3_m_q4_p_q5_p_q7 - K73 * s_q2_m_q3_m_q4_p_q5_p_q6
-                - K73 * s_q2_p_q3_p_q4_m_q5_m_q6 + K74 * s_q2_p_q3_p_q4_m_q5_m_q7
-                + K74 * s_q2_p_q3_p_q4_m_q5_p_q7 + K73 * s_q2_p_q3_p_q4_m_q5_p_q6
-                + K73 * s_q2_p_q3_p_q4_p_q5_m_q6 + K74 * s_q2_p_q3_p_q4_p_q5_m_q7
-                + K74 * s_q2_p_q3_p_q4_p_q5_p_q7 - K73 * s_q2_p_q3_p_q4_p_q5_p_q6)
+            * (-K90 * s_q2_m_q3_m_q4_m_q5_m_q6 + K91 * s_q2_m_q3_m_q4_m_q5_m_q7
+                + K91 * s_q2_m_q3_m_q4_m_q5_p_q7 + K90 * s_q2_m_q3_m_q4_m_q5_p_q6
+                + K90 * s_q2_m_q3_m_q4_p_q5_m_q6 + K91 * s_q2_m_q3_m_q4_p_q5_m_q7
+                + K91 * s_q2_m_q3_m_q4_p_q5_p_q7 - K90 * s_q2_m_q3_m_q4_p_q5_p_q6
+                - K90 * s_q2_p_q3_p_q4_m_q5_m_q6 + K91 * s_q2_p_q3_p_q4_m_q5_m_q7
+                + K91 * s_q2_p_q3_p_q4_m_q5_p_q7 + K90 * s_q2_p_q3_p_q4_m_q5_p_q6
+                + K90 * s_q2_p_q3_p_q4_p_q5_m_q6 + K91 * s_q2_p_q3_p_q4_p_q5_m_q7
+                + K91 * s_q2_p_q3_p_q4_p_q5_p_q7 - K90 * s_q2_p_q3_p_q4_p_q5_p_q6)
         + qd3
-            * (-K73 * s_q2_m_q3_m_q4_m_q5_m_q6 + K74 * s_q2_m_q3_m_q4_m_q5_m_q7
-                + K74 * s_q2_m_q3_m_q4_m_q5_p_q7 + K73 * s_q2_m_q3_m_q4_m_q5_p_q6
-                + K73 * s_q2_m_q3_m_q4_p_q5_m_q6 + K74 * s_q2_m_q3_m_q4_p_q5_m_q7
-                + K74 * s_q2_m_q3_m_q4_p_q5_p_q7 - K73 * s_q2_m_q3_m_q4_p_q5_p_q6
-                - K73 * s_q2_p_q3_p_q4_m_q5_m_q6 + K74 * s_q2_p_q3_p_q4_m_q5_m_q7
-                + K74 * s_q2_p_q3_p_q4_m_q5_p_q7 + K73 * s_q2_p_q3_p_q4_m_q5_p_q6
-                + K73 * s_q2_p_q3_p_q4_p_q5_m_q6 + K74 * s_q2_p_q3_p_q4_p_q5_m_q7
-                + K74 * s_q2_p_q3_p_q4_p_q5_p_q7 - K73 * s_q2_p_q3_p_q4_p_q5_p_q6)
+            * (-K90 * s_q2_m_q3_m_q4_m_q5_m_q6 + K91 * s_q2_m_q3_m_q4_m_q5_m_q7
+                + K91 * s_q2_m_q3_m_q4_m_q5_p_q7 + K90 * s_q2_m_q3_m_q4_m_q5_p_q6
+                + K90 * s_q2_m_q3_m_q4_p_q5_m_q6 + K91 * s_q2_m_q3_m_q4_p_q5_m_q7
+                + K91 * s_q2_m_q3_m_q4_p_q5_p_q7 - K90 * s_q2_m_q3_m_q4_p_q5_p_q6
+                - K90 * s_q2_p_q3_p_q4_m_q5_m_q6 + K91 * s_q2_p_q3_p_q4_m_q5_m_q7
+                + K91 * s_q2_p_q3_p_q4_m_q5_p_q7 + K90 * s_q2_p_q3_p_q4_m_q5_p_q6
+                + K90 * s_q2_p_q3_p_q4_p_q5_m_q6 + K91 * s_q2_p_q3_p_q4_p_q5_m_q7
+                + K91 * s_q2_p_q3_p_q4_p_q5_p_q7 - K90 * s_q2_p_q3_p_q4_p_q5_p_q6)
         + qd2
-            * (K73 * s_q2_m_q3_m_q4_m_q5_m_q6 - K74 * s_q2_m_q3_m_q4_m_q5_m_q7
-                - K74 * s_q2_m_q3_m_q4_m_q5_p_q7 - K73 * s_q2_m_q3_m_q4_m_q5_p_q6
-                - K73 * s_q2_m_q3_m_q4_p_q5_m_q6 - K74 * s_q2_m_q3_m_q4_p_q5_m_q7
-                - K74 * s_q2_m_q3_m_q4_p_q5_p_q7 + K73 * s_q2_m_q3_m_q4_p_q5_p_q6
-                + K74 * c_q2_m_q5_m_q6_m_q7 - K84 * c_q2_m_q5_m_q6
-                - K74 * c_q2_m_q5_m_q6_p_q7 + K83 * c_q2_m_q5_m_q7
-                - K85 * c_q2_m_q5 + K86 * s_q2_m_q5 + K83 * c_q2_m_q5_p_q7
-                + K74 * c_q2_m_q5_p_q6_m_q7 + K84 * c_q2_m_q5_p_q6
-                - K74 * c_q2_m_q5_p_q6_p_q7 + K74 * c_q2_p_q5_m_q6_m_q7
-                - K84 * c_q2_p_q5_m_q6 - K74 * c_q2_p_q5_m_q6_p_q7
-                - K83 * c_q2_p_q5_m_q7 + K85 * c_q2_p_q5 + K86 * s_q2_p_q5
-                - K83 * c_q2_p_q5_p_q7 + K74 * c_q2_p_q5_p_q6_m_q7
-                + K84 * c_q2_p_q5_p_q6 - K74 * c_q2_p_q5_p_q6_p_q7
-                - K73 * s_q2_p_q3_p_q4_m_q5_m_q6 + K74 * s_q2_p_q3_p_q4_m_q5_m_q7
-                + K74 * s_q2_p_q3_p_q4_m_q5_p_q7 + K73 * s_q2_p_q3_p_q4_m_q5_p_q6
-                + K73 * s_q2_p_q3_p_q4_p_q5_m_q6 + K74 * s_q2_p_q3_p_q4_p_q5_m_q7
-                + K74 * s_q2_p_q3_p_q4_p_q5_p_q7 - K73 * s_q2_p_q3_p_q4_p_q5_p_q6);
+            * (K90 * s_q2_m_q3_m_q4_m_q5_m_q6 - K91 * s_q2_m_q3_m_q4_m_q5_m_q7
+                - K91 * s_q2_m_q3_m_q4_m_q5_p_q7 - K90 * s_q2_m_q3_m_q4_m_q5_p_q6
+                - K90 * s_q2_m_q3_m_q4_p_q5_m_q6 - K91 * s_q2_m_q3_m_q4_p_q5_m_q7
+                - K91 * s_q2_m_q3_m_q4_p_q5_p_q7 + K90 * s_q2_m_q3_m_q4_p_q5_p_q6
+                + K91 * c_q2_m_q5_m_q6_m_q7 - K101 * c_q2_m_q5_m_q6
+                - K91 * c_q2_m_q5_m_q6_p_q7 + K100 * c_q2_m_q5_m_q7
+                - K102 * c_q2_m_q5 + K103 * s_q2_m_q5 + K100 * c_q2_m_q5_p_q7
+                + K91 * c_q2_m_q5_p_q6_m_q7 + K101 * c_q2_m_q5_p_q6
+                - K91 * c_q2_m_q5_p_q6_p_q7 + K91 * c_q2_p_q5_m_q6_m_q7
+                - K101 * c_q2_p_q5_m_q6 - K91 * c_q2_p_q5_m_q6_p_q7
+                - K100 * c_q2_p_q5_m_q7 + K102 * c_q2_p_q5 + K103 * s_q2_p_q5
+                - K100 * c_q2_p_q5_p_q7 + K91 * c_q2_p_q5_p_q6_m_q7
+                + K101 * c_q2_p_q5_p_q6 - K91 * c_q2_p_q5_p_q6_p_q7
+                - K90 * s_q2_p_q3_p_q4_m_q5_m_q6 + K91 * s_q2_p_q3_p_q4_m_q5_m_q7
+                + K91 * s_q2_p_q3_p_q4_m_q5_p_q7 + K90 * s_q2_p_q3_p_q4_m_q5_p_q6
+                + K90 * s_q2_p_q3_p_q4_p_q5_m_q6 + K91 * s_q2_p_q3_p_q4_p_q5_m_q7
+                + K91 * s_q2_p_q3_p_q4_p_q5_p_q7 - K90 * s_q2_p_q3_p_q4_p_q5_p_q6);
     let s_q2_p_q3_p_q4_p_q5_p_q6_p_q7 = s_q3_p_q4_p_q5_p_q6_p_q7 * c2
         + c_q3_p_q4_p_q5_p_q6_p_q7 * s2;
     let h7 = qd7
-        * (K87 * s_q2_m_q3_m_q4_m_q5_m_q6_m_q7
-            - K87 * s_q2_m_q3_m_q4_m_q5_m_q6_p_q7 + K74 * s_q2_m_q3_m_q4_m_q5_m_q7
-            + K74 * s_q2_m_q3_m_q4_m_q5_p_q7 + K87 * s_q2_m_q3_m_q4_m_q5_p_q6_m_q7
-            - K87 * s_q2_m_q3_m_q4_m_q5_p_q6_p_q7 + K74 * s_q2_m_q3_m_q4_m_q6_m_q7
-            - K74 * s_q2_m_q3_m_q4_m_q6_p_q7 - K74 * s_q2_m_q3_m_q4_p_q6_m_q7
-            + K74 * s_q2_m_q3_m_q4_p_q6_p_q7 + K87 * s_q2_m_q3_m_q4_p_q5_m_q6_m_q7
-            - K87 * s_q2_m_q3_m_q4_p_q5_m_q6_p_q7 - K74 * s_q2_m_q3_m_q4_p_q5_m_q7
-            - K74 * s_q2_m_q3_m_q4_p_q5_p_q7 + K87 * s_q2_m_q3_m_q4_p_q5_p_q6_m_q7
-            - K87 * s_q2_m_q3_m_q4_p_q5_p_q6_p_q7 - K74 * c_q2_m_q5_m_q6_m_q7
-            + K74 * c_q2_m_q5_m_q6_p_q7 - K83 * c_q2_m_q5_m_q7
-            - K83 * c_q2_m_q5_p_q7 - K74 * c_q2_m_q5_p_q6_m_q7
-            + K74 * c_q2_m_q5_p_q6_p_q7 + K74 * c_q2_p_q5_m_q6_m_q7
-            - K74 * c_q2_p_q5_m_q6_p_q7 - K83 * c_q2_p_q5_m_q7
-            - K83 * c_q2_p_q5_p_q7 + K74 * c_q2_p_q5_p_q6_m_q7
-            - K74 * c_q2_p_q5_p_q6_p_q7 - K87 * s_q2_p_q3_p_q4_m_q5_m_q6_m_q7
-            + K87 * s_q2_p_q3_p_q4_m_q5_m_q6_p_q7 - K74 * s_q2_p_q3_p_q4_m_q5_m_q7
-            - K74 * s_q2_p_q3_p_q4_m_q5_p_q7 - K87 * s_q2_p_q3_p_q4_m_q5_p_q6_m_q7
-            + K87 * s_q2_p_q3_p_q4_m_q5_p_q6_p_q7 + K74 * s_q2_p_q3_p_q4_m_q6_m_q7
-            - K74 * s_q2_p_q3_p_q4_m_q6_p_q7 - K74 * s_q2_p_q3_p_q4_p_q6_m_q7
-            + K74 * s_q2_p_q3_p_q4_p_q6_p_q7 - K87 * s_q2_p_q3_p_q4_p_q5_m_q6_m_q7
-            + K87 * s_q2_p_q3_p_q4_p_q5_m_q6_p_q7 + K74 * s_q2_p_q3_p_q4_p_q5_m_q7
-            + K74 * s_q2_p_q3_p_q4_p_q5_p_q7 - K87 * s_q2_p_q3_p_q4_p_q5_p_q6_m_q7
-            + K87 * s_q2_p_q3_p_q4_p_q5_p_q6_p_q7)
+        * (K104 * s_q2_m_q3_m_q4_m_q5_m_q6_m_q7
+            - K104 * s_q2_m_q3_m_q4_m_q5_m_q6_p_q7 + K91 * s_q2_m_q3_m_q4_m_q5_m_q7
+            + K91 * s_q2_m_q3_m_q4_m_q5_p_q7 + K104 * s_q2_m_q3_m_q4_m_q5_p_q6_m_q7
+            - K104 * s_q2_m_q3_m_q4_m_q5_p_q6_p_q7 + K91 * s_q2_m_q3_m_q4_m_q6_m_q7
+            - K91 * s_q2_m_q3_m_q4_m_q6_p_q7 - K91 * s_q2_m_q3_m_q4_p_q6_m_q7
+            + K91 * s_q2_m_q3_m_q4_p_q6_p_q7 + K104 * s_q2_m_q3_m_q4_p_q5_m_q6_m_q7
+            - K104 * s_q2_m_q3_m_q4_p_q5_m_q6_p_q7 - K91 * s_q2_m_q3_m_q4_p_q5_m_q7
+            - K91 * s_q2_m_q3_m_q4_p_q5_p_q7 + K104 * s_q2_m_q3_m_q4_p_q5_p_q6_m_q7
+            - K104 * s_q2_m_q3_m_q4_p_q5_p_q6_p_q7 - K91 * c_q2_m_q5_m_q6_m_q7
+            + K91 * c_q2_m_q5_m_q6_p_q7 - K100 * c_q2_m_q5_m_q7
+            - K100 * c_q2_m_q5_p_q7 - K91 * c_q2_m_q5_p_q6_m_q7
+            + K91 * c_q2_m_q5_p_q6_p_q7 + K91 * c_q2_p_q5_m_q6_m_q7
+            - K91 * c_q2_p_q5_m_q6_p_q7 - K100 * c_q2_p_q5_m_q7
+            - K100 * c_q2_p_q5_p_q7 + K91 * c_q2_p_q5_p_q6_m_q7
+            - K91 * c_q2_p_q5_p_q6_p_q7 - K104 * s_q2_p_q3_p_q4_m_q5_m_q6_m_q7
+            + K104 * s_q2_p_q3_p_q4_m_q5_m_q6_p_q7 - K91 * s_q2_p_q3_p_q4_m_q5_m_q7
+            - K91 * s_q2_p_q3_p_q4_m_q5_p_q7 - K104 * s_q2_p_q3_p_q4_m_q5_p_q6_m_q7
+            + K104 * s_q2_p_q3_p_q4_m_q5_p_q6_p_q7 + K91 * s_q2_p_q3_p_q4_m_q6_m_q7
+            - K91 * s_q2_p_q3_p_q4_m_q6_p_q7 - K91 * s_q2_p_q3_p_q4_p_q6_m_q7
+            + K91 * s_q2_p_q3_p_q4_p_q6_p_q7 - K104 * s_q2_p_q3_p_q4_p_q5_m_q6_m_q7
+            + K104 * s_q2_p_q3_p_q4_p_q5_m_q6_p_q7 + K91 * s_q2_p_q3_p_q4_p_q5_m_q7
+            + K91 * s_q2_p_q3_p_q4_p_q5_p_q7 - K104 * s_q2_p_q3_p_q4_p_q5_p_q6_m_q7
+            + K104 * s_q2_p_q3_p_q4_p_q5_p_q6_p_q7)
         + qd6
-            * (K87 * s_q2_m_q3_m_q4_m_q5_m_q6_m_q7
-                + K87 * s_q2_m_q3_m_q4_m_q5_m_q6_p_q7
-                - K87 * s_q2_m_q3_m_q4_m_q5_p_q6_m_q7
-                - K87 * s_q2_m_q3_m_q4_m_q5_p_q6_p_q7
-                + K74 * s_q2_m_q3_m_q4_m_q6_m_q7 + K74 * s_q2_m_q3_m_q4_m_q6_p_q7
-                + K74 * s_q2_m_q3_m_q4_p_q6_m_q7 + K74 * s_q2_m_q3_m_q4_p_q6_p_q7
-                + K87 * s_q2_m_q3_m_q4_p_q5_m_q6_m_q7
-                + K87 * s_q2_m_q3_m_q4_p_q5_m_q6_p_q7
-                - K87 * s_q2_m_q3_m_q4_p_q5_p_q6_m_q7
-                - K87 * s_q2_m_q3_m_q4_p_q5_p_q6_p_q7 - K74 * c_q2_m_q5_m_q6_m_q7
-                - K74 * c_q2_m_q5_m_q6_p_q7 + K74 * c_q2_m_q5_p_q6_m_q7
-                + K74 * c_q2_m_q5_p_q6_p_q7 + K74 * c_q2_p_q5_m_q6_m_q7
-                + K74 * c_q2_p_q5_m_q6_p_q7 - K74 * c_q2_p_q5_p_q6_m_q7
-                - K74 * c_q2_p_q5_p_q6_p_q7 - K87 * s_q2_p_q3_p_q4_m_q5_m_q6_m_q7
-                - K87 * s_q2_p_q3_p_q4_m_q5_m_q6_p_q7
-                + K87 * s_q2_p_q3_p_q4_m_q5_p_q6_m_q7
-                + K87 * s_q2_p_q3_p_q4_m_q5_p_q6_p_q7
-                + K74 * s_q2_p_q3_p_q4_m_q6_m_q7 + K74 * s_q2_p_q3_p_q4_m_q6_p_q7
-                + K74 * s_q2_p_q3_p_q4_p_q6_m_q7 + K74 * s_q2_p_q3_p_q4_p_q6_p_q7
-                - K87 * s_q2_p_q3_p_q4_p_q5_m_q6_m_q7
-                - K87 * s_q2_p_q3_p_q4_p_q5_m_q6_p_q7
-                + K87 * s_q2_p_q3_p_q4_p_q5_p_q6_m_q7
-                + K87 * s_q2_p_q3_p_q4_p_q5_p_q6_p_q7)
+            * (K104 * s_q2_m_q3_m_q4_m_q5_m_q6_m_q7
+                + K104 * s_q2_m_q3_m_q4_m_q5_m_q6_p_q7
+                - K104 * s_q2_m_q3_m_q4_m_q5_p_q6_m_q7
+                - K104 * s_q2_m_q3_m_q4_m_q5_p_q6_p_q7
+                + K91 * s_q2_m_q3_m_q4_m_q6_m_q7 + K91 * s_q2_m_q3_m_q4_m_q6_p_q7
+                + K91 * s_q2_m_q3_m_q4_p_q6_m_q7 + K91 * s_q2_m_q3_m_q4_p_q6_p_q7
+                + K104 * s_q2_m_q3_m_q4_p_q5_m_q6_m_q7
+                + K104 * s_q2_m_q3_m_q4_p_q5_m_q6_p_q7
+                - K104 * s_q2_m_q3_m_q4_p_q5_p_q6_m_q7
+                - K104 * s_q2_m_q3_m_q4_p_q5_p_q6_p_q7 - K91 * c_q2_m_q5_m_q6_m_q7
+                - K91 * c_q2_m_q5_m_q6_p_q7 + K91 * c_q2_m_q5_p_q6_m_q7
+                + K91 * c_q2_m_q5_p_q6_p_q7 + K91 * c_q2_p_q5_m_q6_m_q7
+                + K91 * c_q2_p_q5_m_q6_p_q7 - K91 * c_q2_p_q5_p_q6_m_q7
+                - K91 * c_q2_p_q5_p_q6_p_q7 - K104 * s_q2_p_q3_p_q4_m_q5_m_q6_m_q7
+                - K104 * s_q2_p_q3_p_q4_m_q5_m_q6_p_q7
+                + K104 * s_q2_p_q3_p_q4_m_q5_p_q6_m_q7
+                + K104 * s_q2_p_q3_p_q4_m_q5_p_q6_p_q7
+                + K91 * s_q2_p_q3_p_q4_m_q6_m_q7 + K91 * s_q2_p_q3_p_q4_m_q6_p_q7
+                + K91 * s_q2_p_q3_p_q4_p_q6_m_q7 + K91 * s_q2_p_q3_p_q4_p_q6_p_q7
+                - K104 * s_q2_p_q3_p_q4_p_q5_m_q6_m_q7
+                - K104 * s_q2_p_q3_p_q4_p_q5_m_q6_p_q7
+                + K104 * s_q2_p_q3_p_q4_p_q5_p_q6_m_q7
+                + K104 * s_q2_p_q3_p_q4_p_q5_p_q6_p_q7)
         + qd5
-            * (K87 * s_q2_m_q3_m_q4_m_q5_m_q6_m_q7
-                + K87 * s_q2_m_q3_m_q4_m_q5_m_q6_p_q7
-                + K74 * s_q2_m_q3_m_q4_m_q5_m_q7 - K74 * s_q2_m_q3_m_q4_m_q5_p_q7
-                + K87 * s_q2_m_q3_m_q4_m_q5_p_q6_m_q7
-                + K87 * s_q2_m_q3_m_q4_m_q5_p_q6_p_q7
-                - K87 * s_q2_m_q3_m_q4_p_q5_m_q6_m_q7
-                - K87 * s_q2_m_q3_m_q4_p_q5_m_q6_p_q7
-                + K74 * s_q2_m_q3_m_q4_p_q5_m_q7 - K74 * s_q2_m_q3_m_q4_p_q5_p_q7
-                - K87 * s_q2_m_q3_m_q4_p_q5_p_q6_m_q7
-                - K87 * s_q2_m_q3_m_q4_p_q5_p_q6_p_q7 - K74 * c_q2_m_q5_m_q6_m_q7
-                - K74 * c_q2_m_q5_m_q6_p_q7 - K83 * c_q2_m_q5_m_q7
-                + K83 * c_q2_m_q5_p_q7 - K74 * c_q2_m_q5_p_q6_m_q7
-                - K74 * c_q2_m_q5_p_q6_p_q7 - K74 * c_q2_p_q5_m_q6_m_q7
-                - K74 * c_q2_p_q5_m_q6_p_q7 + K83 * c_q2_p_q5_m_q7
-                - K83 * c_q2_p_q5_p_q7 - K74 * c_q2_p_q5_p_q6_m_q7
-                - K74 * c_q2_p_q5_p_q6_p_q7 - K87 * s_q2_p_q3_p_q4_m_q5_m_q6_m_q7
-                - K87 * s_q2_p_q3_p_q4_m_q5_m_q6_p_q7
-                - K74 * s_q2_p_q3_p_q4_m_q5_m_q7 + K74 * s_q2_p_q3_p_q4_m_q5_p_q7
-                - K87 * s_q2_p_q3_p_q4_m_q5_p_q6_m_q7
-                - K87 * s_q2_p_q3_p_q4_m_q5_p_q6_p_q7
-                + K87 * s_q2_p_q3_p_q4_p_q5_m_q6_m_q7
-                + K87 * s_q2_p_q3_p_q4_p_q5_m_q6_p_q7
-                - K74 * s_q2_p_q3_p_q4_p_q5_m_q7 + K74 * s_q2_p_q3_p_q4_p_q5_p_q7
-                + K87 * s_q2_p_q3_p_q4_p_q5_p_q6_m_q7
-                + K87 * s_q2_p_q3_p_q4_p_q5_p_q6_p_q7)
+            * (K104 * s_q2_m_q3_m_q4_m_q5_m_q6_m_q7
+                + K104 * s_q2_m_q3_m_q4_m_q5_m_q6_p_q7
+                + K91 * s_q2_m_q3_m_q4_m_q5_m_q7 - K91 * s_q2_m_q3_m_q4_m_q5_p_q7
+                + K104 * s_q2_m_q3_m_q4_m_q5_p_q6_m_q7
+                + K104 * s_q2_m_q3_m_q4_m_q5_p_q6_p_q7
+                - K104 * s_q2_m_q3_m_q4_p_q5_m_q6_m_q7
+                - K104 * s_q2_m_q3_m_q4_p_q5_m_q6_p_q7
+                + K91 * s_q2_m_q3_m_q4_p_q5_m_q7 - K91 * s_q2_m_q3_m_q4_p_q5_p_q7
+                - K104 * s_q2_m_q3_m_q4_p_q5_p_q6_m_q7
+                - K104 * s_q2_m_q3_m_q4_p_q5_p_q6_p_q7 - K91 * c_q2_m_q5_m_q6_m_q7
+                - K91 * c_q2_m_q5_m_q6_p_q7 - K100 * c_q2_m_q5_m_q7
+                + K100 * c_q2_m_q5_p_q7 - K91 * c_q2_m_q5_p_q6_m_q7
+                - K91 * c_q2_m_q5_p_q6_p_q7 - K91 * c_q2_p_q5_m_q6_m_q7
+                - K91 * c_q2_p_q5_m_q6_p_q7 + K100 * c_q2_p_q5_m_q7
+                - K100 * c_q2_p_q5_p_q7 - K91 * c_q2_p_q5_p_q6_m_q7
+                - K91 * c_q2_p_q5_p_q6_p_q7 - K104 * s_q2_p_q3_p_q4_m_q5_m_q6_m_q7
+                - K104 * s_q2_p_q3_p_q4_m_q5_m_q6_p_q7
+                - K91 * s_q2_p_q3_p_q4_m_q5_m_q7 + K91 * s_q2_p_q3_p_q4_m_q5_p_q7
+                - K104 * s_q2_p_q3_p_q4_m_q5_p_q6_m_q7
+                - K104 * s_q2_p_q3_p_q4_m_q5_p_q6_p_q7
+                + K104 * s_q2_p_q3_p_q4_p_q5_m_q6_m_q7
+                + K104 * s_q2_p_q3_p_q4_p_q5_m_q6_p_q7
+                - K91 * s_q2_p_q3_p_q4_p_q5_m_q7 + K91 * s_q2_p_q3_p_q4_p_q5_p_q7
+                + K104 * s_q2_p_q3_p_q4_p_q5_p_q6_m_q7
+                + K104 * s_q2_p_q3_p_q4_p_q5_p_q6_p_q7)
         + qd4
-            * (K87 * s_q2_m_q3_m_q4_m_q5_m_q6_m_q7
-                + K87 * s_q2_m_q3_m_q4_m_q5_m_q6_p_q7
-                + K74 * s_q2_m_q3_m_q4_m_q5_m_q7 - K74 * s_q2_m_q3_m_q4_m_q5_p_q7
-                + K87 * s_q2_m_q3_m_q4_m_q5_p_q6_m_q7
-                + K87 * s_q2_m_q3_m_q4_m_q5_p_q6_p_q7
-                + K74 * s_q2_m_q3_m_q4_m_q6_m_q7 + K74 * s_q2_m_q3_m_q4_m_q6_p_q7
-                - K74 * s_q2_m_q3_m_q4_p_q6_m_q7 - K74 * s_q2_m_q3_m_q4_p_q6_p_q7
-                + K87 * s_q2_m_q3_m_q4_p_q5_m_q6_m_q7
-                + K87 * s_q2_m_q3_m_q4_p_q5_m_q6_p_q7
-                - K74 * s_q2_m_q3_m_q4_p_q5_m_q7 + K74 * s_q2_m_q3_m_q4_p_q5_p_q7
-                + K87 * s_q2_m_q3_m_q4_p_q5_p_q6_m_q7
-                + K87 * s_q2_m_q3_m_q4_p_q5_p_q6_p_q7
-                + K87 * s_q2_p_q3_p_q4_m_q5_m_q6_m_q7
-                + K87 * s_q2_p_q3_p_q4_m_q5_m_q6_p_q7
-                + K74 * s_q2_p_q3_p_q4_m_q5_m_q7 - K74 * s_q2_p_q3_p_q4_m_q5_p_q7
-                + K87 * s_q2_p_q3_p_q4_m_q5_p_q6_m_q7
-                + K87 * s_q2_p_q3_p_q4_m_q5_p_q6_p_q7
-                - K74 * s_q2_p_q3_p_q4_m_q6_m_q7 - K74 * s_q2_p_q3_p_q4_m_q6_p_q7
-                + K74 * s_q2_p_q3_p_q4_p_q6_m_q7 + K74 * s_q2_p_q3_p_q4_p_q6_p_q7
-                + K87 * s_q2_p_q3_p_q4_p_q5_m_q6_m_q7
-                + K87 * s_q2_p_q3_p_q4_p_q5_m_q6_p_q7
-                - K74 * s_q2_p_q3_p_q4_p_q5_m_q7 + K74 * s_q2_p_q3_p_q4_p_q5_p_q7
-                + K87 * s_q2_p_q3_p_q4_p_q5_p_q6_m_q7
-                + K87 * s_q2_p_q3_p_q4_p_q5_p_q6_p_q7)
+            * (K104 * s_q2_m_q3_m_q4_m_q5_m_q6_m_q7
+                + K104 * s_q2_m_q3_m_q4_m_q5_m_q6_p_q7
+                + K91 * s_q2_m_q3_m_q4_m_q5_m_q7 - K91 * s_q2_m_q3_m_q4_m_q5_p_q7
+                + K104 * s_q2_m_q3_m_q4_m_q5_p_q6_m_q7
+                + K104 * s_q2_m_q3_m_q4_m_q5_p_q6_p_q7
+                + K91 * s_q2_m_q3_m_q4_m_q6_m_q7 + K91 * s_q2_m_q3_m_q4_m_q6_p_q7
+                - K91 * s_q2_m_q3_m_q4_p_q6_m_q7 - K91 * s_q2_m_q3_m_q4_p_q6_p_q7
+                + K104 * s_q2_m_q3_m_q4_p_q5_m_q6_m_q7
+                + K104 * s_q2_m_q3_m_q4_p_q5_m_q6_p_q7
+                - K91 * s_q2_m_q3_m_q4_p_q5_m_q7 + K91 * s_q2_m_q3_m_q4_p_q5_p_q7
+                + K104 * s_q2_m_q3_m_q4_p_q5_p_q6_m_q7
+                + K104 * s_q2_m_q3_m_q4_p_q5_p_q6_p_q7
+                + K104 * s_q2_p_q3_p_q4_m_q5_m_q6_m_q7
+                + K104 * s_q2_p_q3_p_q4_m_q5_m_q6_p_q7
+                + K91 * s_q2_p_q3_p_q4_m_q5_m_q7 - K91 * s_q2_p_q3_p_q4_m_q5_p_q7
+                + K104 * s_q2_p_q3_p_q4_m_q5_p_q6_m_q7
+                + K104 * s_q2_p_q3_p_q4_m_q5_p_q6_p_q7
+                - K91 * s_q2_p_q3_p_q4_m_q6_m_q7 - K91 * s_q2_p_q3_p_q4_m_q6_p_q7
+                + K91 * s_q2_p_q3_p_q4_p_q6_m_q7 + K91 * s_q2_p_q3_p_q4_p_q6_p_q7
+                + K104 * s_q2_p_q3_p_q4_p_q5_m_q6_m_q7
+                + K104 * s_q2_p_q3_p_q4_p_q5_m_q6_p_q7
+                - K91 * s_q2_p_q3_p_q4_p_q5_m_q7 + K91 * s_q2_p_q3_p_q4_p_q5_p_q7
+                + K104 * s_q2_p_q3_p_q4_p_q5_p_q6_m_q7
+                + K104 * s_q2_p_q3_p_q4_p_q5_p_q6_p_q7)
         + qd3
-            * (K87 * s_q2_m_q3_m_q4_m_q5_m_q6_m_q7
-                + K87 * s_q2_m_q3_m_q4_m_q5_m_q6_p_q7
-                + K74 * s_q2_m_q3_m_q4_m_q5_m_q7 - K74 * s_q2_m_q3_m_q4_m_q5_p_q7
-                + K87 * s_q2_m_q3_m_q4_m_q5_p_q6_m_q7
-                + K87 * s_q2_m_q3_m_q4_m_q5_p_q6_p_q7
-                + K74 * s_q2_m_q3_m_q4_m_q6_m_q7 + K74 * s_q2_m_q3_m_q4_m_q6_p_q7
-                - K74 * s_q2_m_q3_m_q4_p_q6_m_q7 - K74 * s_q2_m_q3_m_q4_p_q6_p_q7
-                + K87 * s_q2_m_q3_m_q4_p_q5_m_q6_m_q7
-                + K87 * s_q2_m_q3_m_q4_p_q5_m_q6_p_q7
-                - K74 * s_q2_m_q3_m_q4_p_q5_m_q7 + K74 * s_q2_m_q3_m_q4_p_q5_p_q7
-                + K87 * s_q2_m_q3_m_q4_p_q5_p_q6_m_q7
-                + K87 * s_q2_m_q3_m_q4_p_q5_p_q6_p_q7
-                + K87 * s_q2_p_q3_p_q4_m_q5_m_q6_m_q7
-                + K87 * s_q2_p_q3_p_q4_m_q5_m_q6_p_q7
-                + K74 * s_q2_p_q3_p_q4_m_q5_m_q7 - K74 * s_q2_p_q3_p_q4_m_q5_p_q7
-                + K87 * s_q2_p_q3_p_q4_m_q5_p_q6_m_q7
-                + K87 * s_q2_p_q3_p_q4_m_q5_p_q6_p_q7
-                - K74 * s_q2_p_q3_p_q4_m_q6_m_q7 - K74 * s_q2_p_q3_p_q4_m_q6_p_q7
-                + K74 * s_q2_p_q3_p_q4_p_q6_m_q7 + K74 * s_q2_p_q3_p_q4_p_q6_p_q7
-                + K87 * s_q2_p_q3_p_q4_p_q5_m_q6_m_q7
-                + K87 * s_q2_p_q3_p_q4_p_q5_m_q6_p_q7
-                - K74 * s_q2_p_q3_p_q4_p_q5_m_q7 + K74 * s_q2_p_q3_p_q4_p_q5_p_q7
-                + K87 * s_q2_p_q3_p_q4_p_q5_p_q6_m_q7
-                + K87 * s_q2_p_q3_p_q4_p_q5_p_q6_p_q7)
+            * (K104 * s_q2_m_q3_m_q4_m_q5_m_q6_m_q7
+                + K104 * s_q2_m_q3_m_q4_m_q5_m_q6_p_q7
+                + K91 * s_q2_m_q3_m_q4_m_q5_m_q7 - K91 * s_q2_m_q3_m_q4_m_q5_p_q7
+                + K104 * s_q2_m_q3_m_q4_m_q5_p_q6_m_q7
+                + K104 * s_q2_m_q3_m_q4_m_q5_p_q6_p_q7
+                + K91 * s_q2_m_q3_m_q4_m_q6_m_q7 + K91 * s_q2_m_q3_m_q4_m_q6_p_q7
+                - K91 * s_q2_m_q3_m_q4_p_q6_m_q7 - K91 * s_q2_m_q3_m_q4_p_q6_p_q7
+                + K104 * s_q2_m_q3_m_q4_p_q5_m_q6_m_q7
+                + K104 * s_q2_m_q3_m_q4_p_q5_m_q6_p_q7
+                - K91 * s_q2_m_q3_m_q4_p_q5_m_q7 + K91 * s_q2_m_q3_m_q4_p_q5_p_q7
+                + K104 * s_q2_m_q3_m_q4_p_q5_p_q6_m_q7
+                + K104 * s_q2_m_q3_m_q4_p_q5_p_q6_p_q7
+                + K104 * s_q2_p_q3_p_q4_m_q5_m_q6_m_q7
+                + K104 * s_q2_p_q3_p_q4_m_q5_m_q6_p_q7
+                + K91 * s_q2_p_q3_p_q4_m_q5_m_q7 - K91 * s_q2_p_q3_p_q4_m_q5_p_q7
+                + K104 * s_q2_p_q3_p_q4_m_q5_p_q6_m_q7
+                + K104 * s_q2_p_q3_p_q4_m_q5_p_q6_p_q7
+                - K91 * s_q2_p_q3_p_q4_m_q6_m_q7 - K91 * s_q2_p_q3_p_q4_m_q6_p_q7
+                + K91 * s_q2_p_q3_p_q4_p_q6_m_q7 + K91 * s_q2_p_q3_p_q4_p_q6_p_q7
+                + K104 * s_q2_p_q3_p_q4_p_q5_m_q6_m_q7
+                + K104 * s_q2_p_q3_p_q4_p_q5_m_q6_p_q7
+                - K91 * s_q2_p_q3_p_q4_p_q5_m_q7 + K91 * s_q2_p_q3_p_q4_p_q5_p_q7
+                + K104 * s_q2_p_q3_p_q4_p_q5_p_q6_m_q7
+                + K104 * s_q2_p_q3_p_q4_p_q5_p_q6_p_q7)
         + qd2
-            * (-K87 * s_q2_m_q3_m_q4_m_q5_m_q6_m_q7
-                - K87 * s_q2_m_q3_m_q4_m_q5_m_q6_p_q7
-                - K74 * s_q2_m_q3_m_q4_m_q5_m_q7 + K74 * s_q2_m_q3_m_q4_m_q5_p_q7
-                - K87 * s_q2_m_q3_m_q4_m_q5_p_q6_m_q7
-                - K87 * s_q2_m_q3_m_q4_m_q5_p_q6_p_q7
-                - K74 * s_q2_m_q3_m_q4_m_q6_m_q7 - K74 * s_q2_m_q3_m_q4_m_q6_p_q7
-                + K74 * s_q2_m_q3_m_q4_p_q6_m_q7 + K74 * s_q2_m_q3_m_q4_p_q6_p_q7
-                - K87 * s_q2_m_q3_m_q4_p_q5_m_q6_m_q7
-                - K87 * s_q2_m_q3_m_q4_p_q5_m_q6_p_q7
-                + K74 * s_q2_m_q3_m_q4_p_q5_m_q7 - K74 * s_q2_m_q3_m_q4_p_q5_p_q7
-                - K87 * s_q2_m_q3_m_q4_p_q5_p_q6_m_q7
-                - K87 * s_q2_m_q3_m_q4_p_q5_p_q6_p_q7 + K74 * c_q2_m_q5_m_q6_m_q7
-                + K74 * c_q2_m_q5_m_q6_p_q7 + K83 * c_q2_m_q5_m_q7
-                - K83 * c_q2_m_q5_p_q7 + K74 * c_q2_m_q5_p_q6_m_q7
-                + K74 * c_q2_m_q5_p_q6_p_q7 - K74 * c_q2_p_q5_m_q6_m_q7
-                - K74 * c_q2_p_q5_m_q6_p_q7 + K83 * c_q2_p_q5_m_q7
-                - K83 * c_q2_p_q5_p_q7 - K74 * c_q2_p_q5_p_q6_m_q7
-                - K74 * c_q2_p_q5_p_q6_p_q7 + K87 * s_q2_p_q3_p_q4_m_q5_m_q6_m_q7
-                + K87 * s_q2_p_q3_p_q4_m_q5_m_q6_p_q7
-                + K74 * s_q2_p_q3_p_q4_m_q5_m_q7 - K74 * s_q2_p_q3_p_q4_m_q5_p_q7
-                + K87 * s_q2_p_q3_p_q4_m_q5_p_q6_m_q7
-                + K87 * s_q2_p_q3_p_q4_m_q5_p_q6_p_q7
-                - K74 * s_q2_p_q3_p_q4_m_q6_m_q7 - K74 * s_q2_p_q3_p_q4_m_q6_p_q7
-                + K74 * s_q2_p_q3_p_q4_p_q6_m_q7 + K74 * s_q2_p_q3_p_q4_p_q6_p_q7
-                + K87 * s_q2_p_q3_p_q4_p_q5_m_q6_m_q7
-                + K87 * s_q2_p_q3_p_q4_p_q5_m_q6_p_q7
-                - K74 * s_q2_p_q3_p_q4_p_q5_m_q7 + K74 * s_q2_p_q3_p_q4_p_q5_p_q7
-                + K87 * s_q2_p_q3_p_q4_p_q5_p_q6_m_q7
-                + K87 * s_q2_p_q3_p_q4_p_q5_p_q6_p_q7);
+            * (-K104 * s_q2_m_q3_m_q4_m_q5_m_q6_m_q7
+                - K104 * s_q2_m_q3_m_q4_m_q5_m_q6_p_q7
+                - K91 * s_q2_m_q3_m_q4_m_q5_m_q7 + K91 * s_q2_m_q3_m_q4_m_q5_p_q7
+                - K104 * s_q2_m_q3_m_q4_m_q5_p_q6_m_q7
+                - K104 * s_q2_m_q3_m_q4_m_q5_p_q6_p_q7
+                - K91 * s_q2_m_q3_m_q4_m_q6_m_q7 - K91 * s_q2_m_q3_m_q4_m_q6_p_q7
+                + K91 * s_q2_m_q3_m_q4_p_q6_m_q7 + K91 * s_q2_m_q3_m_q4_p_q6_p_q7
+                - K104 * s_q2_m_q3_m_q4_p_q5_m_q6_m_q7
+                - K104 * s_q2_m_q3_m_q4_p_q5_m_q6_p_q7
+                + K91 * s_q2_m_q3_m_q4_p_q5_m_q7 - K91 * s_q2_m_q3_m_q4_p_q5_p_q7
+                - K104 * s_q2_m_q3_m_q4_p_q5_p_q6_m_q7
+                - K104 * s_q2_m_q3_m_q4_p_q5_p_q6_p_q7 + K91 * c_q2_m_q5_m_q6_m_q7
+                + K91 * c_q2_m_q5_m_q6_p_q7 + K100 * c_q2_m_q5_m_q7
+                - K100 * c_q2_m_q5_p_q7 + K91 * c_q2_m_q5_p_q6_m_q7
+                + K91 * c_q2_m_q5_p_q6_p_q7 - K91 * c_q2_p_q5_m_q6_m_q7
+                - K91 * c_q2_p_q5_m_q6_p_q7 + K100 * c_q2_p_q5_m_q7
+                - K100 * c_q2_p_q5_p_q7 - K91 * c_q2_p_q5_p_q6_m_q7
+                - K91 * c_q2_p_q5_p_q6_p_q7 + K104 * s_q2_p_q3_p_q4_m_q5_m_q6_m_q7
+                + K104 * s_q2_p_q3_p_q4_m_q5_m_q6_p_q7
+                + K91 * s_q2_p_q3_p_q4_m_q5_m_q7 - K91 * s_q2_p_q3_p_q4_m_q5_p_q7
+                + K104 * s_q2_p_q3_p_q4_m_q5_p_q6_m_q7
+                + K104 * s_q2_p_q3_p_q4_m_q5_p_q6_p_q7
+                - K91 * s_q2_p_q3_p_q4_m_q6_m_q7 - K91 * s_q2_p_q3_p_q4_m_q6_p_q7
+                + K91 * s_q2_p_q3_p_q4_p_q6_m_q7 + K91 * s_q2_p_q3_p_q4_p_q6_p_q7
+                + K104 * s_q2_p_q3_p_q4_p_q5_m_q6_m_q7
+                + K104 * s_q2_p_q3_p_q4_p_q5_m_q6_p_q7
+                - K91 * s_q2_p_q3_p_q4_p_q5_m_q7 + K91 * s_q2_p_q3_p_q4_p_q5_p_q7
+                + K104 * s_q2_p_q3_p_q4_p_q5_p_q6_m_q7
+                + K104 * s_q2_p_q3_p_q4_p_q5_p_q6_p_q7);
     let h6 = qd7
-        * (K74 * s_q2_m_q3_m_q4_m_q6_m_q7 + K74 * s_q2_m_q3_m_q4_m_q6_p_q7
-            + K74 * s_q2_m_q3_m_q4_p_q6_m_q7 + K74 * s_q2_m_q3_m_q4_p_q6_p_q7
-            - K74 * c_q2_m_q5_m_q6_m_q7 - K74 * c_q2_m_q5_m_q6_p_q7
-            + K74 * c_q2_m_q5_p_q6_m_q7 + K74 * c_q2_m_q5_p_q6_p_q7
-            + K74 * c_q2_p_q5_m_q6_m_q7 + K74 * c_q2_p_q5_m_q6_p_q7
-            - K74 * c_q2_p_q5_p_q6_m_q7 - K74 * c_q2_p_q5_p_q6_p_q7
-            + K74 * s_q2_p_q3_p_q4_m_q6_m_q7 + K74 * s_q2_p_q3_p_q4_m_q6_p_q7
-            + K74 * s_q2_p_q3_p_q4_p_q6_m_q7 + K74 * s_q2_p_q3_p_q4_p_q6_p_q7)
+        * (K91 * s_q2_m_q3_m_q4_m_q6_m_q7 + K91 * s_q2_m_q3_m_q4_m_q6_p_q7
+            + K91 * s_q2_m_q3_m_q4_p_q6_m_q7 + K91 * s_q2_m_q3_m_q4_p_q6_p_q7
+            - K91 * c_q2_m_q5_m_q6_m_q7 - K91 * c_q2_m_q5_m_q6_p_q7
+            + K91 * c_q2_m_q5_p_q6_m_q7 + K91 * c_q2_m_q5_p_q6_p_q7
+            + K91 * c_q2_p_q5_m_q6_m_q7 + K91 * c_q2_p_q5_m_q6_p_q7
+            - K91 * c_q2_p_q5_p_q6_m_q7 - K91 * c_q2_p_q5_p_q6_p_q7
+            + K91 * s_q2_p_q3_p_q4_m_q6_m_q7 + K91 * s_q2_p_q3_p_q4_m_q6_p_q7
+            + K91 * s_q2_p_q3_p_q4_p_q6_m_q7 + K91 * s_q2_p_q3_p_q4_p_q6_p_q7)
         + qd6
-            * (-K73 * s_q2_m_q3_m_q4_m_q5_m_q6 + K73 * s_q2_m_q3_m_q4_m_q5_p_q6
-                + K74 * s_q2_m_q3_m_q4_m_q6_m_q7 - K84 * s_q2_m_q3_m_q4_m_q6
-                - K74 * s_q2_m_q3_m_q4_m_q6_p_q7 - K74 * s_q2_m_q3_m_q4_p_q6_m_q7
-                - K84 * s_q2_m_q3_m_q4_p_q6 + K74 * s_q2_m_q3_m_q4_p_q6_p_q7
-                - K73 * s_q2_m_q3_m_q4_p_q5_m_q6 + K73 * s_q2_m_q3_m_q4_p_q5_p_q6
-                - K74 * c_q2_m_q5_m_q6_m_q7 + K84 * c_q2_m_q5_m_q6
-                + K74 * c_q2_m_q5_m_q6_p_q7 - K74 * c_q2_m_q5_p_q6_m_q7
-                - K84 * c_q2_m_q5_p_q6 + K74 * c_q2_m_q5_p_q6_p_q7
-                + K74 * c_q2_p_q5_m_q6_m_q7 - K84 * c_q2_p_q5_m_q6
-                - K74 * c_q2_p_q5_m_q6_p_q7 + K74 * c_q2_p_q5_p_q6_m_q7
-                + K84 * c_q2_p_q5_p_q6 - K74 * c_q2_p_q5_p_q6_p_q7
-                + K73 * s_q2_p_q3_p_q4_m_q5_m_q6 - K73 * s_q2_p_q3_p_q4_m_q5_p_q6
-                + K74 * s_q2_p_q3_p_q4_m_q6_m_q7 - K84 * s_q2_p_q3_p_q4_m_q6
-                - K74 * s_q2_p_q3_p_q4_m_q6_p_q7 - K74 * s_q2_p_q3_p_q4_p_q6_m_q7
-                - K84 * s_q2_p_q3_p_q4_p_q6 + K74 * s_q2_p_q3_p_q4_p_q6_p_q7
-                + K73 * s_q2_p_q3_p_q4_p_q5_m_q6 - K73 * s_q2_p_q3_p_q4_p_q5_p_q6)
+            * (-K90 * s_q2_m_q3_m_q4_m_q5_m_q6 + K90 * s_q2_m_q3_m_q4_m_q5_p_q6
+                + K91 * s_q2_m_q3_m_q4_m_q6_m_q7 - K101 * s_q2_m_q3_m_q4_m_q6
+                - K91 * s_q2_m_q3_m_q4_m_q6_p_q7 - K91 * s_q2_m_q3_m_q4_p_q6_m_q7
+                - K101 * s_q2_m_q3_m_q4_p_q6 + K91 * s_q2_m_q3_m_q4_p_q6_p_q7
+                - K90 * s_q2_m_q3_m_q4_p_q5_m_q6 + K90 * s_q2_m_q3_m_q4_p_q5_p_q6
+                - K91 * c_q2_m_q5_m_q6_m_q7 + K101 * c_q2_m_q5_m_q6
+                + K91 * c_q2_m_q5_m_q6_p_q7 - K91 * c_q2_m_q5_p_q6_m_q7
+                - K101 * c_q2_m_q5_p_q6 + K91 * c_q2_m_q5_p_q6_p_q7
+                + K91 * c_q2_p_q5_m_q6_m_q7 - K101 * c_q2_p_q5_m_q6
+                - K91 * c_q2_p_q5_m_q6_p_q7 + K91 * c_q2_p_q5_p_q6_m_q7
+                + K101 * c_q2_p_q5_p_q6 - K91 * c_q2_p_q5_p_q6_p_q7
+                + K90 * s_q2_p_q3_p_q4_m_q5_m_q6 - K90 * s_q2_p_q3_p_q4_m_q5_p_q6
+                + K91 * s_q2_p_q3_p_q4_m_q6_m_q7 - K101 * s_q2_p_q3_p_q4_m_q6
+                - K91 * s_q2_p_q3_p_q4_m_q6_p_q7 - K91 * s_q2_p_q3_p_q4_p_q6_m_q7
+                - K101 * s_q2_p_q3_p_q4_p_q6 + K91 * s_q2_p_q3_p_q4_p_q6_p_q7
+                + K90 * s_q2_p_q3_p_q4_p_q5_m_q6 - K90 * s_q2_p_q3_p_q4_p_q5_p_q6)
         + qd5
-            * (-K73 * s_q2_m_q3_m_q4_m_q5_m_q6 - K73 * s_q2_m_q3_m_q4_m_q5_p_q6
-                + K73 * s_q2_m_q3_m_q4_p_q5_m_q6 + K73 * s_q2_m_q3_m_q4_p_q5_p_q6
-                - K74 * c_q2_m_q5_m_q6_m_q7 + K84 * c_q2_m_q5_m_q6
-                + K74 * c_q2_m_q5_m_q6_p_q7 + K74 * c_q2_m_q5_p_q6_m_q7
-                + K84 * c_q2_m_q5_p_q6 - K74 * c_q2_m_q5_p_q6_p_q7
-                - K74 * c_q2_p_q5_m_q6_m_q7 + K84 * c_q2_p_q5_m_q6
-                + K74 * c_q2_p_q5_m_q6_p_q7 + K74 * c_q2_p_q5_p_q6_m_q7
-                + K84 * c_q2_p_q5_p_q6 - K74 * c_q2_p_q5_p_q6_p_q7
-                + K73 * s_q2_p_q3_p_q4_m_q5_m_q6 + K73 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K73 * s_q2_p_q3_p_q4_p_q5_m_q6 - K73 * s_q2_p_q3_p_q4_p_q5_p_q6)
+            * (-K90 * s_q2_m_q3_m_q4_m_q5_m_q6 - K90 * s_q2_m_q3_m_q4_m_q5_p_q6
+                + K90 * s_q2_m_q3_m_q4_p_q5_m_q6 + K90 * s_q2_m_q3_m_q4_p_q5_p_q6
+                - K91 * c_q2_m_q5_m_q6_m_q7 + K101 * c_q2_m_q5_m_q6
+                + K91 * c_q2_m_q5_m_q6_p_q7 + K91 * c_q2_m_q5_p_q6_m_q7
+                + K101 * c_q2_m_q5_p_q6 - K91 * c_q2_m_q5_p_q6_p_q7
+                - K91 * c_q2_p_q5_m_q6_m_q7 + K101 * c_q2_p_q5_m_q6
+                + K91 * c_q2_p_q5_m_q6_p_q7 + K91 * c_q2_p_q5_p_q6_m_q7
+                + K101 * c_q2_p_q5_p_q6 - K91 * c_q2_p_q5_p_q6_p_q7
+                + K90 * s_q2_p_q3_p_q4_m_q5_m_q6 + K90 * s_q2_p_q3_p_q4_m_q5_p_q6
+                - K90 * s_q2_p_q3_p_q4_p_q5_m_q6 - K90 * s_q2_p_q3_p_q4_p_q5_p_q6)
         + qd4
-            * (-K73 * s_q2_m_q3_m_q4_m_q5_m_q6 - K73 * s_q2_m_q3_m_q4_m_q5_p_q6
-                + K74 * s_q2_m_q3_m_q4_m_q6_m_q7 - K84 * s_q2_m_q3_m_q4_m_q6
-                - K74 * s_q2_m_q3_m_q4_m_q6_p_q7 + K74 * s_q2_m_q3_m_q4_p_q6_m_q7
-                + K84 * s_q2_m_q3_m_q4_p_q6 - K74 * s_q2_m_q3_m_q4_p_q6_p_q7
-                - K73 * s_q2_m_q3_m_q4_p_q5_m_q6 - K73 * s_q2_m_q3_m_q4_p_q5_p_q6
-                - K73 * s_q2_p_q3_p_q4_m_q5_m_q6 - K73 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K74 * s_q2_p_q3_p_q4_m_q6_m_q7 + K84 * s_q2_p_q3_p_q4_m_q6
-                + K74 * s_q2_p_q3_p_q4_m_q6_p_q7 - K74 * s_q2_p_q3_p_q4_p_q6_m_q7
-                - K84 * s_q2_p_q3_p_q4_p_q6 + K74 * s_q2_p_q3_p_q4_p_q6_p_q7
-                - K73 * s_q2_p_q3_p_q4_p_q5_m_q6 - K73 * s_q2_p_q3_p_q4_p_q5_p_q6)
+            * (-K90 * s_q2_m_q3_m_q4_m_q5_m_q6 - K90 * s_q2_m_q3_m_q4_m_q5_p_q6
+                + K91 * s_q2_m_q3_m_q4_m_q6_m_q7 - K101 * s_q2_m_q3_m_q4_m_q6
+                - K91 * s_q2_m_q3_m_q4_m_q6_p_q7 + K91 * s_q2_m_q3_m_q4_p_q6_m_q7
+                + K101 * s_q2_m_q3_m_q4_p_q6 - K91 * s_q2_m_q3_m_q4_p_q6_p_q7
+                - K90 * s_q2_m_q3_m_q4_p_q5_m_q6 - K90 * s_q2_m_q3_m_q4_p_q5_p_q6
+                - K90 * s_q2_p_q3_p_q4_m_q5_m_q6 - K90 * s_q2_p_q3_p_q4_m_q5_p_q6
+                - K91 * s_q2_p_q3_p_q4_m_q6_m_q7 + K101 * s_q2_p_q3_p_q4_m_q6
+                + K91 * s_q2_p_q3_p_q4_m_q6_p_q7 - K91 * s_q2_p_q3_p_q4_p_q6_m_q7
+                - K101 * s_q2_p_q3_p_q4_p_q6 + K91 * s_q2_p_q3_p_q4_p_q6_p_q7
+                - K90 * s_q2_p_q3_p_q4_p_q5_m_q6 - K90 * s_q2_p_q3_p_q4_p_q5_p_q6)
         + qd3
-            * (-K73 * s_q2_m_q3_m_q4_m_q5_m_q6 - K73 * s_q2_m_q3_m_q4_m_q5_p_q6
-                + K74 * s_q2_m_q3_m_q4_m_q6_m_q7 - K84 * s_q2_m_q3_m_q4_m_q6
-                - K74 * s_q2_m_q3_m_q4_m_q6_p_q7 + K74 * s_q2_m_q3_m_q4_p_q6_m_q7
-                + K84 * s_q2_m_q3_m_q4_p_q6 - K74 * s_q2_m_q3_m_q4_p_q6_p_q7
-                - K73 * s_q2_m_q3_m_q4_p_q5_m_q6 - K73 * s_q2_m_q3_m_q4_p_q5_p_q6
-                - K73 * s_q2_p_q3_p_q4_m_q5_m_q6 - K73 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K74 * s_q2_p_q3_p_q4_m_q6_m_q7 + K84 * s_q2_p_q3_p_q4_m_q6
-                + K74 * s_q2_p_q3_p_q4_m_q6_p_q7 - K74 * s_q2_p_q3_p_q4_p_q6_m_q7
-                - K84 * s_q2_p_q3_p_q4_p_q6 + K74 * s_q2_p_q3_p_q4_p_q6_p_q7
-                - K73 * s_q2_p_q3_p_q4_p_q5_m_q6 - K73 * s_q2_p_q3_p_q4_p_q5_p_q6)
+            * (-K90 * s_q2_m_q3_m_q4_m_q5_m_q6 - K90 * s_q2_m_q3_m_q4_m_q5_p_q6
+                + K91 * s_q2_m_q3_m_q4_m_q6_m_q7 - K101 * s_q2_m_q3_m_q4_m_q6
+                - K91 * s_q2_m_q3_m_q4_m_q6_p_q7 + K91 * s_q2_m_q3_m_q4_p_q6_m_q7
+                + K101 * s_q2_m_q3_m_q4_p_q6 - K91 * s_q2_m_q3_m_q4_p_q6_p_q7
+                - K90 * s_q2_m_q3_m_q4_p_q5_m_q6 - K90 * s_q2_m_q3_m_q4_p_q5_p_q6
+                - K90 * s_q2_p_q3_p_q4_m_q5_m_q6 - K90 * s_q2_p_q3_p_q4_m_q5_p_q6
+                - K91 * s_q2_p_q3_p_q4_m_q6_m_q7 + K101 * s_q2_p_q3_p_q4_m_q6
+                + K91 * s_q2_p_q3_p_q4_m_q6_p_q7 - K91 * s_q2_p_q3_p_q4_p_q6_m_q7
+                - K101 * s_q2_p_q3_p_q4_p_q6 + K91 * s_q2_p_q3_p_q4_p_q6_p_q7
+                - K90 * s_q2_p_q3_p_q4_p_q5_m_q6 - K90 * s_q2_p_q3_p_q4_p_q5_p_q6)
         + qd2
-            * (K73 * s_q2_m_q3_m_q4_m_q5_m_q6 + K73 * s_q2_m_q3_m_q4_m_q5_p_q6
-                - K74 * s_q2_m_q3_m_q4_m_q6_m_q7 + K84 * s_q2_m_q3_m_q4_m_q6
-                + K74 * s_q2_m_q3_m_q4_m_q6_p_q7 - K74 * s_q2_m_q3_m_q4_p_q6_m_q7
-                - K84 * s_q2_m_q3_m_q4_p_q6 + K74 * s_q2_m_q3_m_q4_p_q6_p_q7
-                + K73 * s_q2_m_q3_m_q4_p_q5_m_q6 + K73 * s_q2_m_q3_m_q4_p_q5_p_q6
-                + K74 * c_q2_m_q5_m_q6_m_q7 - K84 * c_q2_m_q5_m_q6
-                - K74 * c_q2_m_q5_m_q6_p_q7 - K74 * c_q2_m_q5_p_q6_m_q7
-                - K84 * c_q2_m_q5_p_q6 + K74 * c_q2_m_q5_p_q6_p_q7
-                - K74 * c_q2_p_q5_m_q6_m_q7 + K84 * c_q2_p_q5_m_q6
-                + K74 * c_q2_p_q5_m_q6_p_q7 + K74 * c_q2_p_q5_p_q6_m_q7
-                + K84 * c_q2_p_q5_p_q6 - K74 * c_q2_p_q5_p_q6_p_q7
-                - K73 * s_q2_p_q3_p_q4_m_q5_m_q6 - K73 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K74 * s_q2_p_q3_p_q4_m_q6_m_q7 + K84 * s_q2_p_q3_p_q4_m_q6
-                + K74 * s_q2_p_q3_p_q4_m_q6_p_q7 - K74 * s_q2_p_q3_p_q4_p_q6_m_q7
-                - K84 * s_q2_p_q3_p_q4_p_q6 + K74 * s_q2_p_q3_p_q4_p_q6_p_q7
-                - K73 * s_q2_p_q3_p_q4_p_q5_m_q6 - K73 * s_q2_p_q3_p_q4_p_q5_p_q6);
+            * (K90 * s_q2_m_q3_m_q4_m_q5_m_q6 + K90 * s_q2_m_q3_m_q4_m_q5_p_q6
+                - K91 * s_q2_m_q3_m_q4_m_q6_m_q7 + K101 * s_q2_m_q3_m_q4_m_q6
+                + K91 * s_q2_m_q3_m_q4_m_q6_p_q7 - K91 * s_q2_m_q3_m_q4_p_q6_m_q7
+                - K101 * s_q2_m_q3_m_q4_p_q6 + K91 * s_q2_m_q3_m_q4_p_q6_p_q7
+                + K90 * s_q2_m_q3_m_q4_p_q5_m_q6 + K90 * s_q2_m_q3_m_q4_p_q5_p_q6
+                + K91 * c_q2_m_q5_m_q6_m_q7 - K101 * c_q2_m_q5_m_q6
+                - K91 * c_q2_m_q5_m_q6_p_q7 - K91 * c_q2_m_q5_p_q6_m_q7
+                - K101 * c_q2_m_q5_p_q6 + K91 * c_q2_m_q5_p_q6_p_q7
+                - K91 * c_q2_p_q5_m_q6_m_q7 + K101 * c_q2_p_q5_m_q6
+                + K91 * c_q2_p_q5_m_q6_p_q7 + K91 * c_q2_p_q5_p_q6_m_q7
+                + K101 * c_q2_p_q5_p_q6 - K91 * c_q2_p_q5_p_q6_p_q7
+                - K90 * s_q2_p_q3_p_q4_m_q5_m_q6 - K90 * s_q2_p_q3_p_q4_m_q5_p_q6
+                - K91 * s_q2_p_q3_p_q4_m_q6_m_q7 + K101 * s_q2_p_q3_p_q4_m_q6
+                + K91 * s_q2_p_q3_p_q4_m_q6_p_q7 - K91 * s_q2_p_q3_p_q4_p_q6_m_q7
+                - K101 * s_q2_p_q3_p_q4_p_q6 + K91 * s_q2_p_q3_p_q4_p_q6_p_q7
+                - K90 * s_q2_p_q3_p_q4_p_q5_m_q6 - K90 * s_q2_p_q3_p_q4_p_q5_p_q6);
     let h2 = qd6
-        * (K73 * s_q2_m_q3_m_q4_m_q5_m_q6 + K73 * s_q2_m_q3_m_q4_m_q5_p_q6
-            + K84 * s_q2_m_q3_m_q4_m_q6 - K84 * s_q2_m_q3_m_q4_p_q6
-            + K73 * s_q2_m_q3_m_q4_p_q5_m_q6 + K73 * s_q2_m_q3_m_q4_p_q5_p_q6
-            - K84 * c_q2_m_q5_m_q6 - K84 * c_q2_m_q5_p_q6 + K84 * c_q2_p_q5_m_q6
-            + K84 * c_q2_p_q5_p_q6 - K73 * s_q2_p_q3_p_q4_m_q5_m_q6
-            - K73 * s_q2_p_q3_p_q4_m_q5_p_q6 + K84 * s_q2_p_q3_p_q4_m_q6
-            - K84 * s_q2_p_q3_p_q4_p_q6 - K73 * s_q2_p_q3_p_q4_p_q5_m_q6
-            - K73 * s_q2_p_q3_p_q4_p_q5_p_q6)
+        * (K90 * s_q2_m_q3_m_q4_m_q5_m_q6 + K90 * s_q2_m_q3_m_q4_m_q5_p_q6
+            + K101 * s_q2_m_q3_m_q4_m_q6 - K101 * s_q2_m_q3_m_q4_p_q6
+            + K90 * s_q2_m_q3_m_q4_p_q5_m_q6 + K90 * s_q2_m_q3_m_q4_p_q5_p_q6
+            - K101 * c_q2_m_q5_m_q6 - K101 * c_q2_m_q5_p_q6 + K101 * c_q2_p_q5_m_q6
+            + K101 * c_q2_p_q5_p_q6 - K90 * s_q2_p_q3_p_q4_m_q5_m_q6
+            - K90 * s_q2_p_q3_p_q4_m_q5_p_q6 + K101 * s_q2_p_q3_p_q4_m_q6
+            - K101 * s_q2_p_q3_p_q4_p_q6 - K90 * s_q2_p_q3_p_q4_p_q5_m_q6
+            - K90 * s_q2_p_q3_p_q4_p_q5_p_q6)
         + qd5
-            * (K73 * s_q2_m_q3_m_q4_m_q5_m_q6 - K73 * s_q2_m_q3_m_q4_m_q5_p_q6
-                - K73 * s_q2_m_q3_m_q4_p_q5_m_q6 + K73 * s_q2_m_q3_m_q4_p_q5_p_q6
-                - K84 * c_q2_m_q5_m_q6 + K84 * c_q2_m_q5_p_q6
-                - K84 * c_q2_p_q5_m_q6 + K84 * c_q2_p_q5_p_q6
-                - K73 * s_q2_p_q3_p_q4_m_q5_m_q6 + K73 * s_q2_p_q3_p_q4_m_q5_p_q6
-                + K73 * s_q2_p_q3_p_q4_p_q5_m_q6 - K73 * s_q2_p_q3_p_q4_p_q5_p_q6)
+            * (K90 * s_q2_m_q3_m_q4_m_q5_m_q6 - K90 * s_q2_m_q3_m_q4_m_q5_p_q6
+                - K90 * s_q2_m_q3_m_q4_p_q5_m_q6 + K90 * s_q2_m_q3_m_q4_p_q5_p_q6
+                - K101 * c_q2_m_q5_m_q6 + K101 * c_q2_m_q5_p_q6
+                - K101 * c_q2_p_q5_m_q6 + K101 * c_q2_p_q5_p_q6
+                - K90 * s_q2_p_q3_p_q4_m_q5_m_q6 + K90 * s_q2_p_q3_p_q4_m_q5_p_q6
+                + K90 * s_q2_p_q3_p_q4_p_q5_m_q6 - K90 * s_q2_p_q3_p_q4_p_q5_p_q6)
         + qd4
-            * (K73 * s_q2_m_q3_m_q4_m_q5_m_q6 - K73 * s_q2_m_q3_m_q4_m_q5_p_q6
-                + K84 * s_q2_m_q3_m_q4_m_q6 + K88 * c_q2_m_q3_m_q4
-                + K89 * s_q2_m_q3_m_q4 + K84 * s_q2_m_q3_m_q4_p_q6
-                + K73 * s_q2_m_q3_m_q4_p_q5_m_q6 - K73 * s_q2_m_q3_m_q4_p_q5_p_q6
-                + K73 * s_q2_p_q3_p_q4_m_q5_m_q6 - K73 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K84 * s_q2_p_q3_p_q4_m_q6 + K88 * c_q2_p_q3_p_q4
-                - K89 * s_q2_p_q3_p_q4 - K84 * s_q2_p_q3_p_q4_p_q6
-                + K73 * s_q2_p_q3_p_q4_p_q5_m_q6 - K73 * s_q2_p_q3_p_q4_p_q5_p_q6)
+            * (K90 * s_q2_m_q3_m_q4_m_q5_m_q6 - K90 * s_q2_m_q3_m_q4_m_q5_p_q6
+                + K101 * s_q2_m_q3_m_q4_m_q6 + K105 * c_q2_m_q3_m_q4
+                + K106 * s_q2_m_q3_m_q4 + K101 * s_q2_m_q3_m_q4_p_q6
+                + K90 * s_q2_m_q3_m_q4_p_q5_m_q6 - K90 * s_q2_m_q3_m_q4_p_q5_p_q6
+                + K90 * s_q2_p_q3_p_q4_m_q5_m_q6 - K90 * s_q2_p_q3_p_q4_m_q5_p_q6
+                - K101 * s_q2_p_q3_p_q4_m_q6 + K105 * c_q2_p_q3_p_q4
+                - K106 * s_q2_p_q3_p_q4 - K101 * s_q2_p_q3_p_q4_p_q6
+                + K90 * s_q2_p_q3_p_q4_p_q5_m_q6 - K90 * s_q2_p_q3_p_q4_p_q5_p_q6)
         + qd3
-            * (K73 * s_q2_m_q3_m_q4_m_q5_m_q6 - K73 * s_q2_m_q3_m_q4_m_q5_p_q6
-                + K84 * s_q2_m_q3_m_q4_m_q6 + K88 * c_q2_m_q3_m_q4
-                + K89 * s_q2_m_q3_m_q4 + K84 * s_q2_m_q3_m_q4_p_q6
-                + K73 * s_q2_m_q3_m_q4_p_q5_m_q6 - K73 * s_q2_m_q3_m_q4_p_q5_p_q6
-                - K90 * s_q2_m_q3 + K90 * s_q2_p_q3
-                + K73 * s_q2_p_q3_p_q4_m_q5_m_q6 - K73 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K84 * s_q2_p_q3_p_q4_m_q6 + K88 * c_q2_p_q3_p_q4
-                - K89 * s_q2_p_q3_p_q4 - K84 * s_q2_p_q3_p_q4_p_q6
-                + K73 * s_q2_p_q3_p_q4_p_q5_m_q6 - K73 * s_q2_p_q3_p_q4_p_q5_p_q6)
+            * (K90 * s_q2_m_q3_m_q4_m_q5_m_q6 - K90 * s_q2_m_q3_m_q4_m_q5_p_q6
+                + K101 * s_q2_m_q3_m_q4_m_q6 + K105 * c_q2_m_q3_m_q4
+                + K106 * s_q2_m_q3_m_q4 + K101 * s_q2_m_q3_m_q4_p_q6
+                + K90 * s_q2_m_q3_m_q4_p_q5_m_q6 - K90 * s_q2_m_q3_m_q4_p_q5_p_q6
+                - K107 * s_q2_m_q3 + K107 * s_q2_p_q3
+                + K90 * s_q2_p_q3_p_q4_m_q5_m_q6 - K90 * s_q2_p_q3_p_q4_m_q5_p_q6
+                - K101 * s_q2_p_q3_p_q4_m_q6 + K105 * c_q2_p_q3_p_q4
+                - K106 * s_q2_p_q3_p_q4 - K101 * s_q2_p_q3_p_q4_p_q6
+                + K90 * s_q2_p_q3_p_q4_p_q5_m_q6 - K90 * s_q2_p_q3_p_q4_p_q5_p_q6)
         + qd2
-            * (-K73 * s_q2_m_q3_m_q4_m_q5_m_q6 + K73 * s_q2_m_q3_m_q4_m_q5_p_q6
-                - K84 * s_q2_m_q3_m_q4_m_q6 - K88 * c_q2_m_q3_m_q4
-                - K89 * s_q2_m_q3_m_q4 - K84 * s_q2_m_q3_m_q4_p_q6
-                - K73 * s_q2_m_q3_m_q4_p_q5_m_q6 + K73 * s_q2_m_q3_m_q4_p_q5_p_q6
-                + K90 * s_q2_m_q3 + K84 * c_q2_m_q5_m_q6 - K84 * c_q2_m_q5_p_q6
-                + MX2R * s2 - K84 * c_q2_p_q5_m_q6 + K84 * c_q2_p_q5_p_q6
-                + K90 * s_q2_p_q3 + K73 * s_q2_p_q3_p_q4_m_q5_m_q6
-                - K73 * s_q2_p_q3_p_q4_m_q5_p_q6 - K84 * s_q2_p_q3_p_q4_m_q6
-                + K88 * c_q2_p_q3_p_q4 - K89 * s_q2_p_q3_p_q4
-                - K84 * s_q2_p_q3_p_q4_p_q6 + K73 * s_q2_p_q3_p_q4_p_q5_m_q6
-                - K73 * s_q2_p_q3_p_q4_p_q5_p_q6);
+            * (-K90 * s_q2_m_q3_m_q4_m_q5_m_q6 + K90 * s_q2_m_q3_m_q4_m_q5_p_q6
+                - K101 * s_q2_m_q3_m_q4_m_q6 - K105 * c_q2_m_q3_m_q4
+                - K106 * s_q2_m_q3_m_q4 - K101 * s_q2_m_q3_m_q4_p_q6
+                - K90 * s_q2_m_q3_m_q4_p_q5_m_q6 + K90 * s_q2_m_q3_m_q4_p_q5_p_q6
+                + K107 * s_q2_m_q3 + K101 * c_q2_m_q5_m_q6 - K101 * c_q2_m_q5_p_q6
+                + MX2R * s2 - K101 * c_q2_p_q5_m_q6 + K101 * c_q2_p_q5_p_q6
+                + K107 * s_q2_p_q3 + K90 * s_q2_p_q3_p_q4_m_q5_m_q6
+                - K90 * s_q2_p_q3_p_q4_m_q5_p_q6 - K101 * s_q2_p_q3_p_q4_m_q6
+                + K105 * c_q2_p_q3_p_q4 - K106 * s_q2_p_q3_p_q4
+                - K101 * s_q2_p_q3_p_q4_p_q6 + K90 * s_q2_p_q3_p_q4_p_q5_m_q6
+                - K90 * s_q2_p_q3_p_q4_p_q5_p_q6);
     let h3 = qd6
-        * (-K73 * s_q2_m_q3_m_q4_m_q5_m_q6 - K73 * s_q2_m_q3_m_q4_m_q5_p_q6
-            - K84 * s_q2_m_q3_m_q4_m_q6 + K84 * s_q2_m_q3_m_q4_p_q6
-            - K73 * s_q2_m_q3_m_q4_p_q5_m_q6 - K73 * s_q2_m_q3_m_q4_p_q5_p_q6
-            - K73 * s_q2_p_q3_p_q4_m_q5_m_q6 - K73 * s_q2_p_q3_p_q4_m_q5_p_q6
-            + K84 * s_q2_p_q3_p_q4_m_q6 - K84 * s_q2_p_q3_p_q4_p_q6
-            - K73 * s_q2_p_q3_p_q4_p_q5_m_q6 - K73 * s_q2_p_q3_p_q4_p_q5_p_q6)
+        * (-K90 * s_q2_m_q3_m_q4_m_q5_m_q6 - K90 * s_q2_m_q3_m_q4_m_q5_p_q6
+            - K101 * s_q2_m_q3_m_q4_m_q6 + K101 * s_q2_m_q3_m_q4_p_q6
+            - K90 * s_q2_m_q3_m_q4_p_q5_m_q6 - K90 * s_q2_m_q3_m_q4_p_q5_p_q6
+            - K90 * s_q2_p_q3_p_q4_m_q5_m_q6 - K90 * s_q2_p_q3_p_q4_m_q5_p_q6
+            + K101 * s_q2_p_q3_p_q4_m_q6 - K101 * s_q2_p_q3_p_q4_p_q6
+            - K90 * s_q2_p_q3_p_q4_p_q5_m_q6 - K90 * s_q2_p_q3_p_q4_p_q5_p_q6)
         + qd5
-            * (-K73 * s_q2_m_q3_m_q4_m_q5_m_q6 + K73 * s_q2_m_q3_m_q4_m_q5_p_q6
-                + K73 * s_q2_m_q3_m_q4_p_q5_m_q6 - K73 * s_q2_m_q3_m_q4_p_q5_p_q6
-                - K73 * s_q2_p_q3_p_q4_m_q5_m_q6 + K73 * s_q2_p_q3_p_q4_m_q5_p_q6
-                + K73 * s_q2_p_q3_p_q4_p_q5_m_q6 - K73 * s_q2_p_q3_p_q4_p_q5_p_q6)
+            * (-K90 * s_q2_m_q3_m_q4_m_q5_m_q6 + K90 * s_q2_m_q3_m_q4_m_q5_p_q6
+                + K90 * s_q2_m_q3_m_q4_p_q5_m_q6 - K90 * s_q2_m_q3_m_q4_p_q5_p_q6
+                - K90 * s_q2_p_q3_p_q4_m_q5_m_q6 + K90 * s_q2_p_q3_p_q4_m_q5_p_q6
+                + K90 * s_q2_p_q3_p_q4_p_q5_m_q6 - K90 * s_q2_p_q3_p_q4_p_q5_p_q6)
         + qd4
-            * (-K73 * s_q2_m_q3_m_q4_m_q5_m_q6 + K73 * s_q2_m_q3_m_q4_m_q5_p_q6
-                - K84 * s_q2_m_q3_m_q4_m_q6 - K88 * c_q2_m_q3_m_q4
-                - K89 * s_q2_m_q3_m_q4 - K84 * s_q2_m_q3_m_q4_p_q6
-                - K73 * s_q2_m_q3_m_q4_p_q5_m_q6 + K73 * s_q2_m_q3_m_q4_p_q5_p_q6
-                + K73 * s_q2_p_q3_p_q4_m_q5_m_q6 - K73 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K84 * s_q2_p_q3_p_q4_m_q6 + K88 * c_q2_p_q3_p_q4
-                - K89 * s_q2_p_q3_p_q4 - K84 * s_q2_p_q3_p_q4_p_q6
-                + K73 * s_q2_p_q3_p_q4_p_q5_m_q6 - K73 * s_q2_p_q3_p_q4_p_q5_p_q6)
+            * (-K90 * s_q2_m_q3_m_q4_m_q5_m_q6 + K90 * s_q2_m_q3_m_q4_m_q5_p_q6
+                - K101 * s_q2_m_q3_m_q4_m_q6 - K105 * c_q2_m_q3_m_q4
+                - K106 * s_q2_m_q3_m_q4 - K101 * s_q2_m_q3_m_q4_p_q6
+                - K90 * s_q2_m_q3_m_q4_p_q5_m_q6 + K90 * s_q2_m_q3_m_q4_p_q5_p_q6
+                + K90 * s_q2_p_q3_p_q4_m_q5_m_q6 - K90 * s_q2_p_q3_p_q4_m_q5_p_q6
+                - K101 * s_q2_p_q3_p_q4_m_q6 + K105 * c_q2_p_q3_p_q4
+                - K106 * s_q2_p_q3_p_q4 - K101 * s_q2_p_q3_p_q4_p_q6
+                + K90 * s_q2_p_q3_p_q4_p_q5_m_q6 - K90 * s_q2_p_q3_p_q4_p_q5_p_q6)
         + qd3
-            * (-K73 * s_q2_m_q3_m_q4_m_q5_m_q6 + K73 * s_q2_m_q3_m_q4_m_q5_p_q6
-                - K84 * s_q2_m_q3_m_q4_m_q6 - K88 * c_q2_m_q3_m_q4
-                - K89 * s_q2_m_q3_m_q4 - K84 * s_q2_m_q3_m_q4_p_q6
-                - K73 * s_q2_m_q3_m_q4_p_q5_m_q6 + K73 * s_q2_m_q3_m_q4_p_q5_p_q6
-                + K90 * s_q2_m_q3 + K90 * s_q2_p_q3
-                + K73 * s_q2_p_q3_p_q4_m_q5_m_q6 - K73 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K84 * s_q2_p_q3_p_q4_m_q6 + K88 * c_q2_p_q3_p_q4
-                - K89 * s_q2_p_q3_p_q4 - K84 * s_q2_p_q3_p_q4_p_q6
-                + K73 * s_q2_p_q3_p_q4_p_q5_m_q6 - K73 * s_q2_p_q3_p_q4_p_q5_p_q6)
+            * (-K90 * s_q2_m_q3_m_q4_m_q5_m_q6 + K90 * s_q2_m_q3_m_q4_m_q5_p_q6
+                - K101 * s_q2_m_q3_m_q4_m_q6 - K105 * c_q2_m_q3_m_q4
+                - K106 * s_q2_m_q3_m_q4 - K101 * s_q2_m_q3_m_q4_p_q6
+                - K90 * s_q2_m_q3_m_q4_p_q5_m_q6 + K90 * s_q2_m_q3_m_q4_p_q5_p_q6
+                + K107 * s_q2_m_q3 + K107 * s_q2_p_q3
+                + K90 * s_q2_p_q3_p_q4_m_q5_m_q6 - K90 * s_q2_p_q3_p_q4_m_q5_p_q6
+                - K101 * s_q2_p_q3_p_q4_m_q6 + K105 * c_q2_p_q3_p_q4
+                - K106 * s_q2_p_q3_p_q4 - K101 * s_q2_p_q3_p_q4_p_q6
+                + K90 * s_q2_p_q3_p_q4_p_q5_m_q6 - K90 * s_q2_p_q3_p_q4_p_q5_p_q6)
         + qd2
-            * (K73 * s_q2_m_q3_m_q4_m_q5_m_q6 - K73 * s_q2_m_q3_m_q4_m_q5_p_q6
-                + K84 * s_q2_m_q3_m_q4_m_q6 + K88 * c_q2_m_q3_m_q4
-                + K89 * s_q2_m_q3_m_q4 + K84 * s_q2_m_q3_m_q4_p_q6
-                + K73 * s_q2_m_q3_m_q4_p_q5_m_q6 - K73 * s_q2_m_q3_m_q4_p_q5_p_q6
-                - K90 * s_q2_m_q3 + K90 * s_q2_p_q3
-                + K73 * s_q2_p_q3_p_q4_m_q5_m_q6 - K73 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K84 * s_q2_p_q3_p_q4_m_q6 + K88 * c_q2_p_q3_p_q4
-                - K89 * s_q2_p_q3_p_q4 - K84 * s_q2_p_q3_p_q4_p_q6
-                + K73 * s_q2_p_q3_p_q4_p_q5_m_q6 - K73 * s_q2_p_q3_p_q4_p_q5_p_q6);
+            * (K90 * s_q2_m_q3_m_q4_m_q5_m_q6 - K90 * s_q2_m_q3_m_q4_m_q5_p_q6
+                + K101 * s_q2_m_q3_m_q4_m_q6 + K105 * c_q2_m_q3_m_q4
+                + K106 * s_q2_m_q3_m_q4 + K101 * s_q2_m_q3_m_q4_p_q6
+                + K90 * s_q2_m_q3_m_q4_p_q5_m_q6 - K90 * s_q2_m_q3_m_q4_p_q5_p_q6
+                - K107 * s_q2_m_q3 + K107 * s_q2_p_q3
+                + K90 * s_q2_p_q3_p_q4_m_q5_m_q6 - K90 * s_q2_p_q3_p_q4_m_q5_p_q6
+                - K101 * s_q2_p_q3_p_q4_m_q6 + K105 * c_q2_p_q3_p_q4
+                - K106 * s_q2_p_q3_p_q4 - K101 * s_q2_p_q3_p_q4_p_q6
+                + K90 * s_q2_p_q3_p_q4_p_q5_m_q6 - K90 * s_q2_p_q3_p_q4_p_q5_p_q6);
     let h4 = qd6
-        * (-K73 * s_q2_m_q3_m_q4_m_q5_m_q6 - K73 * s_q2_m_q3_m_q4_m_q5_p_q6
-            - K84 * s_q2_m_q3_m_q4_m_q6 + K84 * s_q2_m_q3_m_q4_p_q6
-            - K73 * s_q2_m_q3_m_q4_p_q5_m_q6 - K73 * s_q2_m_q3_m_q4_p_q5_p_q6
-            - K73 * s_q2_p_q3_p_q4_m_q5_m_q6 - K73 * s_q2_p_q3_p_q4_m_q5_p_q6
-            + K84 * s_q2_p_q3_p_q4_m_q6 - K84 * s_q2_p_q3_p_q4_p_q6
-            - K73 * s_q2_p_q3_p_q4_p_q5_m_q6 - K73 * s_q2_p_q3_p_q4_p_q5_p_q6)
+        * (-K90 * s_q2_m_q3_m_q4_m_q5_m_q6 - K90 * s_q2_m_q3_m_q4_m_q5_p_q6
+            - K101 * s_q2_m_q3_m_q4_m_q6 + K101 * s_q2_m_q3_m_q4_p_q6
+            - K90 * s_q2_m_q3_m_q4_p_q5_m_q6 - K90 * s_q2_m_q3_m_q4_p_q5_p_q6
+            - K90 * s_q2_p_q3_p_q4_m_q5_m_q6 - K90 * s_q2_p_q3_p_q4_m_q5_p_q6
+            + K101 * s_q2_p_q3_p_q4_m_q6 - K101 * s_q2_p_q3_p_q4_p_q6
+            - K90 * s_q2_p_q3_p_q4_p_q5_m_q6 - K90 * s_q2_p_q3_p_q4_p_q5_p_q6)
         + qd5
-            * (-K73 * s_q2_m_q3_m_q4_m_q5_m_q6 + K73 * s_q2_m_q3_m_q4_m_q5_p_q6
-                + K73 * s_q2_m_q3_m_q4_p_q5_m_q6 - K73 * s_q2_m_q3_m_q4_p_q5_p_q6
-                - K73 * s_q2_p_q3_p_q4_m_q5_m_q6 + K73 * s_q2_p_q3_p_q4_m_q5_p_q6
-                + K73 * s_q2_p_q3_p_q4_p_q5_m_q6 - K73 * s_q2_p_q3_p_q4_p_q5_p_q6)
+            * (-K90 * s_q2_m_q3_m_q4_m_q5_m_q6 + K90 * s_q2_m_q3_m_q4_m_q5_p_q6
+                + K90 * s_q2_m_q3_m_q4_p_q5_m_q6 - K90 * s_q2_m_q3_m_q4_p_q5_p_q6
+                - K90 * s_q2_p_q3_p_q4_m_q5_m_q6 + K90 * s_q2_p_q3_p_q4_m_q5_p_q6
+                + K90 * s_q2_p_q3_p_q4_p_q5_m_q6 - K90 * s_q2_p_q3_p_q4_p_q5_p_q6)
         + qd4
-            * (-K73 * s_q2_m_q3_m_q4_m_q5_m_q6 + K73 * s_q2_m_q3_m_q4_m_q5_p_q6
-                - K84 * s_q2_m_q3_m_q4_m_q6 - K88 * c_q2_m_q3_m_q4
-                - K89 * s_q2_m_q3_m_q4 - K84 * s_q2_m_q3_m_q4_p_q6
-                - K73 * s_q2_m_q3_m_q4_p_q5_m_q6 + K73 * s_q2_m_q3_m_q4_p_q5_p_q6
-                + K73 * s_q2_p_q3_p_q4_m_q5_m_q6 - K73 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K84 * s_q2_p_q3_p_q4_m_q6 + K88 * c_q2_p_q3_p_q4
-                - K89 * s_q2_p_q3_p_q4 - K84 * s_q2_p_q3_p_q4_p_q6
-                + K73 * s_q2_p_q3_p_q4_p_q5_m_q6 - K73 * s_q2_p_q3_p_q4_p_q5_p_q6)
+            * (-K90 * s_q2_m_q3_m_q4_m_q5_m_q6 + K90 * s_q2_m_q3_m_q4_m_q5_p_q6
+                - K101 * s_q2_m_q3_m_q4_m_q6 - K105 * c_q2_m_q3_m_q4
+                - K106 * s_q2_m_q3_m_q4 - K101 * s_q2_m_q3_m_q4_p_q6
+                - K90 * s_q2_m_q3_m_q4_p_q5_m_q6 + K90 * s_q2_m_q3_m_q4_p_q5_p_q6
+                + K90 * s_q2_p_q3_p_q4_m_q5_m_q6 - K90 * s_q2_p_q3_p_q4_m_q5_p_q6
+                - K101 * s_q2_p_q3_p_q4_m_q6 + K105 * c_q2_p_q3_p_q4
+                - K106 * s_q2_p_q3_p_q4 - K101 * s_q2_p_q3_p_q4_p_q6
+                + K90 * s_q2_p_q3_p_q4_p_q5_m_q6 - K90 * s_q2_p_q3_p_q4_p_q5_p_q6)
         + qd3
-            * (-K73 * s_q2_m_q3_m_q4_m_q5_m_q6 + K73 * s_q2_m_q3_m_q4_m_q5_p_q6
-                - K84 * s_q2_m_q3_m_q4_m_q6 - K88 * c_q2_m_q3_m_q4
-                - K89 * s_q2_m_q3_m_q4 - K84 * s_q2_m_q3_m_q4_p_q6
-                - K73 * s_q2_m_q3_m_q4_p_q5_m_q6 + K73 * s_q2_m_q3_m_q4_p_q5_p_q6
-                + K73 * s_q2_p_q3_p_q4_m_q5_m_q6 - K73 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K84 * s_q2_p_q3_p_q4_m_q6 + K88 * c_q2_p_q3_p_q4
-                - K89 * s_q2_p_q3_p_q4 - K84 * s_q2_p_q3_p_q4_p_q6
-                + K73 * s_q2_p_q3_p_q4_p_q5_m_q6 - K73 * s_q2_p_q3_p_q4_p_q5_p_q6)
+            * (-K90 * s_q2_m_q3_m_q4_m_q5_m_q6 + K90 * s_q2_m_q3_m_q4_m_q5_p_q6
+                - K101 * s_q2_m_q3_m_q4_m_q6 - K105 * c_q2_m_q3_m_q4
+                - K106 * s_q2_m_q3_m_q4 - K101 * s_q2_m_q3_m_q4_p_q6
+                - K90 * s_q2_m_q3_m_q4_p_q5_m_q6 + K90 * s_q2_m_q3_m_q4_p_q5_p_q6
+                + K90 * s_q2_p_q3_p_q4_m_q5_m_q6 - K90 * s_q2_p_q3_p_q4_m_q5_p_q6
+                - K101 * s_q2_p_q3_p_q4_m_q6 + K105 * c_q2_p_q3_p_q4
+                - K106 * s_q2_p_q3_p_q4 - K101 * s_q2_p_q3_p_q4_p_q6
+                + K90 * s_q2_p_q3_p_q4_p_q5_m_q6 - K90 * s_q2_p_q3_p_q4_p_q5_p_q6)
         + qd2
-            * (K73 * s_q2_m_q3_m_q4_m_q5_m_q6 - K73 * s_q2_m_q3_m_q4_m_q5_p_q6
-                + K84 * s_q2_m_q3_m_q4_m_q6 + K88 * c_q2_m_q3_m_q4
-                + K89 * s_q2_m_q3_m_q4 + K84 * s_q2_m_q3_m_q4_p_q6
-                + K73 * s_q2_m_q3_m_q4_p_q5_m_q6 - K73 * s_q2_m_q3_m_q4_p_q5_p_q6
-                + K73 * s_q2_p_q3_p_q4_m_q5_m_q6 - K73 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K84 * s_q2_p_q3_p_q4_m_q6 + K88 * c_q2_p_q3_p_q4
-                - K89 * s_q2_p_q3_p_q4 - K84 * s_q2_p_q3_p_q4_p_q6
-                + K73 * s_q2_p_q3_p_q4_p_q5_m_q6 - K73 * s_q2_p_q3_p_q4_p_q5_p_q6);
+            * (K90 * s_q2_m_q3_m_q4_m_q5_m_q6 - K90 * s_q2_m_q3_m_q4_m_q5_p_q6
+                + K101 * s_q2_m_q3_m_q4_m_q6 + K105 * c_q2_m_q3_m_q4
+                + K106 * s_q2_m_q3_m_q4 + K101 * s_q2_m_q3_m_q4_p_q6
+                + K90 * s_q2_m_q3_m_q4_p_q5_m_q6 - K90 * s_q2_m_q3_m_q4_p_q5_p_q6
+                + K90 * s_q2_p_q3_p_q4_m_q5_m_q6 - K90 * s_q2_p_q3_p_q4_m_q5_p_q6
+                - K101 * s_q2_p_q3_p_q4_m_q6 + K105 * c_q2_p_q3_p_q4
+                - K106 * s_q2_p_q3_p_q4 - K101 * s_q2_p_q3_p_q4_p_q6
+                + K90 * s_q2_p_q3_p_q4_p_q5_m_q6 - K90 * s_q2_p_q3_p_q4_p_q5_p_q6);
     let h9 = qd6
-        * (K23 * s6 + K72 * s_q4_m_q5_m_q6 + K72 * s_q4_m_q5_p_q6
-            - K26 * s_q4_m_q6 + K26 * s_q4_p_q6 + K72 * s_q4_p_q5_m_q6
-            + K72 * s_q4_p_q5_p_q6 + K73 * s_q3_p_q4_m_q5_m_q6
-            + K73 * s_q3_p_q4_m_q5_p_q6 - K84 * s_q3_p_q4_m_q6
-            + K84 * s_q3_p_q4_p_q6 + K73 * s_q3_p_q4_p_q5_m_q6
-            + K73 * s_q3_p_q4_p_q5_p_q6 + K72 * s_2q3_p_q4_m_q5_m_q6
-            + K72 * s_2q3_p_q4_m_q5_p_q6 - K26 * s_2q3_p_q4_m_q6
-            + K26 * s_2q3_p_q4_p_q6 + K72 * s_2q3_p_q4_p_q5_m_q6
-            + K72 * s_2q3_p_q4_p_q5_p_q6 + K33 * c_2q3_p_2q4_m_q5_m_2q6
-            - K34 * s_2q3_p_2q4_m_q5_m_2q6 - K81 * c_2q3_p_2q4_m_q5_m_q6
-            + K82 * s_2q3_p_2q4_m_q5_m_q6 - K81 * c_2q3_p_2q4_m_q5_p_q6
-            + K82 * s_2q3_p_2q4_m_q5_p_q6 - K33 * c_2q3_p_2q4_m_q5_p_2q6
-            - K34 * s_2q3_p_2q4_m_q5_p_2q6 - K91 * c_2q3_p_2q4_m_2q6
-            + K92 * s_2q3_p_2q4_m_2q6 + K40 * c_2q3_p_2q4_m_q6
-            - K39 * s_2q3_p_2q4_m_q6 - K40 * c_2q3_p_2q4_p_q6
-            + K39 * s_2q3_p_2q4_p_q6 - K91 * c_2q3_p_2q4_p_2q6
-            - K92 * s_2q3_p_2q4_p_2q6 + K33 * c_2q3_p_2q4_p_q5_m_2q6
-            - K34 * s_2q3_p_2q4_p_q5_m_2q6 - K81 * c_2q3_p_2q4_p_q5_m_q6
-            + K82 * s_2q3_p_2q4_p_q5_m_q6 - K81 * c_2q3_p_2q4_p_q5_p_q6
-            + K82 * s_2q3_p_2q4_p_q5_p_q6 - K33 * c_2q3_p_2q4_p_q5_p_2q6
-            - K34 * s_2q3_p_2q4_p_q5_p_2q6)
+        * (K40 * s6 + K89 * s_q4_m_q5_m_q6 + K89 * s_q4_m_q5_p_q6
+            - K43 * s_q4_m_q6 + K43 * s_q4_p_q6 + K89 * s_q4_p_q5_m_q6
+            + K89 * s_q4_p_q5_p_q6 + K90 * s_q3_p_q4_m_q5_m_q6
+            + K90 * s_q3_p_q4_m_q5_p_q6 - K101 * s_q3_p_q4_m_q6
+            + K101 * s_q3_p_q4_p_q6 + K90 * s_q3_p_q4_p_q5_m_q6
+            + K90 * s_q3_p_q4_p_q5_p_q6 + K89 * s_2q3_p_q4_m_q5_m_q6
+            + K89 * s_2q3_p_q4_m_q5_p_q6 - K43 * s_2q3_p_q4_m_q6
+            + K43 * s_2q3_p_q4_p_q6 + K89 * s_2q3_p_q4_p_q5_m_q6
+            + K89 * s_2q3_p_q4_p_q5_p_q6 + K50 * c_2q3_p_2q4_m_q5_m_2q6
+            - K51 * s_2q3_p_2q4_m_q5_m_2q6 - K98 * c_2q3_p_2q4_m_q5_m_q6
+            + K99 * s_2q3_p_2q4_m_q5_m_q6 - K98 * c_2q3_p_2q4_m_q5_p_q6
+            + K99 * s_2q3_p_2q4_m_q5_p_q6 - K50 * c_2q3_p_2q4_m_q5_p_2q6
+            - K51 * s_2q3_p_2q4_m_q5_p_2q6 - K108 * c_2q3_p_2q4_m_2q6
+            + K109 * s_2q3_p_2q4_m_2q6 + K57 * c_2q3_p_2q4_m_q6
+            - K56 * s_2q3_p_2q4_m_q6 - K57 * c_2q3_p_2q4_p_q6
+            + K56 * s_2q3_p_2q4_p_q6 - K108 * c_2q3_p_2q4_p_2q6
+            - K109 * s_2q3_p_2q4_p_2q6 + K50 * c_2q3_p_2q4_p_q5_m_2q6
+            - K51 * s_2q3_p_2q4_p_q5_m_2q6 - K98 * c_2q3_p_2q4_p_q5_m_q6
+            + K99 * s_2q3_p_2q4_p_q5_m_q6 - K98 * c_2q3_p_2q4_p_q5_p_q6
+            + K99 * s_2q3_p_2q4_p_q5_p_q6 - K50 * c_2q3_p_2q4_p_q5_p_2q6
+            - K51 * s_2q3_p_2q4_p_q5_p_2q6)
         + qd5
-            * (-K38 * s_2q5 + K72 * s_q4_m_q5_m_q6 - K72 * s_q4_m_q5_p_q6
-                - K72 * s_q4_p_q5_m_q6 + K72 * s_q4_p_q5_p_q6
-                + K73 * s_q3_p_q4_m_q5_m_q6 - K73 * s_q3_p_q4_m_q5_p_q6
-                - K73 * s_q3_p_q4_p_q5_m_q6 + K73 * s_q3_p_q4_p_q5_p_q6
-                + K72 * s_2q3_p_q4_m_q5_m_q6 - K72 * s_2q3_p_q4_m_q5_p_q6
-                - K72 * s_2q3_p_q4_p_q5_m_q6 + K72 * s_2q3_p_q4_p_q5_p_q6
-                + K80 * s_2q3_p_2q4_m_2q5 + K68 * c_2q3_p_2q4_m_q5_m_2q6
-                - K67 * s_2q3_p_2q4_m_q5_m_2q6 - K81 * c_2q3_p_2q4_m_q5_m_q6
-                + K82 * s_2q3_p_2q4_m_q5_m_q6 + K81 * c_2q3_p_2q4_m_q5_p_q6
-                - K82 * s_2q3_p_2q4_m_q5_p_q6 + K68 * c_2q3_p_2q4_m_q5_p_2q6
-                + K67 * s_2q3_p_2q4_m_q5_p_2q6 - K68 * c_2q3_p_2q4_p_q5_m_2q6
-                + K67 * s_2q3_p_2q4_p_q5_m_2q6 + K81 * c_2q3_p_2q4_p_q5_m_q6
-                - K82 * s_2q3_p_2q4_p_q5_m_q6 - K81 * c_2q3_p_2q4_p_q5_p_q6
-                + K82 * s_2q3_p_2q4_p_q5_p_q6 - K68 * c_2q3_p_2q4_p_q5_p_2q6
-                - K67 * s_2q3_p_2q4_p_q5_p_2q6 - K80 * s_2q3_p_2q4_p_2q5)
+            * (-K55 * s_2q5 + K89 * s_q4_m_q5_m_q6 - K89 * s_q4_m_q5_p_q6
+                - K89 * s_q4_p_q5_m_q6 + K89 * s_q4_p_q5_p_q6
+                + K90 * s_q3_p_q4_m_q5_m_q6 - K90 * s_q3_p_q4_m_q5_p_q6
+                - K90 * s_q3_p_q4_p_q5_m_q6 + K90 * s_q3_p_q4_p_q5_p_q6
+                + K89 * s_2q3_p_q4_m_q5_m_q6 - K89 * s_2q3_p_q4_m_q5_p_q6
+                - K89 * s_2q3_p_q4_p_q5_m_q6 + K89 * s_2q3_p_q4_p_q5_p_q6
+                + K97 * s_2q3_p_2q4_m_2q5 + K85 * c_2q3_p_2q4_m_q5_m_2q6
+                - K84 * s_2q3_p_2q4_m_q5_m_2q6 - K98 * c_2q3_p_2q4_m_q5_m_q6
+                + K99 * s_2q3_p_2q4_m_q5_m_q6 + K98 * c_2q3_p_2q4_m_q5_p_q6
+                - K99 * s_2q3_p_2q4_m_q5_p_q6 + K85 * c_2q3_p_2q4_m_q5_p_2q6
+                + K84 * s_2q3_p_2q4_m_q5_p_2q6 - K85 * c_2q3_p_2q4_p_q5_m_2q6
+                + K84 * s_2q3_p_2q4_p_q5_m_2q6 + K98 * c_2q3_p_2q4_p_q5_m_q6
+                - K99 * s_2q3_p_2q4_p_q5_m_q6 - K98 * c_2q3_p_2q4_p_q5_p_q6
+                + K99 * s_2q3_p_2q4_p_q5_p_q6 - K85 * c_2q3_p_2q4_p_q5_p_2q6
+                - K84 * s_2q3_p_2q4_p_q5_p_2q6 - K97 * s_2q3_p_2q4_p_2q5)
         + qd4
-            * (-K72 * s_q4_m_q5_m_q6 + K72 * s_q4_m_q5_p_q6 + K26 * s_q4_m_q6
-                - K93 * c4 + K94 * s4 + K26 * s_q4_p_q6
-                - K72 * s_q4_p_q5_m_q6 + K72 * s_q4_p_q5_p_q6
-                - K73 * s_q3_p_q4_m_q5_m_q6 + K73 * s_q3_p_q4_m_q5_p_q6
-                + K84 * s_q3_p_q4_m_q6 - K88 * c_q3_p_q4 + K89 * s_q3_p_q4
-                + K84 * s_q3_p_q4_p_q6 - K73 * s_q3_p_q4_p_q5_m_q6
-                + K73 * s_q3_p_q4_p_q5_p_q6 - K72 * s_2q3_p_q4_m_q5_m_q6
-                + K72 * s_2q3_p_q4_m_q5_p_q6 + K26 * s_2q3_p_q4_m_q6
-                - K93 * c_2q3_p_q4 + K94 * s_2q3_p_q4 + K26 * s_2q3_p_q4_p_q6
-                - K72 * s_2q3_p_q4_p_q5_m_q6 + K72 * s_2q3_p_q4_p_q5_p_q6
-                - K80 * s_2q3_p_2q4_m_2q5 - K33 * c_2q3_p_2q4_m_q5_m_2q6
-                + K34 * s_2q3_p_2q4_m_q5_m_2q6 + K40 * c_2q3_p_2q4_m_q5_m_q6
-                - K39 * s_2q3_p_2q4_m_q5_m_q6 - K40 * c_2q3_p_2q4_m_q5_p_q6
-                + K39 * s_2q3_p_2q4_m_q5_p_q6 - K33 * c_2q3_p_2q4_m_q5_p_2q6
-                - K34 * s_2q3_p_2q4_m_q5_p_2q6 + K91 * c_2q3_p_2q4_m_2q6
-                - K92 * s_2q3_p_2q4_m_2q6 - K30 * c_2q3_p_2q4_m_q6
-                + K23 * s_2q3_p_2q4_m_q6 - K95 * s_2q3_p_2q4
-                - K30 * c_2q3_p_2q4_p_q6 + K23 * s_2q3_p_2q4_p_q6
-                - K91 * c_2q3_p_2q4_p_2q6 - K92 * s_2q3_p_2q4_p_2q6
-                - K33 * c_2q3_p_2q4_p_q5_m_2q6 + K34 * s_2q3_p_2q4_p_q5_m_2q6
-                + K40 * c_2q3_p_2q4_p_q5_m_q6 - K39 * s_2q3_p_2q4_p_q5_m_q6
-                - K40 * c_2q3_p_2q4_p_q5_p_q6 + K39 * s_2q3_p_2q4_p_q5_p_q6
-                - K33 * c_2q3_p_2q4_p_q5_p_2q6 - K34 * s_2q3_p_2q4_p_q5_p_2q6
-                - K80 * s_2q3_p_2q4_p_2q5)
+            * (-K89 * s_q4_m_q5_m_q6 + K89 * s_q4_m_q5_p_q6 + K43 * s_q4_m_q6
+                - K110 * c4 + K111 * s4 + K43 * s_q4_p_q6
+                - K89 * s_q4_p_q5_m_q6 + K89 * s_q4_p_q5_p_q6
+                - K90 * s_q3_p_q4_m_q5_m_q6 + K90 * s_q3_p_q4_m_q5_p_q6
+                + K101 * s_q3_p_q4_m_q6 - K105 * c_q3_p_q4 + K106 * s_q3_p_q4
+                + K101 * s_q3_p_q4_p_q6 - K90 * s_q3_p_q4_p_q5_m_q6
+                + K90 * s_q3_p_q4_p_q5_p_q6 - K89 * s_2q3_p_q4_m_q5_m_q6
+                + K89 * s_2q3_p_q4_m_q5_p_q6 + K43 * s_2q3_p_q4_m_q6
+                - K110 * c_2q3_p_q4 + K111 * s_2q3_p_q4 + K43 * s_2q3_p_q4_p_q6
+                - K89 * s_2q3_p_q4_p_q5_m_q6 + K89 * s_2q3_p_q4_p_q5_p_q6
+                - K97 * s_2q3_p_2q4_m_2q5 - K50 * c_2q3_p_2q4_m_q5_m_2q6
+                + K51 * s_2q3_p_2q4_m_q5_m_2q6 + K57 * c_2q3_p_2q4_m_q5_m_q6
+                - K56 * s_2q3_p_2q4_m_q5_m_q6 - K57 * c_2q3_p_2q4_m_q5_p_q6
+                + K56 * s_2q3_p_2q4_m_q5_p_q6 - K50 * c_2q3_p_2q4_m_q5_p_2q6
+                - K51 * s_2q3_p_2q4_m_q5_p_2q6 + K108 * c_2q3_p_2q4_m_2q6
+                - K109 * s_2q3_p_2q4_m_2q6 - K47 * c_2q3_p_2q4_m_q6
+                + K40 * s_2q3_p_2q4_m_q6 - K112 * s_2q3_p_2q4
+                - K47 * c_2q3_p_2q4_p_q6 + K40 * s_2q3_p_2q4_p_q6
+                - K108 * c_2q3_p_2q4_p_2q6 - K109 * s_2q3_p_2q4_p_2q6
+                - K50 * c_2q3_p_2q4_p_q5_m_2q6 + K51 * s_2q3_p_2q4_p_q5_m_2q6
+                + K57 * c_2q3_p_2q4_p_q5_m_q6 - K56 * s_2q3_p_2q4_p_q5_m_q6
+                - K57 * c_2q3_p_2q4_p_q5_p_q6 + K56 * s_2q3_p_2q4_p_q5_p_q6
+                - K50 * c_2q3_p_2q4_p_q5_p_2q6 - K51 * s_2q3_p_2q4_p_q5_p_2q6
+                - K97 * s_2q3_p_2q4_p_2q5)
         + qd3
-            * (-K90 * s3 - K73 * s_q3_p_q4_m_q5_m_q6 + K73 * s_q3_p_q4_m_q5_p_q6
-                + K84 * s_q3_p_q4_m_q6 - K88 * c_q3_p_q4 + K89 * s_q3_p_q4
-                + K84 * s_q3_p_q4_p_q6 - K73 * s_q3_p_q4_p_q5_m_q6
-                + K73 * s_q3_p_q4_p_q5_p_q6 + K96 * s_2q3
-                - K26 * s_2q3_p_q4_m_q5_m_q6 + K26 * s_2q3_p_q4_m_q5_p_q6
-                + K58 * s_2q3_p_q4_m_q6 - K97 * c_2q3_p_q4 + K98 * s_2q3_p_q4
-                + K58 * s_2q3_p_q4_p_q6 - K26 * s_2q3_p_q4_p_q5_m_q6
-                + K26 * s_2q3_p_q4_p_q5_p_q6 - K80 * s_2q3_p_2q4_m_2q5
-                - K33 * c_2q3_p_2q4_m_q5_m_2q6 + K34 * s_2q3_p_2q4_m_q5_m_2q6
-                + K40 * c_2q3_p_2q4_m_q5_m_q6 - K39 * s_2q3_p_2q4_m_q5_m_q6
-                - K40 * c_2q3_p_2q4_m_q5_p_q6 + K39 * s_2q3_p_2q4_m_q5_p_q6
-                - K33 * c_2q3_p_2q4_m_q5_p_2q6 - K34 * s_2q3_p_2q4_m_q5_p_2q6
-                + K91 * c_2q3_p_2q4_m_2q6 - K92 * s_2q3_p_2q4_m_2q6
-                - K30 * c_2q3_p_2q4_m_q6 + K23 * s_2q3_p_2q4_m_q6
-                - K95 * s_2q3_p_2q4 - K30 * c_2q3_p_2q4_p_q6
-                + K23 * s_2q3_p_2q4_p_q6 - K91 * c_2q3_p_2q4_p_2q6
-                - K92 * s_2q3_p_2q4_p_2q6 - K33 * c_2q3_p_2q4_p_q5_m_2q6
-                + K34 * s_2q3_p_2q4_p_q5_m_2q6 + K40 * c_2q3_p_2q4_p_q5_m_q6
-                - K39 * s_2q3_p_2q4_p_q5_m_q6 - K40 * c_2q3_p_2q4_p_q5_p_q6
-                + K39 * s_2q3_p_2q4_p_q5_p_q6 - K33 * c_2q3_p_2q4_p_q5_p_2q6
-                - K34 * s_2q3_p_2q4_p_q5_p_2q6 - K80 * s_2q3_p_2q4_p_2q5);
+            * (-K107 * s3 - K90 * s_q3_p_q4_m_q5_m_q6 + K90 * s_q3_p_q4_m_q5_p_q6
+                + K101 * s_q3_p_q4_m_q6 - K105 * c_q3_p_q4 + K106 * s_q3_p_q4
+                + K101 * s_q3_p_q4_p_q6 - K90 * s_q3_p_q4_p_q5_m_q6
+                + K90 * s_q3_p_q4_p_q5_p_q6 + K113 * s_2q3
+                - K43 * s_2q3_p_q4_m_q5_m_q6 + K43 * s_2q3_p_q4_m_q5_p_q6
+                + K75 * s_2q3_p_q4_m_q6 - K114 * c_2q3_p_q4 + K115 * s_2q3_p_q4
+                + K75 * s_2q3_p_q4_p_q6 - K43 * s_2q3_p_q4_p_q5_m_q6
+                + K43 * s_2q3_p_q4_p_q5_p_q6 - K97 * s_2q3_p_2q4_m_2q5
+                - K50 * c_2q3_p_2q4_m_q5_m_2q6 + K51 * s_2q3_p_2q4_m_q5_m_2q6
+                + K57 * c_2q3_p_2q4_m_q5_m_q6 - K56 * s_2q3_p_2q4_m_q5_m_q6
+                - K57 * c_2q3_p_2q4_m_q5_p_q6 + K56 * s_2q3_p_2q4_m_q5_p_q6
+                - K50 * c_2q3_p_2q4_m_q5_p_2q6 - K51 * s_2q3_p_2q4_m_q5_p_2q6
+                + K108 * c_2q3_p_2q4_m_2q6 - K109 * s_2q3_p_2q4_m_2q6
+                - K47 * c_2q3_p_2q4_m_q6 + K40 * s_2q3_p_2q4_m_q6
+                - K112 * s_2q3_p_2q4 - K47 * c_2q3_p_2q4_p_q6
+                + K40 * s_2q3_p_2q4_p_q6 - K108 * c_2q3_p_2q4_p_2q6
+                - K109 * s_2q3_p_2q4_p_2q6 - K50 * c_2q3_p_2q4_p_q5_m_2q6
+                + K51 * s_2q3_p_2q4_p_q5_m_2q6 + K57 * c_2q3_p_2q4_p_q5_m_q6
+                - K56 * s_2q3_p_2q4_p_q5_m_q6 - K57 * c_2q3_p_2q4_p_q5_p_q6
+                + K56 * s_2q3_p_2q4_p_q5_p_q6 - K50 * c_2q3_p_2q4_p_q5_p_2q6
+                - K51 * s_2q3_p_2q4_p_q5_p_2q6 - K97 * s_2q3_p_2q4_p_2q5);
     let h12 = qd7
-        * (K74 * c_q5_m_q6_m_q7 + K74 * c_q5_m_q6_p_q7 - K83 * c_q5_m_q7
-            + K83 * c_q5_p_q7 + K74 * c_q5_p_q6_m_q7 + K74 * c_q5_p_q6_p_q7
-            + K45 * c_q3_m_q5_m_q6_m_q7 + K45 * c_q3_m_q5_m_q6_p_q7
-            + K20 * c_q3_m_q5_m_q7 - K20 * c_q3_m_q5_p_q7
-            + K45 * c_q3_m_q5_p_q6_m_q7 + K45 * c_q3_m_q5_p_q6_p_q7
-            + K45 * c_q3_p_q5_m_q6_m_q7 + K45 * c_q3_p_q5_m_q6_p_q7
-            - K20 * c_q3_p_q5_m_q7 + K20 * c_q3_p_q5_p_q7
-            + K45 * c_q3_p_q5_p_q6_m_q7 + K45 * c_q3_p_q5_p_q6_p_q7
-            - K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-            + K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-            - K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-            + K99 * c_q3_p_q4_m_q5_m_q6_m_q7 + K100 * s_q3_p_q4_m_q5_m_q6_m_q7
-            - K54 * c_q3_p_q4_m_q5_m_q6 - K13 * c_q3_p_q4_m_q5_m_q6_p_2q7
-            + K12 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K55 * c_q3_p_q4_m_q5_m_q7
-            + K31 * s_q3_p_q4_m_q5_m_q7 + K101 * c_q3_p_q4_m_q5_p_q7
-            - K31 * s_q3_p_q4_m_q5_p_q7 + K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-            + K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K99 * c_q3_p_q4_m_q5_p_q6_m_q7
-            + K100 * s_q3_p_q4_m_q5_p_q6_m_q7 + K54 * c_q3_p_q4_m_q5_p_q6
-            + K13 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_m_q5_p_q6_p_2q7
-            + K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-            - K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-            + K13 * c_q3_p_q4_m_2q6_m_2q7 + K12 * s_q3_p_q4_m_2q6_m_2q7
-            - K13 * c_q3_p_q4_m_2q6_p_2q7 + K12 * s_q3_p_q4_m_2q6_p_2q7
-            - K15 * c_q3_p_q4_m_2q7 - K14 * s_q3_p_q4_m_2q7 + K15 * c_q3_p_q4_p_2q7
-            - K14 * s_q3_p_q4_p_2q7 + K13 * c_q3_p_q4_p_2q6_m_2q7
-            + K12 * s_q3_p_q4_p_2q6_m_2q7 - K13 * c_q3_p_q4_p_2q6_p_2q7
-            + K12 * s_q3_p_q4_p_2q6_p_2q7 - K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-            - K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-            - K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K13 * c_q3_p_q4_p_q5_m_q6_m_2q7
-            + K12 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K54 * c_q3_p_q4_p_q5_m_q6
-            + K99 * c_q3_p_q4_p_q5_m_q6_p_q7 + K100 * s_q3_p_q4_p_q5_m_q6_p_q7
-            + K13 * c_q3_p_q4_p_q5_m_q6_p_2q7 - K12 * s_q3_p_q4_p_q5_m_q6_p_2q7
-            + K101 * c_q3_p_q4_p_q5_m_q7 - K31 * s_q3_p_q4_p_q5_m_q7
-            + K55 * c_q3_p_q4_p_q5_p_q7 + K31 * s_q3_p_q4_p_q5_p_q7
-            - K13 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K12 * s_q3_p_q4_p_q5_p_q6_m_2q7
-            - K54 * c_q3_p_q4_p_q5_p_q6 + K99 * c_q3_p_q4_p_q5_p_q6_p_q7
-            + K100 * s_q3_p_q4_p_q5_p_q6_p_q7 - K13 * c_q3_p_q4_p_q5_p_q6_p_2q7
-            + K12 * s_q3_p_q4_p_q5_p_q6_p_2q7 + K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-            + K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-            + K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
+        * (K91 * c_q5_m_q6_m_q7 + K91 * c_q5_m_q6_p_q7 - K100 * c_q5_m_q7
+            + K100 * c_q5_p_q7 + K91 * c_q5_p_q6_m_q7 + K91 * c_q5_p_q6_p_q7
+            + K62 * c_q3_m_q5_m_q6_m_q7 + K62 * c_q3_m_q5_m_q6_p_q7
+            + K37 * c_q3_m_q5_m_q7 - K37 * c_q3_m_q5_p_q7
+            + K62 * c_q3_m_q5_p_q6_m_q7 + K62 * c_q3_m_q5_p_q6_p_q7
+            + K62 * c_q3_p_q5_m_q6_m_q7 + K62 * c_q3_p_q5_m_q6_p_q7
+            - K37 * c_q3_p_q5_m_q7 + K37 * c_q3_p_q5_p_q7
+            + K62 * c_q3_p_q5_p_q6_m_q7 + K62 * c_q3_p_q5_p_q6_p_q7
+            - K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+            + K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+            - K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+            + K116 * c_q3_p_q4_m_q5_m_q6_m_q7 + K117 * s_q3_p_q4_m_q5_m_q6_m_q7
+            - K71 * c_q3_p_q4_m_q5_m_q6 - K30 * c_q3_p_q4_m_q5_m_q6_p_2q7
+            + K29 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K72 * c_q3_p_q4_m_q5_m_q7
+            + K48 * s_q3_p_q4_m_q5_m_q7 + K118 * c_q3_p_q4_m_q5_p_q7
+            - K48 * s_q3_p_q4_m_q5_p_q7 + K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+            + K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K116 * c_q3_p_q4_m_q5_p_q6_m_q7
+            + K117 * s_q3_p_q4_m_q5_p_q6_m_q7 + K71 * c_q3_p_q4_m_q5_p_q6
+            + K30 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_m_q5_p_q6_p_2q7
+            + K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+            - K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+            + K30 * c_q3_p_q4_m_2q6_m_2q7 + K29 * s_q3_p_q4_m_2q6_m_2q7
+            - K30 * c_q3_p_q4_m_2q6_p_2q7 + K29 * s_q3_p_q4_m_2q6_p_2q7
+            - K32 * c_q3_p_q4_m_2q7 - K31 * s_q3_p_q4_m_2q7 + K32 * c_q3_p_q4_p_2q7
+            - K31 * s_q3_p_q4_p_2q7 + K30 * c_q3_p_q4_p_2q6_m_2q7
+            + K29 * s_q3_p_q4_p_2q6_m_2q7 - K30 * c_q3_p_q4_p_2q6_p_2q7
+            + K29 * s_q3_p_q4_p_2q6_p_2q7 - K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+            - K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+            - K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K30 * c_q3_p_q4_p_q5_m_q6_m_2q7
+            + K29 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K71 * c_q3_p_q4_p_q5_m_q6
+            + K116 * c_q3_p_q4_p_q5_m_q6_p_q7 + K117 * s_q3_p_q4_p_q5_m_q6_p_q7
+            + K30 * c_q3_p_q4_p_q5_m_q6_p_2q7 - K29 * s_q3_p_q4_p_q5_m_q6_p_2q7
+            + K118 * c_q3_p_q4_p_q5_m_q7 - K48 * s_q3_p_q4_p_q5_m_q7
+            + K72 * c_q3_p_q4_p_q5_p_q7 + K48 * s_q3_p_q4_p_q5_p_q7
+            - K30 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K29 * s_q3_p_q4_p_q5_p_q6_m_2q7
+            - K71 * c_q3_p_q4_p_q5_p_q6 + K116 * c_q3_p_q4_p_q5_p_q6_p_q7
+            + K117 * s_q3_p_q4_p_q5_p_q6_p_q7 - K30 * c_q3_p_q4_p_q5_p_q6_p_2q7
+            + K29 * s_q3_p_q4_p_q5_p_q6_p_2q7 + K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7
+            + K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+            + K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
         + qd6
-            * (K74 * c_q5_m_q6_m_q7 - K84 * c_q5_m_q6 - K74 * c_q5_m_q6_p_q7
-                - K74 * c_q5_p_q6_m_q7 - K84 * c_q5_p_q6 + K74 * c_q5_p_q6_p_q7
-                + K45 * c_q3_m_q5_m_q6_m_q7 - K26 * c_q3_m_q5_m_q6
-                - K45 * c_q3_m_q5_m_q6_p_q7 - K45 * c_q3_m_q5_p_q6_m_q7
-                - K26 * c_q3_m_q5_p_q6 + K45 * c_q3_m_q5_p_q6_p_q7
-                + K45 * c_q3_p_q5_m_q6_m_q7 - K26 * c_q3_p_q5_m_q6
-                - K45 * c_q3_p_q5_m_q6_p_q7 - K45 * c_q3_p_q5_p_q6_m_q7
-                - K26 * c_q3_p_q5_p_q6 + K45 * c_q3_p_q5_p_q6_p_q7
-                - K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K34 * c_q3_p_q4_m_q5_m_2q6 + K33 * s_q3_p_q4_m_q5_m_2q6
-                - K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                + K102 * c_q3_p_q4_m_q5_m_q6_m_q7 + K100 * s_q3_p_q4_m_q5_m_q6_m_q7
-                - K39 * c_q3_p_q4_m_q5_m_q6 - K40 * s_q3_p_q4_m_q5_m_q6
-                + K13 * c_q3_p_q4_m_q5_m_2q7 + K12 * s_q3_p_q4_m_q5_m_2q7
-                + K66 * c_q3_p_q4_m_q5 + K13 * c_q3_p_q4_m_q5_p_2q7
-                - K12 * s_q3_p_q4_m_q5_p_2q7 - K102 * c_q3_p_q4_m_q5_p_q6_m_q7
-                - K100 * s_q3_p_q4_m_q5_p_q6_m_q7 - K39 * c_q3_p_q4_m_q5_p_q6
-                - K40 * s_q3_p_q4_m_q5_p_q6 - K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K34 * c_q3_p_q4_m_q5_p_2q6
-                - K33 * s_q3_p_q4_m_q5_p_2q6 - K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K13 * c_q3_p_q4_m_2q6_m_2q7
-                + K12 * s_q3_p_q4_m_2q6_m_2q7 - K22 * c_q3_p_q4_m_2q6
-                - K21 * s_q3_p_q4_m_2q6 + K13 * c_q3_p_q4_m_2q6_p_2q7
-                - K12 * s_q3_p_q4_m_2q6_p_2q7 - K13 * c_q3_p_q4_p_2q6_m_2q7
-                - K12 * s_q3_p_q4_p_2q6_m_2q7 + K22 * c_q3_p_q4_p_2q6
-                - K21 * s_q3_p_q4_p_2q6 - K13 * c_q3_p_q4_p_2q6_p_2q7
-                + K12 * s_q3_p_q4_p_2q6_p_2q7 - K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K34 * c_q3_p_q4_p_q5_m_2q6
-                + K33 * s_q3_p_q4_p_q5_m_2q6 - K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K39 * c_q3_p_q4_p_q5_m_q6
-                - K40 * s_q3_p_q4_p_q5_m_q6 - K102 * c_q3_p_q4_p_q5_m_q6_p_q7
-                - K100 * s_q3_p_q4_p_q5_m_q6_p_q7 + K13 * c_q3_p_q4_p_q5_m_2q7
-                + K12 * s_q3_p_q4_p_q5_m_2q7 + K66 * c_q3_p_q4_p_q5
-                + K13 * c_q3_p_q4_p_q5_p_2q7 - K12 * s_q3_p_q4_p_q5_p_2q7
-                - K39 * c_q3_p_q4_p_q5_p_q6 - K40 * s_q3_p_q4_p_q5_p_q6
-                + K102 * c_q3_p_q4_p_q5_p_q6_p_q7 + K100 * s_q3_p_q4_p_q5_p_q6_p_q7
-                - K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K34 * c_q3_p_q4_p_q5_p_2q6 - K33 * s_q3_p_q4_p_q5_p_2q6
-                - K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
+            * (K91 * c_q5_m_q6_m_q7 - K101 * c_q5_m_q6 - K91 * c_q5_m_q6_p_q7
+                - K91 * c_q5_p_q6_m_q7 - K101 * c_q5_p_q6 + K91 * c_q5_p_q6_p_q7
+                + K62 * c_q3_m_q5_m_q6_m_q7 - K43 * c_q3_m_q5_m_q6
+                - K62 * c_q3_m_q5_m_q6_p_q7 - K62 * c_q3_m_q5_p_q6_m_q7
+                - K43 * c_q3_m_q5_p_q6 + K62 * c_q3_m_q5_p_q6_p_q7
+                + K62 * c_q3_p_q5_m_q6_m_q7 - K43 * c_q3_p_q5_m_q6
+                - K62 * c_q3_p_q5_m_q6_p_q7 - K62 * c_q3_p_q5_p_q6_m_q7
+                - K43 * c_q3_p_q5_p_q6 + K62 * c_q3_p_q5_p_q6_p_q7
+                - K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K51 * c_q3_p_q4_m_q5_m_2q6 + K50 * s_q3_p_q4_m_q5_m_2q6
+                - K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                + K119 * c_q3_p_q4_m_q5_m_q6_m_q7 + K117 * s_q3_p_q4_m_q5_m_q6_m_q7
+                - K56 * c_q3_p_q4_m_q5_m_q6 - K57 * s_q3_p_q4_m_q5_m_q6
+                + K30 * c_q3_p_q4_m_q5_m_2q7 + K29 * s_q3_p_q4_m_q5_m_2q7
+                + K83 * c_q3_p_q4_m_q5 + K30 * c_q3_p_q4_m_q5_p_2q7
+                - K29 * s_q3_p_q4_m_q5_p_2q7 - K119 * c_q3_p_q4_m_q5_p_q6_m_q7
+                - K117 * s_q3_p_q4_m_q5_p_q6_m_q7 - K56 * c_q3_p_q4_m_q5_p_q6
+                - K57 * s_q3_p_q4_m_q5_p_q6 - K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K51 * c_q3_p_q4_m_q5_p_2q6
+                - K50 * s_q3_p_q4_m_q5_p_2q6 - K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K30 * c_q3_p_q4_m_2q6_m_2q7
+                + K29 * s_q3_p_q4_m_2q6_m_2q7 - K39 * c_q3_p_q4_m_2q6
+                - K38 * s_q3_p_q4_m_2q6 + K30 * c_q3_p_q4_m_2q6_p_2q7
+                - K29 * s_q3_p_q4_m_2q6_p_2q7 - K30 * c_q3_p_q4_p_2q6_m_2q7
+                - K29 * s_q3_p_q4_p_2q6_m_2q7 + K39 * c_q3_p_q4_p_2q6
+                - K38 * s_q3_p_q4_p_2q6 - K30 * c_q3_p_q4_p_2q6_p_2q7
+                + K29 * s_q3_p_q4_p_2q6_p_2q7 - K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K51 * c_q3_p_q4_p_q5_m_2q6
+                + K50 * s_q3_p_q4_p_q5_m_2q6 - K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K56 * c_q3_p_q4_p_q5_m_q6
+                - K57 * s_q3_p_q4_p_q5_m_q6 - K119 * c_q3_p_q4_p_q5_m_q6_p_q7
+                - K117 * s_q3_p_q4_p_q5_m_q6_p_q7 + K30 * c_q3_p_q4_p_q5_m_2q7
+                + K29 * s_q3_p_q4_p_q5_m_2q7 + K83 * c_q3_p_q4_p_q5
+                + K30 * c_q3_p_q4_p_q5_p_2q7 - K29 * s_q3_p_q4_p_q5_p_2q7
+                - K56 * c_q3_p_q4_p_q5_p_q6 - K57 * s_q3_p_q4_p_q5_p_q6
+                + K119 * c_q3_p_q4_p_q5_p_q6_p_q7 + K117 * s_q3_p_q4_p_q5_p_q6_p_q7
+                - K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K51 * c_q3_p_q4_p_q5_p_2q6 - K50 * s_q3_p_q4_p_q5_p_2q6
+                - K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
         + qd5
-            * (-K74 * c_q5_m_q6_m_q7 + K84 * c_q5_m_q6 + K74 * c_q5_m_q6_p_q7
-                + K83 * c_q5_m_q7 + K83 * c_q5_p_q7 - K74 * c_q5_p_q6_m_q7
-                - K84 * c_q5_p_q6 + K74 * c_q5_p_q6_p_q7
-                + K45 * c_q3_m_q5_m_q6_m_q7 - K26 * c_q3_m_q5_m_q6
-                - K45 * c_q3_m_q5_m_q6_p_q7 + K20 * c_q3_m_q5_m_q7
-                + K20 * c_q3_m_q5_p_q7 + K45 * c_q3_m_q5_p_q6_m_q7
-                + K26 * c_q3_m_q5_p_q6 - K45 * c_q3_m_q5_p_q6_p_q7
-                - K45 * c_q3_p_q5_m_q6_m_q7 + K26 * c_q3_p_q5_m_q6
-                + K45 * c_q3_p_q5_m_q6_p_q7 + K20 * c_q3_p_q5_m_q7
-                + K20 * c_q3_p_q5_p_q7 - K45 * c_q3_p_q5_p_q6_m_q7
-                - K26 * c_q3_p_q5_p_q6 + K45 * c_q3_p_q5_p_q6_p_q7
-                - K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K34 * c_q3_p_q4_m_q5_m_2q6 + K33 * s_q3_p_q4_m_q5_m_2q6
-                - K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K99 * c_q3_p_q4_m_q5_m_q6_m_q7 + K100 * s_q3_p_q4_m_q5_m_q6_m_q7
-                - K39 * c_q3_p_q4_m_q5_m_q6 - K40 * s_q3_p_q4_m_q5_m_q6
-                + K13 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K12 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                + K24 * c_q3_p_q4_m_q5_m_q7 + K31 * s_q3_p_q4_m_q5_m_q7
-                - K103 * c_q3_p_q4_m_q5 - K70 * s_q3_p_q4_m_q5
-                + K24 * c_q3_p_q4_m_q5_p_q7 + K31 * s_q3_p_q4_m_q5_p_q7
-                + K13 * c_q3_p_q4_m_q5_p_q6_m_2q7 + K12 * s_q3_p_q4_m_q5_p_q6_m_2q7
-                + K99 * c_q3_p_q4_m_q5_p_q6_m_q7 + K100 * s_q3_p_q4_m_q5_p_q6_m_q7
-                + K39 * c_q3_p_q4_m_q5_p_q6 + K40 * s_q3_p_q4_m_q5_p_q6
-                - K13 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K12 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                + K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K34 * c_q3_p_q4_m_q5_p_2q6 + K33 * s_q3_p_q4_m_q5_p_2q6
-                + K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K34 * c_q3_p_q4_p_q5_m_2q6 - K33 * s_q3_p_q4_p_q5_m_2q6
-                + K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K13 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K12 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                + K39 * c_q3_p_q4_p_q5_m_q6 + K40 * s_q3_p_q4_p_q5_m_q6
-                + K99 * c_q3_p_q4_p_q5_m_q6_p_q7 + K100 * s_q3_p_q4_p_q5_m_q6_p_q7
-                + K13 * c_q3_p_q4_p_q5_m_q6_p_2q7 - K12 * s_q3_p_q4_p_q5_m_q6_p_2q7
-                + K24 * c_q3_p_q4_p_q5_m_q7 + K31 * s_q3_p_q4_p_q5_m_q7
-                - K103 * c_q3_p_q4_p_q5 - K70 * s_q3_p_q4_p_q5
-                + K24 * c_q3_p_q4_p_q5_p_q7 + K31 * s_q3_p_q4_p_q5_p_q7
-                + K13 * c_q3_p_q4_p_q5_p_q6_m_2q7 + K12 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                - K39 * c_q3_p_q4_p_q5_p_q6 - K40 * s_q3_p_q4_p_q5_p_q6
-                + K99 * c_q3_p_q4_p_q5_p_q6_p_q7 + K100 * s_q3_p_q4_p_q5_p_q6_p_q7
-                - K13 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K12 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                - K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K34 * c_q3_p_q4_p_q5_p_2q6 - K33 * s_q3_p_q4_p_q5_p_2q6
-                - K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
+            * (-K91 * c_q5_m_q6_m_q7 + K101 * c_q5_m_q6 + K91 * c_q5_m_q6_p_q7
+                + K100 * c_q5_m_q7 + K100 * c_q5_p_q7 - K91 * c_q5_p_q6_m_q7
+                - K101 * c_q5_p_q6 + K91 * c_q5_p_q6_p_q7
+                + K62 * c_q3_m_q5_m_q6_m_q7 - K43 * c_q3_m_q5_m_q6
+                - K62 * c_q3_m_q5_m_q6_p_q7 + K37 * c_q3_m_q5_m_q7
+                + K37 * c_q3_m_q5_p_q7 + K62 * c_q3_m_q5_p_q6_m_q7
+                + K43 * c_q3_m_q5_p_q6 - K62 * c_q3_m_q5_p_q6_p_q7
+                - K62 * c_q3_p_q5_m_q6_m_q7 + K43 * c_q3_p_q5_m_q6
+                + K62 * c_q3_p_q5_m_q6_p_q7 + K37 * c_q3_p_q5_m_q7
+                + K37 * c_q3_p_q5_p_q7 - K62 * c_q3_p_q5_p_q6_m_q7
+                - K43 * c_q3_p_q5_p_q6 + K62 * c_q3_p_q5_p_q6_p_q7
+                - K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K51 * c_q3_p_q4_m_q5_m_2q6 + K50 * s_q3_p_q4_m_q5_m_2q6
+                - K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K116 * c_q3_p_q4_m_q5_m_q6_m_q7 + K117 * s_q3_p_q4_m_q5_m_q6_m_q7
+                - K56 * c_q3_p_q4_m_q5_m_q6 - K57 * s_q3_p_q4_m_q5_m_q6
+                + K30 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K29 * s_q3_p_q4_m_q5_m_q6_p_2q7
+                + K41 * c_q3_p_q4_m_q5_m_q7 + K48 * s_q3_p_q4_m_q5_m_q7
+                - K120 * c_q3_p_q4_m_q5 - K87 * s_q3_p_q4_m_q5
+                + K41 * c_q3_p_q4_m_q5_p_q7 + K48 * s_q3_p_q4_m_q5_p_q7
+                + K30 * c_q3_p_q4_m_q5_p_q6_m_2q7 + K29 * s_q3_p_q4_m_q5_p_q6_m_2q7
+                + K116 * c_q3_p_q4_m_q5_p_q6_m_q7 + K117 * s_q3_p_q4_m_q5_p_q6_m_q7
+                + K56 * c_q3_p_q4_m_q5_p_q6 + K57 * s_q3_p_q4_m_q5_p_q6
+                - K30 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K29 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                + K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K51 * c_q3_p_q4_m_q5_p_2q6 + K50 * s_q3_p_q4_m_q5_p_2q6
+                + K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K51 * c_q3_p_q4_p_q5_m_2q6 - K50 * s_q3_p_q4_p_q5_m_2q6
+                + K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K30 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K29 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                + K56 * c_q3_p_q4_p_q5_m_q6 + K57 * s_q3_p_q4_p_q5_m_q6
+                + K116 * c_q3_p_q4_p_q5_m_q6_p_q7 + K117 * s_q3_p_q4_p_q5_m_q6_p_q7
+                + K30 * c_q3_p_q4_p_q5_m_q6_p_2q7 - K29 * s_q3_p_q4_p_q5_m_q6_p_2q7
+                + K41 * c_q3_p_q4_p_q5_m_q7 + K48 * s_q3_p_q4_p_q5_m_q7
+                - K120 * c_q3_p_q4_p_q5 - K87 * s_q3_p_q4_p_q5
+                + K41 * c_q3_p_q4_p_q5_p_q7 + K48 * s_q3_p_q4_p_q5_p_q7
+                + K30 * c_q3_p_q4_p_q5_p_q6_m_2q7 + K29 * s_q3_p_q4_p_q5_p_q6_m_2q7
+                - K56 * c_q3_p_q4_p_q5_p_q6 - K57 * s_q3_p_q4_p_q5_p_q6
+                + K116 * c_q3_p_q4_p_q5_p_q6_p_q7 + K117 * s_q3_p_q4_p_q5_p_q6_p_q7
+                - K30 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K29 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                - K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K51 * c_q3_p_q4_p_q5_p_2q6 - K50 * s_q3_p_q4_p_q5_p_2q6
+                - K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
         + qd4
-            * (-K67 * c_q3_p_q4_m_2q5_m_2q6 - K68 * s_q3_p_q4_m_2q5_m_2q6
-                + K13 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K12 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K13 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K12 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                + K52 * c_q3_p_q4_m_2q5_m_2q7 + K53 * s_q3_p_q4_m_2q5_m_2q7
-                - K38 * c_q3_p_q4_m_2q5 + K52 * c_q3_p_q4_m_2q5_p_2q7
-                - K53 * s_q3_p_q4_m_2q5_p_2q7 + K13 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K12 * s_q3_p_q4_m_2q5_p_q6_m_2q7 - K13 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K12 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - K67 * c_q3_p_q4_m_2q5_p_2q6
-                + K68 * s_q3_p_q4_m_2q5_p_2q6 - K49 * c_q3_p_q4_m_2q6_m_2q7
-                - K48 * s_q3_p_q4_m_2q6_m_2q7 + K34 * c_q3_p_q4_m_2q6
-                + K33 * s_q3_p_q4_m_2q6 - K49 * c_q3_p_q4_m_2q6_p_2q7
-                + K48 * s_q3_p_q4_m_2q6_p_2q7 + K13 * c_q3_p_q4_m_2q7
-                + K12 * s_q3_p_q4_m_2q7 - K71 * c_q3_p_q4 + K13 * c_q3_p_q4_p_2q7
-                - K12 * s_q3_p_q4_p_2q7 - K49 * c_q3_p_q4_p_2q6_m_2q7
-                - K48 * s_q3_p_q4_p_2q6_m_2q7 + K34 * c_q3_p_q4_p_2q6
-                - K33 * s_q3_p_q4_p_2q6 - K49 * c_q3_p_q4_p_2q6_p_2q7
-                + K48 * s_q3_p_q4_p_2q6_p_2q7 - K67 * c_q3_p_q4_p_2q5_m_2q6
-                - K68 * s_q3_p_q4_p_2q5_m_2q6 - K13 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K12 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K13 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K12 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K52 * c_q3_p_q4_p_2q5_m_2q7
-                + K53 * s_q3_p_q4_p_2q5_m_2q7 - K38 * c_q3_p_q4_p_2q5
-                + K52 * c_q3_p_q4_p_2q5_p_2q7 - K53 * s_q3_p_q4_p_2q5_p_2q7
-                - K13 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K12 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K13 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K12 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K67 * c_q3_p_q4_p_2q5_p_2q6 + K68 * s_q3_p_q4_p_2q5_p_2q6)
+            * (-K84 * c_q3_p_q4_m_2q5_m_2q6 - K85 * s_q3_p_q4_m_2q5_m_2q6
+                + K30 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K29 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K30 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K29 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                + K69 * c_q3_p_q4_m_2q5_m_2q7 + K70 * s_q3_p_q4_m_2q5_m_2q7
+                - K55 * c_q3_p_q4_m_2q5 + K69 * c_q3_p_q4_m_2q5_p_2q7
+                - K70 * s_q3_p_q4_m_2q5_p_2q7 + K30 * c_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K29 * s_q3_p_q4_m_2q5_p_q6_m_2q7 - K30 * c_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K29 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - K84 * c_q3_p_q4_m_2q5_p_2q6
+                + K85 * s_q3_p_q4_m_2q5_p_2q6 - K66 * c_q3_p_q4_m_2q6_m_2q7
+                - K65 * s_q3_p_q4_m_2q6_m_2q7 + K51 * c_q3_p_q4_m_2q6
+                + K50 * s_q3_p_q4_m_2q6 - K66 * c_q3_p_q4_m_2q6_p_2q7
+                + K65 * s_q3_p_q4_m_2q6_p_2q7 + K30 * c_q3_p_q4_m_2q7
+                + K29 * s_q3_p_q4_m_2q7 - K88 * c_q3_p_q4 + K30 * c_q3_p_q4_p_2q7
+                - K29 * s_q3_p_q4_p_2q7 - K66 * c_q3_p_q4_p_2q6_m_2q7
+                - K65 * s_q3_p_q4_p_2q6_m_2q7 + K51 * c_q3_p_q4_p_2q6
+                - K50 * s_q3_p_q4_p_2q6 - K66 * c_q3_p_q4_p_2q6_p_2q7
+                + K65 * s_q3_p_q4_p_2q6_p_2q7 - K84 * c_q3_p_q4_p_2q5_m_2q6
+                - K85 * s_q3_p_q4_p_2q5_m_2q6 - K30 * c_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K29 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K30 * c_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K29 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K69 * c_q3_p_q4_p_2q5_m_2q7
+                + K70 * s_q3_p_q4_p_2q5_m_2q7 - K55 * c_q3_p_q4_p_2q5
+                + K69 * c_q3_p_q4_p_2q5_p_2q7 - K70 * s_q3_p_q4_p_2q5_p_2q7
+                - K30 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K29 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K30 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K29 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K84 * c_q3_p_q4_p_2q5_p_2q6 + K85 * s_q3_p_q4_p_2q5_p_2q6)
         + qd3
-            * (-K67 * c_q3_p_q4_m_2q5_m_2q6 - K68 * s_q3_p_q4_m_2q5_m_2q6
-                + K13 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K12 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K13 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K12 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                + K52 * c_q3_p_q4_m_2q5_m_2q7 + K53 * s_q3_p_q4_m_2q5_m_2q7
-                - K38 * c_q3_p_q4_m_2q5 + K52 * c_q3_p_q4_m_2q5_p_2q7
-                - K53 * s_q3_p_q4_m_2q5_p_2q7 + K13 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K12 * s_q3_p_q4_m_2q5_p_q6_m_2q7 - K13 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K12 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - K67 * c_q3_p_q4_m_2q5_p_2q6
-                + K68 * s_q3_p_q4_m_2q5_p_2q6 - K49 * c_q3_p_q4_m_2q6_m_2q7
-                - K48 * s_q3_p_q4_m_2q6_m_2q7 + K34 * c_q3_p_q4_m_2q6
-                + K33 * s_q3_p_q4_m_2q6 - K49 * c_q3_p_q4_m_2q6_p_2q7
-                + K48 * s_q3_p_q4_m_2q6_p_2q7 + K13 * c_q3_p_q4_m_2q7
-                + K12 * s_q3_p_q4_m_2q7 - K71 * c_q3_p_q4 + K13 * c_q3_p_q4_p_2q7
-                - K12 * s_q3_p_q4_p_2q7 - K49 * c_q3_p_q4_p_2q6_m_2q7
-                - K48 * s_q3_p_q4_p_2q6_m_2q7 + K34 * c_q3_p_q4_p_2q6
-                - K33 * s_q3_p_q4_p_2q6 - K49 * c_q3_p_q4_p_2q6_p_2q7
-                + K48 * s_q3_p_q4_p_2q6_p_2q7 - K67 * c_q3_p_q4_p_2q5_m_2q6
-                - K68 * s_q3_p_q4_p_2q5_m_2q6 - K13 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K12 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K13 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K12 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K52 * c_q3_p_q4_p_2q5_m_2q7
-                + K53 * s_q3_p_q4_p_2q5_m_2q7 - K38 * c_q3_p_q4_p_2q5
-                + K52 * c_q3_p_q4_p_2q5_p_2q7 - K53 * s_q3_p_q4_p_2q5_p_2q7
-                - K13 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K12 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K13 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K12 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K67 * c_q3_p_q4_p_2q5_p_2q6 + K68 * s_q3_p_q4_p_2q5_p_2q6)
+            * (-K84 * c_q3_p_q4_m_2q5_m_2q6 - K85 * s_q3_p_q4_m_2q5_m_2q6
+                + K30 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K29 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K30 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K29 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                + K69 * c_q3_p_q4_m_2q5_m_2q7 + K70 * s_q3_p_q4_m_2q5_m_2q7
+                - K55 * c_q3_p_q4_m_2q5 + K69 * c_q3_p_q4_m_2q5_p_2q7
+                - K70 * s_q3_p_q4_m_2q5_p_2q7 + K30 * c_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K29 * s_q3_p_q4_m_2q5_p_q6_m_2q7 - K30 * c_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K29 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - K84 * c_q3_p_q4_m_2q5_p_2q6
+                + K85 * s_q3_p_q4_m_2q5_p_2q6 - K66 * c_q3_p_q4_m_2q6_m_2q7
+                - K65 * s_q3_p_q4_m_2q6_m_2q7 + K51 * c_q3_p_q4_m_2q6
+                + K50 * s_q3_p_q4_m_2q6 - K66 * c_q3_p_q4_m_2q6_p_2q7
+                + K65 * s_q3_p_q4_m_2q6_p_2q7 + K30 * c_q3_p_q4_m_2q7
+                + K29 * s_q3_p_q4_m_2q7 - K88 * c_q3_p_q4 + K30 * c_q3_p_q4_p_2q7
+                - K29 * s_q3_p_q4_p_2q7 - K66 * c_q3_p_q4_p_2q6_m_2q7
+                - K65 * s_q3_p_q4_p_2q6_m_2q7 + K51 * c_q3_p_q4_p_2q6
+                - K50 * s_q3_p_q4_p_2q6 - K66 * c_q3_p_q4_p_2q6_p_2q7
+                + K65 * s_q3_p_q4_p_2q6_p_2q7 - K84 * c_q3_p_q4_p_2q5_m_2q6
+                - K85 * s_q3_p_q4_p_2q5_m_2q6 - K30 * c_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K29 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K30 * c_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K29 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K69 * c_q3_p_q4_p_2q5_m_2q7
+                + K70 * s_q3_p_q4_p_2q5_m_2q7 - K55 * c_q3_p_q4_p_2q5
+                + K69 * c_q3_p_q4_p_2q5_p_2q7 - K70 * s_q3_p_q4_p_2q5_p_2q7
+                - K30 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K29 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K30 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K29 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K84 * c_q3_p_q4_p_2q5_p_2q6 + K85 * s_q3_p_q4_p_2q5_p_2q6)
         + qd2
-            * (K100 * c_q5_m_q6_m_q7 - K40 * c_q5_m_q6 - K100 * c_q5_m_q6_p_q7
-                - K31 * c_q5_m_q7 - K31 * c_q5_p_q7 + K100 * c_q5_p_q6_m_q7
-                + K40 * c_q5_p_q6 - K100 * c_q5_p_q6_p_q7 + K68 * c_2q5_m_2q6
-                - K67 * s_2q5_m_2q6 + K12 * c_2q5_m_q6_m_2q7
-                - K13 * s_2q5_m_q6_m_2q7 + K12 * c_2q5_m_q6_p_2q7
-                + K13 * s_2q5_m_q6_p_2q7 - K53 * c_2q5_m_2q7 + K52 * s_2q5_m_2q7
-                - K38 * s_2q5 + K53 * c_2q5_p_2q7 + K52 * s_2q5_p_2q7
-                + K12 * c_2q5_p_q6_m_2q7 - K13 * s_2q5_p_q6_m_2q7
-                + K12 * c_2q5_p_q6_p_2q7 + K13 * s_2q5_p_q6_p_2q7
-                - K68 * c_2q5_p_2q6 - K67 * s_2q5_p_2q6 + K72 * s_q4_m_q5_m_q6
-                - K72 * s_q4_m_q5_p_q6 - K72 * s_q4_p_q5_m_q6
-                + K72 * s_q4_p_q5_p_q6 - K87 * s_q3_p_q4_m_q5_m_q6_m_q7
-                + K73 * s_q3_p_q4_m_q5_m_q6 - K74 * s_q3_p_q4_m_q5_m_q7
-                + K75 * s_q3_p_q4_m_q5 - K74 * s_q3_p_q4_m_q5_p_q7
-                - K87 * s_q3_p_q4_m_q5_p_q6_m_q7 - K73 * s_q3_p_q4_m_q5_p_q6
-                - K73 * s_q3_p_q4_p_q5_m_q6 - K87 * s_q3_p_q4_p_q5_m_q6_p_q7
-                - K74 * s_q3_p_q4_p_q5_m_q7 + K75 * s_q3_p_q4_p_q5
-                - K74 * s_q3_p_q4_p_q5_p_q7 + K73 * s_q3_p_q4_p_q5_p_q6
-                - K87 * s_q3_p_q4_p_q5_p_q6_p_q7 + K72 * s_2q3_p_q4_m_q5_m_q6
-                - K72 * s_2q3_p_q4_m_q5_p_q6 - K72 * s_2q3_p_q4_p_q5_m_q6
-                + K72 * s_2q3_p_q4_p_q5_p_q6 + K80 * s_2q3_p_2q4_m_2q5
-                + K68 * c_2q3_p_2q4_m_q5_m_2q6 - K67 * s_2q3_p_2q4_m_q5_m_2q6
-                - K81 * c_2q3_p_2q4_m_q5_m_q6 + K82 * s_2q3_p_2q4_m_q5_m_q6
-                + K81 * c_2q3_p_2q4_m_q5_p_q6 - K82 * s_2q3_p_2q4_m_q5_p_q6
-                + K68 * c_2q3_p_2q4_m_q5_p_2q6 + K67 * s_2q3_p_2q4_m_q5_p_2q6
-                - K68 * c_2q3_p_2q4_p_q5_m_2q6 + K67 * s_2q3_p_2q4_p_q5_m_2q6
-                + K81 * c_2q3_p_2q4_p_q5_m_q6 - K82 * s_2q3_p_2q4_p_q5_m_q6
-                - K81 * c_2q3_p_2q4_p_q5_p_q6 + K82 * s_2q3_p_2q4_p_q5_p_q6
-                - K68 * c_2q3_p_2q4_p_q5_p_2q6 - K67 * s_2q3_p_2q4_p_q5_p_2q6
-                - K80 * s_2q3_p_2q4_p_2q5);
+            * (K117 * c_q5_m_q6_m_q7 - K57 * c_q5_m_q6 - K117 * c_q5_m_q6_p_q7
+                - K48 * c_q5_m_q7 - K48 * c_q5_p_q7 + K117 * c_q5_p_q6_m_q7
+                + K57 * c_q5_p_q6 - K117 * c_q5_p_q6_p_q7 + K85 * c_2q5_m_2q6
+                - K84 * s_2q5_m_2q6 + K29 * c_2q5_m_q6_m_2q7
+                - K30 * s_2q5_m_q6_m_2q7 + K29 * c_2q5_m_q6_p_2q7
+                + K30 * s_2q5_m_q6_p_2q7 - K70 * c_2q5_m_2q7 + K69 * s_2q5_m_2q7
+                - K55 * s_2q5 + K70 * c_2q5_p_2q7 + K69 * s_2q5_p_2q7
+                + K29 * c_2q5_p_q6_m_2q7 - K30 * s_2q5_p_q6_m_2q7
+                + K29 * c_2q5_p_q6_p_2q7 + K30 * s_2q5_p_q6_p_2q7
+                - K85 * c_2q5_p_2q6 - K84 * s_2q5_p_2q6 + K89 * s_q4_m_q5_m_q6
+                - K89 * s_q4_m_q5_p_q6 - K89 * s_q4_p_q5_m_q6
+                + K89 * s_q4_p_q5_p_q6 - K104 * s_q3_p_q4_m_q5_m_q6_m_q7
+                + K90 * s_q3_p_q4_m_q5_m_q6 - K91 * s_q3_p_q4_m_q5_m_q7
+                + K92 * s_q3_p_q4_m_q5 - K91 * s_q3_p_q4_m_q5_p_q7
+                - K104 * s_q3_p_q4_m_q5_p_q6_m_q7 - K90 * s_q3_p_q4_m_q5_p_q6
+                - K90 * s_q3_p_q4_p_q5_m_q6 - K104 * s_q3_p_q4_p_q5_m_q6_p_q7
+                - K91 * s_q3_p_q4_p_q5_m_q7 + K92 * s_q3_p_q4_p_q5
+                - K91 * s_q3_p_q4_p_q5_p_q7 + K90 * s_q3_p_q4_p_q5_p_q6
+                - K104 * s_q3_p_q4_p_q5_p_q6_p_q7 + K89 * s_2q3_p_q4_m_q5_m_q6
+                - K89 * s_2q3_p_q4_m_q5_p_q6 - K89 * s_2q3_p_q4_p_q5_m_q6
+                + K89 * s_2q3_p_q4_p_q5_p_q6 + K97 * s_2q3_p_2q4_m_2q5
+                + K85 * c_2q3_p_2q4_m_q5_m_2q6 - K84 * s_2q3_p_2q4_m_q5_m_2q6
+                - K98 * c_2q3_p_2q4_m_q5_m_q6 + K99 * s_2q3_p_2q4_m_q5_m_q6
+                + K98 * c_2q3_p_2q4_m_q5_p_q6 - K99 * s_2q3_p_2q4_m_q5_p_q6
+                + K85 * c_2q3_p_2q4_m_q5_p_2q6 + K84 * s_2q3_p_2q4_m_q5_p_2q6
+                - K85 * c_2q3_p_2q4_p_q5_m_2q6 + K84 * s_2q3_p_2q4_p_q5_m_2q6
+                + K98 * c_2q3_p_2q4_p_q5_m_q6 - K99 * s_2q3_p_2q4_p_q5_m_q6
+                - K98 * c_2q3_p_2q4_p_q5_p_q6 + K99 * s_2q3_p_2q4_p_q5_p_q6
+                - K85 * c_2q3_p_2q4_p_q5_p_2q6 - K84 * s_2q3_p_2q4_p_q5_p_2q6
+                - K97 * s_2q3_p_2q4_p_2q5);
     let h10 = qd7
-        * (K52 * c_q3_p_q4_m_2q5_m_2q7 + K53 * s_q3_p_q4_m_2q5_m_2q7
-            - K52 * c_q3_p_q4_m_2q5_p_2q7 + K53 * s_q3_p_q4_m_2q5_p_2q7
-            + K54 * c_q3_p_q4_m_q5_m_q6 - K54 * c_q3_p_q4_m_q5_p_q6
-            - K16 * c_q3_p_q4_m_q6 - K16 * c_q3_p_q4_p_q6
-            + K54 * c_q3_p_q4_p_q5_m_q6 - K54 * c_q3_p_q4_p_q5_p_q6
-            - K52 * c_q3_p_q4_p_2q5_m_2q7 - K53 * s_q3_p_q4_p_2q5_m_2q7
-            + K52 * c_q3_p_q4_p_2q5_p_2q7 - K53 * s_q3_p_q4_p_2q5_p_2q7)
+        * (K69 * c_q3_p_q4_m_2q5_m_2q7 + K70 * s_q3_p_q4_m_2q5_m_2q7
+            - K69 * c_q3_p_q4_m_2q5_p_2q7 + K70 * s_q3_p_q4_m_2q5_p_2q7
+            + K71 * c_q3_p_q4_m_q5_m_q6 - K71 * c_q3_p_q4_m_q5_p_q6
+            - K33 * c_q3_p_q4_m_q6 - K33 * c_q3_p_q4_p_q6
+            + K71 * c_q3_p_q4_p_q5_m_q6 - K71 * c_q3_p_q4_p_q5_p_q6
+            - K69 * c_q3_p_q4_p_2q5_m_2q7 - K70 * s_q3_p_q4_p_2q5_m_2q7
+            + K69 * c_q3_p_q4_p_2q5_p_2q7 - K70 * s_q3_p_q4_p_2q5_p_2q7)
         + qd6
-            * (K34 * c_q3_p_q4_m_q5_m_2q6 + K33 * s_q3_p_q4_m_q5_m_2q6
-                - K66 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_m_q5_p_2q6
-                - K33 * s_q3_p_q4_m_q5_p_2q6 - K34 * c_q3_p_q4_p_q5_m_2q6
-                - K33 * s_q3_p_q4_p_q5_m_2q6 + K66 * c_q3_p_q4_p_q5
-                - K34 * c_q3_p_q4_p_q5_p_2q6 + K33 * s_q3_p_q4_p_q5_p_2q6)
+            * (K51 * c_q3_p_q4_m_q5_m_2q6 + K50 * s_q3_p_q4_m_q5_m_2q6
+                - K83 * c_q3_p_q4_m_q5 + K51 * c_q3_p_q4_m_q5_p_2q6
+                - K50 * s_q3_p_q4_m_q5_p_2q6 - K51 * c_q3_p_q4_p_q5_m_2q6
+                - K50 * s_q3_p_q4_p_q5_m_2q6 + K83 * c_q3_p_q4_p_q5
+                - K51 * c_q3_p_q4_p_q5_p_2q6 + K50 * s_q3_p_q4_p_q5_p_2q6)
         + qd5
-            * (K52 * c_q3_p_q4_m_2q5_m_2q7 + K53 * s_q3_p_q4_m_2q5_m_2q7
-                - K38 * c_q3_p_q4_m_2q5 + K52 * c_q3_p_q4_m_2q5_p_2q7
-                - K53 * s_q3_p_q4_m_2q5_p_2q7 - K71 * c_q3_p_q4
-                + K52 * c_q3_p_q4_p_2q5_m_2q7 + K53 * s_q3_p_q4_p_2q5_m_2q7
-                - K38 * c_q3_p_q4_p_2q5 + K52 * c_q3_p_q4_p_2q5_p_2q7
-                - K53 * s_q3_p_q4_p_2q5_p_2q7)
+            * (K69 * c_q3_p_q4_m_2q5_m_2q7 + K70 * s_q3_p_q4_m_2q5_m_2q7
+                - K55 * c_q3_p_q4_m_2q5 + K69 * c_q3_p_q4_m_2q5_p_2q7
+                - K70 * s_q3_p_q4_m_2q5_p_2q7 - K88 * c_q3_p_q4
+                + K69 * c_q3_p_q4_p_2q5_m_2q7 + K70 * s_q3_p_q4_p_2q5_m_2q7
+                - K55 * c_q3_p_q4_p_2q5 + K69 * c_q3_p_q4_p_2q5_p_2q7
+                - K70 * s_q3_p_q4_p_2q5_p_2q7)
         + qd4
-            * (-K52 * c_q3_p_q4_m_2q5_m_2q7 - K53 * s_q3_p_q4_m_2q5_m_2q7
-                + K38 * c_q3_p_q4_m_2q5 - K52 * c_q3_p_q4_m_2q5_p_2q7
-                + K53 * s_q3_p_q4_m_2q5_p_2q7 - K34 * c_q3_p_q4_m_q5_m_2q6
-                - K33 * s_q3_p_q4_m_q5_m_2q6 + K39 * c_q3_p_q4_m_q5_m_q6
-                + K40 * s_q3_p_q4_m_q5_m_q6 + K69 * c_q3_p_q4_m_q5
-                + K70 * s_q3_p_q4_m_q5 - K39 * c_q3_p_q4_m_q5_p_q6
-                - K40 * s_q3_p_q4_m_q5_p_q6 + K34 * c_q3_p_q4_m_q5_p_2q6
-                - K33 * s_q3_p_q4_m_q5_p_2q6 + K34 * c_q3_p_q4_p_q5_m_2q6
-                + K33 * s_q3_p_q4_p_q5_m_2q6 - K39 * c_q3_p_q4_p_q5_m_q6
-                - K40 * s_q3_p_q4_p_q5_m_q6 + K69 * c_q3_p_q4_p_q5
-                + K70 * s_q3_p_q4_p_q5 + K39 * c_q3_p_q4_p_q5_p_q6
-                + K40 * s_q3_p_q4_p_q5_p_q6 - K34 * c_q3_p_q4_p_q5_p_2q6
-                + K33 * s_q3_p_q4_p_q5_p_2q6 + K52 * c_q3_p_q4_p_2q5_m_2q7
-                + K53 * s_q3_p_q4_p_2q5_m_2q7 - K38 * c_q3_p_q4_p_2q5
-                + K52 * c_q3_p_q4_p_2q5_p_2q7 - K53 * s_q3_p_q4_p_2q5_p_2q7)
+            * (-K69 * c_q3_p_q4_m_2q5_m_2q7 - K70 * s_q3_p_q4_m_2q5_m_2q7
+                + K55 * c_q3_p_q4_m_2q5 - K69 * c_q3_p_q4_m_2q5_p_2q7
+                + K70 * s_q3_p_q4_m_2q5_p_2q7 - K51 * c_q3_p_q4_m_q5_m_2q6
+                - K50 * s_q3_p_q4_m_q5_m_2q6 + K56 * c_q3_p_q4_m_q5_m_q6
+                + K57 * s_q3_p_q4_m_q5_m_q6 + K86 * c_q3_p_q4_m_q5
+                + K87 * s_q3_p_q4_m_q5 - K56 * c_q3_p_q4_m_q5_p_q6
+                - K57 * s_q3_p_q4_m_q5_p_q6 + K51 * c_q3_p_q4_m_q5_p_2q6
+                - K50 * s_q3_p_q4_m_q5_p_2q6 + K51 * c_q3_p_q4_p_q5_m_2q6
+                + K50 * s_q3_p_q4_p_q5_m_2q6 - K56 * c_q3_p_q4_p_q5_m_q6
+                - K57 * s_q3_p_q4_p_q5_m_q6 + K86 * c_q3_p_q4_p_q5
+                + K87 * s_q3_p_q4_p_q5 + K56 * c_q3_p_q4_p_q5_p_q6
+                + K57 * s_q3_p_q4_p_q5_p_q6 - K51 * c_q3_p_q4_p_q5_p_2q6
+                + K50 * s_q3_p_q4_p_q5_p_2q6 + K69 * c_q3_p_q4_p_2q5_m_2q7
+                + K70 * s_q3_p_q4_p_2q5_m_2q7 - K55 * c_q3_p_q4_p_2q5
+                + K69 * c_q3_p_q4_p_2q5_p_2q7 - K70 * s_q3_p_q4_p_2q5_p_2q7)
         + qd3
-            * (XZ3R * c3 - K52 * c_q3_p_q4_m_2q5_m_2q7 - K53 * s_q3_p_q4_m_2q5_m_2q7
-                + K38 * c_q3_p_q4_m_2q5 - K52 * c_q3_p_q4_m_2q5_p_2q7
-                + K53 * s_q3_p_q4_m_2q5_p_2q7 - K34 * c_q3_p_q4_m_q5_m_2q6
-                - K33 * s_q3_p_q4_m_q5_m_2q6 + K39 * c_q3_p_q4_m_q5_m_q6
-                + K40 * s_q3_p_q4_m_q5_m_q6 + K69 * c_q3_p_q4_m_q5
-                + K70 * s_q3_p_q4_m_q5 - K39 * c_q3_p_q4_m_q5_p_q6
-                - K40 * s_q3_p_q4_m_q5_p_q6 + K34 * c_q3_p_q4_m_q5_p_2q6
-                - K33 * s_q3_p_q4_m_q5_p_2q6 + K34 * c_q3_p_q4_p_q5_m_2q6
-                + K33 * s_q3_p_q4_p_q5_m_2q6 - K39 * c_q3_p_q4_p_q5_m_q6
-                - K40 * s_q3_p_q4_p_q5_m_q6 + K69 * c_q3_p_q4_p_q5
-                + K70 * s_q3_p_q4_p_q5 + K39 * c_q3_p_q4_p_q5_p_q6
-                + K40 * s_q3_p_q4_p_q5_p_q6 - K34 * c_q3_p_q4_p_q5_p_2q6
-                + K33 * s_q3_p_q4_p_q5_p_2q6 + K52 * c_q3_p_q4_p_2q5_m_2q7
-                + K53 * s_q3_p_q4_p_2q5_m_2q7 - K38 * c_q3_p_q4_p_2q5
-                + K52 * c_q3_p_q4_p_2q5_p_2q7 - K53 * s_q3_p_q4_p_2q5_p_2q7)
+            * (XZ3R * c3 - K69 * c_q3_p_q4_m_2q5_m_2q7 - K70 * s_q3_p_q4_m_2q5_m_2q7
+                + K55 * c_q3_p_q4_m_2q5 - K69 * c_q3_p_q4_m_2q5_p_2q7
+                + K70 * s_q3_p_q4_m_2q5_p_2q7 - K51 * c_q3_p_q4_m_q5_m_2q6
+                - K50 * s_q3_p_q4_m_q5_m_2q6 + K56 * c_q3_p_q4_m_q5_m_q6
+                + K57 * s_q3_p_q4_m_q5_m_q6 + K86 * c_q3_p_q4_m_q5
+                + K87 * s_q3_p_q4_m_q5 - K56 * c_q3_p_q4_m_q5_p_q6
+                - K57 * s_q3_p_q4_m_q5_p_q6 + K51 * c_q3_p_q4_m_q5_p_2q6
+                - K50 * s_q3_p_q4_m_q5_p_2q6 + K51 * c_q3_p_q4_p_q5_m_2q6
+                + K50 * s_q3_p_q4_p_q5_m_2q6 - K56 * c_q3_p_q4_p_q5_m_q6
+                - K57 * s_q3_p_q4_p_q5_m_q6 + K86 * c_q3_p_q4_p_q5
+                + K87 * s_q3_p_q4_p_q5 + K56 * c_q3_p_q4_p_q5_p_q6
+                + K57 * s_q3_p_q4_p_q5_p_q6 - K51 * c_q3_p_q4_p_q5_p_2q6
+                + K50 * s_q3_p_q4_p_q5_p_2q6 + K69 * c_q3_p_q4_p_2q5_m_2q7
+                + K70 * s_q3_p_q4_p_2q5_m_2q7 - K55 * c_q3_p_q4_p_2q5
+                + K69 * c_q3_p_q4_p_2q5_p_2q7 - K70 * s_q3_p_q4_p_2q5_p_2q7)
         + qd2
-            * (-K90 * s3 - K73 * s_q3_p_q4_m_q5_m_q6 - K75 * s_q3_p_q4_m_q5
-                + K73 * s_q3_p_q4_m_q5_p_q6 + K84 * s_q3_p_q4_m_q6
-                - K88 * c_q3_p_q4 + K89 * s_q3_p_q4 + K84 * s_q3_p_q4_p_q6
-                - K73 * s_q3_p_q4_p_q5_m_q6 + K75 * s_q3_p_q4_p_q5
-                + K73 * s_q3_p_q4_p_q5_p_q6 + K96 * s_2q3 + K58 * s_2q3_p_q4_m_q6
-                - K97 * c_2q3_p_q4 + K98 * s_2q3_p_q4 + K58 * s_2q3_p_q4_p_q6
-                - K30 * c_2q3_p_2q4_m_q6 + K23 * s_2q3_p_2q4_m_q6
-                - K95 * s_2q3_p_2q4 - K30 * c_2q3_p_2q4_p_q6
-                + K23 * s_2q3_p_2q4_p_q6);
+            * (-K107 * s3 - K90 * s_q3_p_q4_m_q5_m_q6 - K92 * s_q3_p_q4_m_q5
+                + K90 * s_q3_p_q4_m_q5_p_q6 + K101 * s_q3_p_q4_m_q6
+                - K105 * c_q3_p_q4 + K106 * s_q3_p_q4 + K101 * s_q3_p_q4_p_q6
+                - K90 * s_q3_p_q4_p_q5_m_q6 + K92 * s_q3_p_q4_p_q5
+                + K90 * s_q3_p_q4_p_q5_p_q6 + K113 * s_2q3 + K75 * s_2q3_p_q4_m_q6
+                - K114 * c_2q3_p_q4 + K115 * s_2q3_p_q4 + K75 * s_2q3_p_q4_p_q6
+                - K47 * c_2q3_p_2q4_m_q6 + K40 * s_2q3_p_2q4_m_q6
+                - K112 * s_2q3_p_2q4 - K47 * c_2q3_p_2q4_p_q6
+                + K40 * s_2q3_p_2q4_p_q6);
     let h16 = qd7
-        * (-K54 * c_q3_p_q4_m_q5_m_q6 + K54 * c_q3_p_q4_m_q5_p_q6
-            + K16 * c_q3_p_q4_m_q6 + K16 * c_q3_p_q4_p_q6
-            - K54 * c_q3_p_q4_p_q5_m_q6 + K54 * c_q3_p_q4_p_q5_p_q6)
+        * (-K71 * c_q3_p_q4_m_q5_m_q6 + K71 * c_q3_p_q4_m_q5_p_q6
+            + K33 * c_q3_p_q4_m_q6 + K33 * c_q3_p_q4_p_q6
+            - K71 * c_q3_p_q4_p_q5_m_q6 + K71 * c_q3_p_q4_p_q5_p_q6)
         + qd6
-            * (-K26 * c_q3_m_q5_m_q6 - K26 * c_q3_m_q5_p_q6 + K26 * c_q3_p_q5_m_q6
-                + K26 * c_q3_p_q5_p_q6 + K34 * c_q3_p_q4_m_q5_m_2q6
-                + K33 * s_q3_p_q4_m_q5_m_2q6 - K39 * c_q3_p_q4_m_q5_m_q6
-                - K40 * s_q3_p_q4_m_q5_m_q6 + K66 * c_q3_p_q4_m_q5
-                - K39 * c_q3_p_q4_m_q5_p_q6 - K40 * s_q3_p_q4_m_q5_p_q6
-                + K34 * c_q3_p_q4_m_q5_p_2q6 - K33 * s_q3_p_q4_m_q5_p_2q6
-                - K34 * c_q3_p_q4_p_q5_m_2q6 - K33 * s_q3_p_q4_p_q5_m_2q6
-                + K39 * c_q3_p_q4_p_q5_m_q6 + K40 * s_q3_p_q4_p_q5_m_q6
-                - K66 * c_q3_p_q4_p_q5 + K39 * c_q3_p_q4_p_q5_p_q6
-                + K40 * s_q3_p_q4_p_q5_p_q6 - K34 * c_q3_p_q4_p_q5_p_2q6
-                + K33 * s_q3_p_q4_p_q5_p_2q6)
+            * (-K43 * c_q3_m_q5_m_q6 - K43 * c_q3_m_q5_p_q6 + K43 * c_q3_p_q5_m_q6
+                + K43 * c_q3_p_q5_p_q6 + K51 * c_q3_p_q4_m_q5_m_2q6
+                + K50 * s_q3_p_q4_m_q5_m_2q6 - K56 * c_q3_p_q4_m_q5_m_q6
+                - K57 * s_q3_p_q4_m_q5_m_q6 + K83 * c_q3_p_q4_m_q5
+                - K56 * c_q3_p_q4_m_q5_p_q6 - K57 * s_q3_p_q4_m_q5_p_q6
+                + K51 * c_q3_p_q4_m_q5_p_2q6 - K50 * s_q3_p_q4_m_q5_p_2q6
+                - K51 * c_q3_p_q4_p_q5_m_2q6 - K50 * s_q3_p_q4_p_q5_m_2q6
+                + K56 * c_q3_p_q4_p_q5_m_q6 + K57 * s_q3_p_q4_p_q5_m_q6
+                - K83 * c_q3_p_q4_p_q5 + K56 * c_q3_p_q4_p_q5_p_q6
+                + K57 * s_q3_p_q4_p_q5_p_q6 - K51 * c_q3_p_q4_p_q5_p_2q6
+                + K50 * s_q3_p_q4_p_q5_p_2q6)
         + qd5
-            * (-K26 * c_q3_m_q5_m_q6 + K26 * c_q3_m_q5_p_q6 - K26 * c_q3_p_q5_m_q6
-                + K26 * c_q3_p_q5_p_q6 - K38 * c_q3_p_q4_m_2q5
-                + K34 * c_q3_p_q4_m_q5_m_2q6 + K33 * s_q3_p_q4_m_q5_m_2q6
-                - K39 * c_q3_p_q4_m_q5_m_q6 - K40 * s_q3_p_q4_m_q5_m_q6
-                - K103 * c_q3_p_q4_m_q5 - K70 * s_q3_p_q4_m_q5
-                + K39 * c_q3_p_q4_m_q5_p_q6 + K40 * s_q3_p_q4_m_q5_p_q6
-                - K34 * c_q3_p_q4_m_q5_p_2q6 + K33 * s_q3_p_q4_m_q5_p_2q6
-                + K71 * c_q3_p_q4 + K34 * c_q3_p_q4_p_q5_m_2q6
-                + K33 * s_q3_p_q4_p_q5_m_2q6 - K39 * c_q3_p_q4_p_q5_m_q6
-                - K40 * s_q3_p_q4_p_q5_m_q6 + K103 * c_q3_p_q4_p_q5
-                + K70 * s_q3_p_q4_p_q5 + K39 * c_q3_p_q4_p_q5_p_q6
-                + K40 * s_q3_p_q4_p_q5_p_q6 - K34 * c_q3_p_q4_p_q5_p_2q6
-                + K33 * s_q3_p_q4_p_q5_p_2q6 - K38 * c_q3_p_q4_p_2q5)
+            * (-K43 * c_q3_m_q5_m_q6 + K43 * c_q3_m_q5_p_q6 - K43 * c_q3_p_q5_m_q6
+                + K43 * c_q3_p_q5_p_q6 - K55 * c_q3_p_q4_m_2q5
+                + K51 * c_q3_p_q4_m_q5_m_2q6 + K50 * s_q3_p_q4_m_q5_m_2q6
+                - K56 * c_q3_p_q4_m_q5_m_q6 - K57 * s_q3_p_q4_m_q5_m_q6
+                - K120 * c_q3_p_q4_m_q5 - K87 * s_q3_p_q4_m_q5
+                + K56 * c_q3_p_q4_m_q5_p_q6 + K57 * s_q3_p_q4_m_q5_p_q6
+                - K51 * c_q3_p_q4_m_q5_p_2q6 + K50 * s_q3_p_q4_m_q5_p_2q6
+                + K88 * c_q3_p_q4 + K51 * c_q3_p_q4_p_q5_m_2q6
+                + K50 * s_q3_p_q4_p_q5_m_2q6 - K56 * c_q3_p_q4_p_q5_m_q6
+                - K57 * s_q3_p_q4_p_q5_m_q6 + K120 * c_q3_p_q4_p_q5
+                + K87 * s_q3_p_q4_p_q5 + K56 * c_q3_p_q4_p_q5_p_q6
+                + K57 * s_q3_p_q4_p_q5_p_q6 - K51 * c_q3_p_q4_p_q5_p_2q6
+                + K50 * s_q3_p_q4_p_q5_p_2q6 - K55 * c_q3_p_q4_p_2q5)
         + qd2
-            * (K90 * s3 + K73 * s_q3_p_q4_m_q5_m_q6 + K75 * s_q3_p_q4_m_q5
-                - K73 * s_q3_p_q4_m_q5_p_q6 - K84 * s_q3_p_q4_m_q6
-                + K88 * c_q3_p_q4 - K89 * s_q3_p_q4 - K84 * s_q3_p_q4_p_q6
-                + K73 * s_q3_p_q4_p_q5_m_q6 - K75 * s_q3_p_q4_p_q5
-                - K73 * s_q3_p_q4_p_q5_p_q6 - K96 * s_2q3 - K58 * s_2q3_p_q4_m_q6
-                + K97 * c_2q3_p_q4 - K98 * s_2q3_p_q4 - K58 * s_2q3_p_q4_p_q6
-                + K30 * c_2q3_p_2q4_m_q6 - K23 * s_2q3_p_2q4_m_q6
-                + K95 * s_2q3_p_2q4 + K30 * c_2q3_p_2q4_p_q6
-                - K23 * s_2q3_p_2q4_p_q6);
+            * (K107 * s3 + K90 * s_q3_p_q4_m_q5_m_q6 + K92 * s_q3_p_q4_m_q5
+                - K90 * s_q3_p_q4_m_q5_p_q6 - K101 * s_q3_p_q4_m_q6
+                + K105 * c_q3_p_q4 - K106 * s_q3_p_q4 - K101 * s_q3_p_q4_p_q6
+                + K90 * s_q3_p_q4_p_q5_m_q6 - K92 * s_q3_p_q4_p_q5
+                - K90 * s_q3_p_q4_p_q5_p_q6 - K113 * s_2q3 - K75 * s_2q3_p_q4_m_q6
+                + K114 * c_2q3_p_q4 - K115 * s_2q3_p_q4 - K75 * s_2q3_p_q4_p_q6
+                + K47 * c_2q3_p_2q4_m_q6 - K40 * s_2q3_p_2q4_m_q6
+                + K112 * s_2q3_p_2q4 + K47 * c_2q3_p_2q4_p_q6
+                - K40 * s_2q3_p_2q4_p_q6);
     let h11 = qd7
-        * (K13 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K12 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-            + K13 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K12 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-            + K52 * c_q3_p_q4_m_2q5_m_2q7 + K53 * s_q3_p_q4_m_2q5_m_2q7
-            - K52 * c_q3_p_q4_m_2q5_p_2q7 + K53 * s_q3_p_q4_m_2q5_p_2q7
-            + K13 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K12 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-            + K13 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K12 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-            - K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-            + K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-            - K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-            + K54 * c_q3_p_q4_m_q5_m_q6 - K13 * c_q3_p_q4_m_q5_m_q6_p_2q7
-            + K12 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-            + K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K54 * c_q3_p_q4_m_q5_p_q6
-            + K13 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_m_q5_p_q6_p_2q7
-            + K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-            - K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-            - K16 * c_q3_p_q4_m_q6 - K16 * c_q3_p_q4_p_q6
-            + K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-            - K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-            - K13 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K12 * s_q3_p_q4_p_q5_m_q6_m_2q7
-            + K54 * c_q3_p_q4_p_q5_m_q6 - K13 * c_q3_p_q4_p_q5_m_q6_p_2q7
-            + K12 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K13 * c_q3_p_q4_p_q5_p_q6_m_2q7
-            + K12 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K54 * c_q3_p_q4_p_q5_p_q6
-            + K13 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_p_q5_p_q6_p_2q7
-            - K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-            + K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-            + K13 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K12 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-            + K13 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K12 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-            - K52 * c_q3_p_q4_p_2q5_m_2q7 - K53 * s_q3_p_q4_p_2q5_m_2q7
-            + K52 * c_q3_p_q4_p_2q5_p_2q7 - K53 * s_q3_p_q4_p_2q5_p_2q7
-            + K13 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K12 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-            + K13 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K12 * s_q3_p_q4_p_2q5_p_q6_p_2q7)
+        * (K30 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K29 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+            + K30 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K29 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+            + K69 * c_q3_p_q4_m_2q5_m_2q7 + K70 * s_q3_p_q4_m_2q5_m_2q7
+            - K69 * c_q3_p_q4_m_2q5_p_2q7 + K70 * s_q3_p_q4_m_2q5_p_2q7
+            + K30 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K29 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+            + K30 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K29 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+            - K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+            + K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+            - K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+            + K71 * c_q3_p_q4_m_q5_m_q6 - K30 * c_q3_p_q4_m_q5_m_q6_p_2q7
+            + K29 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+            + K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K71 * c_q3_p_q4_m_q5_p_q6
+            + K30 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_m_q5_p_q6_p_2q7
+            + K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+            - K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+            - K33 * c_q3_p_q4_m_q6 - K33 * c_q3_p_q4_p_q6
+            + K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+            - K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+            - K30 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K29 * s_q3_p_q4_p_q5_m_q6_m_2q7
+            + K71 * c_q3_p_q4_p_q5_m_q6 - K30 * c_q3_p_q4_p_q5_m_q6_p_2q7
+            + K29 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K30 * c_q3_p_q4_p_q5_p_q6_m_2q7
+            + K29 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K71 * c_q3_p_q4_p_q5_p_q6
+            + K30 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_p_q5_p_q6_p_2q7
+            - K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+            + K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+            + K30 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K29 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+            + K30 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K29 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+            - K69 * c_q3_p_q4_p_2q5_m_2q7 - K70 * s_q3_p_q4_p_2q5_m_2q7
+            + K69 * c_q3_p_q4_p_2q5_p_2q7 - K70 * s_q3_p_q4_p_2q5_p_2q7
+            + K30 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K29 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+            + K30 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K29 * s_q3_p_q4_p_2q5_p_q6_p_2q7)
         + qd6
-            * (-K67 * c_q3_p_q4_m_2q5_m_2q6 - K68 * s_q3_p_q4_m_2q5_m_2q6
-                + K49 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K48 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K49 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K48 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K49 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K48 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K49 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K48 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K67 * c_q3_p_q4_m_2q5_p_2q6 - K68 * s_q3_p_q4_m_2q5_p_2q6
-                - K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K34 * c_q3_p_q4_m_q5_m_2q6 + K33 * s_q3_p_q4_m_q5_m_2q6
-                - K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K13 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K12 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                - K66 * c_q3_p_q4_m_q5 - K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K13 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                - K12 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K34 * c_q3_p_q4_m_q5_p_2q6
-                - K33 * s_q3_p_q4_m_q5_p_2q6 - K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K34 * c_q3_p_q4_p_q5_m_2q6
-                - K33 * s_q3_p_q4_p_q5_m_2q6 + K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K13 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                - K12 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K13 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K12 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K66 * c_q3_p_q4_p_q5
-                - K13 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K12 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                + K13 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                + K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K34 * c_q3_p_q4_p_q5_p_2q6 + K33 * s_q3_p_q4_p_q5_p_2q6
-                + K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K67 * c_q3_p_q4_p_2q5_m_2q6 + K68 * s_q3_p_q4_p_2q5_m_2q6
-                + K49 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K48 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K49 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K48 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K49 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K48 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K49 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K48 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K67 * c_q3_p_q4_p_2q5_p_2q6 + K68 * s_q3_p_q4_p_2q5_p_2q6)
+            * (-K84 * c_q3_p_q4_m_2q5_m_2q6 - K85 * s_q3_p_q4_m_2q5_m_2q6
+                + K66 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K65 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K66 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K65 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K66 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K65 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K66 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K65 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K84 * c_q3_p_q4_m_2q5_p_2q6 - K85 * s_q3_p_q4_m_2q5_p_2q6
+                - K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K51 * c_q3_p_q4_m_q5_m_2q6 + K50 * s_q3_p_q4_m_q5_m_2q6
+                - K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K30 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K29 * s_q3_p_q4_m_q5_m_q6_p_2q7
+                - K83 * c_q3_p_q4_m_q5 - K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K30 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                - K29 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K51 * c_q3_p_q4_m_q5_p_2q6
+                - K50 * s_q3_p_q4_m_q5_p_2q6 - K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K51 * c_q3_p_q4_p_q5_m_2q6
+                - K50 * s_q3_p_q4_p_q5_m_2q6 + K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K30 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                - K29 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K30 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K29 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K83 * c_q3_p_q4_p_q5
+                - K30 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K29 * s_q3_p_q4_p_q5_p_q6_m_2q7
+                + K30 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                + K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K51 * c_q3_p_q4_p_q5_p_2q6 + K50 * s_q3_p_q4_p_q5_p_2q6
+                + K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K84 * c_q3_p_q4_p_2q5_m_2q6 + K85 * s_q3_p_q4_p_2q5_m_2q6
+                + K66 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K65 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K66 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K65 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K66 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K65 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K66 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K65 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K84 * c_q3_p_q4_p_2q5_p_2q6 + K85 * s_q3_p_q4_p_2q5_p_2q6)
         + qd5
-            * (-K67 * c_q3_p_q4_m_2q5_m_2q6 - K68 * s_q3_p_q4_m_2q5_m_2q6
-                + K13 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K12 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K13 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K12 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                + K52 * c_q3_p_q4_m_2q5_m_2q7 + K53 * s_q3_p_q4_m_2q5_m_2q7
-                - K38 * c_q3_p_q4_m_2q5 + K52 * c_q3_p_q4_m_2q5_p_2q7
-                - K53 * s_q3_p_q4_m_2q5_p_2q7 + K13 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K12 * s_q3_p_q4_m_2q5_p_q6_m_2q7 - K13 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K12 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - K67 * c_q3_p_q4_m_2q5_p_2q6
-                + K68 * s_q3_p_q4_m_2q5_p_2q6 + K34 * c_q3_p_q4_m_2q6
-                + K33 * s_q3_p_q4_m_2q6 - K71 * c_q3_p_q4 + K34 * c_q3_p_q4_p_2q6
-                - K33 * s_q3_p_q4_p_2q6 - K67 * c_q3_p_q4_p_2q5_m_2q6
-                - K68 * s_q3_p_q4_p_2q5_m_2q6 - K13 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K12 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K13 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K12 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K52 * c_q3_p_q4_p_2q5_m_2q7
-                + K53 * s_q3_p_q4_p_2q5_m_2q7 - K38 * c_q3_p_q4_p_2q5
-                + K52 * c_q3_p_q4_p_2q5_p_2q7 - K53 * s_q3_p_q4_p_2q5_p_2q7
-                - K13 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K12 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K13 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K12 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K67 * c_q3_p_q4_p_2q5_p_2q6 + K68 * s_q3_p_q4_p_2q5_p_2q6)
+            * (-K84 * c_q3_p_q4_m_2q5_m_2q6 - K85 * s_q3_p_q4_m_2q5_m_2q6
+                + K30 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K29 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K30 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K29 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                + K69 * c_q3_p_q4_m_2q5_m_2q7 + K70 * s_q3_p_q4_m_2q5_m_2q7
+                - K55 * c_q3_p_q4_m_2q5 + K69 * c_q3_p_q4_m_2q5_p_2q7
+                - K70 * s_q3_p_q4_m_2q5_p_2q7 + K30 * c_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K29 * s_q3_p_q4_m_2q5_p_q6_m_2q7 - K30 * c_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K29 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - K84 * c_q3_p_q4_m_2q5_p_2q6
+                + K85 * s_q3_p_q4_m_2q5_p_2q6 + K51 * c_q3_p_q4_m_2q6
+                + K50 * s_q3_p_q4_m_2q6 - K88 * c_q3_p_q4 + K51 * c_q3_p_q4_p_2q6
+                - K50 * s_q3_p_q4_p_2q6 - K84 * c_q3_p_q4_p_2q5_m_2q6
+                - K85 * s_q3_p_q4_p_2q5_m_2q6 - K30 * c_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K29 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K30 * c_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K29 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K69 * c_q3_p_q4_p_2q5_m_2q7
+                + K70 * s_q3_p_q4_p_2q5_m_2q7 - K55 * c_q3_p_q4_p_2q5
+                + K69 * c_q3_p_q4_p_2q5_p_2q7 - K70 * s_q3_p_q4_p_2q5_p_2q7
+                - K30 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K29 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K30 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K29 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K84 * c_q3_p_q4_p_2q5_p_2q6 + K85 * s_q3_p_q4_p_2q5_p_2q6)
         + qd4
-            * (K67 * c_q3_p_q4_m_2q5_m_2q6 + K68 * s_q3_p_q4_m_2q5_m_2q6
-                - K13 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K12 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                + K13 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K12 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K52 * c_q3_p_q4_m_2q5_m_2q7 - K53 * s_q3_p_q4_m_2q5_m_2q7
-                + K38 * c_q3_p_q4_m_2q5 - K52 * c_q3_p_q4_m_2q5_p_2q7
-                + K53 * s_q3_p_q4_m_2q5_p_2q7 - K13 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                - K12 * s_q3_p_q4_m_2q5_p_q6_m_2q7 + K13 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                - K12 * s_q3_p_q4_m_2q5_p_q6_p_2q7 + K67 * c_q3_p_q4_m_2q5_p_2q6
-                - K68 * s_q3_p_q4_m_2q5_p_2q6 + K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - K34 * c_q3_p_q4_m_q5_m_2q6
-                - K33 * s_q3_p_q4_m_q5_m_2q6 + K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7 + K13 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                + K12 * s_q3_p_q4_m_q5_m_q6_m_2q7 + K39 * c_q3_p_q4_m_q5_m_q6
-                + K40 * s_q3_p_q4_m_q5_m_q6 - K13 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                + K12 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K69 * c_q3_p_q4_m_q5
-                + K70 * s_q3_p_q4_m_q5 - K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K39 * c_q3_p_q4_m_q5_p_q6
-                - K40 * s_q3_p_q4_m_q5_p_q6 + K13 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                - K12 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K34 * c_q3_p_q4_m_q5_p_2q6
-                - K33 * s_q3_p_q4_m_q5_p_2q6 - K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K34 * c_q3_p_q4_p_q5_m_2q6
-                + K33 * s_q3_p_q4_p_q5_m_2q6 - K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K13 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                + K12 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K39 * c_q3_p_q4_p_q5_m_q6
-                - K40 * s_q3_p_q4_p_q5_m_q6 - K13 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K12 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K69 * c_q3_p_q4_p_q5
-                + K70 * s_q3_p_q4_p_q5 - K13 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                - K12 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K39 * c_q3_p_q4_p_q5_p_q6
-                + K40 * s_q3_p_q4_p_q5_p_q6 + K13 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                - K12 * s_q3_p_q4_p_q5_p_q6_p_2q7 + K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - K34 * c_q3_p_q4_p_q5_p_2q6
-                + K33 * s_q3_p_q4_p_q5_p_2q6 + K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                - K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - K67 * c_q3_p_q4_p_2q5_m_2q6
-                - K68 * s_q3_p_q4_p_2q5_m_2q6 - K13 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K12 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K13 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K12 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K52 * c_q3_p_q4_p_2q5_m_2q7
-                + K53 * s_q3_p_q4_p_2q5_m_2q7 - K38 * c_q3_p_q4_p_2q5
-                + K52 * c_q3_p_q4_p_2q5_p_2q7 - K53 * s_q3_p_q4_p_2q5_p_2q7
-                - K13 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K12 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K13 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K12 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K67 * c_q3_p_q4_p_2q5_p_2q6 + K68 * s_q3_p_q4_p_2q5_p_2q6)
+            * (K84 * c_q3_p_q4_m_2q5_m_2q6 + K85 * s_q3_p_q4_m_2q5_m_2q6
+                - K30 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K29 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                + K30 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K29 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K69 * c_q3_p_q4_m_2q5_m_2q7 - K70 * s_q3_p_q4_m_2q5_m_2q7
+                + K55 * c_q3_p_q4_m_2q5 - K69 * c_q3_p_q4_m_2q5_p_2q7
+                + K70 * s_q3_p_q4_m_2q5_p_2q7 - K30 * c_q3_p_q4_m_2q5_p_q6_m_2q7
+                - K29 * s_q3_p_q4_m_2q5_p_q6_m_2q7 + K30 * c_q3_p_q4_m_2q5_p_q6_p_2q7
+                - K29 * s_q3_p_q4_m_2q5_p_q6_p_2q7 + K84 * c_q3_p_q4_m_2q5_p_2q6
+                - K85 * s_q3_p_q4_m_2q5_p_2q6 + K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - K51 * c_q3_p_q4_m_q5_m_2q6
+                - K50 * s_q3_p_q4_m_q5_m_2q6 + K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7 + K30 * c_q3_p_q4_m_q5_m_q6_m_2q7
+                + K29 * s_q3_p_q4_m_q5_m_q6_m_2q7 + K56 * c_q3_p_q4_m_q5_m_q6
+                + K57 * s_q3_p_q4_m_q5_m_q6 - K30 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                + K29 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K86 * c_q3_p_q4_m_q5
+                + K87 * s_q3_p_q4_m_q5 - K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K56 * c_q3_p_q4_m_q5_p_q6
+                - K57 * s_q3_p_q4_m_q5_p_q6 + K30 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                - K29 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K51 * c_q3_p_q4_m_q5_p_2q6
+                - K50 * s_q3_p_q4_m_q5_p_2q6 - K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K51 * c_q3_p_q4_p_q5_m_2q6
+                + K50 * s_q3_p_q4_p_q5_m_2q6 - K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K30 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                + K29 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K56 * c_q3_p_q4_p_q5_m_q6
+                - K57 * s_q3_p_q4_p_q5_m_q6 - K30 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K29 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K86 * c_q3_p_q4_p_q5
+                + K87 * s_q3_p_q4_p_q5 - K30 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                - K29 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K56 * c_q3_p_q4_p_q5_p_q6
+                + K57 * s_q3_p_q4_p_q5_p_q6 + K30 * c_q3_p_q4_p_q5_p_q6_p_2q7
+                - K29 * s_q3_p_q4_p_q5_p_q6_p_2q7 + K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - K51 * c_q3_p_q4_p_q5_p_2q6
+                + K50 * s_q3_p_q4_p_q5_p_2q6 + K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                - K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - K84 * c_q3_p_q4_p_2q5_m_2q6
+                - K85 * s_q3_p_q4_p_2q5_m_2q6 - K30 * c_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K29 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K30 * c_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K29 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K69 * c_q3_p_q4_p_2q5_m_2q7
+                + K70 * s_q3_p_q4_p_2q5_m_2q7 - K55 * c_q3_p_q4_p_2q5
+                + K69 * c_q3_p_q4_p_2q5_p_2q7 - K70 * s_q3_p_q4_p_2q5_p_2q7
+                - K30 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K29 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K30 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K29 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K84 * c_q3_p_q4_p_2q5_p_2q6 + K85 * s_q3_p_q4_p_2q5_p_2q6)
         + qd3
-            * (K67 * c_q3_p_q4_m_2q5_m_2q6 + K68 * s_q3_p_q4_m_2q5_m_2q6
-                - K13 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K12 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                + K13 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K12 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K52 * c_q3_p_q4_m_2q5_m_2q7 - K53 * s_q3_p_q4_m_2q5_m_2q7
-                + K38 * c_q3_p_q4_m_2q5 - K52 * c_q3_p_q4_m_2q5_p_2q7
-                + K53 * s_q3_p_q4_m_2q5_p_2q7 - K13 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                - K12 * s_q3_p_q4_m_2q5_p_q6_m_2q7 + K13 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                - K12 * s_q3_p_q4_m_2q5_p_q6_p_2q7 + K67 * c_q3_p_q4_m_2q5_p_2q6
-                - K68 * s_q3_p_q4_m_2q5_p_2q6 + K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - K34 * c_q3_p_q4_m_q5_m_2q6
-                - K33 * s_q3_p_q4_m_q5_m_2q6 + K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7 + K13 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                + K12 * s_q3_p_q4_m_q5_m_q6_m_2q7 + K39 * c_q3_p_q4_m_q5_m_q6
-                + K40 * s_q3_p_q4_m_q5_m_q6 - K13 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                + K12 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K69 * c_q3_p_q4_m_q5
-                + K70 * s_q3_p_q4_m_q5 - K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K39 * c_q3_p_q4_m_q5_p_q6
-                - K40 * s_q3_p_q4_m_q5_p_q6 + K13 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                - K12 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K34 * c_q3_p_q4_m_q5_p_2q6
-                - K33 * s_q3_p_q4_m_q5_p_2q6 - K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K34 * c_q3_p_q4_p_q5_m_2q6
-                + K33 * s_q3_p_q4_p_q5_m_2q6 - K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K13 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                + K12 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K39 * c_q3_p_q4_p_q5_m_q6
-                - K40 * s_q3_p_q4_p_q5_m_q6 - K13 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K12 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K69 * c_q3_p_q4_p_q5
-                + K70 * s_q3_p_q4_p_q5 - K13 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                - K12 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K39 * c_q3_p_q4_p_q5_p_q6
-                + K40 * s_q3_p_q4_p_q5_p_q6 + K13 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                - K12 * s_q3_p_q4_p_q5_p_q6_p_2q7 + K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - K34 * c_q3_p_q4_p_q5_p_2q6
-                + K33 * s_q3_p_q4_p_q5_p_2q6 + K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                - K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - K67 * c_q3_p_q4_p_2q5_m_2q6
-                - K68 * s_q3_p_q4_p_2q5_m_2q6 - K13 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K12 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K13 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K12 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K52 * c_q3_p_q4_p_2q5_m_2q7
-                + K53 * s_q3_p_q4_p_2q5_m_2q7 - K38 * c_q3_p_q4_p_2q5
-                + K52 * c_q3_p_q4_p_2q5_p_2q7 - K53 * s_q3_p_q4_p_2q5_p_2q7
-                - K13 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K12 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K13 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K12 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K67 * c_q3_p_q4_p_2q5_p_2q6 + K68 * s_q3_p_q4_p_2q5_p_2q6)
+            * (K84 * c_q3_p_q4_m_2q5_m_2q6 + K85 * s_q3_p_q4_m_2q5_m_2q6
+                - K30 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K29 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                + K30 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K29 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K69 * c_q3_p_q4_m_2q5_m_2q7 - K70 * s_q3_p_q4_m_2q5_m_2q7
+                + K55 * c_q3_p_q4_m_2q5 - K69 * c_q3_p_q4_m_2q5_p_2q7
+                + K70 * s_q3_p_q4_m_2q5_p_2q7 - K30 * c_q3_p_q4_m_2q5_p_q6_m_2q7
+                - K29 * s_q3_p_q4_m_2q5_p_q6_m_2q7 + K30 * c_q3_p_q4_m_2q5_p_q6_p_2q7
+                - K29 * s_q3_p_q4_m_2q5_p_q6_p_2q7 + K84 * c_q3_p_q4_m_2q5_p_2q6
+                - K85 * s_q3_p_q4_m_2q5_p_2q6 + K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - K51 * c_q3_p_q4_m_q5_m_2q6
+                - K50 * s_q3_p_q4_m_q5_m_2q6 + K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7 + K30 * c_q3_p_q4_m_q5_m_q6_m_2q7
+                + K29 * s_q3_p_q4_m_q5_m_q6_m_2q7 + K56 * c_q3_p_q4_m_q5_m_q6
+                + K57 * s_q3_p_q4_m_q5_m_q6 - K30 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                + K29 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K86 * c_q3_p_q4_m_q5
+                + K87 * s_q3_p_q4_m_q5 - K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K56 * c_q3_p_q4_m_q5_p_q6
+                - K57 * s_q3_p_q4_m_q5_p_q6 + K30 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                - K29 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K51 * c_q3_p_q4_m_q5_p_2q6
+                - K50 * s_q3_p_q4_m_q5_p_2q6 - K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K51 * c_q3_p_q4_p_q5_m_2q6
+                + K50 * s_q3_p_q4_p_q5_m_2q6 - K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K30 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                + K29 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K56 * c_q3_p_q4_p_q5_m_q6
+                - K57 * s_q3_p_q4_p_q5_m_q6 - K30 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K29 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K86 * c_q3_p_q4_p_q5
+                + K87 * s_q3_p_q4_p_q5 - K30 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                - K29 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K56 * c_q3_p_q4_p_q5_p_q6
+                + K57 * s_q3_p_q4_p_q5_p_q6 + K30 * c_q3_p_q4_p_q5_p_q6_p_2q7
+                - K29 * s_q3_p_q4_p_q5_p_q6_p_2q7 + K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - K51 * c_q3_p_q4_p_q5_p_2q6
+                + K50 * s_q3_p_q4_p_q5_p_2q6 + K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                - K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - K84 * c_q3_p_q4_p_2q5_m_2q6
+                - K85 * s_q3_p_q4_p_2q5_m_2q6 - K30 * c_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K29 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K30 * c_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K29 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K69 * c_q3_p_q4_p_2q5_m_2q7
+                + K70 * s_q3_p_q4_p_2q5_m_2q7 - K55 * c_q3_p_q4_p_2q5
+                + K69 * c_q3_p_q4_p_2q5_p_2q7 - K70 * s_q3_p_q4_p_2q5_p_2q7
+                - K30 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K29 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K30 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K29 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K84 * c_q3_p_q4_p_2q5_p_2q6 + K85 * s_q3_p_q4_p_2q5_p_2q6)
         + qd2
-            * (-K72 * s_q4_m_q5_m_q6 + K72 * s_q4_m_q5_p_q6 + K26 * s_q4_m_q6
-                - K93 * c4 + K94 * s4 + K26 * s_q4_p_q6
-                - K72 * s_q4_p_q5_m_q6 + K72 * s_q4_p_q5_p_q6
-                - K73 * s_q3_p_q4_m_q5_m_q6 - K75 * s_q3_p_q4_m_q5
-                + K73 * s_q3_p_q4_m_q5_p_q6 + K84 * s_q3_p_q4_m_q6
-                - K88 * c_q3_p_q4 + K89 * s_q3_p_q4 + K84 * s_q3_p_q4_p_q6
-                - K73 * s_q3_p_q4_p_q5_m_q6 + K75 * s_q3_p_q4_p_q5
-                + K73 * s_q3_p_q4_p_q5_p_q6 - K72 * s_2q3_p_q4_m_q5_m_q6
-                + K72 * s_2q3_p_q4_m_q5_p_q6 + K26 * s_2q3_p_q4_m_q6
-                - K93 * c_2q3_p_q4 + K94 * s_2q3_p_q4 + K26 * s_2q3_p_q4_p_q6
-                - K72 * s_2q3_p_q4_p_q5_m_q6 + K72 * s_2q3_p_q4_p_q5_p_q6
-                - K33 * c_2q3_p_2q4_m_q5_m_2q6 + K34 * s_2q3_p_2q4_m_q5_m_2q6
-                + K40 * c_2q3_p_2q4_m_q5_m_q6 - K39 * s_2q3_p_2q4_m_q5_m_q6
-                - K40 * c_2q3_p_2q4_m_q5_p_q6 + K39 * s_2q3_p_2q4_m_q5_p_q6
-                - K33 * c_2q3_p_2q4_m_q5_p_2q6 - K34 * s_2q3_p_2q4_m_q5_p_2q6
-                + K91 * c_2q3_p_2q4_m_2q6 - K92 * s_2q3_p_2q4_m_2q6
-                - K30 * c_2q3_p_2q4_m_q6 + K23 * s_2q3_p_2q4_m_q6
-                - K95 * s_2q3_p_2q4 - K30 * c_2q3_p_2q4_p_q6
-                + K23 * s_2q3_p_2q4_p_q6 - K91 * c_2q3_p_2q4_p_2q6
-                - K92 * s_2q3_p_2q4_p_2q6 - K33 * c_2q3_p_2q4_p_q5_m_2q6
-                + K34 * s_2q3_p_2q4_p_q5_m_2q6 + K40 * c_2q3_p_2q4_p_q5_m_q6
-                - K39 * s_2q3_p_2q4_p_q5_m_q6 - K40 * c_2q3_p_2q4_p_q5_p_q6
-                + K39 * s_2q3_p_2q4_p_q5_p_q6 - K33 * c_2q3_p_2q4_p_q5_p_2q6
-                - K34 * s_2q3_p_2q4_p_q5_p_2q6);
+            * (-K89 * s_q4_m_q5_m_q6 + K89 * s_q4_m_q5_p_q6 + K43 * s_q4_m_q6
+                - K110 * c4 + K111 * s4 + K43 * s_q4_p_q6
+                - K89 * s_q4_p_q5_m_q6 + K89 * s_q4_p_q5_p_q6
+                - K90 * s_q3_p_q4_m_q5_m_q6 - K92 * s_q3_p_q4_m_q5
+                + K90 * s_q3_p_q4_m_q5_p_q6 + K101 * s_q3_p_q4_m_q6
+                - K105 * c_q3_p_q4 + K106 * s_q3_p_q4 + K101 * s_q3_p_q4_p_q6
+                - K90 * s_q3_p_q4_p_q5_m_q6 + K92 * s_q3_p_q4_p_q5
+                + K90 * s_q3_p_q4_p_q5_p_q6 - K89 * s_2q3_p_q4_m_q5_m_q6
+                + K89 * s_2q3_p_q4_m_q5_p_q6 + K43 * s_2q3_p_q4_m_q6
+                - K110 * c_2q3_p_q4 + K111 * s_2q3_p_q4 + K43 * s_2q3_p_q4_p_q6
+                - K89 * s_2q3_p_q4_p_q5_m_q6 + K89 * s_2q3_p_q4_p_q5_p_q6
+                - K50 * c_2q3_p_2q4_m_q5_m_2q6 + K51 * s_2q3_p_2q4_m_q5_m_2q6
+                + K57 * c_2q3_p_2q4_m_q5_m_q6 - K56 * s_2q3_p_2q4_m_q5_m_q6
+                - K57 * c_2q3_p_2q4_m_q5_p_q6 + K56 * s_2q3_p_2q4_m_q5_p_q6
+                - K50 * c_2q3_p_2q4_m_q5_p_2q6 - K51 * s_2q3_p_2q4_m_q5_p_2q6
+                + K108 * c_2q3_p_2q4_m_2q6 - K109 * s_2q3_p_2q4_m_2q6
+                - K47 * c_2q3_p_2q4_m_q6 + K40 * s_2q3_p_2q4_m_q6
+                - K112 * s_2q3_p_2q4 - K47 * c_2q3_p_2q4_p_q6
+                + K40 * s_2q3_p_2q4_p_q6 - K108 * c_2q3_p_2q4_p_2q6
+                - K109 * s_2q3_p_2q4_p_2q6 - K50 * c_2q3_p_2q4_p_q5_m_2q6
+                + K51 * s_2q3_p_2q4_p_q5_m_2q6 + K57 * c_2q3_p_2q4_p_q5_m_q6
+                - K56 * s_2q3_p_2q4_p_q5_m_q6 - K57 * c_2q3_p_2q4_p_q5_p_q6
+                + K56 * s_2q3_p_2q4_p_q5_p_q6 - K50 * c_2q3_p_2q4_p_q5_p_2q6
+                - K51 * s_2q3_p_2q4_p_q5_p_2q6);
     let h23 = qd7
-        * (K13 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K12 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-            + K13 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K12 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-            + K52 * c_q3_p_q4_m_2q5_m_2q7 + K53 * s_q3_p_q4_m_2q5_m_2q7
-            - K52 * c_q3_p_q4_m_2q5_p_2q7 + K53 * s_q3_p_q4_m_2q5_p_2q7
-            + K13 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K12 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-            + K13 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K12 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-            - K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-            + K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-            - K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-            - K54 * c_q3_p_q4_m_q5_m_q6 - K13 * c_q3_p_q4_m_q5_m_q6_p_2q7
-            + K12 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-            + K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K54 * c_q3_p_q4_m_q5_p_q6
-            + K13 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_m_q5_p_q6_p_2q7
-            + K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-            - K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-            + K16 * c_q3_p_q4_m_q6 + K16 * c_q3_p_q4_p_q6
-            + K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-            - K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-            - K13 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K12 * s_q3_p_q4_p_q5_m_q6_m_2q7
-            - K54 * c_q3_p_q4_p_q5_m_q6 - K13 * c_q3_p_q4_p_q5_m_q6_p_2q7
-            + K12 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K13 * c_q3_p_q4_p_q5_p_q6_m_2q7
-            + K12 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K54 * c_q3_p_q4_p_q5_p_q6
-            + K13 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_p_q5_p_q6_p_2q7
-            - K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-            + K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-            + K13 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K12 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-            + K13 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K12 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-            - K52 * c_q3_p_q4_p_2q5_m_2q7 - K53 * s_q3_p_q4_p_2q5_m_2q7
-            + K52 * c_q3_p_q4_p_2q5_p_2q7 - K53 * s_q3_p_q4_p_2q5_p_2q7
-            + K13 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K12 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-            + K13 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K12 * s_q3_p_q4_p_2q5_p_q6_p_2q7)
+        * (K30 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K29 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+            + K30 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K29 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+            + K69 * c_q3_p_q4_m_2q5_m_2q7 + K70 * s_q3_p_q4_m_2q5_m_2q7
+            - K69 * c_q3_p_q4_m_2q5_p_2q7 + K70 * s_q3_p_q4_m_2q5_p_2q7
+            + K30 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K29 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+            + K30 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K29 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+            - K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+            + K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+            - K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+            - K71 * c_q3_p_q4_m_q5_m_q6 - K30 * c_q3_p_q4_m_q5_m_q6_p_2q7
+            + K29 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+            + K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K71 * c_q3_p_q4_m_q5_p_q6
+            + K30 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_m_q5_p_q6_p_2q7
+            + K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+            - K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+            + K33 * c_q3_p_q4_m_q6 + K33 * c_q3_p_q4_p_q6
+            + K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+            - K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+            - K30 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K29 * s_q3_p_q4_p_q5_m_q6_m_2q7
+            - K71 * c_q3_p_q4_p_q5_m_q6 - K30 * c_q3_p_q4_p_q5_m_q6_p_2q7
+            + K29 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K30 * c_q3_p_q4_p_q5_p_q6_m_2q7
+            + K29 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K71 * c_q3_p_q4_p_q5_p_q6
+            + K30 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_p_q5_p_q6_p_2q7
+            - K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+            + K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+            + K30 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K29 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+            + K30 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K29 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+            - K69 * c_q3_p_q4_p_2q5_m_2q7 - K70 * s_q3_p_q4_p_2q5_m_2q7
+            + K69 * c_q3_p_q4_p_2q5_p_2q7 - K70 * s_q3_p_q4_p_2q5_p_2q7
+            + K30 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K29 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+            + K30 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K29 * s_q3_p_q4_p_2q5_p_q6_p_2q7)
         + qd6
-            * (-K67 * c_q3_p_q4_m_2q5_m_2q6 - K68 * s_q3_p_q4_m_2q5_m_2q6
-                + K49 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K48 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K49 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K48 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K49 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K48 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K49 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K48 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K67 * c_q3_p_q4_m_2q5_p_2q6 - K68 * s_q3_p_q4_m_2q5_p_2q6
-                - K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K34 * c_q3_p_q4_m_q5_m_2q6 + K33 * s_q3_p_q4_m_q5_m_2q6
-                - K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K39 * c_q3_p_q4_m_q5_m_q6 - K40 * s_q3_p_q4_m_q5_m_q6
-                + K66 * c_q3_p_q4_m_q5 - K39 * c_q3_p_q4_m_q5_p_q6
-                - K40 * s_q3_p_q4_m_q5_p_q6 - K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K34 * c_q3_p_q4_m_q5_p_2q6
-                - K33 * s_q3_p_q4_m_q5_p_2q6 - K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K34 * c_q3_p_q4_p_q5_m_2q6
-                - K33 * s_q3_p_q4_p_q5_m_2q6 + K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K39 * c_q3_p_q4_p_q5_m_q6
-                + K40 * s_q3_p_q4_p_q5_m_q6 - K66 * c_q3_p_q4_p_q5
-                + K39 * c_q3_p_q4_p_q5_p_q6 + K40 * s_q3_p_q4_p_q5_p_q6
-                + K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K34 * c_q3_p_q4_p_q5_p_2q6 + K33 * s_q3_p_q4_p_q5_p_2q6
-                + K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K67 * c_q3_p_q4_p_2q5_m_2q6 + K68 * s_q3_p_q4_p_2q5_m_2q6
-                + K49 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K48 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K49 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K48 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K49 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K48 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K49 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K48 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K67 * c_q3_p_q4_p_2q5_p_2q6 + K68 * s_q3_p_q4_p_2q5_p_2q6)
+            * (-K84 * c_q3_p_q4_m_2q5_m_2q6 - K85 * s_q3_p_q4_m_2q5_m_2q6
+                + K66 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K65 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K66 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K65 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K66 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K65 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K66 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K65 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K84 * c_q3_p_q4_m_2q5_p_2q6 - K85 * s_q3_p_q4_m_2q5_p_2q6
+                - K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K51 * c_q3_p_q4_m_q5_m_2q6 + K50 * s_q3_p_q4_m_q5_m_2q6
+                - K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K56 * c_q3_p_q4_m_q5_m_q6 - K57 * s_q3_p_q4_m_q5_m_q6
+                + K83 * c_q3_p_q4_m_q5 - K56 * c_q3_p_q4_m_q5_p_q6
+                - K57 * s_q3_p_q4_m_q5_p_q6 - K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K51 * c_q3_p_q4_m_q5_p_2q6
+                - K50 * s_q3_p_q4_m_q5_p_2q6 - K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K51 * c_q3_p_q4_p_q5_m_2q6
+                - K50 * s_q3_p_q4_p_q5_m_2q6 + K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K56 * c_q3_p_q4_p_q5_m_q6
+                + K57 * s_q3_p_q4_p_q5_m_q6 - K83 * c_q3_p_q4_p_q5
+                + K56 * c_q3_p_q4_p_q5_p_q6 + K57 * s_q3_p_q4_p_q5_p_q6
+                + K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K51 * c_q3_p_q4_p_q5_p_2q6 + K50 * s_q3_p_q4_p_q5_p_2q6
+                + K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K84 * c_q3_p_q4_p_2q5_m_2q6 + K85 * s_q3_p_q4_p_2q5_m_2q6
+                + K66 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K65 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K66 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K65 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K66 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K65 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K66 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K65 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K84 * c_q3_p_q4_p_2q5_p_2q6 + K85 * s_q3_p_q4_p_2q5_p_2q6)
         + qd5
-            * (-K67 * c_q3_p_q4_m_2q5_m_2q6 - K68 * s_q3_p_q4_m_2q5_m_2q6
-                + K13 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K12 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K13 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K12 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                + K52 * c_q3_p_q4_m_2q5_m_2q7 + K53 * s_q3_p_q4_m_2q5_m_2q7
-                - K38 * c_q3_p_q4_m_2q5 + K52 * c_q3_p_q4_m_2q5_p_2q7
-                - K53 * s_q3_p_q4_m_2q5_p_2q7 + K13 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K12 * s_q3_p_q4_m_2q5_p_q6_m_2q7 - K13 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K12 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - K67 * c_q3_p_q4_m_2q5_p_2q6
-                + K68 * s_q3_p_q4_m_2q5_p_2q6 - K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                - K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7 + K34 * c_q3_p_q4_m_q5_m_2q6
-                + K33 * s_q3_p_q4_m_q5_m_2q6 - K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                + K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7 - K13 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                - K12 * s_q3_p_q4_m_q5_m_q6_m_2q7 - K39 * c_q3_p_q4_m_q5_m_q6
-                - K40 * s_q3_p_q4_m_q5_m_q6 + K13 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                - K12 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K103 * c_q3_p_q4_m_q5
-                - K70 * s_q3_p_q4_m_q5 + K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K39 * c_q3_p_q4_m_q5_p_q6
-                + K40 * s_q3_p_q4_m_q5_p_q6 - K13 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                + K12 * s_q3_p_q4_m_q5_p_q6_p_2q7 + K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                + K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - K34 * c_q3_p_q4_m_q5_p_2q6
-                + K33 * s_q3_p_q4_m_q5_p_2q6 + K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                - K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - K34 * c_q3_p_q4_m_2q6
-                - K33 * s_q3_p_q4_m_2q6 + K71 * c_q3_p_q4 - K34 * c_q3_p_q4_p_2q6
-                + K33 * s_q3_p_q4_p_2q6 - K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K34 * c_q3_p_q4_p_q5_m_2q6
-                + K33 * s_q3_p_q4_p_q5_m_2q6 - K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K13 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                + K12 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K39 * c_q3_p_q4_p_q5_m_q6
-                - K40 * s_q3_p_q4_p_q5_m_q6 - K13 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K12 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K103 * c_q3_p_q4_p_q5
-                + K70 * s_q3_p_q4_p_q5 - K13 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                - K12 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K39 * c_q3_p_q4_p_q5_p_q6
-                + K40 * s_q3_p_q4_p_q5_p_q6 + K13 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                - K12 * s_q3_p_q4_p_q5_p_q6_p_2q7 + K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - K34 * c_q3_p_q4_p_q5_p_2q6
-                + K33 * s_q3_p_q4_p_q5_p_2q6 + K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                - K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - K67 * c_q3_p_q4_p_2q5_m_2q6
-                - K68 * s_q3_p_q4_p_2q5_m_2q6 - K13 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K12 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K13 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K12 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K52 * c_q3_p_q4_p_2q5_m_2q7
-                + K53 * s_q3_p_q4_p_2q5_m_2q7 - K38 * c_q3_p_q4_p_2q5
-                + K52 * c_q3_p_q4_p_2q5_p_2q7 - K53 * s_q3_p_q4_p_2q5_p_2q7
-                - K13 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K12 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K13 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K12 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K67 * c_q3_p_q4_p_2q5_p_2q6 + K68 * s_q3_p_q4_p_2q5_p_2q6)
+            * (-K84 * c_q3_p_q4_m_2q5_m_2q6 - K85 * s_q3_p_q4_m_2q5_m_2q6
+                + K30 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K29 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K30 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K29 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                + K69 * c_q3_p_q4_m_2q5_m_2q7 + K70 * s_q3_p_q4_m_2q5_m_2q7
+                - K55 * c_q3_p_q4_m_2q5 + K69 * c_q3_p_q4_m_2q5_p_2q7
+                - K70 * s_q3_p_q4_m_2q5_p_2q7 + K30 * c_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K29 * s_q3_p_q4_m_2q5_p_q6_m_2q7 - K30 * c_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K29 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - K84 * c_q3_p_q4_m_2q5_p_2q6
+                + K85 * s_q3_p_q4_m_2q5_p_2q6 - K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7
+                - K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7 + K51 * c_q3_p_q4_m_q5_m_2q6
+                + K50 * s_q3_p_q4_m_q5_m_2q6 - K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7
+                + K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7 - K30 * c_q3_p_q4_m_q5_m_q6_m_2q7
+                - K29 * s_q3_p_q4_m_q5_m_q6_m_2q7 - K56 * c_q3_p_q4_m_q5_m_q6
+                - K57 * s_q3_p_q4_m_q5_m_q6 + K30 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                - K29 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K120 * c_q3_p_q4_m_q5
+                - K87 * s_q3_p_q4_m_q5 + K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                + K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K56 * c_q3_p_q4_m_q5_p_q6
+                + K57 * s_q3_p_q4_m_q5_p_q6 - K30 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                + K29 * s_q3_p_q4_m_q5_p_q6_p_2q7 + K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                + K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - K51 * c_q3_p_q4_m_q5_p_2q6
+                + K50 * s_q3_p_q4_m_q5_p_2q6 + K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                - K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - K51 * c_q3_p_q4_m_2q6
+                - K50 * s_q3_p_q4_m_2q6 + K88 * c_q3_p_q4 - K51 * c_q3_p_q4_p_2q6
+                + K50 * s_q3_p_q4_p_2q6 - K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K51 * c_q3_p_q4_p_q5_m_2q6
+                + K50 * s_q3_p_q4_p_q5_m_2q6 - K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K30 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                + K29 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K56 * c_q3_p_q4_p_q5_m_q6
+                - K57 * s_q3_p_q4_p_q5_m_q6 - K30 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K29 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K120 * c_q3_p_q4_p_q5
+                + K87 * s_q3_p_q4_p_q5 - K30 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                - K29 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K56 * c_q3_p_q4_p_q5_p_q6
+                + K57 * s_q3_p_q4_p_q5_p_q6 + K30 * c_q3_p_q4_p_q5_p_q6_p_2q7
+                - K29 * s_q3_p_q4_p_q5_p_q6_p_2q7 + K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - K51 * c_q3_p_q4_p_q5_p_2q6
+                + K50 * s_q3_p_q4_p_q5_p_2q6 + K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                - K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - K84 * c_q3_p_q4_p_2q5_m_2q6
+                - K85 * s_q3_p_q4_p_2q5_m_2q6 - K30 * c_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K29 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K30 * c_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K29 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K69 * c_q3_p_q4_p_2q5_m_2q7
+                + K70 * s_q3_p_q4_p_2q5_m_2q7 - K55 * c_q3_p_q4_p_2q5
+                + K69 * c_q3_p_q4_p_2q5_p_2q7 - K70 * s_q3_p_q4_p_2q5_p_2q7
+                - K30 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K29 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K30 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K29 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K84 * c_q3_p_q4_p_2q5_p_2q6 + K85 * s_q3_p_q4_p_2q5_p_2q6)
         + qd2
-            * (K72 * s_q4_m_q5_m_q6 - K72 * s_q4_m_q5_p_q6 - K26 * s_q4_m_q6
-                + K93 * c4 - K94 * s4 - K26 * s_q4_p_q6
-                + K72 * s_q4_p_q5_m_q6 - K72 * s_q4_p_q5_p_q6
-                + K73 * s_q3_p_q4_m_q5_m_q6 + K75 * s_q3_p_q4_m_q5
-                - K73 * s_q3_p_q4_m_q5_p_q6 - K84 * s_q3_p_q4_m_q6
-                + K88 * c_q3_p_q4 - K89 * s_q3_p_q4 - K84 * s_q3_p_q4_p_q6
-                + K73 * s_q3_p_q4_p_q5_m_q6 - K75 * s_q3_p_q4_p_q5
-                - K73 * s_q3_p_q4_p_q5_p_q6 + K72 * s_2q3_p_q4_m_q5_m_q6
-                - K72 * s_2q3_p_q4_m_q5_p_q6 - K26 * s_2q3_p_q4_m_q6
-                + K93 * c_2q3_p_q4 - K94 * s_2q3_p_q4 - K26 * s_2q3_p_q4_p_q6
-                + K72 * s_2q3_p_q4_p_q5_m_q6 - K72 * s_2q3_p_q4_p_q5_p_q6
-                + K33 * c_2q3_p_2q4_m_q5_m_2q6 - K34 * s_2q3_p_2q4_m_q5_m_2q6
-                - K40 * c_2q3_p_2q4_m_q5_m_q6 + K39 * s_2q3_p_2q4_m_q5_m_q6
-                + K40 * c_2q3_p_2q4_m_q5_p_q6 - K39 * s_2q3_p_2q4_m_q5_p_q6
-                + K33 * c_2q3_p_2q4_m_q5_p_2q6 + K34 * s_2q3_p_2q4_m_q5_p_2q6
-                - K91 * c_2q3_p_2q4_m_2q6 + K92 * s_2q3_p_2q4_m_2q6
-                + K30 * c_2q3_p_2q4_m_q6 - K23 * s_2q3_p_2q4_m_q6
-                + K95 * s_2q3_p_2q4 + K30 * c_2q3_p_2q4_p_q6
-                - K23 * s_2q3_p_2q4_p_q6 + K91 * c_2q3_p_2q4_p_2q6
-                + K92 * s_2q3_p_2q4_p_2q6 + K33 * c_2q3_p_2q4_p_q5_m_2q6
-                - K34 * s_2q3_p_2q4_p_q5_m_2q6 - K40 * c_2q3_p_2q4_p_q5_m_q6
-                + K39 * s_2q3_p_2q4_p_q5_m_q6 + K40 * c_2q3_p_2q4_p_q5_p_q6
-                - K39 * s_2q3_p_2q4_p_q5_p_q6 + K33 * c_2q3_p_2q4_p_q5_p_2q6
-                + K34 * s_2q3_p_2q4_p_q5_p_2q6);
+            * (K89 * s_q4_m_q5_m_q6 - K89 * s_q4_m_q5_p_q6 - K43 * s_q4_m_q6
+                + K110 * c4 - K111 * s4 - K43 * s_q4_p_q6
+                + K89 * s_q4_p_q5_m_q6 - K89 * s_q4_p_q5_p_q6
+                + K90 * s_q3_p_q4_m_q5_m_q6 + K92 * s_q3_p_q4_m_q5
+                - K90 * s_q3_p_q4_m_q5_p_q6 - K101 * s_q3_p_q4_m_q6
+                + K105 * c_q3_p_q4 - K106 * s_q3_p_q4 - K101 * s_q3_p_q4_p_q6
+                + K90 * s_q3_p_q4_p_q5_m_q6 - K92 * s_q3_p_q4_p_q5
+                - K90 * s_q3_p_q4_p_q5_p_q6 + K89 * s_2q3_p_q4_m_q5_m_q6
+                - K89 * s_2q3_p_q4_m_q5_p_q6 - K43 * s_2q3_p_q4_m_q6
+                + K110 * c_2q3_p_q4 - K111 * s_2q3_p_q4 - K43 * s_2q3_p_q4_p_q6
+                + K89 * s_2q3_p_q4_p_q5_m_q6 - K89 * s_2q3_p_q4_p_q5_p_q6
+                + K50 * c_2q3_p_2q4_m_q5_m_2q6 - K51 * s_2q3_p_2q4_m_q5_m_2q6
+                - K57 * c_2q3_p_2q4_m_q5_m_q6 + K56 * s_2q3_p_2q4_m_q5_m_q6
+                + K57 * c_2q3_p_2q4_m_q5_p_q6 - K56 * s_2q3_p_2q4_m_q5_p_q6
+                + K50 * c_2q3_p_2q4_m_q5_p_2q6 + K51 * s_2q3_p_2q4_m_q5_p_2q6
+                - K108 * c_2q3_p_2q4_m_2q6 + K109 * s_2q3_p_2q4_m_2q6
+                + K47 * c_2q3_p_2q4_m_q6 - K40 * s_2q3_p_2q4_m_q6
+                + K112 * s_2q3_p_2q4 + K47 * c_2q3_p_2q4_p_q6
+                - K40 * s_2q3_p_2q4_p_q6 + K108 * c_2q3_p_2q4_p_2q6
+                + K109 * s_2q3_p_2q4_p_2q6 + K50 * c_2q3_p_2q4_p_q5_m_2q6
+                - K51 * s_2q3_p_2q4_p_q5_m_2q6 - K57 * c_2q3_p_2q4_p_q5_m_q6
+                + K56 * s_2q3_p_2q4_p_q5_m_q6 + K57 * c_2q3_p_2q4_p_q5_p_q6
+                - K56 * s_2q3_p_2q4_p_q5_p_q6 + K50 * c_2q3_p_2q4_p_q5_p_2q6
+                + K51 * s_2q3_p_2q4_p_q5_p_2q6);
     let h13 = qd7
-        * (-K74 * c_q5_m_q6_m_q7 - K74 * c_q5_m_q6_p_q7 + K74 * c_q5_p_q6_m_q7
-            + K74 * c_q5_p_q6_p_q7 + K45 * c_q3_m_q5_m_q6_m_q7
-            + K45 * c_q3_m_q5_m_q6_p_q7 - K45 * c_q3_m_q5_p_q6_m_q7
-            - K45 * c_q3_m_q5_p_q6_p_q7 - K45 * c_q3_p_q5_m_q6_m_q7
-            - K45 * c_q3_p_q5_m_q6_p_q7 + K45 * c_q3_p_q5_p_q6_m_q7
-            + K45 * c_q3_p_q5_p_q6_p_q7 + K13 * c_q3_p_q4_m_q5_m_q6_m_2q7
-            + K12 * s_q3_p_q4_m_q5_m_q6_m_2q7 + K102 * c_q3_p_q4_m_q5_m_q6_m_q7
-            + K100 * s_q3_p_q4_m_q5_m_q6_m_q7 - K54 * c_q3_p_q4_m_q5_m_q6
-            + K102 * c_q3_p_q4_m_q5_m_q6_p_q7 + K100 * s_q3_p_q4_m_q5_m_q6_p_q7
-            + K13 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K12 * s_q3_p_q4_m_q5_m_q6_p_2q7
-            + K15 * c_q3_p_q4_m_q5_m_2q7 + K14 * s_q3_p_q4_m_q5_m_2q7
-            - K15 * c_q3_p_q4_m_q5_p_2q7 + K14 * s_q3_p_q4_m_q5_p_2q7
-            + K13 * c_q3_p_q4_m_q5_p_q6_m_2q7 + K12 * s_q3_p_q4_m_q5_p_q6_m_2q7
-            - K102 * c_q3_p_q4_m_q5_p_q6_m_q7 - K100 * s_q3_p_q4_m_q5_p_q6_m_q7
-            - K54 * c_q3_p_q4_m_q5_p_q6 - K102 * c_q3_p_q4_m_q5_p_q6_p_q7
-            - K100 * s_q3_p_q4_m_q5_p_q6_p_q7 + K13 * c_q3_p_q4_m_q5_p_q6_p_2q7
-            - K12 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K15 * c_q3_p_q4_m_q6_m_2q7
-            - K14 * s_q3_p_q4_m_q6_m_2q7 + K16 * c_q3_p_q4_m_q6
-            - K15 * c_q3_p_q4_m_q6_p_2q7 + K14 * s_q3_p_q4_m_q6_p_2q7
-            + K15 * c_q3_p_q4_p_q6_m_2q7 + K14 * s_q3_p_q4_p_q6_m_2q7
-            - K16 * c_q3_p_q4_p_q6 + K15 * c_q3_p_q4_p_q6_p_2q7
-            - K14 * s_q3_p_q4_p_q6_p_2q7 + K13 * c_q3_p_q4_p_q5_m_q6_m_2q7
-            + K12 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K102 * c_q3_p_q4_p_q5_m_q6_m_q7
-            - K100 * s_q3_p_q4_p_q5_m_q6_m_q7 - K54 * c_q3_p_q4_p_q5_m_q6
-            - K102 * c_q3_p_q4_p_q5_m_q6_p_q7 - K100 * s_q3_p_q4_p_q5_m_q6_p_q7
-            + K13 * c_q3_p_q4_p_q5_m_q6_p_2q7 - K12 * s_q3_p_q4_p_q5_m_q6_p_2q7
-            - K15 * c_q3_p_q4_p_q5_m_2q7 - K14 * s_q3_p_q4_p_q5_m_2q7
-            + K15 * c_q3_p_q4_p_q5_p_2q7 - K14 * s_q3_p_q4_p_q5_p_2q7
-            + K13 * c_q3_p_q4_p_q5_p_q6_m_2q7 + K12 * s_q3_p_q4_p_q5_p_q6_m_2q7
-            + K102 * c_q3_p_q4_p_q5_p_q6_m_q7 + K100 * s_q3_p_q4_p_q5_p_q6_m_q7
-            - K54 * c_q3_p_q4_p_q5_p_q6 + K102 * c_q3_p_q4_p_q5_p_q6_p_q7
-            + K100 * s_q3_p_q4_p_q5_p_q6_p_q7 + K13 * c_q3_p_q4_p_q5_p_q6_p_2q7
-            - K12 * s_q3_p_q4_p_q5_p_q6_p_2q7)
+        * (-K91 * c_q5_m_q6_m_q7 - K91 * c_q5_m_q6_p_q7 + K91 * c_q5_p_q6_m_q7
+            + K91 * c_q5_p_q6_p_q7 + K62 * c_q3_m_q5_m_q6_m_q7
+            + K62 * c_q3_m_q5_m_q6_p_q7 - K62 * c_q3_m_q5_p_q6_m_q7
+            - K62 * c_q3_m_q5_p_q6_p_q7 - K62 * c_q3_p_q5_m_q6_m_q7
+            - K62 * c_q3_p_q5_m_q6_p_q7 + K62 * c_q3_p_q5_p_q6_m_q7
+            + K62 * c_q3_p_q5_p_q6_p_q7 + K30 * c_q3_p_q4_m_q5_m_q6_m_2q7
+            + K29 * s_q3_p_q4_m_q5_m_q6_m_2q7 + K119 * c_q3_p_q4_m_q5_m_q6_m_q7
+            + K117 * s_q3_p_q4_m_q5_m_q6_m_q7 - K71 * c_q3_p_q4_m_q5_m_q6
+            + K119 * c_q3_p_q4_m_q5_m_q6_p_q7 + K117 * s_q3_p_q4_m_q5_m_q6_p_q7
+            + K30 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K29 * s_q3_p_q4_m_q5_m_q6_p_2q7
+            + K32 * c_q3_p_q4_m_q5_m_2q7 + K31 * s_q3_p_q4_m_q5_m_2q7
+            - K32 * c_q3_p_q4_m_q5_p_2q7 + K31 * s_q3_p_q4_m_q5_p_2q7
+            + K30 * c_q3_p_q4_m_q5_p_q6_m_2q7 + K29 * s_q3_p_q4_m_q5_p_q6_m_2q7
+            - K119 * c_q3_p_q4_m_q5_p_q6_m_q7 - K117 * s_q3_p_q4_m_q5_p_q6_m_q7
+            - K71 * c_q3_p_q4_m_q5_p_q6 - K119 * c_q3_p_q4_m_q5_p_q6_p_q7
+            - K117 * s_q3_p_q4_m_q5_p_q6_p_q7 + K30 * c_q3_p_q4_m_q5_p_q6_p_2q7
+            - K29 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K32 * c_q3_p_q4_m_q6_m_2q7
+            - K31 * s_q3_p_q4_m_q6_m_2q7 + K33 * c_q3_p_q4_m_q6
+            - K32 * c_q3_p_q4_m_q6_p_2q7 + K31 * s_q3_p_q4_m_q6_p_2q7
+            + K32 * c_q3_p_q4_p_q6_m_2q7 + K31 * s_q3_p_q4_p_q6_m_2q7
+            - K33 * c_q3_p_q4_p_q6 + K32 * c_q3_p_q4_p_q6_p_2q7
+            - K31 * s_q3_p_q4_p_q6_p_2q7 + K30 * c_q3_p_q4_p_q5_m_q6_m_2q7
+            + K29 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K119 * c_q3_p_q4_p_q5_m_q6_m_q7
+            - K117 * s_q3_p_q4_p_q5_m_q6_m_q7 - K71 * c_q3_p_q4_p_q5_m_q6
+            - K119 * c_q3_p_q4_p_q5_m_q6_p_q7 - K117 * s_q3_p_q4_p_q5_m_q6_p_q7
+            + K30 * c_q3_p_q4_p_q5_m_q6_p_2q7 - K29 * s_q3_p_q4_p_q5_m_q6_p_2q7
+            - K32 * c_q3_p_q4_p_q5_m_2q7 - K31 * s_q3_p_q4_p_q5_m_2q7
+            + K32 * c_q3_p_q4_p_q5_p_2q7 - K31 * s_q3_p_q4_p_q5_p_2q7
+            + K30 * c_q3_p_q4_p_q5_p_q6_m_2q7 + K29 * s_q3_p_q4_p_q5_p_q6_m_2q7
+            + K119 * c_q3_p_q4_p_q5_p_q6_m_q7 + K117 * s_q3_p_q4_p_q5_p_q6_m_q7
+            - K71 * c_q3_p_q4_p_q5_p_q6 + K119 * c_q3_p_q4_p_q5_p_q6_p_q7
+            + K117 * s_q3_p_q4_p_q5_p_q6_p_q7 + K30 * c_q3_p_q4_p_q5_p_q6_p_2q7
+            - K29 * s_q3_p_q4_p_q5_p_q6_p_2q7)
         + qd6
-            * (-K74 * c_q5_m_q6_m_q7 + K84 * c_q5_m_q6 + K74 * c_q5_m_q6_p_q7
-                - K74 * c_q5_p_q6_m_q7 - K84 * c_q5_p_q6 + K74 * c_q5_p_q6_p_q7
-                + K45 * c_q3_m_q5_m_q6_m_q7 - K26 * c_q3_m_q5_m_q6
-                - K45 * c_q3_m_q5_m_q6_p_q7 + K45 * c_q3_m_q5_p_q6_m_q7
-                + K26 * c_q3_m_q5_p_q6 - K45 * c_q3_m_q5_p_q6_p_q7
-                - K45 * c_q3_p_q5_m_q6_m_q7 + K26 * c_q3_p_q5_m_q6
-                + K45 * c_q3_p_q5_m_q6_p_q7 - K45 * c_q3_p_q5_p_q6_m_q7
-                - K26 * c_q3_p_q5_p_q6 + K45 * c_q3_p_q5_p_q6_p_q7
-                + K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                - K104 * c_q3_p_q4_m_q5_m_q6_m_q7 + K100 * s_q3_p_q4_m_q5_m_q6_m_q7
-                - K39 * c_q3_p_q4_m_q5_m_q6 - K40 * s_q3_p_q4_m_q5_m_q6
-                - K99 * c_q3_p_q4_m_q5_m_q6_p_q7 - K100 * s_q3_p_q4_m_q5_m_q6_p_q7
-                - K13 * c_q3_p_q4_m_q5_m_q6_p_2q7 + K12 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                - K13 * c_q3_p_q4_m_q5_p_q6_m_2q7 - K12 * s_q3_p_q4_m_q5_p_q6_m_2q7
-                - K104 * c_q3_p_q4_m_q5_p_q6_m_q7 + K100 * s_q3_p_q4_m_q5_p_q6_m_q7
-                + K39 * c_q3_p_q4_m_q5_p_q6 + K40 * s_q3_p_q4_m_q5_p_q6
-                - K99 * c_q3_p_q4_m_q5_p_q6_p_q7 - K100 * s_q3_p_q4_m_q5_p_q6_p_q7
-                + K13 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                - K15 * c_q3_p_q4_m_q6_m_2q7 - K14 * s_q3_p_q4_m_q6_m_2q7
-                + K15 * c_q3_p_q4_m_q6_p_2q7 - K14 * s_q3_p_q4_m_q6_p_2q7
-                - K15 * c_q3_p_q4_p_q6_m_2q7 - K14 * s_q3_p_q4_p_q6_m_2q7
-                + K15 * c_q3_p_q4_p_q6_p_2q7 - K14 * s_q3_p_q4_p_q6_p_2q7
-                + K13 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K12 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                - K99 * c_q3_p_q4_p_q5_m_q6_m_q7 - K100 * s_q3_p_q4_p_q5_m_q6_m_q7
-                + K39 * c_q3_p_q4_p_q5_m_q6 + K40 * s_q3_p_q4_p_q5_m_q6
-                - K104 * c_q3_p_q4_p_q5_m_q6_p_q7 + K100 * s_q3_p_q4_p_q5_m_q6_p_q7
-                - K13 * c_q3_p_q4_p_q5_m_q6_p_2q7 + K12 * s_q3_p_q4_p_q5_m_q6_p_2q7
-                - K13 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K12 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                - K99 * c_q3_p_q4_p_q5_p_q6_m_q7 - K100 * s_q3_p_q4_p_q5_p_q6_m_q7
-                - K39 * c_q3_p_q4_p_q5_p_q6 - K40 * s_q3_p_q4_p_q5_p_q6
-                - K104 * c_q3_p_q4_p_q5_p_q6_p_q7 + K100 * s_q3_p_q4_p_q5_p_q6_p_q7
-                + K13 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_p_q5_p_q6_p_2q7)
+            * (-K91 * c_q5_m_q6_m_q7 + K101 * c_q5_m_q6 + K91 * c_q5_m_q6_p_q7
+                - K91 * c_q5_p_q6_m_q7 - K101 * c_q5_p_q6 + K91 * c_q5_p_q6_p_q7
+                + K62 * c_q3_m_q5_m_q6_m_q7 - K43 * c_q3_m_q5_m_q6
+                - K62 * c_q3_m_q5_m_q6_p_q7 + K62 * c_q3_m_q5_p_q6_m_q7
+                + K43 * c_q3_m_q5_p_q6 - K62 * c_q3_m_q5_p_q6_p_q7
+                - K62 * c_q3_p_q5_m_q6_m_q7 + K43 * c_q3_p_q5_m_q6
+                + K62 * c_q3_p_q5_m_q6_p_q7 - K62 * c_q3_p_q5_p_q6_m_q7
+                - K43 * c_q3_p_q5_p_q6 + K62 * c_q3_p_q5_p_q6_p_q7
+                + K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                - K121 * c_q3_p_q4_m_q5_m_q6_m_q7 + K117 * s_q3_p_q4_m_q5_m_q6_m_q7
+                - K56 * c_q3_p_q4_m_q5_m_q6 - K57 * s_q3_p_q4_m_q5_m_q6
+                - K116 * c_q3_p_q4_m_q5_m_q6_p_q7 - K117 * s_q3_p_q4_m_q5_m_q6_p_q7
+                - K30 * c_q3_p_q4_m_q5_m_q6_p_2q7 + K29 * s_q3_p_q4_m_q5_m_q6_p_2q7
+                - K30 * c_q3_p_q4_m_q5_p_q6_m_2q7 - K29 * s_q3_p_q4_m_q5_p_q6_m_2q7
+                - K121 * c_q3_p_q4_m_q5_p_q6_m_q7 + K117 * s_q3_p_q4_m_q5_p_q6_m_q7
+                + K56 * c_q3_p_q4_m_q5_p_q6 + K57 * s_q3_p_q4_m_q5_p_q6
+                - K116 * c_q3_p_q4_m_q5_p_q6_p_q7 - K117 * s_q3_p_q4_m_q5_p_q6_p_q7
+                + K30 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                - K32 * c_q3_p_q4_m_q6_m_2q7 - K31 * s_q3_p_q4_m_q6_m_2q7
+                + K32 * c_q3_p_q4_m_q6_p_2q7 - K31 * s_q3_p_q4_m_q6_p_2q7
+                - K32 * c_q3_p_q4_p_q6_m_2q7 - K31 * s_q3_p_q4_p_q6_m_2q7
+                + K32 * c_q3_p_q4_p_q6_p_2q7 - K31 * s_q3_p_q4_p_q6_p_2q7
+                + K30 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K29 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                - K116 * c_q3_p_q4_p_q5_m_q6_m_q7 - K117 * s_q3_p_q4_p_q5_m_q6_m_q7
+                + K56 * c_q3_p_q4_p_q5_m_q6 + K57 * s_q3_p_q4_p_q5_m_q6
+                - K121 * c_q3_p_q4_p_q5_m_q6_p_q7 + K117 * s_q3_p_q4_p_q5_m_q6_p_q7
+                - K30 * c_q3_p_q4_p_q5_m_q6_p_2q7 + K29 * s_q3_p_q4_p_q5_m_q6_p_2q7
+                - K30 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K29 * s_q3_p_q4_p_q5_p_q6_m_2q7
+                - K116 * c_q3_p_q4_p_q5_p_q6_m_q7 - K117 * s_q3_p_q4_p_q5_p_q6_m_q7
+                - K56 * c_q3_p_q4_p_q5_p_q6 - K57 * s_q3_p_q4_p_q5_p_q6
+                - K121 * c_q3_p_q4_p_q5_p_q6_p_q7 + K117 * s_q3_p_q4_p_q5_p_q6_p_q7
+                + K30 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_p_q5_p_q6_p_2q7)
         + qd5
-            * (K74 * c_q5_m_q6_m_q7 - K84 * c_q5_m_q6 - K74 * c_q5_m_q6_p_q7
-                - K74 * c_q5_p_q6_m_q7 - K84 * c_q5_p_q6 + K74 * c_q5_p_q6_p_q7
-                + K45 * c_q3_m_q5_m_q6_m_q7 - K26 * c_q3_m_q5_m_q6
-                - K45 * c_q3_m_q5_m_q6_p_q7 - K45 * c_q3_m_q5_p_q6_m_q7
-                - K26 * c_q3_m_q5_p_q6 + K45 * c_q3_m_q5_p_q6_p_q7
-                + K45 * c_q3_p_q5_m_q6_m_q7 - K26 * c_q3_p_q5_m_q6
-                - K45 * c_q3_p_q5_m_q6_p_q7 - K45 * c_q3_p_q5_p_q6_m_q7
-                - K26 * c_q3_p_q5_p_q6 + K45 * c_q3_p_q5_p_q6_p_q7
-                - K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K34 * c_q3_p_q4_m_q5_m_2q6 + K33 * s_q3_p_q4_m_q5_m_2q6
-                - K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                + K102 * c_q3_p_q4_m_q5_m_q6_m_q7 + K100 * s_q3_p_q4_m_q5_m_q6_m_q7
-                - K39 * c_q3_p_q4_m_q5_m_q6 - K40 * s_q3_p_q4_m_q5_m_q6
-                - K102 * c_q3_p_q4_m_q5_m_q6_p_q7 - K100 * s_q3_p_q4_m_q5_m_q6_p_q7
-                + K13 * c_q3_p_q4_m_q5_m_2q7 + K12 * s_q3_p_q4_m_q5_m_2q7
-                + K66 * c_q3_p_q4_m_q5 + K13 * c_q3_p_q4_m_q5_p_2q7
-                - K12 * s_q3_p_q4_m_q5_p_2q7 - K102 * c_q3_p_q4_m_q5_p_q6_m_q7
-                - K100 * s_q3_p_q4_m_q5_p_q6_m_q7 - K39 * c_q3_p_q4_m_q5_p_q6
-                - K40 * s_q3_p_q4_m_q5_p_q6 + K102 * c_q3_p_q4_m_q5_p_q6_p_q7
-                + K100 * s_q3_p_q4_m_q5_p_q6_p_q7 - K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K34 * c_q3_p_q4_m_q5_p_2q6
-                - K33 * s_q3_p_q4_m_q5_p_2q6 - K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K13 * c_q3_p_q4_m_2q6_m_2q7
-                + K12 * s_q3_p_q4_m_2q6_m_2q7 - K22 * c_q3_p_q4_m_2q6
-                - K21 * s_q3_p_q4_m_2q6 + K13 * c_q3_p_q4_m_2q6_p_2q7
-                - K12 * s_q3_p_q4_m_2q6_p_2q7 - K13 * c_q3_p_q4_p_2q6_m_2q7
-                - K12 * s_q3_p_q4_p_2q6_m_2q7 + K22 * c_q3_p_q4_p_2q6
-                - K21 * s_q3_p_q4_p_2q6 - K13 * c_q3_p_q4_p_2q6_p_2q7
-                + K12 * s_q3_p_q4_p_2q6_p_2q7 - K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K34 * c_q3_p_q4_p_q5_m_2q6
-                + K33 * s_q3_p_q4_p_q5_m_2q6 - K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K102 * c_q3_p_q4_p_q5_m_q6_m_q7
-                + K100 * s_q3_p_q4_p_q5_m_q6_m_q7 - K39 * c_q3_p_q4_p_q5_m_q6
-                - K40 * s_q3_p_q4_p_q5_m_q6 - K102 * c_q3_p_q4_p_q5_m_q6_p_q7
-                - K100 * s_q3_p_q4_p_q5_m_q6_p_q7 + K13 * c_q3_p_q4_p_q5_m_2q7
-                + K12 * s_q3_p_q4_p_q5_m_2q7 + K66 * c_q3_p_q4_p_q5
-                + K13 * c_q3_p_q4_p_q5_p_2q7 - K12 * s_q3_p_q4_p_q5_p_2q7
-                - K102 * c_q3_p_q4_p_q5_p_q6_m_q7 - K100 * s_q3_p_q4_p_q5_p_q6_m_q7
-                - K39 * c_q3_p_q4_p_q5_p_q6 - K40 * s_q3_p_q4_p_q5_p_q6
-                + K102 * c_q3_p_q4_p_q5_p_q6_p_q7 + K100 * s_q3_p_q4_p_q5_p_q6_p_q7
-                - K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K34 * c_q3_p_q4_p_q5_p_2q6 - K33 * s_q3_p_q4_p_q5_p_2q6
-                - K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
+            * (K91 * c_q5_m_q6_m_q7 - K101 * c_q5_m_q6 - K91 * c_q5_m_q6_p_q7
+                - K91 * c_q5_p_q6_m_q7 - K101 * c_q5_p_q6 + K91 * c_q5_p_q6_p_q7
+                + K62 * c_q3_m_q5_m_q6_m_q7 - K43 * c_q3_m_q5_m_q6
+                - K62 * c_q3_m_q5_m_q6_p_q7 - K62 * c_q3_m_q5_p_q6_m_q7
+                - K43 * c_q3_m_q5_p_q6 + K62 * c_q3_m_q5_p_q6_p_q7
+                + K62 * c_q3_p_q5_m_q6_m_q7 - K43 * c_q3_p_q5_m_q6
+                - K62 * c_q3_p_q5_m_q6_p_q7 - K62 * c_q3_p_q5_p_q6_m_q7
+                - K43 * c_q3_p_q5_p_q6 + K62 * c_q3_p_q5_p_q6_p_q7
+                - K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K51 * c_q3_p_q4_m_q5_m_2q6 + K50 * s_q3_p_q4_m_q5_m_2q6
+                - K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                + K119 * c_q3_p_q4_m_q5_m_q6_m_q7 + K117 * s_q3_p_q4_m_q5_m_q6_m_q7
+                - K56 * c_q3_p_q4_m_q5_m_q6 - K57 * s_q3_p_q4_m_q5_m_q6
+                - K119 * c_q3_p_q4_m_q5_m_q6_p_q7 - K117 * s_q3_p_q4_m_q5_m_q6_p_q7
+                + K30 * c_q3_p_q4_m_q5_m_2q7 + K29 * s_q3_p_q4_m_q5_m_2q7
+                + K83 * c_q3_p_q4_m_q5 + K30 * c_q3_p_q4_m_q5_p_2q7
+                - K29 * s_q3_p_q4_m_q5_p_2q7 - K119 * c_q3_p_q4_m_q5_p_q6_m_q7
+                - K117 * s_q3_p_q4_m_q5_p_q6_m_q7 - K56 * c_q3_p_q4_m_q5_p_q6
+                - K57 * s_q3_p_q4_m_q5_p_q6 + K119 * c_q3_p_q4_m_q5_p_q6_p_q7
+                + K117 * s_q3_p_q4_m_q5_p_q6_p_q7 - K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K51 * c_q3_p_q4_m_q5_p_2q6
+                - K50 * s_q3_p_q4_m_q5_p_2q6 - K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K30 * c_q3_p_q4_m_2q6_m_2q7
+                + K29 * s_q3_p_q4_m_2q6_m_2q7 - K39 * c_q3_p_q4_m_2q6
+                - K38 * s_q3_p_q4_m_2q6 + K30 * c_q3_p_q4_m_2q6_p_2q7
+                - K29 * s_q3_p_q4_m_2q6_p_2q7 - K30 * c_q3_p_q4_p_2q6_m_2q7
+                - K29 * s_q3_p_q4_p_2q6_m_2q7 + K39 * c_q3_p_q4_p_2q6
+                - K38 * s_q3_p_q4_p_2q6 - K30 * c_q3_p_q4_p_2q6_p_2q7
+                + K29 * s_q3_p_q4_p_2q6_p_2q7 - K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K51 * c_q3_p_q4_p_q5_m_2q6
+                + K50 * s_q3_p_q4_p_q5_m_2q6 - K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K119 * c_q3_p_q4_p_q5_m_q6_m_q7
+                + K117 * s_q3_p_q4_p_q5_m_q6_m_q7 - K56 * c_q3_p_q4_p_q5_m_q6
+                - K57 * s_q3_p_q4_p_q5_m_q6 - K119 * c_q3_p_q4_p_q5_m_q6_p_q7
+                - K117 * s_q3_p_q4_p_q5_m_q6_p_q7 + K30 * c_q3_p_q4_p_q5_m_2q7
+                + K29 * s_q3_p_q4_p_q5_m_2q7 + K83 * c_q3_p_q4_p_q5
+                + K30 * c_q3_p_q4_p_q5_p_2q7 - K29 * s_q3_p_q4_p_q5_p_2q7
+                - K119 * c_q3_p_q4_p_q5_p_q6_m_q7 - K117 * s_q3_p_q4_p_q5_p_q6_m_q7
+                - K56 * c_q3_p_q4_p_q5_p_q6 - K57 * s_q3_p_q4_p_q5_p_q6
+                + K119 * c_q3_p_q4_p_q5_p_q6_p_q7 + K117 * s_q3_p_q4_p_q5_p_q6_p_q7
+                - K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K51 * c_q3_p_q4_p_q5_p_2q6 - K50 * s_q3_p_q4_p_q5_p_2q6
+                - K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
         + qd4
-            * (-K67 * c_q3_p_q4_m_2q5_m_2q6 - K68 * s_q3_p_q4_m_2q5_m_2q6
-                + K49 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K48 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K49 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K48 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K49 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K48 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K49 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K48 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K67 * c_q3_p_q4_m_2q5_p_2q6 - K68 * s_q3_p_q4_m_2q5_p_2q6
-                - K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K34 * c_q3_p_q4_m_q5_m_2q6 + K33 * s_q3_p_q4_m_q5_m_2q6
-                - K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K65 * c_q3_p_q4_m_q5_m_q6_m_q7 + K65 * c_q3_p_q4_m_q5_m_q6_p_q7
-                + K13 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K12 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                - K13 * c_q3_p_q4_m_q5_m_2q7 - K12 * s_q3_p_q4_m_q5_m_2q7
-                - K66 * c_q3_p_q4_m_q5 - K13 * c_q3_p_q4_m_q5_p_2q7
-                + K12 * s_q3_p_q4_m_q5_p_2q7 - K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K65 * c_q3_p_q4_m_q5_p_q6_m_q7
-                - K65 * c_q3_p_q4_m_q5_p_q6_p_q7 + K13 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                - K12 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K34 * c_q3_p_q4_m_q5_p_2q6
-                - K33 * s_q3_p_q4_m_q5_p_2q6 - K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K13 * c_q3_p_q4_m_q6_m_2q7
-                + K12 * s_q3_p_q4_m_q6_m_2q7 - K13 * c_q3_p_q4_m_q6_p_2q7
-                + K12 * s_q3_p_q4_m_q6_p_2q7 - K13 * c_q3_p_q4_p_q6_m_2q7
-                - K12 * s_q3_p_q4_p_q6_m_2q7 + K13 * c_q3_p_q4_p_q6_p_2q7
-                - K12 * s_q3_p_q4_p_q6_p_2q7 + K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K34 * c_q3_p_q4_p_q5_m_2q6
-                - K33 * s_q3_p_q4_p_q5_m_2q6 + K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K13 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                - K12 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K65 * c_q3_p_q4_p_q5_m_q6_m_q7
-                + K65 * c_q3_p_q4_p_q5_m_q6_p_q7 + K13 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K12 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K13 * c_q3_p_q4_p_q5_m_2q7
-                + K12 * s_q3_p_q4_p_q5_m_2q7 + K66 * c_q3_p_q4_p_q5
-                + K13 * c_q3_p_q4_p_q5_p_2q7 - K12 * s_q3_p_q4_p_q5_p_2q7
-                - K13 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K12 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                - K65 * c_q3_p_q4_p_q5_p_q6_m_q7 - K65 * c_q3_p_q4_p_q5_p_q6_p_q7
-                + K13 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                + K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K34 * c_q3_p_q4_p_q5_p_2q6 + K33 * s_q3_p_q4_p_q5_p_2q6
-                + K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K67 * c_q3_p_q4_p_2q5_m_2q6 + K68 * s_q3_p_q4_p_2q5_m_2q6
-                + K49 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K48 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K49 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K48 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K49 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K48 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K49 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K48 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K67 * c_q3_p_q4_p_2q5_p_2q6 + K68 * s_q3_p_q4_p_2q5_p_2q6)
+            * (-K84 * c_q3_p_q4_m_2q5_m_2q6 - K85 * s_q3_p_q4_m_2q5_m_2q6
+                + K66 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K65 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K66 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K65 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K66 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K65 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K66 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K65 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K84 * c_q3_p_q4_m_2q5_p_2q6 - K85 * s_q3_p_q4_m_2q5_p_2q6
+                - K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K51 * c_q3_p_q4_m_q5_m_2q6 + K50 * s_q3_p_q4_m_q5_m_2q6
+                - K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K82 * c_q3_p_q4_m_q5_m_q6_m_q7 + K82 * c_q3_p_q4_m_q5_m_q6_p_q7
+                + K30 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K29 * s_q3_p_q4_m_q5_m_q6_p_2q7
+                - K30 * c_q3_p_q4_m_q5_m_2q7 - K29 * s_q3_p_q4_m_q5_m_2q7
+                - K83 * c_q3_p_q4_m_q5 - K30 * c_q3_p_q4_m_q5_p_2q7
+                + K29 * s_q3_p_q4_m_q5_p_2q7 - K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K82 * c_q3_p_q4_m_q5_p_q6_m_q7
+                - K82 * c_q3_p_q4_m_q5_p_q6_p_q7 + K30 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                - K29 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K51 * c_q3_p_q4_m_q5_p_2q6
+                - K50 * s_q3_p_q4_m_q5_p_2q6 - K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K30 * c_q3_p_q4_m_q6_m_2q7
+                + K29 * s_q3_p_q4_m_q6_m_2q7 - K30 * c_q3_p_q4_m_q6_p_2q7
+                + K29 * s_q3_p_q4_m_q6_p_2q7 - K30 * c_q3_p_q4_p_q6_m_2q7
+                - K29 * s_q3_p_q4_p_q6_m_2q7 + K30 * c_q3_p_q4_p_q6_p_2q7
+                - K29 * s_q3_p_q4_p_q6_p_2q7 + K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K51 * c_q3_p_q4_p_q5_m_2q6
+                - K50 * s_q3_p_q4_p_q5_m_2q6 + K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K30 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                - K29 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K82 * c_q3_p_q4_p_q5_m_q6_m_q7
+                + K82 * c_q3_p_q4_p_q5_m_q6_p_q7 + K30 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K29 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K30 * c_q3_p_q4_p_q5_m_2q7
+                + K29 * s_q3_p_q4_p_q5_m_2q7 + K83 * c_q3_p_q4_p_q5
+                + K30 * c_q3_p_q4_p_q5_p_2q7 - K29 * s_q3_p_q4_p_q5_p_2q7
+                - K30 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K29 * s_q3_p_q4_p_q5_p_q6_m_2q7
+                - K82 * c_q3_p_q4_p_q5_p_q6_m_q7 - K82 * c_q3_p_q4_p_q5_p_q6_p_q7
+                + K30 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                + K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K51 * c_q3_p_q4_p_q5_p_2q6 + K50 * s_q3_p_q4_p_q5_p_2q6
+                + K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K84 * c_q3_p_q4_p_2q5_m_2q6 + K85 * s_q3_p_q4_p_2q5_m_2q6
+                + K66 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K65 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K66 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K65 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K66 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K65 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K66 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K65 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K84 * c_q3_p_q4_p_2q5_p_2q6 + K85 * s_q3_p_q4_p_2q5_p_2q6)
         + qd3
-            * (-K67 * c_q3_p_q4_m_2q5_m_2q6 - K68 * s_q3_p_q4_m_2q5_m_2q6
-                + K49 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K48 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K49 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K48 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K49 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K48 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K49 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K48 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K67 * c_q3_p_q4_m_2q5_p_2q6 - K68 * s_q3_p_q4_m_2q5_p_2q6
-                - K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K34 * c_q3_p_q4_m_q5_m_2q6 + K33 * s_q3_p_q4_m_q5_m_2q6
-                - K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K65 * c_q3_p_q4_m_q5_m_q6_m_q7 + K65 * c_q3_p_q4_m_q5_m_q6_p_q7
-                + K13 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K12 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                - K13 * c_q3_p_q4_m_q5_m_2q7 - K12 * s_q3_p_q4_m_q5_m_2q7
-                - K66 * c_q3_p_q4_m_q5 - K13 * c_q3_p_q4_m_q5_p_2q7
-                + K12 * s_q3_p_q4_m_q5_p_2q7 - K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K65 * c_q3_p_q4_m_q5_p_q6_m_q7
-                - K65 * c_q3_p_q4_m_q5_p_q6_p_q7 + K13 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                - K12 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K34 * c_q3_p_q4_m_q5_p_2q6
-                - K33 * s_q3_p_q4_m_q5_p_2q6 - K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K13 * c_q3_p_q4_m_q6_m_2q7
-                + K12 * s_q3_p_q4_m_q6_m_2q7 - K13 * c_q3_p_q4_m_q6_p_2q7
-                + K12 * s_q3_p_q4_m_q6_p_2q7 - K13 * c_q3_p_q4_p_q6_m_2q7
-                - K12 * s_q3_p_q4_p_q6_m_2q7 + K13 * c_q3_p_q4_p_q6_p_2q7
-                - K12 * s_q3_p_q4_p_q6_p_2q7 + K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K34 * c_q3_p_q4_p_q5_m_2q6
-                - K33 * s_q3_p_q4_p_q5_m_2q6 + K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K13 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                - K12 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K65 * c_q3_p_q4_p_q5_m_q6_m_q7
-                + K65 * c_q3_p_q4_p_q5_m_q6_p_q7 + K13 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K12 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K13 * c_q3_p_q4_p_q5_m_2q7
-                + K12 * s_q3_p_q4_p_q5_m_2q7 + K66 * c_q3_p_q4_p_q5
-                + K13 * c_q3_p_q4_p_q5_p_2q7 - K12 * s_q3_p_q4_p_q5_p_2q7
-                - K13 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K12 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                - K65 * c_q3_p_q4_p_q5_p_q6_m_q7 - K65 * c_q3_p_q4_p_q5_p_q6_p_q7
-                + K13 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                + K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K34 * c_q3_p_q4_p_q5_p_2q6 + K33 * s_q3_p_q4_p_q5_p_2q6
-                + K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K67 * c_q3_p_q4_p_2q5_m_2q6 + K68 * s_q3_p_q4_p_2q5_m_2q6
-                + K49 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K48 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K49 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K48 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K49 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K48 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K49 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K48 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K67 * c_q3_p_q4_p_2q5_p_2q6 + K68 * s_q3_p_q4_p_2q5_p_2q6)
+            * (-K84 * c_q3_p_q4_m_2q5_m_2q6 - K85 * s_q3_p_q4_m_2q5_m_2q6
+                + K66 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K65 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K66 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K65 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K66 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K65 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K66 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K65 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K84 * c_q3_p_q4_m_2q5_p_2q6 - K85 * s_q3_p_q4_m_2q5_p_2q6
+                - K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K51 * c_q3_p_q4_m_q5_m_2q6 + K50 * s_q3_p_q4_m_q5_m_2q6
+                - K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K82 * c_q3_p_q4_m_q5_m_q6_m_q7 + K82 * c_q3_p_q4_m_q5_m_q6_p_q7
+                + K30 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K29 * s_q3_p_q4_m_q5_m_q6_p_2q7
+                - K30 * c_q3_p_q4_m_q5_m_2q7 - K29 * s_q3_p_q4_m_q5_m_2q7
+                - K83 * c_q3_p_q4_m_q5 - K30 * c_q3_p_q4_m_q5_p_2q7
+                + K29 * s_q3_p_q4_m_q5_p_2q7 - K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K82 * c_q3_p_q4_m_q5_p_q6_m_q7
+                - K82 * c_q3_p_q4_m_q5_p_q6_p_q7 + K30 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                - K29 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K51 * c_q3_p_q4_m_q5_p_2q6
+                - K50 * s_q3_p_q4_m_q5_p_2q6 - K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K30 * c_q3_p_q4_m_q6_m_2q7
+                + K29 * s_q3_p_q4_m_q6_m_2q7 - K30 * c_q3_p_q4_m_q6_p_2q7
+                + K29 * s_q3_p_q4_m_q6_p_2q7 - K30 * c_q3_p_q4_p_q6_m_2q7
+                - K29 * s_q3_p_q4_p_q6_m_2q7 + K30 * c_q3_p_q4_p_q6_p_2q7
+                - K29 * s_q3_p_q4_p_q6_p_2q7 + K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K51 * c_q3_p_q4_p_q5_m_2q6
+                - K50 * s_q3_p_q4_p_q5_m_2q6 + K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K30 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                - K29 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K82 * c_q3_p_q4_p_q5_m_q6_m_q7
+                + K82 * c_q3_p_q4_p_q5_m_q6_p_q7 + K30 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K29 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K30 * c_q3_p_q4_p_q5_m_2q7
+                + K29 * s_q3_p_q4_p_q5_m_2q7 + K83 * c_q3_p_q4_p_q5
+                + K30 * c_q3_p_q4_p_q5_p_2q7 - K29 * s_q3_p_q4_p_q5_p_2q7
+                - K30 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K29 * s_q3_p_q4_p_q5_p_q6_m_2q7
+                - K82 * c_q3_p_q4_p_q5_p_q6_m_q7 - K82 * c_q3_p_q4_p_q5_p_q6_p_q7
+                + K30 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                + K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K51 * c_q3_p_q4_p_q5_p_2q6 + K50 * s_q3_p_q4_p_q5_p_2q6
+                + K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K84 * c_q3_p_q4_p_2q5_m_2q6 + K85 * s_q3_p_q4_p_2q5_m_2q6
+                + K66 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K65 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K66 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K65 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K66 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K65 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K66 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K65 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K84 * c_q3_p_q4_p_2q5_p_2q6 + K85 * s_q3_p_q4_p_2q5_p_2q6)
         + qd2
-            * (K23 * s6 + K33 * c_2q6 + K34 * s_2q6 - K100 * c_q5_m_q6_m_q7
-                + K40 * c_q5_m_q6 + K100 * c_q5_m_q6_p_q7 + K100 * c_q5_p_q6_m_q7
-                + K40 * c_q5_p_q6 - K100 * c_q5_p_q6_p_q7 - K68 * c_2q5_m_2q6
-                + K67 * s_2q5_m_2q6 - K68 * c_2q5_p_2q6 - K67 * s_2q5_p_2q6
-                + K72 * s_q4_m_q5_m_q6 + K72 * s_q4_m_q5_p_q6 - K26 * s_q4_m_q6
-                + K26 * s_q4_p_q6 + K72 * s_q4_p_q5_m_q6 + K72 * s_q4_p_q5_p_q6
-                - K87 * s_q3_p_q4_m_q5_m_q6_m_q7 + K73 * s_q3_p_q4_m_q5_m_q6
-                + K87 * s_q3_p_q4_m_q5_m_q6_p_q7 + K87 * s_q3_p_q4_m_q5_p_q6_m_q7
-                + K73 * s_q3_p_q4_m_q5_p_q6 - K87 * s_q3_p_q4_m_q5_p_q6_p_q7
-                - K84 * s_q3_p_q4_m_q6 + K84 * s_q3_p_q4_p_q6
-                - K87 * s_q3_p_q4_p_q5_m_q6_m_q7 + K73 * s_q3_p_q4_p_q5_m_q6
-                + K87 * s_q3_p_q4_p_q5_m_q6_p_q7 + K87 * s_q3_p_q4_p_q5_p_q6_m_q7
-                + K73 * s_q3_p_q4_p_q5_p_q6 - K87 * s_q3_p_q4_p_q5_p_q6_p_q7
-                + K72 * s_2q3_p_q4_m_q5_m_q6 + K72 * s_2q3_p_q4_m_q5_p_q6
-                - K26 * s_2q3_p_q4_m_q6 + K26 * s_2q3_p_q4_p_q6
-                + K72 * s_2q3_p_q4_p_q5_m_q6 + K72 * s_2q3_p_q4_p_q5_p_q6
-                + K33 * c_2q3_p_2q4_m_q5_m_2q6 - K34 * s_2q3_p_2q4_m_q5_m_2q6
-                - K81 * c_2q3_p_2q4_m_q5_m_q6 + K82 * s_2q3_p_2q4_m_q5_m_q6
-                - K81 * c_2q3_p_2q4_m_q5_p_q6 + K82 * s_2q3_p_2q4_m_q5_p_q6
-                - K33 * c_2q3_p_2q4_m_q5_p_2q6 - K34 * s_2q3_p_2q4_m_q5_p_2q6
-                - K91 * c_2q3_p_2q4_m_2q6 + K92 * s_2q3_p_2q4_m_2q6
-                + K40 * c_2q3_p_2q4_m_q6 - K39 * s_2q3_p_2q4_m_q6
-                - K40 * c_2q3_p_2q4_p_q6 + K39 * s_2q3_p_2q4_p_q6
-                - K91 * c_2q3_p_2q4_p_2q6 - K92 * s_2q3_p_2q4_p_2q6
-                + K33 * c_2q3_p_2q4_p_q5_m_2q6 - K34 * s_2q3_p_2q4_p_q5_m_2q6
-                - K81 * c_2q3_p_2q4_p_q5_m_q6 + K82 * s_2q3_p_2q4_p_q5_m_q6
-                - K81 * c_2q3_p_2q4_p_q5_p_q6 + K82 * s_2q3_p_2q4_p_q5_p_q6
-                - K33 * c_2q3_p_2q4_p_q5_p_2q6 - K34 * s_2q3_p_2q4_p_q5_p_2q6);
+            * (K40 * s6 + K50 * c_2q6 + K51 * s_2q6 - K117 * c_q5_m_q6_m_q7
+                + K57 * c_q5_m_q6 + K117 * c_q5_m_q6_p_q7 + K117 * c_q5_p_q6_m_q7
+                + K57 * c_q5_p_q6 - K117 * c_q5_p_q6_p_q7 - K85 * c_2q5_m_2q6
+                + K84 * s_2q5_m_2q6 - K85 * c_2q5_p_2q6 - K84 * s_2q5_p_2q6
+                + K89 * s_q4_m_q5_m_q6 + K89 * s_q4_m_q5_p_q6 - K43 * s_q4_m_q6
+                + K43 * s_q4_p_q6 + K89 * s_q4_p_q5_m_q6 + K89 * s_q4_p_q5_p_q6
+                - K104 * s_q3_p_q4_m_q5_m_q6_m_q7 + K90 * s_q3_p_q4_m_q5_m_q6
+                + K104 * s_q3_p_q4_m_q5_m_q6_p_q7 + K104 * s_q3_p_q4_m_q5_p_q6_m_q7
+                + K90 * s_q3_p_q4_m_q5_p_q6 - K104 * s_q3_p_q4_m_q5_p_q6_p_q7
+                - K101 * s_q3_p_q4_m_q6 + K101 * s_q3_p_q4_p_q6
+                - K104 * s_q3_p_q4_p_q5_m_q6_m_q7 + K90 * s_q3_p_q4_p_q5_m_q6
+                + K104 * s_q3_p_q4_p_q5_m_q6_p_q7 + K104 * s_q3_p_q4_p_q5_p_q6_m_q7
+                + K90 * s_q3_p_q4_p_q5_p_q6 - K104 * s_q3_p_q4_p_q5_p_q6_p_q7
+                + K89 * s_2q3_p_q4_m_q5_m_q6 + K89 * s_2q3_p_q4_m_q5_p_q6
+                - K43 * s_2q3_p_q4_m_q6 + K43 * s_2q3_p_q4_p_q6
+                + K89 * s_2q3_p_q4_p_q5_m_q6 + K89 * s_2q3_p_q4_p_q5_p_q6
+                + K50 * c_2q3_p_2q4_m_q5_m_2q6 - K51 * s_2q3_p_2q4_m_q5_m_2q6
+                - K98 * c_2q3_p_2q4_m_q5_m_q6 + K99 * s_2q3_p_2q4_m_q5_m_q6
+                - K98 * c_2q3_p_2q4_m_q5_p_q6 + K99 * s_2q3_p_2q4_m_q5_p_q6
+                - K50 * c_2q3_p_2q4_m_q5_p_2q6 - K51 * s_2q3_p_2q4_m_q5_p_2q6
+                - K108 * c_2q3_p_2q4_m_2q6 + K109 * s_2q3_p_2q4_m_2q6
+                + K57 * c_2q3_p_2q4_m_q6 - K56 * s_2q3_p_2q4_m_q6
+                - K57 * c_2q3_p_2q4_p_q6 + K56 * s_2q3_p_2q4_p_q6
+                - K108 * c_2q3_p_2q4_p_2q6 - K109 * s_2q3_p_2q4_p_2q6
+                + K50 * c_2q3_p_2q4_p_q5_m_2q6 - K51 * s_2q3_p_2q4_p_q5_m_2q6
+                - K98 * c_2q3_p_2q4_p_q5_m_q6 + K99 * s_2q3_p_2q4_p_q5_m_q6
+                - K98 * c_2q3_p_2q4_p_q5_p_q6 + K99 * s_2q3_p_2q4_p_q5_p_q6
+                - K50 * c_2q3_p_2q4_p_q5_p_2q6 - K51 * s_2q3_p_2q4_p_q5_p_2q6);
     let h37 = qd7
-        * (K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-            + K54 * c_q3_p_q4_m_q5_m_q6 + K13 * c_q3_p_q4_m_q5_m_q6_p_2q7
-            - K12 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K15 * c_q3_p_q4_m_q5_m_2q7
-            + K14 * s_q3_p_q4_m_q5_m_2q7 - K15 * c_q3_p_q4_m_q5_p_2q7
-            + K14 * s_q3_p_q4_m_q5_p_2q7 + K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-            + K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K54 * c_q3_p_q4_m_q5_p_q6
-            + K13 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_m_q5_p_q6_p_2q7
-            - K15 * c_q3_p_q4_m_q6_m_2q7 - K14 * s_q3_p_q4_m_q6_m_2q7
-            - K16 * c_q3_p_q4_m_q6 - K15 * c_q3_p_q4_m_q6_p_2q7
-            + K14 * s_q3_p_q4_m_q6_p_2q7 + K15 * c_q3_p_q4_p_q6_m_2q7
-            + K14 * s_q3_p_q4_p_q6_m_2q7 + K16 * c_q3_p_q4_p_q6
-            + K15 * c_q3_p_q4_p_q6_p_2q7 - K14 * s_q3_p_q4_p_q6_p_2q7
-            + K13 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K12 * s_q3_p_q4_p_q5_m_q6_m_2q7
-            + K54 * c_q3_p_q4_p_q5_m_q6 + K13 * c_q3_p_q4_p_q5_m_q6_p_2q7
-            - K12 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K15 * c_q3_p_q4_p_q5_m_2q7
-            - K14 * s_q3_p_q4_p_q5_m_2q7 + K15 * c_q3_p_q4_p_q5_p_2q7
-            - K14 * s_q3_p_q4_p_q5_p_2q7 + K13 * c_q3_p_q4_p_q5_p_q6_m_2q7
-            + K12 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K54 * c_q3_p_q4_p_q5_p_q6
-            + K13 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_p_q5_p_q6_p_2q7)
+        * (K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+            + K71 * c_q3_p_q4_m_q5_m_q6 + K30 * c_q3_p_q4_m_q5_m_q6_p_2q7
+            - K29 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K32 * c_q3_p_q4_m_q5_m_2q7
+            + K31 * s_q3_p_q4_m_q5_m_2q7 - K32 * c_q3_p_q4_m_q5_p_2q7
+            + K31 * s_q3_p_q4_m_q5_p_2q7 + K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+            + K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K71 * c_q3_p_q4_m_q5_p_q6
+            + K30 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_m_q5_p_q6_p_2q7
+            - K32 * c_q3_p_q4_m_q6_m_2q7 - K31 * s_q3_p_q4_m_q6_m_2q7
+            - K33 * c_q3_p_q4_m_q6 - K32 * c_q3_p_q4_m_q6_p_2q7
+            + K31 * s_q3_p_q4_m_q6_p_2q7 + K32 * c_q3_p_q4_p_q6_m_2q7
+            + K31 * s_q3_p_q4_p_q6_m_2q7 + K33 * c_q3_p_q4_p_q6
+            + K32 * c_q3_p_q4_p_q6_p_2q7 - K31 * s_q3_p_q4_p_q6_p_2q7
+            + K30 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K29 * s_q3_p_q4_p_q5_m_q6_m_2q7
+            + K71 * c_q3_p_q4_p_q5_m_q6 + K30 * c_q3_p_q4_p_q5_m_q6_p_2q7
+            - K29 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K32 * c_q3_p_q4_p_q5_m_2q7
+            - K31 * s_q3_p_q4_p_q5_m_2q7 + K32 * c_q3_p_q4_p_q5_p_2q7
+            - K31 * s_q3_p_q4_p_q5_p_2q7 + K30 * c_q3_p_q4_p_q5_p_q6_m_2q7
+            + K29 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K71 * c_q3_p_q4_p_q5_p_q6
+            + K30 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_p_q5_p_q6_p_2q7)
         + qd5
-            * (K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                - K34 * c_q3_p_q4_m_q5_m_2q6 - K33 * s_q3_p_q4_m_q5_m_2q6
-                + K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                + K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                - K13 * c_q3_p_q4_m_q5_m_q6_p_2q7 + K12 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                + K13 * c_q3_p_q4_m_q5_m_2q7 + K12 * s_q3_p_q4_m_q5_m_2q7
-                + K66 * c_q3_p_q4_m_q5 + K13 * c_q3_p_q4_m_q5_p_2q7
-                - K12 * s_q3_p_q4_m_q5_p_2q7 + K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K13 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                + K12 * s_q3_p_q4_m_q5_p_q6_p_2q7 + K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                + K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - K34 * c_q3_p_q4_m_q5_p_2q6
-                + K33 * s_q3_p_q4_m_q5_p_2q6 + K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                - K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - K13 * c_q3_p_q4_m_2q6_m_2q7
-                - K12 * s_q3_p_q4_m_2q6_m_2q7 + K22 * c_q3_p_q4_m_2q6
-                + K21 * s_q3_p_q4_m_2q6 - K13 * c_q3_p_q4_m_2q6_p_2q7
-                + K12 * s_q3_p_q4_m_2q6_p_2q7 + K13 * c_q3_p_q4_p_2q6_m_2q7
-                + K12 * s_q3_p_q4_p_2q6_m_2q7 - K22 * c_q3_p_q4_p_2q6
-                + K21 * s_q3_p_q4_p_2q6 + K13 * c_q3_p_q4_p_2q6_p_2q7
-                - K12 * s_q3_p_q4_p_2q6_p_2q7 + K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K34 * c_q3_p_q4_p_q5_m_2q6
-                - K33 * s_q3_p_q4_p_q5_m_2q6 + K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K13 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                - K12 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K13 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K12 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K13 * c_q3_p_q4_p_q5_m_2q7
-                + K12 * s_q3_p_q4_p_q5_m_2q7 + K66 * c_q3_p_q4_p_q5
-                + K13 * c_q3_p_q4_p_q5_p_2q7 - K12 * s_q3_p_q4_p_q5_p_2q7
-                - K13 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K12 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                + K13 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                + K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K34 * c_q3_p_q4_p_q5_p_2q6 + K33 * s_q3_p_q4_p_q5_p_2q6
-                + K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                - K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
+            * (K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                - K51 * c_q3_p_q4_m_q5_m_2q6 - K50 * s_q3_p_q4_m_q5_m_2q6
+                + K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                + K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                - K30 * c_q3_p_q4_m_q5_m_q6_p_2q7 + K29 * s_q3_p_q4_m_q5_m_q6_p_2q7
+                + K30 * c_q3_p_q4_m_q5_m_2q7 + K29 * s_q3_p_q4_m_q5_m_2q7
+                + K83 * c_q3_p_q4_m_q5 + K30 * c_q3_p_q4_m_q5_p_2q7
+                - K29 * s_q3_p_q4_m_q5_p_2q7 + K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                + K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K30 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                + K29 * s_q3_p_q4_m_q5_p_q6_p_2q7 + K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                + K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - K51 * c_q3_p_q4_m_q5_p_2q6
+                + K50 * s_q3_p_q4_m_q5_p_2q6 + K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                - K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - K30 * c_q3_p_q4_m_2q6_m_2q7
+                - K29 * s_q3_p_q4_m_2q6_m_2q7 + K39 * c_q3_p_q4_m_2q6
+                + K38 * s_q3_p_q4_m_2q6 - K30 * c_q3_p_q4_m_2q6_p_2q7
+                + K29 * s_q3_p_q4_m_2q6_p_2q7 + K30 * c_q3_p_q4_p_2q6_m_2q7
+                + K29 * s_q3_p_q4_p_2q6_m_2q7 - K39 * c_q3_p_q4_p_2q6
+                + K38 * s_q3_p_q4_p_2q6 + K30 * c_q3_p_q4_p_2q6_p_2q7
+                - K29 * s_q3_p_q4_p_2q6_p_2q7 + K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K51 * c_q3_p_q4_p_q5_m_2q6
+                - K50 * s_q3_p_q4_p_q5_m_2q6 + K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K30 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                - K29 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K30 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K29 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K30 * c_q3_p_q4_p_q5_m_2q7
+                + K29 * s_q3_p_q4_p_q5_m_2q7 + K83 * c_q3_p_q4_p_q5
+                + K30 * c_q3_p_q4_p_q5_p_2q7 - K29 * s_q3_p_q4_p_q5_p_2q7
+                - K30 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K29 * s_q3_p_q4_p_q5_p_q6_m_2q7
+                + K30 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                + K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K51 * c_q3_p_q4_p_q5_p_2q6 + K50 * s_q3_p_q4_p_q5_p_2q6
+                + K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                - K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
         + qd4
-            * (K67 * c_q3_p_q4_m_2q5_m_2q6 + K68 * s_q3_p_q4_m_2q5_m_2q6
-                - K49 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K48 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                + K49 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K48 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                + K49 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K48 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                - K49 * c_q3_p_q4_m_2q5_p_q6_p_2q7 + K48 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                - K67 * c_q3_p_q4_m_2q5_p_2q6 + K68 * s_q3_p_q4_m_2q5_p_2q6
-                + K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                - K34 * c_q3_p_q4_m_q5_m_2q6 - K33 * s_q3_p_q4_m_q5_m_2q6
-                + K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                + K39 * c_q3_p_q4_m_q5_m_q6 + K40 * s_q3_p_q4_m_q5_m_q6
-                - K13 * c_q3_p_q4_m_q5_m_2q7 - K12 * s_q3_p_q4_m_q5_m_2q7
-                - K66 * c_q3_p_q4_m_q5 - K13 * c_q3_p_q4_m_q5_p_2q7
-                + K12 * s_q3_p_q4_m_q5_p_2q7 + K39 * c_q3_p_q4_m_q5_p_q6
-                + K40 * s_q3_p_q4_m_q5_p_q6 + K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                + K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - K34 * c_q3_p_q4_m_q5_p_2q6
-                + K33 * s_q3_p_q4_m_q5_p_2q6 + K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                - K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K13 * c_q3_p_q4_m_q6_m_2q7
-                + K12 * s_q3_p_q4_m_q6_m_2q7 - K13 * c_q3_p_q4_m_q6_p_2q7
-                + K12 * s_q3_p_q4_m_q6_p_2q7 - K13 * c_q3_p_q4_p_q6_m_2q7
-                - K12 * s_q3_p_q4_p_q6_m_2q7 + K13 * c_q3_p_q4_p_q6_p_2q7
-                - K12 * s_q3_p_q4_p_q6_p_2q7 - K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K34 * c_q3_p_q4_p_q5_m_2q6
-                + K33 * s_q3_p_q4_p_q5_m_2q6 - K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K39 * c_q3_p_q4_p_q5_m_q6
-                - K40 * s_q3_p_q4_p_q5_m_q6 + K13 * c_q3_p_q4_p_q5_m_2q7
-                + K12 * s_q3_p_q4_p_q5_m_2q7 + K66 * c_q3_p_q4_p_q5
-                + K13 * c_q3_p_q4_p_q5_p_2q7 - K12 * s_q3_p_q4_p_q5_p_2q7
-                - K39 * c_q3_p_q4_p_q5_p_q6 - K40 * s_q3_p_q4_p_q5_p_q6
-                - K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K34 * c_q3_p_q4_p_q5_p_2q6 - K33 * s_q3_p_q4_p_q5_p_2q6
-                - K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7 + K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                - K67 * c_q3_p_q4_p_2q5_m_2q6 - K68 * s_q3_p_q4_p_2q5_m_2q6
-                - K49 * c_q3_p_q4_p_2q5_m_q6_m_2q7 - K48 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                + K49 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K48 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                + K49 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K48 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                - K49 * c_q3_p_q4_p_2q5_p_q6_p_2q7 + K48 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                + K67 * c_q3_p_q4_p_2q5_p_2q6 - K68 * s_q3_p_q4_p_2q5_p_2q6)
+            * (K84 * c_q3_p_q4_m_2q5_m_2q6 + K85 * s_q3_p_q4_m_2q5_m_2q6
+                - K66 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K65 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                + K66 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K65 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                + K66 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K65 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                - K66 * c_q3_p_q4_m_2q5_p_q6_p_2q7 + K65 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                - K84 * c_q3_p_q4_m_2q5_p_2q6 + K85 * s_q3_p_q4_m_2q5_p_2q6
+                + K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                - K51 * c_q3_p_q4_m_q5_m_2q6 - K50 * s_q3_p_q4_m_q5_m_2q6
+                + K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                + K56 * c_q3_p_q4_m_q5_m_q6 + K57 * s_q3_p_q4_m_q5_m_q6
+                - K30 * c_q3_p_q4_m_q5_m_2q7 - K29 * s_q3_p_q4_m_q5_m_2q7
+                - K83 * c_q3_p_q4_m_q5 - K30 * c_q3_p_q4_m_q5_p_2q7
+                + K29 * s_q3_p_q4_m_q5_p_2q7 + K56 * c_q3_p_q4_m_q5_p_q6
+                + K57 * s_q3_p_q4_m_q5_p_q6 + K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                + K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - K51 * c_q3_p_q4_m_q5_p_2q6
+                + K50 * s_q3_p_q4_m_q5_p_2q6 + K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                - K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K30 * c_q3_p_q4_m_q6_m_2q7
+                + K29 * s_q3_p_q4_m_q6_m_2q7 - K30 * c_q3_p_q4_m_q6_p_2q7
+                + K29 * s_q3_p_q4_m_q6_p_2q7 - K30 * c_q3_p_q4_p_q6_m_2q7
+                - K29 * s_q3_p_q4_p_q6_m_2q7 + K30 * c_q3_p_q4_p_q6_p_2q7
+                - K29 * s_q3_p_q4_p_q6_p_2q7 - K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K51 * c_q3_p_q4_p_q5_m_2q6
+                + K50 * s_q3_p_q4_p_q5_m_2q6 - K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K56 * c_q3_p_q4_p_q5_m_q6
+                - K57 * s_q3_p_q4_p_q5_m_q6 + K30 * c_q3_p_q4_p_q5_m_2q7
+                + K29 * s_q3_p_q4_p_q5_m_2q7 + K83 * c_q3_p_q4_p_q5
+                + K30 * c_q3_p_q4_p_q5_p_2q7 - K29 * s_q3_p_q4_p_q5_p_2q7
+                - K56 * c_q3_p_q4_p_q5_p_q6 - K57 * s_q3_p_q4_p_q5_p_q6
+                - K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K51 * c_q3_p_q4_p_q5_p_2q6 - K50 * s_q3_p_q4_p_q5_p_2q6
+                - K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7 + K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                - K84 * c_q3_p_q4_p_2q5_m_2q6 - K85 * s_q3_p_q4_p_2q5_m_2q6
+                - K66 * c_q3_p_q4_p_2q5_m_q6_m_2q7 - K65 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                + K66 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K65 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                + K66 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K65 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                - K66 * c_q3_p_q4_p_2q5_p_q6_p_2q7 + K65 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                + K84 * c_q3_p_q4_p_2q5_p_2q6 - K85 * s_q3_p_q4_p_2q5_p_2q6)
         + qd3
-            * (K26 * c_q3_m_q5_m_q6 + K26 * c_q3_m_q5_p_q6 - K26 * c_q3_p_q5_m_q6
-                - K26 * c_q3_p_q5_p_q6 + K67 * c_q3_p_q4_m_2q5_m_2q6
-                + K68 * s_q3_p_q4_m_2q5_m_2q6 - K49 * c_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K48 * s_q3_p_q4_m_2q5_m_q6_m_2q7 + K49 * c_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K48 * s_q3_p_q4_m_2q5_m_q6_p_2q7 + K49 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K48 * s_q3_p_q4_m_2q5_p_q6_m_2q7 - K49 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K48 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - K67 * c_q3_p_q4_m_2q5_p_2q6
-                + K68 * s_q3_p_q4_m_2q5_p_2q6 + K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - K34 * c_q3_p_q4_m_q5_m_2q6
-                - K33 * s_q3_p_q4_m_q5_m_2q6 + K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7 + K39 * c_q3_p_q4_m_q5_m_q6
-                + K40 * s_q3_p_q4_m_q5_m_q6 - K13 * c_q3_p_q4_m_q5_m_2q7
-                - K12 * s_q3_p_q4_m_q5_m_2q7 - K66 * c_q3_p_q4_m_q5
-                - K13 * c_q3_p_q4_m_q5_p_2q7 + K12 * s_q3_p_q4_m_q5_p_2q7
-                + K39 * c_q3_p_q4_m_q5_p_q6 + K40 * s_q3_p_q4_m_q5_p_q6
-                + K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K34 * c_q3_p_q4_m_q5_p_2q6 + K33 * s_q3_p_q4_m_q5_p_2q6
-                + K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K13 * c_q3_p_q4_m_q6_m_2q7 + K12 * s_q3_p_q4_m_q6_m_2q7
-                - K13 * c_q3_p_q4_m_q6_p_2q7 + K12 * s_q3_p_q4_m_q6_p_2q7
-                - K13 * c_q3_p_q4_p_q6_m_2q7 - K12 * s_q3_p_q4_p_q6_m_2q7
-                + K13 * c_q3_p_q4_p_q6_p_2q7 - K12 * s_q3_p_q4_p_q6_p_2q7
-                - K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K34 * c_q3_p_q4_p_q5_m_2q6 + K33 * s_q3_p_q4_p_q5_m_2q6
-                - K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K39 * c_q3_p_q4_p_q5_m_q6 - K40 * s_q3_p_q4_p_q5_m_q6
-                + K13 * c_q3_p_q4_p_q5_m_2q7 + K12 * s_q3_p_q4_p_q5_m_2q7
-                + K66 * c_q3_p_q4_p_q5 + K13 * c_q3_p_q4_p_q5_p_2q7
-                - K12 * s_q3_p_q4_p_q5_p_2q7 - K39 * c_q3_p_q4_p_q5_p_q6
-                - K40 * s_q3_p_q4_p_q5_p_q6 - K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7 + K34 * c_q3_p_q4_p_q5_p_2q6
-                - K33 * s_q3_p_q4_p_q5_p_2q6 - K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - K67 * c_q3_p_q4_p_2q5_m_2q6
-                - K68 * s_q3_p_q4_p_2q5_m_2q6 - K49 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K48 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K49 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K48 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K49 * c_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K48 * s_q3_p_q4_p_2q5_p_q6_m_2q7 - K49 * c_q3_p_q4_p_2q5_p_q6_p_2q7
-                + K48 * s_q3_p_q4_p_2q5_p_q6_p_2q7 + K67 * c_q3_p_q4_p_2q5_p_2q6
-                - K68 * s_q3_p_q4_p_2q5_p_2q6)
+            * (K43 * c_q3_m_q5_m_q6 + K43 * c_q3_m_q5_p_q6 - K43 * c_q3_p_q5_m_q6
+                - K43 * c_q3_p_q5_p_q6 + K84 * c_q3_p_q4_m_2q5_m_2q6
+                + K85 * s_q3_p_q4_m_2q5_m_2q6 - K66 * c_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K65 * s_q3_p_q4_m_2q5_m_q6_m_2q7 + K66 * c_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K65 * s_q3_p_q4_m_2q5_m_q6_p_2q7 + K66 * c_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K65 * s_q3_p_q4_m_2q5_p_q6_m_2q7 - K66 * c_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K65 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - K84 * c_q3_p_q4_m_2q5_p_2q6
+                + K85 * s_q3_p_q4_m_2q5_p_2q6 + K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - K51 * c_q3_p_q4_m_q5_m_2q6
+                - K50 * s_q3_p_q4_m_q5_m_2q6 + K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7 + K56 * c_q3_p_q4_m_q5_m_q6
+                + K57 * s_q3_p_q4_m_q5_m_q6 - K30 * c_q3_p_q4_m_q5_m_2q7
+                - K29 * s_q3_p_q4_m_q5_m_2q7 - K83 * c_q3_p_q4_m_q5
+                - K30 * c_q3_p_q4_m_q5_p_2q7 + K29 * s_q3_p_q4_m_q5_p_2q7
+                + K56 * c_q3_p_q4_m_q5_p_q6 + K57 * s_q3_p_q4_m_q5_p_q6
+                + K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K51 * c_q3_p_q4_m_q5_p_2q6 + K50 * s_q3_p_q4_m_q5_p_2q6
+                + K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K30 * c_q3_p_q4_m_q6_m_2q7 + K29 * s_q3_p_q4_m_q6_m_2q7
+                - K30 * c_q3_p_q4_m_q6_p_2q7 + K29 * s_q3_p_q4_m_q6_p_2q7
+                - K30 * c_q3_p_q4_p_q6_m_2q7 - K29 * s_q3_p_q4_p_q6_m_2q7
+                + K30 * c_q3_p_q4_p_q6_p_2q7 - K29 * s_q3_p_q4_p_q6_p_2q7
+                - K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K51 * c_q3_p_q4_p_q5_m_2q6 + K50 * s_q3_p_q4_p_q5_m_2q6
+                - K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K56 * c_q3_p_q4_p_q5_m_q6 - K57 * s_q3_p_q4_p_q5_m_q6
+                + K30 * c_q3_p_q4_p_q5_m_2q7 + K29 * s_q3_p_q4_p_q5_m_2q7
+                + K83 * c_q3_p_q4_p_q5 + K30 * c_q3_p_q4_p_q5_p_2q7
+                - K29 * s_q3_p_q4_p_q5_p_2q7 - K56 * c_q3_p_q4_p_q5_p_q6
+                - K57 * s_q3_p_q4_p_q5_p_q6 - K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7 + K51 * c_q3_p_q4_p_q5_p_2q6
+                - K50 * s_q3_p_q4_p_q5_p_2q6 - K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - K84 * c_q3_p_q4_p_2q5_m_2q6
+                - K85 * s_q3_p_q4_p_2q5_m_2q6 - K66 * c_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K65 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K66 * c_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K65 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K66 * c_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K65 * s_q3_p_q4_p_2q5_p_q6_m_2q7 - K66 * c_q3_p_q4_p_2q5_p_q6_p_2q7
+                + K65 * s_q3_p_q4_p_2q5_p_q6_p_2q7 + K84 * c_q3_p_q4_p_2q5_p_2q6
+                - K85 * s_q3_p_q4_p_2q5_p_2q6)
         + qd2
-            * (-K23 * s6 - K33 * c_2q6 - K34 * s_2q6 + K68 * c_2q5_m_2q6
-                - K67 * s_2q5_m_2q6 + K68 * c_2q5_p_2q6 + K67 * s_2q5_p_2q6
-                - K72 * s_q4_m_q5_m_q6 - K72 * s_q4_m_q5_p_q6 + K26 * s_q4_m_q6
-                - K26 * s_q4_p_q6 - K72 * s_q4_p_q5_m_q6 - K72 * s_q4_p_q5_p_q6
-                - K73 * s_q3_p_q4_m_q5_m_q6 - K73 * s_q3_p_q4_m_q5_p_q6
-                + K84 * s_q3_p_q4_m_q6 - K84 * s_q3_p_q4_p_q6
-                - K73 * s_q3_p_q4_p_q5_m_q6 - K73 * s_q3_p_q4_p_q5_p_q6
-                - K72 * s_2q3_p_q4_m_q5_m_q6 - K72 * s_2q3_p_q4_m_q5_p_q6
-                + K26 * s_2q3_p_q4_m_q6 - K26 * s_2q3_p_q4_p_q6
-                - K72 * s_2q3_p_q4_p_q5_m_q6 - K72 * s_2q3_p_q4_p_q5_p_q6
-                - K33 * c_2q3_p_2q4_m_q5_m_2q6 + K34 * s_2q3_p_2q4_m_q5_m_2q6
-                + K81 * c_2q3_p_2q4_m_q5_m_q6 - K82 * s_2q3_p_2q4_m_q5_m_q6
-                + K81 * c_2q3_p_2q4_m_q5_p_q6 - K82 * s_2q3_p_2q4_m_q5_p_q6
-                + K33 * c_2q3_p_2q4_m_q5_p_2q6 + K34 * s_2q3_p_2q4_m_q5_p_2q6
-                + K91 * c_2q3_p_2q4_m_2q6 - K92 * s_2q3_p_2q4_m_2q6
-                - K40 * c_2q3_p_2q4_m_q6 + K39 * s_2q3_p_2q4_m_q6
-                + K40 * c_2q3_p_2q4_p_q6 - K39 * s_2q3_p_2q4_p_q6
-                + K91 * c_2q3_p_2q4_p_2q6 + K92 * s_2q3_p_2q4_p_2q6
-                - K33 * c_2q3_p_2q4_p_q5_m_2q6 + K34 * s_2q3_p_2q4_p_q5_m_2q6
-                + K81 * c_2q3_p_2q4_p_q5_m_q6 - K82 * s_2q3_p_2q4_p_q5_m_q6
-                + K81 * c_2q3_p_2q4_p_q5_p_q6 - K82 * s_2q3_p_2q4_p_q5_p_q6
-                + K33 * c_2q3_p_2q4_p_q5_p_2q6 + K34 * s_2q3_p_2q4_p_q5_p_2q6);
+            * (-K40 * s6 - K50 * c_2q6 - K51 * s_2q6 + K85 * c_2q5_m_2q6
+                - K84 * s_2q5_m_2q6 + K85 * c_2q5_p_2q6 + K84 * s_2q5_p_2q6
+                - K89 * s_q4_m_q5_m_q6 - K89 * s_q4_m_q5_p_q6 + K43 * s_q4_m_q6
+                - K43 * s_q4_p_q6 - K89 * s_q4_p_q5_m_q6 - K89 * s_q4_p_q5_p_q6
+                - K90 * s_q3_p_q4_m_q5_m_q6 - K90 * s_q3_p_q4_m_q5_p_q6
+                + K101 * s_q3_p_q4_m_q6 - K101 * s_q3_p_q4_p_q6
+                - K90 * s_q3_p_q4_p_q5_m_q6 - K90 * s_q3_p_q4_p_q5_p_q6
+                - K89 * s_2q3_p_q4_m_q5_m_q6 - K89 * s_2q3_p_q4_m_q5_p_q6
+                + K43 * s_2q3_p_q4_m_q6 - K43 * s_2q3_p_q4_p_q6
+                - K89 * s_2q3_p_q4_p_q5_m_q6 - K89 * s_2q3_p_q4_p_q5_p_q6
+                - K50 * c_2q3_p_2q4_m_q5_m_2q6 + K51 * s_2q3_p_2q4_m_q5_m_2q6
+                + K98 * c_2q3_p_2q4_m_q5_m_q6 - K99 * s_2q3_p_2q4_m_q5_m_q6
+                + K98 * c_2q3_p_2q4_m_q5_p_q6 - K99 * s_2q3_p_2q4_m_q5_p_q6
+                + K50 * c_2q3_p_2q4_m_q5_p_2q6 + K51 * s_2q3_p_2q4_m_q5_p_2q6
+                + K108 * c_2q3_p_2q4_m_2q6 - K109 * s_2q3_p_2q4_m_2q6
+                - K57 * c_2q3_p_2q4_m_q6 + K56 * s_2q3_p_2q4_m_q6
+                + K57 * c_2q3_p_2q4_p_q6 - K56 * s_2q3_p_2q4_p_q6
+                + K108 * c_2q3_p_2q4_p_2q6 + K109 * s_2q3_p_2q4_p_2q6
+                - K50 * c_2q3_p_2q4_p_q5_m_2q6 + K51 * s_2q3_p_2q4_p_q5_m_2q6
+                + K98 * c_2q3_p_2q4_p_q5_m_q6 - K99 * s_2q3_p_2q4_p_q5_m_q6
+                + K98 * c_2q3_p_2q4_p_q5_p_q6 - K99 * s_2q3_p_2q4_p_q5_p_q6
+                + K50 * c_2q3_p_2q4_p_q5_p_2q6 + K51 * s_2q3_p_2q4_p_q5_p_2q6);
     let h14 = qd7
-        * (-K74 * c_q5_m_q6_m_q7 + K74 * c_q5_m_q6_p_q7 + K83 * c_q5_m_q7
-            + K83 * c_q5_p_q7 - K74 * c_q5_p_q6_m_q7 + K74 * c_q5_p_q6_p_q7
-            + K45 * c_q3_m_q5_m_q6_m_q7 - K45 * c_q3_m_q5_m_q6_p_q7
-            + K20 * c_q3_m_q5_m_q7 + K20 * c_q3_m_q5_p_q7
-            + K45 * c_q3_m_q5_p_q6_m_q7 - K45 * c_q3_m_q5_p_q6_p_q7
-            - K45 * c_q3_p_q5_m_q6_m_q7 + K45 * c_q3_p_q5_m_q6_p_q7
-            + K20 * c_q3_p_q5_m_q7 + K20 * c_q3_p_q5_p_q7
-            - K45 * c_q3_p_q5_p_q6_m_q7 + K45 * c_q3_p_q5_p_q6_p_q7
-            + K99 * c_q3_p_q4_m_q5_m_q6_m_q7 + K100 * s_q3_p_q4_m_q5_m_q6_m_q7
-            + K104 * c_q3_p_q4_m_q5_m_q6_p_q7 - K100 * s_q3_p_q4_m_q5_m_q6_p_q7
-            + K17 * c_q3_p_q4_m_q5_m_q7 + K31 * s_q3_p_q4_m_q5_m_q7
-            - K42 * c_q3_p_q4_m_q5_p_q7 + K31 * s_q3_p_q4_m_q5_p_q7
-            + K99 * c_q3_p_q4_m_q5_p_q6_m_q7 + K100 * s_q3_p_q4_m_q5_p_q6_m_q7
-            + K104 * c_q3_p_q4_m_q5_p_q6_p_q7 - K100 * s_q3_p_q4_m_q5_p_q6_p_q7
-            - K56 * c_q3_p_q4_m_q6_m_q7 - K56 * c_q3_p_q4_m_q6_p_q7
-            + K56 * c_q3_p_q4_p_q6_m_q7 + K56 * c_q3_p_q4_p_q6_p_q7
-            + K104 * c_q3_p_q4_p_q5_m_q6_m_q7 - K100 * s_q3_p_q4_p_q5_m_q6_m_q7
-            + K99 * c_q3_p_q4_p_q5_m_q6_p_q7 + K100 * s_q3_p_q4_p_q5_m_q6_p_q7
-            - K42 * c_q3_p_q4_p_q5_m_q7 + K31 * s_q3_p_q4_p_q5_m_q7
-            + K17 * c_q3_p_q4_p_q5_p_q7 + K31 * s_q3_p_q4_p_q5_p_q7
-            + K104 * c_q3_p_q4_p_q5_p_q6_m_q7 - K100 * s_q3_p_q4_p_q5_p_q6_m_q7
-            + K99 * c_q3_p_q4_p_q5_p_q6_p_q7 + K100 * s_q3_p_q4_p_q5_p_q6_p_q7)
+        * (-K91 * c_q5_m_q6_m_q7 + K91 * c_q5_m_q6_p_q7 + K100 * c_q5_m_q7
+            + K100 * c_q5_p_q7 - K91 * c_q5_p_q6_m_q7 + K91 * c_q5_p_q6_p_q7
+            + K62 * c_q3_m_q5_m_q6_m_q7 - K62 * c_q3_m_q5_m_q6_p_q7
+            + K37 * c_q3_m_q5_m_q7 + K37 * c_q3_m_q5_p_q7
+            + K62 * c_q3_m_q5_p_q6_m_q7 - K62 * c_q3_m_q5_p_q6_p_q7
+            - K62 * c_q3_p_q5_m_q6_m_q7 + K62 * c_q3_p_q5_m_q6_p_q7
+            + K37 * c_q3_p_q5_m_q7 + K37 * c_q3_p_q5_p_q7
+            - K62 * c_q3_p_q5_p_q6_m_q7 + K62 * c_q3_p_q5_p_q6_p_q7
+            + K116 * c_q3_p_q4_m_q5_m_q6_m_q7 + K117 * s_q3_p_q4_m_q5_m_q6_m_q7
+            + K121 * c_q3_p_q4_m_q5_m_q6_p_q7 - K117 * s_q3_p_q4_m_q5_m_q6_p_q7
+            + K34 * c_q3_p_q4_m_q5_m_q7 + K48 * s_q3_p_q4_m_q5_m_q7
+            - K59 * c_q3_p_q4_m_q5_p_q7 + K48 * s_q3_p_q4_m_q5_p_q7
+            + K116 * c_q3_p_q4_m_q5_p_q6_m_q7 + K117 * s_q3_p_q4_m_q5_p_q6_m_q7
+            + K121 * c_q3_p_q4_m_q5_p_q6_p_q7 - K117 * s_q3_p_q4_m_q5_p_q6_p_q7
+            - K73 * c_q3_p_q4_m_q6_m_q7 - K73 * c_q3_p_q4_m_q6_p_q7
+            + K73 * c_q3_p_q4_p_q6_m_q7 + K73 * c_q3_p_q4_p_q6_p_q7
+            + K121 * c_q3_p_q4_p_q5_m_q6_m_q7 - K117 * s_q3_p_q4_p_q5_m_q6_m_q7
+            + K116 * c_q3_p_q4_p_q5_m_q6_p_q7 + K117 * s_q3_p_q4_p_q5_m_q6_p_q7
+            - K59 * c_q3_p_q4_p_q5_m_q7 + K48 * s_q3_p_q4_p_q5_m_q7
+            + K34 * c_q3_p_q4_p_q5_p_q7 + K48 * s_q3_p_q4_p_q5_p_q7
+            + K121 * c_q3_p_q4_p_q5_p_q6_m_q7 - K117 * s_q3_p_q4_p_q5_p_q6_m_q7
+            + K116 * c_q3_p_q4_p_q5_p_q6_p_q7 + K117 * s_q3_p_q4_p_q5_p_q6_p_q7)
         + qd6
-            * (-K74 * c_q5_m_q6_m_q7 - K74 * c_q5_m_q6_p_q7
-                + K74 * c_q5_p_q6_m_q7 + K74 * c_q5_p_q6_p_q7
-                + K45 * c_q3_m_q5_m_q6_m_q7 + K45 * c_q3_m_q5_m_q6_p_q7
-                - K45 * c_q3_m_q5_p_q6_m_q7 - K45 * c_q3_m_q5_p_q6_p_q7
-                - K45 * c_q3_p_q5_m_q6_m_q7 - K45 * c_q3_p_q5_m_q6_p_q7
-                + K45 * c_q3_p_q5_p_q6_m_q7 + K45 * c_q3_p_q5_p_q6_p_q7
-                + K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K102 * c_q3_p_q4_m_q5_m_q6_m_q7 + K100 * s_q3_p_q4_m_q5_m_q6_m_q7
-                - K54 * c_q3_p_q4_m_q5_m_q6 + K102 * c_q3_p_q4_m_q5_m_q6_p_q7
-                + K100 * s_q3_p_q4_m_q5_m_q6_p_q7 + K13 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                - K12 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K15 * c_q3_p_q4_m_q5_m_2q7
-                + K14 * s_q3_p_q4_m_q5_m_2q7 - K15 * c_q3_p_q4_m_q5_p_2q7
-                + K14 * s_q3_p_q4_m_q5_p_2q7 + K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K102 * c_q3_p_q4_m_q5_p_q6_m_q7
-                - K100 * s_q3_p_q4_m_q5_p_q6_m_q7 - K54 * c_q3_p_q4_m_q5_p_q6
-                - K102 * c_q3_p_q4_m_q5_p_q6_p_q7 - K100 * s_q3_p_q4_m_q5_p_q6_p_q7
-                + K13 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                - K15 * c_q3_p_q4_m_q6_m_2q7 - K14 * s_q3_p_q4_m_q6_m_2q7
-                + K16 * c_q3_p_q4_m_q6 - K15 * c_q3_p_q4_m_q6_p_2q7
-                + K14 * s_q3_p_q4_m_q6_p_2q7 + K15 * c_q3_p_q4_p_q6_m_2q7
-                + K14 * s_q3_p_q4_p_q6_m_2q7 - K16 * c_q3_p_q4_p_q6
-                + K15 * c_q3_p_q4_p_q6_p_2q7 - K14 * s_q3_p_q4_p_q6_p_2q7
-                + K13 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K12 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                - K102 * c_q3_p_q4_p_q5_m_q6_m_q7 - K100 * s_q3_p_q4_p_q5_m_q6_m_q7
-                - K54 * c_q3_p_q4_p_q5_m_q6 - K102 * c_q3_p_q4_p_q5_m_q6_p_q7
-                - K100 * s_q3_p_q4_p_q5_m_q6_p_q7 + K13 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K12 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K15 * c_q3_p_q4_p_q5_m_2q7
-                - K14 * s_q3_p_q4_p_q5_m_2q7 + K15 * c_q3_p_q4_p_q5_p_2q7
-                - K14 * s_q3_p_q4_p_q5_p_2q7 + K13 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                + K12 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K102 * c_q3_p_q4_p_q5_p_q6_m_q7
-                + K100 * s_q3_p_q4_p_q5_p_q6_m_q7 - K54 * c_q3_p_q4_p_q5_p_q6
-                + K102 * c_q3_p_q4_p_q5_p_q6_p_q7 + K100 * s_q3_p_q4_p_q5_p_q6_p_q7
-                + K13 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_p_q5_p_q6_p_2q7)
+            * (-K91 * c_q5_m_q6_m_q7 - K91 * c_q5_m_q6_p_q7
+                + K91 * c_q5_p_q6_m_q7 + K91 * c_q5_p_q6_p_q7
+                + K62 * c_q3_m_q5_m_q6_m_q7 + K62 * c_q3_m_q5_m_q6_p_q7
+                - K62 * c_q3_m_q5_p_q6_m_q7 - K62 * c_q3_m_q5_p_q6_p_q7
+                - K62 * c_q3_p_q5_m_q6_m_q7 - K62 * c_q3_p_q5_m_q6_p_q7
+                + K62 * c_q3_p_q5_p_q6_m_q7 + K62 * c_q3_p_q5_p_q6_p_q7
+                + K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K119 * c_q3_p_q4_m_q5_m_q6_m_q7 + K117 * s_q3_p_q4_m_q5_m_q6_m_q7
+                - K71 * c_q3_p_q4_m_q5_m_q6 + K119 * c_q3_p_q4_m_q5_m_q6_p_q7
+                + K117 * s_q3_p_q4_m_q5_m_q6_p_q7 + K30 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                - K29 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K32 * c_q3_p_q4_m_q5_m_2q7
+                + K31 * s_q3_p_q4_m_q5_m_2q7 - K32 * c_q3_p_q4_m_q5_p_2q7
+                + K31 * s_q3_p_q4_m_q5_p_2q7 + K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                + K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K119 * c_q3_p_q4_m_q5_p_q6_m_q7
+                - K117 * s_q3_p_q4_m_q5_p_q6_m_q7 - K71 * c_q3_p_q4_m_q5_p_q6
+                - K119 * c_q3_p_q4_m_q5_p_q6_p_q7 - K117 * s_q3_p_q4_m_q5_p_q6_p_q7
+                + K30 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                - K32 * c_q3_p_q4_m_q6_m_2q7 - K31 * s_q3_p_q4_m_q6_m_2q7
+                + K33 * c_q3_p_q4_m_q6 - K32 * c_q3_p_q4_m_q6_p_2q7
+                + K31 * s_q3_p_q4_m_q6_p_2q7 + K32 * c_q3_p_q4_p_q6_m_2q7
+                + K31 * s_q3_p_q4_p_q6_m_2q7 - K33 * c_q3_p_q4_p_q6
+                + K32 * c_q3_p_q4_p_q6_p_2q7 - K31 * s_q3_p_q4_p_q6_p_2q7
+                + K30 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K29 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                - K119 * c_q3_p_q4_p_q5_m_q6_m_q7 - K117 * s_q3_p_q4_p_q5_m_q6_m_q7
+                - K71 * c_q3_p_q4_p_q5_m_q6 - K119 * c_q3_p_q4_p_q5_m_q6_p_q7
+                - K117 * s_q3_p_q4_p_q5_m_q6_p_q7 + K30 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K29 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K32 * c_q3_p_q4_p_q5_m_2q7
+                - K31 * s_q3_p_q4_p_q5_m_2q7 + K32 * c_q3_p_q4_p_q5_p_2q7
+                - K31 * s_q3_p_q4_p_q5_p_2q7 + K30 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                + K29 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K119 * c_q3_p_q4_p_q5_p_q6_m_q7
+                + K117 * s_q3_p_q4_p_q5_p_q6_m_q7 - K71 * c_q3_p_q4_p_q5_p_q6
+                + K119 * c_q3_p_q4_p_q5_p_q6_p_q7 + K117 * s_q3_p_q4_p_q5_p_q6_p_q7
+                + K30 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_p_q5_p_q6_p_2q7)
         + qd5
-            * (K74 * c_q5_m_q6_m_q7 + K74 * c_q5_m_q6_p_q7 - K83 * c_q5_m_q7
-                + K83 * c_q5_p_q7 + K74 * c_q5_p_q6_m_q7 + K74 * c_q5_p_q6_p_q7
-                + K45 * c_q3_m_q5_m_q6_m_q7 + K45 * c_q3_m_q5_m_q6_p_q7
-                + K20 * c_q3_m_q5_m_q7 - K20 * c_q3_m_q5_p_q7
-                + K45 * c_q3_m_q5_p_q6_m_q7 + K45 * c_q3_m_q5_p_q6_p_q7
-                + K45 * c_q3_p_q5_m_q6_m_q7 + K45 * c_q3_p_q5_m_q6_p_q7
-                - K20 * c_q3_p_q5_m_q7 + K20 * c_q3_p_q5_p_q7
-                + K45 * c_q3_p_q5_p_q6_m_q7 + K45 * c_q3_p_q5_p_q6_p_q7
-                - K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K99 * c_q3_p_q4_m_q5_m_q6_m_q7 + K100 * s_q3_p_q4_m_q5_m_q6_m_q7
-                - K54 * c_q3_p_q4_m_q5_m_q6 - K104 * c_q3_p_q4_m_q5_m_q6_p_q7
-                + K100 * s_q3_p_q4_m_q5_m_q6_p_q7 - K13 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                + K12 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K55 * c_q3_p_q4_m_q5_m_q7
-                + K31 * s_q3_p_q4_m_q5_m_q7 + K101 * c_q3_p_q4_m_q5_p_q7
-                - K31 * s_q3_p_q4_m_q5_p_q7 + K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K99 * c_q3_p_q4_m_q5_p_q6_m_q7
-                + K100 * s_q3_p_q4_m_q5_p_q6_m_q7 + K54 * c_q3_p_q4_m_q5_p_q6
-                - K104 * c_q3_p_q4_m_q5_p_q6_p_q7 + K100 * s_q3_p_q4_m_q5_p_q6_p_q7
-                + K13 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                + K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K13 * c_q3_p_q4_m_2q6_m_2q7 + K12 * s_q3_p_q4_m_2q6_m_2q7
-                - K13 * c_q3_p_q4_m_2q6_p_2q7 + K12 * s_q3_p_q4_m_2q6_p_2q7
-                - K15 * c_q3_p_q4_m_2q7 - K14 * s_q3_p_q4_m_2q7
-                + K15 * c_q3_p_q4_p_2q7 - K14 * s_q3_p_q4_p_2q7
-                + K13 * c_q3_p_q4_p_2q6_m_2q7 + K12 * s_q3_p_q4_p_2q6_m_2q7
-                - K13 * c_q3_p_q4_p_2q6_p_2q7 + K12 * s_q3_p_q4_p_2q6_p_2q7
-                - K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K13 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K12 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                - K104 * c_q3_p_q4_p_q5_m_q6_m_q7 + K100 * s_q3_p_q4_p_q5_m_q6_m_q7
-                + K54 * c_q3_p_q4_p_q5_m_q6 + K99 * c_q3_p_q4_p_q5_m_q6_p_q7
-                + K100 * s_q3_p_q4_p_q5_m_q6_p_q7 + K13 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K12 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K101 * c_q3_p_q4_p_q5_m_q7
-                - K31 * s_q3_p_q4_p_q5_m_q7 + K55 * c_q3_p_q4_p_q5_p_q7
-                + K31 * s_q3_p_q4_p_q5_p_q7 - K13 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                - K12 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K104 * c_q3_p_q4_p_q5_p_q6_m_q7
-                + K100 * s_q3_p_q4_p_q5_p_q6_m_q7 - K54 * c_q3_p_q4_p_q5_p_q6
-                + K99 * c_q3_p_q4_p_q5_p_q6_p_q7 + K100 * s_q3_p_q4_p_q5_p_q6_p_q7
-                - K13 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K12 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                + K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
+            * (K91 * c_q5_m_q6_m_q7 + K91 * c_q5_m_q6_p_q7 - K100 * c_q5_m_q7
+                + K100 * c_q5_p_q7 + K91 * c_q5_p_q6_m_q7 + K91 * c_q5_p_q6_p_q7
+                + K62 * c_q3_m_q5_m_q6_m_q7 + K62 * c_q3_m_q5_m_q6_p_q7
+                + K37 * c_q3_m_q5_m_q7 - K37 * c_q3_m_q5_p_q7
+                + K62 * c_q3_m_q5_p_q6_m_q7 + K62 * c_q3_m_q5_p_q6_p_q7
+                + K62 * c_q3_p_q5_m_q6_m_q7 + K62 * c_q3_p_q5_m_q6_p_q7
+                - K37 * c_q3_p_q5_m_q7 + K37 * c_q3_p_q5_p_q7
+                + K62 * c_q3_p_q5_p_q6_m_q7 + K62 * c_q3_p_q5_p_q6_p_q7
+                - K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K116 * c_q3_p_q4_m_q5_m_q6_m_q7 + K117 * s_q3_p_q4_m_q5_m_q6_m_q7
+                - K71 * c_q3_p_q4_m_q5_m_q6 - K121 * c_q3_p_q4_m_q5_m_q6_p_q7
+                + K117 * s_q3_p_q4_m_q5_m_q6_p_q7 - K30 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                + K29 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K72 * c_q3_p_q4_m_q5_m_q7
+                + K48 * s_q3_p_q4_m_q5_m_q7 + K118 * c_q3_p_q4_m_q5_p_q7
+                - K48 * s_q3_p_q4_m_q5_p_q7 + K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                + K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K116 * c_q3_p_q4_m_q5_p_q6_m_q7
+                + K117 * s_q3_p_q4_m_q5_p_q6_m_q7 + K71 * c_q3_p_q4_m_q5_p_q6
+                - K121 * c_q3_p_q4_m_q5_p_q6_p_q7 + K117 * s_q3_p_q4_m_q5_p_q6_p_q7
+                + K30 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                + K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K30 * c_q3_p_q4_m_2q6_m_2q7 + K29 * s_q3_p_q4_m_2q6_m_2q7
+                - K30 * c_q3_p_q4_m_2q6_p_2q7 + K29 * s_q3_p_q4_m_2q6_p_2q7
+                - K32 * c_q3_p_q4_m_2q7 - K31 * s_q3_p_q4_m_2q7
+                + K32 * c_q3_p_q4_p_2q7 - K31 * s_q3_p_q4_p_2q7
+                + K30 * c_q3_p_q4_p_2q6_m_2q7 + K29 * s_q3_p_q4_p_2q6_m_2q7
+                - K30 * c_q3_p_q4_p_2q6_p_2q7 + K29 * s_q3_p_q4_p_2q6_p_2q7
+                - K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K30 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K29 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                - K121 * c_q3_p_q4_p_q5_m_q6_m_q7 + K117 * s_q3_p_q4_p_q5_m_q6_m_q7
+                + K71 * c_q3_p_q4_p_q5_m_q6 + K116 * c_q3_p_q4_p_q5_m_q6_p_q7
+                + K117 * s_q3_p_q4_p_q5_m_q6_p_q7 + K30 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K29 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K118 * c_q3_p_q4_p_q5_m_q7
+                - K48 * s_q3_p_q4_p_q5_m_q7 + K72 * c_q3_p_q4_p_q5_p_q7
+                + K48 * s_q3_p_q4_p_q5_p_q7 - K30 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                - K29 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K121 * c_q3_p_q4_p_q5_p_q6_m_q7
+                + K117 * s_q3_p_q4_p_q5_p_q6_m_q7 - K71 * c_q3_p_q4_p_q5_p_q6
+                + K116 * c_q3_p_q4_p_q5_p_q6_p_q7 + K117 * s_q3_p_q4_p_q5_p_q6_p_q7
+                - K30 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K29 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                + K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
         + qd4
-            * (K50 * c_q3_p_q4_m_2q5_m_2q6_m_2q7 + K51 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
-                - K50 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
-                + K51 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
-                + K13 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K12 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                + K13 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K12 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                + K52 * c_q3_p_q4_m_2q5_m_2q7 + K53 * s_q3_p_q4_m_2q5_m_2q7
-                - K52 * c_q3_p_q4_m_2q5_p_2q7 + K53 * s_q3_p_q4_m_2q5_p_2q7
-                + K13 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K12 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K13 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K12 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K50 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
-                + K51 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
-                - K50 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
-                + K51 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
-                - K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K54 * c_q3_p_q4_m_q5_m_q6 - K13 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                + K12 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K65 * c_q3_p_q4_m_q5_m_q7
-                - K65 * c_q3_p_q4_m_q5_p_q7 + K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K54 * c_q3_p_q4_m_q5_p_q6
-                + K13 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                + K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K65 * c_q3_p_q4_m_q6_m_q7 - K16 * c_q3_p_q4_m_q6
-                - K65 * c_q3_p_q4_m_q6_p_q7 - K65 * c_q3_p_q4_p_q6_m_q7
-                - K16 * c_q3_p_q4_p_q6 + K65 * c_q3_p_q4_p_q6_p_q7
-                + K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K13 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K12 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                + K54 * c_q3_p_q4_p_q5_m_q6 - K13 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K12 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K65 * c_q3_p_q4_p_q5_m_q7
-                + K65 * c_q3_p_q4_p_q5_p_q7 + K13 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                + K12 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K54 * c_q3_p_q4_p_q5_p_q6
-                + K13 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                - K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                - K50 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
-                - K51 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
-                + K50 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
-                - K51 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
-                + K13 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K12 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                + K13 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K12 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K52 * c_q3_p_q4_p_2q5_m_2q7 - K53 * s_q3_p_q4_p_2q5_m_2q7
-                + K52 * c_q3_p_q4_p_2q5_p_2q7 - K53 * s_q3_p_q4_p_2q5_p_2q7
-                + K13 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K12 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K13 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K12 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K50 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
-                - K51 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
-                + K50 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
-                - K51 * s_q3_p_q4_p_2q5_p_2q6_p_2q7)
+            * (K67 * c_q3_p_q4_m_2q5_m_2q6_m_2q7 + K68 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
+                - K67 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
+                + K68 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
+                + K30 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K29 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                + K30 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K29 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                + K69 * c_q3_p_q4_m_2q5_m_2q7 + K70 * s_q3_p_q4_m_2q5_m_2q7
+                - K69 * c_q3_p_q4_m_2q5_p_2q7 + K70 * s_q3_p_q4_m_2q5_p_2q7
+                + K30 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K29 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K30 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K29 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K67 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
+                + K68 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
+                - K67 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
+                + K68 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
+                - K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K71 * c_q3_p_q4_m_q5_m_q6 - K30 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                + K29 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K82 * c_q3_p_q4_m_q5_m_q7
+                - K82 * c_q3_p_q4_m_q5_p_q7 + K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                + K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K71 * c_q3_p_q4_m_q5_p_q6
+                + K30 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                + K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K82 * c_q3_p_q4_m_q6_m_q7 - K33 * c_q3_p_q4_m_q6
+                - K82 * c_q3_p_q4_m_q6_p_q7 - K82 * c_q3_p_q4_p_q6_m_q7
+                - K33 * c_q3_p_q4_p_q6 + K82 * c_q3_p_q4_p_q6_p_q7
+                + K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K30 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K29 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                + K71 * c_q3_p_q4_p_q5_m_q6 - K30 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K29 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K82 * c_q3_p_q4_p_q5_m_q7
+                + K82 * c_q3_p_q4_p_q5_p_q7 + K30 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                + K29 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K71 * c_q3_p_q4_p_q5_p_q6
+                + K30 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                - K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                - K67 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
+                - K68 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
+                + K67 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
+                - K68 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
+                + K30 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K29 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                + K30 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K29 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K69 * c_q3_p_q4_p_2q5_m_2q7 - K70 * s_q3_p_q4_p_2q5_m_2q7
+                + K69 * c_q3_p_q4_p_2q5_p_2q7 - K70 * s_q3_p_q4_p_2q5_p_2q7
+                + K30 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K29 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K30 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K29 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K67 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
+                - K68 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
+                + K67 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
+                - K68 * s_q3_p_q4_p_2q5_p_2q6_p_2q7)
         + qd3
-            * (K50 * c_q3_p_q4_m_2q5_m_2q6_m_2q7 + K51 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
-                - K50 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
-                + K51 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
-                + K13 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K12 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                + K13 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K12 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                + K52 * c_q3_p_q4_m_2q5_m_2q7 + K53 * s_q3_p_q4_m_2q5_m_2q7
-                - K52 * c_q3_p_q4_m_2q5_p_2q7 + K53 * s_q3_p_q4_m_2q5_p_2q7
-                + K13 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K12 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K13 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K12 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K50 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
-                + K51 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
-                - K50 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
-                + K51 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
-                - K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K54 * c_q3_p_q4_m_q5_m_q6 - K13 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                + K12 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K65 * c_q3_p_q4_m_q5_m_q7
-                - K65 * c_q3_p_q4_m_q5_p_q7 + K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K54 * c_q3_p_q4_m_q5_p_q6
-                + K13 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                + K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K65 * c_q3_p_q4_m_q6_m_q7 - K16 * c_q3_p_q4_m_q6
-                - K65 * c_q3_p_q4_m_q6_p_q7 - K65 * c_q3_p_q4_p_q6_m_q7
-                - K16 * c_q3_p_q4_p_q6 + K65 * c_q3_p_q4_p_q6_p_q7
-                + K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K13 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K12 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                + K54 * c_q3_p_q4_p_q5_m_q6 - K13 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K12 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K65 * c_q3_p_q4_p_q5_m_q7
-                + K65 * c_q3_p_q4_p_q5_p_q7 + K13 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                + K12 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K54 * c_q3_p_q4_p_q5_p_q6
-                + K13 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                - K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                - K50 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
-                - K51 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
-                + K50 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
-                - K51 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
-                + K13 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K12 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                + K13 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K12 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K52 * c_q3_p_q4_p_2q5_m_2q7 - K53 * s_q3_p_q4_p_2q5_m_2q7
-                + K52 * c_q3_p_q4_p_2q5_p_2q7 - K53 * s_q3_p_q4_p_2q5_p_2q7
-                + K13 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K12 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K13 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K12 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K50 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
-                - K51 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
-                + K50 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
-                - K51 * s_q3_p_q4_p_2q5_p_2q6_p_2q7)
+            * (K67 * c_q3_p_q4_m_2q5_m_2q6_m_2q7 + K68 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
+                - K67 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
+                + K68 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
+                + K30 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K29 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                + K30 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K29 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                + K69 * c_q3_p_q4_m_2q5_m_2q7 + K70 * s_q3_p_q4_m_2q5_m_2q7
+                - K69 * c_q3_p_q4_m_2q5_p_2q7 + K70 * s_q3_p_q4_m_2q5_p_2q7
+                + K30 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K29 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K30 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K29 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K67 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
+                + K68 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
+                - K67 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
+                + K68 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
+                - K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K71 * c_q3_p_q4_m_q5_m_q6 - K30 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                + K29 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K82 * c_q3_p_q4_m_q5_m_q7
+                - K82 * c_q3_p_q4_m_q5_p_q7 + K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                + K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K71 * c_q3_p_q4_m_q5_p_q6
+                + K30 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                + K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K82 * c_q3_p_q4_m_q6_m_q7 - K33 * c_q3_p_q4_m_q6
+                - K82 * c_q3_p_q4_m_q6_p_q7 - K82 * c_q3_p_q4_p_q6_m_q7
+                - K33 * c_q3_p_q4_p_q6 + K82 * c_q3_p_q4_p_q6_p_q7
+                + K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K30 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K29 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                + K71 * c_q3_p_q4_p_q5_m_q6 - K30 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K29 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K82 * c_q3_p_q4_p_q5_m_q7
+                + K82 * c_q3_p_q4_p_q5_p_q7 + K30 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                + K29 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K71 * c_q3_p_q4_p_q5_p_q6
+                + K30 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                - K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                - K67 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
+                - K68 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
+                + K67 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
+                - K68 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
+                + K30 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K29 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                + K30 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K29 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K69 * c_q3_p_q4_p_2q5_m_2q7 - K70 * s_q3_p_q4_p_2q5_m_2q7
+                + K69 * c_q3_p_q4_p_2q5_p_2q7 - K70 * s_q3_p_q4_p_2q5_p_2q7
+                + K30 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K29 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K30 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K29 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K67 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
+                - K68 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
+                + K67 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
+                - K68 * s_q3_p_q4_p_2q5_p_2q6_p_2q7)
         + qd2
-            * (K12 * c_2q7 + K13 * s_2q7 - K24 * s_q6_m_q7 - K24 * s_q6_p_q7
-                - K48 * c_2q6_m_2q7 + K49 * s_2q6_m_2q7 - K48 * c_2q6_p_2q7
-                - K49 * s_2q6_p_2q7 - K100 * c_q5_m_q6_m_q7 - K100 * c_q5_m_q6_p_q7
-                + K31 * c_q5_m_q7 - K31 * c_q5_p_q7 - K100 * c_q5_p_q6_m_q7
-                - K100 * c_q5_p_q6_p_q7 + K51 * c_2q5_m_2q6_m_2q7
-                - K50 * s_2q5_m_2q6_m_2q7 + K51 * c_2q5_m_2q6_p_2q7
-                + K50 * s_2q5_m_2q6_p_2q7 - K12 * c_2q5_m_q6_m_2q7
-                + K13 * s_2q5_m_q6_m_2q7 + K12 * c_2q5_m_q6_p_2q7
-                + K13 * s_2q5_m_q6_p_2q7 + K53 * c_2q5_m_2q7 - K52 * s_2q5_m_2q7
-                + K53 * c_2q5_p_2q7 + K52 * s_2q5_p_2q7 - K12 * c_2q5_p_q6_m_2q7
-                + K13 * s_2q5_p_q6_m_2q7 + K12 * c_2q5_p_q6_p_2q7
-                + K13 * s_2q5_p_q6_p_2q7 + K51 * c_2q5_p_2q6_m_2q7
-                - K50 * s_2q5_p_2q6_m_2q7 + K51 * c_2q5_p_2q6_p_2q7
-                + K50 * s_2q5_p_2q6_p_2q7 - K87 * s_q3_p_q4_m_q5_m_q6_m_q7
-                - K87 * s_q3_p_q4_m_q5_m_q6_p_q7 - K74 * s_q3_p_q4_m_q5_m_q7
-                + K74 * s_q3_p_q4_m_q5_p_q7 - K87 * s_q3_p_q4_m_q5_p_q6_m_q7
-                - K87 * s_q3_p_q4_m_q5_p_q6_p_q7 + K74 * s_q3_p_q4_m_q6_m_q7
-                + K74 * s_q3_p_q4_m_q6_p_q7 - K74 * s_q3_p_q4_p_q6_m_q7
-                - K74 * s_q3_p_q4_p_q6_p_q7 - K87 * s_q3_p_q4_p_q5_m_q6_m_q7
-                - K87 * s_q3_p_q4_p_q5_m_q6_p_q7 + K74 * s_q3_p_q4_p_q5_m_q7
-                - K74 * s_q3_p_q4_p_q5_p_q7 - K87 * s_q3_p_q4_p_q5_p_q6_m_q7
-                - K87 * s_q3_p_q4_p_q5_p_q6_p_q7
-                + K48 * c_2q3_p_2q4_m_2q5_m_q6_m_2q7
-                - K49 * s_2q3_p_2q4_m_2q5_m_q6_m_2q7
-                - K48 * c_2q3_p_2q4_m_2q5_m_q6_p_2q7
-                - K49 * s_2q3_p_2q4_m_2q5_m_q6_p_2q7 + K78 * c_2q3_p_2q4_m_2q5_m_2q7
-                - K79 * s_2q3_p_2q4_m_2q5_m_2q7 + K78 * c_2q3_p_2q4_m_2q5_p_2q7
-                + K79 * s_2q3_p_2q4_m_2q5_p_2q7 + K48 * c_2q3_p_2q4_m_2q5_p_q6_m_2q7
-                - K49 * s_2q3_p_2q4_m_2q5_p_q6_m_2q7
-                - K48 * c_2q3_p_2q4_m_2q5_p_q6_p_2q7
-                - K49 * s_2q3_p_2q4_m_2q5_p_q6_p_2q7
-                - K48 * c_2q3_p_2q4_m_q5_m_2q6_m_2q7
-                + K49 * s_2q3_p_2q4_m_q5_m_2q6_m_2q7
-                - K48 * c_2q3_p_2q4_m_q5_m_2q6_p_2q7
-                - K49 * s_2q3_p_2q4_m_q5_m_2q6_p_2q7
-                - K12 * c_2q3_p_2q4_m_q5_m_q6_m_2q7
-                + K13 * s_2q3_p_2q4_m_q5_m_q6_m_2q7
-                + K12 * c_2q3_p_2q4_m_q5_m_q6_p_2q7
-                + K13 * s_2q3_p_2q4_m_q5_m_q6_p_2q7
-                + K12 * c_2q3_p_2q4_m_q5_p_q6_m_2q7
-                - K13 * s_2q3_p_2q4_m_q5_p_q6_m_2q7
-                - K12 * c_2q3_p_2q4_m_q5_p_q6_p_2q7
-                - K13 * s_2q3_p_2q4_m_q5_p_q6_p_2q7
-                + K48 * c_2q3_p_2q4_m_q5_p_2q6_m_2q7
-                - K49 * s_2q3_p_2q4_m_q5_p_2q6_m_2q7
-                + K48 * c_2q3_p_2q4_m_q5_p_2q6_p_2q7
-                + K49 * s_2q3_p_2q4_m_q5_p_2q6_p_2q7 + K78 * c_2q3_p_2q4_m_2q6_m_2q7
-                - K79 * s_2q3_p_2q4_m_2q6_m_2q7 + K78 * c_2q3_p_2q4_m_2q6_p_2q7
-                + K79 * s_2q3_p_2q4_m_2q6_p_2q7 - K53 * c_2q3_p_2q4_m_2q7
-                + K52 * s_2q3_p_2q4_m_2q7 - K53 * c_2q3_p_2q4_p_2q7
-                - K52 * s_2q3_p_2q4_p_2q7 + K78 * c_2q3_p_2q4_p_2q6_m_2q7
-                - K79 * s_2q3_p_2q4_p_2q6_m_2q7 + K78 * c_2q3_p_2q4_p_2q6_p_2q7
-                + K79 * s_2q3_p_2q4_p_2q6_p_2q7 - K48 * c_2q3_p_2q4_p_q5_m_2q6_m_2q7
-                + K49 * s_2q3_p_2q4_p_q5_m_2q6_m_2q7
-                - K48 * c_2q3_p_2q4_p_q5_m_2q6_p_2q7
-                - K49 * s_2q3_p_2q4_p_q5_m_2q6_p_2q7
-                + K12 * c_2q3_p_2q4_p_q5_m_q6_m_2q7
-                - K13 * s_2q3_p_2q4_p_q5_m_q6_m_2q7
-                - K12 * c_2q3_p_2q4_p_q5_m_q6_p_2q7
-                - K13 * s_2q3_p_2q4_p_q5_m_q6_p_2q7
-                - K12 * c_2q3_p_2q4_p_q5_p_q6_m_2q7
-                + K13 * s_2q3_p_2q4_p_q5_p_q6_m_2q7
-                + K12 * c_2q3_p_2q4_p_q5_p_q6_p_2q7
-                + K13 * s_2q3_p_2q4_p_q5_p_q6_p_2q7
-                + K48 * c_2q3_p_2q4_p_q5_p_2q6_m_2q7
-                - K49 * s_2q3_p_2q4_p_q5_p_2q6_m_2q7
-                + K48 * c_2q3_p_2q4_p_q5_p_2q6_p_2q7
-                + K49 * s_2q3_p_2q4_p_q5_p_2q6_p_2q7
-                - K48 * c_2q3_p_2q4_p_2q5_m_q6_m_2q7
-                + K49 * s_2q3_p_2q4_p_2q5_m_q6_m_2q7
-                + K48 * c_2q3_p_2q4_p_2q5_m_q6_p_2q7
-                + K49 * s_2q3_p_2q4_p_2q5_m_q6_p_2q7 + K78 * c_2q3_p_2q4_p_2q5_m_2q7
-                - K79 * s_2q3_p_2q4_p_2q5_m_2q7 + K78 * c_2q3_p_2q4_p_2q5_p_2q7
-                + K79 * s_2q3_p_2q4_p_2q5_p_2q7 - K48 * c_2q3_p_2q4_p_2q5_p_q6_m_2q7
-                + K49 * s_2q3_p_2q4_p_2q5_p_q6_m_2q7
-                + K48 * c_2q3_p_2q4_p_2q5_p_q6_p_2q7
-                + K49 * s_2q3_p_2q4_p_2q5_p_q6_p_2q7);
+            * (K29 * c_2q7 + K30 * s_2q7 - K41 * s_q6_m_q7 - K41 * s_q6_p_q7
+                - K65 * c_2q6_m_2q7 + K66 * s_2q6_m_2q7 - K65 * c_2q6_p_2q7
+                - K66 * s_2q6_p_2q7 - K117 * c_q5_m_q6_m_q7 - K117 * c_q5_m_q6_p_q7
+                + K48 * c_q5_m_q7 - K48 * c_q5_p_q7 - K117 * c_q5_p_q6_m_q7
+                - K117 * c_q5_p_q6_p_q7 + K68 * c_2q5_m_2q6_m_2q7
+                - K67 * s_2q5_m_2q6_m_2q7 + K68 * c_2q5_m_2q6_p_2q7
+                + K67 * s_2q5_m_2q6_p_2q7 - K29 * c_2q5_m_q6_m_2q7
+                + K30 * s_2q5_m_q6_m_2q7 + K29 * c_2q5_m_q6_p_2q7
+                + K30 * s_2q5_m_q6_p_2q7 + K70 * c_2q5_m_2q7 - K69 * s_2q5_m_2q7
+                + K70 * c_2q5_p_2q7 + K69 * s_2q5_p_2q7 - K29 * c_2q5_p_q6_m_2q7
+                + K30 * s_2q5_p_q6_m_2q7 + K29 * c_2q5_p_q6_p_2q7
+                + K30 * s_2q5_p_q6_p_2q7 + K68 * c_2q5_p_2q6_m_2q7
+                - K67 * s_2q5_p_2q6_m_2q7 + K68 * c_2q5_p_2q6_p_2q7
+                + K67 * s_2q5_p_2q6_p_2q7 - K104 * s_q3_p_q4_m_q5_m_q6_m_q7
+                - K104 * s_q3_p_q4_m_q5_m_q6_p_q7 - K91 * s_q3_p_q4_m_q5_m_q7
+                + K91 * s_q3_p_q4_m_q5_p_q7 - K104 * s_q3_p_q4_m_q5_p_q6_m_q7
+                - K104 * s_q3_p_q4_m_q5_p_q6_p_q7 + K91 * s_q3_p_q4_m_q6_m_q7
+                + K91 * s_q3_p_q4_m_q6_p_q7 - K91 * s_q3_p_q4_p_q6_m_q7
+                - K91 * s_q3_p_q4_p_q6_p_q7 - K104 * s_q3_p_q4_p_q5_m_q6_m_q7
+                - K104 * s_q3_p_q4_p_q5_m_q6_p_q7 + K91 * s_q3_p_q4_p_q5_m_q7
+                - K91 * s_q3_p_q4_p_q5_p_q7 - K104 * s_q3_p_q4_p_q5_p_q6_m_q7
+                - K104 * s_q3_p_q4_p_q5_p_q6_p_q7
+                + K65 * c_2q3_p_2q4_m_2q5_m_q6_m_2q7
+                - K66 * s_2q3_p_2q4_m_2q5_m_q6_m_2q7
+                - K65 * c_2q3_p_2q4_m_2q5_m_q6_p_2q7
+                - K66 * s_2q3_p_2q4_m_2q5_m_q6_p_2q7 + K95 * c_2q3_p_2q4_m_2q5_m_2q7
+                - K96 * s_2q3_p_2q4_m_2q5_m_2q7 + K95 * c_2q3_p_2q4_m_2q5_p_2q7
+                + K96 * s_2q3_p_2q4_m_2q5_p_2q7 + K65 * c_2q3_p_2q4_m_2q5_p_q6_m_2q7
+                - K66 * s_2q3_p_2q4_m_2q5_p_q6_m_2q7
+                - K65 * c_2q3_p_2q4_m_2q5_p_q6_p_2q7
+                - K66 * s_2q3_p_2q4_m_2q5_p_q6_p_2q7
+                - K65 * c_2q3_p_2q4_m_q5_m_2q6_m_2q7
+                + K66 * s_2q3_p_2q4_m_q5_m_2q6_m_2q7
+                - K65 * c_2q3_p_2q4_m_q5_m_2q6_p_2q7
+                - K66 * s_2q3_p_2q4_m_q5_m_2q6_p_2q7
+                - K29 * c_2q3_p_2q4_m_q5_m_q6_m_2q7
+                + K30 * s_2q3_p_2q4_m_q5_m_q6_m_2q7
+                + K29 * c_2q3_p_2q4_m_q5_m_q6_p_2q7
+                + K30 * s_2q3_p_2q4_m_q5_m_q6_p_2q7
+                + K29 * c_2q3_p_2q4_m_q5_p_q6_m_2q7
+                - K30 * s_2q3_p_2q4_m_q5_p_q6_m_2q7
+                - K29 * c_2q3_p_2q4_m_q5_p_q6_p_2q7
+                - K30 * s_2q3_p_2q4_m_q5_p_q6_p_2q7
+                + K65 * c_2q3_p_2q4_m_q5_p_2q6_m_2q7
+                - K66 * s_2q3_p_2q4_m_q5_p_2q6_m_2q7
+                + K65 * c_2q3_p_2q4_m_q5_p_2q6_p_2q7
+                + K66 * s_2q3_p_2q4_m_q5_p_2q6_p_2q7 + K95 * c_2q3_p_2q4_m_2q6_m_2q7
+                - K96 * s_2q3_p_2q4_m_2q6_m_2q7 + K95 * c_2q3_p_2q4_m_2q6_p_2q7
+                + K96 * s_2q3_p_2q4_m_2q6_p_2q7 - K70 * c_2q3_p_2q4_m_2q7
+                + K69 * s_2q3_p_2q4_m_2q7 - K70 * c_2q3_p_2q4_p_2q7
+                - K69 * s_2q3_p_2q4_p_2q7 + K95 * c_2q3_p_2q4_p_2q6_m_2q7
+                - K96 * s_2q3_p_2q4_p_2q6_m_2q7 + K95 * c_2q3_p_2q4_p_2q6_p_2q7
+                + K96 * s_2q3_p_2q4_p_2q6_p_2q7 - K65 * c_2q3_p_2q4_p_q5_m_2q6_m_2q7
+                + K66 * s_2q3_p_2q4_p_q5_m_2q6_m_2q7
+                - K65 * c_2q3_p_2q4_p_q5_m_2q6_p_2q7
+                - K66 * s_2q3_p_2q4_p_q5_m_2q6_p_2q7
+                + K29 * c_2q3_p_2q4_p_q5_m_q6_m_2q7
+                - K30 * s_2q3_p_2q4_p_q5_m_q6_m_2q7
+                - K29 * c_2q3_p_2q4_p_q5_m_q6_p_2q7
+                - K30 * s_2q3_p_2q4_p_q5_m_q6_p_2q7
+                - K29 * c_2q3_p_2q4_p_q5_p_q6_m_2q7
+                + K30 * s_2q3_p_2q4_p_q5_p_q6_m_2q7
+                + K29 * c_2q3_p_2q4_p_q5_p_q6_p_2q7
+                + K30 * s_2q3_p_2q4_p_q5_p_q6_p_2q7
+                + K65 * c_2q3_p_2q4_p_q5_p_2q6_m_2q7
+                - K66 * s_2q3_p_2q4_p_q5_p_2q6_m_2q7
+                + K65 * c_2q3_p_2q4_p_q5_p_2q6_p_2q7
+                + K66 * s_2q3_p_2q4_p_q5_p_2q6_p_2q7
+                - K65 * c_2q3_p_2q4_p_2q5_m_q6_m_2q7
+                + K66 * s_2q3_p_2q4_p_2q5_m_q6_m_2q7
+                + K65 * c_2q3_p_2q4_p_2q5_m_q6_p_2q7
+                + K66 * s_2q3_p_2q4_p_2q5_m_q6_p_2q7 + K95 * c_2q3_p_2q4_p_2q5_m_2q7
+                - K96 * s_2q3_p_2q4_p_2q5_m_2q7 + K95 * c_2q3_p_2q4_p_2q5_p_2q7
+                + K96 * s_2q3_p_2q4_p_2q5_p_2q7 - K65 * c_2q3_p_2q4_p_2q5_p_q6_m_2q7
+                + K66 * s_2q3_p_2q4_p_2q5_p_q6_m_2q7
+                + K65 * c_2q3_p_2q4_p_2q5_p_q6_p_2q7
+                + K66 * s_2q3_p_2q4_p_2q5_p_q6_p_2q7);
     let h44 = qd6
-        * (-K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-            + K65 * c_q3_p_q4_m_q5_m_q6_m_q7 - K54 * c_q3_p_q4_m_q5_m_q6
-            - K65 * c_q3_p_q4_m_q5_m_q6_p_q7 - K13 * c_q3_p_q4_m_q5_m_q6_p_2q7
-            + K12 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K15 * c_q3_p_q4_m_q5_m_2q7
-            - K14 * s_q3_p_q4_m_q5_m_2q7 + K15 * c_q3_p_q4_m_q5_p_2q7
-            - K14 * s_q3_p_q4_m_q5_p_2q7 - K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-            - K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K65 * c_q3_p_q4_m_q5_p_q6_m_q7
-            - K54 * c_q3_p_q4_m_q5_p_q6 + K65 * c_q3_p_q4_m_q5_p_q6_p_q7
-            - K13 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K12 * s_q3_p_q4_m_q5_p_q6_p_2q7
-            + K15 * c_q3_p_q4_m_q6_m_2q7 + K14 * s_q3_p_q4_m_q6_m_2q7
-            - K56 * c_q3_p_q4_m_q6_m_q7 + K16 * c_q3_p_q4_m_q6
-            + K56 * c_q3_p_q4_m_q6_p_q7 + K15 * c_q3_p_q4_m_q6_p_2q7
-            - K14 * s_q3_p_q4_m_q6_p_2q7 - K15 * c_q3_p_q4_p_q6_m_2q7
-            - K14 * s_q3_p_q4_p_q6_m_2q7 - K56 * c_q3_p_q4_p_q6_m_q7
-            - K16 * c_q3_p_q4_p_q6 + K56 * c_q3_p_q4_p_q6_p_q7
-            - K15 * c_q3_p_q4_p_q6_p_2q7 + K14 * s_q3_p_q4_p_q6_p_2q7
-            - K13 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K12 * s_q3_p_q4_p_q5_m_q6_m_2q7
-            + K65 * c_q3_p_q4_p_q5_m_q6_m_q7 - K54 * c_q3_p_q4_p_q5_m_q6
-            - K65 * c_q3_p_q4_p_q5_m_q6_p_q7 - K13 * c_q3_p_q4_p_q5_m_q6_p_2q7
-            + K12 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K15 * c_q3_p_q4_p_q5_m_2q7
-            + K14 * s_q3_p_q4_p_q5_m_2q7 - K15 * c_q3_p_q4_p_q5_p_2q7
-            + K14 * s_q3_p_q4_p_q5_p_2q7 - K13 * c_q3_p_q4_p_q5_p_q6_m_2q7
-            - K12 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K65 * c_q3_p_q4_p_q5_p_q6_m_q7
-            - K54 * c_q3_p_q4_p_q5_p_q6 + K65 * c_q3_p_q4_p_q5_p_q6_p_q7
-            - K13 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K12 * s_q3_p_q4_p_q5_p_q6_p_2q7)
+        * (-K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+            + K82 * c_q3_p_q4_m_q5_m_q6_m_q7 - K71 * c_q3_p_q4_m_q5_m_q6
+            - K82 * c_q3_p_q4_m_q5_m_q6_p_q7 - K30 * c_q3_p_q4_m_q5_m_q6_p_2q7
+            + K29 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K32 * c_q3_p_q4_m_q5_m_2q7
+            - K31 * s_q3_p_q4_m_q5_m_2q7 + K32 * c_q3_p_q4_m_q5_p_2q7
+            - K31 * s_q3_p_q4_m_q5_p_2q7 - K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+            - K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K82 * c_q3_p_q4_m_q5_p_q6_m_q7
+            - K71 * c_q3_p_q4_m_q5_p_q6 + K82 * c_q3_p_q4_m_q5_p_q6_p_q7
+            - K30 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K29 * s_q3_p_q4_m_q5_p_q6_p_2q7
+            + K32 * c_q3_p_q4_m_q6_m_2q7 + K31 * s_q3_p_q4_m_q6_m_2q7
+            - K73 * c_q3_p_q4_m_q6_m_q7 + K33 * c_q3_p_q4_m_q6
+            + K73 * c_q3_p_q4_m_q6_p_q7 + K32 * c_q3_p_q4_m_q6_p_2q7
+            - K31 * s_q3_p_q4_m_q6_p_2q7 - K32 * c_q3_p_q4_p_q6_m_2q7
+            - K31 * s_q3_p_q4_p_q6_m_2q7 - K73 * c_q3_p_q4_p_q6_m_q7
+            - K33 * c_q3_p_q4_p_q6 + K73 * c_q3_p_q4_p_q6_p_q7
+            - K32 * c_q3_p_q4_p_q6_p_2q7 + K31 * s_q3_p_q4_p_q6_p_2q7
+            - K30 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K29 * s_q3_p_q4_p_q5_m_q6_m_2q7
+            + K82 * c_q3_p_q4_p_q5_m_q6_m_q7 - K71 * c_q3_p_q4_p_q5_m_q6
+            - K82 * c_q3_p_q4_p_q5_m_q6_p_q7 - K30 * c_q3_p_q4_p_q5_m_q6_p_2q7
+            + K29 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K32 * c_q3_p_q4_p_q5_m_2q7
+            + K31 * s_q3_p_q4_p_q5_m_2q7 - K32 * c_q3_p_q4_p_q5_p_2q7
+            + K31 * s_q3_p_q4_p_q5_p_2q7 - K30 * c_q3_p_q4_p_q5_p_q6_m_2q7
+            - K29 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K82 * c_q3_p_q4_p_q5_p_q6_m_q7
+            - K71 * c_q3_p_q4_p_q5_p_q6 + K82 * c_q3_p_q4_p_q5_p_q6_p_q7
+            - K30 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K29 * s_q3_p_q4_p_q5_p_q6_p_2q7)
         + qd5
-            * (K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                - K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                + K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                - K54 * c_q3_p_q4_m_q5_m_q6 + K13 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                - K12 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K65 * c_q3_p_q4_m_q5_m_q7
-                + K65 * c_q3_p_q4_m_q5_p_q7 - K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K54 * c_q3_p_q4_m_q5_p_q6
-                - K13 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K12 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                - K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                + K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                - K13 * c_q3_p_q4_m_2q6_m_2q7 - K12 * s_q3_p_q4_m_2q6_m_2q7
-                + K13 * c_q3_p_q4_m_2q6_p_2q7 - K12 * s_q3_p_q4_m_2q6_p_2q7
-                + K15 * c_q3_p_q4_m_2q7 + K14 * s_q3_p_q4_m_2q7
-                - K15 * c_q3_p_q4_p_2q7 + K14 * s_q3_p_q4_p_2q7
-                - K13 * c_q3_p_q4_p_2q6_m_2q7 - K12 * s_q3_p_q4_p_2q6_m_2q7
-                + K13 * c_q3_p_q4_p_2q6_p_2q7 - K12 * s_q3_p_q4_p_2q6_p_2q7
-                + K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K13 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K12 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                + K54 * c_q3_p_q4_p_q5_m_q6 - K13 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K12 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K65 * c_q3_p_q4_p_q5_m_q7
-                + K65 * c_q3_p_q4_p_q5_p_q7 + K13 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                + K12 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K54 * c_q3_p_q4_p_q5_p_q6
-                + K13 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                - K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                - K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
+            * (K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                - K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                + K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                - K71 * c_q3_p_q4_m_q5_m_q6 + K30 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                - K29 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K82 * c_q3_p_q4_m_q5_m_q7
+                + K82 * c_q3_p_q4_m_q5_p_q7 - K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K71 * c_q3_p_q4_m_q5_p_q6
+                - K30 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K29 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                - K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                + K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                - K30 * c_q3_p_q4_m_2q6_m_2q7 - K29 * s_q3_p_q4_m_2q6_m_2q7
+                + K30 * c_q3_p_q4_m_2q6_p_2q7 - K29 * s_q3_p_q4_m_2q6_p_2q7
+                + K32 * c_q3_p_q4_m_2q7 + K31 * s_q3_p_q4_m_2q7
+                - K32 * c_q3_p_q4_p_2q7 + K31 * s_q3_p_q4_p_2q7
+                - K30 * c_q3_p_q4_p_2q6_m_2q7 - K29 * s_q3_p_q4_p_2q6_m_2q7
+                + K30 * c_q3_p_q4_p_2q6_p_2q7 - K29 * s_q3_p_q4_p_2q6_p_2q7
+                + K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K30 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K29 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                + K71 * c_q3_p_q4_p_q5_m_q6 - K30 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K29 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K82 * c_q3_p_q4_p_q5_m_q7
+                + K82 * c_q3_p_q4_p_q5_p_q7 + K30 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                + K29 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K71 * c_q3_p_q4_p_q5_p_q6
+                + K30 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                - K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                - K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
         + qd4
-            * (-K50 * c_q3_p_q4_m_2q5_m_2q6_m_2q7 - K51 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
-                + K50 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
-                - K51 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
-                - K13 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K12 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K13 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K12 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K52 * c_q3_p_q4_m_2q5_m_2q7 - K53 * s_q3_p_q4_m_2q5_m_2q7
-                + K52 * c_q3_p_q4_m_2q5_p_2q7 - K53 * s_q3_p_q4_m_2q5_p_2q7
-                - K13 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K12 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                - K13 * c_q3_p_q4_m_2q5_p_q6_p_2q7 + K12 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                - K50 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
-                - K51 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
-                + K50 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
-                - K51 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
-                + K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                - K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                + K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                - K99 * c_q3_p_q4_m_q5_m_q6_m_q7 - K100 * s_q3_p_q4_m_q5_m_q6_m_q7
-                + K54 * c_q3_p_q4_m_q5_m_q6 + K104 * c_q3_p_q4_m_q5_m_q6_p_q7
-                - K100 * s_q3_p_q4_m_q5_m_q6_p_q7 + K13 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                - K12 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K55 * c_q3_p_q4_m_q5_m_q7
-                - K31 * s_q3_p_q4_m_q5_m_q7 - K101 * c_q3_p_q4_m_q5_p_q7
-                + K31 * s_q3_p_q4_m_q5_p_q7 - K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K99 * c_q3_p_q4_m_q5_p_q6_m_q7
-                - K100 * s_q3_p_q4_m_q5_p_q6_m_q7 - K54 * c_q3_p_q4_m_q5_p_q6
-                + K104 * c_q3_p_q4_m_q5_p_q6_p_q7 - K100 * s_q3_p_q4_m_q5_p_q6_p_q7
-                - K13 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K12 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                - K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                + K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K65 * c_q3_p_q4_m_q6_m_q7 - K16 * c_q3_p_q4_m_q6
-                - K65 * c_q3_p_q4_m_q6_p_q7 - K65 * c_q3_p_q4_p_q6_m_q7
-                - K16 * c_q3_p_q4_p_q6 + K65 * c_q3_p_q4_p_q6_p_q7
-                - K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K13 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K12 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                - K104 * c_q3_p_q4_p_q5_m_q6_m_q7 + K100 * s_q3_p_q4_p_q5_m_q6_m_q7
-                + K54 * c_q3_p_q4_p_q5_m_q6 + K99 * c_q3_p_q4_p_q5_m_q6_p_q7
-                + K100 * s_q3_p_q4_p_q5_m_q6_p_q7 + K13 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K12 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K101 * c_q3_p_q4_p_q5_m_q7
-                - K31 * s_q3_p_q4_p_q5_m_q7 + K55 * c_q3_p_q4_p_q5_p_q7
-                + K31 * s_q3_p_q4_p_q5_p_q7 - K13 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                - K12 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K104 * c_q3_p_q4_p_q5_p_q6_m_q7
-                + K100 * s_q3_p_q4_p_q5_p_q6_m_q7 - K54 * c_q3_p_q4_p_q5_p_q6
-                + K99 * c_q3_p_q4_p_q5_p_q6_p_q7 + K100 * s_q3_p_q4_p_q5_p_q6_p_q7
-                - K13 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K12 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                + K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7 + K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K50 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
-                + K51 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
-                - K50 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
-                + K51 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
-                - K13 * c_q3_p_q4_p_2q5_m_q6_m_2q7 - K12 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K13 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K12 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                + K52 * c_q3_p_q4_p_2q5_m_2q7 + K53 * s_q3_p_q4_p_2q5_m_2q7
-                - K52 * c_q3_p_q4_p_2q5_p_2q7 + K53 * s_q3_p_q4_p_2q5_p_2q7
-                - K13 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K12 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                - K13 * c_q3_p_q4_p_2q5_p_q6_p_2q7 + K12 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                + K50 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
-                + K51 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
-                - K50 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
-                + K51 * s_q3_p_q4_p_2q5_p_2q6_p_2q7)
+            * (-K67 * c_q3_p_q4_m_2q5_m_2q6_m_2q7 - K68 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
+                + K67 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
+                - K68 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
+                - K30 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K29 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K30 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K29 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K69 * c_q3_p_q4_m_2q5_m_2q7 - K70 * s_q3_p_q4_m_2q5_m_2q7
+                + K69 * c_q3_p_q4_m_2q5_p_2q7 - K70 * s_q3_p_q4_m_2q5_p_2q7
+                - K30 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K29 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                - K30 * c_q3_p_q4_m_2q5_p_q6_p_2q7 + K29 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                - K67 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
+                - K68 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
+                + K67 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
+                - K68 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
+                + K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                - K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                + K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                - K116 * c_q3_p_q4_m_q5_m_q6_m_q7 - K117 * s_q3_p_q4_m_q5_m_q6_m_q7
+                + K71 * c_q3_p_q4_m_q5_m_q6 + K121 * c_q3_p_q4_m_q5_m_q6_p_q7
+                - K117 * s_q3_p_q4_m_q5_m_q6_p_q7 + K30 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                - K29 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K72 * c_q3_p_q4_m_q5_m_q7
+                - K48 * s_q3_p_q4_m_q5_m_q7 - K118 * c_q3_p_q4_m_q5_p_q7
+                + K48 * s_q3_p_q4_m_q5_p_q7 - K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K116 * c_q3_p_q4_m_q5_p_q6_m_q7
+                - K117 * s_q3_p_q4_m_q5_p_q6_m_q7 - K71 * c_q3_p_q4_m_q5_p_q6
+                + K121 * c_q3_p_q4_m_q5_p_q6_p_q7 - K117 * s_q3_p_q4_m_q5_p_q6_p_q7
+                - K30 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K29 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                - K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                + K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K82 * c_q3_p_q4_m_q6_m_q7 - K33 * c_q3_p_q4_m_q6
+                - K82 * c_q3_p_q4_m_q6_p_q7 - K82 * c_q3_p_q4_p_q6_m_q7
+                - K33 * c_q3_p_q4_p_q6 + K82 * c_q3_p_q4_p_q6_p_q7
+                - K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K30 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K29 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                - K121 * c_q3_p_q4_p_q5_m_q6_m_q7 + K117 * s_q3_p_q4_p_q5_m_q6_m_q7
+                + K71 * c_q3_p_q4_p_q5_m_q6 + K116 * c_q3_p_q4_p_q5_m_q6_p_q7
+                + K117 * s_q3_p_q4_p_q5_m_q6_p_q7 + K30 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K29 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K118 * c_q3_p_q4_p_q5_m_q7
+                - K48 * s_q3_p_q4_p_q5_m_q7 + K72 * c_q3_p_q4_p_q5_p_q7
+                + K48 * s_q3_p_q4_p_q5_p_q7 - K30 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                - K29 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K121 * c_q3_p_q4_p_q5_p_q6_m_q7
+                + K117 * s_q3_p_q4_p_q5_p_q6_m_q7 - K71 * c_q3_p_q4_p_q5_p_q6
+                + K116 * c_q3_p_q4_p_q5_p_q6_p_q7 + K117 * s_q3_p_q4_p_q5_p_q6_p_q7
+                - K30 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K29 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                + K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7 + K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K67 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
+                + K68 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
+                - K67 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
+                + K68 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
+                - K30 * c_q3_p_q4_p_2q5_m_q6_m_2q7 - K29 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K30 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K29 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                + K69 * c_q3_p_q4_p_2q5_m_2q7 + K70 * s_q3_p_q4_p_2q5_m_2q7
+                - K69 * c_q3_p_q4_p_2q5_p_2q7 + K70 * s_q3_p_q4_p_2q5_p_2q7
+                - K30 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K29 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                - K30 * c_q3_p_q4_p_2q5_p_q6_p_2q7 + K29 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                + K67 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
+                + K68 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
+                - K67 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
+                + K68 * s_q3_p_q4_p_2q5_p_2q6_p_2q7)
         + qd3
-            * (-K20 * c_q3_m_q5_m_q7 + K20 * c_q3_m_q5_p_q7
-                - K20 * c_q3_p_q5_m_q7 + K20 * c_q3_p_q5_p_q7
-                - K50 * c_q3_p_q4_m_2q5_m_2q6_m_2q7
-                - K51 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
-                + K50 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
-                - K51 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
-                - K13 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K12 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K13 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K12 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K52 * c_q3_p_q4_m_2q5_m_2q7 - K53 * s_q3_p_q4_m_2q5_m_2q7
-                + K52 * c_q3_p_q4_m_2q5_p_2q7 - K53 * s_q3_p_q4_m_2q5_p_2q7
-                - K13 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K12 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                - K13 * c_q3_p_q4_m_2q5_p_q6_p_2q7 + K12 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                - K50 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
-                - K51 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
-                + K50 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
-                - K51 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
-                + K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                - K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                + K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                - K99 * c_q3_p_q4_m_q5_m_q6_m_q7 - K100 * s_q3_p_q4_m_q5_m_q6_m_q7
-                + K54 * c_q3_p_q4_m_q5_m_q6 + K104 * c_q3_p_q4_m_q5_m_q6_p_q7
-                - K100 * s_q3_p_q4_m_q5_m_q6_p_q7 + K13 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                - K12 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K55 * c_q3_p_q4_m_q5_m_q7
-                - K31 * s_q3_p_q4_m_q5_m_q7 - K101 * c_q3_p_q4_m_q5_p_q7
-                + K31 * s_q3_p_q4_m_q5_p_q7 - K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K99 * c_q3_p_q4_m_q5_p_q6_m_q7
-                - K100 * s_q3_p_q4_m_q5_p_q6_m_q7 - K54 * c_q3_p_q4_m_q5_p_q6
-                + K104 * c_q3_p_q4_m_q5_p_q6_p_q7 - K100 * s_q3_p_q4_m_q5_p_q6_p_q7
-                - K13 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K12 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                - K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                + K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K65 * c_q3_p_q4_m_q6_m_q7 - K16 * c_q3_p_q4_m_q6
-                - K65 * c_q3_p_q4_m_q6_p_q7 - K65 * c_q3_p_q4_p_q6_m_q7
-                - K16 * c_q3_p_q4_p_q6 + K65 * c_q3_p_q4_p_q6_p_q7
-                - K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K13 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K12 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                - K104 * c_q3_p_q4_p_q5_m_q6_m_q7 + K100 * s_q3_p_q4_p_q5_m_q6_m_q7
-                + K54 * c_q3_p_q4_p_q5_m_q6 + K99 * c_q3_p_q4_p_q5_m_q6_p_q7
-                + K100 * s_q3_p_q4_p_q5_m_q6_p_q7 + K13 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K12 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K101 * c_q3_p_q4_p_q5_m_q7
-                - K31 * s_q3_p_q4_p_q5_m_q7 + K55 * c_q3_p_q4_p_q5_p_q7
-                + K31 * s_q3_p_q4_p_q5_p_q7 - K13 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                - K12 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K104 * c_q3_p_q4_p_q5_p_q6_m_q7
-                + K100 * s_q3_p_q4_p_q5_p_q6_m_q7 - K54 * c_q3_p_q4_p_q5_p_q6
-                + K99 * c_q3_p_q4_p_q5_p_q6_p_q7 + K100 * s_q3_p_q4_p_q5_p_q6_p_q7
-                - K13 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K12 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                + K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7 + K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K50 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
-                + K51 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
-                - K50 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
-                + K51 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
-                - K13 * c_q3_p_q4_p_2q5_m_q6_m_2q7 - K12 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K13 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K12 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                + K52 * c_q3_p_q4_p_2q5_m_2q7 + K53 * s_q3_p_q4_p_2q5_m_2q7
-                - K52 * c_q3_p_q4_p_2q5_p_2q7 + K53 * s_q3_p_q4_p_2q5_p_2q7
-                - K13 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K12 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                - K13 * c_q3_p_q4_p_2q5_p_q6_p_2q7 + K12 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                + K50 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
-                + K51 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
-                - K50 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
-                + K51 * s_q3_p_q4_p_2q5_p_2q6_p_2q7)
+            * (-K37 * c_q3_m_q5_m_q7 + K37 * c_q3_m_q5_p_q7
+                - K37 * c_q3_p_q5_m_q7 + K37 * c_q3_p_q5_p_q7
+                - K67 * c_q3_p_q4_m_2q5_m_2q6_m_2q7
+                - K68 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
+                + K67 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
+                - K68 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
+                - K30 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K29 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K30 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K29 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K69 * c_q3_p_q4_m_2q5_m_2q7 - K70 * s_q3_p_q4_m_2q5_m_2q7
+                + K69 * c_q3_p_q4_m_2q5_p_2q7 - K70 * s_q3_p_q4_m_2q5_p_2q7
+                - K30 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K29 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                - K30 * c_q3_p_q4_m_2q5_p_q6_p_2q7 + K29 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                - K67 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
+                - K68 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
+                + K67 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
+                - K68 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
+                + K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                - K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                + K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                - K116 * c_q3_p_q4_m_q5_m_q6_m_q7 - K117 * s_q3_p_q4_m_q5_m_q6_m_q7
+                + K71 * c_q3_p_q4_m_q5_m_q6 + K121 * c_q3_p_q4_m_q5_m_q6_p_q7
+                - K117 * s_q3_p_q4_m_q5_m_q6_p_q7 + K30 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                - K29 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K72 * c_q3_p_q4_m_q5_m_q7
+                - K48 * s_q3_p_q4_m_q5_m_q7 - K118 * c_q3_p_q4_m_q5_p_q7
+                + K48 * s_q3_p_q4_m_q5_p_q7 - K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K116 * c_q3_p_q4_m_q5_p_q6_m_q7
+                - K117 * s_q3_p_q4_m_q5_p_q6_m_q7 - K71 * c_q3_p_q4_m_q5_p_q6
+                + K121 * c_q3_p_q4_m_q5_p_q6_p_q7 - K117 * s_q3_p_q4_m_q5_p_q6_p_q7
+                - K30 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K29 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                - K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                + K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K82 * c_q3_p_q4_m_q6_m_q7 - K33 * c_q3_p_q4_m_q6
+                - K82 * c_q3_p_q4_m_q6_p_q7 - K82 * c_q3_p_q4_p_q6_m_q7
+                - K33 * c_q3_p_q4_p_q6 + K82 * c_q3_p_q4_p_q6_p_q7
+                - K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K30 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K29 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                - K121 * c_q3_p_q4_p_q5_m_q6_m_q7 + K117 * s_q3_p_q4_p_q5_m_q6_m_q7
+                + K71 * c_q3_p_q4_p_q5_m_q6 + K116 * c_q3_p_q4_p_q5_m_q6_p_q7
+                + K117 * s_q3_p_q4_p_q5_m_q6_p_q7 + K30 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K29 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K118 * c_q3_p_q4_p_q5_m_q7
+                - K48 * s_q3_p_q4_p_q5_m_q7 + K72 * c_q3_p_q4_p_q5_p_q7
+                + K48 * s_q3_p_q4_p_q5_p_q7 - K30 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                - K29 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K121 * c_q3_p_q4_p_q5_p_q6_m_q7
+                + K117 * s_q3_p_q4_p_q5_p_q6_m_q7 - K71 * c_q3_p_q4_p_q5_p_q6
+                + K116 * c_q3_p_q4_p_q5_p_q6_p_q7 + K117 * s_q3_p_q4_p_q5_p_q6_p_q7
+                - K30 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K29 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                + K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7 + K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K67 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
+                + K68 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
+                - K67 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
+                + K68 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
+                - K30 * c_q3_p_q4_p_2q5_m_q6_m_2q7 - K29 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K30 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K29 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                + K69 * c_q3_p_q4_p_2q5_m_2q7 + K70 * s_q3_p_q4_p_2q5_m_2q7
+                - K69 * c_q3_p_q4_p_2q5_p_2q7 + K70 * s_q3_p_q4_p_2q5_p_2q7
+                - K30 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K29 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                - K30 * c_q3_p_q4_p_2q5_p_q6_p_2q7 + K29 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                + K67 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
+                + K68 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
+                - K67 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
+                + K68 * s_q3_p_q4_p_2q5_p_2q6_p_2q7)
         + qd2
-            * (-K12 * c_2q7 - K13 * s_2q7 + K24 * s_q6_m_q7 + K24 * s_q6_p_q7
-                + K48 * c_2q6_m_2q7 - K49 * s_2q6_m_2q7 + K48 * c_2q6_p_2q7
-                + K49 * s_2q6_p_2q7 - K51 * c_2q5_m_2q6_m_2q7
-                + K50 * s_2q5_m_2q6_m_2q7 - K51 * c_2q5_m_2q6_p_2q7
-                - K50 * s_2q5_m_2q6_p_2q7 + K12 * c_2q5_m_q6_m_2q7
-                - K13 * s_2q5_m_q6_m_2q7 - K12 * c_2q5_m_q6_p_2q7
-                - K13 * s_2q5_m_q6_p_2q7 - K53 * c_2q5_m_2q7 + K52 * s_2q5_m_2q7
-                - K53 * c_2q5_p_2q7 - K52 * s_2q5_p_2q7 + K12 * c_2q5_p_q6_m_2q7
-                - K13 * s_2q5_p_q6_m_2q7 - K12 * c_2q5_p_q6_p_2q7
-                - K13 * s_2q5_p_q6_p_2q7 - K51 * c_2q5_p_2q6_m_2q7
-                + K50 * s_2q5_p_2q6_m_2q7 - K51 * c_2q5_p_2q6_p_2q7
-                - K50 * s_2q5_p_2q6_p_2q7 + K87 * s_q3_p_q4_m_q5_m_q6_m_q7
-                + K87 * s_q3_p_q4_m_q5_m_q6_p_q7 + K74 * s_q3_p_q4_m_q5_m_q7
-                - K74 * s_q3_p_q4_m_q5_p_q7 + K87 * s_q3_p_q4_m_q5_p_q6_m_q7
-                + K87 * s_q3_p_q4_m_q5_p_q6_p_q7 - K74 * s_q3_p_q4_m_q6_m_q7
-                - K74 * s_q3_p_q4_m_q6_p_q7 + K74 * s_q3_p_q4_p_q6_m_q7
-                + K74 * s_q3_p_q4_p_q6_p_q7 + K87 * s_q3_p_q4_p_q5_m_q6_m_q7
-                + K87 * s_q3_p_q4_p_q5_m_q6_p_q7 - K74 * s_q3_p_q4_p_q5_m_q7
-                + K74 * s_q3_p_q4_p_q5_p_q7 + K87 * s_q3_p_q4_p_q5_p_q6_m_q7
-                + K87 * s_q3_p_q4_p_q5_p_q6_p_q7
-                - K48 * c_2q3_p_2q4_m_2q5_m_q6_m_2q7
-                + K49 * s_2q3_p_2q4_m_2q5_m_q6_m_2q7
-                + K48 * c_2q3_p_2q4_m_2q5_m_q6_p_2q7
-                + K49 * s_2q3_p_2q4_m_2q5_m_q6_p_2q7 - K78 * c_2q3_p_2q4_m_2q5_m_2q7
-                + K79 * s_2q3_p_2q4_m_2q5_m_2q7 - K78 * c_2q3_p_2q4_m_2q5_p_2q7
-                - K79 * s_2q3_p_2q4_m_2q5_p_2q7 - K48 * c_2q3_p_2q4_m_2q5_p_q6_m_2q7
-                + K49 * s_2q3_p_2q4_m_2q5_p_q6_m_2q7
-                + K48 * c_2q3_p_2q4_m_2q5_p_q6_p_2q7
-                + K49 * s_2q3_p_2q4_m_2q5_p_q6_p_2q7
-                + K48 * c_2q3_p_2q4_m_q5_m_2q6_m_2q7
-                - K49 * s_2q3_p_2q4_m_q5_m_2q6_m_2q7
-                + K48 * c_2q3_p_2q4_m_q5_m_2q6_p_2q7
-                + K49 * s_2q3_p_2q4_m_q5_m_2q6_p_2q7
-                + K12 * c_2q3_p_2q4_m_q5_m_q6_m_2q7
-                - K13 * s_2q3_p_2q4_m_q5_m_q6_m_2q7
-                - K12 * c_2q3_p_2q4_m_q5_m_q6_p_2q7
-                - K13 * s_2q3_p_2q4_m_q5_m_q6_p_2q7
-                - K12 * c_2q3_p_2q4_m_q5_p_q6_m_2q7
-                + K13 * s_2q3_p_2q4_m_q5_p_q6_m_2q7
-                + K12 * c_2q3_p_2q4_m_q5_p_q6_p_2q7
-                + K13 * s_2q3_p_2q4_m_q5_p_q6_p_2q7
-                - K48 * c_2q3_p_2q4_m_q5_p_2q6_m_2q7
-                + K49 * s_2q3_p_2q4_m_q5_p_2q6_m_2q7
-                - K48 * c_2q3_p_2q4_m_q5_p_2q6_p_2q7
-                - K49 * s_2q3_p_2q4_m_q5_p_2q6_p_2q7 - K78 * c_2q3_p_2q4_m_2q6_m_2q7
-                + K79 * s_2q3_p_2q4_m_2q6_m_2q7 - K78 * c_2q3_p_2q4_m_2q6_p_2q7
-                - K79 * s_2q3_p_2q4_m_2q6_p_2q7 + K53 * c_2q3_p_2q4_m_2q7
-                - K52 * s_2q3_p_2q4_m_2q7 + K53 * c_2q3_p_2q4_p_2q7
-                + K52 * s_2q3_p_2q4_p_2q7 - K78 * c_2q3_p_2q4_p_2q6_m_2q7
-                + K79 * s_2q3_p_2q4_p_2q6_m_2q7 - K78 * c_2q3_p_2q4_p_2q6_p_2q7
-                - K79 * s_2q3_p_2q4_p_2q6_p_2q7 + K48 * c_2q3_p_2q4_p_q5_m_2q6_m_2q7
-                - K49 * s_2q3_p_2q4_p_q5_m_2q6_m_2q7
-                + K48 * c_2q3_p_2q4_p_q5_m_2q6_p_2q7
-                + K49 * s_2q3_p_2q4_p_q5_m_2q6_p_2q7
-                - K12 * c_2q3_p_2q4_p_q5_m_q6_m_2q7
-                + K13 * s_2q3_p_2q4_p_q5_m_q6_m_2q7
-                + K12 * c_2q3_p_2q4_p_q5_m_q6_p_2q7
-                + K13 * s_2q3_p_2q4_p_q5_m_q6_p_2q7
-                + K12 * c_2q3_p_2q4_p_q5_p_q6_m_2q7
-                - K13 * s_2q3_p_2q4_p_q5_p_q6_m_2q7
-                - K12 * c_2q3_p_2q4_p_q5_p_q6_p_2q7
-                - K13 * s_2q3_p_2q4_p_q5_p_q6_p_2q7
-                - K48 * c_2q3_p_2q4_p_q5_p_2q6_m_2q7
-                + K49 * s_2q3_p_2q4_p_q5_p_2q6_m_2q7
-                - K48 * c_2q3_p_2q4_p_q5_p_2q6_p_2q7
-                - K49 * s_2q3_p_2q4_p_q5_p_2q6_p_2q7
-                + K48 * c_2q3_p_2q4_p_2q5_m_q6_m_2q7
-                - K49 * s_2q3_p_2q4_p_2q5_m_q6_m_2q7
-                - K48 * c_2q3_p_2q4_p_2q5_m_q6_p_2q7
-                - K49 * s_2q3_p_2q4_p_2q5_m_q6_p_2q7 - K78 * c_2q3_p_2q4_p_2q5_m_2q7
-                + K79 * s_2q3_p_2q4_p_2q5_m_2q7 - K78 * c_2q3_p_2q4_p_2q5_p_2q7
-                - K79 * s_2q3_p_2q4_p_2q5_p_2q7 + K48 * c_2q3_p_2q4_p_2q5_p_q6_m_2q7
-                - K49 * s_2q3_p_2q4_p_2q5_p_q6_m_2q7
-                - K48 * c_2q3_p_2q4_p_2q5_p_q6_p_2q7
-                - K49 * s_2q3_p_2q4_p_2q5_p_q6_p_2q7);
+            * (-K29 * c_2q7 - K30 * s_2q7 + K41 * s_q6_m_q7 + K41 * s_q6_p_q7
+                + K65 * c_2q6_m_2q7 - K66 * s_2q6_m_2q7 + K65 * c_2q6_p_2q7
+                + K66 * s_2q6_p_2q7 - K68 * c_2q5_m_2q6_m_2q7
+                + K67 * s_2q5_m_2q6_m_2q7 - K68 * c_2q5_m_2q6_p_2q7
+                - K67 * s_2q5_m_2q6_p_2q7 + K29 * c_2q5_m_q6_m_2q7
+                - K30 * s_2q5_m_q6_m_2q7 - K29 * c_2q5_m_q6_p_2q7
+                - K30 * s_2q5_m_q6_p_2q7 - K70 * c_2q5_m_2q7 + K69 * s_2q5_m_2q7
+                - K70 * c_2q5_p_2q7 - K69 * s_2q5_p_2q7 + K29 * c_2q5_p_q6_m_2q7
+                - K30 * s_2q5_p_q6_m_2q7 - K29 * c_2q5_p_q6_p_2q7
+                - K30 * s_2q5_p_q6_p_2q7 - K68 * c_2q5_p_2q6_m_2q7
+                + K67 * s_2q5_p_2q6_m_2q7 - K68 * c_2q5_p_2q6_p_2q7
+                - K67 * s_2q5_p_2q6_p_2q7 + K104 * s_q3_p_q4_m_q5_m_q6_m_q7
+                + K104 * s_q3_p_q4_m_q5_m_q6_p_q7 + K91 * s_q3_p_q4_m_q5_m_q7
+                - K91 * s_q3_p_q4_m_q5_p_q7 + K104 * s_q3_p_q4_m_q5_p_q6_m_q7
+                + K104 * s_q3_p_q4_m_q5_p_q6_p_q7 - K91 * s_q3_p_q4_m_q6_m_q7
+                - K91 * s_q3_p_q4_m_q6_p_q7 + K91 * s_q3_p_q4_p_q6_m_q7
+                + K91 * s_q3_p_q4_p_q6_p_q7 + K104 * s_q3_p_q4_p_q5_m_q6_m_q7
+                + K104 * s_q3_p_q4_p_q5_m_q6_p_q7 - K91 * s_q3_p_q4_p_q5_m_q7
+                + K91 * s_q3_p_q4_p_q5_p_q7 + K104 * s_q3_p_q4_p_q5_p_q6_m_q7
+                + K104 * s_q3_p_q4_p_q5_p_q6_p_q7
+                - K65 * c_2q3_p_2q4_m_2q5_m_q6_m_2q7
+                + K66 * s_2q3_p_2q4_m_2q5_m_q6_m_2q7
+                + K65 * c_2q3_p_2q4_m_2q5_m_q6_p_2q7
+                + K66 * s_2q3_p_2q4_m_2q5_m_q6_p_2q7 - K95 * c_2q3_p_2q4_m_2q5_m_2q7
+                + K96 * s_2q3_p_2q4_m_2q5_m_2q7 - K95 * c_2q3_p_2q4_m_2q5_p_2q7
+                - K96 * s_2q3_p_2q4_m_2q5_p_2q7 - K65 * c_2q3_p_2q4_m_2q5_p_q6_m_2q7
+                + K66 * s_2q3_p_2q4_m_2q5_p_q6_m_2q7
+                + K65 * c_2q3_p_2q4_m_2q5_p_q6_p_2q7
+                + K66 * s_2q3_p_2q4_m_2q5_p_q6_p_2q7
+                + K65 * c_2q3_p_2q4_m_q5_m_2q6_m_2q7
+                - K66 * s_2q3_p_2q4_m_q5_m_2q6_m_2q7
+                + K65 * c_2q3_p_2q4_m_q5_m_2q6_p_2q7
+                + K66 * s_2q3_p_2q4_m_q5_m_2q6_p_2q7
+                + K29 * c_2q3_p_2q4_m_q5_m_q6_m_2q7
+                - K30 * s_2q3_p_2q4_m_q5_m_q6_m_2q7
+                - K29 * c_2q3_p_2q4_m_q5_m_q6_p_2q7
+                - K30 * s_2q3_p_2q4_m_q5_m_q6_p_2q7
+                - K29 * c_2q3_p_2q4_m_q5_p_q6_m_2q7
+                + K30 * s_2q3_p_2q4_m_q5_p_q6_m_2q7
+                + K29 * c_2q3_p_2q4_m_q5_p_q6_p_2q7
+                + K30 * s_2q3_p_2q4_m_q5_p_q6_p_2q7
+                - K65 * c_2q3_p_2q4_m_q5_p_2q6_m_2q7
+                + K66 * s_2q3_p_2q4_m_q5_p_2q6_m_2q7
+                - K65 * c_2q3_p_2q4_m_q5_p_2q6_p_2q7
+                - K66 * s_2q3_p_2q4_m_q5_p_2q6_p_2q7 - K95 * c_2q3_p_2q4_m_2q6_m_2q7
+                + K96 * s_2q3_p_2q4_m_2q6_m_2q7 - K95 * c_2q3_p_2q4_m_2q6_p_2q7
+                - K96 * s_2q3_p_2q4_m_2q6_p_2q7 + K70 * c_2q3_p_2q4_m_2q7
+                - K69 * s_2q3_p_2q4_m_2q7 + K70 * c_2q3_p_2q4_p_2q7
+                + K69 * s_2q3_p_2q4_p_2q7 - K95 * c_2q3_p_2q4_p_2q6_m_2q7
+                + K96 * s_2q3_p_2q4_p_2q6_m_2q7 - K95 * c_2q3_p_2q4_p_2q6_p_2q7
+                - K96 * s_2q3_p_2q4_p_2q6_p_2q7 + K65 * c_2q3_p_2q4_p_q5_m_2q6_m_2q7
+                - K66 * s_2q3_p_2q4_p_q5_m_2q6_m_2q7
+                + K65 * c_2q3_p_2q4_p_q5_m_2q6_p_2q7
+                + K66 * s_2q3_p_2q4_p_q5_m_2q6_p_2q7
+                - K29 * c_2q3_p_2q4_p_q5_m_q6_m_2q7
+                + K30 * s_2q3_p_2q4_p_q5_m_q6_m_2q7
+                + K29 * c_2q3_p_2q4_p_q5_m_q6_p_2q7
+                + K30 * s_2q3_p_2q4_p_q5_m_q6_p_2q7
+                + K29 * c_2q3_p_2q4_p_q5_p_q6_m_2q7
+                - K30 * s_2q3_p_2q4_p_q5_p_q6_m_2q7
+                - K29 * c_2q3_p_2q4_p_q5_p_q6_p_2q7
+                - K30 * s_2q3_p_2q4_p_q5_p_q6_p_2q7
+                - K65 * c_2q3_p_2q4_p_q5_p_2q6_m_2q7
+                + K66 * s_2q3_p_2q4_p_q5_p_2q6_m_2q7
+                - K65 * c_2q3_p_2q4_p_q5_p_2q6_p_2q7
+                - K66 * s_2q3_p_2q4_p_q5_p_2q6_p_2q7
+                + K65 * c_2q3_p_2q4_p_2q5_m_q6_m_2q7
+                - K66 * s_2q3_p_2q4_p_2q5_m_q6_m_2q7
+                - K65 * c_2q3_p_2q4_p_2q5_m_q6_p_2q7
+                - K66 * s_2q3_p_2q4_p_2q5_m_q6_p_2q7 - K95 * c_2q3_p_2q4_p_2q5_m_2q7
+                + K96 * s_2q3_p_2q4_p_2q5_m_2q7 - K95 * c_2q3_p_2q4_p_2q5_p_2q7
+                - K96 * s_2q3_p_2q4_p_2q5_p_2q7 + K65 * c_2q3_p_2q4_p_2q5_p_q6_m_2q7
+                - K66 * s_2q3_p_2q4_p_2q5_p_q6_m_2q7
+                - K65 * c_2q3_p_2q4_p_2q5_p_q6_p_2q7
+                - K66 * s_2q3_p_2q4_p_2q5_p_q6_p_2q7);
     let h46 = qd6
-        * (-K14 * c_q5_m_q6_m_2q7 + K15 * s_q5_m_q6_m_2q7 - K56 * s_q5_m_q6_m_q7
-            + K16 * s_q5_m_q6 + K56 * s_q5_m_q6_p_q7 + K14 * c_q5_m_q6_p_2q7
-            + K15 * s_q5_m_q6_p_2q7 + K46 * c_q5_m_2q7 - K47 * s_q5_m_2q7
-            + K46 * c_q5_p_2q7 + K47 * s_q5_p_2q7 - K14 * c_q5_p_q6_m_2q7
-            + K15 * s_q5_p_q6_m_2q7 + K56 * s_q5_p_q6_m_q7 + K16 * s_q5_p_q6
-            - K56 * s_q5_p_q6_p_q7 + K14 * c_q5_p_q6_p_2q7
-            + K15 * s_q5_p_q6_p_2q7)
+        * (-K31 * c_q5_m_q6_m_2q7 + K32 * s_q5_m_q6_m_2q7 - K73 * s_q5_m_q6_m_q7
+            + K33 * s_q5_m_q6 + K73 * s_q5_m_q6_p_q7 + K31 * c_q5_m_q6_p_2q7
+            + K32 * s_q5_m_q6_p_2q7 + K63 * c_q5_m_2q7 - K64 * s_q5_m_2q7
+            + K63 * c_q5_p_2q7 + K64 * s_q5_p_2q7 - K31 * c_q5_p_q6_m_2q7
+            + K32 * s_q5_p_q6_m_2q7 + K73 * s_q5_p_q6_m_q7 + K33 * s_q5_p_q6
+            - K73 * s_q5_p_q6_p_q7 + K31 * c_q5_p_q6_p_2q7
+            + K32 * s_q5_p_q6_p_2q7)
         + qd5
-            * (K12 * c_q5_m_2q6_m_2q7 - K13 * s_q5_m_2q6_m_2q7
-                + K12 * c_q5_m_2q6_p_2q7 + K13 * s_q5_m_2q6_p_2q7
-                - K14 * c_q5_m_q6_m_2q7 + K15 * s_q5_m_q6_m_2q7 - K16 * s_q5_m_q6
-                + K14 * c_q5_m_q6_p_2q7 + K15 * s_q5_m_q6_p_2q7 - K56 * s_q5_m_q7
-                - K56 * s_q5_p_q7 + K14 * c_q5_p_q6_m_2q7 - K15 * s_q5_p_q6_m_2q7
-                + K16 * s_q5_p_q6 - K14 * c_q5_p_q6_p_2q7 - K15 * s_q5_p_q6_p_2q7
-                - K12 * c_q5_p_2q6_m_2q7 + K13 * s_q5_p_2q6_m_2q7
-                - K12 * c_q5_p_2q6_p_2q7 - K13 * s_q5_p_2q6_p_2q7)
+            * (K29 * c_q5_m_2q6_m_2q7 - K30 * s_q5_m_2q6_m_2q7
+                + K29 * c_q5_m_2q6_p_2q7 + K30 * s_q5_m_2q6_p_2q7
+                - K31 * c_q5_m_q6_m_2q7 + K32 * s_q5_m_q6_m_2q7 - K33 * s_q5_m_q6
+                + K31 * c_q5_m_q6_p_2q7 + K32 * s_q5_m_q6_p_2q7 - K73 * s_q5_m_q7
+                - K73 * s_q5_p_q7 + K31 * c_q5_p_q6_m_2q7 - K32 * s_q5_p_q6_m_2q7
+                + K33 * s_q5_p_q6 - K31 * c_q5_p_q6_p_2q7 - K32 * s_q5_p_q6_p_2q7
+                - K29 * c_q5_p_2q6_m_2q7 + K30 * s_q5_p_2q6_m_2q7
+                - K29 * c_q5_p_2q6_p_2q7 - K30 * s_q5_p_2q6_p_2q7)
         + qd4
-            * (K14 * c_2q7 + K15 * s_2q7 + K27 * s_q6_m_q7 + K27 * s_q6_p_q7
-                - K12 * c_2q6_m_2q7 + K13 * s_2q6_m_2q7 - K12 * c_2q6_p_2q7
-                - K13 * s_2q6_p_2q7 + K31 * c_q5_m_q6_m_q7 + K31 * c_q5_m_q6_p_q7
-                - K32 * c_q5_m_q7 + K32 * c_q5_p_q7 + K31 * c_q5_p_q6_m_q7
-                + K31 * c_q5_p_q6_p_q7 + K48 * c_2q5_m_2q6_m_2q7
-                - K49 * s_2q5_m_2q6_m_2q7 + K48 * c_2q5_m_2q6_p_2q7
-                + K49 * s_2q5_m_2q6_p_2q7 - K14 * c_2q5_m_q6_m_2q7
-                + K15 * s_2q5_m_q6_m_2q7 + K14 * c_2q5_m_q6_p_2q7
-                + K15 * s_2q5_m_q6_p_2q7 + K35 * c_2q5_m_2q7 - K36 * s_2q5_m_2q7
-                + K35 * c_2q5_p_2q7 + K36 * s_2q5_p_2q7 - K14 * c_2q5_p_q6_m_2q7
-                + K15 * s_2q5_p_q6_m_2q7 + K14 * c_2q5_p_q6_p_2q7
-                + K15 * s_2q5_p_q6_p_2q7 + K48 * c_2q5_p_2q6_m_2q7
-                - K49 * s_2q5_p_2q6_m_2q7 + K48 * c_2q5_p_2q6_p_2q7
-                + K49 * s_2q5_p_2q6_p_2q7)
+            * (K31 * c_2q7 + K32 * s_2q7 + K44 * s_q6_m_q7 + K44 * s_q6_p_q7
+                - K29 * c_2q6_m_2q7 + K30 * s_2q6_m_2q7 - K29 * c_2q6_p_2q7
+                - K30 * s_2q6_p_2q7 + K48 * c_q5_m_q6_m_q7 + K48 * c_q5_m_q6_p_q7
+                - K49 * c_q5_m_q7 + K49 * c_q5_p_q7 + K48 * c_q5_p_q6_m_q7
+                + K48 * c_q5_p_q6_p_q7 + K65 * c_2q5_m_2q6_m_2q7
+                - K66 * s_2q5_m_2q6_m_2q7 + K65 * c_2q5_m_2q6_p_2q7
+                + K66 * s_2q5_m_2q6_p_2q7 - K31 * c_2q5_m_q6_m_2q7
+                + K32 * s_2q5_m_q6_m_2q7 + K31 * c_2q5_m_q6_p_2q7
+                + K32 * s_2q5_m_q6_p_2q7 + K52 * c_2q5_m_2q7 - K53 * s_2q5_m_2q7
+                + K52 * c_2q5_p_2q7 + K53 * s_2q5_p_2q7 - K31 * c_2q5_p_q6_m_2q7
+                + K32 * s_2q5_p_q6_m_2q7 + K31 * c_2q5_p_q6_p_2q7
+                + K32 * s_2q5_p_q6_p_2q7 + K65 * c_2q5_p_2q6_m_2q7
+                - K66 * s_2q5_p_2q6_m_2q7 + K65 * c_2q5_p_2q6_p_2q7
+                + K66 * s_2q5_p_2q6_p_2q7)
         + qd3
-            * (K14 * c_2q7 + K15 * s_2q7 + K27 * s_q6_m_q7 + K27 * s_q6_p_q7
-                - K12 * c_2q6_m_2q7 + K13 * s_2q6_m_2q7 - K12 * c_2q6_p_2q7
-                - K13 * s_2q6_p_2q7 + K31 * c_q5_m_q6_m_q7 + K31 * c_q5_m_q6_p_q7
-                - K32 * c_q5_m_q7 + K32 * c_q5_p_q7 + K31 * c_q5_p_q6_m_q7
-                + K31 * c_q5_p_q6_p_q7 + K48 * c_2q5_m_2q6_m_2q7
-                - K49 * s_2q5_m_2q6_m_2q7 + K48 * c_2q5_m_2q6_p_2q7
-                + K49 * s_2q5_m_2q6_p_2q7 - K14 * c_2q5_m_q6_m_2q7
-                + K15 * s_2q5_m_q6_m_2q7 + K14 * c_2q5_m_q6_p_2q7
-                + K15 * s_2q5_m_q6_p_2q7 + K35 * c_2q5_m_2q7 - K36 * s_2q5_m_2q7
-                + K35 * c_2q5_p_2q7 + K36 * s_2q5_p_2q7 - K14 * c_2q5_p_q6_m_2q7
-                + K15 * s_2q5_p_q6_m_2q7 + K14 * c_2q5_p_q6_p_2q7
-                + K15 * s_2q5_p_q6_p_2q7 + K48 * c_2q5_p_2q6_m_2q7
-                - K49 * s_2q5_p_2q6_m_2q7 + K48 * c_2q5_p_2q6_p_2q7
-                + K49 * s_2q5_p_2q6_p_2q7)
+            * (K31 * c_2q7 + K32 * s_2q7 + K44 * s_q6_m_q7 + K44 * s_q6_p_q7
+                - K29 * c_2q6_m_2q7 + K30 * s_2q6_m_2q7 - K29 * c_2q6_p_2q7
+                - K30 * s_2q6_p_2q7 + K48 * c_q5_m_q6_m_q7 + K48 * c_q5_m_q6_p_q7
+                - K49 * c_q5_m_q7 + K49 * c_q5_p_q7 + K48 * c_q5_p_q6_m_q7
+                + K48 * c_q5_p_q6_p_q7 + K65 * c_2q5_m_2q6_m_2q7
+                - K66 * s_2q5_m_2q6_m_2q7 + K65 * c_2q5_m_2q6_p_2q7
+                + K66 * s_2q5_m_2q6_p_2q7 - K31 * c_2q5_m_q6_m_2q7
+                + K32 * s_2q5_m_q6_m_2q7 + K31 * c_2q5_m_q6_p_2q7
+                + K32 * s_2q5_m_q6_p_2q7 + K52 * c_2q5_m_2q7 - K53 * s_2q5_m_2q7
+                + K52 * c_2q5_p_2q7 + K53 * s_2q5_p_2q7 - K31 * c_2q5_p_q6_m_2q7
+                + K32 * s_2q5_p_q6_m_2q7 + K31 * c_2q5_p_q6_p_2q7
+                + K32 * s_2q5_p_q6_p_2q7 + K65 * c_2q5_p_2q6_m_2q7
+                - K66 * s_2q5_p_2q6_m_2q7 + K65 * c_2q5_p_2q6_p_2q7
+                + K66 * s_2q5_p_2q6_p_2q7)
         + qd2
-            * (-K50 * c_q3_p_q4_m_2q5_m_2q6_m_2q7 - K51 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
-                + K50 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
-                - K51 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
-                - K13 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K12 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K13 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K12 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K52 * c_q3_p_q4_m_2q5_m_2q7 - K53 * s_q3_p_q4_m_2q5_m_2q7
-                + K52 * c_q3_p_q4_m_2q5_p_2q7 - K53 * s_q3_p_q4_m_2q5_p_2q7
-                - K13 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K12 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                - K13 * c_q3_p_q4_m_2q5_p_q6_p_2q7 + K12 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                - K50 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
-                - K51 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
-                + K50 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
-                - K51 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
-                + K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                - K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                + K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K54 * c_q3_p_q4_m_q5_m_q6 + K13 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                - K12 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K55 * c_q3_p_q4_m_q5_m_q7
-                - K31 * s_q3_p_q4_m_q5_m_q7 - K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K54 * c_q3_p_q4_m_q5_p_q6
-                - K13 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K12 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                - K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                + K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                - K16 * c_q3_p_q4_m_q6 - K16 * c_q3_p_q4_p_q6
-                - K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K13 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K12 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                + K54 * c_q3_p_q4_p_q5_m_q6 + K13 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K12 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K55 * c_q3_p_q4_p_q5_p_q7
-                + K31 * s_q3_p_q4_p_q5_p_q7 - K13 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                - K12 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K54 * c_q3_p_q4_p_q5_p_q6
-                - K13 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K12 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                + K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7 + K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K50 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
-                + K51 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
-                - K50 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
-                + K51 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
-                - K13 * c_q3_p_q4_p_2q5_m_q6_m_2q7 - K12 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K13 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K12 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                + K52 * c_q3_p_q4_p_2q5_m_2q7 + K53 * s_q3_p_q4_p_2q5_m_2q7
-                - K52 * c_q3_p_q4_p_2q5_p_2q7 + K53 * s_q3_p_q4_p_2q5_p_2q7
-                - K13 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K12 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                - K13 * c_q3_p_q4_p_2q5_p_q6_p_2q7 + K12 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                + K50 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
-                + K51 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
-                - K50 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
-                + K51 * s_q3_p_q4_p_2q5_p_2q6_p_2q7);
-    let h48 = qd6 * (XY7 * c_2q7 + K62 * s_2q7)
+            * (-K67 * c_q3_p_q4_m_2q5_m_2q6_m_2q7 - K68 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
+                + K67 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
+                - K68 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
+                - K30 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K29 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K30 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K29 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K69 * c_q3_p_q4_m_2q5_m_2q7 - K70 * s_q3_p_q4_m_2q5_m_2q7
+                + K69 * c_q3_p_q4_m_2q5_p_2q7 - K70 * s_q3_p_q4_m_2q5_p_2q7
+                - K30 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K29 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                - K30 * c_q3_p_q4_m_2q5_p_q6_p_2q7 + K29 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                - K67 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
+                - K68 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
+                + K67 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
+                - K68 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
+                + K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                - K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                + K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K71 * c_q3_p_q4_m_q5_m_q6 + K30 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                - K29 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K72 * c_q3_p_q4_m_q5_m_q7
+                - K48 * s_q3_p_q4_m_q5_m_q7 - K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K71 * c_q3_p_q4_m_q5_p_q6
+                - K30 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K29 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                - K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                + K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                - K33 * c_q3_p_q4_m_q6 - K33 * c_q3_p_q4_p_q6
+                - K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K30 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K29 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                + K71 * c_q3_p_q4_p_q5_m_q6 + K30 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K29 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K72 * c_q3_p_q4_p_q5_p_q7
+                + K48 * s_q3_p_q4_p_q5_p_q7 - K30 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                - K29 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K71 * c_q3_p_q4_p_q5_p_q6
+                - K30 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K29 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                + K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7 + K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K67 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
+                + K68 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
+                - K67 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
+                + K68 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
+                - K30 * c_q3_p_q4_p_2q5_m_q6_m_2q7 - K29 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K30 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K29 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                + K69 * c_q3_p_q4_p_2q5_m_2q7 + K70 * s_q3_p_q4_p_2q5_m_2q7
+                - K69 * c_q3_p_q4_p_2q5_p_2q7 + K70 * s_q3_p_q4_p_2q5_p_2q7
+                - K30 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K29 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                - K30 * c_q3_p_q4_p_2q5_p_q6_p_2q7 + K29 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                + K67 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
+                + K68 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
+                - K67 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
+                + K68 * s_q3_p_q4_p_2q5_p_2q6_p_2q7);
+    let h48 = qd6 * (XY7 * c_2q7 + K79 * s_2q7)
         + qd5
-            * (K46 * c_q6_m_2q7 - K47 * s_q6_m_2q7 - K63 * s_q6_m_q7
-                - K64 * s6 + K63 * s_q6_p_q7 - K46 * c_q6_p_2q7
-                - K47 * s_q6_p_2q7)
+            * (K63 * c_q6_m_2q7 - K64 * s_q6_m_2q7 - K80 * s_q6_m_q7
+                - K81 * s6 + K80 * s_q6_p_q7 - K63 * c_q6_p_2q7
+                - K64 * s_q6_p_2q7)
         + qd4
-            * (-K14 * c_q5_m_q6_m_2q7 + K15 * s_q5_m_q6_m_2q7 + K16 * s_q5_m_q6
-                + K14 * c_q5_m_q6_p_2q7 + K15 * s_q5_m_q6_p_2q7 + K46 * c_q5_m_2q7
-                - K47 * s_q5_m_2q7 + K46 * c_q5_p_2q7 + K47 * s_q5_p_2q7
-                - K14 * c_q5_p_q6_m_2q7 + K15 * s_q5_p_q6_m_2q7 + K16 * s_q5_p_q6
-                + K14 * c_q5_p_q6_p_2q7 + K15 * s_q5_p_q6_p_2q7)
+            * (-K31 * c_q5_m_q6_m_2q7 + K32 * s_q5_m_q6_m_2q7 + K33 * s_q5_m_q6
+                + K31 * c_q5_m_q6_p_2q7 + K32 * s_q5_m_q6_p_2q7 + K63 * c_q5_m_2q7
+                - K64 * s_q5_m_2q7 + K63 * c_q5_p_2q7 + K64 * s_q5_p_2q7
+                - K31 * c_q5_p_q6_m_2q7 + K32 * s_q5_p_q6_m_2q7 + K33 * s_q5_p_q6
+                + K31 * c_q5_p_q6_p_2q7 + K32 * s_q5_p_q6_p_2q7)
         + qd3
-            * (-K14 * c_q5_m_q6_m_2q7 + K15 * s_q5_m_q6_m_2q7 + K16 * s_q5_m_q6
-                + K14 * c_q5_m_q6_p_2q7 + K15 * s_q5_m_q6_p_2q7 + K46 * c_q5_m_2q7
-                - K47 * s_q5_m_2q7 + K46 * c_q5_p_2q7 + K47 * s_q5_p_2q7
-                - K14 * c_q5_p_q6_m_2q7 + K15 * s_q5_p_q6_m_2q7 + K16 * s_q5_p_q6
-                + K14 * c_q5_p_q6_p_2q7 + K15 * s_q5_p_q6_p_2q7)
+            * (-K31 * c_q5_m_q6_m_2q7 + K32 * s_q5_m_q6_m_2q7 + K33 * s_q5_m_q6
+                + K31 * c_q5_m_q6_p_2q7 + K32 * s_q5_m_q6_p_2q7 + K63 * c_q5_m_2q7
+                - K64 * s_q5_m_2q7 + K63 * c_q5_p_2q7 + K64 * s_q5_p_2q7
+                - K31 * c_q5_p_q6_m_2q7 + K32 * s_q5_p_q6_m_2q7 + K33 * s_q5_p_q6
+                + K31 * c_q5_p_q6_p_2q7 + K32 * s_q5_p_q6_p_2q7)
         + qd2
-            * (-K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                - K54 * c_q3_p_q4_m_q5_m_q6 - K13 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                + K12 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K15 * c_q3_p_q4_m_q5_m_2q7
-                - K14 * s_q3_p_q4_m_q5_m_2q7 + K15 * c_q3_p_q4_m_q5_p_2q7
-                - K14 * s_q3_p_q4_m_q5_p_2q7 - K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K54 * c_q3_p_q4_m_q5_p_q6
-                - K13 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K12 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                + K15 * c_q3_p_q4_m_q6_m_2q7 + K14 * s_q3_p_q4_m_q6_m_2q7
-                + K16 * c_q3_p_q4_m_q6 + K15 * c_q3_p_q4_m_q6_p_2q7
-                - K14 * s_q3_p_q4_m_q6_p_2q7 - K15 * c_q3_p_q4_p_q6_m_2q7
-                - K14 * s_q3_p_q4_p_q6_m_2q7 - K16 * c_q3_p_q4_p_q6
-                - K15 * c_q3_p_q4_p_q6_p_2q7 + K14 * s_q3_p_q4_p_q6_p_2q7
-                - K13 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K12 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                - K54 * c_q3_p_q4_p_q5_m_q6 - K13 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K12 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K15 * c_q3_p_q4_p_q5_m_2q7
-                + K14 * s_q3_p_q4_p_q5_m_2q7 - K15 * c_q3_p_q4_p_q5_p_2q7
-                + K14 * s_q3_p_q4_p_q5_p_2q7 - K13 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                - K12 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K54 * c_q3_p_q4_p_q5_p_q6
-                - K13 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K12 * s_q3_p_q4_p_q5_p_q6_p_2q7);
+            * (-K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                - K71 * c_q3_p_q4_m_q5_m_q6 - K30 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                + K29 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K32 * c_q3_p_q4_m_q5_m_2q7
+                - K31 * s_q3_p_q4_m_q5_m_2q7 + K32 * c_q3_p_q4_m_q5_p_2q7
+                - K31 * s_q3_p_q4_m_q5_p_2q7 - K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K71 * c_q3_p_q4_m_q5_p_q6
+                - K30 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K29 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                + K32 * c_q3_p_q4_m_q6_m_2q7 + K31 * s_q3_p_q4_m_q6_m_2q7
+                + K33 * c_q3_p_q4_m_q6 + K32 * c_q3_p_q4_m_q6_p_2q7
+                - K31 * s_q3_p_q4_m_q6_p_2q7 - K32 * c_q3_p_q4_p_q6_m_2q7
+                - K31 * s_q3_p_q4_p_q6_m_2q7 - K33 * c_q3_p_q4_p_q6
+                - K32 * c_q3_p_q4_p_q6_p_2q7 + K31 * s_q3_p_q4_p_q6_p_2q7
+                - K30 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K29 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                - K71 * c_q3_p_q4_p_q5_m_q6 - K30 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K29 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K32 * c_q3_p_q4_p_q5_m_2q7
+                + K31 * s_q3_p_q4_p_q5_m_2q7 - K32 * c_q3_p_q4_p_q5_p_2q7
+                + K31 * s_q3_p_q4_p_q5_p_2q7 - K30 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                - K29 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K71 * c_q3_p_q4_p_q5_p_q6
+                - K30 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K29 * s_q3_p_q4_p_q5_p_q6_p_2q7);
     let h25 = qd7
-        * (-K14 * c_2q7 - K15 * s_2q7 - K27 * s_q6_m_q7 - K27 * s_q6_p_q7
-            + K12 * c_2q6_m_2q7 - K13 * s_2q6_m_2q7 + K12 * c_2q6_p_2q7
-            + K13 * s_2q6_p_2q7 - K48 * c_2q5_m_2q6_m_2q7 + K49 * s_2q5_m_2q6_m_2q7
-            - K48 * c_2q5_m_2q6_p_2q7 - K49 * s_2q5_m_2q6_p_2q7
-            + K14 * c_2q5_m_q6_m_2q7 - K15 * s_2q5_m_q6_m_2q7
-            - K14 * c_2q5_m_q6_p_2q7 - K15 * s_2q5_m_q6_p_2q7 - K35 * c_2q5_m_2q7
-            + K36 * s_2q5_m_2q7 - K35 * c_2q5_p_2q7 - K36 * s_2q5_p_2q7
-            + K14 * c_2q5_p_q6_m_2q7 - K15 * s_2q5_p_q6_m_2q7
-            - K14 * c_2q5_p_q6_p_2q7 - K15 * s_2q5_p_q6_p_2q7
-            - K48 * c_2q5_p_2q6_m_2q7 + K49 * s_2q5_p_2q6_m_2q7
-            - K48 * c_2q5_p_2q6_p_2q7 - K49 * s_2q5_p_2q6_p_2q7)
+        * (-K31 * c_2q7 - K32 * s_2q7 - K44 * s_q6_m_q7 - K44 * s_q6_p_q7
+            + K29 * c_2q6_m_2q7 - K30 * s_2q6_m_2q7 + K29 * c_2q6_p_2q7
+            + K30 * s_2q6_p_2q7 - K65 * c_2q5_m_2q6_m_2q7 + K66 * s_2q5_m_2q6_m_2q7
+            - K65 * c_2q5_m_2q6_p_2q7 - K66 * s_2q5_m_2q6_p_2q7
+            + K31 * c_2q5_m_q6_m_2q7 - K32 * s_2q5_m_q6_m_2q7
+            - K31 * c_2q5_m_q6_p_2q7 - K32 * s_2q5_m_q6_p_2q7 - K52 * c_2q5_m_2q7
+            + K53 * s_2q5_m_2q7 - K52 * c_2q5_p_2q7 - K53 * s_2q5_p_2q7
+            + K31 * c_2q5_p_q6_m_2q7 - K32 * s_2q5_p_q6_m_2q7
+            - K31 * c_2q5_p_q6_p_2q7 - K32 * s_2q5_p_q6_p_2q7
+            - K65 * c_2q5_p_2q6_m_2q7 + K66 * s_2q5_p_2q6_m_2q7
+            - K65 * c_2q5_p_2q6_p_2q7 - K66 * s_2q5_p_2q6_p_2q7)
         + qd6
-            * (K27 * s_q6_m_q7 + K59 * s6 - K27 * s_q6_p_q7 - K12 * c_2q6_m_2q7
-                + K13 * s_2q6_m_2q7 - K21 * c_2q6 - K22 * s_2q6
-                + K12 * c_2q6_p_2q7 + K13 * s_2q6_p_2q7 + K30 * c_q5_m_q6
-                + K30 * c_q5_p_q6 - K48 * c_2q5_m_2q6_m_2q7
-                + K49 * s_2q5_m_2q6_m_2q7 + K33 * c_2q5_m_2q6 - K34 * s_2q5_m_2q6
-                + K48 * c_2q5_m_2q6_p_2q7 + K49 * s_2q5_m_2q6_p_2q7
-                + K12 * c_2q5_m_q6_m_2q7 - K13 * s_2q5_m_q6_m_2q7
-                + K12 * c_2q5_m_q6_p_2q7 + K13 * s_2q5_m_q6_p_2q7
-                - K12 * c_2q5_p_q6_m_2q7 + K13 * s_2q5_p_q6_m_2q7
-                - K12 * c_2q5_p_q6_p_2q7 - K13 * s_2q5_p_q6_p_2q7
-                + K48 * c_2q5_p_2q6_m_2q7 - K49 * s_2q5_p_2q6_m_2q7
-                + K33 * c_2q5_p_2q6 + K34 * s_2q5_p_2q6 - K48 * c_2q5_p_2q6_p_2q7
-                - K49 * s_2q5_p_2q6_p_2q7)
+            * (K44 * s_q6_m_q7 + K76 * s6 - K44 * s_q6_p_q7 - K29 * c_2q6_m_2q7
+                + K30 * s_2q6_m_2q7 - K38 * c_2q6 - K39 * s_2q6
+                + K29 * c_2q6_p_2q7 + K30 * s_2q6_p_2q7 + K47 * c_q5_m_q6
+                + K47 * c_q5_p_q6 - K65 * c_2q5_m_2q6_m_2q7
+                + K66 * s_2q5_m_2q6_m_2q7 + K50 * c_2q5_m_2q6 - K51 * s_2q5_m_2q6
+                + K65 * c_2q5_m_2q6_p_2q7 + K66 * s_2q5_m_2q6_p_2q7
+                + K29 * c_2q5_m_q6_m_2q7 - K30 * s_2q5_m_q6_m_2q7
+                + K29 * c_2q5_m_q6_p_2q7 + K30 * s_2q5_m_q6_p_2q7
+                - K29 * c_2q5_p_q6_m_2q7 + K30 * s_2q5_p_q6_m_2q7
+                - K29 * c_2q5_p_q6_p_2q7 - K30 * s_2q5_p_q6_p_2q7
+                + K65 * c_2q5_p_2q6_m_2q7 - K66 * s_2q5_p_2q6_m_2q7
+                + K50 * c_2q5_p_2q6 + K51 * s_2q5_p_2q6 - K65 * c_2q5_p_2q6_p_2q7
+                - K66 * s_2q5_p_2q6_p_2q7)
         + qd5
-            * (-K30 * c_q5_m_q6 + K30 * c_q5_p_q6 + K48 * c_2q5_m_2q6_m_2q7
-                - K49 * s_2q5_m_2q6_m_2q7 - K33 * c_2q5_m_2q6 + K34 * s_2q5_m_2q6
-                - K48 * c_2q5_m_2q6_p_2q7 - K49 * s_2q5_m_2q6_p_2q7
-                - K14 * c_2q5_m_q6_m_2q7 + K15 * s_2q5_m_q6_m_2q7
-                - K14 * c_2q5_m_q6_p_2q7 - K15 * s_2q5_m_q6_p_2q7
-                + K35 * c_2q5_m_2q7 - K36 * s_2q5_m_2q7 + K37 * s_2q5
-                - K35 * c_2q5_p_2q7 - K36 * s_2q5_p_2q7 - K14 * c_2q5_p_q6_m_2q7
-                + K15 * s_2q5_p_q6_m_2q7 - K14 * c_2q5_p_q6_p_2q7
-                - K15 * s_2q5_p_q6_p_2q7 + K48 * c_2q5_p_2q6_m_2q7
-                - K49 * s_2q5_p_2q6_m_2q7 + K33 * c_2q5_p_2q6 + K34 * s_2q5_p_2q6
-                - K48 * c_2q5_p_2q6_p_2q7 - K49 * s_2q5_p_2q6_p_2q7);
+            * (-K47 * c_q5_m_q6 + K47 * c_q5_p_q6 + K65 * c_2q5_m_2q6_m_2q7
+                - K66 * s_2q5_m_2q6_m_2q7 - K50 * c_2q5_m_2q6 + K51 * s_2q5_m_2q6
+                - K65 * c_2q5_m_2q6_p_2q7 - K66 * s_2q5_m_2q6_p_2q7
+                - K31 * c_2q5_m_q6_m_2q7 + K32 * s_2q5_m_q6_m_2q7
+                - K31 * c_2q5_m_q6_p_2q7 - K32 * s_2q5_m_q6_p_2q7
+                + K52 * c_2q5_m_2q7 - K53 * s_2q5_m_2q7 + K54 * s_2q5
+                - K52 * c_2q5_p_2q7 - K53 * s_2q5_p_2q7 - K31 * c_2q5_p_q6_m_2q7
+                + K32 * s_2q5_p_q6_m_2q7 - K31 * c_2q5_p_q6_p_2q7
+                - K32 * s_2q5_p_q6_p_2q7 + K65 * c_2q5_p_2q6_m_2q7
+                - K66 * s_2q5_p_2q6_m_2q7 + K50 * c_2q5_p_2q6 + K51 * s_2q5_p_2q6
+                - K65 * c_2q5_p_2q6_p_2q7 - K66 * s_2q5_p_2q6_p_2q7);
     let h26 = qd7
-        * (-K12 * c_q5_m_2q6_m_2q7 + K13 * s_q5_m_2q6_m_2q7
-            - K12 * c_q5_m_2q6_p_2q7 - K13 * s_q5_m_2q6_p_2q7
-            + K14 * c_q5_m_q6_m_2q7 - K15 * s_q5_m_q6_m_2q7 - K16 * s_q5_m_q6
-            - K17 * s_q5_m_q6_p_q7 - K14 * c_q5_m_q6_p_2q7 - K15 * s_q5_m_q6_p_2q7
-            - K18 * s_q5_m_q7 - K19 * s_q5_p_q7 - K14 * c_q5_p_q6_m_2q7
-            + K15 * s_q5_p_q6_m_2q7 + K16 * s_q5_p_q6 - K17 * s_q5_p_q6_p_q7
-            + K14 * c_q5_p_q6_p_2q7 + K15 * s_q5_p_q6_p_2q7
-            + K12 * c_q5_p_2q6_m_2q7 - K13 * s_q5_p_2q6_m_2q7
-            + K12 * c_q5_p_2q6_p_2q7 + K13 * s_q5_p_2q6_p_2q7)
+        * (-K29 * c_q5_m_2q6_m_2q7 + K30 * s_q5_m_2q6_m_2q7
+            - K29 * c_q5_m_2q6_p_2q7 - K30 * s_q5_m_2q6_p_2q7
+            + K31 * c_q5_m_q6_m_2q7 - K32 * s_q5_m_q6_m_2q7 - K33 * s_q5_m_q6
+            - K34 * s_q5_m_q6_p_q7 - K31 * c_q5_m_q6_p_2q7 - K32 * s_q5_m_q6_p_2q7
+            - K35 * s_q5_m_q7 - K36 * s_q5_p_q7 - K31 * c_q5_p_q6_m_2q7
+            + K32 * s_q5_p_q6_m_2q7 + K33 * s_q5_p_q6 - K34 * s_q5_p_q6_p_q7
+            + K31 * c_q5_p_q6_p_2q7 + K32 * s_q5_p_q6_p_2q7
+            + K29 * c_q5_p_2q6_m_2q7 - K30 * s_q5_p_2q6_m_2q7
+            + K29 * c_q5_p_2q6_p_2q7 + K30 * s_q5_p_2q6_p_2q7)
         + qd6
-            * (-K12 * c_q5_m_2q6_m_2q7 + K13 * s_q5_m_2q6_m_2q7 + K21 * c_q5_m_2q6
-                - K22 * s_q5_m_2q6 + K12 * c_q5_m_2q6_p_2q7
-                + K13 * s_q5_m_2q6_p_2q7 + K23 * s_q5_m_q6 + K24 * s_q5_m_q6_p_q7
-                + K14 * c_q5_m_2q7 - K15 * s_q5_m_2q7 - K25 * s5
-                - K14 * c_q5_p_2q7 - K15 * s_q5_p_2q7 + K23 * s_q5_p_q6
-                - K24 * s_q5_p_q6_p_q7 - K12 * c_q5_p_2q6_m_2q7
-                + K13 * s_q5_p_2q6_m_2q7 - K21 * c_q5_p_2q6 - K22 * s_q5_p_2q6
-                + K12 * c_q5_p_2q6_p_2q7 + K13 * s_q5_p_2q6_p_2q7)
+            * (-K29 * c_q5_m_2q6_m_2q7 + K30 * s_q5_m_2q6_m_2q7 + K38 * c_q5_m_2q6
+                - K39 * s_q5_m_2q6 + K29 * c_q5_m_2q6_p_2q7
+                + K30 * s_q5_m_2q6_p_2q7 + K40 * s_q5_m_q6 + K41 * s_q5_m_q6_p_q7
+                + K31 * c_q5_m_2q7 - K32 * s_q5_m_2q7 - K42 * s5
+                - K31 * c_q5_p_2q7 - K32 * s_q5_p_2q7 + K40 * s_q5_p_q6
+                - K41 * s_q5_p_q6_p_q7 - K29 * c_q5_p_2q6_m_2q7
+                + K30 * s_q5_p_2q6_m_2q7 - K38 * c_q5_p_2q6 - K39 * s_q5_p_2q6
+                + K29 * c_q5_p_2q6_p_2q7 + K30 * s_q5_p_2q6_p_2q7)
         + qd5
-            * (K12 * c_q5_m_2q6_m_2q7 - K13 * s_q5_m_2q6_m_2q7 - K21 * c_q5_m_2q6
-                + K22 * s_q5_m_2q6 - K12 * c_q5_m_2q6_p_2q7
-                - K13 * s_q5_m_2q6_p_2q7 - K14 * c_q5_m_q6_m_2q7
-                + K15 * s_q5_m_q6_m_2q7 - K23 * s_q5_m_q6 - K17 * s_q5_m_q6_p_q7
-                - K14 * c_q5_m_q6_p_2q7 - K15 * s_q5_m_q6_p_2q7 - K27 * s_q5_m_q7
-                - K27 * s_q5_p_q7 + K14 * c_q5_p_q6_m_2q7 - K15 * s_q5_p_q6_m_2q7
-                + K23 * s_q5_p_q6 - K17 * s_q5_p_q6_p_q7 + K14 * c_q5_p_q6_p_2q7
-                + K15 * s_q5_p_q6_p_2q7 - K12 * c_q5_p_2q6_m_2q7
-                + K13 * s_q5_p_2q6_m_2q7 - K21 * c_q5_p_2q6 - K22 * s_q5_p_2q6
-                + K12 * c_q5_p_2q6_p_2q7 + K13 * s_q5_p_2q6_p_2q7)
+            * (K29 * c_q5_m_2q6_m_2q7 - K30 * s_q5_m_2q6_m_2q7 - K38 * c_q5_m_2q6
+                + K39 * s_q5_m_2q6 - K29 * c_q5_m_2q6_p_2q7
+                - K30 * s_q5_m_2q6_p_2q7 - K31 * c_q5_m_q6_m_2q7
+                + K32 * s_q5_m_q6_m_2q7 - K40 * s_q5_m_q6 - K34 * s_q5_m_q6_p_q7
+                - K31 * c_q5_m_q6_p_2q7 - K32 * s_q5_m_q6_p_2q7 - K44 * s_q5_m_q7
+                - K44 * s_q5_p_q7 + K31 * c_q5_p_q6_m_2q7 - K32 * s_q5_p_q6_m_2q7
+                + K40 * s_q5_p_q6 - K34 * s_q5_p_q6_p_q7 + K31 * c_q5_p_q6_p_2q7
+                + K32 * s_q5_p_q6_p_2q7 - K29 * c_q5_p_2q6_m_2q7
+                + K30 * s_q5_p_2q6_m_2q7 - K38 * c_q5_p_2q6 - K39 * s_q5_p_2q6
+                + K29 * c_q5_p_2q6_p_2q7 + K30 * s_q5_p_2q6_p_2q7)
         + qd4
-            * (-K30 * c_q5_m_q6 - K31 * c_q5_m_q6_p_q7 - K32 * c_q5_m_q7
-                - K32 * c_q5_p_q7 + K30 * c_q5_p_q6 - K31 * c_q5_p_q6_p_q7
-                - K33 * c_2q5_m_2q6 + K34 * s_2q5_m_2q6 - K14 * c_2q5_m_q6_m_2q7
-                + K15 * s_2q5_m_q6_m_2q7 - K14 * c_2q5_m_q6_p_2q7
-                - K15 * s_2q5_m_q6_p_2q7 + K35 * c_2q5_m_2q7 - K36 * s_2q5_m_2q7
-                + K37 * s_2q5 - K35 * c_2q5_p_2q7 - K36 * s_2q5_p_2q7
-                - K14 * c_2q5_p_q6_m_2q7 + K15 * s_2q5_p_q6_m_2q7
-                - K14 * c_2q5_p_q6_p_2q7 - K15 * s_2q5_p_q6_p_2q7
-                + K33 * c_2q5_p_2q6 + K34 * s_2q5_p_2q6)
+            * (-K47 * c_q5_m_q6 - K48 * c_q5_m_q6_p_q7 - K49 * c_q5_m_q7
+                - K49 * c_q5_p_q7 + K47 * c_q5_p_q6 - K48 * c_q5_p_q6_p_q7
+                - K50 * c_2q5_m_2q6 + K51 * s_2q5_m_2q6 - K31 * c_2q5_m_q6_m_2q7
+                + K32 * s_2q5_m_q6_m_2q7 - K31 * c_2q5_m_q6_p_2q7
+                - K32 * s_2q5_m_q6_p_2q7 + K52 * c_2q5_m_2q7 - K53 * s_2q5_m_2q7
+                + K54 * s_2q5 - K52 * c_2q5_p_2q7 - K53 * s_2q5_p_2q7
+                - K31 * c_2q5_p_q6_m_2q7 + K32 * s_2q5_p_q6_m_2q7
+                - K31 * c_2q5_p_q6_p_2q7 - K32 * s_2q5_p_q6_p_2q7
+                + K50 * c_2q5_p_2q6 + K51 * s_2q5_p_2q6)
         + qd3
-            * (-K30 * c_q5_m_q6 - K31 * c_q5_m_q6_p_q7 - K32 * c_q5_m_q7
-                - K32 * c_q5_p_q7 + K30 * c_q5_p_q6 - K31 * c_q5_p_q6_p_q7
-                - K33 * c_2q5_m_2q6 + K34 * s_2q5_m_2q6 - K14 * c_2q5_m_q6_m_2q7
-                + K15 * s_2q5_m_q6_m_2q7 - K14 * c_2q5_m_q6_p_2q7
-                - K15 * s_2q5_m_q6_p_2q7 + K35 * c_2q5_m_2q7 - K36 * s_2q5_m_2q7
-                + K37 * s_2q5 - K35 * c_2q5_p_2q7 - K36 * s_2q5_p_2q7
-                - K14 * c_2q5_p_q6_m_2q7 + K15 * s_2q5_p_q6_m_2q7
-                - K14 * c_2q5_p_q6_p_2q7 - K15 * s_2q5_p_q6_p_2q7
-                + K33 * c_2q5_p_2q6 + K34 * s_2q5_p_2q6)
+            * (-K47 * c_q5_m_q6 - K48 * c_q5_m_q6_p_q7 - K49 * c_q5_m_q7
+                - K49 * c_q5_p_q7 + K47 * c_q5_p_q6 - K48 * c_q5_p_q6_p_q7
+                - K50 * c_2q5_m_2q6 + K51 * s_2q5_m_2q6 - K31 * c_2q5_m_q6_m_2q7
+                + K32 * s_2q5_m_q6_m_2q7 - K31 * c_2q5_m_q6_p_2q7
+                - K32 * s_2q5_m_q6_p_2q7 + K52 * c_2q5_m_2q7 - K53 * s_2q5_m_2q7
+                + K54 * s_2q5 - K52 * c_2q5_p_2q7 - K53 * s_2q5_p_2q7
+                - K31 * c_2q5_p_q6_m_2q7 + K32 * s_2q5_p_q6_m_2q7
+                - K31 * c_2q5_p_q6_p_2q7 - K32 * s_2q5_p_q6_p_2q7
+                + K50 * c_2q5_p_2q6 + K51 * s_2q5_p_2q6)
         + qd2
-            * (-K38 * c_q3_p_q4_m_2q5 + K34 * c_q3_p_q4_m_q5_m_2q6
-                + K33 * s_q3_p_q4_m_q5_m_2q6 - K39 * c_q3_p_q4_m_q5_m_q6
-                - K40 * s_q3_p_q4_m_q5_m_q6 + K39 * c_q3_p_q4_m_q5_p_q6
-                + K40 * s_q3_p_q4_m_q5_p_q6 - K34 * c_q3_p_q4_m_q5_p_2q6
-                + K33 * s_q3_p_q4_m_q5_p_2q6 - K34 * c_q3_p_q4_m_2q6
-                - K33 * s_q3_p_q4_m_2q6 + K41 * c_q3_p_q4 - K34 * c_q3_p_q4_p_2q6
-                + K33 * s_q3_p_q4_p_2q6 + K34 * c_q3_p_q4_p_q5_m_2q6
-                + K33 * s_q3_p_q4_p_q5_m_2q6 - K39 * c_q3_p_q4_p_q5_m_q6
-                - K40 * s_q3_p_q4_p_q5_m_q6 + K39 * c_q3_p_q4_p_q5_p_q6
-                + K40 * s_q3_p_q4_p_q5_p_q6 - K34 * c_q3_p_q4_p_q5_p_2q6
-                + K33 * s_q3_p_q4_p_q5_p_2q6 - K38 * c_q3_p_q4_p_2q5);
+            * (-K55 * c_q3_p_q4_m_2q5 + K51 * c_q3_p_q4_m_q5_m_2q6
+                + K50 * s_q3_p_q4_m_q5_m_2q6 - K56 * c_q3_p_q4_m_q5_m_q6
+                - K57 * s_q3_p_q4_m_q5_m_q6 + K56 * c_q3_p_q4_m_q5_p_q6
+                + K57 * s_q3_p_q4_m_q5_p_q6 - K51 * c_q3_p_q4_m_q5_p_2q6
+                + K50 * s_q3_p_q4_m_q5_p_2q6 - K51 * c_q3_p_q4_m_2q6
+                - K50 * s_q3_p_q4_m_2q6 + K58 * c_q3_p_q4 - K51 * c_q3_p_q4_p_2q6
+                + K50 * s_q3_p_q4_p_2q6 + K51 * c_q3_p_q4_p_q5_m_2q6
+                + K50 * s_q3_p_q4_p_q5_m_2q6 - K56 * c_q3_p_q4_p_q5_m_q6
+                - K57 * s_q3_p_q4_p_q5_m_q6 + K56 * c_q3_p_q4_p_q5_p_q6
+                + K57 * s_q3_p_q4_p_q5_p_q6 - K51 * c_q3_p_q4_p_q5_p_2q6
+                + K50 * s_q3_p_q4_p_q5_p_2q6 - K55 * c_q3_p_q4_p_2q5);
     let h27 = qd7
-        * (K14 * c_q5_m_q6_m_2q7 - K15 * s_q5_m_q6_m_2q7 + K24 * s_q5_m_q6_m_q7
-            + K16 * s_q5_m_q6 - K14 * c_q5_m_q6_p_2q7 - K15 * s_q5_m_q6_p_2q7
-            - K46 * c_q5_m_2q7 + K47 * s_q5_m_2q7 - K46 * c_q5_p_2q7
-            - K47 * s_q5_p_2q7 + K14 * c_q5_p_q6_m_2q7 - K15 * s_q5_p_q6_m_2q7
-            - K24 * s_q5_p_q6_m_q7 + K16 * s_q5_p_q6 - K14 * c_q5_p_q6_p_2q7
-            - K15 * s_q5_p_q6_p_2q7)
+        * (K31 * c_q5_m_q6_m_2q7 - K32 * s_q5_m_q6_m_2q7 + K41 * s_q5_m_q6_m_q7
+            + K33 * s_q5_m_q6 - K31 * c_q5_m_q6_p_2q7 - K32 * s_q5_m_q6_p_2q7
+            - K63 * c_q5_m_2q7 + K64 * s_q5_m_2q7 - K63 * c_q5_p_2q7
+            - K64 * s_q5_p_2q7 + K31 * c_q5_p_q6_m_2q7 - K32 * s_q5_p_q6_m_2q7
+            - K41 * s_q5_p_q6_m_q7 + K33 * s_q5_p_q6 - K31 * c_q5_p_q6_p_2q7
+            - K32 * s_q5_p_q6_p_2q7)
         + qd6
-            * (K57 * c6 + K14 * c_q5_m_q6_m_2q7 - K15 * s_q5_m_q6_m_2q7
-                + K17 * s_q5_m_q6_m_q7 - K23 * s_q5_m_q6 + K14 * c_q5_m_q6_p_2q7
-                + K15 * s_q5_m_q6_p_2q7 - K14 * c_q5_p_q6_m_2q7
-                + K15 * s_q5_p_q6_m_2q7 + K17 * s_q5_p_q6_m_q7 + K23 * s_q5_p_q6
-                - K14 * c_q5_p_q6_p_2q7 - K15 * s_q5_p_q6_p_2q7)
+            * (K74 * c6 + K31 * c_q5_m_q6_m_2q7 - K32 * s_q5_m_q6_m_2q7
+                + K34 * s_q5_m_q6_m_q7 - K40 * s_q5_m_q6 + K31 * c_q5_m_q6_p_2q7
+                + K32 * s_q5_m_q6_p_2q7 - K31 * c_q5_p_q6_m_2q7
+                + K32 * s_q5_p_q6_m_2q7 + K34 * s_q5_p_q6_m_q7 + K40 * s_q5_p_q6
+                - K31 * c_q5_p_q6_p_2q7 - K32 * s_q5_p_q6_p_2q7)
         + qd5
-            * (-K12 * c_q5_m_2q6_m_2q7 + K13 * s_q5_m_2q6_m_2q7 + K21 * c_q5_m_2q6
-                - K22 * s_q5_m_2q6 + K12 * c_q5_m_2q6_p_2q7
-                + K13 * s_q5_m_2q6_p_2q7 - K24 * s_q5_m_q6_m_q7 + K23 * s_q5_m_q6
-                + K14 * c_q5_m_2q7 - K15 * s_q5_m_2q7 - K25 * s5
-                - K14 * c_q5_p_2q7 - K15 * s_q5_p_2q7 + K24 * s_q5_p_q6_m_q7
-                + K23 * s_q5_p_q6 - K12 * c_q5_p_2q6_m_2q7 + K13 * s_q5_p_2q6_m_2q7
-                - K21 * c_q5_p_2q6 - K22 * s_q5_p_2q6 + K12 * c_q5_p_2q6_p_2q7
-                + K13 * s_q5_p_2q6_p_2q7)
+            * (-K29 * c_q5_m_2q6_m_2q7 + K30 * s_q5_m_2q6_m_2q7 + K38 * c_q5_m_2q6
+                - K39 * s_q5_m_2q6 + K29 * c_q5_m_2q6_p_2q7
+                + K30 * s_q5_m_2q6_p_2q7 - K41 * s_q5_m_q6_m_q7 + K40 * s_q5_m_q6
+                + K31 * c_q5_m_2q7 - K32 * s_q5_m_2q7 - K42 * s5
+                - K31 * c_q5_p_2q7 - K32 * s_q5_p_2q7 + K41 * s_q5_p_q6_m_q7
+                + K40 * s_q5_p_q6 - K29 * c_q5_p_2q6_m_2q7 + K30 * s_q5_p_2q6_m_2q7
+                - K38 * c_q5_p_2q6 - K39 * s_q5_p_2q6 + K29 * c_q5_p_2q6_p_2q7
+                + K30 * s_q5_p_2q6_p_2q7)
         + qd4
-            * (K59 * s6 - K12 * c_2q6_m_2q7 + K13 * s_2q6_m_2q7 - K21 * c_2q6
-                - K22 * s_2q6 + K12 * c_2q6_p_2q7 + K13 * s_2q6_p_2q7
-                - K31 * c_q5_m_q6_m_q7 + K30 * c_q5_m_q6 + K31 * c_q5_p_q6_m_q7
-                + K30 * c_q5_p_q6 + K33 * c_2q5_m_2q6 - K34 * s_2q5_m_2q6
-                + K12 * c_2q5_m_q6_m_2q7 - K13 * s_2q5_m_q6_m_2q7
-                + K12 * c_2q5_m_q6_p_2q7 + K13 * s_2q5_m_q6_p_2q7
-                - K12 * c_2q5_p_q6_m_2q7 + K13 * s_2q5_p_q6_m_2q7
-                - K12 * c_2q5_p_q6_p_2q7 - K13 * s_2q5_p_q6_p_2q7
-                + K33 * c_2q5_p_2q6 + K34 * s_2q5_p_2q6)
+            * (K76 * s6 - K29 * c_2q6_m_2q7 + K30 * s_2q6_m_2q7 - K38 * c_2q6
+                - K39 * s_2q6 + K29 * c_2q6_p_2q7 + K30 * s_2q6_p_2q7
+                - K48 * c_q5_m_q6_m_q7 + K47 * c_q5_m_q6 + K48 * c_q5_p_q6_m_q7
+                + K47 * c_q5_p_q6 + K50 * c_2q5_m_2q6 - K51 * s_2q5_m_2q6
+                + K29 * c_2q5_m_q6_m_2q7 - K30 * s_2q5_m_q6_m_2q7
+                + K29 * c_2q5_m_q6_p_2q7 + K30 * s_2q5_m_q6_p_2q7
+                - K29 * c_2q5_p_q6_m_2q7 + K30 * s_2q5_p_q6_m_2q7
+                - K29 * c_2q5_p_q6_p_2q7 - K30 * s_2q5_p_q6_p_2q7
+                + K50 * c_2q5_p_2q6 + K51 * s_2q5_p_2q6)
         + qd3
-            * (K59 * s6 - K12 * c_2q6_m_2q7 + K13 * s_2q6_m_2q7 - K21 * c_2q6
-                - K22 * s_2q6 + K12 * c_2q6_p_2q7 + K13 * s_2q6_p_2q7
-                - K31 * c_q5_m_q6_m_q7 + K30 * c_q5_m_q6 + K31 * c_q5_p_q6_m_q7
-                + K30 * c_q5_p_q6 + K33 * c_2q5_m_2q6 - K34 * s_2q5_m_2q6
-                + K12 * c_2q5_m_q6_m_2q7 - K13 * s_2q5_m_q6_m_2q7
-                + K12 * c_2q5_m_q6_p_2q7 + K13 * s_2q5_m_q6_p_2q7
-                - K12 * c_2q5_p_q6_m_2q7 + K13 * s_2q5_p_q6_m_2q7
-                - K12 * c_2q5_p_q6_p_2q7 - K13 * s_2q5_p_q6_p_2q7
-                + K33 * c_2q5_p_2q6 + K34 * s_2q5_p_2q6)
+            * (K76 * s6 - K29 * c_2q6_m_2q7 + K30 * s_2q6_m_2q7 - K38 * c_2q6
+                - K39 * s_2q6 + K29 * c_2q6_p_2q7 + K30 * s_2q6_p_2q7
+                - K48 * c_q5_m_q6_m_q7 + K47 * c_q5_m_q6 + K48 * c_q5_p_q6_m_q7
+                + K47 * c_q5_p_q6 + K50 * c_2q5_m_2q6 - K51 * s_2q5_m_2q6
+                + K29 * c_2q5_m_q6_m_2q7 - K30 * s_2q5_m_q6_m_2q7
+                + K29 * c_2q5_m_q6_p_2q7 + K30 * s_2q5_m_q6_p_2q7
+                - K29 * c_2q5_p_q6_m_2q7 + K30 * s_2q5_p_q6_m_2q7
+                - K29 * c_2q5_p_q6_p_2q7 - K30 * s_2q5_p_q6_p_2q7
+                + K50 * c_2q5_p_2q6 + K51 * s_2q5_p_2q6)
         + qd2
-            * (K34 * c_q3_p_q4_m_q5_m_2q6 + K33 * s_q3_p_q4_m_q5_m_2q6
-                - K39 * c_q3_p_q4_m_q5_m_q6 - K40 * s_q3_p_q4_m_q5_m_q6
-                + K66 * c_q3_p_q4_m_q5 - K39 * c_q3_p_q4_m_q5_p_q6
-                - K40 * s_q3_p_q4_m_q5_p_q6 + K34 * c_q3_p_q4_m_q5_p_2q6
-                - K33 * s_q3_p_q4_m_q5_p_2q6 - K34 * c_q3_p_q4_p_q5_m_2q6
-                - K33 * s_q3_p_q4_p_q5_m_2q6 + K39 * c_q3_p_q4_p_q5_m_q6
-                + K40 * s_q3_p_q4_p_q5_m_q6 - K66 * c_q3_p_q4_p_q5
-                + K39 * c_q3_p_q4_p_q5_p_q6 + K40 * s_q3_p_q4_p_q5_p_q6
-                - K34 * c_q3_p_q4_p_q5_p_2q6 + K33 * s_q3_p_q4_p_q5_p_2q6);
+            * (K51 * c_q3_p_q4_m_q5_m_2q6 + K50 * s_q3_p_q4_m_q5_m_2q6
+                - K56 * c_q3_p_q4_m_q5_m_q6 - K57 * s_q3_p_q4_m_q5_m_q6
+                + K83 * c_q3_p_q4_m_q5 - K56 * c_q3_p_q4_m_q5_p_q6
+                - K57 * s_q3_p_q4_m_q5_p_q6 + K51 * c_q3_p_q4_m_q5_p_2q6
+                - K50 * s_q3_p_q4_m_q5_p_2q6 - K51 * c_q3_p_q4_p_q5_m_2q6
+                - K50 * s_q3_p_q4_p_q5_m_2q6 + K56 * c_q3_p_q4_p_q5_m_q6
+                + K57 * s_q3_p_q4_p_q5_m_q6 - K83 * c_q3_p_q4_p_q5
+                + K56 * c_q3_p_q4_p_q5_p_q6 + K57 * s_q3_p_q4_p_q5_p_q6
+                - K51 * c_q3_p_q4_p_q5_p_2q6 + K50 * s_q3_p_q4_p_q5_p_2q6);
     let h17 = qd7
-        * (-K14 * c_2q7 - K15 * s_2q7 + K12 * c_2q6_m_2q7 - K13 * s_2q6_m_2q7
-            + K12 * c_2q6_p_2q7 + K13 * s_2q6_p_2q7 + K14 * c_2q5_m_q6_m_2q7
-            - K15 * s_2q5_m_q6_m_2q7 - K14 * c_2q5_m_q6_p_2q7
-            - K15 * s_2q5_m_q6_p_2q7 - K35 * c_2q5_m_2q7 + K36 * s_2q5_m_2q7
-            - K35 * c_2q5_p_2q7 - K36 * s_2q5_p_2q7 + K14 * c_2q5_p_q6_m_2q7
-            - K15 * s_2q5_p_q6_m_2q7 - K14 * c_2q5_p_q6_p_2q7
-            - K15 * s_2q5_p_q6_p_2q7)
+        * (-K31 * c_2q7 - K32 * s_2q7 + K29 * c_2q6_m_2q7 - K30 * s_2q6_m_2q7
+            + K29 * c_2q6_p_2q7 + K30 * s_2q6_p_2q7 + K31 * c_2q5_m_q6_m_2q7
+            - K32 * s_2q5_m_q6_m_2q7 - K31 * c_2q5_m_q6_p_2q7
+            - K32 * s_2q5_m_q6_p_2q7 - K52 * c_2q5_m_2q7 + K53 * s_2q5_m_2q7
+            - K52 * c_2q5_p_2q7 - K53 * s_2q5_p_2q7 + K31 * c_2q5_p_q6_m_2q7
+            - K32 * s_2q5_p_q6_m_2q7 - K31 * c_2q5_p_q6_p_2q7
+            - K32 * s_2q5_p_q6_p_2q7)
         + qd6
-            * (K59 * s6 - K12 * c_2q6_m_2q7 + K13 * s_2q6_m_2q7 - K21 * c_2q6
-                - K22 * s_2q6 + K12 * c_2q6_p_2q7 + K13 * s_2q6_p_2q7
-                + K33 * c_2q5_m_2q6 - K34 * s_2q5_m_2q6 + K12 * c_2q5_m_q6_m_2q7
-                - K13 * s_2q5_m_q6_m_2q7 + K12 * c_2q5_m_q6_p_2q7
-                + K13 * s_2q5_m_q6_p_2q7 - K12 * c_2q5_p_q6_m_2q7
-                + K13 * s_2q5_p_q6_m_2q7 - K12 * c_2q5_p_q6_p_2q7
-                - K13 * s_2q5_p_q6_p_2q7 + K33 * c_2q5_p_2q6 + K34 * s_2q5_p_2q6
-                + K26 * s_q4_m_q5_m_q6 + K26 * s_q4_m_q5_p_q6 - K58 * s_q4_m_q6
-                + K58 * s_q4_p_q6 + K26 * s_q4_p_q5_m_q6 + K26 * s_q4_p_q5_p_q6)
+            * (K76 * s6 - K29 * c_2q6_m_2q7 + K30 * s_2q6_m_2q7 - K38 * c_2q6
+                - K39 * s_2q6 + K29 * c_2q6_p_2q7 + K30 * s_2q6_p_2q7
+                + K50 * c_2q5_m_2q6 - K51 * s_2q5_m_2q6 + K29 * c_2q5_m_q6_m_2q7
+                - K30 * s_2q5_m_q6_m_2q7 + K29 * c_2q5_m_q6_p_2q7
+                + K30 * s_2q5_m_q6_p_2q7 - K29 * c_2q5_p_q6_m_2q7
+                + K30 * s_2q5_p_q6_m_2q7 - K29 * c_2q5_p_q6_p_2q7
+                - K30 * s_2q5_p_q6_p_2q7 + K50 * c_2q5_p_2q6 + K51 * s_2q5_p_2q6
+                + K43 * s_q4_m_q5_m_q6 + K43 * s_q4_m_q5_p_q6 - K75 * s_q4_m_q6
+                + K75 * s_q4_p_q6 + K43 * s_q4_p_q5_m_q6 + K43 * s_q4_p_q5_p_q6)
         + qd5
-            * (-K33 * c_2q5_m_2q6 + K34 * s_2q5_m_2q6 - K14 * c_2q5_m_q6_m_2q7
-                + K15 * s_2q5_m_q6_m_2q7 - K14 * c_2q5_m_q6_p_2q7
-                - K15 * s_2q5_m_q6_p_2q7 + K35 * c_2q5_m_2q7 - K36 * s_2q5_m_2q7
-                + K37 * s_2q5 - K35 * c_2q5_p_2q7 - K36 * s_2q5_p_2q7
-                - K14 * c_2q5_p_q6_m_2q7 + K15 * s_2q5_p_q6_m_2q7
-                - K14 * c_2q5_p_q6_p_2q7 - K15 * s_2q5_p_q6_p_2q7
-                + K33 * c_2q5_p_2q6 + K34 * s_2q5_p_2q6 + K26 * s_q4_m_q5_m_q6
-                - K26 * s_q4_m_q5_p_q6 - K26 * s_q4_p_q5_m_q6
-                + K26 * s_q4_p_q5_p_q6)
+            * (-K50 * c_2q5_m_2q6 + K51 * s_2q5_m_2q6 - K31 * c_2q5_m_q6_m_2q7
+                + K32 * s_2q5_m_q6_m_2q7 - K31 * c_2q5_m_q6_p_2q7
+                - K32 * s_2q5_m_q6_p_2q7 + K52 * c_2q5_m_2q7 - K53 * s_2q5_m_2q7
+                + K54 * s_2q5 - K52 * c_2q5_p_2q7 - K53 * s_2q5_p_2q7
+                - K31 * c_2q5_p_q6_m_2q7 + K32 * s_2q5_p_q6_m_2q7
+                - K31 * c_2q5_p_q6_p_2q7 - K32 * s_2q5_p_q6_p_2q7
+                + K50 * c_2q5_p_2q6 + K51 * s_2q5_p_2q6 + K43 * s_q4_m_q5_m_q6
+                - K43 * s_q4_m_q5_p_q6 - K43 * s_q4_p_q5_m_q6
+                + K43 * s_q4_p_q5_p_q6)
         + qd4
-            * (-K26 * s_q4_m_q5_m_q6 + K26 * s_q4_m_q5_p_q6 + K58 * s_q4_m_q6
-                - K97 * c4 + K98 * s4 + K58 * s_q4_p_q6 - K26 * s_q4_p_q5_m_q6
-                + K26 * s_q4_p_q5_p_q6);
+            * (-K43 * s_q4_m_q5_m_q6 + K43 * s_q4_m_q5_p_q6 + K75 * s_q4_m_q6
+                - K114 * c4 + K115 * s4 + K75 * s_q4_p_q6 - K43 * s_q4_p_q5_m_q6
+                + K43 * s_q4_p_q5_p_q6);
     let h18 = qd7
-        * (K14 * c_2q5_m_q6_m_2q7 - K15 * s_2q5_m_q6_m_2q7 - K14 * c_2q5_m_q6_p_2q7
-            - K15 * s_2q5_m_q6_p_2q7 - K35 * c_2q5_m_2q7 + K36 * s_2q5_m_2q7
-            - K35 * c_2q5_p_2q7 - K36 * s_2q5_p_2q7 + K14 * c_2q5_p_q6_m_2q7
-            - K15 * s_2q5_p_q6_m_2q7 - K14 * c_2q5_p_q6_p_2q7
-            - K15 * s_2q5_p_q6_p_2q7)
+        * (K31 * c_2q5_m_q6_m_2q7 - K32 * s_2q5_m_q6_m_2q7 - K31 * c_2q5_m_q6_p_2q7
+            - K32 * s_2q5_m_q6_p_2q7 - K52 * c_2q5_m_2q7 + K53 * s_2q5_m_2q7
+            - K52 * c_2q5_p_2q7 - K53 * s_2q5_p_2q7 + K31 * c_2q5_p_q6_m_2q7
+            - K32 * s_2q5_p_q6_m_2q7 - K31 * c_2q5_p_q6_p_2q7
+            - K32 * s_2q5_p_q6_p_2q7)
         + qd6
-            * (K59 * s6 - K21 * c_2q6 - K22 * s_2q6 + K33 * c_2q5_m_2q6
-                - K34 * s_2q5_m_2q6 + K12 * c_2q5_m_q6_m_2q7
-                - K13 * s_2q5_m_q6_m_2q7 + K12 * c_2q5_m_q6_p_2q7
-                + K13 * s_2q5_m_q6_p_2q7 - K12 * c_2q5_p_q6_m_2q7
-                + K13 * s_2q5_p_q6_m_2q7 - K12 * c_2q5_p_q6_p_2q7
-                - K13 * s_2q5_p_q6_p_2q7 + K33 * c_2q5_p_2q6 + K34 * s_2q5_p_2q6
-                + K26 * s_q4_m_q5_m_q6 + K26 * s_q4_m_q5_p_q6 - K58 * s_q4_m_q6
-                + K58 * s_q4_p_q6 + K26 * s_q4_p_q5_m_q6 + K26 * s_q4_p_q5_p_q6)
+            * (K76 * s6 - K38 * c_2q6 - K39 * s_2q6 + K50 * c_2q5_m_2q6
+                - K51 * s_2q5_m_2q6 + K29 * c_2q5_m_q6_m_2q7
+                - K30 * s_2q5_m_q6_m_2q7 + K29 * c_2q5_m_q6_p_2q7
+                + K30 * s_2q5_m_q6_p_2q7 - K29 * c_2q5_p_q6_m_2q7
+                + K30 * s_2q5_p_q6_m_2q7 - K29 * c_2q5_p_q6_p_2q7
+                - K30 * s_2q5_p_q6_p_2q7 + K50 * c_2q5_p_2q6 + K51 * s_2q5_p_2q6
+                + K43 * s_q4_m_q5_m_q6 + K43 * s_q4_m_q5_p_q6 - K75 * s_q4_m_q6
+                + K75 * s_q4_p_q6 + K43 * s_q4_p_q5_m_q6 + K43 * s_q4_p_q5_p_q6)
         + qd5
-            * (-K33 * c_2q5_m_2q6 + K34 * s_2q5_m_2q6 - K14 * c_2q5_m_q6_m_2q7
-                + K15 * s_2q5_m_q6_m_2q7 - K14 * c_2q5_m_q6_p_2q7
-                - K15 * s_2q5_m_q6_p_2q7 + K35 * c_2q5_m_2q7 - K36 * s_2q5_m_2q7
-                + K37 * s_2q5 - K35 * c_2q5_p_2q7 - K36 * s_2q5_p_2q7
-                - K14 * c_2q5_p_q6_m_2q7 + K15 * s_2q5_p_q6_m_2q7
-                - K14 * c_2q5_p_q6_p_2q7 - K15 * s_2q5_p_q6_p_2q7
-                + K33 * c_2q5_p_2q6 + K34 * s_2q5_p_2q6 + K26 * s_q4_m_q5_m_q6
-                - K26 * s_q4_m_q5_p_q6 - K26 * s_q4_p_q5_m_q6
-                + K26 * s_q4_p_q5_p_q6)
+            * (-K50 * c_2q5_m_2q6 + K51 * s_2q5_m_2q6 - K31 * c_2q5_m_q6_m_2q7
+                + K32 * s_2q5_m_q6_m_2q7 - K31 * c_2q5_m_q6_p_2q7
+                - K32 * s_2q5_m_q6_p_2q7 + K52 * c_2q5_m_2q7 - K53 * s_2q5_m_2q7
+                + K54 * s_2q5 - K52 * c_2q5_p_2q7 - K53 * s_2q5_p_2q7
+                - K31 * c_2q5_p_q6_m_2q7 + K32 * s_2q5_p_q6_m_2q7
+                - K31 * c_2q5_p_q6_p_2q7 - K32 * s_2q5_p_q6_p_2q7
+                + K50 * c_2q5_p_2q6 + K51 * s_2q5_p_2q6 + K43 * s_q4_m_q5_m_q6
+                - K43 * s_q4_m_q5_p_q6 - K43 * s_q4_p_q5_m_q6
+                + K43 * s_q4_p_q5_p_q6)
         + qd4
-            * (-K26 * s_q4_m_q5_m_q6 + K26 * s_q4_m_q5_p_q6 + K58 * s_q4_m_q6
-                - K97 * c4 + K98 * s4 + K58 * s_q4_p_q6 - K26 * s_q4_p_q5_m_q6
-                + K26 * s_q4_p_q5_p_q6)
+            * (-K43 * s_q4_m_q5_m_q6 + K43 * s_q4_m_q5_p_q6 + K75 * s_q4_m_q6
+                - K114 * c4 + K115 * s4 + K75 * s_q4_p_q6 - K43 * s_q4_p_q5_m_q6
+                + K43 * s_q4_p_q5_p_q6)
         + qd3
-            * (-K26 * s_q4_m_q5_m_q6 + K26 * s_q4_m_q5_p_q6 + K58 * s_q4_m_q6
-                - K97 * c4 + K98 * s4 + K58 * s_q4_p_q6 - K26 * s_q4_p_q5_m_q6
-                + K26 * s_q4_p_q5_p_q6);
+            * (-K43 * s_q4_m_q5_m_q6 + K43 * s_q4_m_q5_p_q6 + K75 * s_q4_m_q6
+                - K114 * c4 + K115 * s4 + K75 * s_q4_p_q6 - K43 * s_q4_p_q5_m_q6
+                + K43 * s_q4_p_q5_p_q6);
     let h24 = qd7
-        * (-K14 * c_2q7 - K15 * s_2q7 + K12 * c_2q6_m_2q7 - K13 * s_2q6_m_2q7
-            + K12 * c_2q6_p_2q7 + K13 * s_2q6_p_2q7 + K14 * c_2q5_m_q6_m_2q7
-            - K15 * s_2q5_m_q6_m_2q7 - K14 * c_2q5_m_q6_p_2q7
-            - K15 * s_2q5_m_q6_p_2q7 - K35 * c_2q5_m_2q7 + K36 * s_2q5_m_2q7
-            - K35 * c_2q5_p_2q7 - K36 * s_2q5_p_2q7 + K14 * c_2q5_p_q6_m_2q7
-            - K15 * s_2q5_p_q6_m_2q7 - K14 * c_2q5_p_q6_p_2q7
-            - K15 * s_2q5_p_q6_p_2q7)
+        * (-K31 * c_2q7 - K32 * s_2q7 + K29 * c_2q6_m_2q7 - K30 * s_2q6_m_2q7
+            + K29 * c_2q6_p_2q7 + K30 * s_2q6_p_2q7 + K31 * c_2q5_m_q6_m_2q7
+            - K32 * s_2q5_m_q6_m_2q7 - K31 * c_2q5_m_q6_p_2q7
+            - K32 * s_2q5_m_q6_p_2q7 - K52 * c_2q5_m_2q7 + K53 * s_2q5_m_2q7
+            - K52 * c_2q5_p_2q7 - K53 * s_2q5_p_2q7 + K31 * c_2q5_p_q6_m_2q7
+            - K32 * s_2q5_p_q6_m_2q7 - K31 * c_2q5_p_q6_p_2q7
+            - K32 * s_2q5_p_q6_p_2q7)
         + qd6
-            * (K59 * s6 - K12 * c_2q6_m_2q7 + K13 * s_2q6_m_2q7 - K21 * c_2q6
-                - K22 * s_2q6 + K12 * c_2q6_p_2q7 + K13 * s_2q6_p_2q7
-                + K33 * c_2q5_m_2q6 - K34 * s_2q5_m_2q6 + K12 * c_2q5_m_q6_m_2q7
-                - K13 * s_2q5_m_q6_m_2q7 + K12 * c_2q5_m_q6_p_2q7
-                + K13 * s_2q5_m_q6_p_2q7 - K12 * c_2q5_p_q6_m_2q7
-                + K13 * s_2q5_p_q6_m_2q7 - K12 * c_2q5_p_q6_p_2q7
-                - K13 * s_2q5_p_q6_p_2q7 + K33 * c_2q5_p_2q6 + K34 * s_2q5_p_2q6)
+            * (K76 * s6 - K29 * c_2q6_m_2q7 + K30 * s_2q6_m_2q7 - K38 * c_2q6
+                - K39 * s_2q6 + K29 * c_2q6_p_2q7 + K30 * s_2q6_p_2q7
+                + K50 * c_2q5_m_2q6 - K51 * s_2q5_m_2q6 + K29 * c_2q5_m_q6_m_2q7
+                - K30 * s_2q5_m_q6_m_2q7 + K29 * c_2q5_m_q6_p_2q7
+                + K30 * s_2q5_m_q6_p_2q7 - K29 * c_2q5_p_q6_m_2q7
+                + K30 * s_2q5_p_q6_m_2q7 - K29 * c_2q5_p_q6_p_2q7
+                - K30 * s_2q5_p_q6_p_2q7 + K50 * c_2q5_p_2q6 + K51 * s_2q5_p_2q6)
         + qd5
-            * (-K33 * c_2q5_m_2q6 + K34 * s_2q5_m_2q6 - K14 * c_2q5_m_q6_m_2q7
-                + K15 * s_2q5_m_q6_m_2q7 - K14 * c_2q5_m_q6_p_2q7
-                - K15 * s_2q5_m_q6_p_2q7 + K35 * c_2q5_m_2q7 - K36 * s_2q5_m_2q7
-                + K37 * s_2q5 - K35 * c_2q5_p_2q7 - K36 * s_2q5_p_2q7
-                - K14 * c_2q5_p_q6_m_2q7 + K15 * s_2q5_p_q6_m_2q7
-                - K14 * c_2q5_p_q6_p_2q7 - K15 * s_2q5_p_q6_p_2q7
-                + K33 * c_2q5_p_2q6 + K34 * s_2q5_p_2q6)
+            * (-K50 * c_2q5_m_2q6 + K51 * s_2q5_m_2q6 - K31 * c_2q5_m_q6_m_2q7
+                + K32 * s_2q5_m_q6_m_2q7 - K31 * c_2q5_m_q6_p_2q7
+                - K32 * s_2q5_m_q6_p_2q7 + K52 * c_2q5_m_2q7 - K53 * s_2q5_m_2q7
+                + K54 * s_2q5 - K52 * c_2q5_p_2q7 - K53 * s_2q5_p_2q7
+                - K31 * c_2q5_p_q6_m_2q7 + K32 * s_2q5_p_q6_m_2q7
+                - K31 * c_2q5_p_q6_p_2q7 - K32 * s_2q5_p_q6_p_2q7
+                + K50 * c_2q5_p_2q6 + K51 * s_2q5_p_2q6)
         + qd3
-            * (K26 * s_q4_m_q5_m_q6 - K26 * s_q4_m_q5_p_q6 - K58 * s_q4_m_q6
-                + K97 * c4 - K98 * s4 - K58 * s_q4_p_q6 + K26 * s_q4_p_q5_m_q6
-                - K26 * s_q4_p_q5_p_q6);
+            * (K43 * s_q4_m_q5_m_q6 - K43 * s_q4_m_q5_p_q6 - K75 * s_q4_m_q6
+                + K114 * c4 - K115 * s4 - K75 * s_q4_p_q6 + K43 * s_q4_p_q5_m_q6
+                - K43 * s_q4_p_q5_p_q6);
     let h38 = qd7
-        * (K14 * c_q5_m_q6_m_2q7 - K15 * s_q5_m_q6_m_2q7 - K16 * s_q5_m_q6
-            - K14 * c_q5_m_q6_p_2q7 - K15 * s_q5_m_q6_p_2q7 - K46 * c_q5_m_2q7
-            + K47 * s_q5_m_2q7 - K46 * c_q5_p_2q7 - K47 * s_q5_p_2q7
-            + K14 * c_q5_p_q6_m_2q7 - K15 * s_q5_p_q6_m_2q7 - K16 * s_q5_p_q6
-            - K14 * c_q5_p_q6_p_2q7 - K15 * s_q5_p_q6_p_2q7)
+        * (K31 * c_q5_m_q6_m_2q7 - K32 * s_q5_m_q6_m_2q7 - K33 * s_q5_m_q6
+            - K31 * c_q5_m_q6_p_2q7 - K32 * s_q5_m_q6_p_2q7 - K63 * c_q5_m_2q7
+            + K64 * s_q5_m_2q7 - K63 * c_q5_p_2q7 - K64 * s_q5_p_2q7
+            + K31 * c_q5_p_q6_m_2q7 - K32 * s_q5_p_q6_m_2q7 - K33 * s_q5_p_q6
+            - K31 * c_q5_p_q6_p_2q7 - K32 * s_q5_p_q6_p_2q7)
         + qd5
-            * (K12 * c_q5_m_2q6_m_2q7 - K13 * s_q5_m_2q6_m_2q7 - K21 * c_q5_m_2q6
-                + K22 * s_q5_m_2q6 - K12 * c_q5_m_2q6_p_2q7
-                - K13 * s_q5_m_2q6_p_2q7 - K14 * c_q5_m_q6_m_2q7
-                + K15 * s_q5_m_q6_m_2q7 - K14 * c_q5_m_q6_p_2q7
-                - K15 * s_q5_m_q6_p_2q7 + K14 * c_q5_m_2q7 - K15 * s_q5_m_2q7
-                - K25 * s5 - K14 * c_q5_p_2q7 - K15 * s_q5_p_2q7
-                - K14 * c_q5_p_q6_m_2q7 + K15 * s_q5_p_q6_m_2q7
-                - K14 * c_q5_p_q6_p_2q7 - K15 * s_q5_p_q6_p_2q7
-                + K12 * c_q5_p_2q6_m_2q7 - K13 * s_q5_p_2q6_m_2q7
-                + K21 * c_q5_p_2q6 + K22 * s_q5_p_2q6 - K12 * c_q5_p_2q6_p_2q7
-                - K13 * s_q5_p_2q6_p_2q7)
+            * (K29 * c_q5_m_2q6_m_2q7 - K30 * s_q5_m_2q6_m_2q7 - K38 * c_q5_m_2q6
+                + K39 * s_q5_m_2q6 - K29 * c_q5_m_2q6_p_2q7
+                - K30 * s_q5_m_2q6_p_2q7 - K31 * c_q5_m_q6_m_2q7
+                + K32 * s_q5_m_q6_m_2q7 - K31 * c_q5_m_q6_p_2q7
+                - K32 * s_q5_m_q6_p_2q7 + K31 * c_q5_m_2q7 - K32 * s_q5_m_2q7
+                - K42 * s5 - K31 * c_q5_p_2q7 - K32 * s_q5_p_2q7
+                - K31 * c_q5_p_q6_m_2q7 + K32 * s_q5_p_q6_m_2q7
+                - K31 * c_q5_p_q6_p_2q7 - K32 * s_q5_p_q6_p_2q7
+                + K29 * c_q5_p_2q6_m_2q7 - K30 * s_q5_p_2q6_m_2q7
+                + K38 * c_q5_p_2q6 + K39 * s_q5_p_2q6 - K29 * c_q5_p_2q6_p_2q7
+                - K30 * s_q5_p_2q6_p_2q7)
         + qd4
-            * (-K59 * s6 + K12 * c_2q6_m_2q7 - K13 * s_2q6_m_2q7 + K21 * c_2q6
-                + K22 * s_2q6 - K12 * c_2q6_p_2q7 - K13 * s_2q6_p_2q7
-                - K30 * c_q5_m_q6 - K30 * c_q5_p_q6 - K33 * c_2q5_m_2q6
-                + K34 * s_2q5_m_2q6 - K12 * c_2q5_m_q6_m_2q7
-                + K13 * s_2q5_m_q6_m_2q7 - K12 * c_2q5_m_q6_p_2q7
-                - K13 * s_2q5_m_q6_p_2q7 + K12 * c_2q5_p_q6_m_2q7
-                - K13 * s_2q5_p_q6_m_2q7 + K12 * c_2q5_p_q6_p_2q7
-                + K13 * s_2q5_p_q6_p_2q7 - K33 * c_2q5_p_2q6 - K34 * s_2q5_p_2q6)
+            * (-K76 * s6 + K29 * c_2q6_m_2q7 - K30 * s_2q6_m_2q7 + K38 * c_2q6
+                + K39 * s_2q6 - K29 * c_2q6_p_2q7 - K30 * s_2q6_p_2q7
+                - K47 * c_q5_m_q6 - K47 * c_q5_p_q6 - K50 * c_2q5_m_2q6
+                + K51 * s_2q5_m_2q6 - K29 * c_2q5_m_q6_m_2q7
+                + K30 * s_2q5_m_q6_m_2q7 - K29 * c_2q5_m_q6_p_2q7
+                - K30 * s_2q5_m_q6_p_2q7 + K29 * c_2q5_p_q6_m_2q7
+                - K30 * s_2q5_p_q6_m_2q7 + K29 * c_2q5_p_q6_p_2q7
+                + K30 * s_2q5_p_q6_p_2q7 - K50 * c_2q5_p_2q6 - K51 * s_2q5_p_2q6)
         + qd3
-            * (-K59 * s6 + K12 * c_2q6_m_2q7 - K13 * s_2q6_m_2q7 + K21 * c_2q6
-                + K22 * s_2q6 - K12 * c_2q6_p_2q7 - K13 * s_2q6_p_2q7
-                - K30 * c_q5_m_q6 - K30 * c_q5_p_q6 - K33 * c_2q5_m_2q6
-                + K34 * s_2q5_m_2q6 - K12 * c_2q5_m_q6_m_2q7
-                + K13 * s_2q5_m_q6_m_2q7 - K12 * c_2q5_m_q6_p_2q7
-                - K13 * s_2q5_m_q6_p_2q7 + K12 * c_2q5_p_q6_m_2q7
-                - K13 * s_2q5_p_q6_m_2q7 + K12 * c_2q5_p_q6_p_2q7
-                + K13 * s_2q5_p_q6_p_2q7 - K33 * c_2q5_p_2q6 - K34 * s_2q5_p_2q6
-                - K26 * s_q4_m_q5_m_q6 - K26 * s_q4_m_q5_p_q6 + K58 * s_q4_m_q6
-                - K58 * s_q4_p_q6 - K26 * s_q4_p_q5_m_q6 - K26 * s_q4_p_q5_p_q6)
+            * (-K76 * s6 + K29 * c_2q6_m_2q7 - K30 * s_2q6_m_2q7 + K38 * c_2q6
+                + K39 * s_2q6 - K29 * c_2q6_p_2q7 - K30 * s_2q6_p_2q7
+                - K47 * c_q5_m_q6 - K47 * c_q5_p_q6 - K50 * c_2q5_m_2q6
+                + K51 * s_2q5_m_2q6 - K29 * c_2q5_m_q6_m_2q7
+                + K30 * s_2q5_m_q6_m_2q7 - K29 * c_2q5_m_q6_p_2q7
+                - K30 * s_2q5_m_q6_p_2q7 + K29 * c_2q5_p_q6_m_2q7
+                - K30 * s_2q5_p_q6_m_2q7 + K29 * c_2q5_p_q6_p_2q7
+                + K30 * s_2q5_p_q6_p_2q7 - K50 * c_2q5_p_2q6 - K51 * s_2q5_p_2q6
+                - K43 * s_q4_m_q5_m_q6 - K43 * s_q4_m_q5_p_q6 + K75 * s_q4_m_q6
+                - K75 * s_q4_p_q6 - K43 * s_q4_p_q5_m_q6 - K43 * s_q4_p_q5_p_q6)
         + qd2
-            * (K26 * c_q3_m_q5_m_q6 + K26 * c_q3_m_q5_p_q6 - K26 * c_q3_p_q5_m_q6
-                - K26 * c_q3_p_q5_p_q6 - K34 * c_q3_p_q4_m_q5_m_2q6
-                - K33 * s_q3_p_q4_m_q5_m_2q6 + K39 * c_q3_p_q4_m_q5_m_q6
-                + K40 * s_q3_p_q4_m_q5_m_q6 - K66 * c_q3_p_q4_m_q5
-                + K39 * c_q3_p_q4_m_q5_p_q6 + K40 * s_q3_p_q4_m_q5_p_q6
-                - K34 * c_q3_p_q4_m_q5_p_2q6 + K33 * s_q3_p_q4_m_q5_p_2q6
-                + K34 * c_q3_p_q4_p_q5_m_2q6 + K33 * s_q3_p_q4_p_q5_m_2q6
-                - K39 * c_q3_p_q4_p_q5_m_q6 - K40 * s_q3_p_q4_p_q5_m_q6
-                + K66 * c_q3_p_q4_p_q5 - K39 * c_q3_p_q4_p_q5_p_q6
-                - K40 * s_q3_p_q4_p_q5_p_q6 + K34 * c_q3_p_q4_p_q5_p_2q6
-                - K33 * s_q3_p_q4_p_q5_p_2q6);
+            * (K43 * c_q3_m_q5_m_q6 + K43 * c_q3_m_q5_p_q6 - K43 * c_q3_p_q5_m_q6
+                - K43 * c_q3_p_q5_p_q6 - K51 * c_q3_p_q4_m_q5_m_2q6
+                - K50 * s_q3_p_q4_m_q5_m_2q6 + K56 * c_q3_p_q4_m_q5_m_q6
+                + K57 * s_q3_p_q4_m_q5_m_q6 - K83 * c_q3_p_q4_m_q5
+                + K56 * c_q3_p_q4_m_q5_p_q6 + K57 * s_q3_p_q4_m_q5_p_q6
+                - K51 * c_q3_p_q4_m_q5_p_2q6 + K50 * s_q3_p_q4_m_q5_p_2q6
+                + K51 * c_q3_p_q4_p_q5_m_2q6 + K50 * s_q3_p_q4_p_q5_m_2q6
+                - K56 * c_q3_p_q4_p_q5_m_q6 - K57 * s_q3_p_q4_p_q5_m_q6
+                + K83 * c_q3_p_q4_p_q5 - K56 * c_q3_p_q4_p_q5_p_q6
+                - K57 * s_q3_p_q4_p_q5_p_q6 + K51 * c_q3_p_q4_p_q5_p_2q6
+                - K50 * s_q3_p_q4_p_q5_p_2q6);
     let h31 = qd7
-        * (-K12 * c_q5_m_2q6_m_2q7 + K13 * s_q5_m_2q6_m_2q7
-            - K12 * c_q5_m_2q6_p_2q7 - K13 * s_q5_m_2q6_p_2q7
-            + K14 * c_q5_m_q6_m_2q7 - K15 * s_q5_m_q6_m_2q7 + K16 * s_q5_m_q6
-            - K14 * c_q5_m_q6_p_2q7 - K15 * s_q5_m_q6_p_2q7 - K14 * c_q5_p_q6_m_2q7
-            + K15 * s_q5_p_q6_m_2q7 - K16 * s_q5_p_q6 + K14 * c_q5_p_q6_p_2q7
-            + K15 * s_q5_p_q6_p_2q7 + K12 * c_q5_p_2q6_m_2q7
-            - K13 * s_q5_p_2q6_m_2q7 + K12 * c_q5_p_2q6_p_2q7
-            + K13 * s_q5_p_2q6_p_2q7)
+        * (-K29 * c_q5_m_2q6_m_2q7 + K30 * s_q5_m_2q6_m_2q7
+            - K29 * c_q5_m_2q6_p_2q7 - K30 * s_q5_m_2q6_p_2q7
+            + K31 * c_q5_m_q6_m_2q7 - K32 * s_q5_m_q6_m_2q7 + K33 * s_q5_m_q6
+            - K31 * c_q5_m_q6_p_2q7 - K32 * s_q5_m_q6_p_2q7 - K31 * c_q5_p_q6_m_2q7
+            + K32 * s_q5_p_q6_m_2q7 - K33 * s_q5_p_q6 + K31 * c_q5_p_q6_p_2q7
+            + K32 * s_q5_p_q6_p_2q7 + K29 * c_q5_p_2q6_m_2q7
+            - K30 * s_q5_p_2q6_m_2q7 + K29 * c_q5_p_2q6_p_2q7
+            + K30 * s_q5_p_2q6_p_2q7)
         + qd6
-            * (-K12 * c_q5_m_2q6_m_2q7 + K13 * s_q5_m_2q6_m_2q7 + K21 * c_q5_m_2q6
-                - K22 * s_q5_m_2q6 + K12 * c_q5_m_2q6_p_2q7
-                + K13 * s_q5_m_2q6_p_2q7 + K14 * c_q5_m_q6_m_2q7
-                - K15 * s_q5_m_q6_m_2q7 + K14 * c_q5_m_q6_p_2q7
-                + K15 * s_q5_m_q6_p_2q7 - K14 * c_q5_m_2q7 + K15 * s_q5_m_2q7
-                + K25 * s5 + K14 * c_q5_p_2q7 + K15 * s_q5_p_2q7
-                + K14 * c_q5_p_q6_m_2q7 - K15 * s_q5_p_q6_m_2q7
-                + K14 * c_q5_p_q6_p_2q7 + K15 * s_q5_p_q6_p_2q7
-                - K12 * c_q5_p_2q6_m_2q7 + K13 * s_q5_p_2q6_m_2q7
-                - K21 * c_q5_p_2q6 - K22 * s_q5_p_2q6 + K12 * c_q5_p_2q6_p_2q7
-                + K13 * s_q5_p_2q6_p_2q7)
+            * (-K29 * c_q5_m_2q6_m_2q7 + K30 * s_q5_m_2q6_m_2q7 + K38 * c_q5_m_2q6
+                - K39 * s_q5_m_2q6 + K29 * c_q5_m_2q6_p_2q7
+                + K30 * s_q5_m_2q6_p_2q7 + K31 * c_q5_m_q6_m_2q7
+                - K32 * s_q5_m_q6_m_2q7 + K31 * c_q5_m_q6_p_2q7
+                + K32 * s_q5_m_q6_p_2q7 - K31 * c_q5_m_2q7 + K32 * s_q5_m_2q7
+                + K42 * s5 + K31 * c_q5_p_2q7 + K32 * s_q5_p_2q7
+                + K31 * c_q5_p_q6_m_2q7 - K32 * s_q5_p_q6_m_2q7
+                + K31 * c_q5_p_q6_p_2q7 + K32 * s_q5_p_q6_p_2q7
+                - K29 * c_q5_p_2q6_m_2q7 + K30 * s_q5_p_2q6_m_2q7
+                - K38 * c_q5_p_2q6 - K39 * s_q5_p_2q6 + K29 * c_q5_p_2q6_p_2q7
+                + K30 * s_q5_p_2q6_p_2q7)
         + qd4
-            * (K30 * c_q5_m_q6 - K30 * c_q5_p_q6 + K33 * c_2q5_m_2q6
-                - K34 * s_2q5_m_2q6 + K14 * c_2q5_m_q6_m_2q7
-                - K15 * s_2q5_m_q6_m_2q7 + K14 * c_2q5_m_q6_p_2q7
-                + K15 * s_2q5_m_q6_p_2q7 - K35 * c_2q5_m_2q7 + K36 * s_2q5_m_2q7
-                - K37 * s_2q5 + K35 * c_2q5_p_2q7 + K36 * s_2q5_p_2q7
-                + K14 * c_2q5_p_q6_m_2q7 - K15 * s_2q5_p_q6_m_2q7
-                + K14 * c_2q5_p_q6_p_2q7 + K15 * s_2q5_p_q6_p_2q7
-                - K33 * c_2q5_p_2q6 - K34 * s_2q5_p_2q6)
+            * (K47 * c_q5_m_q6 - K47 * c_q5_p_q6 + K50 * c_2q5_m_2q6
+                - K51 * s_2q5_m_2q6 + K31 * c_2q5_m_q6_m_2q7
+                - K32 * s_2q5_m_q6_m_2q7 + K31 * c_2q5_m_q6_p_2q7
+                + K32 * s_2q5_m_q6_p_2q7 - K52 * c_2q5_m_2q7 + K53 * s_2q5_m_2q7
+                - K54 * s_2q5 + K52 * c_2q5_p_2q7 + K53 * s_2q5_p_2q7
+                + K31 * c_2q5_p_q6_m_2q7 - K32 * s_2q5_p_q6_m_2q7
+                + K31 * c_2q5_p_q6_p_2q7 + K32 * s_2q5_p_q6_p_2q7
+                - K50 * c_2q5_p_2q6 - K51 * s_2q5_p_2q6)
         + qd3
-            * (K30 * c_q5_m_q6 - K30 * c_q5_p_q6 + K33 * c_2q5_m_2q6
-                - K34 * s_2q5_m_2q6 + K14 * c_2q5_m_q6_m_2q7
-                - K15 * s_2q5_m_q6_m_2q7 + K14 * c_2q5_m_q6_p_2q7
-                + K15 * s_2q5_m_q6_p_2q7 - K35 * c_2q5_m_2q7 + K36 * s_2q5_m_2q7
-                - K37 * s_2q5 + K35 * c_2q5_p_2q7 + K36 * s_2q5_p_2q7
-                + K14 * c_2q5_p_q6_m_2q7 - K15 * s_2q5_p_q6_m_2q7
-                + K14 * c_2q5_p_q6_p_2q7 + K15 * s_2q5_p_q6_p_2q7
-                - K33 * c_2q5_p_2q6 - K34 * s_2q5_p_2q6 - K26 * s_q4_m_q5_m_q6
-                + K26 * s_q4_m_q5_p_q6 + K26 * s_q4_p_q5_m_q6
-                - K26 * s_q4_p_q5_p_q6)
+            * (K47 * c_q5_m_q6 - K47 * c_q5_p_q6 + K50 * c_2q5_m_2q6
+                - K51 * s_2q5_m_2q6 + K31 * c_2q5_m_q6_m_2q7
+                - K32 * s_2q5_m_q6_m_2q7 + K31 * c_2q5_m_q6_p_2q7
+                + K32 * s_2q5_m_q6_p_2q7 - K52 * c_2q5_m_2q7 + K53 * s_2q5_m_2q7
+                - K54 * s_2q5 + K52 * c_2q5_p_2q7 + K53 * s_2q5_p_2q7
+                + K31 * c_2q5_p_q6_m_2q7 - K32 * s_2q5_p_q6_m_2q7
+                + K31 * c_2q5_p_q6_p_2q7 + K32 * s_2q5_p_q6_p_2q7
+                - K50 * c_2q5_p_2q6 - K51 * s_2q5_p_2q6 - K43 * s_q4_m_q5_m_q6
+                + K43 * s_q4_m_q5_p_q6 + K43 * s_q4_p_q5_m_q6
+                - K43 * s_q4_p_q5_p_q6)
         + qd2
-            * (K26 * c_q3_m_q5_m_q6 - K26 * c_q3_m_q5_p_q6 + K26 * c_q3_p_q5_m_q6
-                - K26 * c_q3_p_q5_p_q6 + K67 * c_q3_p_q4_m_2q5_m_2q6
-                + K68 * s_q3_p_q4_m_2q5_m_2q6 - K52 * c_q3_p_q4_m_2q5_m_2q7
-                - K53 * s_q3_p_q4_m_2q5_m_2q7 + K38 * c_q3_p_q4_m_2q5
-                - K52 * c_q3_p_q4_m_2q5_p_2q7 + K53 * s_q3_p_q4_m_2q5_p_2q7
-                + K67 * c_q3_p_q4_m_2q5_p_2q6 - K68 * s_q3_p_q4_m_2q5_p_2q6
-                - K34 * c_q3_p_q4_m_q5_m_2q6 - K33 * s_q3_p_q4_m_q5_m_2q6
-                + K39 * c_q3_p_q4_m_q5_m_q6 + K40 * s_q3_p_q4_m_q5_m_q6
-                - K39 * c_q3_p_q4_m_q5_p_q6 - K40 * s_q3_p_q4_m_q5_p_q6
-                + K34 * c_q3_p_q4_m_q5_p_2q6 - K33 * s_q3_p_q4_m_q5_p_2q6
-                + K34 * c_q3_p_q4_m_2q6 + K33 * s_q3_p_q4_m_2q6 - K71 * c_q3_p_q4
-                + K34 * c_q3_p_q4_p_2q6 - K33 * s_q3_p_q4_p_2q6
-                - K34 * c_q3_p_q4_p_q5_m_2q6 - K33 * s_q3_p_q4_p_q5_m_2q6
-                + K39 * c_q3_p_q4_p_q5_m_q6 + K40 * s_q3_p_q4_p_q5_m_q6
-                - K39 * c_q3_p_q4_p_q5_p_q6 - K40 * s_q3_p_q4_p_q5_p_q6
-                + K34 * c_q3_p_q4_p_q5_p_2q6 - K33 * s_q3_p_q4_p_q5_p_2q6
-                + K67 * c_q3_p_q4_p_2q5_m_2q6 + K68 * s_q3_p_q4_p_2q5_m_2q6
-                - K52 * c_q3_p_q4_p_2q5_m_2q7 - K53 * s_q3_p_q4_p_2q5_m_2q7
-                + K38 * c_q3_p_q4_p_2q5 - K52 * c_q3_p_q4_p_2q5_p_2q7
-                + K53 * s_q3_p_q4_p_2q5_p_2q7 + K67 * c_q3_p_q4_p_2q5_p_2q6
-                - K68 * s_q3_p_q4_p_2q5_p_2q6);
+            * (K43 * c_q3_m_q5_m_q6 - K43 * c_q3_m_q5_p_q6 + K43 * c_q3_p_q5_m_q6
+                - K43 * c_q3_p_q5_p_q6 + K84 * c_q3_p_q4_m_2q5_m_2q6
+                + K85 * s_q3_p_q4_m_2q5_m_2q6 - K69 * c_q3_p_q4_m_2q5_m_2q7
+                - K70 * s_q3_p_q4_m_2q5_m_2q7 + K55 * c_q3_p_q4_m_2q5
+                - K69 * c_q3_p_q4_m_2q5_p_2q7 + K70 * s_q3_p_q4_m_2q5_p_2q7
+                + K84 * c_q3_p_q4_m_2q5_p_2q6 - K85 * s_q3_p_q4_m_2q5_p_2q6
+                - K51 * c_q3_p_q4_m_q5_m_2q6 - K50 * s_q3_p_q4_m_q5_m_2q6
+                + K56 * c_q3_p_q4_m_q5_m_q6 + K57 * s_q3_p_q4_m_q5_m_q6
+                - K56 * c_q3_p_q4_m_q5_p_q6 - K57 * s_q3_p_q4_m_q5_p_q6
+                + K51 * c_q3_p_q4_m_q5_p_2q6 - K50 * s_q3_p_q4_m_q5_p_2q6
+                + K51 * c_q3_p_q4_m_2q6 + K50 * s_q3_p_q4_m_2q6 - K88 * c_q3_p_q4
+                + K51 * c_q3_p_q4_p_2q6 - K50 * s_q3_p_q4_p_2q6
+                - K51 * c_q3_p_q4_p_q5_m_2q6 - K50 * s_q3_p_q4_p_q5_m_2q6
+                + K56 * c_q3_p_q4_p_q5_m_q6 + K57 * s_q3_p_q4_p_q5_m_q6
+                - K56 * c_q3_p_q4_p_q5_p_q6 - K57 * s_q3_p_q4_p_q5_p_q6
+                + K51 * c_q3_p_q4_p_q5_p_2q6 - K50 * s_q3_p_q4_p_q5_p_2q6
+                + K84 * c_q3_p_q4_p_2q5_m_2q6 + K85 * s_q3_p_q4_p_2q5_m_2q6
+                - K69 * c_q3_p_q4_p_2q5_m_2q7 - K70 * s_q3_p_q4_p_2q5_m_2q7
+                + K55 * c_q3_p_q4_p_2q5 - K69 * c_q3_p_q4_p_2q5_p_2q7
+                + K70 * s_q3_p_q4_p_2q5_p_2q7 + K84 * c_q3_p_q4_p_2q5_p_2q6
+                - K85 * s_q3_p_q4_p_2q5_p_2q6);
     let h32 = qd7
-        * (-K12 * c_q5_m_2q6_m_2q7 + K13 * s_q5_m_2q6_m_2q7
-            - K12 * c_q5_m_2q6_p_2q7 - K13 * s_q5_m_2q6_p_2q7
-            + K14 * c_q5_m_q6_m_2q7 - K15 * s_q5_m_q6_m_2q7 + K16 * s_q5_m_q6
-            - K14 * c_q5_m_q6_p_2q7 - K15 * s_q5_m_q6_p_2q7 - K14 * c_q5_p_q6_m_2q7
-            + K15 * s_q5_p_q6_m_2q7 - K16 * s_q5_p_q6 + K14 * c_q5_p_q6_p_2q7
-            + K15 * s_q5_p_q6_p_2q7 + K12 * c_q5_p_2q6_m_2q7
-            - K13 * s_q5_p_2q6_m_2q7 + K12 * c_q5_p_2q6_p_2q7
-            + K13 * s_q5_p_2q6_p_2q7)
+        * (-K29 * c_q5_m_2q6_m_2q7 + K30 * s_q5_m_2q6_m_2q7
+            - K29 * c_q5_m_2q6_p_2q7 - K30 * s_q5_m_2q6_p_2q7
+            + K31 * c_q5_m_q6_m_2q7 - K32 * s_q5_m_q6_m_2q7 + K33 * s_q5_m_q6
+            - K31 * c_q5_m_q6_p_2q7 - K32 * s_q5_m_q6_p_2q7 - K31 * c_q5_p_q6_m_2q7
+            + K32 * s_q5_p_q6_m_2q7 - K33 * s_q5_p_q6 + K31 * c_q5_p_q6_p_2q7
+            + K32 * s_q5_p_q6_p_2q7 + K29 * c_q5_p_2q6_m_2q7
+            - K30 * s_q5_p_2q6_m_2q7 + K29 * c_q5_p_2q6_p_2q7
+            + K30 * s_q5_p_2q6_p_2q7)
         + qd6
-            * (-K12 * c_q5_m_2q6_m_2q7 + K13 * s_q5_m_2q6_m_2q7 + K21 * c_q5_m_2q6
-                - K22 * s_q5_m_2q6 + K12 * c_q5_m_2q6_p_2q7
-                + K13 * s_q5_m_2q6_p_2q7 + K14 * c_q5_m_q6_m_2q7
-                - K15 * s_q5_m_q6_m_2q7 + K14 * c_q5_m_q6_p_2q7
-                + K15 * s_q5_m_q6_p_2q7 - K14 * c_q5_m_2q7 + K15 * s_q5_m_2q7
-                + K25 * s5 + K14 * c_q5_p_2q7 + K15 * s_q5_p_2q7
-                + K14 * c_q5_p_q6_m_2q7 - K15 * s_q5_p_q6_m_2q7
-                + K14 * c_q5_p_q6_p_2q7 + K15 * s_q5_p_q6_p_2q7
-                - K12 * c_q5_p_2q6_m_2q7 + K13 * s_q5_p_2q6_m_2q7
-                - K21 * c_q5_p_2q6 - K22 * s_q5_p_2q6 + K12 * c_q5_p_2q6_p_2q7
-                + K13 * s_q5_p_2q6_p_2q7)
+            * (-K29 * c_q5_m_2q6_m_2q7 + K30 * s_q5_m_2q6_m_2q7 + K38 * c_q5_m_2q6
+                - K39 * s_q5_m_2q6 + K29 * c_q5_m_2q6_p_2q7
+                + K30 * s_q5_m_2q6_p_2q7 + K31 * c_q5_m_q6_m_2q7
+                - K32 * s_q5_m_q6_m_2q7 + K31 * c_q5_m_q6_p_2q7
+                + K32 * s_q5_m_q6_p_2q7 - K31 * c_q5_m_2q7 + K32 * s_q5_m_2q7
+                + K42 * s5 + K31 * c_q5_p_2q7 + K32 * s_q5_p_2q7
+                + K31 * c_q5_p_q6_m_2q7 - K32 * s_q5_p_q6_m_2q7
+                + K31 * c_q5_p_q6_p_2q7 + K32 * s_q5_p_q6_p_2q7
+                - K29 * c_q5_p_2q6_m_2q7 + K30 * s_q5_p_2q6_m_2q7
+                - K38 * c_q5_p_2q6 - K39 * s_q5_p_2q6 + K29 * c_q5_p_2q6_p_2q7
+                + K30 * s_q5_p_2q6_p_2q7)
         + qd4
-            * (K30 * c_q5_m_q6 - K30 * c_q5_p_q6 + K33 * c_2q5_m_2q6
-                - K34 * s_2q5_m_2q6 + K14 * c_2q5_m_q6_m_2q7
-                - K15 * s_2q5_m_q6_m_2q7 + K14 * c_2q5_m_q6_p_2q7
-                + K15 * s_2q5_m_q6_p_2q7 - K35 * c_2q5_m_2q7 + K36 * s_2q5_m_2q7
-                - K37 * s_2q5 + K35 * c_2q5_p_2q7 + K36 * s_2q5_p_2q7
-                + K14 * c_2q5_p_q6_m_2q7 - K15 * s_2q5_p_q6_m_2q7
-                + K14 * c_2q5_p_q6_p_2q7 + K15 * s_2q5_p_q6_p_2q7
-                - K33 * c_2q5_p_2q6 - K34 * s_2q5_p_2q6)
+            * (K47 * c_q5_m_q6 - K47 * c_q5_p_q6 + K50 * c_2q5_m_2q6
+                - K51 * s_2q5_m_2q6 + K31 * c_2q5_m_q6_m_2q7
+                - K32 * s_2q5_m_q6_m_2q7 + K31 * c_2q5_m_q6_p_2q7
+                + K32 * s_2q5_m_q6_p_2q7 - K52 * c_2q5_m_2q7 + K53 * s_2q5_m_2q7
+                - K54 * s_2q5 + K52 * c_2q5_p_2q7 + K53 * s_2q5_p_2q7
+                + K31 * c_2q5_p_q6_m_2q7 - K32 * s_2q5_p_q6_m_2q7
+                + K31 * c_2q5_p_q6_p_2q7 + K32 * s_2q5_p_q6_p_2q7
+                - K50 * c_2q5_p_2q6 - K51 * s_2q5_p_2q6)
         + qd3
-            * (K30 * c_q5_m_q6 - K30 * c_q5_p_q6 + K33 * c_2q5_m_2q6
-                - K34 * s_2q5_m_2q6 + K14 * c_2q5_m_q6_m_2q7
-                - K15 * s_2q5_m_q6_m_2q7 + K14 * c_2q5_m_q6_p_2q7
-                + K15 * s_2q5_m_q6_p_2q7 - K35 * c_2q5_m_2q7 + K36 * s_2q5_m_2q7
-                - K37 * s_2q5 + K35 * c_2q5_p_2q7 + K36 * s_2q5_p_2q7
-                + K14 * c_2q5_p_q6_m_2q7 - K15 * s_2q5_p_q6_m_2q7
-                + K14 * c_2q5_p_q6_p_2q7 + K15 * s_2q5_p_q6_p_2q7
-                - K33 * c_2q5_p_2q6 - K34 * s_2q5_p_2q6)
+            * (K47 * c_q5_m_q6 - K47 * c_q5_p_q6 + K50 * c_2q5_m_2q6
+                - K51 * s_2q5_m_2q6 + K31 * c_2q5_m_q6_m_2q7
+                - K32 * s_2q5_m_q6_m_2q7 + K31 * c_2q5_m_q6_p_2q7
+                + K32 * s_2q5_m_q6_p_2q7 - K52 * c_2q5_m_2q7 + K53 * s_2q5_m_2q7
+                - K54 * s_2q5 + K52 * c_2q5_p_2q7 + K53 * s_2q5_p_2q7
+                + K31 * c_2q5_p_q6_m_2q7 - K32 * s_2q5_p_q6_m_2q7
+                + K31 * c_2q5_p_q6_p_2q7 + K32 * s_2q5_p_q6_p_2q7
+                - K50 * c_2q5_p_2q6 - K51 * s_2q5_p_2q6)
         + qd2
-            * (K67 * c_q3_p_q4_m_2q5_m_2q6 + K68 * s_q3_p_q4_m_2q5_m_2q6
-                - K52 * c_q3_p_q4_m_2q5_m_2q7 - K53 * s_q3_p_q4_m_2q5_m_2q7
-                + K38 * c_q3_p_q4_m_2q5 - K52 * c_q3_p_q4_m_2q5_p_2q7
-                + K53 * s_q3_p_q4_m_2q5_p_2q7 + K67 * c_q3_p_q4_m_2q5_p_2q6
-                - K68 * s_q3_p_q4_m_2q5_p_2q6 - K34 * c_q3_p_q4_m_q5_m_2q6
-                - K33 * s_q3_p_q4_m_q5_m_2q6 + K39 * c_q3_p_q4_m_q5_m_q6
-                + K40 * s_q3_p_q4_m_q5_m_q6 - K39 * c_q3_p_q4_m_q5_p_q6
-                - K40 * s_q3_p_q4_m_q5_p_q6 + K34 * c_q3_p_q4_m_q5_p_2q6
-                - K33 * s_q3_p_q4_m_q5_p_2q6 + K34 * c_q3_p_q4_m_2q6
-                + K33 * s_q3_p_q4_m_2q6 - K71 * c_q3_p_q4 + K34 * c_q3_p_q4_p_2q6
-                - K33 * s_q3_p_q4_p_2q6 - K34 * c_q3_p_q4_p_q5_m_2q6
-                - K33 * s_q3_p_q4_p_q5_m_2q6 + K39 * c_q3_p_q4_p_q5_m_q6
-                + K40 * s_q3_p_q4_p_q5_m_q6 - K39 * c_q3_p_q4_p_q5_p_q6
-                - K40 * s_q3_p_q4_p_q5_p_q6 + K34 * c_q3_p_q4_p_q5_p_2q6
-                - K33 * s_q3_p_q4_p_q5_p_2q6 + K67 * c_q3_p_q4_p_2q5_m_2q6
-                + K68 * s_q3_p_q4_p_2q5_m_2q6 - K52 * c_q3_p_q4_p_2q5_m_2q7
-                - K53 * s_q3_p_q4_p_2q5_m_2q7 + K38 * c_q3_p_q4_p_2q5
-                - K52 * c_q3_p_q4_p_2q5_p_2q7 + K53 * s_q3_p_q4_p_2q5_p_2q7
-                + K67 * c_q3_p_q4_p_2q5_p_2q6 - K68 * s_q3_p_q4_p_2q5_p_2q6);
+            * (K84 * c_q3_p_q4_m_2q5_m_2q6 + K85 * s_q3_p_q4_m_2q5_m_2q6
+                - K69 * c_q3_p_q4_m_2q5_m_2q7 - K70 * s_q3_p_q4_m_2q5_m_2q7
+                + K55 * c_q3_p_q4_m_2q5 - K69 * c_q3_p_q4_m_2q5_p_2q7
+                + K70 * s_q3_p_q4_m_2q5_p_2q7 + K84 * c_q3_p_q4_m_2q5_p_2q6
+                - K85 * s_q3_p_q4_m_2q5_p_2q6 - K51 * c_q3_p_q4_m_q5_m_2q6
+                - K50 * s_q3_p_q4_m_q5_m_2q6 + K56 * c_q3_p_q4_m_q5_m_q6
+                + K57 * s_q3_p_q4_m_q5_m_q6 - K56 * c_q3_p_q4_m_q5_p_q6
+                - K57 * s_q3_p_q4_m_q5_p_q6 + K51 * c_q3_p_q4_m_q5_p_2q6
+                - K50 * s_q3_p_q4_m_q5_p_2q6 + K51 * c_q3_p_q4_m_2q6
+                + K50 * s_q3_p_q4_m_2q6 - K88 * c_q3_p_q4 + K51 * c_q3_p_q4_p_2q6
+                - K50 * s_q3_p_q4_p_2q6 - K51 * c_q3_p_q4_p_q5_m_2q6
+                - K50 * s_q3_p_q4_p_q5_m_2q6 + K56 * c_q3_p_q4_p_q5_m_q6
+                + K57 * s_q3_p_q4_p_q5_m_q6 - K56 * c_q3_p_q4_p_q5_p_q6
+                - K57 * s_q3_p_q4_p_q5_p_q6 + K51 * c_q3_p_q4_p_q5_p_2q6
+                - K50 * s_q3_p_q4_p_q5_p_2q6 + K84 * c_q3_p_q4_p_2q5_m_2q6
+                + K85 * s_q3_p_q4_p_2q5_m_2q6 - K69 * c_q3_p_q4_p_2q5_m_2q7
+                - K70 * s_q3_p_q4_p_2q5_m_2q7 + K55 * c_q3_p_q4_p_2q5
+                - K69 * c_q3_p_q4_p_2q5_p_2q7 + K70 * s_q3_p_q4_p_2q5_p_2q7
+                + K84 * c_q3_p_q4_p_2q5_p_2q6 - K85 * s_q3_p_q4_p_2q5_p_2q6);
     let h39 = qd7
-        * (K14 * c_q5_m_q6_m_2q7 - K15 * s_q5_m_q6_m_2q7 - K16 * s_q5_m_q6
-            - K14 * c_q5_m_q6_p_2q7 - K15 * s_q5_m_q6_p_2q7 - K46 * c_q5_m_2q7
-            + K47 * s_q5_m_2q7 - K46 * c_q5_p_2q7 - K47 * s_q5_p_2q7
-            + K14 * c_q5_p_q6_m_2q7 - K15 * s_q5_p_q6_m_2q7 - K16 * s_q5_p_q6
-            - K14 * c_q5_p_q6_p_2q7 - K15 * s_q5_p_q6_p_2q7)
+        * (K31 * c_q5_m_q6_m_2q7 - K32 * s_q5_m_q6_m_2q7 - K33 * s_q5_m_q6
+            - K31 * c_q5_m_q6_p_2q7 - K32 * s_q5_m_q6_p_2q7 - K63 * c_q5_m_2q7
+            + K64 * s_q5_m_2q7 - K63 * c_q5_p_2q7 - K64 * s_q5_p_2q7
+            + K31 * c_q5_p_q6_m_2q7 - K32 * s_q5_p_q6_m_2q7 - K33 * s_q5_p_q6
+            - K31 * c_q5_p_q6_p_2q7 - K32 * s_q5_p_q6_p_2q7)
         + qd5
-            * (K12 * c_q5_m_2q6_m_2q7 - K13 * s_q5_m_2q6_m_2q7 - K21 * c_q5_m_2q6
-                + K22 * s_q5_m_2q6 - K12 * c_q5_m_2q6_p_2q7
-                - K13 * s_q5_m_2q6_p_2q7 - K14 * c_q5_m_q6_m_2q7
-                + K15 * s_q5_m_q6_m_2q7 - K14 * c_q5_m_q6_p_2q7
-                - K15 * s_q5_m_q6_p_2q7 + K14 * c_q5_m_2q7 - K15 * s_q5_m_2q7
-                - K25 * s5 - K14 * c_q5_p_2q7 - K15 * s_q5_p_2q7
-                - K14 * c_q5_p_q6_m_2q7 + K15 * s_q5_p_q6_m_2q7
-                - K14 * c_q5_p_q6_p_2q7 - K15 * s_q5_p_q6_p_2q7
-                + K12 * c_q5_p_2q6_m_2q7 - K13 * s_q5_p_2q6_m_2q7
-                + K21 * c_q5_p_2q6 + K22 * s_q5_p_2q6 - K12 * c_q5_p_2q6_p_2q7
-                - K13 * s_q5_p_2q6_p_2q7)
+            * (K29 * c_q5_m_2q6_m_2q7 - K30 * s_q5_m_2q6_m_2q7 - K38 * c_q5_m_2q6
+                + K39 * s_q5_m_2q6 - K29 * c_q5_m_2q6_p_2q7
+                - K30 * s_q5_m_2q6_p_2q7 - K31 * c_q5_m_q6_m_2q7
+                + K32 * s_q5_m_q6_m_2q7 - K31 * c_q5_m_q6_p_2q7
+                - K32 * s_q5_m_q6_p_2q7 + K31 * c_q5_m_2q7 - K32 * s_q5_m_2q7
+                - K42 * s5 - K31 * c_q5_p_2q7 - K32 * s_q5_p_2q7
+                - K31 * c_q5_p_q6_m_2q7 + K32 * s_q5_p_q6_m_2q7
+                - K31 * c_q5_p_q6_p_2q7 - K32 * s_q5_p_q6_p_2q7
+                + K29 * c_q5_p_2q6_m_2q7 - K30 * s_q5_p_2q6_m_2q7
+                + K38 * c_q5_p_2q6 + K39 * s_q5_p_2q6 - K29 * c_q5_p_2q6_p_2q7
+                - K30 * s_q5_p_2q6_p_2q7)
         + qd4
-            * (-K59 * s6 + K12 * c_2q6_m_2q7 - K13 * s_2q6_m_2q7 + K21 * c_2q6
-                + K22 * s_2q6 - K12 * c_2q6_p_2q7 - K13 * s_2q6_p_2q7
-                - K30 * c_q5_m_q6 - K30 * c_q5_p_q6 - K33 * c_2q5_m_2q6
-                + K34 * s_2q5_m_2q6 - K12 * c_2q5_m_q6_m_2q7
-                + K13 * s_2q5_m_q6_m_2q7 - K12 * c_2q5_m_q6_p_2q7
-                - K13 * s_2q5_m_q6_p_2q7 + K12 * c_2q5_p_q6_m_2q7
-                - K13 * s_2q5_p_q6_m_2q7 + K12 * c_2q5_p_q6_p_2q7
-                + K13 * s_2q5_p_q6_p_2q7 - K33 * c_2q5_p_2q6 - K34 * s_2q5_p_2q6)
+            * (-K76 * s6 + K29 * c_2q6_m_2q7 - K30 * s_2q6_m_2q7 + K38 * c_2q6
+                + K39 * s_2q6 - K29 * c_2q6_p_2q7 - K30 * s_2q6_p_2q7
+                - K47 * c_q5_m_q6 - K47 * c_q5_p_q6 - K50 * c_2q5_m_2q6
+                + K51 * s_2q5_m_2q6 - K29 * c_2q5_m_q6_m_2q7
+                + K30 * s_2q5_m_q6_m_2q7 - K29 * c_2q5_m_q6_p_2q7
+                - K30 * s_2q5_m_q6_p_2q7 + K29 * c_2q5_p_q6_m_2q7
+                - K30 * s_2q5_p_q6_m_2q7 + K29 * c_2q5_p_q6_p_2q7
+                + K30 * s_2q5_p_q6_p_2q7 - K50 * c_2q5_p_2q6 - K51 * s_2q5_p_2q6)
         + qd3
-            * (-K59 * s6 + K12 * c_2q6_m_2q7 - K13 * s_2q6_m_2q7 + K21 * c_2q6
-                + K22 * s_2q6 - K12 * c_2q6_p_2q7 - K13 * s_2q6_p_2q7
-                - K30 * c_q5_m_q6 - K30 * c_q5_p_q6 - K33 * c_2q5_m_2q6
-                + K34 * s_2q5_m_2q6 - K12 * c_2q5_m_q6_m_2q7
-                + K13 * s_2q5_m_q6_m_2q7 - K12 * c_2q5_m_q6_p_2q7
-                - K13 * s_2q5_m_q6_p_2q7 + K12 * c_2q5_p_q6_m_2q7
-                - K13 * s_2q5_p_q6_m_2q7 + K12 * c_2q5_p_q6_p_2q7
-                + K13 * s_2q5_p_q6_p_2q7 - K33 * c_2q5_p_2q6 - K34 * s_2q5_p_2q6)
+            * (-K76 * s6 + K29 * c_2q6_m_2q7 - K30 * s_2q6_m_2q7 + K38 * c_2q6
+                + K39 * s_2q6 - K29 * c_2q6_p_2q7 - K30 * s_2q6_p_2q7
+                - K47 * c_q5_m_q6 - K47 * c_q5_p_q6 - K50 * c_2q5_m_2q6
+                + K51 * s_2q5_m_2q6 - K29 * c_2q5_m_q6_m_2q7
+                + K30 * s_2q5_m_q6_m_2q7 - K29 * c_2q5_m_q6_p_2q7
+                - K30 * s_2q5_m_q6_p_2q7 + K29 * c_2q5_p_q6_m_2q7
+                - K30 * s_2q5_p_q6_m_2q7 + K29 * c_2q5_p_q6_p_2q7
+                + K30 * s_2q5_p_q6_p_2q7 - K50 * c_2q5_p_2q6 - K51 * s_2q5_p_2q6)
         + qd2
-            * (-K34 * c_q3_p_q4_m_q5_m_2q6 - K33 * s_q3_p_q4_m_q5_m_2q6
-                + K39 * c_q3_p_q4_m_q5_m_q6 + K40 * s_q3_p_q4_m_q5_m_q6
-                - K66 * c_q3_p_q4_m_q5 + K39 * c_q3_p_q4_m_q5_p_q6
-                + K40 * s_q3_p_q4_m_q5_p_q6 - K34 * c_q3_p_q4_m_q5_p_2q6
-                + K33 * s_q3_p_q4_m_q5_p_2q6 + K34 * c_q3_p_q4_p_q5_m_2q6
-                + K33 * s_q3_p_q4_p_q5_m_2q6 - K39 * c_q3_p_q4_p_q5_m_q6
-                - K40 * s_q3_p_q4_p_q5_m_q6 + K66 * c_q3_p_q4_p_q5
-                - K39 * c_q3_p_q4_p_q5_p_q6 - K40 * s_q3_p_q4_p_q5_p_q6
-                + K34 * c_q3_p_q4_p_q5_p_2q6 - K33 * s_q3_p_q4_p_q5_p_2q6);
+            * (-K51 * c_q3_p_q4_m_q5_m_2q6 - K50 * s_q3_p_q4_m_q5_m_2q6
+                + K56 * c_q3_p_q4_m_q5_m_q6 + K57 * s_q3_p_q4_m_q5_m_q6
+                - K83 * c_q3_p_q4_m_q5 + K56 * c_q3_p_q4_m_q5_p_q6
+                + K57 * s_q3_p_q4_m_q5_p_q6 - K51 * c_q3_p_q4_m_q5_p_2q6
+                + K50 * s_q3_p_q4_m_q5_p_2q6 + K51 * c_q3_p_q4_p_q5_m_2q6
+                + K50 * s_q3_p_q4_p_q5_m_2q6 - K56 * c_q3_p_q4_p_q5_m_q6
+                - K57 * s_q3_p_q4_p_q5_m_q6 + K83 * c_q3_p_q4_p_q5
+                - K56 * c_q3_p_q4_p_q5_p_q6 - K57 * s_q3_p_q4_p_q5_p_q6
+                + K51 * c_q3_p_q4_p_q5_p_2q6 - K50 * s_q3_p_q4_p_q5_p_2q6);
     let h33 = qd7
-        * (K46 * c_2q7 + K47 * s_2q7 - K14 * c_2q6_m_2q7 + K15 * s_2q6_m_2q7
-            + K56 * s_2q6_m_q7 + K56 * s_2q6_p_q7 - K14 * c_2q6_p_2q7
-            - K15 * s_2q6_p_2q7)
+        * (K63 * c_2q7 + K64 * s_2q7 - K31 * c_2q6_m_2q7 + K32 * s_2q6_m_2q7
+            + K73 * s_2q6_m_q7 + K73 * s_2q6_p_q7 - K31 * c_2q6_p_2q7
+            - K32 * s_2q6_p_2q7)
         + qd6
-            * (K14 * c_2q6_m_2q7 - K15 * s_2q6_m_2q7 - K63 * s_2q6_m_q7
-                + XY6 * c_2q6 + K105 * s_2q6 + K63 * s_2q6_p_q7
-                - K14 * c_2q6_p_2q7 - K15 * s_2q6_p_2q7);
+            * (K31 * c_2q6_m_2q7 - K32 * s_2q6_m_2q7 - K80 * s_2q6_m_q7
+                + XY6 * c_2q6 + K122 * s_2q6 + K80 * s_2q6_p_q7
+                - K31 * c_2q6_p_2q7 - K32 * s_2q6_p_2q7);
     let h34 = qd7
-        * (-K46 * c_q6_m_2q7 + K47 * s_q6_m_2q7 - K64 * s6 + K46 * c_q6_p_2q7
-            + K47 * s_q6_p_2q7)
+        * (-K63 * c_q6_m_2q7 + K64 * s_q6_m_2q7 - K81 * s6 + K63 * c_q6_p_2q7
+            + K64 * s_q6_p_2q7)
         + qd6
-            * (K46 * c_q6_m_2q7 - K47 * s_q6_m_2q7 + K46 * c_q6_p_2q7
-                + K47 * s_q6_p_2q7)
+            * (K63 * c_q6_m_2q7 - K64 * s_q6_m_2q7 + K63 * c_q6_p_2q7
+                + K64 * s_q6_p_2q7)
         + qd5
-            * (K14 * c_2q6_m_2q7 - K15 * s_2q6_m_2q7 + XY6 * c_2q6 + K105 * s_2q6
-                - K14 * c_2q6_p_2q7 - K15 * s_2q6_p_2q7)
+            * (K31 * c_2q6_m_2q7 - K32 * s_2q6_m_2q7 + XY6 * c_2q6 + K122 * s_2q6
+                - K31 * c_2q6_p_2q7 - K32 * s_2q6_p_2q7)
         + qd4
-            * (-K12 * c_q5_m_2q6_m_2q7 + K13 * s_q5_m_2q6_m_2q7 + K21 * c_q5_m_2q6
-                - K22 * s_q5_m_2q6 + K12 * c_q5_m_2q6_p_2q7
-                + K13 * s_q5_m_2q6_p_2q7 + K14 * c_q5_m_q6_m_2q7
-                - K15 * s_q5_m_q6_m_2q7 + K14 * c_q5_m_q6_p_2q7
-                + K15 * s_q5_m_q6_p_2q7 - K14 * c_q5_m_2q7 + K15 * s_q5_m_2q7
-                + K25 * s5 + K14 * c_q5_p_2q7 + K15 * s_q5_p_2q7
-                + K14 * c_q5_p_q6_m_2q7 - K15 * s_q5_p_q6_m_2q7
-                + K14 * c_q5_p_q6_p_2q7 + K15 * s_q5_p_q6_p_2q7
-                - K12 * c_q5_p_2q6_m_2q7 + K13 * s_q5_p_2q6_m_2q7
-                - K21 * c_q5_p_2q6 - K22 * s_q5_p_2q6 + K12 * c_q5_p_2q6_p_2q7
-                + K13 * s_q5_p_2q6_p_2q7)
+            * (-K29 * c_q5_m_2q6_m_2q7 + K30 * s_q5_m_2q6_m_2q7 + K38 * c_q5_m_2q6
+                - K39 * s_q5_m_2q6 + K29 * c_q5_m_2q6_p_2q7
+                + K30 * s_q5_m_2q6_p_2q7 + K31 * c_q5_m_q6_m_2q7
+                - K32 * s_q5_m_q6_m_2q7 + K31 * c_q5_m_q6_p_2q7
+                + K32 * s_q5_m_q6_p_2q7 - K31 * c_q5_m_2q7 + K32 * s_q5_m_2q7
+                + K42 * s5 + K31 * c_q5_p_2q7 + K32 * s_q5_p_2q7
+                + K31 * c_q5_p_q6_m_2q7 - K32 * s_q5_p_q6_m_2q7
+                + K31 * c_q5_p_q6_p_2q7 + K32 * s_q5_p_q6_p_2q7
+                - K29 * c_q5_p_2q6_m_2q7 + K30 * s_q5_p_2q6_m_2q7
+                - K38 * c_q5_p_2q6 - K39 * s_q5_p_2q6 + K29 * c_q5_p_2q6_p_2q7
+                + K30 * s_q5_p_2q6_p_2q7)
         + qd3
-            * (-K12 * c_q5_m_2q6_m_2q7 + K13 * s_q5_m_2q6_m_2q7 + K21 * c_q5_m_2q6
-                - K22 * s_q5_m_2q6 + K12 * c_q5_m_2q6_p_2q7
-                + K13 * s_q5_m_2q6_p_2q7 + K14 * c_q5_m_q6_m_2q7
-                - K15 * s_q5_m_q6_m_2q7 + K14 * c_q5_m_q6_p_2q7
-                + K15 * s_q5_m_q6_p_2q7 - K14 * c_q5_m_2q7 + K15 * s_q5_m_2q7
-                + K25 * s5 + K14 * c_q5_p_2q7 + K15 * s_q5_p_2q7
-                + K14 * c_q5_p_q6_m_2q7 - K15 * s_q5_p_q6_m_2q7
-                + K14 * c_q5_p_q6_p_2q7 + K15 * s_q5_p_q6_p_2q7
-                - K12 * c_q5_p_2q6_m_2q7 + K13 * s_q5_p_2q6_m_2q7
-                - K21 * c_q5_p_2q6 - K22 * s_q5_p_2q6 + K12 * c_q5_p_2q6_p_2q7
-                + K13 * s_q5_p_2q6_p_2q7)
+            * (-K29 * c_q5_m_2q6_m_2q7 + K30 * s_q5_m_2q6_m_2q7 + K38 * c_q5_m_2q6
+                - K39 * s_q5_m_2q6 + K29 * c_q5_m_2q6_p_2q7
+                + K30 * s_q5_m_2q6_p_2q7 + K31 * c_q5_m_q6_m_2q7
+                - K32 * s_q5_m_q6_m_2q7 + K31 * c_q5_m_q6_p_2q7
+                + K32 * s_q5_m_q6_p_2q7 - K31 * c_q5_m_2q7 + K32 * s_q5_m_2q7
+                + K42 * s5 + K31 * c_q5_p_2q7 + K32 * s_q5_p_2q7
+                + K31 * c_q5_p_q6_m_2q7 - K32 * s_q5_p_q6_m_2q7
+                + K31 * c_q5_p_q6_p_2q7 + K32 * s_q5_p_q6_p_2q7
+                - K29 * c_q5_p_2q6_m_2q7 + K30 * s_q5_p_2q6_m_2q7
+                - K38 * c_q5_p_2q6 - K39 * s_q5_p_2q6 + K29 * c_q5_p_2q6_p_2q7
+                + K30 * s_q5_p_2q6_p_2q7)
         + qd2
-            * (K34 * c_q3_p_q4_m_q5_m_2q6 + K33 * s_q3_p_q4_m_q5_m_2q6
-                - K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K13 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K12 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                - K13 * c_q3_p_q4_m_q5_m_2q7 - K12 * s_q3_p_q4_m_q5_m_2q7
-                - K66 * c_q3_p_q4_m_q5 - K13 * c_q3_p_q4_m_q5_p_2q7
-                + K12 * s_q3_p_q4_m_q5_p_2q7 - K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K13 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                - K12 * s_q3_p_q4_m_q5_p_q6_p_2q7 + K34 * c_q3_p_q4_m_q5_p_2q6
-                - K33 * s_q3_p_q4_m_q5_p_2q6 + K13 * c_q3_p_q4_m_2q6_m_2q7
-                + K12 * s_q3_p_q4_m_2q6_m_2q7 - K22 * c_q3_p_q4_m_2q6
-                - K21 * s_q3_p_q4_m_2q6 + K13 * c_q3_p_q4_m_2q6_p_2q7
-                - K12 * s_q3_p_q4_m_2q6_p_2q7 - K13 * c_q3_p_q4_p_2q6_m_2q7
-                - K12 * s_q3_p_q4_p_2q6_m_2q7 + K22 * c_q3_p_q4_p_2q6
-                - K21 * s_q3_p_q4_p_2q6 - K13 * c_q3_p_q4_p_2q6_p_2q7
-                + K12 * s_q3_p_q4_p_2q6_p_2q7 + K34 * c_q3_p_q4_p_q5_m_2q6
-                + K33 * s_q3_p_q4_p_q5_m_2q6 + K13 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                + K12 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K13 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K12 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K13 * c_q3_p_q4_p_q5_m_2q7
-                - K12 * s_q3_p_q4_p_q5_m_2q7 - K66 * c_q3_p_q4_p_q5
-                - K13 * c_q3_p_q4_p_q5_p_2q7 + K12 * s_q3_p_q4_p_q5_p_2q7
-                + K13 * c_q3_p_q4_p_q5_p_q6_m_2q7 + K12 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                - K13 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K12 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                + K34 * c_q3_p_q4_p_q5_p_2q6 - K33 * s_q3_p_q4_p_q5_p_2q6);
+            * (K51 * c_q3_p_q4_m_q5_m_2q6 + K50 * s_q3_p_q4_m_q5_m_2q6
+                - K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K30 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K29 * s_q3_p_q4_m_q5_m_q6_p_2q7
+                - K30 * c_q3_p_q4_m_q5_m_2q7 - K29 * s_q3_p_q4_m_q5_m_2q7
+                - K83 * c_q3_p_q4_m_q5 - K30 * c_q3_p_q4_m_q5_p_2q7
+                + K29 * s_q3_p_q4_m_q5_p_2q7 - K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K30 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                - K29 * s_q3_p_q4_m_q5_p_q6_p_2q7 + K51 * c_q3_p_q4_m_q5_p_2q6
+                - K50 * s_q3_p_q4_m_q5_p_2q6 + K30 * c_q3_p_q4_m_2q6_m_2q7
+                + K29 * s_q3_p_q4_m_2q6_m_2q7 - K39 * c_q3_p_q4_m_2q6
+                - K38 * s_q3_p_q4_m_2q6 + K30 * c_q3_p_q4_m_2q6_p_2q7
+                - K29 * s_q3_p_q4_m_2q6_p_2q7 - K30 * c_q3_p_q4_p_2q6_m_2q7
+                - K29 * s_q3_p_q4_p_2q6_m_2q7 + K39 * c_q3_p_q4_p_2q6
+                - K38 * s_q3_p_q4_p_2q6 - K30 * c_q3_p_q4_p_2q6_p_2q7
+                + K29 * s_q3_p_q4_p_2q6_p_2q7 + K51 * c_q3_p_q4_p_q5_m_2q6
+                + K50 * s_q3_p_q4_p_q5_m_2q6 + K30 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                + K29 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K30 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K29 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K30 * c_q3_p_q4_p_q5_m_2q7
+                - K29 * s_q3_p_q4_p_q5_m_2q7 - K83 * c_q3_p_q4_p_q5
+                - K30 * c_q3_p_q4_p_q5_p_2q7 + K29 * s_q3_p_q4_p_q5_p_2q7
+                + K30 * c_q3_p_q4_p_q5_p_q6_m_2q7 + K29 * s_q3_p_q4_p_q5_p_q6_m_2q7
+                - K30 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K29 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                + K51 * c_q3_p_q4_p_q5_p_2q6 - K50 * s_q3_p_q4_p_q5_p_2q6);
     let h40 = qd7
-        * (-K46 * c_q6_m_2q7 + K47 * s_q6_m_2q7 + K64 * s6 + K46 * c_q6_p_2q7
-            + K47 * s_q6_p_2q7)
+        * (-K63 * c_q6_m_2q7 + K64 * s_q6_m_2q7 + K81 * s6 + K63 * c_q6_p_2q7
+            + K64 * s_q6_p_2q7)
         + qd5
-            * (-K14 * c_2q6_m_2q7 + K15 * s_2q6_m_2q7 - XY6 * c_2q6
-                - K105 * s_2q6 + K14 * c_2q6_p_2q7 + K15 * s_2q6_p_2q7)
+            * (-K31 * c_2q6_m_2q7 + K32 * s_2q6_m_2q7 - XY6 * c_2q6
+                - K122 * s_2q6 + K31 * c_2q6_p_2q7 + K32 * s_2q6_p_2q7)
         + qd4
-            * (K12 * c_q5_m_2q6_m_2q7 - K13 * s_q5_m_2q6_m_2q7 - K21 * c_q5_m_2q6
-                + K22 * s_q5_m_2q6 - K12 * c_q5_m_2q6_p_2q7
-                - K13 * s_q5_m_2q6_p_2q7 - K14 * c_q5_m_q6_m_2q7
-                + K15 * s_q5_m_q6_m_2q7 - K14 * c_q5_m_q6_p_2q7
-                - K15 * s_q5_m_q6_p_2q7 + K14 * c_q5_m_2q7 - K15 * s_q5_m_2q7
-                - K25 * s5 - K14 * c_q5_p_2q7 - K15 * s_q5_p_2q7
-                - K14 * c_q5_p_q6_m_2q7 + K15 * s_q5_p_q6_m_2q7
-                - K14 * c_q5_p_q6_p_2q7 - K15 * s_q5_p_q6_p_2q7
-                + K12 * c_q5_p_2q6_m_2q7 - K13 * s_q5_p_2q6_m_2q7
-                + K21 * c_q5_p_2q6 + K22 * s_q5_p_2q6 - K12 * c_q5_p_2q6_p_2q7
-                - K13 * s_q5_p_2q6_p_2q7)
+            * (K29 * c_q5_m_2q6_m_2q7 - K30 * s_q5_m_2q6_m_2q7 - K38 * c_q5_m_2q6
+                + K39 * s_q5_m_2q6 - K29 * c_q5_m_2q6_p_2q7
+                - K30 * s_q5_m_2q6_p_2q7 - K31 * c_q5_m_q6_m_2q7
+                + K32 * s_q5_m_q6_m_2q7 - K31 * c_q5_m_q6_p_2q7
+                - K32 * s_q5_m_q6_p_2q7 + K31 * c_q5_m_2q7 - K32 * s_q5_m_2q7
+                - K42 * s5 - K31 * c_q5_p_2q7 - K32 * s_q5_p_2q7
+                - K31 * c_q5_p_q6_m_2q7 + K32 * s_q5_p_q6_m_2q7
+                - K31 * c_q5_p_q6_p_2q7 - K32 * s_q5_p_q6_p_2q7
+                + K29 * c_q5_p_2q6_m_2q7 - K30 * s_q5_p_2q6_m_2q7
+                + K38 * c_q5_p_2q6 + K39 * s_q5_p_2q6 - K29 * c_q5_p_2q6_p_2q7
+                - K30 * s_q5_p_2q6_p_2q7)
         + qd3
-            * (K12 * c_q5_m_2q6_m_2q7 - K13 * s_q5_m_2q6_m_2q7 - K21 * c_q5_m_2q6
-                + K22 * s_q5_m_2q6 - K12 * c_q5_m_2q6_p_2q7
-                - K13 * s_q5_m_2q6_p_2q7 - K14 * c_q5_m_q6_m_2q7
-                + K15 * s_q5_m_q6_m_2q7 - K14 * c_q5_m_q6_p_2q7
-                - K15 * s_q5_m_q6_p_2q7 + K14 * c_q5_m_2q7 - K15 * s_q5_m_2q7
-                - K25 * s5 - K14 * c_q5_p_2q7 - K15 * s_q5_p_2q7
-                - K14 * c_q5_p_q6_m_2q7 + K15 * s_q5_p_q6_m_2q7
-                - K14 * c_q5_p_q6_p_2q7 - K15 * s_q5_p_q6_p_2q7
-                + K12 * c_q5_p_2q6_m_2q7 - K13 * s_q5_p_2q6_m_2q7
-                + K21 * c_q5_p_2q6 + K22 * s_q5_p_2q6 - K12 * c_q5_p_2q6_p_2q7
-                - K13 * s_q5_p_2q6_p_2q7)
+            * (K29 * c_q5_m_2q6_m_2q7 - K30 * s_q5_m_2q6_m_2q7 - K38 * c_q5_m_2q6
+                + K39 * s_q5_m_2q6 - K29 * c_q5_m_2q6_p_2q7
+                - K30 * s_q5_m_2q6_p_2q7 - K31 * c_q5_m_q6_m_2q7
+                + K32 * s_q5_m_q6_m_2q7 - K31 * c_q5_m_q6_p_2q7
+                - K32 * s_q5_m_q6_p_2q7 + K31 * c_q5_m_2q7 - K32 * s_q5_m_2q7
+                - K42 * s5 - K31 * c_q5_p_2q7 - K32 * s_q5_p_2q7
+                - K31 * c_q5_p_q6_m_2q7 + K32 * s_q5_p_q6_m_2q7
+                - K31 * c_q5_p_q6_p_2q7 - K32 * s_q5_p_q6_p_2q7
+                + K29 * c_q5_p_2q6_m_2q7 - K30 * s_q5_p_2q6_m_2q7
+                + K38 * c_q5_p_2q6 + K39 * s_q5_p_2q6 - K29 * c_q5_p_2q6_p_2q7
+                - K30 * s_q5_p_2q6_p_2q7)
         + qd2
-            * (-K34 * c_q3_p_q4_m_q5_m_2q6 - K33 * s_q3_p_q4_m_q5_m_2q6
-                + K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                - K13 * c_q3_p_q4_m_q5_m_q6_p_2q7 + K12 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                + K13 * c_q3_p_q4_m_q5_m_2q7 + K12 * s_q3_p_q4_m_q5_m_2q7
-                + K66 * c_q3_p_q4_m_q5 + K13 * c_q3_p_q4_m_q5_p_2q7
-                - K12 * s_q3_p_q4_m_q5_p_2q7 + K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K13 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                + K12 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K34 * c_q3_p_q4_m_q5_p_2q6
-                + K33 * s_q3_p_q4_m_q5_p_2q6 - K13 * c_q3_p_q4_m_2q6_m_2q7
-                - K12 * s_q3_p_q4_m_2q6_m_2q7 + K22 * c_q3_p_q4_m_2q6
-                + K21 * s_q3_p_q4_m_2q6 - K13 * c_q3_p_q4_m_2q6_p_2q7
-                + K12 * s_q3_p_q4_m_2q6_p_2q7 + K13 * c_q3_p_q4_p_2q6_m_2q7
-                + K12 * s_q3_p_q4_p_2q6_m_2q7 - K22 * c_q3_p_q4_p_2q6
-                + K21 * s_q3_p_q4_p_2q6 + K13 * c_q3_p_q4_p_2q6_p_2q7
-                - K12 * s_q3_p_q4_p_2q6_p_2q7 - K34 * c_q3_p_q4_p_q5_m_2q6
-                - K33 * s_q3_p_q4_p_q5_m_2q6 - K13 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                - K12 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K13 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K12 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K13 * c_q3_p_q4_p_q5_m_2q7
-                + K12 * s_q3_p_q4_p_q5_m_2q7 + K66 * c_q3_p_q4_p_q5
-                + K13 * c_q3_p_q4_p_q5_p_2q7 - K12 * s_q3_p_q4_p_q5_p_2q7
-                - K13 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K12 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                + K13 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                - K34 * c_q3_p_q4_p_q5_p_2q6 + K33 * s_q3_p_q4_p_q5_p_2q6);
-    let h35 = qd7 * (K63 * s_q6_m_q7 + K63 * s_q6_p_q7)
+            * (-K51 * c_q3_p_q4_m_q5_m_2q6 - K50 * s_q3_p_q4_m_q5_m_2q6
+                + K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                - K30 * c_q3_p_q4_m_q5_m_q6_p_2q7 + K29 * s_q3_p_q4_m_q5_m_q6_p_2q7
+                + K30 * c_q3_p_q4_m_q5_m_2q7 + K29 * s_q3_p_q4_m_q5_m_2q7
+                + K83 * c_q3_p_q4_m_q5 + K30 * c_q3_p_q4_m_q5_p_2q7
+                - K29 * s_q3_p_q4_m_q5_p_2q7 + K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                + K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K30 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                + K29 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K51 * c_q3_p_q4_m_q5_p_2q6
+                + K50 * s_q3_p_q4_m_q5_p_2q6 - K30 * c_q3_p_q4_m_2q6_m_2q7
+                - K29 * s_q3_p_q4_m_2q6_m_2q7 + K39 * c_q3_p_q4_m_2q6
+                + K38 * s_q3_p_q4_m_2q6 - K30 * c_q3_p_q4_m_2q6_p_2q7
+                + K29 * s_q3_p_q4_m_2q6_p_2q7 + K30 * c_q3_p_q4_p_2q6_m_2q7
+                + K29 * s_q3_p_q4_p_2q6_m_2q7 - K39 * c_q3_p_q4_p_2q6
+                + K38 * s_q3_p_q4_p_2q6 + K30 * c_q3_p_q4_p_2q6_p_2q7
+                - K29 * s_q3_p_q4_p_2q6_p_2q7 - K51 * c_q3_p_q4_p_q5_m_2q6
+                - K50 * s_q3_p_q4_p_q5_m_2q6 - K30 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                - K29 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K30 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K29 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K30 * c_q3_p_q4_p_q5_m_2q7
+                + K29 * s_q3_p_q4_p_q5_m_2q7 + K83 * c_q3_p_q4_p_q5
+                + K30 * c_q3_p_q4_p_q5_p_2q7 - K29 * s_q3_p_q4_p_q5_p_2q7
+                - K30 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K29 * s_q3_p_q4_p_q5_p_q6_m_2q7
+                + K30 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                - K51 * c_q3_p_q4_p_q5_p_2q6 + K50 * s_q3_p_q4_p_q5_p_2q6);
+    let h35 = qd7 * (K80 * s_q6_m_q7 + K80 * s_q6_p_q7)
         + qd6
-            * (-K46 * c_q6_m_2q7 + K47 * s_q6_m_2q7 - K64 * s6
-                + K46 * c_q6_p_2q7 + K47 * s_q6_p_2q7)
+            * (-K63 * c_q6_m_2q7 + K64 * s_q6_m_2q7 - K81 * s6
+                + K63 * c_q6_p_2q7 + K64 * s_q6_p_2q7)
         + qd5
-            * (K46 * c_2q7 + K47 * s_2q7 - K14 * c_2q6_m_2q7
-                + K15 * s_2q6_m_2q7 + K56 * s_2q6_m_q7 + K56 * s_2q6_p_q7
-                - K14 * c_2q6_p_2q7 - K15 * s_2q6_p_2q7)
+            * (K63 * c_2q7 + K64 * s_2q7 - K31 * c_2q6_m_2q7
+                + K32 * s_2q6_m_2q7 + K73 * s_2q6_m_q7 + K73 * s_2q6_p_q7
+                - K31 * c_2q6_p_2q7 - K32 * s_2q6_p_2q7)
         + qd4
-            * (-K12 * c_q5_m_2q6_m_2q7 + K13 * s_q5_m_2q6_m_2q7
-                - K12 * c_q5_m_2q6_p_2q7 - K13 * s_q5_m_2q6_p_2q7
-                + K14 * c_q5_m_q6_m_2q7 - K15 * s_q5_m_q6_m_2q7 + K16 * s_q5_m_q6
-                - K14 * c_q5_m_q6_p_2q7 - K15 * s_q5_m_q6_p_2q7 + K56 * s_q5_m_q7
-                + K56 * s_q5_p_q7 - K14 * c_q5_p_q6_m_2q7 + K15 * s_q5_p_q6_m_2q7
-                - K16 * s_q5_p_q6 + K14 * c_q5_p_q6_p_2q7 + K15 * s_q5_p_q6_p_2q7
-                + K12 * c_q5_p_2q6_m_2q7 - K13 * s_q5_p_2q6_m_2q7
-                + K12 * c_q5_p_2q6_p_2q7 + K13 * s_q5_p_2q6_p_2q7)
+            * (-K29 * c_q5_m_2q6_m_2q7 + K30 * s_q5_m_2q6_m_2q7
+                - K29 * c_q5_m_2q6_p_2q7 - K30 * s_q5_m_2q6_p_2q7
+                + K31 * c_q5_m_q6_m_2q7 - K32 * s_q5_m_q6_m_2q7 + K33 * s_q5_m_q6
+                - K31 * c_q5_m_q6_p_2q7 - K32 * s_q5_m_q6_p_2q7 + K73 * s_q5_m_q7
+                + K73 * s_q5_p_q7 - K31 * c_q5_p_q6_m_2q7 + K32 * s_q5_p_q6_m_2q7
+                - K33 * s_q5_p_q6 + K31 * c_q5_p_q6_p_2q7 + K32 * s_q5_p_q6_p_2q7
+                + K29 * c_q5_p_2q6_m_2q7 - K30 * s_q5_p_2q6_m_2q7
+                + K29 * c_q5_p_2q6_p_2q7 + K30 * s_q5_p_2q6_p_2q7)
         + qd3
-            * (-K12 * c_q5_m_2q6_m_2q7 + K13 * s_q5_m_2q6_m_2q7
-                - K12 * c_q5_m_2q6_p_2q7 - K13 * s_q5_m_2q6_p_2q7
-                + K14 * c_q5_m_q6_m_2q7 - K15 * s_q5_m_q6_m_2q7 + K16 * s_q5_m_q6
-                - K14 * c_q5_m_q6_p_2q7 - K15 * s_q5_m_q6_p_2q7 + K56 * s_q5_m_q7
-                + K56 * s_q5_p_q7 - K14 * c_q5_p_q6_m_2q7 + K15 * s_q5_p_q6_m_2q7
-                - K16 * s_q5_p_q6 + K14 * c_q5_p_q6_p_2q7 + K15 * s_q5_p_q6_p_2q7
-                + K12 * c_q5_p_2q6_m_2q7 - K13 * s_q5_p_2q6_m_2q7
-                + K12 * c_q5_p_2q6_p_2q7 + K13 * s_q5_p_2q6_p_2q7)
+            * (-K29 * c_q5_m_2q6_m_2q7 + K30 * s_q5_m_2q6_m_2q7
+                - K29 * c_q5_m_2q6_p_2q7 - K30 * s_q5_m_2q6_p_2q7
+                + K31 * c_q5_m_q6_m_2q7 - K32 * s_q5_m_q6_m_2q7 + K33 * s_q5_m_q6
+                - K31 * c_q5_m_q6_p_2q7 - K32 * s_q5_m_q6_p_2q7 + K73 * s_q5_m_q7
+                + K73 * s_q5_p_q7 - K31 * c_q5_p_q6_m_2q7 + K32 * s_q5_p_q6_m_2q7
+                - K33 * s_q5_p_q6 + K31 * c_q5_p_q6_p_2q7 + K32 * s_q5_p_q6_p_2q7
+                + K29 * c_q5_p_2q6_m_2q7 - K30 * s_q5_p_2q6_m_2q7
+                + K29 * c_q5_p_2q6_p_2q7 + K30 * s_q5_p_2q6_p_2q7)
         + qd2
-            * (-K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K54 * c_q3_p_q4_m_q5_m_q6 - K13 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                + K12 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K54 * c_q3_p_q4_m_q5_p_q6
-                + K13 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                + K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K13 * c_q3_p_q4_m_2q6_m_2q7 + K12 * s_q3_p_q4_m_2q6_m_2q7
-                - K13 * c_q3_p_q4_m_2q6_p_2q7 + K12 * s_q3_p_q4_m_2q6_p_2q7
-                - K15 * c_q3_p_q4_m_2q7 - K14 * s_q3_p_q4_m_2q7
-                + K15 * c_q3_p_q4_p_2q7 - K14 * s_q3_p_q4_p_2q7
-                + K13 * c_q3_p_q4_p_2q6_m_2q7 + K12 * s_q3_p_q4_p_2q6_m_2q7
-                - K13 * c_q3_p_q4_p_2q6_p_2q7 + K12 * s_q3_p_q4_p_2q6_p_2q7
-                - K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K13 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K12 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                - K54 * c_q3_p_q4_p_q5_m_q6 + K13 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K12 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K13 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                - K12 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K54 * c_q3_p_q4_p_q5_p_q6
-                - K13 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K12 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                + K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7);
+            * (-K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K71 * c_q3_p_q4_m_q5_m_q6 - K30 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                + K29 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                + K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K71 * c_q3_p_q4_m_q5_p_q6
+                + K30 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                + K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K30 * c_q3_p_q4_m_2q6_m_2q7 + K29 * s_q3_p_q4_m_2q6_m_2q7
+                - K30 * c_q3_p_q4_m_2q6_p_2q7 + K29 * s_q3_p_q4_m_2q6_p_2q7
+                - K32 * c_q3_p_q4_m_2q7 - K31 * s_q3_p_q4_m_2q7
+                + K32 * c_q3_p_q4_p_2q7 - K31 * s_q3_p_q4_p_2q7
+                + K30 * c_q3_p_q4_p_2q6_m_2q7 + K29 * s_q3_p_q4_p_2q6_m_2q7
+                - K30 * c_q3_p_q4_p_2q6_p_2q7 + K29 * s_q3_p_q4_p_2q6_p_2q7
+                - K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K30 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K29 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                - K71 * c_q3_p_q4_p_q5_m_q6 + K30 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K29 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K30 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                - K29 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K71 * c_q3_p_q4_p_q5_p_q6
+                - K30 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K29 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                + K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7);
     let h47 = qd6
-        * (K46 * c_q6_m_2q7 - K47 * s_q6_m_2q7 - K63 * s_q6_m_q7 - K64 * s6
-            + K63 * s_q6_p_q7 - K46 * c_q6_p_2q7 - K47 * s_q6_p_2q7)
+        * (K63 * c_q6_m_2q7 - K64 * s_q6_m_2q7 - K80 * s_q6_m_q7 - K81 * s6
+            + K80 * s_q6_p_q7 - K63 * c_q6_p_2q7 - K64 * s_q6_p_2q7)
         + qd5
-            * (-K46 * c_2q7 - K47 * s_2q7 + K14 * c_2q6_m_2q7
-                - K15 * s_2q6_m_2q7 - K56 * s_2q6_m_q7 - K56 * s_2q6_p_q7
-                + K14 * c_2q6_p_2q7 + K15 * s_2q6_p_2q7)
+            * (-K63 * c_2q7 - K64 * s_2q7 + K31 * c_2q6_m_2q7
+                - K32 * s_2q6_m_2q7 - K73 * s_2q6_m_q7 - K73 * s_2q6_p_q7
+                + K31 * c_2q6_p_2q7 + K32 * s_2q6_p_2q7)
         + qd4
-            * (K12 * c_q5_m_2q6_m_2q7 - K13 * s_q5_m_2q6_m_2q7
-                + K12 * c_q5_m_2q6_p_2q7 + K13 * s_q5_m_2q6_p_2q7
-                - K14 * c_q5_m_q6_m_2q7 + K15 * s_q5_m_q6_m_2q7 - K16 * s_q5_m_q6
-                + K14 * c_q5_m_q6_p_2q7 + K15 * s_q5_m_q6_p_2q7 - K56 * s_q5_m_q7
-                - K56 * s_q5_p_q7 + K14 * c_q5_p_q6_m_2q7 - K15 * s_q5_p_q6_m_2q7
-                + K16 * s_q5_p_q6 - K14 * c_q5_p_q6_p_2q7 - K15 * s_q5_p_q6_p_2q7
-                - K12 * c_q5_p_2q6_m_2q7 + K13 * s_q5_p_2q6_m_2q7
-                - K12 * c_q5_p_2q6_p_2q7 - K13 * s_q5_p_2q6_p_2q7)
+            * (K29 * c_q5_m_2q6_m_2q7 - K30 * s_q5_m_2q6_m_2q7
+                + K29 * c_q5_m_2q6_p_2q7 + K30 * s_q5_m_2q6_p_2q7
+                - K31 * c_q5_m_q6_m_2q7 + K32 * s_q5_m_q6_m_2q7 - K33 * s_q5_m_q6
+                + K31 * c_q5_m_q6_p_2q7 + K32 * s_q5_m_q6_p_2q7 - K73 * s_q5_m_q7
+                - K73 * s_q5_p_q7 + K31 * c_q5_p_q6_m_2q7 - K32 * s_q5_p_q6_m_2q7
+                + K33 * s_q5_p_q6 - K31 * c_q5_p_q6_p_2q7 - K32 * s_q5_p_q6_p_2q7
+                - K29 * c_q5_p_2q6_m_2q7 + K30 * s_q5_p_2q6_m_2q7
+                - K29 * c_q5_p_2q6_p_2q7 - K30 * s_q5_p_2q6_p_2q7)
         + qd3
-            * (K12 * c_q5_m_2q6_m_2q7 - K13 * s_q5_m_2q6_m_2q7
-                + K12 * c_q5_m_2q6_p_2q7 + K13 * s_q5_m_2q6_p_2q7
-                - K14 * c_q5_m_q6_m_2q7 + K15 * s_q5_m_q6_m_2q7 - K16 * s_q5_m_q6
-                + K14 * c_q5_m_q6_p_2q7 + K15 * s_q5_m_q6_p_2q7 - K56 * s_q5_m_q7
-                - K56 * s_q5_p_q7 + K14 * c_q5_p_q6_m_2q7 - K15 * s_q5_p_q6_m_2q7
-                + K16 * s_q5_p_q6 - K14 * c_q5_p_q6_p_2q7 - K15 * s_q5_p_q6_p_2q7
-                - K12 * c_q5_p_2q6_m_2q7 + K13 * s_q5_p_2q6_m_2q7
-                - K12 * c_q5_p_2q6_p_2q7 - K13 * s_q5_p_2q6_p_2q7)
+            * (K29 * c_q5_m_2q6_m_2q7 - K30 * s_q5_m_2q6_m_2q7
+                + K29 * c_q5_m_2q6_p_2q7 + K30 * s_q5_m_2q6_p_2q7
+                - K31 * c_q5_m_q6_m_2q7 + K32 * s_q5_m_q6_m_2q7 - K33 * s_q5_m_q6
+                + K31 * c_q5_m_q6_p_2q7 + K32 * s_q5_m_q6_p_2q7 - K73 * s_q5_m_q7
+                - K73 * s_q5_p_q7 + K31 * c_q5_p_q6_m_2q7 - K32 * s_q5_p_q6_m_2q7
+                + K33 * s_q5_p_q6 - K31 * c_q5_p_q6_p_2q7 - K32 * s_q5_p_q6_p_2q7
+                - K29 * c_q5_p_2q6_m_2q7 + K30 * s_q5_p_2q6_m_2q7
+                - K29 * c_q5_p_2q6_p_2q7 - K30 * s_q5_p_2q6_p_2q7)
         + qd2
-            * (K49 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K48 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                - K49 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K48 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                + K13 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K12 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                - K54 * c_q3_p_q4_m_q5_m_q6 + K13 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                - K12 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K13 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K12 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K54 * c_q3_p_q4_m_q5_p_q6
-                - K13 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K12 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                - K49 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K48 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                + K49 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K48 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                - K13 * c_q3_p_q4_m_2q6_m_2q7 - K12 * s_q3_p_q4_m_2q6_m_2q7
-                + K13 * c_q3_p_q4_m_2q6_p_2q7 - K12 * s_q3_p_q4_m_2q6_p_2q7
-                + K15 * c_q3_p_q4_m_2q7 + K14 * s_q3_p_q4_m_2q7
-                - K15 * c_q3_p_q4_p_2q7 + K14 * s_q3_p_q4_p_2q7
-                - K13 * c_q3_p_q4_p_2q6_m_2q7 - K12 * s_q3_p_q4_p_2q6_m_2q7
-                + K13 * c_q3_p_q4_p_2q6_p_2q7 - K12 * s_q3_p_q4_p_2q6_p_2q7
-                + K49 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K48 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K49 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K48 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K13 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K12 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                + K54 * c_q3_p_q4_p_q5_m_q6 - K13 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K12 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K13 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                + K12 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K54 * c_q3_p_q4_p_q5_p_q6
-                + K13 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K12 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                - K49 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K48 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K49 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                - K48 * s_q3_p_q4_p_q5_p_2q6_p_2q7);
-    let h41 = qd7 * (-XY7 * c_2q7 - K62 * s_2q7);
+            * (K66 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K65 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                - K66 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K65 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                + K30 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K29 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                - K71 * c_q3_p_q4_m_q5_m_q6 + K30 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                - K29 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K30 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K29 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K71 * c_q3_p_q4_m_q5_p_q6
+                - K30 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K29 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                - K66 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K65 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                + K66 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K65 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                - K30 * c_q3_p_q4_m_2q6_m_2q7 - K29 * s_q3_p_q4_m_2q6_m_2q7
+                + K30 * c_q3_p_q4_m_2q6_p_2q7 - K29 * s_q3_p_q4_m_2q6_p_2q7
+                + K32 * c_q3_p_q4_m_2q7 + K31 * s_q3_p_q4_m_2q7
+                - K32 * c_q3_p_q4_p_2q7 + K31 * s_q3_p_q4_p_2q7
+                - K30 * c_q3_p_q4_p_2q6_m_2q7 - K29 * s_q3_p_q4_p_2q6_m_2q7
+                + K30 * c_q3_p_q4_p_2q6_p_2q7 - K29 * s_q3_p_q4_p_2q6_p_2q7
+                + K66 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K65 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K66 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K65 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K30 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K29 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                + K71 * c_q3_p_q4_p_q5_m_q6 - K30 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K29 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K30 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                + K29 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K71 * c_q3_p_q4_p_q5_p_q6
+                + K30 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K29 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                - K66 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K65 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K66 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                - K65 * s_q3_p_q4_p_q5_p_2q6_p_2q7);
+    let h41 = qd7 * (-XY7 * c_2q7 - K79 * s_2q7);
     [
         [0.0, h2, h3, h4, h5, h6, h7],
         [0.0, h9, h10, h11, h12, h13, h14],

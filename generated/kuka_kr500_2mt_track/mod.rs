@@ -19,6 +19,9 @@
 //             h_vector    222 mul, 152 add (138 pairs as fma), 6 sincos (recursive form)
 //             torque      239 mul, 175 add (158 pairs as fma), 6 sincos (recursive form)
 //             mass_matrix_and_h_vector 389 mul, 275 add (235 pairs as fma), 6 sincos
+// derivatives: torque_derivatives 1648 mul, 1169 add (1074 pairs as fma), 6 sincos; gravity_derivative 92 mul, 43 add (43 pairs as fma), 5 sincos (torque's and gravity's parameters dropped; bounds TORQUE_DERIVATIVES_ERROR_BOUND, GRAVITY_DERIVATIVE_ERROR_BOUND)
+//             exact: torque_derivatives 1831 mul, 1359 add (1230 pairs as fma), 6 sincos; gravity_derivative 97 mul, 48 add (46 pairs as fma), 5 sincos (forward_dynamics_derivatives: the exact model's, at every level)
+//             f32: torque_derivatives 1648 mul, 1169 add (1074 pairs as fma), 6 sincos; gravity_derivative 92 mul, 43 add (43 pairs as fma), 5 sincos
 // negligible parameters: M: MY2R, XY3, YZ3, MY3, XY4R, XY5, XZ6, YZ6, MX6, YZ7, MY7; H: MY2R, XY3, YZ3, MY3, XY4R, XZ4, YZ4, XY5, XZ5, YZ5, MX5, XZ6, YZ6, MX6, YZ7, MY7
 // with_params ops: mass_matrix_and_h_vector 476 mul, 365 add (314 pairs as fma), 6 sincos (recursive form), torque 323 mul, 255 add (233 pairs as fma), 6 sincos (recursive form, friction aside)
 // regressor ops: regressor 488 mul, 333 add (285 pairs as fma), 6 sincos, regressor_reduced 387 mul, 257 add (220 pairs as fma), 6 sincos
@@ -6784,6 +6787,2042 @@ pub fn forward_dynamics_with_bound(
             u7 + g7 * d_max,
         ],
     ))
+}
+/// Guaranteed bounds on the error of `torque_derivatives` over the box, entry by entry: `.0` of `∂Γ/∂q`, `.1` of `∂Γ/∂q̇`.
+pub const TORQUE_DERIVATIVES_ERROR_BOUND: ([[f64; 7]; 7], [[f64; 7]; 7]) = (
+    [
+        [
+            0.0,
+            226.62715339832653,
+            177.53623268869634,
+            77.23278441513618,
+            73.43263742547882,
+            0.0,
+            0.0,
+        ],
+        [0.0, 132.9, 1090.297950780923, 939.2690513495843, 272.29920155191553, 0.0, 0.0],
+        [
+            0.0,
+            25.830000000000002,
+            389.04347507152085,
+            197.48571371473767,
+            121.42844115113016,
+            0.0,
+            0.0,
+        ],
+        [0.0, 1.08, 154.36066370314842, 154.20893872154025, 86.73751413387569, 0.0, 0.0],
+        [0.0, 1.62, 25.959516538877416, 24.82291620392905, 30.617179427581508, 0.0, 0.0],
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    ],
+    [
+        [
+            0.0,
+            225.82605752044395,
+            66.65202973856107,
+            18.27150287327824,
+            10.254158421317088,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            524.2143189862282,
+            232.72865556287235,
+            190.37797941757773,
+            17.697471063614323,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            248.1402286253653,
+            26.976856116375565,
+            26.290732280831556,
+            12.40300779637251,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            185.1521860635357,
+            18.187936508692754,
+            17.501812673148745,
+            7.044707366409756,
+            0.0,
+            0.0,
+        ],
+        [0.0, 21.94839471810068, 7.4380347666391975, 6.065787095551176, 0.0, 0.0, 0.0],
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    ],
+);
+/// Guaranteed bound on the error of `gravity_derivative` over the box, entry by entry.
+pub const GRAVITY_DERIVATIVE_ERROR_BOUND: [[f64; 7]; 7] = [
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [0.0, 0.0, 56.50115847985137, 56.48951190126912, 28.250937631799456, 0.0, 0.0],
+    [0.0, 0.0, 168.92820000000003, 7.0632, 7.0632, 0.0, 0.0],
+    [0.0, 0.0, 7.0632, 7.0632, 7.0632, 0.0, 0.0],
+    [0.0, 0.0, 7.0632, 7.0632, 7.0632, 0.0, 0.0],
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+];
+/// `(∂Γ_s/∂q, ∂Γ_s/∂q̇)`: the Newton–Euler pass of `torque` (its parameters dropped) differentiated in forward mode, as straight-line code. Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|∂Γ_i/∂q_j − ∂Γ_s,i/∂q_j| ≤ TORQUE_DERIVATIVES_ERROR_BOUND.0[i][j]` and the same for `q̇` with `.1`. Entry `[i][j]` is the derivative of output `i` with respect to input `j` (row = output, column = input); `∂Γ/∂q̈` is `mass_matrix`. Friction enters `∂Γ/∂q̇` as `FV` on the diagonal: the derivative of `FS sign(q̇)` is taken as zero (also at `q̇ = 0`, where it does not exist).
+#[inline]
+pub fn torque_derivatives(
+    q: &[f64; 7],
+    qd: &[f64; 7],
+    qdd: &[f64; 7],
+) -> ([[f64; 7]; 7], [[f64; 7]; 7]) {
+    let [_, q2, q3, q4, q5, q6, q7] = *q;
+    let ([s3, s4, s2, s5, s6, s7], [c3, c4, c2, c5, c6, c7]) = kernel::sincos_all([
+        q3,
+        q4,
+        q2,
+        q5,
+        q6,
+        q7,
+    ]);
+    let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
+    let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6, qdd7] = *qdd;
+    let w3_y = qd2 * c3;
+    let u3_yz = s3 * qdd2;
+    let wd3_x = kernel::mul_add(w3_y, qd3, u3_yz);
+    let w3_x_1 = c4 * wd3_x;
+    let w3_x = qd2 * s3;
+    let u3_xz = c3 * qdd2;
+    let wd3_y = kernel::mul_add(-qd3, w3_x, u3_xz);
+    let w4_x_1 = kernel::mul_add(s4, wd3_y, w3_x_1);
+    let w4_x_2 = s4 * w3_x;
+    let w4_x = kernel::mul_add(-w3_y, c4, w4_x_2);
+    let wd4_y = kernel::mul_add(qd4, w4_x, -w4_x_1);
+    let w4_z = qd3 + qd4;
+    let u4_zx = kernel::mul_add(w4_z, w4_x, wd4_y);
+    let u3_zx = kernel::mul_add(qd3, w3_x, -wd3_y);
+    let vd2_y = c2 * qdd1;
+    let vd3_z = kernel::mul_add(-qdd2, L1X, vd2_y);
+    let vd4_z = kernel::mul_add(u3_zx, L2, vd3_z);
+    let w4_y_1 = kernel::mul_add(u4_zx, D4, vd4_z);
+    let w4_y_2 = s4 * wd3_x;
+    let w4_y_3 = kernel::mul_add(-c4, wd3_y, w4_y_2);
+    let w4_y_4 = c4 * w3_x;
+    let w4_y = kernel::mul_add(w3_y, s4, w4_y_4);
+    let wd4_x = kernel::mul_add(w4_y, qd4, w4_y_3);
+    let u4_zy = kernel::mul_add(w4_y, w4_z, wd4_x);
+    let u3_xx_1 = kernel::mul_add(u4_zy, L34, w4_y_1);
+    let u3_xx_2 = w3_y * w3_y;
+    let u3_xx_3 = qd3 * qd3;
+    let u3_xx = kernel::mul_add(w3_y, w3_y, u3_xx_3);
+    let vd2_x = s2 * qdd1;
+    let u2_xx = qd2 * qd2;
+    let vd3_x_1 = kernel::mul_add(u2_xx, L1X, vd2_x);
+    let vd3_x_2 = s3 * GRAVITY_Z;
+    let vd3_x = kernel::mul_add(c3, vd3_x_1, -vd3_x_2);
+    let u3_yx_1 = kernel::mul_add(u3_xx, L2, vd3_x);
+    let u3_yx_2 = s4 * u3_yx_1;
+    let u3_yx_3 = w3_y * w3_x;
+    let u3_yx = qdd3 + u3_yx_3;
+    let vd3_y_1 = c3 * GRAVITY_Z;
+    let vd3_y = kernel::mul_add(s3, vd3_x_1, vd3_y_1);
+    let vd4_x_1 = kernel::mul_add(u3_yx, L2, vd3_y);
+    let vd4_x = kernel::mul_add(c4, vd4_x_1, u3_yx_2);
+    let u4_xx_1 = w4_y * w4_y;
+    let u4_xx_2 = w4_z * w4_z;
+    let u4_xx = kernel::mul_add(w4_y, w4_y, u4_xx_2);
+    let wd4_z_1 = u4_xx * D4;
+    let wd4_z_2 = w4_y * w4_x;
+    let wd4_z = qdd3 + qdd4;
+    let u4_xy = wd4_z - wd4_z_2;
+    let vd5_x_1 = kernel::mul_add(u4_xy, L34, wd4_z_1);
+    let vd5_x_2 = vd4_x + vd5_x_1;
+    let vd5_x_3 = c5 * vd5_x_2;
+    let vd5_x = kernel::mul_add(-s5, u3_xx_1, vd5_x_3);
+    let vd4_y_1 = c4 * u3_yx_1;
+    let vd4_y = kernel::mul_add(-s4, vd4_x_1, vd4_y_1);
+    let u4_yx = wd4_z + wd4_z_2;
+    let u4_yy_1 = u4_yx * D4;
+    let u4_yy = kernel::mul_add(w4_x, w4_x, u4_xx_2);
+    let vd5_z_1 = kernel::mul_add(-u4_yy, L34, u4_yy_1);
+    let vd5_z = vd4_y - vd5_z_1;
+    let vd6_y_1 = c6 * vd5_z;
+    let vd6_y = kernel::mul_add(s6, vd5_x, -vd6_y_1);
+    let w5_x_1 = w4_z * s5;
+    let w5_x = kernel::mul_add(w4_x, c5, w5_x_1);
+    let w5_z = w4_y - qd5;
+    let w6_x_1 = s6 * w5_z;
+    let w6_x = kernel::mul_add(w5_x, c6, w6_x_1);
+    let w5_y_1 = w6_x * w6_x;
+    let w5_y_2 = w4_z * c5;
+    let w5_y = kernel::mul_add(w4_x, s5, -w5_y_2);
+    let w6_z = w5_y - qd6;
+    let u6_yy_1 = w6_z * w6_z;
+    let u6_yy = kernel::mul_add(w6_x, w6_x, u6_yy_1);
+    let vd7_z = kernel::mul_add(-u6_yy, L5, vd6_y);
+    let w7_x_1 = c7 * w6_z;
+    let w7_x = kernel::mul_add(w6_x, s7, w7_x_1);
+    let w6_y_1 = c6 * w5_z;
+    let w6_y = kernel::mul_add(w5_x, s6, -w6_y_1);
+    let w7_z = w6_y + qd7;
+    let w7_y_1 = w7_z * XZ7;
+    let w7_y_2 = kernel::mul_add(-w7_x, XX7R, w7_y_1);
+    let w7_y_3 = s7 * w6_z;
+    let w7_y = kernel::mul_add(w6_x, c7, -w7_y_3);
+    let wd5_x_1 = w7_y * XY7;
+    let wd5_x_2 = wd5_x_1 - w7_y_2;
+    let wd5_x_3 = w7_z * ZZ7;
+    let wd5_x_4 = kernel::mul_add(w7_x, XZ7, -wd5_x_3);
+    let wd5_x_5 = w7_x * wd5_x_4;
+    let wd5_x_6 = kernel::mul_add(w7_z, wd5_x_2, wd5_x_5);
+    let wd5_x_7 = wd4_z * s5;
+    let wd5_x_8 = kernel::mul_add(-w5_y, qd5, wd5_x_7);
+    let wd5_x = kernel::mul_add(c5, wd4_x, wd5_x_8);
+    let wd5_z = qdd5 + wd4_y;
+    let wd6_x_1 = wd5_z * s6;
+    let wd6_x_2 = kernel::mul_add(w6_y, qd6, wd6_x_1);
+    let wd6_x = kernel::mul_add(c6, wd5_x, -wd6_x_2);
+    let wd5_y_1 = wd4_z * c5;
+    let wd5_y_2 = kernel::mul_add(-w5_x, qd5, wd5_y_1);
+    let wd5_y = kernel::mul_add(s5, wd4_x, -wd5_y_2);
+    let wd6_z = qdd6 - wd5_y;
+    let wd7_x_1 = wd6_z * c7;
+    let wd7_x_2 = kernel::mul_add(-w7_y, qd7, wd7_x_1);
+    let wd7_x = kernel::mul_add(s7, wd6_x, -wd7_x_2);
+    let ni7_y_1 = kernel::mul_add(wd7_x, XY7, wd5_x_6);
+    let ni7_y = kernel::mul_add(MX7, vd7_z, -ni7_y_1);
+    let wd6_y_1 = wd5_z * c6;
+    let wd6_y_2 = kernel::mul_add(w6_x, qd6, wd6_y_1);
+    let wd6_y = kernel::mul_add(s6, wd5_x, wd6_y_2);
+    let wd7_z = qdd7 + wd6_y;
+    let wd7_y_1 = w7_x * XY7;
+    let wd7_y_2 = w7_z * wd7_y_1;
+    let wd7_y_3 = kernel::mul_add(wd7_z, XZ7, wd7_y_2);
+    let wd7_y_4 = kernel::mul_add(wd7_x, XX7R, -wd7_y_3);
+    let wd7_y_5 = kernel::mul_add(w7_y, wd5_x_4, -wd7_y_4);
+    let wd7_y_6 = wd6_z * s7;
+    let wd7_y_7 = kernel::mul_add(-qd7, w7_x, wd7_y_6);
+    let wd7_y = kernel::mul_add(c7, wd6_x, wd7_y_7);
+    let ni7_x = kernel::mul_add(wd7_y, XY7, -wd7_y_5);
+    let u7_yx_1 = w7_y * w7_x;
+    let u7_yx = wd7_z + u7_yx_1;
+    let fi7_y = MX7 * u7_yx;
+    let u7_xx_1 = w7_y * w7_y;
+    let u7_xx_2 = w7_z * w7_z;
+    let u7_xx = kernel::mul_add(w7_y, w7_y, u7_xx_2);
+    let fi7_x = MX7 * u7_xx;
+    let vd5_y_1 = c7 * fi7_x;
+    let vd5_y_2 = kernel::mul_add(s7, fi7_y, vd5_y_1);
+    let vd5_y_3 = s5 * vd5_x_2;
+    let vd5_y = kernel::mul_add(c5, u3_xx_1, vd5_y_3);
+    let n6_x_1 = w6_x * XY6;
+    let n6_x_2 = w6_z * ZZ6R;
+    let n6_x_3 = w6_y * n6_x_2;
+    let n6_x_4 = kernel::mul_add(w6_z, n6_x_1, n6_x_3);
+    let n6_x_5 = kernel::mul_add(wd6_x, XX6R, n6_x_4);
+    let n6_x_6 = kernel::mul_add(wd6_y, XY6, -n6_x_5);
+    let n6_x_7 = kernel::mul_add(MY6R, vd5_y, n6_x_6);
+    let n6_x_8 = kernel::mul_add(vd5_y_2, L5, n6_x_7);
+    let n6_x_9 = kernel::mul_add(s7, ni7_x, -n6_x_8);
+    let n6_x = kernel::mul_add(c7, ni7_y, -n6_x_9);
+    let vd6_x_1 = w5_z * ZZ5R;
+    let vd6_x_2 = w5_y * vd6_x_1;
+    let vd6_x_3 = kernel::mul_add(MY5R, vd5_z, -vd6_x_2);
+    let vd6_x_4 = kernel::mul_add(wd5_x, XX5R, -vd6_x_3);
+    let vd6_x_5 = kernel::mul_add(c6, n6_x, -vd6_x_4);
+    let vd6_x_6 = s6 * vd5_z;
+    let vd6_x = kernel::mul_add(c6, vd5_x, vd6_x_6);
+    let u6_xy_1 = w6_x * w6_y;
+    let u6_xy = wd6_z + u6_xy_1;
+    let u6_zy_1 = kernel::mul_add(u6_xy, L5, vd6_x);
+    let u6_zy = kernel::mul_add(w6_y, w6_z, wd6_x);
+    let vd7_y_1 = kernel::mul_add(u6_zy, L5, vd5_y);
+    let vd7_y_2 = s7 * vd7_y_1;
+    let vd7_y = kernel::mul_add(c7, u6_zy_1, -vd7_y_2);
+    let n6_y_1 = w6_y * XY6;
+    let n6_y_2 = kernel::mul_add(w6_x, XX6R, -n6_y_1);
+    let n6_y_3 = w6_x * n6_x_2;
+    let n6_y_4 = kernel::mul_add(w6_z, n6_y_2, -n6_y_3);
+    let n6_y_5 = kernel::mul_add(w7_x, wd7_y_1, n6_y_4);
+    let n6_y_6 = kernel::mul_add(wd7_z, ZZ7, n6_y_5);
+    let n6_y_7 = kernel::mul_add(wd6_x, XY6, -n6_y_6);
+    let n6_y_8 = kernel::mul_add(wd7_x, XZ7, n6_y_7);
+    let n6_y_9 = kernel::mul_add(w7_y, wd5_x_2, n6_y_8);
+    let n6_y = kernel::mul_add(MX7, vd7_y, -n6_y_9);
+    let n5_x = kernel::mul_add(s6, n6_y, -vd6_x_5);
+    let f6_x_1 = s7 * fi7_x;
+    let f6_x_2 = kernel::mul_add(-c7, fi7_y, f6_x_1);
+    let f6_x = kernel::mul_add(MY6R, u6_xy, f6_x_2);
+    let u7_zx = kernel::mul_add(-w7_z, w7_x, wd7_y);
+    let fi6_y = MY6R * u6_yy;
+    let f6_y = kernel::mul_add(-MX7, u7_zx, fi6_y);
+    let u5_xy_1 = s6 * f6_y;
+    let u5_xy_2 = w5_x * w5_y;
+    let u5_xy = wd5_z + u5_xy_2;
+    let fi5_x = MY5R * u5_xy;
+    let f5_x_1 = kernel::mul_add(-s6, f6_y, fi5_x);
+    let f5_x = kernel::mul_add(c6, f6_x, f5_x_1);
+    let u5_yy_1 = w5_x * w5_x;
+    let u5_yy_2 = w5_z * w5_z;
+    let u5_yy = kernel::mul_add(w5_x, w5_x, u5_yy_2);
+    let fi5_y = MY5R * u5_yy;
+    let f5_y_1 = kernel::mul_add(-MY6R, u6_zy, fi5_y);
+    let f5_y = vd5_y_2 - f5_y_1;
+    let n5_y_1 = c5 * f5_y;
+    let n5_y_2 = kernel::mul_add(s5, f5_x, -n5_y_1);
+    let n5_y_3 = w5_x * XX5R;
+    let n5_y_4 = w5_x * vd6_x_1;
+    let n5_y_5 = kernel::mul_add(w5_z, n5_y_3, -n5_y_4);
+    let n5_y_6 = kernel::mul_add(w6_x, n6_x_1, -n5_y_5);
+    let n5_y_7 = kernel::mul_add(wd6_z, ZZ6R, n5_y_6);
+    let n5_y_8 = kernel::mul_add(w6_y, n6_y_2, n5_y_7);
+    let n5_y_9 = kernel::mul_add(MY6R, vd6_x, -n5_y_8);
+    let n5_y_10 = kernel::mul_add(f6_x_2, L5, n5_y_9);
+    let n5_y_11 = kernel::mul_add(c7, ni7_x, n5_y_10);
+    let n5_y = kernel::mul_add(s7, ni7_y, n5_y_11);
+    let n4_x_1 = wd4_x * XX4R;
+    let n4_x_2 = kernel::mul_add(-MY4R, vd4_z, n4_x_1);
+    let n4_x_3 = kernel::mul_add(s5, n5_y, n4_x_2);
+    let n4_x_4 = kernel::mul_add(n5_y_2, L34, n4_x_3);
+    let n4_x = kernel::mul_add(c5, n5_x, n4_x_4);
+    let n4_y_1 = w4_x * XX4R;
+    let n4_y_2 = w4_z * n4_y_1;
+    let n4_y_3 = kernel::mul_add(MX4R, vd4_z, n4_y_2);
+    let n4_y_4 = kernel::mul_add(w5_y, n5_y_3, -n4_y_3);
+    let n4_y_5 = kernel::mul_add(wd5_z, ZZ5R, n4_y_4);
+    let n4_y_6 = kernel::mul_add(MY5R, vd5_x, -n4_y_5);
+    let n4_y_7 = kernel::mul_add(s6, n6_x, -n4_y_6);
+    let n4_y_8 = kernel::mul_add(c6, n6_y, n4_y_7);
+    let n4_y = kernel::mul_add(n5_y_2, D4, n4_y_8);
+    let n3_x_1 = qdd3 * XZ3R;
+    let n3_x_2 = kernel::mul_add(wd3_x, XX3R, n3_x_1);
+    let n3_x_3 = kernel::mul_add(c4, n4_y, -n3_x_2);
+    let n3_x = kernel::mul_add(s4, n4_x, -n3_x_3);
+    let w5_x_dq3 = w4_y * c5;
+    let w6_x_dq3_1 = w4_x * s6;
+    let w6_x_dq3 = kernel::mul_add(c6, w5_x_dq3, -w6_x_dq3_1);
+    let w5_y_dq3 = w4_y * s5;
+    let w7_y_dq3_1 = s7 * w5_y_dq3;
+    let w7_y_dq3 = kernel::mul_add(c7, w6_x_dq3, -w7_y_dq3_1);
+    let w6_y_dq3_1 = w7_y * w7_y_dq3;
+    let w6_y_dq3_2 = w4_x * c6;
+    let w6_y_dq3 = kernel::mul_add(s6, w5_x_dq3, w6_y_dq3_2);
+    let u7_xx_dq3_1 = w7_z * w6_y_dq3;
+    let u7_xx_dq3_2 = 2.0 * u7_xx_dq3_1;
+    let u7_xx_dq3 = kernel::mul_add(2.0, w6_y_dq3_1, u7_xx_dq3_2);
+    let fi7_x_dq3 = MX7 * u7_xx_dq3;
+    let w7_x_dq3_1 = w7_x * w7_y_dq3;
+    let w7_x_dq3_2 = c7 * w5_y_dq3;
+    let w7_x_dq3 = kernel::mul_add(s7, w6_x_dq3, w7_x_dq3_2);
+    let wd5_x_dq3_1 = kernel::mul_add(w7_y, w7_x_dq3, w7_x_dq3_1);
+    let wd5_x_dq3_2 = qd5 * w5_y_dq3;
+    let wd5_x_dq3 = kernel::mul_add(c5, wd4_y, wd5_x_dq3_2);
+    let wd6_y_dq3_1 = c6 * wd4_x;
+    let wd6_y_dq3_2 = kernel::mul_add(qd6, w6_x_dq3, wd6_y_dq3_1);
+    let wd6_y_dq3 = kernel::mul_add(s6, wd5_x_dq3, -wd6_y_dq3_2);
+    let u7_yx_dq3 = wd6_y_dq3 - wd5_x_dq3_1;
+    let fi7_y_dq3 = MX7 * u7_yx_dq3;
+    let wd5_y_dq3_1 = c7 * fi7_y_dq3;
+    let wd5_y_dq3_2 = kernel::mul_add(s7, fi7_x_dq3, wd5_y_dq3_1);
+    let wd5_y_dq3_3 = w6_x * w6_y_dq3;
+    let wd5_y_dq3_4 = kernel::mul_add(w6_y, w6_x_dq3, wd5_y_dq3_3);
+    let wd5_y_dq3_5 = qd5 * w5_x_dq3;
+    let wd5_y_dq3 = kernel::mul_add(s5, wd4_y, -wd5_y_dq3_5);
+    let u6_xy_dq3 = wd5_y_dq3 + wd5_y_dq3_4;
+    let f6_x_dq3 = kernel::mul_add(MY6R, u6_xy_dq3, wd5_y_dq3_2);
+    let wd6_x_dq3_1 = s6 * wd4_x;
+    let wd6_x_dq3_2 = kernel::mul_add(qd6, w6_y_dq3, wd6_x_dq3_1);
+    let wd6_x_dq3 = kernel::mul_add(c6, wd5_x_dq3, wd6_x_dq3_2);
+    let wd7_y_dq3_1 = s7 * wd5_y_dq3;
+    let wd7_y_dq3_2 = kernel::mul_add(-qd7, w7_x_dq3, wd7_y_dq3_1);
+    let wd7_y_dq3 = kernel::mul_add(c7, wd6_x_dq3, -wd7_y_dq3_2);
+    let u7_zx_dq3_1 = w7_z * w7_x_dq3;
+    let u7_zx_dq3_2 = kernel::mul_add(w7_x, w6_y_dq3, u7_zx_dq3_1);
+    let u7_zx_dq3 = wd7_y_dq3 + u7_zx_dq3_2;
+    let u6_yy_dq3_1 = w6_x * w6_x_dq3;
+    let u6_yy_dq3_2 = w6_z * w5_y_dq3;
+    let u6_yy_dq3_3 = 2.0 * u6_yy_dq3_2;
+    let u6_yy_dq3 = kernel::mul_add(2.0, u6_yy_dq3_1, u6_yy_dq3_3);
+    let fi6_y_dq3 = MY6R * u6_yy_dq3;
+    let f6_y_dq3 = kernel::mul_add(MX7, u7_zx_dq3, fi6_y_dq3);
+    let u5_xy_dq3_1 = w5_x * w5_y_dq3;
+    let u5_xy_dq3_2 = kernel::mul_add(w5_y, w5_x_dq3, u5_xy_dq3_1);
+    let u5_xy_dq3 = wd4_x + u5_xy_dq3_2;
+    let fi5_x_dq3 = MY5R * u5_xy_dq3;
+    let f5_x_dq3_1 = kernel::mul_add(-s6, f6_y_dq3, fi5_x_dq3);
+    let f5_x_dq3 = kernel::mul_add(c6, f6_x_dq3, f5_x_dq3_1);
+    let u6_zy_dq3_1 = s7 * fi7_y_dq3;
+    let u6_zy_dq3_2 = kernel::mul_add(c7, fi7_x_dq3, -u6_zy_dq3_1);
+    let u6_zy_dq3_3 = w6_z * w6_y_dq3;
+    let u6_zy_dq3_4 = kernel::mul_add(w6_y, w5_y_dq3, u6_zy_dq3_3);
+    let u6_zy_dq3 = wd6_x_dq3 - u6_zy_dq3_4;
+    let u5_yy_dq3_1 = w5_x * w5_x_dq3;
+    let u5_yy_dq3_2 = w4_x * w5_z;
+    let u5_yy_dq3_3 = 2.0 * u5_yy_dq3_2;
+    let u5_yy_dq3 = kernel::mul_add(-2.0, u5_yy_dq3_1, u5_yy_dq3_3);
+    let fi5_y_dq3 = MY5R * u5_yy_dq3;
+    let f5_y_dq3_1 = kernel::mul_add(-MY6R, u6_zy_dq3, fi5_y_dq3);
+    let f5_y_dq3 = u6_zy_dq3_2 + f5_y_dq3_1;
+    let f4_z_dq3_1 = c5 * f5_y_dq3;
+    let f4_z_dq3_2 = kernel::mul_add(s5, f5_x_dq3, -f4_z_dq3_1);
+    let f4_z_dq3_3 = MX4R * u4_zy;
+    let f4_z_dq3_4 = kernel::mul_add(-MY4R, u4_zx, f4_z_dq3_3);
+    let f4_z_dq3 = f4_z_dq3_2 - f4_z_dq3_4;
+    let u3_zy = kernel::mul_add(w3_y, qd3, wd3_x);
+    let f3_z_dq3 = kernel::mul_add(MX3R, u3_zy, f4_z_dq3);
+    let f4_z_1 = f3_z_dq3 * L1X;
+    let f4_z_2 = kernel::mul_add(c3, n3_x, -f4_z_1);
+    let f4_z_3 = s4 * n4_y;
+    let f4_z_4 = MX4R * u4_zx;
+    let f4_z_5 = kernel::mul_add(MY4R, u4_zy, f4_z_4);
+    let f4_z = n5_y_2 - f4_z_5;
+    let n3_y_1 = qd3 * XZ3R;
+    let n3_y_2 = kernel::mul_add(w3_x, XX3R, n3_y_1);
+    let n3_y_3 = MX3R * vd3_z;
+    let n3_y_4 = kernel::mul_add(qd3, n3_y_2, -n3_y_3);
+    let n3_y_5 = kernel::mul_add(f4_z, L2, -n3_y_4);
+    let n3_y_6 = kernel::mul_add(s4, n4_y, n3_y_5);
+    let n3_y = kernel::mul_add(c4, n4_x, n3_y_6);
+    let wd7_x_dq3_1 = kernel::mul_add(s3, n3_y, f4_z_2);
+    let wd7_x_dq3_2 = w6_y_dq3 * XZ7;
+    let wd7_x_dq3_3 = kernel::mul_add(-w7_x_dq3, XX7R, wd7_x_dq3_2);
+    let wd7_x_dq3_4 = kernel::mul_add(w7_y_dq3, XY7, -wd7_x_dq3_3);
+    let wd7_x_dq3_5 = w6_y_dq3 * ZZ7;
+    let wd7_x_dq3_6 = kernel::mul_add(w7_x_dq3, XZ7, -wd7_x_dq3_5);
+    let wd7_x_dq3_7 = w7_x * wd7_x_dq3_6;
+    let wd7_x_dq3_8 = kernel::mul_add(w7_z, wd7_x_dq3_4, wd7_x_dq3_7);
+    let wd7_x_dq3_9 = kernel::mul_add(w7_x_dq3, wd5_x_4, wd7_x_dq3_8);
+    let wd7_x_dq3_10 = c7 * wd5_y_dq3;
+    let wd7_x_dq3_11 = kernel::mul_add(-qd7, w7_y_dq3, wd7_x_dq3_10);
+    let wd7_x_dq3 = kernel::mul_add(s7, wd6_x_dq3, wd7_x_dq3_11);
+    let u3_xy_dq3_1 = kernel::mul_add(XY7, wd7_x_dq3, -wd7_x_dq3_9);
+    let u3_xy_dq3_2 = kernel::mul_add(w6_y_dq3, wd5_x_2, -u3_xy_dq3_1);
+    let u3_xy_dq3_3 = u4_zy * D4;
+    let u3_xy_dq3_4 = kernel::mul_add(-u4_zx, L34, u3_xy_dq3_3);
+    let u3_xy_dq3_5 = kernel::mul_add(u3_zy, L2, u3_xy_dq3_4);
+    let u3_xy_dq3 = kernel::mul_add(-w3_x, w3_x, u3_xx_2);
+    let vd4_x_dq3_1 = kernel::mul_add(u3_xy_dq3, L2, vd3_x);
+    let vd4_x_dq3_2 = kernel::mul_add(u3_yx_3, K6, vd3_y);
+    let vd4_x_dq3_3 = s4 * vd4_x_dq3_2;
+    let vd4_x_dq3 = kernel::mul_add(-c4, vd4_x_dq3_1, vd4_x_dq3_3);
+    let u4_xy_dq3 = kernel::mul_add(-w4_x, w4_x, u4_xx_1);
+    let vd5_x_dq3_1 = wd4_z_2 * K5;
+    let vd5_x_dq3_2 = kernel::mul_add(u4_xy_dq3, L34, vd5_x_dq3_1);
+    let vd5_x_dq3_3 = vd4_x_dq3 + vd5_x_dq3_2;
+    let vd5_x_dq3_4 = c5 * vd5_x_dq3_3;
+    let vd5_x_dq3 = kernel::mul_add(s5, u3_xy_dq3_5, vd5_x_dq3_4);
+    let vd4_y_dq3_1 = c4 * vd4_x_dq3_2;
+    let vd4_y_dq3 = kernel::mul_add(s4, vd4_x_dq3_1, vd4_y_dq3_1);
+    let vd5_z_dq3_1 = wd4_z_2 * K3;
+    let vd5_z_dq3_2 = kernel::mul_add(u4_xy_dq3, D4, -vd5_z_dq3_1);
+    let vd5_z_dq3 = vd4_y_dq3 + vd5_z_dq3_2;
+    let vd7_z_dq3_1 = c6 * vd5_z_dq3;
+    let vd7_z_dq3_2 = kernel::mul_add(-u6_yy_dq3, L5, vd7_z_dq3_1);
+    let vd7_z_dq3 = kernel::mul_add(s6, vd5_x_dq3, -vd7_z_dq3_2);
+    let ni7_y_dq3 = kernel::mul_add(MX7, vd7_z_dq3, u3_xy_dq3_2);
+    let vd6_x_dq3_1 = s6 * vd5_z_dq3;
+    let vd6_x_dq3 = kernel::mul_add(c6, vd5_x_dq3, vd6_x_dq3_1);
+    let ni7_x_dq3_1 = w6_x_dq3 * XY6;
+    let ni7_x_dq3_2 = w6_x * ni7_x_dq3_1;
+    let ni7_x_dq3_3 = kernel::mul_add(wd5_y_dq3, ZZ6R, ni7_x_dq3_2);
+    let ni7_x_dq3_4 = kernel::mul_add(w6_x_dq3, n6_x_1, ni7_x_dq3_3);
+    let ni7_x_dq3_5 = w6_x_dq3 * XX6R;
+    let ni7_x_dq3_6 = kernel::mul_add(-w6_y_dq3, XY6, ni7_x_dq3_5);
+    let ni7_x_dq3_7 = kernel::mul_add(w6_y, ni7_x_dq3_6, ni7_x_dq3_4);
+    let ni7_x_dq3_8 = kernel::mul_add(w6_y_dq3, n6_y_2, ni7_x_dq3_7);
+    let ni7_x_dq3_9 = kernel::mul_add(MY6R, vd6_x_dq3, ni7_x_dq3_8);
+    let ni7_x_dq3_10 = kernel::mul_add(s7, ni7_y_dq3, ni7_x_dq3_9);
+    let ni7_x_dq3_11 = kernel::mul_add(wd5_y_dq3_2, L5, -ni7_x_dq3_10);
+    let ni7_x_dq3_12 = w7_x_dq3 * XY7;
+    let ni7_x_dq3_13 = w7_z * ni7_x_dq3_12;
+    let ni7_x_dq3_14 = kernel::mul_add(wd6_y_dq3, XZ7, -ni7_x_dq3_13);
+    let ni7_x_dq3_15 = kernel::mul_add(w7_y, wd7_x_dq3_6, -ni7_x_dq3_14);
+    let ni7_x_dq3_16 = kernel::mul_add(w6_y_dq3, wd7_y_1, ni7_x_dq3_15);
+    let ni7_x_dq3_17 = kernel::mul_add(w7_y_dq3, wd5_x_4, ni7_x_dq3_16);
+    let ni7_x_dq3_18 = kernel::mul_add(XX7R, wd7_x_dq3, ni7_x_dq3_17);
+    let ni7_x_dq3 = kernel::mul_add(wd7_y_dq3, XY7, ni7_x_dq3_18);
+    let dtau6_dq3 = kernel::mul_add(c7, ni7_x_dq3, -ni7_x_dq3_11);
+    let ni5_y_dq3_1 = w4_x * ZZ5R;
+    let ni5_y_dq3_2 = w5_x * ni5_y_dq3_1;
+    let ni5_y_dq3_3 = kernel::mul_add(-w5_x_dq3, vd6_x_1, ni5_y_dq3_2);
+    let ni5_y_dq3_4 = w5_x_dq3 * XX5R;
+    let ni5_y_dq3_5 = kernel::mul_add(w5_z, ni5_y_dq3_4, ni5_y_dq3_3);
+    let ni5_y_dq3 = kernel::mul_add(w4_x, n5_y_3, -ni5_y_dq3_5);
+    let n5_y_dq3 = ni5_y_dq3 + dtau6_dq3;
+    let vd5_y_dq3_1 = wd4_y * XX4R;
+    let vd5_y_dq3_2 = u3_zy * K106;
+    let vd5_y_dq3_3 = kernel::mul_add(wd4_y, XX4R, vd5_y_dq3_2);
+    let vd5_y_dq3_4 = kernel::mul_add(s5, n5_y_dq3, vd5_y_dq3_3);
+    let vd5_y_dq3_5 = kernel::mul_add(f4_z_dq3_2, L34, -vd5_y_dq3_4);
+    let vd5_y_dq3_6 = s5 * vd5_x_dq3_3;
+    let vd5_y_dq3 = kernel::mul_add(-c5, u3_xy_dq3_5, vd5_y_dq3_6);
+    let n6_x_dq3_1 = w5_y_dq3 * ZZ6R;
+    let n6_x_dq3_2 = w6_y * n6_x_dq3_1;
+    let n6_x_dq3_3 = kernel::mul_add(w6_y_dq3, n6_x_2, n6_x_dq3_2);
+    let n6_x_dq3_4 = kernel::mul_add(w6_z, ni7_x_dq3_1, n6_x_dq3_3);
+    let n6_x_dq3_5 = kernel::mul_add(w5_y_dq3, n6_x_1, n6_x_dq3_4);
+    let n6_x_dq3_6 = kernel::mul_add(wd6_x_dq3, XX6R, -n6_x_dq3_5);
+    let n6_x_dq3_7 = kernel::mul_add(wd6_y_dq3, XY6, -n6_x_dq3_6);
+    let n6_x_dq3_8 = kernel::mul_add(MY6R, vd5_y_dq3, n6_x_dq3_7);
+    let n6_x_dq3_9 = kernel::mul_add(c7, ni7_y_dq3, n6_x_dq3_8);
+    let n6_x_dq3_10 = kernel::mul_add(u6_zy_dq3_2, L5, -n6_x_dq3_9);
+    let n6_x_dq3 = kernel::mul_add(s7, ni7_x_dq3, n6_x_dq3_10);
+    let vd7_y_dq3_1 = kernel::mul_add(-u6_xy_dq3, L5, vd6_x_dq3);
+    let vd7_y_dq3_2 = kernel::mul_add(u6_zy_dq3, L5, vd5_y_dq3);
+    let vd7_y_dq3_3 = s7 * vd7_y_dq3_2;
+    let vd7_y_dq3 = kernel::mul_add(c7, vd7_y_dq3_1, -vd7_y_dq3_3);
+    let dtau7_dq3_1 = w7_x * ni7_x_dq3_12;
+    let dtau7_dq3_2 = kernel::mul_add(wd6_y_dq3, ZZ7, -dtau7_dq3_1);
+    let dtau7_dq3_3 = kernel::mul_add(w7_x_dq3, wd7_y_1, -dtau7_dq3_2);
+    let dtau7_dq3_4 = kernel::mul_add(w7_y, wd7_x_dq3_4, -dtau7_dq3_3);
+    let dtau7_dq3_5 = kernel::mul_add(XZ7, wd7_x_dq3, -dtau7_dq3_4);
+    let dtau7_dq3_6 = kernel::mul_add(w7_y_dq3, wd5_x_2, -dtau7_dq3_5);
+    let dtau7_dq3 = kernel::mul_add(MX7, vd7_y_dq3, dtau7_dq3_6);
+    let ni6_y_dq3_1 = w6_x * n6_x_dq3_1;
+    let ni6_y_dq3_2 = kernel::mul_add(w6_x_dq3, n6_x_2, ni6_y_dq3_1);
+    let ni6_y_dq3_3 = kernel::mul_add(w6_z, ni7_x_dq3_6, -ni6_y_dq3_2);
+    let ni6_y_dq3_4 = kernel::mul_add(w5_y_dq3, n6_y_2, ni6_y_dq3_3);
+    let ni6_y_dq3 = kernel::mul_add(wd6_x_dq3, XY6, ni6_y_dq3_4);
+    let n6_y_dq3 = ni6_y_dq3 - dtau7_dq3;
+    let n5_x_dq3_1 = w5_y * ni5_y_dq3_1;
+    let n5_x_dq3_2 = kernel::mul_add(-w5_y_dq3, vd6_x_1, n5_x_dq3_1);
+    let n5_x_dq3_3 = kernel::mul_add(wd5_x_dq3, XX5R, n5_x_dq3_2);
+    let n5_x_dq3_4 = kernel::mul_add(MY5R, vd5_z_dq3, -n5_x_dq3_3);
+    let n5_x_dq3_5 = kernel::mul_add(s6, n6_y_dq3, n5_x_dq3_4);
+    let n5_x_dq3 = kernel::mul_add(c6, n6_x_dq3, -n5_x_dq3_5);
+    let n4_x_dq3 = kernel::mul_add(c5, n5_x_dq3, -vd5_y_dq3_5);
+    let dtau5_dq3_1 = w5_y * ni5_y_dq3_4;
+    let dtau5_dq3_2 = kernel::mul_add(wd4_x, ZZ5R, dtau5_dq3_1);
+    let dtau5_dq3_3 = kernel::mul_add(w5_y_dq3, n5_y_3, dtau5_dq3_2);
+    let dtau5_dq3_4 = kernel::mul_add(MY5R, vd5_x_dq3, dtau5_dq3_3);
+    let dtau5_dq3_5 = kernel::mul_add(c6, n6_y_dq3, dtau5_dq3_4);
+    let dtau5_dq3 = kernel::mul_add(s6, n6_x_dq3, dtau5_dq3_5);
+    let n4_y_dq3_1 = w4_y * XX4R;
+    let n4_y_dq3_2 = w4_z * n4_y_dq3_1;
+    let n4_y_dq3_3 = u3_zy * K107;
+    let n4_y_dq3_4 = kernel::mul_add(w4_z, n4_y_dq3_1, n4_y_dq3_3);
+    let n4_y_dq3_5 = kernel::mul_add(f4_z_dq3_2, D4, -n4_y_dq3_4);
+    let n4_y_dq3 = dtau5_dq3 + n4_y_dq3_5;
+    let ni3_x_dq3 = wd3_y * XX3R;
+    let n3_x_dq3_1 = kernel::mul_add(-c4, n4_y_dq3, ni3_x_dq3);
+    let n3_x_dq3 = kernel::mul_add(s4, n4_x_dq3, -n3_x_dq3_1);
+    let ni3_y_dq3_1 = kernel::mul_add(s3, n3_x_dq3, -wd7_x_dq3_1);
+    let ni3_y_dq3_2 = f4_z_dq3 * L2;
+    let ni3_y_dq3_3 = w3_y * XX3R;
+    let ni3_y_dq3 = qd3 * ni3_y_dq3_3;
+    let n3_y_dq3_1 = kernel::mul_add(-f4_z_dq3, L2, ni3_y_dq3);
+    let n3_y_dq3_2 = kernel::mul_add(s4, n4_y_dq3, -n3_y_dq3_1);
+    let n3_y_dq3 = kernel::mul_add(c4, n4_x_dq3, -n3_y_dq3_2);
+    let dtau2_dq3 = kernel::mul_add(c3, n3_y_dq3, -ni3_y_dq3_1);
+    let u6_xy_dq6 = kernel::mul_add(-w6_y, w6_y, w5_y_1);
+    let u6_zx_1 = kernel::mul_add(-u6_xy_dq6, L5, vd6_y);
+    let u6_zx = kernel::mul_add(-w6_x, w6_z, wd6_y);
+    let vd7_y_dq6_1 = u6_zx * L5;
+    let vd7_y_dq6_2 = s7 * vd7_y_dq6_1;
+    let vd7_y_dq6 = kernel::mul_add(c7, u6_zx_1, -vd7_y_dq6_2);
+    let w7_x_dq6 = w6_y * s7;
+    let w7_y_dq6_1 = w7_x_dq6 * XY7;
+    let w7_y_dq6_2 = w7_x * w7_y_dq6_1;
+    let w7_y_dq6_3 = kernel::mul_add(wd6_x, ZZ7, -w7_y_dq6_2);
+    let w7_y_dq6_4 = kernel::mul_add(w7_x_dq6, wd7_y_1, -w7_y_dq6_3);
+    let w7_y_dq6_5 = w6_x * XZ7;
+    let w7_y_dq6_6 = kernel::mul_add(w7_x_dq6, XX7R, w7_y_dq6_5);
+    let w7_y_dq6 = w6_y * c7;
+    let wd7_x_dq6_1 = kernel::mul_add(w7_y_dq6, XY7, w7_y_dq6_6);
+    let wd7_x_dq6_2 = kernel::mul_add(w7_y, wd7_x_dq6_1, -w7_y_dq6_4);
+    let wd7_x_dq6_3 = qd7 * w7_y_dq6;
+    let wd7_x_dq6 = kernel::mul_add(s7, wd6_y, wd7_x_dq6_3);
+    let dtau7_dq6_1 = kernel::mul_add(XZ7, wd7_x_dq6, wd7_x_dq6_2);
+    let dtau7_dq6_2 = kernel::mul_add(w7_y_dq6, wd5_x_2, dtau7_dq6_1);
+    let dtau7_dq6 = kernel::mul_add(MX7, vd7_y_dq6, -dtau7_dq6_2);
+    let n6_y_dq6_1 = kernel::mul_add(w6_y, XX6R, n6_x_1);
+    let n6_y_dq6_2 = kernel::mul_add(-w6_z, n6_y_dq6_1, n6_x_3);
+    let n6_y_dq6_3 = kernel::mul_add(wd6_y, XY6, n6_y_dq6_2);
+    let n6_y_dq6 = dtau7_dq6 - n6_y_dq6_3;
+    let wd7_y_dq6_1 = w7_z * w7_y_dq6_1;
+    let wd7_y_dq6_2 = kernel::mul_add(wd6_x, XZ7, -wd7_y_dq6_1);
+    let wd7_y_dq6_3 = w6_x * ZZ7;
+    let wd7_y_dq6_4 = kernel::mul_add(w7_x_dq6, XZ7, wd7_y_dq6_3);
+    let wd7_y_dq6_5 = kernel::mul_add(w7_y, wd7_y_dq6_4, -wd7_y_dq6_2);
+    let wd7_y_dq6_6 = kernel::mul_add(w6_x, wd7_y_1, -wd7_y_dq6_5);
+    let wd7_y_dq6_7 = kernel::mul_add(w7_y_dq6, wd5_x_4, -wd7_y_dq6_6);
+    let wd7_y_dq6_8 = kernel::mul_add(XX7R, wd7_x_dq6, -wd7_y_dq6_7);
+    let wd7_y_dq6_9 = qd7 * w7_x_dq6;
+    let wd7_y_dq6 = kernel::mul_add(c7, wd6_y, -wd7_y_dq6_9);
+    let ni7_x_dq6 = kernel::mul_add(wd7_y_dq6, XY7, wd7_y_dq6_8);
+    let u7_xx_dq6_1 = w7_y * w7_y_dq6;
+    let u7_xx_dq6_2 = w6_x * w7_z;
+    let u7_xx_dq6_3 = 2.0 * u7_xx_dq6_2;
+    let u7_xx_dq6 = kernel::mul_add(2.0, u7_xx_dq6_1, -u7_xx_dq6_3);
+    let fi7_x_dq6 = MX7 * u7_xx_dq6;
+    let u7_yx_dq6_1 = w7_x * w7_y_dq6;
+    let u7_yx_dq6_2 = kernel::mul_add(w7_y, w7_x_dq6, u7_yx_dq6_1);
+    let u7_yx_dq6 = wd6_x - u7_yx_dq6_2;
+    let fi7_y_dq6 = MX7 * u7_yx_dq6;
+    let vd7_z_dq6_1 = s7 * fi7_y_dq6;
+    let vd7_z_dq6_2 = kernel::mul_add(c7, fi7_x_dq6, -vd7_z_dq6_1);
+    let vd7_z_dq6_3 = kernel::mul_add(-w6_z, n6_y_1, n6_y_3);
+    let vd7_z_dq6_4 = kernel::mul_add(wd6_y, XX6R, -vd7_z_dq6_3);
+    let vd7_z_dq6_5 = kernel::mul_add(wd6_x, XY6, vd7_z_dq6_4);
+    let vd7_z_dq6_6 = kernel::mul_add(vd7_z_dq6_2, L5, -vd7_z_dq6_5);
+    let vd7_z_dq6_7 = kernel::mul_add(s7, ni7_x_dq6, -vd7_z_dq6_6);
+    let vd7_z_dq6 = kernel::mul_add(u6_xy_1, K108, vd6_x);
+    let ni7_y_dq6_1 = w7_x * wd7_y_dq6_4;
+    let ni7_y_dq6_2 = kernel::mul_add(w7_z, wd7_x_dq6_1, ni7_y_dq6_1);
+    let ni7_y_dq6_3 = kernel::mul_add(w7_x_dq6, wd5_x_4, ni7_y_dq6_2);
+    let ni7_y_dq6_4 = kernel::mul_add(XY7, wd7_x_dq6, ni7_y_dq6_3);
+    let ni7_y_dq6_5 = kernel::mul_add(w6_x, wd5_x_2, -ni7_y_dq6_4);
+    let ni7_y_dq6 = kernel::mul_add(MX7, vd7_z_dq6, -ni7_y_dq6_5);
+    let n6_x_dq6 = kernel::mul_add(c7, ni7_y_dq6, vd7_z_dq6_7);
+    let n5_x_dq6_1 = c6 * n6_x_dq6;
+    let n5_x_dq6_2 = kernel::mul_add(s6, n6_y_dq6, n5_x_dq6_1);
+    let n5_x_dq6_3 = kernel::mul_add(s6, n6_x, -n5_x_dq6_2);
+    let n5_x_dq6 = kernel::mul_add(c6, n6_y, n5_x_dq6_3);
+    let f6_x_dq6_1 = c7 * fi7_y_dq6;
+    let f6_x_dq6_2 = kernel::mul_add(s7, fi7_x_dq6, f6_x_dq6_1);
+    let f6_x_dq6 = kernel::mul_add(MY6R, u6_xy_dq6, -f6_x_dq6_2);
+    let u7_zx_dq6_1 = c6 * f6_y;
+    let u7_zx_dq6_2 = w7_z * w7_x_dq6;
+    let u7_zx_dq6_3 = kernel::mul_add(w6_x, w7_x, -u7_zx_dq6_2);
+    let u7_zx_dq6 = wd7_y_dq6 + u7_zx_dq6_3;
+    let fi6_y_dq6 = u6_xy_1 * K109;
+    let f6_y_dq6 = kernel::mul_add(-MX7, u7_zx_dq6, fi6_y_dq6);
+    let f5_x_dq6_1 = kernel::mul_add(-s6, f6_y_dq6, u7_zx_dq6_1);
+    let f5_x_dq6_2 = kernel::mul_add(c6, f6_x_dq6, -f5_x_dq6_1);
+    let f5_x_dq6 = kernel::mul_add(s6, f6_x, -f5_x_dq6_2);
+    let f6_z_dq6 = kernel::mul_add(MY6R, u6_zx, vd7_z_dq6_2);
+    let f4_z_dq6_1 = c5 * f6_z_dq6;
+    let f4_z_dq6 = kernel::mul_add(s5, f5_x_dq6, -f4_z_dq6_1);
+    let dtau6_dq6_1 = w6_x * n6_y_1;
+    let dtau6_dq6_2 = kernel::mul_add(w6_y, n6_x_1, dtau6_dq6_1);
+    let dtau6_dq6_3 = kernel::mul_add(w6_y, n6_y_dq6_1, dtau6_dq6_2);
+    let dtau6_dq6_4 = kernel::mul_add(w6_x, n6_y_2, -dtau6_dq6_3);
+    let dtau6_dq6_5 = kernel::mul_add(MY6R, vd6_y, dtau6_dq6_4);
+    let dtau6_dq6_6 = kernel::mul_add(f6_x_dq6_2, L5, dtau6_dq6_5);
+    let dtau6_dq6_7 = kernel::mul_add(c7, ni7_x_dq6, dtau6_dq6_6);
+    let dtau6_dq6 = kernel::mul_add(s7, ni7_y_dq6, -dtau6_dq6_7);
+    let n4_x_dq6_1 = s5 * dtau6_dq6;
+    let n4_x_dq6_2 = kernel::mul_add(-f4_z_dq6, L34, n4_x_dq6_1);
+    let n4_x_dq6 = kernel::mul_add(c5, n5_x_dq6, n4_x_dq6_2);
+    let dtau5_dq6_1 = s6 * n6_x_dq6;
+    let dtau5_dq6_2 = kernel::mul_add(-c6, n6_y_dq6, dtau5_dq6_1);
+    let dtau5_dq6_3 = kernel::mul_add(c6, n6_x, dtau5_dq6_2);
+    let dtau5_dq6 = kernel::mul_add(s6, n6_y, -dtau5_dq6_3);
+    let n4_y_dq6 = kernel::mul_add(f4_z_dq6, D4, dtau5_dq6);
+    let n3_x_dq6_1 = c4 * n4_y_dq6;
+    let n3_x_dq6 = kernel::mul_add(s4, n4_x_dq6, n3_x_dq6_1);
+    let n3_y_dq6_1 = f4_z_dq6 * L1X;
+    let n3_y_dq6_2 = kernel::mul_add(s3, n3_x_dq6, n3_y_dq6_1);
+    let n3_y_dq6_3 = f4_z_dq6 * L2;
+    let n3_y_dq6_4 = kernel::mul_add(s4, n4_y_dq6, n3_y_dq6_3);
+    let n3_y_dq6 = kernel::mul_add(c4, n4_x_dq6, -n3_y_dq6_4);
+    let dtau2_dq6 = kernel::mul_add(c3, n3_y_dq6, -n3_y_dq6_2);
+    let vd5_x_dq4_1 = kernel::mul_add(-f4_z_dq3_2, D4, n4_y_dq3_2);
+    let vd5_x_dq4_2 = vd4_y - vd5_x_dq3_2;
+    let vd5_x_dq4_3 = c5 * vd5_x_dq4_2;
+    let vd5_x_dq4 = kernel::mul_add(-s5, u3_xy_dq3_4, vd5_x_dq4_3);
+    let vd5_z_dq4 = vd4_x + vd5_z_dq3_2;
+    let vd7_z_dq4_1 = c6 * vd5_z_dq4;
+    let vd7_z_dq4_2 = kernel::mul_add(s6, vd5_x_dq4, vd7_z_dq4_1);
+    let vd7_z_dq4 = kernel::mul_add(u6_yy_dq3, L5, -vd7_z_dq4_2);
+    let ni7_y_dq4 = kernel::mul_add(MX7, vd7_z_dq4, u3_xy_dq3_2);
+    let vd5_y_dq4_1 = s5 * vd5_x_dq4_2;
+    let vd5_y_dq4 = kernel::mul_add(c5, u3_xy_dq3_4, vd5_y_dq4_1);
+    let n6_x_dq4_1 = kernel::mul_add(-MY6R, vd5_y_dq4, n6_x_dq3_7);
+    let n6_x_dq4_2 = kernel::mul_add(u6_zy_dq3_2, L5, -n6_x_dq4_1);
+    let n6_x_dq4_3 = kernel::mul_add(c7, ni7_y_dq4, -n6_x_dq4_2);
+    let n6_x_dq4 = kernel::mul_add(s7, ni7_x_dq3, -n6_x_dq4_3);
+    let vd6_x_dq4_1 = s6 * vd5_z_dq4;
+    let vd6_x_dq4 = kernel::mul_add(c6, vd5_x_dq4, -vd6_x_dq4_1);
+    let vd7_y_dq4_1 = kernel::mul_add(u6_xy_dq3, L5, vd6_x_dq4);
+    let vd7_y_dq4_2 = kernel::mul_add(u6_zy_dq3, L5, -vd5_y_dq4);
+    let vd7_y_dq4_3 = s7 * vd7_y_dq4_2;
+    let vd7_y_dq4 = kernel::mul_add(c7, vd7_y_dq4_1, vd7_y_dq4_3);
+    let dtau7_dq4 = kernel::mul_add(-MX7, vd7_y_dq4, dtau7_dq3_6);
+    let n6_y_dq4 = ni6_y_dq3 - dtau7_dq4;
+    let dtau5_dq4_1 = kernel::mul_add(-MY5R, vd5_x_dq4, dtau5_dq3_3);
+    let dtau5_dq4_2 = kernel::mul_add(c6, n6_y_dq4, dtau5_dq4_1);
+    let dtau5_dq4 = kernel::mul_add(s6, n6_x_dq4, dtau5_dq4_2);
+    let n4_y_dq4 = dtau5_dq4 - vd5_x_dq4_1;
+    let dtau6_dq4_1 = kernel::mul_add(s4, n4_y_dq4, ni3_y_dq3_2);
+    let dtau6_dq4_2 = kernel::mul_add(c4, n4_y, dtau6_dq4_1);
+    let dtau6_dq4_3 = kernel::mul_add(-MY6R, vd6_x_dq4, ni7_x_dq3_8);
+    let dtau6_dq4_4 = kernel::mul_add(wd5_y_dq3_2, L5, -dtau6_dq4_3);
+    let dtau6_dq4_5 = kernel::mul_add(s7, ni7_y_dq4, -dtau6_dq4_4);
+    let dtau6_dq4 = kernel::mul_add(c7, ni7_x_dq3, dtau6_dq4_5);
+    let n5_y_dq4 = ni5_y_dq3 + dtau6_dq4;
+    let n5_x_dq4_1 = kernel::mul_add(s5, n5_y_dq4, vd5_y_dq3_1);
+    let n5_x_dq4_2 = kernel::mul_add(f4_z_dq3_2, L34, -n5_x_dq4_1);
+    let n5_x_dq4_3 = kernel::mul_add(-MY5R, vd5_z_dq4, n5_x_dq3_3);
+    let n5_x_dq4_4 = kernel::mul_add(s6, n6_y_dq4, -n5_x_dq4_3);
+    let n5_x_dq4 = kernel::mul_add(c6, n6_x_dq4, -n5_x_dq4_4);
+    let n4_x_dq4 = kernel::mul_add(c5, n5_x_dq4, -n5_x_dq4_2);
+    let n3_y_dq4_1 = kernel::mul_add(c4, n4_x_dq4, -dtau6_dq4_2);
+    let n3_y_dq4 = kernel::mul_add(s4, n4_x, n3_y_dq4_1);
+    let n3_x_dq4_1 = kernel::mul_add(-c4, n4_y_dq4, f4_z_3);
+    let n3_x_dq4_2 = kernel::mul_add(s4, n4_x_dq4, -n3_x_dq4_1);
+    let n3_x_dq4 = kernel::mul_add(c4, n4_x, -n3_x_dq4_2);
+    let dtau2_dq4_1 = f4_z_dq3 * L1X;
+    let dtau2_dq4_2 = kernel::mul_add(s3, n3_x_dq4, -dtau2_dq4_1);
+    let dtau2_dq4 = kernel::mul_add(c3, n3_y_dq4, dtau2_dq4_2);
+    let w6_x_dq5 = w5_y * c6;
+    let w7_y_dq5_1 = w5_x * s7;
+    let w7_y_dq5 = kernel::mul_add(c7, w6_x_dq5, w7_y_dq5_1);
+    let w6_y_dq5_1 = w7_y * w7_y_dq5;
+    let w6_y_dq5 = w5_y * s6;
+    let u7_xx_dq5_1 = w7_z * w6_y_dq5;
+    let u7_xx_dq5_2 = 2.0 * u7_xx_dq5_1;
+    let u7_xx_dq5 = kernel::mul_add(2.0, w6_y_dq5_1, u7_xx_dq5_2);
+    let fi7_x_dq5 = MX7 * u7_xx_dq5;
+    let w7_x_dq5_1 = w7_x * w7_y_dq5;
+    let w7_x_dq5_2 = w5_x * c7;
+    let w7_x_dq5 = kernel::mul_add(s7, w6_x_dq5, -w7_x_dq5_2);
+    let wd6_y_dq5_1 = kernel::mul_add(w7_y, w7_x_dq5, w7_x_dq5_1);
+    let wd6_y_dq5_2 = qd6 * w6_x_dq5;
+    let wd6_y_dq5 = kernel::mul_add(s6, wd5_y, wd6_y_dq5_2);
+    let u7_yx_dq5 = wd6_y_dq5 + wd6_y_dq5_1;
+    let fi7_y_dq5 = MX7 * u7_yx_dq5;
+    let u6_xy_dq5_1 = c7 * fi7_y_dq5;
+    let u6_xy_dq5_2 = kernel::mul_add(s7, fi7_x_dq5, -u6_xy_dq5_1);
+    let u6_xy_dq5_3 = w6_x * w6_y_dq5;
+    let u6_xy_dq5_4 = kernel::mul_add(w6_y, w6_x_dq5, u6_xy_dq5_3);
+    let u6_xy_dq5 = wd5_x + u6_xy_dq5_4;
+    let f6_x_dq5 = kernel::mul_add(MY6R, u6_xy_dq5, u6_xy_dq5_2);
+    let wd6_x_dq5_1 = qd6 * w6_y_dq5;
+    let wd6_x_dq5 = kernel::mul_add(c6, wd5_y, -wd6_x_dq5_1);
+    let wd7_y_dq5_1 = s7 * wd5_x;
+    let wd7_y_dq5_2 = kernel::mul_add(-qd7, w7_x_dq5, wd7_y_dq5_1);
+    let wd7_y_dq5 = kernel::mul_add(c7, wd6_x_dq5, wd7_y_dq5_2);
+    let u7_zx_dq5_1 = w7_z * w7_x_dq5;
+    let u7_zx_dq5_2 = kernel::mul_add(w7_x, w6_y_dq5, u7_zx_dq5_1);
+    let u7_zx_dq5 = wd7_y_dq5 - u7_zx_dq5_2;
+    let u6_yy_dq5_1 = w6_x * w6_x_dq5;
+    let u6_yy_dq5_2 = w5_x * w6_z;
+    let u6_yy_dq5_3 = 2.0 * u6_yy_dq5_2;
+    let u6_yy_dq5 = kernel::mul_add(-2.0, u6_yy_dq5_1, u6_yy_dq5_3);
+    let fi6_y_dq5 = MY6R * u6_yy_dq5;
+    let f6_y_dq5 = kernel::mul_add(MX7, u7_zx_dq5, fi6_y_dq5);
+    let u5_xy_dq5 = kernel::mul_add(-w5_y, w5_y, u5_yy_1);
+    let fi5_x_dq5 = MY5R * u5_xy_dq5;
+    let f5_x_dq5_1 = kernel::mul_add(-s6, f6_y_dq5, fi5_x_dq5);
+    let f5_x_dq5 = kernel::mul_add(c6, f6_x_dq5, -f5_x_dq5_1);
+    let u6_zy_dq5_1 = s7 * fi7_y_dq5;
+    let u6_zy_dq5_2 = kernel::mul_add(c7, fi7_x_dq5, u6_zy_dq5_1);
+    let u6_zy_dq5_3 = w6_z * w6_y_dq5;
+    let u6_zy_dq5_4 = kernel::mul_add(w5_x, w6_y, -u6_zy_dq5_3);
+    let u6_zy_dq5 = wd6_x_dq5 - u6_zy_dq5_4;
+    let fi5_y_dq5 = u5_xy_2 * K110;
+    let f5_y_dq5_1 = kernel::mul_add(-MY6R, u6_zy_dq5, fi5_y_dq5);
+    let f5_y_dq5 = u6_zy_dq5_2 - f5_y_dq5_1;
+    let f4_z_dq5_1 = s5 * f5_y;
+    let f4_z_dq5_2 = kernel::mul_add(c5, f5_y_dq5, f4_z_dq5_1);
+    let f4_z_dq5_3 = kernel::mul_add(s5, f5_x_dq5, -f4_z_dq5_2);
+    let f4_z_dq5 = kernel::mul_add(c5, f5_x, -f4_z_dq5_3);
+    let wd7_x_dq5_1 = w7_x_dq5 * XY7;
+    let wd7_x_dq5_2 = w7_z * wd7_x_dq5_1;
+    let wd7_x_dq5_3 = kernel::mul_add(wd6_y_dq5, XZ7, wd7_x_dq5_2);
+    let wd7_x_dq5_4 = w6_y_dq5 * ZZ7;
+    let wd7_x_dq5_5 = kernel::mul_add(w7_x_dq5, XZ7, -wd7_x_dq5_4);
+    let wd7_x_dq5_6 = kernel::mul_add(w7_y, wd7_x_dq5_5, wd7_x_dq5_3);
+    let wd7_x_dq5_7 = kernel::mul_add(w6_y_dq5, wd7_y_1, wd7_x_dq5_6);
+    let wd7_x_dq5_8 = kernel::mul_add(w7_y_dq5, wd5_x_4, wd7_x_dq5_7);
+    let wd7_x_dq5_9 = c7 * wd5_x;
+    let wd7_x_dq5_10 = kernel::mul_add(-qd7, w7_y_dq5, wd7_x_dq5_9);
+    let wd7_x_dq5 = kernel::mul_add(s7, wd6_x_dq5, -wd7_x_dq5_10);
+    let ni7_x_dq5_1 = kernel::mul_add(XX7R, wd7_x_dq5, -wd7_x_dq5_8);
+    let ni7_x_dq5 = kernel::mul_add(wd7_y_dq5, XY7, ni7_x_dq5_1);
+    let vd6_x_dq5 = c6 * vd5_y;
+    let vd7_z_dq5_1 = w6_x_dq5 * XY6;
+    let vd7_z_dq5_2 = w6_x * vd7_z_dq5_1;
+    let vd7_z_dq5_3 = kernel::mul_add(wd5_x, ZZ6R, vd7_z_dq5_2);
+    let vd7_z_dq5_4 = kernel::mul_add(w6_x_dq5, n6_x_1, vd7_z_dq5_3);
+    let vd7_z_dq5_5 = w6_x_dq5 * XX6R;
+    let vd7_z_dq5_6 = kernel::mul_add(-w6_y_dq5, XY6, vd7_z_dq5_5);
+    let vd7_z_dq5_7 = kernel::mul_add(w6_y, vd7_z_dq5_6, vd7_z_dq5_4);
+    let vd7_z_dq5_8 = kernel::mul_add(w6_y_dq5, n6_y_2, vd7_z_dq5_7);
+    let vd7_z_dq5_9 = kernel::mul_add(MY6R, vd6_x_dq5, -vd7_z_dq5_8);
+    let vd7_z_dq5_10 = kernel::mul_add(u6_xy_dq5_2, L5, vd7_z_dq5_9);
+    let vd7_z_dq5_11 = kernel::mul_add(c7, ni7_x_dq5, vd7_z_dq5_10);
+    let vd7_z_dq5_12 = w6_y_dq5 * XZ7;
+    let vd7_z_dq5_13 = kernel::mul_add(-w7_x_dq5, XX7R, vd7_z_dq5_12);
+    let vd7_z_dq5_14 = kernel::mul_add(w7_y_dq5, XY7, -vd7_z_dq5_13);
+    let vd7_z_dq5_15 = w7_x * wd7_x_dq5_5;
+    let vd7_z_dq5_16 = kernel::mul_add(w7_z, vd7_z_dq5_14, vd7_z_dq5_15);
+    let vd7_z_dq5_17 = kernel::mul_add(w7_x_dq5, wd5_x_4, vd7_z_dq5_16);
+    let vd7_z_dq5_18 = kernel::mul_add(XY7, wd7_x_dq5, vd7_z_dq5_17);
+    let vd7_z_dq5_19 = kernel::mul_add(w6_y_dq5, wd5_x_2, vd7_z_dq5_18);
+    let vd7_z_dq5_20 = u6_yy_dq5 * L5;
+    let vd7_z_dq5 = kernel::mul_add(s6, vd5_y, vd7_z_dq5_20);
+    let ni7_y_dq5 = kernel::mul_add(MX7, vd7_z_dq5, -vd7_z_dq5_19);
+    let dtau6_dq5 = kernel::mul_add(s7, ni7_y_dq5, vd7_z_dq5_11);
+    let n5_y_dq5_1 = w5_y * XX5R;
+    let n5_y_dq5_2 = kernel::mul_add(-w5_z, n5_y_dq5_1, vd6_x_2);
+    let n5_y_dq5 = dtau6_dq5 - n5_y_dq5_2;
+    let vd7_y_dq5_1 = c5 * n5_y;
+    let vd7_y_dq5_2 = kernel::mul_add(-s5, n5_y_dq5, vd7_y_dq5_1);
+    let vd7_y_dq5_3 = kernel::mul_add(f4_z_dq5, L34, vd7_y_dq5_2);
+    let vd7_y_dq5_4 = kernel::mul_add(s5, n5_x, -vd7_y_dq5_3);
+    let vd7_y_dq5_5 = kernel::mul_add(u6_xy_dq5, L5, vd6_x_dq5);
+    let vd7_y_dq5_6 = kernel::mul_add(-u6_zy_dq5, L5, vd5_x);
+    let vd7_y_dq5_7 = s7 * vd7_y_dq5_6;
+    let vd7_y_dq5 = kernel::mul_add(c7, vd7_y_dq5_5, vd7_y_dq5_7);
+    let dtau7_dq5_1 = w7_x * wd7_x_dq5_1;
+    let dtau7_dq5_2 = kernel::mul_add(wd6_y_dq5, ZZ7, dtau7_dq5_1);
+    let dtau7_dq5_3 = kernel::mul_add(w7_x_dq5, wd7_y_1, dtau7_dq5_2);
+    let dtau7_dq5_4 = kernel::mul_add(w7_y, vd7_z_dq5_14, -dtau7_dq5_3);
+    let dtau7_dq5_5 = kernel::mul_add(XZ7, wd7_x_dq5, dtau7_dq5_4);
+    let dtau7_dq5_6 = kernel::mul_add(w7_y_dq5, wd5_x_2, dtau7_dq5_5);
+    let dtau7_dq5 = kernel::mul_add(MX7, vd7_y_dq5, -dtau7_dq5_6);
+    let n6_y_dq5_1 = w5_x * ZZ6R;
+    let n6_y_dq5_2 = w6_x * n6_y_dq5_1;
+    let n6_y_dq5_3 = kernel::mul_add(-w6_x_dq5, n6_x_2, n6_y_dq5_2);
+    let n6_y_dq5_4 = kernel::mul_add(w6_z, vd7_z_dq5_6, n6_y_dq5_3);
+    let n6_y_dq5_5 = kernel::mul_add(w5_x, n6_y_2, -n6_y_dq5_4);
+    let n6_y_dq5_6 = kernel::mul_add(wd6_x_dq5, XY6, n6_y_dq5_5);
+    let n6_y_dq5 = dtau7_dq5 - n6_y_dq5_6;
+    let n6_x_dq5_1 = kernel::mul_add(-wd5_y, XX5R, n5_y_4);
+    let n6_x_dq5_2 = kernel::mul_add(s6, n6_y_dq5, -n6_x_dq5_1);
+    let n6_x_dq5_3 = w6_y * n6_y_dq5_1;
+    let n6_x_dq5_4 = kernel::mul_add(-w6_y_dq5, n6_x_2, n6_x_dq5_3);
+    let n6_x_dq5_5 = kernel::mul_add(w6_z, vd7_z_dq5_1, -n6_x_dq5_4);
+    let n6_x_dq5_6 = kernel::mul_add(w5_x, n6_x_1, -n6_x_dq5_5);
+    let n6_x_dq5_7 = kernel::mul_add(wd6_x_dq5, XX6R, -n6_x_dq5_6);
+    let n6_x_dq5_8 = kernel::mul_add(wd6_y_dq5, XY6, -n6_x_dq5_7);
+    let n6_x_dq5_9 = kernel::mul_add(MY6R, vd5_x, -n6_x_dq5_8);
+    let n6_x_dq5_10 = kernel::mul_add(u6_zy_dq5_2, L5, -n6_x_dq5_9);
+    let n6_x_dq5_11 = kernel::mul_add(s7, ni7_x_dq5, -n6_x_dq5_10);
+    let n6_x_dq5 = kernel::mul_add(c7, ni7_y_dq5, -n6_x_dq5_11);
+    let n5_x_dq5 = kernel::mul_add(c6, n6_x_dq5, -n6_x_dq5_2);
+    let n4_x_dq5 = kernel::mul_add(c5, n5_x_dq5, -vd7_y_dq5_4);
+    let dtau5_dq5_1 = w5_y * n5_y_dq5_1;
+    let dtau5_dq5_2 = kernel::mul_add(-w5_x, n5_y_3, dtau5_dq5_1);
+    let dtau5_dq5_3 = kernel::mul_add(MY5R, vd5_y, -dtau5_dq5_2);
+    let dtau5_dq5_4 = kernel::mul_add(c6, n6_y_dq5, -dtau5_dq5_3);
+    let dtau5_dq5 = kernel::mul_add(s6, n6_x_dq5, dtau5_dq5_4);
+    let n4_y_dq5 = kernel::mul_add(-f4_z_dq5, D4, dtau5_dq5);
+    let n3_x_dq5_1 = c4 * n4_y_dq5;
+    let n3_x_dq5 = kernel::mul_add(s4, n4_x_dq5, n3_x_dq5_1);
+    let n3_y_dq5_1 = f4_z_dq5 * L1X;
+    let n3_y_dq5_2 = kernel::mul_add(s3, n3_x_dq5, -n3_y_dq5_1);
+    let n3_y_dq5_3 = f4_z_dq5 * L2;
+    let n3_y_dq5_4 = kernel::mul_add(s4, n4_y_dq5, -n3_y_dq5_3);
+    let n3_y_dq5 = kernel::mul_add(c4, n4_x_dq5, -n3_y_dq5_4);
+    let dtau2_dq5 = kernel::mul_add(c3, n3_y_dq5, -n3_y_dq5_2);
+    let ni7_x_dq7_1 = w7_y * XZ7;
+    let ni7_x_dq7_2 = w7_y * ni7_x_dq7_1;
+    let ni7_x_dq7_3 = kernel::mul_add(w7_z, wd5_x_1, ni7_x_dq7_2);
+    let ni7_x_dq7_4 = kernel::mul_add(wd7_y, XX7R, -ni7_x_dq7_3);
+    let ni7_x_dq7_5 = kernel::mul_add(w7_x, wd5_x_4, ni7_x_dq7_4);
+    let ni7_x_dq7 = kernel::mul_add(wd7_x, XY7, -ni7_x_dq7_5);
+    let ni7_y_dq7_1 = kernel::mul_add(-w7_y, XX7R, wd7_y_1);
+    let ni7_y_dq7_2 = w7_x * ni7_x_dq7_1;
+    let ni7_y_dq7_3 = kernel::mul_add(w7_z, ni7_y_dq7_1, -ni7_y_dq7_2);
+    let ni7_y_dq7_4 = kernel::mul_add(w7_y, wd5_x_4, -ni7_y_dq7_3);
+    let ni7_y_dq7 = kernel::mul_add(wd7_y, XY7, ni7_y_dq7_4);
+    let u7_xy_dq7_1 = c7 * ni7_y_dq7;
+    let u7_xy_dq7_2 = kernel::mul_add(s7, ni7_x_dq7, -u7_xy_dq7_1);
+    let u7_xy_dq7 = kernel::mul_add(-w7_x, w7_x, u7_xx_1);
+    let fi7_y_dq7 = MX7 * u7_xy_dq7;
+    let fi7_x_dq7 = u7_yx_1 * K111;
+    let f6_z_dq7_1 = c7 * fi7_x_dq7;
+    let f6_z_dq7_2 = kernel::mul_add(-s7, fi7_y_dq7, f6_z_dq7_1);
+    let f6_z_dq7_3 = kernel::mul_add(s7, fi7_x, f6_z_dq7_2);
+    let f6_z_dq7 = kernel::mul_add(c7, fi7_y, -f6_z_dq7_3);
+    let n6_x_dq7_1 = kernel::mul_add(f6_z_dq7, L5, u7_xy_dq7_2);
+    let n6_x_dq7_2 = kernel::mul_add(c7, ni7_x, -n6_x_dq7_1);
+    let n6_x_dq7 = kernel::mul_add(s7, ni7_y, n6_x_dq7_2);
+    let vd7_x_1 = c7 * vd7_y_1;
+    let vd7_x = kernel::mul_add(s7, u6_zy_1, vd7_x_1);
+    let dtau7_dq7_1 = w7_x * wd5_x_1;
+    let dtau7_dq7_2 = kernel::mul_add(w7_y, wd7_y_1, dtau7_dq7_1);
+    let dtau7_dq7_3 = kernel::mul_add(w7_y, ni7_y_dq7_1, dtau7_dq7_2);
+    let dtau7_dq7_4 = kernel::mul_add(wd7_y, XZ7, -dtau7_dq7_3);
+    let dtau7_dq7_5 = kernel::mul_add(w7_x, wd5_x_2, -dtau7_dq7_4);
+    let dtau7_dq7 = kernel::mul_add(MX7, vd7_x, -dtau7_dq7_5);
+    let n5_x_dq7_1 = s6 * dtau7_dq7;
+    let n5_x_dq7 = kernel::mul_add(c6, n6_x_dq7, -n5_x_dq7_1);
+    let f6_x_dq7_1 = s7 * ni7_y_dq7;
+    let f6_x_dq7_2 = kernel::mul_add(c7, ni7_x_dq7, f6_x_dq7_1);
+    let f6_x_dq7_3 = s7 * fi7_x_dq7;
+    let f6_x_dq7_4 = kernel::mul_add(c7, fi7_y_dq7, f6_x_dq7_3);
+    let f6_x_dq7_5 = kernel::mul_add(c7, fi7_x, -f6_x_dq7_4);
+    let f6_x_dq7 = kernel::mul_add(s7, fi7_y, f6_x_dq7_5);
+    let dtau6_dq7_1 = kernel::mul_add(f6_x_dq7, L5, -f6_x_dq7_2);
+    let dtau6_dq7_2 = kernel::mul_add(s7, ni7_x, -dtau6_dq7_1);
+    let dtau6_dq7 = kernel::mul_add(c7, ni7_y, -dtau6_dq7_2);
+    let u7_zy = kernel::mul_add(w7_y, w7_z, wd7_x);
+    let fi7_z_dq7 = MX7 * u7_zy;
+    let f5_x_dq7_1 = s6 * fi7_z_dq7;
+    let f5_x_dq7 = kernel::mul_add(c6, f6_x_dq7, -f5_x_dq7_1);
+    let f4_z_dq7_1 = c5 * f6_z_dq7;
+    let f4_z_dq7 = kernel::mul_add(s5, f5_x_dq7, -f4_z_dq7_1);
+    let n4_x_dq7_1 = f4_z_dq7 * L34;
+    let n4_x_dq7_2 = kernel::mul_add(s5, dtau6_dq7, n4_x_dq7_1);
+    let n4_x_dq7 = kernel::mul_add(c5, n5_x_dq7, n4_x_dq7_2);
+    let dtau5_dq7_1 = c6 * dtau7_dq7;
+    let dtau5_dq7 = kernel::mul_add(s6, n6_x_dq7, dtau5_dq7_1);
+    let n4_y_dq7 = kernel::mul_add(-f4_z_dq7, D4, dtau5_dq7);
+    let n3_x_dq7_1 = c4 * n4_y_dq7;
+    let n3_x_dq7 = kernel::mul_add(s4, n4_x_dq7, n3_x_dq7_1);
+    let n3_y_dq7_1 = f4_z_dq7 * L1X;
+    let n3_y_dq7_2 = kernel::mul_add(s3, n3_x_dq7, -n3_y_dq7_1);
+    let n3_y_dq7_3 = f4_z_dq7 * L2;
+    let n3_y_dq7_4 = kernel::mul_add(s4, n4_y_dq7, -n3_y_dq7_3);
+    let n3_y_dq7 = kernel::mul_add(c4, n4_x_dq7, -n3_y_dq7_4);
+    let dtau2_dq7 = kernel::mul_add(c3, n3_y_dq7, -n3_y_dq7_2);
+    let w4_x_dqd2_1 = s3 * s4;
+    let w4_x_dqd2 = kernel::mul_add(-c3, c4, w4_x_dqd2_1);
+    let w5_x_dqd2 = c5 * w4_x_dqd2;
+    let w4_y_dqd2_1 = s3 * c4;
+    let w4_y_dqd2 = kernel::mul_add(c3, s4, w4_y_dqd2_1);
+    let w6_x_dqd2_1 = s6 * w4_y_dqd2;
+    let w6_x_dqd2 = kernel::mul_add(c6, w5_x_dqd2, w6_x_dqd2_1);
+    let w5_y_dqd2 = s5 * w4_x_dqd2;
+    let w7_y_dqd2_1 = s7 * w5_y_dqd2;
+    let w7_y_dqd2 = kernel::mul_add(c7, w6_x_dqd2, -w7_y_dqd2_1);
+    let w6_y_dqd2_1 = w7_y * w7_y_dqd2;
+    let w6_y_dqd2_2 = c6 * w4_y_dqd2;
+    let w6_y_dqd2 = kernel::mul_add(s6, w5_x_dqd2, -w6_y_dqd2_2);
+    let u7_xx_dqd2_1 = w7_z * w6_y_dqd2;
+    let u7_xx_dqd2_2 = 2.0 * u7_xx_dqd2_1;
+    let u7_xx_dqd2 = kernel::mul_add(2.0, w6_y_dqd2_1, u7_xx_dqd2_2);
+    let fi7_x_dqd2 = MX7 * u7_xx_dqd2;
+    let wd3_x_dqd2 = c3 * qd3;
+    let wd3_y_dqd2_1 = s4 * wd3_x_dqd2;
+    let wd3_y_dqd2 = s3 * qd3;
+    let wd4_x_dqd2_1 = kernel::mul_add(c4, wd3_y_dqd2, wd3_y_dqd2_1);
+    let wd4_x_dqd2 = kernel::mul_add(qd4, w4_y_dqd2, wd4_x_dqd2_1);
+    let wd5_x_dqd2_1 = qd5 * w5_y_dqd2;
+    let wd5_x_dqd2 = kernel::mul_add(c5, wd4_x_dqd2, -wd5_x_dqd2_1);
+    let wd4_y_dqd2_1 = c4 * wd3_x_dqd2;
+    let wd4_y_dqd2_2 = kernel::mul_add(-s4, wd3_y_dqd2, wd4_y_dqd2_1);
+    let wd4_y_dqd2 = kernel::mul_add(qd4, w4_x_dqd2, -wd4_y_dqd2_2);
+    let wd6_y_dqd2_1 = c6 * wd4_y_dqd2;
+    let wd6_y_dqd2_2 = kernel::mul_add(qd6, w6_x_dqd2, wd6_y_dqd2_1);
+    let wd6_y_dqd2 = kernel::mul_add(s6, wd5_x_dqd2, wd6_y_dqd2_2);
+    let w7_x_dqd2_1 = kernel::mul_add(w7_x, w7_y_dqd2, wd6_y_dqd2);
+    let w7_x_dqd2_2 = c7 * w5_y_dqd2;
+    let w7_x_dqd2 = kernel::mul_add(s7, w6_x_dqd2, w7_x_dqd2_2);
+    let u7_yx_dqd2 = kernel::mul_add(w7_y, w7_x_dqd2, w7_x_dqd2_1);
+    let fi7_y_dqd2 = MX7 * u7_yx_dqd2;
+    let wd5_y_dqd2_1 = c7 * fi7_y_dqd2;
+    let wd5_y_dqd2_2 = kernel::mul_add(s7, fi7_x_dqd2, -wd5_y_dqd2_1);
+    let wd5_y_dqd2_3 = qd5 * w5_x_dqd2;
+    let wd5_y_dqd2 = kernel::mul_add(s5, wd4_x_dqd2, wd5_y_dqd2_3);
+    let u6_xy_dqd2_1 = kernel::mul_add(-w6_x, w6_y_dqd2, wd5_y_dqd2);
+    let u6_xy_dqd2 = kernel::mul_add(w6_y, w6_x_dqd2, -u6_xy_dqd2_1);
+    let f6_x_dqd2 = kernel::mul_add(MY6R, u6_xy_dqd2, wd5_y_dqd2_2);
+    let wd6_x_dqd2_1 = w7_z * w7_x_dqd2;
+    let wd6_x_dqd2_2 = kernel::mul_add(w7_x, w6_y_dqd2, wd6_x_dqd2_1);
+    let wd6_x_dqd2_3 = s6 * wd4_y_dqd2;
+    let wd6_x_dqd2_4 = kernel::mul_add(qd6, w6_y_dqd2, wd6_x_dqd2_3);
+    let wd6_x_dqd2 = kernel::mul_add(c6, wd5_x_dqd2, -wd6_x_dqd2_4);
+    let wd7_y_dqd2_1 = s7 * wd5_y_dqd2;
+    let wd7_y_dqd2_2 = kernel::mul_add(qd7, w7_x_dqd2, wd7_y_dqd2_1);
+    let wd7_y_dqd2 = kernel::mul_add(c7, wd6_x_dqd2, -wd7_y_dqd2_2);
+    let u7_zx_dqd2 = wd7_y_dqd2 - wd6_x_dqd2_2;
+    let u6_yy_dqd2_1 = w6_x * w6_x_dqd2;
+    let u6_yy_dqd2_2 = w6_z * w5_y_dqd2;
+    let u6_yy_dqd2_3 = 2.0 * u6_yy_dqd2_2;
+    let u6_yy_dqd2 = kernel::mul_add(2.0, u6_yy_dqd2_1, u6_yy_dqd2_3);
+    let fi6_y_dqd2 = MY6R * u6_yy_dqd2;
+    let f6_y_dqd2 = kernel::mul_add(-MX7, u7_zx_dqd2, fi6_y_dqd2);
+    let u5_xy_dqd2_1 = kernel::mul_add(w5_x, w5_y_dqd2, wd4_y_dqd2);
+    let u5_xy_dqd2 = kernel::mul_add(w5_y, w5_x_dqd2, u5_xy_dqd2_1);
+    let fi5_x_dqd2 = MY5R * u5_xy_dqd2;
+    let f5_x_dqd2_1 = kernel::mul_add(-s6, f6_y_dqd2, fi5_x_dqd2);
+    let f5_x_dqd2 = kernel::mul_add(c6, f6_x_dqd2, f5_x_dqd2_1);
+    let u6_zy_dqd2_1 = s7 * fi7_y_dqd2;
+    let u6_zy_dqd2_2 = kernel::mul_add(c7, fi7_x_dqd2, u6_zy_dqd2_1);
+    let u6_zy_dqd2_3 = w6_z * w6_y_dqd2;
+    let u6_zy_dqd2_4 = kernel::mul_add(w6_y, w5_y_dqd2, u6_zy_dqd2_3);
+    let u6_zy_dqd2 = wd6_x_dqd2 + u6_zy_dqd2_4;
+    let u5_yy_dqd2_1 = w5_x * w5_x_dqd2;
+    let u5_yy_dqd2_2 = w5_z * w4_y_dqd2;
+    let u5_yy_dqd2_3 = 2.0 * u5_yy_dqd2_2;
+    let u5_yy_dqd2 = kernel::mul_add(2.0, u5_yy_dqd2_1, u5_yy_dqd2_3);
+    let fi5_y_dqd2 = MY5R * u5_yy_dqd2;
+    let f5_y_dqd2_1 = kernel::mul_add(-MY6R, u6_zy_dqd2, fi5_y_dqd2);
+    let f5_y_dqd2 = u6_zy_dqd2_2 - f5_y_dqd2_1;
+    let wd7_x_dqd2_1 = c5 * f5_y_dqd2;
+    let wd7_x_dqd2_2 = kernel::mul_add(s5, f5_x_dqd2, -wd7_x_dqd2_1);
+    let wd7_x_dqd2_3 = c7 * wd5_y_dqd2;
+    let wd7_x_dqd2_4 = kernel::mul_add(qd7, w7_y_dqd2, wd7_x_dqd2_3);
+    let wd7_x_dqd2 = kernel::mul_add(s7, wd6_x_dqd2, wd7_x_dqd2_4);
+    let u3_xy_dqd2_1 = ZZ7 * w6_y_dqd2;
+    let u3_xy_dqd2_2 = kernel::mul_add(XZ7, w7_x_dqd2, -u3_xy_dqd2_1);
+    let u3_xy_dqd2_3 = w7_x * u3_xy_dqd2_2;
+    let u3_xy_dqd2_4 = kernel::mul_add(XY7, wd7_x_dqd2, u3_xy_dqd2_3);
+    let u3_xy_dqd2_5 = XZ7 * w6_y_dqd2;
+    let u3_xy_dqd2_6 = kernel::mul_add(-XX7R, w7_x_dqd2, u3_xy_dqd2_5);
+    let u3_xy_dqd2_7 = kernel::mul_add(XY7, w7_y_dqd2, -u3_xy_dqd2_6);
+    let u3_xy_dqd2_8 = kernel::mul_add(w7_z, u3_xy_dqd2_7, u3_xy_dqd2_4);
+    let u3_xy_dqd2_9 = kernel::mul_add(wd5_x_4, w7_x_dqd2, u3_xy_dqd2_8);
+    let u3_xy_dqd2_10 = kernel::mul_add(wd5_x_2, w6_y_dqd2, u3_xy_dqd2_9);
+    let u3_xy_dqd2_11 = c3 * w3_x;
+    let u3_xy_dqd2 = kernel::mul_add(s3, w3_y, u3_xy_dqd2_11);
+    let vd3_y_dqd2_1 = qd2 * K7;
+    let vd3_y_dqd2 = s3 * vd3_y_dqd2_1;
+    let vd3_x_dqd2_1 = kernel::mul_add(L2, u3_xy_dqd2, vd3_y_dqd2);
+    let vd3_x_dqd2_2 = c3 * w3_y;
+    let vd3_x_dqd2 = c3 * vd3_y_dqd2_1;
+    let vd4_x_dqd2_1 = kernel::mul_add(K6, vd3_x_dqd2_2, vd3_x_dqd2);
+    let vd4_x_dqd2_2 = s4 * vd4_x_dqd2_1;
+    let vd4_x_dqd2 = kernel::mul_add(c4, vd3_x_dqd2_1, vd4_x_dqd2_2);
+    let u4_xy_dqd2_1 = w4_x * w4_y_dqd2;
+    let u4_xy_dqd2 = kernel::mul_add(w4_y, w4_x_dqd2, u4_xy_dqd2_1);
+    let u4_zx_dqd2_1 = w4_y * w4_y_dqd2;
+    let u4_zx_dqd2_2 = K5 * u4_zx_dqd2_1;
+    let u4_zx_dqd2_3 = kernel::mul_add(-L34, u4_xy_dqd2, u4_zx_dqd2_2);
+    let u4_zx_dqd2_4 = vd4_x_dqd2 + u4_zx_dqd2_3;
+    let u4_zx_dqd2 = kernel::mul_add(w4_z, w4_x_dqd2, wd4_y_dqd2);
+    let vd4_z_dqd2 = K6 * wd3_y_dqd2;
+    let u4_zy_dqd2_1 = kernel::mul_add(D4, u4_zx_dqd2, vd4_z_dqd2);
+    let u4_zy_dqd2 = kernel::mul_add(w4_z, w4_y_dqd2, wd4_x_dqd2);
+    let vd5_x_dqd2_1 = kernel::mul_add(L34, u4_zy_dqd2, u4_zy_dqd2_1);
+    let vd5_x_dqd2_2 = s5 * vd5_x_dqd2_1;
+    let vd5_x_dqd2 = kernel::mul_add(c5, u4_zx_dqd2_4, -vd5_x_dqd2_2);
+    let vd4_y_dqd2_1 = c4 * vd4_x_dqd2_1;
+    let vd4_y_dqd2 = kernel::mul_add(-s4, vd3_x_dqd2_1, vd4_y_dqd2_1);
+    let vd5_z_dqd2_1 = w4_x * w4_x_dqd2;
+    let vd5_z_dqd2_2 = K3 * vd5_z_dqd2_1;
+    let vd5_z_dqd2_3 = kernel::mul_add(D4, u4_xy_dqd2, -vd5_z_dqd2_2);
+    let vd5_z_dqd2 = vd4_y_dqd2 - vd5_z_dqd2_3;
+    let vd7_z_dqd2_1 = c6 * vd5_z_dqd2;
+    let vd7_z_dqd2_2 = kernel::mul_add(s6, vd5_x_dqd2, -vd7_z_dqd2_1);
+    let vd7_z_dqd2 = kernel::mul_add(L5, u6_yy_dqd2, -vd7_z_dqd2_2);
+    let ni7_y_dqd2 = kernel::mul_add(MX7, vd7_z_dqd2, u3_xy_dqd2_10);
+    let ni7_x_dqd2_1 = XY7 * w7_x_dqd2;
+    let ni7_x_dqd2_2 = XZ7 * wd6_y_dqd2;
+    let ni7_x_dqd2_3 = kernel::mul_add(w7_z, ni7_x_dqd2_1, ni7_x_dqd2_2);
+    let ni7_x_dqd2_4 = kernel::mul_add(w7_y, u3_xy_dqd2_2, ni7_x_dqd2_3);
+    let ni7_x_dqd2_5 = kernel::mul_add(XX7R, wd7_x_dqd2, -ni7_x_dqd2_4);
+    let ni7_x_dqd2_6 = kernel::mul_add(XY7, wd7_y_dqd2, ni7_x_dqd2_5);
+    let ni7_x_dqd2_7 = kernel::mul_add(wd7_y_1, w6_y_dqd2, -ni7_x_dqd2_6);
+    let ni7_x_dqd2 = kernel::mul_add(wd5_x_4, w7_y_dqd2, ni7_x_dqd2_7);
+    let vd6_x_dqd2_1 = s6 * vd5_z_dqd2;
+    let vd6_x_dqd2 = kernel::mul_add(c6, vd5_x_dqd2, vd6_x_dqd2_1);
+    let dtau6_dqd2_1 = XY6 * w6_x_dqd2;
+    let dtau6_dqd2_2 = ZZ6R * wd5_y_dqd2;
+    let dtau6_dqd2_3 = kernel::mul_add(-w6_x, dtau6_dqd2_1, dtau6_dqd2_2);
+    let dtau6_dqd2_4 = XX6R * w6_x_dqd2;
+    let dtau6_dqd2_5 = kernel::mul_add(-XY6, w6_y_dqd2, dtau6_dqd2_4);
+    let dtau6_dqd2_6 = kernel::mul_add(w6_y, dtau6_dqd2_5, -dtau6_dqd2_3);
+    let dtau6_dqd2_7 = kernel::mul_add(n6_x_1, w6_x_dqd2, dtau6_dqd2_6);
+    let dtau6_dqd2_8 = kernel::mul_add(n6_y_2, w6_y_dqd2, dtau6_dqd2_7);
+    let dtau6_dqd2_9 = kernel::mul_add(MY6R, vd6_x_dqd2, -dtau6_dqd2_8);
+    let dtau6_dqd2_10 = kernel::mul_add(c7, ni7_x_dqd2, -dtau6_dqd2_9);
+    let dtau6_dqd2_11 = kernel::mul_add(s7, ni7_y_dqd2, dtau6_dqd2_10);
+    let dtau6_dqd2 = kernel::mul_add(L5, wd5_y_dqd2_2, -dtau6_dqd2_11);
+    let n5_y_dqd2_1 = ZZ5R * w4_y_dqd2;
+    let n5_y_dqd2_2 = XX5R * w5_x_dqd2;
+    let n5_y_dqd2_3 = w5_z * n5_y_dqd2_2;
+    let n5_y_dqd2_4 = kernel::mul_add(-w5_x, n5_y_dqd2_1, n5_y_dqd2_3);
+    let n5_y_dqd2_5 = kernel::mul_add(vd6_x_1, w5_x_dqd2, -n5_y_dqd2_4);
+    let n5_y_dqd2_6 = kernel::mul_add(n5_y_3, w4_y_dqd2, -n5_y_dqd2_5);
+    let n5_y_dqd2 = dtau6_dqd2 + n5_y_dqd2_6;
+    let vd5_y_dqd2_1 = wd3_y_dqd2 * K9;
+    let vd5_y_dqd2_2 = kernel::mul_add(XX4R, wd4_x_dqd2, -vd5_y_dqd2_1);
+    let vd5_y_dqd2_3 = kernel::mul_add(s5, n5_y_dqd2, vd5_y_dqd2_2);
+    let vd5_y_dqd2_4 = kernel::mul_add(L34, wd7_x_dqd2_2, vd5_y_dqd2_3);
+    let vd5_y_dqd2_5 = kernel::mul_add(L5, u6_xy_dqd2, vd6_x_dqd2);
+    let vd5_y_dqd2_6 = c5 * vd5_x_dqd2_1;
+    let vd5_y_dqd2 = kernel::mul_add(s5, u4_zx_dqd2_4, vd5_y_dqd2_6);
+    let vd7_y_dqd2_1 = kernel::mul_add(L5, u6_zy_dqd2, vd5_y_dqd2);
+    let vd7_y_dqd2_2 = s7 * vd7_y_dqd2_1;
+    let vd7_y_dqd2 = kernel::mul_add(c7, vd5_y_dqd2_5, -vd7_y_dqd2_2);
+    let dtau7_dqd2_1 = ZZ7 * wd6_y_dqd2;
+    let dtau7_dqd2_2 = kernel::mul_add(w7_x, ni7_x_dqd2_1, dtau7_dqd2_1);
+    let dtau7_dqd2_3 = kernel::mul_add(XZ7, wd7_x_dqd2, -dtau7_dqd2_2);
+    let dtau7_dqd2_4 = kernel::mul_add(w7_y, u3_xy_dqd2_7, dtau7_dqd2_3);
+    let dtau7_dqd2_5 = kernel::mul_add(wd7_y_1, w7_x_dqd2, -dtau7_dqd2_4);
+    let dtau7_dqd2_6 = kernel::mul_add(wd5_x_2, w7_y_dqd2, -dtau7_dqd2_5);
+    let dtau7_dqd2 = kernel::mul_add(MX7, vd7_y_dqd2, -dtau7_dqd2_6);
+    let n6_y_dqd2_1 = w6_z * dtau6_dqd2_5;
+    let n6_y_dqd2_2 = ZZ6R * w5_y_dqd2;
+    let n6_y_dqd2_3 = kernel::mul_add(-w6_x, n6_y_dqd2_2, n6_y_dqd2_1);
+    let n6_y_dqd2_4 = kernel::mul_add(n6_x_2, w6_x_dqd2, -n6_y_dqd2_3);
+    let n6_y_dqd2_5 = kernel::mul_add(XY6, wd6_x_dqd2, n6_y_dqd2_4);
+    let n6_y_dqd2_6 = kernel::mul_add(n6_y_2, w5_y_dqd2, -n6_y_dqd2_5);
+    let n6_y_dqd2 = dtau7_dqd2 + n6_y_dqd2_6;
+    let n6_x_dqd2_1 = w5_y * n5_y_dqd2_1;
+    let n6_x_dqd2_2 = kernel::mul_add(vd6_x_1, w5_y_dqd2, n6_x_dqd2_1);
+    let n6_x_dqd2_3 = kernel::mul_add(XX5R, wd5_x_dqd2, n6_x_dqd2_2);
+    let n6_x_dqd2_4 = kernel::mul_add(MY5R, vd5_z_dqd2, -n6_x_dqd2_3);
+    let n6_x_dqd2_5 = kernel::mul_add(s6, n6_y_dqd2, -n6_x_dqd2_4);
+    let n6_x_dqd2_6 = w6_z * dtau6_dqd2_1;
+    let n6_x_dqd2_7 = kernel::mul_add(w6_y, n6_y_dqd2_2, n6_x_dqd2_6);
+    let n6_x_dqd2_8 = kernel::mul_add(n6_x_2, w6_y_dqd2, n6_x_dqd2_7);
+    let n6_x_dqd2_9 = kernel::mul_add(XX6R, wd6_x_dqd2, n6_x_dqd2_8);
+    let n6_x_dqd2_10 = kernel::mul_add(XY6, wd6_y_dqd2, -n6_x_dqd2_9);
+    let n6_x_dqd2_11 = kernel::mul_add(n6_x_1, w5_y_dqd2, -n6_x_dqd2_10);
+    let n6_x_dqd2_12 = kernel::mul_add(MY6R, vd5_y_dqd2, -n6_x_dqd2_11);
+    let n6_x_dqd2_13 = kernel::mul_add(s7, ni7_x_dqd2, n6_x_dqd2_12);
+    let n6_x_dqd2_14 = kernel::mul_add(c7, ni7_y_dqd2, -n6_x_dqd2_13);
+    let n6_x_dqd2 = kernel::mul_add(L5, u6_zy_dqd2_2, -n6_x_dqd2_14);
+    let n5_x_dqd2 = kernel::mul_add(c6, n6_x_dqd2, -n6_x_dqd2_5);
+    let n4_x_dqd2 = kernel::mul_add(c5, n5_x_dqd2, -vd5_y_dqd2_4);
+    let ni3_x_dqd2 = XX3R * wd3_x_dqd2;
+    let dtau5_dqd2_1 = kernel::mul_add(-s4, n4_x_dqd2, ni3_x_dqd2);
+    let dtau5_dqd2_2 = XX4R * w4_x_dqd2;
+    let dtau5_dqd2_3 = wd3_y_dqd2 * K8;
+    let dtau5_dqd2_4 = kernel::mul_add(w4_z, dtau5_dqd2_2, dtau5_dqd2_3);
+    let dtau5_dqd2_5 = kernel::mul_add(D4, wd7_x_dqd2_2, -dtau5_dqd2_4);
+    let dtau5_dqd2_6 = ZZ5R * wd4_y_dqd2;
+    let dtau5_dqd2_7 = kernel::mul_add(w5_y, n5_y_dqd2_2, dtau5_dqd2_6);
+    let dtau5_dqd2_8 = kernel::mul_add(n5_y_3, w5_y_dqd2, dtau5_dqd2_7);
+    let dtau5_dqd2_9 = kernel::mul_add(MY5R, vd5_x_dqd2, -dtau5_dqd2_8);
+    let dtau5_dqd2_10 = kernel::mul_add(c6, n6_y_dqd2, -dtau5_dqd2_9);
+    let dtau5_dqd2 = kernel::mul_add(s6, n6_x_dqd2, dtau5_dqd2_10);
+    let n4_y_dqd2 = dtau5_dqd2 + dtau5_dqd2_5;
+    let n3_x_dqd2 = kernel::mul_add(c4, n4_y_dqd2, -dtau5_dqd2_1);
+    let f4_z_dqd2_1 = MX4R * u4_zx_dqd2;
+    let f4_z_dqd2_2 = kernel::mul_add(MY4R, u4_zy_dqd2, f4_z_dqd2_1);
+    let f4_z_dqd2 = wd7_x_dqd2_2 - f4_z_dqd2_2;
+    let f3_z_dqd2 = kernel::mul_add(K10, wd3_y_dqd2, f4_z_dqd2);
+    let ni3_y_dqd2_1 = L1X * f3_z_dqd2;
+    let ni3_y_dqd2_2 = kernel::mul_add(s3, n3_x_dqd2, ni3_y_dqd2_1);
+    let ni3_y_dqd2_3 = s3 * XX3R;
+    let ni3_y_dqd2 = qd3 * ni3_y_dqd2_3;
+    let n3_y_dqd2_1 = kernel::mul_add(-L2, f4_z_dqd2, ni3_y_dqd2);
+    let n3_y_dqd2_2 = kernel::mul_add(c4, n4_x_dqd2, n3_y_dqd2_1);
+    let n3_y_dqd2 = kernel::mul_add(s4, n4_y_dqd2, -n3_y_dqd2_2);
+    let dtau2_dqd2 = kernel::mul_add(c3, n3_y_dqd2, ni3_y_dqd2_2);
+    let w6_y_dqd3 = s5 * s6;
+    let w6_x_dqd3 = s5 * c6;
+    let w7_x_dqd3_1 = c5 * c7;
+    let w7_x_dqd3 = kernel::mul_add(s7, w6_x_dqd3, -w7_x_dqd3_1);
+    let wd5_x_dqd3 = kernel::mul_add(c5, qd5, w5_x_dq3);
+    let wd6_x_dqd3_1 = qd6 * w6_y_dqd3;
+    let wd6_x_dqd3_2 = kernel::mul_add(w4_x, s6, wd6_x_dqd3_1);
+    let wd6_x_dqd3 = kernel::mul_add(c6, wd5_x_dqd3, -wd6_x_dqd3_2);
+    let wd5_y_dqd3 = kernel::mul_add(s5, qd5, w5_y_dq3);
+    let w7_y_dqd3_1 = c5 * s7;
+    let w7_y_dqd3 = kernel::mul_add(c7, w6_x_dqd3, w7_y_dqd3_1);
+    let wd7_x_dqd3_1 = qd7 * w7_y_dqd3;
+    let wd7_x_dqd3_2 = kernel::mul_add(c7, wd5_y_dqd3, wd7_x_dqd3_1);
+    let wd7_x_dqd3 = kernel::mul_add(s7, wd6_x_dqd3, wd7_x_dqd3_2);
+    let u6_yy_dqd3_1 = XZ7 * w6_y_dqd3;
+    let u6_yy_dqd3_2 = kernel::mul_add(-XX7R, w7_x_dqd3, u6_yy_dqd3_1);
+    let u6_yy_dqd3_3 = kernel::mul_add(XY7, w7_y_dqd3, -u6_yy_dqd3_2);
+    let u6_yy_dqd3_4 = w7_z * u6_yy_dqd3_3;
+    let u6_yy_dqd3_5 = kernel::mul_add(XY7, wd7_x_dqd3, u6_yy_dqd3_4);
+    let u6_yy_dqd3_6 = ZZ7 * w6_y_dqd3;
+    let u6_yy_dqd3_7 = kernel::mul_add(XZ7, w7_x_dqd3, -u6_yy_dqd3_6);
+    let u6_yy_dqd3_8 = kernel::mul_add(w7_x, u6_yy_dqd3_7, u6_yy_dqd3_5);
+    let u6_yy_dqd3_9 = kernel::mul_add(wd5_x_4, w7_x_dqd3, u6_yy_dqd3_8);
+    let u6_yy_dqd3_10 = kernel::mul_add(wd5_x_2, w6_y_dqd3, u6_yy_dqd3_9);
+    let u6_yy_dqd3_11 = w6_x * w6_x_dqd3;
+    let u6_yy_dqd3_12 = c5 * w6_z;
+    let u6_yy_dqd3_13 = 2.0 * u6_yy_dqd3_12;
+    let u6_yy_dqd3 = kernel::mul_add(-2.0, u6_yy_dqd3_11, u6_yy_dqd3_13);
+    let u4_zx_dqd3 = w4_x + w4_x;
+    let u4_zy_dqd3_1 = D4 * u4_zx_dqd3;
+    let u4_zy_dqd3 = w4_y + w4_y;
+    let vd4_x_dqd3_1 = kernel::mul_add(L34, u4_zy_dqd3, u4_zy_dqd3_1);
+    let vd4_x_dqd3_2 = kernel::mul_add(w3_x, K6, vd4_x_dqd3_1);
+    let vd4_x_dqd3_3 = qd3 * K6;
+    let vd4_x_dqd3 = s4 * vd4_x_dqd3_3;
+    let u4_xx_dqd3 = w4_z + w4_z;
+    let vd5_x_dqd3_1 = D4 * u4_xx_dqd3;
+    let vd5_x_dqd3_2 = vd4_x_dqd3 + vd5_x_dqd3_1;
+    let vd5_x_dqd3_3 = c5 * vd5_x_dqd3_2;
+    let vd5_x_dqd3 = kernel::mul_add(-s5, vd4_x_dqd3_2, vd5_x_dqd3_3);
+    let vd4_y_dqd3 = c4 * vd4_x_dqd3_3;
+    let vd5_z_dqd3_1 = L34 * u4_xx_dqd3;
+    let vd5_z_dqd3 = vd4_y_dqd3 + vd5_z_dqd3_1;
+    let vd7_z_dqd3_1 = c6 * vd5_z_dqd3;
+    let vd7_z_dqd3_2 = kernel::mul_add(s6, vd5_x_dqd3, -vd7_z_dqd3_1);
+    let vd7_z_dqd3 = kernel::mul_add(L5, u6_yy_dqd3, vd7_z_dqd3_2);
+    let ni7_y_dqd3 = kernel::mul_add(MX7, vd7_z_dqd3, -u6_yy_dqd3_10);
+    let wd6_y_dqd3_1 = XY6 * w6_x_dqd3;
+    let wd6_y_dqd3_2 = w6_z * wd6_y_dqd3_1;
+    let wd6_y_dqd3_3 = kernel::mul_add(XX6R, wd6_x_dqd3, wd6_y_dqd3_2);
+    let wd6_y_dqd3_4 = qd6 * w6_x_dqd3;
+    let wd6_y_dqd3_5 = kernel::mul_add(w4_x, c6, wd6_y_dqd3_4);
+    let wd6_y_dqd3 = kernel::mul_add(s6, wd5_x_dqd3, wd6_y_dqd3_5);
+    let vd5_y_dqd3_1 = kernel::mul_add(XY6, wd6_y_dqd3, -wd6_y_dqd3_3);
+    let vd5_y_dqd3_2 = c5 * ZZ6R;
+    let vd5_y_dqd3_3 = kernel::mul_add(w6_y, vd5_y_dqd3_2, vd5_y_dqd3_1);
+    let vd5_y_dqd3_4 = kernel::mul_add(n6_x_2, w6_y_dqd3, -vd5_y_dqd3_3);
+    let vd5_y_dqd3_5 = kernel::mul_add(c5, n6_x_1, -vd5_y_dqd3_4);
+    let vd5_y_dqd3_6 = s5 * vd5_x_dqd3_2;
+    let vd5_y_dqd3 = kernel::mul_add(c5, vd4_x_dqd3_2, vd5_y_dqd3_6);
+    let wd7_y_dqd3_1 = kernel::mul_add(MY6R, vd5_y_dqd3, vd5_y_dqd3_5);
+    let wd7_y_dqd3_2 = kernel::mul_add(c7, ni7_y_dqd3, wd7_y_dqd3_1);
+    let wd7_y_dqd3_3 = XY7 * w7_x_dqd3;
+    let wd7_y_dqd3_4 = XZ7 * wd6_y_dqd3;
+    let wd7_y_dqd3_5 = kernel::mul_add(w7_z, wd7_y_dqd3_3, wd7_y_dqd3_4);
+    let wd7_y_dqd3_6 = kernel::mul_add(XX7R, wd7_x_dqd3, -wd7_y_dqd3_5);
+    let wd7_y_dqd3_7 = qd7 * w7_x_dqd3;
+    let wd7_y_dqd3_8 = kernel::mul_add(s7, wd5_y_dqd3, wd7_y_dqd3_7);
+    let wd7_y_dqd3 = kernel::mul_add(c7, wd6_x_dqd3, -wd7_y_dqd3_8);
+    let ni7_x_dqd3_1 = kernel::mul_add(XY7, wd7_y_dqd3, wd7_y_dqd3_6);
+    let ni7_x_dqd3_2 = kernel::mul_add(w7_y, u6_yy_dqd3_7, -ni7_x_dqd3_1);
+    let ni7_x_dqd3_3 = kernel::mul_add(wd7_y_1, w6_y_dqd3, ni7_x_dqd3_2);
+    let ni7_x_dqd3 = kernel::mul_add(wd5_x_4, w7_y_dqd3, ni7_x_dqd3_3);
+    let u7_xx_dqd3_1 = kernel::mul_add(s7, ni7_x_dqd3, wd7_y_dqd3_2);
+    let u7_xx_dqd3_2 = w7_y * w7_y_dqd3;
+    let u7_xx_dqd3_3 = w7_z * w6_y_dqd3;
+    let u7_xx_dqd3_4 = 2.0 * u7_xx_dqd3_3;
+    let u7_xx_dqd3 = kernel::mul_add(2.0, u7_xx_dqd3_2, u7_xx_dqd3_4);
+    let fi7_x_dqd3 = MX7 * u7_xx_dqd3;
+    let u7_yx_dqd3_1 = kernel::mul_add(w7_x, w7_y_dqd3, wd6_y_dqd3);
+    let u7_yx_dqd3 = kernel::mul_add(w7_y, w7_x_dqd3, u7_yx_dqd3_1);
+    let fi7_y_dqd3 = MX7 * u7_yx_dqd3;
+    let n6_x_dqd3_1 = s7 * fi7_y_dqd3;
+    let n6_x_dqd3_2 = kernel::mul_add(c7, fi7_x_dqd3, n6_x_dqd3_1);
+    let n6_x_dqd3 = kernel::mul_add(L5, n6_x_dqd3_2, u7_xx_dqd3_1);
+    let u6_xy_dqd3_1 = kernel::mul_add(-w6_x, w6_y_dqd3, wd5_y_dqd3);
+    let u6_xy_dqd3 = kernel::mul_add(w6_y, w6_x_dqd3, -u6_xy_dqd3_1);
+    let vd6_x_dqd3_1 = s6 * vd5_z_dqd3;
+    let vd6_x_dqd3 = kernel::mul_add(c6, vd5_x_dqd3, vd6_x_dqd3_1);
+    let u6_zy_dqd3_1 = kernel::mul_add(L5, u6_xy_dqd3, vd6_x_dqd3);
+    let u6_zy_dqd3_2 = kernel::mul_add(w6_z, w6_y_dqd3, wd6_x_dqd3);
+    let u6_zy_dqd3 = kernel::mul_add(c5, w6_y, -u6_zy_dqd3_2);
+    let vd7_y_dqd3_1 = kernel::mul_add(-L5, u6_zy_dqd3, vd5_y_dqd3);
+    let vd7_y_dqd3_2 = s7 * vd7_y_dqd3_1;
+    let vd7_y_dqd3 = kernel::mul_add(c7, u6_zy_dqd3_1, -vd7_y_dqd3_2);
+    let dtau7_dqd3_1 = ZZ7 * wd6_y_dqd3;
+    let dtau7_dqd3_2 = kernel::mul_add(XZ7, wd7_x_dqd3, -dtau7_dqd3_1);
+    let dtau7_dqd3_3 = kernel::mul_add(w7_x, wd7_y_dqd3_3, -dtau7_dqd3_2);
+    let dtau7_dqd3_4 = kernel::mul_add(w7_y, u6_yy_dqd3_3, -dtau7_dqd3_3);
+    let dtau7_dqd3_5 = kernel::mul_add(wd7_y_1, w7_x_dqd3, -dtau7_dqd3_4);
+    let dtau7_dqd3_6 = kernel::mul_add(wd5_x_2, w7_y_dqd3, -dtau7_dqd3_5);
+    let dtau7_dqd3 = kernel::mul_add(MX7, vd7_y_dqd3, -dtau7_dqd3_6);
+    let ni6_y_dqd3_1 = XX6R * w6_x_dqd3;
+    let ni6_y_dqd3_2 = kernel::mul_add(-XY6, w6_y_dqd3, ni6_y_dqd3_1);
+    let ni6_y_dqd3_3 = w6_z * ni6_y_dqd3_2;
+    let ni6_y_dqd3_4 = kernel::mul_add(XY6, wd6_x_dqd3, -ni6_y_dqd3_3);
+    let ni6_y_dqd3_5 = kernel::mul_add(w6_x, vd5_y_dqd3_2, -ni6_y_dqd3_4);
+    let ni6_y_dqd3_6 = kernel::mul_add(n6_x_2, w6_x_dqd3, -ni6_y_dqd3_5);
+    let ni6_y_dqd3 = kernel::mul_add(c5, n6_y_2, ni6_y_dqd3_6);
+    let n6_y_dqd3 = ni6_y_dqd3 - dtau7_dqd3;
+    let n5_x_dqd3_1 = XX5R * wd5_x_dqd3;
+    let n5_x_dqd3_2 = kernel::mul_add(-c5, vd6_x_1, n5_x_dqd3_1);
+    let n5_x_dqd3_3 = kernel::mul_add(MY5R, vd5_z_dqd3, -n5_x_dqd3_2);
+    let n5_x_dqd3_4 = kernel::mul_add(s6, n6_y_dqd3, n5_x_dqd3_3);
+    let n5_x_dqd3 = kernel::mul_add(c6, n6_x_dqd3, n5_x_dqd3_4);
+    let dtau6_dqd3_1 = ZZ6R * wd5_y_dqd3;
+    let dtau6_dqd3_2 = kernel::mul_add(-w6_x, wd6_y_dqd3_1, dtau6_dqd3_1);
+    let dtau6_dqd3_3 = kernel::mul_add(w6_y, ni6_y_dqd3_2, -dtau6_dqd3_2);
+    let dtau6_dqd3_4 = kernel::mul_add(n6_x_1, w6_x_dqd3, dtau6_dqd3_3);
+    let dtau6_dqd3_5 = kernel::mul_add(n6_y_2, w6_y_dqd3, dtau6_dqd3_4);
+    let dtau6_dqd3_6 = kernel::mul_add(MY6R, vd6_x_dqd3, -dtau6_dqd3_5);
+    let dtau6_dqd3_7 = kernel::mul_add(s7, ni7_y_dqd3, dtau6_dqd3_6);
+    let dtau6_dqd3_8 = kernel::mul_add(c7, ni7_x_dqd3, -dtau6_dqd3_7);
+    let dtau6_dqd3_9 = c7 * fi7_y_dqd3;
+    let dtau6_dqd3_10 = kernel::mul_add(s7, fi7_x_dqd3, -dtau6_dqd3_9);
+    let dtau6_dqd3 = kernel::mul_add(L5, dtau6_dqd3_10, -dtau6_dqd3_8);
+    let ni5_y_dqd3_1 = s5 * XX5R;
+    let ni5_y_dqd3_2 = w5_z * ni5_y_dqd3_1;
+    let ni5_y_dqd3 = kernel::mul_add(-s5, vd6_x_1, ni5_y_dqd3_2);
+    let n5_y_dqd3 = ni5_y_dqd3 + dtau6_dqd3;
+    let f6_x_dqd3_1 = w4_y * K112;
+    let f6_x_dqd3_2 = w3_x * K9;
+    let f6_x_dqd3_3 = kernel::mul_add(-w4_y, K112, f6_x_dqd3_2);
+    let f6_x_dqd3_4 = kernel::mul_add(s5, n5_y_dqd3, -f6_x_dqd3_3);
+    let f6_x_dqd3_5 = kernel::mul_add(c5, n5_x_dqd3, -f6_x_dqd3_4);
+    let f6_x_dqd3 = kernel::mul_add(MY6R, u6_xy_dqd3, dtau6_dqd3_10);
+    let u7_zx_dqd3_1 = kernel::mul_add(-w7_z, w7_x_dqd3, wd7_y_dqd3);
+    let u7_zx_dqd3 = kernel::mul_add(w7_x, w6_y_dqd3, -u7_zx_dqd3_1);
+    let fi6_y_dqd3 = MY6R * u6_yy_dqd3;
+    let f6_y_dqd3 = kernel::mul_add(-MX7, u7_zx_dqd3, fi6_y_dqd3);
+    let u5_xy_dqd3_1 = kernel::mul_add(-c5, w5_x, w4_x);
+    let u5_xy_dqd3 = kernel::mul_add(s5, w5_y, u5_xy_dqd3_1);
+    let fi5_x_dqd3 = MY5R * u5_xy_dqd3;
+    let f5_x_dqd3_1 = kernel::mul_add(s6, f6_y_dqd3, fi5_x_dqd3);
+    let f5_x_dqd3 = kernel::mul_add(c6, f6_x_dqd3, f5_x_dqd3_1);
+    let fi5_y_dqd3_1 = s5 * w5_x;
+    let fi5_y_dqd3 = K110 * fi5_y_dqd3_1;
+    let f5_y_dqd3_1 = kernel::mul_add(MY6R, u6_zy_dqd3, fi5_y_dqd3);
+    let f5_y_dqd3 = n6_x_dqd3_2 - f5_y_dqd3_1;
+    let n4_x_dqd3_1 = c5 * f5_y_dqd3;
+    let n4_x_dqd3_2 = kernel::mul_add(s5, f5_x_dqd3, -n4_x_dqd3_1);
+    let n4_x_dqd3 = kernel::mul_add(L34, n4_x_dqd3_2, -f6_x_dqd3_5);
+    let dtau5_dqd3_1 = kernel::mul_add(w5_y, ni5_y_dqd3_1, ni5_y_dq3_1);
+    let dtau5_dqd3_2 = kernel::mul_add(c5, n5_y_3, -dtau5_dqd3_1);
+    let dtau5_dqd3_3 = kernel::mul_add(MY5R, vd5_x_dqd3, dtau5_dqd3_2);
+    let dtau5_dqd3_4 = kernel::mul_add(c6, n6_y_dqd3, dtau5_dqd3_3);
+    let dtau5_dqd3 = kernel::mul_add(s6, n6_x_dqd3, -dtau5_dqd3_4);
+    let n4_y_dqd3_1 = w3_x * K8;
+    let n4_y_dqd3_2 = kernel::mul_add(w4_x, K113, n4_y_dqd3_1);
+    let n4_y_dqd3_3 = dtau5_dqd3 - n4_y_dqd3_2;
+    let n4_y_dqd3 = kernel::mul_add(D4, n4_x_dqd3_2, n4_y_dqd3_3);
+    let ni3_x_dqd3 = w3_y * K114;
+    let n3_x_dqd3_1 = kernel::mul_add(-c4, n4_y_dqd3, ni3_x_dqd3);
+    let n3_x_dqd3 = kernel::mul_add(s4, n4_x_dqd3, n3_x_dqd3_1);
+    let f4_z_dqd3_1 = MX4R * u4_zx_dqd3;
+    let f4_z_dqd3_2 = kernel::mul_add(MY4R, u4_zy_dqd3, f4_z_dqd3_1);
+    let f4_z_dqd3 = n4_x_dqd3_2 - f4_z_dqd3_2;
+    let f3_z_dqd3 = kernel::mul_add(w3_x, K10, f4_z_dqd3);
+    let n3_y_dqd3_1 = L1X * f3_z_dqd3;
+    let n3_y_dqd3_2 = kernel::mul_add(s3, n3_x_dqd3, -n3_y_dqd3_1);
+    let n3_y_dqd3_3 = kernel::mul_add(-w3_x, ZZ3R, n3_y_1);
+    let n3_y_dqd3_4 = n3_y_2 + n3_y_dqd3_3;
+    let n3_y_dqd3_5 = kernel::mul_add(s4, n4_y_dqd3, -n3_y_dqd3_4);
+    let n3_y_dqd3_6 = L2 * f4_z_dqd3;
+    let n3_y_dqd3_7 = kernel::mul_add(L2, f4_z_dqd3, n3_y_dqd3_5);
+    let n3_y_dqd3 = kernel::mul_add(c4, n4_x_dqd3, n3_y_dqd3_7);
+    let dtau2_dqd3 = kernel::mul_add(c3, n3_y_dqd3, -n3_y_dqd3_2);
+    let vd5_x_dqd4_1 = c5 * vd5_x_dqd3_1;
+    let vd5_x_dqd4 = kernel::mul_add(-s5, vd4_x_dqd3_1, vd5_x_dqd4_1);
+    let vd7_z_dqd4_1 = c6 * vd5_z_dqd3_1;
+    let vd7_z_dqd4_2 = kernel::mul_add(s6, vd5_x_dqd4, -vd7_z_dqd4_1);
+    let vd7_z_dqd4 = kernel::mul_add(L5, u6_yy_dqd3, vd7_z_dqd4_2);
+    let ni7_y_dqd4 = kernel::mul_add(-MX7, vd7_z_dqd4, u6_yy_dqd3_10);
+    let vd5_y_dqd4_1 = s5 * vd5_x_dqd3_1;
+    let vd5_y_dqd4 = kernel::mul_add(c5, vd4_x_dqd3_1, vd5_y_dqd4_1);
+    let n6_x_dqd4_1 = kernel::mul_add(MY6R, vd5_y_dqd4, vd5_y_dqd3_5);
+    let n6_x_dqd4_2 = kernel::mul_add(c7, ni7_y_dqd4, -n6_x_dqd4_1);
+    let n6_x_dqd4_3 = kernel::mul_add(s7, ni7_x_dqd3, -n6_x_dqd4_2);
+    let n6_x_dqd4 = kernel::mul_add(L5, n6_x_dqd3_2, n6_x_dqd4_3);
+    let vd6_x_dqd4_1 = s6 * vd5_z_dqd3_1;
+    let vd6_x_dqd4 = kernel::mul_add(c6, vd5_x_dqd4, vd6_x_dqd4_1);
+    let vd7_y_dqd4_1 = kernel::mul_add(L5, u6_xy_dqd3, vd6_x_dqd4);
+    let vd7_y_dqd4_2 = kernel::mul_add(L5, u6_zy_dqd3, -vd5_y_dqd4);
+    let vd7_y_dqd4_3 = s7 * vd7_y_dqd4_2;
+    let vd7_y_dqd4 = kernel::mul_add(c7, vd7_y_dqd4_1, vd7_y_dqd4_3);
+    let dtau7_dqd4 = kernel::mul_add(-MX7, vd7_y_dqd4, dtau7_dqd3_6);
+    let n6_y_dqd4 = ni6_y_dqd3 + dtau7_dqd4;
+    let n5_x_dqd4_1 = kernel::mul_add(-u4_xx_dqd3, K115, n5_x_dqd3_2);
+    let n5_x_dqd4_2 = kernel::mul_add(s6, n6_y_dqd4, -n5_x_dqd4_1);
+    let n5_x_dqd4 = kernel::mul_add(c6, n6_x_dqd4, n5_x_dqd4_2);
+    let dtau6_dqd4_1 = kernel::mul_add(-MY6R, vd6_x_dqd4, dtau6_dqd3_5);
+    let dtau6_dqd4_2 = kernel::mul_add(s7, ni7_y_dqd4, dtau6_dqd4_1);
+    let dtau6_dqd4_3 = kernel::mul_add(c7, ni7_x_dqd3, dtau6_dqd4_2);
+    let dtau6_dqd4 = kernel::mul_add(L5, dtau6_dqd3_10, -dtau6_dqd4_3);
+    let n5_y_dqd4 = ni5_y_dqd3 + dtau6_dqd4;
+    let n4_x_dqd4_1 = kernel::mul_add(s5, n5_y_dqd4, f6_x_dqd3_1);
+    let n4_x_dqd4_2 = kernel::mul_add(c5, n5_x_dqd4, -n4_x_dqd4_1);
+    let n4_x_dqd4 = kernel::mul_add(L34, n4_x_dqd3_2, -n4_x_dqd4_2);
+    let dtau5_dqd4_1 = kernel::mul_add(MY5R, vd5_x_dqd4, dtau5_dqd3_2);
+    let dtau5_dqd4_2 = kernel::mul_add(c6, n6_y_dqd4, dtau5_dqd4_1);
+    let dtau5_dqd4 = kernel::mul_add(s6, n6_x_dqd4, -dtau5_dqd4_2);
+    let n4_y_dqd4_1 = kernel::mul_add(w4_x, K113, -dtau5_dqd4);
+    let n4_y_dqd4 = kernel::mul_add(D4, n4_x_dqd3_2, -n4_y_dqd4_1);
+    let n3_x_dqd4_1 = c4 * n4_y_dqd4;
+    let n3_x_dqd4 = kernel::mul_add(s4, n4_x_dqd4, -n3_x_dqd4_1);
+    let n3_y_dqd4_1 = L1X * f4_z_dqd3;
+    let n3_y_dqd4_2 = kernel::mul_add(s3, n3_x_dqd4, -n3_y_dqd4_1);
+    let n3_y_dqd4_3 = kernel::mul_add(s4, n4_y_dqd4, n3_y_dqd3_6);
+    let n3_y_dqd4 = kernel::mul_add(c4, n4_x_dqd4, n3_y_dqd4_3);
+    let dtau2_dqd4 = kernel::mul_add(c3, n3_y_dqd4, -n3_y_dqd4_2);
+    let f4_x_dq3_1 = s5 * f5_y_dq3;
+    let f4_x_dq3_2 = kernel::mul_add(c5, f5_x_dq3, f4_x_dq3_1);
+    let f4_x_dq3_3 = wd4_z_2 * K116;
+    let f4_x_dq3_4 = kernel::mul_add(MY4R, u4_xy_dq3, f4_x_dq3_3);
+    let f4_x_dq3 = f4_x_dq3_2 - f4_x_dq3_4;
+    let u5_zy_dq3_1 = w5_z * w5_y_dq3;
+    let u5_zy_dq3_2 = kernel::mul_add(w4_x, w5_y, -u5_zy_dq3_1);
+    let u5_zy_dq3 = wd5_x_dq3 + u5_zy_dq3_2;
+    let fi5_z_dq3 = MY5R * u5_zy_dq3;
+    let f5_z_dq3_1 = kernel::mul_add(-c6, f6_y_dq3, fi5_z_dq3);
+    let f5_z_dq3 = kernel::mul_add(s6, f6_x_dq3, -f5_z_dq3_1);
+    let f4_y_dq3_1 = wd4_z_2 * K117;
+    let f4_y_dq3_2 = kernel::mul_add(MX4R, u4_xy_dq3, -f4_y_dq3_1);
+    let f4_y_dq3 = f5_z_dq3 - f4_y_dq3_2;
+    let f3_y_dq3_1 = s4 * f4_y_dq3;
+    let f3_y_dq3_2 = kernel::mul_add(c4, f4_x_dq3, -f3_y_dq3_1);
+    let f3_y_dq3 = kernel::mul_add(MX3R, u3_xy_dq3, -f3_y_dq3_2);
+    let fi3_x_dq3 = u3_yx_3 * K10;
+    let f3_x_dq3_1 = kernel::mul_add(c4, f4_y_dq3, fi3_x_dq3);
+    let f3_x_dq3 = kernel::mul_add(s4, f4_x_dq3, f3_x_dq3_1);
+    let f4_x_1 = MX4R * u4_xx;
+    let f4_x_2 = kernel::mul_add(MY4R, u4_xy, f4_x_1);
+    let f4_x_3 = kernel::mul_add(s5, f5_y, f4_x_2);
+    let f4_x = kernel::mul_add(c5, f5_x, f4_x_3);
+    let u5_zy = kernel::mul_add(w5_y, w5_z, wd5_x);
+    let f4_y_1 = MX4R * u4_yx;
+    let f4_y_2 = kernel::mul_add(-MY4R, u4_yy, f4_y_1);
+    let f4_y_3 = kernel::mul_add(MY5R, u5_zy, -f4_y_2);
+    let f4_y_4 = kernel::mul_add(c6, f6_y, f4_y_3);
+    let f4_y = kernel::mul_add(s6, f6_x, f4_y_4);
+    let fi3_x_1 = c4 * f4_y;
+    let fi3_x = MX3R * u3_xx;
+    let f3_x_1 = kernel::mul_add(-c4, f4_y, fi3_x);
+    let f3_x = kernel::mul_add(s4, f4_x, -f3_x_1);
+    let fi3_y_1 = s3 * f3_x;
+    let fi3_y_2 = s4 * f4_y;
+    let fi3_y = MX3R * u3_yx;
+    let f3_y_1 = kernel::mul_add(s4, f4_y, fi3_y);
+    let f3_y = kernel::mul_add(c4, f4_x, -f3_y_1);
+    let f2_x_dq3_1 = kernel::mul_add(-c3, f3_y, fi3_y_1);
+    let f2_x_dq3_2 = kernel::mul_add(c3, f3_x_dq3, -f2_x_dq3_1);
+    let f2_x_dq3 = kernel::mul_add(s3, f3_y_dq3, -f2_x_dq3_2);
+    let dtau1_dq3_1 = c2 * f3_z_dq3;
+    let dtau1_dq3 = kernel::mul_add(s2, f2_x_dq3, dtau1_dq3_1);
+    let f4_x_dqd2_1 = s5 * f5_y_dqd2;
+    let f4_x_dqd2_2 = kernel::mul_add(c5, f5_x_dqd2, f4_x_dqd2_1);
+    let f4_x_dqd2_3 = K116 * u4_zx_dqd2_1;
+    let f4_x_dqd2_4 = kernel::mul_add(-MY4R, u4_xy_dqd2, f4_x_dqd2_3);
+    let f4_x_dqd2 = f4_x_dqd2_2 + f4_x_dqd2_4;
+    let u5_zy_dqd2_1 = w5_z * w5_y_dqd2;
+    let u5_zy_dqd2_2 = kernel::mul_add(w5_y, w4_y_dqd2, u5_zy_dqd2_1);
+    let u5_zy_dqd2 = wd5_x_dqd2 + u5_zy_dqd2_2;
+    let fi5_z_dqd2 = MY5R * u5_zy_dqd2;
+    let f5_z_dqd2_1 = kernel::mul_add(c6, f6_y_dqd2, fi5_z_dqd2);
+    let f5_z_dqd2 = kernel::mul_add(s6, f6_x_dqd2, f5_z_dqd2_1);
+    let f4_y_dqd2_1 = K117 * vd5_z_dqd2_1;
+    let f4_y_dqd2_2 = kernel::mul_add(MX4R, u4_xy_dqd2, -f4_y_dqd2_1);
+    let f4_y_dqd2 = f5_z_dqd2 - f4_y_dqd2_2;
+    let f3_y_dqd2_1 = s4 * f4_y_dqd2;
+    let f3_y_dqd2_2 = kernel::mul_add(c4, f4_x_dqd2, -f3_y_dqd2_1);
+    let f3_y_dqd2 = kernel::mul_add(MX3R, u3_xy_dqd2, -f3_y_dqd2_2);
+    let fi3_x_dqd2 = K10 * vd3_x_dqd2_2;
+    let f3_x_dqd2_1 = kernel::mul_add(-c4, f4_y_dqd2, fi3_x_dqd2);
+    let f3_x_dqd2 = kernel::mul_add(s4, f4_x_dqd2, -f3_x_dqd2_1);
+    let fi2_x_dqd2 = qd2 * K118;
+    let f2_x_dqd2_1 = kernel::mul_add(-c3, f3_x_dqd2, fi2_x_dqd2);
+    let f2_x_dqd2 = kernel::mul_add(s3, f3_y_dqd2, f2_x_dqd2_1);
+    let dtau1_dqd2_1 = c2 * f3_z_dqd2;
+    let dtau1_dqd2 = kernel::mul_add(s2, f2_x_dqd2, dtau1_dqd2_1);
+    let f4_x_dqd3_1 = s5 * f5_y_dqd3;
+    let f4_x_dqd3_2 = kernel::mul_add(c5, f5_x_dqd3, f4_x_dqd3_1);
+    let f4_x_dqd3 = kernel::mul_add(MX4R, u4_xx_dqd3, f4_x_dqd3_2);
+    let u5_zy_dqd3 = kernel::mul_add(-c5, w5_z, wd5_x_dqd3);
+    let fi5_z_dqd3 = MY5R * u5_zy_dqd3;
+    let f5_z_dqd3_1 = kernel::mul_add(-c6, f6_y_dqd3, fi5_z_dqd3);
+    let f5_z_dqd3 = kernel::mul_add(s6, f6_x_dqd3, f5_z_dqd3_1);
+    let f4_y_dqd3 = kernel::mul_add(MY4R, u4_xx_dqd3, f5_z_dqd3);
+    let f3_x_dqd3_1 = c4 * f4_y_dqd3;
+    let f3_x_dqd3_2 = kernel::mul_add(s4, f4_x_dqd3, f3_x_dqd3_1);
+    let f3_x_dqd3 = kernel::mul_add(qd3, K10, -f3_x_dqd3_2);
+    let f3_y_dqd3_1 = s4 * f4_y_dqd3;
+    let f3_y_dqd3 = kernel::mul_add(c4, f4_x_dqd3, -f3_y_dqd3_1);
+    let f2_x_dqd3_1 = s3 * f3_y_dqd3;
+    let f2_x_dqd3 = kernel::mul_add(c3, f3_x_dqd3, -f2_x_dqd3_1);
+    let dtau1_dqd3_1 = c2 * f3_z_dqd3;
+    let dtau1_dqd3 = kernel::mul_add(s2, f2_x_dqd3, dtau1_dqd3_1);
+    let w7_x_dqd5 = s6 * s7;
+    let wd6_x_dqd5 = kernel::mul_add(c6, qd6, w6_x_dq5);
+    let w7_y_dqd5 = s6 * c7;
+    let wd7_x_dqd5_1 = qd7 * w7_y_dqd5;
+    let wd7_x_dqd5_2 = kernel::mul_add(w5_x, c7, -wd7_x_dqd5_1);
+    let wd7_x_dqd5 = kernel::mul_add(s7, wd6_x_dqd5, -wd7_x_dqd5_2);
+    let ni7_y_dqd5_1 = s6 * w6_x;
+    let ni7_y_dqd5_2 = c6 * XZ7;
+    let ni7_y_dqd5_3 = kernel::mul_add(XX7R, w7_x_dqd5, ni7_y_dqd5_2);
+    let ni7_y_dqd5_4 = kernel::mul_add(XY7, w7_y_dqd5, ni7_y_dqd5_3);
+    let ni7_y_dqd5_5 = w7_z * ni7_y_dqd5_4;
+    let ni7_y_dqd5_6 = kernel::mul_add(ni7_y_dqd5_1, K119, ni7_y_dqd5_5);
+    let ni7_y_dqd5_7 = kernel::mul_add(XY7, wd7_x_dqd5, ni7_y_dqd5_6);
+    let ni7_y_dqd5_8 = c6 * ZZ7;
+    let ni7_y_dqd5_9 = kernel::mul_add(XZ7, w7_x_dqd5, ni7_y_dqd5_8);
+    let ni7_y_dqd5_10 = kernel::mul_add(w7_x, ni7_y_dqd5_9, ni7_y_dqd5_7);
+    let ni7_y_dqd5_11 = kernel::mul_add(wd5_x_4, w7_x_dqd5, ni7_y_dqd5_10);
+    let ni7_y_dqd5 = kernel::mul_add(c6, wd5_x_2, -ni7_y_dqd5_11);
+    let wd6_y_dqd5_1 = s6 * XY6;
+    let wd6_y_dqd5_2 = w6_z * wd6_y_dqd5_1;
+    let wd6_y_dqd5_3 = kernel::mul_add(XX6R, wd6_x_dqd5, wd6_y_dqd5_2);
+    let wd6_y_dqd5 = kernel::mul_add(s6, qd6, w6_y_dq5);
+    let wd7_y_dqd5_1 = kernel::mul_add(XY6, wd6_y_dqd5, -wd6_y_dqd5_3);
+    let wd7_y_dqd5_2 = kernel::mul_add(c6, n6_x_2, wd7_y_dqd5_1);
+    let wd7_y_dqd5_3 = kernel::mul_add(c7, ni7_y_dqd5, wd7_y_dqd5_2);
+    let wd7_y_dqd5_4 = XY7 * w7_x_dqd5;
+    let wd7_y_dqd5_5 = XZ7 * wd6_y_dqd5;
+    let wd7_y_dqd5_6 = kernel::mul_add(w7_z, wd7_y_dqd5_4, wd7_y_dqd5_5);
+    let wd7_y_dqd5_7 = kernel::mul_add(XX7R, wd7_x_dqd5, -wd7_y_dqd5_6);
+    let wd7_y_dqd5_8 = qd7 * w7_x_dqd5;
+    let wd7_y_dqd5_9 = kernel::mul_add(w5_x, s7, -wd7_y_dqd5_8);
+    let wd7_y_dqd5 = kernel::mul_add(c7, wd6_x_dqd5, wd7_y_dqd5_9);
+    let ni7_x_dqd5_1 = kernel::mul_add(XY7, wd7_y_dqd5, wd7_y_dqd5_7);
+    let ni7_x_dqd5_2 = kernel::mul_add(w7_y, ni7_y_dqd5_9, -ni7_x_dqd5_1);
+    let ni7_x_dqd5_3 = kernel::mul_add(c6, wd7_y_1, -ni7_x_dqd5_2);
+    let ni7_x_dqd5 = kernel::mul_add(wd5_x_4, w7_y_dqd5, -ni7_x_dqd5_3);
+    let u7_xx_dqd5_1 = kernel::mul_add(s7, ni7_x_dqd5, wd7_y_dqd5_3);
+    let u7_xx_dqd5_2 = w7_y * w7_y_dqd5;
+    let u7_xx_dqd5_3 = c6 * w7_z;
+    let u7_xx_dqd5_4 = 2.0 * u7_xx_dqd5_3;
+    let u7_xx_dqd5 = kernel::mul_add(2.0, u7_xx_dqd5_2, -u7_xx_dqd5_4);
+    let fi7_x_dqd5 = MX7 * u7_xx_dqd5;
+    let u7_yx_dqd5_1 = kernel::mul_add(w7_x, w7_y_dqd5, wd6_y_dqd5);
+    let u7_yx_dqd5 = kernel::mul_add(w7_y, w7_x_dqd5, u7_yx_dqd5_1);
+    let fi7_y_dqd5 = MX7 * u7_yx_dqd5;
+    let n6_x_dqd5_1 = s7 * fi7_y_dqd5;
+    let n6_x_dqd5_2 = kernel::mul_add(c7, fi7_x_dqd5, n6_x_dqd5_1);
+    let n6_x_dqd5 = kernel::mul_add(L5, n6_x_dqd5_2, u7_xx_dqd5_1);
+    let u6_xy_dqd5_1 = ZZ7 * wd6_y_dqd5;
+    let u6_xy_dqd5_2 = kernel::mul_add(XZ7, wd7_x_dqd5, -u6_xy_dqd5_1);
+    let u6_xy_dqd5_3 = kernel::mul_add(w7_x, wd7_y_dqd5_4, -u6_xy_dqd5_2);
+    let u6_xy_dqd5_4 = kernel::mul_add(w7_y, ni7_y_dqd5_4, -u6_xy_dqd5_3);
+    let u6_xy_dqd5_5 = kernel::mul_add(wd7_y_1, w7_x_dqd5, -u6_xy_dqd5_4);
+    let u6_xy_dqd5_6 = kernel::mul_add(wd5_x_2, w7_y_dqd5, -u6_xy_dqd5_5);
+    let u6_xy_dqd5_7 = kernel::mul_add(-c6, w6_x, w5_x);
+    let u6_xy_dqd5 = kernel::mul_add(s6, w6_y, u6_xy_dqd5_7);
+    let u6_zy_dqd5_1 = L5 * u6_xy_dqd5;
+    let u6_zy_dqd5 = kernel::mul_add(-c6, w6_z, wd6_x_dqd5);
+    let vd7_y_dqd5_1 = L5 * u6_zy_dqd5;
+    let vd7_y_dqd5_2 = s7 * vd7_y_dqd5_1;
+    let vd7_y_dqd5 = kernel::mul_add(c7, u6_zy_dqd5_1, -vd7_y_dqd5_2);
+    let dtau7_dqd5 = kernel::mul_add(MX7, vd7_y_dqd5, -u6_xy_dqd5_6);
+    let n6_y_dqd5_1 = s6 * XX6R;
+    let n6_y_dqd5_2 = kernel::mul_add(c6, XY6, n6_y_dqd5_1);
+    let n6_y_dqd5_3 = w6_z * n6_y_dqd5_2;
+    let n6_y_dqd5_4 = kernel::mul_add(XY6, wd6_x_dqd5, -n6_y_dqd5_3);
+    let n6_y_dqd5_5 = kernel::mul_add(s6, n6_x_2, n6_y_dqd5_4);
+    let n6_y_dqd5 = dtau7_dqd5 - n6_y_dqd5_5;
+    let ni5_x_dqd5 = w5_y * K120;
+    let n5_x_dqd5_1 = kernel::mul_add(s6, n6_y_dqd5, ni5_x_dqd5);
+    let n5_x_dqd5 = kernel::mul_add(c6, n6_x_dqd5, -n5_x_dqd5_1);
+    let dtau6_dqd5_1 = kernel::mul_add(w6_x, wd6_y_dqd5_1, n6_y_dq5_1);
+    let dtau6_dqd5_2 = kernel::mul_add(w6_y, n6_y_dqd5_2, dtau6_dqd5_1);
+    let dtau6_dqd5_3 = kernel::mul_add(s6, n6_x_1, dtau6_dqd5_2);
+    let dtau6_dqd5_4 = kernel::mul_add(c6, n6_y_2, -dtau6_dqd5_3);
+    let dtau6_dqd5_5 = kernel::mul_add(s7, ni7_y_dqd5, dtau6_dqd5_4);
+    let dtau6_dqd5_6 = kernel::mul_add(c7, ni7_x_dqd5, -dtau6_dqd5_5);
+    let dtau6_dqd5_7 = c7 * fi7_y_dqd5;
+    let dtau6_dqd5_8 = kernel::mul_add(s7, fi7_x_dqd5, -dtau6_dqd5_7);
+    let dtau6_dqd5 = kernel::mul_add(L5, dtau6_dqd5_8, -dtau6_dqd5_6);
+    let n5_y_dqd5 = kernel::mul_add(w5_x, K121, dtau6_dqd5);
+    let f6_x_dqd5_1 = s5 * n5_y_dqd5;
+    let f6_x_dqd5_2 = kernel::mul_add(c5, n5_x_dqd5, -f6_x_dqd5_1);
+    let f6_x_dqd5 = kernel::mul_add(MY6R, u6_xy_dqd5, dtau6_dqd5_8);
+    let u7_zx_dqd5_1 = kernel::mul_add(-w7_z, w7_x_dqd5, wd7_y_dqd5);
+    let u7_zx_dqd5 = kernel::mul_add(c6, w7_x, u7_zx_dqd5_1);
+    let fi6_y_dqd5 = K109 * ni7_y_dqd5_1;
+    let f6_y_dqd5 = kernel::mul_add(-MX7, u7_zx_dqd5, fi6_y_dqd5);
+    let f5_x_dqd5_1 = s6 * f6_y_dqd5;
+    let f5_x_dqd5 = kernel::mul_add(c6, f6_x_dqd5, -f5_x_dqd5_1);
+    let u5_xx_dqd5 = w5_z + w5_z;
+    let fi5_y_dqd5 = MY5R * u5_xx_dqd5;
+    let f5_y_dqd5_1 = kernel::mul_add(-MY6R, u6_zy_dqd5, fi5_y_dqd5);
+    let f5_y_dqd5 = n6_x_dqd5_2 - f5_y_dqd5_1;
+    let f4_z_dqd5_1 = c5 * f5_y_dqd5;
+    let f4_z_dqd5 = kernel::mul_add(s5, f5_x_dqd5, -f4_z_dqd5_1);
+    let n4_x_dqd5 = kernel::mul_add(L34, f4_z_dqd5, -f6_x_dqd5_2);
+    let dtau5_dqd5_1 = c6 * n6_y_dqd5;
+    let dtau5_dqd5 = kernel::mul_add(s6, n6_x_dqd5, dtau5_dqd5_1);
+    let n4_y_dqd5 = kernel::mul_add(D4, f4_z_dqd5, dtau5_dqd5);
+    let n3_x_dqd5_1 = c4 * n4_y_dqd5;
+    let n3_x_dqd5 = kernel::mul_add(s4, n4_x_dqd5, -n3_x_dqd5_1);
+    let n3_y_dqd5_1 = L1X * f4_z_dqd5;
+    let n3_y_dqd5_2 = kernel::mul_add(s3, n3_x_dqd5, -n3_y_dqd5_1);
+    let n3_y_dqd5_3 = L2 * f4_z_dqd5;
+    let n3_y_dqd5_4 = kernel::mul_add(s4, n4_y_dqd5, n3_y_dqd5_3);
+    let n3_y_dqd5 = kernel::mul_add(c4, n4_x_dqd5, n3_y_dqd5_4);
+    let dtau2_dqd5 = kernel::mul_add(c3, n3_y_dqd5, -n3_y_dqd5_2);
+    let f3_x_dq4_1 = kernel::mul_add(-c4, f4_y_dq3, fi3_y_2);
+    let f3_x_dq4_2 = kernel::mul_add(c4, f4_x, -f3_x_dq4_1);
+    let f3_x_dq4 = kernel::mul_add(s4, f4_x_dq3, f3_x_dq4_2);
+    let f3_y_dq4_1 = c3 * f3_x_dq4;
+    let f3_y_dq4_2 = kernel::mul_add(s4, f4_y_dq3, fi3_x_1);
+    let f3_y_dq4_3 = kernel::mul_add(s4, f4_x, f3_y_dq4_2);
+    let f3_y_dq4 = kernel::mul_add(c4, f4_x_dq3, -f3_y_dq4_3);
+    let f2_x_dq4 = kernel::mul_add(s3, f3_y_dq4, f3_y_dq4_1);
+    let dtau1_dq4_1 = c2 * f4_z_dq3;
+    let dtau1_dq4 = kernel::mul_add(s2, f2_x_dq4, -dtau1_dq4_1);
+    let f4_x_dq5_1 = kernel::mul_add(-s5, f5_y_dq5, n5_y_1);
+    let f4_x_dq5_2 = kernel::mul_add(c5, f5_x_dq5, -f4_x_dq5_1);
+    let f4_x_dq5 = kernel::mul_add(s5, f5_x, f4_x_dq5_2);
+    let u5_zx = kernel::mul_add(-w5_x, w5_z, wd5_y);
+    let fi5_z_dq5 = MY5R * u5_zx;
+    let f5_z_dq5_1 = kernel::mul_add(-c6, f6_y_dq5, fi5_z_dq5);
+    let f5_z_dq5 = kernel::mul_add(s6, f6_x_dq5, f5_z_dq5_1);
+    let f3_x_dq5_1 = c4 * f5_z_dq5;
+    let f3_x_dq5 = kernel::mul_add(s4, f4_x_dq5, f3_x_dq5_1);
+    let f3_y_dq5_1 = c3 * f3_x_dq5;
+    let f3_y_dq5_2 = s4 * f5_z_dq5;
+    let f3_y_dq5 = kernel::mul_add(c4, f4_x_dq5, -f3_y_dq5_2);
+    let f2_x_dq5 = kernel::mul_add(s3, f3_y_dq5, f3_y_dq5_1);
+    let dtau1_dq5_1 = c2 * f4_z_dq5;
+    let dtau1_dq5 = kernel::mul_add(s2, f2_x_dq5, dtau1_dq5_1);
+    let f4_x_dq6_1 = s5 * f6_z_dq6;
+    let f4_x_dq6 = kernel::mul_add(c5, f5_x_dq6, f4_x_dq6_1);
+    let f5_z_dq6_1 = kernel::mul_add(c6, f6_y_dq6, u5_xy_1);
+    let f5_z_dq6_2 = kernel::mul_add(s6, f6_x_dq6, -f5_z_dq6_1);
+    let f5_z_dq6 = kernel::mul_add(c6, f6_x, f5_z_dq6_2);
+    let f3_x_dq6_1 = c4 * f5_z_dq6;
+    let f3_x_dq6 = kernel::mul_add(s4, f4_x_dq6, -f3_x_dq6_1);
+    let f3_y_dq6_1 = c3 * f3_x_dq6;
+    let f3_y_dq6_2 = s4 * f5_z_dq6;
+    let f3_y_dq6 = kernel::mul_add(c4, f4_x_dq6, f3_y_dq6_2);
+    let f2_x_dq6 = kernel::mul_add(s3, f3_y_dq6, f3_y_dq6_1);
+    let dtau1_dq6_1 = c2 * f4_z_dq6;
+    let dtau1_dq6 = kernel::mul_add(s2, f2_x_dq6, -dtau1_dq6_1);
+    let f2_x_dqd4 = kernel::mul_add(c3, f3_x_dqd3_2, f2_x_dqd3_1);
+    let dtau1_dqd4_1 = c2 * f4_z_dqd3;
+    let dtau1_dqd4 = kernel::mul_add(s2, f2_x_dqd4, -dtau1_dqd4_1);
+    let u7_yx_dqd6_1 = kernel::mul_add(s7, w7_x, w6_x);
+    let u7_yx_dqd6 = kernel::mul_add(c7, w7_y, -u7_yx_dqd6_1);
+    let fi7_y_dqd6 = MX7 * u7_yx_dqd6;
+    let fi7_x_dqd6_1 = s7 * w7_y;
+    let fi7_x_dqd6 = K111 * fi7_x_dqd6_1;
+    let wd7_x_dqd6_1 = c7 * fi7_x_dqd6;
+    let wd7_x_dqd6_2 = kernel::mul_add(-s7, fi7_y_dqd6, wd7_x_dqd6_1);
+    let wd7_x_dqd6 = kernel::mul_add(-s7, qd7, w7_x_dq6);
+    let u6_xx_dqd6_1 = c7 * XX7R;
+    let u6_xx_dqd6_2 = kernel::mul_add(-s7, XY7, u6_xx_dqd6_1);
+    let u6_xx_dqd6 = w6_z + w6_z;
+    let ni7_y_dqd6_1 = u6_xx_dqd6 * K122;
+    let ni7_y_dqd6_2 = kernel::mul_add(w7_z, u6_xx_dqd6_2, ni7_y_dqd6_1);
+    let ni7_y_dqd6_3 = kernel::mul_add(XY7, wd7_x_dqd6, ni7_y_dqd6_2);
+    let ni7_y_dqd6_4 = c7 * XZ7;
+    let ni7_y_dqd6_5 = kernel::mul_add(w7_x, ni7_y_dqd6_4, ni7_y_dqd6_3);
+    let ni7_y_dqd6 = kernel::mul_add(c7, wd5_x_4, ni7_y_dqd6_5);
+    let wd7_y_dqd6_1 = kernel::mul_add(w6_y, ZZ6R, n6_x_1);
+    let wd7_y_dqd6_2 = n6_y_dq6_1 + wd7_y_dqd6_1;
+    let wd7_y_dqd6_3 = kernel::mul_add(c7, ni7_y_dqd6, wd7_y_dqd6_2);
+    let wd7_y_dqd6_4 = c7 * XY7;
+    let wd7_y_dqd6_5 = kernel::mul_add(-w7_z, wd7_y_dqd6_4, w7_y_dq6_5);
+    let wd7_y_dqd6_6 = kernel::mul_add(XX7R, wd7_x_dqd6, wd7_y_dqd6_5);
+    let wd7_y_dqd6 = kernel::mul_add(-c7, qd7, w7_y_dq6);
+    let ni7_x_dqd6_1 = kernel::mul_add(XY7, wd7_y_dqd6, wd7_y_dqd6_6);
+    let ni7_x_dqd6_2 = kernel::mul_add(w7_y, ni7_y_dqd6_4, -ni7_x_dqd6_1);
+    let ni7_x_dqd6 = kernel::mul_add(s7, wd5_x_4, -ni7_x_dqd6_2);
+    let n6_x_dqd6_1 = kernel::mul_add(s7, ni7_x_dqd6, wd7_y_dqd6_3);
+    let n6_x_dqd6 = kernel::mul_add(L5, wd7_x_dqd6_2, n6_x_dqd6_1);
+    let u6_zy_dqd6_1 = kernel::mul_add(XZ7, wd7_x_dqd6, wd7_y_dq6_3);
+    let u6_zy_dqd6_2 = kernel::mul_add(w7_x, wd7_y_dqd6_4, -u6_zy_dqd6_1);
+    let u6_zy_dqd6_3 = kernel::mul_add(w7_y, u6_xx_dqd6_2, -u6_zy_dqd6_2);
+    let u6_zy_dqd6 = w6_y + w6_y;
+    let vd7_y_dqd6_1 = L5 * u6_zy_dqd6;
+    let vd7_y_dqd6 = s7 * vd7_y_dqd6_1;
+    let dtau7_dqd6_1 = kernel::mul_add(MX7, vd7_y_dqd6, u6_zy_dqd6_3);
+    let dtau7_dqd6_2 = kernel::mul_add(c7, wd7_y_1, -dtau7_dqd6_1);
+    let dtau7_dqd6 = kernel::mul_add(s7, wd5_x_2, dtau7_dqd6_2);
+    let n6_y_dqd6_1 = kernel::mul_add(w6_x, ZZ6R, n6_y_1);
+    let n6_y_dqd6_2 = n6_y_2 - n6_y_dqd6_1;
+    let n6_y_dqd6 = dtau7_dqd6 + n6_y_dqd6_2;
+    let n5_x_dqd6_1 = s6 * n6_y_dqd6;
+    let n5_x_dqd6 = kernel::mul_add(c6, n6_x_dqd6, n5_x_dqd6_1);
+    let f6_x_dqd6_1 = s7 * fi7_x_dqd6;
+    let f6_x_dqd6 = kernel::mul_add(c7, fi7_y_dqd6, f6_x_dqd6_1);
+    let dtau6_dqd6_1 = s7 * ni7_y_dqd6;
+    let dtau6_dqd6_2 = kernel::mul_add(c7, ni7_x_dqd6, -dtau6_dqd6_1);
+    let dtau6_dqd6 = kernel::mul_add(L5, f6_x_dqd6, -dtau6_dqd6_2);
+    let u7_zx_dqd6_1 = s5 * dtau6_dqd6;
+    let u7_zx_dqd6_2 = kernel::mul_add(c5, n5_x_dqd6, -u7_zx_dqd6_1);
+    let u7_zx_dqd6 = kernel::mul_add(-c7, w7_z, wd7_y_dqd6);
+    let fi6_y_dqd6 = MY6R * u6_xx_dqd6;
+    let f6_y_dqd6 = kernel::mul_add(-MX7, u7_zx_dqd6, fi6_y_dqd6);
+    let f5_x_dqd6_1 = s6 * f6_y_dqd6;
+    let f5_x_dqd6 = kernel::mul_add(c6, f6_x_dqd6, f5_x_dqd6_1);
+    let f6_z_dqd6 = kernel::mul_add(MY6R, u6_zy_dqd6, -wd7_x_dqd6_2);
+    let f4_z_dqd6_1 = c5 * f6_z_dqd6;
+    let f4_z_dqd6 = kernel::mul_add(s5, f5_x_dqd6, f4_z_dqd6_1);
+    let n4_x_dqd6 = kernel::mul_add(L34, f4_z_dqd6, -u7_zx_dqd6_2);
+    let dtau5_dqd6_1 = c6 * n6_y_dqd6;
+    let dtau5_dqd6 = kernel::mul_add(s6, n6_x_dqd6, -dtau5_dqd6_1);
+    let n4_y_dqd6 = kernel::mul_add(D4, f4_z_dqd6, dtau5_dqd6);
+    let n3_x_dqd6_1 = c4 * n4_y_dqd6;
+    let n3_x_dqd6 = kernel::mul_add(s4, n4_x_dqd6, -n3_x_dqd6_1);
+    let n3_y_dqd6_1 = L1X * f4_z_dqd6;
+    let n3_y_dqd6_2 = kernel::mul_add(s3, n3_x_dqd6, -n3_y_dqd6_1);
+    let n3_y_dqd6_3 = L2 * f4_z_dqd6;
+    let n3_y_dqd6_4 = kernel::mul_add(s4, n4_y_dqd6, n3_y_dqd6_3);
+    let n3_y_dqd6 = kernel::mul_add(c4, n4_x_dqd6, n3_y_dqd6_4);
+    let dtau2_dqd6 = kernel::mul_add(c3, n3_y_dqd6, -n3_y_dqd6_2);
+    let fi2_x = MX2R * u2_xx;
+    let f2_x_1 = kernel::mul_add(-c3, f3_x, fi2_x);
+    let f2_x = kernel::mul_add(s3, f3_y, -f2_x_1);
+    let fi2_y = MX2R * qdd2;
+    let f2_y_1 = kernel::mul_add(-MX3R, u3_zx, fi2_y);
+    let f2_y = f4_z - f2_y_1;
+    let dtau1_dq2_1 = s2 * f2_y;
+    let dtau1_dq2 = kernel::mul_add(c2, f2_x, dtau1_dq2_1);
+    let f4_x_dqd5_1 = s5 * f5_y_dqd5;
+    let f4_x_dqd5 = kernel::mul_add(c5, f5_x_dqd5, f4_x_dqd5_1);
+    let u5_zy_dqd5 = w5_y + w5_y;
+    let fi5_z_dqd5 = MY5R * u5_zy_dqd5;
+    let f5_z_dqd5_1 = kernel::mul_add(c6, f6_y_dqd5, fi5_z_dqd5);
+    let f5_z_dqd5 = kernel::mul_add(s6, f6_x_dqd5, f5_z_dqd5_1);
+    let f3_x_dqd5_1 = c4 * f5_z_dqd5;
+    let f3_x_dqd5 = kernel::mul_add(s4, f4_x_dqd5, f3_x_dqd5_1);
+    let f3_y_dqd5_1 = c3 * f3_x_dqd5;
+    let f3_y_dqd5_2 = s4 * f5_z_dqd5;
+    let f3_y_dqd5 = kernel::mul_add(c4, f4_x_dqd5, -f3_y_dqd5_2);
+    let f2_x_dqd5 = kernel::mul_add(s3, f3_y_dqd5, f3_y_dqd5_1);
+    let dtau1_dqd5_1 = c2 * f4_z_dqd5;
+    let dtau1_dqd5 = kernel::mul_add(s2, f2_x_dqd5, -dtau1_dqd5_1);
+    let f4_x_dq7_1 = s5 * f6_z_dq7;
+    let f4_x_dq7 = kernel::mul_add(c5, f5_x_dq7, f4_x_dq7_1);
+    let f5_z_dq7_1 = c6 * fi7_z_dq7;
+    let f5_z_dq7 = kernel::mul_add(s6, f6_x_dq7, f5_z_dq7_1);
+    let f3_x_dq7_1 = c4 * f5_z_dq7;
+    let f3_x_dq7 = kernel::mul_add(s4, f4_x_dq7, f3_x_dq7_1);
+    let f3_y_dq7_1 = c3 * f3_x_dq7;
+    let f3_y_dq7_2 = s4 * f5_z_dq7;
+    let f3_y_dq7 = kernel::mul_add(c4, f4_x_dq7, -f3_y_dq7_2);
+    let f2_x_dq7 = kernel::mul_add(s3, f3_y_dq7, f3_y_dq7_1);
+    let dtau1_dq7_1 = c2 * f4_z_dq7;
+    let dtau1_dq7 = kernel::mul_add(s2, f2_x_dq7, -dtau1_dq7_1);
+    let dtau4_dq3_1 = w4_y * n4_y_dq3_1;
+    let dtau4_dq3_2 = kernel::mul_add(-w4_x, n4_y_1, dtau4_dq3_1);
+    let dtau4_dq3_3 = kernel::mul_add(MX4R, vd4_y_dq3, dtau4_dq3_2);
+    let dtau4_dq3_4 = kernel::mul_add(MY4R, vd4_x_dq3, -dtau4_dq3_3);
+    let dtau4_dq3_5 = kernel::mul_add(c5, n5_y_dq3, dtau4_dq3_4);
+    let dtau4_dq3_6 = kernel::mul_add(s5, n5_x_dq3, -dtau4_dq3_5);
+    let dtau4_dq3_7 = f5_z_dq3 * D4;
+    let dtau4_dq3_8 = kernel::mul_add(-f4_x_dq3_2, L34, dtau4_dq3_7);
+    let dtau4_dq3 = dtau4_dq3_8 - dtau4_dq3_6;
+    let dtau3_dq3_1 = w3_y * ni3_y_dq3_3;
+    let dtau3_dq3_2 = kernel::mul_add(wd3_y, XZ3R, -dtau3_dq3_1);
+    let dtau3_dq3_3 = kernel::mul_add(w3_x, n3_y_2, dtau3_dq3_2);
+    let dtau3_dq3_4 = kernel::mul_add(MX3R, vd3_x, dtau3_dq3_3);
+    let dtau3_dq3_5 = kernel::mul_add(f3_y_dq3_2, L2, -dtau3_dq3_4);
+    let dtau3_dq3 = dtau4_dq3 - dtau3_dq3_5;
+    let dtau4_dq6_1 = c5 * dtau6_dq6;
+    let dtau4_dq6_2 = kernel::mul_add(-f5_z_dq6, D4, dtau4_dq6_1);
+    let dtau4_dq6_3 = kernel::mul_add(f4_x_dq6, L34, -dtau4_dq6_2);
+    let dtau4_dq6 = kernel::mul_add(s5, n5_x_dq6, dtau4_dq6_3);
+    let dtau3_dq6 = kernel::mul_add(f3_y_dq6, L2, dtau4_dq6);
+    let dtau4_dq5_1 = f5_z_dq5 * D4;
+    let dtau4_dq5_2 = kernel::mul_add(s5, n5_y, -dtau4_dq5_1);
+    let dtau4_dq5_3 = kernel::mul_add(c5, n5_y_dq5, dtau4_dq5_2);
+    let dtau4_dq5_4 = kernel::mul_add(f4_x_dq5, L34, dtau4_dq5_3);
+    let dtau4_dq5_5 = kernel::mul_add(s5, n5_x_dq5, dtau4_dq5_4);
+    let dtau4_dq5 = kernel::mul_add(c5, n5_x, dtau4_dq5_5);
+    let dtau3_dq5 = kernel::mul_add(f3_y_dq5, L2, dtau4_dq5);
+    let dtau4_dq4_1 = kernel::mul_add(MX4R, vd4_x, dtau4_dq3_2);
+    let dtau4_dq4_2 = kernel::mul_add(MY4R, vd4_y, dtau4_dq4_1);
+    let dtau4_dq4_3 = kernel::mul_add(c5, n5_y_dq4, -dtau4_dq4_2);
+    let dtau4_dq4_4 = kernel::mul_add(s5, n5_x_dq4, -dtau4_dq4_3);
+    let dtau4_dq4 = dtau4_dq3_8 - dtau4_dq4_4;
+    let dtau3_dq4 = kernel::mul_add(-f3_y_dq4, L2, dtau4_dq4);
+    let dtau4_dq7_1 = f5_z_dq7 * D4;
+    let dtau4_dq7_2 = kernel::mul_add(-f4_x_dq7, L34, dtau4_dq7_1);
+    let dtau4_dq7_3 = kernel::mul_add(c5, dtau6_dq7, -dtau4_dq7_2);
+    let dtau4_dq7 = kernel::mul_add(s5, n5_x_dq7, -dtau4_dq7_3);
+    let dtau3_dq7 = kernel::mul_add(-f3_y_dq7, L2, dtau4_dq7);
+    let f4_x_dqd6_1 = s5 * f6_z_dqd6;
+    let f4_x_dqd6 = kernel::mul_add(c5, f5_x_dqd6, -f4_x_dqd6_1);
+    let f5_z_dqd6_1 = c6 * f6_y_dqd6;
+    let f5_z_dqd6 = kernel::mul_add(s6, f6_x_dqd6, -f5_z_dqd6_1);
+    let f3_x_dqd6_1 = c4 * f5_z_dqd6;
+    let f3_x_dqd6 = kernel::mul_add(s4, f4_x_dqd6, f3_x_dqd6_1);
+    let f3_y_dqd6_1 = c3 * f3_x_dqd6;
+    let f3_y_dqd6_2 = s4 * f5_z_dqd6;
+    let f3_y_dqd6 = kernel::mul_add(c4, f4_x_dqd6, -f3_y_dqd6_2);
+    let f2_x_dqd6 = kernel::mul_add(s3, f3_y_dqd6, f3_y_dqd6_1);
+    let dtau1_dqd6_1 = c2 * f4_z_dqd6;
+    let dtau1_dqd6 = kernel::mul_add(s2, f2_x_dqd6, -dtau1_dqd6_1);
+    let dtau4_dqd2_1 = w4_y * dtau5_dqd2_2;
+    let dtau4_dqd2_2 = kernel::mul_add(n4_y_1, w4_y_dqd2, dtau4_dqd2_1);
+    let dtau4_dqd2_3 = kernel::mul_add(MX4R, vd4_y_dqd2, -dtau4_dqd2_2);
+    let dtau4_dqd2_4 = kernel::mul_add(MY4R, vd4_x_dqd2, -dtau4_dqd2_3);
+    let dtau4_dqd2_5 = kernel::mul_add(D4, f5_z_dqd2, -dtau4_dqd2_4);
+    let dtau4_dqd2_6 = kernel::mul_add(c5, n5_y_dqd2, -dtau4_dqd2_5);
+    let dtau4_dqd2_7 = kernel::mul_add(L34, f4_x_dqd2_2, dtau4_dqd2_6);
+    let dtau4_dqd2 = kernel::mul_add(s5, n5_x_dqd2, dtau4_dqd2_7);
+    let dtau3_dqd2_1 = MX3R * vd3_y_dqd2;
+    let dtau3_dqd2_2 = kernel::mul_add(XZ3R, wd3_x_dqd2, dtau3_dqd2_1);
+    let dtau3_dqd2_3 = kernel::mul_add(w3_y, ni3_y_dqd2_3, -dtau3_dqd2_2);
+    let dtau3_dqd2_4 = kernel::mul_add(c3, n3_y_2, dtau3_dqd2_3);
+    let dtau3_dqd2_5 = dtau4_dqd2 + dtau3_dqd2_4;
+    let dtau3_dqd2 = kernel::mul_add(L2, f3_y_dqd2_2, dtau3_dqd2_5);
+    let dtau4_dqd3_1 = MX4R * vd4_y_dqd3;
+    let dtau4_dqd3_2 = kernel::mul_add(-MY4R, vd4_x_dqd3, dtau4_dqd3_1);
+    let dtau4_dqd3_3 = kernel::mul_add(c5, n5_y_dqd3, -dtau4_dqd3_2);
+    let dtau4_dqd3_4 = kernel::mul_add(s5, n5_x_dqd3, dtau4_dqd3_3);
+    let dtau4_dqd3_5 = D4 * f5_z_dqd3;
+    let dtau4_dqd3_6 = kernel::mul_add(-L34, f4_x_dqd3_2, dtau4_dqd3_5);
+    let dtau4_dqd3 = dtau4_dqd3_6 - dtau4_dqd3_4;
+    let dtau3_dqd3 = kernel::mul_add(-L2, f3_y_dqd3, dtau4_dqd3);
+    let dtau4_dqd4_1 = c5 * n5_y_dqd4;
+    let dtau4_dqd4_2 = kernel::mul_add(s5, n5_x_dqd4, dtau4_dqd4_1);
+    let dtau4_dqd4 = dtau4_dqd3_6 - dtau4_dqd4_2;
+    let dtau3_dqd4 = kernel::mul_add(L2, f3_y_dqd3, -dtau4_dqd4);
+    let dtau4_dqd5_1 = D4 * f5_z_dqd5;
+    let dtau4_dqd5_2 = kernel::mul_add(c5, n5_y_dqd5, -dtau4_dqd5_1);
+    let dtau4_dqd5_3 = kernel::mul_add(s5, n5_x_dqd5, dtau4_dqd5_2);
+    let dtau4_dqd5 = kernel::mul_add(L34, f4_x_dqd5, dtau4_dqd5_3);
+    let dtau3_dqd5 = kernel::mul_add(L2, f3_y_dqd5, dtau4_dqd5);
+    let dtau4_dqd6_1 = c5 * dtau6_dqd6;
+    let dtau4_dqd6_2 = kernel::mul_add(-D4, f5_z_dqd6, dtau4_dqd6_1);
+    let dtau4_dqd6_3 = kernel::mul_add(s5, n5_x_dqd6, dtau4_dqd6_2);
+    let dtau4_dqd6 = kernel::mul_add(L34, f4_x_dqd6, dtau4_dqd6_3);
+    let dtau3_dqd6 = kernel::mul_add(L2, f3_y_dqd6, dtau4_dqd6);
+    let ni7_y_dqd7_1 = kernel::mul_add(w7_x, ZZ7, w7_y_1);
+    let ni7_y_dqd7_2 = wd5_x_1 - ni7_y_dqd7_1;
+    let ni7_y_dqd7 = wd5_x_2 + ni7_y_dqd7_2;
+    let ni7_x_dqd7_1 = kernel::mul_add(-w7_y, ZZ7, wd7_y_1);
+    let ni7_x_dqd7 = ni7_y_dq7_1 + ni7_x_dqd7_1;
+    let u7_xx_dqd7 = w7_z + w7_z;
+    let fi7_x_dqd7 = MX7 * u7_xx_dqd7;
+    let f6_z_dqd7 = c7 * fi7_x_dqd7;
+    let n6_x_dqd7_1 = L5 * f6_z_dqd7;
+    let n6_x_dqd7_2 = kernel::mul_add(s7, ni7_x_dqd7, n6_x_dqd7_1);
+    let n6_x_dqd7 = kernel::mul_add(c7, ni7_y_dqd7, -n6_x_dqd7_2);
+    let n5_x_dqd7 = c6 * n6_x_dqd7;
+    let f6_x_dqd7 = s7 * fi7_x_dqd7;
+    let u7_zx_dqd7_1 = c6 * f6_x_dqd7;
+    let u7_zx_dqd7 = w7_x + w7_x;
+    let fi7_z_dqd7 = MX7 * u7_zx_dqd7;
+    let f5_x_dqd7 = kernel::mul_add(-s6, fi7_z_dqd7, u7_zx_dqd7_1);
+    let f4_z_dqd7_1 = c5 * f6_z_dqd7;
+    let f4_z_dqd7 = kernel::mul_add(s5, f5_x_dqd7, -f4_z_dqd7_1);
+    let dtau6_dqd7_1 = L5 * f6_x_dqd7;
+    let dtau6_dqd7_2 = kernel::mul_add(c7, ni7_x_dqd7, -dtau6_dqd7_1);
+    let dtau6_dqd7 = kernel::mul_add(s7, ni7_y_dqd7, dtau6_dqd7_2);
+    let n4_x_dqd7_1 = s5 * dtau6_dqd7;
+    let n4_x_dqd7_2 = kernel::mul_add(-L34, f4_z_dqd7, n4_x_dqd7_1);
+    let n4_x_dqd7 = kernel::mul_add(c5, n5_x_dqd7, -n4_x_dqd7_2);
+    let dtau5_dqd7 = s6 * n6_x_dqd7;
+    let n4_y_dqd7 = kernel::mul_add(-D4, f4_z_dqd7, dtau5_dqd7);
+    let n3_x_dqd7_1 = c4 * n4_y_dqd7;
+    let n3_x_dqd7 = kernel::mul_add(s4, n4_x_dqd7, n3_x_dqd7_1);
+    let n3_y_dqd7_1 = L1X * f4_z_dqd7;
+    let n3_y_dqd7_2 = kernel::mul_add(s3, n3_x_dqd7, -n3_y_dqd7_1);
+    let n3_y_dqd7_3 = L2 * f4_z_dqd7;
+    let n3_y_dqd7_4 = kernel::mul_add(s4, n4_y_dqd7, -n3_y_dqd7_3);
+    let n3_y_dqd7 = kernel::mul_add(c4, n4_x_dqd7, -n3_y_dqd7_4);
+    let dtau2_dqd7 = kernel::mul_add(c3, n3_y_dqd7, -n3_y_dqd7_2);
+    let vd3_x_dq2 = c3 * vd2_y;
+    let vd3_y_dq2_1 = s4 * vd3_x_dq2;
+    let vd3_y_dq2 = s3 * vd2_y;
+    let vd4_x_dq2 = kernel::mul_add(c4, vd3_y_dq2, vd3_y_dq2_1);
+    let vd5_x_dq2_1 = s5 * vd2_x;
+    let vd5_x_dq2 = kernel::mul_add(c5, vd4_x_dq2, vd5_x_dq2_1);
+    let vd4_y_dq2_1 = c4 * vd3_x_dq2;
+    let vd4_y_dq2 = kernel::mul_add(-s4, vd3_y_dq2, vd4_y_dq2_1);
+    let vd6_y_dq2_1 = c6 * vd4_y_dq2;
+    let vd6_y_dq2 = kernel::mul_add(s6, vd5_x_dq2, -vd6_y_dq2_1);
+    let ni7_y_dq2 = MX7 * vd6_y_dq2;
+    let vd5_y_dq2_1 = c5 * vd2_x;
+    let vd5_y_dq2 = kernel::mul_add(s5, vd4_x_dq2, -vd5_y_dq2_1);
+    let ni6_x_dq2 = MY6R * vd5_y_dq2;
+    let n6_x_dq2 = kernel::mul_add(c7, ni7_y_dq2, ni6_x_dq2);
+    let ni5_x_dq2 = MY5R * vd4_y_dq2;
+    let vd6_x_dq2_1 = kernel::mul_add(c6, n6_x_dq2, ni5_x_dq2);
+    let vd6_x_dq2_2 = s6 * vd4_y_dq2;
+    let vd6_x_dq2 = kernel::mul_add(c6, vd5_x_dq2, vd6_x_dq2_2);
+    let vd7_y_dq2_1 = s7 * vd5_y_dq2;
+    let vd7_y_dq2 = kernel::mul_add(c7, vd6_x_dq2, -vd7_y_dq2_1);
+    let dtau7_dq2 = MX7 * vd7_y_dq2;
+    let n5_x_dq2 = kernel::mul_add(s6, dtau7_dq2, -vd6_x_dq2_1);
+    let ni6_z_dq2 = MY6R * vd6_x_dq2;
+    let dtau6_dq2 = kernel::mul_add(s7, ni7_y_dq2, ni6_z_dq2);
+    let ni4_x_dq2 = MY4R * vd2_x;
+    let n4_x_dq2_1 = kernel::mul_add(s5, dtau6_dq2, ni4_x_dq2);
+    let n4_x_dq2 = kernel::mul_add(c5, n5_x_dq2, n4_x_dq2_1);
+    let ni5_z_dq2 = MY5R * vd5_x_dq2;
+    let dtau5_dq2_1 = kernel::mul_add(-s6, n6_x_dq2, ni5_z_dq2);
+    let dtau5_dq2 = kernel::mul_add(c6, dtau7_dq2, -dtau5_dq2_1);
+    let n4_y_dq2 = kernel::mul_add(MX4R, vd2_x, dtau5_dq2);
+    let n3_x_dq2_1 = c4 * n4_y_dq2;
+    let n3_x_dq2 = kernel::mul_add(s4, n4_x_dq2, -n3_x_dq2_1);
+    let ni2_z_dq2 = MX2R * vd2_x;
+    let ni3_y_dq2_1 = kernel::mul_add(s3, n3_x_dq2, ni2_z_dq2);
+    let ni3_y_dq2 = MX3R * vd2_x;
+    let n3_y_dq2_1 = kernel::mul_add(-s4, n4_y_dq2, ni3_y_dq2);
+    let n3_y_dq2 = kernel::mul_add(c4, n4_x_dq2, -n3_y_dq2_1);
+    let dtau2_dq2 = kernel::mul_add(c3, n3_y_dq2, -ni3_y_dq2_1);
+    let f4_x_dqd7_1 = s5 * f6_z_dqd7;
+    let f4_x_dqd7 = kernel::mul_add(c5, f5_x_dqd7, f4_x_dqd7_1);
+    let f5_z_dqd7_1 = s6 * f6_x_dqd7;
+    let f5_z_dqd7 = kernel::mul_add(c6, fi7_z_dqd7, f5_z_dqd7_1);
+    let f3_x_dqd7_1 = c4 * f5_z_dqd7;
+    let f3_x_dqd7 = kernel::mul_add(s4, f4_x_dqd7, f3_x_dqd7_1);
+    let f3_y_dqd7_1 = c3 * f3_x_dqd7;
+    let f3_y_dqd7_2 = s4 * f5_z_dqd7;
+    let f3_y_dqd7 = kernel::mul_add(c4, f4_x_dqd7, -f3_y_dqd7_2);
+    let f2_x_dqd7 = kernel::mul_add(s3, f3_y_dqd7, f3_y_dqd7_1);
+    let dtau1_dqd7_1 = c2 * f4_z_dqd7;
+    let dtau1_dqd7 = kernel::mul_add(s2, f2_x_dqd7, -dtau1_dqd7_1);
+    let dtau4_dqd7_1 = D4 * f5_z_dqd7;
+    let dtau4_dqd7_2 = kernel::mul_add(c5, dtau6_dqd7, dtau4_dqd7_1);
+    let dtau4_dqd7_3 = kernel::mul_add(L34, f4_x_dqd7, -dtau4_dqd7_2);
+    let dtau4_dqd7 = kernel::mul_add(s5, n5_x_dqd7, -dtau4_dqd7_3);
+    let dtau3_dqd7 = kernel::mul_add(-L2, f3_y_dqd7, dtau4_dqd7);
+    let dtau4_dq2_1 = MX4R * vd4_y_dq2;
+    let dtau4_dq2_2 = kernel::mul_add(-MY4R, vd4_x_dq2, dtau4_dq2_1);
+    let dtau4_dq2_3 = kernel::mul_add(c5, dtau6_dq2, -dtau4_dq2_2);
+    let dtau4_dq2 = kernel::mul_add(s5, n5_x_dq2, -dtau4_dq2_3);
+    let dtau3_dq2 = kernel::mul_add(MX3R, vd3_y_dq2, dtau4_dq2);
+    (
+        [
+            [0.0, -dtau1_dq2, dtau1_dq3, -dtau1_dq4, dtau1_dq5, dtau1_dq6, -dtau1_dq7],
+            [0.0, -dtau2_dq2, dtau2_dq3, dtau2_dq4, -dtau2_dq5, -dtau2_dq6, -dtau2_dq7],
+            [0.0, dtau3_dq2, dtau3_dq3, dtau3_dq4, dtau3_dq5, dtau3_dq6, dtau3_dq7],
+            [0.0, dtau4_dq2, dtau4_dq3, dtau4_dq4, dtau4_dq5, dtau4_dq6, dtau4_dq7],
+            [0.0, dtau5_dq2, dtau5_dq3, dtau5_dq4, -dtau5_dq5, -dtau5_dq6, -dtau5_dq7],
+            [0.0, -dtau6_dq2, dtau6_dq3, dtau6_dq4, dtau6_dq5, -dtau6_dq6, -dtau6_dq7],
+            [0.0, dtau7_dq2, -dtau7_dq3, -dtau7_dq4, -dtau7_dq5, -dtau7_dq6, -dtau7_dq7],
+        ],
+        [
+            [
+                0.0,
+                dtau1_dqd2,
+                dtau1_dqd3,
+                -dtau1_dqd4,
+                dtau1_dqd5,
+                -dtau1_dqd6,
+                -dtau1_dqd7,
+            ],
+            [
+                0.0,
+                -dtau2_dqd2,
+                -dtau2_dqd3,
+                -dtau2_dqd4,
+                dtau2_dqd5,
+                -dtau2_dqd6,
+                -dtau2_dqd7,
+            ],
+            [
+                0.0,
+                -dtau3_dqd2,
+                dtau3_dqd3,
+                -dtau3_dqd4,
+                dtau3_dqd5,
+                -dtau3_dqd6,
+                dtau3_dqd7,
+            ],
+            [
+                0.0,
+                -dtau4_dqd2,
+                dtau4_dqd3,
+                dtau4_dqd4,
+                dtau4_dqd5,
+                -dtau4_dqd6,
+                dtau4_dqd7,
+            ],
+            [
+                0.0,
+                dtau5_dqd2,
+                dtau5_dqd3,
+                dtau5_dqd4,
+                -dtau5_dqd5,
+                dtau5_dqd6,
+                -dtau5_dqd7,
+            ],
+            [
+                0.0,
+                -dtau6_dqd2,
+                -dtau6_dqd3,
+                -dtau6_dqd4,
+                dtau6_dqd5,
+                -dtau6_dqd6,
+                dtau6_dqd7,
+            ],
+            [0.0, dtau7_dqd2, dtau7_dqd3, -dtau7_dqd4, -dtau7_dqd5, -dtau7_dqd6, 0.0],
+        ],
+    )
+}
+/// `∂G_s/∂q`: the Newton–Euler pass at rest of `gravity`'s recursive form differentiated in forward mode; entry `[i][j]` is `∂G_s,i/∂q_j`. Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|∂G_i/∂q_j − ∂G_s,i/∂q_j| ≤ GRAVITY_DERIVATIVE_ERROR_BOUND[i][j]`.
+#[inline]
+pub fn gravity_derivative(q: &[f64; 7]) -> [[f64; 7]; 7] {
+    let [_, _, q3, q4, q5, q6, q7] = *q;
+    let ([s3, s4, s5, s6, s7], [c3, c4, c5, c6, c7]) = kernel::sincos_all([
+        q3,
+        q4,
+        q5,
+        q6,
+        q7,
+    ]);
+    let vd3_x = s3 * GRAVITY_Z;
+    let vd3_y_1 = c4 * vd3_x;
+    let vd3_y = c3 * GRAVITY_Z;
+    let vd4_y = kernel::mul_add(s4, vd3_y, vd3_y_1);
+    let vd5_x_dq3 = vd4_y * c5;
+    let vd4_x_1 = s4 * vd3_x;
+    let vd4_x = kernel::mul_add(-c4, vd3_y, vd4_x_1);
+    let vd6_y_dq3_1 = vd4_x * c6;
+    let vd6_y_dq3 = kernel::mul_add(s6, vd5_x_dq3, vd6_y_dq3_1);
+    let ni7_y_dq3 = MX7 * vd6_y_dq3;
+    let vd5_y_dq3 = vd4_y * s5;
+    let ni6_x_dq3 = MY6R * vd5_y_dq3;
+    let n6_x_dq3 = kernel::mul_add(c7, ni7_y_dq3, ni6_x_dq3);
+    let ni5_x_dq3 = vd4_x * MY5R;
+    let vd6_x_dq3_1 = kernel::mul_add(-c6, n6_x_dq3, ni5_x_dq3);
+    let vd6_x_dq3_2 = vd4_x * s6;
+    let vd6_x_dq3 = kernel::mul_add(c6, vd5_x_dq3, -vd6_x_dq3_2);
+    let vd7_y_dq3_1 = vd5_y_dq3 * s7;
+    let vd7_y_dq3 = kernel::mul_add(c7, vd6_x_dq3, -vd7_y_dq3_1);
+    let dg7_dq4 = MX7 * vd7_y_dq3;
+    let n5_x_dq3 = kernel::mul_add(s6, dg7_dq4, vd6_x_dq3_1);
+    let ni6_z_dq3 = MY6R * vd6_x_dq3;
+    let dg6_dq4 = kernel::mul_add(s7, ni7_y_dq3, ni6_z_dq3);
+    let dg4_dq4_1 = vd4_x * MX4R;
+    let dg4_dq4_2 = kernel::mul_add(vd4_y, MY4R, dg4_dq4_1);
+    let dg4_dq4_3 = kernel::mul_add(c5, dg6_dq4, dg4_dq4_2);
+    let dg4_dq4 = kernel::mul_add(s5, n5_x_dq3, -dg4_dq4_3);
+    let dg3_dq3 = kernel::mul_add(s3, K11, dg4_dq4);
+    let vd5_x = vd4_x * c5;
+    let vd6_y_1 = vd4_y * c6;
+    let vd6_y = kernel::mul_add(s6, vd5_x, -vd6_y_1);
+    let ni7_y = MX7 * vd6_y;
+    let dg6_dq7 = c7 * ni7_y;
+    let vd5_y = vd4_x * s5;
+    let n6_x = kernel::mul_add(MY6R, vd5_y, dg6_dq7);
+    let ni5_x = vd4_y * MY5R;
+    let vd6_x_1 = kernel::mul_add(c6, n6_x, ni5_x);
+    let vd6_x_2 = vd4_y * s6;
+    let vd6_x = kernel::mul_add(c6, vd5_x, vd6_x_2);
+    let vd7_y_1 = s7 * vd5_y;
+    let vd7_y = kernel::mul_add(c7, vd6_x, -vd7_y_1);
+    let g7 = MX7 * vd7_y;
+    let n5_x = kernel::mul_add(s6, g7, -vd6_x_1);
+    let vd6_y_dq5 = s6 * vd5_y;
+    let ni7_y_dq5 = MX7 * vd6_y_dq5;
+    let ni6_x_dq5 = MY6R * vd5_x;
+    let n6_x_dq5 = kernel::mul_add(-c7, ni7_y_dq5, ni6_x_dq5);
+    let vd6_x_dq5_1 = c6 * n6_x_dq5;
+    let vd6_x_dq5 = c6 * vd5_y;
+    let vd7_y_dq5_1 = s7 * vd5_x;
+    let vd7_y_dq5 = kernel::mul_add(c7, vd6_x_dq5, vd7_y_dq5_1);
+    let dg7_dq5 = MX7 * vd7_y_dq5;
+    let n5_x_dq5 = kernel::mul_add(s6, dg7_dq5, vd6_x_dq5_1);
+    let g6_1 = s7 * ni7_y;
+    let g6 = kernel::mul_add(MY6R, vd6_x, g6_1);
+    let ni6_z_dq5 = MY6R * vd6_x_dq5;
+    let dg6_dq5 = kernel::mul_add(s7, ni7_y_dq5, ni6_z_dq5);
+    let dg4_dq5_1 = c5 * dg6_dq5;
+    let dg4_dq5_2 = kernel::mul_add(s5, g6, dg4_dq5_1);
+    let dg4_dq5_3 = kernel::mul_add(s5, n5_x_dq5, -dg4_dq5_2);
+    let dg4_dq5 = kernel::mul_add(c5, n5_x, -dg4_dq5_3);
+    let ni7_y_dq6 = MX7 * vd6_x;
+    let n6_x_dq6 = c7 * ni7_y_dq6;
+    let vd7_y_dq6_1 = c6 * n6_x_dq6;
+    let vd7_y_dq6 = c7 * vd6_y;
+    let dg7_dq6 = MX7 * vd7_y_dq6;
+    let n5_x_dq6_1 = kernel::mul_add(s6, dg7_dq6, vd7_y_dq6_1);
+    let n5_x_dq6_2 = kernel::mul_add(s6, n6_x, -n5_x_dq6_1);
+    let n5_x_dq6 = kernel::mul_add(c6, g7, n5_x_dq6_2);
+    let ni6_z_dq6 = MY6R * vd6_y;
+    let dg6_dq6 = kernel::mul_add(-s7, ni7_y_dq6, ni6_z_dq6);
+    let dg4_dq6_1 = c5 * dg6_dq6;
+    let dg4_dq6 = kernel::mul_add(s5, n5_x_dq6, dg4_dq6_1);
+    let vd7_x_1 = c7 * vd5_y;
+    let vd7_x = kernel::mul_add(s7, vd6_x, vd7_x_1);
+    let dg7_dq7 = MX7 * vd7_x;
+    let n5_x_dq7_1 = c6 * g6_1;
+    let n5_x_dq7 = kernel::mul_add(-s6, dg7_dq7, n5_x_dq7_1);
+    let dg4_dq7_1 = c5 * dg6_dq7;
+    let dg4_dq7 = kernel::mul_add(s5, n5_x_dq7, -dg4_dq7_1);
+    let ni5_z_dq3 = MY5R * vd5_x_dq3;
+    let dg5_dq4_1 = kernel::mul_add(-s6, n6_x_dq3, ni5_z_dq3);
+    let dg5_dq4 = kernel::mul_add(c6, dg7_dq4, -dg5_dq4_1);
+    let dg5_dq6_1 = s6 * n6_x_dq6;
+    let dg5_dq6_2 = kernel::mul_add(-c6, dg7_dq6, dg5_dq6_1);
+    let dg5_dq6_3 = kernel::mul_add(c6, n6_x, dg5_dq6_2);
+    let dg5_dq6 = kernel::mul_add(s6, g7, -dg5_dq6_3);
+    let ni5_z_dq5 = MY5R * vd5_y;
+    let dg5_dq5_1 = kernel::mul_add(s6, n6_x_dq5, ni5_z_dq5);
+    let dg5_dq5 = kernel::mul_add(c6, dg7_dq5, -dg5_dq5_1);
+    let dg5_dq7_1 = s6 * g6_1;
+    let dg5_dq7 = kernel::mul_add(c6, dg7_dq7, dg5_dq7_1);
+    [
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [0.0, 0.0, -dg3_dq3, -dg4_dq4, -dg4_dq5, -dg4_dq6, -dg4_dq7],
+        [0.0, 0.0, -dg4_dq4, -dg4_dq4, -dg4_dq5, -dg4_dq6, -dg4_dq7],
+        [0.0, 0.0, -dg5_dq4, -dg5_dq4, dg5_dq5, dg5_dq6, dg5_dq7],
+        [0.0, 0.0, dg6_dq4, dg6_dq4, -dg6_dq5, -dg6_dq6, dg6_dq7],
+        [0.0, 0.0, -dg7_dq4, -dg7_dq4, dg7_dq5, dg7_dq6, dg7_dq7],
+    ]
+}
+/// `(∂q̈/∂q, ∂q̈/∂q̇, M⁻¹)` at the forward dynamics' `q̈` for the torques `tau`, of the
+/// exact model (`exact::forward_dynamics_derivatives`): no bound is proven for the
+/// derivatives of the simplified forward dynamics, so this is the exact one. `∂q̈/∂Γ`
+/// is `M⁻¹`; entry `[i][j]` is the derivative of `q̈_i` with respect to input `j`.
+/// `None` where `exact::forward_dynamics` is `None`.
+#[inline]
+#[allow(clippy::type_complexity)]
+pub fn forward_dynamics_derivatives(
+    q: &[f64; 7],
+    qd: &[f64; 7],
+    tau: &[f64; 7],
+) -> Option<([[f64; 7]; 7], [[f64; 7]; 7], [[f64; 7]; 7])> {
+    exact::forward_dynamics_derivatives(q, qd, tau)
 }
 /// How `external_wrench` solved `Jᵀ F = r`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -8,11 +8,11 @@ use super::constants::{
 };
 // the constants this module combined from the table's values (numbered in this file)
 /// 2.0 · D4 · MY5R
-const K1: f64 = 2.0 * K13;
+const K1: f64 = 2.0 * K29;
 /// A3 · MY5R
 const K2: f64 = A3 * MY5R;
 /// XX5R + ZZ6 + ZZ4R
-const K3: f64 = K14 + ZZ4R;
+const K3: f64 = K30 + ZZ4R;
 /// 2.0 · A3
 const K4: f64 = 2.0 * A3;
 /// 2.0 · D3
@@ -31,10 +31,44 @@ const K10: f64 = D2 * MX2R;
 const K11: f64 = GRAVITY_Z * MX2R;
 /// GRAVITY_Z · MY2
 const K12: f64 = GRAVITY_Z * MY2;
+/// 2.0 · MX3R
+const K13: f64 = 2.0 * MX3R;
+/// 2.0 · MY3R
+const K14: f64 = 2.0 * MY3R;
+/// 2.0 · MX2R
+const K15: f64 = 2.0 * MX2R;
+/// 2.0 · MY2
+const K16: f64 = 2.0 * MY2;
+/// A2 · MY3R
+const K17: f64 = A2 * MY3R;
+/// 2.0 · D4
+const K18: f64 = 2.0 * D4;
+/// A2 · MX3R
+const K19: f64 = A2 * MX3R;
+/// 2.0 · D2 · MY2
+const K20: f64 = 2.0 * K9;
+/// 2.0 · D2 · MX2R
+const K21: f64 = 2.0 * K10;
+/// 2.0 · MY5R
+const K22: f64 = 2.0 * MY5R;
+/// 2.0 · A2 · MY3R
+const K23: f64 = K8 * MY3R;
+/// 2.0 · A2 · MX3R
+const K24: f64 = K8 * MX3R;
+/// XX4R + ZZ4R
+const K25: f64 = XX4R + ZZ4R;
+/// XX4R - ZZ4R
+const K26: f64 = XX4R - ZZ4R;
+/// XX5R + ZZ5R
+const K27: f64 = XX5R + ZZ5R;
+/// XX5R - ZZ5R - ZZ6
+const K28: f64 = K31 - ZZ6;
 /// D4 · MY5R
-const K13: f64 = D4 * MY5R;
+const K29: f64 = D4 * MY5R;
 /// XX5R + ZZ6
-const K14: f64 = XX5R + ZZ6;
+const K30: f64 = XX5R + ZZ6;
+/// XX5R - ZZ5R
+const K31: f64 = XX5R - ZZ5R;
 /// The exact inertia matrix `M(q)`, customised recursive form (composite rigid bodies).
 #[inline]
 pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
@@ -1119,7 +1153,7 @@ pub fn forward_dynamics(
     let x1 = y1 * inv_d1 - l2_1 * x2 - l3_1 * x3 - l4_1 * x4 - l5_1 * x5 - l6_1 * x6;
     Some([x1, x2, x3, x4, x5, x6])
 }
-/// The exact gravity torques `G(q) = Γ(q, 0, 0)`, customised recursive form (Newton–Euler at rest).
+/// The exact gravity torques `G(q)`, customised recursive form (Newton–Euler at rest).
 #[inline]
 pub fn gravity(q: &[f64; 6]) -> [f64; 6] {
     let [_, q2, q3, q4, q5, _] = *q;
@@ -1146,6 +1180,1610 @@ pub fn gravity(q: &[f64; 6]) -> [f64; 6] {
     let g2 = g3 - g2_2;
     let g4 = s5 * ni5_x;
     [0.0, -g2, -g3, g4, -g5, 0.0]
+}
+/// `(∂Γ/∂q, ∂Γ/∂q̇)` of the exact model: the Newton–Euler pass of `torque` differentiated in forward mode, as straight-line code. Entry `[i][j]` is the derivative of output `i` with respect to input `j` (row = output, column = input); `∂Γ/∂q̈` is `mass_matrix`. Friction enters `∂Γ/∂q̇` as `FV` on the diagonal: the derivative of `FS sign(q̇)` is taken as zero (also at `q̇ = 0`, where it does not exist).
+#[inline]
+pub fn torque_derivatives(
+    q: &[f64; 6],
+    qd: &[f64; 6],
+    qdd: &[f64; 6],
+) -> ([[f64; 6]; 6], [[f64; 6]; 6]) {
+    let [_, q2, q3, q4, q5, q6] = *q;
+    let ([s2, s3, s4, s5, s6], [c2, c3, c4, c5, c6]) = kernel::sincos_all([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
+    let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
+    let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
+    let w2_x = s2 * qd1;
+    let w2_y_1 = w2_x * c3;
+    let w2_y = c2 * qd1;
+    let w3_x = kernel::mul_add(w2_y, s3, w2_y_1);
+    let w3_z = qd2 + qd3;
+    let w4_x_1 = w3_z * s4;
+    let w4_x = kernel::mul_add(w3_x, c4, -w4_x_1);
+    let w3_y_1 = w2_x * s3;
+    let w3_y = kernel::mul_add(-w2_y, c3, w3_y_1);
+    let w4_z = w3_y - qd4;
+    let w5_x_1 = w4_z * s5;
+    let w5_x = kernel::mul_add(c5, w4_x, -w5_x_1);
+    let w4_x_dq2 = w3_y * c4;
+    let w5_x_dq2_1 = w3_x * s5;
+    let w5_x_dq2 = kernel::mul_add(c5, w4_x_dq2, w5_x_dq2_1);
+    let w4_y_1 = w5_x * w5_x_dq2;
+    let w4_y_2 = w3_z * c4;
+    let w4_y = kernel::mul_add(w3_x, s4, w4_y_2);
+    let w5_z = w4_y + qd5;
+    let w4_y_dq2 = w3_y * s4;
+    let u5_yy_dq2_1 = w5_z * w4_y_dq2;
+    let u5_yy_dq2_2 = 2.0 * u5_yy_dq2_1;
+    let u5_yy_dq2 = kernel::mul_add(2.0, w4_y_1, u5_yy_dq2_2);
+    let fi5_y_dq2 = MY5R * u5_yy_dq2;
+    let w5_y_dq2_1 = w3_x * c5;
+    let w5_y_dq2 = kernel::mul_add(s5, w4_x_dq2, -w5_y_dq2_1);
+    let w5_y_1 = w5_x * w5_y_dq2;
+    let w5_y_2 = w4_z * c5;
+    let w5_y = kernel::mul_add(s5, w4_x, w5_y_2);
+    let u2_yz_1 = kernel::mul_add(w5_y, w5_x_dq2, w5_y_1);
+    let u2_yz = s2 * qdd1;
+    let wd2_x = kernel::mul_add(qd2, w2_y, u2_yz);
+    let u2_xz_1 = wd2_x * s3;
+    let u2_xz = c2 * qdd1;
+    let wd2_y = kernel::mul_add(-qd2, w2_x, u2_xz);
+    let wd3_y_1 = kernel::mul_add(-wd2_y, c3, u2_xz_1);
+    let wd3_y = kernel::mul_add(qd3, w3_x, wd3_y_1);
+    let wd4_y_dq2_1 = qd4 * w4_x_dq2;
+    let wd4_y_dq2 = kernel::mul_add(wd3_y, s4, wd4_y_dq2_1);
+    let u5_xy_dq2 = wd4_y_dq2 + u2_yz_1;
+    let fi5_x_dq2 = MY5R * u5_xy_dq2;
+    let f4_x_dq2_1 = c5 * fi5_x_dq2;
+    let f4_x_dq2 = kernel::mul_add(-s5, fi5_y_dq2, f4_x_dq2_1);
+    let wd4_x_dq2_1 = qd4 * w4_y_dq2;
+    let wd4_x_dq2 = kernel::mul_add(wd3_y, c4, -wd4_x_dq2_1);
+    let wd3_x_1 = wd2_x * c3;
+    let wd3_x_2 = kernel::mul_add(wd2_y, s3, wd3_x_1);
+    let wd3_x = kernel::mul_add(qd3, w3_y, -wd3_x_2);
+    let wd5_x_dq2_1 = wd3_x * s5;
+    let wd5_x_dq2_2 = kernel::mul_add(qd5, w5_y_dq2, wd5_x_dq2_1);
+    let wd5_x_dq2 = kernel::mul_add(c5, wd4_x_dq2, -wd5_x_dq2_2);
+    let u5_zy_dq2_1 = w5_z * w5_y_dq2;
+    let u5_zy_dq2_2 = kernel::mul_add(w5_y, w4_y_dq2, u5_zy_dq2_1);
+    let u5_zy_dq2 = wd5_x_dq2 - u5_zy_dq2_2;
+    let fi5_z_dq2 = MY5R * u5_zy_dq2;
+    let u3_xy_dq2_1 = s4 * fi5_z_dq2;
+    let u3_xy_dq2_2 = kernel::mul_add(c4, f4_x_dq2, -u3_xy_dq2_1);
+    let u3_xy_dq2_3 = w3_y * w3_y;
+    let u3_xy_dq2 = kernel::mul_add(-w3_x, w3_x, u3_xy_dq2_3);
+    let f3_x_dq2_1 = w3_y * w3_x;
+    let f3_x_dq2_2 = f3_x_dq2_1 * K13;
+    let f3_x_dq2_3 = kernel::mul_add(-MY3R, u3_xy_dq2, f3_x_dq2_2);
+    let f3_x_dq2 = u3_xy_dq2_2 - f3_x_dq2_3;
+    let f4_z_dq2_1 = s5 * fi5_x_dq2;
+    let f4_z_dq2 = kernel::mul_add(c5, fi5_y_dq2, f4_z_dq2_1);
+    let f3_y_dq2_1 = f3_x_dq2_1 * K14;
+    let f3_y_dq2_2 = kernel::mul_add(MX3R, u3_xy_dq2, f3_y_dq2_1);
+    let f3_y_dq2 = f4_z_dq2 + f3_y_dq2_2;
+    let u2_xy_dq2_1 = s3 * f3_y_dq2;
+    let u2_xy_dq2_2 = kernel::mul_add(c3, f3_x_dq2, -u2_xy_dq2_1);
+    let u2_xy_dq2_3 = w2_y * w2_y;
+    let u2_xy_dq2 = kernel::mul_add(-w2_x, w2_x, u2_xy_dq2_3);
+    let f2_x_dq2_1 = w2_y * w2_x;
+    let f2_x_dq2_2 = f2_x_dq2_1 * K15;
+    let f2_x_dq2_3 = kernel::mul_add(MY2, u2_xy_dq2, f2_x_dq2_2);
+    let f2_x_dq2 = u2_xy_dq2_2 + f2_x_dq2_3;
+    let wd3_z = qdd2 + qdd3;
+    let wd4_y_1 = c4 * wd3_z;
+    let wd4_y_2 = kernel::mul_add(qd4, w4_x, wd4_y_1);
+    let wd4_y = kernel::mul_add(wd3_x, s4, -wd4_y_2);
+    let wd5_z = qdd5 - wd4_y;
+    let u5_xy_1 = w5_y * w5_x;
+    let u5_xy = wd5_z + u5_xy_1;
+    let fi5_x = MY5R * u5_xy;
+    let u5_yy_1 = w5_x * w5_x;
+    let u5_yy_2 = w5_z * w5_z;
+    let u5_yy = kernel::mul_add(w5_x, w5_x, u5_yy_2);
+    let fi5_y = MY5R * u5_yy;
+    let f4_x_1 = s5 * fi5_y;
+    let f4_x = kernel::mul_add(c5, fi5_x, -f4_x_1);
+    let wd4_x_1 = s4 * wd3_z;
+    let wd4_x_2 = kernel::mul_add(qd4, w4_y, wd4_x_1);
+    let wd4_x = kernel::mul_add(wd3_x, c4, wd4_x_2);
+    let wd4_z = wd3_y - qdd4;
+    let wd5_x_1 = s5 * wd4_z;
+    let wd5_x_2 = kernel::mul_add(qd5, w5_y, wd5_x_1);
+    let wd5_x = kernel::mul_add(wd4_x, c5, wd5_x_2);
+    let u5_zy = kernel::mul_add(w5_y, w5_z, wd5_x);
+    let fi5_z = MY5R * u5_zy;
+    let u3_xx_1 = s4 * fi5_z;
+    let u3_xx_2 = w3_z * w3_z;
+    let u3_xx = kernel::mul_add(w3_y, w3_y, u3_xx_2);
+    let u3_xy_1 = u3_xx * MX3R;
+    let u3_xy = wd3_z + f3_x_dq2_1;
+    let f3_x_1 = kernel::mul_add(MY3R, u3_xy, u3_xy_1);
+    let f3_x_2 = kernel::mul_add(s4, fi5_z, f3_x_1);
+    let f3_x = kernel::mul_add(c4, f4_x, f3_x_2);
+    let u3_yx = wd3_z - f3_x_dq2_1;
+    let u3_yy_1 = u3_yx * MX3R;
+    let u3_yy = kernel::mul_add(w3_x, w3_x, u3_xx_2);
+    let f3_y_1 = kernel::mul_add(-MY3R, u3_yy, u3_yy_1);
+    let f3_y_2 = kernel::mul_add(c5, fi5_y, -f3_y_1);
+    let f3_y = kernel::mul_add(s5, fi5_x, f3_y_2);
+    let u2_xx_1 = s3 * f3_y;
+    let u2_xx_2 = kernel::mul_add(c3, f3_x, -u2_xx_1);
+    let u2_xx_3 = qd2 * qd2;
+    let u2_xx = kernel::mul_add(w2_y, w2_y, u2_xx_3);
+    let u2_xy_1 = u2_xx * MX2R;
+    let u2_xy = qdd2 - f2_x_dq2_1;
+    let f2_x_1 = kernel::mul_add(MY2, u2_xy, u2_xy_1);
+    let f2_x = u2_xx_2 + f2_x_1;
+    let u2_yx_1 = s2 * f2_x;
+    let u2_yx_2 = c3 * f3_y;
+    let u2_yx_3 = kernel::mul_add(s3, f3_x, u2_yx_2);
+    let u2_yx = qdd2 + f2_x_dq2_1;
+    let u2_yy_1 = u2_yx * MX2R;
+    let u2_yy = kernel::mul_add(w2_x, w2_x, u2_xx_3);
+    let f2_y_1 = kernel::mul_add(-MY2, u2_yy, u2_yy_1);
+    let f2_y = u2_yx_3 - f2_y_1;
+    let f2_y_dq2_1 = kernel::mul_add(c2, f2_y, u2_yx_1);
+    let f2_y_dq2_2 = kernel::mul_add(c2, f2_x_dq2, f2_y_dq2_1);
+    let f2_y_dq2_3 = c3 * f3_y_dq2;
+    let f2_y_dq2_4 = kernel::mul_add(s3, f3_x_dq2, f2_y_dq2_3);
+    let f2_y_dq2_5 = f2_x_dq2_1 * K16;
+    let f2_y_dq2_6 = kernel::mul_add(u2_xy_dq2, MX2R, -f2_y_dq2_5);
+    let f2_y_dq2 = f2_y_dq2_4 + f2_y_dq2_6;
+    let f1_x_dq2 = kernel::mul_add(s2, f2_y_dq2, -f2_y_dq2_2);
+    let w6_y_1 = w5_z * ZZ5R;
+    let w6_y_2 = w5_y * w6_y_1;
+    let w6_y_3 = kernel::mul_add(wd5_x, XX5R, w6_y_2);
+    let w6_y_4 = w5_z * c6;
+    let w6_y = kernel::mul_add(s6, w5_x, w6_y_4);
+    let w6_z = w5_y - qd6;
+    let ni6_x_1 = w6_z * ZZ6;
+    let ni6_x = w6_y * ni6_x_1;
+    let w6_x_1 = kernel::mul_add(c6, ni6_x, -w6_y_3);
+    let w6_x_2 = w5_z * s6;
+    let w6_x = kernel::mul_add(c6, w5_x, -w6_x_2);
+    let ni6_y = ni6_x_1 * w6_x;
+    let u3_zx_1 = kernel::mul_add(s6, ni6_y, -w6_x_1);
+    let u3_zx = kernel::mul_add(w3_x, w3_z, wd3_y);
+    let u2_zx = kernel::mul_add(qd2, w2_x, -wd2_y);
+    let u2_zz = kernel::mul_add(w2_x, w2_x, u2_xy_dq2_3);
+    let u1_xx = qd1 * qd1;
+    let vd2_z = u1_xx * D2;
+    let vd3_z_1 = kernel::mul_add(-D3, u2_zz, vd2_z);
+    let vd3_z = kernel::mul_add(A2, u2_zx, vd3_z_1);
+    let u3_zy_1 = kernel::mul_add(-A3, u3_zx, vd3_z);
+    let u3_zy = kernel::mul_add(w3_y, w3_z, wd3_x);
+    let vd2_x_1 = kernel::mul_add(D4, u3_zy, u3_zy_1);
+    let vd2_x_2 = D2 * qdd1;
+    let vd2_x_3 = c2 * vd2_x_2;
+    let vd2_x = kernel::mul_add(-s2, GRAVITY_Z, vd2_x_3);
+    let vd2_y_1 = kernel::mul_add(-u2_xz, D3, vd2_x);
+    let vd2_y_2 = kernel::mul_add(A2, u2_xx, vd2_y_1);
+    let vd2_y_3 = c3 * vd2_y_2;
+    let vd2_y_4 = s2 * vd2_x_2;
+    let vd2_y = kernel::mul_add(c2, GRAVITY_Z, vd2_y_4);
+    let vd3_x_1 = kernel::mul_add(-u2_yz, D3, vd2_y);
+    let vd3_x_2 = kernel::mul_add(A2, u2_yx, vd3_x_1);
+    let vd3_x = kernel::mul_add(-s3, vd3_x_2, vd2_y_3);
+    let vd4_y_1 = A3 * u3_xx;
+    let vd4_y_2 = kernel::mul_add(D4, u3_xy, vd4_y_1);
+    let vd4_y_3 = vd3_x - vd4_y_2;
+    let vd4_y_4 = s4 * vd4_y_3;
+    let vd4_y = kernel::mul_add(-c4, vd2_x_1, vd4_y_4);
+    let n5_x = kernel::mul_add(vd4_y, MY5R, u3_zx_1);
+    let wd5_y_1 = c5 * wd4_z;
+    let wd5_y_2 = kernel::mul_add(qd5, w5_x, wd5_y_1);
+    let wd5_y = kernel::mul_add(wd4_x, s5, -wd5_y_2);
+    let wd6_z = qdd6 + wd5_y;
+    let n5_y_1 = XX5R * w5_x;
+    let n5_y_2 = w6_y_1 * w5_x;
+    let n5_y_3 = kernel::mul_add(w5_z, n5_y_1, -n5_y_2);
+    let n5_y = kernel::mul_add(ZZ6, wd6_z, n5_y_3);
+    let n4_x_1 = w4_z * ZZ4R;
+    let n4_x_2 = w4_y * n4_x_1;
+    let n4_x_3 = kernel::mul_add(wd4_x, XX4R, -n4_x_2);
+    let n4_x_4 = kernel::mul_add(s5, n5_y, n4_x_3);
+    let n4_x = kernel::mul_add(c5, n5_x, n4_x_4);
+    let vd4_x_1 = c4 * vd4_y_3;
+    let vd4_x = kernel::mul_add(s4, vd2_x_1, vd4_x_1);
+    let vd3_y_1 = s3 * vd2_y_2;
+    let vd3_y = kernel::mul_add(c3, vd3_x_2, vd3_y_1);
+    let vd4_z_1 = A3 * u3_yx;
+    let vd4_z_2 = kernel::mul_add(-D4, u3_yy, vd4_z_1);
+    let vd4_z = vd3_y - vd4_z_2;
+    let vd5_x_1 = s5 * vd4_z;
+    let vd5_x = kernel::mul_add(c5, vd4_x, -vd5_x_1);
+    let n4_y_1 = XX4R * w4_x;
+    let n4_y_2 = n4_x_1 * w4_x;
+    let n4_y_3 = kernel::mul_add(w4_z, n4_y_1, -n4_y_2);
+    let n4_y_4 = kernel::mul_add(w5_y, n5_y_1, n4_y_3);
+    let n4_y_5 = kernel::mul_add(ZZ5R, wd5_z, n4_y_4);
+    let n4_y_6 = kernel::mul_add(s6, ni6_x, -n4_y_5);
+    let n4_y_7 = kernel::mul_add(c6, ni6_y, n4_y_6);
+    let n4_y = kernel::mul_add(MY5R, vd5_x, -n4_y_7);
+    let n3_x_1 = c4 * fi5_z;
+    let n3_x_2 = kernel::mul_add(s4, f4_x, -n3_x_1);
+    let n3_x_3 = w3_x * XY3R;
+    let n3_x_4 = w3_z * YZ3;
+    let n3_x_5 = kernel::mul_add(w3_x, XY3R, -n3_x_4);
+    let n3_x_6 = w3_z * n3_x_5;
+    let n3_x_7 = kernel::mul_add(vd3_z, MY3R, -n3_x_6);
+    let n3_x_8 = kernel::mul_add(wd3_x, XX3R, -n3_x_7);
+    let n3_x_9 = kernel::mul_add(wd3_y, XY3R, n3_x_8);
+    let n3_x_10 = kernel::mul_add(D4, n3_x_2, n3_x_9);
+    let n3_x_11 = kernel::mul_add(s4, n4_y, -n3_x_10);
+    let n3_x = kernel::mul_add(c4, n4_x, -n3_x_11);
+    let n3_y_1 = w3_y * XY3R;
+    let n3_y_2 = kernel::mul_add(XX3R, w3_x, -n3_y_1);
+    let n3_y_3 = YZ3 * wd3_z;
+    let n3_y_4 = kernel::mul_add(-w3_z, n3_y_2, n3_y_3);
+    let n3_y_5 = kernel::mul_add(vd3_z, MX3R, n3_y_4);
+    let n3_y_6 = kernel::mul_add(w4_y, n4_y_1, -n3_y_5);
+    let n3_y_7 = kernel::mul_add(ZZ4R, wd4_z, -n3_y_6);
+    let n3_y_8 = kernel::mul_add(wd3_x, XY3R, n3_y_7);
+    let n3_y_9 = kernel::mul_add(c5, n5_y, -n3_y_8);
+    let n3_y_10 = kernel::mul_add(A3, n3_x_2, n3_y_9);
+    let n3_y = kernel::mul_add(s5, n5_x, -n3_y_10);
+    let n2_x_1 = qdd2 * XZ2R;
+    let n2_x_2 = kernel::mul_add(u1_xx, K9, -n2_x_1);
+    let n2_x_3 = kernel::mul_add(wd2_x, XX2R, n2_x_2);
+    let n2_x_4 = w2_x * XY2;
+    let n2_x_5 = qd2 * YZ2;
+    let n2_x_6 = kernel::mul_add(w2_x, XY2, -n2_x_5);
+    let n2_x_7 = kernel::mul_add(qd2, n2_x_6, -n2_x_3);
+    let n2_x_8 = wd2_y * XY2;
+    let n2_x_9 = kernel::mul_add(wd2_y, XY2, -n2_x_7);
+    let n2_x_10 = kernel::mul_add(D3, u2_yx_3, n2_x_9);
+    let n2_x_11 = kernel::mul_add(s3, n3_y, n2_x_10);
+    let n2_x = kernel::mul_add(c3, n3_x, -n2_x_11);
+    let f3_z_1 = c2 * n2_x;
+    let f3_z_2 = u3_zx * MX3R;
+    let f3_z_3 = kernel::mul_add(-MY3R, u3_zy, f3_z_2);
+    let f3_z = n3_x_2 + f3_z_3;
+    let n2_y_1 = XZ2R * qd2;
+    let n2_y_2 = kernel::mul_add(-XX2R, w2_x, n2_y_1);
+    let n2_y_3 = w2_y * XY2;
+    let n2_y_4 = n2_y_3 - n2_y_2;
+    let n2_y_5 = qdd2 * YZ2;
+    let n2_y_6 = kernel::mul_add(u1_xx, K10, n2_y_5);
+    let n2_y_7 = kernel::mul_add(qd2, n2_y_4, -n2_y_6);
+    let n2_y_8 = kernel::mul_add(wd2_x, XY2, n2_y_7);
+    let n2_y_9 = kernel::mul_add(A2, f3_z, -n2_y_8);
+    let n2_y_10 = kernel::mul_add(D3, u2_xx_2, n2_y_9);
+    let n2_y_11 = kernel::mul_add(c3, n3_y, n2_y_10);
+    let n2_y = kernel::mul_add(s3, n3_x, n2_y_11);
+    let u2_zy_1 = kernel::mul_add(-s2, n2_y, f3_z_1);
+    let u2_zy_2 = kernel::mul_add(D2, f1_x_dq2, -u2_zy_1);
+    let u2_zy_3 = A3 * u3_zy;
+    let u2_zy_4 = kernel::mul_add(D4, u3_zx, u2_zy_3);
+    let u2_zy = kernel::mul_add(qd2, w2_y, wd2_x);
+    let vd3_x_dq2_1 = kernel::mul_add(A2, u2_zy, u2_zy_4);
+    let vd3_x_dq2_2 = kernel::mul_add(A2, u2_xy_dq2, vd2_y_1);
+    let vd3_x_dq2_3 = kernel::mul_add(f2_x_dq2_1, K8, vd3_x_1);
+    let vd3_x_dq2_4 = c3 * vd3_x_dq2_3;
+    let vd3_x_dq2 = kernel::mul_add(s3, vd3_x_dq2_2, vd3_x_dq2_4);
+    let vd4_y_dq2_1 = f3_x_dq2_1 * K4;
+    let vd4_y_dq2_2 = kernel::mul_add(-D4, u3_xy_dq2, vd4_y_dq2_1);
+    let vd4_y_dq2_3 = vd3_x_dq2 + vd4_y_dq2_2;
+    let vd4_y_dq2_4 = s4 * vd4_y_dq2_3;
+    let vd4_y_dq2 = kernel::mul_add(c4, vd3_x_dq2_1, vd4_y_dq2_4);
+    let w6_y_dq2_1 = ZZ5R * w4_y_dq2;
+    let w6_y_dq2_2 = w5_y * w6_y_dq2_1;
+    let w6_y_dq2_3 = kernel::mul_add(w6_y_1, w5_y_dq2, w6_y_dq2_2);
+    let w6_y_dq2_4 = kernel::mul_add(XX5R, wd5_x_dq2, -w6_y_dq2_3);
+    let w6_y_dq2_5 = kernel::mul_add(MY5R, vd4_y_dq2, -w6_y_dq2_4);
+    let w6_y_dq2_6 = ZZ6 * w5_y_dq2;
+    let w6_y_dq2_7 = w6_y * w6_y_dq2_6;
+    let w6_y_dq2_8 = c6 * w4_y_dq2;
+    let w6_y_dq2 = kernel::mul_add(s6, w5_x_dq2, w6_y_dq2_8);
+    let ni6_x_dq2 = kernel::mul_add(ni6_x_1, w6_y_dq2, w6_y_dq2_7);
+    let w6_x_dq2_1 = c6 * ni6_x_dq2;
+    let w6_x_dq2_2 = w6_x * w6_y_dq2_6;
+    let w6_x_dq2_3 = s6 * w4_y_dq2;
+    let w6_x_dq2 = kernel::mul_add(c6, w5_x_dq2, -w6_x_dq2_3);
+    let ni6_y_dq2 = kernel::mul_add(ni6_x_1, w6_x_dq2, w6_x_dq2_2);
+    let n5_x_dq2_1 = kernel::mul_add(-s6, ni6_y_dq2, w6_x_dq2_1);
+    let n5_x_dq2 = n5_x_dq2_1 - w6_y_dq2_5;
+    let wd5_y_dq2_1 = wd3_x * c5;
+    let wd5_y_dq2_2 = kernel::mul_add(qd5, w5_x_dq2, wd5_y_dq2_1);
+    let wd5_y_dq2 = kernel::mul_add(s5, wd4_x_dq2, wd5_y_dq2_2);
+    let dtau6_dq3 = ZZ6 * wd5_y_dq2;
+    let n5_y_dq2_1 = w5_x * w6_y_dq2_1;
+    let n5_y_dq2_2 = kernel::mul_add(w6_y_1, w5_x_dq2, n5_y_dq2_1);
+    let n5_y_dq2_3 = XX5R * w5_x_dq2;
+    let n5_y_dq2_4 = kernel::mul_add(w5_z, n5_y_dq2_3, -n5_y_dq2_2);
+    let n5_y_dq2_5 = kernel::mul_add(n5_y_1, w4_y_dq2, n5_y_dq2_4);
+    let n5_y_dq2 = dtau6_dq3 - n5_y_dq2_5;
+    let ni4_x_dq2_1 = w3_x * ZZ4R;
+    let ni4_x_dq2_2 = w4_y * ni4_x_dq2_1;
+    let ni4_x_dq2_3 = kernel::mul_add(-n4_x_1, w4_y_dq2, ni4_x_dq2_2);
+    let ni4_x_dq2 = kernel::mul_add(XX4R, wd4_x_dq2, -ni4_x_dq2_3);
+    let n4_x_dq2_1 = kernel::mul_add(s5, n5_y_dq2, ni4_x_dq2);
+    let n4_x_dq2 = kernel::mul_add(c5, n5_x_dq2, n4_x_dq2_1);
+    let vd4_x_dq2_1 = w3_z * n3_y_1;
+    let vd4_x_dq2_2 = kernel::mul_add(XX3R, wd3_y, -vd4_x_dq2_1);
+    let vd4_x_dq2_3 = kernel::mul_add(wd3_x, XY3R, -vd4_x_dq2_2);
+    let vd4_x_dq2_4 = kernel::mul_add(u2_zy, K17, vd4_x_dq2_3);
+    let vd4_x_dq2_5 = kernel::mul_add(c4, n4_x_dq2, -vd4_x_dq2_4);
+    let vd4_x_dq2_6 = c4 * vd4_y_dq2_3;
+    let vd4_x_dq2 = kernel::mul_add(-s4, vd3_x_dq2_1, vd4_x_dq2_6);
+    let vd3_y_dq2_1 = s3 * vd3_x_dq2_3;
+    let vd3_y_dq2 = kernel::mul_add(-c3, vd3_x_dq2_2, vd3_y_dq2_1);
+    let vd4_z_dq2_1 = f3_x_dq2_1 * K18;
+    let vd4_z_dq2_2 = kernel::mul_add(A3, u3_xy_dq2, vd4_z_dq2_1);
+    let vd4_z_dq2 = vd3_y_dq2 + vd4_z_dq2_2;
+    let vd5_x_dq2_1 = s5 * vd4_z_dq2;
+    let vd5_x_dq2 = kernel::mul_add(c5, vd4_x_dq2, -vd5_x_dq2_1);
+    let dtau5_dq2_1 = s6 * ni6_x_dq2;
+    let dtau5_dq2_2 = kernel::mul_add(c6, ni6_y_dq2, dtau5_dq2_1);
+    let dtau5_dq2_3 = w5_y * n5_y_dq2_3;
+    let dtau5_dq2_4 = kernel::mul_add(ZZ5R, wd4_y_dq2, dtau5_dq2_3);
+    let dtau5_dq2_5 = kernel::mul_add(n5_y_1, w5_y_dq2, dtau5_dq2_4);
+    let dtau5_dq2_6 = dtau5_dq2_5 - dtau5_dq2_2;
+    let dtau5_dq2 = kernel::mul_add(MY5R, vd5_x_dq2, dtau5_dq2_6);
+    let ni4_y_dq2_1 = w4_x * ni4_x_dq2_1;
+    let ni4_y_dq2_2 = kernel::mul_add(-n4_x_1, w4_x_dq2, ni4_y_dq2_1);
+    let ni4_y_dq2_3 = XX4R * w4_x_dq2;
+    let ni4_y_dq2_4 = kernel::mul_add(w4_z, ni4_y_dq2_3, ni4_y_dq2_2);
+    let ni4_y_dq2 = kernel::mul_add(w3_x, n4_y_1, -ni4_y_dq2_4);
+    let n4_y_dq2 = ni4_y_dq2 - dtau5_dq2;
+    let n3_x_dq2_1 = kernel::mul_add(s4, n4_y_dq2, -vd4_x_dq2_5);
+    let n3_x_dq2_2 = c4 * fi5_z_dq2;
+    let n3_x_dq2_3 = kernel::mul_add(s4, f4_x_dq2, n3_x_dq2_2);
+    let n3_x_dq2 = kernel::mul_add(D4, n3_x_dq2_3, n3_x_dq2_1);
+    let ni4_z_dq2_1 = w4_y * ni4_y_dq2_3;
+    let ni4_z_dq2_2 = kernel::mul_add(wd3_x, ZZ4R, -ni4_z_dq2_1);
+    let ni4_z_dq2 = kernel::mul_add(n4_y_1, w4_y_dq2, -ni4_z_dq2_2);
+    let dtau4_dq2_1 = kernel::mul_add(-c5, n5_y_dq2, ni4_z_dq2);
+    let dtau4_dq2 = kernel::mul_add(s5, n5_x_dq2, dtau4_dq2_1);
+    let n3_y_dq2_1 = kernel::mul_add(w3_y, XX3R, n3_x_3);
+    let n3_y_dq2_2 = w3_z * n3_y_dq2_1;
+    let n3_y_dq2_3 = kernel::mul_add(wd3_y, XY3R, n3_y_dq2_2);
+    let n3_y_dq2_4 = kernel::mul_add(u2_zy, K19, n3_y_dq2_3);
+    let n3_y_dq2_5 = dtau4_dq2 + n3_y_dq2_4;
+    let n3_y_dq2 = kernel::mul_add(A3, n3_x_dq2_3, n3_y_dq2_5);
+    let n2_x_dq2_1 = qd2 * n2_y_3;
+    let n2_x_dq2_2 = kernel::mul_add(XX2R, wd2_y, -n2_x_dq2_1);
+    let n2_x_dq2_3 = kernel::mul_add(wd2_x, XY2, -n2_x_dq2_2);
+    let n2_x_dq2_4 = kernel::mul_add(s3, n3_y_dq2, -n2_x_dq2_3);
+    let n2_x_dq2_5 = kernel::mul_add(D3, f2_y_dq2_4, -n2_x_dq2_4);
+    let n2_x_dq2 = kernel::mul_add(c3, n3_x_dq2, -n2_x_dq2_5);
+    let f3_z_dq2_1 = kernel::mul_add(s2, n2_x_dq2, u2_zy_2);
+    let f3_z_dq2_2 = u3_zy * MX3R;
+    let f3_z_dq2_3 = kernel::mul_add(MY3R, u3_zx, f3_z_dq2_2);
+    let f3_z_dq2 = n3_x_dq2_3 + f3_z_dq2_3;
+    let n2_y_dq2_1 = A2 * f3_z_dq2;
+    let n2_y_dq2_2 = kernel::mul_add(-w2_y, XX2R, n2_x_4);
+    let n2_y_dq2_3 = kernel::mul_add(-qd2, n2_y_dq2_2, n2_x_8);
+    let n2_y_dq2_4 = kernel::mul_add(A2, f3_z_dq2, n2_y_dq2_3);
+    let n2_y_dq2_5 = kernel::mul_add(c3, n3_y_dq2, -n2_y_dq2_4);
+    let n2_y_dq2_6 = kernel::mul_add(D3, u2_xy_dq2_2, -n2_y_dq2_5);
+    let n2_y_dq2 = kernel::mul_add(s3, n3_x_dq2, n2_y_dq2_6);
+    let dtau1_dq2 = kernel::mul_add(c2, n2_y_dq2, f3_z_dq2_1);
+    let f2_y_dq3_1 = kernel::mul_add(c3, f3_y_dq2, u2_xx_1);
+    let f2_y_dq3_2 = kernel::mul_add(c3, f3_x, -f2_y_dq3_1);
+    let f2_y_dq3 = kernel::mul_add(s3, f3_x_dq2, -f2_y_dq3_2);
+    let vd4_y_dq3_1 = vd3_y + vd4_y_dq2_2;
+    let vd4_y_dq3_2 = s4 * vd4_y_dq3_1;
+    let vd4_y_dq3 = kernel::mul_add(c4, u2_zy_4, vd4_y_dq3_2);
+    let n5_x_dq3_1 = kernel::mul_add(-MY5R, vd4_y_dq3, w6_y_dq2_4);
+    let n5_x_dq3 = n5_x_dq2_1 + n5_x_dq3_1;
+    let dtau4_dq3 = kernel::mul_add(s5, n5_x_dq3, dtau4_dq2_1);
+    let n3_y_dq3_1 = n3_y_dq2_3 + dtau4_dq3;
+    let n3_y_dq3 = kernel::mul_add(A3, n3_x_dq2_3, n3_y_dq3_1);
+    let n4_x_dq3_1 = s3 * n3_y_dq3;
+    let n4_x_dq3_2 = kernel::mul_add(-D3, f2_y_dq3, n4_x_dq3_1);
+    let n4_x_dq3_3 = kernel::mul_add(c3, n3_y, n4_x_dq3_2);
+    let n4_x_dq3_4 = kernel::mul_add(s3, n3_x, n4_x_dq3_3);
+    let n4_x_dq3 = kernel::mul_add(c5, n5_x_dq3, n4_x_dq2_1);
+    let vd4_x_dq3_1 = kernel::mul_add(-c4, n4_x_dq3, vd4_x_dq2_3);
+    let vd4_x_dq3_2 = kernel::mul_add(D4, n3_x_dq2_3, vd4_x_dq3_1);
+    let vd4_x_dq3_3 = c4 * vd4_y_dq3_1;
+    let vd4_x_dq3 = kernel::mul_add(-s4, u2_zy_4, vd4_x_dq3_3);
+    let vd4_z_dq3 = vd3_x - vd4_z_dq2_2;
+    let vd5_x_dq3_1 = s5 * vd4_z_dq3;
+    let vd5_x_dq3 = kernel::mul_add(c5, vd4_x_dq3, vd5_x_dq3_1);
+    let dtau5_dq3_1 = kernel::mul_add(MY5R, vd5_x_dq3, dtau5_dq2_5);
+    let dtau5_dq3 = dtau5_dq2_2 - dtau5_dq3_1;
+    let n4_y_dq3 = ni4_y_dq2 + dtau5_dq3;
+    let n3_x_dq3 = kernel::mul_add(s4, n4_y_dq3, vd4_x_dq3_2);
+    let n2_x_dq3 = kernel::mul_add(c3, n3_x_dq3, n4_x_dq3_4);
+    let f2_x_dq3_1 = kernel::mul_add(-s3, f3_y_dq2, u2_yx_2);
+    let f2_x_dq3_2 = kernel::mul_add(s3, f3_x, f2_x_dq3_1);
+    let f2_x_dq3 = kernel::mul_add(c3, f3_x_dq2, f2_x_dq3_2);
+    let f1_x_dq3_1 = c2 * f2_x_dq3;
+    let f1_x_dq3 = kernel::mul_add(-s2, f2_y_dq3, f1_x_dq3_1);
+    let n2_y_dq3_1 = D2 * f1_x_dq3;
+    let n2_y_dq3_2 = kernel::mul_add(s2, n2_x_dq3, -n2_y_dq3_1);
+    let n2_y_dq3_3 = kernel::mul_add(-c3, n3_y_dq3, n2_y_dq2_1);
+    let n2_y_dq3_4 = kernel::mul_add(D3, f2_x_dq3, n2_y_dq3_3);
+    let n2_y_dq3_5 = kernel::mul_add(s3, n3_y, n2_y_dq3_4);
+    let n2_y_dq3_6 = kernel::mul_add(c3, n3_x, -n2_y_dq3_5);
+    let n2_y_dq3 = kernel::mul_add(s3, n3_x_dq3, -n2_y_dq3_6);
+    let dtau1_dq3 = kernel::mul_add(c2, n2_y_dq3, n2_y_dq3_2);
+    let vd5_x_dq4_1 = c4 * n4_y;
+    let vd5_x_dq4 = c5 * vd4_y;
+    let w5_y_dq4 = w4_y * s5;
+    let w5_x_dq4_1 = ZZ6 * w5_y_dq4;
+    let w5_x_dq4_2 = w6_y * w5_x_dq4_1;
+    let w5_x_dq4 = w4_y * c5;
+    let w6_y_dq4_1 = w4_x * c6;
+    let w6_y_dq4 = kernel::mul_add(s6, w5_x_dq4, -w6_y_dq4_1);
+    let ni6_x_dq4 = kernel::mul_add(ni6_x_1, w6_y_dq4, w5_x_dq4_2);
+    let w6_x_dq4_1 = XX5R * w5_x_dq4;
+    let w6_x_dq4_2 = w5_y * w6_x_dq4_1;
+    let w6_x_dq4_3 = kernel::mul_add(wd4_x, ZZ5R, w6_x_dq4_2);
+    let w6_x_dq4_4 = kernel::mul_add(n5_y_1, w5_y_dq4, w6_x_dq4_3);
+    let w6_x_dq4_5 = kernel::mul_add(s6, ni6_x_dq4, -w6_x_dq4_4);
+    let w6_x_dq4_6 = w6_x * w5_x_dq4_1;
+    let w6_x_dq4_7 = w4_x * s6;
+    let w6_x_dq4 = kernel::mul_add(c6, w5_x_dq4, w6_x_dq4_7);
+    let ni6_y_dq4 = kernel::mul_add(ni6_x_1, w6_x_dq4, w6_x_dq4_6);
+    let dtau5_dq4_1 = kernel::mul_add(c6, ni6_y_dq4, w6_x_dq4_5);
+    let dtau5_dq4 = kernel::mul_add(MY5R, vd5_x_dq4, -dtau5_dq4_1);
+    let n4_y_dq4_1 = w4_y * XX4R;
+    let n4_y_dq4_2 = kernel::mul_add(-w4_z, n4_y_dq4_1, n4_x_2);
+    let n4_y_dq4 = dtau5_dq4 - n4_y_dq4_2;
+    let u5_yy_dq4_1 = kernel::mul_add(-s4, n4_y_dq4, vd5_x_dq4_1);
+    let u5_yy_dq4_2 = w5_x * w5_x_dq4;
+    let u5_yy_dq4_3 = w4_x * w5_z;
+    let u5_yy_dq4_4 = 2.0 * u5_yy_dq4_3;
+    let u5_yy_dq4 = kernel::mul_add(-2.0, u5_yy_dq4_2, u5_yy_dq4_4);
+    let fi5_y_dq4 = MY5R * u5_yy_dq4;
+    let u5_xy_dq4_1 = w5_x * w5_y_dq4;
+    let u5_xy_dq4_2 = kernel::mul_add(w5_y, w5_x_dq4, u5_xy_dq4_1);
+    let u5_xy_dq4 = wd4_x + u5_xy_dq4_2;
+    let fi5_x_dq4 = MY5R * u5_xy_dq4;
+    let f4_x_dq4_1 = c5 * fi5_x_dq4;
+    let f4_x_dq4 = kernel::mul_add(s5, fi5_y_dq4, f4_x_dq4_1);
+    let wd5_x_dq4_1 = qd5 * w5_y_dq4;
+    let wd5_x_dq4 = kernel::mul_add(c5, wd4_y, wd5_x_dq4_1);
+    let u5_zy_dq4_1 = w5_z * w5_y_dq4;
+    let u5_zy_dq4_2 = kernel::mul_add(w4_x, w5_y, -u5_zy_dq4_1);
+    let u5_zy_dq4 = wd5_x_dq4 - u5_zy_dq4_2;
+    let fi5_z_dq4 = MY5R * u5_zy_dq4;
+    let f3_z_dq4_1 = kernel::mul_add(c4, fi5_z_dq4, u3_xx_1);
+    let f3_z_dq4_2 = kernel::mul_add(s4, f4_x_dq4, -f3_z_dq4_1);
+    let f3_z_dq4 = kernel::mul_add(c4, f4_x, -f3_z_dq4_2);
+    let n5_x_dq4_1 = kernel::mul_add(D4, f3_z_dq4, -u5_yy_dq4_1);
+    let n5_x_dq4_2 = kernel::mul_add(s4, n4_x, -n5_x_dq4_1);
+    let n5_x_dq4_3 = w4_x * ZZ5R;
+    let n5_x_dq4_4 = w5_y * n5_x_dq4_3;
+    let n5_x_dq4_5 = kernel::mul_add(-w6_y_1, w5_y_dq4, n5_x_dq4_4);
+    let n5_x_dq4_6 = kernel::mul_add(XX5R, wd5_x_dq4, -n5_x_dq4_5);
+    let n5_x_dq4_7 = kernel::mul_add(c6, ni6_x_dq4, -n5_x_dq4_6);
+    let n5_x_dq4_8 = kernel::mul_add(s6, ni6_y_dq4, -n5_x_dq4_7);
+    let n5_x_dq4 = kernel::mul_add(MY5R, vd4_x, -n5_x_dq4_8);
+    let wd5_y_dq4_1 = qd5 * w5_x_dq4;
+    let wd5_y_dq4 = kernel::mul_add(s5, wd4_y, -wd5_y_dq4_1);
+    let dtau6_dq4 = ZZ6 * wd5_y_dq4;
+    let n5_y_dq4_1 = w5_x * n5_x_dq4_3;
+    let n5_y_dq4_2 = kernel::mul_add(-w6_y_1, w5_x_dq4, n5_y_dq4_1);
+    let n5_y_dq4_3 = kernel::mul_add(w5_z, w6_x_dq4_1, n5_y_dq4_2);
+    let n5_y_dq4_4 = kernel::mul_add(w4_x, n5_y_1, -n5_y_dq4_3);
+    let n5_y_dq4 = dtau6_dq4 - n5_y_dq4_4;
+    let n4_x_dq4_1 = kernel::mul_add(XX4R, wd4_y, n4_y_2);
+    let n4_x_dq4_2 = kernel::mul_add(s5, n5_y_dq4, n4_x_dq4_1);
+    let n4_x_dq4 = kernel::mul_add(c5, n5_x_dq4, -n4_x_dq4_2);
+    let n3_x_dq4 = kernel::mul_add(c4, n4_x_dq4, -n5_x_dq4_2);
+    let dtau4_dq4_1 = w4_y * n4_y_dq4_1;
+    let dtau4_dq4_2 = kernel::mul_add(-w4_x, n4_y_1, dtau4_dq4_1);
+    let dtau4_dq4_3 = kernel::mul_add(c5, n5_y_dq4, dtau4_dq4_2);
+    let dtau4_dq4 = kernel::mul_add(s5, n5_x_dq4, dtau4_dq4_3);
+    let n3_y_dq4 = kernel::mul_add(-A3, f3_z_dq4, dtau4_dq4);
+    let f3_x_dq4_1 = s3 * n3_y_dq4;
+    let f3_x_dq4_2 = kernel::mul_add(-s4, fi5_z_dq4, n3_x_1);
+    let f3_x_dq4_3 = kernel::mul_add(c4, f4_x_dq4, -f3_x_dq4_2);
+    let f3_x_dq4 = kernel::mul_add(s4, f4_x, f3_x_dq4_3);
+    let f4_z_dq4_1 = s5 * fi5_x_dq4;
+    let f4_z_dq4 = kernel::mul_add(-c5, fi5_y_dq4, f4_z_dq4_1);
+    let f2_y_dq4_1 = c3 * f4_z_dq4;
+    let f2_y_dq4 = kernel::mul_add(s3, f3_x_dq4, f2_y_dq4_1);
+    let n2_x_dq4_1 = kernel::mul_add(-D3, f2_y_dq4, f3_x_dq4_1);
+    let n2_x_dq4 = kernel::mul_add(c3, n3_x_dq4, -n2_x_dq4_1);
+    let f2_x_dq4_1 = s3 * f4_z_dq4;
+    let f2_x_dq4 = kernel::mul_add(c3, f3_x_dq4, -f2_x_dq4_1);
+    let f1_x_dq4_1 = c2 * f2_x_dq4;
+    let f1_x_dq4 = kernel::mul_add(-s2, f2_y_dq4, f1_x_dq4_1);
+    let n2_y_dq4_1 = D2 * f1_x_dq4;
+    let n2_y_dq4_2 = kernel::mul_add(s2, n2_x_dq4, n2_y_dq4_1);
+    let n2_y_dq4_3 = A2 * f3_z_dq4;
+    let n2_y_dq4_4 = kernel::mul_add(c3, n3_y_dq4, n2_y_dq4_3);
+    let n2_y_dq4_5 = kernel::mul_add(D3, f2_x_dq4, -n2_y_dq4_4);
+    let n2_y_dq4 = kernel::mul_add(s3, n3_x_dq4, -n2_y_dq4_5);
+    let dtau1_dq4 = kernel::mul_add(c2, n2_y_dq4, n2_y_dq4_2);
+    let w3_x_dqd1_1 = s2 * c3;
+    let w3_x_dqd1 = kernel::mul_add(c2, s3, w3_x_dqd1_1);
+    let w4_x_dqd1 = c4 * w3_x_dqd1;
+    let w3_y_dqd1_1 = s2 * s3;
+    let w3_y_dqd1 = kernel::mul_add(-c2, c3, w3_y_dqd1_1);
+    let w5_x_dqd1_1 = s5 * w3_y_dqd1;
+    let w5_x_dqd1 = kernel::mul_add(c5, w4_x_dqd1, -w5_x_dqd1_1);
+    let w4_y_dqd1_1 = w5_x * w5_x_dqd1;
+    let w4_y_dqd1 = s4 * w3_x_dqd1;
+    let u5_yy_dqd1_1 = w5_z * w4_y_dqd1;
+    let u5_yy_dqd1_2 = 2.0 * u5_yy_dqd1_1;
+    let u5_yy_dqd1 = kernel::mul_add(2.0, w4_y_dqd1_1, u5_yy_dqd1_2);
+    let fi5_y_dqd1 = MY5R * u5_yy_dqd1;
+    let w5_y_dqd1_1 = c5 * w3_y_dqd1;
+    let w5_y_dqd1 = kernel::mul_add(s5, w4_x_dqd1, w5_y_dqd1_1);
+    let wd2_x_dqd1 = c2 * qd2;
+    let wd2_y_dqd1_1 = c3 * wd2_x_dqd1;
+    let wd2_y_dqd1 = s2 * qd2;
+    let wd3_x_dqd1_1 = kernel::mul_add(-s3, wd2_y_dqd1, wd2_y_dqd1_1);
+    let wd3_x_dqd1 = kernel::mul_add(qd3, w3_y_dqd1, -wd3_x_dqd1_1);
+    let wd4_y_dqd1_1 = qd4 * w4_x_dqd1;
+    let wd4_y_dqd1 = kernel::mul_add(s4, wd3_x_dqd1, -wd4_y_dqd1_1);
+    let u5_xy_dqd1_1 = kernel::mul_add(-w5_x, w5_y_dqd1, wd4_y_dqd1);
+    let u5_xy_dqd1 = kernel::mul_add(w5_y, w5_x_dqd1, -u5_xy_dqd1_1);
+    let fi5_x_dqd1 = MY5R * u5_xy_dqd1;
+    let f4_x_dqd1_1 = c5 * fi5_x_dqd1;
+    let f4_x_dqd1 = kernel::mul_add(-s5, fi5_y_dqd1, f4_x_dqd1_1);
+    let wd4_x_dqd1_1 = w5_z * w5_y_dqd1;
+    let wd4_x_dqd1_2 = kernel::mul_add(w5_y, w4_y_dqd1, wd4_x_dqd1_1);
+    let wd4_x_dqd1_3 = qd4 * w4_y_dqd1;
+    let wd4_x_dqd1 = kernel::mul_add(c4, wd3_x_dqd1, wd4_x_dqd1_3);
+    let wd3_y_dqd1_1 = s3 * wd2_x_dqd1;
+    let wd3_y_dqd1_2 = kernel::mul_add(c3, wd2_y_dqd1, wd3_y_dqd1_1);
+    let wd3_y_dqd1 = kernel::mul_add(qd3, w3_x_dqd1, wd3_y_dqd1_2);
+    let wd5_x_dqd1_1 = s5 * wd3_y_dqd1;
+    let wd5_x_dqd1_2 = kernel::mul_add(qd5, w5_y_dqd1, wd5_x_dqd1_1);
+    let wd5_x_dqd1 = kernel::mul_add(c5, wd4_x_dqd1, wd5_x_dqd1_2);
+    let u5_zy_dqd1 = wd5_x_dqd1 + wd4_x_dqd1_2;
+    let fi5_z_dqd1 = MY5R * u5_zy_dqd1;
+    let u2_xx_dqd1_1 = c4 * fi5_z_dqd1;
+    let u2_xx_dqd1_2 = kernel::mul_add(s4, f4_x_dqd1, -u2_xx_dqd1_1);
+    let u2_xx_dqd1_3 = c2 * w2_y;
+    let u2_xx_dqd1 = 2.0 * u2_xx_dqd1_3;
+    let u2_zz_dqd1_1 = s2 * w2_x;
+    let u2_zz_dqd1 = kernel::mul_add(2.0, u2_zz_dqd1_1, u2_xx_dqd1);
+    let vd2_z_dqd1 = qd1 * K6;
+    let vd3_z_dqd1_1 = kernel::mul_add(K8, wd2_y_dqd1, vd2_z_dqd1);
+    let vd3_z_dqd1 = kernel::mul_add(D3, u2_zz_dqd1, -vd3_z_dqd1_1);
+    let w6_y_dqd1_1 = XY3R * wd3_x_dqd1;
+    let w6_y_dqd1_2 = XX3R * w3_x_dqd1;
+    let w6_y_dqd1_3 = kernel::mul_add(-XY3R, w3_y_dqd1, w6_y_dqd1_2);
+    let w6_y_dqd1_4 = kernel::mul_add(-w3_z, w6_y_dqd1_3, w6_y_dqd1_1);
+    let w6_y_dqd1_5 = kernel::mul_add(MX3R, vd3_z_dqd1, -w6_y_dqd1_4);
+    let w6_y_dqd1_6 = kernel::mul_add(A3, u2_xx_dqd1_2, w6_y_dqd1_5);
+    let w6_y_dqd1_7 = ZZ6 * w5_y_dqd1;
+    let w6_y_dqd1_8 = w6_y * w6_y_dqd1_7;
+    let w6_y_dqd1_9 = c6 * w4_y_dqd1;
+    let w6_y_dqd1 = kernel::mul_add(s6, w5_x_dqd1, w6_y_dqd1_9);
+    let ni6_x_dqd1 = kernel::mul_add(ni6_x_1, w6_y_dqd1, w6_y_dqd1_8);
+    let u3_xy_dqd1_1 = w3_x * w3_y_dqd1;
+    let u3_xy_dqd1 = kernel::mul_add(w3_y, w3_x_dqd1, u3_xy_dqd1_1);
+    let u2_xy_dqd1_1 = w3_y * w3_y_dqd1;
+    let u2_xy_dqd1_2 = K4 * u2_xy_dqd1_1;
+    let u2_xy_dqd1_3 = kernel::mul_add(D4, u3_xy_dqd1, u2_xy_dqd1_2);
+    let u2_xy_dqd1_4 = c2 * w2_x;
+    let u2_xy_dqd1 = kernel::mul_add(s2, w2_y, u2_xy_dqd1_4);
+    let vd3_x_dqd1_1 = A2 * u2_xy_dqd1;
+    let vd3_x_dqd1_2 = K8 * u2_xx_dqd1_3;
+    let vd3_x_dqd1_3 = c3 * vd3_x_dqd1_2;
+    let vd3_x_dqd1 = kernel::mul_add(-s3, vd3_x_dqd1_1, vd3_x_dqd1_3);
+    let u3_zx_dqd1_1 = vd3_x_dqd1 - u2_xy_dqd1_3;
+    let u3_zx_dqd1 = kernel::mul_add(w3_z, w3_x_dqd1, wd3_y_dqd1);
+    let u3_zy_dqd1_1 = A3 * u3_zx_dqd1;
+    let u3_zy_dqd1 = kernel::mul_add(w3_z, w3_y_dqd1, wd3_x_dqd1);
+    let vd4_y_dqd1_1 = kernel::mul_add(-D4, u3_zy_dqd1, u3_zy_dqd1_1);
+    let vd4_y_dqd1_2 = vd3_z_dqd1 + vd4_y_dqd1_1;
+    let vd4_y_dqd1_3 = c4 * vd4_y_dqd1_2;
+    let vd4_y_dqd1 = kernel::mul_add(s4, u3_zx_dqd1_1, vd4_y_dqd1_3);
+    let w6_x_dqd1_1 = ZZ5R * w4_y_dqd1;
+    let w6_x_dqd1_2 = w5_y * w6_x_dqd1_1;
+    let w6_x_dqd1_3 = kernel::mul_add(w6_y_1, w5_y_dqd1, w6_x_dqd1_2);
+    let w6_x_dqd1_4 = kernel::mul_add(XX5R, wd5_x_dqd1, w6_x_dqd1_3);
+    let w6_x_dqd1_5 = kernel::mul_add(MY5R, vd4_y_dqd1, w6_x_dqd1_4);
+    let w6_x_dqd1_6 = kernel::mul_add(c6, ni6_x_dqd1, -w6_x_dqd1_5);
+    let w6_x_dqd1_7 = w6_x * w6_y_dqd1_7;
+    let w6_x_dqd1_8 = s6 * w4_y_dqd1;
+    let w6_x_dqd1 = kernel::mul_add(c6, w5_x_dqd1, -w6_x_dqd1_8);
+    let ni6_y_dqd1 = kernel::mul_add(ni6_x_1, w6_x_dqd1, w6_x_dqd1_7);
+    let n5_x_dqd1 = kernel::mul_add(s6, ni6_y_dqd1, -w6_x_dqd1_6);
+    let wd5_y_dqd1_1 = XX5R * w5_x_dqd1;
+    let wd5_y_dqd1_2 = w5_z * wd5_y_dqd1_1;
+    let wd5_y_dqd1_3 = kernel::mul_add(-w5_x, w6_x_dqd1_1, wd5_y_dqd1_2);
+    let wd5_y_dqd1_4 = kernel::mul_add(w6_y_1, w5_x_dqd1, -wd5_y_dqd1_3);
+    let wd5_y_dqd1_5 = kernel::mul_add(n5_y_1, w4_y_dqd1, -wd5_y_dqd1_4);
+    let wd5_y_dqd1_6 = c5 * wd3_y_dqd1;
+    let wd5_y_dqd1_7 = kernel::mul_add(qd5, w5_x_dqd1, wd5_y_dqd1_6);
+    let wd5_y_dqd1 = kernel::mul_add(s5, wd4_x_dqd1, -wd5_y_dqd1_7);
+    let dtau6_dqd1 = ZZ6 * wd5_y_dqd1;
+    let n5_y_dqd1 = dtau6_dqd1 + wd5_y_dqd1_5;
+    let dtau4_dqd1_1 = XX4R * w4_x_dqd1;
+    let dtau4_dqd1_2 = ZZ4R * wd3_y_dqd1;
+    let dtau4_dqd1_3 = kernel::mul_add(-w4_y, dtau4_dqd1_1, dtau4_dqd1_2);
+    let dtau4_dqd1_4 = kernel::mul_add(n4_y_1, w4_y_dqd1, -dtau4_dqd1_3);
+    let dtau4_dqd1_5 = kernel::mul_add(c5, n5_y_dqd1, dtau4_dqd1_4);
+    let dtau4_dqd1 = kernel::mul_add(s5, n5_x_dqd1, -dtau4_dqd1_5);
+    let n3_y_dqd1 = dtau4_dqd1 - w6_y_dqd1_6;
+    let f3_x_dqd1_1 = qd1 * K20;
+    let f3_x_dqd1_2 = kernel::mul_add(XX2R, wd2_x_dqd1, f3_x_dqd1_1);
+    let f3_x_dqd1_3 = kernel::mul_add(XY2, wd2_y_dqd1, -f3_x_dqd1_2);
+    let f3_x_dqd1_4 = s2 * XY2;
+    let f3_x_dqd1_5 = kernel::mul_add(qd2, f3_x_dqd1_4, f3_x_dqd1_3);
+    let f3_x_dqd1_6 = kernel::mul_add(s3, n3_y_dqd1, -f3_x_dqd1_5);
+    let f3_x_dqd1_7 = s4 * fi5_z_dqd1;
+    let f3_x_dqd1_8 = kernel::mul_add(c4, f4_x_dqd1, f3_x_dqd1_7);
+    let f3_x_dqd1_9 = K13 * u2_xy_dqd1_1;
+    let f3_x_dqd1_10 = kernel::mul_add(MY3R, u3_xy_dqd1, f3_x_dqd1_9);
+    let f3_x_dqd1 = f3_x_dqd1_8 + f3_x_dqd1_10;
+    let f4_z_dqd1_1 = s5 * fi5_x_dqd1;
+    let f4_z_dqd1 = kernel::mul_add(c5, fi5_y_dqd1, f4_z_dqd1_1);
+    let f3_y_dqd1_1 = w3_x * w3_x_dqd1;
+    let f3_y_dqd1_2 = K14 * f3_y_dqd1_1;
+    let f3_y_dqd1_3 = kernel::mul_add(MX3R, u3_xy_dqd1, f3_y_dqd1_2);
+    let f3_y_dqd1 = f4_z_dqd1 + f3_y_dqd1_3;
+    let vd4_x_dqd1_1 = c3 * f3_y_dqd1;
+    let vd4_x_dqd1_2 = kernel::mul_add(s3, f3_x_dqd1, vd4_x_dqd1_1);
+    let vd4_x_dqd1_3 = kernel::mul_add(D3, vd4_x_dqd1_2, f3_x_dqd1_6);
+    let vd4_x_dqd1_4 = XY3R * w3_x_dqd1;
+    let vd4_x_dqd1_5 = w3_z * vd4_x_dqd1_4;
+    let vd4_x_dqd1_6 = kernel::mul_add(XX3R, wd3_x_dqd1, vd4_x_dqd1_5);
+    let vd4_x_dqd1_7 = kernel::mul_add(XY3R, wd3_y_dqd1, vd4_x_dqd1_6);
+    let vd4_x_dqd1_8 = kernel::mul_add(MY3R, vd3_z_dqd1, vd4_x_dqd1_7);
+    let vd4_x_dqd1_9 = kernel::mul_add(D4, u2_xx_dqd1_2, vd4_x_dqd1_8);
+    let vd4_x_dqd1_10 = ZZ5R * wd4_y_dqd1;
+    let vd4_x_dqd1_11 = kernel::mul_add(-w5_y, wd5_y_dqd1_1, vd4_x_dqd1_10);
+    let vd4_x_dqd1_12 = kernel::mul_add(n5_y_1, w5_y_dqd1, -vd4_x_dqd1_11);
+    let vd4_x_dqd1_13 = kernel::mul_add(s6, ni6_x_dqd1, -vd4_x_dqd1_12);
+    let vd4_x_dqd1_14 = kernel::mul_add(c6, ni6_y_dqd1, vd4_x_dqd1_13);
+    let vd4_x_dqd1_15 = s4 * vd4_y_dqd1_2;
+    let vd4_x_dqd1 = kernel::mul_add(c4, u3_zx_dqd1_1, -vd4_x_dqd1_15);
+    let vd3_y_dqd1_1 = K18 * f3_y_dqd1_1;
+    let vd3_y_dqd1_2 = kernel::mul_add(A3, u3_xy_dqd1, vd3_y_dqd1_1);
+    let vd3_y_dqd1_3 = s3 * vd3_x_dqd1_2;
+    let vd3_y_dqd1 = kernel::mul_add(c3, vd3_x_dqd1_1, vd3_y_dqd1_3);
+    let vd4_z_dqd1 = vd3_y_dqd1 + vd3_y_dqd1_2;
+    let vd5_x_dqd1_1 = s5 * vd4_z_dqd1;
+    let vd5_x_dqd1 = kernel::mul_add(c5, vd4_x_dqd1, -vd5_x_dqd1_1);
+    let dtau5_dqd1 = kernel::mul_add(MY5R, vd5_x_dqd1, -vd4_x_dqd1_14);
+    let n4_y_dqd1_1 = ZZ4R * w3_y_dqd1;
+    let n4_y_dqd1_2 = w4_z * dtau4_dqd1_1;
+    let n4_y_dqd1_3 = kernel::mul_add(-w4_x, n4_y_dqd1_1, n4_y_dqd1_2);
+    let n4_y_dqd1_4 = kernel::mul_add(n4_x_1, w4_x_dqd1, -n4_y_dqd1_3);
+    let n4_y_dqd1_5 = kernel::mul_add(n4_y_1, w3_y_dqd1, -n4_y_dqd1_4);
+    let n4_y_dqd1 = dtau5_dqd1 + n4_y_dqd1_5;
+    let n4_x_dqd1_1 = kernel::mul_add(s4, n4_y_dqd1, -vd4_x_dqd1_9);
+    let n4_x_dqd1_2 = w4_y * n4_y_dqd1_1;
+    let n4_x_dqd1_3 = kernel::mul_add(n4_x_1, w4_y_dqd1, n4_x_dqd1_2);
+    let n4_x_dqd1_4 = kernel::mul_add(XX4R, wd4_x_dqd1, -n4_x_dqd1_3);
+    let n4_x_dqd1_5 = kernel::mul_add(s5, n5_y_dqd1, n4_x_dqd1_4);
+    let n4_x_dqd1 = kernel::mul_add(c5, n5_x_dqd1, n4_x_dqd1_5);
+    let n3_x_dqd1 = kernel::mul_add(c4, n4_x_dqd1, -n4_x_dqd1_1);
+    let n2_x_dqd1 = kernel::mul_add(c3, n3_x_dqd1, -vd4_x_dqd1_3);
+    let f2_x_dqd1_1 = s3 * f3_y_dqd1;
+    let f2_x_dqd1_2 = kernel::mul_add(c3, f3_x_dqd1, -f2_x_dqd1_1);
+    let f2_x_dqd1_3 = K15 * u2_xx_dqd1_3;
+    let f2_x_dqd1_4 = kernel::mul_add(-MY2, u2_xy_dqd1, f2_x_dqd1_3);
+    let f2_x_dqd1 = f2_x_dqd1_2 + f2_x_dqd1_4;
+    let f2_y_dqd1_1 = c2 * f2_x_dqd1;
+    let f2_y_dqd1_2 = K16 * u2_zz_dqd1_1;
+    let f2_y_dqd1_3 = kernel::mul_add(MX2R, u2_xy_dqd1, -f2_y_dqd1_2);
+    let f2_y_dqd1 = vd4_x_dqd1_2 - f2_y_dqd1_3;
+    let f1_x_dqd1 = kernel::mul_add(-s2, f2_y_dqd1, f2_y_dqd1_1);
+    let f3_z_dqd1_1 = kernel::mul_add(D2, f1_x_dqd1, FV1);
+    let f3_z_dqd1_2 = kernel::mul_add(s2, n2_x_dqd1, -f3_z_dqd1_1);
+    let f3_z_dqd1_3 = MX3R * u3_zx_dqd1;
+    let f3_z_dqd1_4 = kernel::mul_add(-MY3R, u3_zy_dqd1, f3_z_dqd1_3);
+    let f3_z_dqd1 = u2_xx_dqd1_2 + f3_z_dqd1_4;
+    let n2_y_dqd1_1 = s2 * XX2R;
+    let n2_y_dqd1_2 = kernel::mul_add(c2, XY2, n2_y_dqd1_1);
+    let n2_y_dqd1_3 = qd1 * K21;
+    let n2_y_dqd1_4 = kernel::mul_add(-XY2, wd2_x_dqd1, n2_y_dqd1_3);
+    let n2_y_dqd1_5 = kernel::mul_add(qd2, n2_y_dqd1_2, -n2_y_dqd1_4);
+    let n2_y_dqd1_6 = kernel::mul_add(A2, f3_z_dqd1, -n2_y_dqd1_5);
+    let n2_y_dqd1_7 = kernel::mul_add(c3, n3_y_dqd1, n2_y_dqd1_6);
+    let n2_y_dqd1_8 = kernel::mul_add(D3, f2_x_dqd1_2, n2_y_dqd1_7);
+    let n2_y_dqd1 = kernel::mul_add(s3, n3_x_dqd1, n2_y_dqd1_8);
+    let dtau1_dqd1 = kernel::mul_add(c2, n2_y_dqd1, f3_z_dqd1_2);
+    let dtau6_dqd5 = w5_x * ZZ6;
+    let w6_y_dq5_1 = w6_y * dtau6_dqd5;
+    let w6_y_dq5 = w5_y * s6;
+    let ni6_x_dq5 = kernel::mul_add(-ni6_x_1, w6_y_dq5, w6_y_dq5_1);
+    let w6_x_dq5_1 = kernel::mul_add(-XX5R, wd5_y, n5_y_2);
+    let w6_x_dq5_2 = kernel::mul_add(c6, ni6_x_dq5, -w6_x_dq5_1);
+    let w6_x_dq5_3 = w6_x * dtau6_dqd5;
+    let w6_x_dq5 = w5_y * c6;
+    let ni6_y_dq5 = kernel::mul_add(-ni6_x_1, w6_x_dq5, w6_x_dq5_3);
+    let n5_x_dq5 = kernel::mul_add(s6, ni6_y_dq5, -w6_x_dq5_2);
+    let dtau6_dq5 = wd5_x * ZZ6;
+    let n5_y_dq5_1 = w5_y * XX5R;
+    let n5_y_dq5_2 = kernel::mul_add(-w5_z, n5_y_dq5_1, w6_y_2);
+    let n5_y_dq5 = dtau6_dq5 + n5_y_dq5_2;
+    let n4_x_dq5_1 = s5 * n5_y_dq5;
+    let n4_x_dq5_2 = kernel::mul_add(c5, n5_x_dq5, n4_x_dq5_1);
+    let n4_x_dq5_3 = kernel::mul_add(c5, n5_y, n4_x_dq5_2);
+    let n4_x_dq5 = kernel::mul_add(s5, n5_x, -n4_x_dq5_3);
+    let u5_xy_dq5 = kernel::mul_add(-w5_y, w5_y, u5_yy_1);
+    let fi5_x_dq5 = MY5R * u5_xy_dq5;
+    let fi5_y_dq5 = u5_xy_1 * K22;
+    let f4_x_dq5_1 = s5 * fi5_y_dq5;
+    let f4_x_dq5_2 = kernel::mul_add(c5, fi5_x_dq5, f4_x_dq5_1);
+    let f4_x_dq5_3 = kernel::mul_add(c5, fi5_y, -f4_x_dq5_2);
+    let f4_x_dq5 = kernel::mul_add(s5, fi5_x, f4_x_dq5_3);
+    let u5_zx = kernel::mul_add(-w5_z, w5_x, wd5_y);
+    let fi5_z_dq5 = MY5R * u5_zx;
+    let f3_z_dq5_1 = c4 * fi5_z_dq5;
+    let f3_z_dq5 = kernel::mul_add(s4, f4_x_dq5, -f3_z_dq5_1);
+    let vd5_y_1 = c5 * vd4_z;
+    let vd5_y = kernel::mul_add(s5, vd4_x, vd5_y_1);
+    let dtau5_dq5_1 = w5_y * n5_y_dq5_1;
+    let dtau5_dq5_2 = kernel::mul_add(-w5_x, n5_y_1, dtau5_dq5_1);
+    let dtau5_dq5_3 = kernel::mul_add(s6, ni6_x_dq5, dtau5_dq5_2);
+    let dtau5_dq5_4 = kernel::mul_add(c6, ni6_y_dq5, dtau5_dq5_3);
+    let dtau5_dq5 = kernel::mul_add(MY5R, vd5_y, dtau5_dq5_4);
+    let n3_x_dq5_1 = s4 * dtau5_dq5;
+    let n3_x_dq5_2 = kernel::mul_add(-D4, f3_z_dq5, n3_x_dq5_1);
+    let n3_x_dq5 = kernel::mul_add(c4, n4_x_dq5, -n3_x_dq5_2);
+    let dtau4_dq5_1 = c5 * n5_y_dq5;
+    let dtau4_dq5_2 = kernel::mul_add(s5, n5_x_dq5, -dtau4_dq5_1);
+    let dtau4_dq5_3 = kernel::mul_add(s5, n5_y, dtau4_dq5_2);
+    let dtau4_dq5 = kernel::mul_add(c5, n5_x, dtau4_dq5_3);
+    let n3_y_dq5 = kernel::mul_add(A3, f3_z_dq5, dtau4_dq5);
+    let f3_x_dq5_1 = s4 * fi5_z_dq5;
+    let f3_x_dq5 = kernel::mul_add(c4, f4_x_dq5, f3_x_dq5_1);
+    let f4_z_dq5_1 = c5 * fi5_y_dq5;
+    let f4_z_dq5_2 = kernel::mul_add(s5, fi5_x_dq5, -f4_z_dq5_1);
+    let f4_z_dq5_3 = kernel::mul_add(s5, fi5_y, -f4_z_dq5_2);
+    let f4_z_dq5 = kernel::mul_add(c5, fi5_x, -f4_z_dq5_3);
+    let f2_y_dq5_1 = c3 * f4_z_dq5;
+    let f2_y_dq5 = kernel::mul_add(s3, f3_x_dq5, -f2_y_dq5_1);
+    let n2_x_dq5_1 = D3 * f2_y_dq5;
+    let n2_x_dq5_2 = kernel::mul_add(s3, n3_y_dq5, -n2_x_dq5_1);
+    let n2_x_dq5 = kernel::mul_add(c3, n3_x_dq5, n2_x_dq5_2);
+    let f2_x_dq5_1 = s3 * f4_z_dq5;
+    let f2_x_dq5 = kernel::mul_add(c3, f3_x_dq5, f2_x_dq5_1);
+    let f1_x_dq5_1 = c2 * f2_x_dq5;
+    let f1_x_dq5 = kernel::mul_add(-s2, f2_y_dq5, f1_x_dq5_1);
+    let n2_y_dq5_1 = D2 * f1_x_dq5;
+    let n2_y_dq5_2 = kernel::mul_add(s2, n2_x_dq5, -n2_y_dq5_1);
+    let n2_y_dq5_3 = A2 * f3_z_dq5;
+    let n2_y_dq5_4 = kernel::mul_add(D3, f2_x_dq5, n2_y_dq5_3);
+    let n2_y_dq5_5 = kernel::mul_add(c3, n3_y_dq5, -n2_y_dq5_4);
+    let n2_y_dq5 = kernel::mul_add(s3, n3_x_dq5, -n2_y_dq5_5);
+    let dtau1_dq5 = kernel::mul_add(c2, n2_y_dq5, n2_y_dq5_2);
+    let w5_y_dqd2 = s4 * s5;
+    let w5_x_dqd2_1 = ZZ6 * w5_y_dqd2;
+    let w5_x_dqd2_2 = w6_y * w5_x_dqd2_1;
+    let w5_x_dqd2 = s4 * c5;
+    let w6_y_dqd2_1 = c4 * c6;
+    let w6_y_dqd2 = kernel::mul_add(s6, w5_x_dqd2, -w6_y_dqd2_1);
+    let ni6_x_dqd2 = kernel::mul_add(ni6_x_1, w6_y_dqd2, w5_x_dqd2_2);
+    let w6_x_dqd2_1 = c6 * ni6_x_dqd2;
+    let w6_x_dqd2_2 = w6_x * w5_x_dqd2_1;
+    let w6_x_dqd2_3 = c4 * s6;
+    let w6_x_dqd2 = kernel::mul_add(c6, w5_x_dqd2, w6_x_dqd2_3);
+    let ni6_y_dqd2 = kernel::mul_add(ni6_x_1, w6_x_dqd2, w6_x_dqd2_2);
+    let u3_zx_dqd2_1 = kernel::mul_add(-s6, ni6_y_dqd2, w6_x_dqd2_1);
+    let u3_zx_dqd2 = w3_x + w3_x;
+    let u3_zy_dqd2_1 = A3 * u3_zx_dqd2;
+    let u3_zy_dqd2 = w3_y + w3_y;
+    let vd3_x_dqd2_1 = kernel::mul_add(-D4, u3_zy_dqd2, u3_zy_dqd2_1);
+    let vd3_x_dqd2_2 = kernel::mul_add(w2_x, K8, -vd3_x_dqd2_1);
+    let vd3_x_dqd2_3 = qd2 * K8;
+    let vd3_x_dqd2 = c3 * vd3_x_dqd2_3;
+    let u3_xx_dqd2 = w3_z + w3_z;
+    let vd4_y_dqd2_1 = A3 * u3_xx_dqd2;
+    let vd4_y_dqd2_2 = vd3_x_dqd2 - vd4_y_dqd2_1;
+    let vd4_y_dqd2_3 = s4 * vd4_y_dqd2_2;
+    let vd4_y_dqd2 = kernel::mul_add(-c4, vd3_x_dqd2_2, vd4_y_dqd2_3);
+    let wd4_x_dqd2 = kernel::mul_add(c4, qd4, w4_x_dq2);
+    let wd5_x_dqd2_1 = qd5 * w5_y_dqd2;
+    let wd5_x_dqd2_2 = kernel::mul_add(w3_x, s5, -wd5_x_dqd2_1);
+    let wd5_x_dqd2 = kernel::mul_add(c5, wd4_x_dqd2, wd5_x_dqd2_2);
+    let n5_x_dqd2_1 = XX5R * wd5_x_dqd2;
+    let n5_x_dqd2_2 = c4 * ZZ5R;
+    let n5_x_dqd2_3 = kernel::mul_add(w5_y, n5_x_dqd2_2, n5_x_dqd2_1);
+    let n5_x_dqd2_4 = kernel::mul_add(w6_y_1, w5_y_dqd2, -n5_x_dqd2_3);
+    let n5_x_dqd2_5 = kernel::mul_add(MY5R, vd4_y_dqd2, -n5_x_dqd2_4);
+    let n5_x_dqd2 = u3_zx_dqd2_1 + n5_x_dqd2_5;
+    let wd5_y_dqd2_1 = XX5R * w5_x_dqd2;
+    let wd5_y_dqd2_2 = w5_z * wd5_y_dqd2_1;
+    let wd5_y_dqd2_3 = kernel::mul_add(w5_x, n5_x_dqd2_2, wd5_y_dqd2_2);
+    let wd5_y_dqd2_4 = kernel::mul_add(w6_y_1, w5_x_dqd2, -wd5_y_dqd2_3);
+    let wd5_y_dqd2_5 = kernel::mul_add(c4, n5_y_1, wd5_y_dqd2_4);
+    let wd5_y_dqd2_6 = qd5 * w5_x_dqd2;
+    let wd5_y_dqd2_7 = kernel::mul_add(w3_x, c5, -wd5_y_dqd2_6);
+    let wd5_y_dqd2 = kernel::mul_add(s5, wd4_x_dqd2, -wd5_y_dqd2_7);
+    let dtau6_dqd3 = ZZ6 * wd5_y_dqd2;
+    let n5_y_dqd2 = dtau6_dqd3 + wd5_y_dqd2_5;
+    let ni4_x_dqd2_1 = XX4R * wd4_x_dqd2;
+    let ni4_x_dqd2 = kernel::mul_add(-c4, n4_x_1, ni4_x_dqd2_1);
+    let n4_x_dqd2_1 = kernel::mul_add(s5, n5_y_dqd2, ni4_x_dqd2);
+    let n4_x_dqd2 = kernel::mul_add(c5, n5_x_dqd2, n4_x_dqd2_1);
+    let vd4_x_dqd2_1 = s6 * ni6_x_dqd2;
+    let vd4_x_dqd2_2 = kernel::mul_add(c6, ni6_y_dqd2, vd4_x_dqd2_1);
+    let vd4_x_dqd2_3 = c4 * vd4_y_dqd2_2;
+    let vd4_x_dqd2 = kernel::mul_add(s4, vd3_x_dqd2_2, vd4_x_dqd2_3);
+    let vd3_y_dqd2 = s3 * vd3_x_dqd2_3;
+    let vd4_z_dqd2_1 = D4 * u3_xx_dqd2;
+    let vd4_z_dqd2 = vd3_y_dqd2 + vd4_z_dqd2_1;
+    let vd5_x_dqd2_1 = s5 * vd4_z_dqd2;
+    let vd5_x_dqd2 = kernel::mul_add(c5, vd4_x_dqd2, -vd5_x_dqd2_1);
+    let wd4_y_dqd2 = kernel::mul_add(s4, qd4, w4_y_dq2);
+    let dtau5_dqd2_1 = ZZ5R * wd4_y_dqd2;
+    let dtau5_dqd2_2 = kernel::mul_add(w5_y, wd5_y_dqd2_1, dtau5_dqd2_1);
+    let dtau5_dqd2_3 = kernel::mul_add(n5_y_1, w5_y_dqd2, dtau5_dqd2_2);
+    let dtau5_dqd2_4 = kernel::mul_add(MY5R, vd5_x_dqd2, -dtau5_dqd2_3);
+    let dtau5_dqd2 = vd4_x_dqd2_2 + dtau5_dqd2_4;
+    let ni4_y_dqd2_1 = s4 * XX4R;
+    let ni4_y_dqd2_2 = w4_z * ni4_y_dqd2_1;
+    let ni4_y_dqd2 = kernel::mul_add(-s4, n4_x_1, ni4_y_dqd2_2);
+    let n4_y_dqd2 = ni4_y_dqd2 - dtau5_dqd2;
+    let u5_yy_dqd2_1 = kernel::mul_add(w3_z, YZ3, -n3_y_dq2_1);
+    let u5_yy_dqd2_2 = n3_x_5 - u5_yy_dqd2_1;
+    let u5_yy_dqd2_3 = kernel::mul_add(w2_x, K23, -u5_yy_dqd2_2);
+    let u5_yy_dqd2_4 = kernel::mul_add(s4, n4_y_dqd2, -u5_yy_dqd2_3);
+    let u5_yy_dqd2_5 = kernel::mul_add(c4, n4_x_dqd2, u5_yy_dqd2_4);
+    let u5_yy_dqd2_6 = w5_x * w5_x_dqd2;
+    let u5_yy_dqd2_7 = c4 * w5_z;
+    let u5_yy_dqd2_8 = 2.0 * u5_yy_dqd2_7;
+    let u5_yy_dqd2 = kernel::mul_add(-2.0, u5_yy_dqd2_6, u5_yy_dqd2_8);
+    let fi5_y_dqd2 = MY5R * u5_yy_dqd2;
+    let u5_xy_dqd2_1 = kernel::mul_add(w5_x, w5_y_dqd2, wd4_y_dqd2);
+    let u5_xy_dqd2 = kernel::mul_add(w5_y, w5_x_dqd2, u5_xy_dqd2_1);
+    let fi5_x_dqd2 = MY5R * u5_xy_dqd2;
+    let f4_x_dqd2_1 = c5 * fi5_x_dqd2;
+    let f4_x_dqd2 = kernel::mul_add(s5, fi5_y_dqd2, f4_x_dqd2_1);
+    let u5_zy_dqd2_1 = kernel::mul_add(-w5_z, w5_y_dqd2, wd5_x_dqd2);
+    let u5_zy_dqd2 = kernel::mul_add(c4, w5_y, u5_zy_dqd2_1);
+    let fi5_z_dqd2 = MY5R * u5_zy_dqd2;
+    let n3_x_dqd2_1 = c4 * fi5_z_dqd2;
+    let n3_x_dqd2_2 = kernel::mul_add(s4, f4_x_dqd2, n3_x_dqd2_1);
+    let n3_x_dqd2 = kernel::mul_add(D4, n3_x_dqd2_2, -u5_yy_dqd2_5);
+    let ni4_z_dqd2_1 = kernel::mul_add(w4_y, ni4_y_dqd2_1, ni4_x_dq2_1);
+    let ni4_z_dqd2 = kernel::mul_add(c4, n4_y_1, -ni4_z_dqd2_1);
+    let dtau4_dqd2_1 = kernel::mul_add(c5, n5_y_dqd2, ni4_z_dqd2);
+    let dtau4_dqd2 = kernel::mul_add(s5, n5_x_dqd2, -dtau4_dqd2_1);
+    let n3_y_dqd2_1 = n3_y_1 - n3_y_2;
+    let n3_y_dqd2_2 = kernel::mul_add(w2_x, K24, n3_y_dqd2_1);
+    let n3_y_dqd2_3 = dtau4_dqd2 + n3_y_dqd2_2;
+    let n3_y_dqd2 = kernel::mul_add(A3, n3_x_dqd2_2, n3_y_dqd2_3);
+    let f3_x_dqd2_1 = kernel::mul_add(qd2, YZ2, -n2_y_dq2_2);
+    let f3_x_dqd2_2 = n2_x_6 - f3_x_dqd2_1;
+    let f3_x_dqd2_3 = kernel::mul_add(s3, n3_y_dqd2, -f3_x_dqd2_2);
+    let f3_x_dqd2_4 = kernel::mul_add(c3, n3_x_dqd2, f3_x_dqd2_3);
+    let f3_x_dqd2_5 = s4 * fi5_z_dqd2;
+    let f3_x_dqd2_6 = kernel::mul_add(c4, f4_x_dqd2, -f3_x_dqd2_5);
+    let f3_x_dqd2 = kernel::mul_add(MX3R, u3_xx_dqd2, -f3_x_dqd2_6);
+    let f4_z_dqd2_1 = s5 * fi5_x_dqd2;
+    let f4_z_dqd2 = kernel::mul_add(-c5, fi5_y_dqd2, f4_z_dqd2_1);
+    let f3_y_dqd2 = kernel::mul_add(MY3R, u3_xx_dqd2, -f4_z_dqd2);
+    let n2_x_dqd2_1 = c3 * f3_y_dqd2;
+    let n2_x_dqd2_2 = kernel::mul_add(s3, f3_x_dqd2, n2_x_dqd2_1);
+    let n2_x_dqd2 = kernel::mul_add(D3, n2_x_dqd2_2, f3_x_dqd2_4);
+    let f2_x_dqd2_1 = s3 * f3_y_dqd2;
+    let f2_x_dqd2_2 = kernel::mul_add(c3, f3_x_dqd2, -f2_x_dqd2_1);
+    let f2_x_dqd2 = kernel::mul_add(qd2, K15, f2_x_dqd2_2);
+    let f2_y_dqd2_1 = c2 * f2_x_dqd2;
+    let f2_y_dqd2 = kernel::mul_add(qd2, K16, n2_x_dqd2_2);
+    let f1_x_dqd2 = kernel::mul_add(-s2, f2_y_dqd2, f2_y_dqd2_1);
+    let f3_z_dqd2_1 = D2 * f1_x_dqd2;
+    let f3_z_dqd2_2 = kernel::mul_add(s2, n2_x_dqd2, f3_z_dqd2_1);
+    let f3_z_dqd2_3 = kernel::mul_add(-XZ2R, qd2, n2_y_3);
+    let f3_z_dqd2_4 = n2_y_4 + f3_z_dqd2_3;
+    let f3_z_dqd2_5 = kernel::mul_add(c3, n3_y_dqd2, -f3_z_dqd2_4);
+    let f3_z_dqd2_6 = kernel::mul_add(s3, n3_x_dqd2, -f3_z_dqd2_5);
+    let f3_z_dqd2_7 = MX3R * u3_zx_dqd2;
+    let f3_z_dqd2_8 = kernel::mul_add(-MY3R, u3_zy_dqd2, f3_z_dqd2_7);
+    let f3_z_dqd2 = n3_x_dqd2_2 - f3_z_dqd2_8;
+    let n2_y_dqd2_1 = A2 * f3_z_dqd2;
+    let n2_y_dqd2_2 = kernel::mul_add(D3, f2_x_dqd2_2, -n2_y_dqd2_1);
+    let n2_y_dqd2 = n2_y_dqd2_2 - f3_z_dqd2_6;
+    let dtau1_dqd2 = kernel::mul_add(c2, n2_y_dqd2, -f3_z_dqd2_2);
+    let vd4_y_dqd3_1 = s4 * vd4_y_dqd2_1;
+    let vd4_y_dqd3 = kernel::mul_add(-c4, vd3_x_dqd2_1, vd4_y_dqd3_1);
+    let n5_x_dqd3_1 = kernel::mul_add(MY5R, vd4_y_dqd3, n5_x_dqd2_4);
+    let n5_x_dqd3 = u3_zx_dqd2_1 - n5_x_dqd3_1;
+    let n4_x_dqd3 = kernel::mul_add(c5, n5_x_dqd3, n4_x_dqd2_1);
+    let vd4_x_dqd3_1 = c4 * vd4_y_dqd2_1;
+    let vd4_x_dqd3 = kernel::mul_add(s4, vd3_x_dqd2_1, vd4_x_dqd3_1);
+    let vd5_x_dqd3_1 = s5 * vd4_z_dqd2_1;
+    let vd5_x_dqd3 = kernel::mul_add(c5, vd4_x_dqd3, vd5_x_dqd3_1);
+    let dtau5_dqd3_1 = kernel::mul_add(MY5R, vd5_x_dqd3, dtau5_dqd2_3);
+    let dtau5_dqd3 = vd4_x_dqd2_2 - dtau5_dqd3_1;
+    let n4_y_dqd3 = ni4_y_dqd2 - dtau5_dqd3;
+    let n3_x_dqd3_1 = kernel::mul_add(s4, n4_y_dqd3, u5_yy_dqd2_2);
+    let n3_x_dqd3_2 = kernel::mul_add(c4, n4_x_dqd3, n3_x_dqd3_1);
+    let n3_x_dqd3 = kernel::mul_add(D4, n3_x_dqd2_2, -n3_x_dqd3_2);
+    let dtau4_dqd3 = kernel::mul_add(-s5, n5_x_dqd3, dtau4_dqd2_1);
+    let n3_y_dqd3_1 = n3_y_dqd2_1 - dtau4_dqd3;
+    let n3_y_dqd3 = kernel::mul_add(A3, n3_x_dqd2_2, n3_y_dqd3_1);
+    let n2_x_dqd3_1 = s3 * n3_y_dqd3;
+    let n2_x_dqd3_2 = kernel::mul_add(c3, n3_x_dqd3, n2_x_dqd3_1);
+    let n2_x_dqd3 = kernel::mul_add(D3, n2_x_dqd2_2, n2_x_dqd3_2);
+    let f1_x_dqd3_1 = c2 * f2_x_dqd2_2;
+    let f1_x_dqd3 = kernel::mul_add(-s2, n2_x_dqd2_2, f1_x_dqd3_1);
+    let n2_y_dqd3_1 = D2 * f1_x_dqd3;
+    let n2_y_dqd3_2 = kernel::mul_add(s2, n2_x_dqd3, n2_y_dqd3_1);
+    let n2_y_dqd3_3 = c3 * n3_y_dqd3;
+    let n2_y_dqd3_4 = kernel::mul_add(s3, n3_x_dqd3, -n2_y_dqd3_3);
+    let n2_y_dqd3 = n2_y_dqd2_2 - n2_y_dqd3_4;
+    let dtau1_dqd3 = kernel::mul_add(c2, n2_y_dqd3, -n2_y_dqd3_2);
+    let u5_xy_dqd4_1 = kernel::mul_add(-c5, w5_x, w4_x);
+    let u5_xy_dqd4 = kernel::mul_add(s5, w5_y, u5_xy_dqd4_1);
+    let fi5_x_dqd4 = MY5R * u5_xy_dqd4;
+    let fi5_y_dqd4_1 = s5 * w5_x;
+    let fi5_y_dqd4 = K22 * fi5_y_dqd4_1;
+    let f4_x_dqd4_1 = s5 * fi5_y_dqd4;
+    let f4_x_dqd4 = kernel::mul_add(c5, fi5_x_dqd4, -f4_x_dqd4_1);
+    let wd5_x_dqd4 = kernel::mul_add(-c5, qd5, w5_x_dq4);
+    let u5_zy_dqd4 = kernel::mul_add(-c5, w5_z, wd5_x_dqd4);
+    let fi5_z_dqd4 = MY5R * u5_zy_dqd4;
+    let f3_z_dqd4_1 = c4 * fi5_z_dqd4;
+    let f3_z_dqd4 = kernel::mul_add(s4, f4_x_dqd4, -f3_z_dqd4_1);
+    let w6_y_dqd4_1 = c5 * ZZ6;
+    let w6_y_dqd4_2 = w6_y * w6_y_dqd4_1;
+    let w6_y_dqd4 = s5 * s6;
+    let ni6_x_dqd4 = kernel::mul_add(-ni6_x_1, w6_y_dqd4, w6_y_dqd4_2);
+    let w6_x_dqd4_1 = XX5R * wd5_x_dqd4;
+    let w6_x_dqd4_2 = kernel::mul_add(-c5, w6_y_1, w6_x_dqd4_1);
+    let w6_x_dqd4_3 = kernel::mul_add(c6, ni6_x_dqd4, w6_x_dqd4_2);
+    let w6_x_dqd4_4 = w6_x * w6_y_dqd4_1;
+    let w6_x_dqd4 = s5 * c6;
+    let ni6_y_dqd4 = kernel::mul_add(-ni6_x_1, w6_x_dqd4, w6_x_dqd4_4);
+    let n5_x_dqd4 = kernel::mul_add(s6, ni6_y_dqd4, -w6_x_dqd4_3);
+    let wd5_y_dqd4_1 = s5 * XX5R;
+    let wd5_y_dqd4_2 = w5_z * wd5_y_dqd4_1;
+    let wd5_y_dqd4_3 = kernel::mul_add(-s5, w6_y_1, wd5_y_dqd4_2);
+    let wd5_y_dqd4 = kernel::mul_add(-s5, qd5, w5_y_dq4);
+    let dtau6_dqd4 = ZZ6 * wd5_y_dqd4;
+    let n5_y_dqd4 = dtau6_dqd4 + wd5_y_dqd4_3;
+    let tau4_dqd4_1 = c5 * n5_y_dqd4;
+    let tau4_dqd4 = kernel::mul_add(s5, n5_x_dqd4, tau4_dqd4_1);
+    let n3_y_dqd4 = kernel::mul_add(A3, f3_z_dqd4, tau4_dqd4);
+    let f3_x_dqd4_1 = A2 * f3_z_dqd4;
+    let f3_x_dqd4_2 = kernel::mul_add(c3, n3_y_dqd4, -f3_x_dqd4_1);
+    let f3_x_dqd4_3 = s4 * fi5_z_dqd4;
+    let f3_x_dqd4 = kernel::mul_add(c4, f4_x_dqd4, f3_x_dqd4_3);
+    let f4_z_dqd4_1 = c5 * fi5_y_dqd4;
+    let f4_z_dqd4 = kernel::mul_add(s5, fi5_x_dqd4, f4_z_dqd4_1);
+    let f2_x_dqd4_1 = s3 * f4_z_dqd4;
+    let f2_x_dqd4 = kernel::mul_add(c3, f3_x_dqd4, -f2_x_dqd4_1);
+    let ni4_x_dqd4_1 = kernel::mul_add(D3, f2_x_dqd4, -f3_x_dqd4_2);
+    let ni4_x_dqd4 = w4_y * K25;
+    let n4_x_dqd4_1 = kernel::mul_add(s5, n5_y_dqd4, ni4_x_dqd4);
+    let n4_x_dqd4 = kernel::mul_add(c5, n5_x_dqd4, -n4_x_dqd4_1);
+    let dtau5_dqd4_1 = kernel::mul_add(w5_y, wd5_y_dqd4_1, n5_x_dq4_3);
+    let dtau5_dqd4_2 = kernel::mul_add(c5, n5_y_1, -dtau5_dqd4_1);
+    let dtau5_dqd4_3 = kernel::mul_add(s6, ni6_x_dqd4, -dtau5_dqd4_2);
+    let dtau5_dqd4 = kernel::mul_add(c6, ni6_y_dqd4, dtau5_dqd4_3);
+    let n4_y_dqd4 = kernel::mul_add(w4_x, K26, -dtau5_dqd4);
+    let n3_x_dqd4_1 = s4 * n4_y_dqd4;
+    let n3_x_dqd4_2 = kernel::mul_add(D4, f3_z_dqd4, n3_x_dqd4_1);
+    let n3_x_dqd4 = kernel::mul_add(c4, n4_x_dqd4, -n3_x_dqd4_2);
+    let n2_y_dqd4 = kernel::mul_add(s3, n3_x_dqd4, -ni4_x_dqd4_1);
+    let f2_y_dqd4_1 = s3 * n3_y_dqd4;
+    let f2_y_dqd4_2 = c3 * f4_z_dqd4;
+    let f2_y_dqd4 = kernel::mul_add(s3, f3_x_dqd4, f2_y_dqd4_2);
+    let n2_x_dqd4_1 = kernel::mul_add(-D3, f2_y_dqd4, f2_y_dqd4_1);
+    let n2_x_dqd4 = kernel::mul_add(c3, n3_x_dqd4, -n2_x_dqd4_1);
+    let f1_x_dqd4_1 = c2 * f2_x_dqd4;
+    let f1_x_dqd4 = kernel::mul_add(-s2, f2_y_dqd4, f1_x_dqd4_1);
+    let dtau1_dqd4_1 = D2 * f1_x_dqd4;
+    let dtau1_dqd4_2 = kernel::mul_add(s2, n2_x_dqd4, dtau1_dqd4_1);
+    let dtau1_dqd4 = kernel::mul_add(c2, n2_y_dqd4, dtau1_dqd4_2);
+    let dtau3_dq4_1 = A3 * f4_z_dq4;
+    let dtau3_dq4_2 = kernel::mul_add(c4, n4_y_dq4, dtau3_dq4_1);
+    let dtau3_dq4_3 = kernel::mul_add(D4, f3_x_dq4, -dtau3_dq4_2);
+    let dtau3_dq4_4 = kernel::mul_add(s4, n4_x_dq4, dtau3_dq4_3);
+    let dtau3_dq4_5 = kernel::mul_add(s4, n4_y, -dtau3_dq4_4);
+    let dtau3_dq4 = kernel::mul_add(c4, n4_x, -dtau3_dq4_5);
+    let dtau2_dq4 = kernel::mul_add(A2, f2_y_dq4, dtau3_dq4);
+    let ni6_x_dqd5 = c6 * ni6_x_1;
+    let ni5_x_dqd5 = w5_y * K27;
+    let ni6_y_dqd5_1 = kernel::mul_add(-c6, ni6_x_dqd5, ni5_x_dqd5);
+    let ni6_y_dqd5 = s6 * ni6_x_1;
+    let n5_x_dqd5 = kernel::mul_add(s6, ni6_y_dqd5, -ni6_y_dqd5_1);
+    let n5_y_dqd5 = w5_x * K28;
+    let n4_x_dqd5_1 = s5 * n5_y_dqd5;
+    let n4_x_dqd5 = kernel::mul_add(c5, n5_x_dqd5, -n4_x_dqd5_1);
+    let u5_xx_dqd5 = w5_z + w5_z;
+    let fi5_y_dqd5 = MY5R * u5_xx_dqd5;
+    let f4_x_dqd5 = s5 * fi5_y_dqd5;
+    let u5_zy_dqd5_1 = s4 * f4_x_dqd5;
+    let u5_zy_dqd5 = w5_y + w5_y;
+    let fi5_z_dqd5 = MY5R * u5_zy_dqd5;
+    let f3_z_dqd5 = kernel::mul_add(c4, fi5_z_dqd5, u5_zy_dqd5_1);
+    let n3_x_dqd5_1 = D4 * f3_z_dqd5;
+    let n3_x_dqd5 = kernel::mul_add(c4, n4_x_dqd5, n3_x_dqd5_1);
+    let dtau4_dqd5_1 = c5 * n5_y_dqd5;
+    let dtau4_dqd5 = kernel::mul_add(s5, n5_x_dqd5, dtau4_dqd5_1);
+    let n3_y_dqd5 = kernel::mul_add(-A3, f3_z_dqd5, dtau4_dqd5);
+    let f3_x_dqd5_1 = c4 * f4_x_dqd5;
+    let f3_x_dqd5 = kernel::mul_add(-s4, fi5_z_dqd5, f3_x_dqd5_1);
+    let f4_z_dqd5 = c5 * fi5_y_dqd5;
+    let f2_y_dqd5_1 = c3 * f4_z_dqd5;
+    let f2_y_dqd5 = kernel::mul_add(s3, f3_x_dqd5, -f2_y_dqd5_1);
+    let n2_x_dqd5_1 = D3 * f2_y_dqd5;
+    let n2_x_dqd5_2 = kernel::mul_add(s3, n3_y_dqd5, n2_x_dqd5_1);
+    let n2_x_dqd5 = kernel::mul_add(c3, n3_x_dqd5, -n2_x_dqd5_2);
+    let f2_x_dqd5_1 = s3 * f4_z_dqd5;
+    let f2_x_dqd5 = kernel::mul_add(c3, f3_x_dqd5, f2_x_dqd5_1);
+    let f1_x_dqd5_1 = c2 * f2_x_dqd5;
+    let f1_x_dqd5 = kernel::mul_add(-s2, f2_y_dqd5, f1_x_dqd5_1);
+    let n2_y_dqd5_1 = D2 * f1_x_dqd5;
+    let n2_y_dqd5_2 = kernel::mul_add(s2, n2_x_dqd5, -n2_y_dqd5_1);
+    let n2_y_dqd5_3 = A2 * f3_z_dqd5;
+    let n2_y_dqd5_4 = kernel::mul_add(D3, f2_x_dqd5, n2_y_dqd5_3);
+    let n2_y_dqd5_5 = kernel::mul_add(c3, n3_y_dqd5, n2_y_dqd5_4);
+    let n2_y_dqd5 = kernel::mul_add(s3, n3_x_dqd5, n2_y_dqd5_5);
+    let dtau1_dqd5 = kernel::mul_add(c2, n2_y_dqd5, n2_y_dqd5_2);
+    let dtau3_dq2_1 = w3_x * n3_y_1;
+    let dtau3_dq2_2 = kernel::mul_add(w3_y, n3_x_5, dtau3_dq2_1);
+    let dtau3_dq2_3 = kernel::mul_add(w3_y, n3_y_dq2_1, dtau3_dq2_2);
+    let dtau3_dq2_4 = kernel::mul_add(w3_x, n3_y_2, -dtau3_dq2_3);
+    let dtau3_dq2_5 = kernel::mul_add(wd3_x, YZ3, -dtau3_dq2_4);
+    let dtau3_dq2_6 = MX3R * vd3_y_dq2;
+    let dtau3_dq2_7 = kernel::mul_add(MY3R, vd3_x_dq2, dtau3_dq2_6);
+    let dtau3_dq2_8 = dtau3_dq2_5 + dtau3_dq2_7;
+    let dtau3_dq2_9 = kernel::mul_add(s4, n4_x_dq2, -dtau3_dq2_8);
+    let dtau3_dq2_10 = kernel::mul_add(c4, n4_y_dq2, dtau3_dq2_9);
+    let dtau3_dq2_11 = A3 * f4_z_dq2;
+    let dtau3_dq2_12 = kernel::mul_add(-D4, u3_xy_dq2_2, dtau3_dq2_11);
+    let dtau3_dq2 = dtau3_dq2_12 - dtau3_dq2_10;
+    let dtau2_dq2_1 = vd2_x * MX2R;
+    let dtau2_dq2_2 = kernel::mul_add(-MY2, vd2_y, dtau2_dq2_1);
+    let dtau2_dq2_3 = kernel::mul_add(w2_x, n2_y_3, dtau2_dq2_2);
+    let dtau2_dq2_4 = kernel::mul_add(XZ2R, wd2_y, -dtau2_dq2_3);
+    let dtau2_dq2_5 = kernel::mul_add(wd2_x, YZ2, -dtau2_dq2_4);
+    let dtau2_dq2_6 = kernel::mul_add(w2_y, n2_x_6, dtau2_dq2_5);
+    let dtau2_dq2_7 = kernel::mul_add(w2_y, n2_y_dq2_2, dtau2_dq2_6);
+    let dtau2_dq2_8 = kernel::mul_add(w2_x, n2_y_4, dtau2_dq2_7);
+    let dtau2_dq2_9 = kernel::mul_add(A2, f2_y_dq2_4, dtau2_dq2_8);
+    let dtau2_dq2 = dtau3_dq2 - dtau2_dq2_9;
+    let dtau3_dqd1_1 = XZ2R * wd2_x_dqd1;
+    let dtau3_dqd1_2 = kernel::mul_add(-YZ2, wd2_y_dqd1, dtau3_dqd1_1);
+    let dtau3_dqd1_3 = kernel::mul_add(w2_x, f3_x_dqd1_4, -dtau3_dqd1_2);
+    let dtau3_dqd1_4 = kernel::mul_add(w2_y, n2_y_dqd1_2, -dtau3_dqd1_3);
+    let dtau3_dqd1_5 = kernel::mul_add(s2, n2_x_6, -dtau3_dqd1_4);
+    let dtau3_dqd1_6 = kernel::mul_add(c2, n2_y_4, -dtau3_dqd1_5);
+    let dtau3_dqd1_7 = kernel::mul_add(A2, vd4_x_dqd1_2, dtau3_dqd1_6);
+    let dtau3_dqd1_8 = w3_x * vd4_x_dqd1_4;
+    let dtau3_dqd1_9 = kernel::mul_add(YZ3, wd3_y_dqd1, dtau3_dqd1_8);
+    let dtau3_dqd1_10 = kernel::mul_add(w3_y, w6_y_dqd1_3, dtau3_dqd1_9);
+    let dtau3_dqd1_11 = kernel::mul_add(n3_x_5, w3_x_dqd1, dtau3_dqd1_10);
+    let dtau3_dqd1_12 = kernel::mul_add(n3_y_2, w3_y_dqd1, dtau3_dqd1_11);
+    let dtau3_dqd1_13 = kernel::mul_add(MX3R, vd3_y_dqd1, dtau3_dqd1_12);
+    let dtau3_dqd1_14 = kernel::mul_add(MY3R, vd3_x_dqd1, dtau3_dqd1_13);
+    let dtau3_dqd1_15 = kernel::mul_add(A3, f4_z_dqd1, dtau3_dqd1_14);
+    let dtau3_dqd1_16 = kernel::mul_add(D4, f3_x_dqd1_8, -dtau3_dqd1_15);
+    let dtau3_dqd1_17 = kernel::mul_add(c4, n4_y_dqd1, -dtau3_dqd1_16);
+    let dtau3_dqd1 = kernel::mul_add(s4, n4_x_dqd1, dtau3_dqd1_17);
+    let dtau2_dqd1 = dtau3_dqd1 - dtau3_dqd1_7;
+    let dtau3_dq3_1 = vd3_x * MX3R;
+    let dtau3_dq3_2 = kernel::mul_add(-MY3R, vd3_y, dtau3_dq3_1);
+    let dtau3_dq3_3 = dtau3_dq2_5 - dtau3_dq3_2;
+    let dtau3_dq3_4 = kernel::mul_add(s4, n4_x_dq3, -dtau3_dq3_3);
+    let dtau3_dq3_5 = kernel::mul_add(c4, n4_y_dq3, dtau3_dq3_4);
+    let dtau3_dq3 = dtau3_dq2_12 - dtau3_dq3_5;
+    let dtau2_dq3 = kernel::mul_add(-A2, f2_y_dq3, dtau3_dq3);
+    let dtau3_dq5_1 = A3 * f4_z_dq5;
+    let dtau3_dq5_2 = kernel::mul_add(c4, dtau5_dq5, -dtau3_dq5_1);
+    let dtau3_dq5_3 = kernel::mul_add(D4, f3_x_dq5, -dtau3_dq5_2);
+    let dtau3_dq5 = kernel::mul_add(s4, n4_x_dq5, -dtau3_dq5_3);
+    let dtau2_dq5 = kernel::mul_add(-A2, f2_y_dq5, dtau3_dq5);
+    let dtau3_dqd2_1 = MX3R * vd3_y_dqd2;
+    let dtau3_dqd2_2 = kernel::mul_add(MY3R, vd3_x_dqd2, dtau3_dqd2_1);
+    let dtau3_dqd2_3 = kernel::mul_add(c4, n4_y_dqd2, -dtau3_dqd2_2);
+    let dtau3_dqd2_4 = kernel::mul_add(s4, n4_x_dqd2, -dtau3_dqd2_3);
+    let dtau3_dqd2_5 = A3 * f4_z_dqd2;
+    let dtau3_dqd2_6 = kernel::mul_add(-D4, f3_x_dqd2_6, dtau3_dqd2_5);
+    let dtau3_dqd2 = dtau3_dqd2_6 - dtau3_dqd2_4;
+    let dtau2_dqd2_1 = dtau3_dqd2 - FV2;
+    let dtau2_dqd2 = kernel::mul_add(A2, n2_x_dqd2_2, dtau2_dqd2_1);
+    let tau3_dqd3_1 = c4 * n4_y_dqd3;
+    let tau3_dqd3_2 = kernel::mul_add(s4, n4_x_dqd3, -tau3_dqd3_1);
+    let tau3_dqd3 = dtau3_dqd2_6 - tau3_dqd3_2;
+    let dtau2_dqd3 = kernel::mul_add(A2, n2_x_dqd2_2, tau3_dqd3);
+    let dtau3_dqd3 = tau3_dqd3 - FV3;
+    let ni6_x_dqd6 = w6_y * ZZ6;
+    let ni6_y_dqd6_1 = c6 * ni6_x_dqd6;
+    let ni6_y_dqd6 = ZZ6 * w6_x;
+    let n5_x_dqd6 = kernel::mul_add(-s6, ni6_y_dqd6, ni6_y_dqd6_1);
+    let n4_x_dqd6 = c5 * n5_x_dqd6;
+    let dtau5_dqd6_1 = s6 * ni6_x_dqd6;
+    let dtau5_dqd6 = kernel::mul_add(c6, ni6_y_dqd6, dtau5_dqd6_1);
+    let n3_x_dqd6_1 = s4 * dtau5_dqd6;
+    let n3_x_dqd6 = kernel::mul_add(c4, n4_x_dqd6, -n3_x_dqd6_1);
+    let dtau4_dqd6 = s5 * n5_x_dqd6;
+    let n2_x_dqd6_1 = s3 * dtau4_dqd6;
+    let n2_x_dqd6 = kernel::mul_add(c3, n3_x_dqd6, -n2_x_dqd6_1);
+    let n2_y_dqd6_1 = s2 * n2_x_dqd6;
+    let n2_y_dqd6_2 = c3 * dtau4_dqd6;
+    let n2_y_dqd6 = kernel::mul_add(s3, n3_x_dqd6, n2_y_dqd6_2);
+    let dtau1_dqd6 = kernel::mul_add(c2, n2_y_dqd6, n2_y_dqd6_1);
+    let dtau3_dqd4_1 = A3 * f4_z_dqd4;
+    let dtau3_dqd4_2 = kernel::mul_add(c4, n4_y_dqd4, -dtau3_dqd4_1);
+    let dtau3_dqd4_3 = kernel::mul_add(D4, f3_x_dqd4, dtau3_dqd4_2);
+    let dtau3_dqd4 = kernel::mul_add(s4, n4_x_dqd4, dtau3_dqd4_3);
+    let dtau2_dqd4 = kernel::mul_add(A2, f2_y_dqd4, dtau3_dqd4);
+    let dtau3_dqd5_1 = A3 * f4_z_dqd5;
+    let dtau3_dqd5_2 = kernel::mul_add(D4, f3_x_dqd5, dtau3_dqd5_1);
+    let dtau3_dqd5 = kernel::mul_add(s4, n4_x_dqd5, -dtau3_dqd5_2);
+    let dtau2_dqd5 = kernel::mul_add(-A2, f2_y_dqd5, dtau3_dqd5);
+    let dtau4_dqd4 = tau4_dqd4 + FV4;
+    let dtau3_dqd6_1 = c4 * dtau5_dqd6;
+    let dtau3_dqd6 = kernel::mul_add(s4, n4_x_dqd6, dtau3_dqd6_1);
+    (
+        [
+            [0.0, dtau1_dq2, dtau1_dq3, -dtau1_dq4, dtau1_dq5, 0.0],
+            [0.0, -dtau2_dq2, -dtau2_dq3, dtau2_dq4, -dtau2_dq5, 0.0],
+            [0.0, -dtau3_dq2, -dtau3_dq3, dtau3_dq4, -dtau3_dq5, 0.0],
+            [0.0, -dtau4_dq2, -dtau4_dq3, -dtau4_dq4, -dtau4_dq5, 0.0],
+            [0.0, -dtau5_dq2, dtau5_dq3, -dtau5_dq4, -dtau5_dq5, 0.0],
+            [0.0, dtau6_dq3, dtau6_dq3, -dtau6_dq4, dtau6_dq5, 0.0],
+        ],
+        [
+            [-dtau1_dqd1, -dtau1_dqd2, -dtau1_dqd3, dtau1_dqd4, dtau1_dqd5, -dtau1_dqd6],
+            [dtau2_dqd1, -dtau2_dqd2, -dtau2_dqd3, -dtau2_dqd4, -dtau2_dqd5, dtau3_dqd6],
+            [dtau3_dqd1, -dtau3_dqd2, -dtau3_dqd3, -dtau3_dqd4, -dtau3_dqd5, dtau3_dqd6],
+            [-dtau4_dqd1, -dtau4_dqd2, dtau4_dqd3, dtau4_dqd4, dtau4_dqd5, -dtau4_dqd6],
+            [dtau5_dqd1, dtau5_dqd2, dtau5_dqd3, dtau5_dqd4, FV5, dtau5_dqd6],
+            [dtau6_dqd1, dtau6_dqd3, dtau6_dqd3, dtau6_dqd4, -dtau6_dqd5, FV6],
+        ],
+    )
+}
+/// `∂G/∂q` of the exact model, the Newton–Euler pass at rest differentiated in forward mode; entry `[i][j]` is `∂G_i/∂q_j`.
+#[inline]
+pub fn gravity_derivative(q: &[f64; 6]) -> [[f64; 6]; 6] {
+    let [_, q2, q3, q4, q5, _] = *q;
+    let ([s2, s3, s4, s5], [c2, c3, c4, c5]) = kernel::sincos_all([q2, q3, q4, q5]);
+    let vd2_x = s2 * GRAVITY_Z;
+    let vd2_y_1 = s3 * vd2_x;
+    let vd2_y = c2 * GRAVITY_Z;
+    let vd3_y = kernel::mul_add(-c3, vd2_y, vd2_y_1);
+    let vd4_x_dq2 = vd3_y * c4;
+    let vd3_x_1 = c3 * vd2_x;
+    let vd3_x = kernel::mul_add(s3, vd2_y, vd3_x_1);
+    let vd5_x_dq2_1 = vd3_x * s5;
+    let vd5_x_dq2 = kernel::mul_add(c5, vd4_x_dq2, vd5_x_dq2_1);
+    let dg5_dq3 = MY5R * vd5_x_dq2;
+    let vd4_y_dq2 = vd3_y * s4;
+    let ni5_x_dq2 = MY5R * vd4_y_dq2;
+    let n4_x_dq2 = c5 * ni5_x_dq2;
+    let dg3_dq3_1 = vd3_x * MX3R;
+    let dg3_dq3_2 = kernel::mul_add(-vd3_y, MY3R, dg3_dq3_1);
+    let dg3_dq3_3 = kernel::mul_add(s4, n4_x_dq2, -dg3_dq3_2);
+    let dg3_dq3 = kernel::mul_add(c4, dg5_dq3, dg3_dq3_3);
+    let dg2_dq2_1 = s2 * K11;
+    let dg2_dq2_2 = kernel::mul_add(c2, K12, dg2_dq2_1);
+    let dg2_dq2 = dg3_dq3 - dg2_dq2_2;
+    let vd4_y = vd3_x * s4;
+    let ni5_x = MY5R * vd4_y;
+    let dg4_dq5 = c5 * ni5_x;
+    let vd4_x_1 = c4 * dg4_dq5;
+    let vd4_x = vd3_x * c4;
+    let ni5_x_dq4 = MY5R * vd4_x;
+    let n4_x_dq4 = c5 * ni5_x_dq4;
+    let vd5_x_dq4_1 = kernel::mul_add(s4, n4_x_dq4, vd4_x_1);
+    let vd5_x_dq4 = c5 * vd4_y;
+    let dg5_dq4 = MY5R * vd5_x_dq4;
+    let vd5_x_1 = kernel::mul_add(c4, dg5_dq4, -vd5_x_dq4_1);
+    let vd5_x_2 = vd3_y * s5;
+    let vd5_x = kernel::mul_add(c5, vd4_x, -vd5_x_2);
+    let g5 = MY5R * vd5_x;
+    let dg3_dq4 = kernel::mul_add(s4, g5, vd5_x_1);
+    let vd5_y_1 = vd3_y * c5;
+    let vd5_y = kernel::mul_add(s5, vd4_x, vd5_y_1);
+    let dg5_dq5 = MY5R * vd5_y;
+    let g4 = s5 * ni5_x;
+    let dg3_dq5_1 = s4 * g4;
+    let dg3_dq5 = kernel::mul_add(c4, dg5_dq5, dg3_dq5_1);
+    let dg4_dq3 = s5 * ni5_x_dq2;
+    let dg4_dq4 = s5 * ni5_x_dq4;
+    [
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [0.0, dg2_dq2, dg3_dq3, dg3_dq4, dg3_dq5, 0.0],
+        [0.0, dg3_dq3, dg3_dq3, dg3_dq4, dg3_dq5, 0.0],
+        [0.0, -dg4_dq3, -dg4_dq3, dg4_dq4, dg4_dq5, 0.0],
+        [0.0, dg5_dq3, dg5_dq3, dg5_dq4, dg5_dq5, 0.0],
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    ]
+}
+/// `(∂q̈/∂q, ∂q̈/∂q̇, M⁻¹)` of the exact forward dynamics at the torques `tau`: `q̈` and `M⁻¹` from the LDLᵀ factorisation of `M`, then `∂q̈/∂x = −M⁻¹ ∂Γ/∂x` at that `q̈` (`Γ` held fixed), from `torque_derivatives`. `∂q̈/∂Γ` is `M⁻¹`; entry `[i][j]` is the derivative of `q̈_i` with respect to input `j`. `None` where `forward_dynamics` is `None`.
+#[inline]
+#[allow(clippy::type_complexity)]
+pub fn forward_dynamics_derivatives(
+    q: &[f64; 6],
+    qd: &[f64; 6],
+    tau: &[f64; 6],
+) -> Option<([[f64; 6]; 6], [[f64; 6]; 6], [[f64; 6]; 6])> {
+    let (m, h) = mass_matrix_and_h_vector(q, qd);
+    let fr = friction(qd);
+    let r1 = tau[0] - h[0] - fr[0];
+    let r2 = tau[1] - h[1] - fr[1];
+    let r3 = tau[2] - h[2] - fr[2];
+    let r4 = tau[3] - h[3] - fr[3];
+    let r5 = tau[4] - h[4] - fr[4];
+    let r6 = tau[5] - h[5] - fr[5];
+    let d1 = m[0][0];
+    if d1.is_nan() || d1 <= 0.0 {
+        return None;
+    }
+    let inv_d1 = 1.0 / d1;
+    let l2_1 = m[1][0] * inv_d1;
+    let l3_1 = m[2][0] * inv_d1;
+    let l4_1 = m[3][0] * inv_d1;
+    let l5_1 = m[4][0] * inv_d1;
+    let l6_1 = m[5][0] * inv_d1;
+    let d2 = m[1][1] - m[1][0] * l2_1;
+    if d2.is_nan() || d2 <= 0.0 {
+        return None;
+    }
+    let inv_d2 = 1.0 / d2;
+    let u3_2 = m[2][1] - m[2][0] * l2_1;
+    let l3_2 = u3_2 * inv_d2;
+    let u4_2 = m[3][1] - m[3][0] * l2_1;
+    let l4_2 = u4_2 * inv_d2;
+    let u5_2 = m[4][1] - m[4][0] * l2_1;
+    let l5_2 = u5_2 * inv_d2;
+    let u6_2 = m[5][1] - m[5][0] * l2_1;
+    let l6_2 = u6_2 * inv_d2;
+    let d3 = m[2][2] - m[2][0] * l3_1 - u3_2 * l3_2;
+    if d3.is_nan() || d3 <= 0.0 {
+        return None;
+    }
+    let inv_d3 = 1.0 / d3;
+    let u4_3 = m[3][2] - m[3][0] * l3_1 - u4_2 * l3_2;
+    let l4_3 = u4_3 * inv_d3;
+    let u5_3 = m[4][2] - m[4][0] * l3_1 - u5_2 * l3_2;
+    let l5_3 = u5_3 * inv_d3;
+    let u6_3 = m[5][2] - m[5][0] * l3_1 - u6_2 * l3_2;
+    let l6_3 = u6_3 * inv_d3;
+    let d4 = m[3][3] - m[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
+    if d4.is_nan() || d4 <= 0.0 {
+        return None;
+    }
+    let inv_d4 = 1.0 / d4;
+    let u5_4 = m[4][3] - m[4][0] * l4_1 - u5_2 * l4_2 - u5_3 * l4_3;
+    let l5_4 = u5_4 * inv_d4;
+    let u6_4 = m[5][3] - m[5][0] * l4_1 - u6_2 * l4_2 - u6_3 * l4_3;
+    let l6_4 = u6_4 * inv_d4;
+    let d5 = m[4][4] - m[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
+    if d5.is_nan() || d5 <= 0.0 {
+        return None;
+    }
+    let inv_d5 = 1.0 / d5;
+    let u6_5 = m[5][4] - m[5][0] * l5_1 - u6_2 * l5_2 - u6_3 * l5_3 - u6_4 * l5_4;
+    let l6_5 = u6_5 * inv_d5;
+    let d6 = m[5][5] - m[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
+        - u6_5 * l6_5;
+    if d6.is_nan() || d6 <= 0.0 {
+        return None;
+    }
+    let inv_d6 = 1.0 / d6;
+    let y1 = r1;
+    let y2 = r2 - l2_1 * y1;
+    let y3 = r3 - l3_1 * y1 - l3_2 * y2;
+    let y4 = r4 - l4_1 * y1 - l4_2 * y2 - l4_3 * y3;
+    let y5 = r5 - l5_1 * y1 - l5_2 * y2 - l5_3 * y3 - l5_4 * y4;
+    let y6 = r6 - l6_1 * y1 - l6_2 * y2 - l6_3 * y3 - l6_4 * y4 - l6_5 * y5;
+    let x6 = y6 * inv_d6;
+    let x5 = y5 * inv_d5 - l6_5 * x6;
+    let x4 = y4 * inv_d4 - l5_4 * x5 - l6_4 * x6;
+    let x3 = y3 * inv_d3 - l4_3 * x4 - l5_3 * x5 - l6_3 * x6;
+    let x2 = y2 * inv_d2 - l3_2 * x3 - l4_2 * x4 - l5_2 * x5 - l6_2 * x6;
+    let x1 = y1 * inv_d1 - l2_1 * x2 - l3_1 * x3 - l4_1 * x4 - l5_1 * x5 - l6_1 * x6;
+    let (dtau_dq, dtau_dqd) = torque_derivatives(q, qd, &[x1, x2, x3, x4, x5, x6]);
+    let w2_1 = -(l2_1);
+    let w3_1 = -(l3_1 + l3_2 * w2_1);
+    let w4_1 = -(l4_1 + l4_2 * w2_1 + l4_3 * w3_1);
+    let w5_1 = -(l5_1 + l5_2 * w2_1 + l5_3 * w3_1 + l5_4 * w4_1);
+    let w6_1 = -(l6_1 + l6_2 * w2_1 + l6_3 * w3_1 + l6_4 * w4_1 + l6_5 * w5_1);
+    let w3_2 = -(l3_2);
+    let w4_2 = -(l4_2 + l4_3 * w3_2);
+    let w5_2 = -(l5_2 + l5_3 * w3_2 + l5_4 * w4_2);
+    let w6_2 = -(l6_2 + l6_3 * w3_2 + l6_4 * w4_2 + l6_5 * w5_2);
+    let w4_3 = -(l4_3);
+    let w5_3 = -(l5_3 + l5_4 * w4_3);
+    let w6_3 = -(l6_3 + l6_4 * w4_3 + l6_5 * w5_3);
+    let w5_4 = -(l5_4);
+    let w6_4 = -(l6_4 + l6_5 * w5_4);
+    let w6_5 = -(l6_5);
+    let v1_1 = inv_d1;
+    let v2_1 = w2_1 * inv_d2;
+    let v3_1 = w3_1 * inv_d3;
+    let v4_1 = w4_1 * inv_d4;
+    let v5_1 = w5_1 * inv_d5;
+    let v6_1 = w6_1 * inv_d6;
+    let v2_2 = inv_d2;
+    let v3_2 = w3_2 * inv_d3;
+    let v4_2 = w4_2 * inv_d4;
+    let v5_2 = w5_2 * inv_d5;
+    let v6_2 = w6_2 * inv_d6;
+    let v3_3 = inv_d3;
+    let v4_3 = w4_3 * inv_d4;
+    let v5_3 = w5_3 * inv_d5;
+    let v6_3 = w6_3 * inv_d6;
+    let v4_4 = inv_d4;
+    let v5_4 = w5_4 * inv_d5;
+    let v6_4 = w6_4 * inv_d6;
+    let v5_5 = inv_d5;
+    let v6_5 = w6_5 * inv_d6;
+    let v6_6 = inv_d6;
+    let minv1_1 = v1_1 + w2_1 * v2_1 + w3_1 * v3_1 + w4_1 * v4_1 + w5_1 * v5_1
+        + w6_1 * v6_1;
+    let minv1_2 = w2_1 * v2_2 + w3_1 * v3_2 + w4_1 * v4_2 + w5_1 * v5_2 + w6_1 * v6_2;
+    let minv1_3 = w3_1 * v3_3 + w4_1 * v4_3 + w5_1 * v5_3 + w6_1 * v6_3;
+    let minv1_4 = w4_1 * v4_4 + w5_1 * v5_4 + w6_1 * v6_4;
+    let minv1_5 = w5_1 * v5_5 + w6_1 * v6_5;
+    let minv1_6 = w6_1 * v6_6;
+    let minv2_2 = v2_2 + w3_2 * v3_2 + w4_2 * v4_2 + w5_2 * v5_2 + w6_2 * v6_2;
+    let minv2_3 = w3_2 * v3_3 + w4_2 * v4_3 + w5_2 * v5_3 + w6_2 * v6_3;
+    let minv2_4 = w4_2 * v4_4 + w5_2 * v5_4 + w6_2 * v6_4;
+    let minv2_5 = w5_2 * v5_5 + w6_2 * v6_5;
+    let minv2_6 = w6_2 * v6_6;
+    let minv3_3 = v3_3 + w4_3 * v4_3 + w5_3 * v5_3 + w6_3 * v6_3;
+    let minv3_4 = w4_3 * v4_4 + w5_3 * v5_4 + w6_3 * v6_4;
+    let minv3_5 = w5_3 * v5_5 + w6_3 * v6_5;
+    let minv3_6 = w6_3 * v6_6;
+    let minv4_4 = v4_4 + w5_4 * v5_4 + w6_4 * v6_4;
+    let minv4_5 = w5_4 * v5_5 + w6_4 * v6_5;
+    let minv4_6 = w6_4 * v6_6;
+    let minv5_5 = v5_5 + w6_5 * v6_5;
+    let minv5_6 = w6_5 * v6_6;
+    let minv6_6 = v6_6;
+    Some((
+        [
+            [
+                -(minv1_1 * dtau_dq[0][0] + minv1_2 * dtau_dq[1][0]
+                    + minv1_3 * dtau_dq[2][0] + minv1_4 * dtau_dq[3][0]
+                    + minv1_5 * dtau_dq[4][0] + minv1_6 * dtau_dq[5][0]),
+                -(minv1_1 * dtau_dq[0][1] + minv1_2 * dtau_dq[1][1]
+                    + minv1_3 * dtau_dq[2][1] + minv1_4 * dtau_dq[3][1]
+                    + minv1_5 * dtau_dq[4][1] + minv1_6 * dtau_dq[5][1]),
+                -(minv1_1 * dtau_dq[0][2] + minv1_2 * dtau_dq[1][2]
+                    + minv1_3 * dtau_dq[2][2] + minv1_4 * dtau_dq[3][2]
+                    + minv1_5 * dtau_dq[4][2] + minv1_6 * dtau_dq[5][2]),
+                -(minv1_1 * dtau_dq[0][3] + minv1_2 * dtau_dq[1][3]
+                    + minv1_3 * dtau_dq[2][3] + minv1_4 * dtau_dq[3][3]
+                    + minv1_5 * dtau_dq[4][3] + minv1_6 * dtau_dq[5][3]),
+                -(minv1_1 * dtau_dq[0][4] + minv1_2 * dtau_dq[1][4]
+                    + minv1_3 * dtau_dq[2][4] + minv1_4 * dtau_dq[3][4]
+                    + minv1_5 * dtau_dq[4][4] + minv1_6 * dtau_dq[5][4]),
+                -(minv1_1 * dtau_dq[0][5] + minv1_2 * dtau_dq[1][5]
+                    + minv1_3 * dtau_dq[2][5] + minv1_4 * dtau_dq[3][5]
+                    + minv1_5 * dtau_dq[4][5] + minv1_6 * dtau_dq[5][5]),
+            ],
+            [
+                -(minv1_2 * dtau_dq[0][0] + minv2_2 * dtau_dq[1][0]
+                    + minv2_3 * dtau_dq[2][0] + minv2_4 * dtau_dq[3][0]
+                    + minv2_5 * dtau_dq[4][0] + minv2_6 * dtau_dq[5][0]),
+                -(minv1_2 * dtau_dq[0][1] + minv2_2 * dtau_dq[1][1]
+                    + minv2_3 * dtau_dq[2][1] + minv2_4 * dtau_dq[3][1]
+                    + minv2_5 * dtau_dq[4][1] + minv2_6 * dtau_dq[5][1]),
+                -(minv1_2 * dtau_dq[0][2] + minv2_2 * dtau_dq[1][2]
+                    + minv2_3 * dtau_dq[2][2] + minv2_4 * dtau_dq[3][2]
+                    + minv2_5 * dtau_dq[4][2] + minv2_6 * dtau_dq[5][2]),
+                -(minv1_2 * dtau_dq[0][3] + minv2_2 * dtau_dq[1][3]
+                    + minv2_3 * dtau_dq[2][3] + minv2_4 * dtau_dq[3][3]
+                    + minv2_5 * dtau_dq[4][3] + minv2_6 * dtau_dq[5][3]),
+                -(minv1_2 * dtau_dq[0][4] + minv2_2 * dtau_dq[1][4]
+                    + minv2_3 * dtau_dq[2][4] + minv2_4 * dtau_dq[3][4]
+                    + minv2_5 * dtau_dq[4][4] + minv2_6 * dtau_dq[5][4]),
+                -(minv1_2 * dtau_dq[0][5] + minv2_2 * dtau_dq[1][5]
+                    + minv2_3 * dtau_dq[2][5] + minv2_4 * dtau_dq[3][5]
+                    + minv2_5 * dtau_dq[4][5] + minv2_6 * dtau_dq[5][5]),
+            ],
+            [
+                -(minv1_3 * dtau_dq[0][0] + minv2_3 * dtau_dq[1][0]
+                    + minv3_3 * dtau_dq[2][0] + minv3_4 * dtau_dq[3][0]
+                    + minv3_5 * dtau_dq[4][0] + minv3_6 * dtau_dq[5][0]),
+                -(minv1_3 * dtau_dq[0][1] + minv2_3 * dtau_dq[1][1]
+                    + minv3_3 * dtau_dq[2][1] + minv3_4 * dtau_dq[3][1]
+                    + minv3_5 * dtau_dq[4][1] + minv3_6 * dtau_dq[5][1]),
+                -(minv1_3 * dtau_dq[0][2] + minv2_3 * dtau_dq[1][2]
+                    + minv3_3 * dtau_dq[2][2] + minv3_4 * dtau_dq[3][2]
+                    + minv3_5 * dtau_dq[4][2] + minv3_6 * dtau_dq[5][2]),
+                -(minv1_3 * dtau_dq[0][3] + minv2_3 * dtau_dq[1][3]
+                    + minv3_3 * dtau_dq[2][3] + minv3_4 * dtau_dq[3][3]
+                    + minv3_5 * dtau_dq[4][3] + minv3_6 * dtau_dq[5][3]),
+                -(minv1_3 * dtau_dq[0][4] + minv2_3 * dtau_dq[1][4]
+                    + minv3_3 * dtau_dq[2][4] + minv3_4 * dtau_dq[3][4]
+                    + minv3_5 * dtau_dq[4][4] + minv3_6 * dtau_dq[5][4]),
+                -(minv1_3 * dtau_dq[0][5] + minv2_3 * dtau_dq[1][5]
+                    + minv3_3 * dtau_dq[2][5] + minv3_4 * dtau_dq[3][5]
+                    + minv3_5 * dtau_dq[4][5] + minv3_6 * dtau_dq[5][5]),
+            ],
+            [
+                -(minv1_4 * dtau_dq[0][0] + minv2_4 * dtau_dq[1][0]
+                    + minv3_4 * dtau_dq[2][0] + minv4_4 * dtau_dq[3][0]
+                    + minv4_5 * dtau_dq[4][0] + minv4_6 * dtau_dq[5][0]),
+                -(minv1_4 * dtau_dq[0][1] + minv2_4 * dtau_dq[1][1]
+                    + minv3_4 * dtau_dq[2][1] + minv4_4 * dtau_dq[3][1]
+                    + minv4_5 * dtau_dq[4][1] + minv4_6 * dtau_dq[5][1]),
+                -(minv1_4 * dtau_dq[0][2] + minv2_4 * dtau_dq[1][2]
+                    + minv3_4 * dtau_dq[2][2] + minv4_4 * dtau_dq[3][2]
+                    + minv4_5 * dtau_dq[4][2] + minv4_6 * dtau_dq[5][2]),
+                -(minv1_4 * dtau_dq[0][3] + minv2_4 * dtau_dq[1][3]
+                    + minv3_4 * dtau_dq[2][3] + minv4_4 * dtau_dq[3][3]
+                    + minv4_5 * dtau_dq[4][3] + minv4_6 * dtau_dq[5][3]),
+                -(minv1_4 * dtau_dq[0][4] + minv2_4 * dtau_dq[1][4]
+                    + minv3_4 * dtau_dq[2][4] + minv4_4 * dtau_dq[3][4]
+                    + minv4_5 * dtau_dq[4][4] + minv4_6 * dtau_dq[5][4]),
+                -(minv1_4 * dtau_dq[0][5] + minv2_4 * dtau_dq[1][5]
+                    + minv3_4 * dtau_dq[2][5] + minv4_4 * dtau_dq[3][5]
+                    + minv4_5 * dtau_dq[4][5] + minv4_6 * dtau_dq[5][5]),
+            ],
+            [
+                -(minv1_5 * dtau_dq[0][0] + minv2_5 * dtau_dq[1][0]
+                    + minv3_5 * dtau_dq[2][0] + minv4_5 * dtau_dq[3][0]
+                    + minv5_5 * dtau_dq[4][0] + minv5_6 * dtau_dq[5][0]),
+                -(minv1_5 * dtau_dq[0][1] + minv2_5 * dtau_dq[1][1]
+                    + minv3_5 * dtau_dq[2][1] + minv4_5 * dtau_dq[3][1]
+                    + minv5_5 * dtau_dq[4][1] + minv5_6 * dtau_dq[5][1]),
+                -(minv1_5 * dtau_dq[0][2] + minv2_5 * dtau_dq[1][2]
+                    + minv3_5 * dtau_dq[2][2] + minv4_5 * dtau_dq[3][2]
+                    + minv5_5 * dtau_dq[4][2] + minv5_6 * dtau_dq[5][2]),
+                -(minv1_5 * dtau_dq[0][3] + minv2_5 * dtau_dq[1][3]
+                    + minv3_5 * dtau_dq[2][3] + minv4_5 * dtau_dq[3][3]
+                    + minv5_5 * dtau_dq[4][3] + minv5_6 * dtau_dq[5][3]),
+                -(minv1_5 * dtau_dq[0][4] + minv2_5 * dtau_dq[1][4]
+                    + minv3_5 * dtau_dq[2][4] + minv4_5 * dtau_dq[3][4]
+                    + minv5_5 * dtau_dq[4][4] + minv5_6 * dtau_dq[5][4]),
+                -(minv1_5 * dtau_dq[0][5] + minv2_5 * dtau_dq[1][5]
+                    + minv3_5 * dtau_dq[2][5] + minv4_5 * dtau_dq[3][5]
+                    + minv5_5 * dtau_dq[4][5] + minv5_6 * dtau_dq[5][5]),
+            ],
+            [
+                -(minv1_6 * dtau_dq[0][0] + minv2_6 * dtau_dq[1][0]
+                    + minv3_6 * dtau_dq[2][0] + minv4_6 * dtau_dq[3][0]
+                    + minv5_6 * dtau_dq[4][0] + minv6_6 * dtau_dq[5][0]),
+                -(minv1_6 * dtau_dq[0][1] + minv2_6 * dtau_dq[1][1]
+                    + minv3_6 * dtau_dq[2][1] + minv4_6 * dtau_dq[3][1]
+                    + minv5_6 * dtau_dq[4][1] + minv6_6 * dtau_dq[5][1]),
+                -(minv1_6 * dtau_dq[0][2] + minv2_6 * dtau_dq[1][2]
+                    + minv3_6 * dtau_dq[2][2] + minv4_6 * dtau_dq[3][2]
+                    + minv5_6 * dtau_dq[4][2] + minv6_6 * dtau_dq[5][2]),
+                -(minv1_6 * dtau_dq[0][3] + minv2_6 * dtau_dq[1][3]
+                    + minv3_6 * dtau_dq[2][3] + minv4_6 * dtau_dq[3][3]
+                    + minv5_6 * dtau_dq[4][3] + minv6_6 * dtau_dq[5][3]),
+                -(minv1_6 * dtau_dq[0][4] + minv2_6 * dtau_dq[1][4]
+                    + minv3_6 * dtau_dq[2][4] + minv4_6 * dtau_dq[3][4]
+                    + minv5_6 * dtau_dq[4][4] + minv6_6 * dtau_dq[5][4]),
+                -(minv1_6 * dtau_dq[0][5] + minv2_6 * dtau_dq[1][5]
+                    + minv3_6 * dtau_dq[2][5] + minv4_6 * dtau_dq[3][5]
+                    + minv5_6 * dtau_dq[4][5] + minv6_6 * dtau_dq[5][5]),
+            ],
+        ],
+        [
+            [
+                -(minv1_1 * dtau_dqd[0][0] + minv1_2 * dtau_dqd[1][0]
+                    + minv1_3 * dtau_dqd[2][0] + minv1_4 * dtau_dqd[3][0]
+                    + minv1_5 * dtau_dqd[4][0] + minv1_6 * dtau_dqd[5][0]),
+                -(minv1_1 * dtau_dqd[0][1] + minv1_2 * dtau_dqd[1][1]
+                    + minv1_3 * dtau_dqd[2][1] + minv1_4 * dtau_dqd[3][1]
+                    + minv1_5 * dtau_dqd[4][1] + minv1_6 * dtau_dqd[5][1]),
+                -(minv1_1 * dtau_dqd[0][2] + minv1_2 * dtau_dqd[1][2]
+                    + minv1_3 * dtau_dqd[2][2] + minv1_4 * dtau_dqd[3][2]
+                    + minv1_5 * dtau_dqd[4][2] + minv1_6 * dtau_dqd[5][2]),
+                -(minv1_1 * dtau_dqd[0][3] + minv1_2 * dtau_dqd[1][3]
+                    + minv1_3 * dtau_dqd[2][3] + minv1_4 * dtau_dqd[3][3]
+                    + minv1_5 * dtau_dqd[4][3] + minv1_6 * dtau_dqd[5][3]),
+                -(minv1_1 * dtau_dqd[0][4] + minv1_2 * dtau_dqd[1][4]
+                    + minv1_3 * dtau_dqd[2][4] + minv1_4 * dtau_dqd[3][4]
+                    + minv1_5 * dtau_dqd[4][4] + minv1_6 * dtau_dqd[5][4]),
+                -(minv1_1 * dtau_dqd[0][5] + minv1_2 * dtau_dqd[1][5]
+                    + minv1_3 * dtau_dqd[2][5] + minv1_4 * dtau_dqd[3][5]
+                    + minv1_5 * dtau_dqd[4][5] + minv1_6 * dtau_dqd[5][5]),
+            ],
+            [
+                -(minv1_2 * dtau_dqd[0][0] + minv2_2 * dtau_dqd[1][0]
+                    + minv2_3 * dtau_dqd[2][0] + minv2_4 * dtau_dqd[3][0]
+                    + minv2_5 * dtau_dqd[4][0] + minv2_6 * dtau_dqd[5][0]),
+                -(minv1_2 * dtau_dqd[0][1] + minv2_2 * dtau_dqd[1][1]
+                    + minv2_3 * dtau_dqd[2][1] + minv2_4 * dtau_dqd[3][1]
+                    + minv2_5 * dtau_dqd[4][1] + minv2_6 * dtau_dqd[5][1]),
+                -(minv1_2 * dtau_dqd[0][2] + minv2_2 * dtau_dqd[1][2]
+                    + minv2_3 * dtau_dqd[2][2] + minv2_4 * dtau_dqd[3][2]
+                    + minv2_5 * dtau_dqd[4][2] + minv2_6 * dtau_dqd[5][2]),
+                -(minv1_2 * dtau_dqd[0][3] + minv2_2 * dtau_dqd[1][3]
+                    + minv2_3 * dtau_dqd[2][3] + minv2_4 * dtau_dqd[3][3]
+                    + minv2_5 * dtau_dqd[4][3] + minv2_6 * dtau_dqd[5][3]),
+                -(minv1_2 * dtau_dqd[0][4] + minv2_2 * dtau_dqd[1][4]
+                    + minv2_3 * dtau_dqd[2][4] + minv2_4 * dtau_dqd[3][4]
+                    + minv2_5 * dtau_dqd[4][4] + minv2_6 * dtau_dqd[5][4]),
+                -(minv1_2 * dtau_dqd[0][5] + minv2_2 * dtau_dqd[1][5]
+                    + minv2_3 * dtau_dqd[2][5] + minv2_4 * dtau_dqd[3][5]
+                    + minv2_5 * dtau_dqd[4][5] + minv2_6 * dtau_dqd[5][5]),
+            ],
+            [
+                -(minv1_3 * dtau_dqd[0][0] + minv2_3 * dtau_dqd[1][0]
+                    + minv3_3 * dtau_dqd[2][0] + minv3_4 * dtau_dqd[3][0]
+                    + minv3_5 * dtau_dqd[4][0] + minv3_6 * dtau_dqd[5][0]),
+                -(minv1_3 * dtau_dqd[0][1] + minv2_3 * dtau_dqd[1][1]
+                    + minv3_3 * dtau_dqd[2][1] + minv3_4 * dtau_dqd[3][1]
+                    + minv3_5 * dtau_dqd[4][1] + minv3_6 * dtau_dqd[5][1]),
+                -(minv1_3 * dtau_dqd[0][2] + minv2_3 * dtau_dqd[1][2]
+                    + minv3_3 * dtau_dqd[2][2] + minv3_4 * dtau_dqd[3][2]
+                    + minv3_5 * dtau_dqd[4][2] + minv3_6 * dtau_dqd[5][2]),
+                -(minv1_3 * dtau_dqd[0][3] + minv2_3 * dtau_dqd[1][3]
+                    + minv3_3 * dtau_dqd[2][3] + minv3_4 * dtau_dqd[3][3]
+                    + minv3_5 * dtau_dqd[4][3] + minv3_6 * dtau_dqd[5][3]),
+                -(minv1_3 * dtau_dqd[0][4] + minv2_3 * dtau_dqd[1][4]
+                    + minv3_3 * dtau_dqd[2][4] + minv3_4 * dtau_dqd[3][4]
+                    + minv3_5 * dtau_dqd[4][4] + minv3_6 * dtau_dqd[5][4]),
+                -(minv1_3 * dtau_dqd[0][5] + minv2_3 * dtau_dqd[1][5]
+                    + minv3_3 * dtau_dqd[2][5] + minv3_4 * dtau_dqd[3][5]
+                    + minv3_5 * dtau_dqd[4][5] + minv3_6 * dtau_dqd[5][5]),
+            ],
+            [
+                -(minv1_4 * dtau_dqd[0][0] + minv2_4 * dtau_dqd[1][0]
+                    + minv3_4 * dtau_dqd[2][0] + minv4_4 * dtau_dqd[3][0]
+                    + minv4_5 * dtau_dqd[4][0] + minv4_6 * dtau_dqd[5][0]),
+                -(minv1_4 * dtau_dqd[0][1] + minv2_4 * dtau_dqd[1][1]
+                    + minv3_4 * dtau_dqd[2][1] + minv4_4 * dtau_dqd[3][1]
+                    + minv4_5 * dtau_dqd[4][1] + minv4_6 * dtau_dqd[5][1]),
+                -(minv1_4 * dtau_dqd[0][2] + minv2_4 * dtau_dqd[1][2]
+                    + minv3_4 * dtau_dqd[2][2] + minv4_4 * dtau_dqd[3][2]
+                    + minv4_5 * dtau_dqd[4][2] + minv4_6 * dtau_dqd[5][2]),
+                -(minv1_4 * dtau_dqd[0][3] + minv2_4 * dtau_dqd[1][3]
+                    + minv3_4 * dtau_dqd[2][3] + minv4_4 * dtau_dqd[3][3]
+                    + minv4_5 * dtau_dqd[4][3] + minv4_6 * dtau_dqd[5][3]),
+                -(minv1_4 * dtau_dqd[0][4] + minv2_4 * dtau_dqd[1][4]
+                    + minv3_4 * dtau_dqd[2][4] + minv4_4 * dtau_dqd[3][4]
+                    + minv4_5 * dtau_dqd[4][4] + minv4_6 * dtau_dqd[5][4]),
+                -(minv1_4 * dtau_dqd[0][5] + minv2_4 * dtau_dqd[1][5]
+                    + minv3_4 * dtau_dqd[2][5] + minv4_4 * dtau_dqd[3][5]
+                    + minv4_5 * dtau_dqd[4][5] + minv4_6 * dtau_dqd[5][5]),
+            ],
+            [
+                -(minv1_5 * dtau_dqd[0][0] + minv2_5 * dtau_dqd[1][0]
+                    + minv3_5 * dtau_dqd[2][0] + minv4_5 * dtau_dqd[3][0]
+                    + minv5_5 * dtau_dqd[4][0] + minv5_6 * dtau_dqd[5][0]),
+                -(minv1_5 * dtau_dqd[0][1] + minv2_5 * dtau_dqd[1][1]
+                    + minv3_5 * dtau_dqd[2][1] + minv4_5 * dtau_dqd[3][1]
+                    + minv5_5 * dtau_dqd[4][1] + minv5_6 * dtau_dqd[5][1]),
+                -(minv1_5 * dtau_dqd[0][2] + minv2_5 * dtau_dqd[1][2]
+                    + minv3_5 * dtau_dqd[2][2] + minv4_5 * dtau_dqd[3][2]
+                    + minv5_5 * dtau_dqd[4][2] + minv5_6 * dtau_dqd[5][2]),
+                -(minv1_5 * dtau_dqd[0][3] + minv2_5 * dtau_dqd[1][3]
+                    + minv3_5 * dtau_dqd[2][3] + minv4_5 * dtau_dqd[3][3]
+                    + minv5_5 * dtau_dqd[4][3] + minv5_6 * dtau_dqd[5][3]),
+                -(minv1_5 * dtau_dqd[0][4] + minv2_5 * dtau_dqd[1][4]
+                    + minv3_5 * dtau_dqd[2][4] + minv4_5 * dtau_dqd[3][4]
+                    + minv5_5 * dtau_dqd[4][4] + minv5_6 * dtau_dqd[5][4]),
+                -(minv1_5 * dtau_dqd[0][5] + minv2_5 * dtau_dqd[1][5]
+                    + minv3_5 * dtau_dqd[2][5] + minv4_5 * dtau_dqd[3][5]
+                    + minv5_5 * dtau_dqd[4][5] + minv5_6 * dtau_dqd[5][5]),
+            ],
+            [
+                -(minv1_6 * dtau_dqd[0][0] + minv2_6 * dtau_dqd[1][0]
+                    + minv3_6 * dtau_dqd[2][0] + minv4_6 * dtau_dqd[3][0]
+                    + minv5_6 * dtau_dqd[4][0] + minv6_6 * dtau_dqd[5][0]),
+                -(minv1_6 * dtau_dqd[0][1] + minv2_6 * dtau_dqd[1][1]
+                    + minv3_6 * dtau_dqd[2][1] + minv4_6 * dtau_dqd[3][1]
+                    + minv5_6 * dtau_dqd[4][1] + minv6_6 * dtau_dqd[5][1]),
+                -(minv1_6 * dtau_dqd[0][2] + minv2_6 * dtau_dqd[1][2]
+                    + minv3_6 * dtau_dqd[2][2] + minv4_6 * dtau_dqd[3][2]
+                    + minv5_6 * dtau_dqd[4][2] + minv6_6 * dtau_dqd[5][2]),
+                -(minv1_6 * dtau_dqd[0][3] + minv2_6 * dtau_dqd[1][3]
+                    + minv3_6 * dtau_dqd[2][3] + minv4_6 * dtau_dqd[3][3]
+                    + minv5_6 * dtau_dqd[4][3] + minv6_6 * dtau_dqd[5][3]),
+                -(minv1_6 * dtau_dqd[0][4] + minv2_6 * dtau_dqd[1][4]
+                    + minv3_6 * dtau_dqd[2][4] + minv4_6 * dtau_dqd[3][4]
+                    + minv5_6 * dtau_dqd[4][4] + minv6_6 * dtau_dqd[5][4]),
+                -(minv1_6 * dtau_dqd[0][5] + minv2_6 * dtau_dqd[1][5]
+                    + minv3_6 * dtau_dqd[2][5] + minv4_6 * dtau_dqd[3][5]
+                    + minv5_6 * dtau_dqd[4][5] + minv6_6 * dtau_dqd[5][5]),
+            ],
+        ],
+        [
+            [minv1_1, minv1_2, minv1_3, minv1_4, minv1_5, minv1_6],
+            [minv1_2, minv2_2, minv2_3, minv2_4, minv2_5, minv2_6],
+            [minv1_3, minv2_3, minv3_3, minv3_4, minv3_5, minv3_6],
+            [minv1_4, minv2_4, minv3_4, minv4_4, minv4_5, minv4_6],
+            [minv1_5, minv2_5, minv3_5, minv4_5, minv5_5, minv5_6],
+            [minv1_6, minv2_6, minv3_6, minv4_6, minv5_6, minv6_6],
+        ],
+    ))
 }
 /// The whole of Eq. (1): `Γ = M q̈ + H + F_fr + Jᵀ(q) F`, this module's `torque` plus
 /// `wrench_torque(q, f)` for the wrench `f` the robot applies to its environment.

@@ -88,6 +88,20 @@ const K43: f32 = c64::K43 as f32;
 const K44: f32 = c64::K44 as f32;
 const K45: f32 = c64::K45 as f32;
 const K46: f32 = c64::K46 as f32;
+const K47: f32 = c64::K47 as f32;
+const K48: f32 = c64::K48 as f32;
+const K49: f32 = c64::K49 as f32;
+const K50: f32 = c64::K50 as f32;
+const K51: f32 = c64::K51 as f32;
+const K52: f32 = c64::K52 as f32;
+const K53: f32 = c64::K53 as f32;
+const K54: f32 = c64::K54 as f32;
+const K55: f32 = c64::K55 as f32;
+const K56: f32 = c64::K56 as f32;
+const K57: f32 = c64::K57 as f32;
+const K58: f32 = c64::K58 as f32;
+const K59: f32 = c64::K59 as f32;
+const K60: f32 = c64::K60 as f32;
 /// The double-precision values of the constants this module reads.
 mod c64 {
 pub use super::super::constants::{
@@ -96,9 +110,9 @@ pub use super::super::constants::{
     FV6, FS6, OFF6, D4, A3, D3, A2, D2, GRAVITY_Z,
 };
 /// XX5R + ZZ6 + ZZ4R
-pub const K1: f64 = K47 + ZZ4R;
+pub const K1: f64 = K61 + ZZ4R;
 /// 2.0 · D4 · MY5R
-pub const K2: f64 = 2.0 * K48;
+pub const K2: f64 = 2.0 * K62;
 /// A3 · MY5R
 pub const K3: f64 = A3 * MY5R;
 /// 2.0 · A3
@@ -117,80 +131,110 @@ pub const K9: f64 = D2 * MX2R;
 pub const K10: f64 = GRAVITY_Z * MX2R;
 /// D2 - D3
 pub const K11: f64 = D2 - D3;
+/// 2.0 · MY3R
+pub const K12: f64 = 2.0 * MY3R;
+/// 2.0 · MX2R
+pub const K13: f64 = 2.0 * MX2R;
+/// 2.0 · MY5R
+pub const K14: f64 = 2.0 * MY5R;
+/// A2 · MY3R
+pub const K15: f64 = A2 * MY3R;
+/// 2.0 · D4
+pub const K16: f64 = 2.0 * D4;
+/// XX2R + ZZ2R
+pub const K17: f64 = XX2R + ZZ2R;
+/// 2.0 · D2 · MX2R
+pub const K18: f64 = 2.0 * K9;
+/// 2.0 · YZ3
+pub const K19: f64 = 2.0 * YZ3;
+/// 2.0 · A2 · MY3R
+pub const K20: f64 = K8 * MY3R;
+/// XX4R + ZZ4R
+pub const K21: f64 = XX4R + ZZ4R;
+/// XX3R - ZZ3R
+pub const K22: f64 = XX3R - ZZ3R;
+/// XX5R - ZZ5R - ZZ6
+pub const K23: f64 = K63 - ZZ6;
+/// XX4R - ZZ4R
+pub const K24: f64 = XX4R - ZZ4R;
+/// XX5R + ZZ5R
+pub const K25: f64 = XX5R + ZZ5R;
 /// YZ3 - 0.1501 · MY3R
-pub const K12: f64 = YZ3 - 0.1501 * MY3R;
+pub const K26: f64 = YZ3 - 0.1501 * MY3R;
 /// XZ2R - 0.2435 · MX2R
-pub const K13: f64 = XZ2R - 0.2435 * MX2R;
+pub const K27: f64 = XZ2R - 0.2435 * MX2R;
 /// 0.5 · XX2R
-pub const K14: f64 = 0.5 * XX2R;
+pub const K28: f64 = 0.5 * XX2R;
 /// 0.4318 · MY3R
-pub const K15: f64 = 0.4318 * MY3R;
+pub const K29: f64 = 0.4318 * MY3R;
 /// 0.5 · XX3R
-pub const K16: f64 = 0.5 * XX3R;
+pub const K30: f64 = 0.5 * XX3R;
 /// 0.125 · ZZ6
-pub const K17: f64 = 0.125 * ZZ6;
+pub const K31: f64 = 0.125 * ZZ6;
 /// 0.25 · ZZ6
-pub const K18: f64 = 0.25 * ZZ6;
+pub const K32: f64 = 0.25 * ZZ6;
 /// 0.125 · XX5R - 0.125 · ZZ6
-pub const K19: f64 = 0.125 * XX5R - 0.125 * ZZ6;
+pub const K33: f64 = 0.125 * XX5R - 0.125 * ZZ6;
 /// 0.25 · ZZ5R
-pub const K20: f64 = 0.25 * ZZ5R;
+pub const K34: f64 = 0.25 * ZZ5R;
 /// 0.25 · XX5R - 0.25 · ZZ6
-pub const K21: f64 = 0.25 * XX5R - 0.25 * ZZ6;
+pub const K35: f64 = 0.25 * XX5R - 0.25 * ZZ6;
 /// 0.0625 · XX5R - 0.0625 · ZZ6
-pub const K22: f64 = 0.0625 * XX5R - 0.0625 * ZZ6;
+pub const K36: f64 = 0.0625 * XX5R - 0.0625 * ZZ6;
 /// 0.005075 · MY5R
-pub const K23: f64 = 0.005075 * MY5R;
+pub const K37: f64 = 0.005075 * MY5R;
 /// 0.108275 · MY5R
-pub const K24: f64 = 0.108275 * MY5R;
+pub const K38: f64 = 0.108275 * MY5R;
 /// 0.10795 · MY5R
-pub const K25: f64 = 0.10795 * MY5R;
+pub const K39: f64 = 0.10795 * MY5R;
 /// 0.21655 · MY5R
-pub const K26: f64 = 0.21655 * MY5R;
+pub const K40: f64 = 0.21655 * MY5R;
 /// 0.07505 · MY5R
-pub const K27: f64 = 0.07505 * MY5R;
+pub const K41: f64 = 0.07505 * MY5R;
 /// 0.053975 · MY5R
-pub const K28: f64 = 0.053975 * MY5R;
+pub const K42: f64 = 0.053975 * MY5R;
 /// 0.0025375 · MY5R
-pub const K29: f64 = 0.0025375 * MY5R;
+pub const K43: f64 = 0.0025375 * MY5R;
 /// 0.0541375 · MY5R
-pub const K30: f64 = 0.0541375 * MY5R;
+pub const K44: f64 = 0.0541375 * MY5R;
 /// 0.1875 · XX5R - 0.1875 · ZZ6
-pub const K31: f64 = 0.1875 * XX5R - 0.1875 * ZZ6;
+pub const K45: f64 = 0.1875 * XX5R - 0.1875 * ZZ6;
 /// 0.07075 · MY5R
-pub const K32: f64 = 0.07075 * MY5R;
+pub const K46: f64 = 0.07075 * MY5R;
 /// 0.1458 · MY5R
-pub const K33: f64 = 0.1458 * MY5R;
+pub const K47: f64 = 0.1458 * MY5R;
 /// 0.037525 · MY5R
-pub const K34: f64 = 0.037525 * MY5R;
+pub const K48: f64 = 0.037525 * MY5R;
 /// 0.2159 · MY3R
-pub const K35: f64 = 0.2159 * MY3R;
+pub const K49: f64 = 0.2159 * MY3R;
 /// 0.25 · XX4R + 0.125 · XX5R - 0.25 · ZZ5R + 0.125 · ZZ6
-pub const K36: f64 = 0.25 * XX4R + 0.125 * XX5R - 0.25 * ZZ5R + 0.125 * ZZ6;
+pub const K50: f64 = 0.25 * XX4R + 0.125 * XX5R - 0.25 * ZZ5R + 0.125 * ZZ6;
 /// 0.5 · ZZ4R
-pub const K37: f64 = 0.5 * ZZ4R;
+pub const K51: f64 = 0.5 * ZZ4R;
 /// 0.5 · ZZ4R + 0.25 · XX5R
-pub const K38: f64 = 0.5 * ZZ4R + 0.25 * XX5R;
+pub const K52: f64 = 0.5 * ZZ4R + 0.25 * XX5R;
 /// 0.5 · ZZ5R
-pub const K39: f64 = 0.5 * ZZ5R;
+pub const K53: f64 = 0.5 * ZZ5R;
 /// 0.01015 · MY5R
-pub const K40: f64 = 0.01015 * MY5R;
+pub const K54: f64 = 0.01015 * MY5R;
 /// 0.5 · XX4R + 0.25 · XX5R - 0.5 · ZZ5R + 0.25 · ZZ6
-pub const K41: f64 = 0.5 * XX4R + 0.25 * XX5R - 0.5 * ZZ5R + 0.25 * ZZ6;
+pub const K55: f64 = 0.5 * XX4R + 0.25 * XX5R - 0.5 * ZZ5R + 0.25 * ZZ6;
 /// 0.0203 · MY5R
-pub const K42: f64 = 0.0203 * MY5R;
+pub const K56: f64 = 0.0203 * MY5R;
 /// 0.2159 · MY5R
-pub const K43: f64 = 0.2159 * MY5R;
+pub const K57: f64 = 0.2159 * MY5R;
 /// 0.4331 · MY5R
-pub const K44: f64 = 0.4331 * MY5R;
+pub const K58: f64 = 0.4331 * MY5R;
 /// 0.5 · XX5R - 0.5 · ZZ6
-pub const K45: f64 = 0.5 * XX5R - 0.5 * ZZ6;
+pub const K59: f64 = 0.5 * XX5R - 0.5 * ZZ6;
 /// 0.5 · ZZ6
-pub const K46: f64 = 0.5 * ZZ6;
+pub const K60: f64 = 0.5 * ZZ6;
 /// XX5R + ZZ6
-pub const K47: f64 = XX5R + ZZ6;
+pub const K61: f64 = XX5R + ZZ6;
 /// D4 · MY5R
-pub const K48: f64 = D4 * MY5R;
+pub const K62: f64 = D4 * MY5R;
+/// XX5R - ZZ5R
+pub const K63: f64 = XX5R - ZZ5R;
 }
 pub use super::DOF;
 /// Bound on `|M_ij − M_s,ij|` (f32 evaluation) over the box.
@@ -1738,6 +1782,1658 @@ pub fn external_wrench(
     ];
     wrench_from_residual(&jacobian(q), &r, &TORQUE_ERROR_BOUND)
 }
+/// Guaranteed bounds on the error of `torque_derivatives` (f32 evaluation) over the box, entry by entry: `.0` of `∂Γ/∂q`, `.1` of `∂Γ/∂q̇`.
+pub const TORQUE_DERIVATIVES_ERROR_BOUND: ([[f64; 6]; 6], [[f64; 6]; 6]) = (
+    [
+        [
+            0.0,
+            9.22930231301032,
+            7.010713250315892,
+            0.00007773640314222356,
+            0.00008063766774986806,
+            0.0,
+        ],
+        [
+            0.0,
+            3.1775819385327515,
+            2.534192390141475,
+            0.00002812994258326118,
+            0.000029614335830673107,
+            0.0,
+        ],
+        [
+            0.0,
+            1.327157443507307,
+            1.394269295370208,
+            0.000015834507087289376,
+            0.000013145110855817429,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0000014119540039488687,
+            0.0000013844165024011918,
+            0.0000015931076970823652,
+            0.000002544802228102322,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0000010267838123490932,
+            0.0000010254586352677363,
+            0.0000008362467523830781,
+            0.000001195427269059109,
+            0.0,
+        ],
+        [
+            0.0,
+            0.000000008605414862993193,
+            0.000000008605414862993193,
+            0.000000008329001375223894,
+            0.000000013563090263269527,
+            0.0,
+        ],
+    ],
+    [
+        [
+            1.7100597236168271,
+            0.6912277552697259,
+            0.49916860173554095,
+            0.0000026051027498455205,
+            0.0000011650162256273121,
+            0.000000041979813597765874,
+        ],
+        [
+            0.7340879233674866,
+            0.10196011653132446,
+            0.08032225963057114,
+            0.0000009460193481420298,
+            0.00000037090520100208485,
+            0.000000010548440612848765,
+        ],
+        [
+            0.3745742632404076,
+            0.030599017845958604,
+            0.0000010081871465938496,
+            0.00000040842186926843496,
+            0.00000017033214091748785,
+            0.000000010548440612848765,
+        ],
+        [
+            0.0000006087543790387801,
+            0.00000015903893217993893,
+            0.00000014639525384463682,
+            0.00000007478520127980216,
+            0.000000036833974782298536,
+            0.0000000047306542487382444,
+        ],
+        [
+            0.0000003497707710206246,
+            0.00000007954856652729014,
+            0.00000006246077952097782,
+            0.00000002676320802892191,
+            0.000000007224082953505295,
+            0.000000003914183430112202,
+        ],
+        [
+            0.000000002950944321111259,
+            0.0000000008134590866990935,
+            0.0000000008134590866990935,
+            0.0000000004886497841593368,
+            0.0000000006941346956646502,
+            0.0000000012040138255842158,
+        ],
+    ],
+);
+/// Guaranteed bound on the error of `gravity_derivative` (f32 evaluation) over the box, entry by entry.
+pub const GRAVITY_DERIVATIVE_ERROR_BOUND: [[f64; 6]; 6] = [
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [
+        0.0,
+        1.4491468438851212,
+        0.49787508458474256,
+        0.0000005839180886686327,
+        0.0000003346579862983111,
+        0.0,
+    ],
+    [
+        0.0,
+        0.49787508458474256,
+        0.49787508458474256,
+        0.0000005839180886686327,
+        0.0000003346579862983111,
+        0.0,
+    ],
+    [
+        0.0,
+        0.00000009220125318201535,
+        0.00000009220125318201535,
+        0.00000009220125318201535,
+        0.00000009220125318201535,
+        0.0,
+    ],
+    [
+        0.0,
+        0.00000017068296871362199,
+        0.00000017068296871362199,
+        0.00000009220125318201533,
+        0.00000017068296871362199,
+        0.0,
+    ],
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+];
+/// `(∂Γ_s/∂q, ∂Γ_s/∂q̇)` in single precision: `torque_derivatives` of the top level, each entry within `TORQUE_DERIVATIVES_ERROR_BOUND` over the box, f32 rounding included.
+#[inline]
+pub fn torque_derivatives(
+    q: &[f32; 6],
+    qd: &[f32; 6],
+    qdd: &[f32; 6],
+) -> ([[f32; 6]; 6], [[f32; 6]; 6]) {
+    let [_, q2, q3, q4, q5, q6] = *q;
+    let ([s2, s3, s4, s5, s6], [c2, c3, c4, c5, c6]) = kernel::sincosf_all([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
+    let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
+    let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
+    let w2_x = s2 * qd1;
+    let w2_y_1 = c3 * w2_x;
+    let w2_y = c2 * qd1;
+    let w3_x = kernel::mul_addf(w2_y, s3, w2_y_1);
+    let w3_z = qd2 + qd3;
+    let w4_x_1 = w3_z * s4;
+    let w4_x = kernel::mul_addf(c4, w3_x, -w4_x_1);
+    let w3_y_1 = s3 * w2_x;
+    let w3_y = kernel::mul_addf(-w2_y, c3, w3_y_1);
+    let w4_z = w3_y - qd4;
+    let w5_x_1 = w4_z * s5;
+    let w5_x = kernel::mul_addf(c5, w4_x, -w5_x_1);
+    let w4_x_dq2 = w3_y * c4;
+    let w5_x_dq2_1 = w3_x * s5;
+    let w5_x_dq2 = kernel::mul_addf(c5, w4_x_dq2, w5_x_dq2_1);
+    let w4_y_1 = w5_x * w5_x_dq2;
+    let w4_y_2 = w3_z * c4;
+    let w4_y = kernel::mul_addf(s4, w3_x, w4_y_2);
+    let w5_z = w4_y + qd5;
+    let w4_y_dq2 = w3_y * s4;
+    let u5_yy_dq2_1 = w5_z * w4_y_dq2;
+    let u5_yy_dq2_2 = 2.0 * u5_yy_dq2_1;
+    let u5_yy_dq2 = kernel::mul_addf(2.0, w4_y_1, u5_yy_dq2_2);
+    let fi5_y_dq2 = MY5R * u5_yy_dq2;
+    let w5_y_dq2_1 = w3_x * c5;
+    let w5_y_dq2 = kernel::mul_addf(s5, w4_x_dq2, -w5_y_dq2_1);
+    let w5_y_1 = w5_x * w5_y_dq2;
+    let w5_y_2 = w4_z * c5;
+    let w5_y = kernel::mul_addf(s5, w4_x, w5_y_2);
+    let u2_yz_1 = kernel::mul_addf(w5_y, w5_x_dq2, w5_y_1);
+    let u2_yz = s2 * qdd1;
+    let wd2_x = kernel::mul_addf(qd2, w2_y, u2_yz);
+    let u2_xz_1 = wd2_x * s3;
+    let u2_xz = c2 * qdd1;
+    let wd2_y = kernel::mul_addf(qd2, w2_x, -u2_xz);
+    let wd3_y_1 = kernel::mul_addf(c3, wd2_y, u2_xz_1);
+    let wd3_y = kernel::mul_addf(qd3, w3_x, wd3_y_1);
+    let wd4_y_dq2_1 = qd4 * w4_x_dq2;
+    let wd4_y_dq2 = kernel::mul_addf(s4, wd3_y, wd4_y_dq2_1);
+    let u5_xy_dq2 = wd4_y_dq2 + u2_yz_1;
+    let fi5_x_dq2 = MY5R * u5_xy_dq2;
+    let f4_x_dq2_1 = c5 * fi5_x_dq2;
+    let f4_x_dq2 = kernel::mul_addf(-s5, fi5_y_dq2, f4_x_dq2_1);
+    let f4_z_dq2_1 = s5 * fi5_x_dq2;
+    let f4_z_dq2 = kernel::mul_addf(c5, fi5_y_dq2, f4_z_dq2_1);
+    let wd4_x_dq2_1 = qd4 * w4_y_dq2;
+    let wd4_x_dq2 = kernel::mul_addf(c4, wd3_y, -wd4_x_dq2_1);
+    let wd3_x_1 = wd2_x * c3;
+    let wd3_x_2 = kernel::mul_addf(-s3, wd2_y, wd3_x_1);
+    let wd3_x = kernel::mul_addf(qd3, w3_y, -wd3_x_2);
+    let wd5_x_dq2_1 = wd3_x * s5;
+    let wd5_x_dq2_2 = kernel::mul_addf(qd5, w5_y_dq2, wd5_x_dq2_1);
+    let wd5_x_dq2 = kernel::mul_addf(c5, wd4_x_dq2, -wd5_x_dq2_2);
+    let u5_zy_dq2_1 = w5_z * w5_y_dq2;
+    let u5_zy_dq2_2 = kernel::mul_addf(w5_y, w4_y_dq2, u5_zy_dq2_1);
+    let u5_zy_dq2 = wd5_x_dq2 - u5_zy_dq2_2;
+    let fi5_z_dq2 = MY5R * u5_zy_dq2;
+    let u3_xy_dq2_1 = s4 * fi5_z_dq2;
+    let u3_xy_dq2_2 = kernel::mul_addf(c4, f4_x_dq2, -u3_xy_dq2_1);
+    let n3_x_dq2_2 = c4 * fi5_z_dq2;
+    let n3_x_dq2_3 = kernel::mul_addf(s4, f4_x_dq2, n3_x_dq2_2);
+    let u3_xy_dq2_3 = w3_y * w3_y;
+    let u3_xy_dq2 = kernel::mul_addf(-w3_x, w3_x, u3_xy_dq2_3);
+    let f3_x_dq2 = kernel::mul_addf(MY3R, u3_xy_dq2, u3_xy_dq2_2);
+    let f3_y_dq2_1 = w3_y * w3_x;
+    let f3_y_dq2 = kernel::mul_addf(f3_y_dq2_1, K12, f4_z_dq2);
+    let dtau3_dq2_8 = A3 * f4_z_dq2;
+    let dtau3_dq2_9 = kernel::mul_addf(-D4, u3_xy_dq2_2, dtau3_dq2_8);
+    let f2_x_dq2_1 = s3 * f3_y_dq2;
+    let f2_x_dq2_2 = kernel::mul_addf(c3, f3_x_dq2, -f2_x_dq2_1);
+    let f2_x_dq2_3 = w2_y * w2_x;
+    let f2_x_dq2 = kernel::mul_addf(f2_x_dq2_3, K13, f2_x_dq2_2);
+    let wd3_z = qdd2 + qdd3;
+    let wd4_y_1 = c4 * wd3_z;
+    let wd4_y_2 = kernel::mul_addf(qd4, w4_x, wd4_y_1);
+    let wd4_y = kernel::mul_addf(wd3_x, s4, -wd4_y_2);
+    let wd5_z = qdd5 - wd4_y;
+    let u5_xy_1 = w5_y * w5_x;
+    let u5_xy = wd5_z + u5_xy_1;
+    let fi5_x = MY5R * u5_xy;
+    let fi5_y_dq5 = u5_xy_1 * K14;
+    let u5_yy_1 = w5_x * w5_x;
+    let u5_xy_dq5 = kernel::mul_addf(-w5_y, w5_y, u5_yy_1);
+    let fi5_x_dq5 = MY5R * u5_xy_dq5;
+    let u5_yy_2 = w5_z * w5_z;
+    let u5_yy = kernel::mul_addf(w5_x, w5_x, u5_yy_2);
+    let fi5_y = MY5R * u5_yy;
+    let f4_x_1 = s5 * fi5_y;
+    let f4_x = kernel::mul_addf(c5, fi5_x, -f4_x_1);
+    let wd4_x_1 = s4 * wd3_z;
+    let wd4_x_2 = kernel::mul_addf(qd4, w4_y, wd4_x_1);
+    let wd4_x = kernel::mul_addf(wd3_x, c4, wd4_x_2);
+    let wd4_z = wd3_y - qdd4;
+    let wd5_x_1 = s5 * wd4_z;
+    let wd5_x_2 = kernel::mul_addf(qd5, w5_y, wd5_x_1);
+    let wd5_x = kernel::mul_addf(wd4_x, c5, wd5_x_2);
+    let u5_zy = kernel::mul_addf(w5_y, w5_z, wd5_x);
+    let fi5_z = MY5R * u5_zy;
+    let u3_xy_1 = s4 * fi5_z;
+    let u3_xy = wd3_z + f3_y_dq2_1;
+    let fi3_x = MY3R * u3_xy;
+    let f3_x_1 = kernel::mul_addf(s4, fi5_z, fi3_x);
+    let f3_x = kernel::mul_addf(c4, f4_x, f3_x_1);
+    let n3_x_1 = c4 * fi5_z;
+    let u3_yy_1 = w3_z * w3_z;
+    let u3_yy = kernel::mul_addf(w3_x, w3_x, u3_yy_1);
+    let u3_xx = kernel::mul_addf(w3_y, w3_y, u3_yy_1);
+    let vd4_y_1 = A3 * u3_xx;
+    let vd4_y_2 = kernel::mul_addf(D4, u3_xy, vd4_y_1);
+    let fi3_y = MY3R * u3_yy;
+    let f3_y_1 = kernel::mul_addf(c5, fi5_y, fi3_y);
+    let f3_y = kernel::mul_addf(s5, fi5_x, f3_y_1);
+    let u2_xx_1 = s3 * f3_y;
+    let u2_yx_2 = c3 * f3_y;
+    let u2_xx_2 = kernel::mul_addf(c3, f3_x, -u2_xx_1);
+    let f2_y_dq3_1 = kernel::mul_addf(c3, f3_y_dq2, u2_xx_1);
+    let f2_y_dq3_2 = kernel::mul_addf(c3, f3_x, -f2_y_dq3_1);
+    let f2_y_dq3 = kernel::mul_addf(s3, f3_x_dq2, -f2_y_dq3_2);
+    let u2_xx_3 = w2_y * w2_y;
+    let u2_xx_4 = qd2 * qd2;
+    let u2_xx = kernel::mul_addf(w2_y, w2_y, u2_xx_4);
+    let f2_x = kernel::mul_addf(u2_xx, MX2R, u2_xx_2);
+    let u2_yx_1 = s2 * f2_x;
+    let u2_yx_3 = kernel::mul_addf(s3, f3_x, u2_yx_2);
+    let f2_x_dq3_1 = kernel::mul_addf(-s3, f3_y_dq2, u2_yx_2);
+    let f2_x_dq3_2 = kernel::mul_addf(s3, f3_x, f2_x_dq3_1);
+    let u2_xy_dq2_3 = c3 * f3_y_dq2;
+    let u2_xy_dq2_4 = kernel::mul_addf(s3, f3_x_dq2, u2_xy_dq2_3);
+    let f2_x_dq3 = kernel::mul_addf(c3, f3_x_dq2, f2_x_dq3_2);
+    let u2_yx = qdd2 + f2_x_dq2_3;
+    let f2_y = kernel::mul_addf(-u2_yx, MX2R, u2_yx_3);
+    let u2_xy_dq2_1 = kernel::mul_addf(c2, f2_y, u2_yx_1);
+    let u2_xy_dq2_2 = kernel::mul_addf(c2, f2_x_dq2, u2_xy_dq2_1);
+    let u2_xy_dq2 = kernel::mul_addf(-w2_x, w2_x, u2_xx_3);
+    let u2_zz = kernel::mul_addf(w2_x, w2_x, u2_xx_3);
+    let f2_y_dq2 = kernel::mul_addf(u2_xy_dq2, MX2R, u2_xy_dq2_4);
+    let f1_x_dq2 = kernel::mul_addf(s2, f2_y_dq2, -u2_xy_dq2_2);
+    let w6_y_1 = w5_z * ZZ5R;
+    let w6_y_2 = w5_y * w6_y_1;
+    let w6_y_3 = kernel::mul_addf(wd5_x, XX5R, w6_y_2);
+    let dtau6_dq5 = wd5_x * ZZ6;
+    let w6_y_4 = w5_z * c6;
+    let w6_y = kernel::mul_addf(s6, w5_x, w6_y_4);
+    let w6_z = w5_y - qd6;
+    let ni6_x_1 = w6_z * ZZ6;
+    let ni6_x = w6_y * ni6_x_1;
+    let w6_x_1 = kernel::mul_addf(c6, ni6_x, -w6_y_3);
+    let w6_x_2 = w5_z * s6;
+    let w6_x = kernel::mul_addf(c6, w5_x, -w6_x_2);
+    let ni6_y = ni6_x_1 * w6_x;
+    let u3_zx_1 = kernel::mul_addf(s6, ni6_y, -w6_x_1);
+    let u3_zx = kernel::mul_addf(w3_z, w3_x, wd3_y);
+    let u2_zx = kernel::mul_addf(qd2, w2_x, wd2_y);
+    let u1_xx = qd1 * qd1;
+    let vd2_z = D2 * u1_xx;
+    let vd3_z_1 = kernel::mul_addf(-D3, u2_zz, vd2_z);
+    let vd3_z = kernel::mul_addf(A2, u2_zx, vd3_z_1);
+    let n2_y_3 = u1_xx * K9;
+    let u3_zy_1 = kernel::mul_addf(-A3, u3_zx, vd3_z);
+    let u3_zy = kernel::mul_addf(w3_y, w3_z, wd3_x);
+    let vd2_x_1 = kernel::mul_addf(D4, u3_zy, u3_zy_1);
+    let vd2_x_2 = qdd1 * D2;
+    let vd2_x_3 = c2 * vd2_x_2;
+    let vd2_x = kernel::mul_addf(-s2, GRAVITY_Z, vd2_x_3);
+    let vd2_y_1 = kernel::mul_addf(-u2_xz, D3, vd2_x);
+    let vd2_y_2 = kernel::mul_addf(A2, u2_xx, vd2_y_1);
+    let vd3_x_dq2_2 = kernel::mul_addf(A2, u2_xy_dq2, vd2_y_1);
+    let vd2_y_4 = s2 * vd2_x_2;
+    let vd2_y = kernel::mul_addf(c2, GRAVITY_Z, vd2_y_4);
+    let vd3_x_1 = kernel::mul_addf(-u2_yz, D3, vd2_y);
+    let vd3_x_2 = kernel::mul_addf(A2, u2_yx, vd3_x_1);
+    let vd3_x_dq2_3 = kernel::mul_addf(f2_x_dq2_3, K8, vd3_x_1);
+    let dtau2_dq2_1 = vd2_x * MX2R;
+    let vd2_y_3 = c3 * vd2_y_2;
+    let vd3_x = kernel::mul_addf(-s3, vd3_x_2, vd2_y_3);
+    let vd4_y_3 = vd3_x - vd4_y_2;
+    let vd3_y_1 = s3 * vd2_y_2;
+    let vd3_y = kernel::mul_addf(c3, vd3_x_2, vd3_y_1);
+    let vd4_y_4 = s4 * vd4_y_3;
+    let vd4_y = kernel::mul_addf(-c4, vd2_x_1, vd4_y_4);
+    let n5_x = kernel::mul_addf(vd4_y, MY5R, u3_zx_1);
+    let vd4_x_1 = c4 * vd4_y_3;
+    let vd4_x = kernel::mul_addf(s4, vd2_x_1, vd4_x_1);
+    let vd5_x_dq4 = c5 * vd4_y;
+    let wd5_y_1 = c5 * wd4_z;
+    let wd5_y_2 = kernel::mul_addf(qd5, w5_x, wd5_y_1);
+    let wd5_y = kernel::mul_addf(wd4_x, s5, -wd5_y_2);
+    let wd6_z = qdd6 + wd5_y;
+    let n5_y_1 = XX5R * w5_x;
+    let n5_y_2 = w6_y_1 * w5_x;
+    let n5_y_3 = kernel::mul_addf(w5_z, n5_y_1, -n5_y_2);
+    let n5_y = kernel::mul_addf(ZZ6, wd6_z, n5_y_3);
+    let w6_x_dq5_1 = kernel::mul_addf(-XX5R, wd5_y, n5_y_2);
+    let u5_zx = kernel::mul_addf(-w5_z, w5_x, wd5_y);
+    let fi5_z_dq5 = MY5R * u5_zx;
+    let n4_x_1 = w4_z * ZZ4R;
+    let n4_x_2 = w4_y * n4_x_1;
+    let n4_x_3 = kernel::mul_addf(wd4_x, XX4R, -n4_x_2);
+    let n4_x_4 = kernel::mul_addf(s5, n5_y, n4_x_3);
+    let n4_x = kernel::mul_addf(c5, n5_x, n4_x_4);
+    let u3_yx = wd3_z - f3_y_dq2_1;
+    let vd4_z_1 = A3 * u3_yx;
+    let vd4_z_2 = kernel::mul_addf(-D4, u3_yy, vd4_z_1);
+    let vd4_z = vd3_y - vd4_z_2;
+    let n3_y_2 = YZ3 * wd3_z;
+    let vd5_x_1 = s5 * vd4_z;
+    let vd5_x = kernel::mul_addf(c5, vd4_x, -vd5_x_1);
+    let vd5_y_1 = c5 * vd4_z;
+    let vd5_y = kernel::mul_addf(s5, vd4_x, vd5_y_1);
+    let n4_y_1 = XX4R * w4_x;
+    let n4_y_2 = n4_x_1 * w4_x;
+    let n4_y_3 = kernel::mul_addf(w4_z, n4_y_1, -n4_y_2);
+    let n4_y_4 = kernel::mul_addf(w5_y, n5_y_1, n4_y_3);
+    let n4_y_5 = kernel::mul_addf(ZZ5R, wd5_z, n4_y_4);
+    let n4_y_6 = kernel::mul_addf(s6, ni6_x, -n4_y_5);
+    let n4_y_7 = kernel::mul_addf(c6, ni6_y, n4_y_6);
+    let n4_y = kernel::mul_addf(MY5R, vd5_x, -n4_y_7);
+    let n4_x_dq4_1 = kernel::mul_addf(XX4R, wd4_y, n4_y_2);
+    let n3_x_2 = kernel::mul_addf(s4, f4_x, -n3_x_1);
+    let n3_x_3 = w3_z * YZ3;
+    let n3_x_4 = w3_z * n3_x_3;
+    let n3_x_5 = kernel::mul_addf(vd3_z, MY3R, n3_x_4);
+    let n3_x_6 = kernel::mul_addf(wd3_x, XX3R, -n3_x_5);
+    let n3_x_7 = kernel::mul_addf(D4, n3_x_2, n3_x_6);
+    let n3_x_8 = kernel::mul_addf(s4, n4_y, -n3_x_7);
+    let n3_x = kernel::mul_addf(c4, n4_x, -n3_x_8);
+    let n3_y_1 = XX3R * w3_x;
+    let n3_y_3 = kernel::mul_addf(-w3_z, n3_y_1, n3_y_2);
+    let n3_y_4 = kernel::mul_addf(w4_y, n4_y_1, -n3_y_3);
+    let n3_y_5 = kernel::mul_addf(ZZ4R, wd4_z, -n3_y_4);
+    let n3_y_6 = kernel::mul_addf(c5, n5_y, -n3_y_5);
+    let n3_y_7 = kernel::mul_addf(A3, n3_x_2, n3_y_6);
+    let n3_y = kernel::mul_addf(s5, n5_x, -n3_y_7);
+    let f3_z = kernel::mul_addf(-MY3R, u3_zy, n3_x_2);
+    let u2_zy_3 = A3 * u3_zy;
+    let u2_zy_4 = kernel::mul_addf(D4, u3_zx, u2_zy_3);
+    let f3_z_dq2 = kernel::mul_addf(MY3R, u3_zx, n3_x_dq2_3);
+    let n2_x_1 = qdd2 * XZ2R;
+    let n2_x_2 = kernel::mul_addf(wd2_x, XX2R, -n2_x_1);
+    let n2_x_3 = kernel::mul_addf(D3, u2_yx_3, n2_x_2);
+    let n2_x_4 = kernel::mul_addf(s3, n3_y, n2_x_3);
+    let n2_x = kernel::mul_addf(c3, n3_x, -n2_x_4);
+    let f3_z_1 = c2 * n2_x;
+    let u2_zy = kernel::mul_addf(qd2, w2_y, wd2_x);
+    let n2_y_1 = qd2 * XZ2R;
+    let n2_y_2 = kernel::mul_addf(XX2R, w2_x, -n2_y_1);
+    let n2_y_4 = kernel::mul_addf(qd2, n2_y_2, -n2_y_3);
+    let n2_y_5 = kernel::mul_addf(A2, f3_z, -n2_y_4);
+    let n2_y_6 = kernel::mul_addf(D3, u2_xx_2, n2_y_5);
+    let n2_y_7 = kernel::mul_addf(c3, n3_y, n2_y_6);
+    let n2_y = kernel::mul_addf(s3, n3_x, n2_y_7);
+    let u2_zy_1 = kernel::mul_addf(-s2, n2_y, f3_z_1);
+    let u2_zy_2 = kernel::mul_addf(D2, f1_x_dq2, -u2_zy_1);
+    let f3_z_dqd2_3 = kernel::mul_addf(w2_x, ZZ2R, n2_y_1);
+    let f3_z_dqd2_4 = n2_y_2 - f3_z_dqd2_3;
+    let vd3_x_dq2_1 = kernel::mul_addf(A2, u2_zy, u2_zy_4);
+    let vd4_x_dq2_2 = u2_zy * K15;
+    let vd4_x_dq2_3 = kernel::mul_addf(XX3R, wd3_y, -vd4_x_dq2_2);
+    let vd4_x_dq2_1 = XX3R * wd3_y;
+    let vd3_x_dq2_4 = c3 * vd3_x_dq2_3;
+    let vd3_x_dq2 = kernel::mul_addf(s3, vd3_x_dq2_2, vd3_x_dq2_4);
+    let vd4_z_dq2_3 = s3 * vd3_x_dq2_3;
+    let vd4_z_dq2_4 = kernel::mul_addf(-c3, vd3_x_dq2_2, vd4_z_dq2_3);
+    let vd4_y_dq2_1 = f3_y_dq2_1 * K4;
+    let vd4_y_dq2_2 = kernel::mul_addf(-D4, u3_xy_dq2, vd4_y_dq2_1);
+    let vd4_z_dq2_1 = f3_y_dq2_1 * K16;
+    let vd4_z_dq2_2 = kernel::mul_addf(A3, u3_xy_dq2, vd4_z_dq2_1);
+    let vd4_z_dq2 = vd4_z_dq2_2 + vd4_z_dq2_4;
+    let vd4_z_dq3 = vd3_x - vd4_z_dq2_2;
+    let vd5_x_dq2_1 = s5 * vd4_z_dq2;
+    let vd5_x_dq3_1 = s5 * vd4_z_dq3;
+    let vd4_y_dq2_3 = vd3_x_dq2 + vd4_y_dq2_2;
+    let vd4_y_dq3_1 = vd3_y + vd4_y_dq2_2;
+    let vd4_y_dq2_4 = s4 * vd4_y_dq2_3;
+    let vd4_y_dq2 = kernel::mul_addf(c4, vd3_x_dq2_1, vd4_y_dq2_4);
+    let vd4_x_dq2_5 = c4 * vd4_y_dq2_3;
+    let vd4_x_dq2 = kernel::mul_addf(-s4, vd3_x_dq2_1, vd4_x_dq2_5);
+    let vd5_x_dq2 = kernel::mul_addf(c5, vd4_x_dq2, -vd5_x_dq2_1);
+    let w6_y_dq2_1 = ZZ5R * w4_y_dq2;
+    let w6_y_dq2_2 = w5_y * w6_y_dq2_1;
+    let w6_y_dq2_3 = kernel::mul_addf(w6_y_1, w5_y_dq2, w6_y_dq2_2);
+    let w6_y_dq2_4 = kernel::mul_addf(XX5R, wd5_x_dq2, -w6_y_dq2_3);
+    let w6_y_dq2_5 = kernel::mul_addf(MY5R, vd4_y_dq2, -w6_y_dq2_4);
+    let n5_y_dq2_1 = w5_x * w6_y_dq2_1;
+    let n5_y_dq2_2 = kernel::mul_addf(w6_y_1, w5_x_dq2, n5_y_dq2_1);
+    let w6_y_dq2_6 = ZZ6 * w5_y_dq2;
+    let w6_y_dq2_7 = w6_y * w6_y_dq2_6;
+    let w6_x_dq2_2 = w6_x * w6_y_dq2_6;
+    let w6_y_dq2_8 = c6 * w4_y_dq2;
+    let w6_y_dq2 = kernel::mul_addf(s6, w5_x_dq2, w6_y_dq2_8);
+    let ni6_x_dq2 = kernel::mul_addf(ni6_x_1, w6_y_dq2, w6_y_dq2_7);
+    let w6_x_dq2_1 = c6 * ni6_x_dq2;
+    let dtau5_dq2_1 = s6 * ni6_x_dq2;
+    let w6_x_dq2_3 = s6 * w4_y_dq2;
+    let w6_x_dq2 = kernel::mul_addf(c6, w5_x_dq2, -w6_x_dq2_3);
+    let ni6_y_dq2 = kernel::mul_addf(ni6_x_1, w6_x_dq2, w6_x_dq2_2);
+    let n5_x_dq2_1 = kernel::mul_addf(-s6, ni6_y_dq2, w6_x_dq2_1);
+    let dtau5_dq2_2 = kernel::mul_addf(c6, ni6_y_dq2, dtau5_dq2_1);
+    let n5_x_dq2 = n5_x_dq2_1 - w6_y_dq2_5;
+    let wd5_y_dq2_1 = wd3_x * c5;
+    let wd5_y_dq2_2 = kernel::mul_addf(qd5, w5_x_dq2, wd5_y_dq2_1);
+    let wd5_y_dq2 = kernel::mul_addf(s5, wd4_x_dq2, wd5_y_dq2_2);
+    let dtau6_dq3 = ZZ6 * wd5_y_dq2;
+    let n5_y_dq2_3 = XX5R * w5_x_dq2;
+    let n5_y_dq2_4 = kernel::mul_addf(w5_z, n5_y_dq2_3, -n5_y_dq2_2);
+    let n5_y_dq2_5 = kernel::mul_addf(n5_y_1, w4_y_dq2, n5_y_dq2_4);
+    let n5_y_dq2 = dtau6_dq3 - n5_y_dq2_5;
+    let dtau5_dq2_3 = w5_y * n5_y_dq2_3;
+    let dtau5_dq2_4 = kernel::mul_addf(ZZ5R, wd4_y_dq2, dtau5_dq2_3);
+    let dtau5_dq2_5 = kernel::mul_addf(n5_y_1, w5_y_dq2, dtau5_dq2_4);
+    let ni4_x_dq2_1 = w3_x * ZZ4R;
+    let ni4_x_dq2_2 = w4_y * ni4_x_dq2_1;
+    let ni4_x_dq2_3 = kernel::mul_addf(-n4_x_1, w4_y_dq2, ni4_x_dq2_2);
+    let ni4_x_dq2 = kernel::mul_addf(XX4R, wd4_x_dq2, -ni4_x_dq2_3);
+    let n4_x_dq2_1 = kernel::mul_addf(s5, n5_y_dq2, ni4_x_dq2);
+    let n4_x_dq2 = kernel::mul_addf(c5, n5_x_dq2, n4_x_dq2_1);
+    let vd4_x_dq2_4 = kernel::mul_addf(c4, n4_x_dq2, vd4_x_dq2_3);
+    let dtau5_dq2_6 = dtau5_dq2_5 - dtau5_dq2_2;
+    let dtau5_dq2 = kernel::mul_addf(MY5R, vd5_x_dq2, dtau5_dq2_6);
+    let ni4_y_dq2_1 = w4_x * ni4_x_dq2_1;
+    let ni4_y_dq2_2 = kernel::mul_addf(-n4_x_1, w4_x_dq2, ni4_y_dq2_1);
+    let ni4_y_dq2_3 = XX4R * w4_x_dq2;
+    let ni4_y_dq2_4 = kernel::mul_addf(w4_z, ni4_y_dq2_3, ni4_y_dq2_2);
+    let ni4_y_dq2 = kernel::mul_addf(w3_x, n4_y_1, -ni4_y_dq2_4);
+    let n4_y_dq2 = ni4_y_dq2 - dtau5_dq2;
+    let n3_x_dq2_1 = kernel::mul_addf(s4, n4_y_dq2, -vd4_x_dq2_4);
+    let n3_x_dq2 = kernel::mul_addf(D4, n3_x_dq2_3, n3_x_dq2_1);
+    let ni4_z_dq2_1 = w4_y * ni4_y_dq2_3;
+    let ni4_z_dq2_2 = kernel::mul_addf(wd3_x, ZZ4R, -ni4_z_dq2_1);
+    let ni4_z_dq2 = kernel::mul_addf(n4_y_1, w4_y_dq2, -ni4_z_dq2_2);
+    let dtau4_dq2_1 = kernel::mul_addf(-c5, n5_y_dq2, ni4_z_dq2);
+    let dtau4_dq2 = kernel::mul_addf(s5, n5_x_dq2, dtau4_dq2_1);
+    let wd4_x_dqd2 = kernel::mul_addf(c4, qd4, w4_x_dq2);
+    let wd4_y_dqd2 = kernel::mul_addf(s4, qd4, w4_y_dq2);
+    let n3_y_dq2_1 = w3_y * XX3R;
+    let n3_y_dq2_2 = kernel::mul_addf(w3_z, n3_y_dq2_1, dtau4_dq2);
+    let n3_y_dq2 = kernel::mul_addf(A3, n3_x_dq2_3, n3_y_dq2_2);
+    let ni2_x_dq2 = XX2R * wd2_y;
+    let n2_x_dq2_1 = kernel::mul_addf(-s3, n3_y_dq2, ni2_x_dq2);
+    let n2_x_dq2_2 = kernel::mul_addf(D3, u2_xy_dq2_4, n2_x_dq2_1);
+    let n2_x_dq2 = kernel::mul_addf(c3, n3_x_dq2, -n2_x_dq2_2);
+    let f3_z_dq2_1 = kernel::mul_addf(s2, n2_x_dq2, u2_zy_2);
+    let ni2_y_dq2_1 = A2 * f3_z_dq2;
+    let ni2_y_dq2_2 = w2_y * XX2R;
+    let dtau2_dq2_2 = kernel::mul_addf(-w2_y, ni2_y_dq2_2, dtau2_dq2_1);
+    let dtau2_dq2_3 = kernel::mul_addf(XZ2R, wd2_y, dtau2_dq2_2);
+    let ni2_y_dq2 = qd2 * ni2_y_dq2_2;
+    let n2_y_dq2_1 = kernel::mul_addf(A2, f3_z_dq2, ni2_y_dq2);
+    let n2_y_dq2_2 = kernel::mul_addf(c3, n3_y_dq2, -n2_y_dq2_1);
+    let n2_y_dq2_3 = kernel::mul_addf(D3, f2_x_dq2_2, -n2_y_dq2_2);
+    let n2_y_dq2 = kernel::mul_addf(s3, n3_x_dq2, n2_y_dq2_3);
+    let dtau1_dq2 = kernel::mul_addf(c2, n2_y_dq2, f3_z_dq2_1);
+    let dtau2_dq2_4 = kernel::mul_addf(w2_x, n2_y_2, dtau2_dq2_3);
+    let dtau2_dq2_5 = kernel::mul_addf(A2, u2_xy_dq2_4, dtau2_dq2_4);
+    let vd4_y_dq3_2 = s4 * vd4_y_dq3_1;
+    let vd4_y_dq3 = kernel::mul_addf(c4, u2_zy_4, vd4_y_dq3_2);
+    let n5_x_dq3_1 = kernel::mul_addf(-MY5R, vd4_y_dq3, w6_y_dq2_4);
+    let n5_x_dq3 = n5_x_dq2_1 + n5_x_dq3_1;
+    let dtau4_dq3 = kernel::mul_addf(s5, n5_x_dq3, dtau4_dq2_1);
+    let n4_x_dq3 = kernel::mul_addf(c5, n5_x_dq3, n4_x_dq2_1);
+    let n3_y_dq3_1 = kernel::mul_addf(w3_z, n3_y_dq2_1, dtau4_dq3);
+    let n3_y_dq3 = kernel::mul_addf(A3, n3_x_dq2_3, n3_y_dq3_1);
+    let vd4_x_dq3_1 = kernel::mul_addf(c4, n4_x_dq3, vd4_x_dq2_1);
+    let vd4_x_dq3_2 = kernel::mul_addf(D4, n3_x_dq2_3, -vd4_x_dq3_1);
+    let vd4_x_dq3_3 = c4 * vd4_y_dq3_1;
+    let vd4_x_dq3 = kernel::mul_addf(-s4, u2_zy_4, vd4_x_dq3_3);
+    let vd5_x_dq3 = kernel::mul_addf(c5, vd4_x_dq3, vd5_x_dq3_1);
+    let dtau5_dq3_1 = kernel::mul_addf(MY5R, vd5_x_dq3, dtau5_dq2_5);
+    let dtau5_dq3 = dtau5_dq2_2 - dtau5_dq3_1;
+    let n4_y_dq3 = ni4_y_dq2 + dtau5_dq3;
+    let n3_x_dq3 = kernel::mul_addf(s4, n4_y_dq3, vd4_x_dq3_2);
+    let n2_y_dq3_3 = kernel::mul_addf(-c3, n3_y_dq3, ni2_y_dq2_1);
+    let n4_x_dq3_1 = s3 * n3_y_dq3;
+    let n4_x_dq3_2 = kernel::mul_addf(-D3, f2_y_dq3, n4_x_dq3_1);
+    let n4_x_dq3_3 = kernel::mul_addf(c3, n3_y, n4_x_dq3_2);
+    let n4_x_dq3_4 = kernel::mul_addf(s3, n3_x, n4_x_dq3_3);
+    let n2_x_dq3 = kernel::mul_addf(c3, n3_x_dq3, n4_x_dq3_4);
+    let n2_y_dq3_4 = kernel::mul_addf(D3, f2_x_dq3, n2_y_dq3_3);
+    let n2_y_dq3_5 = kernel::mul_addf(s3, n3_y, n2_y_dq3_4);
+    let n2_y_dq3_6 = kernel::mul_addf(c3, n3_x, -n2_y_dq3_5);
+    let n2_y_dq3 = kernel::mul_addf(s3, n3_x_dq3, -n2_y_dq3_6);
+    let f1_x_dq3_1 = c2 * f2_x_dq3;
+    let f1_x_dq3 = kernel::mul_addf(-s2, f2_y_dq3, f1_x_dq3_1);
+    let n2_y_dq3_1 = D2 * f1_x_dq3;
+    let n2_y_dq3_2 = kernel::mul_addf(s2, n2_x_dq3, -n2_y_dq3_1);
+    let dtau1_dq3 = kernel::mul_addf(c2, n2_y_dq3, n2_y_dq3_2);
+    let vd5_x_dq4_1 = c4 * n4_y;
+    let w5_y_dq4 = w4_y * s5;
+    let w5_x_dq4_1 = ZZ6 * w5_y_dq4;
+    let w5_x_dq4_2 = w6_y * w5_x_dq4_1;
+    let w6_x_dq4_6 = w6_x * w5_x_dq4_1;
+    let w5_x_dq4 = w4_y * c5;
+    let w6_y_dq4_1 = w4_x * c6;
+    let w6_y_dq4 = kernel::mul_addf(s6, w5_x_dq4, -w6_y_dq4_1);
+    let ni6_x_dq4 = kernel::mul_addf(ni6_x_1, w6_y_dq4, w5_x_dq4_2);
+    let w6_x_dq4_1 = XX5R * w5_x_dq4;
+    let w6_x_dq4_2 = w5_y * w6_x_dq4_1;
+    let w6_x_dq4_3 = kernel::mul_addf(wd4_x, ZZ5R, w6_x_dq4_2);
+    let w6_x_dq4_4 = kernel::mul_addf(n5_y_1, w5_y_dq4, w6_x_dq4_3);
+    let w6_x_dq4_5 = kernel::mul_addf(s6, ni6_x_dq4, -w6_x_dq4_4);
+    let w6_x_dq4_7 = w4_x * s6;
+    let w6_x_dq4 = kernel::mul_addf(c6, w5_x_dq4, w6_x_dq4_7);
+    let ni6_y_dq4 = kernel::mul_addf(ni6_x_1, w6_x_dq4, w6_x_dq4_6);
+    let dtau5_dq4_1 = kernel::mul_addf(c6, ni6_y_dq4, w6_x_dq4_5);
+    let dtau5_dq4 = kernel::mul_addf(MY5R, vd5_x_dq4, -dtau5_dq4_1);
+    let n4_y_dq4_1 = w4_y * XX4R;
+    let n4_y_dq4_2 = kernel::mul_addf(-w4_z, n4_y_dq4_1, n4_x_2);
+    let n4_y_dq4 = dtau5_dq4 - n4_y_dq4_2;
+    let u5_yy_dq4_1 = kernel::mul_addf(-s4, n4_y_dq4, vd5_x_dq4_1);
+    let dtau4_dq4_1 = w4_y * n4_y_dq4_1;
+    let dtau4_dq4_2 = kernel::mul_addf(-w4_x, n4_y_1, dtau4_dq4_1);
+    let u5_yy_dq4_2 = w5_x * w5_x_dq4;
+    let u5_yy_dq4_3 = w4_x * w5_z;
+    let u5_yy_dq4_4 = 2.0 * u5_yy_dq4_3;
+    let u5_yy_dq4 = kernel::mul_addf(-2.0, u5_yy_dq4_2, u5_yy_dq4_4);
+    let fi5_y_dq4 = MY5R * u5_yy_dq4;
+    let u5_xy_dq4_1 = w5_x * w5_y_dq4;
+    let u5_xy_dq4_2 = kernel::mul_addf(w5_y, w5_x_dq4, u5_xy_dq4_1);
+    let u5_xy_dq4 = wd4_x + u5_xy_dq4_2;
+    let fi5_x_dq4 = MY5R * u5_xy_dq4;
+    let f4_x_dq4_1 = c5 * fi5_x_dq4;
+    let f4_x_dq4 = kernel::mul_addf(s5, fi5_y_dq4, f4_x_dq4_1);
+    let f4_z_dq4_1 = s5 * fi5_x_dq4;
+    let f4_z_dq4 = kernel::mul_addf(-c5, fi5_y_dq4, f4_z_dq4_1);
+    let wd5_x_dq4_1 = qd5 * w5_y_dq4;
+    let wd5_x_dq4 = kernel::mul_addf(c5, wd4_y, wd5_x_dq4_1);
+    let u5_zy_dq4_1 = w5_z * w5_y_dq4;
+    let u5_zy_dq4_2 = kernel::mul_addf(w4_x, w5_y, -u5_zy_dq4_1);
+    let u5_zy_dq4 = wd5_x_dq4 - u5_zy_dq4_2;
+    let fi5_z_dq4 = MY5R * u5_zy_dq4;
+    let f3_z_dq4_1 = kernel::mul_addf(c4, fi5_z_dq4, u3_xy_1);
+    let f3_x_dq4_2 = kernel::mul_addf(-s4, fi5_z_dq4, n3_x_1);
+    let f3_z_dq4_2 = kernel::mul_addf(s4, f4_x_dq4, -f3_z_dq4_1);
+    let f3_x_dq4_3 = kernel::mul_addf(c4, f4_x_dq4, -f3_x_dq4_2);
+    let f3_z_dq4 = kernel::mul_addf(c4, f4_x, -f3_z_dq4_2);
+    let f3_x_dq4 = kernel::mul_addf(s4, f4_x, f3_x_dq4_3);
+    let n5_x_dq4_1 = kernel::mul_addf(D4, f3_z_dq4, -u5_yy_dq4_1);
+    let n5_x_dq4_2 = kernel::mul_addf(s4, n4_x, -n5_x_dq4_1);
+    let n5_x_dq4_3 = w4_x * ZZ5R;
+    let n5_x_dq4_4 = w5_y * n5_x_dq4_3;
+    let n5_x_dq4_5 = kernel::mul_addf(-w6_y_1, w5_y_dq4, n5_x_dq4_4);
+    let n5_x_dq4_6 = kernel::mul_addf(XX5R, wd5_x_dq4, -n5_x_dq4_5);
+    let n5_x_dq4_7 = kernel::mul_addf(c6, ni6_x_dq4, -n5_x_dq4_6);
+    let n5_x_dq4_8 = kernel::mul_addf(s6, ni6_y_dq4, -n5_x_dq4_7);
+    let n5_x_dq4 = kernel::mul_addf(MY5R, vd4_x, -n5_x_dq4_8);
+    let wd5_y_dqd4 = kernel::mul_addf(-s5, qd5, w5_y_dq4);
+    let dtau6_dqd4 = ZZ6 * wd5_y_dqd4;
+    let wd5_y_dq4_1 = qd5 * w5_x_dq4;
+    let wd5_y_dq4 = kernel::mul_addf(s5, wd4_y, -wd5_y_dq4_1);
+    let dtau6_dq4 = ZZ6 * wd5_y_dq4;
+    let n5_y_dq4_1 = w5_x * n5_x_dq4_3;
+    let n5_y_dq4_2 = kernel::mul_addf(-w6_y_1, w5_x_dq4, n5_y_dq4_1);
+    let n5_y_dq4_3 = kernel::mul_addf(w5_z, w6_x_dq4_1, n5_y_dq4_2);
+    let n5_y_dq4_4 = kernel::mul_addf(w4_x, n5_y_1, -n5_y_dq4_3);
+    let n5_y_dq4 = dtau6_dq4 - n5_y_dq4_4;
+    let n4_x_dq4_2 = kernel::mul_addf(s5, n5_y_dq4, n4_x_dq4_1);
+    let dtau4_dq4_3 = kernel::mul_addf(c5, n5_y_dq4, dtau4_dq4_2);
+    let n4_x_dq4 = kernel::mul_addf(c5, n5_x_dq4, -n4_x_dq4_2);
+    let dtau4_dq4 = kernel::mul_addf(s5, n5_x_dq4, dtau4_dq4_3);
+    let n3_x_dq4 = kernel::mul_addf(c4, n4_x_dq4, -n5_x_dq4_2);
+    let n3_y_dq4 = kernel::mul_addf(-A3, f3_z_dq4, dtau4_dq4);
+    let n2_y_dq4_3 = A2 * f3_z_dq4;
+    let n2_y_dq4_4 = kernel::mul_addf(c3, n3_y_dq4, n2_y_dq4_3);
+    let f3_x_dq4_1 = s3 * n3_y_dq4;
+    let wd5_x_dqd4 = kernel::mul_addf(-c5, qd5, w5_x_dq4);
+    let f2_y_dq4_1 = c3 * f4_z_dq4;
+    let f2_y_dq4 = kernel::mul_addf(s3, f3_x_dq4, f2_y_dq4_1);
+    let n2_x_dq4_1 = kernel::mul_addf(-D3, f2_y_dq4, f3_x_dq4_1);
+    let n2_x_dq4 = kernel::mul_addf(c3, n3_x_dq4, -n2_x_dq4_1);
+    let f2_x_dq4_1 = s3 * f4_z_dq4;
+    let f2_x_dq4 = kernel::mul_addf(c3, f3_x_dq4, -f2_x_dq4_1);
+    let n2_y_dq4_5 = kernel::mul_addf(D3, f2_x_dq4, -n2_y_dq4_4);
+    let n2_y_dq4 = kernel::mul_addf(s3, n3_x_dq4, -n2_y_dq4_5);
+    let f1_x_dq4_1 = c2 * f2_x_dq4;
+    let f1_x_dq4 = kernel::mul_addf(-s2, f2_y_dq4, f1_x_dq4_1);
+    let n2_y_dq4_1 = D2 * f1_x_dq4;
+    let n2_y_dq4_2 = kernel::mul_addf(s2, n2_x_dq4, n2_y_dq4_1);
+    let dtau1_dq4 = kernel::mul_addf(c2, n2_y_dq4, n2_y_dq4_2);
+    let dtau3_dq4_1 = A3 * f4_z_dq4;
+    let dtau3_dq4_2 = kernel::mul_addf(c4, n4_y_dq4, dtau3_dq4_1);
+    let dtau3_dq4_3 = kernel::mul_addf(D4, f3_x_dq4, -dtau3_dq4_2);
+    let dtau3_dq4_4 = kernel::mul_addf(s4, n4_x_dq4, dtau3_dq4_3);
+    let dtau3_dq4_5 = kernel::mul_addf(s4, n4_y, -dtau3_dq4_4);
+    let dtau3_dq4 = kernel::mul_addf(c4, n4_x, -dtau3_dq4_5);
+    let dtau2_dq4 = kernel::mul_addf(A2, f2_y_dq4, dtau3_dq4);
+    let w3_x_dqd1_1 = s2 * c3;
+    let w3_x_dqd1 = kernel::mul_addf(c2, s3, w3_x_dqd1_1);
+    let w4_x_dqd1 = c4 * w3_x_dqd1;
+    let w3_y_dqd1_1 = s2 * s3;
+    let w3_y_dqd1 = kernel::mul_addf(-c2, c3, w3_y_dqd1_1);
+    let w5_x_dqd1_1 = s5 * w3_y_dqd1;
+    let w5_x_dqd1 = kernel::mul_addf(c5, w4_x_dqd1, -w5_x_dqd1_1);
+    let w4_y_dqd1_1 = w5_x * w5_x_dqd1;
+    let w4_y_dqd1 = s4 * w3_x_dqd1;
+    let u5_yy_dqd1_1 = w5_z * w4_y_dqd1;
+    let u5_yy_dqd1_2 = 2.0 * u5_yy_dqd1_1;
+    let u5_yy_dqd1 = kernel::mul_addf(2.0, w4_y_dqd1_1, u5_yy_dqd1_2);
+    let fi5_y_dqd1 = MY5R * u5_yy_dqd1;
+    let w5_y_dqd1_1 = c5 * w3_y_dqd1;
+    let w5_y_dqd1 = kernel::mul_addf(s5, w4_x_dqd1, w5_y_dqd1_1);
+    let wd2_x_dqd1 = c2 * qd2;
+    let wd2_y_dqd1_1 = c3 * wd2_x_dqd1;
+    let wd2_y_dqd1 = s2 * qd2;
+    let wd3_x_dqd1_1 = kernel::mul_addf(-s3, wd2_y_dqd1, wd2_y_dqd1_1);
+    let wd3_x_dqd1 = kernel::mul_addf(qd3, w3_y_dqd1, -wd3_x_dqd1_1);
+    let wd4_y_dqd1_1 = qd4 * w4_x_dqd1;
+    let wd4_y_dqd1 = kernel::mul_addf(s4, wd3_x_dqd1, -wd4_y_dqd1_1);
+    let u5_xy_dqd1_1 = kernel::mul_addf(-w5_x, w5_y_dqd1, wd4_y_dqd1);
+    let u5_xy_dqd1 = kernel::mul_addf(w5_y, w5_x_dqd1, -u5_xy_dqd1_1);
+    let fi5_x_dqd1 = MY5R * u5_xy_dqd1;
+    let vd4_x_dqd1_7 = ZZ5R * wd4_y_dqd1;
+    let f4_x_dqd1_1 = c5 * fi5_x_dqd1;
+    let f4_x_dqd1 = kernel::mul_addf(-s5, fi5_y_dqd1, f4_x_dqd1_1);
+    let f4_z_dqd1_1 = s5 * fi5_x_dqd1;
+    let f4_z_dqd1 = kernel::mul_addf(c5, fi5_y_dqd1, f4_z_dqd1_1);
+    let wd4_x_dqd1_1 = w5_z * w5_y_dqd1;
+    let wd4_x_dqd1_2 = kernel::mul_addf(w5_y, w4_y_dqd1, wd4_x_dqd1_1);
+    let wd4_x_dqd1_3 = qd4 * w4_y_dqd1;
+    let wd4_x_dqd1 = kernel::mul_addf(c4, wd3_x_dqd1, wd4_x_dqd1_3);
+    let wd3_y_dqd1_1 = s3 * wd2_x_dqd1;
+    let wd3_y_dqd1_2 = kernel::mul_addf(c3, wd2_y_dqd1, wd3_y_dqd1_1);
+    let wd3_y_dqd1 = kernel::mul_addf(qd3, w3_x_dqd1, wd3_y_dqd1_2);
+    let wd5_x_dqd1_1 = s5 * wd3_y_dqd1;
+    let wd5_x_dqd1_2 = kernel::mul_addf(qd5, w5_y_dqd1, wd5_x_dqd1_1);
+    let wd5_x_dqd1 = kernel::mul_addf(c5, wd4_x_dqd1, wd5_x_dqd1_2);
+    let u5_zy_dqd1 = wd5_x_dqd1 + wd4_x_dqd1_2;
+    let fi5_z_dqd1 = MY5R * u5_zy_dqd1;
+    let ni3_y_dqd1_1 = c4 * fi5_z_dqd1;
+    let ni3_y_dqd1_2 = kernel::mul_addf(s4, f4_x_dqd1, -ni3_y_dqd1_1);
+    let f3_x_dqd1_2 = s4 * fi5_z_dqd1;
+    let f3_x_dqd1_3 = kernel::mul_addf(c4, f4_x_dqd1, f3_x_dqd1_2);
+    let ni3_y_dqd1_3 = XX3R * w3_x_dqd1;
+    let ni3_y_dqd1 = w3_z * ni3_y_dqd1_3;
+    let w6_y_dqd1_1 = kernel::mul_addf(A3, ni3_y_dqd1_2, ni3_y_dqd1);
+    let w6_y_dqd1_2 = ZZ6 * w5_y_dqd1;
+    let w6_y_dqd1_3 = w6_y * w6_y_dqd1_2;
+    let w6_x_dqd1_7 = w6_x * w6_y_dqd1_2;
+    let w6_y_dqd1_4 = c6 * w4_y_dqd1;
+    let w6_y_dqd1 = kernel::mul_addf(s6, w5_x_dqd1, w6_y_dqd1_4);
+    let ni6_x_dqd1 = kernel::mul_addf(ni6_x_1, w6_y_dqd1, w6_y_dqd1_3);
+    let u3_xy_dqd1_1 = w3_x * w3_y_dqd1;
+    let u3_xy_dqd1 = kernel::mul_addf(w3_y, w3_x_dqd1, u3_xy_dqd1_1);
+    let u2_xy_dqd1_1 = w3_y * w3_y_dqd1;
+    let u2_xy_dqd1_2 = K4 * u2_xy_dqd1_1;
+    let u2_xy_dqd1_3 = kernel::mul_addf(D4, u3_xy_dqd1, u2_xy_dqd1_2);
+    let u2_xy_dqd1_4 = c2 * w2_x;
+    let u2_xy_dqd1 = kernel::mul_addf(s2, w2_y, u2_xy_dqd1_4);
+    let vd3_x_dqd1_1 = A2 * u2_xy_dqd1;
+    let vd3_x_dqd1_2 = c2 * w2_y;
+    let vd3_x_dqd1_3 = K8 * vd3_x_dqd1_2;
+    let vd3_x_dqd1_4 = c3 * vd3_x_dqd1_3;
+    let vd3_x_dqd1 = kernel::mul_addf(-s3, vd3_x_dqd1_1, vd3_x_dqd1_4);
+    let u3_zx_dqd1_1 = vd3_x_dqd1 - u2_xy_dqd1_3;
+    let vd4_z_dqd1_1 = s3 * vd3_x_dqd1_3;
+    let vd4_z_dqd1_2 = kernel::mul_addf(c3, vd3_x_dqd1_1, vd4_z_dqd1_1);
+    let u3_zx_dqd1 = kernel::mul_addf(w3_z, w3_x_dqd1, wd3_y_dqd1);
+    let u3_zy_dqd1_1 = A3 * u3_zx_dqd1;
+    let u3_zy_dqd1 = kernel::mul_addf(w3_z, w3_y_dqd1, wd3_x_dqd1);
+    let u2_xx_dqd1_1 = kernel::mul_addf(-D4, u3_zy_dqd1, u3_zy_dqd1_1);
+    let vd4_x_dqd1_4 = XX3R * wd3_x_dqd1;
+    let f3_z_dqd1 = kernel::mul_addf(-MY3R, u3_zy_dqd1, ni3_y_dqd1_2);
+    let u2_xx_dqd1 = 2.0 * vd3_x_dqd1_2;
+    let u2_zz_dqd1_1 = s2 * w2_x;
+    let u2_zz_dqd1 = kernel::mul_addf(2.0, u2_zz_dqd1_1, u2_xx_dqd1);
+    let vd2_z_dqd1 = qd1 * K6;
+    let vd3_z_dqd1_1 = kernel::mul_addf(K8, wd2_y_dqd1, vd2_z_dqd1);
+    let vd3_z_dqd1 = kernel::mul_addf(D3, u2_zz_dqd1, -vd3_z_dqd1_1);
+    let vd4_y_dqd1_1 = vd3_z_dqd1 + u2_xx_dqd1_1;
+    let vd4_x_dqd1_5 = kernel::mul_addf(MY3R, vd3_z_dqd1, vd4_x_dqd1_4);
+    let vd4_x_dqd1_6 = kernel::mul_addf(D4, ni3_y_dqd1_2, vd4_x_dqd1_5);
+    let vd4_y_dqd1_2 = c4 * vd4_y_dqd1_1;
+    let vd4_y_dqd1 = kernel::mul_addf(s4, u3_zx_dqd1_1, vd4_y_dqd1_2);
+    let vd4_x_dqd1_12 = s4 * vd4_y_dqd1_1;
+    let vd4_x_dqd1 = kernel::mul_addf(c4, u3_zx_dqd1_1, -vd4_x_dqd1_12);
+    let w6_x_dqd1_1 = ZZ5R * w4_y_dqd1;
+    let w6_x_dqd1_2 = w5_y * w6_x_dqd1_1;
+    let w6_x_dqd1_3 = kernel::mul_addf(w6_y_1, w5_y_dqd1, w6_x_dqd1_2);
+    let w6_x_dqd1_4 = kernel::mul_addf(XX5R, wd5_x_dqd1, w6_x_dqd1_3);
+    let w6_x_dqd1_5 = kernel::mul_addf(MY5R, vd4_y_dqd1, w6_x_dqd1_4);
+    let w6_x_dqd1_6 = kernel::mul_addf(c6, ni6_x_dqd1, -w6_x_dqd1_5);
+    let w6_x_dqd1_8 = s6 * w4_y_dqd1;
+    let w6_x_dqd1 = kernel::mul_addf(c6, w5_x_dqd1, -w6_x_dqd1_8);
+    let ni6_y_dqd1 = kernel::mul_addf(ni6_x_1, w6_x_dqd1, w6_x_dqd1_7);
+    let n5_x_dqd1 = kernel::mul_addf(s6, ni6_y_dqd1, -w6_x_dqd1_6);
+    let wd5_y_dqd1_1 = XX5R * w5_x_dqd1;
+    let vd4_x_dqd1_8 = kernel::mul_addf(-w5_y, wd5_y_dqd1_1, vd4_x_dqd1_7);
+    let vd4_x_dqd1_9 = kernel::mul_addf(n5_y_1, w5_y_dqd1, -vd4_x_dqd1_8);
+    let vd4_x_dqd1_10 = kernel::mul_addf(s6, ni6_x_dqd1, -vd4_x_dqd1_9);
+    let vd4_x_dqd1_11 = kernel::mul_addf(c6, ni6_y_dqd1, vd4_x_dqd1_10);
+    let wd5_y_dqd1_2 = w5_z * wd5_y_dqd1_1;
+    let wd5_y_dqd1_3 = kernel::mul_addf(-w5_x, w6_x_dqd1_1, wd5_y_dqd1_2);
+    let wd5_y_dqd1_4 = kernel::mul_addf(w6_y_1, w5_x_dqd1, -wd5_y_dqd1_3);
+    let wd5_y_dqd1_5 = kernel::mul_addf(n5_y_1, w4_y_dqd1, -wd5_y_dqd1_4);
+    let wd5_y_dqd1_6 = c5 * wd3_y_dqd1;
+    let wd5_y_dqd1_7 = kernel::mul_addf(qd5, w5_x_dqd1, wd5_y_dqd1_6);
+    let wd5_y_dqd1 = kernel::mul_addf(s5, wd4_x_dqd1, -wd5_y_dqd1_7);
+    let dtau6_dqd1 = ZZ6 * wd5_y_dqd1;
+    let n5_y_dqd1 = dtau6_dqd1 + wd5_y_dqd1_5;
+    let dtau4_dqd1_1 = XX4R * w4_x_dqd1;
+    let dtau4_dqd1_2 = ZZ4R * wd3_y_dqd1;
+    let dtau4_dqd1_3 = kernel::mul_addf(-w4_y, dtau4_dqd1_1, dtau4_dqd1_2);
+    let dtau4_dqd1_4 = kernel::mul_addf(n4_y_1, w4_y_dqd1, -dtau4_dqd1_3);
+    let dtau4_dqd1_5 = kernel::mul_addf(c5, n5_y_dqd1, dtau4_dqd1_4);
+    let dtau4_dqd1 = kernel::mul_addf(s5, n5_x_dqd1, -dtau4_dqd1_5);
+    let n3_y_dqd1 = dtau4_dqd1 - w6_y_dqd1_1;
+    let n4_y_dqd1_2 = w4_z * dtau4_dqd1_1;
+    let ni2_x_dqd1 = XX2R * wd2_x_dqd1;
+    let f3_x_dqd1_1 = kernel::mul_addf(s3, n3_y_dqd1, ni2_x_dqd1);
+    let dtau3_dqd1_1 = XZ2R * wd2_x_dqd1;
+    let f3_x_dqd1 = kernel::mul_addf(MY3R, u3_xy_dqd1, f3_x_dqd1_3);
+    let f3_y_dqd1_1 = w3_x * w3_x_dqd1;
+    let vd4_z_dqd1_3 = kernel::mul_addf(K16, f3_y_dqd1_1, vd4_z_dqd1_2);
+    let vd4_z_dqd1 = kernel::mul_addf(A3, u3_xy_dqd1, vd4_z_dqd1_3);
+    let f3_y_dqd1 = kernel::mul_addf(K12, f3_y_dqd1_1, f4_z_dqd1);
+    let vd5_x_dqd1_1 = s5 * vd4_z_dqd1;
+    let vd5_x_dqd1 = kernel::mul_addf(c5, vd4_x_dqd1, -vd5_x_dqd1_1);
+    let dtau5_dqd1 = kernel::mul_addf(MY5R, vd5_x_dqd1, -vd4_x_dqd1_11);
+    let dtau3_dqd1_5 = n3_x_3 * w3_x_dqd1;
+    let dtau3_dqd1_6 = kernel::mul_addf(-w3_y, ni3_y_dqd1_3, dtau3_dqd1_5);
+    let dtau3_dqd1_7 = kernel::mul_addf(YZ3, wd3_y_dqd1, -dtau3_dqd1_6);
+    let dtau3_dq2_1 = w3_y * n3_x_3;
+    let dtau3_dq2_2 = kernel::mul_addf(-w3_y, n3_y_dq2_1, dtau3_dq2_1);
+    let dtau3_dq2_3 = kernel::mul_addf(w3_x, n3_y_1, dtau3_dq2_2);
+    let dtau3_dq2_4 = kernel::mul_addf(wd3_x, YZ3, -dtau3_dq2_3);
+    let dtau3_dqd1_8 = kernel::mul_addf(n3_y_1, w3_y_dqd1, dtau3_dqd1_7);
+    let dtau3_dqd1_9 = kernel::mul_addf(MY3R, vd3_x_dqd1, dtau3_dqd1_8);
+    let dtau3_dqd1_10 = kernel::mul_addf(A3, f4_z_dqd1, dtau3_dqd1_9);
+    let dtau3_dqd1_11 = kernel::mul_addf(D4, f3_x_dqd1_3, -dtau3_dqd1_10);
+    let dtau3_dq2_5 = kernel::mul_addf(MY3R, vd3_x_dq2, dtau3_dq2_4);
+    let dtau3_dq2_6 = kernel::mul_addf(s4, n4_x_dq2, -dtau3_dq2_5);
+    let dtau3_dq2_7 = kernel::mul_addf(c4, n4_y_dq2, dtau3_dq2_6);
+    let dtau3_dq3_1 = kernel::mul_addf(MY3R, vd3_y, dtau3_dq2_4);
+    let dtau3_dq3_2 = kernel::mul_addf(s4, n4_x_dq3, -dtau3_dq3_1);
+    let dtau3_dq3_3 = kernel::mul_addf(c4, n4_y_dq3, dtau3_dq3_2);
+    let dtau3_dq2 = dtau3_dq2_9 - dtau3_dq2_7;
+    let dtau2_dq2 = dtau3_dq2 - dtau2_dq2_5;
+    let dtau3_dq3 = dtau3_dq2_9 - dtau3_dq3_3;
+    let dtau2_dq3 = kernel::mul_addf(-A2, f2_y_dq3, dtau3_dq3);
+    let vd4_x_dqd1_1 = c3 * f3_y_dqd1;
+    let vd4_x_dqd1_2 = kernel::mul_addf(s3, f3_x_dqd1, vd4_x_dqd1_1);
+    let vd4_x_dqd1_3 = kernel::mul_addf(D3, vd4_x_dqd1_2, f3_x_dqd1_1);
+    let f2_x_dqd1_1 = s3 * f3_y_dqd1;
+    let f2_x_dqd1_2 = kernel::mul_addf(c3, f3_x_dqd1, -f2_x_dqd1_1);
+    let f2_x_dqd1 = kernel::mul_addf(K13, vd3_x_dqd1_2, f2_x_dqd1_2);
+    let f2_y_dqd1_1 = c2 * f2_x_dqd1;
+    let f2_y_dqd1 = kernel::mul_addf(-MX2R, u2_xy_dqd1, vd4_x_dqd1_2);
+    let f1_x_dqd1 = kernel::mul_addf(-s2, f2_y_dqd1, f2_y_dqd1_1);
+    let f3_z_dqd1_1 = kernel::mul_addf(D2, f1_x_dqd1, FV1);
+    let n4_y_dqd1_1 = ZZ4R * w3_y_dqd1;
+    let n4_y_dqd1_3 = kernel::mul_addf(-w4_x, n4_y_dqd1_1, n4_y_dqd1_2);
+    let n4_y_dqd1_4 = kernel::mul_addf(n4_x_1, w4_x_dqd1, -n4_y_dqd1_3);
+    let n4_y_dqd1_5 = kernel::mul_addf(n4_y_1, w3_y_dqd1, -n4_y_dqd1_4);
+    let n4_y_dqd1 = dtau5_dqd1 + n4_y_dqd1_5;
+    let n4_x_dqd1_1 = kernel::mul_addf(s4, n4_y_dqd1, -vd4_x_dqd1_6);
+    let dtau3_dqd1_12 = kernel::mul_addf(c4, n4_y_dqd1, -dtau3_dqd1_11);
+    let n4_x_dqd1_2 = w4_y * n4_y_dqd1_1;
+    let n4_x_dqd1_3 = kernel::mul_addf(n4_x_1, w4_y_dqd1, n4_x_dqd1_2);
+    let n4_x_dqd1_4 = kernel::mul_addf(XX4R, wd4_x_dqd1, -n4_x_dqd1_3);
+    let n4_x_dqd1_5 = kernel::mul_addf(s5, n5_y_dqd1, n4_x_dqd1_4);
+    let n4_x_dqd1 = kernel::mul_addf(c5, n5_x_dqd1, n4_x_dqd1_5);
+    let n3_x_dqd1 = kernel::mul_addf(c4, n4_x_dqd1, -n4_x_dqd1_1);
+    let dtau3_dqd1 = kernel::mul_addf(s4, n4_x_dqd1, dtau3_dqd1_12);
+    let n2_x_dqd1 = kernel::mul_addf(c3, n3_x_dqd1, -vd4_x_dqd1_3);
+    let f3_z_dqd1_2 = kernel::mul_addf(s2, n2_x_dqd1, -f3_z_dqd1_1);
+    let n2_y_dqd1_1 = s2 * XX2R;
+    let dtau3_dqd1_2 = kernel::mul_addf(w2_y, n2_y_dqd1_1, dtau3_dqd1_1);
+    let dtau3_dqd1_3 = kernel::mul_addf(c2, n2_y_2, dtau3_dqd1_2);
+    let dtau3_dqd1_4 = kernel::mul_addf(A2, vd4_x_dqd1_2, dtau3_dqd1_3);
+    let dtau2_dqd1 = dtau3_dqd1 - dtau3_dqd1_4;
+    let ni2_x_dqd2 = w2_y * K17;
+    let n2_y_dqd1_2 = qd1 * K18;
+    let n2_y_dqd1_3 = kernel::mul_addf(qd2, n2_y_dqd1_1, -n2_y_dqd1_2);
+    let n2_y_dqd1_4 = kernel::mul_addf(A2, f3_z_dqd1, -n2_y_dqd1_3);
+    let n2_y_dqd1_5 = kernel::mul_addf(c3, n3_y_dqd1, n2_y_dqd1_4);
+    let n2_y_dqd1_6 = kernel::mul_addf(D3, f2_x_dqd1_2, n2_y_dqd1_5);
+    let n2_y_dqd1 = kernel::mul_addf(s3, n3_x_dqd1, n2_y_dqd1_6);
+    let dtau1_dqd1 = kernel::mul_addf(c2, n2_y_dqd1, f3_z_dqd1_2);
+    let dtau6_dqd5 = w5_x * ZZ6;
+    let w6_y_dq5_1 = w6_y * dtau6_dqd5;
+    let w6_x_dq5_3 = w6_x * dtau6_dqd5;
+    let w6_y_dq5 = w5_y * s6;
+    let ni6_x_dq5 = kernel::mul_addf(-ni6_x_1, w6_y_dq5, w6_y_dq5_1);
+    let w6_x_dq5_2 = kernel::mul_addf(c6, ni6_x_dq5, -w6_x_dq5_1);
+    let w6_x_dq5 = w5_y * c6;
+    let ni6_y_dq5 = kernel::mul_addf(-ni6_x_1, w6_x_dq5, w6_x_dq5_3);
+    let n5_x_dq5 = kernel::mul_addf(s6, ni6_y_dq5, -w6_x_dq5_2);
+    let n5_y_dq5_1 = w5_y * XX5R;
+    let n5_y_dq5_2 = kernel::mul_addf(-w5_z, n5_y_dq5_1, w6_y_2);
+    let n5_y_dq5 = dtau6_dq5 + n5_y_dq5_2;
+    let dtau5_dq5_1 = w5_y * n5_y_dq5_1;
+    let dtau5_dq5_2 = kernel::mul_addf(-w5_x, n5_y_1, dtau5_dq5_1);
+    let dtau5_dq5_3 = kernel::mul_addf(s6, ni6_x_dq5, dtau5_dq5_2);
+    let dtau5_dq5_4 = kernel::mul_addf(c6, ni6_y_dq5, dtau5_dq5_3);
+    let dtau5_dq5 = kernel::mul_addf(MY5R, vd5_y, dtau5_dq5_4);
+    let n4_x_dq5_1 = s5 * n5_y_dq5;
+    let n4_x_dq5_2 = kernel::mul_addf(c5, n5_x_dq5, n4_x_dq5_1);
+    let n4_x_dq5_3 = kernel::mul_addf(c5, n5_y, n4_x_dq5_2);
+    let n4_x_dq5 = kernel::mul_addf(s5, n5_x, -n4_x_dq5_3);
+    let dtau4_dq5_1 = c5 * n5_y_dq5;
+    let dtau4_dq5_2 = kernel::mul_addf(s5, n5_x_dq5, -dtau4_dq5_1);
+    let dtau4_dq5_3 = kernel::mul_addf(s5, n5_y, dtau4_dq5_2);
+    let dtau4_dq5 = kernel::mul_addf(c5, n5_x, dtau4_dq5_3);
+    let f4_x_dq5_1 = s5 * fi5_y_dq5;
+    let f4_x_dq5_2 = kernel::mul_addf(c5, fi5_x_dq5, f4_x_dq5_1);
+    let f4_x_dq5_3 = kernel::mul_addf(c5, fi5_y, -f4_x_dq5_2);
+    let f4_x_dq5 = kernel::mul_addf(s5, fi5_x, f4_x_dq5_3);
+    let f4_z_dq5_1 = c5 * fi5_y_dq5;
+    let f4_z_dq5_2 = kernel::mul_addf(s5, fi5_x_dq5, -f4_z_dq5_1);
+    let f4_z_dq5_3 = kernel::mul_addf(s5, fi5_y, -f4_z_dq5_2);
+    let f4_z_dq5 = kernel::mul_addf(c5, fi5_x, -f4_z_dq5_3);
+    let f3_z_dq5_1 = c4 * fi5_z_dq5;
+    let f3_z_dq5 = kernel::mul_addf(s4, f4_x_dq5, -f3_z_dq5_1);
+    let n3_y_dq5 = kernel::mul_addf(A3, f3_z_dq5, dtau4_dq5);
+    let f3_x_dq5_1 = s4 * fi5_z_dq5;
+    let f3_x_dq5 = kernel::mul_addf(c4, f4_x_dq5, f3_x_dq5_1);
+    let n3_x_dq5_1 = s4 * dtau5_dq5;
+    let n3_x_dq5_2 = kernel::mul_addf(-D4, f3_z_dq5, n3_x_dq5_1);
+    let n3_x_dq5 = kernel::mul_addf(c4, n4_x_dq5, -n3_x_dq5_2);
+    let n2_y_dq5_3 = A2 * f3_z_dq5;
+    let f2_y_dq5_1 = c3 * f4_z_dq5;
+    let f2_y_dq5 = kernel::mul_addf(s3, f3_x_dq5, -f2_y_dq5_1);
+    let n2_x_dq5_1 = D3 * f2_y_dq5;
+    let n2_x_dq5_2 = kernel::mul_addf(s3, n3_y_dq5, -n2_x_dq5_1);
+    let n2_x_dq5 = kernel::mul_addf(c3, n3_x_dq5, n2_x_dq5_2);
+    let f2_x_dq5_1 = s3 * f4_z_dq5;
+    let f2_x_dq5 = kernel::mul_addf(c3, f3_x_dq5, f2_x_dq5_1);
+    let n2_y_dq5_4 = kernel::mul_addf(D3, f2_x_dq5, n2_y_dq5_3);
+    let n2_y_dq5_5 = kernel::mul_addf(c3, n3_y_dq5, -n2_y_dq5_4);
+    let n2_y_dq5 = kernel::mul_addf(s3, n3_x_dq5, -n2_y_dq5_5);
+    let f1_x_dq5_1 = c2 * f2_x_dq5;
+    let f1_x_dq5 = kernel::mul_addf(-s2, f2_y_dq5, f1_x_dq5_1);
+    let n2_y_dq5_1 = D2 * f1_x_dq5;
+    let n2_y_dq5_2 = kernel::mul_addf(s2, n2_x_dq5, -n2_y_dq5_1);
+    let dtau1_dq5 = kernel::mul_addf(c2, n2_y_dq5, n2_y_dq5_2);
+    let dtau3_dq5_1 = A3 * f4_z_dq5;
+    let dtau3_dq5_2 = kernel::mul_addf(c4, dtau5_dq5, -dtau3_dq5_1);
+    let dtau3_dq5_3 = kernel::mul_addf(D4, f3_x_dq5, -dtau3_dq5_2);
+    let dtau3_dq5 = kernel::mul_addf(s4, n4_x_dq5, -dtau3_dq5_3);
+    let dtau2_dq5 = kernel::mul_addf(-A2, f2_y_dq5, dtau3_dq5);
+    let w5_y_dqd2 = s4 * s5;
+    let w5_x_dqd2_1 = ZZ6 * w5_y_dqd2;
+    let w5_x_dqd2_2 = w6_y * w5_x_dqd2_1;
+    let w6_x_dqd2_2 = w6_x * w5_x_dqd2_1;
+    let w5_x_dqd2 = s4 * c5;
+    let w6_y_dqd2_1 = c4 * c6;
+    let w6_y_dqd2 = kernel::mul_addf(s6, w5_x_dqd2, -w6_y_dqd2_1);
+    let ni6_x_dqd2 = kernel::mul_addf(ni6_x_1, w6_y_dqd2, w5_x_dqd2_2);
+    let w6_x_dqd2_1 = c6 * ni6_x_dqd2;
+    let vd4_x_dqd2_1 = s6 * ni6_x_dqd2;
+    let w6_x_dqd2_3 = c4 * s6;
+    let w6_x_dqd2 = kernel::mul_addf(c6, w5_x_dqd2, w6_x_dqd2_3);
+    let ni6_y_dqd2 = kernel::mul_addf(ni6_x_1, w6_x_dqd2, w6_x_dqd2_2);
+    let u3_zx_dqd2_1 = kernel::mul_addf(-s6, ni6_y_dqd2, w6_x_dqd2_1);
+    let vd4_x_dqd2_2 = kernel::mul_addf(c6, ni6_y_dqd2, vd4_x_dqd2_1);
+    let u3_zx_dqd2 = w3_x + w3_x;
+    let u3_zy_dqd2_1 = A3 * u3_zx_dqd2;
+    let u3_zy_dqd2 = w3_y + w3_y;
+    let vd3_x_dqd2_1 = kernel::mul_addf(-D4, u3_zy_dqd2, u3_zy_dqd2_1);
+    let vd3_x_dqd2_2 = kernel::mul_addf(w2_x, K8, -vd3_x_dqd2_1);
+    let vd3_x_dqd2_3 = qd2 * K8;
+    let vd3_x_dqd2 = c3 * vd3_x_dqd2_3;
+    let u3_xx_dqd2 = w3_z + w3_z;
+    let n3_x_dqd2_1 = w3_z * K19;
+    let n3_x_dqd2_2 = kernel::mul_addf(w3_y, ZZ3R, -n3_x_dqd2_1);
+    let n3_x_dqd2_3 = n3_y_dq2_1 + n3_x_dqd2_2;
+    let n3_x_dqd2_4 = kernel::mul_addf(w2_x, K20, -n3_x_dqd2_3);
+    let vd4_y_dqd2_1 = A3 * u3_xx_dqd2;
+    let vd4_y_dqd2_2 = vd3_x_dqd2 - vd4_y_dqd2_1;
+    let ni3_z_dqd2 = MY3R * vd3_x_dqd2;
+    let vd4_y_dqd2_3 = s4 * vd4_y_dqd2_2;
+    let vd4_y_dqd2 = kernel::mul_addf(-c4, vd3_x_dqd2_2, vd4_y_dqd2_3);
+    let vd4_x_dqd2_3 = c4 * vd4_y_dqd2_2;
+    let vd4_x_dqd2 = kernel::mul_addf(s4, vd3_x_dqd2_2, vd4_x_dqd2_3);
+    let wd5_x_dqd2_1 = qd5 * w5_y_dqd2;
+    let wd5_x_dqd2_2 = kernel::mul_addf(w3_x, s5, -wd5_x_dqd2_1);
+    let wd5_x_dqd2 = kernel::mul_addf(c5, wd4_x_dqd2, wd5_x_dqd2_2);
+    let n5_x_dqd2_1 = XX5R * wd5_x_dqd2;
+    let u5_zy_dqd2_1 = kernel::mul_addf(-w5_z, w5_y_dqd2, wd5_x_dqd2);
+    let u5_zy_dqd2 = kernel::mul_addf(c4, w5_y, u5_zy_dqd2_1);
+    let fi5_z_dqd2 = MY5R * u5_zy_dqd2;
+    let n5_x_dqd2_2 = c4 * ZZ5R;
+    let n5_x_dqd2_3 = kernel::mul_addf(w5_y, n5_x_dqd2_2, n5_x_dqd2_1);
+    let n5_x_dqd2_4 = kernel::mul_addf(w6_y_1, w5_y_dqd2, -n5_x_dqd2_3);
+    let n5_x_dqd2_5 = kernel::mul_addf(MY5R, vd4_y_dqd2, -n5_x_dqd2_4);
+    let n5_x_dqd2 = u3_zx_dqd2_1 + n5_x_dqd2_5;
+    let wd5_y_dqd2_1 = XX5R * w5_x_dqd2;
+    let wd5_y_dqd2_2 = w5_z * wd5_y_dqd2_1;
+    let wd5_y_dqd2_3 = kernel::mul_addf(w5_x, n5_x_dqd2_2, wd5_y_dqd2_2);
+    let wd5_y_dqd2_4 = kernel::mul_addf(w6_y_1, w5_x_dqd2, -wd5_y_dqd2_3);
+    let wd5_y_dqd2_5 = kernel::mul_addf(c4, n5_y_1, wd5_y_dqd2_4);
+    let wd5_y_dqd2_6 = qd5 * w5_x_dqd2;
+    let wd5_y_dqd2_7 = kernel::mul_addf(w3_x, c5, -wd5_y_dqd2_6);
+    let wd5_y_dqd2 = kernel::mul_addf(s5, wd4_x_dqd2, -wd5_y_dqd2_7);
+    let dtau6_dqd3 = ZZ6 * wd5_y_dqd2;
+    let n5_y_dqd2 = dtau6_dqd3 + wd5_y_dqd2_5;
+    let ni4_x_dqd2_3 = XX4R * wd4_x_dqd2;
+    let ni4_x_dqd2 = kernel::mul_addf(-c4, n4_x_1, ni4_x_dqd2_3);
+    let n4_x_dqd2_1 = kernel::mul_addf(s5, n5_y_dqd2, ni4_x_dqd2);
+    let ni4_z_dqd2_1 = s4 * XX4R;
+    let ni4_z_dqd2_2 = kernel::mul_addf(w4_y, ni4_z_dqd2_1, ni4_x_dq2_1);
+    let ni4_z_dqd2 = kernel::mul_addf(c4, n4_y_1, -ni4_z_dqd2_2);
+    let dtau4_dqd2_1 = kernel::mul_addf(c5, n5_y_dqd2, ni4_z_dqd2);
+    let ni4_y_dqd2_1 = w4_z * ni4_z_dqd2_1;
+    let ni4_y_dqd2 = kernel::mul_addf(-s4, n4_x_1, ni4_y_dqd2_1);
+    let ni4_x_dqd4 = w4_y * K21;
+    let dtau4_dqd2 = kernel::mul_addf(s5, n5_x_dqd2, -dtau4_dqd2_1);
+    let u5_yy_dqd2_1 = kernel::mul_addf(w3_x, K22, -dtau4_dqd2);
+    let n4_x_dqd2 = kernel::mul_addf(c5, n5_x_dqd2, n4_x_dqd2_1);
+    let u5_yy_dqd2_2 = w5_x * w5_x_dqd2;
+    let u5_yy_dqd2_3 = c4 * w5_z;
+    let u5_yy_dqd2_4 = 2.0 * u5_yy_dqd2_3;
+    let u5_yy_dqd2 = kernel::mul_addf(-2.0, u5_yy_dqd2_2, u5_yy_dqd2_4);
+    let fi5_y_dqd2 = MY5R * u5_yy_dqd2;
+    let u5_xy_dqd2_1 = kernel::mul_addf(w5_x, w5_y_dqd2, wd4_y_dqd2);
+    let u5_xy_dqd2 = kernel::mul_addf(w5_y, w5_x_dqd2, u5_xy_dqd2_1);
+    let fi5_x_dqd2 = MY5R * u5_xy_dqd2;
+    let dtau5_dqd2_1 = ZZ5R * wd4_y_dqd2;
+    let dtau5_dqd2_2 = kernel::mul_addf(w5_y, wd5_y_dqd2_1, dtau5_dqd2_1);
+    let dtau5_dqd2_3 = kernel::mul_addf(n5_y_1, w5_y_dqd2, dtau5_dqd2_2);
+    let f4_x_dqd2_1 = c5 * fi5_x_dqd2;
+    let f4_x_dqd2 = kernel::mul_addf(s5, fi5_y_dqd2, f4_x_dqd2_1);
+    let f4_z_dqd2_1 = s5 * fi5_x_dqd2;
+    let f4_z_dqd2 = kernel::mul_addf(-c5, fi5_y_dqd2, f4_z_dqd2_1);
+    let n3_y_dqd2_1 = c4 * fi5_z_dqd2;
+    let n3_y_dqd2_2 = kernel::mul_addf(s4, f4_x_dqd2, n3_y_dqd2_1);
+    let n3_y_dqd2 = kernel::mul_addf(A3, n3_y_dqd2_2, -u5_yy_dqd2_1);
+    let f3_x_dqd2_1 = kernel::mul_addf(s3, n3_y_dqd2, ni2_x_dqd2);
+    let f3_z_dqd2_5 = kernel::mul_addf(c3, n3_y_dqd2, -f3_z_dqd2_4);
+    let f3_x_dqd2_2 = s4 * fi5_z_dqd2;
+    let f3_x_dqd2 = kernel::mul_addf(c4, f4_x_dqd2, -f3_x_dqd2_2);
+    let f3_z_dqd2 = kernel::mul_addf(MY3R, u3_zy_dqd2, n3_y_dqd2_2);
+    let n2_y_dqd2_1 = A2 * f3_z_dqd2;
+    let f3_y_dqd2 = kernel::mul_addf(MY3R, u3_xx_dqd2, -f4_z_dqd2);
+    let vd4_z_dqd2_1 = D4 * u3_xx_dqd2;
+    let vd4_z_dqd2 = kernel::mul_addf(s3, vd3_x_dqd2_3, vd4_z_dqd2_1);
+    let vd5_x_dqd2_1 = s5 * vd4_z_dqd2;
+    let vd5_x_dqd2 = kernel::mul_addf(c5, vd4_x_dqd2, -vd5_x_dqd2_1);
+    let dtau5_dqd2_4 = kernel::mul_addf(MY5R, vd5_x_dqd2, -dtau5_dqd2_3);
+    let dtau5_dqd2 = vd4_x_dqd2_2 + dtau5_dqd2_4;
+    let n4_y_dqd2 = ni4_y_dqd2 - dtau5_dqd2;
+    let n3_x_dqd2_5 = kernel::mul_addf(s4, n4_y_dqd2, -n3_x_dqd2_4);
+    let dtau3_dqd2_1 = kernel::mul_addf(-c4, n4_y_dqd2, ni3_z_dqd2);
+    let n3_x_dqd2_6 = kernel::mul_addf(c4, n4_x_dqd2, n3_x_dqd2_5);
+    let dtau3_dqd2_2 = kernel::mul_addf(s4, n4_x_dqd2, dtau3_dqd2_1);
+    let n3_x_dqd2 = kernel::mul_addf(D4, n3_y_dqd2_2, -n3_x_dqd2_6);
+    let f3_z_dqd2_6 = kernel::mul_addf(s3, n3_x_dqd2, -f3_z_dqd2_5);
+    let vd5_x_dqd3_1 = s5 * vd4_z_dqd2_1;
+    let dtau3_dqd2_3 = A3 * f4_z_dqd2;
+    let dtau3_dqd2_4 = kernel::mul_addf(-D4, f3_x_dqd2, dtau3_dqd2_3);
+    let dtau3_dqd2 = dtau3_dqd2_4 - dtau3_dqd2_2;
+    let f2_y_dqd2_1 = c3 * f3_y_dqd2;
+    let f2_y_dqd2 = kernel::mul_addf(s3, f3_x_dqd2, -f2_y_dqd2_1);
+    let ni4_x_dqd2_2 = kernel::mul_addf(D3, f2_y_dqd2, -f3_x_dqd2_1);
+    let n2_x_dqd2 = kernel::mul_addf(c3, n3_x_dqd2, -ni4_x_dqd2_2);
+    let f2_x_dqd2_1 = s3 * f3_y_dqd2;
+    let f2_x_dqd2_2 = kernel::mul_addf(c3, f3_x_dqd2, f2_x_dqd2_1);
+    let n2_y_dqd2_2 = kernel::mul_addf(D3, f2_x_dqd2_2, n2_y_dqd2_1);
+    let n2_y_dqd2 = n2_y_dqd2_2 + f3_z_dqd2_6;
+    let ni4_x_dqd2_1 = D3 * f2_y_dqd2;
+    let f2_x_dqd2 = kernel::mul_addf(-qd2, K13, f2_x_dqd2_2);
+    let f1_x_dqd2_1 = s2 * f2_y_dqd2;
+    let f1_x_dqd2 = kernel::mul_addf(c2, f2_x_dqd2, -f1_x_dqd2_1);
+    let f1_x_dqd3 = kernel::mul_addf(-c2, f2_x_dqd2_2, f1_x_dqd2_1);
+    let f3_z_dqd2_1 = D2 * f1_x_dqd2;
+    let f3_z_dqd2_2 = kernel::mul_addf(s2, n2_x_dqd2, -f3_z_dqd2_1);
+    let dtau1_dqd2 = kernel::mul_addf(c2, n2_y_dqd2, f3_z_dqd2_2);
+    let dtau1_dqd3_1 = D2 * f1_x_dqd3;
+    let vd4_y_dqd3_1 = s4 * vd4_y_dqd2_1;
+    let vd4_y_dqd3 = kernel::mul_addf(-c4, vd3_x_dqd2_1, vd4_y_dqd3_1);
+    let n5_x_dqd3_1 = kernel::mul_addf(MY5R, vd4_y_dqd3, n5_x_dqd2_4);
+    let n5_x_dqd3 = u3_zx_dqd2_1 - n5_x_dqd3_1;
+    let n4_x_dqd3 = kernel::mul_addf(c5, n5_x_dqd3, n4_x_dqd2_1);
+    let dtau4_dqd3 = kernel::mul_addf(-s5, n5_x_dqd3, dtau4_dqd2_1);
+    let n3_y_dqd3_1 = kernel::mul_addf(w3_x, K22, dtau4_dqd3);
+    let vd4_x_dqd3_1 = c4 * vd4_y_dqd2_1;
+    let vd4_x_dqd3 = kernel::mul_addf(s4, vd3_x_dqd2_1, vd4_x_dqd3_1);
+    let vd5_x_dqd3 = kernel::mul_addf(c5, vd4_x_dqd3, vd5_x_dqd3_1);
+    let dtau5_dqd3_1 = kernel::mul_addf(MY5R, vd5_x_dqd3, dtau5_dqd2_3);
+    let dtau5_dqd3 = vd4_x_dqd2_2 - dtau5_dqd3_1;
+    let n4_y_dqd3 = ni4_y_dqd2 - dtau5_dqd3;
+    let n3_x_dqd3_1 = kernel::mul_addf(s4, n4_y_dqd3, n3_x_dqd2_3);
+    let n3_x_dqd3_2 = kernel::mul_addf(c4, n4_x_dqd3, n3_x_dqd3_1);
+    let n3_x_dqd3 = kernel::mul_addf(D4, n3_y_dqd2_2, -n3_x_dqd3_2);
+    let n3_y_dqd3 = kernel::mul_addf(A3, n3_y_dqd2_2, -n3_y_dqd3_1);
+    let n2_x_dqd3_1 = kernel::mul_addf(-s3, n3_y_dqd3, ni4_x_dqd2_1);
+    let n2_y_dqd3_1 = c3 * n3_y_dqd3;
+    let n2_y_dqd3_2 = kernel::mul_addf(s3, n3_x_dqd3, -n2_y_dqd3_1);
+    let n2_y_dqd3 = n2_y_dqd2_2 + n2_y_dqd3_2;
+    let n2_x_dqd3 = kernel::mul_addf(c3, n3_x_dqd3, -n2_x_dqd3_1);
+    let dtau1_dqd3_2 = kernel::mul_addf(s2, n2_x_dqd3, dtau1_dqd3_1);
+    let dtau1_dqd3 = kernel::mul_addf(c2, n2_y_dqd3, dtau1_dqd3_2);
+    let tau3_dqd3_1 = c4 * n4_y_dqd3;
+    let tau3_dqd3_2 = kernel::mul_addf(s4, n4_x_dqd3, -tau3_dqd3_1);
+    let tau3_dqd3 = dtau3_dqd2_4 - tau3_dqd3_2;
+    let u5_xy_dqd4_1 = kernel::mul_addf(-c5, w5_x, w4_x);
+    let u5_xy_dqd4 = kernel::mul_addf(s5, w5_y, u5_xy_dqd4_1);
+    let fi5_x_dqd4 = MY5R * u5_xy_dqd4;
+    let fi5_y_dqd4_1 = s5 * w5_x;
+    let fi5_y_dqd4 = K14 * fi5_y_dqd4_1;
+    let n5_y_dqd5 = w5_x * K23;
+    let f4_x_dqd4_1 = s5 * fi5_y_dqd4;
+    let f4_x_dqd4 = kernel::mul_addf(c5, fi5_x_dqd4, -f4_x_dqd4_1);
+    let f4_z_dqd4_1 = c5 * fi5_y_dqd4;
+    let f4_z_dqd4 = kernel::mul_addf(s5, fi5_x_dqd4, f4_z_dqd4_1);
+    let u5_zy_dqd4 = kernel::mul_addf(-c5, w5_z, wd5_x_dqd4);
+    let fi5_z_dqd4 = MY5R * u5_zy_dqd4;
+    let w6_x_dqd4_1 = XX5R * wd5_x_dqd4;
+    let w6_x_dqd4_2 = kernel::mul_addf(-c5, w6_y_1, w6_x_dqd4_1);
+    let f3_z_dqd4_1 = c4 * fi5_z_dqd4;
+    let f3_z_dqd4 = kernel::mul_addf(s4, f4_x_dqd4, -f3_z_dqd4_1);
+    let f3_x_dqd4_3 = s4 * fi5_z_dqd4;
+    let f3_x_dqd4 = kernel::mul_addf(c4, f4_x_dqd4, f3_x_dqd4_3);
+    let w6_y_dqd4_1 = c5 * ZZ6;
+    let w6_y_dqd4_2 = w6_y * w6_y_dqd4_1;
+    let w6_x_dqd4_4 = w6_x * w6_y_dqd4_1;
+    let ni6_x_dqd6 = w6_y * ZZ6;
+    let ni6_y_dqd6 = ZZ6 * w6_x;
+    let w6_y_dqd4 = s5 * s6;
+    let ni6_x_dqd4 = kernel::mul_addf(-ni6_x_1, w6_y_dqd4, w6_y_dqd4_2);
+    let w6_x_dqd4_3 = kernel::mul_addf(c6, ni6_x_dqd4, w6_x_dqd4_2);
+    let w6_x_dqd4 = s5 * c6;
+    let ni6_y_dqd4 = kernel::mul_addf(-ni6_x_1, w6_x_dqd4, w6_x_dqd4_4);
+    let n5_x_dqd4 = kernel::mul_addf(s6, ni6_y_dqd4, -w6_x_dqd4_3);
+    let wd5_y_dqd4_1 = s5 * XX5R;
+    let dtau5_dqd4_1 = kernel::mul_addf(w5_y, wd5_y_dqd4_1, n5_x_dq4_3);
+    let dtau5_dqd4_2 = kernel::mul_addf(c5, n5_y_1, -dtau5_dqd4_1);
+    let dtau5_dqd4_3 = kernel::mul_addf(s6, ni6_x_dqd4, -dtau5_dqd4_2);
+    let dtau5_dqd4 = kernel::mul_addf(c6, ni6_y_dqd4, dtau5_dqd4_3);
+    let n4_y_dqd4 = kernel::mul_addf(w4_x, K24, -dtau5_dqd4);
+    let wd5_y_dqd4_2 = w5_z * wd5_y_dqd4_1;
+    let wd5_y_dqd4_3 = kernel::mul_addf(-s5, w6_y_1, wd5_y_dqd4_2);
+    let n5_y_dqd4 = dtau6_dqd4 + wd5_y_dqd4_3;
+    let n4_x_dqd4_1 = kernel::mul_addf(s5, n5_y_dqd4, ni4_x_dqd4);
+    let tau4_dqd4_1 = c5 * n5_y_dqd4;
+    let tau4_dqd4 = kernel::mul_addf(s5, n5_x_dqd4, tau4_dqd4_1);
+    let n4_x_dqd4 = kernel::mul_addf(c5, n5_x_dqd4, -n4_x_dqd4_1);
+    let u5_xx_dqd5 = w5_z + w5_z;
+    let fi5_y_dqd5 = MY5R * u5_xx_dqd5;
+    let n3_y_dqd4 = kernel::mul_addf(A3, f3_z_dqd4, tau4_dqd4);
+    let dtau4_dqd4 = tau4_dqd4 + FV4;
+    let f3_x_dqd4_1 = A2 * f3_z_dqd4;
+    let f3_x_dqd4_2 = kernel::mul_addf(c3, n3_y_dqd4, -f3_x_dqd4_1);
+    let f2_y_dqd4_1 = s3 * n3_y_dqd4;
+    let f2_x_dqd4_1 = s3 * f4_z_dqd4;
+    let f2_x_dqd4 = kernel::mul_addf(c3, f3_x_dqd4, -f2_x_dqd4_1);
+    let ni4_x_dqd4_1 = kernel::mul_addf(D3, f2_x_dqd4, -f3_x_dqd4_2);
+    let f1_x_dqd4_1 = c2 * f2_x_dqd4;
+    let n3_x_dqd4_1 = s4 * n4_y_dqd4;
+    let n3_x_dqd4_2 = kernel::mul_addf(D4, f3_z_dqd4, n3_x_dqd4_1);
+    let n3_x_dqd4 = kernel::mul_addf(c4, n4_x_dqd4, -n3_x_dqd4_2);
+    let n2_y_dqd4 = kernel::mul_addf(s3, n3_x_dqd4, -ni4_x_dqd4_1);
+    let f2_y_dqd4_2 = c3 * f4_z_dqd4;
+    let f2_y_dqd4 = kernel::mul_addf(s3, f3_x_dqd4, f2_y_dqd4_2);
+    let n2_x_dqd4_1 = kernel::mul_addf(-D3, f2_y_dqd4, f2_y_dqd4_1);
+    let n2_x_dqd4 = kernel::mul_addf(c3, n3_x_dqd4, -n2_x_dqd4_1);
+    let f1_x_dqd4 = kernel::mul_addf(-s2, f2_y_dqd4, f1_x_dqd4_1);
+    let dtau1_dqd4_1 = D2 * f1_x_dqd4;
+    let dtau1_dqd4_2 = kernel::mul_addf(s2, n2_x_dqd4, dtau1_dqd4_1);
+    let dtau1_dqd4 = kernel::mul_addf(c2, n2_y_dqd4, dtau1_dqd4_2);
+    let dtau3_dqd4_1 = A3 * f4_z_dqd4;
+    let dtau3_dqd4_2 = kernel::mul_addf(c4, n4_y_dqd4, -dtau3_dqd4_1);
+    let dtau3_dqd4_3 = kernel::mul_addf(D4, f3_x_dqd4, dtau3_dqd4_2);
+    let dtau3_dqd4 = kernel::mul_addf(s4, n4_x_dqd4, dtau3_dqd4_3);
+    let dtau2_dqd4 = kernel::mul_addf(A2, f2_y_dqd4, dtau3_dqd4);
+    let ni6_x_dqd5 = c6 * ni6_x_1;
+    let ni6_y_dqd5 = s6 * ni6_x_1;
+    let ni5_x_dqd5 = w5_y * K25;
+    let ni6_y_dqd5_1 = kernel::mul_addf(-c6, ni6_x_dqd5, ni5_x_dqd5);
+    let n5_x_dqd5 = kernel::mul_addf(s6, ni6_y_dqd5, -ni6_y_dqd5_1);
+    let u5_zy_dqd5 = w5_y + w5_y;
+    let fi5_z_dqd5 = MY5R * u5_zy_dqd5;
+    let n4_x_dqd5_1 = s5 * n5_y_dqd5;
+    let n4_x_dqd5 = kernel::mul_addf(c5, n5_x_dqd5, -n4_x_dqd5_1);
+    let dtau4_dqd5_1 = c5 * n5_y_dqd5;
+    let dtau4_dqd5 = kernel::mul_addf(s5, n5_x_dqd5, dtau4_dqd5_1);
+    let f4_x_dqd5 = s5 * fi5_y_dqd5;
+    let f4_z_dqd5 = c5 * fi5_y_dqd5;
+    let u5_zy_dqd5_1 = s4 * f4_x_dqd5;
+    let f3_z_dqd5 = kernel::mul_addf(c4, fi5_z_dqd5, u5_zy_dqd5_1);
+    let n3_y_dqd5 = kernel::mul_addf(-A3, f3_z_dqd5, dtau4_dqd5);
+    let f3_x_dqd5_1 = c4 * f4_x_dqd5;
+    let f3_x_dqd5 = kernel::mul_addf(-s4, fi5_z_dqd5, f3_x_dqd5_1);
+    let n3_x_dqd5_1 = D4 * f3_z_dqd5;
+    let n3_x_dqd5 = kernel::mul_addf(c4, n4_x_dqd5, n3_x_dqd5_1);
+    let n2_y_dqd5_3 = A2 * f3_z_dqd5;
+    let f2_y_dqd5_1 = c3 * f4_z_dqd5;
+    let f2_y_dqd5 = kernel::mul_addf(s3, f3_x_dqd5, -f2_y_dqd5_1);
+    let n2_x_dqd5_1 = D3 * f2_y_dqd5;
+    let n2_x_dqd5_2 = kernel::mul_addf(s3, n3_y_dqd5, n2_x_dqd5_1);
+    let n2_x_dqd5 = kernel::mul_addf(c3, n3_x_dqd5, -n2_x_dqd5_2);
+    let f2_x_dqd5_1 = s3 * f4_z_dqd5;
+    let f2_x_dqd5 = kernel::mul_addf(c3, f3_x_dqd5, f2_x_dqd5_1);
+    let n2_y_dqd5_4 = kernel::mul_addf(D3, f2_x_dqd5, n2_y_dqd5_3);
+    let n2_y_dqd5_5 = kernel::mul_addf(c3, n3_y_dqd5, n2_y_dqd5_4);
+    let n2_y_dqd5 = kernel::mul_addf(s3, n3_x_dqd5, n2_y_dqd5_5);
+    let f1_x_dqd5_1 = c2 * f2_x_dqd5;
+    let f1_x_dqd5 = kernel::mul_addf(-s2, f2_y_dqd5, f1_x_dqd5_1);
+    let n2_y_dqd5_1 = D2 * f1_x_dqd5;
+    let n2_y_dqd5_2 = kernel::mul_addf(s2, n2_x_dqd5, -n2_y_dqd5_1);
+    let dtau1_dqd5 = kernel::mul_addf(c2, n2_y_dqd5, n2_y_dqd5_2);
+    let dtau3_dqd5_1 = A3 * f4_z_dqd5;
+    let dtau3_dqd5_2 = kernel::mul_addf(D4, f3_x_dqd5, dtau3_dqd5_1);
+    let dtau3_dqd5 = kernel::mul_addf(s4, n4_x_dqd5, -dtau3_dqd5_2);
+    let dtau2_dqd5 = kernel::mul_addf(-A2, f2_y_dqd5, dtau3_dqd5);
+    let ni3_z_dqd2_1 = kernel::mul_addf(A2, f2_y_dqd2, FV2);
+    let dtau2_dqd2 = dtau3_dqd2 - ni3_z_dqd2_1;
+    let dtau2_dqd3 = kernel::mul_addf(A2, f2_y_dqd2, -tau3_dqd3);
+    let dtau3_dqd3 = tau3_dqd3 - FV3;
+    let ni6_y_dqd6_1 = c6 * ni6_x_dqd6;
+    let n5_x_dqd6 = kernel::mul_addf(-s6, ni6_y_dqd6, ni6_y_dqd6_1);
+    let dtau5_dqd6_1 = s6 * ni6_x_dqd6;
+    let dtau5_dqd6 = kernel::mul_addf(c6, ni6_y_dqd6, dtau5_dqd6_1);
+    let n4_x_dqd6 = c5 * n5_x_dqd6;
+    let dtau4_dqd6 = s5 * n5_x_dqd6;
+    let n3_x_dqd6_1 = s4 * dtau5_dqd6;
+    let n3_x_dqd6 = kernel::mul_addf(c4, n4_x_dqd6, -n3_x_dqd6_1);
+    let dtau3_dqd6_1 = c4 * dtau5_dqd6;
+    let dtau3_dqd6 = kernel::mul_addf(s4, n4_x_dqd6, dtau3_dqd6_1);
+    let n2_x_dqd6_1 = s3 * dtau4_dqd6;
+    let n2_x_dqd6 = kernel::mul_addf(c3, n3_x_dqd6, -n2_x_dqd6_1);
+    let n2_y_dqd6_1 = s2 * n2_x_dqd6;
+    let n2_y_dqd6_2 = c3 * dtau4_dqd6;
+    let n2_y_dqd6 = kernel::mul_addf(s3, n3_x_dqd6, n2_y_dqd6_2);
+    let dtau1_dqd6 = kernel::mul_addf(c2, n2_y_dqd6, n2_y_dqd6_1);
+    (
+        [
+            [0.0, dtau1_dq2, dtau1_dq3, -dtau1_dq4, dtau1_dq5, 0.0],
+            [0.0, -dtau2_dq2, -dtau2_dq3, dtau2_dq4, -dtau2_dq5, 0.0],
+            [0.0, -dtau3_dq2, -dtau3_dq3, dtau3_dq4, -dtau3_dq5, 0.0],
+            [0.0, -dtau4_dq2, -dtau4_dq3, -dtau4_dq4, -dtau4_dq5, 0.0],
+            [0.0, -dtau5_dq2, dtau5_dq3, -dtau5_dq4, -dtau5_dq5, 0.0],
+            [0.0, dtau6_dq3, dtau6_dq3, -dtau6_dq4, dtau6_dq5, 0.0],
+        ],
+        [
+            [-dtau1_dqd1, dtau1_dqd2, dtau1_dqd3, dtau1_dqd4, dtau1_dqd5, -dtau1_dqd6],
+            [dtau2_dqd1, -dtau2_dqd2, dtau2_dqd3, -dtau2_dqd4, -dtau2_dqd5, dtau3_dqd6],
+            [dtau3_dqd1, -dtau3_dqd2, -dtau3_dqd3, -dtau3_dqd4, -dtau3_dqd5, dtau3_dqd6],
+            [-dtau4_dqd1, -dtau4_dqd2, dtau4_dqd3, dtau4_dqd4, dtau4_dqd5, -dtau4_dqd6],
+            [dtau5_dqd1, dtau5_dqd2, dtau5_dqd3, dtau5_dqd4, FV5, dtau5_dqd6],
+            [dtau6_dqd1, dtau6_dqd3, dtau6_dqd3, dtau6_dqd4, -dtau6_dqd5, FV6],
+        ],
+    )
+}
+/// `∂G_s/∂q` in single precision: `gravity_derivative` of the top level, each entry within `GRAVITY_DERIVATIVE_ERROR_BOUND` over the box, f32 rounding included.
+#[inline]
+pub fn gravity_derivative(q: &[f32; 6]) -> [[f32; 6]; 6] {
+    let [_, q2, q3, q4, q5, _] = *q;
+    let ([s2, s3, s4, s5], [c2, c3, c4, c5]) = kernel::sincosf_all([q2, q3, q4, q5]);
+    let vd2_x = s2 * GRAVITY_Z;
+    let vd2_y_1 = s3 * vd2_x;
+    let vd3_x_1 = c3 * vd2_x;
+    let vd2_y = c2 * GRAVITY_Z;
+    let vd3_y = kernel::mul_addf(-c3, vd2_y, vd2_y_1);
+    let vd3_x = kernel::mul_addf(s3, vd2_y, vd3_x_1);
+    let vd4_x_dq2 = vd3_y * c4;
+    let vd5_x_dq2_1 = s5 * vd3_x;
+    let vd5_x_dq2 = kernel::mul_addf(c5, vd4_x_dq2, vd5_x_dq2_1);
+    let dg5_dq3 = MY5R * vd5_x_dq2;
+    let vd4_y_dq2 = vd3_y * s4;
+    let ni5_x_dq2 = MY5R * vd4_y_dq2;
+    let n4_x_dq2 = c5 * ni5_x_dq2;
+    let dg4_dq3 = s5 * ni5_x_dq2;
+    let ni3_z_dq2 = vd3_y * MY3R;
+    let dg3_dq3_1 = kernel::mul_addf(s4, n4_x_dq2, ni3_z_dq2);
+    let dg3_dq3 = kernel::mul_addf(c4, dg5_dq3, dg3_dq3_1);
+    let dg2_dq2 = kernel::mul_addf(s2, K10, -dg3_dq3);
+    let vd4_y = s4 * vd3_x;
+    let vd4_x = c4 * vd3_x;
+    let ni5_x = MY5R * vd4_y;
+    let vd5_x_dq4 = c5 * vd4_y;
+    let dg5_dq4 = MY5R * vd5_x_dq4;
+    let dg4_dq5 = c5 * ni5_x;
+    let vd4_x_1 = c4 * dg4_dq5;
+    let g4 = s5 * ni5_x;
+    let dg3_dq5_1 = s4 * g4;
+    let ni5_x_dq4 = MY5R * vd4_x;
+    let n4_x_dq4 = c5 * ni5_x_dq4;
+    let vd5_x_dq4_1 = kernel::mul_addf(s4, n4_x_dq4, vd4_x_1);
+    let vd5_x_1 = kernel::mul_addf(c4, dg5_dq4, -vd5_x_dq4_1);
+    let dg4_dq4 = s5 * ni5_x_dq4;
+    let vd5_x_2 = vd3_y * s5;
+    let vd5_x = kernel::mul_addf(c5, vd4_x, -vd5_x_2);
+    let g5 = MY5R * vd5_x;
+    let dg3_dq4 = kernel::mul_addf(s4, g5, vd5_x_1);
+    let vd5_y_1 = vd3_y * c5;
+    let vd5_y = kernel::mul_addf(s5, vd4_x, vd5_y_1);
+    let dg5_dq5 = MY5R * vd5_y;
+    let dg3_dq5 = kernel::mul_addf(c4, dg5_dq5, dg3_dq5_1);
+    [
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [0.0, -dg2_dq2, dg3_dq3, dg3_dq4, dg3_dq5, 0.0],
+        [0.0, dg3_dq3, dg3_dq3, dg3_dq4, dg3_dq5, 0.0],
+        [0.0, -dg4_dq3, -dg4_dq3, dg4_dq4, dg4_dq5, 0.0],
+        [0.0, dg5_dq3, dg5_dq3, dg5_dq4, dg5_dq5, 0.0],
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    ]
+}
+/// `(∂q̈_s/∂q, ∂q̈_s/∂q̇, M_s⁻¹)` of this module's forward dynamics, in single precision: `q̈` and `M_s⁻¹` from the LDLᵀ factorisation of `M_s`, then `∂q̈/∂x = −M_s⁻¹ ∂Γ_s/∂x` at that `q̈` (`Γ` held fixed), from `torque_derivatives`. Like `forward_dynamics`, it states no bound. Entry `[i][j]` is the derivative of `q̈_i` with respect to input `j`. `None` where `forward_dynamics` is `None`.
+#[inline]
+#[allow(clippy::type_complexity)]
+pub fn forward_dynamics_derivatives(
+    q: &[f32; 6],
+    qd: &[f32; 6],
+    tau: &[f32; 6],
+) -> Option<([[f32; 6]; 6], [[f32; 6]; 6], [[f32; 6]; 6])> {
+    let (m, h) = mass_matrix_and_h_vector(q, qd);
+    let fr = friction(qd);
+    let r1 = tau[0] - h[0] - fr[0];
+    let r2 = tau[1] - h[1] - fr[1];
+    let r3 = tau[2] - h[2] - fr[2];
+    let r4 = tau[3] - h[3] - fr[3];
+    let r5 = tau[4] - h[4] - fr[4];
+    let r6 = tau[5] - h[5] - fr[5];
+    let d1 = m[0][0];
+    if d1.is_nan() || d1 <= 0.0 {
+        return None;
+    }
+    let inv_d1 = 1.0 / d1;
+    let l2_1 = m[1][0] * inv_d1;
+    let l3_1 = m[2][0] * inv_d1;
+    let l4_1 = m[3][0] * inv_d1;
+    let l5_1 = m[4][0] * inv_d1;
+    let l6_1 = m[5][0] * inv_d1;
+    let d2 = m[1][1] - m[1][0] * l2_1;
+    if d2.is_nan() || d2 <= 0.0 {
+        return None;
+    }
+    let inv_d2 = 1.0 / d2;
+    let u3_2 = m[2][1] - m[2][0] * l2_1;
+    let l3_2 = u3_2 * inv_d2;
+    let u4_2 = m[3][1] - m[3][0] * l2_1;
+    let l4_2 = u4_2 * inv_d2;
+    let u5_2 = m[4][1] - m[4][0] * l2_1;
+    let l5_2 = u5_2 * inv_d2;
+    let u6_2 = m[5][1] - m[5][0] * l2_1;
+    let l6_2 = u6_2 * inv_d2;
+    let d3 = m[2][2] - m[2][0] * l3_1 - u3_2 * l3_2;
+    if d3.is_nan() || d3 <= 0.0 {
+        return None;
+    }
+    let inv_d3 = 1.0 / d3;
+    let u4_3 = m[3][2] - m[3][0] * l3_1 - u4_2 * l3_2;
+    let l4_3 = u4_3 * inv_d3;
+    let u5_3 = m[4][2] - m[4][0] * l3_1 - u5_2 * l3_2;
+    let l5_3 = u5_3 * inv_d3;
+    let u6_3 = m[5][2] - m[5][0] * l3_1 - u6_2 * l3_2;
+    let l6_3 = u6_3 * inv_d3;
+    let d4 = m[3][3] - m[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
+    if d4.is_nan() || d4 <= 0.0 {
+        return None;
+    }
+    let inv_d4 = 1.0 / d4;
+    let u5_4 = m[4][3] - m[4][0] * l4_1 - u5_2 * l4_2 - u5_3 * l4_3;
+    let l5_4 = u5_4 * inv_d4;
+    let u6_4 = m[5][3] - m[5][0] * l4_1 - u6_2 * l4_2 - u6_3 * l4_3;
+    let l6_4 = u6_4 * inv_d4;
+    let d5 = m[4][4] - m[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
+    if d5.is_nan() || d5 <= 0.0 {
+        return None;
+    }
+    let inv_d5 = 1.0 / d5;
+    let u6_5 = m[5][4] - m[5][0] * l5_1 - u6_2 * l5_2 - u6_3 * l5_3 - u6_4 * l5_4;
+    let l6_5 = u6_5 * inv_d5;
+    let d6 = m[5][5] - m[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
+        - u6_5 * l6_5;
+    if d6.is_nan() || d6 <= 0.0 {
+        return None;
+    }
+    let inv_d6 = 1.0 / d6;
+    let y1 = r1;
+    let y2 = r2 - l2_1 * y1;
+    let y3 = r3 - l3_1 * y1 - l3_2 * y2;
+    let y4 = r4 - l4_1 * y1 - l4_2 * y2 - l4_3 * y3;
+    let y5 = r5 - l5_1 * y1 - l5_2 * y2 - l5_3 * y3 - l5_4 * y4;
+    let y6 = r6 - l6_1 * y1 - l6_2 * y2 - l6_3 * y3 - l6_4 * y4 - l6_5 * y5;
+    let x6 = y6 * inv_d6;
+    let x5 = y5 * inv_d5 - l6_5 * x6;
+    let x4 = y4 * inv_d4 - l5_4 * x5 - l6_4 * x6;
+    let x3 = y3 * inv_d3 - l4_3 * x4 - l5_3 * x5 - l6_3 * x6;
+    let x2 = y2 * inv_d2 - l3_2 * x3 - l4_2 * x4 - l5_2 * x5 - l6_2 * x6;
+    let x1 = y1 * inv_d1 - l2_1 * x2 - l3_1 * x3 - l4_1 * x4 - l5_1 * x5 - l6_1 * x6;
+    let (dtau_dq, dtau_dqd) = torque_derivatives(q, qd, &[x1, x2, x3, x4, x5, x6]);
+    let w2_1 = -(l2_1);
+    let w3_1 = -(l3_1 + l3_2 * w2_1);
+    let w4_1 = -(l4_1 + l4_2 * w2_1 + l4_3 * w3_1);
+    let w5_1 = -(l5_1 + l5_2 * w2_1 + l5_3 * w3_1 + l5_4 * w4_1);
+    let w6_1 = -(l6_1 + l6_2 * w2_1 + l6_3 * w3_1 + l6_4 * w4_1 + l6_5 * w5_1);
+    let w3_2 = -(l3_2);
+    let w4_2 = -(l4_2 + l4_3 * w3_2);
+    let w5_2 = -(l5_2 + l5_3 * w3_2 + l5_4 * w4_2);
+    let w6_2 = -(l6_2 + l6_3 * w3_2 + l6_4 * w4_2 + l6_5 * w5_2);
+    let w4_3 = -(l4_3);
+    let w5_3 = -(l5_3 + l5_4 * w4_3);
+    let w6_3 = -(l6_3 + l6_4 * w4_3 + l6_5 * w5_3);
+    let w5_4 = -(l5_4);
+    let w6_4 = -(l6_4 + l6_5 * w5_4);
+    let w6_5 = -(l6_5);
+    let v1_1 = inv_d1;
+    let v2_1 = w2_1 * inv_d2;
+    let v3_1 = w3_1 * inv_d3;
+    let v4_1 = w4_1 * inv_d4;
+    let v5_1 = w5_1 * inv_d5;
+    let v6_1 = w6_1 * inv_d6;
+    let v2_2 = inv_d2;
+    let v3_2 = w3_2 * inv_d3;
+    let v4_2 = w4_2 * inv_d4;
+    let v5_2 = w5_2 * inv_d5;
+    let v6_2 = w6_2 * inv_d6;
+    let v3_3 = inv_d3;
+    let v4_3 = w4_3 * inv_d4;
+    let v5_3 = w5_3 * inv_d5;
+    let v6_3 = w6_3 * inv_d6;
+    let v4_4 = inv_d4;
+    let v5_4 = w5_4 * inv_d5;
+    let v6_4 = w6_4 * inv_d6;
+    let v5_5 = inv_d5;
+    let v6_5 = w6_5 * inv_d6;
+    let v6_6 = inv_d6;
+    let minv1_1 = v1_1 + w2_1 * v2_1 + w3_1 * v3_1 + w4_1 * v4_1 + w5_1 * v5_1
+        + w6_1 * v6_1;
+    let minv1_2 = w2_1 * v2_2 + w3_1 * v3_2 + w4_1 * v4_2 + w5_1 * v5_2 + w6_1 * v6_2;
+    let minv1_3 = w3_1 * v3_3 + w4_1 * v4_3 + w5_1 * v5_3 + w6_1 * v6_3;
+    let minv1_4 = w4_1 * v4_4 + w5_1 * v5_4 + w6_1 * v6_4;
+    let minv1_5 = w5_1 * v5_5 + w6_1 * v6_5;
+    let minv1_6 = w6_1 * v6_6;
+    let minv2_2 = v2_2 + w3_2 * v3_2 + w4_2 * v4_2 + w5_2 * v5_2 + w6_2 * v6_2;
+    let minv2_3 = w3_2 * v3_3 + w4_2 * v4_3 + w5_2 * v5_3 + w6_2 * v6_3;
+    let minv2_4 = w4_2 * v4_4 + w5_2 * v5_4 + w6_2 * v6_4;
+    let minv2_5 = w5_2 * v5_5 + w6_2 * v6_5;
+    let minv2_6 = w6_2 * v6_6;
+    let minv3_3 = v3_3 + w4_3 * v4_3 + w5_3 * v5_3 + w6_3 * v6_3;
+    let minv3_4 = w4_3 * v4_4 + w5_3 * v5_4 + w6_3 * v6_4;
+    let minv3_5 = w5_3 * v5_5 + w6_3 * v6_5;
+    let minv3_6 = w6_3 * v6_6;
+    let minv4_4 = v4_4 + w5_4 * v5_4 + w6_4 * v6_4;
+    let minv4_5 = w5_4 * v5_5 + w6_4 * v6_5;
+    let minv4_6 = w6_4 * v6_6;
+    let minv5_5 = v5_5 + w6_5 * v6_5;
+    let minv5_6 = w6_5 * v6_6;
+    let minv6_6 = v6_6;
+    Some((
+        [
+            [
+                -(minv1_1 * dtau_dq[0][0] + minv1_2 * dtau_dq[1][0]
+                    + minv1_3 * dtau_dq[2][0] + minv1_4 * dtau_dq[3][0]
+                    + minv1_5 * dtau_dq[4][0] + minv1_6 * dtau_dq[5][0]),
+                -(minv1_1 * dtau_dq[0][1] + minv1_2 * dtau_dq[1][1]
+                    + minv1_3 * dtau_dq[2][1] + minv1_4 * dtau_dq[3][1]
+                    + minv1_5 * dtau_dq[4][1] + minv1_6 * dtau_dq[5][1]),
+                -(minv1_1 * dtau_dq[0][2] + minv1_2 * dtau_dq[1][2]
+                    + minv1_3 * dtau_dq[2][2] + minv1_4 * dtau_dq[3][2]
+                    + minv1_5 * dtau_dq[4][2] + minv1_6 * dtau_dq[5][2]),
+                -(minv1_1 * dtau_dq[0][3] + minv1_2 * dtau_dq[1][3]
+                    + minv1_3 * dtau_dq[2][3] + minv1_4 * dtau_dq[3][3]
+                    + minv1_5 * dtau_dq[4][3] + minv1_6 * dtau_dq[5][3]),
+                -(minv1_1 * dtau_dq[0][4] + minv1_2 * dtau_dq[1][4]
+                    + minv1_3 * dtau_dq[2][4] + minv1_4 * dtau_dq[3][4]
+                    + minv1_5 * dtau_dq[4][4] + minv1_6 * dtau_dq[5][4]),
+                -(minv1_1 * dtau_dq[0][5] + minv1_2 * dtau_dq[1][5]
+                    + minv1_3 * dtau_dq[2][5] + minv1_4 * dtau_dq[3][5]
+                    + minv1_5 * dtau_dq[4][5] + minv1_6 * dtau_dq[5][5]),
+            ],
+            [
+                -(minv1_2 * dtau_dq[0][0] + minv2_2 * dtau_dq[1][0]
+                    + minv2_3 * dtau_dq[2][0] + minv2_4 * dtau_dq[3][0]
+                    + minv2_5 * dtau_dq[4][0] + minv2_6 * dtau_dq[5][0]),
+                -(minv1_2 * dtau_dq[0][1] + minv2_2 * dtau_dq[1][1]
+                    + minv2_3 * dtau_dq[2][1] + minv2_4 * dtau_dq[3][1]
+                    + minv2_5 * dtau_dq[4][1] + minv2_6 * dtau_dq[5][1]),
+                -(minv1_2 * dtau_dq[0][2] + minv2_2 * dtau_dq[1][2]
+                    + minv2_3 * dtau_dq[2][2] + minv2_4 * dtau_dq[3][2]
+                    + minv2_5 * dtau_dq[4][2] + minv2_6 * dtau_dq[5][2]),
+                -(minv1_2 * dtau_dq[0][3] + minv2_2 * dtau_dq[1][3]
+                    + minv2_3 * dtau_dq[2][3] + minv2_4 * dtau_dq[3][3]
+                    + minv2_5 * dtau_dq[4][3] + minv2_6 * dtau_dq[5][3]),
+                -(minv1_2 * dtau_dq[0][4] + minv2_2 * dtau_dq[1][4]
+                    + minv2_3 * dtau_dq[2][4] + minv2_4 * dtau_dq[3][4]
+                    + minv2_5 * dtau_dq[4][4] + minv2_6 * dtau_dq[5][4]),
+                -(minv1_2 * dtau_dq[0][5] + minv2_2 * dtau_dq[1][5]
+                    + minv2_3 * dtau_dq[2][5] + minv2_4 * dtau_dq[3][5]
+                    + minv2_5 * dtau_dq[4][5] + minv2_6 * dtau_dq[5][5]),
+            ],
+            [
+                -(minv1_3 * dtau_dq[0][0] + minv2_3 * dtau_dq[1][0]
+                    + minv3_3 * dtau_dq[2][0] + minv3_4 * dtau_dq[3][0]
+                    + minv3_5 * dtau_dq[4][0] + minv3_6 * dtau_dq[5][0]),
+                -(minv1_3 * dtau_dq[0][1] + minv2_3 * dtau_dq[1][1]
+                    + minv3_3 * dtau_dq[2][1] + minv3_4 * dtau_dq[3][1]
+                    + minv3_5 * dtau_dq[4][1] + minv3_6 * dtau_dq[5][1]),
+                -(minv1_3 * dtau_dq[0][2] + minv2_3 * dtau_dq[1][2]
+                    + minv3_3 * dtau_dq[2][2] + minv3_4 * dtau_dq[3][2]
+                    + minv3_5 * dtau_dq[4][2] + minv3_6 * dtau_dq[5][2]),
+                -(minv1_3 * dtau_dq[0][3] + minv2_3 * dtau_dq[1][3]
+                    + minv3_3 * dtau_dq[2][3] + minv3_4 * dtau_dq[3][3]
+                    + minv3_5 * dtau_dq[4][3] + minv3_6 * dtau_dq[5][3]),
+                -(minv1_3 * dtau_dq[0][4] + minv2_3 * dtau_dq[1][4]
+                    + minv3_3 * dtau_dq[2][4] + minv3_4 * dtau_dq[3][4]
+                    + minv3_5 * dtau_dq[4][4] + minv3_6 * dtau_dq[5][4]),
+                -(minv1_3 * dtau_dq[0][5] + minv2_3 * dtau_dq[1][5]
+                    + minv3_3 * dtau_dq[2][5] + minv3_4 * dtau_dq[3][5]
+                    + minv3_5 * dtau_dq[4][5] + minv3_6 * dtau_dq[5][5]),
+            ],
+            [
+                -(minv1_4 * dtau_dq[0][0] + minv2_4 * dtau_dq[1][0]
+                    + minv3_4 * dtau_dq[2][0] + minv4_4 * dtau_dq[3][0]
+                    + minv4_5 * dtau_dq[4][0] + minv4_6 * dtau_dq[5][0]),
+                -(minv1_4 * dtau_dq[0][1] + minv2_4 * dtau_dq[1][1]
+                    + minv3_4 * dtau_dq[2][1] + minv4_4 * dtau_dq[3][1]
+                    + minv4_5 * dtau_dq[4][1] + minv4_6 * dtau_dq[5][1]),
+                -(minv1_4 * dtau_dq[0][2] + minv2_4 * dtau_dq[1][2]
+                    + minv3_4 * dtau_dq[2][2] + minv4_4 * dtau_dq[3][2]
+                    + minv4_5 * dtau_dq[4][2] + minv4_6 * dtau_dq[5][2]),
+                -(minv1_4 * dtau_dq[0][3] + minv2_4 * dtau_dq[1][3]
+                    + minv3_4 * dtau_dq[2][3] + minv4_4 * dtau_dq[3][3]
+                    + minv4_5 * dtau_dq[4][3] + minv4_6 * dtau_dq[5][3]),
+                -(minv1_4 * dtau_dq[0][4] + minv2_4 * dtau_dq[1][4]
+                    + minv3_4 * dtau_dq[2][4] + minv4_4 * dtau_dq[3][4]
+                    + minv4_5 * dtau_dq[4][4] + minv4_6 * dtau_dq[5][4]),
+                -(minv1_4 * dtau_dq[0][5] + minv2_4 * dtau_dq[1][5]
+                    + minv3_4 * dtau_dq[2][5] + minv4_4 * dtau_dq[3][5]
+                    + minv4_5 * dtau_dq[4][5] + minv4_6 * dtau_dq[5][5]),
+            ],
+            [
+                -(minv1_5 * dtau_dq[0][0] + minv2_5 * dtau_dq[1][0]
+                    + minv3_5 * dtau_dq[2][0] + minv4_5 * dtau_dq[3][0]
+                    + minv5_5 * dtau_dq[4][0] + minv5_6 * dtau_dq[5][0]),
+                -(minv1_5 * dtau_dq[0][1] + minv2_5 * dtau_dq[1][1]
+                    + minv3_5 * dtau_dq[2][1] + minv4_5 * dtau_dq[3][1]
+                    + minv5_5 * dtau_dq[4][1] + minv5_6 * dtau_dq[5][1]),
+                -(minv1_5 * dtau_dq[0][2] + minv2_5 * dtau_dq[1][2]
+                    + minv3_5 * dtau_dq[2][2] + minv4_5 * dtau_dq[3][2]
+                    + minv5_5 * dtau_dq[4][2] + minv5_6 * dtau_dq[5][2]),
+                -(minv1_5 * dtau_dq[0][3] + minv2_5 * dtau_dq[1][3]
+                    + minv3_5 * dtau_dq[2][3] + minv4_5 * dtau_dq[3][3]
+                    + minv5_5 * dtau_dq[4][3] + minv5_6 * dtau_dq[5][3]),
+                -(minv1_5 * dtau_dq[0][4] + minv2_5 * dtau_dq[1][4]
+                    + minv3_5 * dtau_dq[2][4] + minv4_5 * dtau_dq[3][4]
+                    + minv5_5 * dtau_dq[4][4] + minv5_6 * dtau_dq[5][4]),
+                -(minv1_5 * dtau_dq[0][5] + minv2_5 * dtau_dq[1][5]
+                    + minv3_5 * dtau_dq[2][5] + minv4_5 * dtau_dq[3][5]
+                    + minv5_5 * dtau_dq[4][5] + minv5_6 * dtau_dq[5][5]),
+            ],
+            [
+                -(minv1_6 * dtau_dq[0][0] + minv2_6 * dtau_dq[1][0]
+                    + minv3_6 * dtau_dq[2][0] + minv4_6 * dtau_dq[3][0]
+                    + minv5_6 * dtau_dq[4][0] + minv6_6 * dtau_dq[5][0]),
+                -(minv1_6 * dtau_dq[0][1] + minv2_6 * dtau_dq[1][1]
+                    + minv3_6 * dtau_dq[2][1] + minv4_6 * dtau_dq[3][1]
+                    + minv5_6 * dtau_dq[4][1] + minv6_6 * dtau_dq[5][1]),
+                -(minv1_6 * dtau_dq[0][2] + minv2_6 * dtau_dq[1][2]
+                    + minv3_6 * dtau_dq[2][2] + minv4_6 * dtau_dq[3][2]
+                    + minv5_6 * dtau_dq[4][2] + minv6_6 * dtau_dq[5][2]),
+                -(minv1_6 * dtau_dq[0][3] + minv2_6 * dtau_dq[1][3]
+                    + minv3_6 * dtau_dq[2][3] + minv4_6 * dtau_dq[3][3]
+                    + minv5_6 * dtau_dq[4][3] + minv6_6 * dtau_dq[5][3]),
+                -(minv1_6 * dtau_dq[0][4] + minv2_6 * dtau_dq[1][4]
+                    + minv3_6 * dtau_dq[2][4] + minv4_6 * dtau_dq[3][4]
+                    + minv5_6 * dtau_dq[4][4] + minv6_6 * dtau_dq[5][4]),
+                -(minv1_6 * dtau_dq[0][5] + minv2_6 * dtau_dq[1][5]
+                    + minv3_6 * dtau_dq[2][5] + minv4_6 * dtau_dq[3][5]
+                    + minv5_6 * dtau_dq[4][5] + minv6_6 * dtau_dq[5][5]),
+            ],
+        ],
+        [
+            [
+                -(minv1_1 * dtau_dqd[0][0] + minv1_2 * dtau_dqd[1][0]
+                    + minv1_3 * dtau_dqd[2][0] + minv1_4 * dtau_dqd[3][0]
+                    + minv1_5 * dtau_dqd[4][0] + minv1_6 * dtau_dqd[5][0]),
+                -(minv1_1 * dtau_dqd[0][1] + minv1_2 * dtau_dqd[1][1]
+                    + minv1_3 * dtau_dqd[2][1] + minv1_4 * dtau_dqd[3][1]
+                    + minv1_5 * dtau_dqd[4][1] + minv1_6 * dtau_dqd[5][1]),
+                -(minv1_1 * dtau_dqd[0][2] + minv1_2 * dtau_dqd[1][2]
+                    + minv1_3 * dtau_dqd[2][2] + minv1_4 * dtau_dqd[3][2]
+                    + minv1_5 * dtau_dqd[4][2] + minv1_6 * dtau_dqd[5][2]),
+                -(minv1_1 * dtau_dqd[0][3] + minv1_2 * dtau_dqd[1][3]
+                    + minv1_3 * dtau_dqd[2][3] + minv1_4 * dtau_dqd[3][3]
+                    + minv1_5 * dtau_dqd[4][3] + minv1_6 * dtau_dqd[5][3]),
+                -(minv1_1 * dtau_dqd[0][4] + minv1_2 * dtau_dqd[1][4]
+                    + minv1_3 * dtau_dqd[2][4] + minv1_4 * dtau_dqd[3][4]
+                    + minv1_5 * dtau_dqd[4][4] + minv1_6 * dtau_dqd[5][4]),
+                -(minv1_1 * dtau_dqd[0][5] + minv1_2 * dtau_dqd[1][5]
+                    + minv1_3 * dtau_dqd[2][5] + minv1_4 * dtau_dqd[3][5]
+                    + minv1_5 * dtau_dqd[4][5] + minv1_6 * dtau_dqd[5][5]),
+            ],
+            [
+                -(minv1_2 * dtau_dqd[0][0] + minv2_2 * dtau_dqd[1][0]
+                    + minv2_3 * dtau_dqd[2][0] + minv2_4 * dtau_dqd[3][0]
+                    + minv2_5 * dtau_dqd[4][0] + minv2_6 * dtau_dqd[5][0]),
+                -(minv1_2 * dtau_dqd[0][1] + minv2_2 * dtau_dqd[1][1]
+                    + minv2_3 * dtau_dqd[2][1] + minv2_4 * dtau_dqd[3][1]
+                    + minv2_5 * dtau_dqd[4][1] + minv2_6 * dtau_dqd[5][1]),
+                -(minv1_2 * dtau_dqd[0][2] + minv2_2 * dtau_dqd[1][2]
+                    + minv2_3 * dtau_dqd[2][2] + minv2_4 * dtau_dqd[3][2]
+                    + minv2_5 * dtau_dqd[4][2] + minv2_6 * dtau_dqd[5][2]),
+                -(minv1_2 * dtau_dqd[0][3] + minv2_2 * dtau_dqd[1][3]
+                    + minv2_3 * dtau_dqd[2][3] + minv2_4 * dtau_dqd[3][3]
+                    + minv2_5 * dtau_dqd[4][3] + minv2_6 * dtau_dqd[5][3]),
+                -(minv1_2 * dtau_dqd[0][4] + minv2_2 * dtau_dqd[1][4]
+                    + minv2_3 * dtau_dqd[2][4] + minv2_4 * dtau_dqd[3][4]
+                    + minv2_5 * dtau_dqd[4][4] + minv2_6 * dtau_dqd[5][4]),
+                -(minv1_2 * dtau_dqd[0][5] + minv2_2 * dtau_dqd[1][5]
+                    + minv2_3 * dtau_dqd[2][5] + minv2_4 * dtau_dqd[3][5]
+                    + minv2_5 * dtau_dqd[4][5] + minv2_6 * dtau_dqd[5][5]),
+            ],
+            [
+                -(minv1_3 * dtau_dqd[0][0] + minv2_3 * dtau_dqd[1][0]
+                    + minv3_3 * dtau_dqd[2][0] + minv3_4 * dtau_dqd[3][0]
+                    + minv3_5 * dtau_dqd[4][0] + minv3_6 * dtau_dqd[5][0]),
+                -(minv1_3 * dtau_dqd[0][1] + minv2_3 * dtau_dqd[1][1]
+                    + minv3_3 * dtau_dqd[2][1] + minv3_4 * dtau_dqd[3][1]
+                    + minv3_5 * dtau_dqd[4][1] + minv3_6 * dtau_dqd[5][1]),
+                -(minv1_3 * dtau_dqd[0][2] + minv2_3 * dtau_dqd[1][2]
+                    + minv3_3 * dtau_dqd[2][2] + minv3_4 * dtau_dqd[3][2]
+                    + minv3_5 * dtau_dqd[4][2] + minv3_6 * dtau_dqd[5][2]),
+                -(minv1_3 * dtau_dqd[0][3] + minv2_3 * dtau_dqd[1][3]
+                    + minv3_3 * dtau_dqd[2][3] + minv3_4 * dtau_dqd[3][3]
+                    + minv3_5 * dtau_dqd[4][3] + minv3_6 * dtau_dqd[5][3]),
+                -(minv1_3 * dtau_dqd[0][4] + minv2_3 * dtau_dqd[1][4]
+                    + minv3_3 * dtau_dqd[2][4] + minv3_4 * dtau_dqd[3][4]
+                    + minv3_5 * dtau_dqd[4][4] + minv3_6 * dtau_dqd[5][4]),
+                -(minv1_3 * dtau_dqd[0][5] + minv2_3 * dtau_dqd[1][5]
+                    + minv3_3 * dtau_dqd[2][5] + minv3_4 * dtau_dqd[3][5]
+                    + minv3_5 * dtau_dqd[4][5] + minv3_6 * dtau_dqd[5][5]),
+            ],
+            [
+                -(minv1_4 * dtau_dqd[0][0] + minv2_4 * dtau_dqd[1][0]
+                    + minv3_4 * dtau_dqd[2][0] + minv4_4 * dtau_dqd[3][0]
+                    + minv4_5 * dtau_dqd[4][0] + minv4_6 * dtau_dqd[5][0]),
+                -(minv1_4 * dtau_dqd[0][1] + minv2_4 * dtau_dqd[1][1]
+                    + minv3_4 * dtau_dqd[2][1] + minv4_4 * dtau_dqd[3][1]
+                    + minv4_5 * dtau_dqd[4][1] + minv4_6 * dtau_dqd[5][1]),
+                -(minv1_4 * dtau_dqd[0][2] + minv2_4 * dtau_dqd[1][2]
+                    + minv3_4 * dtau_dqd[2][2] + minv4_4 * dtau_dqd[3][2]
+                    + minv4_5 * dtau_dqd[4][2] + minv4_6 * dtau_dqd[5][2]),
+                -(minv1_4 * dtau_dqd[0][3] + minv2_4 * dtau_dqd[1][3]
+                    + minv3_4 * dtau_dqd[2][3] + minv4_4 * dtau_dqd[3][3]
+                    + minv4_5 * dtau_dqd[4][3] + minv4_6 * dtau_dqd[5][3]),
+                -(minv1_4 * dtau_dqd[0][4] + minv2_4 * dtau_dqd[1][4]
+                    + minv3_4 * dtau_dqd[2][4] + minv4_4 * dtau_dqd[3][4]
+                    + minv4_5 * dtau_dqd[4][4] + minv4_6 * dtau_dqd[5][4]),
+                -(minv1_4 * dtau_dqd[0][5] + minv2_4 * dtau_dqd[1][5]
+                    + minv3_4 * dtau_dqd[2][5] + minv4_4 * dtau_dqd[3][5]
+                    + minv4_5 * dtau_dqd[4][5] + minv4_6 * dtau_dqd[5][5]),
+            ],
+            [
+                -(minv1_5 * dtau_dqd[0][0] + minv2_5 * dtau_dqd[1][0]
+                    + minv3_5 * dtau_dqd[2][0] + minv4_5 * dtau_dqd[3][0]
+                    + minv5_5 * dtau_dqd[4][0] + minv5_6 * dtau_dqd[5][0]),
+                -(minv1_5 * dtau_dqd[0][1] + minv2_5 * dtau_dqd[1][1]
+                    + minv3_5 * dtau_dqd[2][1] + minv4_5 * dtau_dqd[3][1]
+                    + minv5_5 * dtau_dqd[4][1] + minv5_6 * dtau_dqd[5][1]),
+                -(minv1_5 * dtau_dqd[0][2] + minv2_5 * dtau_dqd[1][2]
+                    + minv3_5 * dtau_dqd[2][2] + minv4_5 * dtau_dqd[3][2]
+                    + minv5_5 * dtau_dqd[4][2] + minv5_6 * dtau_dqd[5][2]),
+                -(minv1_5 * dtau_dqd[0][3] + minv2_5 * dtau_dqd[1][3]
+                    + minv3_5 * dtau_dqd[2][3] + minv4_5 * dtau_dqd[3][3]
+                    + minv5_5 * dtau_dqd[4][3] + minv5_6 * dtau_dqd[5][3]),
+                -(minv1_5 * dtau_dqd[0][4] + minv2_5 * dtau_dqd[1][4]
+                    + minv3_5 * dtau_dqd[2][4] + minv4_5 * dtau_dqd[3][4]
+                    + minv5_5 * dtau_dqd[4][4] + minv5_6 * dtau_dqd[5][4]),
+                -(minv1_5 * dtau_dqd[0][5] + minv2_5 * dtau_dqd[1][5]
+                    + minv3_5 * dtau_dqd[2][5] + minv4_5 * dtau_dqd[3][5]
+                    + minv5_5 * dtau_dqd[4][5] + minv5_6 * dtau_dqd[5][5]),
+            ],
+            [
+                -(minv1_6 * dtau_dqd[0][0] + minv2_6 * dtau_dqd[1][0]
+                    + minv3_6 * dtau_dqd[2][0] + minv4_6 * dtau_dqd[3][0]
+                    + minv5_6 * dtau_dqd[4][0] + minv6_6 * dtau_dqd[5][0]),
+                -(minv1_6 * dtau_dqd[0][1] + minv2_6 * dtau_dqd[1][1]
+                    + minv3_6 * dtau_dqd[2][1] + minv4_6 * dtau_dqd[3][1]
+                    + minv5_6 * dtau_dqd[4][1] + minv6_6 * dtau_dqd[5][1]),
+                -(minv1_6 * dtau_dqd[0][2] + minv2_6 * dtau_dqd[1][2]
+                    + minv3_6 * dtau_dqd[2][2] + minv4_6 * dtau_dqd[3][2]
+                    + minv5_6 * dtau_dqd[4][2] + minv6_6 * dtau_dqd[5][2]),
+                -(minv1_6 * dtau_dqd[0][3] + minv2_6 * dtau_dqd[1][3]
+                    + minv3_6 * dtau_dqd[2][3] + minv4_6 * dtau_dqd[3][3]
+                    + minv5_6 * dtau_dqd[4][3] + minv6_6 * dtau_dqd[5][3]),
+                -(minv1_6 * dtau_dqd[0][4] + minv2_6 * dtau_dqd[1][4]
+                    + minv3_6 * dtau_dqd[2][4] + minv4_6 * dtau_dqd[3][4]
+                    + minv5_6 * dtau_dqd[4][4] + minv6_6 * dtau_dqd[5][4]),
+                -(minv1_6 * dtau_dqd[0][5] + minv2_6 * dtau_dqd[1][5]
+                    + minv3_6 * dtau_dqd[2][5] + minv4_6 * dtau_dqd[3][5]
+                    + minv5_6 * dtau_dqd[4][5] + minv6_6 * dtau_dqd[5][5]),
+            ],
+        ],
+        [
+            [minv1_1, minv1_2, minv1_3, minv1_4, minv1_5, minv1_6],
+            [minv1_2, minv2_2, minv2_3, minv2_4, minv2_5, minv2_6],
+            [minv1_3, minv2_3, minv3_3, minv3_4, minv3_5, minv3_6],
+            [minv1_4, minv2_4, minv3_4, minv4_4, minv4_5, minv4_6],
+            [minv1_5, minv2_5, minv3_5, minv4_5, minv5_5, minv5_6],
+            [minv1_6, minv2_6, minv3_6, minv4_6, minv5_6, minv6_6],
+        ],
+    ))
+}
 /// Bound on `|G_i − G_s,i|` (f32 evaluation) over the box.
 pub const GRAVITY_ERROR_BOUND: [f64; super::DOF] = [
     0.0,
@@ -1862,8 +3558,8 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
     let s_2q2_p_q3_p_q4_m_q5 = s_q2_p_q3_p_q4_m_q5 * c2 + c_q2_p_q3_p_q4_m_q5 * s2;
     let c_2q2_p_q3_p_q4_p_q5 = c_q2_p_q3_p_q4_p_q5 * c2 - s_q2_p_q3_p_q4_p_q5 * s2;
     let s_2q2_p_q3_p_q4_p_q5 = s_q2_p_q3_p_q4_p_q5 * c2 + c_q2_p_q3_p_q4_p_q5 * s2;
-    let h2 = qd3 * K12 * s_q2_p_q3 + qd2 * (-K13 * c2 + K12 * s_q2_p_q3)
-        + qd1 * (K14 * s_2q2 - K15 * c_2q2_p_q3 + K16 * s_2q2_p_2q3);
+    let h2 = qd3 * K26 * s_q2_p_q3 + qd2 * (-K27 * c2 + K26 * s_q2_p_q3)
+        + qd1 * (K28 * s_2q2 - K29 * c_2q2_p_q3 + K30 * s_2q2_p_2q3);
     let c_2q2_p_2q3_m_q4_m_q5 = c_2q2_p_q3_m_q4_m_q5 * c3 - s_2q2_p_q3_m_q4_m_q5 * s3;
     let s_2q2_p_2q3_m_q4_m_q5 = s_2q2_p_q3_m_q4_m_q5 * c3 + c_2q2_p_q3_m_q4_m_q5 * s3;
     let s_2q2_p_2q3_m_q4_m_2q5 = s_2q2_p_2q3_m_q4_m_q5 * c5 - c_2q2_p_2q3_m_q4_m_q5 * s5;
@@ -1885,425 +3581,425 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
     let c_2q2_p_2q3_p_q4_p_q5 = c_2q2_p_q3_p_q4_p_q5 * c3 - s_2q2_p_q3_p_q4_p_q5 * s3;
     let s_2q2_p_2q3_p_q4_p_q5 = s_2q2_p_q3_p_q4_p_q5 * c3 + c_2q2_p_q3_p_q4_p_q5 * s3;
     let h25 = qd6
-        * (K17 * s_q2_p_q3_m_q4_m_q5 + K17 * s_q2_p_q3_m_q4_p_q5
-            - K18 * s_q2_p_q3_m_q5 + K18 * s_q2_p_q3_p_q5
-            + K17 * s_q2_p_q3_p_q4_m_q5 + K17 * s_q2_p_q3_p_q4_p_q5)
+        * (K31 * s_q2_p_q3_m_q4_m_q5 + K31 * s_q2_p_q3_m_q4_p_q5
+            - K32 * s_q2_p_q3_m_q5 + K32 * s_q2_p_q3_p_q5
+            + K31 * s_q2_p_q3_p_q4_m_q5 + K31 * s_q2_p_q3_p_q4_p_q5)
         + qd4
-            * (-K19 * s_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4
-                - K19 * s_q2_p_q3_m_q4_p_2q5 + K21 * s_q2_p_q3_m_2q5
-                - K21 * s_q2_p_q3_p_2q5 - K19 * s_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4 - K19 * s_q2_p_q3_p_q4_p_2q5)
+            * (-K33 * s_q2_p_q3_m_q4_m_2q5 + K34 * s_q2_p_q3_m_q4
+                - K33 * s_q2_p_q3_m_q4_p_2q5 + K35 * s_q2_p_q3_m_2q5
+                - K35 * s_q2_p_q3_p_2q5 - K33 * s_q2_p_q3_p_q4_m_2q5
+                + K34 * s_q2_p_q3_p_q4 - K33 * s_q2_p_q3_p_q4_p_2q5)
         + qd3
-            * (K22 * s_q2_p_q3_m_2q4_m_2q5 - K22 * s_q2_p_q3_m_2q4_p_2q5
-                - K19 * s_q2_p_q3_m_q4_m_2q5 - K23 * c_q2_p_q3_m_q4_m_q5
-                + K24 * s_q2_p_q3_m_q4_m_q5 - K20 * s_q2_p_q3_m_q4
-                - K23 * c_q2_p_q3_m_q4_p_q5 + K24 * s_q2_p_q3_m_q4_p_q5
-                - K19 * s_q2_p_q3_m_q4_p_2q5 + K19 * s_q2_p_q3_p_q4_m_2q5
-                + K23 * c_q2_p_q3_p_q4_m_q5 - K24 * s_q2_p_q3_p_q4_m_q5
-                + K20 * s_q2_p_q3_p_q4 + K23 * c_q2_p_q3_p_q4_p_q5
-                - K24 * s_q2_p_q3_p_q4_p_q5 + K19 * s_q2_p_q3_p_q4_p_2q5
-                - K22 * s_q2_p_q3_p_2q4_m_2q5 + K22 * s_q2_p_q3_p_2q4_p_2q5)
+            * (K36 * s_q2_p_q3_m_2q4_m_2q5 - K36 * s_q2_p_q3_m_2q4_p_2q5
+                - K33 * s_q2_p_q3_m_q4_m_2q5 - K37 * c_q2_p_q3_m_q4_m_q5
+                + K38 * s_q2_p_q3_m_q4_m_q5 - K34 * s_q2_p_q3_m_q4
+                - K37 * c_q2_p_q3_m_q4_p_q5 + K38 * s_q2_p_q3_m_q4_p_q5
+                - K33 * s_q2_p_q3_m_q4_p_2q5 + K33 * s_q2_p_q3_p_q4_m_2q5
+                + K37 * c_q2_p_q3_p_q4_m_q5 - K38 * s_q2_p_q3_p_q4_m_q5
+                + K34 * s_q2_p_q3_p_q4 + K37 * c_q2_p_q3_p_q4_p_q5
+                - K38 * s_q2_p_q3_p_q4_p_q5 + K33 * s_q2_p_q3_p_q4_p_2q5
+                - K36 * s_q2_p_q3_p_2q4_m_2q5 + K36 * s_q2_p_q3_p_2q4_p_2q5)
         + qd2
-            * (K25 * c_q2_m_q4_m_q5 + K25 * c_q2_m_q4_p_q5 - K25 * c_q2_p_q4_m_q5
-                - K25 * c_q2_p_q4_p_q5 + K22 * s_q2_p_q3_m_2q4_m_2q5
-                - K22 * s_q2_p_q3_m_2q4_p_2q5 - K19 * s_q2_p_q3_m_q4_m_2q5
-                - K23 * c_q2_p_q3_m_q4_m_q5 + K24 * s_q2_p_q3_m_q4_m_q5
-                - K20 * s_q2_p_q3_m_q4 - K23 * c_q2_p_q3_m_q4_p_q5
-                + K24 * s_q2_p_q3_m_q4_p_q5 - K19 * s_q2_p_q3_m_q4_p_2q5
-                + K19 * s_q2_p_q3_p_q4_m_2q5 + K23 * c_q2_p_q3_p_q4_m_q5
-                - K24 * s_q2_p_q3_p_q4_m_q5 + K20 * s_q2_p_q3_p_q4
-                + K23 * c_q2_p_q3_p_q4_p_q5 - K24 * s_q2_p_q3_p_q4_p_q5
-                + K19 * s_q2_p_q3_p_q4_p_2q5 - K22 * s_q2_p_q3_p_2q4_m_2q5
-                + K22 * s_q2_p_q3_p_2q4_p_2q5)
+            * (K39 * c_q2_m_q4_m_q5 + K39 * c_q2_m_q4_p_q5 - K39 * c_q2_p_q4_m_q5
+                - K39 * c_q2_p_q4_p_q5 + K36 * s_q2_p_q3_m_2q4_m_2q5
+                - K36 * s_q2_p_q3_m_2q4_p_2q5 - K33 * s_q2_p_q3_m_q4_m_2q5
+                - K37 * c_q2_p_q3_m_q4_m_q5 + K38 * s_q2_p_q3_m_q4_m_q5
+                - K34 * s_q2_p_q3_m_q4 - K37 * c_q2_p_q3_m_q4_p_q5
+                + K38 * s_q2_p_q3_m_q4_p_q5 - K33 * s_q2_p_q3_m_q4_p_2q5
+                + K33 * s_q2_p_q3_p_q4_m_2q5 + K37 * c_q2_p_q3_p_q4_m_q5
+                - K38 * s_q2_p_q3_p_q4_m_q5 + K34 * s_q2_p_q3_p_q4
+                + K37 * c_q2_p_q3_p_q4_p_q5 - K38 * s_q2_p_q3_p_q4_p_q5
+                + K33 * s_q2_p_q3_p_q4_p_2q5 - K36 * s_q2_p_q3_p_2q4_m_2q5
+                + K36 * s_q2_p_q3_p_2q4_p_2q5)
         + qd1
-            * (-K26 * s5 - K19 * s_2q5 - K23 * c_q4_m_q5 + K27 * s_q4_m_q5
-                - K23 * c_q4_p_q5 + K27 * s_q4_p_q5 + K28 * c_q3_m_q4_m_q5
-                + K28 * c_q3_m_q4_p_q5 - K25 * c_q3_m_q5 + K25 * c_q3_p_q5
-                + K28 * c_q3_p_q4_m_q5 + K28 * c_q3_p_q4_p_q5
-                + K28 * c_2q2_p_q3_m_q4_m_q5 + K28 * c_2q2_p_q3_m_q4_p_q5
-                - K25 * c_2q2_p_q3_m_q5 + K25 * c_2q2_p_q3_p_q5
-                + K28 * c_2q2_p_q3_p_q4_m_q5 + K28 * c_2q2_p_q3_p_q4_p_q5
-                - K19 * s_2q2_p_2q3_m_q4_m_2q5 - K29 * c_2q2_p_2q3_m_q4_m_q5
-                + K30 * s_2q2_p_2q3_m_q4_m_q5 - K29 * c_2q2_p_2q3_m_q4_p_q5
-                + K30 * s_2q2_p_2q3_m_q4_p_q5 - K19 * s_2q2_p_2q3_m_q4_p_2q5
-                + K31 * s_2q2_p_2q3_m_2q5 + K23 * c_2q2_p_2q3_m_q5
-                - K24 * s_2q2_p_2q3_m_q5 - K23 * c_2q2_p_2q3_p_q5
-                + K24 * s_2q2_p_2q3_p_q5 - K31 * s_2q2_p_2q3_p_2q5
-                - K19 * s_2q2_p_2q3_p_q4_m_2q5 - K29 * c_2q2_p_2q3_p_q4_m_q5
-                + K30 * s_2q2_p_2q3_p_q4_m_q5 - K29 * c_2q2_p_2q3_p_q4_p_q5
-                + K30 * s_2q2_p_2q3_p_q4_p_q5 - K19 * s_2q2_p_2q3_p_q4_p_2q5);
+            * (-K40 * s5 - K33 * s_2q5 - K37 * c_q4_m_q5 + K41 * s_q4_m_q5
+                - K37 * c_q4_p_q5 + K41 * s_q4_p_q5 + K42 * c_q3_m_q4_m_q5
+                + K42 * c_q3_m_q4_p_q5 - K39 * c_q3_m_q5 + K39 * c_q3_p_q5
+                + K42 * c_q3_p_q4_m_q5 + K42 * c_q3_p_q4_p_q5
+                + K42 * c_2q2_p_q3_m_q4_m_q5 + K42 * c_2q2_p_q3_m_q4_p_q5
+                - K39 * c_2q2_p_q3_m_q5 + K39 * c_2q2_p_q3_p_q5
+                + K42 * c_2q2_p_q3_p_q4_m_q5 + K42 * c_2q2_p_q3_p_q4_p_q5
+                - K33 * s_2q2_p_2q3_m_q4_m_2q5 - K43 * c_2q2_p_2q3_m_q4_m_q5
+                + K44 * s_2q2_p_2q3_m_q4_m_q5 - K43 * c_2q2_p_2q3_m_q4_p_q5
+                + K44 * s_2q2_p_2q3_m_q4_p_q5 - K33 * s_2q2_p_2q3_m_q4_p_2q5
+                + K45 * s_2q2_p_2q3_m_2q5 + K37 * c_2q2_p_2q3_m_q5
+                - K38 * s_2q2_p_2q3_m_q5 - K37 * c_2q2_p_2q3_p_q5
+                + K38 * s_2q2_p_2q3_p_q5 - K45 * s_2q2_p_2q3_p_2q5
+                - K33 * s_2q2_p_2q3_p_q4_m_2q5 - K43 * c_2q2_p_2q3_p_q4_m_q5
+                + K44 * s_2q2_p_2q3_p_q4_m_q5 - K43 * c_2q2_p_2q3_p_q4_p_q5
+                + K44 * s_2q2_p_2q3_p_q4_p_q5 - K33 * s_2q2_p_2q3_p_q4_p_2q5);
     let h5 = qd6
-        * (-K17 * s_q2_p_q3_m_q4_m_q5 - K17 * s_q2_p_q3_m_q4_p_q5
-            + K18 * s_q2_p_q3_m_q5 - K18 * s_q2_p_q3_p_q5)
+        * (-K31 * s_q2_p_q3_m_q4_m_q5 - K31 * s_q2_p_q3_m_q4_p_q5
+            + K32 * s_q2_p_q3_m_q5 - K32 * s_q2_p_q3_p_q5)
         + qd5
-            * (-K25 * c_q2_m_q4_m_q5 + K25 * c_q2_m_q4_p_q5 + K25 * c_q2_p_q4_m_q5
-                - K25 * c_q2_p_q4_p_q5 + K23 * c_q2_p_q3_m_q4_m_q5
-                - K32 * s_q2_p_q3_m_q4_m_q5 - K23 * c_q2_p_q3_m_q4_p_q5
-                + K32 * s_q2_p_q3_m_q4_p_q5 - K27 * s_q2_p_q3_m_q5
-                - K27 * s_q2_p_q3_p_q5 - K23 * c_q2_p_q3_p_q4_m_q5
-                + K33 * s_q2_p_q3_p_q4_m_q5 + K23 * c_q2_p_q3_p_q4_p_q5
-                - K33 * s_q2_p_q3_p_q4_p_q5)
+            * (-K39 * c_q2_m_q4_m_q5 + K39 * c_q2_m_q4_p_q5 + K39 * c_q2_p_q4_m_q5
+                - K39 * c_q2_p_q4_p_q5 + K37 * c_q2_p_q3_m_q4_m_q5
+                - K46 * s_q2_p_q3_m_q4_m_q5 - K37 * c_q2_p_q3_m_q4_p_q5
+                + K46 * s_q2_p_q3_m_q4_p_q5 - K41 * s_q2_p_q3_m_q5
+                - K41 * s_q2_p_q3_p_q5 - K37 * c_q2_p_q3_p_q4_m_q5
+                + K47 * s_q2_p_q3_p_q4_m_q5 + K37 * c_q2_p_q3_p_q4_p_q5
+                - K47 * s_q2_p_q3_p_q4_p_q5)
         + qd4
-            * (-K25 * c_q2_m_q4_m_q5 - K25 * c_q2_m_q4_p_q5 - K25 * c_q2_p_q4_m_q5
-                - K25 * c_q2_p_q4_p_q5 + K19 * s_q2_p_q3_m_q4_m_2q5
-                + K23 * c_q2_p_q3_m_q4_m_q5 - K32 * s_q2_p_q3_m_q4_m_q5
-                + K20 * s_q2_p_q3_m_q4 + K23 * c_q2_p_q3_m_q4_p_q5
-                - K32 * s_q2_p_q3_m_q4_p_q5 + K19 * s_q2_p_q3_m_q4_p_2q5
-                - K21 * s_q2_p_q3_m_2q5 + K21 * s_q2_p_q3_p_2q5
-                + K19 * s_q2_p_q3_p_q4_m_2q5 + K23 * c_q2_p_q3_p_q4_m_q5
-                - K33 * s_q2_p_q3_p_q4_m_q5 + K20 * s_q2_p_q3_p_q4
-                + K23 * c_q2_p_q3_p_q4_p_q5 - K33 * s_q2_p_q3_p_q4_p_q5
-                + K19 * s_q2_p_q3_p_q4_p_2q5)
+            * (-K39 * c_q2_m_q4_m_q5 - K39 * c_q2_m_q4_p_q5 - K39 * c_q2_p_q4_m_q5
+                - K39 * c_q2_p_q4_p_q5 + K33 * s_q2_p_q3_m_q4_m_2q5
+                + K37 * c_q2_p_q3_m_q4_m_q5 - K46 * s_q2_p_q3_m_q4_m_q5
+                + K34 * s_q2_p_q3_m_q4 + K37 * c_q2_p_q3_m_q4_p_q5
+                - K46 * s_q2_p_q3_m_q4_p_q5 + K33 * s_q2_p_q3_m_q4_p_2q5
+                - K35 * s_q2_p_q3_m_2q5 + K35 * s_q2_p_q3_p_2q5
+                + K33 * s_q2_p_q3_p_q4_m_2q5 + K37 * c_q2_p_q3_p_q4_m_q5
+                - K47 * s_q2_p_q3_p_q4_m_q5 + K34 * s_q2_p_q3_p_q4
+                + K37 * c_q2_p_q3_p_q4_p_q5 - K47 * s_q2_p_q3_p_q4_p_q5
+                + K33 * s_q2_p_q3_p_q4_p_2q5)
         + qd3
-            * (K19 * s_q2_p_q3_m_q4_m_2q5 - K34 * s_q2_p_q3_m_q4_m_q5
-                - K20 * s_q2_p_q3_m_q4 - K34 * s_q2_p_q3_m_q4_p_q5
-                + K19 * s_q2_p_q3_m_q4_p_2q5 + K27 * s_q2_p_q3_m_q5
-                - K27 * s_q2_p_q3_p_q5 - K19 * s_q2_p_q3_p_q4_m_2q5
-                - K34 * s_q2_p_q3_p_q4_m_q5 + K20 * s_q2_p_q3_p_q4
-                - K34 * s_q2_p_q3_p_q4_p_q5 - K19 * s_q2_p_q3_p_q4_p_2q5)
+            * (K33 * s_q2_p_q3_m_q4_m_2q5 - K48 * s_q2_p_q3_m_q4_m_q5
+                - K34 * s_q2_p_q3_m_q4 - K48 * s_q2_p_q3_m_q4_p_q5
+                + K33 * s_q2_p_q3_m_q4_p_2q5 + K41 * s_q2_p_q3_m_q5
+                - K41 * s_q2_p_q3_p_q5 - K33 * s_q2_p_q3_p_q4_m_2q5
+                - K48 * s_q2_p_q3_p_q4_m_q5 + K34 * s_q2_p_q3_p_q4
+                - K48 * s_q2_p_q3_p_q4_p_q5 - K33 * s_q2_p_q3_p_q4_p_2q5)
         + qd2
-            * (K19 * s_q2_p_q3_m_q4_m_2q5 - K34 * s_q2_p_q3_m_q4_m_q5
-                - K20 * s_q2_p_q3_m_q4 - K34 * s_q2_p_q3_m_q4_p_q5
-                + K19 * s_q2_p_q3_m_q4_p_2q5 + K27 * s_q2_p_q3_m_q5
-                - K27 * s_q2_p_q3_p_q5 - K19 * s_q2_p_q3_p_q4_m_2q5
-                - K34 * s_q2_p_q3_p_q4_m_q5 + K20 * s_q2_p_q3_p_q4
-                - K34 * s_q2_p_q3_p_q4_p_q5 - K19 * s_q2_p_q3_p_q4_p_2q5)
+            * (K33 * s_q2_p_q3_m_q4_m_2q5 - K48 * s_q2_p_q3_m_q4_m_q5
+                - K34 * s_q2_p_q3_m_q4 - K48 * s_q2_p_q3_m_q4_p_q5
+                + K33 * s_q2_p_q3_m_q4_p_2q5 + K41 * s_q2_p_q3_m_q5
+                - K41 * s_q2_p_q3_p_q5 - K33 * s_q2_p_q3_p_q4_m_2q5
+                - K48 * s_q2_p_q3_p_q4_m_q5 + K34 * s_q2_p_q3_p_q4
+                - K48 * s_q2_p_q3_p_q4_p_q5 - K33 * s_q2_p_q3_p_q4_p_2q5)
         + qd1
-            * (K26 * s5 + K23 * c_q4_m_q5 - K27 * s_q4_m_q5 + K23 * c_q4_p_q5
-                - K27 * s_q4_p_q5 - K28 * c_q3_m_q4_m_q5 - K28 * c_q3_m_q4_p_q5
-                + K25 * c_q3_m_q5 - K25 * c_q3_p_q5 - K28 * c_q3_p_q4_m_q5
-                - K28 * c_q3_p_q4_p_q5 - K28 * c_2q2_p_q3_m_q4_m_q5
-                - K28 * c_2q2_p_q3_m_q4_p_q5 + K25 * c_2q2_p_q3_m_q5
-                - K25 * c_2q2_p_q3_p_q5 - K28 * c_2q2_p_q3_p_q4_m_q5
-                - K28 * c_2q2_p_q3_p_q4_p_q5 + K29 * c_2q2_p_2q3_m_q4_m_q5
-                - K30 * s_2q2_p_2q3_m_q4_m_q5 + K29 * c_2q2_p_2q3_m_q4_p_q5
-                - K30 * s_2q2_p_2q3_m_q4_p_q5 - K23 * c_2q2_p_2q3_m_q5
-                + K24 * s_2q2_p_2q3_m_q5 + K23 * c_2q2_p_2q3_p_q5
-                - K24 * s_2q2_p_2q3_p_q5 + K29 * c_2q2_p_2q3_p_q4_m_q5
-                - K30 * s_2q2_p_2q3_p_q4_m_q5 + K29 * c_2q2_p_2q3_p_q4_p_q5
-                - K30 * s_2q2_p_2q3_p_q4_p_q5);
-    let h1 = qd3 * (-K35 * c3 - K35 * c_2q2_p_q3 + K16 * s_2q2_p_2q3)
-        + qd2 * (K14 * s_2q2 - K15 * c_2q2_p_q3 + K16 * s_2q2_p_2q3);
-    let h7 = qd1 * (-K14 * s_2q2 + K15 * c_2q2_p_q3 - K16 * s_2q2_p_2q3);
-    let h3 = qd3 * K12 * s_q2_p_q3 + qd2 * K12 * s_q2_p_q3
-        + qd1 * (-K35 * c3 - K35 * c_2q2_p_q3 + K16 * s_2q2_p_2q3);
-    let h13 = qd1 * (K35 * c3 + K35 * c_2q2_p_q3 - K16 * s_2q2_p_2q3);
-    let h4 = qd6 * (-K17 * s_q2_p_q3_m_q4_m_q5 + K17 * s_q2_p_q3_m_q4_p_q5)
+            * (K40 * s5 + K37 * c_q4_m_q5 - K41 * s_q4_m_q5 + K37 * c_q4_p_q5
+                - K41 * s_q4_p_q5 - K42 * c_q3_m_q4_m_q5 - K42 * c_q3_m_q4_p_q5
+                + K39 * c_q3_m_q5 - K39 * c_q3_p_q5 - K42 * c_q3_p_q4_m_q5
+                - K42 * c_q3_p_q4_p_q5 - K42 * c_2q2_p_q3_m_q4_m_q5
+                - K42 * c_2q2_p_q3_m_q4_p_q5 + K39 * c_2q2_p_q3_m_q5
+                - K39 * c_2q2_p_q3_p_q5 - K42 * c_2q2_p_q3_p_q4_m_q5
+                - K42 * c_2q2_p_q3_p_q4_p_q5 + K43 * c_2q2_p_2q3_m_q4_m_q5
+                - K44 * s_2q2_p_2q3_m_q4_m_q5 + K43 * c_2q2_p_2q3_m_q4_p_q5
+                - K44 * s_2q2_p_2q3_m_q4_p_q5 - K37 * c_2q2_p_2q3_m_q5
+                + K38 * s_2q2_p_2q3_m_q5 + K37 * c_2q2_p_2q3_p_q5
+                - K38 * s_2q2_p_2q3_p_q5 + K43 * c_2q2_p_2q3_p_q4_m_q5
+                - K44 * s_2q2_p_2q3_p_q4_m_q5 + K43 * c_2q2_p_2q3_p_q4_p_q5
+                - K44 * s_2q2_p_2q3_p_q4_p_q5);
+    let h1 = qd3 * (-K49 * c3 - K49 * c_2q2_p_q3 + K30 * s_2q2_p_2q3)
+        + qd2 * (K28 * s_2q2 - K29 * c_2q2_p_q3 + K30 * s_2q2_p_2q3);
+    let h7 = qd1 * (-K28 * s_2q2 + K29 * c_2q2_p_q3 - K30 * s_2q2_p_2q3);
+    let h3 = qd3 * K26 * s_q2_p_q3 + qd2 * K26 * s_q2_p_q3
+        + qd1 * (-K49 * c3 - K49 * c_2q2_p_q3 + K30 * s_2q2_p_2q3);
+    let h13 = qd1 * (K49 * c3 + K49 * c_2q2_p_q3 - K30 * s_2q2_p_2q3);
+    let h4 = qd6 * (-K31 * s_q2_p_q3_m_q4_m_q5 + K31 * s_q2_p_q3_m_q4_p_q5)
         + qd5
-            * (-K25 * c_q2_m_q4_m_q5 - K25 * c_q2_m_q4_p_q5 - K25 * c_q2_p_q4_m_q5
-                - K25 * c_q2_p_q4_p_q5 + K19 * s_q2_p_q3_m_q4_m_2q5
-                + K23 * c_q2_p_q3_m_q4_m_q5 - K32 * s_q2_p_q3_m_q4_m_q5
-                + K20 * s_q2_p_q3_m_q4 + K23 * c_q2_p_q3_m_q4_p_q5
-                - K32 * s_q2_p_q3_m_q4_p_q5 + K19 * s_q2_p_q3_m_q4_p_2q5
-                - K21 * s_q2_p_q3_m_2q5 + K21 * s_q2_p_q3_p_2q5
-                + K19 * s_q2_p_q3_p_q4_m_2q5 + K23 * c_q2_p_q3_p_q4_m_q5
-                - K33 * s_q2_p_q3_p_q4_m_q5 + K20 * s_q2_p_q3_p_q4
-                + K23 * c_q2_p_q3_p_q4_p_q5 - K33 * s_q2_p_q3_p_q4_p_q5
-                + K19 * s_q2_p_q3_p_q4_p_2q5)
+            * (-K39 * c_q2_m_q4_m_q5 - K39 * c_q2_m_q4_p_q5 - K39 * c_q2_p_q4_m_q5
+                - K39 * c_q2_p_q4_p_q5 + K33 * s_q2_p_q3_m_q4_m_2q5
+                + K37 * c_q2_p_q3_m_q4_m_q5 - K46 * s_q2_p_q3_m_q4_m_q5
+                + K34 * s_q2_p_q3_m_q4 + K37 * c_q2_p_q3_m_q4_p_q5
+                - K46 * s_q2_p_q3_m_q4_p_q5 + K33 * s_q2_p_q3_m_q4_p_2q5
+                - K35 * s_q2_p_q3_m_2q5 + K35 * s_q2_p_q3_p_2q5
+                + K33 * s_q2_p_q3_p_q4_m_2q5 + K37 * c_q2_p_q3_p_q4_m_q5
+                - K47 * s_q2_p_q3_p_q4_m_q5 + K34 * s_q2_p_q3_p_q4
+                + K37 * c_q2_p_q3_p_q4_p_q5 - K47 * s_q2_p_q3_p_q4_p_q5
+                + K33 * s_q2_p_q3_p_q4_p_2q5)
         + qd4
-            * (-K25 * c_q2_m_q4_m_q5 + K25 * c_q2_m_q4_p_q5 + K25 * c_q2_p_q4_m_q5
-                - K25 * c_q2_p_q4_p_q5 + K19 * s_q2_p_q3_m_q4_m_2q5
-                + K23 * c_q2_p_q3_m_q4_m_q5 - K32 * s_q2_p_q3_m_q4_m_q5
-                - K23 * c_q2_p_q3_m_q4_p_q5 + K32 * s_q2_p_q3_m_q4_p_q5
-                - K19 * s_q2_p_q3_m_q4_p_2q5 - K19 * s_q2_p_q3_p_q4_m_2q5
-                - K23 * c_q2_p_q3_p_q4_m_q5 + K33 * s_q2_p_q3_p_q4_m_q5
-                + K23 * c_q2_p_q3_p_q4_p_q5 - K33 * s_q2_p_q3_p_q4_p_q5
-                + K19 * s_q2_p_q3_p_q4_p_2q5)
+            * (-K39 * c_q2_m_q4_m_q5 + K39 * c_q2_m_q4_p_q5 + K39 * c_q2_p_q4_m_q5
+                - K39 * c_q2_p_q4_p_q5 + K33 * s_q2_p_q3_m_q4_m_2q5
+                + K37 * c_q2_p_q3_m_q4_m_q5 - K46 * s_q2_p_q3_m_q4_m_q5
+                - K37 * c_q2_p_q3_m_q4_p_q5 + K46 * s_q2_p_q3_m_q4_p_q5
+                - K33 * s_q2_p_q3_m_q4_p_2q5 - K33 * s_q2_p_q3_p_q4_m_2q5
+                - K37 * c_q2_p_q3_p_q4_m_q5 + K47 * s_q2_p_q3_p_q4_m_q5
+                + K37 * c_q2_p_q3_p_q4_p_q5 - K47 * s_q2_p_q3_p_q4_p_q5
+                + K33 * s_q2_p_q3_p_q4_p_2q5)
         + qd3
-            * (-K36 * s_q2_p_q3_m_2q4 - K34 * s_q2_p_q3_m_q4_m_q5
-                + K34 * s_q2_p_q3_m_q4_p_q5 + K19 * s_q2_p_q3_m_2q5
-                - K37 * s_q2_p_q3 + K19 * s_q2_p_q3_p_2q5
-                + K34 * s_q2_p_q3_p_q4_m_q5 - K34 * s_q2_p_q3_p_q4_p_q5
-                - K36 * s_q2_p_q3_p_2q4)
+            * (-K50 * s_q2_p_q3_m_2q4 - K48 * s_q2_p_q3_m_q4_m_q5
+                + K48 * s_q2_p_q3_m_q4_p_q5 + K33 * s_q2_p_q3_m_2q5
+                - K51 * s_q2_p_q3 + K33 * s_q2_p_q3_p_2q5
+                + K48 * s_q2_p_q3_p_q4_m_q5 - K48 * s_q2_p_q3_p_q4_p_q5
+                - K50 * s_q2_p_q3_p_2q4)
         + qd2
-            * (-K36 * s_q2_p_q3_m_2q4 - K34 * s_q2_p_q3_m_q4_m_q5
-                + K34 * s_q2_p_q3_m_q4_p_q5 + K19 * s_q2_p_q3_m_2q5
-                - K37 * s_q2_p_q3 + K19 * s_q2_p_q3_p_2q5
-                + K34 * s_q2_p_q3_p_q4_m_q5 - K34 * s_q2_p_q3_p_q4_p_q5
-                - K36 * s_q2_p_q3_p_2q4)
+            * (-K50 * s_q2_p_q3_m_2q4 - K48 * s_q2_p_q3_m_q4_m_q5
+                + K48 * s_q2_p_q3_m_q4_p_q5 + K33 * s_q2_p_q3_m_2q5
+                - K51 * s_q2_p_q3 + K33 * s_q2_p_q3_p_2q5
+                + K48 * s_q2_p_q3_p_q4_m_q5 - K48 * s_q2_p_q3_p_q4_p_q5
+                - K50 * s_q2_p_q3_p_2q4)
         + qd1
-            * (-K23 * c_q4_m_q5 + K27 * s_q4_m_q5 + K23 * c_q4_p_q5
-                - K27 * s_q4_p_q5 - K28 * c_q3_m_q4_m_q5 + K28 * c_q3_m_q4_p_q5
-                + K28 * c_q3_p_q4_m_q5 - K28 * c_q3_p_q4_p_q5
-                - K28 * c_2q2_p_q3_m_q4_m_q5 + K28 * c_2q2_p_q3_m_q4_p_q5
-                + K28 * c_2q2_p_q3_p_q4_m_q5 - K28 * c_2q2_p_q3_p_q4_p_q5
-                + K29 * c_2q2_p_2q3_m_q4_m_q5 - K30 * s_2q2_p_2q3_m_q4_m_q5
-                - K29 * c_2q2_p_2q3_m_q4_p_q5 + K30 * s_2q2_p_2q3_m_q4_p_q5
-                - K29 * c_2q2_p_2q3_p_q4_m_q5 + K30 * s_2q2_p_2q3_p_q4_m_q5
-                + K29 * c_2q2_p_2q3_p_q4_p_q5 - K30 * s_2q2_p_2q3_p_q4_p_q5);
+            * (-K37 * c_q4_m_q5 + K41 * s_q4_m_q5 + K37 * c_q4_p_q5
+                - K41 * s_q4_p_q5 - K42 * c_q3_m_q4_m_q5 + K42 * c_q3_m_q4_p_q5
+                + K42 * c_q3_p_q4_m_q5 - K42 * c_q3_p_q4_p_q5
+                - K42 * c_2q2_p_q3_m_q4_m_q5 + K42 * c_2q2_p_q3_m_q4_p_q5
+                + K42 * c_2q2_p_q3_p_q4_m_q5 - K42 * c_2q2_p_q3_p_q4_p_q5
+                + K43 * c_2q2_p_2q3_m_q4_m_q5 - K44 * s_2q2_p_2q3_m_q4_m_q5
+                - K43 * c_2q2_p_2q3_m_q4_p_q5 + K44 * s_2q2_p_2q3_m_q4_p_q5
+                - K43 * c_2q2_p_2q3_p_q4_m_q5 + K44 * s_2q2_p_2q3_p_q4_m_q5
+                + K43 * c_2q2_p_2q3_p_q4_p_q5 - K44 * s_2q2_p_2q3_p_q4_p_q5);
     let h19 = qd6
-        * (K17 * s_q2_p_q3_m_q4_m_q5 - K17 * s_q2_p_q3_m_q4_p_q5
-            - K17 * s_q2_p_q3_p_q4_m_q5 + K17 * s_q2_p_q3_p_q4_p_q5)
+        * (K31 * s_q2_p_q3_m_q4_m_q5 - K31 * s_q2_p_q3_m_q4_p_q5
+            - K31 * s_q2_p_q3_p_q4_m_q5 + K31 * s_q2_p_q3_p_q4_p_q5)
         + qd5
-            * (K19 * s_q2_p_q3_m_q4_m_2q5 - K20 * s_q2_p_q3_m_q4
-                + K19 * s_q2_p_q3_m_q4_p_2q5 - K21 * s_q2_p_q3_m_2q5
-                + K21 * s_q2_p_q3_p_2q5 + K19 * s_q2_p_q3_p_q4_m_2q5
-                - K20 * s_q2_p_q3_p_q4 + K19 * s_q2_p_q3_p_q4_p_2q5)
+            * (K33 * s_q2_p_q3_m_q4_m_2q5 - K34 * s_q2_p_q3_m_q4
+                + K33 * s_q2_p_q3_m_q4_p_2q5 - K35 * s_q2_p_q3_m_2q5
+                + K35 * s_q2_p_q3_p_2q5 + K33 * s_q2_p_q3_p_q4_m_2q5
+                - K34 * s_q2_p_q3_p_q4 + K33 * s_q2_p_q3_p_q4_p_2q5)
         + qd3
-            * (K36 * s_q2_p_q3_m_2q4 - K19 * s_q2_p_q3_m_q4_m_2q5
-                - K23 * c_q2_p_q3_m_q4_m_q5 + K24 * s_q2_p_q3_m_q4_m_q5
-                + K23 * c_q2_p_q3_m_q4_p_q5 - K24 * s_q2_p_q3_m_q4_p_q5
-                + K19 * s_q2_p_q3_m_q4_p_2q5 + K19 * s_q2_p_q3_m_2q5
-                - K38 * s_q2_p_q3 + K19 * s_q2_p_q3_p_2q5
-                - K19 * s_q2_p_q3_p_q4_m_2q5 - K23 * c_q2_p_q3_p_q4_m_q5
-                + K24 * s_q2_p_q3_p_q4_m_q5 + K23 * c_q2_p_q3_p_q4_p_q5
-                - K24 * s_q2_p_q3_p_q4_p_q5 + K19 * s_q2_p_q3_p_q4_p_2q5
-                + K36 * s_q2_p_q3_p_2q4)
+            * (K50 * s_q2_p_q3_m_2q4 - K33 * s_q2_p_q3_m_q4_m_2q5
+                - K37 * c_q2_p_q3_m_q4_m_q5 + K38 * s_q2_p_q3_m_q4_m_q5
+                + K37 * c_q2_p_q3_m_q4_p_q5 - K38 * s_q2_p_q3_m_q4_p_q5
+                + K33 * s_q2_p_q3_m_q4_p_2q5 + K33 * s_q2_p_q3_m_2q5
+                - K52 * s_q2_p_q3 + K33 * s_q2_p_q3_p_2q5
+                - K33 * s_q2_p_q3_p_q4_m_2q5 - K37 * c_q2_p_q3_p_q4_m_q5
+                + K38 * s_q2_p_q3_p_q4_m_q5 + K37 * c_q2_p_q3_p_q4_p_q5
+                - K38 * s_q2_p_q3_p_q4_p_q5 + K33 * s_q2_p_q3_p_q4_p_2q5
+                + K50 * s_q2_p_q3_p_2q4)
         + qd2
-            * (K25 * c_q2_m_q4_m_q5 - K25 * c_q2_m_q4_p_q5 + K25 * c_q2_p_q4_m_q5
-                - K25 * c_q2_p_q4_p_q5 + K36 * s_q2_p_q3_m_2q4
-                - K19 * s_q2_p_q3_m_q4_m_2q5 - K23 * c_q2_p_q3_m_q4_m_q5
-                + K24 * s_q2_p_q3_m_q4_m_q5 + K23 * c_q2_p_q3_m_q4_p_q5
-                - K24 * s_q2_p_q3_m_q4_p_q5 + K19 * s_q2_p_q3_m_q4_p_2q5
-                + K19 * s_q2_p_q3_m_2q5 - K38 * s_q2_p_q3 + K19 * s_q2_p_q3_p_2q5
-                - K19 * s_q2_p_q3_p_q4_m_2q5 - K23 * c_q2_p_q3_p_q4_m_q5
-                + K24 * s_q2_p_q3_p_q4_m_q5 + K23 * c_q2_p_q3_p_q4_p_q5
-                - K24 * s_q2_p_q3_p_q4_p_q5 + K19 * s_q2_p_q3_p_q4_p_2q5
-                + K36 * s_q2_p_q3_p_2q4)
+            * (K39 * c_q2_m_q4_m_q5 - K39 * c_q2_m_q4_p_q5 + K39 * c_q2_p_q4_m_q5
+                - K39 * c_q2_p_q4_p_q5 + K50 * s_q2_p_q3_m_2q4
+                - K33 * s_q2_p_q3_m_q4_m_2q5 - K37 * c_q2_p_q3_m_q4_m_q5
+                + K38 * s_q2_p_q3_m_q4_m_q5 + K37 * c_q2_p_q3_m_q4_p_q5
+                - K38 * s_q2_p_q3_m_q4_p_q5 + K33 * s_q2_p_q3_m_q4_p_2q5
+                + K33 * s_q2_p_q3_m_2q5 - K52 * s_q2_p_q3 + K33 * s_q2_p_q3_p_2q5
+                - K33 * s_q2_p_q3_p_q4_m_2q5 - K37 * c_q2_p_q3_p_q4_m_q5
+                + K38 * s_q2_p_q3_p_q4_m_q5 + K37 * c_q2_p_q3_p_q4_p_q5
+                - K38 * s_q2_p_q3_p_q4_p_q5 + K33 * s_q2_p_q3_p_q4_p_2q5
+                + K50 * s_q2_p_q3_p_2q4)
         + qd1
-            * (K23 * c_q4_m_q5 - K27 * s_q4_m_q5 - K23 * c_q4_p_q5
-                + K27 * s_q4_p_q5 + K36 * s_2q4 + K28 * c_q3_m_q4_m_q5
-                - K28 * c_q3_m_q4_p_q5 - K28 * c_q3_p_q4_m_q5
-                + K28 * c_q3_p_q4_p_q5 + K28 * c_2q2_p_q3_m_q4_m_q5
-                - K28 * c_2q2_p_q3_m_q4_p_q5 - K28 * c_2q2_p_q3_p_q4_m_q5
-                + K28 * c_2q2_p_q3_p_q4_p_q5 - K29 * c_2q2_p_2q3_m_q4_m_q5
-                + K30 * s_2q2_p_2q3_m_q4_m_q5 + K29 * c_2q2_p_2q3_m_q4_p_q5
-                - K30 * s_2q2_p_2q3_m_q4_p_q5 + K29 * c_2q2_p_2q3_p_q4_m_q5
-                - K30 * s_2q2_p_2q3_p_q4_m_q5 - K29 * c_2q2_p_2q3_p_q4_p_q5
-                + K30 * s_2q2_p_2q3_p_q4_p_q5);
+            * (K37 * c_q4_m_q5 - K41 * s_q4_m_q5 - K37 * c_q4_p_q5
+                + K41 * s_q4_p_q5 + K50 * s_2q4 + K42 * c_q3_m_q4_m_q5
+                - K42 * c_q3_m_q4_p_q5 - K42 * c_q3_p_q4_m_q5
+                + K42 * c_q3_p_q4_p_q5 + K42 * c_2q2_p_q3_m_q4_m_q5
+                - K42 * c_2q2_p_q3_m_q4_p_q5 - K42 * c_2q2_p_q3_p_q4_m_q5
+                + K42 * c_2q2_p_q3_p_q4_p_q5 - K43 * c_2q2_p_2q3_m_q4_m_q5
+                + K44 * s_2q2_p_2q3_m_q4_m_q5 + K43 * c_2q2_p_2q3_m_q4_p_q5
+                - K44 * s_2q2_p_2q3_m_q4_p_q5 + K43 * c_2q2_p_2q3_p_q4_m_q5
+                - K44 * s_2q2_p_2q3_p_q4_m_q5 - K43 * c_2q2_p_2q3_p_q4_p_q5
+                + K44 * s_2q2_p_2q3_p_q4_p_q5);
     let h6 = qd5
-        * (-K17 * s_q2_p_q3_m_q4_m_q5 - K17 * s_q2_p_q3_m_q4_p_q5
-            + K18 * s_q2_p_q3_m_q5 - K18 * s_q2_p_q3_p_q5
-            - K17 * s_q2_p_q3_p_q4_m_q5 - K17 * s_q2_p_q3_p_q4_p_q5)
+        * (-K31 * s_q2_p_q3_m_q4_m_q5 - K31 * s_q2_p_q3_m_q4_p_q5
+            + K32 * s_q2_p_q3_m_q5 - K32 * s_q2_p_q3_p_q5
+            - K31 * s_q2_p_q3_p_q4_m_q5 - K31 * s_q2_p_q3_p_q4_p_q5)
         + qd4
-            * (-K17 * s_q2_p_q3_m_q4_m_q5 + K17 * s_q2_p_q3_m_q4_p_q5
-                + K17 * s_q2_p_q3_p_q4_m_q5 - K17 * s_q2_p_q3_p_q4_p_q5)
+            * (-K31 * s_q2_p_q3_m_q4_m_q5 + K31 * s_q2_p_q3_m_q4_p_q5
+                + K31 * s_q2_p_q3_p_q4_m_q5 - K31 * s_q2_p_q3_p_q4_p_q5)
         + qd3
-            * (K17 * s_q2_p_q3_m_q4_m_q5 - K17 * s_q2_p_q3_m_q4_p_q5
-                - K18 * s_q2_p_q3_m_q5 - K18 * s_q2_p_q3_p_q5
-                + K17 * s_q2_p_q3_p_q4_m_q5 - K17 * s_q2_p_q3_p_q4_p_q5)
+            * (K31 * s_q2_p_q3_m_q4_m_q5 - K31 * s_q2_p_q3_m_q4_p_q5
+                - K32 * s_q2_p_q3_m_q5 - K32 * s_q2_p_q3_p_q5
+                + K31 * s_q2_p_q3_p_q4_m_q5 - K31 * s_q2_p_q3_p_q4_p_q5)
         + qd2
-            * (K17 * s_q2_p_q3_m_q4_m_q5 - K17 * s_q2_p_q3_m_q4_p_q5
-                - K18 * s_q2_p_q3_m_q5 - K18 * s_q2_p_q3_p_q5
-                + K17 * s_q2_p_q3_p_q4_m_q5 - K17 * s_q2_p_q3_p_q4_p_q5);
-    let h8 = qd3 * (-K15 * c3);
-    let h9 = qd3 * (-K15 * c3) + qd2 * (-K15 * c3);
-    let h14 = qd2 * K15 * c3;
+            * (K31 * s_q2_p_q3_m_q4_m_q5 - K31 * s_q2_p_q3_m_q4_p_q5
+                - K32 * s_q2_p_q3_m_q5 - K32 * s_q2_p_q3_p_q5
+                + K31 * s_q2_p_q3_p_q4_m_q5 - K31 * s_q2_p_q3_p_q4_p_q5);
+    let h8 = qd3 * (-K29 * c3);
+    let h9 = qd3 * (-K29 * c3) + qd2 * (-K29 * c3);
+    let h14 = qd2 * K29 * c3;
     let h10 = qd5
-        * (-K21 * s_q4_m_2q5 + K26 * s_q4_m_q5 - K39 * s4 + K26 * s_q4_p_q5
-            - K21 * s_q4_p_2q5 + K25 * c_q3_m_q4_m_q5 + K25 * c_q3_m_q4_p_q5
-            - K25 * c_q3_p_q4_m_q5 - K25 * c_q3_p_q4_p_q5)
+        * (-K35 * s_q4_m_2q5 + K40 * s_q4_m_q5 - K53 * s4 + K40 * s_q4_p_q5
+            - K35 * s_q4_p_2q5 + K39 * c_q3_m_q4_m_q5 + K39 * c_q3_m_q4_p_q5
+            - K39 * c_q3_p_q4_m_q5 - K39 * c_q3_p_q4_p_q5)
         + qd4
-            * (K21 * s_q4_m_2q5 - K26 * s_q4_m_q5 + K26 * s_q4_p_q5
-                - K21 * s_q4_p_2q5 + K25 * c_q3_m_q4_m_q5 - K25 * c_q3_m_q4_p_q5
-                + K25 * c_q3_p_q4_m_q5 - K25 * c_q3_p_q4_p_q5)
+            * (K35 * s_q4_m_2q5 - K40 * s_q4_m_q5 + K40 * s_q4_p_q5
+                - K35 * s_q4_p_2q5 + K39 * c_q3_m_q4_m_q5 - K39 * c_q3_m_q4_p_q5
+                + K39 * c_q3_p_q4_m_q5 - K39 * c_q3_p_q4_p_q5)
         + qd3
-            * (-K40 * c_q4_m_q5 + K40 * c_q4_p_q5 + K41 * s_2q4
-                - K25 * c_q3_m_q4_m_q5 + K25 * c_q3_m_q4_p_q5
-                + K25 * c_q3_p_q4_m_q5 - K25 * c_q3_p_q4_p_q5)
+            * (-K54 * c_q4_m_q5 + K54 * c_q4_p_q5 + K55 * s_2q4
+                - K39 * c_q3_m_q4_m_q5 + K39 * c_q3_m_q4_p_q5
+                + K39 * c_q3_p_q4_m_q5 - K39 * c_q3_p_q4_p_q5)
         + qd2
-            * (-K40 * c_q4_m_q5 + K40 * c_q4_p_q5 + K41 * s_2q4
-                - K25 * c_q3_m_q4_m_q5 + K25 * c_q3_m_q4_p_q5
-                + K25 * c_q3_p_q4_m_q5 - K25 * c_q3_p_q4_p_q5)
+            * (-K54 * c_q4_m_q5 + K54 * c_q4_p_q5 + K55 * s_2q4
+                - K39 * c_q3_m_q4_m_q5 + K39 * c_q3_m_q4_p_q5
+                + K39 * c_q3_p_q4_m_q5 - K39 * c_q3_p_q4_p_q5)
         + qd1
-            * (-K25 * c_q2_m_q4_m_q5 + K25 * c_q2_m_q4_p_q5 - K25 * c_q2_p_q4_m_q5
-                + K25 * c_q2_p_q4_p_q5 + K23 * c_q2_p_q3_m_q4_m_q5
-                - K24 * s_q2_p_q3_m_q4_m_q5 - K23 * c_q2_p_q3_m_q4_p_q5
-                + K24 * s_q2_p_q3_m_q4_p_q5 + K37 * s_q2_p_q3
-                + K23 * c_q2_p_q3_p_q4_m_q5 - K24 * s_q2_p_q3_p_q4_m_q5
-                - K23 * c_q2_p_q3_p_q4_p_q5 + K24 * s_q2_p_q3_p_q4_p_q5);
+            * (-K39 * c_q2_m_q4_m_q5 + K39 * c_q2_m_q4_p_q5 - K39 * c_q2_p_q4_m_q5
+                + K39 * c_q2_p_q4_p_q5 + K37 * c_q2_p_q3_m_q4_m_q5
+                - K38 * s_q2_p_q3_m_q4_m_q5 - K37 * c_q2_p_q3_m_q4_p_q5
+                + K38 * s_q2_p_q3_m_q4_p_q5 + K51 * s_q2_p_q3
+                + K37 * c_q2_p_q3_p_q4_m_q5 - K38 * s_q2_p_q3_p_q4_m_q5
+                - K37 * c_q2_p_q3_p_q4_p_q5 + K38 * s_q2_p_q3_p_q4_p_q5);
     let h11 = qd5
-        * (K42 * c5 - K26 * s_q4_m_q5 + K26 * s_q4_p_q5 + K25 * c_q3_m_q4_m_q5
-            - K25 * c_q3_m_q4_p_q5 - K43 * c_q3_m_q5 - K43 * c_q3_p_q5
-            + K25 * c_q3_p_q4_m_q5 - K25 * c_q3_p_q4_p_q5)
+        * (K56 * c5 - K40 * s_q4_m_q5 + K40 * s_q4_p_q5 + K39 * c_q3_m_q4_m_q5
+            - K39 * c_q3_m_q4_p_q5 - K57 * c_q3_m_q5 - K57 * c_q3_p_q5
+            + K39 * c_q3_p_q4_m_q5 - K39 * c_q3_p_q4_p_q5)
         + qd4
-            * (-K21 * s_q4_m_2q5 + K26 * s_q4_m_q5 - K39 * s4 + K26 * s_q4_p_q5
-                - K21 * s_q4_p_2q5 + K25 * c_q3_m_q4_m_q5 + K25 * c_q3_m_q4_p_q5
-                - K25 * c_q3_p_q4_m_q5 - K25 * c_q3_p_q4_p_q5)
+            * (-K35 * s_q4_m_2q5 + K40 * s_q4_m_q5 - K53 * s4 + K40 * s_q4_p_q5
+                - K35 * s_q4_p_2q5 + K39 * c_q3_m_q4_m_q5 + K39 * c_q3_m_q4_p_q5
+                - K39 * c_q3_p_q4_m_q5 - K39 * c_q3_p_q4_p_q5)
         + qd3
-            * (K44 * s5 + K40 * c_q4_m_q5 + K40 * c_q4_p_q5
-                - K25 * c_q3_m_q4_m_q5 - K25 * c_q3_m_q4_p_q5 + K43 * c_q3_m_q5
-                - K43 * c_q3_p_q5 - K25 * c_q3_p_q4_m_q5 - K25 * c_q3_p_q4_p_q5)
+            * (K58 * s5 + K54 * c_q4_m_q5 + K54 * c_q4_p_q5
+                - K39 * c_q3_m_q4_m_q5 - K39 * c_q3_m_q4_p_q5 + K57 * c_q3_m_q5
+                - K57 * c_q3_p_q5 - K39 * c_q3_p_q4_m_q5 - K39 * c_q3_p_q4_p_q5)
         + qd2
-            * (K44 * s5 + K40 * c_q4_m_q5 + K40 * c_q4_p_q5
-                - K25 * c_q3_m_q4_m_q5 - K25 * c_q3_m_q4_p_q5 + K43 * c_q3_m_q5
-                - K43 * c_q3_p_q5 - K25 * c_q3_p_q4_m_q5 - K25 * c_q3_p_q4_p_q5)
+            * (K58 * s5 + K54 * c_q4_m_q5 + K54 * c_q4_p_q5
+                - K39 * c_q3_m_q4_m_q5 - K39 * c_q3_m_q4_p_q5 + K57 * c_q3_m_q5
+                - K57 * c_q3_p_q5 - K39 * c_q3_p_q4_m_q5 - K39 * c_q3_p_q4_p_q5)
         + qd1
-            * (-K25 * c_q2_m_q4_m_q5 - K25 * c_q2_m_q4_p_q5 + K25 * c_q2_p_q4_m_q5
-                + K25 * c_q2_p_q4_p_q5 + K23 * c_q2_p_q3_m_q4_m_q5
-                - K24 * s_q2_p_q3_m_q4_m_q5 + K20 * s_q2_p_q3_m_q4
-                + K23 * c_q2_p_q3_m_q4_p_q5 - K24 * s_q2_p_q3_m_q4_p_q5
-                - K23 * c_q2_p_q3_p_q4_m_q5 + K24 * s_q2_p_q3_p_q4_m_q5
-                - K20 * s_q2_p_q3_p_q4 - K23 * c_q2_p_q3_p_q4_p_q5
-                + K24 * s_q2_p_q3_p_q4_p_q5);
-    let h26 = qd6 * (-K18 * s_q4_m_q5 - K18 * s_q4_p_q5)
-        + qd4 * (K21 * s_q4_m_2q5 - K39 * s4 + K21 * s_q4_p_2q5)
-        + qd3 * (-K44 * s5 + K21 * s_2q5 - K40 * c_q4_m_q5 - K40 * c_q4_p_q5)
+            * (-K39 * c_q2_m_q4_m_q5 - K39 * c_q2_m_q4_p_q5 + K39 * c_q2_p_q4_m_q5
+                + K39 * c_q2_p_q4_p_q5 + K37 * c_q2_p_q3_m_q4_m_q5
+                - K38 * s_q2_p_q3_m_q4_m_q5 + K34 * s_q2_p_q3_m_q4
+                + K37 * c_q2_p_q3_m_q4_p_q5 - K38 * s_q2_p_q3_m_q4_p_q5
+                - K37 * c_q2_p_q3_p_q4_m_q5 + K38 * s_q2_p_q3_p_q4_m_q5
+                - K34 * s_q2_p_q3_p_q4 - K37 * c_q2_p_q3_p_q4_p_q5
+                + K38 * s_q2_p_q3_p_q4_p_q5);
+    let h26 = qd6 * (-K32 * s_q4_m_q5 - K32 * s_q4_p_q5)
+        + qd4 * (K35 * s_q4_m_2q5 - K53 * s4 + K35 * s_q4_p_2q5)
+        + qd3 * (-K58 * s5 + K35 * s_2q5 - K54 * c_q4_m_q5 - K54 * c_q4_p_q5)
         + qd2
-            * (-K44 * s5 + K21 * s_2q5 - K40 * c_q4_m_q5 - K40 * c_q4_p_q5
-                + K25 * c_q3_m_q4_m_q5 + K25 * c_q3_m_q4_p_q5 - K43 * c_q3_m_q5
-                + K43 * c_q3_p_q5 + K25 * c_q3_p_q4_m_q5 + K25 * c_q3_p_q4_p_q5)
+            * (-K58 * s5 + K35 * s_2q5 - K54 * c_q4_m_q5 - K54 * c_q4_p_q5
+                + K39 * c_q3_m_q4_m_q5 + K39 * c_q3_m_q4_p_q5 - K57 * c_q3_m_q5
+                + K57 * c_q3_p_q5 + K39 * c_q3_p_q4_m_q5 + K39 * c_q3_p_q4_p_q5)
         + qd1
-            * (K25 * c_q2_m_q4_m_q5 + K25 * c_q2_m_q4_p_q5 - K25 * c_q2_p_q4_m_q5
-                - K25 * c_q2_p_q4_p_q5 - K23 * c_q2_p_q3_m_q4_m_q5
-                + K24 * s_q2_p_q3_m_q4_m_q5 - K20 * s_q2_p_q3_m_q4
-                - K23 * c_q2_p_q3_m_q4_p_q5 + K24 * s_q2_p_q3_m_q4_p_q5
-                + K23 * c_q2_p_q3_p_q4_m_q5 - K24 * s_q2_p_q3_p_q4_m_q5
-                + K20 * s_q2_p_q3_p_q4 + K23 * c_q2_p_q3_p_q4_p_q5
-                - K24 * s_q2_p_q3_p_q4_p_q5);
-    let h20 = qd6 * (K18 * s_q4_m_q5 - K18 * s_q4_p_q5)
-        + qd5 * (-K21 * s_q4_m_2q5 + K39 * s4 - K21 * s_q4_p_2q5)
+            * (K39 * c_q2_m_q4_m_q5 + K39 * c_q2_m_q4_p_q5 - K39 * c_q2_p_q4_m_q5
+                - K39 * c_q2_p_q4_p_q5 - K37 * c_q2_p_q3_m_q4_m_q5
+                + K38 * s_q2_p_q3_m_q4_m_q5 - K34 * s_q2_p_q3_m_q4
+                - K37 * c_q2_p_q3_m_q4_p_q5 + K38 * s_q2_p_q3_m_q4_p_q5
+                + K37 * c_q2_p_q3_p_q4_m_q5 - K38 * s_q2_p_q3_p_q4_m_q5
+                + K34 * s_q2_p_q3_p_q4 + K37 * c_q2_p_q3_p_q4_p_q5
+                - K38 * s_q2_p_q3_p_q4_p_q5);
+    let h20 = qd6 * (K32 * s_q4_m_q5 - K32 * s_q4_p_q5)
+        + qd5 * (-K35 * s_q4_m_2q5 + K53 * s4 - K35 * s_q4_p_2q5)
         + qd3
-            * (K40 * c_q4_m_q5 - K40 * c_q4_p_q5 - K19 * s_2q4_m_2q5
-                - K41 * s_2q4 - K19 * s_2q4_p_2q5)
+            * (K54 * c_q4_m_q5 - K54 * c_q4_p_q5 - K33 * s_2q4_m_2q5
+                - K55 * s_2q4 - K33 * s_2q4_p_2q5)
         + qd2
-            * (K40 * c_q4_m_q5 - K40 * c_q4_p_q5 - K19 * s_2q4_m_2q5
-                - K41 * s_2q4 - K19 * s_2q4_p_2q5 + K25 * c_q3_m_q4_m_q5
-                - K25 * c_q3_m_q4_p_q5 - K25 * c_q3_p_q4_m_q5
-                + K25 * c_q3_p_q4_p_q5)
+            * (K54 * c_q4_m_q5 - K54 * c_q4_p_q5 - K33 * s_2q4_m_2q5
+                - K55 * s_2q4 - K33 * s_2q4_p_2q5 + K39 * c_q3_m_q4_m_q5
+                - K39 * c_q3_m_q4_p_q5 - K39 * c_q3_p_q4_m_q5
+                + K39 * c_q3_p_q4_p_q5)
         + qd1
-            * (K25 * c_q2_m_q4_m_q5 - K25 * c_q2_m_q4_p_q5 + K25 * c_q2_p_q4_m_q5
-                - K25 * c_q2_p_q4_p_q5 + K36 * s_q2_p_q3_m_2q4
-                - K23 * c_q2_p_q3_m_q4_m_q5 + K24 * s_q2_p_q3_m_q4_m_q5
-                + K23 * c_q2_p_q3_m_q4_p_q5 - K24 * s_q2_p_q3_m_q4_p_q5
-                - K38 * s_q2_p_q3 - K23 * c_q2_p_q3_p_q4_m_q5
-                + K24 * s_q2_p_q3_p_q4_m_q5 + K23 * c_q2_p_q3_p_q4_p_q5
-                - K24 * s_q2_p_q3_p_q4_p_q5 + K36 * s_q2_p_q3_p_2q4);
-    let h21 = qd6 * (K18 * s_q4_m_q5 - K18 * s_q4_p_q5)
-        + qd5 * (-K21 * s_q4_m_2q5 + K39 * s4 - K21 * s_q4_p_2q5)
+            * (K39 * c_q2_m_q4_m_q5 - K39 * c_q2_m_q4_p_q5 + K39 * c_q2_p_q4_m_q5
+                - K39 * c_q2_p_q4_p_q5 + K50 * s_q2_p_q3_m_2q4
+                - K37 * c_q2_p_q3_m_q4_m_q5 + K38 * s_q2_p_q3_m_q4_m_q5
+                + K37 * c_q2_p_q3_m_q4_p_q5 - K38 * s_q2_p_q3_m_q4_p_q5
+                - K52 * s_q2_p_q3 - K37 * c_q2_p_q3_p_q4_m_q5
+                + K38 * s_q2_p_q3_p_q4_m_q5 + K37 * c_q2_p_q3_p_q4_p_q5
+                - K38 * s_q2_p_q3_p_q4_p_q5 + K50 * s_q2_p_q3_p_2q4);
+    let h21 = qd6 * (K32 * s_q4_m_q5 - K32 * s_q4_p_q5)
+        + qd5 * (-K35 * s_q4_m_2q5 + K53 * s4 - K35 * s_q4_p_2q5)
         + qd3
-            * (K40 * c_q4_m_q5 - K40 * c_q4_p_q5 - K19 * s_2q4_m_2q5
-                - K41 * s_2q4 - K19 * s_2q4_p_2q5)
+            * (K54 * c_q4_m_q5 - K54 * c_q4_p_q5 - K33 * s_2q4_m_2q5
+                - K55 * s_2q4 - K33 * s_2q4_p_2q5)
         + qd2
-            * (K40 * c_q4_m_q5 - K40 * c_q4_p_q5 - K19 * s_2q4_m_2q5
-                - K41 * s_2q4 - K19 * s_2q4_p_2q5)
+            * (K54 * c_q4_m_q5 - K54 * c_q4_p_q5 - K33 * s_2q4_m_2q5
+                - K55 * s_2q4 - K33 * s_2q4_p_2q5)
         + qd1
-            * (K36 * s_q2_p_q3_m_2q4 - K23 * c_q2_p_q3_m_q4_m_q5
-                + K24 * s_q2_p_q3_m_q4_m_q5 + K23 * c_q2_p_q3_m_q4_p_q5
-                - K24 * s_q2_p_q3_m_q4_p_q5 - K38 * s_q2_p_q3
-                - K23 * c_q2_p_q3_p_q4_m_q5 + K24 * s_q2_p_q3_p_q4_m_q5
-                + K23 * c_q2_p_q3_p_q4_p_q5 - K24 * s_q2_p_q3_p_q4_p_q5
-                + K36 * s_q2_p_q3_p_2q4);
+            * (K50 * s_q2_p_q3_m_2q4 - K37 * c_q2_p_q3_m_q4_m_q5
+                + K38 * s_q2_p_q3_m_q4_m_q5 + K37 * c_q2_p_q3_m_q4_p_q5
+                - K38 * s_q2_p_q3_m_q4_p_q5 - K52 * s_q2_p_q3
+                - K37 * c_q2_p_q3_p_q4_m_q5 + K38 * s_q2_p_q3_p_q4_m_q5
+                + K37 * c_q2_p_q3_p_q4_p_q5 - K38 * s_q2_p_q3_p_q4_p_q5
+                + K50 * s_q2_p_q3_p_2q4);
     let h15 = qd5
-        * (K44 * s5 - K21 * s_2q5 + K40 * c_q4_m_q5 + K40 * c_q4_p_q5
-            - K19 * s_2q4_m_2q5 + K19 * s_2q4_p_2q5)
+        * (K58 * s5 - K35 * s_2q5 + K54 * c_q4_m_q5 + K54 * c_q4_p_q5
+            - K33 * s_2q4_m_2q5 + K33 * s_2q4_p_2q5)
         + qd4
-            * (-K40 * c_q4_m_q5 + K40 * c_q4_p_q5 + K19 * s_2q4_m_2q5
-                + K41 * s_2q4 + K19 * s_2q4_p_2q5);
+            * (-K54 * c_q4_m_q5 + K54 * c_q4_p_q5 + K33 * s_2q4_m_2q5
+                + K55 * s_2q4 + K33 * s_2q4_p_2q5);
     let h16 = qd5
-        * (-K21 * s_q4_m_2q5 + K26 * s_q4_m_q5 - K39 * s4 + K26 * s_q4_p_q5
-            - K21 * s_q4_p_2q5)
+        * (-K35 * s_q4_m_2q5 + K40 * s_q4_m_q5 - K53 * s4 + K40 * s_q4_p_q5
+            - K35 * s_q4_p_2q5)
         + qd4
-            * (K21 * s_q4_m_2q5 - K26 * s_q4_m_q5 + K26 * s_q4_p_q5
-                - K21 * s_q4_p_2q5)
-        + qd3 * (-K40 * c_q4_m_q5 + K40 * c_q4_p_q5 + K41 * s_2q4)
-        + qd2 * (-K40 * c_q4_m_q5 + K40 * c_q4_p_q5 + K41 * s_2q4)
+            * (K35 * s_q4_m_2q5 - K40 * s_q4_m_q5 + K40 * s_q4_p_q5
+                - K35 * s_q4_p_2q5)
+        + qd3 * (-K54 * c_q4_m_q5 + K54 * c_q4_p_q5 + K55 * s_2q4)
+        + qd2 * (-K54 * c_q4_m_q5 + K54 * c_q4_p_q5 + K55 * s_2q4)
         + qd1
-            * (K23 * c_q2_p_q3_m_q4_m_q5 - K24 * s_q2_p_q3_m_q4_m_q5
-                - K23 * c_q2_p_q3_m_q4_p_q5 + K24 * s_q2_p_q3_m_q4_p_q5
-                + K37 * s_q2_p_q3 + K23 * c_q2_p_q3_p_q4_m_q5
-                - K24 * s_q2_p_q3_p_q4_m_q5 - K23 * c_q2_p_q3_p_q4_p_q5
-                + K24 * s_q2_p_q3_p_q4_p_q5);
-    let h12 = qd5 * (K18 * s_q4_m_q5 + K18 * s_q4_p_q5)
-        + qd4 * (-K18 * s_q4_m_q5 + K18 * s_q4_p_q5)
+            * (K37 * c_q2_p_q3_m_q4_m_q5 - K38 * s_q2_p_q3_m_q4_m_q5
+                - K37 * c_q2_p_q3_m_q4_p_q5 + K38 * s_q2_p_q3_m_q4_p_q5
+                + K51 * s_q2_p_q3 + K37 * c_q2_p_q3_p_q4_m_q5
+                - K38 * s_q2_p_q3_p_q4_m_q5 - K37 * c_q2_p_q3_p_q4_p_q5
+                + K38 * s_q2_p_q3_p_q4_p_q5);
+    let h12 = qd5 * (K32 * s_q4_m_q5 + K32 * s_q4_p_q5)
+        + qd4 * (-K32 * s_q4_m_q5 + K32 * s_q4_p_q5)
         + qd1
-            * (-K17 * s_q2_p_q3_m_q4_m_q5 + K17 * s_q2_p_q3_m_q4_p_q5
-                + K18 * s_q2_p_q3_m_q5 + K18 * s_q2_p_q3_p_q5
-                - K17 * s_q2_p_q3_p_q4_m_q5 + K17 * s_q2_p_q3_p_q4_p_q5);
-    let h17 = qd5 * (K42 * c5 - K26 * s_q4_m_q5 + K26 * s_q4_p_q5)
+            * (-K31 * s_q2_p_q3_m_q4_m_q5 + K31 * s_q2_p_q3_m_q4_p_q5
+                + K32 * s_q2_p_q3_m_q5 + K32 * s_q2_p_q3_p_q5
+                - K31 * s_q2_p_q3_p_q4_m_q5 + K31 * s_q2_p_q3_p_q4_p_q5);
+    let h17 = qd5 * (K56 * c5 - K40 * s_q4_m_q5 + K40 * s_q4_p_q5)
         + qd4
-            * (-K21 * s_q4_m_2q5 + K26 * s_q4_m_q5 - K39 * s4 + K26 * s_q4_p_q5
-                - K21 * s_q4_p_2q5)
-        + qd3 * (K44 * s5 + K40 * c_q4_m_q5 + K40 * c_q4_p_q5)
-        + qd2 * (K44 * s5 + K40 * c_q4_m_q5 + K40 * c_q4_p_q5)
+            * (-K35 * s_q4_m_2q5 + K40 * s_q4_m_q5 - K53 * s4 + K40 * s_q4_p_q5
+                - K35 * s_q4_p_2q5)
+        + qd3 * (K58 * s5 + K54 * c_q4_m_q5 + K54 * c_q4_p_q5)
+        + qd2 * (K58 * s5 + K54 * c_q4_m_q5 + K54 * c_q4_p_q5)
         + qd1
-            * (K23 * c_q2_p_q3_m_q4_m_q5 - K24 * s_q2_p_q3_m_q4_m_q5
-                + K20 * s_q2_p_q3_m_q4 + K23 * c_q2_p_q3_m_q4_p_q5
-                - K24 * s_q2_p_q3_m_q4_p_q5 - K23 * c_q2_p_q3_p_q4_m_q5
-                + K24 * s_q2_p_q3_p_q4_m_q5 - K20 * s_q2_p_q3_p_q4
-                - K23 * c_q2_p_q3_p_q4_p_q5 + K24 * s_q2_p_q3_p_q4_p_q5);
-    let h27 = qd6 * (-K18 * s_q4_m_q5 - K18 * s_q4_p_q5)
-        + qd4 * (K21 * s_q4_m_2q5 - K39 * s4 + K21 * s_q4_p_2q5)
-        + qd3 * (-K44 * s5 + K21 * s_2q5 - K40 * c_q4_m_q5 - K40 * c_q4_p_q5)
-        + qd2 * (-K44 * s5 + K21 * s_2q5 - K40 * c_q4_m_q5 - K40 * c_q4_p_q5)
+            * (K37 * c_q2_p_q3_m_q4_m_q5 - K38 * s_q2_p_q3_m_q4_m_q5
+                + K34 * s_q2_p_q3_m_q4 + K37 * c_q2_p_q3_m_q4_p_q5
+                - K38 * s_q2_p_q3_m_q4_p_q5 - K37 * c_q2_p_q3_p_q4_m_q5
+                + K38 * s_q2_p_q3_p_q4_m_q5 - K34 * s_q2_p_q3_p_q4
+                - K37 * c_q2_p_q3_p_q4_p_q5 + K38 * s_q2_p_q3_p_q4_p_q5);
+    let h27 = qd6 * (-K32 * s_q4_m_q5 - K32 * s_q4_p_q5)
+        + qd4 * (K35 * s_q4_m_2q5 - K53 * s4 + K35 * s_q4_p_2q5)
+        + qd3 * (-K58 * s5 + K35 * s_2q5 - K54 * c_q4_m_q5 - K54 * c_q4_p_q5)
+        + qd2 * (-K58 * s5 + K35 * s_2q5 - K54 * c_q4_m_q5 - K54 * c_q4_p_q5)
         + qd1
-            * (-K23 * c_q2_p_q3_m_q4_m_q5 + K24 * s_q2_p_q3_m_q4_m_q5
-                - K20 * s_q2_p_q3_m_q4 - K23 * c_q2_p_q3_m_q4_p_q5
-                + K24 * s_q2_p_q3_m_q4_p_q5 + K23 * c_q2_p_q3_p_q4_m_q5
-                - K24 * s_q2_p_q3_p_q4_m_q5 + K20 * s_q2_p_q3_p_q4
-                + K23 * c_q2_p_q3_p_q4_p_q5 - K24 * s_q2_p_q3_p_q4_p_q5);
-    let h18 = qd5 * (K18 * s_q4_m_q5 + K18 * s_q4_p_q5)
-        + qd4 * (-K18 * s_q4_m_q5 + K18 * s_q4_p_q5)
+            * (-K37 * c_q2_p_q3_m_q4_m_q5 + K38 * s_q2_p_q3_m_q4_m_q5
+                - K34 * s_q2_p_q3_m_q4 - K37 * c_q2_p_q3_m_q4_p_q5
+                + K38 * s_q2_p_q3_m_q4_p_q5 + K37 * c_q2_p_q3_p_q4_m_q5
+                - K38 * s_q2_p_q3_p_q4_m_q5 + K34 * s_q2_p_q3_p_q4
+                + K37 * c_q2_p_q3_p_q4_p_q5 - K38 * s_q2_p_q3_p_q4_p_q5);
+    let h18 = qd5 * (K32 * s_q4_m_q5 + K32 * s_q4_p_q5)
+        + qd4 * (-K32 * s_q4_m_q5 + K32 * s_q4_p_q5)
         + qd1
-            * (-K17 * s_q2_p_q3_m_q4_m_q5 + K17 * s_q2_p_q3_m_q4_p_q5
-                + K18 * s_q2_p_q3_m_q5 + K18 * s_q2_p_q3_p_q5
-                - K17 * s_q2_p_q3_p_q4_m_q5 + K17 * s_q2_p_q3_p_q4_p_q5);
-    let h22 = qd5 * K45 * s_2q5;
-    let h23 = qd6 * (-K46 * s5) + qd4 * K45 * s_2q5
-        + qd3 * (-K21 * s_q4_m_2q5 + K39 * s4 - K21 * s_q4_p_2q5)
-        + qd2 * (-K21 * s_q4_m_2q5 + K39 * s4 - K21 * s_q4_p_2q5)
+            * (-K31 * s_q2_p_q3_m_q4_m_q5 + K31 * s_q2_p_q3_m_q4_p_q5
+                + K32 * s_q2_p_q3_m_q5 + K32 * s_q2_p_q3_p_q5
+                - K31 * s_q2_p_q3_p_q4_m_q5 + K31 * s_q2_p_q3_p_q4_p_q5);
+    let h22 = qd5 * K59 * s_2q5;
+    let h23 = qd6 * (-K60 * s5) + qd4 * K59 * s_2q5
+        + qd3 * (-K35 * s_q4_m_2q5 + K53 * s4 - K35 * s_q4_p_2q5)
+        + qd2 * (-K35 * s_q4_m_2q5 + K53 * s4 - K35 * s_q4_p_2q5)
         + qd1
-            * (K19 * s_q2_p_q3_m_q4_m_2q5 - K20 * s_q2_p_q3_m_q4
-                + K19 * s_q2_p_q3_m_q4_p_2q5 - K21 * s_q2_p_q3_m_2q5
-                + K21 * s_q2_p_q3_p_2q5 + K19 * s_q2_p_q3_p_q4_m_2q5
-                - K20 * s_q2_p_q3_p_q4 + K19 * s_q2_p_q3_p_q4_p_2q5);
-    let h28 = qd6 * K46 * s5 + qd4 * (-K45 * s_2q5)
-        + qd3 * (K21 * s_q4_m_2q5 - K39 * s4 + K21 * s_q4_p_2q5)
-        + qd2 * (K21 * s_q4_m_2q5 - K39 * s4 + K21 * s_q4_p_2q5)
+            * (K33 * s_q2_p_q3_m_q4_m_2q5 - K34 * s_q2_p_q3_m_q4
+                + K33 * s_q2_p_q3_m_q4_p_2q5 - K35 * s_q2_p_q3_m_2q5
+                + K35 * s_q2_p_q3_p_2q5 + K33 * s_q2_p_q3_p_q4_m_2q5
+                - K34 * s_q2_p_q3_p_q4 + K33 * s_q2_p_q3_p_q4_p_2q5);
+    let h28 = qd6 * K60 * s5 + qd4 * (-K59 * s_2q5)
+        + qd3 * (K35 * s_q4_m_2q5 - K53 * s4 + K35 * s_q4_p_2q5)
+        + qd2 * (K35 * s_q4_m_2q5 - K53 * s4 + K35 * s_q4_p_2q5)
         + qd1
-            * (-K19 * s_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4
-                - K19 * s_q2_p_q3_m_q4_p_2q5 + K21 * s_q2_p_q3_m_2q5
-                - K21 * s_q2_p_q3_p_2q5 - K19 * s_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4 - K19 * s_q2_p_q3_p_q4_p_2q5);
-    let h24 = qd5 * (-K46 * s5) + qd3 * (K18 * s_q4_m_q5 - K18 * s_q4_p_q5)
-        + qd2 * (K18 * s_q4_m_q5 - K18 * s_q4_p_q5)
+            * (-K33 * s_q2_p_q3_m_q4_m_2q5 + K34 * s_q2_p_q3_m_q4
+                - K33 * s_q2_p_q3_m_q4_p_2q5 + K35 * s_q2_p_q3_m_2q5
+                - K35 * s_q2_p_q3_p_2q5 - K33 * s_q2_p_q3_p_q4_m_2q5
+                + K34 * s_q2_p_q3_p_q4 - K33 * s_q2_p_q3_p_q4_p_2q5);
+    let h24 = qd5 * (-K60 * s5) + qd3 * (K32 * s_q4_m_q5 - K32 * s_q4_p_q5)
+        + qd2 * (K32 * s_q4_m_q5 - K32 * s_q4_p_q5)
         + qd1
-            * (K17 * s_q2_p_q3_m_q4_m_q5 - K17 * s_q2_p_q3_m_q4_p_q5
-                - K17 * s_q2_p_q3_p_q4_m_q5 + K17 * s_q2_p_q3_p_q4_p_q5);
-    let h30 = qd4 * K46 * s5 + qd3 * (-K18 * s_q4_m_q5 - K18 * s_q4_p_q5)
-        + qd2 * (-K18 * s_q4_m_q5 - K18 * s_q4_p_q5)
+            * (K31 * s_q2_p_q3_m_q4_m_q5 - K31 * s_q2_p_q3_m_q4_p_q5
+                - K31 * s_q2_p_q3_p_q4_m_q5 + K31 * s_q2_p_q3_p_q4_p_q5);
+    let h30 = qd4 * K60 * s5 + qd3 * (-K32 * s_q4_m_q5 - K32 * s_q4_p_q5)
+        + qd2 * (-K32 * s_q4_m_q5 - K32 * s_q4_p_q5)
         + qd1
-            * (K17 * s_q2_p_q3_m_q4_m_q5 + K17 * s_q2_p_q3_m_q4_p_q5
-                - K18 * s_q2_p_q3_m_q5 + K18 * s_q2_p_q3_p_q5
-                + K17 * s_q2_p_q3_p_q4_m_q5 + K17 * s_q2_p_q3_p_q4_p_q5);
+            * (K31 * s_q2_p_q3_m_q4_m_q5 + K31 * s_q2_p_q3_m_q4_p_q5
+                - K32 * s_q2_p_q3_m_q5 + K32 * s_q2_p_q3_p_q5
+                + K31 * s_q2_p_q3_p_q4_m_q5 + K31 * s_q2_p_q3_p_q4_p_q5);
     let h31 = qd5
-        * (-K17 * s_q2_p_q3_m_q4_m_q5 - K17 * s_q2_p_q3_m_q4_p_q5
-            + K18 * s_q2_p_q3_m_q5 - K18 * s_q2_p_q3_p_q5
-            - K17 * s_q2_p_q3_p_q4_m_q5 - K17 * s_q2_p_q3_p_q4_p_q5)
+        * (-K31 * s_q2_p_q3_m_q4_m_q5 - K31 * s_q2_p_q3_m_q4_p_q5
+            + K32 * s_q2_p_q3_m_q5 - K32 * s_q2_p_q3_p_q5
+            - K31 * s_q2_p_q3_p_q4_m_q5 - K31 * s_q2_p_q3_p_q4_p_q5)
         + qd4
-            * (-K17 * s_q2_p_q3_m_q4_m_q5 + K17 * s_q2_p_q3_m_q4_p_q5
-                + K17 * s_q2_p_q3_p_q4_m_q5 - K17 * s_q2_p_q3_p_q4_p_q5)
+            * (-K31 * s_q2_p_q3_m_q4_m_q5 + K31 * s_q2_p_q3_m_q4_p_q5
+                + K31 * s_q2_p_q3_p_q4_m_q5 - K31 * s_q2_p_q3_p_q4_p_q5)
         + qd3
-            * (K17 * s_q2_p_q3_m_q4_m_q5 - K17 * s_q2_p_q3_m_q4_p_q5
-                - K18 * s_q2_p_q3_m_q5 - K18 * s_q2_p_q3_p_q5
-                + K17 * s_q2_p_q3_p_q4_m_q5 - K17 * s_q2_p_q3_p_q4_p_q5)
+            * (K31 * s_q2_p_q3_m_q4_m_q5 - K31 * s_q2_p_q3_m_q4_p_q5
+                - K32 * s_q2_p_q3_m_q5 - K32 * s_q2_p_q3_p_q5
+                + K31 * s_q2_p_q3_p_q4_m_q5 - K31 * s_q2_p_q3_p_q4_p_q5)
         + qd2
-            * (K17 * s_q2_p_q3_m_q4_m_q5 - K17 * s_q2_p_q3_m_q4_p_q5
-                - K18 * s_q2_p_q3_m_q5 - K18 * s_q2_p_q3_p_q5
-                + K17 * s_q2_p_q3_p_q4_m_q5 - K17 * s_q2_p_q3_p_q4_p_q5);
-    let h32 = qd5 * (K18 * s_q4_m_q5 + K18 * s_q4_p_q5)
-        + qd4 * (-K18 * s_q4_m_q5 + K18 * s_q4_p_q5)
+            * (K31 * s_q2_p_q3_m_q4_m_q5 - K31 * s_q2_p_q3_m_q4_p_q5
+                - K32 * s_q2_p_q3_m_q5 - K32 * s_q2_p_q3_p_q5
+                + K31 * s_q2_p_q3_p_q4_m_q5 - K31 * s_q2_p_q3_p_q4_p_q5);
+    let h32 = qd5 * (K32 * s_q4_m_q5 + K32 * s_q4_p_q5)
+        + qd4 * (-K32 * s_q4_m_q5 + K32 * s_q4_p_q5)
         + qd1
-            * (K17 * s_q2_p_q3_m_q4_m_q5 - K17 * s_q2_p_q3_m_q4_p_q5
-                - K18 * s_q2_p_q3_m_q5 - K18 * s_q2_p_q3_p_q5
-                + K17 * s_q2_p_q3_p_q4_m_q5 - K17 * s_q2_p_q3_p_q4_p_q5);
-    let h33 = qd5 * (K18 * s_q4_m_q5 + K18 * s_q4_p_q5)
-        + qd4 * (-K18 * s_q4_m_q5 + K18 * s_q4_p_q5)
+            * (K31 * s_q2_p_q3_m_q4_m_q5 - K31 * s_q2_p_q3_m_q4_p_q5
+                - K32 * s_q2_p_q3_m_q5 - K32 * s_q2_p_q3_p_q5
+                + K31 * s_q2_p_q3_p_q4_m_q5 - K31 * s_q2_p_q3_p_q4_p_q5);
+    let h33 = qd5 * (K32 * s_q4_m_q5 + K32 * s_q4_p_q5)
+        + qd4 * (-K32 * s_q4_m_q5 + K32 * s_q4_p_q5)
         + qd1
-            * (K17 * s_q2_p_q3_m_q4_m_q5 - K17 * s_q2_p_q3_m_q4_p_q5
-                - K18 * s_q2_p_q3_m_q5 - K18 * s_q2_p_q3_p_q5
-                + K17 * s_q2_p_q3_p_q4_m_q5 - K17 * s_q2_p_q3_p_q4_p_q5);
-    let h35 = qd4 * (-K46 * s5) + qd3 * (K18 * s_q4_m_q5 + K18 * s_q4_p_q5)
-        + qd2 * (K18 * s_q4_m_q5 + K18 * s_q4_p_q5)
+            * (K31 * s_q2_p_q3_m_q4_m_q5 - K31 * s_q2_p_q3_m_q4_p_q5
+                - K32 * s_q2_p_q3_m_q5 - K32 * s_q2_p_q3_p_q5
+                + K31 * s_q2_p_q3_p_q4_m_q5 - K31 * s_q2_p_q3_p_q4_p_q5);
+    let h35 = qd4 * (-K60 * s5) + qd3 * (K32 * s_q4_m_q5 + K32 * s_q4_p_q5)
+        + qd2 * (K32 * s_q4_m_q5 + K32 * s_q4_p_q5)
         + qd1
-            * (-K17 * s_q2_p_q3_m_q4_m_q5 - K17 * s_q2_p_q3_m_q4_p_q5
-                + K18 * s_q2_p_q3_m_q5 - K18 * s_q2_p_q3_p_q5
-                - K17 * s_q2_p_q3_p_q4_m_q5 - K17 * s_q2_p_q3_p_q4_p_q5);
-    let h34 = qd5 * (-K46 * s5) + qd3 * (-K18 * s_q4_m_q5 + K18 * s_q4_p_q5)
-        + qd2 * (-K18 * s_q4_m_q5 + K18 * s_q4_p_q5)
+            * (-K31 * s_q2_p_q3_m_q4_m_q5 - K31 * s_q2_p_q3_m_q4_p_q5
+                + K32 * s_q2_p_q3_m_q5 - K32 * s_q2_p_q3_p_q5
+                - K31 * s_q2_p_q3_p_q4_m_q5 - K31 * s_q2_p_q3_p_q4_p_q5);
+    let h34 = qd5 * (-K60 * s5) + qd3 * (-K32 * s_q4_m_q5 + K32 * s_q4_p_q5)
+        + qd2 * (-K32 * s_q4_m_q5 + K32 * s_q4_p_q5)
         + qd1
-            * (-K17 * s_q2_p_q3_m_q4_m_q5 + K17 * s_q2_p_q3_m_q4_p_q5
-                + K17 * s_q2_p_q3_p_q4_m_q5 - K17 * s_q2_p_q3_p_q4_p_q5);
+            * (-K31 * s_q2_p_q3_m_q4_m_q5 + K31 * s_q2_p_q3_m_q4_p_q5
+                + K31 * s_q2_p_q3_p_q4_m_q5 - K31 * s_q2_p_q3_p_q4_p_q5);
     [
         [h1, h2, h3, h4, h5, h6],
         [h7, h8, h9, h10, h11, h12],

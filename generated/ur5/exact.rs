@@ -29,6 +29,32 @@ const K9: f64 = MX3R * K4;
 const K10: f64 = MX2R * GRAVITY_Z;
 /// MX3R · ELBOW_JOINT_X
 const K11: f64 = MX3R * ELBOW_JOINT_X;
+/// MY4R · WRIST_1_JOINT_X
+const K12: f64 = MY4R * WRIST_1_JOINT_X;
+/// 2.0 · MY5R
+const K13: f64 = 2.0 * MY5R;
+/// 2.0 · MX3R · ELBOW_JOINT_X
+const K14: f64 = 2.0 * K11;
+/// 2.0 · YZ4R
+const K15: f64 = 2.0 * YZ4R;
+/// XX4R - ZZ4R
+const K16: f64 = XX4R - ZZ4R;
+/// ZZ3R + XX3R
+const K17: f64 = ZZ3R + XX3R;
+/// XX2R + ZZ2R
+const K18: f64 = XX2R + ZZ2R;
+/// 2.0 · YZ5R
+const K19: f64 = 2.0 * YZ5R;
+/// XX5R - ZZ5R
+const K20: f64 = XX5R - ZZ5R;
+/// 2.0 · MY4R
+const K21: f64 = 2.0 * MY4R;
+/// 2.0 · MX3R
+const K22: f64 = 2.0 * MX3R;
+/// XX6R + ZZ6
+const K23: f64 = XX6R + ZZ6;
+/// XX6R - ZZ6
+const K24: f64 = XX6R - ZZ6;
 /// The exact inertia matrix `M(q)`, customised recursive form (composite rigid bodies).
 #[inline]
 pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
@@ -976,7 +1002,7 @@ pub fn forward_dynamics(
     let x1 = y1 * inv_d1 - l2_1 * x2 - l3_1 * x3 - l4_1 * x4 - l5_1 * x5 - l6_1 * x6;
     Some([x1, x2, x3, x4, x5, x6])
 }
-/// The exact gravity torques `G(q) = Γ(q, 0, 0)`, customised recursive form (Newton–Euler at rest).
+/// The exact gravity torques `G(q)`, customised recursive form (Newton–Euler at rest).
 #[inline]
 pub fn gravity(q: &[f64; 6]) -> [f64; 6] {
     let [_, q2, q3, q4, q5, _] = *q;
@@ -999,6 +1025,1420 @@ pub fn gravity(q: &[f64; 6]) -> [f64; 6] {
     let vd5_x = vd4_x * c5;
     let g5 = MY5R * vd5_x;
     [0.0, -g2, g3, g4, g5, 0.0]
+}
+/// `(∂Γ/∂q, ∂Γ/∂q̇)` of the exact model: the Newton–Euler pass of `torque` differentiated in forward mode, as straight-line code. Entry `[i][j]` is the derivative of output `i` with respect to input `j` (row = output, column = input); `∂Γ/∂q̈` is `mass_matrix`. Friction enters `∂Γ/∂q̇` as `FV` on the diagonal: the derivative of `FS sign(q̇)` is taken as zero (also at `q̇ = 0`, where it does not exist).
+#[inline]
+pub fn torque_derivatives(
+    q: &[f64; 6],
+    qd: &[f64; 6],
+    qdd: &[f64; 6],
+) -> ([[f64; 6]; 6], [[f64; 6]; 6]) {
+    let [_, q2, q3, q4, q5, q6] = *q;
+    let ([s2, s3, s4, s5, s6], [c2, c3, c4, c5, c6]) = kernel::sincos_all([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
+    let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
+    let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
+    let w2_y = c2 * qd1;
+    let u2_yz = s2 * qdd1;
+    let wd2_x = kernel::mul_add(qd2, w2_y, u2_yz);
+    let w2_x_1 = wd2_x * c3;
+    let w2_x = s2 * qd1;
+    let u2_xz = c2 * qdd1;
+    let wd2_y = kernel::mul_add(-qd2, w2_x, u2_xz);
+    let w3_y_1 = kernel::mul_add(s3, wd2_y, w2_x_1);
+    let w3_y_2 = s3 * w2_x;
+    let w3_y = kernel::mul_add(-w2_y, c3, w3_y_2);
+    let wd3_x = kernel::mul_add(qd3, w3_y, -w3_y_1);
+    let w3_x_1 = c3 * w2_x;
+    let w3_x = kernel::mul_add(w2_y, s3, w3_x_1);
+    let w4_x_1 = c4 * w3_x;
+    let w4_x = kernel::mul_add(-w3_y, s4, w4_x_1);
+    let wd3_y_1 = qd4 * w4_x;
+    let wd3_y_2 = kernel::mul_add(wd3_x, s4, -wd3_y_1);
+    let wd3_y_3 = wd2_x * s3;
+    let wd3_y_4 = kernel::mul_add(-c3, wd2_y, wd3_y_3);
+    let wd3_y = kernel::mul_add(qd3, w3_x, wd3_y_4);
+    let wd4_y = kernel::mul_add(c4, wd3_y, -wd3_y_2);
+    let w4_y_1 = s4 * w3_x;
+    let w4_y = kernel::mul_add(w3_y, c4, w4_y_1);
+    let w5_y_dq2 = w4_y * s5;
+    let wd5_x_dq2_1 = qd5 * w5_y_dq2;
+    let wd5_x_dq2 = kernel::mul_add(c5, wd4_y, -wd5_x_dq2_1);
+    let wd4_x_1 = qd4 * w4_y;
+    let wd4_x_2 = kernel::mul_add(wd3_x, c4, wd4_x_1);
+    let wd4_x = kernel::mul_add(s4, wd3_y, wd4_x_2);
+    let w5_x_dq2 = w4_y * c5;
+    let w6_y_dq2_1 = w4_x * c6;
+    let w6_y_dq2 = kernel::mul_add(s6, w5_x_dq2, -w6_y_dq2_1);
+    let wd6_x_dq2_1 = qd6 * w6_y_dq2;
+    let wd6_x_dq2_2 = kernel::mul_add(wd4_x, s6, wd6_x_dq2_1);
+    let wd6_x_dq2 = kernel::mul_add(c6, wd5_x_dq2, -wd6_x_dq2_2);
+    let w3_z = qd2 + qd3;
+    let w4_z = w3_z + qd4;
+    let w5_x_1 = w4_z * s5;
+    let w5_x = kernel::mul_add(c5, w4_x, w5_x_1);
+    let w5_z = w4_y + qd5;
+    let w6_y_1 = w5_z * c6;
+    let w6_y = kernel::mul_add(s6, w5_x, w6_y_1);
+    let w5_y_1 = ZZ6 * w5_y_dq2;
+    let w5_y_2 = w6_y * w5_y_1;
+    let w5_y_3 = w4_z * c5;
+    let w5_y = kernel::mul_add(s5, w4_x, -w5_y_3);
+    let w6_z = w5_y - qd6;
+    let ni6_x_dq2_1 = w6_z * ZZ6;
+    let ni6_x_dq2_2 = kernel::mul_add(ni6_x_dq2_1, w6_y_dq2, w5_y_2);
+    let ni6_x_dq2 = kernel::mul_add(XX6R, wd6_x_dq2, ni6_x_dq2_2);
+    let w6_x_1 = w5_z * s6;
+    let w6_x = kernel::mul_add(c6, w5_x, -w6_x_1);
+    let w6_x_dq2_1 = w6_x * w5_y_1;
+    let w6_x_dq2_2 = w4_x * s6;
+    let w6_x_dq2 = kernel::mul_add(c6, w5_x_dq2, w6_x_dq2_2);
+    let ni6_y_dq2_1 = kernel::mul_add(ni6_x_dq2_1, w6_x_dq2, w6_x_dq2_1);
+    let ni6_y_dq2_2 = XX6R * w6_x_dq2;
+    let ni6_y_dq2_3 = kernel::mul_add(w6_z, ni6_y_dq2_2, -ni6_y_dq2_1);
+    let ni6_y_dq2_4 = XX6R * w6_x;
+    let ni6_y_dq2 = kernel::mul_add(ni6_y_dq2_4, w5_y_dq2, ni6_y_dq2_3);
+    let u4_xz_1 = s6 * ni6_y_dq2;
+    let u4_xz_2 = kernel::mul_add(c6, ni6_x_dq2, u4_xz_1);
+    let u4_xz_3 = w5_z * ZZ5R;
+    let u4_xz_4 = kernel::mul_add(w5_y, YZ5R, -u4_xz_3);
+    let u4_xz_5 = w4_x * ZZ5R;
+    let u4_xz_6 = kernel::mul_add(YZ5R, w5_y_dq2, u4_xz_5);
+    let u4_xz_7 = YZ5R * w5_z;
+    let u4_xz_8 = w4_x * YZ5R;
+    let u4_xz_9 = w5_z * u4_xz_8;
+    let u4_xz_10 = kernel::mul_add(w4_x, u4_xz_7, u4_xz_9);
+    let u4_xz_11 = kernel::mul_add(w5_y, u4_xz_6, u4_xz_10);
+    let u4_xz_12 = kernel::mul_add(u4_xz_4, w5_y_dq2, u4_xz_11);
+    let u4_xz_13 = kernel::mul_add(XX5R, wd5_x_dq2, u4_xz_12);
+    let u4_xz = kernel::mul_add(-w4_z, w4_x, wd4_y);
+    let u2_xx_1 = w2_y * w2_y;
+    let u2_xx_2 = qd2 * qd2;
+    let u2_xx = kernel::mul_add(w2_y, w2_y, u2_xx_2);
+    let vd2_x = s2 * GRAVITY_Z;
+    let u2_yx_1 = kernel::mul_add(-ELBOW_JOINT_X, u2_xx, vd2_x);
+    let u2_yx_2 = s3 * u2_yx_1;
+    let u2_yx_3 = w2_y * w2_x;
+    let u2_yx = qdd2 + u2_yx_3;
+    let vd2_y = c2 * GRAVITY_Z;
+    let vd3_y_1 = kernel::mul_add(ELBOW_JOINT_X, u2_yx, vd2_y);
+    let vd3_y = kernel::mul_add(-c3, vd3_y_1, u2_yx_2);
+    let vd3_x_1 = w3_y * w3_x;
+    let vd3_x_2 = kernel::mul_add(vd3_x_1, K3, vd3_y);
+    let vd3_x_3 = s4 * vd3_x_2;
+    let vd3_x_4 = c3 * u2_yx_1;
+    let vd3_x = kernel::mul_add(s3, vd3_y_1, vd3_x_4);
+    let u3_xy_dq2_1 = w3_y * w3_y;
+    let u3_xy_dq2 = kernel::mul_add(-w3_x, w3_x, u3_xy_dq2_1);
+    let vd5_z_dq3_1 = kernel::mul_add(-WRIST_1_JOINT_X, u3_xy_dq2, vd3_x);
+    let vd5_z_dq3_2 = kernel::mul_add(-c4, vd5_z_dq3_1, vd3_x_3);
+    let vd5_z_dq3 = kernel::mul_add(WRIST_2_JOINT_Z, u4_xz, -vd5_z_dq3_2);
+    let n5_x_dq3_1 = kernel::mul_add(MY5R, vd5_z_dq3, u4_xz_13);
+    let n5_x_dq3 = u4_xz_2 + n5_x_dq3_1;
+    let wd5_y_dq2_1 = w6_y * ni6_y_dq2_2;
+    let wd5_y_dq2_2 = kernel::mul_add(ni6_y_dq2_4, w6_y_dq2, wd5_y_dq2_1);
+    let wd5_y_dq2_3 = qd5 * w5_x_dq2;
+    let wd5_y_dq2 = kernel::mul_add(s5, wd4_y, wd5_y_dq2_3);
+    let dtau6_dq4 = kernel::mul_add(ZZ6, wd5_y_dq2, -wd5_y_dq2_2);
+    let n5_y_dq2_1 = XX5R * w5_x;
+    let n5_y_dq2_2 = XX5R * w5_x_dq2;
+    let n5_y_dq2_3 = w5_z * n5_y_dq2_2;
+    let n5_y_dq2_4 = kernel::mul_add(-w4_x, n5_y_dq2_1, n5_y_dq2_3);
+    let n5_y_dq2_5 = kernel::mul_add(w5_x, u4_xz_6, n5_y_dq2_4);
+    let n5_y_dq2_6 = kernel::mul_add(wd4_x, YZ5R, n5_y_dq2_5);
+    let n5_y_dq2_7 = kernel::mul_add(u4_xz_4, w5_x_dq2, n5_y_dq2_6);
+    let n5_y_dq2 = dtau6_dq4 - n5_y_dq2_7;
+    let u5_zy_dq2_1 = w5_z * w5_y_dq2;
+    let u5_zy_dq2_2 = kernel::mul_add(w4_x, w5_y, -u5_zy_dq2_1);
+    let u5_zy_dq2 = wd5_x_dq2 + u5_zy_dq2_2;
+    let u3_zy_1 = XX4R * wd4_y;
+    let u3_zy = kernel::mul_add(w3_y, w3_z, wd3_x);
+    let n4_x_dq3_1 = u3_zy * K12;
+    let n4_x_dq3_2 = kernel::mul_add(XX4R, wd4_y, -n4_x_dq3_1);
+    let n4_x_dq3_3 = kernel::mul_add(K5, u5_zy_dq2, n4_x_dq3_2);
+    let n4_x_dq3_4 = kernel::mul_add(s5, n5_y_dq2, n4_x_dq3_3);
+    let n4_x_dq3 = kernel::mul_add(c5, n5_x_dq3, n4_x_dq3_4);
+    let u4_yz_1 = c6 * ni6_y_dq2;
+    let u4_yz_2 = kernel::mul_add(s6, ni6_x_dq2, -u4_yz_1);
+    let u4_yz = kernel::mul_add(-w4_y, w4_z, wd4_x);
+    let vd4_x_dq3_1 = c4 * vd3_x_2;
+    let vd4_x_dq3 = kernel::mul_add(s4, vd5_z_dq3_1, vd4_x_dq3_1);
+    let vd5_x_dq3_1 = kernel::mul_add(WRIST_2_JOINT_Z, u4_yz, vd4_x_dq3);
+    let vd5_x_dq3_2 = WRIST_1_JOINT_X * u3_zy;
+    let vd5_x_dq3_3 = s5 * vd5_x_dq3_2;
+    let vd5_x_dq3 = kernel::mul_add(c5, vd5_x_dq3_1, vd5_x_dq3_3);
+    let dtau5_dq3_1 = w5_x * u4_xz_8;
+    let dtau5_dq3_2 = kernel::mul_add(-u4_xz_7, w5_x_dq2, dtau5_dq3_1);
+    let dtau5_dq3_3 = kernel::mul_add(w5_y, n5_y_dq2_2, -dtau5_dq3_2);
+    let dtau5_dq3_4 = kernel::mul_add(n5_y_dq2_1, w5_y_dq2, dtau5_dq3_3);
+    let dtau5_dq3_5 = kernel::mul_add(wd4_x, ZZ5R, dtau5_dq3_4);
+    let dtau5_dq3_6 = kernel::mul_add(YZ5R, wd5_y_dq2, -dtau5_dq3_5);
+    let dtau5_dq3_7 = kernel::mul_add(-MY5R, vd5_x_dq3, dtau5_dq3_6);
+    let dtau5_dq3 = u4_yz_2 + dtau5_dq3_7;
+    let u5_yy_dq2_1 = w5_x * w5_x_dq2;
+    let u5_yy_dq2_2 = w4_x * w5_z;
+    let u5_yy_dq2_3 = 2.0 * u5_yy_dq2_2;
+    let u5_yy_dq2 = kernel::mul_add(-2.0, u5_yy_dq2_1, u5_yy_dq2_3);
+    let fi5_y_dq2 = MY5R * u5_yy_dq2;
+    let u5_xy_dq2_1 = w5_x * w5_y_dq2;
+    let u5_xy_dq2_2 = kernel::mul_add(w5_y, w5_x_dq2, u5_xy_dq2_1);
+    let u5_xy_dq2 = wd4_x + u5_xy_dq2_2;
+    let fi5_x_dq2 = MY5R * u5_xy_dq2;
+    let ni4_y_dq2_1 = c5 * fi5_x_dq2;
+    let ni4_y_dq2_2 = kernel::mul_add(s5, fi5_y_dq2, ni4_y_dq2_1);
+    let ni4_y_dq2_3 = w4_y * XX4R;
+    let ni4_y_dq2 = w4_z * ni4_y_dq2_3;
+    let n4_y_dq3_1 = kernel::mul_add(-WRIST_2_JOINT_Z, ni4_y_dq2_2, ni4_y_dq2);
+    let n4_y_dq3 = n4_y_dq3_1 + dtau5_dq3;
+    let ni3_x_dq2 = XX3R * wd3_y;
+    let n3_x_dq3_1 = kernel::mul_add(-s4, n4_y_dq3, ni3_x_dq2);
+    let n3_x_dq3 = kernel::mul_add(c4, n4_x_dq3, n3_x_dq3_1);
+    let u4_zx = kernel::mul_add(w4_z, w4_x, wd4_y);
+    let fi4_z_dq2 = MY4R * u4_zx;
+    let f4_z_dq2_1 = kernel::mul_add(-s5, fi5_x_dq2, fi4_z_dq2);
+    let f4_z_dq2 = kernel::mul_add(c5, fi5_y_dq2, f4_z_dq2_1);
+    let f3_z_dq2 = kernel::mul_add(MX3R, u3_zy, f4_z_dq2);
+    let n3_y_dq3_1 = ELBOW_JOINT_X * f3_z_dq2;
+    let n3_y_dq3_2 = kernel::mul_add(s3, n3_x_dq3, n3_y_dq3_1);
+    let n3_y_dq3_3 = WRIST_1_JOINT_X * f4_z_dq2;
+    let n3_y_dq3_4 = w3_y * XX3R;
+    let n3_y_dq3_5 = w3_z * n3_y_dq3_4;
+    let n3_y_dq3_6 = kernel::mul_add(WRIST_1_JOINT_X, f4_z_dq2, n3_y_dq3_5);
+    let n3_y_dq3_7 = kernel::mul_add(c4, n4_y_dq3, n3_y_dq3_6);
+    let n3_y_dq3 = kernel::mul_add(s4, n4_x_dq3, n3_y_dq3_7);
+    let wd3_z_1 = kernel::mul_add(c3, n3_y_dq3, n3_y_dq3_2);
+    let wd3_z = qdd2 + qdd3;
+    let wd4_z = wd3_z + qdd4;
+    let wd5_x_1 = s5 * wd4_z;
+    let wd5_x_2 = kernel::mul_add(-qd5, w5_y, wd5_x_1);
+    let wd5_x = kernel::mul_add(wd4_x, c5, -wd5_x_2);
+    let wd5_z = qdd5 + wd4_y;
+    let wd6_x_1 = qd6 * w6_y;
+    let wd6_x_2 = kernel::mul_add(s6, wd5_z, wd6_x_1);
+    let wd6_x = kernel::mul_add(wd5_x, c6, wd6_x_2);
+    let ni6_x_1 = w6_y * ni6_x_dq2_1;
+    let ni6_x = kernel::mul_add(wd6_x, XX6R, -ni6_x_1);
+    let u3_xx_1 = w3_z * w3_z;
+    let u3_xx = kernel::mul_add(w3_y, w3_y, u3_xx_1);
+    let u3_yx_1 = kernel::mul_add(-WRIST_1_JOINT_X, u3_xx, vd3_x);
+    let u3_yx_2 = s4 * u3_yx_1;
+    let u3_yx = wd3_z - vd3_x_1;
+    let vd4_y_1 = kernel::mul_add(-WRIST_1_JOINT_X, u3_yx, vd3_y);
+    let vd4_y = kernel::mul_add(c4, vd4_y_1, u3_yx_2);
+    let vd5_z = kernel::mul_add(WRIST_2_JOINT_Z, u4_yz, vd4_y);
+    let ni6_y_1 = w5_z * u4_xz_7;
+    let ni6_y_2 = kernel::mul_add(w5_y, u4_xz_4, -ni6_y_1);
+    let ni6_y_3 = kernel::mul_add(wd5_x, XX5R, -ni6_y_2);
+    let ni6_y_4 = kernel::mul_add(vd5_z, MY5R, ni6_y_3);
+    let ni6_y_5 = ni6_x_dq2_1 * w6_x;
+    let ni6_y = kernel::mul_add(w6_z, ni6_y_dq2_4, -ni6_y_5);
+    let n5_x_1 = s6 * ni6_y;
+    let n5_x_2 = kernel::mul_add(s6, ni6_y, -ni6_y_4);
+    let n5_x = kernel::mul_add(c6, ni6_x, -n5_x_2);
+    let wd5_y_1 = w5_z * n5_y_dq2_1;
+    let wd5_y_2 = kernel::mul_add(YZ5R, wd5_z, wd5_y_1);
+    let wd5_y_3 = kernel::mul_add(u4_xz_4, w5_x, wd5_y_2);
+    let wd5_y_4 = kernel::mul_add(w6_y, ni6_y_dq2_4, wd5_y_3);
+    let wd5_y_5 = c5 * wd4_z;
+    let wd5_y_6 = kernel::mul_add(-qd5, w5_x, wd5_y_5);
+    let wd5_y = kernel::mul_add(wd4_x, s5, wd5_y_6);
+    let wd6_z = qdd6 + wd5_y;
+    let n5_y = kernel::mul_add(ZZ6, wd6_z, wd5_y_4);
+    let u5_zy = kernel::mul_add(w5_y, w5_z, wd5_x);
+    let u3_zx = kernel::mul_add(w3_x, w3_z, wd3_y);
+    let u2_zx = kernel::mul_add(qd2, w2_x, -wd2_y);
+    let vd3_z = ELBOW_JOINT_X * u2_zx;
+    let vd4_z = kernel::mul_add(WRIST_1_JOINT_X, u3_zx, vd3_z);
+    let n4_x_1 = w4_z * YZ4R;
+    let n4_x_2 = w4_z * n4_x_1;
+    let n4_x_3 = kernel::mul_add(vd4_z, MY4R, n4_x_2);
+    let n4_x_4 = kernel::mul_add(wd4_x, XX4R, n4_x_3);
+    let n4_x_5 = kernel::mul_add(u5_zy, K5, n4_x_4);
+    let n4_x_6 = kernel::mul_add(s5, n5_y, n4_x_5);
+    let n4_x = kernel::mul_add(c5, n5_x, n4_x_6);
+    let u4_zz_1 = c4 * u3_yx_1;
+    let u4_zz_2 = kernel::mul_add(-s4, vd4_y_1, u4_zz_1);
+    let u4_zz_3 = kernel::mul_add(WRIST_2_JOINT_Z, u4_xz, u4_zz_2);
+    let u4_zz_4 = w4_y * w4_y;
+    let u4_zz = kernel::mul_add(w4_x, w4_x, u4_zz_4);
+    let vd5_x_1 = kernel::mul_add(WRIST_2_JOINT_Z, u4_zz, vd4_z);
+    let vd5_x_2 = s5 * vd5_x_1;
+    let vd5_x = kernel::mul_add(c5, u4_zz_3, vd5_x_2);
+    let u5_xy_1 = c6 * ni6_y;
+    let u5_xy_2 = XX4R * w4_x;
+    let u5_xy_3 = YZ4R * wd4_z;
+    let u5_xy_4 = kernel::mul_add(w4_z, u5_xy_2, u5_xy_3);
+    let u5_xy_5 = kernel::mul_add(u4_xz_7, w5_x, -u5_xy_4);
+    let u5_xy_6 = kernel::mul_add(w5_y, n5_y_dq2_1, u5_xy_5);
+    let u5_xy_7 = kernel::mul_add(ZZ5R, wd5_z, u5_xy_6);
+    let u5_xy_8 = kernel::mul_add(YZ5R, wd5_y, u5_xy_7);
+    let u5_xy_9 = kernel::mul_add(c6, ni6_y, u5_xy_8);
+    let u5_xy_10 = kernel::mul_add(MY5R, vd5_x, u5_xy_9);
+    let u5_xy_11 = w5_y * w5_x;
+    let u5_xy = wd5_z + u5_xy_11;
+    let fi5_x = MY5R * u5_xy;
+    let u5_yy_1 = w5_x * w5_x;
+    let u5_yy_2 = w5_z * w5_z;
+    let u5_yy = kernel::mul_add(w5_x, w5_x, u5_yy_2);
+    let fi5_y = MY5R * u5_yy;
+    let n4_y_1 = s5 * fi5_y;
+    let n4_y_2 = kernel::mul_add(c5, fi5_x, -n4_y_1);
+    let n4_y_3 = kernel::mul_add(WRIST_2_JOINT_Z, n4_y_2, u5_xy_10);
+    let n4_y = kernel::mul_add(s6, ni6_x, n4_y_3);
+    let n3_x_1 = wd3_z * XZ3R;
+    let n3_x_2 = kernel::mul_add(wd3_x, XX3R, -n3_x_1);
+    let n3_x_3 = kernel::mul_add(s4, n4_y, -n3_x_2);
+    let n3_x = kernel::mul_add(c4, n4_x, -n3_x_3);
+    let u4_zy_1 = kernel::mul_add(c3, n3_x, wd3_z_1);
+    let u4_zy_2 = c4 * n4_y;
+    let u4_zy = kernel::mul_add(w4_y, w4_z, wd4_x);
+    let fi4_z = MY4R * u4_zy;
+    let f4_z_1 = kernel::mul_add(c5, fi5_y, fi4_z);
+    let f4_z = kernel::mul_add(s5, fi5_x, f4_z_1);
+    let n3_y_1 = XZ3R * w3_z;
+    let n3_y_2 = kernel::mul_add(XX3R, w3_x, n3_y_1);
+    let n3_y_3 = u2_zx * K11;
+    let n3_y_4 = kernel::mul_add(w3_z, n3_y_2, n3_y_3);
+    let n3_y_5 = kernel::mul_add(WRIST_1_JOINT_X, f4_z, -n3_y_4);
+    let n3_y_6 = kernel::mul_add(c4, n4_y, n3_y_5);
+    let n3_y = kernel::mul_add(s4, n4_x, n3_y_6);
+    let n2_y_dq3 = kernel::mul_add(s3, n3_y, -u4_zy_1);
+    let n2_x_dq3_1 = c3 * n3_x_dq3;
+    let n2_x_dq3_2 = kernel::mul_add(-s3, n3_y_dq3, n2_x_dq3_1);
+    let n2_x_dq3_3 = kernel::mul_add(s3, n3_x, -n2_x_dq3_2);
+    let n2_x_dq3 = kernel::mul_add(c3, n3_y, n2_x_dq3_3);
+    let dtau1_dq3_1 = s2 * n2_x_dq3;
+    let dtau1_dq3 = kernel::mul_add(c2, n2_y_dq3, dtau1_dq3_1);
+    let u2_xy_dq2 = kernel::mul_add(-w2_x, w2_x, u2_xx_1);
+    let vd3_y_dq2_1 = kernel::mul_add(-ELBOW_JOINT_X, u2_xy_dq2, vd2_x);
+    let vd3_y_dq2_2 = kernel::mul_add(u2_yx_3, K4, vd2_y);
+    let vd3_y_dq2_3 = c3 * vd3_y_dq2_2;
+    let vd3_y_dq2_4 = kernel::mul_add(-s3, vd3_y_dq2_1, vd3_y_dq2_3);
+    let vd3_y_dq2_5 = kernel::mul_add(vd3_x_1, K3, -vd3_y_dq2_4);
+    let vd3_y_dq2_6 = s4 * vd3_y_dq2_5;
+    let vd3_y_dq2_7 = s3 * vd3_y_dq2_2;
+    let vd3_y_dq2 = kernel::mul_add(c3, vd3_y_dq2_1, vd3_y_dq2_7);
+    let vd5_z_dq2_1 = kernel::mul_add(-WRIST_1_JOINT_X, u3_xy_dq2, vd3_y_dq2);
+    let vd5_z_dq2_2 = kernel::mul_add(-c4, vd5_z_dq2_1, vd3_y_dq2_6);
+    let vd5_z_dq2 = kernel::mul_add(WRIST_2_JOINT_Z, u4_xz, -vd5_z_dq2_2);
+    let n5_x_dq2_1 = kernel::mul_add(MY5R, vd5_z_dq2, u4_xz_13);
+    let n5_x_dq2 = u4_xz_2 + n5_x_dq2_1;
+    let u2_zy = kernel::mul_add(qd2, w2_y, wd2_x);
+    let vd4_z_dq2 = kernel::mul_add(ELBOW_JOINT_X, u2_zy, -vd5_x_dq3_2);
+    let n4_x_dq2_1 = kernel::mul_add(MY4R, vd4_z_dq2, u3_zy_1);
+    let n4_x_dq2_2 = kernel::mul_add(K5, u5_zy_dq2, n4_x_dq2_1);
+    let n4_x_dq2_3 = kernel::mul_add(s5, n5_y_dq2, n4_x_dq2_2);
+    let n4_x_dq2 = kernel::mul_add(c5, n5_x_dq2, n4_x_dq2_3);
+    let vd4_x_dq2_1 = c4 * vd3_y_dq2_5;
+    let vd4_x_dq2 = kernel::mul_add(s4, vd5_z_dq2_1, vd4_x_dq2_1);
+    let vd5_x_dq2_1 = kernel::mul_add(WRIST_2_JOINT_Z, u4_yz, vd4_x_dq2);
+    let vd5_x_dq2_2 = s5 * vd4_z_dq2;
+    let vd5_x_dq2 = kernel::mul_add(c5, vd5_x_dq2_1, -vd5_x_dq2_2);
+    let dtau5_dq2_1 = kernel::mul_add(MY5R, vd5_x_dq2, -dtau5_dq3_6);
+    let dtau5_dq2 = u4_yz_2 - dtau5_dq2_1;
+    let n4_y_dq2 = dtau5_dq2 + n4_y_dq3_1;
+    let n3_x_dq2_1 = kernel::mul_add(-s4, n4_y_dq2, ni3_x_dq2);
+    let n3_x_dq2 = kernel::mul_add(c4, n4_x_dq2, n3_x_dq2_1);
+    let ni2_x_dq2 = XX2R * wd2_y;
+    let n3_y_dq2_1 = kernel::mul_add(-c3, n3_x_dq2, ni2_x_dq2);
+    let n3_y_dq2_2 = K11 * u2_zy;
+    let n3_y_dq2_3 = kernel::mul_add(w3_z, n3_y_dq3_4, -n3_y_dq2_2);
+    let n3_y_dq2_4 = kernel::mul_add(WRIST_1_JOINT_X, f4_z_dq2, n3_y_dq2_3);
+    let n3_y_dq2_5 = kernel::mul_add(c4, n4_y_dq2, n3_y_dq2_4);
+    let n3_y_dq2 = kernel::mul_add(s4, n4_x_dq2, n3_y_dq2_5);
+    let n2_x_dq2 = kernel::mul_add(s3, n3_y_dq2, n3_y_dq2_1);
+    let n2_x_1 = qdd2 * XZ2R;
+    let n2_x_2 = kernel::mul_add(wd2_x, XX2R, n2_x_1);
+    let n2_x_3 = kernel::mul_add(c3, n3_x, -n2_x_2);
+    let n2_x = kernel::mul_add(s3, n3_y, -n2_x_3);
+    let f3_z_1 = c2 * n2_x;
+    let f3_z = kernel::mul_add(-u3_zx, MX3R, f4_z);
+    let ni2_y_1 = qd2 * XZ2R;
+    let ni2_y_2 = kernel::mul_add(XX2R, w2_x, ni2_y_1);
+    let ni2_y = qd2 * ni2_y_2;
+    let n2_y_1 = kernel::mul_add(-ELBOW_JOINT_X, f3_z, ni2_y);
+    let n2_y_2 = kernel::mul_add(s3, n3_x, -n2_y_1);
+    let n2_y = kernel::mul_add(c3, n3_y, n2_y_2);
+    let ni2_y_dq2_1 = kernel::mul_add(s2, n2_y, f3_z_1);
+    let ni2_y_dq2_2 = kernel::mul_add(s2, n2_x_dq2, ni2_y_dq2_1);
+    let ni2_y_dq2_3 = w2_y * XX2R;
+    let ni2_y_dq2 = qd2 * ni2_y_dq2_3;
+    let n2_y_dq2_1 = kernel::mul_add(-ELBOW_JOINT_X, f3_z_dq2, ni2_y_dq2);
+    let n2_y_dq2_2 = kernel::mul_add(s3, n3_x_dq2, -n2_y_dq2_1);
+    let n2_y_dq2 = kernel::mul_add(c3, n3_y_dq2, n2_y_dq2_2);
+    let dtau1_dq2 = kernel::mul_add(c2, n2_y_dq2, -ni2_y_dq2_2);
+    let n5_x_dq4_1 = kernel::mul_add(MY5R, u4_zz_3, u4_xz_13);
+    let n5_x_dq4 = u4_xz_2 + n5_x_dq4_1;
+    let n4_x_dq4_1 = kernel::mul_add(K5, u5_zy_dq2, u3_zy_1);
+    let n4_x_dq4_2 = kernel::mul_add(s5, n5_y_dq2, n4_x_dq4_1);
+    let n4_x_dq4 = kernel::mul_add(c5, n5_x_dq4, n4_x_dq4_2);
+    let vd5_x_dq4 = c5 * vd5_z;
+    let dtau5_dq4_1 = kernel::mul_add(-MY5R, vd5_x_dq4, dtau5_dq3_6);
+    let dtau5_dq4 = u4_yz_2 + dtau5_dq4_1;
+    let n4_y_dq4 = n4_y_dq3_1 + dtau5_dq4;
+    let n3_x_dq4_1 = kernel::mul_add(s4, n4_y_dq4, u4_zy_2);
+    let n3_x_dq4_2 = kernel::mul_add(c4, n4_x_dq4, -n3_x_dq4_1);
+    let n3_x_dq4 = kernel::mul_add(s4, n4_x, -n3_x_dq4_2);
+    let n3_y_dq4_1 = ELBOW_JOINT_X * f4_z_dq2;
+    let n3_y_dq4_2 = kernel::mul_add(s3, n3_x_dq4, -n3_y_dq4_1);
+    let n3_y_dq4_3 = kernel::mul_add(s4, n4_y, -n3_y_dq3_3);
+    let n3_y_dq4_4 = kernel::mul_add(c4, n4_y_dq4, -n3_y_dq4_3);
+    let n3_y_dq4_5 = kernel::mul_add(s4, n4_x_dq4, n3_y_dq4_4);
+    let n3_y_dq4 = kernel::mul_add(c4, n4_x, n3_y_dq4_5);
+    let n2_y_dq4 = kernel::mul_add(c3, n3_y_dq4, -n3_y_dq4_2);
+    let n2_x_dq4_1 = c3 * n3_x_dq4;
+    let n2_x_dq4 = kernel::mul_add(s3, n3_y_dq4, n2_x_dq4_1);
+    let dtau1_dq4_1 = s2 * n2_x_dq4;
+    let dtau1_dq4 = kernel::mul_add(-c2, n2_y_dq4, dtau1_dq4_1);
+    let w6_y_dq5 = w5_y * s6;
+    let w6_x_dq5 = w5_y * c6;
+    let dtau6_dq5_1 = XX6R * w6_x_dq5;
+    let dtau6_dq5_2 = w6_y * dtau6_dq5_1;
+    let dtau6_dq5_3 = kernel::mul_add(ni6_y_dq2_4, w6_y_dq5, dtau6_dq5_2);
+    let dtau6_dq5 = kernel::mul_add(wd5_x, ZZ6, -dtau6_dq5_3);
+    let n5_y_dq5_1 = w5_y * XX5R;
+    let n5_y_dq5_2 = w5_z * n5_y_dq5_1;
+    let n5_y_dq5_3 = YZ5R * w5_x;
+    let n5_y_dq5_4 = kernel::mul_add(-w5_x, n5_y_dq5_3, n5_y_dq5_2);
+    let n5_y_dq5_5 = kernel::mul_add(w5_y, u4_xz_4, n5_y_dq5_4);
+    let n5_y_dq5 = dtau6_dq5 - n5_y_dq5_5;
+    let u5_zx = kernel::mul_add(-w5_z, w5_x, wd5_y);
+    let wd6_x_dq5_1 = K5 * u5_zx;
+    let wd6_x_dq5_2 = kernel::mul_add(s5, n5_y_dq5, -wd6_x_dq5_1);
+    let wd6_x_dq5_3 = kernel::mul_add(c5, n5_y, wd6_x_dq5_2);
+    let wd6_x_dq5_4 = kernel::mul_add(s5, n5_x, -wd6_x_dq5_3);
+    let wd6_x_dq5_5 = qd6 * w6_y_dq5;
+    let wd6_x_dq5 = kernel::mul_add(c6, wd5_y, wd6_x_dq5_5);
+    let ni6_x_dq5_1 = w5_x * ZZ6;
+    let ni6_x_dq5_2 = w6_y * ni6_x_dq5_1;
+    let ni6_x_dq5_3 = kernel::mul_add(-ni6_x_dq2_1, w6_y_dq5, ni6_x_dq5_2);
+    let ni6_x_dq5 = kernel::mul_add(XX6R, wd6_x_dq5, ni6_x_dq5_3);
+    let ni6_y_dq5_1 = w6_x * ni6_x_dq5_1;
+    let ni6_y_dq5_2 = kernel::mul_add(-ni6_x_dq2_1, w6_x_dq5, ni6_y_dq5_1);
+    let ni6_y_dq5_3 = kernel::mul_add(w6_z, dtau6_dq5_1, ni6_y_dq5_2);
+    let ni6_y_dq5 = kernel::mul_add(w5_x, ni6_y_dq2_4, -ni6_y_dq5_3);
+    let n5_x_dq5_1 = w5_y * n5_y_dq5_3;
+    let n5_x_dq5_2 = kernel::mul_add(u4_xz_4, w5_x, n5_x_dq5_1);
+    let n5_x_dq5_3 = kernel::mul_add(XX5R, wd5_y, n5_x_dq5_2);
+    let n5_x_dq5_4 = kernel::mul_add(s6, ni6_y_dq5, n5_x_dq5_3);
+    let n5_x_dq5 = kernel::mul_add(c6, ni6_x_dq5, n5_x_dq5_4);
+    let n4_x_dq5 = kernel::mul_add(c5, n5_x_dq5, wd6_x_dq5_4);
+    let vd5_y_1 = c5 * vd5_x_1;
+    let vd5_y = kernel::mul_add(s5, u4_zz_3, -vd5_y_1);
+    let dtau5_dq5_1 = w5_y * u4_xz_7;
+    let dtau5_dq5_2 = kernel::mul_add(w5_y, n5_y_dq5_1, dtau5_dq5_1);
+    let dtau5_dq5_3 = kernel::mul_add(w5_x, n5_y_dq2_1, -dtau5_dq5_2);
+    let dtau5_dq5_4 = kernel::mul_add(wd5_x, YZ5R, dtau5_dq5_3);
+    let dtau5_dq5_5 = kernel::mul_add(c6, ni6_y_dq5, dtau5_dq5_4);
+    let dtau5_dq5_6 = kernel::mul_add(MY5R, vd5_y, -dtau5_dq5_5);
+    let dtau5_dq5 = kernel::mul_add(s6, ni6_x_dq5, dtau5_dq5_6);
+    let u5_xy_dq5 = kernel::mul_add(-w5_y, w5_y, u5_yy_1);
+    let fi5_x_dq5 = MY5R * u5_xy_dq5;
+    let fi5_y_dq5 = u5_xy_11 * K13;
+    let f4_x_dq5_1 = s5 * fi5_y_dq5;
+    let f4_x_dq5_2 = kernel::mul_add(c5, fi5_x_dq5, f4_x_dq5_1);
+    let f4_x_dq5_3 = kernel::mul_add(c5, fi5_y, -f4_x_dq5_2);
+    let f4_x_dq5 = kernel::mul_add(s5, fi5_x, f4_x_dq5_3);
+    let n4_y_dq5 = kernel::mul_add(WRIST_2_JOINT_Z, f4_x_dq5, dtau5_dq5);
+    let n3_x_dq5_1 = s4 * n4_y_dq5;
+    let n3_x_dq5 = kernel::mul_add(c4, n4_x_dq5, -n3_x_dq5_1);
+    let f4_z_dq5_1 = c5 * fi5_y_dq5;
+    let f4_z_dq5_2 = kernel::mul_add(s5, fi5_x_dq5, -f4_z_dq5_1);
+    let f4_z_dq5_3 = kernel::mul_add(s5, fi5_y, -f4_z_dq5_2);
+    let f4_z_dq5 = kernel::mul_add(c5, fi5_x, -f4_z_dq5_3);
+    let n3_y_dq5_1 = ELBOW_JOINT_X * f4_z_dq5;
+    let n3_y_dq5_2 = kernel::mul_add(s3, n3_x_dq5, -n3_y_dq5_1);
+    let n3_y_dq5_3 = WRIST_1_JOINT_X * f4_z_dq5;
+    let n3_y_dq5_4 = kernel::mul_add(c4, n4_y_dq5, -n3_y_dq5_3);
+    let n3_y_dq5 = kernel::mul_add(s4, n4_x_dq5, n3_y_dq5_4);
+    let n2_y_dq5 = kernel::mul_add(c3, n3_y_dq5, n3_y_dq5_2);
+    let n2_x_dq5_1 = c3 * n3_x_dq5;
+    let n2_x_dq5 = kernel::mul_add(-s3, n3_y_dq5, n2_x_dq5_1);
+    let dtau1_dq5_1 = s2 * n2_x_dq5;
+    let dtau1_dq5 = kernel::mul_add(c2, n2_y_dq5, dtau1_dq5_1);
+    let wd6_y_1 = qd6 * w6_x;
+    let wd6_y_2 = kernel::mul_add(c6, wd5_z, wd6_y_1);
+    let wd6_y = kernel::mul_add(wd5_x, s6, -wd6_y_2);
+    let ni6_x_dq6 = kernel::mul_add(XX6R, wd6_y, ni6_y_5);
+    let ni6_y_dq6_1 = w6_y * XX6R;
+    let ni6_y_dq6 = kernel::mul_add(-w6_z, ni6_y_dq6_1, ni6_x_1);
+    let n5_x_dq6_1 = kernel::mul_add(s6, ni6_y_dq6, u5_xy_1);
+    let n5_x_dq6_2 = kernel::mul_add(c6, ni6_x_dq6, n5_x_dq6_1);
+    let n5_x_dq6 = kernel::mul_add(s6, ni6_x, n5_x_dq6_2);
+    let dtau6_dq6_1 = w6_y * ni6_y_dq6_1;
+    let dtau6_dq6 = kernel::mul_add(-w6_x, ni6_y_dq2_4, dtau6_dq6_1);
+    let n4_x_dq6_1 = s5 * dtau6_dq6;
+    let n4_x_dq6 = kernel::mul_add(c5, n5_x_dq6, n4_x_dq6_1);
+    let dtau5_dq6_1 = kernel::mul_add(-c6, ni6_y_dq6, n5_x_1);
+    let dtau5_dq6_2 = kernel::mul_add(s6, ni6_x_dq6, dtau5_dq6_1);
+    let dtau5_dq6 = kernel::mul_add(c6, ni6_x, -dtau5_dq6_2);
+    let n3_x_dq6_1 = s4 * dtau5_dq6;
+    let n3_x_dq6 = kernel::mul_add(c4, n4_x_dq6, n3_x_dq6_1);
+    let n3_y_dq6_1 = c3 * n3_x_dq6;
+    let n3_y_dq6_2 = c4 * dtau5_dq6;
+    let n3_y_dq6 = kernel::mul_add(s4, n4_x_dq6, -n3_y_dq6_2);
+    let n2_x_dq6 = kernel::mul_add(-s3, n3_y_dq6, n3_y_dq6_1);
+    let n2_y_dq6_1 = s2 * n2_x_dq6;
+    let n2_y_dq6_2 = s3 * n3_x_dq6;
+    let n2_y_dq6 = kernel::mul_add(c3, n3_y_dq6, n2_y_dq6_2);
+    let dtau1_dq6 = kernel::mul_add(c2, n2_y_dq6, n2_y_dq6_1);
+    let w3_y_dqd1_1 = s2 * s3;
+    let w3_y_dqd1 = kernel::mul_add(-c2, c3, w3_y_dqd1_1);
+    let wd2_x_dqd1 = c2 * qd2;
+    let wd2_y_dqd1_1 = c3 * wd2_x_dqd1;
+    let wd2_y_dqd1 = s2 * qd2;
+    let wd3_x_dqd1_1 = kernel::mul_add(-s3, wd2_y_dqd1, wd2_y_dqd1_1);
+    let wd3_x_dqd1 = kernel::mul_add(qd3, w3_y_dqd1, -wd3_x_dqd1_1);
+    let w3_x_dqd1_1 = c4 * wd3_x_dqd1;
+    let w3_x_dqd1_2 = s2 * c3;
+    let w3_x_dqd1 = kernel::mul_add(c2, s3, w3_x_dqd1_2);
+    let wd3_y_dqd1_1 = s3 * wd2_x_dqd1;
+    let wd3_y_dqd1_2 = kernel::mul_add(c3, wd2_y_dqd1, wd3_y_dqd1_1);
+    let wd3_y_dqd1 = kernel::mul_add(qd3, w3_x_dqd1, wd3_y_dqd1_2);
+    let w4_y_dqd1_1 = kernel::mul_add(s4, wd3_y_dqd1, w3_x_dqd1_1);
+    let w4_y_dqd1_2 = s4 * w3_x_dqd1;
+    let w4_y_dqd1 = kernel::mul_add(c4, w3_y_dqd1, w4_y_dqd1_2);
+    let wd4_x_dqd1 = kernel::mul_add(qd4, w4_y_dqd1, w4_y_dqd1_1);
+    let w4_x_dqd1_1 = c4 * w3_x_dqd1;
+    let w4_x_dqd1 = kernel::mul_add(-s4, w3_y_dqd1, w4_x_dqd1_1);
+    let w5_y_dqd1 = s5 * w4_x_dqd1;
+    let wd5_x_dqd1_1 = qd5 * w5_y_dqd1;
+    let wd5_x_dqd1 = kernel::mul_add(c5, wd4_x_dqd1, wd5_x_dqd1_1);
+    let w5_x_dqd1 = c5 * w4_x_dqd1;
+    let w6_y_dqd1_1 = c6 * w4_y_dqd1;
+    let w6_y_dqd1 = kernel::mul_add(s6, w5_x_dqd1, w6_y_dqd1_1);
+    let wd4_y_dqd1_1 = s4 * wd3_x_dqd1;
+    let wd4_y_dqd1_2 = kernel::mul_add(-c4, wd3_y_dqd1, wd4_y_dqd1_1);
+    let wd4_y_dqd1 = kernel::mul_add(qd4, w4_x_dqd1, -wd4_y_dqd1_2);
+    let wd6_x_dqd1_1 = s6 * wd4_y_dqd1;
+    let wd6_x_dqd1_2 = kernel::mul_add(qd6, w6_y_dqd1, wd6_x_dqd1_1);
+    let wd6_x_dqd1 = kernel::mul_add(c6, wd5_x_dqd1, wd6_x_dqd1_2);
+    let ni6_x_dqd1_1 = ZZ6 * w5_y_dqd1;
+    let ni6_x_dqd1_2 = w6_y * ni6_x_dqd1_1;
+    let ni6_x_dqd1_3 = kernel::mul_add(ni6_x_dq2_1, w6_y_dqd1, ni6_x_dqd1_2);
+    let ni6_x_dqd1 = kernel::mul_add(XX6R, wd6_x_dqd1, -ni6_x_dqd1_3);
+    let u2_xy_dqd1_1 = ZZ5R * w4_y_dqd1;
+    let u2_xy_dqd1_2 = kernel::mul_add(YZ5R, w5_y_dqd1, -u2_xy_dqd1_1);
+    let u2_xy_dqd1_3 = YZ5R * w4_y_dqd1;
+    let u2_xy_dqd1_4 = w5_z * u2_xy_dqd1_3;
+    let u2_xy_dqd1_5 = kernel::mul_add(w5_y, u2_xy_dqd1_2, -u2_xy_dqd1_4);
+    let u2_xy_dqd1_6 = kernel::mul_add(u4_xz_7, w4_y_dqd1, -u2_xy_dqd1_5);
+    let u2_xy_dqd1_7 = kernel::mul_add(XX5R, wd5_x_dqd1, u2_xy_dqd1_6);
+    let u2_xy_dqd1_8 = c2 * w2_x;
+    let u2_xy_dqd1 = kernel::mul_add(s2, w2_y, u2_xy_dqd1_8);
+    let vd3_y_dqd1_1 = ELBOW_JOINT_X * u2_xy_dqd1;
+    let vd3_y_dqd1_2 = c2 * w2_y;
+    let vd3_y_dqd1_3 = K4 * vd3_y_dqd1_2;
+    let vd3_y_dqd1_4 = c3 * vd3_y_dqd1_3;
+    let vd3_y_dqd1_5 = kernel::mul_add(-s3, vd3_y_dqd1_1, vd3_y_dqd1_4);
+    let vd3_y_dqd1_6 = w3_y * w3_y_dqd1;
+    let vd3_y_dqd1_7 = kernel::mul_add(K3, vd3_y_dqd1_6, vd3_y_dqd1_5);
+    let vd3_y_dqd1_8 = s4 * vd3_y_dqd1_7;
+    let vd3_y_dqd1_9 = s3 * vd3_y_dqd1_3;
+    let vd3_y_dqd1 = kernel::mul_add(c3, vd3_y_dqd1_1, vd3_y_dqd1_9);
+    let u3_xy_dqd1_1 = w3_x * w3_y_dqd1;
+    let u3_xy_dqd1 = kernel::mul_add(w3_y, w3_x_dqd1, u3_xy_dqd1_1);
+    let vd4_y_dqd1_1 = kernel::mul_add(-WRIST_1_JOINT_X, u3_xy_dqd1, vd3_y_dqd1);
+    let vd4_y_dqd1 = kernel::mul_add(c4, vd4_y_dqd1_1, vd3_y_dqd1_8);
+    let w6_x_dqd1_1 = kernel::mul_add(MY5R, vd4_y_dqd1, -u2_xy_dqd1_7);
+    let w6_x_dqd1_2 = kernel::mul_add(u4_xz_4, w5_y_dqd1, w6_x_dqd1_1);
+    let w6_x_dqd1_3 = kernel::mul_add(c6, ni6_x_dqd1, -w6_x_dqd1_2);
+    let w6_x_dqd1_4 = s6 * w4_y_dqd1;
+    let w6_x_dqd1 = kernel::mul_add(c6, w5_x_dqd1, -w6_x_dqd1_4);
+    let ni6_y_dqd1_1 = XX6R * w6_x_dqd1;
+    let ni6_y_dqd1_2 = w6_z * ni6_y_dqd1_1;
+    let ni6_y_dqd1_3 = kernel::mul_add(-w6_x, ni6_x_dqd1_1, ni6_y_dqd1_2);
+    let ni6_y_dqd1_4 = kernel::mul_add(ni6_x_dq2_1, w6_x_dqd1, -ni6_y_dqd1_3);
+    let ni6_y_dqd1 = kernel::mul_add(ni6_y_dq2_4, w5_y_dqd1, -ni6_y_dqd1_4);
+    let n5_x_dqd1 = kernel::mul_add(s6, ni6_y_dqd1, -w6_x_dqd1_3);
+    let wd5_y_dqd1_1 = qd5 * w5_x_dqd1;
+    let wd5_y_dqd1 = kernel::mul_add(s5, wd4_x_dqd1, -wd5_y_dqd1_1);
+    let dtau6_dqd1_1 = ZZ6 * wd5_y_dqd1;
+    let dtau6_dqd1_2 = kernel::mul_add(w6_y, ni6_y_dqd1_1, dtau6_dqd1_1);
+    let dtau6_dqd1 = kernel::mul_add(ni6_y_dq2_4, w6_y_dqd1, dtau6_dqd1_2);
+    let n5_y_dqd1_1 = XX5R * w5_x_dqd1;
+    let n5_y_dqd1_2 = w5_z * n5_y_dqd1_1;
+    let n5_y_dqd1_3 = kernel::mul_add(YZ5R, wd4_y_dqd1, n5_y_dqd1_2);
+    let n5_y_dqd1_4 = kernel::mul_add(w5_x, u2_xy_dqd1_2, n5_y_dqd1_3);
+    let n5_y_dqd1_5 = kernel::mul_add(n5_y_dq2_1, w4_y_dqd1, n5_y_dqd1_4);
+    let n5_y_dqd1_6 = kernel::mul_add(u4_xz_4, w5_x_dqd1, n5_y_dqd1_5);
+    let n5_y_dqd1 = dtau6_dqd1 + n5_y_dqd1_6;
+    let u5_zy_dqd1_1 = w5_z * w5_y_dqd1;
+    let u5_zy_dqd1_2 = kernel::mul_add(w5_y, w4_y_dqd1, u5_zy_dqd1_1);
+    let u5_zy_dqd1 = wd5_x_dqd1 + u5_zy_dqd1_2;
+    let u3_zx_dqd1_1 = XX4R * wd4_x_dqd1;
+    let u3_zx_dqd1 = kernel::mul_add(w3_z, w3_x_dqd1, wd3_y_dqd1);
+    let vd3_z_dqd1 = K4 * wd2_y_dqd1;
+    let vd4_z_dqd1 = kernel::mul_add(WRIST_1_JOINT_X, u3_zx_dqd1, vd3_z_dqd1);
+    let n4_x_dqd1_1 = kernel::mul_add(MY4R, vd4_z_dqd1, u3_zx_dqd1_1);
+    let n4_x_dqd1_2 = kernel::mul_add(K5, u5_zy_dqd1, n4_x_dqd1_1);
+    let n4_x_dqd1_3 = kernel::mul_add(s5, n5_y_dqd1, n4_x_dqd1_2);
+    let n4_x_dqd1 = kernel::mul_add(c5, n5_x_dqd1, -n4_x_dqd1_3);
+    let u4_xx_dqd1_1 = w4_y * w4_y_dqd1;
+    let u4_xx_dqd1 = 2.0 * u4_xx_dqd1_1;
+    let u4_zz_dqd1_1 = w4_x * w4_x_dqd1;
+    let u4_zz_dqd1 = kernel::mul_add(2.0, u4_zz_dqd1_1, u4_xx_dqd1);
+    let vd4_x_dqd1_1 = kernel::mul_add(WRIST_2_JOINT_Z, u4_zz_dqd1, vd4_z_dqd1);
+    let vd4_x_dqd1_2 = c4 * vd3_y_dqd1_7;
+    let vd4_x_dqd1 = kernel::mul_add(-s4, vd4_y_dqd1_1, vd4_x_dqd1_2);
+    let vd5_x_dqd1_1 = c5 * vd4_x_dqd1;
+    let vd5_x_dqd1 = kernel::mul_add(-s5, vd4_x_dqd1_1, vd5_x_dqd1_1);
+    let dtau5_dqd1_1 = ZZ5R * wd4_y_dqd1;
+    let dtau5_dqd1_2 = kernel::mul_add(w5_x, u2_xy_dqd1_3, dtau5_dqd1_1);
+    let dtau5_dqd1_3 = kernel::mul_add(u4_xz_7, w5_x_dqd1, dtau5_dqd1_2);
+    let dtau5_dqd1_4 = kernel::mul_add(w5_y, n5_y_dqd1_1, dtau5_dqd1_3);
+    let dtau5_dqd1_5 = kernel::mul_add(n5_y_dq2_1, w5_y_dqd1, dtau5_dqd1_4);
+    let dtau5_dqd1_6 = kernel::mul_add(YZ5R, wd5_y_dqd1, dtau5_dqd1_5);
+    let dtau5_dqd1_7 = kernel::mul_add(MY5R, vd5_x_dqd1, -dtau5_dqd1_6);
+    let dtau5_dqd1_8 = kernel::mul_add(s6, ni6_x_dqd1, -dtau5_dqd1_7);
+    let dtau5_dqd1 = kernel::mul_add(c6, ni6_y_dqd1, dtau5_dqd1_8);
+    let u5_yy_dqd1_1 = w5_x * w5_x_dqd1;
+    let u5_yy_dqd1_2 = w5_z * w4_y_dqd1;
+    let u5_yy_dqd1_3 = 2.0 * u5_yy_dqd1_2;
+    let u5_yy_dqd1 = kernel::mul_add(2.0, u5_yy_dqd1_1, u5_yy_dqd1_3);
+    let fi5_y_dqd1 = MY5R * u5_yy_dqd1;
+    let u5_xy_dqd1_1 = kernel::mul_add(w5_x, w5_y_dqd1, wd4_y_dqd1);
+    let u5_xy_dqd1 = kernel::mul_add(w5_y, w5_x_dqd1, u5_xy_dqd1_1);
+    let fi5_x_dqd1 = MY5R * u5_xy_dqd1;
+    let ni4_y_dqd1_1 = c5 * fi5_x_dqd1;
+    let ni4_y_dqd1_2 = kernel::mul_add(-s5, fi5_y_dqd1, ni4_y_dqd1_1);
+    let ni4_y_dqd1_3 = XX4R * w4_x_dqd1;
+    let ni4_y_dqd1 = w4_z * ni4_y_dqd1_3;
+    let n4_y_dqd1_1 = kernel::mul_add(-WRIST_2_JOINT_Z, ni4_y_dqd1_2, ni4_y_dqd1);
+    let n4_y_dqd1 = dtau5_dqd1 - n4_y_dqd1_1;
+    let ni3_x_dqd1 = XX3R * wd3_x_dqd1;
+    let n3_x_dqd1_1 = kernel::mul_add(-s4, n4_y_dqd1, ni3_x_dqd1);
+    let n3_x_dqd1 = kernel::mul_add(c4, n4_x_dqd1, -n3_x_dqd1_1);
+    let ni2_x_dqd1 = XX2R * wd2_x_dqd1;
+    let u4_zy_dqd1_1 = kernel::mul_add(c3, n3_x_dqd1, ni2_x_dqd1);
+    let u4_zy_dqd1 = kernel::mul_add(w4_z, w4_y_dqd1, wd4_x_dqd1);
+    let fi4_z_dqd1 = MY4R * u4_zy_dqd1;
+    let f4_z_dqd1_1 = kernel::mul_add(s5, fi5_x_dqd1, fi4_z_dqd1);
+    let f4_z_dqd1 = kernel::mul_add(c5, fi5_y_dqd1, f4_z_dqd1_1);
+    let n3_y_dqd1_1 = XX3R * w3_x_dqd1;
+    let n3_y_dqd1_2 = wd2_y_dqd1 * K14;
+    let n3_y_dqd1_3 = kernel::mul_add(w3_z, n3_y_dqd1_1, n3_y_dqd1_2);
+    let n3_y_dqd1_4 = kernel::mul_add(WRIST_1_JOINT_X, f4_z_dqd1, -n3_y_dqd1_3);
+    let n3_y_dqd1_5 = kernel::mul_add(c4, n4_y_dqd1, n3_y_dqd1_4);
+    let n3_y_dqd1 = kernel::mul_add(s4, n4_x_dqd1, -n3_y_dqd1_5);
+    let n2_x_dqd1 = kernel::mul_add(s3, n3_y_dqd1, -u4_zy_dqd1_1);
+    let f3_z_dqd1_1 = s2 * n2_x_dqd1;
+    let f3_z_dqd1 = kernel::mul_add(-MX3R, u3_zx_dqd1, f4_z_dqd1);
+    let ni2_y_dqd1_1 = s2 * XX2R;
+    let ni2_y_dqd1 = qd2 * ni2_y_dqd1_1;
+    let n2_y_dqd1_1 = kernel::mul_add(-ELBOW_JOINT_X, f3_z_dqd1, ni2_y_dqd1);
+    let n2_y_dqd1_2 = kernel::mul_add(s3, n3_x_dqd1, n2_y_dqd1_1);
+    let n2_y_dqd1 = kernel::mul_add(c3, n3_y_dqd1, n2_y_dqd1_2);
+    let dtau1_dqd1 = kernel::mul_add(-c2, n2_y_dqd1, f3_z_dqd1_1);
+    let w6_x_dqd2_1 = c5 * ZZ6;
+    let w6_x_dqd2 = s5 * c6;
+    let ni6_y_dqd2_1 = XX6R * w6_x_dqd2;
+    let ni6_y_dqd2_2 = w6_z * ni6_y_dqd2_1;
+    let ni6_y_dqd2_3 = kernel::mul_add(w6_x, w6_x_dqd2_1, ni6_y_dqd2_2);
+    let ni6_y_dqd2_4 = kernel::mul_add(ni6_x_dq2_1, w6_x_dqd2, -ni6_y_dqd2_3);
+    let ni6_y_dqd2 = kernel::mul_add(c5, ni6_y_dq2_4, ni6_y_dqd2_4);
+    let wd5_x_dqd2 = kernel::mul_add(-c5, qd5, w5_x_dq2);
+    let w6_y_dqd2 = s5 * s6;
+    let wd6_x_dqd2_1 = qd6 * w6_y_dqd2;
+    let wd6_x_dqd2_2 = kernel::mul_add(w4_x, s6, wd6_x_dqd2_1);
+    let wd6_x_dqd2 = kernel::mul_add(c6, wd5_x_dqd2, wd6_x_dqd2_2);
+    let ni6_x_dqd2_1 = XX6R * wd6_x_dqd2;
+    let ni6_x_dqd2_2 = kernel::mul_add(w6_y, w6_x_dqd2_1, ni6_x_dqd2_1);
+    let ni6_x_dqd2 = kernel::mul_add(ni6_x_dq2_1, w6_y_dqd2, -ni6_x_dqd2_2);
+    let u3_xx_dqd2_1 = c6 * ni6_x_dqd2;
+    let u3_xx_dqd2_2 = kernel::mul_add(-s6, ni6_y_dqd2, u3_xx_dqd2_1);
+    let u3_xx_dqd2_3 = XX5R * wd5_x_dqd2;
+    let u3_xx_dqd2_4 = c5 * YZ5R;
+    let u3_xx_dqd2_5 = kernel::mul_add(w5_y, u3_xx_dqd2_4, u3_xx_dqd2_3);
+    let u3_xx_dqd2_6 = kernel::mul_add(c5, u4_xz_4, u3_xx_dqd2_5);
+    let u3_xx_dqd2_7 = qd2 * K4;
+    let u3_xx_dqd2 = w3_z + w3_z;
+    let vd3_y_dqd2_1 = WRIST_1_JOINT_X * u3_xx_dqd2;
+    let vd3_y_dqd2_2 = kernel::mul_add(c3, u3_xx_dqd2_7, vd3_y_dqd2_1);
+    let vd3_y_dqd2 = s3 * u3_xx_dqd2_7;
+    let vd4_y_dqd2_1 = c4 * vd3_y_dqd2;
+    let vd4_y_dqd2 = kernel::mul_add(s4, vd3_y_dqd2_2, vd4_y_dqd2_1);
+    let n5_x_dqd2_1 = kernel::mul_add(MY5R, vd4_y_dqd2, -u3_xx_dqd2_6);
+    let n5_x_dqd2 = u3_xx_dqd2_2 + n5_x_dqd2_1;
+    let wd5_y_dqd2 = kernel::mul_add(-s5, qd5, w5_y_dq2);
+    let dtau6_dqd4_1 = ZZ6 * wd5_y_dqd2;
+    let dtau6_dqd4_2 = kernel::mul_add(w6_y, ni6_y_dqd2_1, dtau6_dqd4_1);
+    let dtau6_dqd4 = kernel::mul_add(ni6_y_dq2_4, w6_y_dqd2, dtau6_dqd4_2);
+    let n5_y_dqd2_1 = s5 * XX5R;
+    let n5_y_dqd2_2 = kernel::mul_add(w5_z, n5_y_dqd2_1, u4_xz_8);
+    let n5_y_dqd2_3 = kernel::mul_add(w5_x, u3_xx_dqd2_4, -n5_y_dqd2_2);
+    let n5_y_dqd2_4 = kernel::mul_add(s5, u4_xz_4, -n5_y_dqd2_3);
+    let n5_y_dqd2 = dtau6_dqd4 + n5_y_dqd2_4;
+    let u5_zy_dqd2 = kernel::mul_add(-c5, w5_z, wd5_x_dqd2);
+    let u3_zx_dqd2_1 = w4_z * K15;
+    let u3_zx_dqd2_2 = kernel::mul_add(w4_y, ZZ4R, u3_zx_dqd2_1);
+    let u3_zx_dqd2_3 = ni4_y_dq2_3 + u3_zx_dqd2_2;
+    let u3_zx_dqd2 = w3_x + w3_x;
+    let vd4_z_dqd2_1 = WRIST_1_JOINT_X * u3_zx_dqd2;
+    let vd4_z_dqd2 = kernel::mul_add(w2_x, K4, vd4_z_dqd2_1);
+    let n4_x_dqd2_1 = kernel::mul_add(MY4R, vd4_z_dqd2, u3_zx_dqd2_3);
+    let n4_x_dqd2_2 = kernel::mul_add(K5, u5_zy_dqd2, n4_x_dqd2_1);
+    let n4_x_dqd2_3 = kernel::mul_add(s5, n5_y_dqd2, n4_x_dqd2_2);
+    let n4_x_dqd2 = kernel::mul_add(c5, n5_x_dqd2, -n4_x_dqd2_3);
+    let vd4_x_dqd2_1 = s6 * ni6_x_dqd2;
+    let vd4_x_dqd2_2 = kernel::mul_add(c6, ni6_y_dqd2, vd4_x_dqd2_1);
+    let vd4_x_dqd2_3 = kernel::mul_add(YZ5R, wd5_y_dqd2, u4_xz_5);
+    let vd4_x_dqd2_4 = kernel::mul_add(s5, u4_xz_7, vd4_x_dqd2_3);
+    let vd4_x_dqd2_5 = kernel::mul_add(w5_y, n5_y_dqd2_1, vd4_x_dqd2_4);
+    let vd4_x_dqd2_6 = kernel::mul_add(c5, n5_y_dq2_1, -vd4_x_dqd2_5);
+    let vd4_x_dqd2_7 = s4 * vd3_y_dqd2;
+    let vd4_x_dqd2 = kernel::mul_add(c4, vd3_y_dqd2_2, -vd4_x_dqd2_7);
+    let vd5_x_dqd2_1 = c5 * vd4_x_dqd2;
+    let vd5_x_dqd2 = kernel::mul_add(-s5, vd4_z_dqd2, vd5_x_dqd2_1);
+    let dtau5_dqd2_1 = kernel::mul_add(MY5R, vd5_x_dqd2, vd4_x_dqd2_6);
+    let dtau5_dqd2 = vd4_x_dqd2_2 + dtau5_dqd2_1;
+    let u5_xy_dqd2_1 = kernel::mul_add(-c5, w5_x, w4_x);
+    let u5_xy_dqd2 = kernel::mul_add(s5, w5_y, u5_xy_dqd2_1);
+    let fi5_x_dqd2 = MY5R * u5_xy_dqd2;
+    let fi5_y_dqd2_1 = s5 * w5_x;
+    let fi5_y_dqd2 = K13 * fi5_y_dqd2_1;
+    let f4_x_dqd2_1 = s5 * fi5_y_dqd2;
+    let f4_x_dqd2 = kernel::mul_add(c5, fi5_x_dqd2, -f4_x_dqd2_1);
+    let ni4_y_dqd2 = w4_x * K16;
+    let n4_y_dqd2_1 = kernel::mul_add(-WRIST_2_JOINT_Z, f4_x_dqd2, ni4_y_dqd2);
+    let n4_y_dqd2 = dtau5_dqd2 + n4_y_dqd2_1;
+    let ni3_x_dqd2 = w3_y * K17;
+    let n3_x_dqd2_1 = kernel::mul_add(s4, n4_y_dqd2, ni3_x_dqd2);
+    let n3_x_dqd2 = kernel::mul_add(c4, n4_x_dqd2, -n3_x_dqd2_1);
+    let ni2_x_dqd2 = w2_y * K18;
+    let u4_zy_dqd2_1 = kernel::mul_add(c3, n3_x_dqd2, ni2_x_dqd2);
+    let u4_zy_dqd2 = w4_y + w4_y;
+    let fi4_z_dqd2 = MY4R * u4_zy_dqd2;
+    let f4_z_dqd2_1 = kernel::mul_add(c5, fi5_y_dqd2, fi4_z_dqd2);
+    let f4_z_dqd2 = kernel::mul_add(s5, fi5_x_dqd2, f4_z_dqd2_1);
+    let n3_y_dqd2_1 = WRIST_1_JOINT_X * f4_z_dqd2;
+    let n3_y_dqd2_2 = kernel::mul_add(-w3_x, ZZ3R, n3_y_1);
+    let n3_y_dqd2_3 = n3_y_2 + n3_y_dqd2_2;
+    let n3_y_dqd2_4 = kernel::mul_add(w2_x, K14, n3_y_dqd2_3);
+    let n3_y_dqd2_5 = kernel::mul_add(WRIST_1_JOINT_X, f4_z_dqd2, -n3_y_dqd2_4);
+    let n3_y_dqd2_6 = kernel::mul_add(c4, n4_y_dqd2, -n3_y_dqd2_5);
+    let n3_y_dqd2 = kernel::mul_add(s4, n4_x_dqd2, n3_y_dqd2_6);
+    let n2_x_dqd2 = kernel::mul_add(s3, n3_y_dqd2, -u4_zy_dqd2_1);
+    let f3_z_dqd2_1 = s2 * n2_x_dqd2;
+    let f3_z_dqd2 = kernel::mul_add(-MX3R, u3_zx_dqd2, f4_z_dqd2);
+    let n2_y_dqd2_1 = ELBOW_JOINT_X * f3_z_dqd2;
+    let n2_y_dqd2_2 = kernel::mul_add(-w2_x, ZZ2R, ni2_y_1);
+    let n2_y_dqd2_3 = ni2_y_2 + n2_y_dqd2_2;
+    let n2_y_dqd2_4 = kernel::mul_add(ELBOW_JOINT_X, f3_z_dqd2, -n2_y_dqd2_3);
+    let n2_y_dqd2_5 = kernel::mul_add(s3, n3_x_dqd2, -n2_y_dqd2_4);
+    let n2_y_dqd2 = kernel::mul_add(c3, n3_y_dqd2, n2_y_dqd2_5);
+    let dtau1_dqd2 = kernel::mul_add(-c2, n2_y_dqd2, f3_z_dqd2_1);
+    let vd4_y_dqd3 = s4 * vd3_y_dqd2_1;
+    let n5_x_dqd3_1 = kernel::mul_add(-MY5R, vd4_y_dqd3, u3_xx_dqd2_6);
+    let n5_x_dqd3 = u3_xx_dqd2_2 - n5_x_dqd3_1;
+    let n4_x_dqd3_1 = kernel::mul_add(K12, u3_zx_dqd2, u3_zx_dqd2_3);
+    let n4_x_dqd3_2 = kernel::mul_add(K5, u5_zy_dqd2, n4_x_dqd3_1);
+    let n4_x_dqd3_3 = kernel::mul_add(s5, n5_y_dqd2, n4_x_dqd3_2);
+    let n4_x_dqd3 = kernel::mul_add(c5, n5_x_dqd3, -n4_x_dqd3_3);
+    let vd4_x_dqd3 = c4 * vd3_y_dqd2_1;
+    let vd5_x_dqd3_1 = c5 * vd4_x_dqd3;
+    let vd5_x_dqd3 = kernel::mul_add(-s5, vd4_z_dqd2_1, vd5_x_dqd3_1);
+    let dtau5_dqd3_1 = kernel::mul_add(MY5R, vd5_x_dqd3, vd4_x_dqd2_6);
+    let dtau5_dqd3 = vd4_x_dqd2_2 + dtau5_dqd3_1;
+    let n4_y_dqd3 = n4_y_dqd2_1 + dtau5_dqd3;
+    let n3_x_dqd3_1 = kernel::mul_add(s4, n4_y_dqd3, ni3_x_dqd2);
+    let n3_x_dqd3 = kernel::mul_add(c4, n4_x_dqd3, -n3_x_dqd3_1);
+    let n3_y_dqd3_1 = kernel::mul_add(-s3, n3_x_dqd3, n2_y_dqd2_1);
+    let n3_y_dqd3_2 = kernel::mul_add(-WRIST_1_JOINT_X, f4_z_dqd2, n3_y_dqd2_3);
+    let n3_y_dqd3_3 = kernel::mul_add(c4, n4_y_dqd3, n3_y_dqd3_2);
+    let n3_y_dqd3 = kernel::mul_add(s4, n4_x_dqd3, n3_y_dqd3_3);
+    let n2_y_dqd3 = kernel::mul_add(c3, n3_y_dqd3, -n3_y_dqd3_1);
+    let n2_x_dqd3_1 = c3 * n3_x_dqd3;
+    let n2_x_dqd3 = kernel::mul_add(-s3, n3_y_dqd3, n2_x_dqd3_1);
+    let dtau1_dqd3_1 = s2 * n2_x_dqd3;
+    let dtau1_dqd3 = kernel::mul_add(c2, n2_y_dqd3, dtau1_dqd3_1);
+    let n5_x_dqd4 = u3_xx_dqd2_6 - u3_xx_dqd2_2;
+    let n4_x_dqd4_1 = kernel::mul_add(K5, u5_zy_dqd2, u3_zx_dqd2_3);
+    let n4_x_dqd4_2 = kernel::mul_add(s5, n5_y_dqd2, n4_x_dqd4_1);
+    let n4_x_dqd4 = kernel::mul_add(c5, n5_x_dqd4, n4_x_dqd4_2);
+    let dtau5_dqd4 = vd4_x_dqd2_6 + vd4_x_dqd2_2;
+    let n4_y_dqd4 = n4_y_dqd2_1 + dtau5_dqd4;
+    let n3_x_dqd4_1 = s4 * n4_y_dqd4;
+    let n3_x_dqd4 = kernel::mul_add(c4, n4_x_dqd4, n3_x_dqd4_1);
+    let n3_y_dqd4_1 = ELBOW_JOINT_X * f4_z_dqd2;
+    let n3_y_dqd4_2 = kernel::mul_add(s3, n3_x_dqd4, n3_y_dqd4_1);
+    let n3_y_dqd4_3 = kernel::mul_add(-c4, n4_y_dqd4, n3_y_dqd2_1);
+    let n3_y_dqd4 = kernel::mul_add(s4, n4_x_dqd4, n3_y_dqd4_3);
+    let n2_y_dqd4 = kernel::mul_add(c3, n3_y_dqd4, n3_y_dqd4_2);
+    let n2_x_dqd4_1 = c3 * n3_x_dqd4;
+    let n2_x_dqd4 = kernel::mul_add(-s3, n3_y_dqd4, n2_x_dqd4_1);
+    let dtau1_dqd4_1 = s2 * n2_x_dqd4;
+    let dtau1_dqd4 = kernel::mul_add(c2, n2_y_dqd4, dtau1_dqd4_1);
+    let wd6_x_dqd5 = kernel::mul_add(c6, qd6, w6_x_dq5);
+    let ni6_x_dqd5_1 = XX6R * wd6_x_dqd5;
+    let ni6_x_dqd5 = kernel::mul_add(-c6, ni6_x_dq2_1, ni6_x_dqd5_1);
+    let ni6_y_dqd5_1 = w5_z * K19;
+    let ni6_y_dqd5_2 = kernel::mul_add(w5_y, ZZ5R, ni6_y_dqd5_1);
+    let ni6_y_dqd5_3 = n5_y_dq5_1 + ni6_y_dqd5_2;
+    let ni6_y_dqd5_4 = kernel::mul_add(c6, ni6_x_dqd5, ni6_y_dqd5_3);
+    let ni6_y_dqd5_5 = s6 * XX6R;
+    let ni6_y_dqd5_6 = w6_z * ni6_y_dqd5_5;
+    let ni6_y_dqd5 = kernel::mul_add(-s6, ni6_x_dq2_1, ni6_y_dqd5_6);
+    let n5_x_dqd5 = kernel::mul_add(s6, ni6_y_dqd5, ni6_y_dqd5_4);
+    let dtau6_dqd5_1 = kernel::mul_add(w6_y, ni6_y_dqd5_5, ni6_x_dq5_1);
+    let dtau6_dqd5 = kernel::mul_add(c6, ni6_y_dq2_4, -dtau6_dqd5_1);
+    let n5_y_dqd5 = kernel::mul_add(w5_x, K20, dtau6_dqd5);
+    let u5_zy_dqd5 = w5_y + w5_y;
+    let n4_x_dqd5_1 = K5 * u5_zy_dqd5;
+    let n4_x_dqd5_2 = kernel::mul_add(s5, n5_y_dqd5, n4_x_dqd5_1);
+    let n4_x_dqd5 = kernel::mul_add(c5, n5_x_dqd5, n4_x_dqd5_2);
+    let dtau5_dqd5_1 = s6 * ni6_x_dqd5;
+    let dtau5_dqd5 = kernel::mul_add(-c6, ni6_y_dqd5, dtau5_dqd5_1);
+    let u5_xx_dqd5 = w5_z + w5_z;
+    let fi5_y_dqd5 = MY5R * u5_xx_dqd5;
+    let f4_x_dqd5 = s5 * fi5_y_dqd5;
+    let n4_y_dqd5 = kernel::mul_add(-WRIST_2_JOINT_Z, f4_x_dqd5, dtau5_dqd5);
+    let n3_x_dqd5_1 = s4 * n4_y_dqd5;
+    let n3_x_dqd5 = kernel::mul_add(c4, n4_x_dqd5, -n3_x_dqd5_1);
+    let f4_z_dqd5 = c5 * fi5_y_dqd5;
+    let n3_y_dqd5_1 = ELBOW_JOINT_X * f4_z_dqd5;
+    let n3_y_dqd5_2 = kernel::mul_add(s3, n3_x_dqd5, n3_y_dqd5_1);
+    let n3_y_dqd5_3 = WRIST_1_JOINT_X * f4_z_dqd5;
+    let n3_y_dqd5_4 = kernel::mul_add(c4, n4_y_dqd5, n3_y_dqd5_3);
+    let n3_y_dqd5 = kernel::mul_add(s4, n4_x_dqd5, n3_y_dqd5_4);
+    let n2_y_dqd5 = kernel::mul_add(c3, n3_y_dqd5, n3_y_dqd5_2);
+    let n2_x_dqd5_1 = c3 * n3_x_dqd5;
+    let n2_x_dqd5 = kernel::mul_add(-s3, n3_y_dqd5, n2_x_dqd5_1);
+    let dtau1_dqd5_1 = s2 * n2_x_dqd5;
+    let dtau1_dqd5 = kernel::mul_add(c2, n2_y_dqd5, dtau1_dqd5_1);
+    let u4_xy_1 = w4_y * w4_x;
+    let u4_xy = wd4_z + u4_xy_1;
+    let f4_x = kernel::mul_add(MY4R, u4_xy, n4_y_2);
+    let u4_yy_1 = w4_z * w4_z;
+    let u4_yy = kernel::mul_add(w4_x, w4_x, u4_yy_1);
+    let fi4_y = MY4R * u4_yy;
+    let f4_y = kernel::mul_add(-MY5R, u5_zy, fi4_y);
+    let fi3_x = u3_xx * MX3R;
+    let f3_x_1 = kernel::mul_add(-s4, f4_y, fi3_x);
+    let f3_x = kernel::mul_add(c4, f4_x, f3_x_1);
+    let fi3_y_1 = c3 * f3_x;
+    let fi3_y = u3_yx * MX3R;
+    let f3_y_1 = kernel::mul_add(-c4, f4_y, fi3_y);
+    let f3_y = kernel::mul_add(s4, f4_x, -f3_y_1);
+    let fi4_y_dq2_1 = kernel::mul_add(-s3, f3_y, fi3_y_1);
+    let fi4_y_dq2 = u4_xy_1 * K21;
+    let f4_y_dq2 = kernel::mul_add(MY5R, u5_zy_dq2, fi4_y_dq2);
+    let fi3_x_dq2_1 = s4 * f4_y_dq2;
+    let fi3_x_dq2 = vd3_x_1 * K22;
+    let u4_xy_dq2_1 = kernel::mul_add(s4, f4_y_dq2, fi3_x_dq2);
+    let u4_xy_dq2 = kernel::mul_add(-w4_x, w4_x, u4_zz_4);
+    let f4_x_dq2 = kernel::mul_add(MY4R, u4_xy_dq2, ni4_y_dq2_2);
+    let f3_x_dq2 = kernel::mul_add(c4, f4_x_dq2, -u4_xy_dq2_1);
+    let f3_y_dq2_1 = s3 * f3_x_dq2;
+    let f3_y_dq2_2 = kernel::mul_add(s3, f3_x_dq2, -fi4_y_dq2_1);
+    let f3_y_dq2_3 = c4 * f4_y_dq2;
+    let f3_y_dq2_4 = kernel::mul_add(s4, f4_x_dq2, f3_y_dq2_3);
+    let f3_y_dq2 = kernel::mul_add(MX3R, u3_xy_dq2, f3_y_dq2_4);
+    let f2_y_dq3 = kernel::mul_add(c3, f3_y_dq2, f3_y_dq2_2);
+    let dtau4_dq3_1 = w4_y * n4_x_1;
+    let dtau4_dq3_2 = kernel::mul_add(w4_y, ni4_y_dq2_3, dtau4_dq3_1);
+    let dtau4_dq3_3 = kernel::mul_add(w4_x, u5_xy_2, -dtau4_dq3_2);
+    let dtau4_dq3_4 = kernel::mul_add(wd4_x, YZ4R, dtau4_dq3_3);
+    let dtau4_dq3_5 = kernel::mul_add(-MY4R, vd4_x_dq3, dtau4_dq3_4);
+    let dtau4_dq3_6 = kernel::mul_add(c5, n5_y_dq2, dtau4_dq3_5);
+    let dtau4_dq3 = kernel::mul_add(s5, n5_x_dq3, -dtau4_dq3_6);
+    let dtau3_dq3_1 = w3_y * n3_y_dq3_4;
+    let dtau3_dq3_2 = kernel::mul_add(-w3_x, n3_y_2, dtau3_dq3_1);
+    let dtau3_dq3_3 = kernel::mul_add(XZ3R, wd3_y, dtau3_dq3_2);
+    let dtau3_dq3_4 = kernel::mul_add(-vd3_x, MX3R, dtau3_dq3_3);
+    let dtau3_dq3_5 = kernel::mul_add(WRIST_1_JOINT_X, f3_y_dq2_4, dtau3_dq3_4);
+    let dtau3_dq3 = dtau4_dq3 + dtau3_dq3_5;
+    let dtau2_dq3 = kernel::mul_add(ELBOW_JOINT_X, f2_y_dq3, dtau3_dq3);
+    let dtau4_dq2_1 = kernel::mul_add(c3, f3_y_dq2, f3_y_dq2_1);
+    let dtau4_dq2_2 = s2 * K10;
+    let dtau4_dq2_3 = kernel::mul_add(-w2_y, ni2_y_dq2_3, dtau4_dq2_2);
+    let dtau4_dq2_4 = kernel::mul_add(XZ2R, wd2_y, dtau4_dq2_3);
+    let dtau4_dq2_5 = kernel::mul_add(w2_x, ni2_y_2, dtau4_dq2_4);
+    let dtau4_dq2_6 = kernel::mul_add(ELBOW_JOINT_X, dtau4_dq2_1, -dtau4_dq2_5);
+    let dtau4_dq2_7 = kernel::mul_add(MY4R, vd4_x_dq2, -dtau4_dq3_4);
+    let dtau4_dq2_8 = kernel::mul_add(c5, n5_y_dq2, -dtau4_dq2_7);
+    let dtau4_dq2 = kernel::mul_add(s5, n5_x_dq2, -dtau4_dq2_8);
+    let dtau3_dq2_1 = kernel::mul_add(MX3R, vd3_y_dq2, -dtau3_dq3_3);
+    let dtau3_dq2_2 = kernel::mul_add(WRIST_1_JOINT_X, f3_y_dq2_4, -dtau3_dq2_1);
+    let dtau3_dq2 = dtau4_dq2 + dtau3_dq2_2;
+    let dtau2_dq2 = dtau3_dq2 + dtau4_dq2_6;
+    let dtau4_dq4_1 = kernel::mul_add(-MY4R, vd4_y, dtau4_dq3_4);
+    let dtau4_dq4_2 = kernel::mul_add(c5, n5_y_dq2, dtau4_dq4_1);
+    let dtau4_dq4 = kernel::mul_add(s5, n5_x_dq4, -dtau4_dq4_2);
+    let f3_y_dq4_1 = kernel::mul_add(s4, f4_y, f3_y_dq2_3);
+    let f3_y_dq4_2 = kernel::mul_add(s4, f4_x_dq2, f3_y_dq4_1);
+    let f3_y_dq4 = kernel::mul_add(c4, f4_x, -f3_y_dq4_2);
+    let dtau3_dq4 = kernel::mul_add(-WRIST_1_JOINT_X, f3_y_dq4, dtau4_dq4);
+    let f3_x_dq4_1 = kernel::mul_add(-c4, f4_y, fi3_x_dq2_1);
+    let f3_x_dq4_2 = kernel::mul_add(c4, f4_x_dq2, -f3_x_dq4_1);
+    let f3_x_dq4 = kernel::mul_add(s4, f4_x, f3_x_dq4_2);
+    let f2_y_dq4_1 = s3 * f3_x_dq4;
+    let f2_y_dq4 = kernel::mul_add(-c3, f3_y_dq4, f2_y_dq4_1);
+    let dtau2_dq4 = kernel::mul_add(ELBOW_JOINT_X, f2_y_dq4, dtau3_dq4);
+    let dtau4_dq5_1 = c5 * n5_y_dq5;
+    let dtau4_dq5_2 = kernel::mul_add(s5, n5_y, -dtau4_dq5_1);
+    let dtau4_dq5_3 = kernel::mul_add(s5, n5_x_dq5, -dtau4_dq5_2);
+    let dtau4_dq5 = kernel::mul_add(c5, n5_x, -dtau4_dq5_3);
+    let fi5_z_dq5 = MY5R * u5_zx;
+    let f3_y_dq5_1 = c4 * fi5_z_dq5;
+    let f3_y_dq5 = kernel::mul_add(s4, f4_x_dq5, -f3_y_dq5_1);
+    let dtau3_dq5 = kernel::mul_add(WRIST_1_JOINT_X, f3_y_dq5, dtau4_dq5);
+    let f3_x_dq5_1 = s4 * fi5_z_dq5;
+    let f3_x_dq5 = kernel::mul_add(c4, f4_x_dq5, f3_x_dq5_1);
+    let f2_y_dq5_1 = s3 * f3_x_dq5;
+    let f2_y_dq5 = kernel::mul_add(c3, f3_y_dq5, f2_y_dq5_1);
+    let dtau2_dq5 = kernel::mul_add(ELBOW_JOINT_X, f2_y_dq5, dtau3_dq5);
+    let u4_xy_dqd1_1 = w4_x * w4_y_dqd1;
+    let u4_xy_dqd1 = kernel::mul_add(w4_y, w4_x_dqd1, u4_xy_dqd1_1);
+    let f4_x_dqd1 = kernel::mul_add(MY4R, u4_xy_dqd1, ni4_y_dqd1_2);
+    let fi4_y_dqd1 = K21 * u4_zz_dqd1_1;
+    let f4_y_dqd1 = kernel::mul_add(-MY5R, u5_zy_dqd1, fi4_y_dqd1);
+    let f3_y_dqd1_1 = c4 * f4_y_dqd1;
+    let f3_y_dqd1_2 = kernel::mul_add(s4, f4_x_dqd1, f3_y_dqd1_1);
+    let f3_y_dqd1 = kernel::mul_add(MX3R, u3_xy_dqd1, f3_y_dqd1_2);
+    let fi3_x_dqd1 = K22 * vd3_y_dqd1_6;
+    let f3_x_dqd1_1 = kernel::mul_add(-s4, f4_y_dqd1, fi3_x_dqd1);
+    let f3_x_dqd1 = kernel::mul_add(c4, f4_x_dqd1, f3_x_dqd1_1);
+    let dtau4_dqd1_1 = s3 * f3_x_dqd1;
+    let dtau4_dqd1_2 = kernel::mul_add(c3, f3_y_dqd1, dtau4_dqd1_1);
+    let dtau4_dqd1_3 = w3_y * n3_y_dqd1_1;
+    let dtau4_dqd1_4 = kernel::mul_add(XZ3R, wd3_x_dqd1, -dtau4_dqd1_3);
+    let dtau4_dqd1_5 = kernel::mul_add(n3_y_2, w3_y_dqd1, -dtau4_dqd1_4);
+    let dtau4_dqd1_6 = kernel::mul_add(MX3R, vd3_y_dqd1, -dtau4_dqd1_5);
+    let dtau4_dqd1_7 = kernel::mul_add(WRIST_1_JOINT_X, f3_y_dqd1_2, -dtau4_dqd1_6);
+    let dtau4_dqd1_8 = n4_x_1 * w4_x_dqd1;
+    let dtau4_dqd1_9 = kernel::mul_add(w4_y, ni4_y_dqd1_3, dtau4_dqd1_8);
+    let dtau4_dqd1_10 = kernel::mul_add(u5_xy_2, w4_y_dqd1, dtau4_dqd1_9);
+    let dtau4_dqd1_11 = kernel::mul_add(YZ4R, wd4_y_dqd1, -dtau4_dqd1_10);
+    let dtau4_dqd1_12 = kernel::mul_add(MY4R, vd4_x_dqd1, dtau4_dqd1_11);
+    let dtau4_dqd1_13 = kernel::mul_add(c5, n5_y_dqd1, -dtau4_dqd1_12);
+    let dtau4_dqd1 = kernel::mul_add(s5, n5_x_dqd1, dtau4_dqd1_13);
+    let dtau3_dqd1 = dtau4_dqd1 + dtau4_dqd1_7;
+    let dtau2_dqd1_1 = XZ2R * wd2_x_dqd1;
+    let dtau2_dqd1_2 = kernel::mul_add(-w2_y, ni2_y_dqd1_1, dtau2_dqd1_1);
+    let dtau2_dqd1_3 = kernel::mul_add(c2, ni2_y_2, -dtau2_dqd1_2);
+    let dtau2_dqd1_4 = dtau3_dqd1 - dtau2_dqd1_3;
+    let dtau2_dqd1 = kernel::mul_add(ELBOW_JOINT_X, dtau4_dqd1_2, dtau2_dqd1_4);
+    let u4_xx_dqd2 = w4_z + w4_z;
+    let fi4_y_dqd2 = MY4R * u4_xx_dqd2;
+    let f4_y_dqd2 = kernel::mul_add(-MY5R, u5_zy_dqd2, fi4_y_dqd2);
+    let f3_x_dqd2_1 = s4 * f4_y_dqd2;
+    let f3_x_dqd2_2 = kernel::mul_add(c4, f4_x_dqd2, -f3_x_dqd2_1);
+    let f3_x_dqd2 = kernel::mul_add(MX3R, u3_xx_dqd2, f3_x_dqd2_2);
+    let f3_y_dqd2_1 = c4 * f4_y_dqd2;
+    let f3_y_dqd2 = kernel::mul_add(s4, f4_x_dqd2, f3_y_dqd2_1);
+    let f2_y_dqd2_1 = c3 * f3_y_dqd2;
+    let f2_y_dqd2 = kernel::mul_add(s3, f3_x_dqd2, f2_y_dqd2_1);
+    let ni4_z_dqd2_1 = c5 * n5_y_dqd2;
+    let ni4_z_dqd2 = MY4R * vd4_x_dqd2;
+    let dtau4_dqd2_1 = kernel::mul_add(-c5, n5_y_dqd2, ni4_z_dqd2);
+    let dtau4_dqd2 = kernel::mul_add(s5, n5_x_dqd2, -dtau4_dqd2_1);
+    let ni3_z_dqd2 = MX3R * vd3_y_dqd2;
+    let dtau3_dqd2_1 = kernel::mul_add(-WRIST_1_JOINT_X, f3_y_dqd2, ni3_z_dqd2);
+    let dtau3_dqd2 = dtau4_dqd2 - dtau3_dqd2_1;
+    let dtau2_dqd2 = kernel::mul_add(ELBOW_JOINT_X, f2_y_dqd2, dtau3_dqd2);
+    let ni4_z_dqd3 = MY4R * vd4_x_dqd3;
+    let dtau4_dqd3_1 = kernel::mul_add(c5, n5_y_dqd2, -ni4_z_dqd3);
+    let dtau4_dqd3 = kernel::mul_add(s5, n5_x_dqd3, dtau4_dqd3_1);
+    let dtau3_dqd3 = kernel::mul_add(WRIST_1_JOINT_X, f3_y_dqd2, dtau4_dqd3);
+    let dtau2_dqd3 = kernel::mul_add(ELBOW_JOINT_X, f2_y_dqd2, dtau3_dqd3);
+    let dtau4_dq6_1 = c5 * dtau6_dq6;
+    let dtau4_dq6 = kernel::mul_add(s5, n5_x_dq6, -dtau4_dq6_1);
+    let ni6_x_dqd6 = w6_y * K23;
+    let ni6_y_dqd6_1 = c6 * ni6_x_dqd6;
+    let ni6_y_dqd6 = w6_x * K24;
+    let n5_x_dqd6 = kernel::mul_add(s6, ni6_y_dqd6, ni6_y_dqd6_1);
+    let n4_x_dqd6 = c5 * n5_x_dqd6;
+    let dtau5_dqd6_1 = s6 * ni6_x_dqd6;
+    let dtau5_dqd6 = kernel::mul_add(-c6, ni6_y_dqd6, dtau5_dqd6_1);
+    let n3_x_dqd6_1 = s4 * dtau5_dqd6;
+    let n3_x_dqd6 = kernel::mul_add(c4, n4_x_dqd6, -n3_x_dqd6_1);
+    let n3_y_dqd6_1 = c3 * n3_x_dqd6;
+    let n3_y_dqd6_2 = c4 * dtau5_dqd6;
+    let n3_y_dqd6 = kernel::mul_add(s4, n4_x_dqd6, n3_y_dqd6_2);
+    let n2_x_dqd6 = kernel::mul_add(-s3, n3_y_dqd6, n3_y_dqd6_1);
+    let n2_y_dqd6_1 = s2 * n2_x_dqd6;
+    let n2_y_dqd6_2 = s3 * n3_x_dqd6;
+    let n2_y_dqd6 = kernel::mul_add(c3, n3_y_dqd6, n2_y_dqd6_2);
+    let dtau1_dqd6 = kernel::mul_add(c2, n2_y_dqd6, n2_y_dqd6_1);
+    let dtau4_dqd4 = kernel::mul_add(-s5, n5_x_dqd4, ni4_z_dqd2_1);
+    let dtau3_dqd4 = kernel::mul_add(WRIST_1_JOINT_X, f3_y_dqd2, dtau4_dqd4);
+    let f2_y_dqd4 = kernel::mul_add(s3, f3_x_dqd2_2, f2_y_dqd2_1);
+    let dtau2_dqd4 = kernel::mul_add(ELBOW_JOINT_X, f2_y_dqd4, dtau3_dqd4);
+    let dtau4_dqd5_1 = c5 * n5_y_dqd5;
+    let dtau4_dqd5 = kernel::mul_add(s5, n5_x_dqd5, -dtau4_dqd5_1);
+    let fi5_z_dqd5_1 = s4 * f4_x_dqd5;
+    let fi5_z_dqd5 = MY5R * u5_zy_dqd5;
+    let f3_y_dqd5 = kernel::mul_add(c4, fi5_z_dqd5, fi5_z_dqd5_1);
+    let dtau3_dqd5 = kernel::mul_add(WRIST_1_JOINT_X, f3_y_dqd5, dtau4_dqd5);
+    let f3_x_dqd5_1 = c4 * f4_x_dqd5;
+    let f3_x_dqd5 = kernel::mul_add(-s4, fi5_z_dqd5, f3_x_dqd5_1);
+    let f2_y_dqd5_1 = s3 * f3_x_dqd5;
+    let f2_y_dqd5 = kernel::mul_add(c3, f3_y_dqd5, f2_y_dqd5_1);
+    let dtau2_dqd5 = kernel::mul_add(ELBOW_JOINT_X, f2_y_dqd5, dtau3_dqd5);
+    let dtau4_dqd6 = s5 * n5_x_dqd6;
+    (
+        [
+            [0.0, -dtau1_dq2, dtau1_dq3, dtau1_dq4, dtau1_dq5, dtau1_dq6],
+            [0.0, -dtau2_dq2, -dtau2_dq3, -dtau2_dq4, -dtau2_dq5, dtau4_dq6],
+            [0.0, -dtau3_dq2, -dtau3_dq3, -dtau3_dq4, -dtau3_dq5, dtau4_dq6],
+            [0.0, -dtau4_dq2, -dtau4_dq3, -dtau4_dq4, -dtau4_dq5, dtau4_dq6],
+            [0.0, dtau5_dq2, dtau5_dq3, dtau5_dq4, -dtau5_dq5, dtau5_dq6],
+            [0.0, dtau6_dq4, dtau6_dq4, dtau6_dq4, dtau6_dq5, -dtau6_dq6],
+        ],
+        [
+            [
+                -dtau1_dqd1,
+                -dtau1_dqd2,
+                dtau1_dqd3,
+                -dtau1_dqd4,
+                -dtau1_dqd5,
+                -dtau1_dqd6,
+            ],
+            [dtau2_dqd1, dtau2_dqd2, dtau2_dqd3, dtau2_dqd4, -dtau2_dqd5, -dtau4_dqd6],
+            [dtau3_dqd1, dtau3_dqd2, dtau3_dqd3, dtau3_dqd4, -dtau3_dqd5, -dtau4_dqd6],
+            [dtau4_dqd1, dtau4_dqd2, dtau4_dqd3, dtau4_dqd4, -dtau4_dqd5, -dtau4_dqd6],
+            [dtau5_dqd1, -dtau5_dqd2, -dtau5_dqd3, -dtau5_dqd4, dtau5_dqd5, dtau5_dqd6],
+            [dtau6_dqd1, dtau6_dqd4, dtau6_dqd4, dtau6_dqd4, dtau6_dqd5, 0.0],
+        ],
+    )
+}
+/// `∂G/∂q` of the exact model, the Newton–Euler pass at rest differentiated in forward mode; entry `[i][j]` is `∂G_i/∂q_j`.
+#[inline]
+pub fn gravity_derivative(q: &[f64; 6]) -> [[f64; 6]; 6] {
+    let [_, q2, q3, q4, q5, _] = *q;
+    let ([s2, s3, s4, s5], [c2, c3, c4, c5]) = kernel::sincos_all([q2, q3, q4, q5]);
+    let vd2_x = s2 * GRAVITY_Z;
+    let vd2_y_1 = c3 * vd2_x;
+    let vd2_y = c2 * GRAVITY_Z;
+    let vd3_x = kernel::mul_add(s3, vd2_y, vd2_y_1);
+    let vd3_y_1 = vd3_x * c4;
+    let vd3_y_2 = s3 * vd2_x;
+    let vd3_y = kernel::mul_add(-c3, vd2_y, vd3_y_2);
+    let vd4_x = kernel::mul_add(-s4, vd3_y, vd3_y_1);
+    let ni5_x_dq2 = vd4_x * MY5R;
+    let vd4_y_1 = vd3_x * s4;
+    let vd4_y = kernel::mul_add(c4, vd3_y, vd4_y_1);
+    let ni4_z_dq2 = vd4_y * MY4R;
+    let dg4_dq4 = kernel::mul_add(s5, ni5_x_dq2, ni4_z_dq2);
+    let dg3_dq3 = kernel::mul_add(vd3_x, MX3R, -dg4_dq4);
+    let dg2_dq2 = kernel::mul_add(s2, K10, dg3_dq3);
+    let ni5_x = vd4_y * MY5R;
+    let dg4_dq5 = c5 * ni5_x;
+    let vd5_x_dq2 = vd4_y * c5;
+    let dg5_dq4 = MY5R * vd5_x_dq2;
+    let vd5_y = s5 * vd4_x;
+    let dg5_dq5 = MY5R * vd5_y;
+    [
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [0.0, dg2_dq2, dg3_dq3, -dg4_dq4, -dg4_dq5, 0.0],
+        [0.0, dg3_dq3, dg3_dq3, -dg4_dq4, -dg4_dq5, 0.0],
+        [0.0, -dg4_dq4, -dg4_dq4, -dg4_dq4, -dg4_dq5, 0.0],
+        [0.0, -dg5_dq4, -dg5_dq4, -dg5_dq4, -dg5_dq5, 0.0],
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    ]
+}
+/// `(∂q̈/∂q, ∂q̈/∂q̇, M⁻¹)` of the exact forward dynamics at the torques `tau`: `q̈` and `M⁻¹` from the LDLᵀ factorisation of `M`, then `∂q̈/∂x = −M⁻¹ ∂Γ/∂x` at that `q̈` (`Γ` held fixed), from `torque_derivatives`. `∂q̈/∂Γ` is `M⁻¹`; entry `[i][j]` is the derivative of `q̈_i` with respect to input `j`. `None` where `forward_dynamics` is `None`.
+#[inline]
+#[allow(clippy::type_complexity)]
+pub fn forward_dynamics_derivatives(
+    q: &[f64; 6],
+    qd: &[f64; 6],
+    tau: &[f64; 6],
+) -> Option<([[f64; 6]; 6], [[f64; 6]; 6], [[f64; 6]; 6])> {
+    let (m, h) = mass_matrix_and_h_vector(q, qd);
+    let r1 = tau[0] - h[0];
+    let r2 = tau[1] - h[1];
+    let r3 = tau[2] - h[2];
+    let r4 = tau[3] - h[3];
+    let r5 = tau[4] - h[4];
+    let r6 = tau[5] - h[5];
+    let d1 = m[0][0];
+    if d1.is_nan() || d1 <= 0.0 {
+        return None;
+    }
+    let inv_d1 = 1.0 / d1;
+    let l2_1 = m[1][0] * inv_d1;
+    let l3_1 = m[2][0] * inv_d1;
+    let l4_1 = m[3][0] * inv_d1;
+    let l5_1 = m[4][0] * inv_d1;
+    let l6_1 = m[5][0] * inv_d1;
+    let d2 = m[1][1] - m[1][0] * l2_1;
+    if d2.is_nan() || d2 <= 0.0 {
+        return None;
+    }
+    let inv_d2 = 1.0 / d2;
+    let u3_2 = m[2][1] - m[2][0] * l2_1;
+    let l3_2 = u3_2 * inv_d2;
+    let u4_2 = m[3][1] - m[3][0] * l2_1;
+    let l4_2 = u4_2 * inv_d2;
+    let u5_2 = m[4][1] - m[4][0] * l2_1;
+    let l5_2 = u5_2 * inv_d2;
+    let u6_2 = m[5][1] - m[5][0] * l2_1;
+    let l6_2 = u6_2 * inv_d2;
+    let d3 = m[2][2] - m[2][0] * l3_1 - u3_2 * l3_2;
+    if d3.is_nan() || d3 <= 0.0 {
+        return None;
+    }
+    let inv_d3 = 1.0 / d3;
+    let u4_3 = m[3][2] - m[3][0] * l3_1 - u4_2 * l3_2;
+    let l4_3 = u4_3 * inv_d3;
+    let u5_3 = m[4][2] - m[4][0] * l3_1 - u5_2 * l3_2;
+    let l5_3 = u5_3 * inv_d3;
+    let u6_3 = m[5][2] - m[5][0] * l3_1 - u6_2 * l3_2;
+    let l6_3 = u6_3 * inv_d3;
+    let d4 = m[3][3] - m[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
+    if d4.is_nan() || d4 <= 0.0 {
+        return None;
+    }
+    let inv_d4 = 1.0 / d4;
+    let u5_4 = m[4][3] - m[4][0] * l4_1 - u5_2 * l4_2 - u5_3 * l4_3;
+    let l5_4 = u5_4 * inv_d4;
+    let u6_4 = m[5][3] - m[5][0] * l4_1 - u6_2 * l4_2 - u6_3 * l4_3;
+    let l6_4 = u6_4 * inv_d4;
+    let d5 = m[4][4] - m[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
+    if d5.is_nan() || d5 <= 0.0 {
+        return None;
+    }
+    let inv_d5 = 1.0 / d5;
+    let u6_5 = m[5][4] - m[5][0] * l5_1 - u6_2 * l5_2 - u6_3 * l5_3 - u6_4 * l5_4;
+    let l6_5 = u6_5 * inv_d5;
+    let d6 = m[5][5] - m[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
+        - u6_5 * l6_5;
+    if d6.is_nan() || d6 <= 0.0 {
+        return None;
+    }
+    let inv_d6 = 1.0 / d6;
+    let y1 = r1;
+    let y2 = r2 - l2_1 * y1;
+    let y3 = r3 - l3_1 * y1 - l3_2 * y2;
+    let y4 = r4 - l4_1 * y1 - l4_2 * y2 - l4_3 * y3;
+    let y5 = r5 - l5_1 * y1 - l5_2 * y2 - l5_3 * y3 - l5_4 * y4;
+    let y6 = r6 - l6_1 * y1 - l6_2 * y2 - l6_3 * y3 - l6_4 * y4 - l6_5 * y5;
+    let x6 = y6 * inv_d6;
+    let x5 = y5 * inv_d5 - l6_5 * x6;
+    let x4 = y4 * inv_d4 - l5_4 * x5 - l6_4 * x6;
+    let x3 = y3 * inv_d3 - l4_3 * x4 - l5_3 * x5 - l6_3 * x6;
+    let x2 = y2 * inv_d2 - l3_2 * x3 - l4_2 * x4 - l5_2 * x5 - l6_2 * x6;
+    let x1 = y1 * inv_d1 - l2_1 * x2 - l3_1 * x3 - l4_1 * x4 - l5_1 * x5 - l6_1 * x6;
+    let (dtau_dq, dtau_dqd) = torque_derivatives(q, qd, &[x1, x2, x3, x4, x5, x6]);
+    let w2_1 = -(l2_1);
+    let w3_1 = -(l3_1 + l3_2 * w2_1);
+    let w4_1 = -(l4_1 + l4_2 * w2_1 + l4_3 * w3_1);
+    let w5_1 = -(l5_1 + l5_2 * w2_1 + l5_3 * w3_1 + l5_4 * w4_1);
+    let w6_1 = -(l6_1 + l6_2 * w2_1 + l6_3 * w3_1 + l6_4 * w4_1 + l6_5 * w5_1);
+    let w3_2 = -(l3_2);
+    let w4_2 = -(l4_2 + l4_3 * w3_2);
+    let w5_2 = -(l5_2 + l5_3 * w3_2 + l5_4 * w4_2);
+    let w6_2 = -(l6_2 + l6_3 * w3_2 + l6_4 * w4_2 + l6_5 * w5_2);
+    let w4_3 = -(l4_3);
+    let w5_3 = -(l5_3 + l5_4 * w4_3);
+    let w6_3 = -(l6_3 + l6_4 * w4_3 + l6_5 * w5_3);
+    let w5_4 = -(l5_4);
+    let w6_4 = -(l6_4 + l6_5 * w5_4);
+    let w6_5 = -(l6_5);
+    let v1_1 = inv_d1;
+    let v2_1 = w2_1 * inv_d2;
+    let v3_1 = w3_1 * inv_d3;
+    let v4_1 = w4_1 * inv_d4;
+    let v5_1 = w5_1 * inv_d5;
+    let v6_1 = w6_1 * inv_d6;
+    let v2_2 = inv_d2;
+    let v3_2 = w3_2 * inv_d3;
+    let v4_2 = w4_2 * inv_d4;
+    let v5_2 = w5_2 * inv_d5;
+    let v6_2 = w6_2 * inv_d6;
+    let v3_3 = inv_d3;
+    let v4_3 = w4_3 * inv_d4;
+    let v5_3 = w5_3 * inv_d5;
+    let v6_3 = w6_3 * inv_d6;
+    let v4_4 = inv_d4;
+    let v5_4 = w5_4 * inv_d5;
+    let v6_4 = w6_4 * inv_d6;
+    let v5_5 = inv_d5;
+    let v6_5 = w6_5 * inv_d6;
+    let v6_6 = inv_d6;
+    let minv1_1 = v1_1 + w2_1 * v2_1 + w3_1 * v3_1 + w4_1 * v4_1 + w5_1 * v5_1
+        + w6_1 * v6_1;
+    let minv1_2 = w2_1 * v2_2 + w3_1 * v3_2 + w4_1 * v4_2 + w5_1 * v5_2 + w6_1 * v6_2;
+    let minv1_3 = w3_1 * v3_3 + w4_1 * v4_3 + w5_1 * v5_3 + w6_1 * v6_3;
+    let minv1_4 = w4_1 * v4_4 + w5_1 * v5_4 + w6_1 * v6_4;
+    let minv1_5 = w5_1 * v5_5 + w6_1 * v6_5;
+    let minv1_6 = w6_1 * v6_6;
+    let minv2_2 = v2_2 + w3_2 * v3_2 + w4_2 * v4_2 + w5_2 * v5_2 + w6_2 * v6_2;
+    let minv2_3 = w3_2 * v3_3 + w4_2 * v4_3 + w5_2 * v5_3 + w6_2 * v6_3;
+    let minv2_4 = w4_2 * v4_4 + w5_2 * v5_4 + w6_2 * v6_4;
+    let minv2_5 = w5_2 * v5_5 + w6_2 * v6_5;
+    let minv2_6 = w6_2 * v6_6;
+    let minv3_3 = v3_3 + w4_3 * v4_3 + w5_3 * v5_3 + w6_3 * v6_3;
+    let minv3_4 = w4_3 * v4_4 + w5_3 * v5_4 + w6_3 * v6_4;
+    let minv3_5 = w5_3 * v5_5 + w6_3 * v6_5;
+    let minv3_6 = w6_3 * v6_6;
+    let minv4_4 = v4_4 + w5_4 * v5_4 + w6_4 * v6_4;
+    let minv4_5 = w5_4 * v5_5 + w6_4 * v6_5;
+    let minv4_6 = w6_4 * v6_6;
+    let minv5_5 = v5_5 + w6_5 * v6_5;
+    let minv5_6 = w6_5 * v6_6;
+    let minv6_6 = v6_6;
+    Some((
+        [
+            [
+                -(minv1_1 * dtau_dq[0][0] + minv1_2 * dtau_dq[1][0]
+                    + minv1_3 * dtau_dq[2][0] + minv1_4 * dtau_dq[3][0]
+                    + minv1_5 * dtau_dq[4][0] + minv1_6 * dtau_dq[5][0]),
+                -(minv1_1 * dtau_dq[0][1] + minv1_2 * dtau_dq[1][1]
+                    + minv1_3 * dtau_dq[2][1] + minv1_4 * dtau_dq[3][1]
+                    + minv1_5 * dtau_dq[4][1] + minv1_6 * dtau_dq[5][1]),
+                -(minv1_1 * dtau_dq[0][2] + minv1_2 * dtau_dq[1][2]
+                    + minv1_3 * dtau_dq[2][2] + minv1_4 * dtau_dq[3][2]
+                    + minv1_5 * dtau_dq[4][2] + minv1_6 * dtau_dq[5][2]),
+                -(minv1_1 * dtau_dq[0][3] + minv1_2 * dtau_dq[1][3]
+                    + minv1_3 * dtau_dq[2][3] + minv1_4 * dtau_dq[3][3]
+                    + minv1_5 * dtau_dq[4][3] + minv1_6 * dtau_dq[5][3]),
+                -(minv1_1 * dtau_dq[0][4] + minv1_2 * dtau_dq[1][4]
+                    + minv1_3 * dtau_dq[2][4] + minv1_4 * dtau_dq[3][4]
+                    + minv1_5 * dtau_dq[4][4] + minv1_6 * dtau_dq[5][4]),
+                -(minv1_1 * dtau_dq[0][5] + minv1_2 * dtau_dq[1][5]
+                    + minv1_3 * dtau_dq[2][5] + minv1_4 * dtau_dq[3][5]
+                    + minv1_5 * dtau_dq[4][5] + minv1_6 * dtau_dq[5][5]),
+            ],
+            [
+                -(minv1_2 * dtau_dq[0][0] + minv2_2 * dtau_dq[1][0]
+                    + minv2_3 * dtau_dq[2][0] + minv2_4 * dtau_dq[3][0]
+                    + minv2_5 * dtau_dq[4][0] + minv2_6 * dtau_dq[5][0]),
+                -(minv1_2 * dtau_dq[0][1] + minv2_2 * dtau_dq[1][1]
+                    + minv2_3 * dtau_dq[2][1] + minv2_4 * dtau_dq[3][1]
+                    + minv2_5 * dtau_dq[4][1] + minv2_6 * dtau_dq[5][1]),
+                -(minv1_2 * dtau_dq[0][2] + minv2_2 * dtau_dq[1][2]
+                    + minv2_3 * dtau_dq[2][2] + minv2_4 * dtau_dq[3][2]
+                    + minv2_5 * dtau_dq[4][2] + minv2_6 * dtau_dq[5][2]),
+                -(minv1_2 * dtau_dq[0][3] + minv2_2 * dtau_dq[1][3]
+                    + minv2_3 * dtau_dq[2][3] + minv2_4 * dtau_dq[3][3]
+                    + minv2_5 * dtau_dq[4][3] + minv2_6 * dtau_dq[5][3]),
+                -(minv1_2 * dtau_dq[0][4] + minv2_2 * dtau_dq[1][4]
+                    + minv2_3 * dtau_dq[2][4] + minv2_4 * dtau_dq[3][4]
+                    + minv2_5 * dtau_dq[4][4] + minv2_6 * dtau_dq[5][4]),
+                -(minv1_2 * dtau_dq[0][5] + minv2_2 * dtau_dq[1][5]
+                    + minv2_3 * dtau_dq[2][5] + minv2_4 * dtau_dq[3][5]
+                    + minv2_5 * dtau_dq[4][5] + minv2_6 * dtau_dq[5][5]),
+            ],
+            [
+                -(minv1_3 * dtau_dq[0][0] + minv2_3 * dtau_dq[1][0]
+                    + minv3_3 * dtau_dq[2][0] + minv3_4 * dtau_dq[3][0]
+                    + minv3_5 * dtau_dq[4][0] + minv3_6 * dtau_dq[5][0]),
+                -(minv1_3 * dtau_dq[0][1] + minv2_3 * dtau_dq[1][1]
+                    + minv3_3 * dtau_dq[2][1] + minv3_4 * dtau_dq[3][1]
+                    + minv3_5 * dtau_dq[4][1] + minv3_6 * dtau_dq[5][1]),
+                -(minv1_3 * dtau_dq[0][2] + minv2_3 * dtau_dq[1][2]
+                    + minv3_3 * dtau_dq[2][2] + minv3_4 * dtau_dq[3][2]
+                    + minv3_5 * dtau_dq[4][2] + minv3_6 * dtau_dq[5][2]),
+                -(minv1_3 * dtau_dq[0][3] + minv2_3 * dtau_dq[1][3]
+                    + minv3_3 * dtau_dq[2][3] + minv3_4 * dtau_dq[3][3]
+                    + minv3_5 * dtau_dq[4][3] + minv3_6 * dtau_dq[5][3]),
+                -(minv1_3 * dtau_dq[0][4] + minv2_3 * dtau_dq[1][4]
+                    + minv3_3 * dtau_dq[2][4] + minv3_4 * dtau_dq[3][4]
+                    + minv3_5 * dtau_dq[4][4] + minv3_6 * dtau_dq[5][4]),
+                -(minv1_3 * dtau_dq[0][5] + minv2_3 * dtau_dq[1][5]
+                    + minv3_3 * dtau_dq[2][5] + minv3_4 * dtau_dq[3][5]
+                    + minv3_5 * dtau_dq[4][5] + minv3_6 * dtau_dq[5][5]),
+            ],
+            [
+                -(minv1_4 * dtau_dq[0][0] + minv2_4 * dtau_dq[1][0]
+                    + minv3_4 * dtau_dq[2][0] + minv4_4 * dtau_dq[3][0]
+                    + minv4_5 * dtau_dq[4][0] + minv4_6 * dtau_dq[5][0]),
+                -(minv1_4 * dtau_dq[0][1] + minv2_4 * dtau_dq[1][1]
+                    + minv3_4 * dtau_dq[2][1] + minv4_4 * dtau_dq[3][1]
+                    + minv4_5 * dtau_dq[4][1] + minv4_6 * dtau_dq[5][1]),
+                -(minv1_4 * dtau_dq[0][2] + minv2_4 * dtau_dq[1][2]
+                    + minv3_4 * dtau_dq[2][2] + minv4_4 * dtau_dq[3][2]
+                    + minv4_5 * dtau_dq[4][2] + minv4_6 * dtau_dq[5][2]),
+                -(minv1_4 * dtau_dq[0][3] + minv2_4 * dtau_dq[1][3]
+                    + minv3_4 * dtau_dq[2][3] + minv4_4 * dtau_dq[3][3]
+                    + minv4_5 * dtau_dq[4][3] + minv4_6 * dtau_dq[5][3]),
+                -(minv1_4 * dtau_dq[0][4] + minv2_4 * dtau_dq[1][4]
+                    + minv3_4 * dtau_dq[2][4] + minv4_4 * dtau_dq[3][4]
+                    + minv4_5 * dtau_dq[4][4] + minv4_6 * dtau_dq[5][4]),
+                -(minv1_4 * dtau_dq[0][5] + minv2_4 * dtau_dq[1][5]
+                    + minv3_4 * dtau_dq[2][5] + minv4_4 * dtau_dq[3][5]
+                    + minv4_5 * dtau_dq[4][5] + minv4_6 * dtau_dq[5][5]),
+            ],
+            [
+                -(minv1_5 * dtau_dq[0][0] + minv2_5 * dtau_dq[1][0]
+                    + minv3_5 * dtau_dq[2][0] + minv4_5 * dtau_dq[3][0]
+                    + minv5_5 * dtau_dq[4][0] + minv5_6 * dtau_dq[5][0]),
+                -(minv1_5 * dtau_dq[0][1] + minv2_5 * dtau_dq[1][1]
+                    + minv3_5 * dtau_dq[2][1] + minv4_5 * dtau_dq[3][1]
+                    + minv5_5 * dtau_dq[4][1] + minv5_6 * dtau_dq[5][1]),
+                -(minv1_5 * dtau_dq[0][2] + minv2_5 * dtau_dq[1][2]
+                    + minv3_5 * dtau_dq[2][2] + minv4_5 * dtau_dq[3][2]
+                    + minv5_5 * dtau_dq[4][2] + minv5_6 * dtau_dq[5][2]),
+                -(minv1_5 * dtau_dq[0][3] + minv2_5 * dtau_dq[1][3]
+                    + minv3_5 * dtau_dq[2][3] + minv4_5 * dtau_dq[3][3]
+                    + minv5_5 * dtau_dq[4][3] + minv5_6 * dtau_dq[5][3]),
+                -(minv1_5 * dtau_dq[0][4] + minv2_5 * dtau_dq[1][4]
+                    + minv3_5 * dtau_dq[2][4] + minv4_5 * dtau_dq[3][4]
+                    + minv5_5 * dtau_dq[4][4] + minv5_6 * dtau_dq[5][4]),
+                -(minv1_5 * dtau_dq[0][5] + minv2_5 * dtau_dq[1][5]
+                    + minv3_5 * dtau_dq[2][5] + minv4_5 * dtau_dq[3][5]
+                    + minv5_5 * dtau_dq[4][5] + minv5_6 * dtau_dq[5][5]),
+            ],
+            [
+                -(minv1_6 * dtau_dq[0][0] + minv2_6 * dtau_dq[1][0]
+                    + minv3_6 * dtau_dq[2][0] + minv4_6 * dtau_dq[3][0]
+                    + minv5_6 * dtau_dq[4][0] + minv6_6 * dtau_dq[5][0]),
+                -(minv1_6 * dtau_dq[0][1] + minv2_6 * dtau_dq[1][1]
+                    + minv3_6 * dtau_dq[2][1] + minv4_6 * dtau_dq[3][1]
+                    + minv5_6 * dtau_dq[4][1] + minv6_6 * dtau_dq[5][1]),
+                -(minv1_6 * dtau_dq[0][2] + minv2_6 * dtau_dq[1][2]
+                    + minv3_6 * dtau_dq[2][2] + minv4_6 * dtau_dq[3][2]
+                    + minv5_6 * dtau_dq[4][2] + minv6_6 * dtau_dq[5][2]),
+                -(minv1_6 * dtau_dq[0][3] + minv2_6 * dtau_dq[1][3]
+                    + minv3_6 * dtau_dq[2][3] + minv4_6 * dtau_dq[3][3]
+                    + minv5_6 * dtau_dq[4][3] + minv6_6 * dtau_dq[5][3]),
+                -(minv1_6 * dtau_dq[0][4] + minv2_6 * dtau_dq[1][4]
+                    + minv3_6 * dtau_dq[2][4] + minv4_6 * dtau_dq[3][4]
+                    + minv5_6 * dtau_dq[4][4] + minv6_6 * dtau_dq[5][4]),
+                -(minv1_6 * dtau_dq[0][5] + minv2_6 * dtau_dq[1][5]
+                    + minv3_6 * dtau_dq[2][5] + minv4_6 * dtau_dq[3][5]
+                    + minv5_6 * dtau_dq[4][5] + minv6_6 * dtau_dq[5][5]),
+            ],
+        ],
+        [
+            [
+                -(minv1_1 * dtau_dqd[0][0] + minv1_2 * dtau_dqd[1][0]
+                    + minv1_3 * dtau_dqd[2][0] + minv1_4 * dtau_dqd[3][0]
+                    + minv1_5 * dtau_dqd[4][0] + minv1_6 * dtau_dqd[5][0]),
+                -(minv1_1 * dtau_dqd[0][1] + minv1_2 * dtau_dqd[1][1]
+                    + minv1_3 * dtau_dqd[2][1] + minv1_4 * dtau_dqd[3][1]
+                    + minv1_5 * dtau_dqd[4][1] + minv1_6 * dtau_dqd[5][1]),
+                -(minv1_1 * dtau_dqd[0][2] + minv1_2 * dtau_dqd[1][2]
+                    + minv1_3 * dtau_dqd[2][2] + minv1_4 * dtau_dqd[3][2]
+                    + minv1_5 * dtau_dqd[4][2] + minv1_6 * dtau_dqd[5][2]),
+                -(minv1_1 * dtau_dqd[0][3] + minv1_2 * dtau_dqd[1][3]
+                    + minv1_3 * dtau_dqd[2][3] + minv1_4 * dtau_dqd[3][3]
+                    + minv1_5 * dtau_dqd[4][3] + minv1_6 * dtau_dqd[5][3]),
+                -(minv1_1 * dtau_dqd[0][4] + minv1_2 * dtau_dqd[1][4]
+                    + minv1_3 * dtau_dqd[2][4] + minv1_4 * dtau_dqd[3][4]
+                    + minv1_5 * dtau_dqd[4][4] + minv1_6 * dtau_dqd[5][4]),
+                -(minv1_1 * dtau_dqd[0][5] + minv1_2 * dtau_dqd[1][5]
+                    + minv1_3 * dtau_dqd[2][5] + minv1_4 * dtau_dqd[3][5]
+                    + minv1_5 * dtau_dqd[4][5] + minv1_6 * dtau_dqd[5][5]),
+            ],
+            [
+                -(minv1_2 * dtau_dqd[0][0] + minv2_2 * dtau_dqd[1][0]
+                    + minv2_3 * dtau_dqd[2][0] + minv2_4 * dtau_dqd[3][0]
+                    + minv2_5 * dtau_dqd[4][0] + minv2_6 * dtau_dqd[5][0]),
+                -(minv1_2 * dtau_dqd[0][1] + minv2_2 * dtau_dqd[1][1]
+                    + minv2_3 * dtau_dqd[2][1] + minv2_4 * dtau_dqd[3][1]
+                    + minv2_5 * dtau_dqd[4][1] + minv2_6 * dtau_dqd[5][1]),
+                -(minv1_2 * dtau_dqd[0][2] + minv2_2 * dtau_dqd[1][2]
+                    + minv2_3 * dtau_dqd[2][2] + minv2_4 * dtau_dqd[3][2]
+                    + minv2_5 * dtau_dqd[4][2] + minv2_6 * dtau_dqd[5][2]),
+                -(minv1_2 * dtau_dqd[0][3] + minv2_2 * dtau_dqd[1][3]
+                    + minv2_3 * dtau_dqd[2][3] + minv2_4 * dtau_dqd[3][3]
+                    + minv2_5 * dtau_dqd[4][3] + minv2_6 * dtau_dqd[5][3]),
+                -(minv1_2 * dtau_dqd[0][4] + minv2_2 * dtau_dqd[1][4]
+                    + minv2_3 * dtau_dqd[2][4] + minv2_4 * dtau_dqd[3][4]
+                    + minv2_5 * dtau_dqd[4][4] + minv2_6 * dtau_dqd[5][4]),
+                -(minv1_2 * dtau_dqd[0][5] + minv2_2 * dtau_dqd[1][5]
+                    + minv2_3 * dtau_dqd[2][5] + minv2_4 * dtau_dqd[3][5]
+                    + minv2_5 * dtau_dqd[4][5] + minv2_6 * dtau_dqd[5][5]),
+            ],
+            [
+                -(minv1_3 * dtau_dqd[0][0] + minv2_3 * dtau_dqd[1][0]
+                    + minv3_3 * dtau_dqd[2][0] + minv3_4 * dtau_dqd[3][0]
+                    + minv3_5 * dtau_dqd[4][0] + minv3_6 * dtau_dqd[5][0]),
+                -(minv1_3 * dtau_dqd[0][1] + minv2_3 * dtau_dqd[1][1]
+                    + minv3_3 * dtau_dqd[2][1] + minv3_4 * dtau_dqd[3][1]
+                    + minv3_5 * dtau_dqd[4][1] + minv3_6 * dtau_dqd[5][1]),
+                -(minv1_3 * dtau_dqd[0][2] + minv2_3 * dtau_dqd[1][2]
+                    + minv3_3 * dtau_dqd[2][2] + minv3_4 * dtau_dqd[3][2]
+                    + minv3_5 * dtau_dqd[4][2] + minv3_6 * dtau_dqd[5][2]),
+                -(minv1_3 * dtau_dqd[0][3] + minv2_3 * dtau_dqd[1][3]
+                    + minv3_3 * dtau_dqd[2][3] + minv3_4 * dtau_dqd[3][3]
+                    + minv3_5 * dtau_dqd[4][3] + minv3_6 * dtau_dqd[5][3]),
+                -(minv1_3 * dtau_dqd[0][4] + minv2_3 * dtau_dqd[1][4]
+                    + minv3_3 * dtau_dqd[2][4] + minv3_4 * dtau_dqd[3][4]
+                    + minv3_5 * dtau_dqd[4][4] + minv3_6 * dtau_dqd[5][4]),
+                -(minv1_3 * dtau_dqd[0][5] + minv2_3 * dtau_dqd[1][5]
+                    + minv3_3 * dtau_dqd[2][5] + minv3_4 * dtau_dqd[3][5]
+                    + minv3_5 * dtau_dqd[4][5] + minv3_6 * dtau_dqd[5][5]),
+            ],
+            [
+                -(minv1_4 * dtau_dqd[0][0] + minv2_4 * dtau_dqd[1][0]
+                    + minv3_4 * dtau_dqd[2][0] + minv4_4 * dtau_dqd[3][0]
+                    + minv4_5 * dtau_dqd[4][0] + minv4_6 * dtau_dqd[5][0]),
+                -(minv1_4 * dtau_dqd[0][1] + minv2_4 * dtau_dqd[1][1]
+                    + minv3_4 * dtau_dqd[2][1] + minv4_4 * dtau_dqd[3][1]
+                    + minv4_5 * dtau_dqd[4][1] + minv4_6 * dtau_dqd[5][1]),
+                -(minv1_4 * dtau_dqd[0][2] + minv2_4 * dtau_dqd[1][2]
+                    + minv3_4 * dtau_dqd[2][2] + minv4_4 * dtau_dqd[3][2]
+                    + minv4_5 * dtau_dqd[4][2] + minv4_6 * dtau_dqd[5][2]),
+                -(minv1_4 * dtau_dqd[0][3] + minv2_4 * dtau_dqd[1][3]
+                    + minv3_4 * dtau_dqd[2][3] + minv4_4 * dtau_dqd[3][3]
+                    + minv4_5 * dtau_dqd[4][3] + minv4_6 * dtau_dqd[5][3]),
+                -(minv1_4 * dtau_dqd[0][4] + minv2_4 * dtau_dqd[1][4]
+                    + minv3_4 * dtau_dqd[2][4] + minv4_4 * dtau_dqd[3][4]
+                    + minv4_5 * dtau_dqd[4][4] + minv4_6 * dtau_dqd[5][4]),
+                -(minv1_4 * dtau_dqd[0][5] + minv2_4 * dtau_dqd[1][5]
+                    + minv3_4 * dtau_dqd[2][5] + minv4_4 * dtau_dqd[3][5]
+                    + minv4_5 * dtau_dqd[4][5] + minv4_6 * dtau_dqd[5][5]),
+            ],
+            [
+                -(minv1_5 * dtau_dqd[0][0] + minv2_5 * dtau_dqd[1][0]
+                    + minv3_5 * dtau_dqd[2][0] + minv4_5 * dtau_dqd[3][0]
+                    + minv5_5 * dtau_dqd[4][0] + minv5_6 * dtau_dqd[5][0]),
+                -(minv1_5 * dtau_dqd[0][1] + minv2_5 * dtau_dqd[1][1]
+                    + minv3_5 * dtau_dqd[2][1] + minv4_5 * dtau_dqd[3][1]
+                    + minv5_5 * dtau_dqd[4][1] + minv5_6 * dtau_dqd[5][1]),
+                -(minv1_5 * dtau_dqd[0][2] + minv2_5 * dtau_dqd[1][2]
+                    + minv3_5 * dtau_dqd[2][2] + minv4_5 * dtau_dqd[3][2]
+                    + minv5_5 * dtau_dqd[4][2] + minv5_6 * dtau_dqd[5][2]),
+                -(minv1_5 * dtau_dqd[0][3] + minv2_5 * dtau_dqd[1][3]
+                    + minv3_5 * dtau_dqd[2][3] + minv4_5 * dtau_dqd[3][3]
+                    + minv5_5 * dtau_dqd[4][3] + minv5_6 * dtau_dqd[5][3]),
+                -(minv1_5 * dtau_dqd[0][4] + minv2_5 * dtau_dqd[1][4]
+                    + minv3_5 * dtau_dqd[2][4] + minv4_5 * dtau_dqd[3][4]
+                    + minv5_5 * dtau_dqd[4][4] + minv5_6 * dtau_dqd[5][4]),
+                -(minv1_5 * dtau_dqd[0][5] + minv2_5 * dtau_dqd[1][5]
+                    + minv3_5 * dtau_dqd[2][5] + minv4_5 * dtau_dqd[3][5]
+                    + minv5_5 * dtau_dqd[4][5] + minv5_6 * dtau_dqd[5][5]),
+            ],
+            [
+                -(minv1_6 * dtau_dqd[0][0] + minv2_6 * dtau_dqd[1][0]
+                    + minv3_6 * dtau_dqd[2][0] + minv4_6 * dtau_dqd[3][0]
+                    + minv5_6 * dtau_dqd[4][0] + minv6_6 * dtau_dqd[5][0]),
+                -(minv1_6 * dtau_dqd[0][1] + minv2_6 * dtau_dqd[1][1]
+                    + minv3_6 * dtau_dqd[2][1] + minv4_6 * dtau_dqd[3][1]
+                    + minv5_6 * dtau_dqd[4][1] + minv6_6 * dtau_dqd[5][1]),
+                -(minv1_6 * dtau_dqd[0][2] + minv2_6 * dtau_dqd[1][2]
+                    + minv3_6 * dtau_dqd[2][2] + minv4_6 * dtau_dqd[3][2]
+                    + minv5_6 * dtau_dqd[4][2] + minv6_6 * dtau_dqd[5][2]),
+                -(minv1_6 * dtau_dqd[0][3] + minv2_6 * dtau_dqd[1][3]
+                    + minv3_6 * dtau_dqd[2][3] + minv4_6 * dtau_dqd[3][3]
+                    + minv5_6 * dtau_dqd[4][3] + minv6_6 * dtau_dqd[5][3]),
+                -(minv1_6 * dtau_dqd[0][4] + minv2_6 * dtau_dqd[1][4]
+                    + minv3_6 * dtau_dqd[2][4] + minv4_6 * dtau_dqd[3][4]
+                    + minv5_6 * dtau_dqd[4][4] + minv6_6 * dtau_dqd[5][4]),
+                -(minv1_6 * dtau_dqd[0][5] + minv2_6 * dtau_dqd[1][5]
+                    + minv3_6 * dtau_dqd[2][5] + minv4_6 * dtau_dqd[3][5]
+                    + minv5_6 * dtau_dqd[4][5] + minv6_6 * dtau_dqd[5][5]),
+            ],
+        ],
+        [
+            [minv1_1, minv1_2, minv1_3, minv1_4, minv1_5, minv1_6],
+            [minv1_2, minv2_2, minv2_3, minv2_4, minv2_5, minv2_6],
+            [minv1_3, minv2_3, minv3_3, minv3_4, minv3_5, minv3_6],
+            [minv1_4, minv2_4, minv3_4, minv4_4, minv4_5, minv4_6],
+            [minv1_5, minv2_5, minv3_5, minv4_5, minv5_5, minv5_6],
+            [minv1_6, minv2_6, minv3_6, minv4_6, minv5_6, minv6_6],
+        ],
+    ))
 }
 /// The whole of Eq. (1): `Γ = M q̈ + H + F_fr + Jᵀ(q) F`, this module's `torque` plus
 /// `wrench_torque(q, f)` for the wrench `f` the robot applies to its environment.

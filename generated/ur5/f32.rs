@@ -63,6 +63,16 @@ const K34: f32 = c64::K34 as f32;
 const K35: f32 = c64::K35 as f32;
 const K36: f32 = c64::K36 as f32;
 const K37: f32 = c64::K37 as f32;
+const K38: f32 = c64::K38 as f32;
+const K39: f32 = c64::K39 as f32;
+const K40: f32 = c64::K40 as f32;
+const K41: f32 = c64::K41 as f32;
+const K42: f32 = c64::K42 as f32;
+const K43: f32 = c64::K43 as f32;
+const K44: f32 = c64::K44 as f32;
+const K45: f32 = c64::K45 as f32;
+const K46: f32 = c64::K46 as f32;
+const K47: f32 = c64::K47 as f32;
 /// The double-precision values of the constants this module reads.
 mod c64 {
 pub use super::super::constants::{
@@ -92,58 +102,80 @@ pub const K9: f64 = MX3R * K6;
 pub const K10: f64 = MX2R * GRAVITY_Z;
 /// MX3R · ELBOW_JOINT_X
 pub const K11: f64 = MX3R * ELBOW_JOINT_X;
+/// 2.0 · MY5R
+pub const K12: f64 = 2.0 * MY5R;
+/// 2.0 · MX3R
+pub const K13: f64 = 2.0 * MX3R;
+/// MY4R · WRIST_1_JOINT_X
+pub const K14: f64 = MY4R * WRIST_1_JOINT_X;
+/// 2.0 · MY4R
+pub const K15: f64 = 2.0 * MY4R;
+/// 2.0 · MX3R · ELBOW_JOINT_X
+pub const K16: f64 = 2.0 * K11;
+/// ZZ3R + XX3R
+pub const K17: f64 = ZZ3R + XX3R;
+/// 2.0 · YZ4R
+pub const K18: f64 = 2.0 * YZ4R;
+/// XX5R - ZZ5R - ZZ6
+pub const K19: f64 = K48 - ZZ6;
+/// XX2R + ZZ2R
+pub const K20: f64 = XX2R + ZZ2R;
+/// 2.0 · YZ5R
+pub const K21: f64 = 2.0 * YZ5R;
 /// 0.5 · XX6R
-pub const K12: f64 = 0.5 * XX6R;
+pub const K22: f64 = 0.5 * XX6R;
 /// 0.5 · ZZ5R
-pub const K13: f64 = 0.5 * ZZ5R;
+pub const K23: f64 = 0.5 * ZZ5R;
 /// 0.5 · XX2R
-pub const K14: f64 = 0.5 * XX2R;
+pub const K24: f64 = 0.5 * XX2R;
 /// 0.425 · MX3R
-pub const K15: f64 = 0.425 * MX3R;
+pub const K25: f64 = 0.425 * MX3R;
 /// 0.425 · MY4R
-pub const K16: f64 = 0.425 * MY4R;
+pub const K26: f64 = 0.425 * MY4R;
 /// 0.5 · XX3R
-pub const K17: f64 = 0.5 * XX3R;
+pub const K27: f64 = 0.5 * XX3R;
 /// 0.39225 · MY4R
-pub const K18: f64 = 0.39225 * MY4R;
+pub const K28: f64 = 0.39225 * MY4R;
 /// 0.054575 · MY5R
-pub const K19: f64 = 0.054575 * MY5R;
+pub const K29: f64 = 0.054575 * MY5R;
 /// 0.5 · YZ5R - 0.054575 · MY5R
-pub const K20: f64 = 0.5 * YZ5R - 0.054575 * MY5R;
+pub const K30: f64 = 0.5 * YZ5R - 0.054575 * MY5R;
 /// 0.196125 · MY5R
-pub const K21: f64 = 0.196125 * MY5R;
+pub const K31: f64 = 0.196125 * MY5R;
 /// 0.2125 · MX3R
-pub const K22: f64 = 0.2125 * MX3R;
+pub const K32: f64 = 0.2125 * MX3R;
 /// 0.2125 · MY4R
-pub const K23: f64 = 0.2125 * MY4R;
+pub const K33: f64 = 0.2125 * MY4R;
 /// 0.2125 · MY5R
-pub const K24: f64 = 0.2125 * MY5R;
+pub const K34: f64 = 0.2125 * MY5R;
 /// 0.5 · YZ5R + 0.054575 · MY5R
-pub const K25: f64 = 0.5 * YZ5R + 0.054575 * MY5R;
+pub const K35: f64 = 0.5 * YZ5R + 0.054575 * MY5R;
 /// 0.25 · XX5R - 0.25 · ZZ6
-pub const K26: f64 = 0.25 * XX5R - 0.25 * ZZ6;
+pub const K36: f64 = 0.25 * XX5R - 0.25 * ZZ6;
 /// 0.10915 · MY5R
-pub const K27: f64 = 0.10915 * MY5R;
+pub const K37: f64 = 0.10915 * MY5R;
 /// 0.0980625 · MY5R
-pub const K28: f64 = 0.0980625 * MY5R;
+pub const K38: f64 = 0.0980625 * MY5R;
 /// 0.10625 · MY5R
-pub const K29: f64 = 0.10625 * MY5R;
+pub const K39: f64 = 0.10625 * MY5R;
 /// 0.125 · XX5R - 0.125 · ZZ6
-pub const K30: f64 = 0.125 * XX5R - 0.125 * ZZ6;
+pub const K40: f64 = 0.125 * XX5R - 0.125 * ZZ6;
 /// 0.25 · YZ5R
-pub const K31: f64 = 0.25 * YZ5R;
+pub const K41: f64 = 0.25 * YZ5R;
 /// 0.196125 · MY4R
-pub const K32: f64 = 0.196125 * MY4R;
+pub const K42: f64 = 0.196125 * MY4R;
 /// 0.25 · ZZ6
-pub const K33: f64 = 0.25 * ZZ6;
+pub const K43: f64 = 0.25 * ZZ6;
 /// 0.5 · YZ5R
-pub const K34: f64 = 0.5 * YZ5R;
+pub const K44: f64 = 0.5 * YZ5R;
 /// 0.5 · XX4R + 0.25 · XX5R - 0.5 · ZZ5R
-pub const K35: f64 = 0.5 * XX4R + 0.25 * XX5R - 0.5 * ZZ5R;
+pub const K45: f64 = 0.5 * XX4R + 0.25 * XX5R - 0.5 * ZZ5R;
 /// 0.5 · ZZ6
-pub const K36: f64 = 0.5 * ZZ6;
+pub const K46: f64 = 0.5 * ZZ6;
 /// 0.5 · XX5R - 0.5 · ZZ6
-pub const K37: f64 = 0.5 * XX5R - 0.5 * ZZ6;
+pub const K47: f64 = 0.5 * XX5R - 0.5 * ZZ6;
+/// XX5R - ZZ5R
+pub const K48: f64 = XX5R - ZZ5R;
 }
 pub use super::DOF;
 /// Bound on `|M_ij − M_s,ij|` (f32 evaluation) over the box.
@@ -1640,6 +1672,1449 @@ pub fn external_wrench(
     ];
     wrench_from_residual(&jacobian(q), &r, &TORQUE_ERROR_BOUND)
 }
+/// Guaranteed bounds on the error of `torque_derivatives` (f32 evaluation) over the box, entry by entry: `.0` of `∂Γ/∂q`, `.1` of `∂Γ/∂q̇`.
+pub const TORQUE_DERIVATIVES_ERROR_BOUND: ([[f64; 6]; 6], [[f64; 6]; 6]) = (
+    [
+        [
+            0.0,
+            31.402570665749266,
+            31.402127573425073,
+            31.401120315466034,
+            0.0014129661066736058,
+            0.0000000000000531012931557041,
+        ],
+        [
+            0.0,
+            4.611862214859924,
+            4.612360072733031,
+            4.611883918138232,
+            0.0007068318009228214,
+            0.000000000000008794911985563186,
+        ],
+        [
+            0.0,
+            4.610932551132785,
+            4.610921246150999,
+            4.610893597169019,
+            0.0002555781740732184,
+            0.000000000000008794911985563186,
+        ],
+        [
+            0.0,
+            4.610506156916424,
+            4.610503545166978,
+            4.610493402443307,
+            0.0000721466852323665,
+            0.000000000000008794911985563186,
+        ],
+        [
+            0.0,
+            0.00002939462521344581,
+            0.000028291826724724487,
+            0.00002412961748332164,
+            0.00003099764536553136,
+            0.000000000000004480411303362838,
+        ],
+        [
+            0.0,
+            0.000000046290284833441494,
+            0.000000046290284833441494,
+            0.000000046290284833441494,
+            0.00000005227672595843467,
+            0.0000000000000043145006822003485,
+        ],
+    ],
+    [
+        [
+            4.403052232147557,
+            1.4676768773579758,
+            1.4676406288564883,
+            1.4675805237830455,
+            0.00000996509412763838,
+            0.0000002760050404291112,
+        ],
+        [
+            1.467957017631369,
+            0.00003439589773538417,
+            0.0000298378750955232,
+            0.000021739105967489418,
+            0.000008089084680027664,
+            0.00000002365658050179252,
+        ],
+        [
+            1.4676799326869152,
+            0.000011825280330974115,
+            0.000007581254005821863,
+            0.000006722191396780894,
+            0.0000025677377683739835,
+            0.00000002365658050179252,
+        ],
+        [
+            1.4675614439872076,
+            0.0000032777546903359175,
+            0.000001975363383655024,
+            0.0000011715097234327378,
+            0.0000005056832476073345,
+            0.00000002365658050179252,
+        ],
+        [
+            0.000009782480998641272,
+            0.0000014127569963938537,
+            0.0000009809173825483632,
+            0.0000004879919769596561,
+            0.00000000000000007629712339394386,
+            0.000000020038585294220787,
+        ],
+        [
+            0.000000011752164300266492,
+            0.0000000030141608332025104,
+            0.0000000030141608332025104,
+            0.0000000030141608332025104,
+            0.000000003541203092129087,
+            0.0,
+        ],
+    ],
+);
+/// Guaranteed bound on the error of `gravity_derivative` (f32 evaluation) over the box, entry by entry.
+pub const GRAVITY_DERIVATIVE_ERROR_BOUND: [[f64; 6]; 6] = [
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [
+        0.0,
+        0.00006114381385174033,
+        0.00004116361011481917,
+        0.000010775702515541451,
+        0.000002373764113959482,
+        0.0,
+    ],
+    [
+        0.0,
+        0.00004116361011481917,
+        0.00004116361011481917,
+        0.000010775702515541451,
+        0.000002373764113959482,
+        0.0,
+    ],
+    [
+        0.0,
+        0.000010775702515541451,
+        0.000010775702515541451,
+        0.000010775702515541451,
+        0.000002373764113959482,
+        0.0,
+    ],
+    [
+        0.0,
+        0.000002373764113959482,
+        0.000002373764113959482,
+        0.000002373764113959482,
+        0.000002373764113959482,
+        0.0,
+    ],
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+];
+/// `(∂Γ_s/∂q, ∂Γ_s/∂q̇)` in single precision: `torque_derivatives` of the top level, each entry within `TORQUE_DERIVATIVES_ERROR_BOUND` over the box, f32 rounding included.
+#[inline]
+pub fn torque_derivatives(
+    q: &[f32; 6],
+    qd: &[f32; 6],
+    qdd: &[f32; 6],
+) -> ([[f32; 6]; 6], [[f32; 6]; 6]) {
+    let [_, q2, q3, q4, q5, q6] = *q;
+    let ([s2, s3, s4, s5, s6], [c2, c3, c4, c5, c6]) = kernel::sincosf_all([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
+    let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
+    let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
+    let w2_y = c2 * qd1;
+    let u2_yz = s2 * qdd1;
+    let wd2_x = kernel::mul_addf(qd2, w2_y, u2_yz);
+    let w2_x_1 = wd2_x * c3;
+    let w2_x = s2 * qd1;
+    let u2_xz = c2 * qdd1;
+    let wd2_y = kernel::mul_addf(-qd2, w2_x, u2_xz);
+    let w3_y_1 = kernel::mul_addf(s3, wd2_y, w2_x_1);
+    let w3_y_2 = s3 * w2_x;
+    let w3_y = kernel::mul_addf(-w2_y, c3, w3_y_2);
+    let wd3_x = kernel::mul_addf(qd3, w3_y, -w3_y_1);
+    let w3_x_1 = c3 * w2_x;
+    let w3_x = kernel::mul_addf(w2_y, s3, w3_x_1);
+    let w4_x_1 = c4 * w3_x;
+    let w4_x = kernel::mul_addf(-w3_y, s4, w4_x_1);
+    let wd3_y_1 = qd4 * w4_x;
+    let wd3_y_2 = kernel::mul_addf(wd3_x, s4, -wd3_y_1);
+    let wd3_y_3 = wd2_x * s3;
+    let wd3_y_4 = kernel::mul_addf(-c3, wd2_y, wd3_y_3);
+    let wd3_y = kernel::mul_addf(qd3, w3_x, wd3_y_4);
+    let wd4_y = kernel::mul_addf(c4, wd3_y, -wd3_y_2);
+    let w3_z = qd2 + qd3;
+    let w4_z = qd4 + w3_z;
+    let u4_xz = kernel::mul_addf(-w4_z, w4_x, wd4_y);
+    let u2_xx_1 = w2_y * w2_y;
+    let u2_xy_dq2 = kernel::mul_addf(-w2_x, w2_x, u2_xx_1);
+    let u2_xx_2 = qd2 * qd2;
+    let u2_xx = kernel::mul_addf(w2_y, w2_y, u2_xx_2);
+    let vd2_x = s2 * GRAVITY_Z;
+    let u2_yx_1 = kernel::mul_addf(-ELBOW_JOINT_X, u2_xx, vd2_x);
+    let vd3_y_dq2_1 = kernel::mul_addf(-ELBOW_JOINT_X, u2_xy_dq2, vd2_x);
+    let u2_yx_2 = c3 * u2_yx_1;
+    let vd3_y_3 = s3 * u2_yx_1;
+    let u2_yx_3 = w2_y * w2_x;
+    let u2_yx = qdd2 + u2_yx_3;
+    let vd2_y = c2 * GRAVITY_Z;
+    let vd3_x_1 = kernel::mul_addf(ELBOW_JOINT_X, u2_yx, vd2_y);
+    let vd3_y_dq2_2 = kernel::mul_addf(u2_yx_3, K6, vd2_y);
+    let vd3_x = kernel::mul_addf(s3, vd3_x_1, u2_yx_2);
+    let vd3_y = kernel::mul_addf(-c3, vd3_x_1, vd3_y_3);
+    let u3_xx_1 = w3_y * w3_y;
+    let u3_xy_dq2 = kernel::mul_addf(-w3_x, w3_x, u3_xx_1);
+    let u3_xx_2 = w3_z * w3_z;
+    let u3_xx = kernel::mul_addf(w3_y, w3_y, u3_xx_2);
+    let vd3_y_1 = kernel::mul_addf(-WRIST_1_JOINT_X, u3_xx, vd3_x);
+    let fi3_x = u3_xx * MX3R;
+    let vd3_y_2 = c4 * vd3_y_1;
+    let vd4_y_1 = s4 * vd3_y_1;
+    let wd3_z_1 = w3_y * w3_x;
+    let wd3_z = qdd2 + qdd3;
+    let u3_yx = wd3_z - wd3_z_1;
+    let u3_zx_1 = kernel::mul_addf(-WRIST_1_JOINT_X, u3_yx, vd3_y);
+    let u3_zx_2 = kernel::mul_addf(-s4, u3_zx_1, vd3_y_2);
+    let vd4_y = kernel::mul_addf(c4, u3_zx_1, vd4_y_1);
+    let u3_zx_3 = kernel::mul_addf(WRIST_2_JOINT_Z, u4_xz, u3_zx_2);
+    let vd5_z_dq3_1 = kernel::mul_addf(wd3_z_1, K5, vd3_y);
+    let fi3_y = u3_yx * MX3R;
+    let u3_zx = kernel::mul_addf(w3_z, w3_x, wd3_y);
+    let u2_zx = kernel::mul_addf(qd2, w2_x, -wd2_y);
+    let vd3_z = ELBOW_JOINT_X * u2_zx;
+    let vd4_z = kernel::mul_addf(WRIST_1_JOINT_X, u3_zx, vd3_z);
+    let n3_y_3 = u2_zx * K11;
+    let w4_y_1 = s4 * w3_x;
+    let w4_y = kernel::mul_addf(w3_y, c4, w4_y_1);
+    let u4_zz_1 = w4_y * w4_y;
+    let u4_zz = kernel::mul_addf(w4_x, w4_x, u4_zz_1);
+    let vd5_x_1 = kernel::mul_addf(WRIST_2_JOINT_Z, u4_zz, vd4_z);
+    let u4_xy_dq2 = kernel::mul_addf(-w4_x, w4_x, u4_zz_1);
+    let vd5_x_2 = s5 * vd5_x_1;
+    let vd5_x = kernel::mul_addf(c5, u3_zx_3, vd5_x_2);
+    let vd5_y_1 = c5 * vd5_x_1;
+    let vd5_y = kernel::mul_addf(s5, u3_zx_3, -vd5_y_1);
+    let wd5_z = qdd5 + wd4_y;
+    let w5_x_1 = w4_z * s5;
+    let w5_x = kernel::mul_addf(c5, w4_x, w5_x_1);
+    let w5_y_1 = XX5R * w5_x;
+    let w5_y_2 = w4_z * c5;
+    let w5_y = kernel::mul_addf(s5, w4_x, -w5_y_2);
+    let w5_z = w4_y + qd5;
+    let wd4_z_1 = YZ5R * w5_z;
+    let wd4_z = wd3_z + qdd4;
+    let wd5_x_1 = wd3_z * XZ3R;
+    let wd5_x_2 = kernel::mul_addf(wd3_x, XX3R, -wd5_x_1);
+    let ni4_y = YZ4R * wd4_z;
+    let w6_y_1 = kernel::mul_addf(-wd4_z_1, w5_x, ni4_y);
+    let w6_y_2 = kernel::mul_addf(w5_y, w5_y_1, -w6_y_1);
+    let w6_y_3 = kernel::mul_addf(ZZ5R, wd5_z, w6_y_2);
+    let w6_y_4 = w5_z * c6;
+    let w6_y = kernel::mul_addf(s6, w5_x, w6_y_4);
+    let w6_z = w5_y - qd6;
+    let ni6_x_1 = w6_z * ZZ6;
+    let ni6_x = w6_y * ni6_x_1;
+    let w6_x_1 = kernel::mul_addf(s6, ni6_x, -w6_y_3);
+    let w6_x_2 = w5_z * s6;
+    let w6_x = kernel::mul_addf(c6, w5_x, -w6_x_2);
+    let ni6_y = ni6_x_1 * w6_x;
+    let wd4_x_1 = kernel::mul_addf(c6, ni6_y, w6_x_1);
+    let wd4_x_2 = qd4 * w4_y;
+    let wd4_x_3 = kernel::mul_addf(wd3_x, c4, wd4_x_2);
+    let wd4_x = kernel::mul_addf(s4, wd3_y, wd4_x_3);
+    let u3_zy = kernel::mul_addf(w3_y, w3_z, wd3_x);
+    let wd5_y_1 = c5 * wd4_z;
+    let wd5_y_2 = kernel::mul_addf(-qd5, w5_x, wd5_y_1);
+    let wd5_y = kernel::mul_addf(s5, wd4_x, wd5_y_2);
+    let u5_xy_1 = kernel::mul_addf(YZ5R, wd5_y, -wd4_x_1);
+    let u5_xy_2 = kernel::mul_addf(MY5R, vd5_x, u5_xy_1);
+    let u5_xy_3 = w5_y * w5_x;
+    let u5_xy = wd5_z + u5_xy_3;
+    let fi5_x = MY5R * u5_xy;
+    let fi5_y_dq5 = u5_xy_3 * K12;
+    let u5_yy_1 = w5_x * w5_x;
+    let u5_xy_dq5 = kernel::mul_addf(-w5_y, w5_y, u5_yy_1);
+    let fi5_x_dq5 = MY5R * u5_xy_dq5;
+    let u5_yy_2 = w5_z * w5_z;
+    let u5_yy = kernel::mul_addf(w5_x, w5_x, u5_yy_2);
+    let fi5_y = MY5R * u5_yy;
+    let n4_y_1 = s5 * fi5_y;
+    let n4_y_2 = kernel::mul_addf(c5, fi5_x, -n4_y_1);
+    let n4_y = kernel::mul_addf(WRIST_2_JOINT_Z, n4_y_2, u5_xy_2);
+    let wd5_x_3 = kernel::mul_addf(s4, n4_y, -wd5_x_2);
+    let wd5_x_4 = w5_z * ZZ5R;
+    let wd5_x_5 = kernel::mul_addf(w5_y, YZ5R, -wd5_x_4);
+    let wd5_x_6 = w5_z * wd4_z_1;
+    let wd5_x_7 = kernel::mul_addf(w5_y, wd5_x_5, -wd5_x_6);
+    let wd5_x_8 = kernel::mul_addf(c6, ni6_x, wd5_x_7);
+    let wd5_x_9 = kernel::mul_addf(s6, ni6_y, -wd5_x_8);
+    let wd5_x_10 = s5 * wd4_z;
+    let wd5_x_11 = kernel::mul_addf(-qd5, w5_y, wd5_x_10);
+    let wd5_x = kernel::mul_addf(c5, wd4_x, -wd5_x_11);
+    let u4_yz_1 = kernel::mul_addf(wd5_x, XX5R, wd5_x_9);
+    let u4_yz = kernel::mul_addf(-w4_z, w4_y, wd4_x);
+    let vd5_z = kernel::mul_addf(WRIST_2_JOINT_Z, u4_yz, vd4_y);
+    let n5_x = kernel::mul_addf(vd5_z, MY5R, u4_yz_1);
+    let vd5_x_dq4 = c5 * vd5_z;
+    let wd6_z = qdd6 + wd5_y;
+    let n5_y_1 = w5_z * w5_y_1;
+    let n5_y_2 = kernel::mul_addf(YZ5R, wd5_z, n5_y_1);
+    let n5_y_3 = kernel::mul_addf(wd5_x_5, w5_x, n5_y_2);
+    let n5_y = kernel::mul_addf(ZZ6, wd6_z, n5_y_3);
+    let u5_zy = kernel::mul_addf(w5_y, w5_z, wd5_x);
+    let n4_x_1 = w4_z * YZ4R;
+    let n4_x_2 = w4_z * n4_x_1;
+    let n4_x_3 = kernel::mul_addf(vd4_z, MY4R, n4_x_2);
+    let n4_x_4 = kernel::mul_addf(u5_zy, K4, n4_x_3);
+    let n4_x_5 = kernel::mul_addf(s5, n5_y, n4_x_4);
+    let n4_x = kernel::mul_addf(c5, n5_x, n4_x_5);
+    let n3_x = kernel::mul_addf(c4, n4_x, -wd5_x_3);
+    let dtau4_dq3_6 = n4_x_1 * w4_y;
+    let dtau4_dq3_7 = kernel::mul_addf(YZ4R, wd4_x, -dtau4_dq3_6);
+    let dtau4_dq4_1 = kernel::mul_addf(-MY4R, vd4_y, dtau4_dq3_7);
+    let u4_zy_1 = qdd2 * XZ2R;
+    let u4_zy_2 = kernel::mul_addf(wd2_x, XX2R, u4_zy_1);
+    let u4_zy_3 = kernel::mul_addf(c3, n3_x, -u4_zy_2);
+    let u2_zy = kernel::mul_addf(qd2, w2_y, wd2_x);
+    let u4_zy = kernel::mul_addf(w4_z, w4_y, wd4_x);
+    let fi4_z = MY4R * u4_zy;
+    let f4_z_1 = kernel::mul_addf(c5, fi5_y, fi4_z);
+    let f4_z = kernel::mul_addf(s5, fi5_x, f4_z_1);
+    let f3_z = kernel::mul_addf(-u3_zx, MX3R, f4_z);
+    let n3_y_1 = XZ3R * w3_z;
+    let n3_y_2 = kernel::mul_addf(XX3R, w3_x, n3_y_1);
+    let n3_y_4 = kernel::mul_addf(w3_z, n3_y_2, n3_y_3);
+    let n3_y_5 = kernel::mul_addf(WRIST_1_JOINT_X, f4_z, -n3_y_4);
+    let n3_y_6 = kernel::mul_addf(c4, n4_y, n3_y_5);
+    let n3_y = kernel::mul_addf(s4, n4_x, n3_y_6);
+    let n2_x = kernel::mul_addf(s3, n3_y, -u4_zy_3);
+    let u2_xy_dq2_1 = c2 * n2_x;
+    let n3_y_dqd2_2 = kernel::mul_addf(-w3_x, ZZ3R, n3_y_1);
+    let n3_y_dqd2_3 = n3_y_2 + n3_y_dqd2_2;
+    let vd3_y_dq2_3 = c3 * vd3_y_dq2_2;
+    let vd3_y_dq2_4 = kernel::mul_addf(-s3, vd3_y_dq2_1, vd3_y_dq2_3);
+    let vd3_y_dq2_5 = kernel::mul_addf(wd3_z_1, K5, -vd3_y_dq2_4);
+    let vd3_y_dq2_7 = s3 * vd3_y_dq2_2;
+    let vd3_y_dq2 = kernel::mul_addf(c3, vd3_y_dq2_1, vd3_y_dq2_7);
+    let fi3_x_dq2 = wd3_z_1 * K13;
+    let vd3_y_dq2_6 = s4 * vd3_y_dq2_5;
+    let vd4_x_dq2_1 = c4 * vd3_y_dq2_5;
+    let vd5_z_dq2_1 = kernel::mul_addf(-WRIST_1_JOINT_X, u3_xy_dq2, vd3_y_dq2);
+    let vd5_z_dq2_2 = kernel::mul_addf(-c4, vd5_z_dq2_1, vd3_y_dq2_6);
+    let vd4_x_dq2 = kernel::mul_addf(s4, vd5_z_dq2_1, vd4_x_dq2_1);
+    let vd5_z_dq2 = kernel::mul_addf(WRIST_2_JOINT_Z, u4_xz, -vd5_z_dq2_2);
+    let w5_y_dq2 = s5 * w4_y;
+    let wd5_x_dq2_1 = qd5 * w5_y_dq2;
+    let wd5_x_dq2 = kernel::mul_addf(c5, wd4_y, -wd5_x_dq2_1);
+    let w5_x_dq2_1 = w4_x * ZZ5R;
+    let w5_x_dq2_2 = kernel::mul_addf(YZ5R, w5_y_dq2, w5_x_dq2_1);
+    let w5_x_dq2_3 = w4_x * YZ5R;
+    let w5_x_dq2_4 = w5_z * w5_x_dq2_3;
+    let w5_x_dq2_5 = kernel::mul_addf(w4_x, wd4_z_1, w5_x_dq2_4);
+    let w5_x_dq2_6 = kernel::mul_addf(w5_y, w5_x_dq2_2, w5_x_dq2_5);
+    let w5_x_dq2_7 = kernel::mul_addf(wd5_x_5, w5_y_dq2, w5_x_dq2_6);
+    let w5_x_dq2_8 = kernel::mul_addf(XX5R, wd5_x_dq2, w5_x_dq2_7);
+    let w5_x_dq2_9 = kernel::mul_addf(MY5R, vd5_z_dq2, w5_x_dq2_8);
+    let n5_x_dq4_1 = kernel::mul_addf(MY5R, u3_zx_3, w5_x_dq2_8);
+    let w5_x_dq2_10 = ZZ6 * w5_y_dq2;
+    let w5_x_dq2_11 = w6_y * w5_x_dq2_10;
+    let w6_x_dq2_2 = w6_x * w5_x_dq2_10;
+    let w5_x_dq2 = c5 * w4_y;
+    let w6_y_dq2_1 = w4_x * c6;
+    let w6_y_dq2 = kernel::mul_addf(s6, w5_x_dq2, -w6_y_dq2_1);
+    let ni6_x_dq2 = kernel::mul_addf(ni6_x_1, w6_y_dq2, w5_x_dq2_11);
+    let w6_x_dq2_1 = c6 * ni6_x_dq2;
+    let dtau5_dq2_1 = s6 * ni6_x_dq2;
+    let w6_x_dq2_3 = w4_x * s6;
+    let w6_x_dq2 = kernel::mul_addf(c6, w5_x_dq2, w6_x_dq2_3);
+    let ni6_y_dq2 = kernel::mul_addf(ni6_x_1, w6_x_dq2, w6_x_dq2_2);
+    let n5_x_dq2_1 = kernel::mul_addf(-s6, ni6_y_dq2, w6_x_dq2_1);
+    let dtau5_dq2_2 = kernel::mul_addf(c6, ni6_y_dq2, dtau5_dq2_1);
+    let n5_x_dq2 = n5_x_dq2_1 + w5_x_dq2_9;
+    let n5_x_dq4 = n5_x_dq2_1 + n5_x_dq4_1;
+    let dtau4_dq4_2 = kernel::mul_addf(s5, n5_x_dq4, -dtau4_dq4_1);
+    let u5_zy_dq2_1 = w5_z * w5_y_dq2;
+    let u5_zy_dq2_2 = kernel::mul_addf(w4_x, w5_y, -u5_zy_dq2_1);
+    let u5_zy_dq2 = wd5_x_dq2 + u5_zy_dq2_2;
+    let u3_zy_1 = K4 * u5_zy_dq2;
+    let n4_x_dq4_1 = kernel::mul_addf(c5, n5_x_dq4, u3_zy_1);
+    let u2_zy_1 = WRIST_1_JOINT_X * u3_zy;
+    let vd4_z_dq2 = kernel::mul_addf(ELBOW_JOINT_X, u2_zy, -u2_zy_1);
+    let n3_y_dq2_4 = K11 * u2_zy;
+    let vd5_x_dq3_2 = s5 * u2_zy_1;
+    let ni4_x_dq2 = MY4R * vd4_z_dq2;
+    let wd5_y_dq2_1 = kernel::mul_addf(K4, u5_zy_dq2, ni4_x_dq2);
+    let wd5_y_dq2_2 = kernel::mul_addf(c5, n5_x_dq2, wd5_y_dq2_1);
+    let vd5_x_dq2_2 = s5 * vd4_z_dq2;
+    let wd5_y_dq2_3 = XX5R * w5_x_dq2;
+    let wd5_y_dq2_4 = w5_z * wd5_y_dq2_3;
+    let wd5_y_dq2_5 = kernel::mul_addf(-w4_x, w5_y_1, wd5_y_dq2_4);
+    let wd5_y_dq2_6 = kernel::mul_addf(w5_x, w5_x_dq2_2, wd5_y_dq2_5);
+    let wd5_y_dq2_7 = kernel::mul_addf(wd4_x, YZ5R, wd5_y_dq2_6);
+    let wd5_y_dq2_8 = kernel::mul_addf(wd5_x_5, w5_x_dq2, wd5_y_dq2_7);
+    let wd5_y_dq2_9 = qd5 * w5_x_dq2;
+    let wd5_y_dq2 = kernel::mul_addf(s5, wd4_y, wd5_y_dq2_9);
+    let u4_zx = kernel::mul_addf(w4_z, w4_x, wd4_y);
+    let fi4_z_dq2 = MY4R * u4_zx;
+    let dtau6_dq4 = ZZ6 * wd5_y_dq2;
+    let n5_y_dq2 = dtau6_dq4 - wd5_y_dq2_8;
+    let n4_x_dq2 = kernel::mul_addf(s5, n5_y_dq2, wd5_y_dq2_2);
+    let n4_x_dq4 = kernel::mul_addf(s5, n5_y_dq2, n4_x_dq4_1);
+    let dtau4_dq4 = kernel::mul_addf(c5, n5_y_dq2, -dtau4_dq4_2);
+    let vd5_x_dq2_1 = kernel::mul_addf(WRIST_2_JOINT_Z, u4_yz, vd4_x_dq2);
+    let vd5_x_dq2 = kernel::mul_addf(c5, vd5_x_dq2_1, -vd5_x_dq2_2);
+    let dtau4_dq2_2 = kernel::mul_addf(MY4R, vd4_x_dq2, -dtau4_dq3_7);
+    let dtau4_dq2_3 = kernel::mul_addf(s5, n5_x_dq2, dtau4_dq2_2);
+    let dtau4_dq2 = kernel::mul_addf(c5, n5_y_dq2, -dtau4_dq2_3);
+    let dtau5_dq2_3 = w5_x * w5_x_dq2_3;
+    let dtau5_dq2_4 = kernel::mul_addf(-wd4_z_1, w5_x_dq2, dtau5_dq2_3);
+    let dtau5_dq2_5 = kernel::mul_addf(w5_y, wd5_y_dq2_3, -dtau5_dq2_4);
+    let dtau5_dq2_6 = kernel::mul_addf(w5_y_1, w5_y_dq2, dtau5_dq2_5);
+    let dtau5_dq2_7 = kernel::mul_addf(wd4_x, ZZ5R, dtau5_dq2_6);
+    let dtau5_dq2_8 = kernel::mul_addf(YZ5R, wd5_y_dq2, -dtau5_dq2_7);
+    let dtau5_dq4_1 = kernel::mul_addf(-MY5R, vd5_x_dq4, dtau5_dq2_8);
+    let dtau5_dq2_9 = dtau5_dq2_8 + dtau5_dq2_2;
+    let dtau5_dq4 = dtau5_dq2_2 + dtau5_dq4_1;
+    let dtau5_dq2 = kernel::mul_addf(MY5R, vd5_x_dq2, -dtau5_dq2_9);
+    let u5_yy_dq2_1 = w5_x * w5_x_dq2;
+    let u5_yy_dq2_2 = w4_x * w5_z;
+    let u5_yy_dq2_3 = 2.0 * u5_yy_dq2_2;
+    let u5_yy_dq2 = kernel::mul_addf(-2.0, u5_yy_dq2_1, u5_yy_dq2_3);
+    let fi5_y_dq2 = MY5R * u5_yy_dq2;
+    let u5_xy_dq2_1 = w5_x * w5_y_dq2;
+    let u5_xy_dq2_2 = kernel::mul_addf(w5_y, w5_x_dq2, u5_xy_dq2_1);
+    let u5_xy_dq2 = wd4_x + u5_xy_dq2_2;
+    let fi5_x_dq2 = MY5R * u5_xy_dq2;
+    let f4_z_dq2_1 = kernel::mul_addf(-s5, fi5_x_dq2, fi4_z_dq2);
+    let n4_y_dq2_1 = c5 * fi5_x_dq2;
+    let n4_y_dq2_2 = kernel::mul_addf(s5, fi5_y_dq2, n4_y_dq2_1);
+    let f4_z_dq2 = kernel::mul_addf(c5, fi5_y_dq2, f4_z_dq2_1);
+    let n4_y_dq2 = kernel::mul_addf(WRIST_2_JOINT_Z, n4_y_dq2_2, dtau5_dq2);
+    let n4_y_dq4 = kernel::mul_addf(WRIST_2_JOINT_Z, n4_y_dq2_2, -dtau5_dq4);
+    let wd5_x_dqd2 = kernel::mul_addf(-c5, qd5, w5_x_dq2);
+    let wd5_y_dqd2 = kernel::mul_addf(-s5, qd5, w5_y_dq2);
+    let vd4_x_dqd2_3 = kernel::mul_addf(YZ5R, wd5_y_dqd2, w5_x_dq2_1);
+    let dtau6_dqd4 = ZZ6 * wd5_y_dqd2;
+    let vd4_x_dqd2_4 = kernel::mul_addf(s5, wd4_z_1, vd4_x_dqd2_3);
+    let f4_x_dq2 = kernel::mul_addf(MY4R, u4_xy_dq2, n4_y_dq2_2);
+    let ni3_x_dq2 = XX3R * wd3_y;
+    let n3_x_dq2_1 = kernel::mul_addf(s4, n4_y_dq2, ni3_x_dq2);
+    let n3_x_dq2 = kernel::mul_addf(c4, n4_x_dq2, n3_x_dq2_1);
+    let ni2_x_dq2 = XX2R * wd2_y;
+    let u4_zx_1 = kernel::mul_addf(-c3, n3_x_dq2, ni2_x_dq2);
+    let n3_y_dq2_1 = WRIST_1_JOINT_X * f4_z_dq2;
+    let n3_y_dq4_3 = kernel::mul_addf(-c4, n4_y_dq4, n3_y_dq2_1);
+    let n3_x_dq4_1 = s4 * n4_y_dq4;
+    let n3_x_dq4_2 = kernel::mul_addf(c4, n4_x_dq4, n3_x_dq4_1);
+    let n3_y_dq4_4 = kernel::mul_addf(s4, n4_x_dq4, n3_y_dq4_3);
+    let n3_x_dq4_3 = kernel::mul_addf(c4, n4_y, -n3_x_dq4_2);
+    let n3_y_dq4_5 = kernel::mul_addf(s4, n4_y, -n3_y_dq4_4);
+    let n3_x_dq4 = kernel::mul_addf(s4, n4_x, n3_x_dq4_3);
+    let n3_y_dq4 = kernel::mul_addf(c4, n4_x, -n3_y_dq4_5);
+    let n3_y_dq2_2 = w3_y * XX3R;
+    let n3_y_dq2_5 = kernel::mul_addf(w3_z, n3_y_dq2_2, -n3_y_dq2_4);
+    let n3_y_dq2_6 = kernel::mul_addf(WRIST_1_JOINT_X, f4_z_dq2, n3_y_dq2_5);
+    let n3_y_dq2_7 = kernel::mul_addf(c4, n4_y_dq2, -n3_y_dq2_6);
+    let n3_y_dq2 = kernel::mul_addf(s4, n4_x_dq2, -n3_y_dq2_7);
+    let n2_x_dq2 = kernel::mul_addf(s3, n3_y_dq2, u4_zx_1);
+    let f3_z_1 = kernel::mul_addf(s2, n2_x_dq2, u2_xy_dq2_1);
+    let n3_y_dq2_3 = w3_z * n3_y_dq2_2;
+    let n3_y_dq3_2 = kernel::mul_addf(WRIST_1_JOINT_X, f4_z_dq2, n3_y_dq2_3);
+    let dtau4_dq3_1 = w3_y * n3_y_dq2_2;
+    let dtau4_dq3_2 = kernel::mul_addf(-w3_x, n3_y_2, dtau4_dq3_1);
+    let dtau4_dq3_3 = kernel::mul_addf(XZ3R, wd3_y, dtau4_dq3_2);
+    let dtau3_dq2_1 = kernel::mul_addf(MX3R, vd3_y_dq2, -dtau4_dq3_3);
+    let dtau3_dq2_2 = dtau4_dq2 + dtau3_dq2_1;
+    let dtau4_dq3_4 = kernel::mul_addf(-vd3_x, MX3R, dtau4_dq3_3);
+    let vd5_z_dq3_3 = kernel::mul_addf(-WRIST_1_JOINT_X, u3_xy_dq2, vd3_x);
+    let ni2_y_1 = qd2 * XZ2R;
+    let ni2_y_2 = kernel::mul_addf(XX2R, w2_x, ni2_y_1);
+    let n2_y_dqd2_2 = kernel::mul_addf(-w2_x, ZZ2R, ni2_y_1);
+    let n2_y_dqd2_3 = ni2_y_2 + n2_y_dqd2_2;
+    let ni2_y = qd2 * ni2_y_2;
+    let n2_y_1 = kernel::mul_addf(-ELBOW_JOINT_X, f3_z, ni2_y);
+    let n2_y_2 = kernel::mul_addf(s3, n3_x, -n2_y_1);
+    let n2_y = kernel::mul_addf(c3, n3_y, n2_y_2);
+    let f3_z_dq2_1 = kernel::mul_addf(s2, n2_y, f3_z_1);
+    let f3_z_dq2 = kernel::mul_addf(MX3R, u3_zy, f4_z_dq2);
+    let ni4_x_dq3 = u3_zy * K14;
+    let n4_x_dq3_1 = kernel::mul_addf(K4, u5_zy_dq2, -ni4_x_dq3);
+    let n3_y_dq4_1 = ELBOW_JOINT_X * f4_z_dq2;
+    let n3_y_dq4_2 = kernel::mul_addf(s3, n3_x_dq4, -n3_y_dq4_1);
+    let n2_y_dq4 = kernel::mul_addf(c3, n3_y_dq4, -n3_y_dq4_2);
+    let n2_x_dq4_1 = c3 * n3_x_dq4;
+    let n2_x_dq4 = kernel::mul_addf(s3, n3_y_dq4, n2_x_dq4_1);
+    let dtau1_dq4_1 = s2 * n2_x_dq4;
+    let dtau1_dq4 = kernel::mul_addf(-c2, n2_y_dq4, dtau1_dq4_1);
+    let ni2_y_dq2_1 = ELBOW_JOINT_X * f3_z_dq2;
+    let ni2_y_dq2_2 = w2_y * XX2R;
+    let ni2_y_dq2 = qd2 * ni2_y_dq2_2;
+    let n2_y_dq2_1 = kernel::mul_addf(-ELBOW_JOINT_X, f3_z_dq2, ni2_y_dq2);
+    let n2_y_dq2_2 = kernel::mul_addf(s3, n3_x_dq2, -n2_y_dq2_1);
+    let n2_y_dq2 = kernel::mul_addf(c3, n3_y_dq2, n2_y_dq2_2);
+    let dtau1_dq2 = kernel::mul_addf(c2, n2_y_dq2, -f3_z_dq2_1);
+    let vd5_z_dq3_2 = s4 * vd5_z_dq3_1;
+    let vd5_z_dq3_4 = kernel::mul_addf(-c4, vd5_z_dq3_3, vd5_z_dq3_2);
+    let vd5_z_dq3 = kernel::mul_addf(WRIST_2_JOINT_Z, u4_xz, -vd5_z_dq3_4);
+    let n5_x_dq3_1 = kernel::mul_addf(MY5R, vd5_z_dq3, w5_x_dq2_8);
+    let n5_x_dq3 = n5_x_dq2_1 + n5_x_dq3_1;
+    let n4_x_dq3_2 = kernel::mul_addf(c5, n5_x_dq3, n4_x_dq3_1);
+    let n4_x_dq3 = kernel::mul_addf(s5, n5_y_dq2, n4_x_dq3_2);
+    let vd4_x_dq3_1 = c4 * vd5_z_dq3_1;
+    let vd4_x_dq3 = kernel::mul_addf(s4, vd5_z_dq3_3, vd4_x_dq3_1);
+    let vd5_x_dq3_1 = kernel::mul_addf(WRIST_2_JOINT_Z, u4_yz, vd4_x_dq3);
+    let vd5_x_dq3 = kernel::mul_addf(c5, vd5_x_dq3_1, vd5_x_dq3_2);
+    let dtau5_dq3 = kernel::mul_addf(-MY5R, vd5_x_dq3, dtau5_dq2_9);
+    let n4_y_dq3 = kernel::mul_addf(WRIST_2_JOINT_Z, n4_y_dq2_2, -dtau5_dq3);
+    let dtau4_dq3_8 = kernel::mul_addf(-MY4R, vd4_x_dq3, dtau4_dq3_7);
+    let dtau4_dq3_9 = kernel::mul_addf(s5, n5_x_dq3, -dtau4_dq3_8);
+    let dtau4_dq3 = kernel::mul_addf(c5, n5_y_dq2, -dtau4_dq3_9);
+    let n3_x_dq3_1 = kernel::mul_addf(s4, n4_y_dq3, ni3_x_dq2);
+    let n3_y_dq3_3 = kernel::mul_addf(c4, n4_y_dq3, -n3_y_dq3_2);
+    let n3_x_dq3 = kernel::mul_addf(c4, n4_x_dq3, n3_x_dq3_1);
+    let n3_y_dq3 = kernel::mul_addf(s4, n4_x_dq3, -n3_y_dq3_3);
+    let n3_y_dq3_1 = kernel::mul_addf(s3, n3_x_dq3, ni2_y_dq2_1);
+    let n2_y_dq3_1 = kernel::mul_addf(c3, n3_y_dq3, n3_y_dq3_1);
+    let n2_y_dq3_2 = kernel::mul_addf(c3, n3_x, n2_y_dq3_1);
+    let n2_y_dq3 = kernel::mul_addf(s3, n3_y, -n2_y_dq3_2);
+    let n2_x_dq3_1 = c3 * n3_x_dq3;
+    let n2_x_dq3_2 = kernel::mul_addf(-s3, n3_y_dq3, n2_x_dq3_1);
+    let n2_x_dq3_3 = kernel::mul_addf(s3, n3_x, -n2_x_dq3_2);
+    let n2_x_dq3 = kernel::mul_addf(c3, n3_y, n2_x_dq3_3);
+    let dtau1_dq3_1 = s2 * n2_x_dq3;
+    let dtau1_dq3 = kernel::mul_addf(c2, n2_y_dq3, dtau1_dq3_1);
+    let dtau6_dqd5_1 = YZ5R * w5_x;
+    let dtau6_dqd5_2 = w5_y * dtau6_dqd5_1;
+    let dtau6_dqd5_3 = kernel::mul_addf(wd5_x_5, w5_x, dtau6_dqd5_2);
+    let dtau6_dqd5_4 = kernel::mul_addf(XX5R, wd5_y, dtau6_dqd5_3);
+    let u5_zx = kernel::mul_addf(-w5_z, w5_x, wd5_y);
+    let dtau6_dqd5 = w5_x * ZZ6;
+    let w6_y_dq5_1 = w6_y * dtau6_dqd5;
+    let w6_x_dq5_2 = w6_x * dtau6_dqd5;
+    let w6_y_dq5 = w5_y * s6;
+    let ni6_x_dq5 = kernel::mul_addf(-ni6_x_1, w6_y_dq5, w6_y_dq5_1);
+    let w6_x_dq5_1 = kernel::mul_addf(c6, ni6_x_dq5, dtau6_dqd5_4);
+    let w6_x_dq5 = w5_y * c6;
+    let ni6_y_dq5 = kernel::mul_addf(-ni6_x_1, w6_x_dq5, w6_x_dq5_2);
+    let n5_x_dq5 = kernel::mul_addf(s6, ni6_y_dq5, -w6_x_dq5_1);
+    let dtau6_dq5 = wd5_x * ZZ6;
+    let n5_y_dq5_1 = w5_y * XX5R;
+    let n5_y_dq5_2 = w5_z * n5_y_dq5_1;
+    let n5_y_dq5_3 = kernel::mul_addf(-w5_x, dtau6_dqd5_1, n5_y_dq5_2);
+    let n5_y_dq5_4 = kernel::mul_addf(w5_y, wd5_x_5, n5_y_dq5_3);
+    let n5_y_dq5 = dtau6_dq5 - n5_y_dq5_4;
+    let n4_x_dq5_1 = K4 * u5_zx;
+    let n4_x_dq5_2 = kernel::mul_addf(s5, n5_y_dq5, -n4_x_dq5_1);
+    let n4_x_dq5_3 = kernel::mul_addf(c5, n5_y, n4_x_dq5_2);
+    let n4_x_dq5_4 = kernel::mul_addf(c5, n5_x_dq5, n4_x_dq5_3);
+    let n4_x_dq5 = kernel::mul_addf(s5, n5_x, -n4_x_dq5_4);
+    let dtau4_dq5_1 = c5 * n5_y_dq5;
+    let dtau4_dq5_2 = kernel::mul_addf(s5, n5_x_dq5, -dtau4_dq5_1);
+    let dtau4_dq5_3 = kernel::mul_addf(s5, n5_y, dtau4_dq5_2);
+    let dtau4_dq5 = kernel::mul_addf(c5, n5_x, dtau4_dq5_3);
+    let fi5_z_dq5 = MY5R * u5_zx;
+    let dtau5_dq5_1 = w5_y * wd4_z_1;
+    let dtau5_dq5_2 = kernel::mul_addf(w5_y, n5_y_dq5_1, dtau5_dq5_1);
+    let dtau5_dq5_3 = kernel::mul_addf(w5_x, w5_y_1, -dtau5_dq5_2);
+    let dtau5_dq5_4 = kernel::mul_addf(wd5_x, YZ5R, dtau5_dq5_3);
+    let dtau5_dq5_5 = kernel::mul_addf(s6, ni6_x_dq5, -dtau5_dq5_4);
+    let dtau5_dq5_6 = kernel::mul_addf(c6, ni6_y_dq5, dtau5_dq5_5);
+    let dtau5_dq5 = kernel::mul_addf(MY5R, vd5_y, dtau5_dq5_6);
+    let f4_x_dq5_1 = s5 * fi5_y_dq5;
+    let f4_x_dq5_2 = kernel::mul_addf(c5, fi5_x_dq5, f4_x_dq5_1);
+    let f4_x_dq5_3 = kernel::mul_addf(c5, fi5_y, -f4_x_dq5_2);
+    let f4_x_dq5 = kernel::mul_addf(s5, fi5_x, f4_x_dq5_3);
+    let n4_y_dq5 = kernel::mul_addf(WRIST_2_JOINT_Z, f4_x_dq5, dtau5_dq5);
+    let f4_z_dq5_1 = c5 * fi5_y_dq5;
+    let f4_z_dq5_2 = kernel::mul_addf(s5, fi5_x_dq5, -f4_z_dq5_1);
+    let f4_z_dq5_3 = kernel::mul_addf(s5, fi5_y, -f4_z_dq5_2);
+    let f4_z_dq5 = kernel::mul_addf(c5, fi5_x, -f4_z_dq5_3);
+    let n3_x_dq5_1 = s4 * n4_y_dq5;
+    let n3_x_dq5 = kernel::mul_addf(c4, n4_x_dq5, -n3_x_dq5_1);
+    let n3_y_dq5_1 = ELBOW_JOINT_X * f4_z_dq5;
+    let n3_y_dq5_2 = kernel::mul_addf(s3, n3_x_dq5, -n3_y_dq5_1);
+    let n3_y_dq5_3 = WRIST_1_JOINT_X * f4_z_dq5;
+    let n3_y_dq5_4 = kernel::mul_addf(c4, n4_y_dq5, -n3_y_dq5_3);
+    let n3_y_dq5 = kernel::mul_addf(s4, n4_x_dq5, n3_y_dq5_4);
+    let n2_y_dq5 = kernel::mul_addf(c3, n3_y_dq5, n3_y_dq5_2);
+    let n2_x_dq5_1 = c3 * n3_x_dq5;
+    let n2_x_dq5 = kernel::mul_addf(-s3, n3_y_dq5, n2_x_dq5_1);
+    let dtau1_dq5_1 = s2 * n2_x_dq5;
+    let dtau1_dq5 = kernel::mul_addf(c2, n2_y_dq5, dtau1_dq5_1);
+    let w3_x_dqd1_1 = s2 * c3;
+    let w3_x_dqd1 = kernel::mul_addf(c2, s3, w3_x_dqd1_1);
+    let w3_y_dqd1_1 = s4 * w3_x_dqd1;
+    let w3_y_dqd1_2 = s2 * s3;
+    let w3_y_dqd1 = kernel::mul_addf(-c2, c3, w3_y_dqd1_2);
+    let w4_y_dqd1 = kernel::mul_addf(c4, w3_y_dqd1, w3_y_dqd1_1);
+    let wd2_x_dqd1_1 = YZ5R * w4_y_dqd1;
+    let wd2_x_dqd1 = c2 * qd2;
+    let wd2_y_dqd1_1 = c3 * wd2_x_dqd1;
+    let wd2_y_dqd1 = s2 * qd2;
+    let wd3_x_dqd1_1 = kernel::mul_addf(-s3, wd2_y_dqd1, wd2_y_dqd1_1);
+    let wd3_x_dqd1 = kernel::mul_addf(qd3, w3_y_dqd1, -wd3_x_dqd1_1);
+    let wd3_y_dqd1_1 = s4 * wd3_x_dqd1;
+    let wd3_y_dqd1_2 = s3 * wd2_x_dqd1;
+    let wd3_y_dqd1_3 = kernel::mul_addf(c3, wd2_y_dqd1, wd3_y_dqd1_2);
+    let wd3_y_dqd1 = kernel::mul_addf(qd3, w3_x_dqd1, wd3_y_dqd1_3);
+    let w4_x_dqd1_1 = kernel::mul_addf(-c4, wd3_y_dqd1, wd3_y_dqd1_1);
+    let w4_x_dqd1_2 = c4 * w3_x_dqd1;
+    let w4_x_dqd1 = kernel::mul_addf(-s4, w3_y_dqd1, w4_x_dqd1_2);
+    let wd4_y_dqd1 = kernel::mul_addf(qd4, w4_x_dqd1, -w4_x_dqd1_1);
+    let w5_x_dqd1_1 = ZZ5R * wd4_y_dqd1;
+    let w5_x_dqd1_2 = kernel::mul_addf(w5_x, wd2_x_dqd1_1, w5_x_dqd1_1);
+    let vd4_y_dqd1_3 = w5_z * wd2_x_dqd1_1;
+    let w5_x_dqd1 = c5 * w4_x_dqd1;
+    let w5_y_dqd1_1 = kernel::mul_addf(wd4_z_1, w5_x_dqd1, w5_x_dqd1_2);
+    let w5_y_dqd1_2 = XX5R * w5_x_dqd1;
+    let w5_y_dqd1_3 = kernel::mul_addf(w5_y, w5_y_dqd1_2, w5_y_dqd1_1);
+    let dtau6_dqd1_1 = w5_z * w5_y_dqd1_2;
+    let dtau6_dqd1_2 = kernel::mul_addf(YZ5R, wd4_y_dqd1, dtau6_dqd1_1);
+    let w5_y_dqd1 = s5 * w4_x_dqd1;
+    let wd4_x_dqd1_1 = kernel::mul_addf(w5_y_1, w5_y_dqd1, w5_y_dqd1_3);
+    let u5_xy_dqd1_1 = kernel::mul_addf(w5_x, w5_y_dqd1, wd4_y_dqd1);
+    let u5_xy_dqd1 = kernel::mul_addf(w5_y, w5_x_dqd1, u5_xy_dqd1_1);
+    let fi5_x_dqd1 = MY5R * u5_xy_dqd1;
+    let wd4_x_dqd1_2 = c4 * wd3_x_dqd1;
+    let wd4_x_dqd1_3 = kernel::mul_addf(s4, wd3_y_dqd1, wd4_x_dqd1_2);
+    let wd4_x_dqd1 = kernel::mul_addf(qd4, w4_y_dqd1, wd4_x_dqd1_3);
+    let u3_zx_dqd1 = kernel::mul_addf(w3_z, w3_x_dqd1, wd3_y_dqd1);
+    let wd5_y_dqd1_1 = qd5 * w5_x_dqd1;
+    let wd5_y_dqd1 = kernel::mul_addf(s5, wd4_x_dqd1, -wd5_y_dqd1_1);
+    let w6_y_dqd1_1 = kernel::mul_addf(YZ5R, wd5_y_dqd1, wd4_x_dqd1_1);
+    let dtau6_dqd1 = ZZ6 * wd5_y_dqd1;
+    let w6_y_dqd1_2 = ZZ6 * w5_y_dqd1;
+    let w6_y_dqd1_3 = w6_y * w6_y_dqd1_2;
+    let w6_x_dqd1_2 = w6_x * w6_y_dqd1_2;
+    let w6_y_dqd1_4 = c6 * w4_y_dqd1;
+    let w6_y_dqd1 = kernel::mul_addf(s6, w5_x_dqd1, w6_y_dqd1_4);
+    let ni6_x_dqd1 = kernel::mul_addf(ni6_x_1, w6_y_dqd1, w6_y_dqd1_3);
+    let w6_x_dqd1_1 = kernel::mul_addf(s6, ni6_x_dqd1, -w6_y_dqd1_1);
+    let w6_x_dqd1_3 = s6 * w4_y_dqd1;
+    let w6_x_dqd1 = kernel::mul_addf(c6, w5_x_dqd1, -w6_x_dqd1_3);
+    let ni6_y_dqd1 = kernel::mul_addf(ni6_x_1, w6_x_dqd1, w6_x_dqd1_2);
+    let u4_xx_dqd1_1 = kernel::mul_addf(c6, ni6_y_dqd1, w6_x_dqd1_1);
+    let u4_xx_dqd1_2 = w4_y * w4_y_dqd1;
+    let u4_xx_dqd1 = 2.0 * u4_xx_dqd1_2;
+    let u4_zz_dqd1_1 = w4_x * w4_x_dqd1;
+    let u4_zz_dqd1 = kernel::mul_addf(2.0, u4_zz_dqd1_1, u4_xx_dqd1);
+    let fi4_y_dqd1 = K15 * u4_zz_dqd1_1;
+    let vd3_z_dqd1 = K6 * wd2_y_dqd1;
+    let vd4_z_dqd1 = kernel::mul_addf(WRIST_1_JOINT_X, u3_zx_dqd1, vd3_z_dqd1);
+    let u2_xy_dqd1_1 = kernel::mul_addf(WRIST_2_JOINT_Z, u4_zz_dqd1, vd4_z_dqd1);
+    let ni4_x_dqd1 = MY4R * vd4_z_dqd1;
+    let n3_y_dqd1_2 = wd2_y_dqd1 * K16;
+    let u2_xy_dqd1_2 = c2 * w2_x;
+    let u2_xy_dqd1 = kernel::mul_addf(s2, w2_y, u2_xy_dqd1_2);
+    let vd3_y_dqd1_1 = ELBOW_JOINT_X * u2_xy_dqd1;
+    let vd3_y_dqd1_2 = c2 * w2_y;
+    let vd3_y_dqd1_3 = K6 * vd3_y_dqd1_2;
+    let vd3_y_dqd1_4 = c3 * vd3_y_dqd1_3;
+    let vd3_y_dqd1_5 = kernel::mul_addf(-s3, vd3_y_dqd1_1, vd3_y_dqd1_4);
+    let vd3_y_dqd1_9 = s3 * vd3_y_dqd1_3;
+    let vd3_y_dqd1 = kernel::mul_addf(c3, vd3_y_dqd1_1, vd3_y_dqd1_9);
+    let vd3_y_dqd1_6 = w3_y * w3_y_dqd1;
+    let vd3_y_dqd1_7 = kernel::mul_addf(K5, vd3_y_dqd1_6, vd3_y_dqd1_5);
+    let fi3_x_dqd1 = K13 * vd3_y_dqd1_6;
+    let vd3_y_dqd1_8 = c4 * vd3_y_dqd1_7;
+    let vd4_y_dqd1_7 = s4 * vd3_y_dqd1_7;
+    let u3_xy_dqd1_1 = w3_x * w3_y_dqd1;
+    let u3_xy_dqd1 = kernel::mul_addf(w3_y, w3_x_dqd1, u3_xy_dqd1_1);
+    let n3_y_dqd1_1 = XX3R * w3_x_dqd1;
+    let n3_y_dqd1_3 = kernel::mul_addf(w3_z, n3_y_dqd1_1, n3_y_dqd1_2);
+    let u3_xx_dqd2 = w3_z + w3_z;
+    let u3_zx_dqd2 = w3_x + w3_x;
+    let dtau3_dqd1_1 = w3_y * n3_y_dqd1_1;
+    let ni3_x_dqd2 = w3_y * K17;
+    let dtau3_dqd1_2 = kernel::mul_addf(XZ3R, wd3_x_dqd1, -dtau3_dqd1_1);
+    let dtau3_dqd1_3 = kernel::mul_addf(n3_y_2, w3_y_dqd1, -dtau3_dqd1_2);
+    let ni3_x_dqd1 = XX3R * wd3_x_dqd1;
+    let dtau3_dqd1_4 = kernel::mul_addf(MX3R, vd3_y_dqd1, -dtau3_dqd1_3);
+    let vd4_x_dqd1_1 = kernel::mul_addf(-WRIST_1_JOINT_X, u3_xy_dqd1, vd3_y_dqd1);
+    let vd4_x_dqd1 = kernel::mul_addf(-s4, vd4_x_dqd1_1, vd3_y_dqd1_8);
+    let vd4_y_dqd1 = kernel::mul_addf(c4, vd4_x_dqd1_1, vd4_y_dqd1_7);
+    let vd5_x_dqd1_1 = c5 * vd4_x_dqd1;
+    let vd5_x_dqd1 = kernel::mul_addf(-s5, u2_xy_dqd1_1, vd5_x_dqd1_1);
+    let dtau5_dqd1 = kernel::mul_addf(MY5R, vd5_x_dqd1, u4_xx_dqd1_1);
+    let ni4_z_dqd1 = MY4R * vd4_x_dqd1;
+    let u5_yy_dqd1_1 = w5_x * w5_x_dqd1;
+    let u5_yy_dqd1_2 = w5_z * w4_y_dqd1;
+    let u5_yy_dqd1_3 = 2.0 * u5_yy_dqd1_2;
+    let u5_yy_dqd1 = kernel::mul_addf(2.0, u5_yy_dqd1_1, u5_yy_dqd1_3);
+    let fi5_y_dqd1 = MY5R * u5_yy_dqd1;
+    let n4_y_dqd1_1 = c5 * fi5_x_dqd1;
+    let n4_y_dqd1_2 = kernel::mul_addf(-s5, fi5_y_dqd1, n4_y_dqd1_1);
+    let n4_y_dqd1 = kernel::mul_addf(-WRIST_2_JOINT_Z, n4_y_dqd1_2, dtau5_dqd1);
+    let wd5_x_dqd1_1 = kernel::mul_addf(s4, n4_y_dqd1, ni3_x_dqd1);
+    let wd5_x_dqd1_2 = qd5 * w5_y_dqd1;
+    let wd5_x_dqd1 = kernel::mul_addf(c5, wd4_x_dqd1, wd5_x_dqd1_2);
+    let u4_zy_dqd1 = kernel::mul_addf(w4_z, w4_y_dqd1, wd4_x_dqd1);
+    let fi4_z_dqd1 = MY4R * u4_zy_dqd1;
+    let f4_z_dqd1_1 = kernel::mul_addf(s5, fi5_x_dqd1, fi4_z_dqd1);
+    let f4_z_dqd1 = kernel::mul_addf(c5, fi5_y_dqd1, f4_z_dqd1_1);
+    let n3_y_dqd1_4 = kernel::mul_addf(WRIST_1_JOINT_X, f4_z_dqd1, -n3_y_dqd1_3);
+    let n3_y_dqd1_5 = kernel::mul_addf(c4, n4_y_dqd1, -n3_y_dqd1_4);
+    let f3_z_dqd1 = kernel::mul_addf(-MX3R, u3_zx_dqd1, f4_z_dqd1);
+    let vd4_y_dqd1_1 = ZZ5R * w4_y_dqd1;
+    let vd4_y_dqd1_2 = kernel::mul_addf(YZ5R, w5_y_dqd1, -vd4_y_dqd1_1);
+    let vd4_y_dqd1_4 = kernel::mul_addf(w5_y, vd4_y_dqd1_2, -vd4_y_dqd1_3);
+    let vd4_y_dqd1_5 = kernel::mul_addf(wd4_z_1, w4_y_dqd1, -vd4_y_dqd1_4);
+    let dtau6_dqd1_3 = kernel::mul_addf(w5_x, vd4_y_dqd1_2, dtau6_dqd1_2);
+    let vd4_y_dqd1_6 = kernel::mul_addf(XX5R, wd5_x_dqd1, vd4_y_dqd1_5);
+    let n5_x_dqd1_1 = kernel::mul_addf(MY5R, vd4_y_dqd1, -vd4_y_dqd1_6);
+    let n5_x_dqd1_2 = kernel::mul_addf(wd5_x_5, w5_y_dqd1, n5_x_dqd1_1);
+    let n5_x_dqd1_3 = kernel::mul_addf(c6, ni6_x_dqd1, n5_x_dqd1_2);
+    let n5_x_dqd1 = kernel::mul_addf(s6, ni6_y_dqd1, -n5_x_dqd1_3);
+    let dtau6_dqd1_4 = kernel::mul_addf(w5_y_1, w4_y_dqd1, dtau6_dqd1_3);
+    let dtau6_dqd1_5 = kernel::mul_addf(wd5_x_5, w5_x_dqd1, dtau6_dqd1_4);
+    let n5_y_dqd1 = dtau6_dqd1 + dtau6_dqd1_5;
+    let u5_zy_dqd1_1 = w5_z * w5_y_dqd1;
+    let u5_zy_dqd1_2 = kernel::mul_addf(w5_y, w4_y_dqd1, u5_zy_dqd1_1);
+    let u5_zy_dqd1 = wd5_x_dqd1 + u5_zy_dqd1_2;
+    let n4_x_dqd1_1 = kernel::mul_addf(K4, u5_zy_dqd1, ni4_x_dqd1);
+    let f4_y_dqd1 = kernel::mul_addf(-MY5R, u5_zy_dqd1, fi4_y_dqd1);
+    let n4_x_dqd1_2 = kernel::mul_addf(s5, n5_y_dqd1, n4_x_dqd1_1);
+    let dtau4_dqd1_1 = kernel::mul_addf(-c5, n5_y_dqd1, ni4_z_dqd1);
+    let n4_x_dqd1 = kernel::mul_addf(c5, n5_x_dqd1, n4_x_dqd1_2);
+    let dtau4_dqd1 = kernel::mul_addf(s5, n5_x_dqd1, dtau4_dqd1_1);
+    let dtau3_dqd1_5 = dtau4_dqd1 + dtau3_dqd1_4;
+    let n3_x_dqd1 = kernel::mul_addf(c4, n4_x_dqd1, wd5_x_dqd1_1);
+    let n3_y_dqd1 = kernel::mul_addf(s4, n4_x_dqd1, -n3_y_dqd1_5);
+    let u4_xy_dqd1_1 = w4_x * w4_y_dqd1;
+    let u4_xy_dqd1 = kernel::mul_addf(w4_y, w4_x_dqd1, u4_xy_dqd1_1);
+    let f4_x_dqd1 = kernel::mul_addf(MY4R, u4_xy_dqd1, n4_y_dqd1_2);
+    let f3_x_dqd1_1 = kernel::mul_addf(-s4, f4_y_dqd1, fi3_x_dqd1);
+    let f3_y_dqd1_1 = c4 * f4_y_dqd1;
+    let f3_y_dqd1_2 = kernel::mul_addf(s4, f4_x_dqd1, f3_y_dqd1_1);
+    let f3_x_dqd1 = kernel::mul_addf(c4, f4_x_dqd1, f3_x_dqd1_1);
+    let f3_y_dqd1 = kernel::mul_addf(MX3R, u3_xy_dqd1, f3_y_dqd1_2);
+    let dtau3_dqd1 = kernel::mul_addf(WRIST_1_JOINT_X, f3_y_dqd1_2, -dtau3_dqd1_5);
+    let ni4_z_dqd1_1 = s3 * f3_x_dqd1;
+    let ni4_z_dqd1_2 = kernel::mul_addf(c3, f3_y_dqd1, ni4_z_dqd1_1);
+    let ni2_x_dqd1 = XX2R * wd2_x_dqd1;
+    let u4_zy_dqd1_1 = kernel::mul_addf(-c3, n3_x_dqd1, ni2_x_dqd1);
+    let n2_x_dqd1 = kernel::mul_addf(s3, n3_y_dqd1, u4_zy_dqd1_1);
+    let f3_z_dqd1_1 = s2 * n2_x_dqd1;
+    let dtau2_dqd1_1 = XZ2R * wd2_x_dqd1;
+    let ni2_y_dqd1_1 = s2 * XX2R;
+    let dtau2_dqd1_2 = kernel::mul_addf(-w2_y, ni2_y_dqd1_1, dtau2_dqd1_1);
+    let ni2_y_dqd1 = qd2 * ni2_y_dqd1_1;
+    let n2_y_dqd1_1 = kernel::mul_addf(-ELBOW_JOINT_X, f3_z_dqd1, ni2_y_dqd1);
+    let n2_y_dqd1_2 = kernel::mul_addf(s3, n3_x_dqd1, -n2_y_dqd1_1);
+    let n2_y_dqd1 = kernel::mul_addf(c3, n3_y_dqd1, n2_y_dqd1_2);
+    let dtau1_dqd1 = kernel::mul_addf(-c2, n2_y_dqd1, f3_z_dqd1_1);
+    let dtau2_dqd1_3 = kernel::mul_addf(c2, ni2_y_2, -dtau2_dqd1_2);
+    let dtau2_dqd1_4 = dtau3_dqd1 - dtau2_dqd1_3;
+    let dtau2_dqd1 = kernel::mul_addf(ELBOW_JOINT_X, ni4_z_dqd1_2, dtau2_dqd1_4);
+    let w6_y_dqd2_1 = c5 * ZZ6;
+    let w6_y_dqd2_2 = w6_y * w6_y_dqd2_1;
+    let w6_x_dqd2_2 = w6_x * w6_y_dqd2_1;
+    let ni6_x_dqd6 = w6_y * ZZ6;
+    let ni6_y_dqd6 = ZZ6 * w6_x;
+    let w6_y_dqd2 = s5 * s6;
+    let ni6_x_dqd2 = kernel::mul_addf(-ni6_x_1, w6_y_dqd2, w6_y_dqd2_2);
+    let w6_x_dqd2_1 = c6 * ni6_x_dqd2;
+    let vd4_x_dqd2_1 = s6 * ni6_x_dqd2;
+    let w6_x_dqd2 = s5 * c6;
+    let ni6_y_dqd2 = kernel::mul_addf(-ni6_x_1, w6_x_dqd2, w6_x_dqd2_2);
+    let wd5_x_dqd2_1 = kernel::mul_addf(-s6, ni6_y_dqd2, w6_x_dqd2_1);
+    let vd4_x_dqd2_2 = kernel::mul_addf(c6, ni6_y_dqd2, vd4_x_dqd2_1);
+    let u3_xx_dqd2_1 = XX5R * wd5_x_dqd2;
+    let u5_zy_dqd2 = kernel::mul_addf(-c5, w5_z, wd5_x_dqd2);
+    let u3_xx_dqd2_2 = c5 * YZ5R;
+    let u3_xx_dqd2_3 = kernel::mul_addf(w5_y, u3_xx_dqd2_2, u3_xx_dqd2_1);
+    let u3_xx_dqd2_4 = kernel::mul_addf(c5, wd5_x_5, u3_xx_dqd2_3);
+    let u3_xx_dqd2_5 = qd2 * K6;
+    let vd3_y_dqd2_1 = WRIST_1_JOINT_X * u3_xx_dqd2;
+    let vd3_y_dqd2_2 = kernel::mul_addf(c3, u3_xx_dqd2_5, vd3_y_dqd2_1);
+    let vd3_y_dqd2 = s3 * u3_xx_dqd2_5;
+    let vd4_y_dqd2_1 = c4 * vd3_y_dqd2;
+    let vd4_y_dqd2 = kernel::mul_addf(s4, vd3_y_dqd2_2, vd4_y_dqd2_1);
+    let n5_x_dqd2_1 = kernel::mul_addf(MY5R, vd4_y_dqd2, -u3_xx_dqd2_4);
+    let n5_x_dqd2 = wd5_x_dqd2_1 - n5_x_dqd2_1;
+    let wd5_y_dqd2_1 = s5 * XX5R;
+    let wd5_y_dqd2_2 = kernel::mul_addf(w5_z, wd5_y_dqd2_1, w5_x_dq2_3);
+    let wd5_y_dqd2_3 = kernel::mul_addf(w5_x, u3_xx_dqd2_2, -wd5_y_dqd2_2);
+    let n5_y_dqd2_1 = dtau6_dqd4 - wd5_y_dqd2_3;
+    let n5_y_dqd2 = kernel::mul_addf(s5, wd5_x_5, n5_y_dqd2_1);
+    let vd4_x_dqd2_5 = kernel::mul_addf(w5_y, wd5_y_dqd2_1, vd4_x_dqd2_4);
+    let vd4_x_dqd2_6 = kernel::mul_addf(c5, w5_y_1, -vd4_x_dqd2_5);
+    let vd4_z_dqd2_1 = WRIST_1_JOINT_X * u3_zx_dqd2;
+    let vd4_z_dqd2 = kernel::mul_addf(w2_x, K6, vd4_z_dqd2_1);
+    let n4_x_dqd2_1 = w4_z * K18;
+    let n4_x_dqd2_2 = kernel::mul_addf(MY4R, vd4_z_dqd2, n4_x_dqd2_1);
+    let n4_x_dqd2_3 = kernel::mul_addf(K4, u5_zy_dqd2, n4_x_dqd2_2);
+    let n4_x_dqd2_4 = kernel::mul_addf(s5, n5_y_dqd2, n4_x_dqd2_3);
+    let n4_x_dqd2 = kernel::mul_addf(c5, n5_x_dqd2, n4_x_dqd2_4);
+    let u5_xy_dqd2_1 = kernel::mul_addf(-c5, w5_x, w4_x);
+    let u5_xy_dqd2 = kernel::mul_addf(s5, w5_y, u5_xy_dqd2_1);
+    let fi5_x_dqd2 = MY5R * u5_xy_dqd2;
+    let fi5_y_dqd2_1 = s5 * w5_x;
+    let fi5_y_dqd2 = K12 * fi5_y_dqd2_1;
+    let n5_y_dqd5 = w5_x * K19;
+    let f4_x_dqd2_1 = s5 * fi5_y_dqd2;
+    let f4_x_dqd2 = kernel::mul_addf(c5, fi5_x_dqd2, -f4_x_dqd2_1);
+    let vd4_x_dqd2_7 = s4 * vd3_y_dqd2;
+    let vd4_x_dqd2 = kernel::mul_addf(c4, vd3_y_dqd2_2, -vd4_x_dqd2_7);
+    let vd5_x_dqd2_1 = c5 * vd4_x_dqd2;
+    let vd5_x_dqd2 = kernel::mul_addf(-s5, vd4_z_dqd2, vd5_x_dqd2_1);
+    let dtau5_dqd2_1 = kernel::mul_addf(MY5R, vd5_x_dqd2, vd4_x_dqd2_6);
+    let dtau5_dqd2 = vd4_x_dqd2_2 - dtau5_dqd2_1;
+    let n4_y_dqd2 = kernel::mul_addf(WRIST_2_JOINT_Z, f4_x_dqd2, dtau5_dqd2);
+    let ni4_z_dqd2 = MY4R * vd4_x_dqd2;
+    let dtau4_dqd2_1 = kernel::mul_addf(-c5, n5_y_dqd2, ni4_z_dqd2);
+    let dtau4_dqd2 = kernel::mul_addf(s5, n5_x_dqd2, dtau4_dqd2_1);
+    let dtau3_dqd2_1 = kernel::mul_addf(MX3R, vd3_y_dqd2, dtau4_dqd2);
+    let n3_x_dqd2_1 = kernel::mul_addf(-s4, n4_y_dqd2, ni3_x_dqd2);
+    let n3_x_dqd2 = kernel::mul_addf(c4, n4_x_dqd2, n3_x_dqd2_1);
+    let ni2_x_dqd2 = w2_y * K20;
+    let u4_zy_dqd2_1 = kernel::mul_addf(-c3, n3_x_dqd2, ni2_x_dqd2);
+    let u4_zy_dqd2 = w4_y + w4_y;
+    let fi4_z_dqd2 = MY4R * u4_zy_dqd2;
+    let f4_z_dqd2_1 = kernel::mul_addf(c5, fi5_y_dqd2, fi4_z_dqd2);
+    let f4_z_dqd2 = kernel::mul_addf(s5, fi5_x_dqd2, f4_z_dqd2_1);
+    let u4_xy_1 = w4_y * w4_x;
+    let u4_xy = wd4_z + u4_xy_1;
+    let f4_x = kernel::mul_addf(MY4R, u4_xy, n4_y_2);
+    let fi4_y_dq2 = u4_xy_1 * K15;
+    let f4_y_dq2 = kernel::mul_addf(MY5R, u5_zy_dq2, fi4_y_dq2);
+    let u4_xy_dq2_1 = kernel::mul_addf(s4, f4_y_dq2, fi3_x_dq2);
+    let f3_x_dq2 = kernel::mul_addf(c4, f4_x_dq2, -u4_xy_dq2_1);
+    let n3_y_dqd2_1 = WRIST_1_JOINT_X * f4_z_dqd2;
+    let n3_y_dqd2_4 = kernel::mul_addf(w2_x, K16, n3_y_dqd2_3);
+    let n3_y_dqd2_5 = kernel::mul_addf(WRIST_1_JOINT_X, f4_z_dqd2, -n3_y_dqd2_4);
+    let n3_y_dqd2_6 = kernel::mul_addf(c4, n4_y_dqd2, n3_y_dqd2_5);
+    let n3_y_dqd2 = kernel::mul_addf(s4, n4_x_dqd2, n3_y_dqd2_6);
+    let n2_x_dqd2 = kernel::mul_addf(s3, n3_y_dqd2, u4_zy_dqd2_1);
+    let f3_z_dqd2_1 = s2 * n2_x_dqd2;
+    let n3_y_dqd3_2 = kernel::mul_addf(-WRIST_1_JOINT_X, f4_z_dqd2, n3_y_dqd2_3);
+    let f3_z_dqd2 = kernel::mul_addf(-MX3R, u3_zx_dqd2, f4_z_dqd2);
+    let n2_y_dqd2_4 = kernel::mul_addf(ELBOW_JOINT_X, f3_z_dqd2, -n2_y_dqd2_3);
+    let n2_y_dqd2_5 = kernel::mul_addf(s3, n3_x_dqd2, n2_y_dqd2_4);
+    let n2_y_dqd2 = kernel::mul_addf(c3, n3_y_dqd2, n2_y_dqd2_5);
+    let dtau1_dqd2 = kernel::mul_addf(-c2, n2_y_dqd2, f3_z_dqd2_1);
+    let n2_y_dqd2_1 = ELBOW_JOINT_X * f3_z_dqd2;
+    let n4_x_dqd3_1 = kernel::mul_addf(K14, u3_zx_dqd2, n4_x_dqd2_1);
+    let n4_x_dqd3_2 = kernel::mul_addf(K4, u5_zy_dqd2, n4_x_dqd3_1);
+    let n4_x_dqd3_3 = kernel::mul_addf(s5, n5_y_dqd2, n4_x_dqd3_2);
+    let n4_x_dqd4_1 = kernel::mul_addf(K4, u5_zy_dqd2, n4_x_dqd2_1);
+    let n4_x_dqd4_2 = kernel::mul_addf(s5, n5_y_dqd2, n4_x_dqd4_1);
+    let n3_y_dqd4_1 = ELBOW_JOINT_X * f4_z_dqd2;
+    let vd4_y_dqd3 = s4 * vd3_y_dqd2_1;
+    let n5_x_dqd3_1 = kernel::mul_addf(-MY5R, vd4_y_dqd3, u3_xx_dqd2_4);
+    let n5_x_dqd3 = wd5_x_dqd2_1 + n5_x_dqd3_1;
+    let n5_x_dqd4 = u3_xx_dqd2_4 + wd5_x_dqd2_1;
+    let n4_x_dqd3 = kernel::mul_addf(c5, n5_x_dqd3, n4_x_dqd3_3);
+    let vd4_x_dqd3 = c4 * vd3_y_dqd2_1;
+    let n4_x_dqd4 = kernel::mul_addf(c5, n5_x_dqd4, n4_x_dqd4_2);
+    let vd5_x_dqd3_1 = c5 * vd4_x_dqd3;
+    let vd5_x_dqd3 = kernel::mul_addf(-s5, vd4_z_dqd2_1, vd5_x_dqd3_1);
+    let dtau5_dqd3_1 = kernel::mul_addf(MY5R, vd5_x_dqd3, vd4_x_dqd2_6);
+    let dtau5_dqd3 = vd4_x_dqd2_2 - dtau5_dqd3_1;
+    let dtau5_dqd4 = vd4_x_dqd2_6 - vd4_x_dqd2_2;
+    let n4_y_dqd3 = kernel::mul_addf(WRIST_2_JOINT_Z, f4_x_dqd2, dtau5_dqd3);
+    let n3_x_dqd3_1 = kernel::mul_addf(-s4, n4_y_dqd3, ni3_x_dqd2);
+    let n3_y_dqd3_3 = kernel::mul_addf(c4, n4_y_dqd3, -n3_y_dqd3_2);
+    let n3_x_dqd3 = kernel::mul_addf(c4, n4_x_dqd3, n3_x_dqd3_1);
+    let n3_y_dqd3 = kernel::mul_addf(s4, n4_x_dqd3, n3_y_dqd3_3);
+    let n3_y_dqd3_1 = kernel::mul_addf(s3, n3_x_dqd3, n2_y_dqd2_1);
+    let n2_y_dqd3 = kernel::mul_addf(c3, n3_y_dqd3, n3_y_dqd3_1);
+    let n2_x_dqd3_1 = c3 * n3_x_dqd3;
+    let n2_x_dqd3 = kernel::mul_addf(-s3, n3_y_dqd3, n2_x_dqd3_1);
+    let dtau1_dqd3_1 = s2 * n2_x_dqd3;
+    let dtau1_dqd3 = kernel::mul_addf(c2, n2_y_dqd3, dtau1_dqd3_1);
+    let n4_y_dqd4 = kernel::mul_addf(WRIST_2_JOINT_Z, f4_x_dqd2, -dtau5_dqd4);
+    let n3_y_dqd4_3 = kernel::mul_addf(c4, n4_y_dqd4, n3_y_dqd2_1);
+    let n3_x_dqd4_1 = s4 * n4_y_dqd4;
+    let n3_x_dqd4 = kernel::mul_addf(c4, n4_x_dqd4, -n3_x_dqd4_1);
+    let n3_y_dqd4 = kernel::mul_addf(s4, n4_x_dqd4, n3_y_dqd4_3);
+    let n3_y_dqd4_2 = kernel::mul_addf(s3, n3_x_dqd4, n3_y_dqd4_1);
+    let n2_y_dqd4 = kernel::mul_addf(c3, n3_y_dqd4, n3_y_dqd4_2);
+    let n2_x_dqd4_1 = c3 * n3_x_dqd4;
+    let n2_x_dqd4 = kernel::mul_addf(-s3, n3_y_dqd4, n2_x_dqd4_1);
+    let dtau1_dqd4_1 = s2 * n2_x_dqd4;
+    let dtau1_dqd4 = kernel::mul_addf(c2, n2_y_dqd4, dtau1_dqd4_1);
+    let ni4_z_dqd3 = MY4R * vd4_x_dqd3;
+    let dtau4_dqd3_1 = kernel::mul_addf(c5, n5_y_dqd2, -ni4_z_dqd3);
+    let dtau4_dqd3 = kernel::mul_addf(s5, n5_x_dqd3, -dtau4_dqd3_1);
+    let ni4_z_dqd2_1 = c5 * n5_y_dqd2;
+    let dtau4_dqd4 = kernel::mul_addf(-s5, n5_x_dqd4, ni4_z_dqd2_1);
+    let u4_yy_1 = w4_z * w4_z;
+    let u4_yy = kernel::mul_addf(w4_x, w4_x, u4_yy_1);
+    let fi4_y = MY4R * u4_yy;
+    let f4_y = kernel::mul_addf(-MY5R, u5_zy, fi4_y);
+    let f3_x_1 = kernel::mul_addf(-s4, f4_y, fi3_x);
+    let f3_x = kernel::mul_addf(c4, f4_x, f3_x_1);
+    let fi3_y_1 = c3 * f3_x;
+    let f3_y_1 = kernel::mul_addf(-c4, f4_y, fi3_y);
+    let f3_y = kernel::mul_addf(s4, f4_x, -f3_y_1);
+    let fi4_y_dq2_1 = kernel::mul_addf(-s3, f3_y, fi3_y_1);
+    let f3_y_dq2_2 = kernel::mul_addf(s3, f3_x_dq2, -fi4_y_dq2_1);
+    let f3_y_dq2_1 = s3 * f3_x_dq2;
+    let u4_xx_dqd2 = w4_z + w4_z;
+    let fi4_y_dqd2 = MY4R * u4_xx_dqd2;
+    let f4_y_dqd2 = kernel::mul_addf(-MY5R, u5_zy_dqd2, fi4_y_dqd2);
+    let fi3_x_dq2_1 = s4 * f4_y_dq2;
+    let f3_y_dq2_3 = c4 * f4_y_dq2;
+    let f3_x_dq4_1 = kernel::mul_addf(-c4, f4_y, fi3_x_dq2_1);
+    let f3_x_dq4_2 = kernel::mul_addf(c4, f4_x_dq2, -f3_x_dq4_1);
+    let f3_x_dq4 = kernel::mul_addf(s4, f4_x, f3_x_dq4_2);
+    let f3_y_dq4_1 = s3 * f3_x_dq4;
+    let f3_y_dq4_2 = kernel::mul_addf(s4, f4_y, f3_y_dq2_3);
+    let f3_y_dq2_4 = kernel::mul_addf(s4, f4_x_dq2, f3_y_dq2_3);
+    let f3_y_dq4_3 = kernel::mul_addf(s4, f4_x_dq2, f3_y_dq4_2);
+    let f3_y_dq4 = kernel::mul_addf(c4, f4_x, -f3_y_dq4_3);
+    let f3_y_dq2 = kernel::mul_addf(MX3R, u3_xy_dq2, f3_y_dq2_4);
+    let f2_y_dq3 = kernel::mul_addf(c3, f3_y_dq2, f3_y_dq2_2);
+    let dtau4_dq2_1 = kernel::mul_addf(c3, f3_y_dq2, f3_y_dq2_1);
+    let dtau4_dq3_5 = kernel::mul_addf(WRIST_1_JOINT_X, f3_y_dq2_4, dtau4_dq3_4);
+    let dtau3_dq3 = dtau4_dq3 - dtau4_dq3_5;
+    let dtau2_dq3 = kernel::mul_addf(-ELBOW_JOINT_X, f2_y_dq3, dtau3_dq3);
+    let dtau3_dq2 = kernel::mul_addf(WRIST_1_JOINT_X, f3_y_dq2_4, -dtau3_dq2_2);
+    let f2_y_dq4 = kernel::mul_addf(-c3, f3_y_dq4, f3_y_dq4_1);
+    let dtau3_dq4 = kernel::mul_addf(WRIST_1_JOINT_X, f3_y_dq4, dtau4_dq4);
+    let dtau2_dq4 = kernel::mul_addf(-ELBOW_JOINT_X, f2_y_dq4, dtau3_dq4);
+    let ni6_x_dqd5 = c6 * ni6_x_1;
+    let ni6_y_dqd5 = s6 * ni6_x_1;
+    let ni6_y_dqd5_1 = w5_z * K21;
+    let ni6_y_dqd5_2 = kernel::mul_addf(w5_y, ZZ5R, ni6_y_dqd5_1);
+    let ni6_y_dqd5_3 = n5_y_dq5_1 + ni6_y_dqd5_2;
+    let ni6_y_dqd5_4 = kernel::mul_addf(c6, ni6_x_dqd5, -ni6_y_dqd5_3);
+    let n5_x_dqd5 = kernel::mul_addf(s6, ni6_y_dqd5, ni6_y_dqd5_4);
+    let u5_zy_dqd5 = w5_y + w5_y;
+    let u5_xx_dqd5 = w5_z + w5_z;
+    let fi5_y_dqd5 = MY5R * u5_xx_dqd5;
+    let n4_x_dqd5_1 = K4 * u5_zy_dqd5;
+    let n4_x_dqd5_2 = kernel::mul_addf(s5, n5_y_dqd5, n4_x_dqd5_1);
+    let n4_x_dqd5 = kernel::mul_addf(c5, n5_x_dqd5, -n4_x_dqd5_2);
+    let dtau4_dqd5_1 = c5 * n5_y_dqd5;
+    let dtau4_dqd5 = kernel::mul_addf(s5, n5_x_dqd5, dtau4_dqd5_1);
+    let fi5_z_dqd5 = MY5R * u5_zy_dqd5;
+    let f4_x_dqd5 = s5 * fi5_y_dqd5;
+    let f4_z_dqd5 = c5 * fi5_y_dqd5;
+    let n4_y_dqd5 = WRIST_2_JOINT_Z * f4_x_dqd5;
+    let n3_x_dqd5_1 = s4 * n4_y_dqd5;
+    let n3_x_dqd5 = kernel::mul_addf(c4, n4_x_dqd5, -n3_x_dqd5_1);
+    let n3_y_dqd5_1 = ELBOW_JOINT_X * f4_z_dqd5;
+    let n3_y_dqd5_2 = kernel::mul_addf(s3, n3_x_dqd5, -n3_y_dqd5_1);
+    let n3_y_dqd5_3 = WRIST_1_JOINT_X * f4_z_dqd5;
+    let n3_y_dqd5_4 = kernel::mul_addf(c4, n4_y_dqd5, -n3_y_dqd5_3);
+    let n3_y_dqd5 = kernel::mul_addf(s4, n4_x_dqd5, n3_y_dqd5_4);
+    let n2_y_dqd5 = kernel::mul_addf(c3, n3_y_dqd5, n3_y_dqd5_2);
+    let n2_x_dqd5_1 = c3 * n3_x_dqd5;
+    let n2_x_dqd5 = kernel::mul_addf(-s3, n3_y_dqd5, n2_x_dqd5_1);
+    let dtau1_dqd5_1 = s2 * n2_x_dqd5;
+    let dtau1_dqd5 = kernel::mul_addf(c2, n2_y_dqd5, dtau1_dqd5_1);
+    let dtau2_dq2_1 = s2 * K10;
+    let dtau2_dq2_2 = kernel::mul_addf(-w2_y, ni2_y_dq2_2, dtau2_dq2_1);
+    let dtau2_dq2_3 = kernel::mul_addf(XZ2R, wd2_y, dtau2_dq2_2);
+    let dtau2_dq2_4 = kernel::mul_addf(w2_x, ni2_y_2, dtau2_dq2_3);
+    let dtau2_dq2_5 = dtau3_dq2 - dtau2_dq2_4;
+    let dtau2_dq2 = kernel::mul_addf(ELBOW_JOINT_X, dtau4_dq2_1, dtau2_dq2_5);
+    let f3_y_dq5_1 = c4 * fi5_z_dq5;
+    let f3_y_dq5 = kernel::mul_addf(s4, f4_x_dq5, -f3_y_dq5_1);
+    let dtau3_dq5 = kernel::mul_addf(WRIST_1_JOINT_X, f3_y_dq5, dtau4_dq5);
+    let f3_x_dq5_1 = s4 * fi5_z_dq5;
+    let f3_x_dq5 = kernel::mul_addf(c4, f4_x_dq5, f3_x_dq5_1);
+    let f2_y_dq5_1 = s3 * f3_x_dq5;
+    let f2_y_dq5 = kernel::mul_addf(c3, f3_y_dq5, f2_y_dq5_1);
+    let dtau2_dq5 = kernel::mul_addf(ELBOW_JOINT_X, f2_y_dq5, dtau3_dq5);
+    let f3_x_dqd2_1 = s4 * f4_y_dqd2;
+    let f3_x_dqd2_2 = kernel::mul_addf(c4, f4_x_dqd2, -f3_x_dqd2_1);
+    let f3_x_dqd2 = kernel::mul_addf(MX3R, u3_xx_dqd2, f3_x_dqd2_2);
+    let f3_y_dqd2_1 = c4 * f4_y_dqd2;
+    let f3_y_dqd2 = kernel::mul_addf(s4, f4_x_dqd2, f3_y_dqd2_1);
+    let dtau3_dqd2 = kernel::mul_addf(WRIST_1_JOINT_X, f3_y_dqd2, -dtau3_dqd2_1);
+    let dtau3_dqd3 = kernel::mul_addf(WRIST_1_JOINT_X, f3_y_dqd2, -dtau4_dqd3);
+    let dtau3_dqd4 = kernel::mul_addf(WRIST_1_JOINT_X, f3_y_dqd2, dtau4_dqd4);
+    let f2_y_dqd2_1 = c3 * f3_y_dqd2;
+    let f2_y_dqd2 = kernel::mul_addf(s3, f3_x_dqd2, f2_y_dqd2_1);
+    let f2_y_dqd4 = kernel::mul_addf(s3, f3_x_dqd2_2, f2_y_dqd2_1);
+    let dtau2_dqd4 = kernel::mul_addf(ELBOW_JOINT_X, f2_y_dqd4, dtau3_dqd4);
+    let dtau2_dqd2 = kernel::mul_addf(ELBOW_JOINT_X, f2_y_dqd2, dtau3_dqd2);
+    let dtau2_dqd3 = kernel::mul_addf(ELBOW_JOINT_X, f2_y_dqd2, dtau3_dqd3);
+    let ni6_y_dqd6_1 = c6 * ni6_x_dqd6;
+    let n5_x_dqd6 = kernel::mul_addf(-s6, ni6_y_dqd6, ni6_y_dqd6_1);
+    let dtau5_dqd6_1 = s6 * ni6_x_dqd6;
+    let dtau5_dqd6 = kernel::mul_addf(c6, ni6_y_dqd6, dtau5_dqd6_1);
+    let n4_x_dqd6 = c5 * n5_x_dqd6;
+    let dtau4_dqd6 = s5 * n5_x_dqd6;
+    let n3_x_dqd6_1 = s4 * dtau5_dqd6;
+    let n3_x_dqd6 = kernel::mul_addf(c4, n4_x_dqd6, -n3_x_dqd6_1);
+    let n3_y_dqd6_2 = c4 * dtau5_dqd6;
+    let n3_y_dqd6 = kernel::mul_addf(s4, n4_x_dqd6, n3_y_dqd6_2);
+    let n3_y_dqd6_1 = c3 * n3_x_dqd6;
+    let n2_x_dqd6 = kernel::mul_addf(-s3, n3_y_dqd6, n3_y_dqd6_1);
+    let n2_y_dqd6_1 = s2 * n2_x_dqd6;
+    let n2_y_dqd6_2 = s3 * n3_x_dqd6;
+    let n2_y_dqd6 = kernel::mul_addf(c3, n3_y_dqd6, n2_y_dqd6_2);
+    let dtau1_dqd6 = kernel::mul_addf(c2, n2_y_dqd6, n2_y_dqd6_1);
+    let fi5_z_dqd5_1 = s4 * f4_x_dqd5;
+    let f3_y_dqd5 = kernel::mul_addf(c4, fi5_z_dqd5, fi5_z_dqd5_1);
+    let dtau3_dqd5 = kernel::mul_addf(-WRIST_1_JOINT_X, f3_y_dqd5, dtau4_dqd5);
+    let f3_x_dqd5_1 = c4 * f4_x_dqd5;
+    let f3_x_dqd5 = kernel::mul_addf(-s4, fi5_z_dqd5, f3_x_dqd5_1);
+    let f2_y_dqd5_1 = s3 * f3_x_dqd5;
+    let f2_y_dqd5 = kernel::mul_addf(c3, f3_y_dqd5, f2_y_dqd5_1);
+    let dtau2_dqd5 = kernel::mul_addf(-ELBOW_JOINT_X, f2_y_dqd5, dtau3_dqd5);
+    (
+        [
+            [0.0, -dtau1_dq2, dtau1_dq3, dtau1_dq4, dtau1_dq5, 0.0],
+            [0.0, -dtau2_dq2, dtau2_dq3, dtau2_dq4, -dtau2_dq5, 0.0],
+            [0.0, -dtau3_dq2, dtau3_dq3, dtau3_dq4, -dtau3_dq5, 0.0],
+            [0.0, dtau4_dq2, dtau4_dq3, dtau4_dq4, -dtau4_dq5, 0.0],
+            [0.0, -dtau5_dq2, dtau5_dq3, dtau5_dq4, -dtau5_dq5, 0.0],
+            [0.0, dtau6_dq4, dtau6_dq4, dtau6_dq4, dtau6_dq5, 0.0],
+        ],
+        [
+            [dtau1_dqd1, dtau1_dqd2, -dtau1_dqd3, -dtau1_dqd4, dtau1_dqd5, -dtau1_dqd6],
+            [dtau2_dqd1, dtau2_dqd2, dtau2_dqd3, dtau2_dqd4, dtau2_dqd5, -dtau4_dqd6],
+            [dtau3_dqd1, dtau3_dqd2, dtau3_dqd3, dtau3_dqd4, dtau3_dqd5, -dtau4_dqd6],
+            [-dtau4_dqd1, -dtau4_dqd2, -dtau4_dqd3, dtau4_dqd4, dtau4_dqd5, -dtau4_dqd6],
+            [-dtau5_dqd1, dtau5_dqd2, dtau5_dqd3, -dtau5_dqd4, 0.0, dtau5_dqd6],
+            [dtau6_dqd1, dtau6_dqd4, dtau6_dqd4, dtau6_dqd4, -dtau6_dqd5, 0.0],
+        ],
+    )
+}
+/// `∂G_s/∂q` in single precision: `gravity_derivative` of the top level, each entry within `GRAVITY_DERIVATIVE_ERROR_BOUND` over the box, f32 rounding included.
+#[inline]
+pub fn gravity_derivative(q: &[f32; 6]) -> [[f32; 6]; 6] {
+    let [_, q2, q3, q4, q5, _] = *q;
+    let ([s2, s3, s4, s5], [c2, c3, c4, c5]) = kernel::sincosf_all([q2, q3, q4, q5]);
+    let vd2_x = s2 * GRAVITY_Z;
+    let vd2_y_1 = c3 * vd2_x;
+    let vd3_y_2 = s3 * vd2_x;
+    let vd2_y = c2 * GRAVITY_Z;
+    let vd3_x = kernel::mul_addf(s3, vd2_y, vd2_y_1);
+    let vd3_y = kernel::mul_addf(-c3, vd2_y, vd3_y_2);
+    let vd3_y_1 = vd3_x * c4;
+    let vd4_x = kernel::mul_addf(-s4, vd3_y, vd3_y_1);
+    let ni5_x_dq2 = vd4_x * MY5R;
+    let vd5_y = s5 * vd4_x;
+    let dg5_dq5 = MY5R * vd5_y;
+    let vd4_y_1 = vd3_x * s4;
+    let vd4_y = kernel::mul_addf(c4, vd3_y, vd4_y_1);
+    let ni4_z_dq2 = vd4_y * MY4R;
+    let dg4_dq4 = kernel::mul_addf(s5, ni5_x_dq2, ni4_z_dq2);
+    let dg3_dq3 = kernel::mul_addf(vd3_x, MX3R, -dg4_dq4);
+    let dg2_dq2 = kernel::mul_addf(s2, K10, dg3_dq3);
+    let ni5_x = vd4_y * MY5R;
+    let dg4_dq5 = c5 * ni5_x;
+    let vd5_x_dq2 = vd4_y * c5;
+    let dg5_dq4 = MY5R * vd5_x_dq2;
+    [
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [0.0, dg2_dq2, dg3_dq3, -dg4_dq4, -dg4_dq5, 0.0],
+        [0.0, dg3_dq3, dg3_dq3, -dg4_dq4, -dg4_dq5, 0.0],
+        [0.0, -dg4_dq4, -dg4_dq4, -dg4_dq4, -dg4_dq5, 0.0],
+        [0.0, -dg5_dq4, -dg5_dq4, -dg5_dq4, -dg5_dq5, 0.0],
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    ]
+}
+/// `(∂q̈_s/∂q, ∂q̈_s/∂q̇, M_s⁻¹)` of this module's forward dynamics, in single precision: `q̈` and `M_s⁻¹` from the LDLᵀ factorisation of `M_s`, then `∂q̈/∂x = −M_s⁻¹ ∂Γ_s/∂x` at that `q̈` (`Γ` held fixed), from `torque_derivatives`. Like `forward_dynamics`, it states no bound. Entry `[i][j]` is the derivative of `q̈_i` with respect to input `j`. `None` where `forward_dynamics` is `None`.
+#[inline]
+#[allow(clippy::type_complexity)]
+pub fn forward_dynamics_derivatives(
+    q: &[f32; 6],
+    qd: &[f32; 6],
+    tau: &[f32; 6],
+) -> Option<([[f32; 6]; 6], [[f32; 6]; 6], [[f32; 6]; 6])> {
+    let (m, h) = mass_matrix_and_h_vector(q, qd);
+    let r1 = tau[0] - h[0];
+    let r2 = tau[1] - h[1];
+    let r3 = tau[2] - h[2];
+    let r4 = tau[3] - h[3];
+    let r5 = tau[4] - h[4];
+    let r6 = tau[5] - h[5];
+    let d1 = m[0][0];
+    if d1.is_nan() || d1 <= 0.0 {
+        return None;
+    }
+    let inv_d1 = 1.0 / d1;
+    let l2_1 = m[1][0] * inv_d1;
+    let l3_1 = m[2][0] * inv_d1;
+    let l4_1 = m[3][0] * inv_d1;
+    let l5_1 = m[4][0] * inv_d1;
+    let l6_1 = m[5][0] * inv_d1;
+    let d2 = m[1][1] - m[1][0] * l2_1;
+    if d2.is_nan() || d2 <= 0.0 {
+        return None;
+    }
+    let inv_d2 = 1.0 / d2;
+    let u3_2 = m[2][1] - m[2][0] * l2_1;
+    let l3_2 = u3_2 * inv_d2;
+    let u4_2 = m[3][1] - m[3][0] * l2_1;
+    let l4_2 = u4_2 * inv_d2;
+    let u5_2 = m[4][1] - m[4][0] * l2_1;
+    let l5_2 = u5_2 * inv_d2;
+    let u6_2 = m[5][1] - m[5][0] * l2_1;
+    let l6_2 = u6_2 * inv_d2;
+    let d3 = m[2][2] - m[2][0] * l3_1 - u3_2 * l3_2;
+    if d3.is_nan() || d3 <= 0.0 {
+        return None;
+    }
+    let inv_d3 = 1.0 / d3;
+    let u4_3 = m[3][2] - m[3][0] * l3_1 - u4_2 * l3_2;
+    let l4_3 = u4_3 * inv_d3;
+    let u5_3 = m[4][2] - m[4][0] * l3_1 - u5_2 * l3_2;
+    let l5_3 = u5_3 * inv_d3;
+    let u6_3 = m[5][2] - m[5][0] * l3_1 - u6_2 * l3_2;
+    let l6_3 = u6_3 * inv_d3;
+    let d4 = m[3][3] - m[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
+    if d4.is_nan() || d4 <= 0.0 {
+        return None;
+    }
+    let inv_d4 = 1.0 / d4;
+    let u5_4 = m[4][3] - m[4][0] * l4_1 - u5_2 * l4_2 - u5_3 * l4_3;
+    let l5_4 = u5_4 * inv_d4;
+    let u6_4 = m[5][3] - m[5][0] * l4_1 - u6_2 * l4_2 - u6_3 * l4_3;
+    let l6_4 = u6_4 * inv_d4;
+    let d5 = m[4][4] - m[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
+    if d5.is_nan() || d5 <= 0.0 {
+        return None;
+    }
+    let inv_d5 = 1.0 / d5;
+    let u6_5 = m[5][4] - m[5][0] * l5_1 - u6_2 * l5_2 - u6_3 * l5_3 - u6_4 * l5_4;
+    let l6_5 = u6_5 * inv_d5;
+    let d6 = m[5][5] - m[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
+        - u6_5 * l6_5;
+    if d6.is_nan() || d6 <= 0.0 {
+        return None;
+    }
+    let inv_d6 = 1.0 / d6;
+    let y1 = r1;
+    let y2 = r2 - l2_1 * y1;
+    let y3 = r3 - l3_1 * y1 - l3_2 * y2;
+    let y4 = r4 - l4_1 * y1 - l4_2 * y2 - l4_3 * y3;
+    let y5 = r5 - l5_1 * y1 - l5_2 * y2 - l5_3 * y3 - l5_4 * y4;
+    let y6 = r6 - l6_1 * y1 - l6_2 * y2 - l6_3 * y3 - l6_4 * y4 - l6_5 * y5;
+    let x6 = y6 * inv_d6;
+    let x5 = y5 * inv_d5 - l6_5 * x6;
+    let x4 = y4 * inv_d4 - l5_4 * x5 - l6_4 * x6;
+    let x3 = y3 * inv_d3 - l4_3 * x4 - l5_3 * x5 - l6_3 * x6;
+    let x2 = y2 * inv_d2 - l3_2 * x3 - l4_2 * x4 - l5_2 * x5 - l6_2 * x6;
+    let x1 = y1 * inv_d1 - l2_1 * x2 - l3_1 * x3 - l4_1 * x4 - l5_1 * x5 - l6_1 * x6;
+    let (dtau_dq, dtau_dqd) = torque_derivatives(q, qd, &[x1, x2, x3, x4, x5, x6]);
+    let w2_1 = -(l2_1);
+    let w3_1 = -(l3_1 + l3_2 * w2_1);
+    let w4_1 = -(l4_1 + l4_2 * w2_1 + l4_3 * w3_1);
+    let w5_1 = -(l5_1 + l5_2 * w2_1 + l5_3 * w3_1 + l5_4 * w4_1);
+    let w6_1 = -(l6_1 + l6_2 * w2_1 + l6_3 * w3_1 + l6_4 * w4_1 + l6_5 * w5_1);
+    let w3_2 = -(l3_2);
+    let w4_2 = -(l4_2 + l4_3 * w3_2);
+    let w5_2 = -(l5_2 + l5_3 * w3_2 + l5_4 * w4_2);
+    let w6_2 = -(l6_2 + l6_3 * w3_2 + l6_4 * w4_2 + l6_5 * w5_2);
+    let w4_3 = -(l4_3);
+    let w5_3 = -(l5_3 + l5_4 * w4_3);
+    let w6_3 = -(l6_3 + l6_4 * w4_3 + l6_5 * w5_3);
+    let w5_4 = -(l5_4);
+    let w6_4 = -(l6_4 + l6_5 * w5_4);
+    let w6_5 = -(l6_5);
+    let v1_1 = inv_d1;
+    let v2_1 = w2_1 * inv_d2;
+    let v3_1 = w3_1 * inv_d3;
+    let v4_1 = w4_1 * inv_d4;
+    let v5_1 = w5_1 * inv_d5;
+    let v6_1 = w6_1 * inv_d6;
+    let v2_2 = inv_d2;
+    let v3_2 = w3_2 * inv_d3;
+    let v4_2 = w4_2 * inv_d4;
+    let v5_2 = w5_2 * inv_d5;
+    let v6_2 = w6_2 * inv_d6;
+    let v3_3 = inv_d3;
+    let v4_3 = w4_3 * inv_d4;
+    let v5_3 = w5_3 * inv_d5;
+    let v6_3 = w6_3 * inv_d6;
+    let v4_4 = inv_d4;
+    let v5_4 = w5_4 * inv_d5;
+    let v6_4 = w6_4 * inv_d6;
+    let v5_5 = inv_d5;
+    let v6_5 = w6_5 * inv_d6;
+    let v6_6 = inv_d6;
+    let minv1_1 = v1_1 + w2_1 * v2_1 + w3_1 * v3_1 + w4_1 * v4_1 + w5_1 * v5_1
+        + w6_1 * v6_1;
+    let minv1_2 = w2_1 * v2_2 + w3_1 * v3_2 + w4_1 * v4_2 + w5_1 * v5_2 + w6_1 * v6_2;
+    let minv1_3 = w3_1 * v3_3 + w4_1 * v4_3 + w5_1 * v5_3 + w6_1 * v6_3;
+    let minv1_4 = w4_1 * v4_4 + w5_1 * v5_4 + w6_1 * v6_4;
+    let minv1_5 = w5_1 * v5_5 + w6_1 * v6_5;
+    let minv1_6 = w6_1 * v6_6;
+    let minv2_2 = v2_2 + w3_2 * v3_2 + w4_2 * v4_2 + w5_2 * v5_2 + w6_2 * v6_2;
+    let minv2_3 = w3_2 * v3_3 + w4_2 * v4_3 + w5_2 * v5_3 + w6_2 * v6_3;
+    let minv2_4 = w4_2 * v4_4 + w5_2 * v5_4 + w6_2 * v6_4;
+    let minv2_5 = w5_2 * v5_5 + w6_2 * v6_5;
+    let minv2_6 = w6_2 * v6_6;
+    let minv3_3 = v3_3 + w4_3 * v4_3 + w5_3 * v5_3 + w6_3 * v6_3;
+    let minv3_4 = w4_3 * v4_4 + w5_3 * v5_4 + w6_3 * v6_4;
+    let minv3_5 = w5_3 * v5_5 + w6_3 * v6_5;
+    let minv3_6 = w6_3 * v6_6;
+    let minv4_4 = v4_4 + w5_4 * v5_4 + w6_4 * v6_4;
+    let minv4_5 = w5_4 * v5_5 + w6_4 * v6_5;
+    let minv4_6 = w6_4 * v6_6;
+    let minv5_5 = v5_5 + w6_5 * v6_5;
+    let minv5_6 = w6_5 * v6_6;
+    let minv6_6 = v6_6;
+    Some((
+        [
+            [
+                -(minv1_1 * dtau_dq[0][0] + minv1_2 * dtau_dq[1][0]
+                    + minv1_3 * dtau_dq[2][0] + minv1_4 * dtau_dq[3][0]
+                    + minv1_5 * dtau_dq[4][0] + minv1_6 * dtau_dq[5][0]),
+                -(minv1_1 * dtau_dq[0][1] + minv1_2 * dtau_dq[1][1]
+                    + minv1_3 * dtau_dq[2][1] + minv1_4 * dtau_dq[3][1]
+                    + minv1_5 * dtau_dq[4][1] + minv1_6 * dtau_dq[5][1]),
+                -(minv1_1 * dtau_dq[0][2] + minv1_2 * dtau_dq[1][2]
+                    + minv1_3 * dtau_dq[2][2] + minv1_4 * dtau_dq[3][2]
+                    + minv1_5 * dtau_dq[4][2] + minv1_6 * dtau_dq[5][2]),
+                -(minv1_1 * dtau_dq[0][3] + minv1_2 * dtau_dq[1][3]
+                    + minv1_3 * dtau_dq[2][3] + minv1_4 * dtau_dq[3][3]
+                    + minv1_5 * dtau_dq[4][3] + minv1_6 * dtau_dq[5][3]),
+                -(minv1_1 * dtau_dq[0][4] + minv1_2 * dtau_dq[1][4]
+                    + minv1_3 * dtau_dq[2][4] + minv1_4 * dtau_dq[3][4]
+                    + minv1_5 * dtau_dq[4][4] + minv1_6 * dtau_dq[5][4]),
+                -(minv1_1 * dtau_dq[0][5] + minv1_2 * dtau_dq[1][5]
+                    + minv1_3 * dtau_dq[2][5] + minv1_4 * dtau_dq[3][5]
+                    + minv1_5 * dtau_dq[4][5] + minv1_6 * dtau_dq[5][5]),
+            ],
+            [
+                -(minv1_2 * dtau_dq[0][0] + minv2_2 * dtau_dq[1][0]
+                    + minv2_3 * dtau_dq[2][0] + minv2_4 * dtau_dq[3][0]
+                    + minv2_5 * dtau_dq[4][0] + minv2_6 * dtau_dq[5][0]),
+                -(minv1_2 * dtau_dq[0][1] + minv2_2 * dtau_dq[1][1]
+                    + minv2_3 * dtau_dq[2][1] + minv2_4 * dtau_dq[3][1]
+                    + minv2_5 * dtau_dq[4][1] + minv2_6 * dtau_dq[5][1]),
+                -(minv1_2 * dtau_dq[0][2] + minv2_2 * dtau_dq[1][2]
+                    + minv2_3 * dtau_dq[2][2] + minv2_4 * dtau_dq[3][2]
+                    + minv2_5 * dtau_dq[4][2] + minv2_6 * dtau_dq[5][2]),
+                -(minv1_2 * dtau_dq[0][3] + minv2_2 * dtau_dq[1][3]
+                    + minv2_3 * dtau_dq[2][3] + minv2_4 * dtau_dq[3][3]
+                    + minv2_5 * dtau_dq[4][3] + minv2_6 * dtau_dq[5][3]),
+                -(minv1_2 * dtau_dq[0][4] + minv2_2 * dtau_dq[1][4]
+                    + minv2_3 * dtau_dq[2][4] + minv2_4 * dtau_dq[3][4]
+                    + minv2_5 * dtau_dq[4][4] + minv2_6 * dtau_dq[5][4]),
+                -(minv1_2 * dtau_dq[0][5] + minv2_2 * dtau_dq[1][5]
+                    + minv2_3 * dtau_dq[2][5] + minv2_4 * dtau_dq[3][5]
+                    + minv2_5 * dtau_dq[4][5] + minv2_6 * dtau_dq[5][5]),
+            ],
+            [
+                -(minv1_3 * dtau_dq[0][0] + minv2_3 * dtau_dq[1][0]
+                    + minv3_3 * dtau_dq[2][0] + minv3_4 * dtau_dq[3][0]
+                    + minv3_5 * dtau_dq[4][0] + minv3_6 * dtau_dq[5][0]),
+                -(minv1_3 * dtau_dq[0][1] + minv2_3 * dtau_dq[1][1]
+                    + minv3_3 * dtau_dq[2][1] + minv3_4 * dtau_dq[3][1]
+                    + minv3_5 * dtau_dq[4][1] + minv3_6 * dtau_dq[5][1]),
+                -(minv1_3 * dtau_dq[0][2] + minv2_3 * dtau_dq[1][2]
+                    + minv3_3 * dtau_dq[2][2] + minv3_4 * dtau_dq[3][2]
+                    + minv3_5 * dtau_dq[4][2] + minv3_6 * dtau_dq[5][2]),
+                -(minv1_3 * dtau_dq[0][3] + minv2_3 * dtau_dq[1][3]
+                    + minv3_3 * dtau_dq[2][3] + minv3_4 * dtau_dq[3][3]
+                    + minv3_5 * dtau_dq[4][3] + minv3_6 * dtau_dq[5][3]),
+                -(minv1_3 * dtau_dq[0][4] + minv2_3 * dtau_dq[1][4]
+                    + minv3_3 * dtau_dq[2][4] + minv3_4 * dtau_dq[3][4]
+                    + minv3_5 * dtau_dq[4][4] + minv3_6 * dtau_dq[5][4]),
+                -(minv1_3 * dtau_dq[0][5] + minv2_3 * dtau_dq[1][5]
+                    + minv3_3 * dtau_dq[2][5] + minv3_4 * dtau_dq[3][5]
+                    + minv3_5 * dtau_dq[4][5] + minv3_6 * dtau_dq[5][5]),
+            ],
+            [
+                -(minv1_4 * dtau_dq[0][0] + minv2_4 * dtau_dq[1][0]
+                    + minv3_4 * dtau_dq[2][0] + minv4_4 * dtau_dq[3][0]
+                    + minv4_5 * dtau_dq[4][0] + minv4_6 * dtau_dq[5][0]),
+                -(minv1_4 * dtau_dq[0][1] + minv2_4 * dtau_dq[1][1]
+                    + minv3_4 * dtau_dq[2][1] + minv4_4 * dtau_dq[3][1]
+                    + minv4_5 * dtau_dq[4][1] + minv4_6 * dtau_dq[5][1]),
+                -(minv1_4 * dtau_dq[0][2] + minv2_4 * dtau_dq[1][2]
+                    + minv3_4 * dtau_dq[2][2] + minv4_4 * dtau_dq[3][2]
+                    + minv4_5 * dtau_dq[4][2] + minv4_6 * dtau_dq[5][2]),
+                -(minv1_4 * dtau_dq[0][3] + minv2_4 * dtau_dq[1][3]
+                    + minv3_4 * dtau_dq[2][3] + minv4_4 * dtau_dq[3][3]
+                    + minv4_5 * dtau_dq[4][3] + minv4_6 * dtau_dq[5][3]),
+                -(minv1_4 * dtau_dq[0][4] + minv2_4 * dtau_dq[1][4]
+                    + minv3_4 * dtau_dq[2][4] + minv4_4 * dtau_dq[3][4]
+                    + minv4_5 * dtau_dq[4][4] + minv4_6 * dtau_dq[5][4]),
+                -(minv1_4 * dtau_dq[0][5] + minv2_4 * dtau_dq[1][5]
+                    + minv3_4 * dtau_dq[2][5] + minv4_4 * dtau_dq[3][5]
+                    + minv4_5 * dtau_dq[4][5] + minv4_6 * dtau_dq[5][5]),
+            ],
+            [
+                -(minv1_5 * dtau_dq[0][0] + minv2_5 * dtau_dq[1][0]
+                    + minv3_5 * dtau_dq[2][0] + minv4_5 * dtau_dq[3][0]
+                    + minv5_5 * dtau_dq[4][0] + minv5_6 * dtau_dq[5][0]),
+                -(minv1_5 * dtau_dq[0][1] + minv2_5 * dtau_dq[1][1]
+                    + minv3_5 * dtau_dq[2][1] + minv4_5 * dtau_dq[3][1]
+                    + minv5_5 * dtau_dq[4][1] + minv5_6 * dtau_dq[5][1]),
+                -(minv1_5 * dtau_dq[0][2] + minv2_5 * dtau_dq[1][2]
+                    + minv3_5 * dtau_dq[2][2] + minv4_5 * dtau_dq[3][2]
+                    + minv5_5 * dtau_dq[4][2] + minv5_6 * dtau_dq[5][2]),
+                -(minv1_5 * dtau_dq[0][3] + minv2_5 * dtau_dq[1][3]
+                    + minv3_5 * dtau_dq[2][3] + minv4_5 * dtau_dq[3][3]
+                    + minv5_5 * dtau_dq[4][3] + minv5_6 * dtau_dq[5][3]),
+                -(minv1_5 * dtau_dq[0][4] + minv2_5 * dtau_dq[1][4]
+                    + minv3_5 * dtau_dq[2][4] + minv4_5 * dtau_dq[3][4]
+                    + minv5_5 * dtau_dq[4][4] + minv5_6 * dtau_dq[5][4]),
+                -(minv1_5 * dtau_dq[0][5] + minv2_5 * dtau_dq[1][5]
+                    + minv3_5 * dtau_dq[2][5] + minv4_5 * dtau_dq[3][5]
+                    + minv5_5 * dtau_dq[4][5] + minv5_6 * dtau_dq[5][5]),
+            ],
+            [
+                -(minv1_6 * dtau_dq[0][0] + minv2_6 * dtau_dq[1][0]
+                    + minv3_6 * dtau_dq[2][0] + minv4_6 * dtau_dq[3][0]
+                    + minv5_6 * dtau_dq[4][0] + minv6_6 * dtau_dq[5][0]),
+                -(minv1_6 * dtau_dq[0][1] + minv2_6 * dtau_dq[1][1]
+                    + minv3_6 * dtau_dq[2][1] + minv4_6 * dtau_dq[3][1]
+                    + minv5_6 * dtau_dq[4][1] + minv6_6 * dtau_dq[5][1]),
+                -(minv1_6 * dtau_dq[0][2] + minv2_6 * dtau_dq[1][2]
+                    + minv3_6 * dtau_dq[2][2] + minv4_6 * dtau_dq[3][2]
+                    + minv5_6 * dtau_dq[4][2] + minv6_6 * dtau_dq[5][2]),
+                -(minv1_6 * dtau_dq[0][3] + minv2_6 * dtau_dq[1][3]
+                    + minv3_6 * dtau_dq[2][3] + minv4_6 * dtau_dq[3][3]
+                    + minv5_6 * dtau_dq[4][3] + minv6_6 * dtau_dq[5][3]),
+                -(minv1_6 * dtau_dq[0][4] + minv2_6 * dtau_dq[1][4]
+                    + minv3_6 * dtau_dq[2][4] + minv4_6 * dtau_dq[3][4]
+                    + minv5_6 * dtau_dq[4][4] + minv6_6 * dtau_dq[5][4]),
+                -(minv1_6 * dtau_dq[0][5] + minv2_6 * dtau_dq[1][5]
+                    + minv3_6 * dtau_dq[2][5] + minv4_6 * dtau_dq[3][5]
+                    + minv5_6 * dtau_dq[4][5] + minv6_6 * dtau_dq[5][5]),
+            ],
+        ],
+        [
+            [
+                -(minv1_1 * dtau_dqd[0][0] + minv1_2 * dtau_dqd[1][0]
+                    + minv1_3 * dtau_dqd[2][0] + minv1_4 * dtau_dqd[3][0]
+                    + minv1_5 * dtau_dqd[4][0] + minv1_6 * dtau_dqd[5][0]),
+                -(minv1_1 * dtau_dqd[0][1] + minv1_2 * dtau_dqd[1][1]
+                    + minv1_3 * dtau_dqd[2][1] + minv1_4 * dtau_dqd[3][1]
+                    + minv1_5 * dtau_dqd[4][1] + minv1_6 * dtau_dqd[5][1]),
+                -(minv1_1 * dtau_dqd[0][2] + minv1_2 * dtau_dqd[1][2]
+                    + minv1_3 * dtau_dqd[2][2] + minv1_4 * dtau_dqd[3][2]
+                    + minv1_5 * dtau_dqd[4][2] + minv1_6 * dtau_dqd[5][2]),
+                -(minv1_1 * dtau_dqd[0][3] + minv1_2 * dtau_dqd[1][3]
+                    + minv1_3 * dtau_dqd[2][3] + minv1_4 * dtau_dqd[3][3]
+                    + minv1_5 * dtau_dqd[4][3] + minv1_6 * dtau_dqd[5][3]),
+                -(minv1_1 * dtau_dqd[0][4] + minv1_2 * dtau_dqd[1][4]
+                    + minv1_3 * dtau_dqd[2][4] + minv1_4 * dtau_dqd[3][4]
+                    + minv1_5 * dtau_dqd[4][4] + minv1_6 * dtau_dqd[5][4]),
+                -(minv1_1 * dtau_dqd[0][5] + minv1_2 * dtau_dqd[1][5]
+                    + minv1_3 * dtau_dqd[2][5] + minv1_4 * dtau_dqd[3][5]
+                    + minv1_5 * dtau_dqd[4][5] + minv1_6 * dtau_dqd[5][5]),
+            ],
+            [
+                -(minv1_2 * dtau_dqd[0][0] + minv2_2 * dtau_dqd[1][0]
+                    + minv2_3 * dtau_dqd[2][0] + minv2_4 * dtau_dqd[3][0]
+                    + minv2_5 * dtau_dqd[4][0] + minv2_6 * dtau_dqd[5][0]),
+                -(minv1_2 * dtau_dqd[0][1] + minv2_2 * dtau_dqd[1][1]
+                    + minv2_3 * dtau_dqd[2][1] + minv2_4 * dtau_dqd[3][1]
+                    + minv2_5 * dtau_dqd[4][1] + minv2_6 * dtau_dqd[5][1]),
+                -(minv1_2 * dtau_dqd[0][2] + minv2_2 * dtau_dqd[1][2]
+                    + minv2_3 * dtau_dqd[2][2] + minv2_4 * dtau_dqd[3][2]
+                    + minv2_5 * dtau_dqd[4][2] + minv2_6 * dtau_dqd[5][2]),
+                -(minv1_2 * dtau_dqd[0][3] + minv2_2 * dtau_dqd[1][3]
+                    + minv2_3 * dtau_dqd[2][3] + minv2_4 * dtau_dqd[3][3]
+                    + minv2_5 * dtau_dqd[4][3] + minv2_6 * dtau_dqd[5][3]),
+                -(minv1_2 * dtau_dqd[0][4] + minv2_2 * dtau_dqd[1][4]
+                    + minv2_3 * dtau_dqd[2][4] + minv2_4 * dtau_dqd[3][4]
+                    + minv2_5 * dtau_dqd[4][4] + minv2_6 * dtau_dqd[5][4]),
+                -(minv1_2 * dtau_dqd[0][5] + minv2_2 * dtau_dqd[1][5]
+                    + minv2_3 * dtau_dqd[2][5] + minv2_4 * dtau_dqd[3][5]
+                    + minv2_5 * dtau_dqd[4][5] + minv2_6 * dtau_dqd[5][5]),
+            ],
+            [
+                -(minv1_3 * dtau_dqd[0][0] + minv2_3 * dtau_dqd[1][0]
+                    + minv3_3 * dtau_dqd[2][0] + minv3_4 * dtau_dqd[3][0]
+                    + minv3_5 * dtau_dqd[4][0] + minv3_6 * dtau_dqd[5][0]),
+                -(minv1_3 * dtau_dqd[0][1] + minv2_3 * dtau_dqd[1][1]
+                    + minv3_3 * dtau_dqd[2][1] + minv3_4 * dtau_dqd[3][1]
+                    + minv3_5 * dtau_dqd[4][1] + minv3_6 * dtau_dqd[5][1]),
+                -(minv1_3 * dtau_dqd[0][2] + minv2_3 * dtau_dqd[1][2]
+                    + minv3_3 * dtau_dqd[2][2] + minv3_4 * dtau_dqd[3][2]
+                    + minv3_5 * dtau_dqd[4][2] + minv3_6 * dtau_dqd[5][2]),
+                -(minv1_3 * dtau_dqd[0][3] + minv2_3 * dtau_dqd[1][3]
+                    + minv3_3 * dtau_dqd[2][3] + minv3_4 * dtau_dqd[3][3]
+                    + minv3_5 * dtau_dqd[4][3] + minv3_6 * dtau_dqd[5][3]),
+                -(minv1_3 * dtau_dqd[0][4] + minv2_3 * dtau_dqd[1][4]
+                    + minv3_3 * dtau_dqd[2][4] + minv3_4 * dtau_dqd[3][4]
+                    + minv3_5 * dtau_dqd[4][4] + minv3_6 * dtau_dqd[5][4]),
+                -(minv1_3 * dtau_dqd[0][5] + minv2_3 * dtau_dqd[1][5]
+                    + minv3_3 * dtau_dqd[2][5] + minv3_4 * dtau_dqd[3][5]
+                    + minv3_5 * dtau_dqd[4][5] + minv3_6 * dtau_dqd[5][5]),
+            ],
+            [
+                -(minv1_4 * dtau_dqd[0][0] + minv2_4 * dtau_dqd[1][0]
+                    + minv3_4 * dtau_dqd[2][0] + minv4_4 * dtau_dqd[3][0]
+                    + minv4_5 * dtau_dqd[4][0] + minv4_6 * dtau_dqd[5][0]),
+                -(minv1_4 * dtau_dqd[0][1] + minv2_4 * dtau_dqd[1][1]
+                    + minv3_4 * dtau_dqd[2][1] + minv4_4 * dtau_dqd[3][1]
+                    + minv4_5 * dtau_dqd[4][1] + minv4_6 * dtau_dqd[5][1]),
+                -(minv1_4 * dtau_dqd[0][2] + minv2_4 * dtau_dqd[1][2]
+                    + minv3_4 * dtau_dqd[2][2] + minv4_4 * dtau_dqd[3][2]
+                    + minv4_5 * dtau_dqd[4][2] + minv4_6 * dtau_dqd[5][2]),
+                -(minv1_4 * dtau_dqd[0][3] + minv2_4 * dtau_dqd[1][3]
+                    + minv3_4 * dtau_dqd[2][3] + minv4_4 * dtau_dqd[3][3]
+                    + minv4_5 * dtau_dqd[4][3] + minv4_6 * dtau_dqd[5][3]),
+                -(minv1_4 * dtau_dqd[0][4] + minv2_4 * dtau_dqd[1][4]
+                    + minv3_4 * dtau_dqd[2][4] + minv4_4 * dtau_dqd[3][4]
+                    + minv4_5 * dtau_dqd[4][4] + minv4_6 * dtau_dqd[5][4]),
+                -(minv1_4 * dtau_dqd[0][5] + minv2_4 * dtau_dqd[1][5]
+                    + minv3_4 * dtau_dqd[2][5] + minv4_4 * dtau_dqd[3][5]
+                    + minv4_5 * dtau_dqd[4][5] + minv4_6 * dtau_dqd[5][5]),
+            ],
+            [
+                -(minv1_5 * dtau_dqd[0][0] + minv2_5 * dtau_dqd[1][0]
+                    + minv3_5 * dtau_dqd[2][0] + minv4_5 * dtau_dqd[3][0]
+                    + minv5_5 * dtau_dqd[4][0] + minv5_6 * dtau_dqd[5][0]),
+                -(minv1_5 * dtau_dqd[0][1] + minv2_5 * dtau_dqd[1][1]
+                    + minv3_5 * dtau_dqd[2][1] + minv4_5 * dtau_dqd[3][1]
+                    + minv5_5 * dtau_dqd[4][1] + minv5_6 * dtau_dqd[5][1]),
+                -(minv1_5 * dtau_dqd[0][2] + minv2_5 * dtau_dqd[1][2]
+                    + minv3_5 * dtau_dqd[2][2] + minv4_5 * dtau_dqd[3][2]
+                    + minv5_5 * dtau_dqd[4][2] + minv5_6 * dtau_dqd[5][2]),
+                -(minv1_5 * dtau_dqd[0][3] + minv2_5 * dtau_dqd[1][3]
+                    + minv3_5 * dtau_dqd[2][3] + minv4_5 * dtau_dqd[3][3]
+                    + minv5_5 * dtau_dqd[4][3] + minv5_6 * dtau_dqd[5][3]),
+                -(minv1_5 * dtau_dqd[0][4] + minv2_5 * dtau_dqd[1][4]
+                    + minv3_5 * dtau_dqd[2][4] + minv4_5 * dtau_dqd[3][4]
+                    + minv5_5 * dtau_dqd[4][4] + minv5_6 * dtau_dqd[5][4]),
+                -(minv1_5 * dtau_dqd[0][5] + minv2_5 * dtau_dqd[1][5]
+                    + minv3_5 * dtau_dqd[2][5] + minv4_5 * dtau_dqd[3][5]
+                    + minv5_5 * dtau_dqd[4][5] + minv5_6 * dtau_dqd[5][5]),
+            ],
+            [
+                -(minv1_6 * dtau_dqd[0][0] + minv2_6 * dtau_dqd[1][0]
+                    + minv3_6 * dtau_dqd[2][0] + minv4_6 * dtau_dqd[3][0]
+                    + minv5_6 * dtau_dqd[4][0] + minv6_6 * dtau_dqd[5][0]),
+                -(minv1_6 * dtau_dqd[0][1] + minv2_6 * dtau_dqd[1][1]
+                    + minv3_6 * dtau_dqd[2][1] + minv4_6 * dtau_dqd[3][1]
+                    + minv5_6 * dtau_dqd[4][1] + minv6_6 * dtau_dqd[5][1]),
+                -(minv1_6 * dtau_dqd[0][2] + minv2_6 * dtau_dqd[1][2]
+                    + minv3_6 * dtau_dqd[2][2] + minv4_6 * dtau_dqd[3][2]
+                    + minv5_6 * dtau_dqd[4][2] + minv6_6 * dtau_dqd[5][2]),
+                -(minv1_6 * dtau_dqd[0][3] + minv2_6 * dtau_dqd[1][3]
+                    + minv3_6 * dtau_dqd[2][3] + minv4_6 * dtau_dqd[3][3]
+                    + minv5_6 * dtau_dqd[4][3] + minv6_6 * dtau_dqd[5][3]),
+                -(minv1_6 * dtau_dqd[0][4] + minv2_6 * dtau_dqd[1][4]
+                    + minv3_6 * dtau_dqd[2][4] + minv4_6 * dtau_dqd[3][4]
+                    + minv5_6 * dtau_dqd[4][4] + minv6_6 * dtau_dqd[5][4]),
+                -(minv1_6 * dtau_dqd[0][5] + minv2_6 * dtau_dqd[1][5]
+                    + minv3_6 * dtau_dqd[2][5] + minv4_6 * dtau_dqd[3][5]
+                    + minv5_6 * dtau_dqd[4][5] + minv6_6 * dtau_dqd[5][5]),
+            ],
+        ],
+        [
+            [minv1_1, minv1_2, minv1_3, minv1_4, minv1_5, minv1_6],
+            [minv1_2, minv2_2, minv2_3, minv2_4, minv2_5, minv2_6],
+            [minv1_3, minv2_3, minv3_3, minv3_4, minv3_5, minv3_6],
+            [minv1_4, minv2_4, minv3_4, minv4_4, minv4_5, minv4_6],
+            [minv1_5, minv2_5, minv3_5, minv4_5, minv5_5, minv5_6],
+            [minv1_6, minv2_6, minv3_6, minv4_6, minv5_6, minv6_6],
+        ],
+    ))
+}
 /// Bound on `|G_i − G_s,i|` (f32 evaluation) over the box.
 pub const GRAVITY_ERROR_BOUND: [f64; super::DOF] = [
     0.0,
@@ -1686,7 +3161,7 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
         q2,
     ]);
     let s_2q6 = s6 * c6 + c6 * s6;
-    let h29 = qd6 * K12 * s_2q6;
+    let h29 = qd6 * K22 * s_2q6;
     let s_2q5 = s5 * c5 + c5 * s5;
     let c_q4_m_q5 = c5 * c4 + s5 * s4;
     let s_q4_m_q5 = -s5 * c4 + c5 * s4;
@@ -1729,24 +3204,24 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
     let c_2q2_p_2q3_p_q4 = c_2q2_p_q3_p_q4 * c3 - s_2q2_p_q3_p_q4 * s3;
     let s_2q2_p_2q3_p_q4 = s_2q2_p_q3_p_q4 * c3 + c_2q2_p_q3_p_q4 * s3;
     let s_2q2_p_2q3_p_2q4 = s_2q2_p_2q3_p_q4 * c4 + c_2q2_p_2q3_p_q4 * s4;
-    let h2 = qd5 * K13 * s_q2_p_q3_p_q4 + qd4 * (-YZ4R * s_q2_p_q3_p_q4)
+    let h2 = qd5 * K23 * s_q2_p_q3_p_q4 + qd4 * (-YZ4R * s_q2_p_q3_p_q4)
         + qd3 * (XZ3R * c_q2_p_q3 - YZ4R * s_q2_p_q3_p_q4)
         + qd2 * (XZ2R * c2 + XZ3R * c_q2_p_q3 - YZ4R * s_q2_p_q3_p_q4)
         + qd1
-            * (K14 * s_2q2 + K15 * s_2q2_p_q3 + K16 * c_2q2_p_q3_p_q4
-                + K17 * s_2q2_p_2q3 + K18 * c_2q2_p_2q3_p_q4);
-    let h3 = qd5 * (K19 * s_q2_p_q3_p_q4_m_q5 + K13 * s_q2_p_q3_p_q4)
-        + qd4 * (K20 * s_q2_p_q3_p_q4_m_q5 - YZ4R * s_q2_p_q3_p_q4)
+            * (K24 * s_2q2 + K25 * s_2q2_p_q3 + K26 * c_2q2_p_q3_p_q4
+                + K27 * s_2q2_p_2q3 + K28 * c_2q2_p_2q3_p_q4);
+    let h3 = qd5 * (K29 * s_q2_p_q3_p_q4_m_q5 + K23 * s_q2_p_q3_p_q4)
+        + qd4 * (K30 * s_q2_p_q3_p_q4_m_q5 - YZ4R * s_q2_p_q3_p_q4)
         + qd3
-            * (K21 * c_q2_p_q3_m_q5 + XZ3R * c_q2_p_q3 + K21 * c_q2_p_q3_p_q5
-                + K20 * s_q2_p_q3_p_q4_m_q5 - YZ4R * s_q2_p_q3_p_q4)
+            * (K31 * c_q2_p_q3_m_q5 + XZ3R * c_q2_p_q3 + K31 * c_q2_p_q3_p_q5
+                + K30 * s_q2_p_q3_p_q4_m_q5 - YZ4R * s_q2_p_q3_p_q4)
         + qd2
-            * (K21 * c_q2_p_q3_m_q5 + XZ3R * c_q2_p_q3 + K21 * c_q2_p_q3_p_q5
-                + K20 * s_q2_p_q3_p_q4_m_q5 - YZ4R * s_q2_p_q3_p_q4)
+            * (K31 * c_q2_p_q3_m_q5 + XZ3R * c_q2_p_q3 + K31 * c_q2_p_q3_p_q5
+                + K30 * s_q2_p_q3_p_q4_m_q5 - YZ4R * s_q2_p_q3_p_q4)
         + qd1
-            * (K22 * s3 + K23 * c_q3_p_q4 + K22 * s_2q2_p_q3
-                + K23 * c_2q2_p_q3_p_q4 + K17 * s_2q2_p_2q3
-                + K18 * c_2q2_p_2q3_p_q4);
+            * (K32 * s3 + K33 * c_q3_p_q4 + K32 * s_2q2_p_q3
+                + K33 * c_2q2_p_q3_p_q4 + K27 * s_2q2_p_2q3
+                + K28 * c_2q2_p_2q3_p_q4);
     let c_2q2_p_2q3_p_q4_p_q5 = c_2q2_p_q3_p_q4_p_q5 * c3 - s_2q2_p_q3_p_q4_p_q5 * s3;
     let s_2q2_p_2q3_p_q4_p_q5 = s_2q2_p_q3_p_q4_p_q5 * c3 + c_2q2_p_q3_p_q4_p_q5 * s3;
     let c_2q2_p_2q3_p_2q4_m_q5 = c_2q2_p_2q3_p_q4_m_q5 * c4 - s_2q2_p_2q3_p_q4_m_q5 * s4;
@@ -1758,215 +3233,215 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
     let s_2q2_p_2q3_p_2q4_p_2q5 = s_2q2_p_2q3_p_2q4_p_q5 * c5
         + c_2q2_p_2q3_p_2q4_p_q5 * s5;
     let h5 = qd5
-        * (-K24 * c_q2_m_q5 - K24 * c_q2_p_q5 - K21 * c_q2_p_q3_m_q5
-            - K21 * c_q2_p_q3_p_q5 - K25 * s_q2_p_q3_p_q4_m_q5
-            - K20 * s_q2_p_q3_p_q4_p_q5)
+        * (-K34 * c_q2_m_q5 - K34 * c_q2_p_q5 - K31 * c_q2_p_q3_m_q5
+            - K31 * c_q2_p_q3_p_q5 - K35 * s_q2_p_q3_p_q4_m_q5
+            - K30 * s_q2_p_q3_p_q4_p_q5)
         + qd4
-            * (K26 * s_q2_p_q3_p_q4_m_2q5 + K19 * s_q2_p_q3_p_q4_m_q5
-                + K13 * s_q2_p_q3_p_q4 + K19 * s_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_2q5)
+            * (K36 * s_q2_p_q3_p_q4_m_2q5 + K29 * s_q2_p_q3_p_q4_m_q5
+                + K23 * s_q2_p_q3_p_q4 + K29 * s_q2_p_q3_p_q4_p_q5
+                + K36 * s_q2_p_q3_p_q4_p_2q5)
         + qd3
-            * (K26 * s_q2_p_q3_p_q4_m_2q5 + K19 * s_q2_p_q3_p_q4_m_q5
-                + K13 * s_q2_p_q3_p_q4 + K19 * s_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_2q5)
+            * (K36 * s_q2_p_q3_p_q4_m_2q5 + K29 * s_q2_p_q3_p_q4_m_q5
+                + K23 * s_q2_p_q3_p_q4 + K29 * s_q2_p_q3_p_q4_p_q5
+                + K36 * s_q2_p_q3_p_q4_p_2q5)
         + qd2
-            * (K26 * s_q2_p_q3_p_q4_m_2q5 + K19 * s_q2_p_q3_p_q4_m_q5
-                + K13 * s_q2_p_q3_p_q4 + K19 * s_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_2q5)
+            * (K36 * s_q2_p_q3_p_q4_m_2q5 + K29 * s_q2_p_q3_p_q4_m_q5
+                + K23 * s_q2_p_q3_p_q4 + K29 * s_q2_p_q3_p_q4_p_q5
+                + K36 * s_q2_p_q3_p_q4_p_2q5)
         + qd1
-            * (-K27 * s5 - K26 * s_2q5 + K28 * c_q4_m_q5 + K28 * c_q4_p_q5
-                + K29 * c_q3_p_q4_m_q5 + K29 * c_q3_p_q4_p_q5
-                + K29 * c_2q2_p_q3_p_q4_m_q5 + K29 * c_2q2_p_q3_p_q4_p_q5
-                + K28 * c_2q2_p_2q3_p_q4_m_q5 + K28 * c_2q2_p_2q3_p_q4_p_q5
-                - K30 * s_2q2_p_2q3_p_2q4_m_2q5 + K31 * s_2q2_p_2q3_p_2q4_m_q5
-                + K31 * s_2q2_p_2q3_p_2q4_p_q5 + K30 * s_2q2_p_2q3_p_2q4_p_2q5);
+            * (-K37 * s5 - K36 * s_2q5 + K38 * c_q4_m_q5 + K38 * c_q4_p_q5
+                + K39 * c_q3_p_q4_m_q5 + K39 * c_q3_p_q4_p_q5
+                + K39 * c_2q2_p_q3_p_q4_m_q5 + K39 * c_2q2_p_q3_p_q4_p_q5
+                + K38 * c_2q2_p_2q3_p_q4_m_q5 + K38 * c_2q2_p_2q3_p_q4_p_q5
+                - K40 * s_2q2_p_2q3_p_2q4_m_2q5 + K41 * s_2q2_p_2q3_p_2q4_m_q5
+                + K41 * s_2q2_p_2q3_p_2q4_p_q5 + K40 * s_2q2_p_2q3_p_2q4_p_2q5);
     let h1 = qd4
-        * (K23 * c_q3_p_q4 + K23 * c_2q2_p_q3_p_q4 + K32 * c_2q2_p_2q3_p_q4)
+        * (K33 * c_q3_p_q4 + K33 * c_2q2_p_q3_p_q4 + K42 * c_2q2_p_2q3_p_q4)
         + qd3
-            * (K22 * s3 + K23 * c_q3_p_q4 + K22 * s_2q2_p_q3
-                + K23 * c_2q2_p_q3_p_q4 + K17 * s_2q2_p_2q3
-                + K18 * c_2q2_p_2q3_p_q4)
+            * (K32 * s3 + K33 * c_q3_p_q4 + K32 * s_2q2_p_q3
+                + K33 * c_2q2_p_q3_p_q4 + K27 * s_2q2_p_2q3
+                + K28 * c_2q2_p_2q3_p_q4)
         + qd2
-            * (K14 * s_2q2 + K15 * s_2q2_p_q3 + K16 * c_2q2_p_q3_p_q4
-                + K17 * s_2q2_p_2q3 + K18 * c_2q2_p_2q3_p_q4);
+            * (K24 * s_2q2 + K25 * s_2q2_p_q3 + K26 * c_2q2_p_q3_p_q4
+                + K27 * s_2q2_p_2q3 + K28 * c_2q2_p_2q3_p_q4);
     let h7 = qd1
-        * (-K14 * s_2q2 - K15 * s_2q2_p_q3 - K16 * c_2q2_p_q3_p_q4
-            - K17 * s_2q2_p_2q3 - K18 * c_2q2_p_2q3_p_q4);
+        * (-K24 * s_2q2 - K25 * s_2q2_p_q3 - K26 * c_2q2_p_q3_p_q4
+            - K27 * s_2q2_p_2q3 - K28 * c_2q2_p_2q3_p_q4);
     let h13 = qd1
-        * (-K22 * s3 - K23 * c_q3_p_q4 - K22 * s_2q2_p_q3 - K23 * c_2q2_p_q3_p_q4
-            - K17 * s_2q2_p_2q3 - K18 * c_2q2_p_2q3_p_q4);
-    let h4 = qd6 * (-K33 * s_q2_p_q3_p_q4_p_q5)
+        * (-K32 * s3 - K33 * c_q3_p_q4 - K32 * s_2q2_p_q3 - K33 * c_2q2_p_q3_p_q4
+            - K27 * s_2q2_p_2q3 - K28 * c_2q2_p_2q3_p_q4);
+    let h4 = qd6 * (-K43 * s_q2_p_q3_p_q4_p_q5)
         + qd5
-            * (K26 * s_q2_p_q3_p_q4_m_2q5 + K19 * s_q2_p_q3_p_q4_m_q5
-                + K13 * s_q2_p_q3_p_q4 + K19 * s_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_2q5)
+            * (K36 * s_q2_p_q3_p_q4_m_2q5 + K29 * s_q2_p_q3_p_q4_m_q5
+                + K23 * s_q2_p_q3_p_q4 + K29 * s_q2_p_q3_p_q4_p_q5
+                + K36 * s_q2_p_q3_p_q4_p_2q5)
         + qd4
-            * (-K26 * s_q2_p_q3_p_q4_m_2q5 + K20 * s_q2_p_q3_p_q4_m_q5
-                - YZ4R * s_q2_p_q3_p_q4 + K25 * s_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_2q5)
+            * (-K36 * s_q2_p_q3_p_q4_m_2q5 + K30 * s_q2_p_q3_p_q4_m_q5
+                - YZ4R * s_q2_p_q3_p_q4 + K35 * s_q2_p_q3_p_q4_p_q5
+                + K36 * s_q2_p_q3_p_q4_p_2q5)
         + qd3
-            * (-K26 * s_q2_p_q3_p_q4_m_2q5 + K20 * s_q2_p_q3_p_q4_m_q5
-                - YZ4R * s_q2_p_q3_p_q4 + K25 * s_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_2q5)
+            * (-K36 * s_q2_p_q3_p_q4_m_2q5 + K30 * s_q2_p_q3_p_q4_m_q5
+                - YZ4R * s_q2_p_q3_p_q4 + K35 * s_q2_p_q3_p_q4_p_q5
+                + K36 * s_q2_p_q3_p_q4_p_2q5)
         + qd2
-            * (-K26 * s_q2_p_q3_p_q4_m_2q5 + K20 * s_q2_p_q3_p_q4_m_q5
-                - YZ4R * s_q2_p_q3_p_q4 + K25 * s_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_2q5)
+            * (-K36 * s_q2_p_q3_p_q4_m_2q5 + K30 * s_q2_p_q3_p_q4_m_q5
+                - YZ4R * s_q2_p_q3_p_q4 + K35 * s_q2_p_q3_p_q4_p_q5
+                + K36 * s_q2_p_q3_p_q4_p_2q5)
         + qd1
-            * (-K28 * c_q4_m_q5 + K32 * c4 + K28 * c_q4_p_q5
-                - K29 * c_q3_p_q4_m_q5 + K23 * c_q3_p_q4 + K29 * c_q3_p_q4_p_q5
-                - K29 * c_2q2_p_q3_p_q4_m_q5 + K23 * c_2q2_p_q3_p_q4
-                + K29 * c_2q2_p_q3_p_q4_p_q5 - K28 * c_2q2_p_2q3_p_q4_m_q5
-                + K32 * c_2q2_p_2q3_p_q4 + K28 * c_2q2_p_2q3_p_q4_p_q5
-                - K34 * s_2q2_p_2q3_p_2q4_m_q5 + K35 * s_2q2_p_2q3_p_2q4
-                + K34 * s_2q2_p_2q3_p_2q4_p_q5);
-    let h19 = qd6 * (-K33 * s_q2_p_q3_p_q4_m_q5 + K33 * s_q2_p_q3_p_q4_p_q5)
+            * (-K38 * c_q4_m_q5 + K42 * c4 + K38 * c_q4_p_q5
+                - K39 * c_q3_p_q4_m_q5 + K33 * c_q3_p_q4 + K39 * c_q3_p_q4_p_q5
+                - K39 * c_2q2_p_q3_p_q4_m_q5 + K33 * c_2q2_p_q3_p_q4
+                + K39 * c_2q2_p_q3_p_q4_p_q5 - K38 * c_2q2_p_2q3_p_q4_m_q5
+                + K42 * c_2q2_p_2q3_p_q4 + K38 * c_2q2_p_2q3_p_q4_p_q5
+                - K44 * s_2q2_p_2q3_p_2q4_m_q5 + K45 * s_2q2_p_2q3_p_2q4
+                + K44 * s_2q2_p_2q3_p_2q4_p_q5);
+    let h19 = qd6 * (-K43 * s_q2_p_q3_p_q4_m_q5 + K43 * s_q2_p_q3_p_q4_p_q5)
         + qd5
-            * (-K34 * s_q2_p_q3_p_q4_m_q5 - K13 * s_q2_p_q3_p_q4
-                + K34 * s_q2_p_q3_p_q4_p_q5)
+            * (-K44 * s_q2_p_q3_p_q4_m_q5 - K23 * s_q2_p_q3_p_q4
+                + K44 * s_q2_p_q3_p_q4_p_q5)
         + qd1
-            * (K28 * c_q4_m_q5 - K32 * c4 - K28 * c_q4_p_q5
-                + K29 * c_q3_p_q4_m_q5 - K23 * c_q3_p_q4 - K29 * c_q3_p_q4_p_q5
-                + K29 * c_2q2_p_q3_p_q4_m_q5 - K23 * c_2q2_p_q3_p_q4
-                - K29 * c_2q2_p_q3_p_q4_p_q5 + K28 * c_2q2_p_2q3_p_q4_m_q5
-                - K32 * c_2q2_p_2q3_p_q4 - K28 * c_2q2_p_2q3_p_q4_p_q5
-                + K34 * s_2q2_p_2q3_p_2q4_m_q5 - K35 * s_2q2_p_2q3_p_2q4
-                - K34 * s_2q2_p_2q3_p_2q4_p_q5);
+            * (K38 * c_q4_m_q5 - K42 * c4 - K38 * c_q4_p_q5
+                + K39 * c_q3_p_q4_m_q5 - K33 * c_q3_p_q4 - K39 * c_q3_p_q4_p_q5
+                + K39 * c_2q2_p_q3_p_q4_m_q5 - K33 * c_2q2_p_q3_p_q4
+                - K39 * c_2q2_p_q3_p_q4_p_q5 + K38 * c_2q2_p_2q3_p_q4_m_q5
+                - K42 * c_2q2_p_2q3_p_q4 - K38 * c_2q2_p_2q3_p_q4_p_q5
+                + K44 * s_2q2_p_2q3_p_2q4_m_q5 - K45 * s_2q2_p_2q3_p_2q4
+                - K44 * s_2q2_p_2q3_p_2q4_p_q5);
     let h25 = qd4
-        * (-K26 * s_q2_p_q3_p_q4_m_2q5 + K34 * s_q2_p_q3_p_q4_m_q5
-            + K13 * s_q2_p_q3_p_q4 - K34 * s_q2_p_q3_p_q4_p_q5
-            - K26 * s_q2_p_q3_p_q4_p_2q5)
+        * (-K36 * s_q2_p_q3_p_q4_m_2q5 + K44 * s_q2_p_q3_p_q4_m_q5
+            + K23 * s_q2_p_q3_p_q4 - K44 * s_q2_p_q3_p_q4_p_q5
+            - K36 * s_q2_p_q3_p_q4_p_2q5)
         + qd3
-            * (K21 * c_q2_p_q3_m_q5 - K21 * c_q2_p_q3_p_q5
-                - K26 * s_q2_p_q3_p_q4_m_2q5 + K34 * s_q2_p_q3_p_q4_m_q5
-                + K13 * s_q2_p_q3_p_q4 - K34 * s_q2_p_q3_p_q4_p_q5
-                - K26 * s_q2_p_q3_p_q4_p_2q5)
+            * (K31 * c_q2_p_q3_m_q5 - K31 * c_q2_p_q3_p_q5
+                - K36 * s_q2_p_q3_p_q4_m_2q5 + K44 * s_q2_p_q3_p_q4_m_q5
+                + K23 * s_q2_p_q3_p_q4 - K44 * s_q2_p_q3_p_q4_p_q5
+                - K36 * s_q2_p_q3_p_q4_p_2q5)
         + qd2
-            * (K24 * c_q2_m_q5 - K24 * c_q2_p_q5 + K21 * c_q2_p_q3_m_q5
-                - K21 * c_q2_p_q3_p_q5 - K26 * s_q2_p_q3_p_q4_m_2q5
-                + K34 * s_q2_p_q3_p_q4_m_q5 + K13 * s_q2_p_q3_p_q4
-                - K34 * s_q2_p_q3_p_q4_p_q5 - K26 * s_q2_p_q3_p_q4_p_2q5)
+            * (K34 * c_q2_m_q5 - K34 * c_q2_p_q5 + K31 * c_q2_p_q3_m_q5
+                - K31 * c_q2_p_q3_p_q5 - K36 * s_q2_p_q3_p_q4_m_2q5
+                + K44 * s_q2_p_q3_p_q4_m_q5 + K23 * s_q2_p_q3_p_q4
+                - K44 * s_q2_p_q3_p_q4_p_q5 - K36 * s_q2_p_q3_p_q4_p_2q5)
         + qd1
-            * (K27 * s5 + K26 * s_2q5 - K28 * c_q4_m_q5 - K28 * c_q4_p_q5
-                - K29 * c_q3_p_q4_m_q5 - K29 * c_q3_p_q4_p_q5
-                - K29 * c_2q2_p_q3_p_q4_m_q5 - K29 * c_2q2_p_q3_p_q4_p_q5
-                - K28 * c_2q2_p_2q3_p_q4_m_q5 - K28 * c_2q2_p_2q3_p_q4_p_q5
-                - K31 * s_2q2_p_2q3_p_2q4_m_q5 - K31 * s_2q2_p_2q3_p_2q4_p_q5);
-    let h6 = qd5 * (-K33 * s_q2_p_q3_p_q4_m_q5 - K33 * s_q2_p_q3_p_q4_p_q5)
-        + qd4 * (K33 * s_q2_p_q3_p_q4_m_q5 - K33 * s_q2_p_q3_p_q4_p_q5)
-        + qd3 * (K33 * s_q2_p_q3_p_q4_m_q5 - K33 * s_q2_p_q3_p_q4_p_q5)
-        + qd2 * (K33 * s_q2_p_q3_p_q4_m_q5 - K33 * s_q2_p_q3_p_q4_p_q5);
-    let h8 = qd5 * (K24 * c_q3_p_q4_m_q5 + K24 * c_q3_p_q4_p_q5)
+            * (K37 * s5 + K36 * s_2q5 - K38 * c_q4_m_q5 - K38 * c_q4_p_q5
+                - K39 * c_q3_p_q4_m_q5 - K39 * c_q3_p_q4_p_q5
+                - K39 * c_2q2_p_q3_p_q4_m_q5 - K39 * c_2q2_p_q3_p_q4_p_q5
+                - K38 * c_2q2_p_2q3_p_q4_m_q5 - K38 * c_2q2_p_2q3_p_q4_p_q5
+                - K41 * s_2q2_p_2q3_p_2q4_m_q5 - K41 * s_2q2_p_2q3_p_2q4_p_q5);
+    let h6 = qd5 * (-K43 * s_q2_p_q3_p_q4_m_q5 - K43 * s_q2_p_q3_p_q4_p_q5)
+        + qd4 * (K43 * s_q2_p_q3_p_q4_m_q5 - K43 * s_q2_p_q3_p_q4_p_q5)
+        + qd3 * (K43 * s_q2_p_q3_p_q4_m_q5 - K43 * s_q2_p_q3_p_q4_p_q5)
+        + qd2 * (K43 * s_q2_p_q3_p_q4_m_q5 - K43 * s_q2_p_q3_p_q4_p_q5);
+    let h8 = qd5 * (K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
         + qd4
-            * (K18 * c4 - K24 * c_q3_p_q4_m_q5 + K16 * c_q3_p_q4
-                + K24 * c_q3_p_q4_p_q5)
+            * (K28 * c4 - K34 * c_q3_p_q4_m_q5 + K26 * c_q3_p_q4
+                + K34 * c_q3_p_q4_p_q5)
         + qd3
-            * (K15 * s3 - K24 * c_q3_p_q4_m_q5 + K16 * c_q3_p_q4
-                + K24 * c_q3_p_q4_p_q5);
-    let h9 = qd4 * (K18 * c4 + K16 * c_q3_p_q4)
-        + qd3 * (K15 * s3 + K16 * c_q3_p_q4)
-        + qd2 * (K15 * s3 + K16 * c_q3_p_q4);
-    let h14 = qd4 * K18 * c4 + qd2 * (-K15 * s3 - K16 * c_q3_p_q4);
+            * (K25 * s3 - K34 * c_q3_p_q4_m_q5 + K26 * c_q3_p_q4
+                + K34 * c_q3_p_q4_p_q5);
+    let h9 = qd4 * (K28 * c4 + K26 * c_q3_p_q4)
+        + qd3 * (K25 * s3 + K26 * c_q3_p_q4)
+        + qd2 * (K25 * s3 + K26 * c_q3_p_q4);
+    let h14 = qd4 * K28 * c4 + qd2 * (-K25 * s3 - K26 * c_q3_p_q4);
     let h10 = qd5
-        * (K21 * c_q4_m_q5 + K21 * c_q4_p_q5 + K24 * c_q3_p_q4_m_q5
-            + K24 * c_q3_p_q4_p_q5)
+        * (K31 * c_q4_m_q5 + K31 * c_q4_p_q5 + K34 * c_q3_p_q4_m_q5
+            + K34 * c_q3_p_q4_p_q5)
         + qd4
-            * (-K21 * c_q4_m_q5 + K18 * c4 + K21 * c_q4_p_q5
-                - K24 * c_q3_p_q4_m_q5 + K16 * c_q3_p_q4 + K24 * c_q3_p_q4_p_q5)
+            * (-K31 * c_q4_m_q5 + K28 * c4 + K31 * c_q4_p_q5
+                - K34 * c_q3_p_q4_m_q5 + K26 * c_q3_p_q4 + K34 * c_q3_p_q4_p_q5)
         + qd3
-            * (-K21 * c_q4_m_q5 + K18 * c4 + K21 * c_q4_p_q5
-                - K24 * c_q3_p_q4_m_q5 + K16 * c_q3_p_q4 + K24 * c_q3_p_q4_p_q5)
+            * (-K31 * c_q4_m_q5 + K28 * c4 + K31 * c_q4_p_q5
+                - K34 * c_q3_p_q4_m_q5 + K26 * c_q3_p_q4 + K34 * c_q3_p_q4_p_q5)
         + qd2
-            * (-K21 * c_q4_m_q5 + K18 * c4 + K21 * c_q4_p_q5
-                - K24 * c_q3_p_q4_m_q5 + K16 * c_q3_p_q4 + K24 * c_q3_p_q4_p_q5);
-    let h20 = qd3 * (K21 * c_q4_m_q5 - K18 * c4 - K21 * c_q4_p_q5)
+            * (-K31 * c_q4_m_q5 + K28 * c4 + K31 * c_q4_p_q5
+                - K34 * c_q3_p_q4_m_q5 + K26 * c_q3_p_q4 + K34 * c_q3_p_q4_p_q5);
+    let h20 = qd3 * (K31 * c_q4_m_q5 - K28 * c4 - K31 * c_q4_p_q5)
         + qd2
-            * (K21 * c_q4_m_q5 - K18 * c4 - K21 * c_q4_p_q5
-                + K24 * c_q3_p_q4_m_q5 - K16 * c_q3_p_q4 - K24 * c_q3_p_q4_p_q5);
-    let h11 = qd6 * (-K36 * s5)
+            * (K31 * c_q4_m_q5 - K28 * c4 - K31 * c_q4_p_q5
+                + K34 * c_q3_p_q4_m_q5 - K26 * c_q3_p_q4 - K34 * c_q3_p_q4_p_q5);
+    let h11 = qd6 * (-K46 * s5)
         + qd5
-            * (-YZ5R * s5 - K21 * c_q4_m_q5 + K21 * c_q4_p_q5
-                - K24 * c_q3_p_q4_m_q5 + K24 * c_q3_p_q4_p_q5)
+            * (-YZ5R * s5 - K31 * c_q4_m_q5 + K31 * c_q4_p_q5
+                - K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
         + qd4
-            * (K37 * s_2q5 + K21 * c_q4_m_q5 + K21 * c_q4_p_q5
-                + K24 * c_q3_p_q4_m_q5 + K24 * c_q3_p_q4_p_q5)
+            * (K47 * s_2q5 + K31 * c_q4_m_q5 + K31 * c_q4_p_q5
+                + K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
         + qd3
-            * (K37 * s_2q5 + K21 * c_q4_m_q5 + K21 * c_q4_p_q5
-                + K24 * c_q3_p_q4_m_q5 + K24 * c_q3_p_q4_p_q5)
+            * (K47 * s_2q5 + K31 * c_q4_m_q5 + K31 * c_q4_p_q5
+                + K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
         + qd2
-            * (K37 * s_2q5 + K21 * c_q4_m_q5 + K21 * c_q4_p_q5
-                + K24 * c_q3_p_q4_m_q5 + K24 * c_q3_p_q4_p_q5)
+            * (K47 * s_2q5 + K31 * c_q4_m_q5 + K31 * c_q4_p_q5
+                + K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
         + qd1
-            * (-K24 * c_q2_m_q5 + K24 * c_q2_p_q5 - K21 * c_q2_p_q3_m_q5
-                + K21 * c_q2_p_q3_p_q5 - K34 * s_q2_p_q3_p_q4_m_q5
-                - K13 * s_q2_p_q3_p_q4 + K34 * s_q2_p_q3_p_q4_p_q5);
-    let h26 = qd4 * (-K37 * s_2q5)
-        + qd3 * (-K37 * s_2q5 - K21 * c_q4_m_q5 - K21 * c_q4_p_q5)
+            * (-K34 * c_q2_m_q5 + K34 * c_q2_p_q5 - K31 * c_q2_p_q3_m_q5
+                + K31 * c_q2_p_q3_p_q5 - K44 * s_q2_p_q3_p_q4_m_q5
+                - K23 * s_q2_p_q3_p_q4 + K44 * s_q2_p_q3_p_q4_p_q5);
+    let h26 = qd4 * (-K47 * s_2q5)
+        + qd3 * (-K47 * s_2q5 - K31 * c_q4_m_q5 - K31 * c_q4_p_q5)
         + qd2
-            * (-K37 * s_2q5 - K21 * c_q4_m_q5 - K21 * c_q4_p_q5
-                - K24 * c_q3_p_q4_m_q5 - K24 * c_q3_p_q4_p_q5)
+            * (-K47 * s_2q5 - K31 * c_q4_m_q5 - K31 * c_q4_p_q5
+                - K34 * c_q3_p_q4_m_q5 - K34 * c_q3_p_q4_p_q5)
         + qd1
-            * (K24 * c_q2_m_q5 - K24 * c_q2_p_q5 + K21 * c_q2_p_q3_m_q5
-                - K21 * c_q2_p_q3_p_q5 - K26 * s_q2_p_q3_p_q4_m_2q5
-                + K34 * s_q2_p_q3_p_q4_m_q5 + K13 * s_q2_p_q3_p_q4
-                - K34 * s_q2_p_q3_p_q4_p_q5 - K26 * s_q2_p_q3_p_q4_p_2q5);
-    let h12 = qd5 * (-K36 * s5)
-        + qd1 * (-K33 * s_q2_p_q3_p_q4_m_q5 + K33 * s_q2_p_q3_p_q4_p_q5);
-    let h15 = qd5 * (K21 * c_q4_m_q5 + K21 * c_q4_p_q5)
-        + qd4 * (-K21 * c_q4_m_q5 + K18 * c4 + K21 * c_q4_p_q5);
-    let h16 = qd5 * (K21 * c_q4_m_q5 + K21 * c_q4_p_q5)
-        + qd4 * (-K21 * c_q4_m_q5 + K18 * c4 + K21 * c_q4_p_q5)
-        + qd3 * (-K21 * c_q4_m_q5 + K18 * c4 + K21 * c_q4_p_q5)
-        + qd2 * (-K21 * c_q4_m_q5 + K18 * c4 + K21 * c_q4_p_q5);
-    let h21 = qd3 * (K21 * c_q4_m_q5 - K18 * c4 - K21 * c_q4_p_q5)
-        + qd2 * (K21 * c_q4_m_q5 - K18 * c4 - K21 * c_q4_p_q5);
-    let h17 = qd6 * (-K36 * s5)
-        + qd5 * (-YZ5R * s5 - K21 * c_q4_m_q5 + K21 * c_q4_p_q5)
-        + qd4 * (K37 * s_2q5 + K21 * c_q4_m_q5 + K21 * c_q4_p_q5)
-        + qd3 * (K37 * s_2q5 + K21 * c_q4_m_q5 + K21 * c_q4_p_q5)
-        + qd2 * (K37 * s_2q5 + K21 * c_q4_m_q5 + K21 * c_q4_p_q5)
+            * (K34 * c_q2_m_q5 - K34 * c_q2_p_q5 + K31 * c_q2_p_q3_m_q5
+                - K31 * c_q2_p_q3_p_q5 - K36 * s_q2_p_q3_p_q4_m_2q5
+                + K44 * s_q2_p_q3_p_q4_m_q5 + K23 * s_q2_p_q3_p_q4
+                - K44 * s_q2_p_q3_p_q4_p_q5 - K36 * s_q2_p_q3_p_q4_p_2q5);
+    let h12 = qd5 * (-K46 * s5)
+        + qd1 * (-K43 * s_q2_p_q3_p_q4_m_q5 + K43 * s_q2_p_q3_p_q4_p_q5);
+    let h15 = qd5 * (K31 * c_q4_m_q5 + K31 * c_q4_p_q5)
+        + qd4 * (-K31 * c_q4_m_q5 + K28 * c4 + K31 * c_q4_p_q5);
+    let h16 = qd5 * (K31 * c_q4_m_q5 + K31 * c_q4_p_q5)
+        + qd4 * (-K31 * c_q4_m_q5 + K28 * c4 + K31 * c_q4_p_q5)
+        + qd3 * (-K31 * c_q4_m_q5 + K28 * c4 + K31 * c_q4_p_q5)
+        + qd2 * (-K31 * c_q4_m_q5 + K28 * c4 + K31 * c_q4_p_q5);
+    let h21 = qd3 * (K31 * c_q4_m_q5 - K28 * c4 - K31 * c_q4_p_q5)
+        + qd2 * (K31 * c_q4_m_q5 - K28 * c4 - K31 * c_q4_p_q5);
+    let h17 = qd6 * (-K46 * s5)
+        + qd5 * (-YZ5R * s5 - K31 * c_q4_m_q5 + K31 * c_q4_p_q5)
+        + qd4 * (K47 * s_2q5 + K31 * c_q4_m_q5 + K31 * c_q4_p_q5)
+        + qd3 * (K47 * s_2q5 + K31 * c_q4_m_q5 + K31 * c_q4_p_q5)
+        + qd2 * (K47 * s_2q5 + K31 * c_q4_m_q5 + K31 * c_q4_p_q5)
         + qd1
-            * (-K21 * c_q2_p_q3_m_q5 + K21 * c_q2_p_q3_p_q5
-                - K34 * s_q2_p_q3_p_q4_m_q5 - K13 * s_q2_p_q3_p_q4
-                + K34 * s_q2_p_q3_p_q4_p_q5);
-    let h27 = qd4 * (-K37 * s_2q5)
-        + qd3 * (-K37 * s_2q5 - K21 * c_q4_m_q5 - K21 * c_q4_p_q5)
-        + qd2 * (-K37 * s_2q5 - K21 * c_q4_m_q5 - K21 * c_q4_p_q5)
+            * (-K31 * c_q2_p_q3_m_q5 + K31 * c_q2_p_q3_p_q5
+                - K44 * s_q2_p_q3_p_q4_m_q5 - K23 * s_q2_p_q3_p_q4
+                + K44 * s_q2_p_q3_p_q4_p_q5);
+    let h27 = qd4 * (-K47 * s_2q5)
+        + qd3 * (-K47 * s_2q5 - K31 * c_q4_m_q5 - K31 * c_q4_p_q5)
+        + qd2 * (-K47 * s_2q5 - K31 * c_q4_m_q5 - K31 * c_q4_p_q5)
         + qd1
-            * (K21 * c_q2_p_q3_m_q5 - K21 * c_q2_p_q3_p_q5
-                - K26 * s_q2_p_q3_p_q4_m_2q5 + K34 * s_q2_p_q3_p_q4_m_q5
-                + K13 * s_q2_p_q3_p_q4 - K34 * s_q2_p_q3_p_q4_p_q5
-                - K26 * s_q2_p_q3_p_q4_p_2q5);
-    let h18 = qd5 * (-K36 * s5)
-        + qd1 * (-K33 * s_q2_p_q3_p_q4_m_q5 + K33 * s_q2_p_q3_p_q4_p_q5);
-    let h22 = qd5 * K37 * s_2q5;
-    let h23 = qd6 * (-K36 * s5) + qd5 * (-YZ5R * s5) + qd4 * K37 * s_2q5
-        + qd3 * K37 * s_2q5 + qd2 * K37 * s_2q5
+            * (K31 * c_q2_p_q3_m_q5 - K31 * c_q2_p_q3_p_q5
+                - K36 * s_q2_p_q3_p_q4_m_2q5 + K44 * s_q2_p_q3_p_q4_m_q5
+                + K23 * s_q2_p_q3_p_q4 - K44 * s_q2_p_q3_p_q4_p_q5
+                - K36 * s_q2_p_q3_p_q4_p_2q5);
+    let h18 = qd5 * (-K46 * s5)
+        + qd1 * (-K43 * s_q2_p_q3_p_q4_m_q5 + K43 * s_q2_p_q3_p_q4_p_q5);
+    let h22 = qd5 * K47 * s_2q5;
+    let h23 = qd6 * (-K46 * s5) + qd5 * (-YZ5R * s5) + qd4 * K47 * s_2q5
+        + qd3 * K47 * s_2q5 + qd2 * K47 * s_2q5
         + qd1
-            * (K26 * s_q2_p_q3_p_q4_m_2q5 - K34 * s_q2_p_q3_p_q4_m_q5
-                - K13 * s_q2_p_q3_p_q4 + K34 * s_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_2q5);
-    let h28 = qd4 * (-K37 * s_2q5) + qd3 * (-K37 * s_2q5) + qd2 * (-K37 * s_2q5)
+            * (K36 * s_q2_p_q3_p_q4_m_2q5 - K44 * s_q2_p_q3_p_q4_m_q5
+                - K23 * s_q2_p_q3_p_q4 + K44 * s_q2_p_q3_p_q4_p_q5
+                + K36 * s_q2_p_q3_p_q4_p_2q5);
+    let h28 = qd4 * (-K47 * s_2q5) + qd3 * (-K47 * s_2q5) + qd2 * (-K47 * s_2q5)
         + qd1
-            * (-K26 * s_q2_p_q3_p_q4_m_2q5 + K34 * s_q2_p_q3_p_q4_m_q5
-                + K13 * s_q2_p_q3_p_q4 - K34 * s_q2_p_q3_p_q4_p_q5
-                - K26 * s_q2_p_q3_p_q4_p_2q5);
-    let h24 = qd5 * (-K36 * s5)
-        + qd1 * (-K33 * s_q2_p_q3_p_q4_m_q5 + K33 * s_q2_p_q3_p_q4_p_q5);
-    let h30 = qd4 * K36 * s5 + qd3 * K36 * s5 + qd2 * K36 * s5
-        + qd1 * (K33 * s_q2_p_q3_p_q4_m_q5 + K33 * s_q2_p_q3_p_q4_p_q5);
-    let h31 = qd5 * (-K33 * s_q2_p_q3_p_q4_m_q5 - K33 * s_q2_p_q3_p_q4_p_q5)
-        + qd4 * (K33 * s_q2_p_q3_p_q4_m_q5 - K33 * s_q2_p_q3_p_q4_p_q5)
-        + qd3 * (K33 * s_q2_p_q3_p_q4_m_q5 - K33 * s_q2_p_q3_p_q4_p_q5)
-        + qd2 * (K33 * s_q2_p_q3_p_q4_m_q5 - K33 * s_q2_p_q3_p_q4_p_q5);
-    let h32 = qd5 * (-K36 * s5)
-        + qd1 * (K33 * s_q2_p_q3_p_q4_m_q5 - K33 * s_q2_p_q3_p_q4_p_q5);
-    let h33 = qd5 * (-K36 * s5)
-        + qd1 * (K33 * s_q2_p_q3_p_q4_m_q5 - K33 * s_q2_p_q3_p_q4_p_q5);
-    let h34 = qd5 * (-K36 * s5)
-        + qd1 * (K33 * s_q2_p_q3_p_q4_m_q5 - K33 * s_q2_p_q3_p_q4_p_q5);
-    let h35 = qd4 * (-K36 * s5) + qd3 * (-K36 * s5) + qd2 * (-K36 * s5)
-        + qd1 * (-K33 * s_q2_p_q3_p_q4_m_q5 - K33 * s_q2_p_q3_p_q4_p_q5);
+            * (-K36 * s_q2_p_q3_p_q4_m_2q5 + K44 * s_q2_p_q3_p_q4_m_q5
+                + K23 * s_q2_p_q3_p_q4 - K44 * s_q2_p_q3_p_q4_p_q5
+                - K36 * s_q2_p_q3_p_q4_p_2q5);
+    let h24 = qd5 * (-K46 * s5)
+        + qd1 * (-K43 * s_q2_p_q3_p_q4_m_q5 + K43 * s_q2_p_q3_p_q4_p_q5);
+    let h30 = qd4 * K46 * s5 + qd3 * K46 * s5 + qd2 * K46 * s5
+        + qd1 * (K43 * s_q2_p_q3_p_q4_m_q5 + K43 * s_q2_p_q3_p_q4_p_q5);
+    let h31 = qd5 * (-K43 * s_q2_p_q3_p_q4_m_q5 - K43 * s_q2_p_q3_p_q4_p_q5)
+        + qd4 * (K43 * s_q2_p_q3_p_q4_m_q5 - K43 * s_q2_p_q3_p_q4_p_q5)
+        + qd3 * (K43 * s_q2_p_q3_p_q4_m_q5 - K43 * s_q2_p_q3_p_q4_p_q5)
+        + qd2 * (K43 * s_q2_p_q3_p_q4_m_q5 - K43 * s_q2_p_q3_p_q4_p_q5);
+    let h32 = qd5 * (-K46 * s5)
+        + qd1 * (K43 * s_q2_p_q3_p_q4_m_q5 - K43 * s_q2_p_q3_p_q4_p_q5);
+    let h33 = qd5 * (-K46 * s5)
+        + qd1 * (K43 * s_q2_p_q3_p_q4_m_q5 - K43 * s_q2_p_q3_p_q4_p_q5);
+    let h34 = qd5 * (-K46 * s5)
+        + qd1 * (K43 * s_q2_p_q3_p_q4_m_q5 - K43 * s_q2_p_q3_p_q4_p_q5);
+    let h35 = qd4 * (-K46 * s5) + qd3 * (-K46 * s5) + qd2 * (-K46 * s5)
+        + qd1 * (-K43 * s_q2_p_q3_p_q4_m_q5 - K43 * s_q2_p_q3_p_q4_p_q5);
     [
         [h1, h2, h3, h4, h5, h6],
         [h7, h8, h9, h10, h11, h12],

@@ -20,6 +20,9 @@
 //             h_vector    154 mul, 97 add (90 pairs as fma), 5 sincos (recursive form)
 //             torque      172 mul, 122 add (110 pairs as fma), 5 sincos (recursive form)
 //             mass_matrix_and_h_vector 258 mul, 173 add (150 pairs as fma), 5 sincos
+// derivatives: torque_derivatives 791 mul, 540 add (496 pairs as fma), 5 sincos; gravity_derivative 21 mul, 7 add (7 pairs as fma), 4 sincos (torque's and gravity's parameters dropped; bounds TORQUE_DERIVATIVES_ERROR_BOUND, GRAVITY_DERIVATIVE_ERROR_BOUND)
+//             exact: torque_derivatives 885 mul, 616 add (562 pairs as fma), 5 sincos; gravity_derivative 21 mul, 7 add (7 pairs as fma), 4 sincos (forward_dynamics_derivatives: the exact model's, at every level)
+//             f32: torque_derivatives 791 mul, 540 add (496 pairs as fma), 5 sincos; gravity_derivative 21 mul, 7 add (7 pairs as fma), 4 sincos
 // negligible parameters: M: XY2, YZ2, XY3, YZ3, MY3, XX4R, XY4, XZ4, MX4, XY5, XZ5, MX5, XY6, XZ6, YZ6, MX6, MY6; H: XY2, YZ2, MY2, XY3, YZ3, MY3, XX4R, XY4, XZ4, MX4, XY5, XZ5, MX5, XX6R, XY6, XZ6, YZ6, MX6, MY6
 // adjusted: link[shoulder_link].inertial.origin.rpy[0]: 1.57079632679 taken as the quarter turn 1.5707963267948966 (1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
 // adjusted: joint[shoulder_lift_joint].origin.rpy[0]: 1.57079632679 taken as the quarter turn 1.5707963267948966 (1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
@@ -1985,6 +1988,1038 @@ pub fn forward_dynamics_with_bound(
             u6 + g6 * d_max,
         ],
     ))
+}
+/// Guaranteed bounds on the error of `torque_derivatives` over the box, entry by entry: `.0` of `∂Γ/∂q`, `.1` of `∂Γ/∂q̇`.
+pub const TORQUE_DERIVATIVES_ERROR_BOUND: ([[f64; 6]; 6], [[f64; 6]; 6]) = (
+    [
+        [
+            0.0,
+            31.39947173951428,
+            31.39947173951428,
+            31.39947173951428,
+            0.00000000000004828021812409462,
+            0.0000000000000531012931557041,
+        ],
+        [
+            0.0,
+            4.610403268301979,
+            4.610403268301979,
+            4.610403268301979,
+            0.00000000000000949215129421106,
+            0.000000000000008794911985563186,
+        ],
+        [
+            0.0,
+            4.610403268301979,
+            4.610403268301979,
+            4.610403268301979,
+            0.00000000000000949215129421106,
+            0.000000000000008794911985563186,
+        ],
+        [
+            0.0,
+            4.610403268301979,
+            4.610403268301979,
+            4.610403268301979,
+            0.00000000000000949215129421106,
+            0.000000000000008794911985563186,
+        ],
+        [
+            0.0,
+            0.0000000000000023143184763409913,
+            0.0000000000000023143184763409913,
+            0.0000000000000023143184763409913,
+            0.0000000000000025779032368125946,
+            0.000000000000004480411303362838,
+        ],
+        [
+            0.0,
+            0.000000000000002876333788133565,
+            0.000000000000002876333788133565,
+            0.000000000000002876333788133565,
+            0.00000000000000251679206461687,
+            0.0000000000000043145006822003485,
+        ],
+    ],
+    [
+        [
+            4.402610818783453,
+            1.4675369395944826,
+            1.4675369395944826,
+            1.4675369395944826,
+            0.000000000000001068159727515214,
+            0.0000000000000009155654807273262,
+        ],
+        [
+            1.4675369395944826,
+            0.00000000000000025750279145456054,
+            0.00000000000000025750279145456054,
+            0.00000000000000025750279145456054,
+            0.00000000000000019074280848485964,
+            0.00000000000000011444568509091578,
+        ],
+        [
+            1.4675369395944826,
+            0.00000000000000025750279145456054,
+            0.00000000000000025750279145456054,
+            0.00000000000000025750279145456054,
+            0.00000000000000019074280848485964,
+            0.00000000000000011444568509091578,
+        ],
+        [
+            1.4675369395944826,
+            0.00000000000000025750279145456054,
+            0.00000000000000025750279145456054,
+            0.00000000000000025750279145456054,
+            0.00000000000000019074280848485964,
+            0.00000000000000011444568509091578,
+        ],
+        [
+            0.0000000000000007057483913939807,
+            0.00000000000000014305710636364474,
+            0.00000000000000014305710636364474,
+            0.00000000000000014305710636364474,
+            0.00000000000000007629712339394386,
+            0.00000000000000011444568509091578,
+        ],
+        [
+            0.0000000000000009155654807273262,
+            0.00000000000000011444568509091578,
+            0.00000000000000011444568509091578,
+            0.00000000000000011444568509091578,
+            0.00000000000000011444568509091578,
+            0.0,
+        ],
+    ],
+);
+/// Guaranteed bound on the error of `gravity_derivative` over the box, entry by entry.
+pub const GRAVITY_DERIVATIVE_ERROR_BOUND: [[f64; 6]; 6] = [
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+];
+/// `(∂Γ_s/∂q, ∂Γ_s/∂q̇)`: the Newton–Euler pass of `torque` (its parameters dropped) differentiated in forward mode, as straight-line code. Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|∂Γ_i/∂q_j − ∂Γ_s,i/∂q_j| ≤ TORQUE_DERIVATIVES_ERROR_BOUND.0[i][j]` and the same for `q̇` with `.1`. Entry `[i][j]` is the derivative of output `i` with respect to input `j` (row = output, column = input); `∂Γ/∂q̈` is `mass_matrix`. Friction enters `∂Γ/∂q̇` as `FV` on the diagonal: the derivative of `FS sign(q̇)` is taken as zero (also at `q̇ = 0`, where it does not exist).
+#[inline]
+pub fn torque_derivatives(
+    q: &[f64; 6],
+    qd: &[f64; 6],
+    qdd: &[f64; 6],
+) -> ([[f64; 6]; 6], [[f64; 6]; 6]) {
+    let [_, q2, q3, q4, q5, q6] = *q;
+    let ([s2, s3, s4, s5, s6], [c2, c3, c4, c5, c6]) = kernel::sincos_all([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
+    let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
+    let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
+    let w2_y = c2 * qd1;
+    let u2_yz = s2 * qdd1;
+    let wd2_x = kernel::mul_add(qd2, w2_y, u2_yz);
+    let w2_x_1 = wd2_x * c3;
+    let w2_x = s2 * qd1;
+    let u2_xz = c2 * qdd1;
+    let wd2_y = kernel::mul_add(-qd2, w2_x, u2_xz);
+    let w3_y_1 = kernel::mul_add(s3, wd2_y, w2_x_1);
+    let w3_y_2 = s3 * w2_x;
+    let w3_y = kernel::mul_add(-w2_y, c3, w3_y_2);
+    let wd3_x = kernel::mul_add(qd3, w3_y, -w3_y_1);
+    let w3_x_1 = c3 * w2_x;
+    let w3_x = kernel::mul_add(w2_y, s3, w3_x_1);
+    let w4_x_1 = c4 * w3_x;
+    let w4_x = kernel::mul_add(-w3_y, s4, w4_x_1);
+    let wd3_y_1 = qd4 * w4_x;
+    let wd3_y_2 = kernel::mul_add(wd3_x, s4, -wd3_y_1);
+    let wd3_y_3 = wd2_x * s3;
+    let wd3_y_4 = kernel::mul_add(-c3, wd2_y, wd3_y_3);
+    let wd3_y = kernel::mul_add(qd3, w3_x, wd3_y_4);
+    let wd4_y = kernel::mul_add(c4, wd3_y, -wd3_y_2);
+    let w3_z = qd2 + qd3;
+    let w4_z = qd4 + w3_z;
+    let u4_xz = kernel::mul_add(-w4_z, w4_x, wd4_y);
+    let u2_xx_1 = w2_y * w2_y;
+    let u2_xx_2 = qd2 * qd2;
+    let u2_xx = kernel::mul_add(w2_y, w2_y, u2_xx_2);
+    let vd2_x = s2 * GRAVITY_Z;
+    let u2_yx_1 = kernel::mul_add(-ELBOW_JOINT_X, u2_xx, vd2_x);
+    let u2_yx_2 = c3 * u2_yx_1;
+    let u2_yx_3 = w2_y * w2_x;
+    let u2_yx = qdd2 + u2_yx_3;
+    let vd2_y = c2 * GRAVITY_Z;
+    let vd3_x_1 = kernel::mul_add(ELBOW_JOINT_X, u2_yx, vd2_y);
+    let vd3_x = kernel::mul_add(s3, vd3_x_1, u2_yx_2);
+    let u3_xx_1 = w3_y * w3_y;
+    let u3_xx_2 = w3_z * w3_z;
+    let u3_xx = kernel::mul_add(w3_y, w3_y, u3_xx_2);
+    let vd3_y_1 = kernel::mul_add(-WRIST_1_JOINT_X, u3_xx, vd3_x);
+    let vd3_y_2 = c4 * vd3_y_1;
+    let vd3_y_3 = s3 * u2_yx_1;
+    let vd3_y = kernel::mul_add(-c3, vd3_x_1, vd3_y_3);
+    let wd3_z_1 = w3_y * w3_x;
+    let wd3_z = qdd2 + qdd3;
+    let u3_yx = wd3_z - wd3_z_1;
+    let u3_zx_1 = kernel::mul_add(-WRIST_1_JOINT_X, u3_yx, vd3_y);
+    let u3_zx_2 = kernel::mul_add(-s4, u3_zx_1, vd3_y_2);
+    let u3_zx_3 = kernel::mul_add(WRIST_2_JOINT_Z, u4_xz, u3_zx_2);
+    let u3_zx = kernel::mul_add(w3_z, w3_x, wd3_y);
+    let u2_zx = kernel::mul_add(qd2, w2_x, -wd2_y);
+    let vd3_z = ELBOW_JOINT_X * u2_zx;
+    let vd4_z = kernel::mul_add(WRIST_1_JOINT_X, u3_zx, vd3_z);
+    let w4_y_1 = s4 * w3_x;
+    let w4_y = kernel::mul_add(w3_y, c4, w4_y_1);
+    let u4_zz_1 = w4_y * w4_y;
+    let u4_zz = kernel::mul_add(w4_x, w4_x, u4_zz_1);
+    let vd5_x_1 = kernel::mul_add(WRIST_2_JOINT_Z, u4_zz, vd4_z);
+    let vd5_x_2 = s5 * vd5_x_1;
+    let vd5_x = kernel::mul_add(c5, u3_zx_3, vd5_x_2);
+    let wd5_z = qdd5 + wd4_y;
+    let w5_x_1 = w4_z * s5;
+    let w5_x = kernel::mul_add(c5, w4_x, w5_x_1);
+    let w5_y_1 = XX5R * w5_x;
+    let w5_y_2 = w4_z * c5;
+    let w5_y = kernel::mul_add(s5, w4_x, -w5_y_2);
+    let w5_z = w4_y + qd5;
+    let wd4_z_1 = YZ5R * w5_z;
+    let wd4_z = wd3_z + qdd4;
+    let ni4_y = YZ4R * wd4_z;
+    let w6_y_1 = kernel::mul_add(-wd4_z_1, w5_x, ni4_y);
+    let w6_y_2 = kernel::mul_add(w5_y, w5_y_1, -w6_y_1);
+    let w6_y_3 = kernel::mul_add(ZZ5R, wd5_z, w6_y_2);
+    let w6_y_4 = w5_z * c6;
+    let w6_y = kernel::mul_add(s6, w5_x, w6_y_4);
+    let w6_z = w5_y - qd6;
+    let ni6_x_1 = w6_z * ZZ6;
+    let ni6_x = w6_y * ni6_x_1;
+    let w6_x_1 = kernel::mul_add(s6, ni6_x, -w6_y_3);
+    let w6_x_2 = w5_z * s6;
+    let w6_x = kernel::mul_add(c6, w5_x, -w6_x_2);
+    let ni6_y = ni6_x_1 * w6_x;
+    let wd4_x_1 = kernel::mul_add(c6, ni6_y, w6_x_1);
+    let wd4_x_2 = qd4 * w4_y;
+    let wd4_x_3 = kernel::mul_add(wd3_x, c4, wd4_x_2);
+    let wd4_x = kernel::mul_add(s4, wd3_y, wd4_x_3);
+    let wd5_y_1 = c5 * wd4_z;
+    let wd5_y_2 = kernel::mul_add(-qd5, w5_x, wd5_y_1);
+    let wd5_y = kernel::mul_add(s5, wd4_x, wd5_y_2);
+    let u5_xy_1 = kernel::mul_add(YZ5R, wd5_y, -wd4_x_1);
+    let u5_xy_2 = kernel::mul_add(MY5R, vd5_x, u5_xy_1);
+    let u5_xy_3 = w5_y * w5_x;
+    let u5_xy = wd5_z + u5_xy_3;
+    let fi5_x = MY5R * u5_xy;
+    let u5_yy_1 = w5_x * w5_x;
+    let u5_yy_2 = w5_z * w5_z;
+    let u5_yy = kernel::mul_add(w5_x, w5_x, u5_yy_2);
+    let fi5_y = MY5R * u5_yy;
+    let n4_y_1 = s5 * fi5_y;
+    let n4_y_2 = kernel::mul_add(c5, fi5_x, -n4_y_1);
+    let n4_y = kernel::mul_add(WRIST_2_JOINT_Z, n4_y_2, u5_xy_2);
+    let wd5_x_1 = wd3_z * XZ3R;
+    let wd5_x_2 = kernel::mul_add(wd3_x, XX3R, -wd5_x_1);
+    let wd5_x_3 = kernel::mul_add(s4, n4_y, -wd5_x_2);
+    let wd5_x_4 = w5_z * ZZ5R;
+    let wd5_x_5 = kernel::mul_add(w5_y, YZ5R, -wd5_x_4);
+    let wd5_x_6 = w5_z * wd4_z_1;
+    let wd5_x_7 = kernel::mul_add(w5_y, wd5_x_5, -wd5_x_6);
+    let wd5_x_8 = kernel::mul_add(c6, ni6_x, wd5_x_7);
+    let wd5_x_9 = kernel::mul_add(s6, ni6_y, -wd5_x_8);
+    let wd5_x_10 = s5 * wd4_z;
+    let wd5_x_11 = kernel::mul_add(-qd5, w5_y, wd5_x_10);
+    let wd5_x = kernel::mul_add(c5, wd4_x, -wd5_x_11);
+    let u4_yz_1 = kernel::mul_add(wd5_x, XX5R, wd5_x_9);
+    let u4_yz = kernel::mul_add(-w4_z, w4_y, wd4_x);
+    let vd4_y_1 = s4 * vd3_y_1;
+    let vd4_y = kernel::mul_add(c4, u3_zx_1, vd4_y_1);
+    let vd5_z = kernel::mul_add(WRIST_2_JOINT_Z, u4_yz, vd4_y);
+    let n5_x = kernel::mul_add(vd5_z, MY5R, u4_yz_1);
+    let wd6_z = qdd6 + wd5_y;
+    let n5_y_1 = w5_z * w5_y_1;
+    let n5_y_2 = kernel::mul_add(YZ5R, wd5_z, n5_y_1);
+    let n5_y_3 = kernel::mul_add(wd5_x_5, w5_x, n5_y_2);
+    let n5_y = kernel::mul_add(ZZ6, wd6_z, n5_y_3);
+    let u5_zy = kernel::mul_add(w5_y, w5_z, wd5_x);
+    let n4_x_1 = w4_z * YZ4R;
+    let n4_x_2 = w4_z * n4_x_1;
+    let n4_x_3 = kernel::mul_add(vd4_z, MY4R, n4_x_2);
+    let n4_x_4 = kernel::mul_add(u5_zy, K5, n4_x_3);
+    let n4_x_5 = kernel::mul_add(s5, n5_y, n4_x_4);
+    let n4_x = kernel::mul_add(c5, n5_x, n4_x_5);
+    let n3_x = kernel::mul_add(c4, n4_x, -wd5_x_3);
+    let u4_zy_1 = qdd2 * XZ2R;
+    let u4_zy_2 = kernel::mul_add(wd2_x, XX2R, u4_zy_1);
+    let u4_zy_3 = kernel::mul_add(c3, n3_x, -u4_zy_2);
+    let u4_zy = kernel::mul_add(w4_z, w4_y, wd4_x);
+    let fi4_z = MY4R * u4_zy;
+    let f4_z_1 = kernel::mul_add(c5, fi5_y, fi4_z);
+    let f4_z = kernel::mul_add(s5, fi5_x, f4_z_1);
+    let n3_y_1 = XZ3R * w3_z;
+    let n3_y_2 = kernel::mul_add(XX3R, w3_x, n3_y_1);
+    let n3_y_3 = u2_zx * K11;
+    let n3_y_4 = kernel::mul_add(w3_z, n3_y_2, n3_y_3);
+    let n3_y_5 = kernel::mul_add(WRIST_1_JOINT_X, f4_z, -n3_y_4);
+    let n3_y_6 = kernel::mul_add(c4, n4_y, n3_y_5);
+    let n3_y = kernel::mul_add(s4, n4_x, n3_y_6);
+    let n2_x = kernel::mul_add(s3, n3_y, -u4_zy_3);
+    let u2_xy_dq2_1 = c2 * n2_x;
+    let u2_xy_dq2 = kernel::mul_add(-w2_x, w2_x, u2_xx_1);
+    let vd3_y_dq2_1 = kernel::mul_add(-ELBOW_JOINT_X, u2_xy_dq2, vd2_x);
+    let vd3_y_dq2_2 = kernel::mul_add(u2_yx_3, K4, vd2_y);
+    let vd3_y_dq2_3 = c3 * vd3_y_dq2_2;
+    let vd3_y_dq2_4 = kernel::mul_add(-s3, vd3_y_dq2_1, vd3_y_dq2_3);
+    let vd3_y_dq2_5 = kernel::mul_add(wd3_z_1, K3, -vd3_y_dq2_4);
+    let vd3_y_dq2_6 = s4 * vd3_y_dq2_5;
+    let vd3_y_dq2_7 = s3 * vd3_y_dq2_2;
+    let vd3_y_dq2 = kernel::mul_add(c3, vd3_y_dq2_1, vd3_y_dq2_7);
+    let u3_xy_dq2 = kernel::mul_add(-w3_x, w3_x, u3_xx_1);
+    let vd5_z_dq2_1 = kernel::mul_add(-WRIST_1_JOINT_X, u3_xy_dq2, vd3_y_dq2);
+    let vd5_z_dq2_2 = kernel::mul_add(-c4, vd5_z_dq2_1, vd3_y_dq2_6);
+    let vd5_z_dq2 = kernel::mul_add(WRIST_2_JOINT_Z, u4_xz, -vd5_z_dq2_2);
+    let w5_y_dq2 = s5 * w4_y;
+    let wd5_x_dq2_1 = qd5 * w5_y_dq2;
+    let wd5_x_dq2 = kernel::mul_add(c5, wd4_y, -wd5_x_dq2_1);
+    let w5_x_dq2_1 = w4_x * ZZ5R;
+    let w5_x_dq2_2 = kernel::mul_add(YZ5R, w5_y_dq2, w5_x_dq2_1);
+    let w5_x_dq2_3 = w4_x * YZ5R;
+    let w5_x_dq2_4 = w5_z * w5_x_dq2_3;
+    let w5_x_dq2_5 = kernel::mul_add(w4_x, wd4_z_1, w5_x_dq2_4);
+    let w5_x_dq2_6 = kernel::mul_add(w5_y, w5_x_dq2_2, w5_x_dq2_5);
+    let w5_x_dq2_7 = kernel::mul_add(wd5_x_5, w5_y_dq2, w5_x_dq2_6);
+    let w5_x_dq2_8 = kernel::mul_add(XX5R, wd5_x_dq2, w5_x_dq2_7);
+    let w5_x_dq2_9 = kernel::mul_add(MY5R, vd5_z_dq2, w5_x_dq2_8);
+    let w5_x_dq2_10 = ZZ6 * w5_y_dq2;
+    let w5_x_dq2_11 = w6_y * w5_x_dq2_10;
+    let w5_x_dq2 = c5 * w4_y;
+    let w6_y_dq2_1 = w4_x * c6;
+    let w6_y_dq2 = kernel::mul_add(s6, w5_x_dq2, -w6_y_dq2_1);
+    let ni6_x_dq2 = kernel::mul_add(ni6_x_1, w6_y_dq2, w5_x_dq2_11);
+    let w6_x_dq2_1 = c6 * ni6_x_dq2;
+    let w6_x_dq2_2 = w6_x * w5_x_dq2_10;
+    let w6_x_dq2_3 = w4_x * s6;
+    let w6_x_dq2 = kernel::mul_add(c6, w5_x_dq2, w6_x_dq2_3);
+    let ni6_y_dq2 = kernel::mul_add(ni6_x_1, w6_x_dq2, w6_x_dq2_2);
+    let n5_x_dq2_1 = kernel::mul_add(-s6, ni6_y_dq2, w6_x_dq2_1);
+    let n5_x_dq2 = n5_x_dq2_1 + w5_x_dq2_9;
+    let u5_zy_dq2_1 = w5_z * w5_y_dq2;
+    let u5_zy_dq2_2 = kernel::mul_add(w4_x, w5_y, -u5_zy_dq2_1);
+    let u5_zy_dq2 = wd5_x_dq2 + u5_zy_dq2_2;
+    let u3_zy_1 = K5 * u5_zy_dq2;
+    let u3_zy = kernel::mul_add(w3_y, w3_z, wd3_x);
+    let u2_zy_1 = WRIST_1_JOINT_X * u3_zy;
+    let u2_zy = kernel::mul_add(qd2, w2_y, wd2_x);
+    let vd4_z_dq2 = kernel::mul_add(ELBOW_JOINT_X, u2_zy, -u2_zy_1);
+    let ni4_x_dq2 = MY4R * vd4_z_dq2;
+    let wd5_y_dq2_1 = kernel::mul_add(K5, u5_zy_dq2, ni4_x_dq2);
+    let wd5_y_dq2_2 = kernel::mul_add(c5, n5_x_dq2, wd5_y_dq2_1);
+    let wd5_y_dq2_3 = XX5R * w5_x_dq2;
+    let wd5_y_dq2_4 = w5_z * wd5_y_dq2_3;
+    let wd5_y_dq2_5 = kernel::mul_add(-w4_x, w5_y_1, wd5_y_dq2_4);
+    let wd5_y_dq2_6 = kernel::mul_add(w5_x, w5_x_dq2_2, wd5_y_dq2_5);
+    let wd5_y_dq2_7 = kernel::mul_add(wd4_x, YZ5R, wd5_y_dq2_6);
+    let wd5_y_dq2_8 = kernel::mul_add(wd5_x_5, w5_x_dq2, wd5_y_dq2_7);
+    let wd5_y_dq2_9 = qd5 * w5_x_dq2;
+    let wd5_y_dq2 = kernel::mul_add(s5, wd4_y, wd5_y_dq2_9);
+    let dtau6_dq4 = ZZ6 * wd5_y_dq2;
+    let n5_y_dq2 = dtau6_dq4 - wd5_y_dq2_8;
+    let n4_x_dq2 = kernel::mul_add(s5, n5_y_dq2, wd5_y_dq2_2);
+    let vd4_x_dq2_1 = c4 * vd3_y_dq2_5;
+    let vd4_x_dq2 = kernel::mul_add(s4, vd5_z_dq2_1, vd4_x_dq2_1);
+    let vd5_x_dq2_1 = kernel::mul_add(WRIST_2_JOINT_Z, u4_yz, vd4_x_dq2);
+    let vd5_x_dq2_2 = s5 * vd4_z_dq2;
+    let vd5_x_dq2 = kernel::mul_add(c5, vd5_x_dq2_1, -vd5_x_dq2_2);
+    let dtau5_dq2_1 = s6 * ni6_x_dq2;
+    let dtau5_dq2_2 = kernel::mul_add(c6, ni6_y_dq2, dtau5_dq2_1);
+    let dtau5_dq2_3 = w5_x * w5_x_dq2_3;
+    let dtau5_dq2_4 = kernel::mul_add(-wd4_z_1, w5_x_dq2, dtau5_dq2_3);
+    let dtau5_dq2_5 = kernel::mul_add(w5_y, wd5_y_dq2_3, -dtau5_dq2_4);
+    let dtau5_dq2_6 = kernel::mul_add(w5_y_1, w5_y_dq2, dtau5_dq2_5);
+    let dtau5_dq2_7 = kernel::mul_add(wd4_x, ZZ5R, dtau5_dq2_6);
+    let dtau5_dq2_8 = kernel::mul_add(YZ5R, wd5_y_dq2, -dtau5_dq2_7);
+    let dtau5_dq2_9 = dtau5_dq2_8 + dtau5_dq2_2;
+    let dtau5_dq2 = kernel::mul_add(MY5R, vd5_x_dq2, -dtau5_dq2_9);
+    let u5_yy_dq2_1 = w5_x * w5_x_dq2;
+    let u5_yy_dq2_2 = w4_x * w5_z;
+    let u5_yy_dq2_3 = 2.0 * u5_yy_dq2_2;
+    let u5_yy_dq2 = kernel::mul_add(-2.0, u5_yy_dq2_1, u5_yy_dq2_3);
+    let fi5_y_dq2 = MY5R * u5_yy_dq2;
+    let u5_xy_dq2_1 = w5_x * w5_y_dq2;
+    let u5_xy_dq2_2 = kernel::mul_add(w5_y, w5_x_dq2, u5_xy_dq2_1);
+    let u5_xy_dq2 = wd4_x + u5_xy_dq2_2;
+    let fi5_x_dq2 = MY5R * u5_xy_dq2;
+    let n4_y_dq2_1 = c5 * fi5_x_dq2;
+    let n4_y_dq2_2 = kernel::mul_add(s5, fi5_y_dq2, n4_y_dq2_1);
+    let n4_y_dq2 = kernel::mul_add(WRIST_2_JOINT_Z, n4_y_dq2_2, dtau5_dq2);
+    let ni3_x_dq2 = XX3R * wd3_y;
+    let n3_x_dq2_1 = kernel::mul_add(s4, n4_y_dq2, ni3_x_dq2);
+    let n3_x_dq2 = kernel::mul_add(c4, n4_x_dq2, n3_x_dq2_1);
+    let ni2_x_dq2 = XX2R * wd2_y;
+    let u4_zx_1 = kernel::mul_add(-c3, n3_x_dq2, ni2_x_dq2);
+    let u4_zx = kernel::mul_add(w4_z, w4_x, wd4_y);
+    let fi4_z_dq2 = MY4R * u4_zx;
+    let f4_z_dq2_1 = kernel::mul_add(-s5, fi5_x_dq2, fi4_z_dq2);
+    let f4_z_dq2 = kernel::mul_add(c5, fi5_y_dq2, f4_z_dq2_1);
+    let n3_y_dq2_1 = WRIST_1_JOINT_X * f4_z_dq2;
+    let n3_y_dq2_2 = w3_y * XX3R;
+    let n3_y_dq2_3 = w3_z * n3_y_dq2_2;
+    let n3_y_dq2_4 = K11 * u2_zy;
+    let n3_y_dq2_5 = kernel::mul_add(w3_z, n3_y_dq2_2, -n3_y_dq2_4);
+    let n3_y_dq2_6 = kernel::mul_add(WRIST_1_JOINT_X, f4_z_dq2, n3_y_dq2_5);
+    let n3_y_dq2_7 = kernel::mul_add(c4, n4_y_dq2, -n3_y_dq2_6);
+    let n3_y_dq2 = kernel::mul_add(s4, n4_x_dq2, -n3_y_dq2_7);
+    let n2_x_dq2 = kernel::mul_add(s3, n3_y_dq2, u4_zx_1);
+    let f3_z_1 = kernel::mul_add(s2, n2_x_dq2, u2_xy_dq2_1);
+    let f3_z = kernel::mul_add(-u3_zx, MX3R, f4_z);
+    let ni2_y_1 = qd2 * XZ2R;
+    let ni2_y_2 = kernel::mul_add(XX2R, w2_x, ni2_y_1);
+    let ni2_y = qd2 * ni2_y_2;
+    let n2_y_1 = kernel::mul_add(-ELBOW_JOINT_X, f3_z, ni2_y);
+    let n2_y_2 = kernel::mul_add(s3, n3_x, -n2_y_1);
+    let n2_y = kernel::mul_add(c3, n3_y, n2_y_2);
+    let f3_z_dq2_1 = kernel::mul_add(s2, n2_y, f3_z_1);
+    let f3_z_dq2 = kernel::mul_add(MX3R, u3_zy, f4_z_dq2);
+    let ni2_y_dq2_1 = ELBOW_JOINT_X * f3_z_dq2;
+    let ni2_y_dq2_2 = w2_y * XX2R;
+    let ni2_y_dq2 = qd2 * ni2_y_dq2_2;
+    let n2_y_dq2_1 = kernel::mul_add(-ELBOW_JOINT_X, f3_z_dq2, ni2_y_dq2);
+    let n2_y_dq2_2 = kernel::mul_add(s3, n3_x_dq2, -n2_y_dq2_1);
+    let n2_y_dq2 = kernel::mul_add(c3, n3_y_dq2, n2_y_dq2_2);
+    let dtau1_dq2 = kernel::mul_add(c2, n2_y_dq2, -f3_z_dq2_1);
+    let vd5_z_dq3_1 = kernel::mul_add(wd3_z_1, K3, vd3_y);
+    let vd5_z_dq3_2 = s4 * vd5_z_dq3_1;
+    let vd5_z_dq3_3 = kernel::mul_add(-WRIST_1_JOINT_X, u3_xy_dq2, vd3_x);
+    let vd5_z_dq3_4 = kernel::mul_add(-c4, vd5_z_dq3_3, vd5_z_dq3_2);
+    let vd5_z_dq3 = kernel::mul_add(WRIST_2_JOINT_Z, u4_xz, -vd5_z_dq3_4);
+    let n5_x_dq3_1 = kernel::mul_add(MY5R, vd5_z_dq3, w5_x_dq2_8);
+    let n5_x_dq3 = n5_x_dq2_1 + n5_x_dq3_1;
+    let ni4_x_dq3 = u3_zy * K38;
+    let n4_x_dq3_1 = kernel::mul_add(K5, u5_zy_dq2, -ni4_x_dq3);
+    let n4_x_dq3_2 = kernel::mul_add(c5, n5_x_dq3, n4_x_dq3_1);
+    let n4_x_dq3 = kernel::mul_add(s5, n5_y_dq2, n4_x_dq3_2);
+    let vd4_x_dq3_1 = c4 * vd5_z_dq3_1;
+    let vd4_x_dq3 = kernel::mul_add(s4, vd5_z_dq3_3, vd4_x_dq3_1);
+    let vd5_x_dq3_1 = kernel::mul_add(WRIST_2_JOINT_Z, u4_yz, vd4_x_dq3);
+    let vd5_x_dq3_2 = s5 * u2_zy_1;
+    let vd5_x_dq3 = kernel::mul_add(c5, vd5_x_dq3_1, vd5_x_dq3_2);
+    let dtau5_dq3 = kernel::mul_add(-MY5R, vd5_x_dq3, dtau5_dq2_9);
+    let n4_y_dq3 = kernel::mul_add(WRIST_2_JOINT_Z, n4_y_dq2_2, -dtau5_dq3);
+    let n3_x_dq3_1 = kernel::mul_add(s4, n4_y_dq3, ni3_x_dq2);
+    let n3_x_dq3 = kernel::mul_add(c4, n4_x_dq3, n3_x_dq3_1);
+    let n3_y_dq3_1 = kernel::mul_add(s3, n3_x_dq3, ni2_y_dq2_1);
+    let n3_y_dq3_2 = kernel::mul_add(WRIST_1_JOINT_X, f4_z_dq2, n3_y_dq2_3);
+    let n3_y_dq3_3 = kernel::mul_add(c4, n4_y_dq3, -n3_y_dq3_2);
+    let n3_y_dq3 = kernel::mul_add(s4, n4_x_dq3, -n3_y_dq3_3);
+    let n2_y_dq3_1 = kernel::mul_add(c3, n3_y_dq3, n3_y_dq3_1);
+    let n2_y_dq3_2 = kernel::mul_add(c3, n3_x, n2_y_dq3_1);
+    let n2_y_dq3 = kernel::mul_add(s3, n3_y, -n2_y_dq3_2);
+    let n2_x_dq3_1 = c3 * n3_x_dq3;
+    let n2_x_dq3_2 = kernel::mul_add(-s3, n3_y_dq3, n2_x_dq3_1);
+    let n2_x_dq3_3 = kernel::mul_add(s3, n3_x, -n2_x_dq3_2);
+    let n2_x_dq3 = kernel::mul_add(c3, n3_y, n2_x_dq3_3);
+    let dtau1_dq3_1 = s2 * n2_x_dq3;
+    let dtau1_dq3 = kernel::mul_add(c2, n2_y_dq3, dtau1_dq3_1);
+    let n5_x_dq4_1 = kernel::mul_add(MY5R, u3_zx_3, w5_x_dq2_8);
+    let n5_x_dq4 = n5_x_dq2_1 + n5_x_dq4_1;
+    let n4_x_dq4_1 = kernel::mul_add(c5, n5_x_dq4, u3_zy_1);
+    let n4_x_dq4 = kernel::mul_add(s5, n5_y_dq2, n4_x_dq4_1);
+    let vd5_x_dq4 = c5 * vd5_z;
+    let dtau5_dq4_1 = kernel::mul_add(-MY5R, vd5_x_dq4, dtau5_dq2_8);
+    let dtau5_dq4 = dtau5_dq2_2 + dtau5_dq4_1;
+    let n4_y_dq4 = kernel::mul_add(WRIST_2_JOINT_Z, n4_y_dq2_2, -dtau5_dq4);
+    let n3_x_dq4_1 = s4 * n4_y_dq4;
+    let n3_x_dq4_2 = kernel::mul_add(c4, n4_x_dq4, n3_x_dq4_1);
+    let n3_x_dq4_3 = kernel::mul_add(c4, n4_y, -n3_x_dq4_2);
+    let n3_x_dq4 = kernel::mul_add(s4, n4_x, n3_x_dq4_3);
+    let n3_y_dq4_1 = ELBOW_JOINT_X * f4_z_dq2;
+    let n3_y_dq4_2 = kernel::mul_add(s3, n3_x_dq4, -n3_y_dq4_1);
+    let n3_y_dq4_3 = kernel::mul_add(-c4, n4_y_dq4, n3_y_dq2_1);
+    let n3_y_dq4_4 = kernel::mul_add(s4, n4_x_dq4, n3_y_dq4_3);
+    let n3_y_dq4_5 = kernel::mul_add(s4, n4_y, -n3_y_dq4_4);
+    let n3_y_dq4 = kernel::mul_add(c4, n4_x, -n3_y_dq4_5);
+    let n2_y_dq4 = kernel::mul_add(c3, n3_y_dq4, -n3_y_dq4_2);
+    let n2_x_dq4_1 = c3 * n3_x_dq4;
+    let n2_x_dq4 = kernel::mul_add(s3, n3_y_dq4, n2_x_dq4_1);
+    let dtau1_dq4_1 = s2 * n2_x_dq4;
+    let dtau1_dq4 = kernel::mul_add(-c2, n2_y_dq4, dtau1_dq4_1);
+    let dtau6_dqd5_1 = YZ5R * w5_x;
+    let dtau6_dqd5_2 = w5_y * dtau6_dqd5_1;
+    let dtau6_dqd5_3 = kernel::mul_add(wd5_x_5, w5_x, dtau6_dqd5_2);
+    let dtau6_dqd5_4 = kernel::mul_add(XX5R, wd5_y, dtau6_dqd5_3);
+    let dtau6_dqd5 = w5_x * ZZ6;
+    let w6_y_dq5_1 = w6_y * dtau6_dqd5;
+    let w6_y_dq5 = w5_y * s6;
+    let ni6_x_dq5 = kernel::mul_add(-ni6_x_1, w6_y_dq5, w6_y_dq5_1);
+    let w6_x_dq5_1 = kernel::mul_add(c6, ni6_x_dq5, dtau6_dqd5_4);
+    let w6_x_dq5_2 = w6_x * dtau6_dqd5;
+    let w6_x_dq5 = w5_y * c6;
+    let ni6_y_dq5 = kernel::mul_add(-ni6_x_1, w6_x_dq5, w6_x_dq5_2);
+    let n5_x_dq5 = kernel::mul_add(s6, ni6_y_dq5, -w6_x_dq5_1);
+    let dtau6_dq5 = wd5_x * ZZ6;
+    let n5_y_dq5_1 = w5_y * XX5R;
+    let n5_y_dq5_2 = w5_z * n5_y_dq5_1;
+    let n5_y_dq5_3 = kernel::mul_add(-w5_x, dtau6_dqd5_1, n5_y_dq5_2);
+    let n5_y_dq5_4 = kernel::mul_add(w5_y, wd5_x_5, n5_y_dq5_3);
+    let n5_y_dq5 = dtau6_dq5 - n5_y_dq5_4;
+    let u5_zx = kernel::mul_add(-w5_z, w5_x, wd5_y);
+    let n4_x_dq5_1 = K5 * u5_zx;
+    let n4_x_dq5_2 = kernel::mul_add(s5, n5_y_dq5, -n4_x_dq5_1);
+    let n4_x_dq5_3 = kernel::mul_add(c5, n5_y, n4_x_dq5_2);
+    let n4_x_dq5_4 = kernel::mul_add(c5, n5_x_dq5, n4_x_dq5_3);
+    let n4_x_dq5 = kernel::mul_add(s5, n5_x, -n4_x_dq5_4);
+    let vd5_y_1 = c5 * vd5_x_1;
+    let vd5_y = kernel::mul_add(s5, u3_zx_3, -vd5_y_1);
+    let dtau5_dq5_1 = w5_y * wd4_z_1;
+    let dtau5_dq5_2 = kernel::mul_add(w5_y, n5_y_dq5_1, dtau5_dq5_1);
+    let dtau5_dq5_3 = kernel::mul_add(w5_x, w5_y_1, -dtau5_dq5_2);
+    let dtau5_dq5_4 = kernel::mul_add(wd5_x, YZ5R, dtau5_dq5_3);
+    let dtau5_dq5_5 = kernel::mul_add(s6, ni6_x_dq5, -dtau5_dq5_4);
+    let dtau5_dq5_6 = kernel::mul_add(c6, ni6_y_dq5, dtau5_dq5_5);
+    let dtau5_dq5 = kernel::mul_add(MY5R, vd5_y, dtau5_dq5_6);
+    let u5_xy_dq5 = kernel::mul_add(-w5_y, w5_y, u5_yy_1);
+    let fi5_x_dq5 = MY5R * u5_xy_dq5;
+    let fi5_y_dq5 = u5_xy_3 * K39;
+    let f4_x_dq5_1 = s5 * fi5_y_dq5;
+    let f4_x_dq5_2 = kernel::mul_add(c5, fi5_x_dq5, f4_x_dq5_1);
+    let f4_x_dq5_3 = kernel::mul_add(c5, fi5_y, -f4_x_dq5_2);
+    let f4_x_dq5 = kernel::mul_add(s5, fi5_x, f4_x_dq5_3);
+    let n4_y_dq5 = kernel::mul_add(WRIST_2_JOINT_Z, f4_x_dq5, dtau5_dq5);
+    let n3_x_dq5_1 = s4 * n4_y_dq5;
+    let n3_x_dq5 = kernel::mul_add(c4, n4_x_dq5, -n3_x_dq5_1);
+    let f4_z_dq5_1 = c5 * fi5_y_dq5;
+    let f4_z_dq5_2 = kernel::mul_add(s5, fi5_x_dq5, -f4_z_dq5_1);
+    let f4_z_dq5_3 = kernel::mul_add(s5, fi5_y, -f4_z_dq5_2);
+    let f4_z_dq5 = kernel::mul_add(c5, fi5_x, -f4_z_dq5_3);
+    let n3_y_dq5_1 = ELBOW_JOINT_X * f4_z_dq5;
+    let n3_y_dq5_2 = kernel::mul_add(s3, n3_x_dq5, -n3_y_dq5_1);
+    let n3_y_dq5_3 = WRIST_1_JOINT_X * f4_z_dq5;
+    let n3_y_dq5_4 = kernel::mul_add(c4, n4_y_dq5, -n3_y_dq5_3);
+    let n3_y_dq5 = kernel::mul_add(s4, n4_x_dq5, n3_y_dq5_4);
+    let n2_y_dq5 = kernel::mul_add(c3, n3_y_dq5, n3_y_dq5_2);
+    let n2_x_dq5_1 = c3 * n3_x_dq5;
+    let n2_x_dq5 = kernel::mul_add(-s3, n3_y_dq5, n2_x_dq5_1);
+    let dtau1_dq5_1 = s2 * n2_x_dq5;
+    let dtau1_dq5 = kernel::mul_add(c2, n2_y_dq5, dtau1_dq5_1);
+    let w3_x_dqd1_1 = s2 * c3;
+    let w3_x_dqd1 = kernel::mul_add(c2, s3, w3_x_dqd1_1);
+    let w3_y_dqd1_1 = s4 * w3_x_dqd1;
+    let w3_y_dqd1_2 = s2 * s3;
+    let w3_y_dqd1 = kernel::mul_add(-c2, c3, w3_y_dqd1_2);
+    let w4_y_dqd1 = kernel::mul_add(c4, w3_y_dqd1, w3_y_dqd1_1);
+    let wd2_x_dqd1_1 = YZ5R * w4_y_dqd1;
+    let wd2_x_dqd1 = c2 * qd2;
+    let wd2_y_dqd1_1 = c3 * wd2_x_dqd1;
+    let wd2_y_dqd1 = s2 * qd2;
+    let wd3_x_dqd1_1 = kernel::mul_add(-s3, wd2_y_dqd1, wd2_y_dqd1_1);
+    let wd3_x_dqd1 = kernel::mul_add(qd3, w3_y_dqd1, -wd3_x_dqd1_1);
+    let wd3_y_dqd1_1 = s4 * wd3_x_dqd1;
+    let wd3_y_dqd1_2 = s3 * wd2_x_dqd1;
+    let wd3_y_dqd1_3 = kernel::mul_add(c3, wd2_y_dqd1, wd3_y_dqd1_2);
+    let wd3_y_dqd1 = kernel::mul_add(qd3, w3_x_dqd1, wd3_y_dqd1_3);
+    let w4_x_dqd1_1 = kernel::mul_add(-c4, wd3_y_dqd1, wd3_y_dqd1_1);
+    let w4_x_dqd1_2 = c4 * w3_x_dqd1;
+    let w4_x_dqd1 = kernel::mul_add(-s4, w3_y_dqd1, w4_x_dqd1_2);
+    let wd4_y_dqd1 = kernel::mul_add(qd4, w4_x_dqd1, -w4_x_dqd1_1);
+    let w5_x_dqd1_1 = ZZ5R * wd4_y_dqd1;
+    let w5_x_dqd1_2 = kernel::mul_add(w5_x, wd2_x_dqd1_1, w5_x_dqd1_1);
+    let w5_x_dqd1 = c5 * w4_x_dqd1;
+    let w5_y_dqd1_1 = kernel::mul_add(wd4_z_1, w5_x_dqd1, w5_x_dqd1_2);
+    let w5_y_dqd1_2 = XX5R * w5_x_dqd1;
+    let w5_y_dqd1_3 = kernel::mul_add(w5_y, w5_y_dqd1_2, w5_y_dqd1_1);
+    let w5_y_dqd1 = s5 * w4_x_dqd1;
+    let wd4_x_dqd1_1 = kernel::mul_add(w5_y_1, w5_y_dqd1, w5_y_dqd1_3);
+    let wd4_x_dqd1_2 = c4 * wd3_x_dqd1;
+    let wd4_x_dqd1_3 = kernel::mul_add(s4, wd3_y_dqd1, wd4_x_dqd1_2);
+    let wd4_x_dqd1 = kernel::mul_add(qd4, w4_y_dqd1, wd4_x_dqd1_3);
+    let wd5_y_dqd1_1 = qd5 * w5_x_dqd1;
+    let wd5_y_dqd1 = kernel::mul_add(s5, wd4_x_dqd1, -wd5_y_dqd1_1);
+    let w6_y_dqd1_1 = kernel::mul_add(YZ5R, wd5_y_dqd1, wd4_x_dqd1_1);
+    let w6_y_dqd1_2 = ZZ6 * w5_y_dqd1;
+    let w6_y_dqd1_3 = w6_y * w6_y_dqd1_2;
+    let w6_y_dqd1_4 = c6 * w4_y_dqd1;
+    let w6_y_dqd1 = kernel::mul_add(s6, w5_x_dqd1, w6_y_dqd1_4);
+    let ni6_x_dqd1 = kernel::mul_add(ni6_x_1, w6_y_dqd1, w6_y_dqd1_3);
+    let w6_x_dqd1_1 = kernel::mul_add(s6, ni6_x_dqd1, -w6_y_dqd1_1);
+    let w6_x_dqd1_2 = w6_x * w6_y_dqd1_2;
+    let w6_x_dqd1_3 = s6 * w4_y_dqd1;
+    let w6_x_dqd1 = kernel::mul_add(c6, w5_x_dqd1, -w6_x_dqd1_3);
+    let ni6_y_dqd1 = kernel::mul_add(ni6_x_1, w6_x_dqd1, w6_x_dqd1_2);
+    let u4_xx_dqd1_1 = kernel::mul_add(c6, ni6_y_dqd1, w6_x_dqd1_1);
+    let u4_xx_dqd1_2 = w4_y * w4_y_dqd1;
+    let u4_xx_dqd1 = 2.0 * u4_xx_dqd1_2;
+    let u4_zz_dqd1_1 = w4_x * w4_x_dqd1;
+    let u4_zz_dqd1 = kernel::mul_add(2.0, u4_zz_dqd1_1, u4_xx_dqd1);
+    let u3_zx_dqd1 = kernel::mul_add(w3_z, w3_x_dqd1, wd3_y_dqd1);
+    let vd3_z_dqd1 = K4 * wd2_y_dqd1;
+    let vd4_z_dqd1 = kernel::mul_add(WRIST_1_JOINT_X, u3_zx_dqd1, vd3_z_dqd1);
+    let u2_xy_dqd1_1 = kernel::mul_add(WRIST_2_JOINT_Z, u4_zz_dqd1, vd4_z_dqd1);
+    let u2_xy_dqd1_2 = c2 * w2_x;
+    let u2_xy_dqd1 = kernel::mul_add(s2, w2_y, u2_xy_dqd1_2);
+    let vd3_y_dqd1_1 = ELBOW_JOINT_X * u2_xy_dqd1;
+    let vd3_y_dqd1_2 = c2 * w2_y;
+    let vd3_y_dqd1_3 = K4 * vd3_y_dqd1_2;
+    let vd3_y_dqd1_4 = c3 * vd3_y_dqd1_3;
+    let vd3_y_dqd1_5 = kernel::mul_add(-s3, vd3_y_dqd1_1, vd3_y_dqd1_4);
+    let vd3_y_dqd1_6 = w3_y * w3_y_dqd1;
+    let vd3_y_dqd1_7 = kernel::mul_add(K3, vd3_y_dqd1_6, vd3_y_dqd1_5);
+    let vd3_y_dqd1_8 = c4 * vd3_y_dqd1_7;
+    let vd3_y_dqd1_9 = s3 * vd3_y_dqd1_3;
+    let vd3_y_dqd1 = kernel::mul_add(c3, vd3_y_dqd1_1, vd3_y_dqd1_9);
+    let u3_xy_dqd1_1 = w3_x * w3_y_dqd1;
+    let u3_xy_dqd1 = kernel::mul_add(w3_y, w3_x_dqd1, u3_xy_dqd1_1);
+    let vd4_x_dqd1_1 = kernel::mul_add(-WRIST_1_JOINT_X, u3_xy_dqd1, vd3_y_dqd1);
+    let vd4_x_dqd1 = kernel::mul_add(-s4, vd4_x_dqd1_1, vd3_y_dqd1_8);
+    let vd5_x_dqd1_1 = c5 * vd4_x_dqd1;
+    let vd5_x_dqd1 = kernel::mul_add(-s5, u2_xy_dqd1_1, vd5_x_dqd1_1);
+    let dtau5_dqd1 = kernel::mul_add(MY5R, vd5_x_dqd1, u4_xx_dqd1_1);
+    let u5_yy_dqd1_1 = w5_x * w5_x_dqd1;
+    let u5_yy_dqd1_2 = w5_z * w4_y_dqd1;
+    let u5_yy_dqd1_3 = 2.0 * u5_yy_dqd1_2;
+    let u5_yy_dqd1 = kernel::mul_add(2.0, u5_yy_dqd1_1, u5_yy_dqd1_3);
+    let fi5_y_dqd1 = MY5R * u5_yy_dqd1;
+    let u5_xy_dqd1_1 = kernel::mul_add(w5_x, w5_y_dqd1, wd4_y_dqd1);
+    let u5_xy_dqd1 = kernel::mul_add(w5_y, w5_x_dqd1, u5_xy_dqd1_1);
+    let fi5_x_dqd1 = MY5R * u5_xy_dqd1;
+    let n4_y_dqd1_1 = c5 * fi5_x_dqd1;
+    let n4_y_dqd1_2 = kernel::mul_add(-s5, fi5_y_dqd1, n4_y_dqd1_1);
+    let n4_y_dqd1 = kernel::mul_add(-WRIST_2_JOINT_Z, n4_y_dqd1_2, dtau5_dqd1);
+    let ni3_x_dqd1 = XX3R * wd3_x_dqd1;
+    let wd5_x_dqd1_1 = kernel::mul_add(s4, n4_y_dqd1, ni3_x_dqd1);
+    let wd5_x_dqd1_2 = qd5 * w5_y_dqd1;
+    let wd5_x_dqd1 = kernel::mul_add(c5, wd4_x_dqd1, wd5_x_dqd1_2);
+    let vd4_y_dqd1_1 = ZZ5R * w4_y_dqd1;
+    let vd4_y_dqd1_2 = kernel::mul_add(YZ5R, w5_y_dqd1, -vd4_y_dqd1_1);
+    let vd4_y_dqd1_3 = w5_z * wd2_x_dqd1_1;
+    let vd4_y_dqd1_4 = kernel::mul_add(w5_y, vd4_y_dqd1_2, -vd4_y_dqd1_3);
+    let vd4_y_dqd1_5 = kernel::mul_add(wd4_z_1, w4_y_dqd1, -vd4_y_dqd1_4);
+    let vd4_y_dqd1_6 = kernel::mul_add(XX5R, wd5_x_dqd1, vd4_y_dqd1_5);
+    let vd4_y_dqd1_7 = s4 * vd3_y_dqd1_7;
+    let vd4_y_dqd1 = kernel::mul_add(c4, vd4_x_dqd1_1, vd4_y_dqd1_7);
+    let n5_x_dqd1_1 = kernel::mul_add(MY5R, vd4_y_dqd1, -vd4_y_dqd1_6);
+    let n5_x_dqd1_2 = kernel::mul_add(wd5_x_5, w5_y_dqd1, n5_x_dqd1_1);
+    let n5_x_dqd1_3 = kernel::mul_add(c6, ni6_x_dqd1, n5_x_dqd1_2);
+    let n5_x_dqd1 = kernel::mul_add(s6, ni6_y_dqd1, -n5_x_dqd1_3);
+    let dtau6_dqd1_1 = w5_z * w5_y_dqd1_2;
+    let dtau6_dqd1_2 = kernel::mul_add(YZ5R, wd4_y_dqd1, dtau6_dqd1_1);
+    let dtau6_dqd1_3 = kernel::mul_add(w5_x, vd4_y_dqd1_2, dtau6_dqd1_2);
+    let dtau6_dqd1_4 = kernel::mul_add(w5_y_1, w4_y_dqd1, dtau6_dqd1_3);
+    let dtau6_dqd1_5 = kernel::mul_add(wd5_x_5, w5_x_dqd1, dtau6_dqd1_4);
+    let dtau6_dqd1 = ZZ6 * wd5_y_dqd1;
+    let n5_y_dqd1 = dtau6_dqd1 + dtau6_dqd1_5;
+    let u5_zy_dqd1_1 = w5_z * w5_y_dqd1;
+    let u5_zy_dqd1_2 = kernel::mul_add(w5_y, w4_y_dqd1, u5_zy_dqd1_1);
+    let u5_zy_dqd1 = wd5_x_dqd1 + u5_zy_dqd1_2;
+    let ni4_x_dqd1 = MY4R * vd4_z_dqd1;
+    let n4_x_dqd1_1 = kernel::mul_add(K5, u5_zy_dqd1, ni4_x_dqd1);
+    let n4_x_dqd1_2 = kernel::mul_add(s5, n5_y_dqd1, n4_x_dqd1_1);
+    let n4_x_dqd1 = kernel::mul_add(c5, n5_x_dqd1, n4_x_dqd1_2);
+    let n3_x_dqd1 = kernel::mul_add(c4, n4_x_dqd1, wd5_x_dqd1_1);
+    let ni2_x_dqd1 = XX2R * wd2_x_dqd1;
+    let u4_zy_dqd1_1 = kernel::mul_add(-c3, n3_x_dqd1, ni2_x_dqd1);
+    let u4_zy_dqd1 = kernel::mul_add(w4_z, w4_y_dqd1, wd4_x_dqd1);
+    let fi4_z_dqd1 = MY4R * u4_zy_dqd1;
+    let f4_z_dqd1_1 = kernel::mul_add(s5, fi5_x_dqd1, fi4_z_dqd1);
+    let f4_z_dqd1 = kernel::mul_add(c5, fi5_y_dqd1, f4_z_dqd1_1);
+    let n3_y_dqd1_1 = XX3R * w3_x_dqd1;
+    let n3_y_dqd1_2 = wd2_y_dqd1 * K40;
+    let n3_y_dqd1_3 = kernel::mul_add(w3_z, n3_y_dqd1_1, n3_y_dqd1_2);
+    let n3_y_dqd1_4 = kernel::mul_add(WRIST_1_JOINT_X, f4_z_dqd1, -n3_y_dqd1_3);
+    let n3_y_dqd1_5 = kernel::mul_add(c4, n4_y_dqd1, -n3_y_dqd1_4);
+    let n3_y_dqd1 = kernel::mul_add(s4, n4_x_dqd1, -n3_y_dqd1_5);
+    let n2_x_dqd1 = kernel::mul_add(s3, n3_y_dqd1, u4_zy_dqd1_1);
+    let f3_z_dqd1_1 = s2 * n2_x_dqd1;
+    let f3_z_dqd1 = kernel::mul_add(-MX3R, u3_zx_dqd1, f4_z_dqd1);
+    let ni2_y_dqd1_1 = s2 * XX2R;
+    let ni2_y_dqd1 = qd2 * ni2_y_dqd1_1;
+    let n2_y_dqd1_1 = kernel::mul_add(-ELBOW_JOINT_X, f3_z_dqd1, ni2_y_dqd1);
+    let n2_y_dqd1_2 = kernel::mul_add(s3, n3_x_dqd1, -n2_y_dqd1_1);
+    let n2_y_dqd1 = kernel::mul_add(c3, n3_y_dqd1, n2_y_dqd1_2);
+    let dtau1_dqd1 = kernel::mul_add(-c2, n2_y_dqd1, f3_z_dqd1_1);
+    let w6_y_dqd2_1 = c5 * ZZ6;
+    let w6_y_dqd2_2 = w6_y * w6_y_dqd2_1;
+    let w6_y_dqd2 = s5 * s6;
+    let ni6_x_dqd2 = kernel::mul_add(-ni6_x_1, w6_y_dqd2, w6_y_dqd2_2);
+    let w6_x_dqd2_1 = c6 * ni6_x_dqd2;
+    let w6_x_dqd2_2 = w6_x * w6_y_dqd2_1;
+    let w6_x_dqd2 = s5 * c6;
+    let ni6_y_dqd2 = kernel::mul_add(-ni6_x_1, w6_x_dqd2, w6_x_dqd2_2);
+    let wd5_x_dqd2_1 = kernel::mul_add(-s6, ni6_y_dqd2, w6_x_dqd2_1);
+    let wd5_x_dqd2 = kernel::mul_add(-c5, qd5, w5_x_dq2);
+    let u3_xx_dqd2_1 = XX5R * wd5_x_dqd2;
+    let u3_xx_dqd2_2 = c5 * YZ5R;
+    let u3_xx_dqd2_3 = kernel::mul_add(w5_y, u3_xx_dqd2_2, u3_xx_dqd2_1);
+    let u3_xx_dqd2_4 = kernel::mul_add(c5, wd5_x_5, u3_xx_dqd2_3);
+    let u3_xx_dqd2_5 = qd2 * K4;
+    let u3_xx_dqd2 = w3_z + w3_z;
+    let vd3_y_dqd2_1 = WRIST_1_JOINT_X * u3_xx_dqd2;
+    let vd3_y_dqd2_2 = kernel::mul_add(c3, u3_xx_dqd2_5, vd3_y_dqd2_1);
+    let vd3_y_dqd2 = s3 * u3_xx_dqd2_5;
+    let vd4_y_dqd2_1 = c4 * vd3_y_dqd2;
+    let vd4_y_dqd2 = kernel::mul_add(s4, vd3_y_dqd2_2, vd4_y_dqd2_1);
+    let n5_x_dqd2_1 = kernel::mul_add(MY5R, vd4_y_dqd2, -u3_xx_dqd2_4);
+    let n5_x_dqd2 = wd5_x_dqd2_1 - n5_x_dqd2_1;
+    let wd5_y_dqd2_1 = s5 * XX5R;
+    let wd5_y_dqd2_2 = kernel::mul_add(w5_z, wd5_y_dqd2_1, w5_x_dq2_3);
+    let wd5_y_dqd2_3 = kernel::mul_add(w5_x, u3_xx_dqd2_2, -wd5_y_dqd2_2);
+    let wd5_y_dqd2 = kernel::mul_add(-s5, qd5, w5_y_dq2);
+    let dtau6_dqd4 = ZZ6 * wd5_y_dqd2;
+    let n5_y_dqd2_1 = dtau6_dqd4 - wd5_y_dqd2_3;
+    let n5_y_dqd2 = kernel::mul_add(s5, wd5_x_5, n5_y_dqd2_1);
+    let u5_zy_dqd2 = kernel::mul_add(-c5, w5_z, wd5_x_dqd2);
+    let u3_zx_dqd2 = w3_x + w3_x;
+    let vd4_z_dqd2_1 = WRIST_1_JOINT_X * u3_zx_dqd2;
+    let vd4_z_dqd2 = kernel::mul_add(w2_x, K4, vd4_z_dqd2_1);
+    let n4_x_dqd2_1 = w4_z * K41;
+    let n4_x_dqd2_2 = kernel::mul_add(MY4R, vd4_z_dqd2, n4_x_dqd2_1);
+    let n4_x_dqd2_3 = kernel::mul_add(K5, u5_zy_dqd2, n4_x_dqd2_2);
+    let n4_x_dqd2_4 = kernel::mul_add(s5, n5_y_dqd2, n4_x_dqd2_3);
+    let n4_x_dqd2 = kernel::mul_add(c5, n5_x_dqd2, n4_x_dqd2_4);
+    let u5_xy_dqd2_1 = kernel::mul_add(-c5, w5_x, w4_x);
+    let u5_xy_dqd2 = kernel::mul_add(s5, w5_y, u5_xy_dqd2_1);
+    let fi5_x_dqd2 = MY5R * u5_xy_dqd2;
+    let fi5_y_dqd2_1 = s5 * w5_x;
+    let fi5_y_dqd2 = K39 * fi5_y_dqd2_1;
+    let f4_x_dqd2_1 = s5 * fi5_y_dqd2;
+    let f4_x_dqd2 = kernel::mul_add(c5, fi5_x_dqd2, -f4_x_dqd2_1);
+    let vd4_x_dqd2_1 = s6 * ni6_x_dqd2;
+    let vd4_x_dqd2_2 = kernel::mul_add(c6, ni6_y_dqd2, vd4_x_dqd2_1);
+    let vd4_x_dqd2_3 = kernel::mul_add(YZ5R, wd5_y_dqd2, w5_x_dq2_1);
+    let vd4_x_dqd2_4 = kernel::mul_add(s5, wd4_z_1, vd4_x_dqd2_3);
+    let vd4_x_dqd2_5 = kernel::mul_add(w5_y, wd5_y_dqd2_1, vd4_x_dqd2_4);
+    let vd4_x_dqd2_6 = kernel::mul_add(c5, w5_y_1, -vd4_x_dqd2_5);
+    let vd4_x_dqd2_7 = s4 * vd3_y_dqd2;
+    let vd4_x_dqd2 = kernel::mul_add(c4, vd3_y_dqd2_2, -vd4_x_dqd2_7);
+    let vd5_x_dqd2_1 = c5 * vd4_x_dqd2;
+    let vd5_x_dqd2 = kernel::mul_add(-s5, vd4_z_dqd2, vd5_x_dqd2_1);
+    let dtau5_dqd2_1 = kernel::mul_add(MY5R, vd5_x_dqd2, vd4_x_dqd2_6);
+    let dtau5_dqd2 = vd4_x_dqd2_2 - dtau5_dqd2_1;
+    let n4_y_dqd2 = kernel::mul_add(WRIST_2_JOINT_Z, f4_x_dqd2, dtau5_dqd2);
+    let ni3_x_dqd2 = w3_y * K42;
+    let n3_x_dqd2_1 = kernel::mul_add(-s4, n4_y_dqd2, ni3_x_dqd2);
+    let n3_x_dqd2 = kernel::mul_add(c4, n4_x_dqd2, n3_x_dqd2_1);
+    let ni2_x_dqd2 = w2_y * K43;
+    let u4_zy_dqd2_1 = kernel::mul_add(-c3, n3_x_dqd2, ni2_x_dqd2);
+    let u4_zy_dqd2 = w4_y + w4_y;
+    let fi4_z_dqd2 = MY4R * u4_zy_dqd2;
+    let f4_z_dqd2_1 = kernel::mul_add(c5, fi5_y_dqd2, fi4_z_dqd2);
+    let f4_z_dqd2 = kernel::mul_add(s5, fi5_x_dqd2, f4_z_dqd2_1);
+    let n3_y_dqd2_1 = WRIST_1_JOINT_X * f4_z_dqd2;
+    let n3_y_dqd2_2 = kernel::mul_add(-w3_x, ZZ3R, n3_y_1);
+    let n3_y_dqd2_3 = n3_y_2 + n3_y_dqd2_2;
+    let n3_y_dqd2_4 = kernel::mul_add(w2_x, K40, n3_y_dqd2_3);
+    let n3_y_dqd2_5 = kernel::mul_add(WRIST_1_JOINT_X, f4_z_dqd2, -n3_y_dqd2_4);
+    let n3_y_dqd2_6 = kernel::mul_add(c4, n4_y_dqd2, n3_y_dqd2_5);
+    let n3_y_dqd2 = kernel::mul_add(s4, n4_x_dqd2, n3_y_dqd2_6);
+    let n2_x_dqd2 = kernel::mul_add(s3, n3_y_dqd2, u4_zy_dqd2_1);
+    let f3_z_dqd2_1 = s2 * n2_x_dqd2;
+    let f3_z_dqd2 = kernel::mul_add(-MX3R, u3_zx_dqd2, f4_z_dqd2);
+    let n2_y_dqd2_1 = ELBOW_JOINT_X * f3_z_dqd2;
+    let n2_y_dqd2_2 = kernel::mul_add(-w2_x, ZZ2R, ni2_y_1);
+    let n2_y_dqd2_3 = ni2_y_2 + n2_y_dqd2_2;
+    let n2_y_dqd2_4 = kernel::mul_add(ELBOW_JOINT_X, f3_z_dqd2, -n2_y_dqd2_3);
+    let n2_y_dqd2_5 = kernel::mul_add(s3, n3_x_dqd2, n2_y_dqd2_4);
+    let n2_y_dqd2 = kernel::mul_add(c3, n3_y_dqd2, n2_y_dqd2_5);
+    let dtau1_dqd2 = kernel::mul_add(-c2, n2_y_dqd2, f3_z_dqd2_1);
+    let vd4_y_dqd3 = s4 * vd3_y_dqd2_1;
+    let n5_x_dqd3_1 = kernel::mul_add(-MY5R, vd4_y_dqd3, u3_xx_dqd2_4);
+    let n5_x_dqd3 = wd5_x_dqd2_1 + n5_x_dqd3_1;
+    let n4_x_dqd3_1 = kernel::mul_add(K38, u3_zx_dqd2, n4_x_dqd2_1);
+    let n4_x_dqd3_2 = kernel::mul_add(K5, u5_zy_dqd2, n4_x_dqd3_1);
+    let n4_x_dqd3_3 = kernel::mul_add(s5, n5_y_dqd2, n4_x_dqd3_2);
+    let n4_x_dqd3 = kernel::mul_add(c5, n5_x_dqd3, n4_x_dqd3_3);
+    let vd4_x_dqd3 = c4 * vd3_y_dqd2_1;
+    let vd5_x_dqd3_1 = c5 * vd4_x_dqd3;
+    let vd5_x_dqd3 = kernel::mul_add(-s5, vd4_z_dqd2_1, vd5_x_dqd3_1);
+    let dtau5_dqd3_1 = kernel::mul_add(MY5R, vd5_x_dqd3, vd4_x_dqd2_6);
+    let dtau5_dqd3 = vd4_x_dqd2_2 - dtau5_dqd3_1;
+    let n4_y_dqd3 = kernel::mul_add(WRIST_2_JOINT_Z, f4_x_dqd2, dtau5_dqd3);
+    let n3_x_dqd3_1 = kernel::mul_add(-s4, n4_y_dqd3, ni3_x_dqd2);
+    let n3_x_dqd3 = kernel::mul_add(c4, n4_x_dqd3, n3_x_dqd3_1);
+    let n3_y_dqd3_1 = kernel::mul_add(s3, n3_x_dqd3, n2_y_dqd2_1);
+    let n3_y_dqd3_2 = kernel::mul_add(-WRIST_1_JOINT_X, f4_z_dqd2, n3_y_dqd2_3);
+    let n3_y_dqd3_3 = kernel::mul_add(c4, n4_y_dqd3, -n3_y_dqd3_2);
+    let n3_y_dqd3 = kernel::mul_add(s4, n4_x_dqd3, n3_y_dqd3_3);
+    let n2_y_dqd3 = kernel::mul_add(c3, n3_y_dqd3, n3_y_dqd3_1);
+    let n2_x_dqd3_1 = c3 * n3_x_dqd3;
+    let n2_x_dqd3 = kernel::mul_add(-s3, n3_y_dqd3, n2_x_dqd3_1);
+    let dtau1_dqd3_1 = s2 * n2_x_dqd3;
+    let dtau1_dqd3 = kernel::mul_add(c2, n2_y_dqd3, dtau1_dqd3_1);
+    let n5_x_dqd4 = u3_xx_dqd2_4 + wd5_x_dqd2_1;
+    let n4_x_dqd4_1 = kernel::mul_add(K5, u5_zy_dqd2, n4_x_dqd2_1);
+    let n4_x_dqd4_2 = kernel::mul_add(s5, n5_y_dqd2, n4_x_dqd4_1);
+    let n4_x_dqd4 = kernel::mul_add(c5, n5_x_dqd4, n4_x_dqd4_2);
+    let dtau5_dqd4 = vd4_x_dqd2_6 - vd4_x_dqd2_2;
+    let n4_y_dqd4 = kernel::mul_add(WRIST_2_JOINT_Z, f4_x_dqd2, -dtau5_dqd4);
+    let n3_x_dqd4_1 = s4 * n4_y_dqd4;
+    let n3_x_dqd4 = kernel::mul_add(c4, n4_x_dqd4, -n3_x_dqd4_1);
+    let n3_y_dqd4_1 = ELBOW_JOINT_X * f4_z_dqd2;
+    let n3_y_dqd4_2 = kernel::mul_add(s3, n3_x_dqd4, n3_y_dqd4_1);
+    let n3_y_dqd4_3 = kernel::mul_add(c4, n4_y_dqd4, n3_y_dqd2_1);
+    let n3_y_dqd4 = kernel::mul_add(s4, n4_x_dqd4, n3_y_dqd4_3);
+    let n2_y_dqd4 = kernel::mul_add(c3, n3_y_dqd4, n3_y_dqd4_2);
+    let n2_x_dqd4_1 = c3 * n3_x_dqd4;
+    let n2_x_dqd4 = kernel::mul_add(-s3, n3_y_dqd4, n2_x_dqd4_1);
+    let dtau1_dqd4_1 = s2 * n2_x_dqd4;
+    let dtau1_dqd4 = kernel::mul_add(c2, n2_y_dqd4, dtau1_dqd4_1);
+    let u4_xy_1 = w4_y * w4_x;
+    let u4_xy = wd4_z + u4_xy_1;
+    let f4_x = kernel::mul_add(MY4R, u4_xy, n4_y_2);
+    let u4_yy_1 = w4_z * w4_z;
+    let u4_yy = kernel::mul_add(w4_x, w4_x, u4_yy_1);
+    let fi4_y = MY4R * u4_yy;
+    let f4_y = kernel::mul_add(-MY5R, u5_zy, fi4_y);
+    let fi3_x = u3_xx * MX3R;
+    let f3_x_1 = kernel::mul_add(-s4, f4_y, fi3_x);
+    let f3_x = kernel::mul_add(c4, f4_x, f3_x_1);
+    let fi3_y_1 = c3 * f3_x;
+    let fi3_y = u3_yx * MX3R;
+    let f3_y_1 = kernel::mul_add(-c4, f4_y, fi3_y);
+    let f3_y = kernel::mul_add(s4, f4_x, -f3_y_1);
+    let fi4_y_dq2_1 = kernel::mul_add(-s3, f3_y, fi3_y_1);
+    let fi4_y_dq2 = u4_xy_1 * K44;
+    let f4_y_dq2 = kernel::mul_add(MY5R, u5_zy_dq2, fi4_y_dq2);
+    let fi3_x_dq2_1 = s4 * f4_y_dq2;
+    let fi3_x_dq2 = wd3_z_1 * K45;
+    let u4_xy_dq2_1 = kernel::mul_add(s4, f4_y_dq2, fi3_x_dq2);
+    let u4_xy_dq2 = kernel::mul_add(-w4_x, w4_x, u4_zz_1);
+    let f4_x_dq2 = kernel::mul_add(MY4R, u4_xy_dq2, n4_y_dq2_2);
+    let f3_x_dq2 = kernel::mul_add(c4, f4_x_dq2, -u4_xy_dq2_1);
+    let f3_y_dq2_1 = s3 * f3_x_dq2;
+    let f3_y_dq2_2 = kernel::mul_add(s3, f3_x_dq2, -fi4_y_dq2_1);
+    let f3_y_dq2_3 = c4 * f4_y_dq2;
+    let f3_y_dq2_4 = kernel::mul_add(s4, f4_x_dq2, f3_y_dq2_3);
+    let f3_y_dq2 = kernel::mul_add(MX3R, u3_xy_dq2, f3_y_dq2_4);
+    let f2_y_dq3 = kernel::mul_add(c3, f3_y_dq2, f3_y_dq2_2);
+    let dtau4_dq3_1 = w3_y * n3_y_dq2_2;
+    let dtau4_dq3_2 = kernel::mul_add(-w3_x, n3_y_2, dtau4_dq3_1);
+    let dtau4_dq3_3 = kernel::mul_add(XZ3R, wd3_y, dtau4_dq3_2);
+    let dtau4_dq3_4 = kernel::mul_add(-vd3_x, MX3R, dtau4_dq3_3);
+    let dtau4_dq3_5 = kernel::mul_add(WRIST_1_JOINT_X, f3_y_dq2_4, dtau4_dq3_4);
+    let dtau4_dq3_6 = n4_x_1 * w4_y;
+    let dtau4_dq3_7 = kernel::mul_add(YZ4R, wd4_x, -dtau4_dq3_6);
+    let dtau4_dq3_8 = kernel::mul_add(-MY4R, vd4_x_dq3, dtau4_dq3_7);
+    let dtau4_dq3_9 = kernel::mul_add(s5, n5_x_dq3, -dtau4_dq3_8);
+    let dtau4_dq3 = kernel::mul_add(c5, n5_y_dq2, -dtau4_dq3_9);
+    let dtau3_dq3 = dtau4_dq3 - dtau4_dq3_5;
+    let dtau2_dq3 = kernel::mul_add(-ELBOW_JOINT_X, f2_y_dq3, dtau3_dq3);
+    let ni6_x_dqd5 = c6 * ni6_x_1;
+    let ni6_y_dqd5_1 = w5_z * K46;
+    let ni6_y_dqd5_2 = kernel::mul_add(w5_y, ZZ5R, ni6_y_dqd5_1);
+    let ni6_y_dqd5_3 = n5_y_dq5_1 + ni6_y_dqd5_2;
+    let ni6_y_dqd5_4 = kernel::mul_add(c6, ni6_x_dqd5, -ni6_y_dqd5_3);
+    let ni6_y_dqd5 = s6 * ni6_x_1;
+    let n5_x_dqd5 = kernel::mul_add(s6, ni6_y_dqd5, ni6_y_dqd5_4);
+    let n5_y_dqd5 = w5_x * K47;
+    let u5_zy_dqd5 = w5_y + w5_y;
+    let n4_x_dqd5_1 = K5 * u5_zy_dqd5;
+    let n4_x_dqd5_2 = kernel::mul_add(s5, n5_y_dqd5, n4_x_dqd5_1);
+    let n4_x_dqd5 = kernel::mul_add(c5, n5_x_dqd5, -n4_x_dqd5_2);
+    let u5_xx_dqd5 = w5_z + w5_z;
+    let fi5_y_dqd5 = MY5R * u5_xx_dqd5;
+    let f4_x_dqd5 = s5 * fi5_y_dqd5;
+    let n4_y_dqd5 = WRIST_2_JOINT_Z * f4_x_dqd5;
+    let n3_x_dqd5_1 = s4 * n4_y_dqd5;
+    let n3_x_dqd5 = kernel::mul_add(c4, n4_x_dqd5, -n3_x_dqd5_1);
+    let f4_z_dqd5 = c5 * fi5_y_dqd5;
+    let n3_y_dqd5_1 = ELBOW_JOINT_X * f4_z_dqd5;
+    let n3_y_dqd5_2 = kernel::mul_add(s3, n3_x_dqd5, -n3_y_dqd5_1);
+    let n3_y_dqd5_3 = WRIST_1_JOINT_X * f4_z_dqd5;
+    let n3_y_dqd5_4 = kernel::mul_add(c4, n4_y_dqd5, -n3_y_dqd5_3);
+    let n3_y_dqd5 = kernel::mul_add(s4, n4_x_dqd5, n3_y_dqd5_4);
+    let n2_y_dqd5 = kernel::mul_add(c3, n3_y_dqd5, n3_y_dqd5_2);
+    let n2_x_dqd5_1 = c3 * n3_x_dqd5;
+    let n2_x_dqd5 = kernel::mul_add(-s3, n3_y_dqd5, n2_x_dqd5_1);
+    let dtau1_dqd5_1 = s2 * n2_x_dqd5;
+    let dtau1_dqd5 = kernel::mul_add(c2, n2_y_dqd5, dtau1_dqd5_1);
+    let f3_x_dq4_1 = kernel::mul_add(-c4, f4_y, fi3_x_dq2_1);
+    let f3_x_dq4_2 = kernel::mul_add(c4, f4_x_dq2, -f3_x_dq4_1);
+    let f3_x_dq4 = kernel::mul_add(s4, f4_x, f3_x_dq4_2);
+    let f3_y_dq4_1 = s3 * f3_x_dq4;
+    let f3_y_dq4_2 = kernel::mul_add(s4, f4_y, f3_y_dq2_3);
+    let f3_y_dq4_3 = kernel::mul_add(s4, f4_x_dq2, f3_y_dq4_2);
+    let f3_y_dq4 = kernel::mul_add(c4, f4_x, -f3_y_dq4_3);
+    let f2_y_dq4 = kernel::mul_add(-c3, f3_y_dq4, f3_y_dq4_1);
+    let dtau4_dq4_1 = kernel::mul_add(-MY4R, vd4_y, dtau4_dq3_7);
+    let dtau4_dq4_2 = kernel::mul_add(s5, n5_x_dq4, -dtau4_dq4_1);
+    let dtau4_dq4 = kernel::mul_add(c5, n5_y_dq2, -dtau4_dq4_2);
+    let dtau3_dq4 = kernel::mul_add(WRIST_1_JOINT_X, f3_y_dq4, dtau4_dq4);
+    let dtau2_dq4 = kernel::mul_add(-ELBOW_JOINT_X, f2_y_dq4, dtau3_dq4);
+    let dtau4_dq2_1 = kernel::mul_add(c3, f3_y_dq2, f3_y_dq2_1);
+    let dtau4_dq2_2 = kernel::mul_add(MY4R, vd4_x_dq2, -dtau4_dq3_7);
+    let dtau4_dq2_3 = kernel::mul_add(s5, n5_x_dq2, dtau4_dq2_2);
+    let dtau4_dq2 = kernel::mul_add(c5, n5_y_dq2, -dtau4_dq2_3);
+    let dtau3_dq2_1 = kernel::mul_add(MX3R, vd3_y_dq2, -dtau4_dq3_3);
+    let dtau3_dq2_2 = dtau4_dq2 + dtau3_dq2_1;
+    let dtau3_dq2 = kernel::mul_add(WRIST_1_JOINT_X, f3_y_dq2_4, -dtau3_dq2_2);
+    let dtau2_dq2_1 = s2 * K10;
+    let dtau2_dq2_2 = kernel::mul_add(-w2_y, ni2_y_dq2_2, dtau2_dq2_1);
+    let dtau2_dq2_3 = kernel::mul_add(XZ2R, wd2_y, dtau2_dq2_2);
+    let dtau2_dq2_4 = kernel::mul_add(w2_x, ni2_y_2, dtau2_dq2_3);
+    let dtau2_dq2_5 = dtau3_dq2 - dtau2_dq2_4;
+    let dtau2_dq2 = kernel::mul_add(ELBOW_JOINT_X, dtau4_dq2_1, dtau2_dq2_5);
+    let u4_xy_dqd1_1 = w4_x * w4_y_dqd1;
+    let u4_xy_dqd1 = kernel::mul_add(w4_y, w4_x_dqd1, u4_xy_dqd1_1);
+    let f4_x_dqd1 = kernel::mul_add(MY4R, u4_xy_dqd1, n4_y_dqd1_2);
+    let fi4_y_dqd1 = K44 * u4_zz_dqd1_1;
+    let f4_y_dqd1 = kernel::mul_add(-MY5R, u5_zy_dqd1, fi4_y_dqd1);
+    let f3_y_dqd1_1 = c4 * f4_y_dqd1;
+    let f3_y_dqd1_2 = kernel::mul_add(s4, f4_x_dqd1, f3_y_dqd1_1);
+    let f3_y_dqd1 = kernel::mul_add(MX3R, u3_xy_dqd1, f3_y_dqd1_2);
+    let fi3_x_dqd1 = K45 * vd3_y_dqd1_6;
+    let f3_x_dqd1_1 = kernel::mul_add(-s4, f4_y_dqd1, fi3_x_dqd1);
+    let f3_x_dqd1 = kernel::mul_add(c4, f4_x_dqd1, f3_x_dqd1_1);
+    let ni4_z_dqd1_1 = s3 * f3_x_dqd1;
+    let ni4_z_dqd1_2 = kernel::mul_add(c3, f3_y_dqd1, ni4_z_dqd1_1);
+    let ni4_z_dqd1 = MY4R * vd4_x_dqd1;
+    let dtau4_dqd1_1 = kernel::mul_add(-c5, n5_y_dqd1, ni4_z_dqd1);
+    let dtau4_dqd1 = kernel::mul_add(s5, n5_x_dqd1, dtau4_dqd1_1);
+    let dtau3_dqd1_1 = w3_y * n3_y_dqd1_1;
+    let dtau3_dqd1_2 = kernel::mul_add(XZ3R, wd3_x_dqd1, -dtau3_dqd1_1);
+    let dtau3_dqd1_3 = kernel::mul_add(n3_y_2, w3_y_dqd1, -dtau3_dqd1_2);
+    let dtau3_dqd1_4 = kernel::mul_add(MX3R, vd3_y_dqd1, -dtau3_dqd1_3);
+    let dtau3_dqd1_5 = dtau4_dqd1 + dtau3_dqd1_4;
+    let dtau3_dqd1 = kernel::mul_add(WRIST_1_JOINT_X, f3_y_dqd1_2, -dtau3_dqd1_5);
+    let dtau2_dqd1_1 = XZ2R * wd2_x_dqd1;
+    let dtau2_dqd1_2 = kernel::mul_add(-w2_y, ni2_y_dqd1_1, dtau2_dqd1_1);
+    let dtau2_dqd1_3 = kernel::mul_add(c2, ni2_y_2, -dtau2_dqd1_2);
+    let dtau2_dqd1_4 = dtau3_dqd1 - dtau2_dqd1_3;
+    let dtau2_dqd1 = kernel::mul_add(ELBOW_JOINT_X, ni4_z_dqd1_2, dtau2_dqd1_4);
+    let dtau4_dq5_1 = c5 * n5_y_dq5;
+    let dtau4_dq5_2 = kernel::mul_add(s5, n5_x_dq5, -dtau4_dq5_1);
+    let dtau4_dq5_3 = kernel::mul_add(s5, n5_y, dtau4_dq5_2);
+    let dtau4_dq5 = kernel::mul_add(c5, n5_x, dtau4_dq5_3);
+    let fi5_z_dq5 = MY5R * u5_zx;
+    let f3_y_dq5_1 = c4 * fi5_z_dq5;
+    let f3_y_dq5 = kernel::mul_add(s4, f4_x_dq5, -f3_y_dq5_1);
+    let dtau3_dq5 = kernel::mul_add(WRIST_1_JOINT_X, f3_y_dq5, dtau4_dq5);
+    let f3_x_dq5_1 = s4 * fi5_z_dq5;
+    let f3_x_dq5 = kernel::mul_add(c4, f4_x_dq5, f3_x_dq5_1);
+    let f2_y_dq5_1 = s3 * f3_x_dq5;
+    let f2_y_dq5 = kernel::mul_add(c3, f3_y_dq5, f2_y_dq5_1);
+    let dtau2_dq5 = kernel::mul_add(ELBOW_JOINT_X, f2_y_dq5, dtau3_dq5);
+    let u4_xx_dqd2 = w4_z + w4_z;
+    let fi4_y_dqd2 = MY4R * u4_xx_dqd2;
+    let f4_y_dqd2 = kernel::mul_add(-MY5R, u5_zy_dqd2, fi4_y_dqd2);
+    let f3_x_dqd2_1 = s4 * f4_y_dqd2;
+    let f3_x_dqd2_2 = kernel::mul_add(c4, f4_x_dqd2, -f3_x_dqd2_1);
+    let f3_x_dqd2 = kernel::mul_add(MX3R, u3_xx_dqd2, f3_x_dqd2_2);
+    let f3_y_dqd2_1 = c4 * f4_y_dqd2;
+    let f3_y_dqd2 = kernel::mul_add(s4, f4_x_dqd2, f3_y_dqd2_1);
+    let f2_y_dqd2_1 = c3 * f3_y_dqd2;
+    let f2_y_dqd2 = kernel::mul_add(s3, f3_x_dqd2, f2_y_dqd2_1);
+    let ni4_z_dqd2_1 = c5 * n5_y_dqd2;
+    let ni4_z_dqd2 = MY4R * vd4_x_dqd2;
+    let dtau4_dqd2_1 = kernel::mul_add(-c5, n5_y_dqd2, ni4_z_dqd2);
+    let dtau4_dqd2 = kernel::mul_add(s5, n5_x_dqd2, dtau4_dqd2_1);
+    let dtau3_dqd2_1 = kernel::mul_add(MX3R, vd3_y_dqd2, dtau4_dqd2);
+    let dtau3_dqd2 = kernel::mul_add(WRIST_1_JOINT_X, f3_y_dqd2, -dtau3_dqd2_1);
+    let dtau2_dqd2 = kernel::mul_add(ELBOW_JOINT_X, f2_y_dqd2, dtau3_dqd2);
+    let ni4_z_dqd3 = MY4R * vd4_x_dqd3;
+    let dtau4_dqd3_1 = kernel::mul_add(c5, n5_y_dqd2, -ni4_z_dqd3);
+    let dtau4_dqd3 = kernel::mul_add(s5, n5_x_dqd3, -dtau4_dqd3_1);
+    let dtau3_dqd3 = kernel::mul_add(WRIST_1_JOINT_X, f3_y_dqd2, -dtau4_dqd3);
+    let dtau2_dqd3 = kernel::mul_add(ELBOW_JOINT_X, f2_y_dqd2, dtau3_dqd3);
+    let ni6_x_dqd6 = w6_y * ZZ6;
+    let ni6_y_dqd6_1 = c6 * ni6_x_dqd6;
+    let ni6_y_dqd6 = ZZ6 * w6_x;
+    let n5_x_dqd6 = kernel::mul_add(-s6, ni6_y_dqd6, ni6_y_dqd6_1);
+    let n4_x_dqd6 = c5 * n5_x_dqd6;
+    let dtau5_dqd6_1 = s6 * ni6_x_dqd6;
+    let dtau5_dqd6 = kernel::mul_add(c6, ni6_y_dqd6, dtau5_dqd6_1);
+    let n3_x_dqd6_1 = s4 * dtau5_dqd6;
+    let n3_x_dqd6 = kernel::mul_add(c4, n4_x_dqd6, -n3_x_dqd6_1);
+    let n3_y_dqd6_1 = c3 * n3_x_dqd6;
+    let n3_y_dqd6_2 = c4 * dtau5_dqd6;
+    let n3_y_dqd6 = kernel::mul_add(s4, n4_x_dqd6, n3_y_dqd6_2);
+    let n2_x_dqd6 = kernel::mul_add(-s3, n3_y_dqd6, n3_y_dqd6_1);
+    let n2_y_dqd6_1 = s2 * n2_x_dqd6;
+    let n2_y_dqd6_2 = s3 * n3_x_dqd6;
+    let n2_y_dqd6 = kernel::mul_add(c3, n3_y_dqd6, n2_y_dqd6_2);
+    let dtau1_dqd6 = kernel::mul_add(c2, n2_y_dqd6, n2_y_dqd6_1);
+    let f2_y_dqd4 = kernel::mul_add(s3, f3_x_dqd2_2, f2_y_dqd2_1);
+    let dtau4_dqd4 = kernel::mul_add(-s5, n5_x_dqd4, ni4_z_dqd2_1);
+    let dtau3_dqd4 = kernel::mul_add(WRIST_1_JOINT_X, f3_y_dqd2, dtau4_dqd4);
+    let dtau2_dqd4 = kernel::mul_add(ELBOW_JOINT_X, f2_y_dqd4, dtau3_dqd4);
+    let dtau4_dqd5_1 = c5 * n5_y_dqd5;
+    let dtau4_dqd5 = kernel::mul_add(s5, n5_x_dqd5, dtau4_dqd5_1);
+    let fi5_z_dqd5_1 = s4 * f4_x_dqd5;
+    let fi5_z_dqd5 = MY5R * u5_zy_dqd5;
+    let f3_y_dqd5 = kernel::mul_add(c4, fi5_z_dqd5, fi5_z_dqd5_1);
+    let dtau3_dqd5 = kernel::mul_add(-WRIST_1_JOINT_X, f3_y_dqd5, dtau4_dqd5);
+    let f3_x_dqd5_1 = c4 * f4_x_dqd5;
+    let f3_x_dqd5 = kernel::mul_add(-s4, fi5_z_dqd5, f3_x_dqd5_1);
+    let f2_y_dqd5_1 = s3 * f3_x_dqd5;
+    let f2_y_dqd5 = kernel::mul_add(c3, f3_y_dqd5, f2_y_dqd5_1);
+    let dtau2_dqd5 = kernel::mul_add(-ELBOW_JOINT_X, f2_y_dqd5, dtau3_dqd5);
+    let dtau4_dqd6 = s5 * n5_x_dqd6;
+    (
+        [
+            [0.0, -dtau1_dq2, dtau1_dq3, dtau1_dq4, dtau1_dq5, 0.0],
+            [0.0, -dtau2_dq2, dtau2_dq3, dtau2_dq4, -dtau2_dq5, 0.0],
+            [0.0, -dtau3_dq2, dtau3_dq3, dtau3_dq4, -dtau3_dq5, 0.0],
+            [0.0, dtau4_dq2, dtau4_dq3, dtau4_dq4, -dtau4_dq5, 0.0],
+            [0.0, -dtau5_dq2, dtau5_dq3, dtau5_dq4, -dtau5_dq5, 0.0],
+            [0.0, dtau6_dq4, dtau6_dq4, dtau6_dq4, dtau6_dq5, 0.0],
+        ],
+        [
+            [dtau1_dqd1, dtau1_dqd2, -dtau1_dqd3, -dtau1_dqd4, dtau1_dqd5, -dtau1_dqd6],
+            [dtau2_dqd1, dtau2_dqd2, dtau2_dqd3, dtau2_dqd4, dtau2_dqd5, -dtau4_dqd6],
+            [dtau3_dqd1, dtau3_dqd2, dtau3_dqd3, dtau3_dqd4, dtau3_dqd5, -dtau4_dqd6],
+            [-dtau4_dqd1, -dtau4_dqd2, -dtau4_dqd3, dtau4_dqd4, dtau4_dqd5, -dtau4_dqd6],
+            [-dtau5_dqd1, dtau5_dqd2, dtau5_dqd3, -dtau5_dqd4, 0.0, dtau5_dqd6],
+            [dtau6_dqd1, dtau6_dqd4, dtau6_dqd4, dtau6_dqd4, -dtau6_dqd5, 0.0],
+        ],
+    )
+}
+/// `∂G_s/∂q`: the Newton–Euler pass at rest of `gravity`'s recursive form differentiated in forward mode; entry `[i][j]` is `∂G_s,i/∂q_j`. Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|∂G_i/∂q_j − ∂G_s,i/∂q_j| ≤ GRAVITY_DERIVATIVE_ERROR_BOUND[i][j]`.
+#[inline]
+pub fn gravity_derivative(q: &[f64; 6]) -> [[f64; 6]; 6] {
+    let [_, q2, q3, q4, q5, _] = *q;
+    let ([s2, s3, s4, s5], [c2, c3, c4, c5]) = kernel::sincos_all([q2, q3, q4, q5]);
+    let vd2_x = s2 * GRAVITY_Z;
+    let vd2_y_1 = c3 * vd2_x;
+    let vd2_y = c2 * GRAVITY_Z;
+    let vd3_x = kernel::mul_add(s3, vd2_y, vd2_y_1);
+    let vd3_y_1 = vd3_x * c4;
+    let vd3_y_2 = s3 * vd2_x;
+    let vd3_y = kernel::mul_add(-c3, vd2_y, vd3_y_2);
+    let vd4_x = kernel::mul_add(-s4, vd3_y, vd3_y_1);
+    let ni5_x_dq2 = vd4_x * MY5R;
+    let vd4_y_1 = vd3_x * s4;
+    let vd4_y = kernel::mul_add(c4, vd3_y, vd4_y_1);
+    let ni4_z_dq2 = vd4_y * MY4R;
+    let dg4_dq4 = kernel::mul_add(s5, ni5_x_dq2, ni4_z_dq2);
+    let dg3_dq3 = kernel::mul_add(vd3_x, MX3R, -dg4_dq4);
+    let dg2_dq2 = kernel::mul_add(s2, K10, dg3_dq3);
+    let ni5_x = vd4_y * MY5R;
+    let dg4_dq5 = c5 * ni5_x;
+    let vd5_x_dq2 = vd4_y * c5;
+    let dg5_dq4 = MY5R * vd5_x_dq2;
+    let vd5_y = s5 * vd4_x;
+    let dg5_dq5 = MY5R * vd5_y;
+    [
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [0.0, dg2_dq2, dg3_dq3, -dg4_dq4, -dg4_dq5, 0.0],
+        [0.0, dg3_dq3, dg3_dq3, -dg4_dq4, -dg4_dq5, 0.0],
+        [0.0, -dg4_dq4, -dg4_dq4, -dg4_dq4, -dg4_dq5, 0.0],
+        [0.0, -dg5_dq4, -dg5_dq4, -dg5_dq4, -dg5_dq5, 0.0],
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    ]
+}
+/// `(∂q̈/∂q, ∂q̈/∂q̇, M⁻¹)` at the forward dynamics' `q̈` for the torques `tau`, of the
+/// exact model (`exact::forward_dynamics_derivatives`): no bound is proven for the
+/// derivatives of the simplified forward dynamics, so this is the exact one. `∂q̈/∂Γ`
+/// is `M⁻¹`; entry `[i][j]` is the derivative of `q̈_i` with respect to input `j`.
+/// `None` where `exact::forward_dynamics` is `None`.
+#[inline]
+#[allow(clippy::type_complexity)]
+pub fn forward_dynamics_derivatives(
+    q: &[f64; 6],
+    qd: &[f64; 6],
+    tau: &[f64; 6],
+) -> Option<([[f64; 6]; 6], [[f64; 6]; 6], [[f64; 6]; 6])> {
+    exact::forward_dynamics_derivatives(q, qd, tau)
 }
 /// How `external_wrench` solved `Jᵀ F = r`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -4,7 +4,10 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use crate::emit::{emit_with_budget, BudgetResult, Context, EmitOptions, ErrorBudget};
+use crate::emit::{
+    derivative_summary, emit_with_budget, BudgetResult, Context, DerivativeSummary, EmitOptions,
+    ErrorBudget,
+};
 use crate::params::BaseModel;
 use crate::report::summary::{summary, Summary};
 use crate::robot::Robot;
@@ -29,12 +32,14 @@ pub struct Args {
     pub json: bool,
 }
 
-/// The summary and, with a budget, what each function reached.
+/// The summary, the top level's derivatives and, with a budget, what each function reached.
 #[derive(serde::Serialize)]
-struct WithBudget<'a> {
+struct Report<'a> {
     #[serde(flatten)]
     summary: &'a Summary,
-    budget: &'a [BudgetResult],
+    derivatives: &'a DerivativeSummary,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    budget: Option<&'a [BudgetResult]>,
 }
 
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
@@ -44,20 +49,19 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
         Some(b) => budget_results(&robot, &base, &s, &b)?,
         None => Vec::new(),
     };
+    let derivatives = derivative_summary(&Context::new(&robot, &base, &s), true);
     if args.json {
-        if args.budget.budget.is_some() {
-            emit_json(
-                out,
-                &WithBudget {
-                    summary: &report,
-                    budget: &budget,
-                },
-            )
-        } else {
-            emit_json(out, &report)
-        }
+        emit_json(
+            out,
+            &Report {
+                summary: &report,
+                derivatives: &derivatives,
+                budget: args.budget.budget.is_some().then_some(&budget[..]),
+            },
+        )
     } else {
         let mut text = report.text();
+        text.push_str(&derivatives.text());
         for b in &budget {
             text.push_str(&format!(
                 "budget of {} ({}): {} operations (exact {}); per output budget ≤ bound reached:\n",

@@ -3,6 +3,7 @@
 
 use super::assemble;
 use super::budget::BudgetResult;
+use super::derivatives::DerivativeSummary;
 use super::forms::{FunctionForm, GraphFn};
 use super::ir::Ops;
 use super::regressor;
@@ -69,6 +70,11 @@ pub struct Emitted {
     pub(crate) jacobian_ops: Ops,
     /// Operations of `regressor` and `regressor_reduced`.
     pub(crate) regressor_ops: regressor::RegressorOps,
+    /// What the top level's derivatives take, leave out and bound.
+    pub(crate) derivatives: DerivativeSummary,
+    /// What the top level's and `mod exact`'s `torque_derivatives` and `gravity_derivative`
+    /// compute (`[top, exact]`, each `[torque, gravity]`).
+    pub(crate) derivative_graphs: [[Option<std::sync::Arc<GraphFn>>; 2]; 2],
 }
 
 impl Emitted {
@@ -140,5 +146,10 @@ impl Emitted {
     /// Operations of `regressor` and `regressor_reduced`.
     pub fn regressor_ops(&self) -> &regressor::RegressorOps {
         &self.regressor_ops
+    }
+
+    /// What the top level's derivatives take, leave out and bound.
+    pub fn derivatives(&self) -> &DerivativeSummary {
+        &self.derivatives
     }
 }

@@ -4,6 +4,7 @@
 use quote::quote;
 
 use super::assemble::Module;
+use super::derivatives;
 use super::functions::magnitude;
 use super::harmonic_fns::Variant;
 use super::ir::Float;
@@ -129,7 +130,17 @@ pub(super) fn f32_module(
             quote!(super::WrenchEstimate),
             quote!(TORQUE_ERROR_BOUND),
         );
+        let (td, gd) = (&reduced32.torque_derivatives, &reduced32.gravity_derivative);
+        let derivative_bounds = derivatives::bound_items(td, gd, dof, " (f32 evaluation)");
+        let (td_code, gd_code) = (&td.code, &gd.code);
+        let fdd32 = derivatives::forward_dynamics_derivatives_fn(
+            dof,
+            Float::F32,
+            fr.is_modelled(),
+            "`(∂q̈_s/∂q, ∂q̈_s/∂q̇, M_s⁻¹)` of this module's forward dynamics, in single precision: `q̈` and `M_s⁻¹` from the LDLᵀ factorisation of `M_s`, then `∂q̈/∂x = −M_s⁻¹ ∂Γ_s/∂x` at that `q̈` (`Γ` held fixed), from `torque_derivatives`. Like `forward_dynamics`, it states no bound. Entry `[i][j]` is the derivative of `q̈_i` with respect to input `j`. `None` where `forward_dynamics` is `None`.",
+        );
         let fns = quote!(#c0 #c1 #c2 #c3 #f32_friction #jacobian32 #solver32 #wrench32
+            #derivative_bounds #td_code #gd_code #fdd32
             /// Bound on `|G_i − G_s,i|` (f32 evaluation) over the box.
             pub const GRAVITY_ERROR_BOUND: [f64; super::DOF] = #gb32;
             #gc32 #fd32);

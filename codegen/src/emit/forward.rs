@@ -19,30 +19,12 @@ pub fn forward_dynamics_fn(
 ) -> TokenStream {
     let f = float.ty();
     let n = super::literals::usize_lit(dof);
-    let zero = float.lit(0.0);
     let (pa, pc) = if runtime {
         (quote!(, p: &Params), quote!(, p))
     } else {
         (quote!(), quote!())
     };
-    let idx = |i: usize| proc_macro2::Literal::usize_unsuffixed(i);
-    let mut body = Vec::new();
-    // the right-hand side
-    for i in 0..dof {
-        let r = format_ident!("r{}", i + 1);
-        let k = idx(i);
-        let fr = if friction { quote!(- fr[#k]) } else { quote!() };
-        body.push(quote!(let #r = tau[#k] - h[#k] #fr;));
-    }
-    body.extend(ldlt_factor(dof, float, &quote!(m), &quote!(), &zero));
-    // L y = r, then Lᵀ x = D⁻¹ y
-    let r: Vec<TokenStream> = (1..=dof)
-        .map(|i| {
-            let r = format_ident!("r{i}");
-            quote!(#r)
-        })
-        .collect();
-    let xs = ldlt_solve(dof, &r, "", &mut body);
+    let (body, xs) = acceleration_statements(dof, float, friction);
     let fr_call = if friction {
         quote!(let fr = friction(qd #pc);)
     } else {
@@ -59,6 +41,35 @@ pub fn forward_dynamics_fn(
             Some([#(#xs),*])
         }
     }
+}
+
+/// The statements from `m`, `h` (and `fr`) to `q̈`: the right-hand side `r = Γ − H (− F_fr)`,
+/// the factorisation `M = L D Lᵀ` and the two triangular solves; returns them and the names
+/// of `q̈`'s entries. A pivot that is not positive returns `None` from the enclosing function.
+pub(super) fn acceleration_statements(
+    dof: usize,
+    float: Float,
+    friction: bool,
+) -> (Vec<TokenStream>, Vec<Ident>) {
+    let zero = float.lit(0.0);
+    let idx = |i: usize| proc_macro2::Literal::usize_unsuffixed(i);
+    let mut body = Vec::new();
+    for i in 0..dof {
+        let r = format_ident!("r{}", i + 1);
+        let k = idx(i);
+        let fr = if friction { quote!(- fr[#k]) } else { quote!() };
+        body.push(quote!(let #r = tau[#k] - h[#k] #fr;));
+    }
+    body.extend(ldlt_factor(dof, float, &quote!(m), &quote!(), &zero));
+    // L y = r, then Lᵀ x = D⁻¹ y
+    let r: Vec<TokenStream> = (1..=dof)
+        .map(|i| {
+            let r = format_ident!("r{i}");
+            quote!(#r)
+        })
+        .collect();
+    let xs = ldlt_solve(dof, &r, "", &mut body);
+    (body, xs)
 }
 
 /// The unrolled factorisation `a + shift·1 = L D Lᵀ` of the symmetric `dim × dim` matrix

@@ -177,6 +177,9 @@ fn torque_doc(torque: &TokenStream) -> Vec<syn::Attribute> {
     docs
 }
 
+/// The friction parameters a module keeps, and those it leaves out.
+pub type FrictionSplit<'a> = (Vec<&'a FrictionParameter>, Vec<&'a FrictionParameter>);
+
 /// The friction of one emission: its parameters and what the simplification kept.
 pub struct Friction<'a> {
     base: &'a BaseModel,
@@ -192,6 +195,21 @@ impl<'a> Friction<'a> {
             kept[t.index] = t.kept;
         }
         Friction { base, s, kept }
+    }
+
+    /// The parameters a module's friction keeps and those it leaves out: the simplified
+    /// friction's, or (`simplified` false) every term kept.
+    pub fn split(&self, simplified: bool) -> FrictionSplit<'a> {
+        let (mut kept, mut left_out) = (Vec::new(), Vec::new());
+        let base: &'a BaseModel = self.base;
+        for (p, &k) in base.friction.iter().zip(&self.kept) {
+            if k || !simplified {
+                kept.push(p);
+            } else {
+                left_out.push(p);
+            }
+        }
+        (kept, left_out)
     }
 
     pub fn is_modelled(&self) -> bool {

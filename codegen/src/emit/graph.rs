@@ -7,6 +7,7 @@
 //! constants by magnitude), which is what lets `x − y` and `y − x` share one node.
 
 mod affine;
+mod derivative;
 mod identity;
 mod prune;
 #[cfg(test)]

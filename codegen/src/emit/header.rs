@@ -55,6 +55,8 @@ pub(super) struct Header<'a> {
     pub with_params: &'a str,
     pub regressor: &'a super::regressor::RegressorOps,
     pub budgets: &'a [BudgetResult],
+    /// The derivatives' lines, as written by their emitter.
+    pub derivatives: &'a [String],
 }
 
 /// The header: `//` lines (inputs, options, the command that writes the module again,
@@ -255,6 +257,7 @@ fn summary(h: &Header) -> String {
 
     ]);
     lines.extend(ops_lines(h));
+    lines.extend(h.derivatives.iter().cloned());
     lines.push(format!(
         "// negligible parameters: M: {}; H: {}",
         names(&s.negligible_m),

@@ -24,6 +24,7 @@ pub(crate) mod budget;
 mod christoffel;
 pub(crate) mod constants;
 mod context;
+mod derivatives;
 mod emitted;
 mod f32;
 mod f32_box;
@@ -52,6 +53,13 @@ mod wrench;
 pub use assemble::Files;
 pub use budget::{Amount, BudgetResult, ErrorBudget};
 pub use context::Context;
+pub use derivatives::{DerivativeForm, DerivativeSummary};
+
+/// What the top level's derivatives would take, leave out and bound, without emitting the
+/// module (what `simplify` reports).
+pub fn derivative_summary(ctx: &Context, fma: bool) -> DerivativeSummary {
+    recursive_set::top_derivatives(ctx, fma)
+}
 pub use emitted::{Emitted, OpReport};
 #[cfg(feature = "cli")]
 pub(crate) use forms::GraphFn;

@@ -9,6 +9,7 @@ use proc_macro2::TokenStream;
 
 use super::budget::{BudgetResult, ErrorBudget};
 use super::context::Context;
+use super::derivatives::DerivativeSummary;
 use super::emitted::OpReport;
 use super::f32::f32_allowance;
 use super::forms::{self, Function, FunctionForm};
@@ -41,6 +42,8 @@ pub(super) struct ModulePlan<'a> {
     pub(super) with_params: WithParamsPlan<'a>,
     /// `mod f32`'s, when emitted.
     pub(super) f32: Option<F32Plan>,
+    /// What the top level's derivatives take and leave out.
+    pub(super) derivatives: DerivativeSummary,
 }
 
 impl ModulePlan<'_> {
@@ -130,6 +133,21 @@ pub(super) fn gravity_doc(box_doc: &str) -> String {
     format!("The simplified gravity torques `G_s(q)` (`H` at `q̇ = 0`: gravity compensation). Over {box_doc}, `|G_i − G_s,i| ≤ GRAVITY_ERROR_BOUND[i]`.")
 }
 
+/// The convention every derivative's doc states.
+const DERIVATIVE_LAYOUT: &str = "Entry `[i][j]` is the derivative of output `i` with respect to input `j` (row = output, column = input); `∂Γ/∂q̈` is `mass_matrix`. Friction enters `∂Γ/∂q̇` as `FV` on the diagonal: the derivative of `FS sign(q̇)` is taken as zero (also at `q̇ = 0`, where it does not exist).";
+
+const EXACT_TORQUE_DERIVATIVES_DOC: &str = "`(∂Γ/∂q, ∂Γ/∂q̇)` of the exact model: the Newton–Euler pass of `torque` differentiated in forward mode, as straight-line code. Entry `[i][j]` is the derivative of output `i` with respect to input `j` (row = output, column = input); `∂Γ/∂q̈` is `mass_matrix`. Friction enters `∂Γ/∂q̇` as `FV` on the diagonal: the derivative of `FS sign(q̇)` is taken as zero (also at `q̇ = 0`, where it does not exist).";
+
+const EXACT_GRAVITY_DERIVATIVE_DOC: &str = "`∂G/∂q` of the exact model, the Newton–Euler pass at rest differentiated in forward mode; entry `[i][j]` is `∂G_i/∂q_j`.";
+
+/// The top level's `torque_derivatives` and `gravity_derivative` docs.
+fn derivative_docs(box_doc: &str) -> [String; 2] {
+    [
+        format!("`(∂Γ_s/∂q, ∂Γ_s/∂q̇)`: the Newton–Euler pass of `torque` (its parameters dropped) differentiated in forward mode, as straight-line code. Over {box_doc}, `|∂Γ_i/∂q_j − ∂Γ_s,i/∂q_j| ≤ TORQUE_DERIVATIVES_ERROR_BOUND.0[i][j]` and the same for `q̇` with `.1`. {DERIVATIVE_LAYOUT}"),
+        format!("`∂G_s/∂q`: the Newton–Euler pass at rest of `gravity`'s recursive form differentiated in forward mode; entry `[i][j]` is `∂G_s,i/∂q_j`. Over {box_doc}, `|∂G_i/∂q_j − ∂G_s,i/∂q_j| ≤ GRAVITY_DERIVATIVE_ERROR_BOUND[i][j]`."),
+    ]
+}
+
 /// The bound per entry of `M`'s harmonic form, the full matrix by rows.
 pub(super) fn harmonic_m_bound(ctx: &Context) -> Vec<Vec<f64>> {
     let s = ctx.simplified;
@@ -173,6 +191,7 @@ pub(super) fn plan<'a>(
         [zeros(dof * dof), zeros(dof), zeros(dof)],
     );
     let gravity_doc = gravity_doc(&box_doc);
+    let derivative_docs = derivative_docs(&box_doc);
     let fused_doc = "`(M_s(q), H_s(q, q̇))` in one body sharing the joints' trigonometry and rotations, with the bounds of `mass_matrix` and `h_vector`.";
     let reduced = recursive_set(
         ctx,
@@ -183,6 +202,8 @@ pub(super) fn plan<'a>(
             float: Float::F64,
             fma: options.fma,
             docs: [&docs[0], &docs[1], &docs[2], fused_doc, &gravity_doc],
+            derivative_docs: [&derivative_docs[0], &derivative_docs[1]],
+            simplified_friction: true,
         },
     );
     let exact = recursive_set(
@@ -198,8 +219,10 @@ pub(super) fn plan<'a>(
                 "The exact `H(q, q̇)`, customised recursive form (Newton–Euler).",
                 "The exact `Γ = M(q) q̈ + H(q, q̇)` in one Newton–Euler pass.",
                 "The exact `(M(q), H(q, q̇))` in one body sharing the joints' trigonometry and rotations.",
-                "The exact gravity torques `G(q) = Γ(q, 0, 0)`, customised recursive form (Newton–Euler at rest).",
+                "The exact gravity torques `G(q)`, customised recursive form (Newton–Euler at rest).",
             ],
+            derivative_docs: [EXACT_TORQUE_DERIVATIVES_DOC, EXACT_GRAVITY_DERIVATIVE_DOC],
+            simplified_friction: false,
         },
     );
     let chosen = pick_forms(options.form, &harmonic, &reduced);
@@ -218,7 +241,9 @@ pub(super) fn plan<'a>(
             &box_doc,
         )
     });
+    let derivatives = DerivativeSummary::new(&reduced, &dropped, base);
     ModulePlan {
+        derivatives,
         simplified,
         harmonic,
         reduced,
@@ -369,6 +394,11 @@ fn f32_plan(
             "`(M_s(q), H_s(q, q̇))` in single precision, with the bounds of `mass_matrix` and `h_vector`.",
             "`G_s(q)` in single precision; `|G_i − G_s,i| ≤ GRAVITY_ERROR_BOUND[i]` over the box, f32 rounding included.",
         ],
+        derivative_docs: [
+            "`(∂Γ_s/∂q, ∂Γ_s/∂q̇)` in single precision: `torque_derivatives` of the top level, each entry within `TORQUE_DERIVATIVES_ERROR_BOUND` over the box, f32 rounding included.",
+            "`∂G_s/∂q` in single precision: `gravity_derivative` of the top level, each entry within `GRAVITY_DERIVATIVE_ERROR_BOUND` over the box, f32 rounding included.",
+        ],
+        simplified_friction: true,
     };
     let reduced = recursive_set(ctx, removal, &set);
     let chosen = pick_forms(options.form, &harmonic32, &reduced);

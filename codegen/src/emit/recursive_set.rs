@@ -11,13 +11,19 @@ use super::budget::{
     largest_magnitudes, prune_to, resolve, Amount, BudgetResult, Enclosure, ErrorBudget,
 };
 use super::context::Context;
+use super::derivatives::{
+    gravity_derivative_function, gravity_jacobian, magnitudes_over, torque_derivatives_function,
+    torque_jacobians, DerivativeSummary,
+};
 use super::forms::{parameter_names, Function};
+use super::friction::Friction;
 use super::graph::{Graph, Id};
 use super::ir::Float;
 use super::lower::{input_range, lower, mass_matrix_rows, recursive_function, Lowered};
 use super::recursive::Recursive;
 use crate::interval::Interval;
-use crate::simplify::drop::{values_without, Dropped, Removal};
+use crate::params::FrictionKind;
+use crate::simplify::drop::{values_of, values_without, Dropped, Removal};
 use crate::symbolic::ParamId;
 use crate::triangle::unpacked;
 
@@ -30,6 +36,10 @@ pub(crate) struct RecursiveSet {
     pub(crate) mass_matrix_and_h_vector: Function,
     /// `G(q)` by Newton–Euler at rest.
     pub(crate) gravity: Function,
+    /// `(∂Γ/∂q, ∂Γ/∂q̇)`, `torque`'s parameters dropped.
+    pub(crate) torque_derivatives: Function,
+    /// `∂G/∂q`, `gravity`'s parameters dropped.
+    pub(crate) gravity_derivative: Function,
     /// What each function with a budget reached (`mass_matrix`, `h_vector`, `torque` order).
     pub(crate) budget: Vec<BudgetResult>,
 }
@@ -58,6 +68,10 @@ pub(super) struct SetOptions<'a> {
     pub(super) fma: bool,
     /// Docs of `mass_matrix`, `h_vector`, `torque`, the fused pair and `gravity`.
     pub(super) docs: [&'a str; 5],
+    /// Docs of `torque_derivatives` and `gravity_derivative`.
+    pub(super) derivative_docs: [&'a str; 2],
+    /// Whether the friction is the simplified one (its dropped terms bounded) or every term.
+    pub(super) simplified_friction: bool,
 }
 
 /// One exact recursive function pruned to a budget: the pruned graph, its outputs and
@@ -304,6 +318,46 @@ impl Set<'_> {
         }
     }
 
+    /// `torque_derivatives` and `gravity_derivative` with the parameters `torque` and
+    /// `gravity` leave out, each bounded by the derivative of what the dropped parameters
+    /// contribute (see `derivatives`).
+    fn derivatives(&self) -> (Function, Function) {
+        let (dof, dropped, float) = (self.dof, self.options.dropped, self.options.float);
+        let friction = Friction::new(self.ctx.base, self.ctx.simplified);
+        let (kept, left_out) = friction.split(self.options.simplified_friction);
+        let (g, outs) = built(&|g| torque_jacobians(g, &self.with(&dropped.torque), dof, &kept));
+        let l = self.lower(&g, &outs, &["q", "qd", "qdd"]);
+        let mut bounds =
+            self.dropped_bound(&dropped.torque, &|g, r| torque_jacobians(g, r, dof, &[]));
+        for p in left_out.iter().filter(|p| p.kind == FrictionKind::Viscous) {
+            let d = dof * dof + p.joint * dof + p.joint;
+            bounds[d] = crate::interval::add_up(bounds[d], p.value.abs());
+        }
+        let docs = self.options.derivative_docs;
+        let torque = torque_derivatives_function(&l, dof, float, docs[0], bounds);
+        let (g, outs) = built(&|g| gravity_jacobian(g, &self.with(&dropped.gravity), dof));
+        let l = self.lower(&g, &outs, &["q"]);
+        let bounds = self.dropped_bound(&dropped.gravity, &|g, r| gravity_jacobian(g, r, dof));
+        let gravity = gravity_derivative_function(&l, dof, float, docs[1], bounds);
+        (torque, gravity)
+    }
+
+    /// The bound over the box of what leaving out `removed` changes in the outputs `build`
+    /// makes of a recursion: the recursion is linear in the parameters, so that change is
+    /// the recursion on `removed`'s values alone.
+    fn dropped_bound(
+        &self,
+        removed: &BTreeSet<ParamId>,
+        build: &dyn Fn(&mut Graph, &Recursive) -> Vec<Id>,
+    ) -> Vec<f64> {
+        let only = Recursive::new(self.ctx.robot, values_of(self.ctx.base, removed));
+        let (g, outs) = built(&|g| build(g, &only));
+        if removed.is_empty() {
+            return vec![0.0; outs.len()];
+        }
+        magnitudes_over(&g, &outs, self.ctx.state_box())
+    }
+
     /// A function returning one value per joint from its lowered graph.
     fn per_joint(&self, name: &str, l: &Lowered, doc: &str, bounds: Vec<f64>) -> Function {
         let f = self.options.float.ty();
@@ -421,7 +475,10 @@ pub(super) fn recursive_set(
     let gravity = set.per_joint("gravity", &l, &doc, gravity_bound);
 
     let mass_matrix_and_h_vector = set.fused(&m, &h);
+    let (torque_derivatives, gravity_derivative) = set.derivatives();
     RecursiveSet {
+        torque_derivatives,
+        gravity_derivative,
         mass_matrix,
         h_vector,
         torque,
@@ -429,4 +486,29 @@ pub(super) fn recursive_set(
         gravity,
         budget: results,
     }
+}
+
+/// The top level's `torque_derivatives` and `gravity_derivative` alone, for what reports
+/// them without emitting the module (`simplify`).
+pub(super) fn top_derivatives(ctx: &Context, fma: bool) -> DerivativeSummary {
+    let removal = Removal::new(ctx.base, ctx.simplified);
+    let dropped = Dropped::negligible(&removal);
+    let options = SetOptions {
+        dropped: &dropped,
+        budget: None,
+        float: Float::F64,
+        fma,
+        docs: [""; 5],
+        derivative_docs: [""; 2],
+        simplified_friction: true,
+    };
+    let set = Set {
+        ctx,
+        removal: &removal,
+        options: &options,
+        dof: ctx.simplified.dof,
+        names: parameter_names(ctx.base),
+    };
+    let (torque, gravity) = set.derivatives();
+    DerivativeSummary::of(&torque, &gravity, &dropped, ctx.base)
 }

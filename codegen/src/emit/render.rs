@@ -9,6 +9,7 @@ use super::assemble;
 use super::budget::ErrorBudget;
 use super::constants::Collect;
 use super::context::Context;
+use super::derivatives;
 use super::emitted::{Emitted, OpReport};
 use super::f32::f32_module;
 use super::forward_bound;
@@ -71,6 +72,7 @@ pub(super) fn render(
         with_params: &with_params_header,
         regressor: &top.regressor_ops,
         budgets: plan.budget(),
+        derivatives: &derivatives::header_lines(plan),
     });
     let files = assemble::assemble(collect, &header, items, modules, options.fma, &names);
     emitted(plan, files, full_ops, top)
@@ -131,11 +133,19 @@ fn top_functions(sh: &Shared, plan: &ModulePlan) -> TopFunctions {
         quote!(TORQUE_ERROR_BOUND),
     );
     let top_fd_bound = forward_bound::forward_dynamics_with_bound_fn(dof, fr.is_modelled());
+    let (td, gd) = (
+        &plan.reduced.torque_derivatives,
+        &plan.reduced.gravity_derivative,
+    );
+    let (td_code, gd_code) = (&td.code, &gd.code);
+    let derivative_bounds = derivatives::bound_items(td, gd, dof, "");
+    let top_fdd = derivatives::top_forward_dynamics_derivatives(dof);
+    let top_derivatives = quote!(#derivative_bounds #td_code #gd_code #top_fdd);
     let (regressor_items, regressor_ops) =
         regressor::regressor_items(robot, base, s, options.fma, state_box);
     TopFunctions {
         functions: quote!(#c0 #c1 #c2 #c3 #friction_fn #gc_consts #top_gc #top_fd #top_fd_bound
-            #wrench_types #jacobian_fns #solver #top_wrench #regressor_items),
+            #top_derivatives #wrench_types #jacobian_fns #solver #top_wrench #regressor_items),
         exact_christoffel,
         jacobian_ops: jacobian_ops[0],
         regressor_ops,
@@ -351,6 +361,13 @@ fn emitted(
             exact.torque.graph.clone(),
         ],
         budget: plan.budget().to_vec(),
+        derivatives: plan.derivatives.clone(),
+        derivative_graphs: [&plan.reduced, exact].map(|s| {
+            [
+                s.torque_derivatives.graph.clone(),
+                s.gravity_derivative.graph.clone(),
+            ]
+        }),
         gravity_graph: if g.recursive {
             plan.reduced.gravity.graph.clone()
         } else {

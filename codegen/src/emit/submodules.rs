@@ -6,6 +6,7 @@ use quote::quote;
 
 use super::assemble::Module;
 use super::context::Context;
+use super::derivatives;
 use super::emitted::OpReport;
 use super::forms::Function;
 use super::forward;
@@ -166,10 +167,20 @@ pub(super) fn exact_module(sh: &Shared, exact: &RecursiveSet) -> Module {
     // the exact model: no simplification error to carry into the wrench
     let exact_wrench = sh.wrench_in(false, quote!([0.0; #n_l]));
     let exact_gravity = &exact.gravity.code;
+    let (td, gd) = (
+        &exact.torque_derivatives.code,
+        &exact.gravity_derivative.code,
+    );
+    let fdd = derivatives::forward_dynamics_derivatives_fn(
+        dof,
+        Float::F64,
+        fr.is_modelled(),
+        "`(∂q̈/∂q, ∂q̈/∂q̇, M⁻¹)` of the exact forward dynamics at the torques `tau`: `q̈` and `M⁻¹` from the LDLᵀ factorisation of `M`, then `∂q̈/∂x = −M⁻¹ ∂Γ/∂x` at that `q̈` (`Γ` held fixed), from `torque_derivatives`. `∂q̈/∂Γ` is `M⁻¹`; entry `[i][j]` is the derivative of `q̈_i` with respect to input `j`. `None` where `forward_dynamics` is `None`.",
+    );
     Module::f64(
         "exact",
         "The exact model as customised recursive code: the fastest exact evaluation.",
-        quote!(#e0 #e1 #e2 #e3 #ef #exact_fd #exact_gravity #exact_wrench),
+        quote!(#e0 #e1 #e2 #e3 #ef #exact_fd #exact_gravity #td #gd #fdd #exact_wrench),
     )
 }
 

@@ -199,6 +199,15 @@ impl Dropped {
     }
 }
 
+/// The base parameters' values at `kept` only, every other zeroed.
+pub(crate) fn values_of(base: &BaseModel, kept: &BTreeSet<ParamId>) -> Vec<f64> {
+    let mut v = vec![0.0; base.values.len()];
+    for &id in kept {
+        v[usize::from(id)] = base.values[usize::from(id)];
+    }
+    v
+}
+
 /// The base parameters' values with `removed` zeroed: what the recursive form computes with.
 pub(crate) fn values_without(base: &BaseModel, removed: &BTreeSet<ParamId>) -> Vec<f64> {
     let mut v = base.values.clone();
