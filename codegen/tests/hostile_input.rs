@@ -152,6 +152,10 @@ fn too_many_joints_are_rejected_before_any_work() {
         ),
     );
     assert!(start.elapsed().as_secs() < 20, "{:?}", start.elapsed());
+    // the advice fits a DH table: a fixed frame, not the URDF's freeze
+    let e = dynsimp_codegen::robot::load(&robot).unwrap_err();
+    assert!(e.reason.contains("type = \"fixed\""), "{e}");
+    assert!(!e.reason.contains("[urdf]"), "{e}");
 }
 
 #[cfg(unix)]

@@ -914,7 +914,7 @@ fn error_misspelled_limit_attribute() {
         &e,
         "arm.urdf",
         "joint[j1].limit.lowr",
-        "unknown attribute of <limit>",
+        "unknown attribute `lowr` of <limit>: did you mean `lower`?",
     );
     assert!(e.reason.contains("lower, upper, velocity, effort"), "{e}");
 }
@@ -927,7 +927,7 @@ fn error_misspelled_axis_attribute_and_whole_paths() {
         &error_with(&text, URDF_OK),
         "arm.urdf",
         "joint[j2].axis.xzy",
-        "unknown attribute of <axis>",
+        "unknown attribute `xzy` of <axis>: did you mean `xyz`?",
     );
     let text = features_urdf().replacen("<axis xyz=\"0 1 0\"/>", "<axis xyz=\"0 one 0\"/>", 1);
     expect(
@@ -943,9 +943,28 @@ fn error_misspelled_inertial_parts() {
     let text = features_urdf().replacen("<mass value=", "<mass valeu=", 1);
     let e = error_with(&text, URDF_OK);
     assert!(e.field.ends_with(".inertial.mass.valeu"), "{e}");
-    let text = features_urdf().replacen("<inertial>", "<inertial><centre/>", 1);
+    let text = features_urdf().replacen("<inertial>", "<inertial><inertias/>", 1);
     let e = error_with(&text, URDF_OK);
-    assert!(e.field.ends_with(".inertial.centre"), "{e}");
+    assert!(e.field.ends_with(".inertial.inertias"), "{e}");
+    expect(
+        &e,
+        "arm.urdf",
+        &e.field.clone(),
+        "unknown element <inertias> in <inertial>: did you mean `inertia`?",
+    );
+    // a name that is no near miss is noted and ignored, or refused when strict
+    let text = features_urdf().replacen("<inertial>", "<inertial><centre/>", 1);
+    let robot = load(&write_robot(&scratch("centre"), &text, URDF_OK)).expect("noted");
+    assert!(
+        robot
+            .notes
+            .iter()
+            .any(|n| n.field.ends_with(".inertial.centre")),
+        "{:?}",
+        robot.notes
+    );
+    let strict = URDF_OK.replace("tip = \"tcp\"", "tip = \"tcp\"\nstrict = true");
+    let e = error_with(&text, &strict);
     expect(
         &e,
         "arm.urdf",

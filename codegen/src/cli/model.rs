@@ -191,7 +191,8 @@ fn summary_text(robot: &Robot, base: &BaseModel) -> String {
     if !robot.notes.is_empty() {
         let _ = writeln!(
             s,
-            "\nnotes (values the loader changed or finds implausible):"
+            "\nnotes (values the loader changed or supplied, content it ignored, values it finds \
+             implausible):"
         );
         for n in &robot.notes {
             let _ = writeln!(s, "  {n}");
@@ -228,6 +229,24 @@ fn summary_text(robot: &Robot, base: &BaseModel) -> String {
     let (w0, w1) = (w0.unwrap_or(0), w1.unwrap_or(0));
     for r in std::iter::once(&header).chain(&rows) {
         let _ = writeln!(s, "  {:<w0$}  {:>w1$}  {}", r[0], r[1], r[2]);
+    }
+    if !base.friction.is_empty() {
+        let _ = writeln!(
+            s,
+            "\nfriction parameters ({}; FV, FS, OFF of each joint, SI): they join the {} base \
+             parameters, so the regressor has {} columns",
+            base.friction.len(),
+            base.params.len(),
+            base.params.len() + base.friction.len()
+        );
+        let values: Vec<String> = base
+            .friction
+            .iter()
+            .map(|p| format!("{} = {}", p.name, short(p.value)))
+            .collect();
+        for line in values.chunks(6) {
+            let _ = writeln!(s, "  {}", line.join(", "));
+        }
     }
 
     let counts = term_counts(base);
@@ -365,6 +384,12 @@ struct ModelJson {
     standard_parameters: Option<Ordered>,
     base_parameters: Ordered,
     base_parameter_relations: Vec<BaseParamJson>,
+    /// `FV1 FS1 OFF1 FV2 …` when the robot gives friction: they join the base parameters as
+    /// regressor columns.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    friction_parameters: Option<Ordered>,
+    /// Base parameters plus friction parameters: the columns of the regressor.
+    regressor_columns: usize,
     terms: TermCounts,
     #[serde(skip_serializing_if = "Option::is_none")]
     component: Option<ComponentJson>,
@@ -424,6 +449,15 @@ fn model_json(robot: &Robot, base: &BaseModel, component: Option<&Component>) ->
                 relation: relation(base, p),
             })
             .collect(),
+        friction_parameters: (!base.friction.is_empty()).then(|| {
+            Ordered(
+                base.friction
+                    .iter()
+                    .map(|p| (p.name.clone(), p.value))
+                    .collect(),
+            )
+        }),
+        regressor_columns: base.params.len() + base.friction.len(),
         terms: term_counts(base),
         component: component.map(|c| ComponentJson {
             name: c.name.clone(),

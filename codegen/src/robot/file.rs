@@ -17,7 +17,7 @@ use serde::Deserialize;
 
 use super::error::RobotError;
 use super::friction::{self, RawFriction};
-use super::limits::{self, read_text, Quantity, MAX_DESCRIPTION_BYTES};
+use super::limits::{self, read_text, ChainSource, Quantity, MAX_DESCRIPTION_BYTES};
 use super::types::{
     Constant, DhRow, Elementary, Frame, Inertials, InputFile, JointFriction, JointKind,
     LinkInertia, NamedConstant, Range, Robot, StateBox,
@@ -153,6 +153,9 @@ pub struct UrdfOptions<'a> {
     /// Take values within 1e-5 of a quarter turn as the quarter turn (reported as a note);
     /// `false` keeps the URDF as written.
     pub snap_quarter_turns: bool,
+    /// Every element or attribute the reader does not know is an error; `false` reports
+    /// only near misses of known names as errors and notes the rest.
+    pub strict: bool,
 }
 
 impl Default for UrdfOptions<'_> {
@@ -162,6 +165,7 @@ impl Default for UrdfOptions<'_> {
             acceleration: &[],
             lock: BTreeMap::new(),
             snap_quarter_turns: true,
+            strict: false,
         }
     }
 }
@@ -182,9 +186,11 @@ pub fn load_urdf_with(path: &Path, urdf: &UrdfOptions) -> Result<Robot, RobotErr
         snap: urdf.snap_quarter_turns,
         freeze: &urdf.lock,
         units: (1.0, 1.0),
+        strict: urdf.strict,
     };
     let chain = urdf::read_chain(&text, path, &options)?;
-    limits::joint_count(chain.limits.len()).map_err(|r| RobotError::new(path, "robot", r))?;
+    limits::joint_count(chain.limits.len(), ChainSource::Urdf)
+        .map_err(|r| RobotError::new(path, "robot", r))?;
     let name = module_name_from(&chain.robot_name);
     validate::module_name(&name).map_err(|r| RobotError::new(path, "robot.name", r))?;
     validate::count(
@@ -223,6 +229,37 @@ pub fn load_urdf_with(path: &Path, urdf: &UrdfOptions) -> Result<Robot, RobotErr
     let warnings = super::plausibility::warnings(&robot);
     robot.notes.extend(warnings);
     Ok(robot)
+}
+
+/// Why `given` ranges do not fit the URDF chain `limits`: the chain's joints by name, and
+/// how to make the chain the one the ranges were written for.
+fn chain_count_advice(given: usize, limits: &[JointLimits]) -> String {
+    let expected = limits.len();
+    let names: Vec<&str> = limits.iter().map(|l| l.name.as_str()).collect();
+    let mut reason = format!(
+        "{given} ranges given, expected {expected}, one per moving joint of the URDF chain \
+         root -> tip: {}",
+        names.join(", ")
+    );
+    if given < expected {
+        // the joints past the ranges given: most often a gripper at the end of the path
+        let extra = &limits[given..];
+        let frozen: Vec<String> = extra.iter().map(|l| format!("{:?}", l.name)).collect();
+        reason.push_str(&format!(
+            "; if {} should not move (a gripper on the path), make {it} rigid in [urdf]: \
+             freeze = [{}] (the chain may then also end before {it}: tip = {:?})",
+            names[given..].join(", "),
+            frozen.join(", "),
+            extra[0].parent_link,
+            it = if extra.len() == 1 { "it" } else { "them" },
+        ));
+    } else {
+        reason.push_str(
+            "; give one range per joint, or name the tip link the ranges were written for \
+             ([urdf] tip)",
+        );
+    }
+    reason
 }
 
 /// `<robot name="ur5-arm">` → `ur5_arm`.
@@ -437,6 +474,9 @@ struct RawUrdf {
     lock: BTreeMap<String, f64>,
     #[serde(default = "yes")]
     snap_quarter_turns: bool,
+    /// Every unknown URDF element or attribute is an error (else only near misses).
+    #[serde(default)]
+    strict: bool,
 }
 
 fn yes() -> bool {
@@ -657,7 +697,10 @@ impl<'a> Builder<'a> {
             .map(|f| f.kind)
             .filter(|k| *k != JointKind::Fixed)
             .collect();
-        self.at("frames", limits::joint_count(kinds.len()))?;
+        self.at(
+            "frames",
+            limits::joint_count(kinds.len(), ChainSource::Frames),
+        )?;
         let workspace = self.read_box("workspace", &raw.workspace, &kinds)?;
         let mut boxes = BTreeMap::new();
         for (name, b) in &raw.boxes {
@@ -741,9 +784,13 @@ impl<'a> Builder<'a> {
             snap: raw.urdf.snap_quarter_turns,
             freeze: &freeze,
             units: (to_radians(1.0, self.angle_unit), self.length_scale),
+            strict: raw.urdf.strict,
         };
         let chain = urdf::read_chain(&text, &path, &options)?;
-        self.at("urdf", limits::joint_count(chain.limits.len()))?;
+        self.at(
+            "urdf",
+            limits::joint_count(chain.limits.len(), ChainSource::Urdf),
+        )?;
         let workspace = self.urdf_box("workspace", &raw.workspace, &chain.limits)?;
         let mut boxes = BTreeMap::new();
         for (name, b) in &raw.boxes {
@@ -821,6 +868,15 @@ impl<'a> Builder<'a> {
             None => self.angle_unit,
         };
         let kinds: Vec<JointKind> = limits.iter().map(|l| l.kind).collect();
+        for (key, given) in [
+            ("position", raw.position.as_ref().map(Vec::len)),
+            ("velocity", raw.velocity.as_ref().map(Vec::len)),
+            ("acceleration", Some(raw.acceleration.len())),
+        ] {
+            if let Some(n) = given.filter(|&n| n != limits.len()) {
+                return Err(self.err(format!("{prefix}.{key}"), chain_count_advice(n, limits)));
+            }
+        }
         let position = match &raw.position {
             Some(p) => self.ranges(prefix, "position", p, &kinds, unit, false)?,
             None => limit_positions(self.file, &format!("{prefix}.position"), limits)?,

@@ -95,16 +95,33 @@ pub(super) fn within(x: f64, q: Quantity) -> Result<(), String> {
     }
 }
 
+/// Where a chain's joints come from, for the advice of [`joint_count`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum ChainSource {
+    /// `[[frames]]` of a robot TOML.
+    Frames,
+    /// A URDF's path root → tip.
+    Urdf,
+}
+
 /// The number of joints is at most [`MAX_JOINTS`].
-pub(super) fn joint_count(n: usize) -> Result<(), String> {
+pub(super) fn joint_count(n: usize, source: ChainSource) -> Result<(), String> {
     if n <= MAX_JOINTS {
-        Ok(())
-    } else {
-        Err(format!(
-            "{n} joints: at most {MAX_JOINTS} are supported (the symbolic model grows steeply \
-             with the number of joints; freeze joints that do not move, see [urdf] freeze)"
-        ))
+        return Ok(());
     }
+    let advice = match source {
+        ChainSource::Frames => {
+            "give a joint that does not move as a frame of type = \"fixed\" (its DH row stays)"
+        }
+        ChainSource::Urdf => {
+            "make joints that do not move rigid with [urdf] freeze = [...], or end the chain \
+             earlier with [urdf] tip = \"...\""
+        }
+    };
+    Err(format!(
+        "{n} joints: at most {MAX_JOINTS} are supported (the symbolic model grows steeply with \
+         the number of joints); {advice}"
+    ))
 }
 
 /// Reads the text of an input file: a regular file (not a FIFO, a device or a directory,

@@ -5,6 +5,7 @@ mod error;
 mod file;
 pub(crate) mod friction;
 mod limits;
+mod near_miss;
 mod plausibility;
 mod types;
 mod urdf;

@@ -208,6 +208,9 @@ pub enum NoteKind {
     Adjusted,
     /// A value that is valid but likely a unit mistake (degrees in a `rad` file).
     Warning,
+    /// Content of an input the reader does not use and skipped (a URDF element or
+    /// attribute the dynamics does not need).
+    Ignored,
 }
 
 impl std::fmt::Display for Note {
@@ -215,6 +218,7 @@ impl std::fmt::Display for Note {
         let kind = match self.kind {
             NoteKind::Adjusted => "adjusted",
             NoteKind::Warning => "warning",
+            NoteKind::Ignored => "ignored",
         };
         write!(f, "{kind}: {}: {}", self.field, self.text)
     }

@@ -34,6 +34,7 @@ use std::path::Path;
 
 use super::error::RobotError;
 use super::limits::{self, Quantity};
+use super::near_miss;
 use super::types::{
     Constant, Elementary, Frame, JointFriction, JointKind, LinkInertia, NamedConstant, Note,
     NoteKind,
@@ -56,6 +57,8 @@ pub(crate) struct JointLimits {
     pub lower: Option<f64>,
     pub upper: Option<f64>,
     pub velocity: Option<f64>,
+    /// The link the joint moves from: the tip that ends the chain just before it.
+    pub parent_link: String,
 }
 
 /// The chain read from a URDF.
@@ -88,6 +91,8 @@ pub(crate) struct ReadOptions<'a> {
     pub freeze: &'a BTreeMap<String, f64>,
     /// Radians per angle unit and metres per length unit of the robot file.
     pub units: (f64, f64),
+    /// Every unknown attribute or element is an error, not only near misses of known names.
+    pub strict: bool,
 }
 
 /// Where the tip was named (the robot TOML's `urdf.tip`, or an argument), for its errors.
@@ -175,6 +180,7 @@ pub(crate) fn read_chain(
         file,
         line_starts: line_starts(text),
         snap: options.snap,
+        strict: options.strict,
         notes: RefCell::new(Vec::new()),
     };
     let (robot_name, links, mut joints) = p.robot()?;
@@ -231,10 +237,13 @@ fn freeze(
     for (name, own) in options.freeze {
         let field = format!("urdf.freeze[{name}]");
         let Some(&k) = index.get(name) else {
+            let hint = near_miss::nearest(name, joints.iter().map(|j| j.name.as_str()))
+                .map(|meant| format!(": did you mean `{meant}`?"))
+                .unwrap_or_default();
             return Err(RobotError::new(
                 options.source.file,
                 field,
-                format!("the URDF {} has no joint `{name}`", file.display()),
+                format!("the URDF {} has no joint `{name}`{hint}", file.display()),
             ));
         };
         let own = si(k, *own);
@@ -337,8 +346,21 @@ struct Parser<'d, 'input> {
     line_starts: Vec<usize>,
     /// Snap quarter turns ([`ReadOptions::snap`]).
     snap: bool,
-    /// What the reader changed or supplied, in file order.
+    /// Every unknown attribute or element is an error ([`ReadOptions::strict`]).
+    strict: bool,
+    /// What the reader changed, supplied or ignored, in file order.
     notes: RefCell<Vec<Note>>,
+}
+
+/// An attribute or element [`SCHEMA`] does not list, for its error or note.
+struct Unknown<'a> {
+    /// `attribute \`lowr\` of <limit>`.
+    what: String,
+    name: &'a str,
+    /// The names the element takes of that kind.
+    known: &'a [&'a str],
+    /// `<limit> takes lower, upper, velocity, effort`.
+    takes: String,
 }
 
 /// The byte offsets at which the lines of `text` start.
@@ -348,10 +370,18 @@ fn line_starts(text: &str) -> Vec<usize> {
         .collect()
 }
 
-/// What each element that is read may contain; anything else in it is a misspelling (an
-/// `<orgin>` would silently leave the origin at identity), except namespaced extensions.
+/// What each element that is read may contain. Anything else in it is either a near miss
+/// of one of these names (an `<orgin>` would silently leave the origin at identity: an
+/// error) or content the dynamics does not need (an `<origin>` directly in a `<link>`, a
+/// vendor's attribute: a note, ignored as urdfdom ignores it); namespaced extensions are
+/// skipped. `docs/robot-format.md` ("URDF input") lists the same names.
 const SCHEMA: &[(&str, &[&str], &[&str])] = &[
     // (element, attributes, child elements)
+    (
+        "robot",
+        &["name", "version"],
+        &["link", "joint", "material", "transmission", "gazebo"],
+    ),
     (
         "joint",
         &["name", "type"],
@@ -377,6 +407,7 @@ const SCHEMA: &[(&str, &[&str], &[&str])] = &[
     ("parent", &["link"], &[]),
     ("child", &["link"], &[]),
     ("mimic", &["joint", "multiplier", "offset"], &[]),
+    ("dynamics", &["damping", "friction"], &[]),
 ];
 
 impl<'d, 'input> Parser<'d, 'input> {
@@ -385,8 +416,9 @@ impl<'d, 'input> Parser<'d, 'input> {
         self.line_starts.partition_point(|&s| s <= at) as u32
     }
 
-    /// `node` (an element of [`SCHEMA`]) has only the attributes and child elements the
-    /// format defines; `field` is its path (`joint[j1].axis`).
+    /// Checks the attributes and child elements of `node` (an element of [`SCHEMA`]);
+    /// `field` is its path (`joint[j1].axis`). A near miss of a known name is an error
+    /// naming it; any other unknown name is a note (an error when strict).
     fn known_parts(&self, node: roxmltree::Node, field: &str) -> Result<(), RobotError> {
         let tag = node.tag_name().name();
         let Some((_, attrs, children)) = SCHEMA.iter().find(|(t, _, _)| *t == tag) else {
@@ -394,30 +426,70 @@ impl<'d, 'input> Parser<'d, 'input> {
         };
         for a in node.attributes() {
             if a.namespace().is_none() && !attrs.contains(&a.name()) {
-                return Err(self.err(
-                    node,
-                    format!("{field}.{}", a.name()),
-                    &format!(
-                        "unknown attribute of <{tag}> (a misspelling?): <{tag}> takes {}",
-                        list_or_none(attrs)
-                    ),
-                ));
+                let part = Unknown {
+                    what: format!("attribute `{}` of <{tag}>", a.name()),
+                    name: a.name(),
+                    known: attrs,
+                    takes: format!("<{tag}> takes {}", list_or_none(attrs)),
+                };
+                self.unknown(node, format!("{field}.{}", a.name()), &part)?;
             }
         }
         for c in node.children().filter(|c| c.is_element()) {
             let name = c.tag_name().name();
             if c.tag_name().namespace().is_none() && !children.contains(&name) {
-                return Err(self.err(
-                    c,
-                    format!("{field}.{name}"),
-                    &format!(
-                        "unknown element <{name}> in <{tag}> (a misspelling?): <{tag}> contains \
-                         {}",
-                        list_or_none(children)
-                    ),
-                ));
+                let part = Unknown {
+                    what: format!("element <{name}> in <{tag}>"),
+                    name,
+                    known: children,
+                    takes: format!("<{tag}> contains {}", list_or_none(children)),
+                };
+                self.unknown(c, format!("{field}.{name}"), &part)?;
             }
         }
+        Ok(())
+    }
+
+    /// An unknown attribute or element at `node`: an error if it is a near miss of a known
+    /// name or the reader is strict, else a note.
+    fn unknown(
+        &self,
+        node: roxmltree::Node,
+        field: String,
+        part: &Unknown,
+    ) -> Result<(), RobotError> {
+        let Unknown {
+            what,
+            name,
+            known,
+            takes,
+        } = part;
+        if let Some(meant) = near_miss::nearest(name, known.iter().copied()) {
+            return Err(self.err(
+                node,
+                field,
+                &format!("unknown {what}: did you mean `{meant}`? ({takes})"),
+            ));
+        }
+        if self.strict {
+            return Err(self.err(
+                node,
+                field,
+                &format!(
+                    "unknown {what} ({takes}; urdf.strict = true makes every unknown name an \
+                     error)"
+                ),
+            ));
+        }
+        self.notes.borrow_mut().push(Note {
+            kind: NoteKind::Ignored,
+            field,
+            text: format!(
+                "unknown {what}, ignored as urdfdom ignores it ({takes}; urdf.strict = true makes \
+                 it an error) (line {})",
+                self.line(node)
+            ),
+        });
         Ok(())
     }
 
@@ -494,6 +566,7 @@ impl<'d, 'input> Parser<'d, 'input> {
                 ),
             ));
         }
+        self.known_parts(root, "robot")?;
         let name = root.attribute("name").unwrap_or("").to_string();
         let mut links: Vec<Link> = Vec::new();
         let mut joints: Vec<Joint> = Vec::new();
@@ -524,6 +597,7 @@ impl<'d, 'input> Parser<'d, 'input> {
                     joints.push(joint);
                 }
                 // materials, transmissions, gazebo extensions: nothing the dynamics needs
+                // (anything else is checked by known_parts above)
                 _ => {}
             }
         }
@@ -902,14 +976,15 @@ impl<'d, 'input> Parser<'d, 'input> {
     }
 
     /// `<dynamics>`: damping (viscous) and friction (Coulomb), non-negative and within the
-    /// friction limit.
+    /// friction limit. Non-zero values are noted: they become friction parameters of the
+    /// model, which a user who did not write them may not expect.
     fn joint_friction(
         &self,
         node: roxmltree::Node,
         field: &str,
     ) -> Result<JointFriction, RobotError> {
         let mut friction = JointFriction::default();
-        if let Some(d) = self.child(node, "dynamics") {
+        if let Some(d) = self.checked_child(node, "dynamics", field)? {
             let f = format!("{field}.dynamics");
             for (attr, slot) in [
                 ("damping", &mut friction.viscous),
@@ -928,6 +1003,25 @@ impl<'d, 'input> Parser<'d, 'input> {
                     }
                     *slot = v + 0.0;
                 }
+            }
+            let read: Vec<String> = [
+                ("damping", friction.viscous, "viscous FV"),
+                ("friction", friction.coulomb, "Coulomb FS"),
+            ]
+            .iter()
+            .filter(|(_, v, _)| *v != 0.0)
+            .map(|(attr, v, what)| format!("{attr} = {v} as the {what}"))
+            .collect();
+            if !read.is_empty() {
+                self.note(
+                    f,
+                    format!(
+                        "{} of this joint: friction parameters of the model (in the robot TOML, \
+                         [friction] FV = [...] and FS = [...], one value per joint, replace \
+                         them; with every value 0 the model has no friction parameters)",
+                        read.join(", ")
+                    ),
+                );
             }
         }
         Ok(friction)
@@ -1055,11 +1149,14 @@ impl<'a> Tree<'a> {
         match tip {
             Some(name) => self.link_index(name).ok_or_else(|| {
                 let names: Vec<&str> = self.links.iter().map(|l| l.name.as_str()).collect();
+                let hint = near_miss::nearest(name, names.iter().copied())
+                    .map(|meant| format!("did you mean `{meant}`? "))
+                    .unwrap_or_default();
                 RobotError::new(
                     source.file,
                     source.field,
                     format!(
-                        "unknown tip `{name}`: the URDF's links are {}",
+                        "unknown tip `{name}`: {hint}the URDF's links are {}",
                         names.join(", ")
                     ),
                 )
@@ -1481,6 +1578,7 @@ fn build_chain(
             lower: j.lower,
             upper: j.upper,
             velocity: j.velocity,
+            parent_link: tree.links[tree.ends[k].0].name.clone(),
         });
         friction.push(j.friction);
         body_joints.push(k);
