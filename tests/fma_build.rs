@@ -1,4 +1,4 @@
-//! The fused multiply-add path of the generated code (`kernel::mul_add`, and `sincos_all`
+//! The fused multiply-add path of the generated code (the kernel's `mul_add`, and `sincos_all`
 //! four lanes at a time, compiled only when the build targets FMA and AVX2, as with
 //! `-C target-cpu=native`): built, used, and equal to the default build's results.
 //!

@@ -115,35 +115,37 @@ pub const K5: f64 = 2.0 * D3;
 pub const K6: f64 = GRAVITY_Z * MY2R;
 /// GRAVITY_Z · MX3R
 pub const K7: f64 = GRAVITY_Z * MX3R;
-/// 2.0 · MX3R
-pub const K8: f64 = 2.0 * MX3R;
-/// 2.0 · MX4R
-pub const K9: f64 = 2.0 * MX4R;
-/// 2.0 · MY4R
-pub const K10: f64 = 2.0 * MY4R;
-/// 2.0 · MX6R
-pub const K11: f64 = 2.0 * MX6R;
-/// 2.0 · MY6R
-pub const K12: f64 = 2.0 * MY6R;
-/// 2.0 · MX5
-pub const K13: f64 = 2.0 * MX5;
-/// 2.0 · MY5R
-pub const K14: f64 = 2.0 * MY5R;
+/// D3 · MX3R
+pub const K8: f64 = D3 * MX3R;
 /// 2.0 · D3 · MX3R
-pub const K15: f64 = K5 * MX3R;
+pub const K9: f64 = K5 * MX3R;
 /// XX2R + ZZ2R
-pub const K16: f64 = XX2R + ZZ2R;
+pub const K10: f64 = XX2R + ZZ2R;
 /// ZZ3R + XX3R
-pub const K17: f64 = ZZ3R + XX3R;
-/// D5 · MY5R
-pub const K18: f64 = D5 * MY5R;
-/// D5 · MX5
-pub const K19: f64 = D5 * MX5;
-/// 2.0 · MX7
-pub const K20: f64 = 2.0 * MX7;
-/// 2.0 · MY7
-pub const K21: f64 = 2.0 * MY7;
+pub const K11: f64 = ZZ3R + XX3R;
+/// 2.0 · MX3R
+pub const K12: f64 = 2.0 * MX3R;
+/// 2.0 · D5 · MY5R
+pub const K13: f64 = K3 * MY5R;
+/// 2.0 · D5 · MX5
+pub const K14: f64 = K3 * MX5;
+/// 2.0 · MX4R
+pub const K15: f64 = 2.0 * MX4R;
+/// 2.0 · MY4R
+pub const K16: f64 = 2.0 * MY4R;
 /// A7 · MX7
-pub const K22: f64 = A7 * MX7;
+pub const K17: f64 = A7 * MX7;
 /// A7 · MY7
-pub const K23: f64 = A7 * MY7;
+pub const K18: f64 = A7 * MY7;
+/// 2.0 · MX5
+pub const K19: f64 = 2.0 * MX5;
+/// 2.0 · MY5R
+pub const K20: f64 = 2.0 * MY5R;
+/// 2.0 · MX6R
+pub const K21: f64 = 2.0 * MX6R;
+/// 2.0 · MY6R
+pub const K22: f64 = 2.0 * MY6R;
+/// 2.0 · MX7
+pub const K23: f64 = 2.0 * MX7;
+/// 2.0 · MY7
+pub const K24: f64 = 2.0 * MY7;

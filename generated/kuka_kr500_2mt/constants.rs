@@ -90,7 +90,7 @@ pub const GRAVITY_Z: f64 = -9.81;
 /// A length of the geometry.
 pub const LTZ: f64 = 0.435;
 /// L5 · MX6 + XZ6
-pub const K1: f64 = K118 + XZ6;
+pub const K1: f64 = K111 + XZ6;
 /// ZZ5R + XX6R
 pub const K2: f64 = ZZ5R + XX6R;
 /// 2.0 · L34
@@ -304,31 +304,31 @@ pub const K104: f64 = XZ6 + 0.235 * MX6;
 pub const K105: f64 = MY3R * L2;
 /// MX3R · L2
 pub const K106: f64 = MX3R * L2;
-/// 2.0 · L5
-pub const K107: f64 = 2.0 * L5;
-/// 2.0 · MY5R
-pub const K108: f64 = 2.0 * MY5R;
-/// 2.0 · MY4R
-pub const K109: f64 = 2.0 * MY4R;
-/// 2.0 · MX6
-pub const K110: f64 = 2.0 * MX6;
 /// ZZ3R + XX3R
-pub const K111: f64 = ZZ3R + XX3R;
+pub const K107: f64 = ZZ3R + XX3R;
 /// XX3R - ZZ3R
-pub const K112: f64 = XX3R - ZZ3R;
+pub const K108: f64 = XX3R - ZZ3R;
 /// XX2R + ZZ2R
-pub const K113: f64 = XX2R + ZZ2R;
-/// L34 · MY4R
-pub const K114: f64 = L34 * MY4R;
-/// 2.0 · L5 · MX6
-pub const K115: f64 = K107 * MX6;
-/// XX4R + ZZ4R
-pub const K116: f64 = XX4R + ZZ4R;
-/// XX4R - ZZ4R
-pub const K117: f64 = XX4R - ZZ4R;
+pub const K109: f64 = XX2R + ZZ2R;
+/// 2.0 · L34 · MY4R
+pub const K110: f64 = K3 * MY4R;
 /// L5 · MX6
-pub const K118: f64 = L5 * MX6;
+pub const K111: f64 = L5 * MX6;
+/// XX4R + ZZ4R
+pub const K112: f64 = XX4R + ZZ4R;
+/// XX4R - ZZ4R
+pub const K113: f64 = XX4R - ZZ4R;
+/// 2.0 · MY4R
+pub const K114: f64 = 2.0 * MY4R;
+/// 2.0 · L5 · MX6
+pub const K115: f64 = K120 * MX6;
+/// 2.0 · MY5R
+pub const K116: f64 = 2.0 * MY5R;
 /// 2.0 · MX3R
-pub const K119: f64 = 2.0 * MX3R;
+pub const K117: f64 = 2.0 * MX3R;
 /// 2.0 · MY3R
-pub const K120: f64 = 2.0 * MY3R;
+pub const K118: f64 = 2.0 * MY3R;
+/// 2.0 · MX6
+pub const K119: f64 = 2.0 * MX6;
+/// 2.0 · L5
+pub const K120: f64 = 2.0 * L5;

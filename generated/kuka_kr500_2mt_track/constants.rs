@@ -96,7 +96,7 @@ pub const GRAVITY_Z: f64 = -9.81;
 /// A length of the geometry.
 pub const LTZ: f64 = 0.435;
 /// L5 · MX7 + XZ7
-pub const K1: f64 = K122 + XZ7;
+pub const K1: f64 = K115 + XZ7;
 /// ZZ6R + XX7R
 pub const K2: f64 = ZZ6R + XX7R;
 /// 2.0 · L34
@@ -312,33 +312,33 @@ pub const K105: f64 = XZ7 + 0.235 * MX7;
 pub const K106: f64 = MY4R * L2;
 /// MX4R · L2
 pub const K107: f64 = MX4R * L2;
-/// 2.0 · L5
-pub const K108: f64 = 2.0 * L5;
-/// 2.0 · MY6R
-pub const K109: f64 = 2.0 * MY6R;
-/// 2.0 · MY5R
-pub const K110: f64 = 2.0 * MY5R;
-/// 2.0 · MX7
-pub const K111: f64 = 2.0 * MX7;
 /// XX4R + ZZ4R
-pub const K112: f64 = XX4R + ZZ4R;
+pub const K108: f64 = XX4R + ZZ4R;
 /// XX4R - ZZ4R
-pub const K113: f64 = XX4R - ZZ4R;
+pub const K109: f64 = XX4R - ZZ4R;
 /// XX3R + ZZ3R
-pub const K114: f64 = XX3R + ZZ3R;
-/// L34 · MY5R
-pub const K115: f64 = L34 * MY5R;
-/// 2.0 · MX4R
-pub const K116: f64 = 2.0 * MX4R;
-/// 2.0 · MY4R
-pub const K117: f64 = 2.0 * MY4R;
+pub const K110: f64 = XX3R + ZZ3R;
+/// 2.0 · L34 · MY5R
+pub const K111: f64 = K3 * MY5R;
 /// 2.0 · MX2R
-pub const K118: f64 = 2.0 * MX2R;
-/// 2.0 · L5 · MX7
-pub const K119: f64 = K108 * MX7;
-/// XX5R + ZZ5R
-pub const K120: f64 = XX5R + ZZ5R;
-/// XX5R - ZZ5R
-pub const K121: f64 = XX5R - ZZ5R;
+pub const K112: f64 = 2.0 * MX2R;
+/// 2.0 · MX4R
+pub const K113: f64 = 2.0 * MX4R;
+/// 2.0 · MY4R
+pub const K114: f64 = 2.0 * MY4R;
 /// L5 · MX7
-pub const K122: f64 = L5 * MX7;
+pub const K115: f64 = L5 * MX7;
+/// XX5R + ZZ5R
+pub const K116: f64 = XX5R + ZZ5R;
+/// XX5R - ZZ5R
+pub const K117: f64 = XX5R - ZZ5R;
+/// 2.0 · MY5R
+pub const K118: f64 = 2.0 * MY5R;
+/// 2.0 · L5 · MX7
+pub const K119: f64 = K122 * MX7;
+/// 2.0 · MY6R
+pub const K120: f64 = 2.0 * MY6R;
+/// 2.0 · MX7
+pub const K121: f64 = 2.0 * MX7;
+/// 2.0 · L5
+pub const K122: f64 = 2.0 * L5;

@@ -92,7 +92,7 @@ pub const JOINT_T_Z: f64 = 0.435;
 /// XX5R + XX6R
 pub const K1: f64 = XX5R + XX6R;
 /// JOINT_6_Y · MX6 + XZ6
-pub const K2: f64 = K118 + XZ6;
+pub const K2: f64 = K111 + XZ6;
 /// 2.0 · JOINT_4_Y
 pub const K3: f64 = 2.0 * JOINT_4_Y;
 /// ZZ4R + ZZ6
@@ -304,31 +304,31 @@ pub const K104: f64 = XZ6 + 0.235 * MX6;
 pub const K105: f64 = MY3R * JOINT_3_X;
 /// MX3R · JOINT_3_X
 pub const K106: f64 = MX3R * JOINT_3_X;
-/// 2.0 · JOINT_6_Y
-pub const K107: f64 = 2.0 * JOINT_6_Y;
-/// 2.0 · MY5R
-pub const K108: f64 = 2.0 * MY5R;
-/// 2.0 · MY4R
-pub const K109: f64 = 2.0 * MY4R;
-/// 2.0 · MX6
-pub const K110: f64 = 2.0 * MX6;
 /// ZZ3R + XX3R
-pub const K111: f64 = ZZ3R + XX3R;
+pub const K107: f64 = ZZ3R + XX3R;
 /// XX3R - ZZ3R
-pub const K112: f64 = XX3R - ZZ3R;
+pub const K108: f64 = XX3R - ZZ3R;
 /// XX2R + ZZ2R
-pub const K113: f64 = XX2R + ZZ2R;
-/// JOINT_4_Y · MY4R
-pub const K114: f64 = JOINT_4_Y * MY4R;
-/// 2.0 · JOINT_6_Y · MX6
-pub const K115: f64 = K107 * MX6;
-/// XX4R + ZZ4R
-pub const K116: f64 = XX4R + ZZ4R;
-/// XX4R - ZZ4R
-pub const K117: f64 = XX4R - ZZ4R;
+pub const K109: f64 = XX2R + ZZ2R;
+/// 2.0 · JOINT_4_Y · MY4R
+pub const K110: f64 = K3 * MY4R;
 /// JOINT_6_Y · MX6
-pub const K118: f64 = JOINT_6_Y * MX6;
+pub const K111: f64 = JOINT_6_Y * MX6;
+/// XX4R + ZZ4R
+pub const K112: f64 = XX4R + ZZ4R;
+/// XX4R - ZZ4R
+pub const K113: f64 = XX4R - ZZ4R;
+/// 2.0 · MY4R
+pub const K114: f64 = 2.0 * MY4R;
+/// 2.0 · JOINT_6_Y · MX6
+pub const K115: f64 = K120 * MX6;
+/// 2.0 · MY5R
+pub const K116: f64 = 2.0 * MY5R;
 /// 2.0 · MX3R
-pub const K119: f64 = 2.0 * MX3R;
+pub const K117: f64 = 2.0 * MX3R;
 /// 2.0 · MY3R
-pub const K120: f64 = 2.0 * MY3R;
+pub const K118: f64 = 2.0 * MY3R;
+/// 2.0 · MX6
+pub const K119: f64 = 2.0 * MX6;
+/// 2.0 · JOINT_6_Y
+pub const K120: f64 = 2.0 * JOINT_6_Y;

@@ -213,34 +213,34 @@ pub const K43: f64 = 0.5 * ZZ6;
 pub const K44: f64 = 0.0625 * XX5R - 0.0625 * ZZ6;
 /// 0.1875 · XX5R - 0.1875 · ZZ6
 pub const K45: f64 = 0.1875 * XX5R - 0.1875 * ZZ6;
-/// 2.0 · MY3R
-pub const K46: f64 = 2.0 * MY3R;
-/// 2.0 · MX2R
-pub const K47: f64 = 2.0 * MX2R;
 /// A2 · MY3R
-pub const K48: f64 = A2 * MY3R;
-/// 2.0 · D4
-pub const K49: f64 = 2.0 * D4;
+pub const K46: f64 = A2 * MY3R;
 /// 2.0 · D2 · MX2R
-pub const K50: f64 = 2.0 * K9;
-/// 2.0 · MY5R
-pub const K51: f64 = 2.0 * MY5R;
+pub const K47: f64 = 2.0 * K9;
 /// XX3R - ZZ3R
-pub const K52: f64 = XX3R - ZZ3R;
+pub const K48: f64 = XX3R - ZZ3R;
 /// XX2R + ZZ2R
-pub const K53: f64 = XX2R + ZZ2R;
+pub const K49: f64 = XX2R + ZZ2R;
+/// 2.0 · MY3R
+pub const K50: f64 = 2.0 * MY3R;
+/// 2.0 · D4
+pub const K51: f64 = 2.0 * D4;
 /// 2.0 · YZ3
-pub const K54: f64 = 2.0 * YZ3;
+pub const K52: f64 = 2.0 * YZ3;
 /// 2.0 · A2 · MY3R
-pub const K55: f64 = K8 * MY3R;
+pub const K53: f64 = K8 * MY3R;
+/// 2.0 · MX2R
+pub const K54: f64 = 2.0 * MX2R;
 /// XX4R + ZZ4R
-pub const K56: f64 = XX4R + ZZ4R;
+pub const K55: f64 = XX4R + ZZ4R;
 /// XX4R - ZZ4R
-pub const K57: f64 = XX4R - ZZ4R;
+pub const K56: f64 = XX4R - ZZ4R;
 /// XX5R + ZZ5R
-pub const K58: f64 = XX5R + ZZ5R;
+pub const K57: f64 = XX5R + ZZ5R;
 /// XX5R - ZZ5R - ZZ6
-pub const K59: f64 = K64 - ZZ6;
+pub const K58: f64 = K64 - ZZ6;
+/// 2.0 · MY5R
+pub const K59: f64 = 2.0 * MY5R;
 /// D2 - D3
 pub const K60: f64 = D2 - D3;
 /// D3 - D2

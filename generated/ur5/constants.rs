@@ -163,23 +163,23 @@ pub const K36: f64 = 0.5 * XX5R - 0.5 * ZZ6;
 pub const K37: f64 = 0.5 * XX6R;
 /// MY4R · WRIST_1_JOINT_X
 pub const K38: f64 = MY4R * WRIST_1_JOINT_X;
-/// 2.0 · MY5R
-pub const K39: f64 = 2.0 * MY5R;
 /// 2.0 · MX3R · ELBOW_JOINT_X
-pub const K40: f64 = 2.0 * K11;
+pub const K39: f64 = 2.0 * K11;
 /// 2.0 · YZ4R
-pub const K41: f64 = 2.0 * YZ4R;
+pub const K40: f64 = 2.0 * YZ4R;
 /// ZZ3R + XX3R
-pub const K42: f64 = ZZ3R + XX3R;
+pub const K41: f64 = ZZ3R + XX3R;
 /// XX2R + ZZ2R
-pub const K43: f64 = XX2R + ZZ2R;
-/// 2.0 · MY4R
-pub const K44: f64 = 2.0 * MY4R;
-/// 2.0 · MX3R
-pub const K45: f64 = 2.0 * MX3R;
+pub const K42: f64 = XX2R + ZZ2R;
 /// 2.0 · YZ5R
-pub const K46: f64 = 2.0 * YZ5R;
+pub const K43: f64 = 2.0 * YZ5R;
 /// XX5R - ZZ5R - ZZ6
-pub const K47: f64 = K48 - ZZ6;
+pub const K44: f64 = K48 - ZZ6;
+/// 2.0 · MY5R
+pub const K45: f64 = 2.0 * MY5R;
+/// 2.0 · MY4R
+pub const K46: f64 = 2.0 * MY4R;
+/// 2.0 · MX3R
+pub const K47: f64 = 2.0 * MX3R;
 /// XX5R - ZZ5R
 pub const K48: f64 = XX5R - ZZ5R;

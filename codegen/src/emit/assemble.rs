@@ -93,10 +93,13 @@ pub(super) fn assemble(
     fma: bool,
     parameters: &[String],
 ) -> Files {
-    let top_raw = render(quote! {
-        use constants::*;
-        #top
-    });
+    let top_raw = with_mul_add(
+        render(quote! {
+            use constants::*;
+            #top
+        }),
+        "kernel",
+    );
     let raw: Vec<String> = modules
         .iter()
         .map(|m| {
@@ -108,6 +111,7 @@ pub(super) fn assemble(
             })
         })
         .collect();
+    let uses_mul_add = |text: &str| text.contains("mul_add(") || text.contains("mul_addf(");
     let table = constants::finish(collect);
     // the top level's combinations are in the constants table; every other file numbers
     // and defines its own, so that a change in one file's structure renames nothing in
@@ -121,10 +125,11 @@ pub(super) fn assemble(
     for (m, text) in modules.iter().zip(&raw) {
         let scope = table.scope(&[text]);
         let resolved = scope.resolve(text);
-        let kernel = if resolved.contains("kernel::") {
-            "use super::kernel;\n"
-        } else {
-            ""
+        let kernel = match (resolved.contains("kernel::"), uses_mul_add(&resolved)) {
+            (true, true) => format!("use super::kernel::{{self, {}}};\n", mul_add_name(m.float)),
+            (true, false) => "use super::kernel;\n".to_string(),
+            (false, true) => format!("use super::kernel::{};\n", mul_add_name(m.float)),
+            (false, false) => String::new(),
         };
         let defs = scope.definitions();
         // some items name the table's values directly (`Params::FILE`), not by placeholder
@@ -309,4 +314,26 @@ fn f32_table(read: &[String], leaves: &[String], defs: &[Definition]) -> String 
     table.push_str(&definitions(defs, true));
     table.push_str("}\n");
     table
+}
+
+/// The kernel's fused multiply-add in `float`, as the bodies call it.
+fn mul_add_name(float: Float) -> &'static str {
+    match float {
+        Float::F64 => "mul_add",
+        Float::F32 => "mul_addf",
+    }
+}
+
+/// The top level's text with `use {kernel}::mul_add;` after its `use constants::*;` when its
+/// bodies call it: short calls, one import.
+fn with_mul_add(text: String, kernel: &str) -> String {
+    const CONSTANTS: &str = "use constants::*;\n";
+    if !text.contains("mul_add(") {
+        return text;
+    }
+    text.replacen(
+        CONSTANTS,
+        &format!("{CONSTANTS}use {kernel}::mul_add;\n"),
+        1,
+    )
 }

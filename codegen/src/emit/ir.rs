@@ -41,7 +41,7 @@ pub enum Expr {
     /// `Σ ± e`, the bool true for a subtracted item.
     Sum(Vec<(bool, Expr)>),
     Prod(Vec<Expr>),
-    /// `±a·b ± c` as one fused multiply-add (`kernel::mul_add`); the signs cost nothing
+    /// `±a·b ± c` as one fused multiply-add (the kernel's `mul_add`, imported by every file that uses it); the signs cost nothing
     /// (x86 has all four forms).
     MulAdd {
         abc: Box<[Expr; 3]>,
@@ -182,8 +182,8 @@ impl Expr {
             } => {
                 let [a, b, c] = [&abc[0], &abc[1], &abc[2]].map(|e| e.tokens(float));
                 let f = match float {
-                    Float::F64 => quote!(kernel::mul_add),
-                    Float::F32 => quote!(kernel::mul_addf),
+                    Float::F64 => quote!(mul_add),
+                    Float::F32 => quote!(mul_addf),
                 };
                 let a = if *negate_product { quote!(-#a) } else { a };
                 let c = if *negate_addend { quote!(-#c) } else { c };

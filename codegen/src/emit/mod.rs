@@ -86,7 +86,7 @@ pub struct EmitOptions {
     pub f32: bool,
     /// The form of the top-level functions.
     pub form: Form,
-    /// Write a product that only one sum reads as `kernel::mul_add` (one fused multiply-add
+    /// Write a product that only one sum reads as the kernel's `mul_add` (one fused multiply-add
     /// where the build targets FMA, `a * b + c` elsewhere), and emit the kernel's FMA and
     /// AVX2 code; off, the kernel's portable code only.
     pub fma: bool,

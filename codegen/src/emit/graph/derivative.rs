@@ -40,6 +40,12 @@ impl Graph {
                 }
                 Node::Add(a, b) => self.add(tangent[a], tangent[b]),
                 Node::Sub(a, b) => self.sub(tangent[a], tangent[b]),
+                // d(a²) = (2a)·da: `2a` is one node, shared by every direction
+                Node::Mul(a, b) if a == b => {
+                    let two = self.constant(2.0);
+                    let twice = self.mul(two, reference(a, false));
+                    self.mul(twice, tangent[a])
+                }
                 Node::Mul(a, b) => {
                     let (ra, rb) = (reference(a, false), reference(b, false));
                     let p = self.mul(ra, tangent[b]);
