@@ -172,6 +172,11 @@ impl Regressor {
         Regressor::with_columns(robot, self.columns.subset(keep))
     }
 
+    /// The compiled graph (a Coulomb column's output is `q̇_j`, not yet its sign).
+    pub(crate) fn tape(&self) -> &Tape {
+        &self.tape
+    }
+
     /// Number of joints (rows).
     pub fn dof(&self) -> usize {
         self.dof

@@ -111,13 +111,7 @@ pub(super) fn joint_count(n: usize) -> Result<(), String> {
 /// which could block or never end), at most `max_bytes` long, UTF-8.
 pub fn read_text(path: &Path, field: &str, max_bytes: u64) -> Result<String, RobotError> {
     let err = |reason: String| RobotError::new(path, field, reason);
-    let meta = std::fs::metadata(path).map_err(|e| err(format!("cannot read the file: {e}")))?;
-    if !meta.is_file() {
-        return Err(err(format!(
-            "not a regular file (a {}): give the path of a file",
-            kind_of(&meta)
-        )));
-    }
+    let meta = regular_file(path, field)?;
     if meta.len() > max_bytes {
         return Err(err(too_large(meta.len(), max_bytes)));
     }
@@ -136,6 +130,20 @@ pub fn read_text(path: &Path, field: &str, max_bytes: u64) -> Result<String, Rob
             e.utf8_error().valid_up_to()
         ))
     })
+}
+
+/// The metadata of `path`, an existing regular file (symbolic links followed); an error
+/// naming `field` otherwise.
+pub fn regular_file(path: &Path, field: &str) -> Result<std::fs::Metadata, RobotError> {
+    let err = |reason: String| RobotError::new(path, field, reason);
+    let meta = std::fs::metadata(path).map_err(|e| err(format!("cannot read the file: {e}")))?;
+    if !meta.is_file() {
+        return Err(err(format!(
+            "not a regular file (a {}): give the path of a file",
+            kind_of(&meta)
+        )));
+    }
+    Ok(meta)
 }
 
 fn too_large(len: u64, max: u64) -> String {

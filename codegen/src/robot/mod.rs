@@ -13,6 +13,6 @@ mod validate;
 pub use error::RobotError;
 pub use file::{inputs, load, load_urdf, load_urdf_with, parse_str, UrdfOptions};
 #[cfg(feature = "identify")]
-pub(crate) use limits::{read_text, MAX_DATA_BYTES};
+pub(crate) use limits::{read_text, regular_file, MAX_DATA_BYTES};
 pub use limits::{MAX_DESCRIPTION_BYTES, MAX_JOINTS};
 pub use types::*;

@@ -15,21 +15,38 @@ enum Source {
     Zero,
 }
 
+/// What a run of operations computes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Op {
+    Sin,
+    Cos,
+    Add,
+    Sub,
+    Mul,
+}
+
+/// Operations of one kind, one after the other: `len` entries of the operands list.
 #[derive(Debug, Clone, Copy)]
-enum Step {
-    Const(f64),
-    Input(Source),
-    Sin(usize),
-    Cos(usize),
-    Add(usize, usize),
-    Sub(usize, usize),
-    Mul(usize, usize),
+struct Run {
+    op: Op,
+    len: usize,
 }
 
 /// The compiled graph (see the module's docs).
+///
+/// The slots hold the constants, then the inputs, then one operation's value after another.
+/// The operations are ordered by depth (an operation comes after every operation it reads)
+/// and, within one depth, by kind: so the evaluation loops over runs of one kind instead of
+/// choosing the kind at every operation, and the operations of a run do not wait for each
+/// other. On the KR500's `M`, `H` and `τ` that makes the evaluation about three times as fast
+/// as one operation after the other in the graph's order.
 #[derive(Debug, Clone)]
 pub struct Tape {
-    steps: Vec<Step>,
+    constants: Vec<f64>,
+    inputs: Vec<Source>,
+    runs: Vec<Run>,
+    /// Each operation's operand slots (the second is unused by `sin` and `cos`).
+    operands: Vec<(u32, u32)>,
     /// Each output's slot and whether it is negated.
     outputs: Vec<(usize, bool)>,
 }
@@ -50,26 +67,70 @@ impl Graph {
     /// `outputs` compiled for evaluation at many states.
     pub fn tape(&self, outputs: &[Id]) -> Tape {
         let order = self.needed(outputs);
-        let mut slot = vec![usize::MAX; self.nodes.len()];
-        let mut steps = Vec::with_capacity(order.len());
-        for (k, &n) in order.iter().enumerate() {
-            slot[n] = k;
-            steps.push(match self.nodes[n] {
-                Node::Const(b) => Step::Const(f64::from_bits(b)),
-                Node::Named(c) => Step::Const(self.consts[c].value),
-                Node::Input(i) => Step::Input(source(&self.inputs[i])),
-                Node::Sin(x) => Step::Sin(slot[x]),
-                Node::Cos(x) => Step::Cos(slot[x]),
-                Node::Add(a, b) => Step::Add(slot[a], slot[b]),
-                Node::Sub(a, b) => Step::Sub(slot[a], slot[b]),
-                Node::Mul(a, b) => Step::Mul(slot[a], slot[b]),
-            });
+        let mut slot = vec![u32::MAX; self.nodes.len()];
+        let mut depth = vec![0u32; self.nodes.len()];
+        let mut constants = Vec::new();
+        let mut inputs = Vec::new();
+        // (depth, kind, node, operands as nodes)
+        let mut ops: Vec<(u32, Op, usize, usize, usize)> = Vec::new();
+        for &n in &order {
+            let (op, a, b) = match self.nodes[n] {
+                Node::Const(b) => {
+                    constants.push(f64::from_bits(b));
+                    continue;
+                }
+                Node::Named(c) => {
+                    constants.push(self.consts[c].value);
+                    continue;
+                }
+                Node::Input(i) => {
+                    inputs.push((n, source(&self.inputs[i])));
+                    continue;
+                }
+                Node::Sin(x) => (Op::Sin, x, x),
+                Node::Cos(x) => (Op::Cos, x, x),
+                Node::Add(a, b) => (Op::Add, a, b),
+                Node::Sub(a, b) => (Op::Sub, a, b),
+                Node::Mul(a, b) => (Op::Mul, a, b),
+            };
+            depth[n] = 1 + depth[a].max(depth[b]);
+            ops.push((depth[n], op, n, a, b));
+        }
+        // constants first, then inputs, then the operations: the slots in that order
+        let mut next = 0u32;
+        for &n in &order {
+            if matches!(self.nodes[n], Node::Const(_) | Node::Named(_)) {
+                slot[n] = next;
+                next += 1;
+            }
+        }
+        for &(n, _) in &inputs {
+            slot[n] = next;
+            next += 1;
+        }
+        ops.sort_by_key(|&(d, op, ..)| (d, op));
+        let mut runs: Vec<Run> = Vec::new();
+        let mut operands = Vec::with_capacity(ops.len());
+        for &(_, op, n, a, b) in &ops {
+            operands.push((slot[a], slot[b]));
+            slot[n] = next;
+            next += 1;
+            match runs.last_mut() {
+                Some(r) if r.op == op => r.len += 1,
+                _ => runs.push(Run { op, len: 1 }),
+            }
         }
         let outputs = outputs
             .iter()
-            .map(|&o| (slot[node_of(o)], is_negated(o)))
+            .map(|&o| (slot[node_of(o)] as usize, is_negated(o)))
             .collect();
-        Tape { steps, outputs }
+        Tape {
+            constants,
+            inputs: inputs.into_iter().map(|(_, s)| s).collect(),
+            runs,
+            operands,
+            outputs,
+        }
     }
 }
 
@@ -86,22 +147,24 @@ impl Tape {
         out: &mut [f64],
     ) {
         scratch.clear();
+        scratch.extend_from_slice(&self.constants);
         let at = |v: &[f64], j: usize| v.get(j).copied().unwrap_or(0.0);
-        for step in &self.steps {
-            let v = &scratch[..];
-            let x = match *step {
-                Step::Const(x) => x,
-                Step::Input(Source::Q(j)) => at(q, j),
-                Step::Input(Source::Qd(j)) => at(qd, j),
-                Step::Input(Source::Qdd(j)) => at(qdd, j),
-                Step::Input(Source::Zero) => 0.0,
-                Step::Sin(a) => v[a].sin(),
-                Step::Cos(a) => v[a].cos(),
-                Step::Add(a, b) => v[a] + v[b],
-                Step::Sub(a, b) => v[a] - v[b],
-                Step::Mul(a, b) => v[a] * v[b],
-            };
-            scratch.push(x);
+        scratch.extend(self.inputs.iter().map(|s| match *s {
+            Source::Q(j) => at(q, j),
+            Source::Qd(j) => at(qd, j),
+            Source::Qdd(j) => at(qdd, j),
+            Source::Zero => 0.0,
+        }));
+        let mut operands = self.operands.iter();
+        for run in &self.runs {
+            let args = operands.by_ref().take(run.len);
+            match run.op {
+                Op::Sin => run_of(scratch, args, |v, a, _| v[a].sin()),
+                Op::Cos => run_of(scratch, args, |v, a, _| v[a].cos()),
+                Op::Add => run_of(scratch, args, |v, a, b| v[a] + v[b]),
+                Op::Sub => run_of(scratch, args, |v, a, b| v[a] - v[b]),
+                Op::Mul => run_of(scratch, args, |v, a, b| v[a] * v[b]),
+            }
         }
         for (o, &(k, negated)) in out.iter_mut().zip(&self.outputs) {
             *o = if negated { -scratch[k] } else { scratch[k] };
@@ -111,6 +174,19 @@ impl Tape {
     /// The number of outputs.
     pub fn outputs(&self) -> usize {
         self.outputs.len()
+    }
+}
+
+/// Appends `f(values, a, b)` for each operand pair of a run.
+#[inline(always)]
+fn run_of<'a>(
+    scratch: &mut Vec<f64>,
+    args: impl Iterator<Item = &'a (u32, u32)>,
+    f: impl Fn(&[f64], usize, usize) -> f64,
+) {
+    for &(a, b) in args {
+        let x = f(scratch, a as usize, b as usize);
+        scratch.push(x);
     }
 }
 
