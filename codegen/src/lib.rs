@@ -103,6 +103,11 @@ pub mod test_support {
             Evaluation, Series,
         };
     }
+    /// `dynsimp eval`'s evaluation of many states.
+    #[cfg(feature = "cli")]
+    pub mod eval {
+        pub use crate::cli::eval::{Evaluation, Format, WINDOW};
+    }
     /// The report's figures of the paper and its number format.
     #[cfg(feature = "cli")]
     pub mod report {

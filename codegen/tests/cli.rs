@@ -323,12 +323,17 @@ fn invalid_robot_file_names_the_field() {
 fn malformed_states_file_is_an_error() {
     let dir = scratch("malformed");
     for (name, text, needle) in [
-        ("truncated.json", r#"[{"q": [0, 0"#, "invalid JSON"),
         (
-            "object.json",
-            r#"{"q": [0, 0, 0, 0, 0, 0]}"#,
-            "expected a sequence",
+            "truncated.json",
+            r#"[{"q": [0, 0"#,
+            "ends inside this state",
         ),
+        (
+            "unclosed.json",
+            r#"[{"q": [0, 0, 0, 0, 0, 0]}"#,
+            "before the list's `]`",
+        ),
+        ("number.json", "[1]", "expected a state `{…}`"),
         (
             "unknown_key.json",
             r#"[{"q": [0, 0, 0, 0, 0, 0], "qdot": [0, 0, 0, 0, 0, 0]}]"#,

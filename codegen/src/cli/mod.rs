@@ -5,7 +5,7 @@
 //! prints `error: <message>` to standard error and exits with 1 (clap exits with 2 on a usage
 //! error).
 
-mod eval;
+pub(crate) mod eval;
 mod explain;
 mod generate;
 mod identify;

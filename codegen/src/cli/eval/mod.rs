@@ -7,7 +7,8 @@
 //! The states are read, evaluated and written a window at a time ([`WINDOW`] states), the
 //! window's states spread over the cores and written in the order of the file: memory does
 //! not grow with the number of states. An error stops the run at the state it names; the
-//! states before it have been written.
+//! windows before that state's have been written, nothing of its own (so a file of fewer
+//! than [`WINDOW`] states gives all or nothing).
 
 mod fields;
 mod input;
@@ -130,7 +131,6 @@ impl Evaluation {
                 .collect(),
             format,
         };
-        out.write_all(&layout.head()).map_err(Error::Output)?;
         let mut reader = Reader::new(input, path);
         let count = std::thread::scope(|scope| {
             // one window waiting while one is read and one evaluated: three at most
@@ -152,6 +152,9 @@ impl Evaluation {
             }
             Ok::<usize, Error>(count)
         })?;
+        if count == 0 {
+            out.write_all(&layout.head()).map_err(Error::Output)?;
+        }
         out.write_all(layout.tail(count)).map_err(Error::Output)
     }
 
@@ -170,14 +173,18 @@ impl Evaluation {
             .enumerate()
             .map(|(j, job)| (first + j * JOB, job))
             .collect();
-        let done = crate::parallel::map_in_order(&jobs, |&(first, job)| {
+        let mut done = crate::parallel::map_in_order(&jobs, |&(first, job)| {
             self.job(path, layout, first, job, &w.text)
         });
-        for (bytes, error) in done {
+        // a window is written whole or not at all
+        if let Some(e) = done.iter_mut().find_map(|(_, e)| e.take()) {
+            return Err(e);
+        }
+        if first == 0 {
+            out.write_all(&layout.head()).map_err(Error::Output)?;
+        }
+        for (bytes, _) in done {
             out.write_all(&bytes).map_err(Error::Output)?;
-            if let Some(e) = error {
-                return Err(e);
-            }
         }
         Ok(())
     }
