@@ -3,7 +3,7 @@
 torque, and print the timing table.
 
 Inputs (all in BUILD_DIR, written by run.sh):
-  dynsimp_eval.json   `dynsimp eval ROBOT --states states.json` (exact symbolic model; the
+  dynsimp_eval.json   `dynsimp eval ROBOT --states states.json --fields all` (exact model; the
                       states carry a torque, so it has `forward_dynamics` besides M, H, G; and
                       the regressor W with its parameter values W_values)
   states.json         those states (their qdd: forward dynamics at tau = M qdd + H gives it back)

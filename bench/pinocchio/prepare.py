@@ -16,7 +16,7 @@ standard inertial parameters) and the robot file's [workspace] box, and writes i
                     with their `tau`, so that `eval` prints `forward_dynamics` as well
 
 The torque of each state is the inverse dynamics of the state, tau = M(q) qdd + H(q, qd), of
-dynsimp's exact symbolic model (`dynsimp eval` on all N states, the `tau` it prints): a
+dynsimp's exact model (`dynsimp eval` on all N states, the `tau` it prints): a
 torque the robot actually needs, so forward dynamics at (q, qd, tau) gives back about qdd.
 The same numbers (repr, round-tripping) go to states.txt, which the timing programs read,
 and to states.json, which `dynsimp eval` reads for the agreement check: both sides solve

@@ -173,8 +173,8 @@ if [[ -z "$NO_CASADI" ]]; then
 fi
 
 # --- 5. the same M, H, G and forward dynamics? --------------------------------------------
-say "dynsimp eval at the first $NCHECK states (exact symbolic model)"
-"$DYNSIMP" eval "$ROBOT" --states "$BUILD/states.json" > "$BUILD/dynsimp_eval.json.tmp"
+say "dynsimp eval at the first $NCHECK states (exact model)"
+"$DYNSIMP" eval "$ROBOT" --states "$BUILD/states.json" --fields all > "$BUILD/dynsimp_eval.json.tmp"
 mv "$BUILD/dynsimp_eval.json.tmp" "$BUILD/dynsimp_eval.json"
 
 # --- 6. dynsimp's criterion benchmark -------------------------------------------------------
