@@ -29,8 +29,9 @@ pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), Error> {
 /// Writes the files `(name, bytes)` into `dir` (created if missing): all of them, or on any
 /// error none (the old files stay as they were).
 pub fn write_files(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<(), Error> {
+    let mut staged = Staged::default();
     if !dir.as_os_str().is_empty() {
-        std::fs::create_dir_all(dir).map_err(|e| Error::write(dir, e))?;
+        make_dirs(dir, &mut staged.made)?;
     }
     let guard = Interrupt::watch()?;
     // a name may hold a folder (`robot/mod.rs`): one taken by a file is found before anything
@@ -52,10 +53,9 @@ pub fn write_files(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<(), Error>
     }
     for (name, _) in files {
         if let Some(parent) = dir.join(name).parent() {
-            std::fs::create_dir_all(parent).map_err(|e| Error::write(parent, e))?;
+            make_dirs(parent, &mut staged.made)?;
         }
     }
-    let mut staged = Staged::default();
     for (name, bytes) in files {
         let path = dir.join(name);
         let tmp = temp_name(&path);
@@ -108,8 +108,29 @@ pub fn write_files(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<(), Error>
             return Err(Error::write(path, e));
         }
     }
-    // committed: the temporary files are renamed away, the backups go with `staged`
+    // committed: the temporary files are renamed away, the backups go with `staged`, the
+    // folders made stay
+    staged.made.clear();
     sync_dir(dir);
+    Ok(())
+}
+
+/// Creates `dir` and the folders above it that are missing, recording each one made (the
+/// outermost first) so that a failed run can remove them again.
+fn make_dirs(dir: &Path, made: &mut Vec<PathBuf>) -> Result<(), Error> {
+    let mut missing = Vec::new();
+    let mut at = Some(dir);
+    while let Some(p) = at.filter(|p| !p.as_os_str().is_empty() && !p.is_dir()) {
+        missing.push(p.to_path_buf());
+        at = p.parent();
+    }
+    for p in missing.into_iter().rev() {
+        match std::fs::create_dir(&p) {
+            Ok(()) => made.push(p),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && p.is_dir() => {}
+            Err(e) => return Err(Error::write(&p, e)),
+        }
+    }
     Ok(())
 }
 
@@ -178,6 +199,8 @@ fn sync_dir(dir: &Path) {
 struct Staged {
     paths: Vec<PathBuf>,
     dirs: Vec<PathBuf>,
+    /// Folders this run created, outermost first: removed (when empty) on failure.
+    made: Vec<PathBuf>,
 }
 
 impl Drop for Staged {
@@ -187,6 +210,9 @@ impl Drop for Staged {
         }
         for d in &self.dirs {
             let _ = std::fs::remove_dir_all(d);
+        }
+        for d in self.made.iter().rev() {
+            let _ = std::fs::remove_dir(d);
         }
     }
 }

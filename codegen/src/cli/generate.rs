@@ -54,6 +54,8 @@ pub struct Args {
 }
 
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
+    use super::target::{checked, robot_inputs, Shape};
+    checked(&args.out_dir, "--out-dir", Shape::FilesIn, &[])?;
     // generate everything before writing anything: an error leaves DIR as it was
     let mut options = args.thresholds.options(&args.boxes);
     options.f32 = !args.no_f32;
@@ -91,6 +93,19 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
         }
         if !files.iter().any(|(n, _)| *n == f.kernel.0) {
             files.push(f.kernel.clone());
+        }
+    }
+    // every file of the run follows the rule of every output, links included: `generate`
+    // writes its files in place, so a link among them is refused rather than followed
+    let inputs: Vec<PathBuf> = args.robots.iter().flat_map(|r| robot_inputs(r)).collect();
+    for (file, _) in &files {
+        let path = args.out_dir.join(file);
+        if checked(&path, "--out-dir", Shape::File, &inputs)? != path {
+            return Err(Error::input(
+                &path,
+                "--out-dir",
+                "a symbolic link: generate writes its files in place; remove the link",
+            ));
         }
     }
     let mut stale = Vec::new();

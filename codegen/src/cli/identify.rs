@@ -77,6 +77,19 @@ struct Report<'a> {
 }
 
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
+    let target = match &args.out {
+        Some(path) => {
+            let mut inputs = super::target::robot_inputs(&args.robot);
+            inputs.push(args.data.clone());
+            Some(super::target::checked(
+                path,
+                "--out",
+                super::target::Shape::File,
+                &inputs,
+            )?)
+        }
+        None => None,
+    };
     // the simplification only says which parameters the reduced set leaves out
     let (robot, base, simplified) = if args.reduced {
         let options = args.thresholds.options(&args.boxes);
@@ -108,7 +121,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
         .filter(|c| !keep.contains(c))
         .map(|c| cols.names[c].as_str())
         .collect();
-    if let Some(path) = &args.out {
+    if let Some(path) = &target {
         write_robot_file(args, path, &cols.names, &keep, &id)?;
     }
     let file_value = |name: &str| -> f64 {

@@ -14,6 +14,7 @@ mod report;
 mod simplify;
 mod simulate;
 mod sweep;
+mod target;
 mod thresholds;
 mod trajectory;
 

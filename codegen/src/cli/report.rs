@@ -110,6 +110,11 @@ fn command_line(args: &Args) -> String {
 
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     let start = Instant::now();
+    let mut inputs = super::target::robot_inputs(&args.robot);
+    inputs.extend(args.trajectory.clone());
+    let out_dir =
+        super::target::checked(&args.out, "--out", super::target::Shape::Folder, &inputs)?;
+    check_report_dir(&out_dir)?;
     for &k in args.sweep_kt.iter().chain(&args.sweep_kp) {
         check_fraction_option("--sweep-kt/--sweep-kp", k)?;
     }
@@ -235,8 +240,8 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
         .into_iter()
         .map(|(n, t)| (n, t.into_bytes()))
         .collect();
-    check_report_dir(&args.out)?;
-    replace_dir(&args.out, &files)?;
+    check_report_dir(&out_dir)?;
+    replace_dir(&out_dir, &files)?;
     progress(start, "done");
 
     let text = summary_text(args, &report, &box_name, &files);

@@ -41,6 +41,17 @@ pub struct Args {
 }
 
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
+    let mut inputs = super::target::robot_inputs(&args.robot);
+    inputs.push(args.trajectory.clone());
+    let target = match &args.out {
+        Some(p) => Some(super::target::checked(
+            p,
+            "--out",
+            super::target::Shape::File,
+            &inputs,
+        )?),
+        None => None,
+    };
     if !(args.torque_noise.is_finite() && (0.0..1.0).contains(&args.torque_noise)) {
         return Err(Error::Option {
             option: "--torque-noise".into(),
@@ -75,7 +86,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
         &noise,
         args.with_velocities,
     );
-    match &args.out {
+    match &target {
         Some(path) => {
             m.write_csv(path)?;
             let _ = writeln!(

@@ -106,6 +106,16 @@ pub struct Args {
 }
 
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
+    let inputs = super::target::robot_inputs(&args.robot);
+    let target = match &args.out {
+        Some(p) => Some(super::target::checked(
+            p,
+            "--out",
+            super::target::Shape::File,
+            &inputs,
+        )?),
+        None => None,
+    };
     let spec = args.synthesis.spec(&args.robot)?;
     let (robot, base) = pipeline::load_base_model(&args.robot)?;
     let (label, b) = match &args.box_name {
@@ -122,7 +132,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     } else {
         synthesize(&b, &spec, &robot.source, &label)?
     };
-    match &args.out {
+    match &target {
         Some(path) => {
             traj.write_csv(path)?;
             let _ = writeln!(

@@ -84,11 +84,25 @@ impl Measurements {
         crate::output::write_file(path, self.to_csv().as_bytes())
     }
 
-    /// Reads a measurements file for a robot with `dof` joints. The file is read line by
-    /// line: its size is bounded by [`MAX_SAMPLES`] rows of at most [`MAX_LINE_BYTES`] each.
+    /// Reads a measurements file for a robot with `dof` joints: a regular file (a FIFO
+    /// would block) of at most [`crate::robot::MAX_DATA_BYTES`], like every other data file,
+    /// read line by line: [`MAX_SAMPLES`] rows of at most [`MAX_LINE_BYTES`] each.
     pub fn read_csv(path: &Path, dof: usize) -> Result<Measurements, Error> {
+        let meta = crate::robot::regular_file(path, "file")?;
+        let limit = crate::robot::MAX_DATA_BYTES;
+        if meta.len() > limit {
+            return Err(Error::input(
+                path,
+                "file",
+                format!(
+                    "the file has {} bytes, beyond the limit of {limit} bytes",
+                    meta.len()
+                ),
+            ));
+        }
         let file = std::fs::File::open(path).map_err(|e| Error::read(path, e))?;
-        let mut reader = BufReader::new(file);
+        // the length can change between the check and the read: never read more than it
+        let mut reader = BufReader::new(file.take(limit + 1));
         let mut parser = Parser::new(path, dof)?;
         let mut line = String::new();
         let mut number = 0;
