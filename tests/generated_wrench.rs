@@ -143,6 +143,13 @@ macro_rules! wrench_tests {
                     }
                     regular += 1;
                     assert_eq!(est.bound, [0.0; 6], "the exact model has no model error");
+                    // with_params' `torque` takes the recursive form for every bundled robot
+                    // (its header says so): exact for any values, so no model error either
+                    let p = g::with_params::Params::FILE;
+                    let est_p = g::with_params::external_wrench(&q, &qd, &qdd, &measured, &p);
+                    assert_eq!(est_p.bound, [0.0; 6], "with_params' torque is exact");
+                    let e = relative_difference(&est_p.wrench, &est.wrench);
+                    assert!(e <= 1e-9, "with_params vs exact wrench: {e:e}");
                     if D >= 6 {
                         let e = relative_difference(&est.wrench, &wrench);
                         assert!(e <= 1e-9, "recovered wrench: {e:e} at q = {q:?}");

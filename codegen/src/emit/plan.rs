@@ -198,7 +198,7 @@ pub(super) fn plan<'a>(
                 "The exact `H(q, q̇)`, customised recursive form (Newton–Euler).",
                 "The exact `Γ = M(q) q̈ + H(q, q̇)` in one Newton–Euler pass.",
                 "The exact `(M(q), H(q, q̇))` in one body sharing the joints' trigonometry and rotations.",
-                "The exact gravity torques `G(q) = Γ(q, 0, 0)`, customised recursive form (Newton–Euler at rest).",
+                "The exact gravity torques `G(q)`: the rigid-body `Γ(q, 0, 0)` without friction (`torque(q, 0, 0)` adds the friction offsets `OFF`), customised recursive form (Newton–Euler at rest).",
             ],
         },
     );

@@ -456,8 +456,8 @@ impl<'a> Recursive<'a> {
         self.newton_euler_at(g, true, with_acceleration)
     }
 
-    /// The gravity torques `G(q) = Γ(q, 0, 0)`: Newton–Euler at rest, where the velocity
-    /// terms fold away.
+    /// The gravity torques `G(q)`, the rigid-body `Γ(q, 0, 0)` (no friction, so no offsets):
+    /// Newton–Euler at rest, where the velocity terms fold away.
     pub fn gravity(&self, g: &mut Graph) -> Vec<Id> {
         self.newton_euler_at(g, false, false)
     }

@@ -101,6 +101,12 @@ impl Shared<'_> {
         forward::forward_dynamics_fn(self.dof, float, runtime, self.fr.is_modelled(), doc)
     }
 
+    /// `forward_dynamics` of `with_params` where its `M` and `H` are exact for any values.
+    fn exact_forward_dynamics(&self) -> TokenStream {
+        let doc = "Forward dynamics `q̈ = M⁻¹ (Γ − H − F_fr)` of the exact model at the parameters `p` (its `mass_matrix_and_h_vector` is the recursive form), by a straight-line LDLᵀ factorisation; only rounding separates it from the true `q̈`. `None` when a pivot is not positive (`M` not numerically positive definite, or NaN input).";
+        forward::forward_dynamics_fn(self.dof, Float::F64, true, self.fr.is_modelled(), doc)
+    }
+
     /// `wrench_torque`, `torque_with_wrench` and `external_wrench` of an f64 submodule, with
     /// its own torque bound `bound`.
     pub(super) fn wrench_in(&self, runtime: bool, bound: TokenStream) -> TokenStream {
@@ -231,9 +237,20 @@ pub(super) fn with_params_module(sh: &Shared, plan: &WithParamsPlan) -> (Module,
             "`C_s(q, q̇)` with the base parameters read from `p`.",
         ],
     );
-    let pfd = fd(Float::F64, true);
-    // the harmonic form's structure: its bound, for the file's values
-    let pw = wrench_in(true, quote!(super::harmonic::TORQUE_ERROR_BOUND));
+    let [m_rec, h_rec, t_rec] = plan.takes_recursive;
+    let pfd = if m_rec && h_rec {
+        sh.exact_forward_dynamics()
+    } else {
+        fd(Float::F64, true)
+    };
+    // the recursive `torque` is exact for any values: only rounding is left, as in `exact`;
+    // the harmonic form's structure carries its bound, for the file's values
+    let n_l = usize_lit(dof);
+    let pw = if t_rec {
+        wrench_in(true, quote!([0.0; #n_l]))
+    } else {
+        wrench_in(true, quote!(super::harmonic::TORQUE_ERROR_BOUND))
+    };
     let fns = quote!(#fns #pf #pgc #pfd #pw);
     let all_names = base.all_parameter_names();
     let fields: Vec<Ident> = all_names.iter().map(|p| ident(&p.to_lowercase())).collect();
