@@ -1448,3 +1448,130 @@ fn a_bare_urdf_takes_every_option_of_the_urdf_table() {
         warned.notes
     );
 }
+
+/// `[base_parameters]` replaces a URDF's `<dynamics>`: a `[friction]` table next to it would
+/// be dropped, so it is an error naming the table.
+#[test]
+fn error_friction_next_to_base_parameters_on_a_urdf_robot() {
+    let extra =
+        format!("{URDF_OK}\n[base_parameters]\nZZ1R = 1.0\n\n[friction]\nFV = [1, 1, 1, 1]\n");
+    let e = error_with(&features_urdf(), &extra);
+    expect(
+        &e,
+        "arm.toml",
+        "friction",
+        "not allowed next to [base_parameters]",
+    );
+    // without [friction] the same file is not refused for friction
+    let dir = scratch("base_parameters_alone");
+    let extra = format!("{URDF_OK}\n[base_parameters]\nZZ1R = 1.0\n");
+    let loaded = load(&write_robot(&dir, &features_urdf(), &extra));
+    assert!(
+        loaded.as_ref().err().is_none_or(|e| e.field != "friction"),
+        "{loaded:?}"
+    );
+}
+
+/// The `[urdf]` table of the two-arm robot with `lock` set to `locks`.
+fn two_arms_toml(locks: &str) -> String {
+    format!(
+        "[urdf]\nfile = \"arm.urdf\"\ntip = \"tcp\"\nfreeze = [\"finger_r\", \"r2\"]\n\
+         lock = {{ {locks} }}\n[workspace]\nacceleration = [5, 5, 5]\n"
+    )
+}
+
+/// A mimic of a mimic is frozen at its mimic position: `finger_r` mimicking `finger_l`
+/// (`-1 * finger_l + 0.01`), itself mimicking `r1` (`0.05 * r1`), with `r1` locked at 0.7,
+/// gives the model of the fingers locked explicitly at 0.035 and -0.025 (no mimic at all).
+#[test]
+fn a_mimic_chain_freezes_at_its_mimic_positions() {
+    let chained = two_arms_urdf().replacen(
+        "<child link=\"finger_l\"/>",
+        "<child link=\"finger_l\"/>\n    <mimic joint=\"r1\" multiplier=\"0.05\" offset=\"0\"/>",
+        1,
+    );
+    let toml = |locks: &str| two_arms_toml(locks).replace("[\"finger_r\", \"r2\"]", "[\"r2\"]");
+    let a = load(&write_robot(
+        &scratch("mimic_chain"),
+        &chained,
+        &toml("torso_lift = 0.1, r1 = 0.7, finger_l = 0, finger_r = 0"),
+    ))
+    .unwrap();
+    let (links, joints) = two_arms();
+    let plain = urdf_text(&links, &joints);
+    let explicit = |l: f64, r: f64| {
+        let locks = format!("torso_lift = 0.1, r1 = 0.7, finger_l = {l}, finger_r = {r}");
+        let dir = scratch(&format!("mimic_explicit_{}", (l * 1e3) as i64));
+        load(&write_robot(&dir, &plain, &toml(&locks))).unwrap()
+    };
+    let b = explicit(0.035, -0.025);
+    // the leader's own lock value (0) instead of its mimic position gives another model
+    let c = explicit(0.0, 0.01);
+    let mut rng = StdRng::seed_from_u64(5);
+    let mut apart = 0.0_f64;
+    for _ in 0..20 {
+        let (q, _, _) = random_state(&a, &mut rng);
+        let (ma, mb) = (reference::crba(&a, &q), reference::crba(&b, &q));
+        let (ga, gb) = (
+            reference::gravity_vector(&a, &q),
+            reference::gravity_vector(&b, &q),
+        );
+        let e = relative_difference(&flat_ref(&ma), &flat_ref(&mb))
+            .max(relative_difference(ga.as_slice(), gb.as_slice()));
+        assert!(e < 1e-12, "mimic chain vs explicit locks: {e:e}");
+        let mc = reference::crba(&c, &q);
+        apart = apart.max(relative_difference(&flat_ref(&ma), &flat_ref(&mc)));
+    }
+    assert!(
+        apart > 1e-6,
+        "the fingers' positions should change M: {apart:e}"
+    );
+}
+
+#[test]
+fn error_mimic_cycles_and_locks_beyond_the_limits() {
+    let locks = "torso_lift = 0.1, finger_l = 0.02, r1 = 0.7";
+    let own = two_arms_urdf().replacen("<mimic joint=\"finger_l\"", "<mimic joint=\"finger_r\"", 1);
+    let e = error_with(&own, &two_arms_toml(locks));
+    expect(&e, "arm.toml", "urdf.freeze[finger_r]", "mimics itself");
+    let cycle = two_arms_urdf().replacen(
+        "<child link=\"finger_l\"/>",
+        "<child link=\"finger_l\"/>\n    <mimic joint=\"finger_r\"/>",
+        1,
+    );
+    let e = error_with(
+        &cycle,
+        &two_arms_toml("torso_lift = 0.1, finger_l = 0, r1 = 0.7"),
+    );
+    assert!(e.reason.contains("form a cycle"), "{e}");
+    // the prismatic finger's limits are [-0.3, 0.4] m, the revolute r1's [-2, 2.5] rad
+    let e = error_with(
+        &two_arms_urdf(),
+        &two_arms_toml("torso_lift = 0.1, finger_l = 0.5, r1 = 0.7"),
+    );
+    expect(
+        &e,
+        "arm.toml",
+        "urdf.lock.finger_l",
+        "outside its limits [-0.3, 0.4]",
+    );
+    let e = error_with(
+        &two_arms_urdf(),
+        &two_arms_toml("torso_lift = 0.1, finger_l = 0.02, r1 = -2.5"),
+    );
+    expect(
+        &e,
+        "arm.toml",
+        "urdf.lock.r1",
+        "outside its limits [-2, 2.5]",
+    );
+    // a mimic's own position is checked too: finger_l at 0.4 puts finger_r at -0.39 < -0.3
+    let e = error_with(
+        &two_arms_urdf(),
+        &two_arms_toml("torso_lift = 0.1, finger_l = 0.4, r1 = 0.7"),
+    );
+    assert!(
+        e.to_string().contains("finger_r") && e.reason.contains("outside"),
+        "{e}"
+    );
+}

@@ -698,6 +698,21 @@ impl<'a> Builder<'a> {
         };
         let warnings = super::plausibility::warnings(&robot);
         robot.notes.extend(warnings);
+        if self.angle_unit == AngleUnit::Deg {
+            let written: Vec<(String, f64)> = raw
+                .frames
+                .iter()
+                .enumerate()
+                .flat_map(|(k, f)| {
+                    let alpha = f.alpha.map(|x| (format!("frames[{k}].alpha"), x));
+                    let theta = f.theta.map(|x| (format!("frames[{k}].theta"), x));
+                    alpha.into_iter().chain(theta)
+                })
+                .collect();
+            robot
+                .notes
+                .extend(super::plausibility::radians_in_degrees(&written));
+        }
         Ok(robot)
     }
 
@@ -760,6 +775,12 @@ impl<'a> Builder<'a> {
         // identified values replace the URDF's inertials and <dynamics>; else the file's
         // friction arrays override the URDF's <dynamics>
         let (inertials, friction) = match &raw.base_parameters {
+            Some(_) if raw.friction.is_some() => {
+                return Err(self.err(
+                    "friction",
+                    "[friction] is not allowed next to [base_parameters] on a URDF robot: the                      identified values replace the URDF's inertials and <dynamics>; give the                      friction as FVj, FSj, OFFj in [base_parameters]",
+                ))
+            }
             Some(b) => {
                 let dof = chain.friction.len();
                 let (inertial, f) =

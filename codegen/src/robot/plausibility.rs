@@ -15,6 +15,37 @@ const LONGEST_PLAUSIBLE_LENGTH: f64 = 20.0;
 /// Gravity magnitudes (m/s²) outside this range (other than 0) are likely a unit mistake.
 const PLAUSIBLE_GRAVITY: (f64, f64) = (9.0, 10.5);
 
+/// How close (in the file's numbers) an angle of a `deg` file must be to a multiple of
+/// π/2 to read as radians: 1.5708 and 3.1416 are, 1.5 and 90 are not.
+const RADIAN_SLACK: f64 = 5e-4;
+
+/// A warning when every non-zero DH angle of a `deg` file, as written, sits on a multiple
+/// of π/2 in radians (`alpha = 1.5708`): radians in a deg file, the reverse of the twists
+/// beyond a turn that a `rad` file is warned about. `written` holds each angle's field and
+/// value as the file writes it.
+pub(super) fn radians_in_degrees(written: &[(String, f64)]) -> Option<Note> {
+    let turned: Vec<&(String, f64)> = written.iter().filter(|(_, x)| *x != 0.0).collect();
+    let quarter = std::f64::consts::FRAC_PI_2;
+    let on_quarter_turn = |x: f64| {
+        let k = (x / quarter).round();
+        k != 0.0 && (x - k * quarter).abs() <= RADIAN_SLACK
+    };
+    let (first, _) = turned.first()?;
+    turned.iter().all(|(_, x)| on_quarter_turn(*x)).then(|| Note {
+        kind: NoteKind::Warning,
+        field: first.clone(),
+        text: format!(
+            "every angle ({} of them) is a multiple of pi/2 in radians ({}), in a file with              angle_unit = \"deg\" (radians in a deg file?)",
+            turned.len(),
+            turned
+                .iter()
+                .map(|(_, x)| x.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    })
+}
+
 /// The plausibility warnings of a loaded robot.
 pub(super) fn warnings(robot: &Robot) -> Vec<Note> {
     let mut out = Vec::new();
@@ -86,4 +117,33 @@ pub(super) fn warnings(robot: &Robot) -> Vec<Note> {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn angles(values: &[f64]) -> Vec<(String, f64)> {
+        values
+            .iter()
+            .enumerate()
+            .map(|(k, &x)| (format!("frames[{k}].alpha"), x))
+            .collect()
+    }
+
+    #[test]
+    fn radians_in_a_deg_file_are_noticed() {
+        let note = radians_in_degrees(&angles(&[0.0, 1.5708, -1.5708, 3.1416])).unwrap();
+        assert_eq!(note.field, "frames[1].alpha");
+        assert!(note.text.contains("3 of them") && note.text.contains("1.5708"));
+        // degrees, a single non-quarter angle, or nothing turned: no warning
+        for ok in [
+            &[90.0, -90.0][..],
+            &[1.5708, 1.5][..],
+            &[0.0, 0.0][..],
+            &[][..],
+        ] {
+            assert!(radians_in_degrees(&angles(ok)).is_none(), "{ok:?}");
+        }
+    }
 }

@@ -227,9 +227,17 @@ fn freeze(
         Kind::Prismatic => x * options.units.1,
         _ => x * options.units.0,
     };
+    // a lock given a position other than 0 is `lock.NAME`; a frozen one (at 0) `freeze`
+    let field_of = |name: &str, own: f64| {
+        if own != 0.0 {
+            format!("urdf.lock.{name}")
+        } else {
+            format!("urdf.freeze[{name}]")
+        }
+    };
     let mut locks = Vec::new();
     for (name, own) in options.freeze {
-        let field = format!("urdf.freeze[{name}]");
+        let field = field_of(name, *own);
         let Some(&k) = index.get(name) else {
             return Err(RobotError::new(
                 options.source.file,
@@ -251,18 +259,15 @@ fn freeze(
         }
         let q = match &j.mimic {
             Some(m) => {
-                let leader = match (options.freeze.get(&m.leader), index.get(&m.leader)) {
-                    (Some(x), Some(&l)) => si(l, *x),
-                    _ => 0.0,
-                };
-                let q = m.multiplier * leader + m.offset;
+                let q = mimic_position(joints, &index, k, options, &si)
+                    .map_err(|reason| RobotError::new(options.source.file, &field, reason))?;
                 if q != own && own != 0.0 {
                     return Err(RobotError::new(
                         options.source.file,
                         field,
                         format!(
-                            "joint `{name}` mimics `{}`: its lock position is {} * {leader} + \
-                             {} = {q}, not {own}; lock the leader instead",
+                            "joint `{name}` mimics `{}`: its lock position is {} * (the \
+                             leader's position) + {} = {q}, not {own}; lock the leader instead",
                             m.leader, m.multiplier, m.offset
                         ),
                     ));
@@ -271,6 +276,8 @@ fn freeze(
             }
             None => own,
         };
+        check_lock(&joints[k], q)
+            .map_err(|reason| RobotError::new(options.source.file, &field, reason))?;
         locks.push((k, q));
     }
     for (k, q) in locks {
@@ -293,6 +300,78 @@ fn freeze(
             });
         }
         j.kind = Kind::Fixed;
+    }
+    Ok(())
+}
+
+/// The lock position (SI) of the frozen mimic joint `k`: `multiplier * leader + offset`,
+/// with the leader's own lock position, itself resolved when the leader is a mimic too (a
+/// joint not in `freeze` at 0). A mimic of itself, or a cycle of mimics, has none.
+fn mimic_position(
+    joints: &[Joint],
+    index: &BTreeMap<String, usize>,
+    k: usize,
+    options: &ReadOptions<'_>,
+    si: &dyn Fn(usize, f64) -> f64,
+) -> Result<f64, String> {
+    let mut path = vec![k];
+    let mut at = k;
+    // the chain of leaders from `k` to a joint that mimics nobody
+    while let Some(m) = &joints[at].mimic {
+        let Some(&l) = index.get(&m.leader) else {
+            return Ok(0.0); // an unknown leader is reported where mimics are read
+        };
+        if let Some(first) = path.iter().position(|&p| p == l) {
+            let names: Vec<&str> = path[first..]
+                .iter()
+                .chain(std::iter::once(&l))
+                .map(|&p| joints[p].name.as_str())
+                .collect();
+            return Err(if path.len() - first == 1 {
+                format!(
+                    "joint `{}` mimics itself (URDF line {})",
+                    names[0], joints[at].line
+                )
+            } else {
+                format!("the mimic joints form a cycle: {}", names.join(" mimics "))
+            });
+        }
+        path.push(l);
+        at = l;
+    }
+    let root = *path.last().unwrap_or(&k);
+    let mut q = options
+        .freeze
+        .get(&joints[root].name)
+        .map_or(0.0, |&x| si(root, x));
+    for &p in path.iter().rev().skip(1) {
+        if let Some(m) = &joints[p].mimic {
+            q = m.multiplier * q + m.offset;
+        }
+    }
+    Ok(q)
+}
+
+/// A lock position (SI) within the joint's limits (when the URDF gives them) and the
+/// magnitude limits of every position.
+fn check_lock(j: &Joint, q: f64) -> Result<(), String> {
+    let quantity = match j.kind {
+        Kind::Prismatic => super::limits::Quantity::Length,
+        _ => super::limits::Quantity::Angle,
+    };
+    super::limits::within(q, quantity)?;
+    let (lo, hi) = (
+        j.lower.unwrap_or(f64::NEG_INFINITY),
+        j.upper.unwrap_or(f64::INFINITY),
+    );
+    // continuous joints have no limits; a URDF's lower = upper = 0 means none are given
+    let limited = j.kind != Kind::Continuous && !(lo == 0.0 && hi == 0.0);
+    if limited && !(lo - 1e-12..=hi + 1e-12).contains(&q) {
+        return Err(format!(
+            "the lock position {q} of joint `{}` is outside its limits [{lo}, {hi}] (URDF line \
+             {}); give a position within them",
+            j.name, j.line
+        ));
     }
     Ok(())
 }
