@@ -131,6 +131,8 @@ mod tests {
             .collect()
     }
 
+    // the angles are written as robot files round them, which is what is detected
+    #[allow(clippy::approx_constant)]
     #[test]
     fn radians_in_a_deg_file_are_noticed() {
         let note = radians_in_degrees(&angles(&[0.0, 1.5708, -1.5708, 3.1416])).unwrap();
