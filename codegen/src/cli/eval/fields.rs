@@ -177,6 +177,42 @@ pub const FIELDS: &[Field] = &[
         prepare: forward_dynamics,
     },
     Field {
+        name: "dtau_dq",
+        doc: "d tau / d q, row i column j = d tau_i / d q_j (torque_derivatives' first)",
+        default: false,
+        prepare: |m, s| torque_derivative(m, s, false),
+    },
+    Field {
+        name: "dtau_dqd",
+        doc: "d tau / d qd, friction's FV on the diagonal (sign's derivative taken as 0)",
+        default: false,
+        prepare: |m, s| torque_derivative(m, s, true),
+    },
+    Field {
+        name: "dG_dq",
+        doc: "d G / d q (gravity_derivative)",
+        default: false,
+        prepare: gravity_derivative,
+    },
+    Field {
+        name: "dqdd_dq",
+        doc: "d qdd / d q of the forward dynamics at the state's tau (absent without one)",
+        default: false,
+        prepare: |m, _| forward_derivative(m, ForwardPart::ByPosition),
+    },
+    Field {
+        name: "dqdd_dqd",
+        doc: "d qdd / d qd of the forward dynamics at the state's tau (absent without one)",
+        default: false,
+        prepare: |m, _| forward_derivative(m, ForwardPart::ByVelocity),
+    },
+    Field {
+        name: "M_inv",
+        doc: "the inverse inertia matrix, d qdd / d tau",
+        default: false,
+        prepare: |m, _| forward_derivative(m, ForwardPart::Inverse),
+    },
+    Field {
         name: "W_columns",
         doc: "the names of the regressor's columns: base parameters, then FVj, FSj, OFFj",
         default: false,
@@ -475,6 +511,153 @@ fn regressor(m: &Model, _: &mut Shared) -> Prepared {
         eval: Box::new(RegressorField {
             tape: w.tape().clone(),
             kinds: w.columns.kinds.clone(),
+        }),
+    }
+}
+
+/// The names `q1 … qn` (or `qd1 …`).
+fn joint_inputs(prefix: &str, n: usize) -> Vec<String> {
+    (1..=n).map(|j| format!("{prefix}{j}")).collect()
+}
+
+/// `∂Γ/∂q` or `∂Γ/∂q̇` row by row: the Newton–Euler graph differentiated in forward mode (as
+/// the generated `torque_derivatives`), with `FV` added on the diagonal of `∂Γ/∂q̇`.
+fn torque_derivative(m: &Model, s: &mut Shared, by_velocity: bool) -> Prepared {
+    let n = m.dof();
+    let prefix = if by_velocity { "qd" } else { "q" };
+    let viscous: Vec<(usize, f64)> = m
+        .base
+        .friction
+        .iter()
+        .filter(|p| by_velocity && p.kind == FrictionKind::Viscous)
+        .map(|p| (p.joint, p.value))
+        .collect();
+    let then: Then = Box::new(move |_, out| {
+        for &(j, fv) in &viscous {
+            out[j * n + j] += fv;
+        }
+    });
+    tape_field(
+        s,
+        Shape::Matrix(n, n),
+        |r, g| {
+            let tau = r.newton_euler(g, true);
+            g.jacobian(&tau, &joint_inputs(prefix, n))
+        },
+        Some(then),
+    )
+}
+
+fn gravity_derivative(m: &Model, s: &mut Shared) -> Prepared {
+    let n = m.dof();
+    tape_field(
+        s,
+        Shape::Matrix(n, n),
+        |r, g| {
+            let gravity = r.gravity(g);
+            g.jacobian(&gravity, &joint_inputs("q", n))
+        },
+        None,
+    )
+}
+
+/// Which result of the forward dynamics' derivatives a field prints.
+#[derive(Clone, Copy)]
+enum ForwardPart {
+    ByPosition,
+    ByVelocity,
+    Inverse,
+}
+
+/// `∂q̈/∂q`, `∂q̈/∂q̇` or `M⁻¹` at the forward dynamics' `q̈` for the state's `τ`: `M`, `H`
+/// and the torque's derivatives from their own tapes (the last at that `q̈`, not the state's),
+/// then `∂q̈/∂x = −M⁻¹ ∂Γ/∂x`.
+struct ForwardDerivative {
+    m_and_h: Tape,
+    torque_jacobian: Tape,
+    friction: Vec<FrictionParameter>,
+    part: ForwardPart,
+    n: usize,
+}
+
+impl Eval for ForwardDerivative {
+    fn at(&self, s: &State, _: &[f64], work: &mut Vec<f64>, out: &mut [f64]) -> bool {
+        let Some(tau) = &s.tau else { return false };
+        let n = self.n;
+        let mut mh = vec![0.0; n * n + n];
+        self.m_and_h.eval_into(&s.q, &s.qd, &[], work, &mut mh);
+        let (m, h) = mh.split_at(n * n);
+        let mut rhs: Vec<f64> = (0..n).map(|i| tau[i] - h[i]).collect();
+        let mut friction = vec![0.0; n];
+        add_friction(&self.friction, &s.qd, &mut friction);
+        for (r, f) in rhs.iter_mut().zip(&friction) {
+            *r -= f;
+        }
+        let rows: Vec<Vec<f64>> = m.chunks(n.max(1)).map(<[f64]>::to_vec).collect();
+        let Some(qdd) = solve_spd(&rows, &rhs) else {
+            return false;
+        };
+        // M⁻¹ column by column
+        let mut inverse = vec![0.0; n * n];
+        for j in 0..n {
+            let mut e = vec![0.0; n];
+            e[j] = 1.0;
+            let Some(col) = solve_spd(&rows, &e) else {
+                return false;
+            };
+            for i in 0..n {
+                inverse[i * n + j] = col[i];
+            }
+        }
+        let d = match self.part {
+            ForwardPart::Inverse => {
+                out.copy_from_slice(&inverse);
+                return true;
+            }
+            part => {
+                let mut d = vec![0.0; 2 * n * n];
+                self.torque_jacobian.eval_into(&s.q, &s.qd, &qdd, work, &mut d);
+                if matches!(part, ForwardPart::ByVelocity) {
+                    for p in &self.friction {
+                        if p.kind == FrictionKind::Viscous {
+                            d[n * n + p.joint * n + p.joint] += p.value;
+                        }
+                    }
+                    d.split_off(n * n)
+                } else {
+                    d.truncate(n * n);
+                    d
+                }
+            }
+        };
+        for i in 0..n {
+            for j in 0..n {
+                out[i * n + j] = -(0..n).map(|k| inverse[i * n + k] * d[k * n + j]).sum::<f64>();
+            }
+        }
+        true
+    }
+}
+
+fn forward_derivative(m: &Model, part: ForwardPart) -> Prepared {
+    let n = m.dof();
+    let r = m.recursive();
+    let mut g = Graph::default();
+    let mut outputs = full_mass_matrix(&r, &mut g, n);
+    outputs.extend(r.newton_euler(&mut g, false));
+    let m_and_h = g.tape(&outputs);
+    let mut g = Graph::default();
+    let tau = r.newton_euler(&mut g, true);
+    let mut jacobian = g.jacobian(&tau, &joint_inputs("q", n));
+    jacobian.extend(g.jacobian(&tau, &joint_inputs("qd", n)));
+    Prepared {
+        shape: Shape::Matrix(n, n),
+        eval: Box::new(ForwardDerivative {
+            m_and_h,
+            torque_jacobian: g.tape(&jacobian),
+            friction: m.base.friction.clone(),
+            part,
+            n,
         }),
     }
 }
