@@ -2,8 +2,9 @@
 //! error's message (file, field, reason) and leaves no output behind.
 //!
 //! Its logic is tested in-process (the file is included as a module); the whole thing — cargo
-//! running it as a build script and failing — on a throw-away crate whose `build` is this
-//! `build.rs`, with a broken robot in its `robots/`.
+//! running it as a build script and failing — on a throw-away crate with a broken robot in
+//! its `robots/`, whose build script runs the root package's, the binary cargo compiled for
+//! this test (so the generator is not compiled a second time).
 
 #[path = "../build.rs"]
 #[allow(dead_code)]
@@ -109,39 +110,63 @@ fn no_robot_is_an_error() {
     assert!(err.contains("no robot description"), "{err}");
 }
 
+/// The root package's build script as cargo compiled it for this test: the newest
+/// `build-script-build` of a `dynsimp-<hash>` folder beside this test's `OUT_DIR` (cargo
+/// compiles it before the tests, so none is older than the sources; a newer one, of another
+/// profile, is compiled from them too).
+fn compiled_build_script() -> std::path::PathBuf {
+    let build = Path::new(env!("OUT_DIR"))
+        .ancestors()
+        .nth(2)
+        .expect("OUT_DIR is target/<profile>/build/dynsimp-<hash>/out");
+    std::fs::read_dir(build)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|dir| {
+            let name = dir.file_name().unwrap().to_string_lossy().into_owned();
+            name.strip_prefix("dynsimp-")
+                .is_some_and(|hash| hash.chars().all(|c| c.is_ascii_hexdigit()))
+        })
+        .map(|dir| dir.join("build-script-build"))
+        .filter(|script| script.is_file())
+        .max_by_key(|script| std::fs::metadata(script).and_then(|m| m.modified()).ok())
+        .unwrap_or_else(|| panic!("no dynsimp-*/build-script-build in {}", build.display()))
+}
+
 /// Cargo runs `build.rs` on a crate whose `robots/` holds a broken file: the build fails,
 /// cargo shows the message, and the build script's `OUT_DIR` holds no module.
 #[test]
 fn cargo_build_fails_with_the_message() {
     let dir = scratch("crate");
-    let manifest = format!(
-        r#"# written by tests/build_script.rs
+    let manifest = r#"# written by tests/build_script.rs
 [package]
 name = "broken-robot"
 version = "0.0.0"
 edition = "2021"
 publish = false
-build = {build:?}
+build = "build.rs"
 
 [lib]
 path = "lib.rs"
 
-[build-dependencies]
-dynsimp-codegen = {{ path = {codegen:?}, default-features = false }}
-
-# the build script runs the generator unoptimised (cargo's default), which compiles fastest:
-# this build only has to generate one PUMA and fail on the second file
 [profile.release]
 debug = false
 
 [workspace]
-"#,
-        build = root().join("build.rs").display().to_string(),
-        codegen = root().join("codegen").display().to_string(),
+"#;
+    // cargo runs this in the crate's folder with the crate's OUT_DIR, and the root package's
+    // build script inherits both, its output and its exit status
+    let shim = format!(
+        "// written by tests/build_script.rs: the root package's build script, compiled\n\
+         fn main() {{\n    \
+             let status = std::process::Command::new({script:?}).status().expect(\"it runs\");\n    \
+             std::process::exit(status.code().unwrap_or(1));\n\
+         }}\n",
+        script = compiled_build_script().display().to_string(),
     );
+    std::fs::write(dir.join("build.rs"), shim).unwrap();
     std::fs::write(dir.join("Cargo.toml"), manifest).unwrap();
     std::fs::write(dir.join("lib.rs"), "#![no_std]\n").unwrap();
-    std::fs::copy(root().join("Cargo.lock"), dir.join("Cargo.lock")).unwrap();
     std::fs::create_dir_all(dir.join("robots")).unwrap();
     std::fs::write(dir.join("robots/a_good.toml"), puma560()).unwrap();
     std::fs::write(dir.join("robots/b_broken.toml"), broken_puma560()).unwrap();

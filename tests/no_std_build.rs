@@ -1,22 +1,27 @@
 //! The root package builds as `no_std`, and the generated functions have no panicking path.
 //!
-//! How: a throw-away crate under `CARGO_TARGET_TMPDIR` compiles the root package's `src/lib.rs`
-//! as its module `dynsimp` (with `OUT_DIR` pointing at the modules this test's own build script
-//! run generated, so the generator is neither built nor run again), depends on `libm` as the
-//! root package does, is itself `#![no_std]`, defines its own `#[panic_handler]`, and exports
-//! one `#[no_mangle] extern "C"` wrapper per generated function (every `pub fn` of every
-//! robot's module and submodules, read from the generated source). It is built in release as
-//! an `rlib`:
+//! How: a throw-away `#![no_std]` crate under `CARGO_TARGET_TMPDIR`, which defines its own
+//! `#[panic_handler]` and exports one `#[no_mangle] extern "C"` wrapper per generated function
+//! (every `pub fn` of every robot's module and submodules, read from the source this test's
+//! own build script run generated), is compiled with `rustc` as an `rlib` against the root
+//! package's rlib, the one cargo built for this test (so neither the generator nor the root
+//! package is built again):
 //!
-//! - `no_std`: were `std` anywhere in the dependency graph, the crate's `#[panic_handler]`
-//!   would be a second `panic_impl` lang item and the build would fail;
+//! - `no_std`: were `std` anywhere in the root package's dependency graph, the probe's
+//!   `#[panic_handler]` would be a second `panic_impl` lang item and the build would fail;
 //! - no panicking path: every panic in Rust goes through `core` (`core::panicking::*`,
-//!   `panic_bounds_check`, `unwrap_failed`, `slice_*_fail`, …), which is not in the rlib, so a
-//!   panicking path shows as a reference to such a symbol. `nm` lists the rlib's undefined
-//!   symbols: none may be one. Then, from `objdump -t -r` of the probe's and libm's object
-//!   files, the code reachable from the wrappers (the generated functions, libm's `sincos`,
-//!   `rem_pio2`, …) is followed through its relocations: no reachable symbol may be a panic
-//!   (libm has panicking paths, in functions the generated code does not call).
+//!   `panic_bounds_check`, `unwrap_failed`, `slice_*_fail`, …), which is in neither rlib, so
+//!   a panicking path shows as a reference to such a symbol. `nm` lists the two rlibs'
+//!   undefined symbols: none may be one. Then, from `objdump -t -r` of the probe's, the root
+//!   package's and libm's object files, the code reachable from the wrappers (the generated
+//!   functions, libm's `sincos`, `rem_pio2`, …) is followed through its relocations: no
+//!   reachable symbol may be a panic (libm has panicking paths, in functions the generated
+//!   code does not call).
+//!
+//! The generated functions are `#[inline]`, so their machine code is the probe's, compiled at
+//! `opt-level = 1` as the workspace's release profile compiles the root package: a higher
+//! level inlines and deletes more, which adds no panicking path to those this finds absent
+//! (and compiles the 8 MB of generated source about twice as slowly).
 //!
 //! An rlib needs no linking, so no `eh_personality`, target or linker setup: this works on
 //! any host with binutils. The probe is built with `panic = "abort"` as firmware is (and so
@@ -28,12 +33,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// The probe crate's directory; its target dir is `<dir>/target`, apart from the workspace's
-/// so that the build does not wait for the lock the running `cargo test` holds.
+/// The probe crate's directory (its source and its rlib).
 fn probe_dir() -> PathBuf {
     Path::new(env!("CARGO_TARGET_TMPDIR")).join("no_std_probe")
 }
@@ -186,114 +186,96 @@ fn write(path: &Path, text: &str) {
     std::fs::write(path, text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
 }
 
-/// Writes the probe crate and builds it in release; returns its rlib and libm's.
+/// The newest file of the test's own `deps` folder named `lib{crate_name}-<hash>.rlib`: the
+/// rlib this test binary was linked with (cargo builds it before its tests, so no rlib of that
+/// crate is older than the sources, and a newer one, from `cargo bench`, is built from them too).
+fn workspace_rlib(crate_name: &str) -> PathBuf {
+    workspace_rlibs(crate_name)
+        .into_iter()
+        .max_by_key(|p| std::fs::metadata(p).and_then(|m| m.modified()).ok())
+        .unwrap_or_else(|| panic!("no lib{crate_name}-*.rlib beside the test binary"))
+}
+
+/// Every `lib{crate_name}-<hash>.rlib` of the test's own `deps` folder.
+fn workspace_rlibs(crate_name: &str) -> Vec<PathBuf> {
+    let exe = std::env::current_exe().expect("the test binary's path");
+    let deps = exe
+        .parent()
+        .expect("the test binary is in target/<profile>/deps");
+    let prefix = format!("lib{crate_name}-");
+    std::fs::read_dir(deps)
+        .unwrap_or_else(|e| panic!("{}: {e}", deps.display()))
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            let name = p.file_name().unwrap().to_string_lossy();
+            name.starts_with(&prefix) && name.ends_with(".rlib")
+        })
+        .collect()
+}
+
+/// Writes the probe crate and compiles it with `rustc` against the root package's rlib as
+/// cargo built it for this test (the generated code is not compiled a second time); returns
+/// the probe's rlib, the root package's and libm's.
 fn build_probe() -> Probe {
     let dir = probe_dir();
-    let manifest = String::from(
-        r#"# written by tests/no_std_build.rs
-[package]
-name = "no-std-probe"
-version = "0.0.0"
-edition = "2021"
-publish = false
-
-[lib]
-path = "lib.rs"
-crate-type = ["rlib"]
-
-[dependencies]
-# the root package's only dependency
-libm = "0.2"
-
-[profile.release]
-debug = false
-# as firmware is built; and so that the C wrappers need no abort-on-unwind guard
-# (`panic_cannot_unwind`) around the Rust calls they make
-panic = "abort"
-
-[workspace]
-"#,
-    );
+    let dynsimp = workspace_rlib("dynsimp");
+    let deps = dynsimp.parent().unwrap().to_path_buf();
     let mut lib = String::from(
         "//! Written by tests/no_std_build.rs: the generated functions behind C symbols.\n\
          #![no_std]\n\n\
-         // Would be a duplicate `panic_impl` lang item if std were linked in.\n\
+         // The root package, as cargo built it: were std in its dependency graph, the panic\n\
+         // handler below would be a duplicate `panic_impl` lang item.\n\
+         extern crate dynsimp;\n\n\
          #[panic_handler]\nfn on_panic(_: &core::panic::PanicInfo) -> ! {\n    loop {}\n}\n\n",
     );
-    // the root package's library, as a module: its `#![no_std]` is the probe's own
-    lib.push_str(&format!(
-        "#[path = {:?}]\n#[allow(unused_attributes, clippy::all)]\npub mod dynsimp;\n\n",
-        root().join("src/lib.rs").display().to_string()
-    ));
     for w in wrappers() {
         lib.push_str(&w.source);
         lib.push('\n');
     }
-    write(&dir.join("Cargo.toml"), &manifest);
     write(&dir.join("lib.rs"), &lib);
-    // the workspace's lock file: the same dependency versions, nothing to resolve anew
-    std::fs::copy(root().join("Cargo.lock"), dir.join("Cargo.lock")).expect("Cargo.lock copied");
 
     let start = Instant::now();
-    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let output = Command::new(cargo)
-        .args([
-            "build",
-            "--release",
-            "--lib",
-            "--message-format=json-render-diagnostics",
-            "--manifest-path",
-        ])
-        .arg(dir.join("Cargo.toml"))
-        .arg("--target-dir")
-        .arg(dir.join("target"))
-        .env_remove("CARGO_TARGET_DIR")
-        // read by `src/lib.rs`'s `include!(concat!(env!("OUT_DIR"), …))`
-        .env("OUT_DIR", env!("OUT_DIR"))
-        .env_remove("RUSTFLAGS")
-        .env_remove("CARGO_ENCODED_RUSTFLAGS")
+    let rustc = std::env::var_os("RUSTC").unwrap_or_else(|| "rustc".into());
+    let probe = dir.join("libno_std_probe.rlib");
+    let output = Command::new(rustc)
+        .args(["--edition", "2021", "--crate-type", "rlib"])
+        .args(["--crate-name", "no_std_probe"])
+        // as firmware is built; and so that the C wrappers need no abort-on-unwind guard
+        // (`panic_cannot_unwind`) around the Rust calls they make
+        .args(["-C", "panic=abort", "-C", "opt-level=1"])
+        // machine code only, as cargo builds an rlib: binutils cannot read LLVM's bitcode
+        .args(["-C", "embed-bitcode=no"])
+        .arg("--extern")
+        .arg(format!("dynsimp={}", dynsimp.display()))
+        .arg("-L")
+        .arg(format!("dependency={}", deps.display()))
+        .arg("-o")
+        .arg(&probe)
+        .arg(dir.join("lib.rs"))
         .output()
-        .expect("cargo runs");
+        .expect("rustc runs");
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(
         output.status.success(),
         "the no_std probe crate does not build:\n{stderr}"
     );
     eprintln!(
-        "no_std probe built in {:.1} s",
-        start.elapsed().as_secs_f64()
+        "no_std probe built in {:.1} s against {}",
+        start.elapsed().as_secs_f64(),
+        dynsimp.display()
     );
-    let messages = String::from_utf8_lossy(&output.stdout);
-    let rlib = |package: &str| -> PathBuf {
-        artifact(&messages, package)
-            .unwrap_or_else(|| panic!("no rlib of {package} among cargo's artifacts:\n{messages}"))
-    };
     Probe {
-        probe: rlib("no-std-probe"),
-        libm: rlib("libm"),
+        probe,
+        dynsimp,
+        libm: workspace_rlibs("libm"),
     }
-}
-
-/// The rlib cargo reports for `package` (`--message-format=json`), read without a JSON
-/// library: the `compiler-artifact` line of the package, its file ending in `.rlib`.
-fn artifact(messages: &str, package: &str) -> Option<PathBuf> {
-    messages
-        .lines()
-        .filter(|l| l.contains("\"reason\":\"compiler-artifact\""))
-        .filter(|l| {
-            l.contains(&format!("\"name\":\"{}\"", package.replace('-', "_")))
-                || l.contains(&format!("\"name\":\"{package}\""))
-        })
-        .find_map(|l| {
-            let end = l.find(".rlib\"")? + ".rlib".len();
-            let start = l[..end].rfind('"')? + 1;
-            Some(PathBuf::from(&l[start..end]))
-        })
 }
 
 struct Probe {
     probe: PathBuf,
-    libm: PathBuf,
+    dynsimp: PathBuf,
+    /// every build of libm beside the root package's rlib (the one it links is among them)
+    libm: Vec<PathBuf>,
 }
 
 /// The code of the object files of some rlibs, as a graph: one node per code section (with
@@ -400,12 +382,12 @@ impl Code {
     }
 }
 
-/// `nm` on the rlib's object files (the `lib.rmeta` member is not one: its complaint on
+/// `nm` on the rlibs' object files (the `lib.rmeta` member is not one: its complaint on
 /// stderr is ignored).
-fn nm(rlib: &Path, args: &[&str]) -> String {
+fn nm(rlibs: &[&Path], args: &[&str]) -> String {
     let output = Command::new("nm")
         .args(args)
-        .arg(rlib)
+        .args(rlibs)
         .output()
         .expect("`nm` (binutils) runs");
     String::from_utf8_lossy(&output.stdout).into_owned()
@@ -428,10 +410,16 @@ fn is_panic(symbol: &str) -> bool {
 
 #[test]
 fn root_package_is_no_std_and_generated_code_cannot_panic() {
-    let Probe { probe: rlib, libm } = build_probe();
+    let Probe {
+        probe,
+        dynsimp,
+        libm,
+    } = build_probe();
+    // the wrappers and the generated code they call
+    let rlibs = [probe.as_path(), dynsimp.as_path()];
 
     // every wrapper is there, as code, and no panicking function is compiled in
-    let defined = nm(&rlib, &["--defined-only", "--print-size", "--demangle"]);
+    let defined = nm(&rlibs, &["--defined-only", "--print-size", "--demangle"]);
     let mut size: BTreeMap<String, u64> = BTreeMap::new();
     for line in defined.lines() {
         let fields: Vec<&str> = line.splitn(4, ' ').collect();
@@ -463,39 +451,53 @@ fn root_package_is_no_std_and_generated_code_cannot_panic() {
         );
     }
 
-    // no reference to anything that panics, and nothing from std
-    let undefined = nm(&rlib, &["--undefined-only"]);
-    let demangled = nm(&rlib, &["--undefined-only", "--demangle"]);
-    let referenced: Vec<&str> = undefined.lines().chain(demangled.lines()).collect();
-    for line in &referenced {
-        if line.ends_with(':') {
+    // no reference to anything that panics, and nothing from std; what one object file of
+    // the two rlibs takes from another is not looked at twice
+    let defined_raw = nm(&rlibs, &["--defined-only"]);
+    let own: BTreeSet<&str> = defined_raw
+        .lines()
+        .filter_map(|l| l.split_whitespace().last())
+        .collect();
+    let undefined = nm(&rlibs, &["--undefined-only"]);
+    let demangled = nm(&rlibs, &["--undefined-only", "--demangle"]);
+    let mut referenced: BTreeSet<String> = BTreeSet::new();
+    for (raw, readable) in undefined.lines().zip(demangled.lines()) {
+        if raw.ends_with(':') || raw.trim().is_empty() {
             continue; // the name of an archive member
         }
-        let name = line.split_whitespace().last().unwrap_or("");
-        assert!(
-            !is_panic(name),
-            "a panicking path: the generated code references {name}"
-        );
-        assert!(
-            !name.contains("std::") && !name.contains("3std"),
-            "std is referenced: {name}"
-        );
+        let raw = raw.split_whitespace().last().unwrap_or("");
+        if own.contains(raw) {
+            continue;
+        }
+        let name = readable.split_whitespace().last().unwrap_or("");
+        for name in [raw, name] {
+            assert!(
+                !is_panic(name),
+                "a panicking path: the generated code references {name}"
+            );
+            assert!(
+                !name.contains("std::") && !name.contains("3std"),
+                "std is referenced: {name}"
+            );
+        }
+        referenced.insert(name.to_string());
     }
     eprintln!(
-        "undefined symbols of the probe: {}",
-        demangled
-            .lines()
-            .filter(|l| !l.ends_with(':'))
-            .filter_map(|l| l.split_whitespace().last())
-            .collect::<Vec<_>>()
-            .join(", ")
+        "undefined symbols of the probe and the root package: {}",
+        referenced.into_iter().collect::<Vec<_>>().join(", ")
     );
 
-    // libm's sin/cos included: nothing reachable from a wrapper, in the probe's code or in
-    // libm's, refers to a panicking function (libm has some, in functions we do not call)
+    // libm's sin/cos included: nothing reachable from a wrapper, in the probe's code, the
+    // root package's or libm's, refers to a panicking function (libm has some, in functions
+    // we do not call)
     let mut code = Code::default();
-    code.add(&rlib);
-    code.add(&libm);
+    for rlib in rlibs
+        .iter()
+        .copied()
+        .chain(libm.iter().map(PathBuf::as_path))
+    {
+        code.add(rlib);
+    }
     let roots: Vec<String> = wrappers().into_iter().map(|w| w.symbol).collect();
     for root in &roots {
         assert!(code.section_of.contains_key(root), "objdump sees {root}");
