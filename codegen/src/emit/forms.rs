@@ -6,10 +6,7 @@ use std::sync::Arc;
 use proc_macro2::TokenStream;
 
 use super::graph::{Graph, Id};
-// the reach probe (`graph::prune_reach`) reads the box ranges from here
 use super::ir::Ops;
-#[cfg(test)]
-pub(crate) use super::lower::input_range;
 use crate::params::BaseModel;
 use crate::symbolic::ParamId;
 

@@ -9,8 +9,6 @@
 mod affine;
 mod identity;
 mod prune;
-#[cfg(test)]
-mod prune_reach;
 mod reassociate;
 mod tape;
 

@@ -289,3 +289,95 @@ impl Graph {
             .collect()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Graph;
+    use crate::emit::budget::largest_magnitudes;
+    use crate::emit::lower::input_range;
+    use crate::emit::recursive::Recursive;
+    use rand::rngs::StdRng;
+    use rand::{Rng, SeedableRng};
+    use std::collections::HashMap;
+
+    /// The KR500's recursive torque pruned to 1 % of each output's largest magnitude: the
+    /// pruned program (rebuilt by `pruned_into`, as the emitter lowers it) stays within the
+    /// proven bound of the exact graph at sampled states of the box, the bound within the
+    /// budget, and the pruning saves operations. The states have the rates at vertices, one
+    /// in four a vertex in every input: the error is linear in `q̈` and quadratic in `q̇`, so
+    /// its extremes over the rates lie there.
+    #[test]
+    fn proven_bounds_cover_the_errors_at_sampled_states() {
+        let robot =
+            crate::robot::load(std::path::Path::new("../robots/kuka_kr500_2mt.toml")).unwrap();
+        let model = crate::model::Model::derive(&robot).unwrap();
+        let base = crate::params::base_model(&robot, model).unwrap();
+        let rec = Recursive::new(&robot, base.values.clone());
+        let mut exact_graph = Graph::default();
+        let outputs = rec.newton_euler(&mut exact_graph, true);
+        let (g, outs) = exact_graph.without_identities(&outputs);
+        let b = &robot.workspace;
+        let interval = |name: &str| input_range(b, name);
+        let ranges = g.affine_ranges(&g.ranges(&interval));
+        let budget: Vec<f64> = largest_magnitudes(&g, &outs, b)
+            .iter()
+            .map(|m| 0.01 * m)
+            .collect();
+        let proven = g.prune(&outs, &ranges, &budget);
+        for (i, (bound, allowed)) in proven.bounds.iter().zip(&budget).enumerate() {
+            assert!(
+                bound <= allowed,
+                "output {i}: bound {bound} over the budget {allowed}"
+            );
+        }
+        let mut seen = Vec::new();
+        let none = vec![false; g.nodes.len()];
+        let exact_ops = g.live_ops(&outs, &g.zeros(&none), &mut seen);
+        let pruned_ops = g.live_ops(&outs, &g.zeros(&proven.removed), &mut seen);
+        assert!(
+            pruned_ops < exact_ops,
+            "{pruned_ops} of {exact_ops} operations"
+        );
+
+        let mut pruned = Graph::default();
+        let pruned_outs = g.pruned_into(&mut pruned, &outs, &proven.removed);
+        let mut rng = StdRng::seed_from_u64(1);
+        let mut largest_ratio = 0.0f64;
+        for s in 0..3000 {
+            let state: HashMap<&str, f64> = g
+                .inputs
+                .iter()
+                .map(|name| {
+                    let r = interval(name);
+                    let vertex = name.starts_with("qd") || s % 4 == 0;
+                    let x = match (vertex, rng.gen_bool(0.5)) {
+                        (true, true) => r.lo(),
+                        (true, false) => r.hi(),
+                        _ => rng.gen_range(r.lo()..=r.hi()),
+                    };
+                    (name.as_str(), x)
+                })
+                .collect();
+            let value = |name: &str| state[name];
+            let exact = g.eval(&value, &outs);
+            let approx = pruned.eval(&value, &pruned_outs);
+            for (i, ((x, y), bound)) in exact.iter().zip(&approx).zip(&proven.bounds).enumerate() {
+                // the two programs round differently: a few ulps of the output's magnitude
+                let rounding = 1e-12 * (budget[i] / 0.01);
+                let error = (x - y).abs();
+                assert!(
+                    error <= bound + rounding,
+                    "output {i} at state {s}: error {error} over the proven bound {bound}"
+                );
+                if *bound > 0.0 {
+                    largest_ratio = largest_ratio.max(error / bound);
+                }
+            }
+        }
+        // the states reach the pruning's effect: the bound is not met trivially by zero error
+        assert!(
+            largest_ratio > 0.05,
+            "largest error / bound: {largest_ratio}"
+        );
+    }
+}
