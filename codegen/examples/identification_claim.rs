@@ -121,7 +121,7 @@ fn main() {
         &robot.workspace,
         "workspace",
         pipeline::Options::default()
-            .thresholds(["kt", "kp"])
+            .thresholds(pipeline::ThresholdNames::OPTIONS)
             .expect("thresholds"),
     );
     let reduced = regressor.columns.reduced(&s);

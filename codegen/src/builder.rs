@@ -137,7 +137,11 @@ impl Builder {
 
     /// Runs the pipeline and returns the module's source without writing it.
     pub fn generate_code(&self) -> Result<Generated, Error> {
-        crate::pipeline::generate(&self.robot, &self.options, ["Builder::kt", "Builder::kp"])
+        crate::pipeline::generate(
+            &self.robot,
+            &self.options,
+            crate::pipeline::ThresholdNames::BUILDER,
+        )
     }
 
     /// Generates `<out_dir>/<robot name>.rs`, written to a temporary file and renamed so

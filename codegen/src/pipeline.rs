@@ -53,16 +53,44 @@ impl Options {
     /// The default `k_p`: 1 %.
     pub const DEFAULT_KP: f64 = 0.01;
 
-    /// The thresholds, checked: an error names the option as `names` gives it (`--kt`,
+    /// The thresholds, checked: an error names the option as `names` spells it (`--kt`,
     /// `Builder::kt`).
-    pub fn thresholds(&self, names: [&str; 2]) -> Result<Thresholds, Error> {
+    pub fn thresholds(&self, names: ThresholdNames) -> Result<Thresholds, Error> {
         Ok(Thresholds {
-            kt: check_fraction_option(names[0], self.kt)?,
-            kp: check_fraction_option(names[1], self.kp)?,
+            kt: check_fraction_option(names.kt, self.kt)?,
+            kp: check_fraction_option(names.kp, self.kp)?,
             g: self.g,
             split: self.split,
         })
     }
+}
+
+/// How the caller spells the options `k_t` and `k_p`, so that an error about a threshold
+/// names the option the user wrote.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ThresholdNames {
+    /// The option that set [`Options::kt`].
+    pub kt: &'static str,
+    /// The option that set [`Options::kp`].
+    pub kp: &'static str,
+}
+
+impl ThresholdNames {
+    /// The command line's `--kt` and `--kp`.
+    pub const COMMAND_LINE: ThresholdNames = ThresholdNames {
+        kt: "--kt",
+        kp: "--kp",
+    };
+    /// [`Builder::kt`](crate::Builder::kt) and [`Builder::kp`](crate::Builder::kp).
+    pub const BUILDER: ThresholdNames = ThresholdNames {
+        kt: "Builder::kt",
+        kp: "Builder::kp",
+    };
+    /// The fields of [`Options`], for a program that fills them itself.
+    pub const OPTIONS: ThresholdNames = ThresholdNames {
+        kt: "Options::kt",
+        kp: "Options::kp",
+    };
 }
 
 impl Default for Options {
@@ -112,7 +140,7 @@ pub struct Simplification {
 pub fn simplify_file(
     path: &Path,
     options: &Options,
-    names: [&str; 2],
+    names: ThresholdNames,
 ) -> Result<Simplification, Error> {
     let thresholds = options.thresholds(names)?;
     let robot = robot::load(path)?;
@@ -153,7 +181,8 @@ pub struct Generated {
 }
 
 /// The whole pipeline: the robot file at `path` to its generated module.
-pub fn generate(path: &Path, options: &Options, names: [&str; 2]) -> Result<Generated, Error> {
+/// `names` are the threshold options as the caller spells them, for errors.
+pub fn generate(path: &Path, options: &Options, names: ThresholdNames) -> Result<Generated, Error> {
     let simplification = simplify_file(path, options, names)?;
     let (robot, s) = (&simplification.robot, &simplification.simplified);
     // the full model's size decides whether `mod full` can be emitted

@@ -146,7 +146,7 @@ fn reduced_set_fits_as_well_as_its_true_values() {
         &robot.workspace,
         "workspace",
         pipeline::Options::default()
-            .thresholds(["kt", "kp"])
+            .thresholds(pipeline::ThresholdNames::OPTIONS)
             .expect("thresholds"),
     );
     let keep = regressor.columns.reduced(&s);

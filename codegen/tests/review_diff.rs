@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use dynsimp_codegen::emit::Files;
-use dynsimp_codegen::pipeline::simplify_file;
+use dynsimp_codegen::pipeline::{simplify_file, ThresholdNames};
 use dynsimp_codegen::{Builder, Options};
 
 const KR500: &str = "../robots/kuka_kr500_2mt.toml";
@@ -46,7 +46,7 @@ fn heavier_tool(text: String) -> String {
 /// dropped and the terms kept of `G` and `C` (the harmonic parts of the top level).
 fn top_level_structure(robot: &Path) -> Vec<String> {
     // the Builder's defaults, through the same pipeline
-    let s = simplify_file(robot, &Options::default(), ["kt", "kp"])
+    let s = simplify_file(robot, &Options::default(), ThresholdNames::OPTIONS)
         .unwrap()
         .simplified;
     let mut out = vec![

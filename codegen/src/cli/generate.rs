@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use crate::emit::Form;
 use crate::output::write_files;
 use crate::parallel::map_in_order;
-use crate::pipeline::{generate, Options};
+use crate::pipeline::{generate, Options, ThresholdNames};
 use crate::Error;
 
 use super::emit;
@@ -63,7 +63,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     options.budget = args.budget.error_budget();
     // side by side on the cores; the first error in the order given is the one reported
     let results = map_in_order(&args.robots, |robot| {
-        generate(robot, &options, ["--kt", "--kp"])
+        generate(robot, &options, ThresholdNames::COMMAND_LINE)
     });
     let mut modules: Vec<(PathBuf, String, crate::emit::Files)> = Vec::new();
     for (robot, generated) in args.robots.iter().zip(results) {

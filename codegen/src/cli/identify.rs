@@ -80,7 +80,11 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     // the simplification only says which parameters the reduced set leaves out
     let (robot, base, simplified) = if args.reduced {
         let options = args.thresholds.options(&args.boxes);
-        let s = pipeline::simplify_file(&args.robot, &options, ["--kt", "--kp"])?;
+        let s = pipeline::simplify_file(
+            &args.robot,
+            &options,
+            pipeline::ThresholdNames::COMMAND_LINE,
+        )?;
         (s.robot, s.base, Some(s.simplified))
     } else {
         let (robot, base) = pipeline::load_base_model(&args.robot)?;

@@ -4,7 +4,7 @@ use std::path::Path;
 
 use crate::emit::{Amount, ErrorBudget};
 use crate::params::BaseModel;
-use crate::pipeline::{simplify_file, Options};
+use crate::pipeline::{simplify_file, Options, ThresholdNames};
 use crate::robot::Robot;
 use crate::simplify::{Reference, Simplified};
 use crate::Error;
@@ -85,7 +85,11 @@ pub fn run_simplification(
     thresholds: &ThresholdArgs,
     args: &BoxArgs,
 ) -> Result<(Robot, BaseModel, Simplified), Error> {
-    let s = simplify_file(robot_path, &thresholds.options(args), ["--kt", "--kp"])?;
+    let s = simplify_file(
+        robot_path,
+        &thresholds.options(args),
+        ThresholdNames::COMMAND_LINE,
+    )?;
     super::print_warnings(robot_path, &s.robot.notes);
     Ok((s.robot, s.base, s.simplified))
 }
