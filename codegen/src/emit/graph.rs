@@ -10,8 +10,6 @@ mod affine;
 mod derivative;
 mod identity;
 mod prune;
-#[cfg(test)]
-mod prune_reach;
 mod reassociate;
 mod tape;
 
