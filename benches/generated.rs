@@ -92,6 +92,9 @@ struct Cases<'a> {
     gravity: Vec<Case<'a>>,
     forward_dynamics: Vec<Case<'a>>,
     regressor: Vec<Case<'a>>,
+    torque_derivatives: Vec<Case<'a>>,
+    forward_dynamics_derivatives: Vec<Case<'a>>,
+    gravity_derivative: Vec<Case<'a>>,
 }
 
 fn case<'a>(label: &'static str, f: impl Fn(&State) + 'a) -> Case<'a> {
@@ -152,6 +155,49 @@ macro_rules! common_cases {
     }};
 }
 
+/// The derivatives: `torque_derivatives`, `forward_dynamics_derivatives` (at the state's
+/// torque) and `gravity_derivative` of the top level, `exact` and `f32`, and the numeric
+/// reference's (dual numbers through the RNEA, for scale).
+// Switched off until the modules emit the derivatives: remove the `cfg` lines here and at the
+// two calls below.
+#[cfg(any())]
+macro_rules! derivative_cases {
+    ($c:ident, $m:ident, $robot:expr) => {{
+        use dynsimp::$m as g;
+        let robot: &Robot = $robot;
+        $c.torque_derivatives.push(case("simplified", |x| {
+            black_box(g::torque_derivatives(&x.q, &x.qd, &x.qdd));
+        }));
+        $c.torque_derivatives.push(case("exact", |x| {
+            black_box(g::exact::torque_derivatives(&x.q, &x.qd, &x.qdd));
+        }));
+        $c.torque_derivatives.push(case("f32", |x| {
+            black_box(g::f32::torque_derivatives(&x.q32, &x.qd32, &x.qdd32));
+        }));
+        $c.torque_derivatives.push(case("numeric_duals", move |x| {
+            black_box(reference::torque_derivatives(robot, &x.q, &x.qd, &x.qdd));
+        }));
+        $c.forward_dynamics_derivatives.push(case("simplified", |x| {
+            black_box(g::forward_dynamics_derivatives(&x.q, &x.qd, &x.tau));
+        }));
+        $c.forward_dynamics_derivatives.push(case("exact", |x| {
+            black_box(g::exact::forward_dynamics_derivatives(&x.q, &x.qd, &x.tau));
+        }));
+        $c.forward_dynamics_derivatives.push(case("f32", |x| {
+            black_box(g::f32::forward_dynamics_derivatives(&x.q32, &x.qd32, &x.tau32));
+        }));
+        $c.gravity_derivative.push(case("simplified", |x| {
+            black_box(g::gravity_derivative(&x.q));
+        }));
+        $c.gravity_derivative.push(case("exact", |x| {
+            black_box(g::exact::gravity_derivative(&x.q));
+        }));
+        $c.gravity_derivative.push(case("f32", |x| {
+            black_box(g::f32::gravity_derivative(&x.q32));
+        }));
+    }};
+}
+
 fn run(c: &mut Criterion, name: &str, states: &[State], cases: Cases) {
     for (function, cases) in [
         ("mass_matrix", cases.mass_matrix),
@@ -161,6 +207,9 @@ fn run(c: &mut Criterion, name: &str, states: &[State], cases: Cases) {
         ("gravity", cases.gravity),
         ("forward_dynamics", cases.forward_dynamics),
         ("regressor", cases.regressor),
+        ("torque_derivatives", cases.torque_derivatives),
+        ("forward_dynamics_derivatives", cases.forward_dynamics_derivatives),
+        ("gravity_derivative", cases.gravity_derivative),
     ] {
         if cases.is_empty() {
             continue; // a function not benchmarked for this robot: no empty group
@@ -265,6 +314,8 @@ fn kr500(c: &mut Criterion) {
     cases.torque.push(case("budget_5%", |x| {
         black_box(b::kr500_5pct::torque(&x.q, &x.qd, &x.qdd));
     }));
+    #[cfg(any())]
+    derivative_cases!(cases, kuka_kr500_2mt, &robot);
     run(c, "kuka_kr500_2mt", &s, cases);
 }
 
@@ -277,7 +328,10 @@ fn puma560(c: &mut Criterion) {
         &g::BOX_ACCELERATION,
         g::exact::torque,
     );
-    let cases = common_cases!(puma560, &robot);
+    #[allow(unused_mut)] // the derivatives' cases are switched off
+    let mut cases = common_cases!(puma560, &robot);
+    #[cfg(any())]
+    derivative_cases!(cases, puma560, &robot);
     run(c, "puma560", &s, cases);
 }
 

@@ -8,6 +8,7 @@
 #   NO_CASADI=1 bench/pinocchio/run.sh     without the CasADi-generated variant
 #   NO_CRITERION=1 bench/pinocchio/run.sh  Pinocchio only (no `cargo bench`)
 #   CASADI_C_ONLY=1 bench/pinocchio/run.sh only writes build/pin_casadi.c (for bench/firmware)
+#   NO_DERIVATIVES=1 bench/pinocchio/run.sh without the derivative rows (derivatives.py)
 #
 # Other knobs (environment): ROBOT (robot file, default robots/kuka_kr500_2mt.toml),
 # RUST_NATIVE (RUSTFLAGS of the criterion build, default "-C target-cpu=native" like the C
@@ -37,6 +38,8 @@ CASADI_SPEC="${CASADI_SPEC:-casadi==3.8.2}"
 NO_CASADI="${NO_CASADI:-}"
 NO_CRITERION="${NO_CRITERION:-}"
 CASADI_C_ONLY="${CASADI_C_ONLY:-}"
+NO_DERIVATIVES="${NO_DERIVATIVES:-}"
+DERIVATIVES_JSON="${DERIVATIVES_JSON:-}"
 RUST_NATIVE="${RUST_NATIVE:--C target-cpu=native}"
 NATIVE_TARGET="${NATIVE_TARGET:-$ROOT/target/native}"
 
@@ -172,6 +175,55 @@ if [[ -z "$NO_CASADI" ]]; then
   cat "$BUILD/casadi_timing.json"
 fi
 
+# --- 4b. the derivative rows: Pinocchio's analytical derivatives and CasADi's Jacobians ----
+rm -f "$BUILD/derivatives_check.json" "$BUILD/casadi_derivatives_check.json" "$BUILD/casadi_derivatives_timing.json"
+if [[ -z "$NO_DERIVATIVES" ]]; then
+  say "Derivatives: Pinocchio C++ computeRNEADerivatives / computeABADerivatives ($CXX ${OPT[*]})"
+  flags="$CXX -std=c++17 ${OPT[*]} ${PIN_DEFS[*]} ${INC[*]}"
+  if needs_build "$BUILD/derivatives" "$flags" "$HERE/derivatives.cpp" "$HERE/model.hpp" "$HERE/timer.hpp"; then
+    echo "compiling derivatives.cpp (header-only Pinocchio: a few minutes) ..."
+    "$CXX" -std=c++17 "${OPT[@]}" "${PIN_DEFS[@]}" "${INC[@]}" -w \
+      "$HERE/derivatives.cpp" -o "$BUILD/derivatives.tmp"
+    mv "$BUILD/derivatives.tmp" "$BUILD/derivatives"
+    printf '%s' "$flags" > "$BUILD/derivatives.flags"
+  fi
+  "$BUILD/derivatives" "$BUILD/model.txt" "$BUILD/states.txt" "$BUILD/derivatives_check.json" "$NCHECK" \
+    "$SECONDS_PER_FN" > "$BUILD/derivatives_timing.json"
+  cat "$BUILD/derivatives_timing.json"
+  if [[ -z "$NO_CASADI" ]]; then
+    say "Derivatives: CasADi-generated C of the Jacobians of rnea, aba and gravity"
+    flags="$CXX -std=c++17 -O0 ${PIN_DEFS[*]} ${INC[*]} -I$CAS/include -L$CAS -lcasadi"
+    if needs_build "$BUILD/gen_casadi_derivatives" "$flags" "$HERE/gen_casadi_derivatives.cpp" "$HERE/model.hpp"; then
+      echo "compiling gen_casadi_derivatives.cpp (a minute or two) ..."
+      "$CXX" -std=c++17 -O0 "${PIN_DEFS[@]}" "${INC[@]}" -I"$CAS/include" -w \
+        "$HERE/gen_casadi_derivatives.cpp" -o "$BUILD/gen_casadi_derivatives.tmp" -L"$CAS" -lcasadi -Wl,-rpath,"$CAS"
+      mv "$BUILD/gen_casadi_derivatives.tmp" "$BUILD/gen_casadi_derivatives"
+      printf '%s' "$flags" > "$BUILD/gen_casadi_derivatives.flags"
+    fi
+    if [[ ! -f "$BUILD/pin_casadi_derivatives.c" || "$BUILD/gen_casadi_derivatives" -nt "$BUILD/pin_casadi_derivatives.c" ]] \
+       || ! cmp -s "$BUILD/model.txt" "$BUILD/pin_casadi_derivatives.model.txt"; then
+      "$BUILD/gen_casadi_derivatives" "$BUILD/model.txt" "$BUILD" > "$BUILD/casadi_derivatives_ops.json.tmp"
+      mv "$BUILD/casadi_derivatives_ops.json.tmp" "$BUILD/casadi_derivatives_ops.json"
+      cp "$BUILD/model.txt" "$BUILD/pin_casadi_derivatives.model.txt"
+    fi
+    cat "$BUILD/casadi_derivatives_ops.json"
+    # the same compiler and flags as the CasADi rows above
+    flags="$CC ${OPT[*]} / $CXX -std=c++17 ${OPT[*]}"
+    if needs_build "$BUILD/timing_casadi_derivatives" "$flags" "$BUILD/pin_casadi_derivatives.c" \
+         "$BUILD/pin_casadi_derivatives.h" "$HERE/timing_casadi_derivatives.cpp" "$HERE/timer.hpp"; then
+      "$CC" "${OPT[@]}" -c "$BUILD/pin_casadi_derivatives.c" -o "$BUILD/pin_casadi_derivatives.o"
+      "$CXX" -std=c++17 "${OPT[@]}" -I"$PREFIX/include/eigen3" -I"$BUILD" \
+        "$HERE/timing_casadi_derivatives.cpp" "$BUILD/pin_casadi_derivatives.o" -o "$BUILD/timing_casadi_derivatives.tmp"
+      mv "$BUILD/timing_casadi_derivatives.tmp" "$BUILD/timing_casadi_derivatives"
+      printf '%s' "$flags" > "$BUILD/timing_casadi_derivatives.flags"
+    fi
+    NQ="$(head -n1 "$BUILD/model.txt" | cut -d' ' -f1)"
+    "$BUILD/timing_casadi_derivatives" "$NQ" "$BUILD/states.txt" "$BUILD/casadi_derivatives_check.json" "$NCHECK" \
+      "$SECONDS_PER_FN" > "$BUILD/casadi_derivatives_timing.json"
+    cat "$BUILD/casadi_derivatives_timing.json"
+  fi
+fi
+
 # --- 5. the same M, H, G and forward dynamics? --------------------------------------------
 say "dynsimp eval at the first $NCHECK states (exact symbolic model)"
 "$DYNSIMP" eval "$ROBOT" --states "$BUILD/states.json" > "$BUILD/dynsimp_eval.json.tmp"
@@ -207,6 +259,21 @@ say "Results"
 "$PY" "$HERE/compare.py" --build-dir "$BUILD" --robot "$ROBOT_NAME" \
   --criterion-dir "$NATIVE_TARGET/criterion" "${CRIT_OPTS[@]}" \
   --generated "$ROOT/generated/$ROBOT_NAME/mod.rs" --machine "$MACHINE"
+
+# --- 7b. the derivative rows ---------------------------------------------------------------
+if [[ -z "$NO_DERIVATIVES" ]]; then
+  say "Derivatives: agreement and timing"
+  # dynsimp's values: `dynsimp eval`'s when it prints the derivatives, else DERIVATIVES_JSON
+  DERIV_OPTS=()
+  if grep -q '"torque_derivatives"' "$BUILD/dynsimp_eval.json"; then
+    DERIV_OPTS=(--dynsimp "$BUILD/dynsimp_eval.json")
+  elif [[ -n "$DERIVATIVES_JSON" ]]; then
+    DERIV_OPTS=(--dynsimp "$DERIVATIVES_JSON")
+  fi
+  [[ -n "$NO_CRITERION" ]] || DERIV_OPTS+=(--criterion-dir "$NATIVE_TARGET/criterion" --since "$STAMP")
+  "$PY" "$HERE/derivatives.py" --build-dir "$BUILD" --robot "$ROBOT_NAME" --robot-file "$ROBOT" \
+    --machine "$MACHINE" "${DERIV_OPTS[@]}"
+fi
 
 # --- 8. the rest of Eq. (1): G, C, the tool Jacobian, friction, forward dynamics, regressor --
 say "Eq. (1) beyond M and H (eq1.py: G, C, J, friction, forward dynamics, regressor vs Pinocchio in Python)"
