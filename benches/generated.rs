@@ -177,14 +177,17 @@ macro_rules! derivative_cases {
         $c.torque_derivatives.push(case("numeric_duals", move |x| {
             black_box(reference::torque_derivatives(robot, &x.q, &x.qd, &x.qdd));
         }));
-        $c.forward_dynamics_derivatives.push(case("simplified", |x| {
-            black_box(g::forward_dynamics_derivatives(&x.q, &x.qd, &x.tau));
-        }));
+        $c.forward_dynamics_derivatives
+            .push(case("simplified", |x| {
+                black_box(g::forward_dynamics_derivatives(&x.q, &x.qd, &x.tau));
+            }));
         $c.forward_dynamics_derivatives.push(case("exact", |x| {
             black_box(g::exact::forward_dynamics_derivatives(&x.q, &x.qd, &x.tau));
         }));
         $c.forward_dynamics_derivatives.push(case("f32", |x| {
-            black_box(g::f32::forward_dynamics_derivatives(&x.q32, &x.qd32, &x.tau32));
+            black_box(g::f32::forward_dynamics_derivatives(
+                &x.q32, &x.qd32, &x.tau32,
+            ));
         }));
         $c.gravity_derivative.push(case("simplified", |x| {
             black_box(g::gravity_derivative(&x.q));
@@ -208,7 +211,10 @@ fn run(c: &mut Criterion, name: &str, states: &[State], cases: Cases) {
         ("forward_dynamics", cases.forward_dynamics),
         ("regressor", cases.regressor),
         ("torque_derivatives", cases.torque_derivatives),
-        ("forward_dynamics_derivatives", cases.forward_dynamics_derivatives),
+        (
+            "forward_dynamics_derivatives",
+            cases.forward_dynamics_derivatives,
+        ),
         ("gravity_derivative", cases.gravity_derivative),
     ] {
         if cases.is_empty() {

@@ -4,7 +4,7 @@
 
 use std::process::ExitCode;
 
-use ilqr::dynamics::{FiniteDifferences, Timed};
+use ilqr::dynamics::{Dynamics, FiniteDifferences, Timed};
 use ilqr::{model, problem, solver};
 
 fn main() -> ExitCode {
@@ -19,10 +19,31 @@ fn main() -> ExitCode {
         problem::STEPS,
         problem::DT
     );
-    // the derivatives of the generated forward_dynamics by central differences; the generated
-    // forward_dynamics_derivatives is the other implementation of `Dynamics`
-    println!("dynamics: generated forward_dynamics, derivatives by central differences");
-    let mut dynamics = Timed::new(FiniteDifferences { dt: problem::DT });
+    #[allow(unused_mut)] // the second run is switched off
+    let mut ok = run(
+        "generated forward_dynamics, derivatives by central differences",
+        FiniteDifferences { dt: problem::DT },
+    );
+    // the generated forward_dynamics_derivatives (switched off until the module has it:
+    // remove the `cfg` line, and those of `Generated` in dynamics.rs)
+    #[cfg(any())]
+    {
+        ok &= run(
+            "generated forward_dynamics and forward_dynamics_derivatives",
+            ilqr::dynamics::Generated { dt: problem::DT },
+        );
+    }
+    if ok {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    }
+}
+
+/// Solves the reaching task with `dynamics` and prints the iterations; false if it failed.
+fn run(label: &str, dynamics: impl Dynamics) -> bool {
+    println!("\ndynamics: {label}");
+    let mut dynamics = Timed::new(dynamics);
     let cost = problem::cost();
     let x0 = problem::at_rest(&problem::START);
     let Some(solution) = solver::solve(
@@ -33,7 +54,7 @@ fn main() -> ExitCode {
         &problem::settings(),
     ) else {
         eprintln!("the forward dynamics failed along the trajectory");
-        return ExitCode::FAILURE;
+        return false;
     };
     println!("initial cost {:.6e}", solution.initial_cost);
     println!(
@@ -53,6 +74,7 @@ fn main() -> ExitCode {
         );
     }
     let iterations = solution.iterations.len().max(1) as f64;
+    // the dynamics' time includes the initial rollout, one step per control: a small part
     println!(
         "time per iteration {:.3} ms, of which {:.1} % in the dynamics \
          ({:.1} % step, {:.1} % derivatives)",
@@ -71,5 +93,5 @@ fn main() -> ExitCode {
     println!(
         "final state: max |q − q*| = {position_error:.3e} rad, max |q̇| = {velocity:.3e} rad/s"
     );
-    ExitCode::SUCCESS
+    true
 }

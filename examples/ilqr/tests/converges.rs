@@ -95,3 +95,29 @@ fn jacobians_match_differences_of_the_step() {
         "A differs by {ea:e}, B by {eb:e} (relative)"
     );
 }
+
+/// The generated `forward_dynamics_derivatives` against central differences of the generated
+/// `forward_dynamics`, through the discretisation (switched off until the module has it:
+/// remove the `cfg` line, and those of `Generated` in dynamics.rs).
+#[cfg(any())]
+#[test]
+fn generated_derivatives_match_finite_differences() {
+    let x = State::from_fn(|i, _| {
+        if i < N {
+            problem::START[i] + 0.1 * i as f64
+        } else {
+            0.3 - 0.1 * i as f64
+        }
+    });
+    let u = problem::holding(&problem::START) + Control::from_fn(|i, _| 200.0 * (i as f64 - 2.5));
+    let mut generated = ilqr::dynamics::Generated { dt: problem::DT };
+    let mut differences = FiniteDifferences { dt: problem::DT };
+    let (a, b) = generated.derivatives(&x, &u).expect("derivatives");
+    let (a_fd, b_fd) = differences.derivatives(&x, &u).expect("derivatives");
+    let ea = (a - a_fd).amax() / a_fd.amax();
+    let eb = (b - b_fd).amax() / b_fd.amax();
+    assert!(
+        ea < 1e-6 && eb < 1e-6,
+        "A differs by {ea:e}, B by {eb:e} (relative)"
+    );
+}
