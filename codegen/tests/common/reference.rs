@@ -300,10 +300,10 @@ fn joint_poses<T: Real>(robot: &Robot, q: &[T]) -> Vec<Matrix4<T>> {
     let mut poses = Vec::with_capacity(robot.dof());
     for frame in &robot.frames {
         for e in &frame.placement {
-            t = t * homogeneous(e);
+            t *= homogeneous::<T>(e);
         }
         if frame.kind != JointKind::Fixed {
-            t = t * joint_homogeneous(frame, q[poses.len()]);
+            t *= joint_homogeneous(frame, q[poses.len()]);
             poses.push(t);
         }
     }
