@@ -158,9 +158,6 @@ macro_rules! common_cases {
 /// The derivatives: `torque_derivatives`, `forward_dynamics_derivatives` (at the state's
 /// torque) and `gravity_derivative` of the top level, `exact` and `f32`, and the numeric
 /// reference's (dual numbers through the RNEA, for scale).
-// Switched off until the modules emit the derivatives: remove the `cfg` lines here and at the
-// two calls below.
-#[cfg(any())]
 macro_rules! derivative_cases {
     ($c:ident, $m:ident, $robot:expr) => {{
         use dynsimp::$m as g;
@@ -320,7 +317,6 @@ fn kr500(c: &mut Criterion) {
     cases.torque.push(case("budget_5%", |x| {
         black_box(b::kr500_5pct::torque(&x.q, &x.qd, &x.qdd));
     }));
-    #[cfg(any())]
     derivative_cases!(cases, kuka_kr500_2mt, &robot);
     run(c, "kuka_kr500_2mt", &s, cases);
 }
@@ -334,9 +330,7 @@ fn puma560(c: &mut Criterion) {
         &g::BOX_ACCELERATION,
         g::exact::torque,
     );
-    #[allow(unused_mut)] // the derivatives' cases are switched off
     let mut cases = common_cases!(puma560, &robot);
-    #[cfg(any())]
     derivative_cases!(cases, puma560, &robot);
     run(c, "puma560", &s, cases);
 }

@@ -8,14 +8,15 @@
 //!   is larger: the inverse multiplies rounding by up to the condition number of `M`);
 //! - the top level stays within `TORQUE_DERIVATIVES_ERROR_BOUND` and
 //!   `GRAVITY_DERIVATIVE_ERROR_BOUND`, plus the f64 rounding of both evaluations;
-//! - `f32::…` stays within the same bounds plus its single-precision rounding, stated at
+//! - `f32::…` stays within its own `TORQUE_DERIVATIVES_ERROR_BOUND` and
+//!   `GRAVITY_DERIVATIVE_ERROR_BOUND` (the top level's plus the forward error analysis of its
+//!   single-precision rounding); its forward dynamics, which states no bound, within
 //!   [`F32_ROUNDING`] of the matrix's largest entry;
 //! - in every module, `∂q̈/∂(q, q̇) = −M⁻¹ ∂Γ/∂(q, q̇)` at the module's own forward dynamics
 //!   (`Γ` fixed), and the `M⁻¹` returned is the inverse of the module's `mass_matrix`, to the
 //!   module's rounding times `κ(M)` (the top level's and `f32`'s `M_s` are simplified, so their
 //!   `M⁻¹` is checked through this identity and `mass_matrix`'s own bounds, not against the
 //!   reference).
-#![cfg(any())] // the emitted derivatives are not generated yet: remove this line to run
 
 mod common;
 
@@ -69,6 +70,8 @@ struct Module<const N: usize> {
     exact: Functions<N>,
     single: Functions32<N>,
     bounds: Bounds<N>,
+    /// `f32`'s own, its rounding included.
+    bounds32: Bounds<N>,
 }
 
 macro_rules! functions {
@@ -102,6 +105,11 @@ macro_rules! module {
                 torque_qd: g::TORQUE_DERIVATIVES_ERROR_BOUND.1,
                 gravity: g::GRAVITY_DERIVATIVE_ERROR_BOUND,
             },
+            bounds32: Bounds {
+                torque_q: g::f32::TORQUE_DERIVATIVES_ERROR_BOUND.0,
+                torque_qd: g::f32::TORQUE_DERIVATIVES_ERROR_BOUND.1,
+                gravity: g::f32::GRAVITY_DERIVATIVE_ERROR_BOUND,
+            },
         }
     }};
 }
@@ -113,7 +121,8 @@ const FORWARD_TOLERANCE: f64 = 1e-12;
 /// States per robot and module.
 const STATES: usize = 300;
 
-/// The allowance for f32 rounding, relative to the largest entry of the matrix compared
+/// The allowance for the f32 forward dynamics' rounding, relative to the largest entry of
+/// the matrix compared
 /// (about 1700 units in the last place of f32: the straight-line code sums products of
 /// up to a few hundred terms, with cancellation).
 const F32_ROUNDING: f64 = 1e-4;
@@ -410,10 +419,11 @@ fn top_level_within_bounds<const N: usize>(module: Module<N>, seed: u64) {
     }
 }
 
-/// `f32::…` within the top level's bounds plus its rounding, and its identity in f32.
+/// `f32::…` within its own stated bounds (the top level's plus its rounding analysis), and
+/// its identity in f32.
 fn f32_within_rounding<const N: usize>(module: Module<N>, seed: u64) {
     let robot = robot_of(&module);
-    let b = &module.bounds;
+    let b = &module.bounds32;
     for state in states_f32::<N>(&robot, seed) {
         let [q, qd, qdd, tau] = state.map(|x| widen(&x));
         let at = || format!("q = {q:?}, qd = {qd:?}, qdd = {qdd:?}, tau = {tau:?} (f32)");
@@ -425,7 +435,7 @@ fn f32_within_rounding<const N: usize>(module: Module<N>, seed: u64) {
             &got.torque.0,
             &want.torque.0,
             &b.torque_q,
-            F32_ROUNDING,
+            1e-12,
             &at,
         );
         within_bound(
@@ -433,7 +443,7 @@ fn f32_within_rounding<const N: usize>(module: Module<N>, seed: u64) {
             &got.torque.1,
             &want.torque.1,
             &b.torque_qd,
-            F32_ROUNDING,
+            1e-12,
             &at,
         );
         within_bound(
@@ -441,7 +451,7 @@ fn f32_within_rounding<const N: usize>(module: Module<N>, seed: u64) {
             &got.gravity,
             &want.gravity,
             &b.gravity,
-            F32_ROUNDING,
+            1e-12,
             &at,
         );
         identity_holds(

@@ -2969,7 +2969,7 @@ pub fn gravity(q: &[f64; 7], p: &Params) -> [f64; 7] {
         + 0.3065625 * p_my7 * s_q2_p_q3_p_q4_p_q5_p_q6_p_q7;
     [0.0, h2, h3, h4, h5, h6, h7]
 }
-/// Forward dynamics `q̈_s = M_s⁻¹ (Γ − H_s − F_fr,s)` of this module's model by a straight-line LDLᵀ factorisation; `None` when a pivot is not positive (`M_s` not numerically positive definite, or NaN input). `forward_dynamics_with_bound` (top level) adds a guaranteed bound on `|q̈ − q̈_s|` at the state.
+/// Forward dynamics `q̈ = M⁻¹ (Γ − H − F_fr)` of the exact model at the parameters `p` (its `mass_matrix_and_h_vector` is the recursive form), by a straight-line LDLᵀ factorisation; only rounding separates it from the true `q̈`. `None` when a pivot is not positive (`M` not numerically positive definite, or NaN input).
 #[inline]
 pub fn forward_dynamics(
     q: &[f64; 7],
@@ -3120,9 +3120,5 @@ pub fn external_wrench(
         tau_measured[5] - t[5],
         tau_measured[6] - t[6],
     ];
-    super::wrench_from_residual(
-        &super::jacobian(q),
-        &r,
-        &super::harmonic::TORQUE_ERROR_BOUND,
-    )
+    super::wrench_from_residual(&super::jacobian(q), &r, &[0.0; 7])
 }

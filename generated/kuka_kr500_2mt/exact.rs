@@ -1402,7 +1402,7 @@ pub fn forward_dynamics(
     let x1 = y1 * inv_d1 - l2_1 * x2 - l3_1 * x3 - l4_1 * x4 - l5_1 * x5 - l6_1 * x6;
     Some([x1, x2, x3, x4, x5, x6])
 }
-/// The exact gravity torques `G(q)`, customised recursive form (Newton–Euler at rest).
+/// The exact gravity torques `G(q)`: the rigid-body `Γ(q, 0, 0)` without friction (`torque(q, 0, 0)` adds the friction offsets `OFF`), customised recursive form (Newton–Euler at rest).
 #[inline]
 pub fn gravity(q: &[f64; 6]) -> [f64; 6] {
     let [_, q2, q3, q4, q5, q6] = *q;

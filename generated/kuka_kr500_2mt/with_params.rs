@@ -8016,7 +8016,7 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6], p: &Params) -> [[f64; 6]; 6]
         [h31, h32, h33, h34, h35, 0.0],
     ]
 }
-/// Forward dynamics `q̈_s = M_s⁻¹ (Γ − H_s − F_fr,s)` of this module's model by a straight-line LDLᵀ factorisation; `None` when a pivot is not positive (`M_s` not numerically positive definite, or NaN input). `forward_dynamics_with_bound` (top level) adds a guaranteed bound on `|q̈ − q̈_s|` at the state.
+/// Forward dynamics `q̈ = M⁻¹ (Γ − H − F_fr)` of the exact model at the parameters `p` (its `mass_matrix_and_h_vector` is the recursive form), by a straight-line LDLᵀ factorisation; only rounding separates it from the true `q̈`. `None` when a pivot is not positive (`M` not numerically positive definite, or NaN input).
 #[inline]
 pub fn forward_dynamics(
     q: &[f64; 6],
@@ -8136,9 +8136,5 @@ pub fn external_wrench(
         tau_measured[4] - t[4],
         tau_measured[5] - t[5],
     ];
-    super::wrench_from_residual(
-        &super::jacobian(q),
-        &r,
-        &super::harmonic::TORQUE_ERROR_BOUND,
-    )
+    super::wrench_from_residual(&super::jacobian(q), &r, &[0.0; 6])
 }

@@ -1535,7 +1535,7 @@ pub fn forward_dynamics(
         - l7_1 * x7;
     Some([x1, x2, x3, x4, x5, x6, x7])
 }
-/// The exact gravity torques `G(q)`, customised recursive form (Newton–Euler at rest).
+/// The exact gravity torques `G(q)`: the rigid-body `Γ(q, 0, 0)` without friction (`torque(q, 0, 0)` adds the friction offsets `OFF`), customised recursive form (Newton–Euler at rest).
 #[inline]
 pub fn gravity(q: &[f64; 7]) -> [f64; 7] {
     let [_, _, q3, q4, q5, q6, q7] = *q;

@@ -8884,7 +8884,7 @@ pub fn coriolis_matrix(q: &[f64; 7], qd: &[f64; 7], p: &Params) -> [[f64; 7]; 7]
         [0.0, h44, h45, h46, h47, h48, 0.0],
     ]
 }
-/// Forward dynamics `q̈_s = M_s⁻¹ (Γ − H_s − F_fr,s)` of this module's model by a straight-line LDLᵀ factorisation; `None` when a pivot is not positive (`M_s` not numerically positive definite, or NaN input). `forward_dynamics_with_bound` (top level) adds a guaranteed bound on `|q̈ − q̈_s|` at the state.
+/// Forward dynamics `q̈ = M⁻¹ (Γ − H − F_fr)` of the exact model at the parameters `p` (its `mass_matrix_and_h_vector` is the recursive form), by a straight-line LDLᵀ factorisation; only rounding separates it from the true `q̈`. `None` when a pivot is not positive (`M` not numerically positive definite, or NaN input).
 #[inline]
 pub fn forward_dynamics(
     q: &[f64; 7],
@@ -9035,9 +9035,5 @@ pub fn external_wrench(
         tau_measured[5] - t[5],
         tau_measured[6] - t[6],
     ];
-    super::wrench_from_residual(
-        &super::jacobian(q),
-        &r,
-        &super::harmonic::TORQUE_ERROR_BOUND,
-    )
+    super::wrench_from_residual(&super::jacobian(q), &r, &[0.0; 7])
 }

@@ -124,13 +124,10 @@ impl Dynamics for FiniteDifferences {
 }
 
 /// The generated `forward_dynamics_derivatives`: `(∂q̈/∂q, ∂q̈/∂q̇, M⁻¹)` in one call.
-// Switched off until the generated module has it: remove the `cfg` line to use it.
-#[cfg(any())]
 pub struct Generated {
     pub dt: f64,
 }
 
-#[cfg(any())]
 impl Dynamics for Generated {
     fn step(&mut self, x: &State, u: &Control) -> Option<State> {
         let (q, qd) = split(x);

@@ -19,20 +19,14 @@ fn main() -> ExitCode {
         problem::STEPS,
         problem::DT
     );
-    #[allow(unused_mut)] // the second run is switched off
     let mut ok = run(
         "generated forward_dynamics, derivatives by central differences",
         FiniteDifferences { dt: problem::DT },
     );
-    // the generated forward_dynamics_derivatives (switched off until the module has it:
-    // remove the `cfg` line, and those of `Generated` in dynamics.rs)
-    #[cfg(any())]
-    {
-        ok &= run(
-            "generated forward_dynamics and forward_dynamics_derivatives",
-            ilqr::dynamics::Generated { dt: problem::DT },
-        );
-    }
+    ok &= run(
+        "generated forward_dynamics and forward_dynamics_derivatives",
+        ilqr::dynamics::Generated { dt: problem::DT },
+    );
     if ok {
         ExitCode::SUCCESS
     } else {

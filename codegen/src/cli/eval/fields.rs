@@ -616,7 +616,8 @@ impl Eval for ForwardDerivative {
             }
             part => {
                 let mut d = vec![0.0; 2 * n * n];
-                self.torque_jacobian.eval_into(&s.q, &s.qd, &qdd, work, &mut d);
+                self.torque_jacobian
+                    .eval_into(&s.q, &s.qd, &qdd, work, &mut d);
                 if matches!(part, ForwardPart::ByVelocity) {
                     for p in &self.friction {
                         if p.kind == FrictionKind::Viscous {
@@ -632,7 +633,9 @@ impl Eval for ForwardDerivative {
         };
         for i in 0..n {
             for j in 0..n {
-                out[i * n + j] = -(0..n).map(|k| inverse[i * n + k] * d[k * n + j]).sum::<f64>();
+                out[i * n + j] = -(0..n)
+                    .map(|k| inverse[i * n + k] * d[k * n + j])
+                    .sum::<f64>();
             }
         }
         true
