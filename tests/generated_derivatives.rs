@@ -12,11 +12,11 @@
 //!   `GRAVITY_DERIVATIVE_ERROR_BOUND` (the top level's plus the forward error analysis of its
 //!   single-precision rounding); its forward dynamics, which states no bound, within
 //!   [`F32_ROUNDING`] of the matrix's largest entry;
-//! - in every module, `∂q̈/∂(q, q̇) = −M⁻¹ ∂Γ/∂(q, q̇)` at the module's own forward dynamics
-//!   (`Γ` fixed), and the `M⁻¹` returned is the inverse of the module's `mass_matrix`, to the
-//!   module's rounding times `κ(M)` (the top level's and `f32`'s `M_s` are simplified, so their
-//!   `M⁻¹` is checked through this identity and `mass_matrix`'s own bounds, not against the
-//!   reference).
+//! - in `exact` and `f32`, `∂q̈/∂(q, q̇) = −M⁻¹ ∂Γ/∂(q, q̇)` at the module's own forward
+//!   dynamics (`Γ` fixed), and the `M⁻¹` returned is the inverse of the module's
+//!   `mass_matrix`, to the module's rounding times `κ(M)` (`f32`'s `M_s` is simplified, so its
+//!   `M⁻¹` is checked through this identity, not against the reference); the top level's
+//!   `forward_dynamics_derivatives` is `exact`'s, bit for bit.
 
 mod common;
 
@@ -415,7 +415,15 @@ fn top_level_within_bounds<const N: usize>(module: Module<N>, seed: u64) {
             1e-12,
             &at,
         );
-        identity_holds(&what("forward dynamics"), &got, want.condition, 1e-12, &at);
+        // no bound is proven for a simplified forward dynamics' derivatives: the top level's
+        // are the exact model's, bit for bit
+        assert_eq!(
+            (module.top.forward_dynamics_derivatives)(q, qd, tau),
+            (module.exact.forward_dynamics_derivatives)(q, qd, tau),
+            "{} at {}",
+            what("forward_dynamics_derivatives against exact::forward_dynamics_derivatives"),
+            at()
+        );
     }
 }
 

@@ -173,6 +173,8 @@ impl Regressor {
     }
 
     /// The compiled graph (a Coulomb column's output is `q̇_j`, not yet its sign).
+    // read by `eval` (the `cli` feature)
+    #[cfg_attr(not(feature = "cli"), allow(dead_code))]
     pub(crate) fn tape(&self) -> &Tape {
         &self.tape
     }

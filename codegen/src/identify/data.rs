@@ -508,7 +508,12 @@ mod tests {
         m.write_csv(&path).unwrap();
         assert_eq!(Measurements::read_csv(&path, 2).unwrap(), m);
         let e = Measurements::read_csv(&dir.join("missing.csv"), 2).unwrap_err();
-        assert!(matches!(e, Error::Io { action: "read", .. }), "{e}");
+        // the file's name and why it could not be read
+        let text = e.to_string();
+        assert!(
+            text.contains("missing.csv") && text.contains("cannot read"),
+            "{text}"
+        );
         let _ = std::fs::remove_dir_all(&dir);
     }
 

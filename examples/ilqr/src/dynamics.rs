@@ -74,7 +74,7 @@ pub fn discretise(
     (a, b)
 }
 
-/// The generated `forward_dynamics`, differentiated by central differences (two evaluations
+/// The generated `exact::forward_dynamics`, differentiated by central differences (two evaluations
 /// per input: 6 n calls for the three Jacobians).
 pub struct FiniteDifferences {
     pub dt: f64,
@@ -86,8 +86,10 @@ fn step_size(x: f64) -> f64 {
 }
 
 impl FiniteDifferences {
+    // the exact model, whose derivatives the top level's `forward_dynamics_derivatives` is:
+    // both implementations then linearise the same dynamics
     fn qdd(q: &[f64; N], qd: &[f64; N], tau: &[f64; N]) -> Option<[f64; N]> {
-        model::forward_dynamics(q, qd, tau)
+        model::exact::forward_dynamics(q, qd, tau)
     }
 
     /// Column `j` of `∂q̈/∂(input)`, where `which` selects the input (0 q, 1 q̇, 2 Γ).
@@ -131,7 +133,7 @@ pub struct Generated {
 impl Dynamics for Generated {
     fn step(&mut self, x: &State, u: &Control) -> Option<State> {
         let (q, qd) = split(x);
-        let qdd = model::forward_dynamics(&q, &qd, &(*u).into())?;
+        let qdd = model::exact::forward_dynamics(&q, &qd, &(*u).into())?;
         Some(euler_step(x, &qdd, self.dt))
     }
 

@@ -20,11 +20,11 @@ fn main() -> ExitCode {
         problem::DT
     );
     let mut ok = run(
-        "generated forward_dynamics, derivatives by central differences",
+        "generated exact::forward_dynamics, derivatives by central differences",
         FiniteDifferences { dt: problem::DT },
     );
     ok &= run(
-        "generated forward_dynamics and forward_dynamics_derivatives",
+        "generated exact::forward_dynamics and forward_dynamics_derivatives",
         ilqr::dynamics::Generated { dt: problem::DT },
     );
     if ok {

@@ -97,7 +97,7 @@ fn jacobians_match_differences_of_the_step() {
 }
 
 /// The generated `forward_dynamics_derivatives` against central differences of the generated
-/// `forward_dynamics`, through the discretisation.
+/// `exact::forward_dynamics`, through the discretisation.
 #[test]
 fn generated_derivatives_match_finite_differences() {
     let x = State::from_fn(|i, _| {
