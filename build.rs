@@ -1,7 +1,7 @@
 //! Generates the model of every robot of `robots/` into `OUT_DIR`, one module per robot, with
 //! dynsimp-codegen's defaults (`k_t = 3 %`, `k_p = 1 %`, `g = max`, the workspace box, the
 //! `f32` variant) and the opt-in full harmonic model (`mod full` and `coriolis_matrix`, which
-//! the tests compare with), and `OUT_DIR/robots.rs` declaring the modules for `src/lib.rs`.
+//! the tests compare with), `mod lanes` for the KR500 (`LANES_ROBOT`), and `OUT_DIR/robots.rs` declaring the modules for `src/lib.rs`.
 //!
 //! All the models are generated before anything is written, so a robot file with an error
 //! fails the build with that error's message (file, field, reason) and leaves no output at
@@ -44,16 +44,25 @@ fn robot_files(dir: &Path) -> Result<Vec<PathBuf>, String> {
     Ok(files)
 }
 
+/// The robot whose module also has `mod lanes` (what `tests/generated_lanes.rs` checks): one
+/// robot only, since the lanes add to the compile time of every build.
+pub const LANES_ROBOT: &str = "kuka_kr500_2mt";
+
+/// How `file` is generated: the defaults, the full model, and for `LANES_ROBOT` the lanes.
+fn builder(file: &Path) -> Builder {
+    let b = Builder::new(file).cargo_metadata(false).full_model(true);
+    if file.file_stem().is_some_and(|s| s == LANES_ROBOT) {
+        b.lanes(4)
+    } else {
+        b
+    }
+}
+
 /// Generates every robot of `robots_dir` (in memory), checking that no two share a name.
 fn generate_all(robots_dir: &Path) -> Result<Vec<Module>, String> {
     let files = robot_files(robots_dir)?;
     // side by side on the cores; the first error in file order is the one reported
-    let results = map_in_order(&files, |file| {
-        Builder::new(file)
-            .cargo_metadata(false)
-            .full_model(true)
-            .generate_code()
-    });
+    let results = map_in_order(&files, |file| builder(file).generate_code());
     let mut modules: Vec<Module> = Vec::new();
     for (file, generated) in files.into_iter().zip(results) {
         let generated = generated.map_err(|e| e.to_string())?;

@@ -85,10 +85,19 @@ fn expected() -> &'static [(String, dynsimp_codegen::emit::Files, String)] {
     EXPECTED.get_or_init(|| generate_all(|file| Builder::new(file)))
 }
 
-/// What build.rs asks for: the defaults and the full model.
+/// What build.rs asks for: the defaults and the full model, and the lanes for the KR500.
 fn expected_built() -> &'static [(String, dynsimp_codegen::emit::Files, String)] {
     static EXPECTED: std::sync::OnceLock<Expected> = std::sync::OnceLock::new();
-    EXPECTED.get_or_init(|| generate_all(|file| Builder::new(file).full_model(true)))
+    EXPECTED.get_or_init(|| {
+        generate_all(|file| {
+            let b = Builder::new(file).full_model(true);
+            if file.file_stem().is_some_and(|s| s == "kuka_kr500_2mt") {
+                b.lanes(4)
+            } else {
+                b
+            }
+        })
+    })
 }
 
 #[test]

@@ -107,6 +107,15 @@ impl Builder {
         self
     }
 
+    /// Also emit `mod lanes`: the top level's recursive functions over `lanes` states at
+    /// once (structure of arrays: `q[j][l]` is joint `j` of state `l`), each lane bit for bit
+    /// the scalar function, and slice drivers (`torque_batch`, …); off by default. 4 fills an
+    /// AVX2 register with `f64`, 8 an AVX-512 one.
+    pub fn lanes(mut self, lanes: usize) -> Builder {
+        self.options.lanes = Some(lanes);
+        self
+    }
+
     /// The form of the top-level functions (default: auto).
     pub fn form(mut self, form: Form) -> Builder {
         self.options.form = form;

@@ -45,6 +45,8 @@ pub struct Options {
     pub full: bool,
     /// Prune the recursive form to this error budget.
     pub budget: Option<ErrorBudget>,
+    /// Emit `mod lanes` with this many states at once (2 to `emit::MAX_LANES`); off by default.
+    pub lanes: Option<usize>,
 }
 
 impl Options {
@@ -78,6 +80,7 @@ impl Default for Options {
             f32: true,
             full: false,
             budget: None,
+            lanes: None,
         }
     }
 }
@@ -154,6 +157,18 @@ pub struct Generated {
 
 /// The whole pipeline: the robot file at `path` to its generated module.
 pub fn generate(path: &Path, options: &Options, names: [&str; 2]) -> Result<Generated, Error> {
+    if let Some(lanes) = options.lanes {
+        if !(2..=crate::emit::MAX_LANES).contains(&lanes) {
+            return Err(Error::option(
+                "lanes",
+                format!(
+                    "{lanes} is not a number of lanes from 2 to {} (4 fills an AVX2 register \
+                     with f64)",
+                    crate::emit::MAX_LANES
+                ),
+            ));
+        }
+    }
     let simplification = simplify_file(path, options, names)?;
     let (robot, s) = (&simplification.robot, &simplification.simplified);
     // the full model's size decides whether `mod full` can be emitted
@@ -164,6 +179,7 @@ pub fn generate(path: &Path, options: &Options, names: [&str; 2]) -> Result<Gene
         f32: options.f32,
         form: options.form,
         fma: options.fma,
+        lanes: options.lanes,
     };
     let emitted = emit_with_budget(
         &simplification.context(),

@@ -689,6 +689,7 @@ fn sweep_point(input: &SweepInput, options: &SweepOptions, kt: f64, kp: f64) -> 
                 f32: false,
                 form: Form::Harmonic,
                 fma: false,
+                lanes: None,
             },
         );
         let o = &emitted.simplified_ops;

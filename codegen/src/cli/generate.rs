@@ -48,6 +48,10 @@ pub struct Args {
     /// `unsafe` (fused multiply-adds are used only where the build targets FMA and AVX2).
     #[arg(long)]
     pub no_fma: bool,
+    /// Also emit `mod lanes`: the top level's recursive functions over this many states at
+    /// once (4 fills an AVX2 register with f64), with slice drivers.
+    #[arg(long, value_name = "L")]
+    pub lanes: Option<usize>,
     /// Write nothing: fail unless every file in DIR already holds the bytes it would get.
     #[arg(long)]
     pub check: bool,
@@ -60,6 +64,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     options.fma = !args.no_fma;
     options.form = args.form;
     options.full = args.full;
+    options.lanes = args.lanes;
     options.budget = args.budget.error_budget();
     // side by side on the cores; the first error in the order given is the one reported
     let results = map_in_order(&args.robots, |robot| {

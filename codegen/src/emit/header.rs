@@ -250,7 +250,7 @@ fn summary(h: &Header) -> String {
             on(options.full),
             on(options.f32),
             budget_text
-        ),
+        ) + &options.lanes.map_or(String::new(), |l| format!(", lanes = {l}")),
         format!("// regenerate: {}", regenerate_command(robot, options, budget, s)),
         "//             (from the folder the robot file's path is relative to; it writes generated/<robot>/;
 //             a build script: dynsimp_codegen::Builder::new(<that path>) with these options)".to_string(),
@@ -433,6 +433,9 @@ pub(super) fn regenerate_command(
         if given {
             cmd.push_str(flag);
         }
+    }
+    if let Some(l) = options.lanes {
+        cmd.push_str(&format!(" --lanes {l}"));
     }
     cmd.push_str(" --out-dir generated");
     cmd

@@ -38,6 +38,8 @@ mod harmonic_fns;
 mod header;
 pub(crate) mod ir;
 mod kernel;
+mod lanes;
+mod lanes_support;
 mod literals;
 mod lower;
 mod plan;
@@ -65,6 +67,7 @@ pub use emitted::{Emitted, OpReport};
 pub(crate) use forms::GraphFn;
 pub use forms::{Form, FunctionForm};
 pub use ir::Ops;
+pub use lanes::MAX_LANES;
 pub use lower::F32_SINCOS_ERROR;
 pub use wrench::ToolJacobian;
 
@@ -90,6 +93,9 @@ pub struct EmitOptions {
     /// where the build targets FMA, `a * b + c` elsewhere), and emit the kernel's FMA and
     /// AVX2 code; off, the kernel's portable code only.
     pub fma: bool,
+    /// Also emit `mod lanes`: the top level's recursive functions over this many states at
+    /// once (structure of arrays), and their slice drivers; off (`None`) by default.
+    pub lanes: Option<usize>,
 }
 
 impl Default for EmitOptions {
@@ -100,6 +106,7 @@ impl Default for EmitOptions {
             f32: true,
             form: Form::Auto,
             fma: true,
+            lanes: None,
         }
     }
 }

@@ -55,6 +55,7 @@ pub(super) fn render(
     modules.extend(full_mod);
     modules.push(params_mod);
     modules.extend(f32_mod);
+    modules.extend(super::lanes::lanes_module(&sh, plan));
     let simplified_ops = top_ops(plan);
     let exact_ops = set_ops(&plan.exact);
     let f32_ops = plan.f32.as_ref().map(|f| (f.ops(), f.forms()));
