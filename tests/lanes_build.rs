@@ -219,7 +219,11 @@ fn panda_lanes_are_the_scalar_bits_with_fma_and_packed() {
         let parts: Vec<&str> = line.split(" | ").collect();
         assert_eq!(parts.len(), 3, "probe line {line}");
         assert!(!parts[2].is_empty(), "{}: no scalar value", parts[0]);
-        assert_eq!(parts[1], parts[2], "{}: a lane differs from the scalar bits", parts[0]);
+        assert_eq!(
+            parts[1], parts[2],
+            "{}: a lane differs from the scalar bits",
+            parts[0]
+        );
         compared += 1;
     }
     assert_eq!(compared, GROUPS * LANES * 6 + 2 * count);
@@ -227,7 +231,12 @@ fn panda_lanes_are_the_scalar_bits_with_fma_and_packed() {
     let code = disassembly_of(&exe, "probe_lanes_torque");
     let packed = code
         .iter()
-        .filter(|l| l.contains("vfmadd") || l.contains("vfmsub") || l.contains("vfnmadd") || l.contains("vfnmsub"))
+        .filter(|l| {
+            l.contains("vfmadd")
+                || l.contains("vfmsub")
+                || l.contains("vfnmadd")
+                || l.contains("vfnmsub")
+        })
         .filter(|l| l.contains("pd") && l.contains("ymm"))
         .count();
     assert!(

@@ -261,8 +261,8 @@ fn batch_driver(
         .zip(&results)
         .zip(&outs)
         .map(|((s, r), o)| match s {
-            Shape::Vector => quote!(scatter_vector(&#r, #o);),
-            Shape::Matrix => quote!(scatter_matrix(&#r, #o);),
+            Shape::Vector => quote!(scatter_vector(&#r, #o, count);),
+            Shape::Matrix => quote!(scatter_matrix(&#r, #o, count);),
         });
     let lens = outs.iter().chain(args).map(|x| quote!(#x.len()));
     let doc = format!(
@@ -274,9 +274,11 @@ fn batch_driver(
         pub fn #batch(#(#args: &[[f64; #n]],)* #(#outs: #out_types),*) -> usize {
             let mut written = 0;
             for #pattern in #iter {
+                // where the slices' lengths differ, so do the last groups' lengths
+                let count = [#(#lens),*].into_iter().min().unwrap_or(0);
                 let #bind = #f(#(&gather(#args)),*);
                 #(#scatters)*
-                written += [#(#lens),*].into_iter().min().unwrap_or(0);
+                written += count;
             }
             written
         }
@@ -298,7 +300,7 @@ fn torque_with_friction(dof: usize) -> TokenStream {
         ) -> [[f64; LANES]; #n] {
             let mut t = rigid_body_torque(q, qd, qdd);
             let mut each = [[0.0; #n]; LANES];
-            scatter_vector(qd, &mut each);
+            scatter_vector(qd, &mut each, LANES);
             let fr = gather(&each.map(|qd| super::friction(&qd)));
             for (t, fr) in t.iter_mut().zip(fr) {
                 for (t, fr) in t.iter_mut().zip(fr) {
@@ -318,7 +320,7 @@ fn forward_dynamics(dof: usize, friction: bool) -> TokenStream {
     let (fr_arg, fr_each, fr_call) = if friction {
         (
             quote!(, fr: &[f64; #n]),
-            quote!(let mut qd_each = [[0.0; #n]; LANES]; scatter_vector(qd, &mut qd_each);),
+            quote!(let mut qd_each = [[0.0; #n]; LANES]; scatter_vector(qd, &mut qd_each, LANES);),
             quote!(, &super::friction(qd)),
         )
     } else {
@@ -341,9 +343,9 @@ fn forward_dynamics(dof: usize, friction: bool) -> TokenStream {
             let mut m_each = [[[0.0; #n]; #n]; LANES];
             let mut h_each = [[0.0; #n]; LANES];
             let mut tau_each = [[0.0; #n]; LANES];
-            scatter_matrix(&m, &mut m_each);
-            scatter_vector(&h, &mut h_each);
-            scatter_vector(tau, &mut tau_each);
+            scatter_matrix(&m, &mut m_each, LANES);
+            scatter_vector(&h, &mut h_each, LANES);
+            scatter_vector(tau, &mut tau_each, LANES);
             #fr_each
             let mut out = [None; LANES];
             for #fr_pat in out.iter_mut().zip(&m_each).zip(&h_each).zip(&tau_each) #fr_zip {
@@ -367,11 +369,15 @@ fn forward_dynamics(dof: usize, friction: bool) -> TokenStream {
                 .zip(qd.chunks(LANES))
                 .zip(tau.chunks(LANES))
             {
+                let count = [out.len(), q.len(), qd.len(), tau.len()]
+                    .into_iter()
+                    .min()
+                    .unwrap_or(0);
                 let r = forward_dynamics(&gather(q), &gather(qd), &gather(tau));
-                for (o, r) in out.iter_mut().zip(r) {
+                for (o, r) in out.iter_mut().zip(r).take(count) {
                     *o = r;
                 }
-                written += [out.len(), q.len(), qd.len(), tau.len()].into_iter().min().unwrap_or(0);
+                written += count;
             }
             written
         }

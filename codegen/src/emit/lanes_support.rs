@@ -127,10 +127,10 @@ pub(super) fn support_items(lanes: usize) -> TokenStream {
             out
         }
 
-        /// The first `out.len()` lanes of a vector, one array per state.
+        /// The first `count` lanes of a vector (at most `out.len()`), one array per state.
         #[inline(always)]
-        fn scatter_vector<const N: usize>(v: &[[f64; LANES]; N], out: &mut [[f64; N]]) {
-            for (l, state) in out.iter_mut().enumerate() {
+        fn scatter_vector<const N: usize>(v: &[[f64; LANES]; N], out: &mut [[f64; N]], count: usize) {
+            for (l, state) in out.iter_mut().take(count).enumerate() {
                 for (x, row) in state.iter_mut().zip(v) {
                     if let Some(&value) = row.get(l) {
                         *x = value;
@@ -139,10 +139,14 @@ pub(super) fn support_items(lanes: usize) -> TokenStream {
             }
         }
 
-        /// The first `out.len()` lanes of a matrix, one matrix per state.
+        /// The first `count` lanes of a matrix (at most `out.len()`), one matrix per state.
         #[inline(always)]
-        fn scatter_matrix<const N: usize>(m: &[[[f64; LANES]; N]; N], out: &mut [[[f64; N]; N]]) {
-            for (l, state) in out.iter_mut().enumerate() {
+        fn scatter_matrix<const N: usize>(
+            m: &[[[f64; LANES]; N]; N],
+            out: &mut [[[f64; N]; N]],
+            count: usize,
+        ) {
+            for (l, state) in out.iter_mut().take(count).enumerate() {
                 for (state_row, rows) in state.iter_mut().zip(m) {
                     for (x, row) in state_row.iter_mut().zip(rows) {
                         if let Some(&value) = row.get(l) {
