@@ -162,7 +162,7 @@ fn write_probe() -> (PathBuf, usize) {
     .expect("probe Cargo.toml");
     let main = PROBE_MAIN.replace("GROUPS", &GROUPS.to_string());
     std::fs::write(dir.join("src/main.rs"), main).expect("probe main.rs");
-    (dir, generated.emitted.simplified_ops.torque.fma)
+    (dir, generated.emitted.simplified_ops().torque.fma)
 }
 
 fn build(dir: &Path) -> PathBuf {
