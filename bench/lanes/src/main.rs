@@ -4,6 +4,10 @@
 //! the lane layout (`[j][l]`: what a caller holding its horizon that way saves is the moves
 //! in and out of the layout).
 //!
+//! A second table times the derivatives state by state against the functions they
+//! differentiate: `torque_derivatives` (top level and `exact`) against `torque`, and
+//! `forward_dynamics_derivatives` against `forward_dynamics`, at the torques of the states.
+//!
 //! Each pass evaluates the same 1024 states of the workspace box; a case's figure is the
 //! median of 15 timed runs of enough passes to take about 20 ms. Run
 //! `cargo run --release -p dynsimp-lanes-bench`, and with `RUSTFLAGS="-C target-cpu=native"`
@@ -122,6 +126,73 @@ fn main() {
             black_box(&lmh);
         }),
     ];
+    let tau: Vec<Vector> = q
+        .iter()
+        .zip(&qd)
+        .zip(&qdd)
+        .map(|((q, qd), qdd)| g::exact::torque(q, qd, qdd))
+        .collect();
+    let mut d = vec![([[0.0; N]; N], [[0.0; N]; N]); STATES];
+    let mut fd = vec![None; STATES];
+    let mut fdd = vec![None; STATES];
+    let derivatives = [
+        (
+            "`torque`",
+            rate(|| {
+                for (((o, q), qd), qdd) in t.iter_mut().zip(black_box(&q)).zip(&qd).zip(&qdd) {
+                    *o = g::torque(q, qd, qdd);
+                }
+                black_box(&t);
+            }),
+        ),
+        (
+            "`torque_derivatives`",
+            rate(|| {
+                for (((o, q), qd), qdd) in d.iter_mut().zip(black_box(&q)).zip(&qd).zip(&qdd) {
+                    *o = g::torque_derivatives(q, qd, qdd);
+                }
+                black_box(&d);
+            }),
+        ),
+        (
+            "`exact::torque_derivatives`",
+            rate(|| {
+                for (((o, q), qd), qdd) in d.iter_mut().zip(black_box(&q)).zip(&qd).zip(&qdd) {
+                    *o = g::exact::torque_derivatives(q, qd, qdd);
+                }
+                black_box(&d);
+            }),
+        ),
+        (
+            "`exact::forward_dynamics`",
+            rate(|| {
+                for (((o, q), qd), tau) in fd.iter_mut().zip(black_box(&q)).zip(&qd).zip(&tau) {
+                    *o = g::exact::forward_dynamics(q, qd, tau);
+                }
+                black_box(&fd);
+            }),
+        ),
+        (
+            "`forward_dynamics_derivatives`",
+            rate(|| {
+                for (((o, q), qd), tau) in fdd.iter_mut().zip(black_box(&q)).zip(&qd).zip(&tau) {
+                    *o = g::forward_dynamics_derivatives(q, qd, tau);
+                }
+                black_box(&fdd);
+            }),
+        ),
+    ];
+    println!("KR500, state by state, million states per second on one core (median of {RUNS})");
+    println!("| function | rate | time per state | time / `torque`'s |");
+    println!("| --- | ---: | ---: | ---: |");
+    for (name, r) in derivatives {
+        println!(
+            "| {name} | {r:.3} | {:.0} ns | {:.2}× |",
+            1e3 / r,
+            derivatives[0].1 / r
+        );
+    }
+    println!();
     println!("KR500, {LANES} lanes, million states per second on one core (median of {RUNS})");
     println!("| function | scalar loop | lanes, slice driver | lanes, in layout | driver / scalar | layout / scalar |");
     println!("| --- | ---: | ---: | ---: | ---: | ---: |");

@@ -111,7 +111,8 @@ pub(super) fn assemble(
             })
         })
         .collect();
-    let uses_mul_add = |text: &str| text.contains("mul_add(") || text.contains("mul_addf(");
+    let uses_mul_add =
+        |text: &str| calls_by_name(text, "mul_add") || calls_by_name(text, "mul_addf");
     let table = constants::finish(collect);
     // the top level's combinations are in the constants table; every other file numbers
     // and defines its own, so that a change in one file's structure renames nothing in
@@ -328,7 +329,7 @@ fn mul_add_name(float: Float) -> &'static str {
 /// bodies call it: short calls, one import.
 fn with_mul_add(text: String, kernel: &str) -> String {
     const CONSTANTS: &str = "use constants::*;\n";
-    if !text.contains("mul_add(") {
+    if !calls_by_name(&text, "mul_add") {
         return text;
     }
     text.replacen(
@@ -336,4 +337,17 @@ fn with_mul_add(text: String, kernel: &str) -> String {
         &format!("{CONSTANTS}use {kernel}::mul_add;\n"),
         1,
     )
+}
+
+/// Whether `text` calls `name(…)` unqualified (not as `path::name`, which needs no import,
+/// nor where it defines `fn name`).
+fn calls_by_name(text: &str, name: &str) -> bool {
+    let call = format!("{name}(");
+    text.match_indices(&call).any(|(at, _)| {
+        let before = text[..at].chars().next_back();
+        let defined = text[..at].ends_with("fn ");
+        !defined
+            && !matches!(before, Some(':') | Some('_'))
+            && !before.is_some_and(char::is_alphanumeric)
+    })
 }

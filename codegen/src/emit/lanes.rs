@@ -150,18 +150,26 @@ fn shapes_of(ty: &syn::Type) -> Vec<Shape> {
     }
 }
 
-/// The scalar kernel's calls (`kernel::…`) as the lane kernel's (`lane::…`).
+/// The scalar kernel's calls (`kernel::…`, and `mul_add`, which the bodies call by name) as
+/// the lane kernel's (`lane::…`).
 fn renamed_kernel(tokens: TokenStream) -> TokenStream {
     tokens
         .into_iter()
-        .map(|t| match t {
-            TokenTree::Ident(i) if i == "kernel" => TokenTree::Ident(Ident::new("lane", i.span())),
-            TokenTree::Group(g) => {
-                let mut inner = Group::new(g.delimiter(), renamed_kernel(g.stream()));
-                inner.set_span(g.span());
-                TokenTree::Group(inner)
+        .flat_map(|t| -> Vec<TokenTree> {
+            match t {
+                TokenTree::Ident(i) if i == "kernel" => {
+                    vec![TokenTree::Ident(Ident::new("lane", i.span()))]
+                }
+                TokenTree::Ident(i) if i == "mul_add" => {
+                    quote!(lane::mul_add).into_iter().collect()
+                }
+                TokenTree::Group(g) => {
+                    let mut inner = Group::new(g.delimiter(), renamed_kernel(g.stream()));
+                    inner.set_span(g.span());
+                    vec![TokenTree::Group(inner)]
+                }
+                t => vec![t],
             }
-            t => t,
         })
         .collect()
 }
