@@ -10,9 +10,8 @@ Inputs (in BUILD_DIR, written by run.sh):
                                  traced rnea, gravity and aba (optional)
   derivatives_timing.json, casadi_derivatives_timing.json, casadi_derivatives_ops.json
 and, with --dynsimp FILE, dynsimp's values at the same states: a JSON list, one object a
-state, with `torque_derivatives` ([dtau_dq, dtau_dqd]), `gravity_derivative` (dg_dq) and
-`forward_dynamics_derivatives` ([ddq_dq, ddq_dqd, m_inv]), every matrix row-major with
-row = output and column = input. dynsimp's ∂Γ/∂q̇ includes the viscous friction FV (on the
+state, as `dynsimp eval --fields all` prints them: `dtau_dq`, `dtau_dqd`, `dG_dq`, `dqdd_dq`,
+`dqdd_dqd`, `M_inv`, every matrix row-major with row = output and column = input. dynsimp's ∂Γ/∂q̇ includes the viscous friction FV (on the
 diagonal); Pinocchio has no friction, so FV (read from the robot file) is subtracted before
 the comparison, and for a robot with friction the forward dynamics is not compared.
 
@@ -32,12 +31,12 @@ from compare import criterion_results, fmt, load, md_table
 
 # (key in the C++ / CasADi checks, what it is, dynsimp's (field, index))
 MATRICES = [
-    ("dtau_dq", "∂Γ/∂q", ("torque_derivatives", 0)),
-    ("dtau_dv", "∂Γ/∂q̇", ("torque_derivatives", 1)),
-    ("dg_dq", "∂G/∂q", ("gravity_derivative", None)),
-    ("ddq_dq", "∂q̈/∂q", ("forward_dynamics_derivatives", 0)),
-    ("ddq_dv", "∂q̈/∂q̇", ("forward_dynamics_derivatives", 1)),
-    ("Minv", "M⁻¹", ("forward_dynamics_derivatives", 2)),
+    ("dtau_dq", "∂Γ/∂q", ("dtau_dq", None)),
+    ("dtau_dv", "∂Γ/∂q̇", ("dtau_dqd", None)),
+    ("dg_dq", "∂G/∂q", ("dG_dq", None)),
+    ("ddq_dq", "∂q̈/∂q", ("dqdd_dq", None)),
+    ("ddq_dv", "∂q̈/∂q̇", ("dqdd_dqd", None)),
+    ("Minv", "M⁻¹", ("M_inv", None)),
 ]
 FORWARD = {"ddq_dq", "ddq_dv", "Minv"}
 

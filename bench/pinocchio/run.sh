@@ -265,7 +265,7 @@ if [[ -z "$NO_DERIVATIVES" ]]; then
   say "Derivatives: agreement and timing"
   # dynsimp's values: `dynsimp eval`'s when it prints the derivatives, else DERIVATIVES_JSON
   DERIV_OPTS=()
-  if grep -q '"torque_derivatives"' "$BUILD/dynsimp_eval.json"; then
+  if grep -q '"dtau_dq"' "$BUILD/dynsimp_eval.json"; then
     DERIV_OPTS=(--dynsimp "$BUILD/dynsimp_eval.json")
   elif [[ -n "$DERIVATIVES_JSON" ]]; then
     DERIV_OPTS=(--dynsimp "$DERIVATIVES_JSON")
