@@ -114,6 +114,9 @@ fn lane_function(
         " `super::{scalar_name}` of `LANES` states at once (`[j][l]`: joint `j`, state `l`), each lane bit for bit the scalar result."
     );
     item.attrs.insert(0, syn::parse_quote!(#[doc = #doc]));
+    // the results' types read as what they are: `[[[f64; LANES]; n]; n]` pairs
+    item.attrs
+        .push(syn::parse_quote!(#[allow(clippy::type_complexity)]));
     if let Some(syn::Stmt::Expr(tail, None)) = item.block.stmts.last_mut() {
         *tail = lane_leaves(tail);
     }
@@ -204,7 +207,25 @@ fn lane_leaves(e: &syn::Expr) -> syn::Expr {
             let elems = t.elems.iter().map(lane_leaves);
             syn::parse_quote!((#(#elems),*))
         }
+        // a statement's name (`tau3`, `m4_2`) is a lane value already, negated or not
+        syn::Expr::Unary(u) if matches!(u.op, syn::UnOp::Neg(_)) && is_lane_value(&u.expr) => {
+            syn::parse_quote!(#e)
+        }
+        e if is_lane_value(e) => syn::parse_quote!(#e),
+        // a literal or a named constant (`ZZ6`): the same in every lane
         e => syn::parse_quote!(V::from(#e)),
+    }
+}
+
+/// Whether `e` names a statement of the body (lower case), not a constant (upper case).
+fn is_lane_value(e: &syn::Expr) -> bool {
+    match e {
+        syn::Expr::Path(p) => p
+            .path
+            .get_ident()
+            .is_some_and(|i| i.to_string().starts_with(|c: char| c.is_ascii_lowercase())),
+        syn::Expr::Paren(p) => is_lane_value(&p.expr),
+        _ => false,
     }
 }
 
