@@ -34,6 +34,9 @@ type Mat32<const N: usize> = [[f32; N]; N];
 type Vector<const N: usize> = [f64; N];
 type Vector32<const N: usize> = [f32; N];
 
+/// `(∂q̈/∂q, ∂q̈/∂q̇, M⁻¹)`, what `forward_dynamics_derivatives` returns where it solves.
+type ForwardDerivatives<M> = Option<(M, M, M)>;
+
 /// The f64 functions of one module (top level or `exact`).
 #[derive(Clone, Copy)]
 struct Functions<const N: usize> {
@@ -41,7 +44,7 @@ struct Functions<const N: usize> {
     gravity_derivative: fn(&Vector<N>) -> Mat<N>,
     forward_dynamics: fn(&Vector<N>, &Vector<N>, &Vector<N>) -> Option<Vector<N>>,
     forward_dynamics_derivatives:
-        fn(&Vector<N>, &Vector<N>, &Vector<N>) -> Option<(Mat<N>, Mat<N>, Mat<N>)>,
+        fn(&Vector<N>, &Vector<N>, &Vector<N>) -> ForwardDerivatives<Mat<N>>,
     mass_matrix: fn(&Vector<N>) -> Mat<N>,
 }
 
@@ -52,7 +55,7 @@ struct Functions32<const N: usize> {
     gravity_derivative: fn(&Vector32<N>) -> Mat32<N>,
     forward_dynamics: fn(&Vector32<N>, &Vector32<N>, &Vector32<N>) -> Option<Vector32<N>>,
     forward_dynamics_derivatives:
-        fn(&Vector32<N>, &Vector32<N>, &Vector32<N>) -> Option<(Mat32<N>, Mat32<N>, Mat32<N>)>,
+        fn(&Vector32<N>, &Vector32<N>, &Vector32<N>) -> ForwardDerivatives<Mat32<N>>,
     mass_matrix: fn(&Vector32<N>) -> Mat32<N>,
 }
 
