@@ -284,6 +284,16 @@ fn generated_code_is_self_describing() {
             assert!(!after_signature.contains('['), "{name}: {stacked} indexes");
             straight.replace_range(start..end, "");
         }
+        // `mod lanes` (opt-in) loops over its lanes and states with iterators by design; its
+        // `unsafe`-freedom is still checked
+        if let Some(start) = straight.find("\npub mod lanes {") {
+            let end = straight[start + 1..]
+                .find("\npub mod ")
+                .map_or(straight.len(), |k| start + 1 + k);
+            let lanes = straight[start..end].to_string();
+            assert!(!lanes.contains("unsafe"), "{name}: `unsafe` in mod lanes");
+            straight.replace_range(start..end, "");
+        }
         for forbidden in ["for ", "while ", "loop ", "unsafe"] {
             assert!(
                 !straight.contains(forbidden),
