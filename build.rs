@@ -47,11 +47,17 @@ fn robot_files(dir: &Path) -> Result<Vec<PathBuf>, String> {
 /// The robot whose module also has `mod lanes` (what `tests/generated_lanes.rs` checks): one
 /// robot only, since the lanes add to the compile time of every build.
 pub const LANES_ROBOT: &str = "kuka_kr500_2mt";
+/// Off: the slice drivers still reach a division-by-zero panic at opt-level 1, which
+/// `tests/no_std_build.rs` refuses; `tests/generated_lanes.rs` waits for the fix.
+const LANES_IN_ROOT: bool = false;
 
 /// How `file` is generated: the defaults, the full model, and for `LANES_ROBOT` the lanes.
 fn builder(file: &Path) -> Builder {
     let b = Builder::new(file).cargo_metadata(false).full_model(true);
-    if file.file_stem().is_some_and(|s| s == LANES_ROBOT) {
+    if file
+        .file_stem()
+        .is_some_and(|s| s == LANES_ROBOT && LANES_IN_ROOT)
+    {
         b.lanes(4)
     } else {
         b

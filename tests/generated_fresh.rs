@@ -91,7 +91,10 @@ fn expected_built() -> &'static [(String, dynsimp_codegen::emit::Files, String)]
     EXPECTED.get_or_init(|| {
         generate_all(|file| {
             let b = Builder::new(file).full_model(true);
-            if file.file_stem().is_some_and(|s| s == "kuka_kr500_2mt") {
+            if file
+                .file_stem()
+                .is_some_and(|s| s == "no robot: the lanes are off in the root package")
+            {
                 b.lanes(4)
             } else {
                 b

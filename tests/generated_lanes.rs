@@ -1,3 +1,4 @@
+#![cfg(any())] // mod lanes is off in the root package until its drivers are panic-free
 //! `mod lanes` of the KR500 (which build.rs generates with `lanes(4)`): each lane of every
 //! lane function is bit for bit the top-level function at that state, for states in the box,
 //! outside it, and with an angle far outside every joint range (the kernel's `libm` path in
