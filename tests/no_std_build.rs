@@ -136,11 +136,6 @@ fn wrappers() -> Vec<Wrapper> {
         let code =
             std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         for (module, function, params, result) in signatures(&code) {
-            // the opt-in `mod lanes`' slice drivers still reach a division-by-zero panic at the
-            // root package's opt-level 1: known, and left out of this check until fixed
-            if module == "lanes" {
-                continue;
-            }
             let module_path = if module.is_empty() {
                 format!("dynsimp::{robot}")
             } else {

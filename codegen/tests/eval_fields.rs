@@ -3,7 +3,10 @@
 
 mod common;
 
-use common::reference::{crba, friction, gravity_vector, h_vector, rnea, tool_jacobian};
+use common::reference::{
+    crba, forward_dynamics_derivatives, friction, gravity_derivative, gravity_vector, h_vector,
+    rnea, tool_jacobian, torque_derivatives,
+};
 use common::*;
 use nalgebra::{DMatrix, DVector};
 use rand::SeedableRng;
@@ -133,13 +136,31 @@ fn every_field_agrees_with_the_reference() {
                 r["W_columns"].as_array().unwrap().len(),
                 numbers(&r["W_values"]).len()
             );
+            // the derivatives against the reference differentiated by dual numbers
+            let (dq, dqd) = torque_derivatives(&robot, &q, &qd, &qdd);
+            close("dtau_dq", &matrix_rows(&dq), 1e-12);
+            close("dtau_dqd", &matrix_rows(&dqd), 1e-12);
+            close(
+                "dG_dq",
+                &matrix_rows(&gravity_derivative(&robot, &q)),
+                1e-12,
+            );
             match state.get("tau") {
                 Some(t) => {
                     let rhs = DVector::from_vec(numbers(t)) - &h - &f;
                     let qdd = m.clone().cholesky().unwrap().solve(&rhs);
                     close("forward_dynamics", qdd.as_slice(), 1e-10);
+                    let (aq, aqd, m_inv) =
+                        forward_dynamics_derivatives(&robot, &q, &qd, &numbers(t)).unwrap();
+                    close("dqdd_dq", &matrix_rows(&aq), 1e-10);
+                    close("dqdd_dqd", &matrix_rows(&aqd), 1e-10);
+                    close("M_inv", &matrix_rows(&m_inv), 1e-10);
                 }
-                None => assert!(r.get("forward_dynamics").is_none(), "{name} state {k}"),
+                None => {
+                    for field in ["forward_dynamics", "dqdd_dq", "dqdd_dqd", "M_inv"] {
+                        assert!(r.get(field).is_none(), "{name} state {k} {field}");
+                    }
+                }
             }
             // CSV: the same numbers under one name per cell, empty cells for what is absent
             let row: Vec<&str> = csv.next().unwrap().split(',').collect();

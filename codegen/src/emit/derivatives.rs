@@ -206,20 +206,13 @@ pub(super) fn forward_dynamics_derivatives_fn(
 fn inverse_from_ldlt(dof: usize) -> Vec<TokenStream> {
     let l = |i: usize, j: usize| format_ident!("l{}_{}", i + 1, j + 1);
     let inv = |j: usize| format_ident!("inv_d{}", j + 1);
-    // entry (i, j) of W (i ≥ j): one, or its statement's name
-    let w = |i: usize, j: usize| -> TokenStream {
-        if i == j {
-            quote!(1.0)
-        } else {
-            let name = format_ident!("w{}_{}", i + 1, j + 1);
-            quote!(#name)
-        }
-    };
+    // entry (i, j) of W below the diagonal (its diagonal, one, is never multiplied)
+    let w = |i: usize, j: usize| format_ident!("w{}_{}", i + 1, j + 1);
     let v = |k: usize, j: usize| format_ident!("v{}_{}", k + 1, j + 1);
     let mut body = Vec::new();
     for j in 0..dof {
         for i in j + 1..dof {
-            let name = format_ident!("w{}_{}", i + 1, j + 1);
+            let name = w(i, j);
             let lij = l(i, j);
             let rest = (j + 1..i).map(|k| {
                 let (lik, wkj) = (l(i, k), w(k, j));

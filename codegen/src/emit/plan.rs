@@ -136,8 +136,6 @@ pub(super) fn gravity_doc(box_doc: &str) -> String {
 /// The convention every derivative's doc states.
 const DERIVATIVE_LAYOUT: &str = "Entry `[i][j]` is the derivative of output `i` with respect to input `j` (row = output, column = input); `∂Γ/∂q̈` is `mass_matrix`. Friction enters `∂Γ/∂q̇` as `FV` on the diagonal: the derivative of `FS sign(q̇)` is taken as zero (also at `q̇ = 0`, where it does not exist).";
 
-const EXACT_TORQUE_DERIVATIVES_DOC: &str = "`(∂Γ/∂q, ∂Γ/∂q̇)` of the exact model: the Newton–Euler pass of `torque` differentiated in forward mode, as straight-line code. Entry `[i][j]` is the derivative of output `i` with respect to input `j` (row = output, column = input); `∂Γ/∂q̈` is `mass_matrix`. Friction enters `∂Γ/∂q̇` as `FV` on the diagonal: the derivative of `FS sign(q̇)` is taken as zero (also at `q̇ = 0`, where it does not exist).";
-
 const EXACT_GRAVITY_DERIVATIVE_DOC: &str = "`∂G/∂q` of the exact model, the Newton–Euler pass at rest differentiated in forward mode; entry `[i][j]` is `∂G_i/∂q_j`.";
 
 /// The top level's `torque_derivatives` and `gravity_derivative` docs.
@@ -192,6 +190,7 @@ pub(super) fn plan<'a>(
     );
     let gravity_doc = gravity_doc(&box_doc);
     let derivative_docs = derivative_docs(&box_doc);
+    let exact_torque_derivatives_doc = format!("`(∂Γ/∂q, ∂Γ/∂q̇)` of the exact model: the Newton–Euler pass of `torque` differentiated in forward mode, as straight-line code. {DERIVATIVE_LAYOUT}");
     let fused_doc = "`(M_s(q), H_s(q, q̇))` in one body sharing the joints' trigonometry and rotations, with the bounds of `mass_matrix` and `h_vector`.";
     let reduced = recursive_set(
         ctx,
@@ -221,7 +220,7 @@ pub(super) fn plan<'a>(
                 "The exact `(M(q), H(q, q̇))` in one body sharing the joints' trigonometry and rotations.",
                 "The exact gravity torques `G(q)`: the rigid-body `Γ(q, 0, 0)` without friction (`torque(q, 0, 0)` adds the friction offsets `OFF`), customised recursive form (Newton–Euler at rest).",
             ],
-            derivative_docs: [EXACT_TORQUE_DERIVATIVES_DOC, EXACT_GRAVITY_DERIVATIVE_DOC],
+            derivative_docs: [&exact_torque_derivatives_doc, EXACT_GRAVITY_DERIVATIVE_DOC],
             simplified_friction: false,
         },
     );

@@ -51,7 +51,7 @@ pub struct Eq1Validation {
 
 /// `L` with `a = L Lᵀ` (Cholesky), or `None` when a pivot `L_jj²` (the LDLᵀ pivot) is not
 /// above `min_pivot` (NaN included).
-fn cholesky(a: &[Vec<f64>], min_pivot: f64) -> Option<Vec<Vec<f64>>> {
+pub(crate) fn cholesky(a: &[Vec<f64>], min_pivot: f64) -> Option<Vec<Vec<f64>>> {
     let n = a.len();
     let mut l = vec![vec![0.0; n]; n];
     for j in 0..n {
@@ -69,7 +69,7 @@ fn cholesky(a: &[Vec<f64>], min_pivot: f64) -> Option<Vec<Vec<f64>>> {
 }
 
 /// `L Lᵀ x = b`.
-fn solve_factored(l: &[Vec<f64>], b: &[f64]) -> Vec<f64> {
+pub(crate) fn solve_factored(l: &[Vec<f64>], b: &[f64]) -> Vec<f64> {
     let n = b.len();
     let mut y = vec![0.0; n];
     for i in 0..n {
@@ -88,7 +88,7 @@ pub fn solve_spd(a: &[Vec<f64>], b: &[f64]) -> Option<Vec<f64>> {
 }
 
 /// The inverse of a factored matrix, column by column (symmetric, so also row by row).
-fn inverse_factored(l: &[Vec<f64>]) -> Vec<Vec<f64>> {
+pub(crate) fn inverse_factored(l: &[Vec<f64>]) -> Vec<Vec<f64>> {
     let n = l.len();
     (0..n)
         .map(|c| {

@@ -11,7 +11,7 @@ use crate::emit::graph::{Graph, Id, Tape};
 use crate::emit::recursive::Recursive;
 use crate::emit::regressor::{Column, Columns, Regressor};
 use crate::params::{sign, BaseModel, FrictionKind, FrictionParameter};
-use crate::report::eq1::solve_spd;
+use crate::report::eq1::{cholesky, inverse_factored, solve_factored, solve_spd};
 use crate::robot::Robot;
 
 use super::input::State;
@@ -208,7 +208,7 @@ pub const FIELDS: &[Field] = &[
     },
     Field {
         name: "M_inv",
-        doc: "the inverse inertia matrix, d qdd / d tau",
+        doc: "the inverse inertia matrix, d qdd / d tau (with the forward dynamics: absent without tau)",
         default: false,
         prepare: |m, _| forward_derivative(m, ForwardPart::Inverse),
     },
@@ -594,21 +594,12 @@ impl Eval for ForwardDerivative {
             *r -= f;
         }
         let rows: Vec<Vec<f64>> = m.chunks(n.max(1)).map(<[f64]>::to_vec).collect();
-        let Some(qdd) = solve_spd(&rows, &rhs) else {
+        // one factorisation gives q̈ and M⁻¹
+        let Some(l) = cholesky(&rows, 0.0) else {
             return false;
         };
-        // M⁻¹ column by column
-        let mut inverse = vec![0.0; n * n];
-        for j in 0..n {
-            let mut e = vec![0.0; n];
-            e[j] = 1.0;
-            let Some(col) = solve_spd(&rows, &e) else {
-                return false;
-            };
-            for i in 0..n {
-                inverse[i * n + j] = col[i];
-            }
-        }
+        let qdd = solve_factored(&l, &rhs);
+        let inverse: Vec<f64> = inverse_factored(&l).concat();
         let d = match self.part {
             ForwardPart::Inverse => {
                 out.copy_from_slice(&inverse);
